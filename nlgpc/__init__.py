@@ -1,0 +1,48 @@
+"""nlgpc: adaptive nonlinear GPC of Katende & Jutan (1996), with Clarke's GPC as baseline.
+
+Array conventions, used everywhere in the package:
+
+- time is on axis 0 (one row per sample, as in the CSV files);
+- a polynomial in the backward shift ``q^-1`` is the coefficient array
+  ``[p0, p1, ..., pn]`` in ascending powers; "monic" means ``p0 == 1``;
+- signals inside the loop live in :class:`~nlgpc.structure.History` buffers,
+  where time t sits at index ``pad + t``.
+
+The pieces compose as in SPEC §9::
+
+    plant = HammersteinPlant.paper("model2")
+    s = plant.structure
+    ctl = NLGPC(s, Tuning(), Inverter((-100, 100)))
+    est = RLSEstimator(s.initial_theta())
+    res = run_closed_loop(plant, ctl, w, rng=np.random.default_rng(0),
+                          bounds=(-100, 100), estimator=est)
+    compute_metrics(res)
+"""
+
+from nlgpc.controllers import GPC, NLGPC, Inverter, Tuning
+from nlgpc.estimation import RLSEstimator, covariance_update, ud_update
+from nlgpc.loop import Result, Scaling, run_closed_loop
+from nlgpc.metrics import compute_metrics
+from nlgpc.plants import CSTRParams, CSTRPlant, HammersteinPlant, Plant
+from nlgpc.structure import History, ModelStructure
+
+__all__ = [
+    "GPC",
+    "NLGPC",
+    "CSTRParams",
+    "CSTRPlant",
+    "HammersteinPlant",
+    "History",
+    "Inverter",
+    "ModelStructure",
+    "Plant",
+    "RLSEstimator",
+    "Result",
+    "Scaling",
+    "Tuning",
+    "compute_metrics",
+    "covariance_update",
+    "run_closed_loop",
+    "ud_update",
+]
+__version__ = "0.1.0"

@@ -1,0 +1,90 @@
+"""Adaptive GPC of Clarke, Mohtadi & Tuffs (1987), the paper's baseline (SPEC §8).
+
+Linear CARIMA model ``A Δy = B Δu(t−d−1) + T ξ``; decision Δu over the control
+horizon (Δu = 0 beyond it); cost ``Σ (P ŷ − P(1) w)² + λ Σ Δu²``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nlgpc.controllers.base import RecedingHorizonCost, Tuning, setpoint_window
+from nlgpc.prediction import CarimaPredictor
+from nlgpc.structure import History, ModelStructure
+from nlgpc.validation import check_bounds, check_int
+
+Array = NDArray[np.float64]
+
+
+class GPC:
+    """Generalized predictive controller on a linear model.
+
+    Parameters
+    ----------
+    structure
+        Linear model structure: one input power, no bilinear term.
+    tuning
+        Horizons, weight λ on Δu, P, T and setpoint preview.
+    bounds
+        Input bounds ``(u_min, u_max)`` in controller units; u(t) is clipped.
+    memory
+        Window for the 1/T filters when T ≠ 1.
+    """
+
+    uses_pseudo_input = False
+
+    def __init__(
+        self,
+        structure: ModelStructure,
+        tuning: Tuning,
+        bounds: tuple[float, float],
+        *,
+        memory: int = 100,
+    ) -> None:
+        if structure.n != 1 or structure.nBbl is not None:
+            raise ValueError(
+                "structure: GPC needs a linear model (one input power, no bilinear term), "
+                f"got nB = {list(structure.nB)}, nBbl = {structure.nBbl}"
+            )
+        tuning.check_delay(structure.d)
+        self.structure = structure
+        self.tuning = tuning
+        self.lo, self.hi = check_bounds("bounds", bounds)
+        self.cost = RecedingHorizonCost(tuning)
+        self.memory = check_int("memory", memory, minimum=1)
+        self.pad_needed = structure.max_lag + memory + tuning.N2 + len(tuning.P) + len(tuning.T)
+
+    def reset(self, history: History) -> None:
+        """Attach to the loop's signal buffers."""
+        tn = self.tuning
+        self.h = history
+        self.x = history.u  # the linear part is driven by u itself
+        self.n_clips = 0
+        self.fallbacks: dict[str, int] = {}
+        self.yhat = np.zeros(tn.N2 - tn.N1 + 1)
+        self._p = CarimaPredictor(tn.N2, self.structure.d, tn.T, memory=self.memory)
+
+    def predictions(self, theta: Array, t: int) -> tuple[Array, Array]:
+        """``(G, f)`` with ŷ(t+i) = (G Δu)_i + f_i, i = 1 … N2, Δu the Nu decisions."""
+        h, p = self.h, self._p
+        k = h.index(t)
+        A, (B,), _ = self.structure.split(theta)
+        p.set_model(A, B)
+        du = np.diff(h.u[k - p.dv_window - 1 : k])  # Δu(t−w) … Δu(t−1)
+        f = p.free_response(h.y[k - p.y_window + 1 : k + 1], du)
+        return p.G[:, : self.tuning.Nu], f
+
+    def step(self, t: int, theta: Array, w: Array) -> float:
+        """Compute u(t) = u(t−1) + Δu(t), clipped to the bounds."""
+        h, tn = self.h, self.tuning
+        k = h.index(t)
+        G, f = self.predictions(theta, t)
+        wf = setpoint_window(w, t, tn)
+        z = self.cost.solve(G, f, h.y[k - self.cost.y_window + 1 : k + 1], wf)
+        u_prev = float(h.u[k - 1])
+        u = min(max(u_prev + float(z[0]), self.lo), self.hi)
+        z = z.copy()
+        z[0] = u - u_prev
+        self.yhat = (G @ z + f)[tn.N1 - 1 : tn.N2]
+        return u

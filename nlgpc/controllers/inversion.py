@@ -1,0 +1,225 @@
+"""From the optimal pseudo-input x(t) back to the input u(t) (SPEC §7, eq. 53–57).
+
+Given ``x(t)``, u(t) solves the degree-n polynomial (eq. 54)
+
+    φ(u) = c_n u^n + … + c_1 u + c_0 − x(t) = 0,
+
+``c`` from :meth:`nlgpc.structure.ModelStructure.input_polynomial`. The default
+rule (ambiguity A14, ``gain_sign``):
+
+1. admissible set: the inputs in ``[u_min, u_max]`` where dφ/du has the sign
+   of the known process gain — the monotone interval holding u(t−1), else the
+   nearest one;
+2. feasible x: the image of that interval; x(t) is clipped into it (counted);
+3. u(t) is the unique root on the interval;
+4. the realised x(t) = φ(u(t)) + x(t) is returned for the model history.
+
+Options: ``nearest`` (any real root in bounds closest to u(t−1), ties to the
+right-sign branch) and ``newton`` (the paper-literal iteration, eq. 55–57, from
+u(t−1)); both fall back to the default rule, counted, when they find nothing
+admissible. If the current model has the wrong gain sign everywhere inside the
+bounds there is no admissible interval; then the input in bounds whose x is
+closest to the target is used and counted as a fallback (``no_branch``).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.polynomial import polynomial as npoly
+from numpy.typing import NDArray
+
+from nlgpc.validation import check_bounds, check_choice, check_float, check_int
+
+Array = NDArray[np.float64]
+RULES = ("gain_sign", "nearest", "newton")
+
+
+@dataclass(frozen=True)
+class InversionResult:
+    """Outcome of one x → u step.
+
+    Attributes
+    ----------
+    u
+        Input to apply (inside the bounds).
+    x
+        Realised pseudo-input φ(u) + x_target, i.e. ``Σ c_j u^j``.
+    clipped
+        The target x was outside the feasible interval and was clipped.
+    fallback
+        ``""`` when the chosen rule succeeded, else why the default rule
+        (or the closest-x input) was used: ``"no_root"``, ``"newton"``, ``"no_branch"``.
+    """
+
+    u: float
+    x: float
+    clipped: bool
+    fallback: str
+
+
+class Inverter:
+    """x → u with admissibility and input bounds (SPEC §7).
+
+    Parameters
+    ----------
+    bounds
+        ``(u_min, u_max)`` in the controller's units.
+    gain_sign
+        Sign (+1 or −1) of the process gain dy/du known a priori.
+    rule
+        ``"gain_sign"`` (default, A14), ``"nearest"`` or ``"newton"``.
+    newton_tol, newton_maxiter
+        Convergence tolerance on |φ(u)| and iteration cap of the Newton rule.
+    """
+
+    def __init__(
+        self,
+        bounds: tuple[float, float],
+        *,
+        gain_sign: float = 1.0,
+        rule: str = "gain_sign",
+        newton_tol: float = 1e-10,
+        newton_maxiter: int = 50,
+    ) -> None:
+        self.lo, self.hi = check_bounds("bounds", bounds)
+        if gain_sign not in (1, -1, 1.0, -1.0):
+            raise ValueError(f"gain_sign: must be +1 or -1, got {gain_sign!r}")
+        self.sign = float(gain_sign)
+        self.rule = check_choice("root_rule", rule, RULES)
+        self.tol = check_float("newton_tol", newton_tol, low=0.0, low_open=True)
+        self.maxiter = check_int("newton_maxiter", newton_maxiter, minimum=1)
+
+    # ------------------------------------------------------------ branches
+    def admissible_interval(self, c: Array, u_prev: float) -> tuple[float, float] | None:
+        """Monotone interval of right gain sign inside the bounds (holding or nearest u_prev)."""
+        lo, hi = self.lo, self.hi
+        dc = npoly.polyder(c)
+        cuts = [lo, hi]
+        if dc.size > 1 and np.any(dc[1:] != 0):
+            r = npoly.polyroots(dc)
+            real = r.real[(np.abs(r.imag) <= 1e-12 * (1 + np.abs(r.real))) & (r.real > lo)]
+            cuts += [v for v in real if v < hi]
+        cuts = sorted(cuts)
+        best: tuple[float, float] | None = None
+        best_dist = np.inf
+        for a, b in itertools.pairwise(cuts):
+            if b <= a:
+                continue
+            if self.sign * npoly.polyval(0.5 * (a + b), dc) <= 0:
+                continue
+            dist = 0.0 if a <= u_prev <= b else min(abs(u_prev - a), abs(u_prev - b))
+            if dist < best_dist:
+                best, best_dist = (a, b), dist
+        return best
+
+    # ---------------------------------------------------------------- rules
+    def solve(self, c: Array, x_target: float, u_prev: float) -> InversionResult:
+        """Input u for the target pseudo-input; ``c`` ascending coefficients of x(u)."""
+        if self.rule == "nearest":
+            u = self._nearest(c, x_target, u_prev)
+            if u is not None:
+                return InversionResult(u, float(npoly.polyval(u, c)), False, "")
+            return self._gain_sign(c, x_target, u_prev, fallback="no_root")
+        if self.rule == "newton":
+            u = self._newton(c, x_target, u_prev)
+            if u is not None:
+                return InversionResult(u, float(npoly.polyval(u, c)), False, "")
+            return self._gain_sign(c, x_target, u_prev, fallback="newton")
+        return self._gain_sign(c, x_target, u_prev, fallback="")
+
+    def _gain_sign(self, c: Array, x: float, u_prev: float, fallback: str) -> InversionResult:
+        iv = self.admissible_interval(c, u_prev)
+        if iv is None:
+            u = self._closest_x(c, x)
+            return InversionResult(u, float(npoly.polyval(u, c)), False, "no_branch")
+        a, b = iv
+        xa, xb = float(npoly.polyval(a, c)), float(npoly.polyval(b, c))
+        x_lo, x_hi = min(xa, xb), max(xa, xb)
+        clipped = not (x_lo <= x <= x_hi)
+        xc = min(max(x, x_lo), x_hi)
+        if xc == xa:
+            u = a
+        elif xc == xb:
+            u = b
+        else:
+            u = self._root_on(c, xc, a, b)
+        return InversionResult(u, float(npoly.polyval(u, c)), clipped, fallback)
+
+    @staticmethod
+    def _root_on(c: Array, x: float, a: float, b: float) -> float:
+        """The root of φ on the monotone interval [a, b] (a sign change is guaranteed)."""
+        p = c.copy()
+        p[0] -= x
+        if p.size == 2 or np.all(p[2:] == 0):
+            u = -p[0] / p[1]
+            return float(min(max(u, a), b))
+        r = npoly.polyroots(p)
+        span = b - a
+        tol = 1e-9 * (1.0 + span)
+        real = r.real[np.abs(r.imag) <= 1e-9 * (1 + np.abs(r.real))]
+        inside = real[(real >= a - tol) & (real <= b + tol)]
+        if inside.size:
+            return float(min(max(inside[np.argmin(np.abs(inside - 0.5 * (a + b)))], a), b))
+        # round-off hid the root: bisection on the monotone interval
+        fa = npoly.polyval(a, p)
+        lo, hi = a, b
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            fm = npoly.polyval(mid, p)
+            if (fm > 0) == (fa > 0):
+                lo, fa = mid, fm
+            else:
+                hi = mid
+        return 0.5 * (lo + hi)
+
+    def _nearest(self, c: Array, x: float, u_prev: float) -> float | None:
+        p = c.copy()
+        p[0] -= x
+        if np.all(p[1:] == 0):
+            return None
+        trimmed = np.trim_zeros(p, "b")
+        r = npoly.polyroots(trimmed) if trimmed.size > 1 else np.zeros(0)
+        real = r.real[np.abs(r.imag) <= 1e-9 * (1 + np.abs(r.real))]
+        real = real[(real >= self.lo) & (real <= self.hi)]
+        if real.size == 0:
+            return None
+        dc = npoly.polyder(c)
+        right = self.sign * npoly.polyval(real, dc) > 0
+        # closest to u(t−1); ties (to 1e-12) go to the right-sign branch
+        key = np.abs(real - u_prev) - 1e-12 * right
+        return float(real[np.argmin(key)])
+
+    def _newton(self, c: Array, x: float, u_prev: float) -> float | None:
+        """Eq. 55–57: u ← u − φ(u)/φ'(u) from u(t−1); None if it fails or is inadmissible."""
+        dc = npoly.polyder(c)
+        u = u_prev
+        for _ in range(self.maxiter):
+            phi = npoly.polyval(u, c) - x
+            if abs(phi) <= self.tol * (1.0 + abs(x)):
+                ok = self.lo <= u <= self.hi and self.sign * npoly.polyval(u, dc) > 0
+                return float(u) if ok else None
+            dphi = npoly.polyval(u, dc)
+            if dphi == 0 or not np.isfinite(dphi):
+                return None
+            u = u - phi / dphi
+            if not np.isfinite(u) or abs(u) > 1e6 * (1 + abs(self.hi) + abs(self.lo)):
+                return None
+        return None
+
+    def _closest_x(self, c: Array, x: float) -> float:
+        """Input in bounds whose x is closest to the target (no admissible branch)."""
+        dc = npoly.polyder(c)
+        cand = [self.lo, self.hi]
+        if dc.size > 1 or dc[0] != 0:
+            p = c.copy()
+            p[0] -= x
+            for poly in (p, dc):
+                t = np.trim_zeros(poly, "b")
+                if t.size > 1:
+                    r = npoly.polyroots(t)
+                    cand += [v.real for v in r if abs(v.imag) < 1e-9 and self.lo < v.real < self.hi]
+        vals = [abs(npoly.polyval(v, c) - x) for v in cand]
+        return float(cand[int(np.argmin(vals))])

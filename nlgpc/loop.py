@@ -1,0 +1,252 @@
+"""The closed loop of SPEC §9 and its result.
+
+One sample t: (1) the plant produces y(t); (2) the estimator updates θ̂ with
+φ(t), y(t) unless the dead zone skips it; (3) the controller computes u(t)
+from θ̂, the setpoint schedule and past data; (4) u(t) is clipped to the bounds
+and held until t+1.
+
+Signals go through an affine :class:`Scaling` between the plant's units and
+the controller's (A12: the CSTR's deviation variables); the result holds both.
+An output outside the plant's envelope, or a non-finite number anywhere in the
+loop, stops the run and flags it (SPEC §13): nothing escapes to the caller.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+import pandas as pd
+from numpy.typing import ArrayLike, NDArray
+
+from nlgpc.estimation import RLSEstimator
+from nlgpc.plants.base import Plant
+from nlgpc.structure import History, ModelStructure
+from nlgpc.validation import check_bounds, check_float
+
+Array = NDArray[np.float64]
+
+
+class Controller(Protocol):
+    """What the loop needs of a controller (:class:`~nlgpc.controllers.NLGPC`, :class:`GPC`)."""
+
+    structure: ModelStructure
+    pad_needed: int
+    x: Array
+    yhat: Array
+    n_clips: int
+    fallbacks: dict[str, int]
+
+    def reset(self, history: History) -> None: ...
+
+    def step(self, t: int, theta: Array, w: Array) -> float: ...
+
+
+@dataclass(frozen=True)
+class Scaling:
+    """Affine map plant units → controller units: ``c = (value − offset) / scale``."""
+
+    y_offset: float = 0.0  # output offset, plant units
+    y_scale: float = 1.0  # output unit, plant units per controller unit
+    u_offset: float = 0.0  # input offset, plant units
+    u_scale: float = 1.0  # input unit, plant units per controller unit
+
+    def __post_init__(self) -> None:
+        check_float("y_scale", self.y_scale, low=0.0, low_open=True)
+        check_float("u_scale", self.u_scale, low=0.0, low_open=True)
+
+    def y_to(self, y: ArrayLike) -> Any:
+        return (np.asarray(y, dtype=float) - self.y_offset) / self.y_scale
+
+    def u_to(self, u: ArrayLike) -> Any:
+        return (np.asarray(u, dtype=float) - self.u_offset) / self.u_scale
+
+    def u_from(self, u: ArrayLike) -> Any:
+        return np.asarray(u, dtype=float) * self.u_scale + self.u_offset
+
+
+@dataclass
+class Result:
+    """One closed-loop run; arrays have time on axis 0 and stop where the run stopped.
+
+    Attributes
+    ----------
+    t, w, y, u
+        Sample index, setpoint, output and input in plant units.
+    x
+        Signal driving the controller's linear model (NLGPC: realised pseudo-input;
+        GPC: u), controller units.
+    yhat
+        Predictions ŷ(t+N1) … ŷ(t+N2) made at sample t, controller units.
+    theta
+        θ̂ used at sample t (after that sample's update).
+    param_names
+        Names of θ's entries.
+    unstable
+        The run was stopped (output outside the envelope or non-finite numbers).
+    unstable_at
+        The sample where it stopped, or -1.
+    reason
+        Why it stopped ("" if it ran to the end).
+    counters
+        Estimator updates and skips, x clips, root-rule fallbacks, input saturation.
+    """
+
+    t: Array
+    w: Array
+    y: Array
+    u: Array
+    x: Array
+    yhat: Array
+    theta: Array
+    param_names: list[str]
+    horizon: tuple[int, int]
+    samples: int
+    unstable: bool = False
+    unstable_at: int = -1
+    reason: str = ""
+    counters: dict[str, int] = field(default_factory=dict)
+    true_theta: Array | None = None
+    bounds: tuple[float, float] = (-np.inf, np.inf)
+
+    def to_frame(self) -> pd.DataFrame:
+        """One row per sample: ``t, w, y, u, x, yhat_<i>…, <θ names>…``."""
+        cols: dict[str, Array] = {"t": self.t, "w": self.w, "y": self.y, "u": self.u, "x": self.x}
+        for j, i in enumerate(range(self.horizon[0], self.horizon[1] + 1)):
+            cols[f"yhat_{i}"] = self.yhat[:, j]
+        for j, name in enumerate(self.param_names):
+            cols[f"theta_{name}"] = self.theta[:, j]
+        return pd.DataFrame(cols)
+
+
+def run_closed_loop(
+    plant: Plant,
+    controller: Controller,
+    w: ArrayLike,
+    *,
+    rng: np.random.Generator,
+    bounds: tuple[float, float],
+    estimator: RLSEstimator | None = None,
+    theta: ArrayLike | None = None,
+    scaling: Scaling = Scaling(),
+    u_init: float = 0.0,
+    y_init: float | None = None,
+    true_theta: ArrayLike | None = None,
+) -> Result:
+    """Run the closed loop over the setpoint schedule ``w`` (plant units, one per sample).
+
+    Parameters
+    ----------
+    plant
+        The simulated process.
+    controller
+        NLGPC or GPC, not yet reset.
+    w
+        Setpoint per sample; its length is the number of samples.
+    rng
+        Source of every random number in the run (the plant's noise).
+    bounds
+        Input bounds in plant units.
+    estimator
+        Adaptive run: θ̂ from this estimator, updated each sample.
+    theta
+        Fixed-model run: these parameters (e.g. the plant's true ones). Exactly
+        one of ``estimator`` and ``theta`` is given.
+    scaling
+        Plant units → controller units.
+    u_init, y_init
+        The plant at rest before t = 0 (plant units); ``y_init`` defaults to y(0).
+    true_theta
+        The plant's parameters in the controller's structure, for the metrics.
+    """
+    if (estimator is None) == (theta is None):
+        raise ValueError("estimator: give exactly one of estimator (adaptive) or theta (fixed)")
+    lo, hi = check_bounds("bounds", bounds)
+    w = np.asarray(w, dtype=float)
+    if w.ndim != 1 or w.size < 1 or not np.all(np.isfinite(w)):
+        raise ValueError("w: must be a non-empty 1-D array of finite setpoints")
+    s = controller.structure
+    n = w.size
+    b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
+    w_c = scaling.y_to(w)
+
+    y0 = plant.reset(rng)
+    y_rest = y0 if y_init is None else y_init
+    h = History(n, controller.pad_needed, float(scaling.y_to(y_rest)), float(scaling.u_to(u_init)))
+    controller.reset(h)
+    th_fixed = None if theta is None else np.asarray(theta, dtype=float)
+    npar = s.n_params
+    if th_fixed is not None and th_fixed.shape != (npar,):
+        raise ValueError(f"theta: must have {npar} entries for the structure, got {th_fixed.shape}")
+
+    nh = controller.tuning.N2 - controller.tuning.N1 + 1  # type: ignore[attr-defined]
+    Y, U, X = np.empty(n), np.empty(n), np.empty(n)
+    YH, TH = np.empty((n, nh)), np.empty((n, npar))
+    phi = np.empty(npar)
+    d = s.d
+    env_lo, env_hi = plant.envelope
+    stop, reason = n, ""
+    n_sat = 0
+    u_phys = float(u_init)
+    for t in range(n):
+        y = y0 if t == 0 else plant.step(u_phys)
+        if not (np.isfinite(y) and env_lo <= y <= env_hi):
+            stop, reason = t, f"output {y:.6g} left the envelope [{env_lo:g}, {env_hi:g}]"
+            break
+        k = h.index(t)
+        h.y[k] = (y - scaling.y_offset) / scaling.y_scale
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                if estimator is not None:
+                    s.regressor(h.y, h.u, k, out=phi)
+                    estimator.update(phi, h.y[k], h.u[k - d - 1] - h.u[k - d - 2])
+                    th = estimator.theta
+                else:
+                    th = th_fixed
+                u_c = controller.step(t, th, w_c)  # type: ignore[arg-type]
+        except (FloatingPointError, np.linalg.LinAlgError, ZeroDivisionError) as exc:
+            stop, reason = t, f"numerical trouble in the controller: {exc}"
+            break
+        if not np.isfinite(u_c):
+            stop, reason = t, "the controller returned a non-finite input"
+            break
+        u_c = min(max(u_c, b_lo), b_hi)
+        h.u[k] = u_c
+        u_phys = float(u_c * scaling.u_scale + scaling.u_offset)
+        n_sat += u_c <= b_lo or u_c >= b_hi
+        Y[t], U[t], X[t] = y, u_phys, controller.x[k]
+        YH[t], TH[t] = controller.yhat, th
+    counters = {
+        "x_clips": controller.n_clips,
+        "fallbacks": sum(controller.fallbacks.values()),
+        "saturated": int(n_sat),
+    }
+    for kind, cnt in controller.fallbacks.items():
+        counters[f"fallback_{kind}"] = cnt
+    if estimator is not None:
+        counters.update(
+            updates=estimator.n_updates,
+            dead_zone_skips=estimator.n_skipped_dead_zone,
+            rejected_updates=estimator.n_rejected,
+        )
+        if estimator.trouble and not reason:
+            reason = f"estimator: {estimator.trouble}"
+    return Result(
+        t=np.arange(stop),
+        w=w[:stop].copy(),
+        y=Y[:stop],
+        u=U[:stop],
+        x=X[:stop],
+        yhat=YH[:stop],
+        theta=TH[:stop],
+        param_names=s.param_names,
+        horizon=(controller.tuning.N1, controller.tuning.N2),  # type: ignore[attr-defined]
+        samples=n,
+        unstable=stop < n,
+        unstable_at=stop if stop < n else -1,
+        reason=reason,
+        counters=counters,
+        true_theta=None if true_theta is None else np.asarray(true_theta, dtype=float),
+        bounds=(lo, hi),
+    )
