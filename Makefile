@@ -1,0 +1,51 @@
+# nlgpc — replication of Katende & Jutan (1996). `make help` lists the targets.
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.DEFAULT_GOAL := help
+.PHONY: help venv figures results report test regression lint format bench clean
+
+help: ## list the targets
+	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-11s %s\n", $$1, $$2}'
+
+$(STAMP): pyproject.toml
+	@$(PYTHON) -c 'import sys; v = sys.version_info; sys.exit(0 if (3, 11) <= v[:2] < (3, 14) else "nlgpc needs Python 3.11-3.13, found %d.%d" % v[:2])'
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	@touch $(STAMP)
+
+venv: $(STAMP) ## create .venv and install nlgpc with its test extras
+
+figures: $(STAMP) ## run the nine paper experiments: figures/, results/*.csv, REPORT.md
+	$(PY) -m experiments.reproduce
+	$(PY) -m experiments.report
+
+results: $(STAMP) ## regenerate the committed reference results/ (no figures), on purpose
+	$(PY) -m experiments.reproduce --no-figures
+
+report: $(STAMP) ## regenerate REPORT.md tables from results/
+	$(PY) -m experiments.report
+
+test: $(STAMP) ## unit tests, then the paper runs compared with results/metrics.csv
+	$(PY) -m pytest
+	$(PY) -m experiments.compare
+
+regression: $(STAMP) ## only the metrics comparison with results/metrics.csv
+	$(PY) -m experiments.compare
+
+lint: $(STAMP) ## ruff check and format check
+	$(PY) -m ruff check .
+	$(PY) -m ruff format --check .
+
+format: $(STAMP) ## ruff format and autofix
+	$(PY) -m ruff format .
+	$(PY) -m ruff check --fix .
+
+bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the nine runs
+	$(PY) -m experiments.bench
+
+clean: ## remove the venv, caches and Hydra outputs (not results/ or figures/)
+	rm -rf $(VENV) .pytest_cache .ruff_cache outputs multirun *.egg-info

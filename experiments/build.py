@@ -1,0 +1,287 @@
+"""Config → library objects. The one place that knows both the YAML keys and `nlgpc`.
+
+Every library constructor validates its own arguments; here each call is wrapped
+so that its ``ValueError`` comes back as a :class:`ConfigError` naming the config
+key (``plant.A: must be monic ...``). Everything is built, and so checked,
+before anything is simulated.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from nlgpc import (
+    GPC,
+    NLGPC,
+    CSTRParams,
+    CSTRPlant,
+    HammersteinPlant,
+    Inverter,
+    ModelStructure,
+    Result,
+    RLSEstimator,
+    Scaling,
+    Tuning,
+    compute_metrics,
+    run_closed_loop,
+)
+from nlgpc.plants.cstr import steady_state_feed
+from nlgpc.validation import check_bounds, check_choice, check_int
+
+ORDER_SELECTION_STREAM = 15  # A15: the order-selection data use their own seeded stream
+
+
+class ConfigError(ValueError):
+    """A user's configuration error; its message is one line that names the key."""
+
+
+@contextmanager
+def key(prefix: str) -> Iterator[None]:
+    """Re-raise a library ``ValueError`` as a :class:`ConfigError` under ``prefix``."""
+    try:
+        yield
+    except ConfigError:
+        raise
+    except ValueError as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else "invalid value"
+        raise ConfigError(f"{prefix}.{msg}" if prefix else msg) from None
+
+
+def setpoint_schedule(levels: list[float], period: int, samples: int) -> np.ndarray:
+    """Setpoint cycling through ``levels``, each held ``period`` samples (A2)."""
+    if len(levels) < 1:
+        raise ConfigError("setpoints: must list at least one level, got []")
+    with key(""):
+        check_int("period", period, minimum=1)
+        check_int("samples", samples, minimum=1)
+    lv = np.asarray(levels, dtype=float)
+    if not np.all(np.isfinite(lv)):
+        raise ConfigError(f"setpoints: must be finite, got {levels}")
+    return lv[(np.arange(samples) // period) % lv.size]
+
+
+@dataclass
+class Experiment:
+    """A fully built closed-loop experiment, ready to :meth:`run`."""
+
+    name: str
+    plant: Any
+    controller: NLGPC | GPC
+    estimator: RLSEstimator | None
+    theta: np.ndarray | None
+    w: np.ndarray
+    bounds: tuple[float, float]
+    scaling: Scaling
+    u_init: float
+    y_init: float | None
+    true_theta: np.ndarray | None
+    seed: int
+    labels: dict[str, Any]
+
+    def run(self) -> Result:
+        """Simulate; the same experiment gives the same numbers bit for bit."""
+        return run_closed_loop(
+            self.plant,
+            self.controller,
+            self.w,
+            rng=np.random.default_rng(self.seed),
+            bounds=self.bounds,
+            estimator=self.estimator,
+            theta=self.theta,
+            scaling=self.scaling,
+            u_init=self.u_init,
+            y_init=self.y_init,
+            true_theta=self.true_theta,
+        )
+
+
+def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float, float | None]:
+    kind = pc.kind
+    with key("plant"):
+        check_choice("kind", kind, ("hammerstein", "cstr"))
+    if kind == "hammerstein":
+        with key("plant"):
+            B = [list(b) for b in pc.B]
+            if len(B) < 1:
+                raise ValueError("B: needs one polynomial per input power (at least one), got []")
+            plant = HammersteinPlant(
+                list(pc.A),
+                B,
+                None if pc.B_bl is None else list(pc.B_bl),
+                lag=pc.bilinear_lag,
+                d=pc.d,
+                noise_var=pc.noise_var,
+                envelope=list(pc.envelope),
+                samples=samples + 1,
+            )
+            _check_gain_sign(pc.gain_sign)
+        return plant, Scaling(), 0.0, None
+    with key("plant"):
+        check_choice("scaling", pc.scaling, ("deviation", "raw"))
+        params = CSTRParams(Ti=pc.Ti)
+        To0 = w0 if pc.To0 is None else pc.To0
+        plant = CSTRPlant(
+            params,
+            Ts_min=pc.Ts_min,
+            n_sub=pc.n_sub,
+            To0=To0,
+            noise_std=pc.noise_std,
+            envelope=tuple(pc.envelope),
+        )
+        _check_gain_sign(pc.gain_sign)
+        scaling = (
+            Scaling(pc.y_offset, pc.y_scale, pc.u_offset, pc.u_scale)
+            if pc.scaling == "deviation"
+            else Scaling()
+        )
+    return plant, scaling, float(steady_state_feed(To0, params)), float(To0)
+
+
+def _check_gain_sign(v: float) -> None:
+    if v not in (1.0, -1.0):
+        raise ValueError(f"gain_sign: must be 1 or -1, got {v}")
+
+
+def _structure(cfg: DictConfig, plant: Any, rng_seed: int) -> ModelStructure:
+    """The controller's model structure: the plant's unless overridden (SPEC §10)."""
+    cc, ov = cfg.controller, cfg.controller.model
+    base: ModelStructure | None = getattr(plant, "structure", None)
+    with key("controller"):
+        check_choice("orders", cc.orders, ("plant", "selected"))
+    if cc.kind == "gpc" and cc.orders == "selected":
+        if base is None:
+            raise ConfigError("controller.orders: 'selected' needs a difference-equation plant")
+        from nlgpc.identification import select_orders
+
+        (nA, nB), _ = select_orders(plant, np.random.default_rng([rng_seed, ORDER_SELECTION_STREAM]))
+        return ModelStructure(nA=nA, nB=(nB,), d=base.d)
+    if base is None and (ov.nA is None or ov.nB is None):
+        raise ConfigError(
+            "controller.model.nA: the CSTR has no difference-equation structure; "
+            "set controller.model.nA and controller.model.nB"
+        )
+    nA = ov.nA if ov.nA is not None else base.nA  # type: ignore[union-attr]
+    nB = list(ov.nB) if ov.nB is not None else list(base.nB)  # type: ignore[union-attr]
+    plant_bl = base is not None and base.nBbl is not None
+    bilinear = ov.bilinear if ov.bilinear is not None else plant_bl
+    if cc.kind == "gpc":
+        if ov.nB is None:
+            nB = nB[:1]  # GPC's linear model takes the plant's linear part
+        bilinear = False if ov.bilinear is None else bilinear
+    nBbl = None
+    if bilinear:
+        nBbl = ov.nBbl if ov.nBbl is not None else (base.nBbl if plant_bl else 0)  # type: ignore[union-attr]
+    lag = ov.lag if ov.lag is not None else (base.lag if base is not None else 0)
+    d = ov.d if ov.d is not None else (base.d if base is not None else 0)
+    with key("controller.model"):
+        return ModelStructure(nA=nA, nB=tuple(nB), nBbl=nBbl, lag=lag, d=d)
+
+
+def build(cfg: DictConfig) -> Experiment:
+    """Build (and so validate) every object of one experiment from its config."""
+    with key(""):
+        check_int("samples", cfg.samples, minimum=1)
+    pc = cfg.plant
+    levels = list(cfg.setpoints) if cfg.setpoints is not None else list(pc.setpoints)
+    w = setpoint_schedule(levels, cfg.period, cfg.samples)
+    plant, scaling, u_init, y_init = _plant(pc, cfg.samples, float(w[0]))
+    with key("plant"):
+        bounds = check_bounds("u_bounds", list(pc.u_bounds))
+    lo, hi = bounds
+    cc, ec = cfg.controller, cfg.estimator
+    with key("controller"):
+        check_choice("kind", cc.kind, ("nlgpc", "gpc"))
+    with key("estimator"):
+        check_choice("kind", ec.kind, ("rls", "fixed"))
+        check_choice("regressors", ec.regressors, ("positional", "incremental"))
+        check_choice("b_sign", ec.b_sign, ("gain", "positive"))
+    s = _structure(cfg, plant, cfg.seed)
+    b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
+    with key("controller"):
+        tuning = Tuning(
+            N1=cc.N1, N2=cc.N2, Nu=cc.Nu, lam=cc.lam, P=tuple(cc.P), T=tuple(cc.T),
+            preview=cc.preview,
+        )
+        tuning.check_delay(s.d)
+        if cc.kind == "nlgpc":
+            inverter = Inverter(
+                (b_lo, b_hi),
+                gain_sign=pc.gain_sign,
+                rule=cc.root_rule,
+                newton_tol=cc.newton_tol,
+                newton_maxiter=cc.newton_maxiter,
+            )
+            controller: NLGPC | GPC = NLGPC(
+                s, tuning, inverter, predictor=cc.predictor, future_x=cc.future_x,
+                memory=cc.memory,
+            )
+        else:
+            try:
+                controller = GPC(s, tuning, (b_lo, b_hi), memory=cc.memory)
+            except ValueError as exc:
+                raise ConfigError(f"controller.model: {exc}".replace("structure: ", "")) from None
+    base = getattr(plant, "structure", None)
+    true_theta = plant.theta if base is not None and base == s else None
+    estimator, theta = None, None
+    if ec.kind == "fixed":
+        if true_theta is None:
+            raise ConfigError(
+                "estimator.kind: 'fixed' uses the plant's true parameters, so the controller's "
+                "model structure must equal the plant's (a difference-equation plant)"
+            )
+        theta = true_theta
+    else:
+        sign = pc.gain_sign if ec.b_sign == "gain" else 1.0
+        with key("estimator"):
+            theta0 = s.initial_theta(b_lead=ec.theta0_b * sign, small=ec.theta0_small)
+            estimator = RLSEstimator(
+                theta0,
+                P0=ec.P0,
+                forgetting=ec.forgetting,
+                dead_zone=ec.dead_zone,
+                incremental=ec.regressors == "incremental",
+            )
+    labels = {
+        "name": cfg.name,
+        "plant": pc.name,
+        "controller": cc.kind,
+        "estimator": ec.kind,
+        "seed": int(cfg.seed),
+    }
+    return Experiment(
+        name=cfg.name,
+        plant=plant,
+        controller=controller,
+        estimator=estimator,
+        theta=theta,
+        w=w,
+        bounds=bounds,
+        scaling=scaling,
+        u_init=u_init,
+        y_init=y_init,
+        true_theta=true_theta,
+        seed=int(cfg.seed),
+        labels=labels,
+    )
+
+
+def run_config(cfg: DictConfig) -> tuple[Result, dict[str, Any]]:
+    """Build, run and measure one experiment: ``(result, metrics row)``."""
+    exp = build(cfg)
+    result = exp.run()
+    d = exp.controller.structure.d
+    row: dict[str, Any] = dict(exp.labels)
+    row.update(compute_metrics(result, d=d, preview=bool(cfg.controller.preview)))
+    row["reason"] = result.reason
+    return result, row
+
+
+def to_container(cfg: DictConfig) -> dict[str, Any]:
+    """The resolved config as plain Python data."""
+    return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]

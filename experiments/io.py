@@ -1,0 +1,41 @@
+"""Writing results: whole files or nothing (write to a temporary file, then rename)."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "results"
+FIGURES = ROOT / "figures"
+CONFIGS = ROOT / "configs"
+
+FLOAT_FORMAT = "%.10g"  # CSV precision: enough for the regression check, stable in diffs
+
+
+def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
+    """Call ``write(tmp)`` on a temporary file beside ``path``, then rename it onto ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_csv(df: pd.DataFrame, path: Path) -> None:
+    """Write ``df`` as CSV atomically, with a fixed float format."""
+    atomic_write(path, lambda p: df.to_csv(p, index=False, float_format=FLOAT_FORMAT))
+
+
+def write_text(text: str, path: Path) -> None:
+    """Write a text file atomically."""
+    atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))

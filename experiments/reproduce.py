@@ -1,0 +1,86 @@
+"""Reproduce the paper: the nine experiments, the GPC order selection, the claims, the figures.
+
+    python -m experiments.reproduce [--no-figures] [--no-claims]
+
+Writes ``results/metrics.csv`` (one row per experiment), ``results/trajectories/
+<name>.csv``, ``results/gpc_order_selection.csv``, ``results/claims.csv`` (and the
+sweeps behind it) and ``figures/fig*.png|pdf``. Every file is written whole or
+not at all.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+from experiments.build import build, run_config
+from experiments.compose import compose_config
+from experiments.io import RESULTS, write_csv
+from experiments.paper import EXPERIMENTS
+
+ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")
+
+
+def run_paper(overrides: Sequence[str] = ()) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
+    """The nine paper experiments: metrics (one row each) and trajectories by name."""
+    rows, trajectories = [], {}
+    for name in EXPERIMENTS:
+        cfg = compose_config([f"experiment={name}", *overrides])
+        result, row = run_config(cfg)
+        rows.append(row)
+        trajectories[name] = result.to_frame()
+    return pd.DataFrame(rows), trajectories
+
+
+def order_selection_table(seed: int = 0) -> pd.DataFrame:
+    """SPEC §8 / A15: the "best-fitting CARMA" order table for each paper model."""
+    from nlgpc.identification import select_orders
+
+    from experiments.build import ORDER_SELECTION_STREAM
+
+    tables = []
+    for plant_name in ORDER_SELECTION_PLANTS:
+        exp = build(compose_config([f"plant={plant_name}", f"seed={seed}"]))
+        _, table = select_orders(exp.plant, np.random.default_rng([seed, ORDER_SELECTION_STREAM]))
+        table.insert(0, "plant", plant_name)
+        tables.append(table)
+    return pd.concat(tables, ignore_index=True)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--no-figures", action="store_true", help="skip the figures")
+    parser.add_argument("--no-claims", action="store_true", help="skip the claim verdicts")
+    args = parser.parse_args(argv)
+    t0 = time.perf_counter()
+    metrics, trajectories = run_paper()
+    write_csv(metrics, RESULTS / "metrics.csv")
+    for name, df in trajectories.items():
+        write_csv(df, RESULTS / "trajectories" / f"{name}.csv")
+    print(f"nine paper runs: {time.perf_counter() - t0:.2f} s -> results/metrics.csv")
+    t1 = time.perf_counter()
+    write_csv(order_selection_table(), RESULTS / "gpc_order_selection.csv")
+    print(f"GPC order selection: {time.perf_counter() - t1:.2f} s -> results/gpc_order_selection.csv")
+    if not args.no_claims:
+        from experiments.claims import evaluate_claims
+
+        t1 = time.perf_counter()
+        claims = evaluate_claims()
+        write_csv(claims, RESULTS / "claims.csv")
+        print(f"claims C1-C7: {time.perf_counter() - t1:.2f} s -> results/claims.csv")
+        print(claims[["claim", "verdict"]].to_string(index=False))
+    if not args.no_figures:
+        from experiments.figures import draw_all
+
+        t1 = time.perf_counter()
+        paths = draw_all()
+        print(f"figures: {time.perf_counter() - t1:.2f} s -> {len(paths)} files in figures/")
+    print(f"total: {time.perf_counter() - t0:.2f} s")
+
+
+if __name__ == "__main__":
+    main()

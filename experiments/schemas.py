@@ -1,0 +1,128 @@
+"""Structured-config schemas: every key of `configs/` is typed here (Hydra ConfigStore).
+
+Each YAML file of a group extends the schema registered for that group
+(``defaults: [hammerstein_schema, _self_]``), so an unknown key or a value of
+the wrong type fails at composition, before anything is simulated. Each switch
+that settles an ambiguity of the paper names its ledger id (SPEC §12).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+
+@dataclass
+class HammersteinConfig:
+    """A difference-equation plant (SPEC §2.1): ``A y = Σ B_j u^j(t−d−1) + B_bl[u·y] + ξ``."""
+
+    kind: str = "hammerstein"
+    name: str = "custom"
+    A: list[float] = MISSING  # monic denominator [1, a1, ...]
+    B: list[list[float]] = MISSING  # one polynomial per input power u, u², u³, ...
+    B_bl: list[float] | None = None  # bilinear polynomial on u(t−d−1)·y(t−1−ℓ), or null
+    bilinear_lag: int = 0  # A5: ℓ = 0 pairs u(t−1) with y(t−1) (eq. 1); 1 pairs it with y(t−2)
+    d: int = 0  # dead time beyond the sample-and-hold delay
+    noise_var: float = 1e-3  # A1: variance of the equation noise ξ (paper: 1e-3 and 1e-4)
+    u_bounds: list[float] = field(default_factory=lambda: [-100.0, 100.0])  # input bounds
+    envelope: list[float] = field(default_factory=lambda: [-100.0, 100.0])  # |y| > 100: unstable
+    gain_sign: float = 1.0  # sign of the process gain, known a priori (A14)
+    setpoints: list[float] = field(default_factory=lambda: [1.0, 0.0])  # A2: levels 1 ↔ 0
+
+
+@dataclass
+class CSTRConfig:
+    """The adiabatic CSTR of SPEC §2.2 (y = To in K, u = Fi in kg/h)."""
+
+    kind: str = "cstr"
+    name: str = "cstr"
+    Ti: float = 456.0  # feed temperature (unmeasured load), K
+    Ts_min: float = 1.0  # A11: sampling interval, min (paper: not given)
+    n_sub: int = 20  # RK4 sub-steps per sample (ZOH input); 20 keeps the RK4 error < 1e-4 K
+    To0: float | None = None  # A13: initial temperature, K; null = steady state at the first setpoint
+    noise_std: float = 0.0  # A18: measurement noise std, K (paper: none mentioned)
+    u_bounds: list[float] = field(default_factory=lambda: [10000.0, 50000.0])  # Fi bounds, kg/h
+    envelope: list[float] = field(default_factory=lambda: [300.0, 600.0])  # To outside: runaway
+    gain_sign: float = -1.0  # dTo/dFi < 0
+    setpoints: list[float] = field(default_factory=lambda: [473.0, 463.0])  # K
+    scaling: str = "deviation"  # A12: deviation (y = To − 473, u = (Fi − 1e4)/1e4) or raw
+    y_offset: float = 473.0  # deviation variables of SPEC §10, K
+    y_scale: float = 1.0  # K per controller unit
+    u_offset: float = 10000.0  # kg/h
+    u_scale: float = 10000.0  # kg/h per controller unit
+
+
+@dataclass
+class ModelOverride:
+    """The controller's model structure; null entries follow the plant's (SPEC §10)."""
+
+    nA: int | None = None  # number of a coefficients
+    nB: list[int] | None = None  # degree of each B_j (one entry per input power)
+    nBbl: int | None = None  # bilinear degree (ignored unless bilinear is true)
+    bilinear: bool | None = None  # null: bilinear if the plant is
+    lag: int | None = None  # bilinear lag ℓ (A5)
+    d: int | None = None  # dead time
+
+
+@dataclass
+class ControllerConfig:
+    """NLGPC (SPEC §5–§7) or GPC (SPEC §8) with the tuning of Table 1."""
+
+    kind: str = MISSING  # nlgpc | gpc
+    N1: int = 2  # A16: Table 1's N1 = 2 (the text says N1 = d + 1 = 1)
+    N2: int = 3
+    Nu: int = 1
+    lam: float = 1e-4  # weight on x (NLGPC) or on Δu (GPC)
+    P: list[float] = field(default_factory=lambda: [1.0])  # monic output filter of the cost
+    T: list[float] = field(default_factory=lambda: [1.0])  # monic observer polynomial (C = T)
+    preview: bool = True  # A17: the future setpoint is known over the horizon
+    predictor: str = "finite_memory"  # A6: finite_memory or parallel (eq. 23); NLGPC only
+    future_x: str = "held"  # A4: x beyond the control horizon held or zero; NLGPC only
+    root_rule: str = "gain_sign"  # A14: gain_sign (§7), nearest or newton; NLGPC only
+    newton_tol: float = 1e-10
+    newton_maxiter: int = 50
+    memory: int = 100  # window of the 1/T filters when T ≠ 1, samples
+    orders: str = "plant"  # A15, GPC: plant (the plant's linear orders) or selected (§8 procedure)
+    model: ModelOverride = field(default_factory=ModelOverride)
+
+
+@dataclass
+class EstimatorConfig:
+    """UD-RLS (SPEC §4) or the plant's true parameters (``fixed``)."""
+
+    kind: str = "rls"  # rls | fixed (known parameters, no estimation)
+    P0: float = 1e4  # initial covariance P0·I
+    forgetting: float = 1.0  # A9: forgetting factor, paper "0.98 to unity"
+    dead_zone: float = 1e-3  # A8: skip the update when |Δu| < this (controller units); 0 = off
+    regressors: str = "positional"  # A7: positional or incremental (Δ-differenced)
+    theta0_b: float = 1.0  # A10: initial b_0j (times the process gain sign)
+    theta0_small: float = 1e-3  # A10: every other initial estimate
+    b_sign: str = "gain"  # A10: gain (initial b carry the gain sign) or positive (paper literal)
+
+
+@dataclass
+class Config:
+    """One closed-loop experiment."""
+
+    plant: Any = MISSING
+    controller: ControllerConfig = MISSING
+    estimator: EstimatorConfig = MISSING
+    experiment: Any = None
+    name: str = "run"  # experiment name (fig1 … fig8 for the paper's)
+    seed: int = 0  # seed of the numpy Generator behind all noise
+    samples: int = 200
+    period: int = 50  # A2: setpoint switch period, samples
+    setpoints: list[float] | None = None  # null: the plant's setpoints (plant.setpoints)
+
+
+def register() -> None:
+    """Register the schemas in Hydra's ConfigStore (idempotent)."""
+    cs = ConfigStore.instance()
+    cs.store(name="base_config", node=Config)
+    cs.store(group="plant", name="hammerstein_schema", node=HammersteinConfig)
+    cs.store(group="plant", name="cstr_schema", node=CSTRConfig)
+    cs.store(group="controller", name="controller_schema", node=ControllerConfig)
+    cs.store(group="estimator", name="estimator_schema", node=EstimatorConfig)
