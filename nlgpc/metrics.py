@@ -21,7 +21,9 @@ SETTLE_BAND = 0.05  # settling band, fraction of the step
 
 
 def segments(w: Array) -> list[tuple[int, int]]:
-    """``(start, end)`` of each constant-setpoint segment (end exclusive)."""
+    """``(start, end)`` of each constant-setpoint segment (end exclusive); none for empty ``w``."""
+    if w.size == 0:  # a run stopped at t = 0 has no samples, hence no segment
+        return []
     change = np.flatnonzero(np.diff(w) != 0) + 1
     edges = [0, *change.tolist(), w.size]
     return list(itertools.pairwise(edges))

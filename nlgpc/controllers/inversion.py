@@ -103,13 +103,21 @@ class Inverter:
             real = r.real[(np.abs(r.imag) <= 1e-12 * (1 + np.abs(r.real))) & (r.real > lo)]
             cuts += [v for v in real if v < hi]
         cuts = sorted(cuts)
-        best: tuple[float, float] | None = None
-        best_dist = np.inf
+        pieces: list[tuple[float, float]] = []
         for a, b in itertools.pairwise(cuts):
             if b <= a:
                 continue
             if self.sign * npoly.polyval(0.5 * (a + b), dc) <= 0:
                 continue
+            if pieces and pieces[-1][1] == a:
+                # dφ/du vanishes at a without changing sign (e.g. an inflection of a
+                # cubic): φ stays monotone across it, so the two pieces are one interval
+                pieces[-1] = (pieces[-1][0], b)
+            else:
+                pieces.append((a, b))
+        best: tuple[float, float] | None = None
+        best_dist = np.inf
+        for a, b in pieces:
             dist = 0.0 if a <= u_prev <= b else min(abs(u_prev - a), abs(u_prev - b))
             if dist < best_dist:
                 best, best_dist = (a, b), dist
@@ -162,7 +170,8 @@ class Inverter:
         real = r.real[np.abs(r.imag) <= 1e-9 * (1 + np.abs(r.real))]
         inside = real[(real >= a - tol) & (real <= b + tol)]
         if inside.size:
-            return float(min(max(inside[np.argmin(np.abs(inside - 0.5 * (a + b)))], a), b))
+            u = float(min(max(inside[np.argmin(np.abs(inside - 0.5 * (a + b)))], a), b))
+            return _polish(p, u, a, b)
         # round-off hid the root: bisection on the monotone interval
         fa = npoly.polyval(a, p)
         lo, hi = a, b
@@ -190,7 +199,7 @@ class Inverter:
         right = self.sign * npoly.polyval(real, dc) > 0
         # closest to u(t−1); ties (to 1e-12) go to the right-sign branch
         key = np.abs(real - u_prev) - 1e-12 * right
-        return float(real[np.argmin(key)])
+        return _polish(p, float(real[np.argmin(key)]), self.lo, self.hi)
 
     def _newton(self, c: Array, x: float, u_prev: float) -> float | None:
         """Eq. 55–57: u ← u − φ(u)/φ'(u) from u(t−1); None if it fails or is inadmissible."""
@@ -223,3 +232,28 @@ class Inverter:
                     cand += [v.real for v in r if abs(v.imag) < 1e-9 and self.lo < v.real < self.hi]
         vals = [abs(npoly.polyval(v, c) - x) for v in cand]
         return float(cand[int(np.argmin(vals))])
+
+
+def _polish(p: Array, u: float, a: float, b: float, steps: int = 8) -> float:
+    """Refine a root ``u`` of ``p`` by Newton steps kept in ``[a, b]``, each accepted only
+    when it reduces ``|p(u)|``.
+
+    The eigenvalue roots of ``polyroots`` lose accuracy when the leading coefficient
+    is tiny (a nearly linear model, e.g. an estimated b_02 near zero): the small root
+    then carries an absolute error of about eps·|c1/c_n|, which a few Newton steps
+    remove.
+    """
+    dp = npoly.polyder(p)
+    fu = abs(float(npoly.polyval(u, p)))
+    for _ in range(steps):
+        if fu == 0.0:
+            break
+        du = float(npoly.polyval(u, dp))
+        if du == 0.0 or not np.isfinite(du):
+            break
+        v = min(max(u - float(npoly.polyval(u, p)) / du, a), b)
+        fv = abs(float(npoly.polyval(v, p)))
+        if not fv < fu:
+            break
+        u, fu = v, fv
+    return u

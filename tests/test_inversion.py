@@ -1,0 +1,242 @@
+"""Tests of the x → u step (SPEC §7, eq. 53–57, ambiguity A14): nlgpc.controllers.inversion."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.polynomial import polynomial as npoly
+
+from nlgpc import NLGPC, HammersteinPlant, Inverter, Tuning, run_closed_loop
+
+BOUNDS = (-100.0, 100.0)
+
+# Model 2 (Table 1) at steady state: B1(1) u + B2(1) u² = A(1) y.
+A1 = 1.0 + 0.0220 - 0.7991  # 0.2229
+B1_1 = 0.0290 + 0.0269  # 0.0559
+B2_1 = 0.0210 + 0.0030  # 0.0240
+C_MODEL2 = np.array([0.0, B1_1, B2_1])
+VERTEX = -B1_1 / (2 * B2_1)  # -1.1646: dx/du changes sign here
+ROOT_RIGHT = (-B1_1 + np.sqrt(B1_1**2 + 4 * B2_1 * A1)) / (2 * B2_1)  # ≈ 2.098
+ROOT_WRONG = (-B1_1 - np.sqrt(B1_1**2 + 4 * B2_1 * A1)) / (2 * B2_1)  # ≈ -4.427
+
+
+def test_model2_roots_are_the_papers() -> None:
+    # SPEC §7: for model 2, y = 1 is reached at u ≈ 2.1 and at u ≈ −4.4.
+    assert pytest.approx(2.1, abs=0.01) == ROOT_RIGHT
+    assert pytest.approx(-4.43, abs=0.01) == ROOT_WRONG
+
+
+# --- the default gain-sign rule ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("u_prev", [-50.0, -3.0, 0.0, 1.0, 60.0])
+def test_gain_sign_picks_the_right_root_for_model2(u_prev: float) -> None:
+    inv = Inverter(BOUNDS)
+    res = inv.solve(C_MODEL2, A1, u_prev)
+    assert res.u == pytest.approx(ROOT_RIGHT, abs=1e-10)
+    assert res.fallback == "" and not res.clipped
+    assert res.x == pytest.approx(A1, abs=1e-12)
+
+
+def test_negative_gain_sign_takes_the_mirror_branch() -> None:
+    inv = Inverter(BOUNDS, gain_sign=-1)
+    assert inv.admissible_interval(C_MODEL2, 0.0) == pytest.approx((-100.0, VERTEX))
+    res = inv.solve(C_MODEL2, A1, 0.0)
+    assert res.u == pytest.approx(ROOT_WRONG, abs=1e-10)
+    assert res.u < VERTEX
+
+
+@pytest.mark.parametrize("u_prev", [-80.0, VERTEX - 1, VERTEX + 1, 80.0])
+def test_admissible_interval_of_a_quadratic(u_prev: float) -> None:
+    # positive gain: u > −b1/(2 b2), whichever side u(t−1) is on
+    a, b = Inverter(BOUNDS).admissible_interval(C_MODEL2, u_prev)
+    assert a == pytest.approx(VERTEX, abs=1e-12)
+    assert b == 100.0
+
+
+def test_x_below_the_minimum_is_clipped_to_the_branch_edge() -> None:
+    inv = Inverter(BOUNDS)
+    x_min = npoly.polyval(VERTEX, C_MODEL2)  # smallest x the model can produce
+    res = inv.solve(C_MODEL2, x_min - 0.5, 2.0)
+    assert res.clipped
+    assert res.u == pytest.approx(VERTEX, abs=1e-12)
+    assert res.x == pytest.approx(x_min, abs=1e-12)
+    # just above the minimum: no clip, a root on the admissible branch
+    res = inv.solve(C_MODEL2, x_min + 1e-3, 2.0)
+    assert not res.clipped and res.u > VERTEX
+
+
+def test_target_beyond_the_bound_gives_the_bound() -> None:
+    inv = Inverter((-2.0, 3.0))
+    x_max = npoly.polyval(3.0, C_MODEL2)
+    res = inv.solve(C_MODEL2, x_max + 10.0, 0.0)
+    assert res.clipped and res.u == 3.0
+    assert res.x == pytest.approx(x_max, abs=1e-14)
+    lin = Inverter((-1.0, 1.0)).solve(np.array([0.0, 2.0]), 5.0, 0.0)
+    assert lin.clipped and lin.u == 1.0 and lin.x == 2.0
+    lin = Inverter((-1.0, 1.0)).solve(np.array([0.0, 2.0]), -5.0, 0.0)
+    assert lin.clipped and lin.u == -1.0 and lin.x == -2.0
+
+
+def test_cubic_with_two_monotone_intervals() -> None:
+    # x = u³ − 3u: increasing on [−3, −1] and [1, 3], decreasing between.
+    c = np.array([0.0, -3.0, 0.0, 1.0])
+    inv = Inverter((-3.0, 3.0))
+    assert inv.admissible_interval(c, -2.0) == pytest.approx((-3.0, -1.0))
+    assert inv.admissible_interval(c, 2.5) == pytest.approx((1.0, 3.0))
+    assert inv.admissible_interval(c, 0.4) == pytest.approx((1.0, 3.0))  # nearest
+    assert inv.admissible_interval(c, -0.4) == pytest.approx((-3.0, -1.0))
+    # x = 0: the roots are −√3, 0, √3; the interval holding u(t−1) decides
+    assert inv.solve(c, 0.0, -2.0).u == pytest.approx(-np.sqrt(3.0), abs=1e-10)
+    assert inv.solve(c, 0.0, 2.5).u == pytest.approx(np.sqrt(3.0), abs=1e-10)
+    assert inv.solve(c, 0.0, 0.4).u == pytest.approx(np.sqrt(3.0), abs=1e-10)
+    # on [−3, −1] x reaches at most 2: a larger target clips at the local maximum u = −1
+    res = inv.solve(c, 2.5, -2.0)
+    assert res.clipped and res.u == pytest.approx(-1.0, abs=1e-12)
+
+
+def test_monotone_cubic_with_an_inflection_is_one_interval() -> None:
+    # x = (u − 1)³: dx/du = 3(u − 1)² ≥ 0 vanishes at u = 1 without changing sign, so the
+    # whole bound interval is monotone and any target in its image is reached (no clip).
+    c = npoly.polypow([-1.0, 1.0], 3)
+    inv = Inverter((-3.0, 3.0))
+    assert inv.admissible_interval(c, 0.0) == pytest.approx((-3.0, 3.0))
+    res = inv.solve(c, 1.0, 0.0)  # root u = 2, on the other side of the inflection
+    assert not res.clipped
+    assert res.u == pytest.approx(2.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("rule", ["gain_sign", "nearest"])
+@pytest.mark.parametrize("c2", [1e-6, 1e-9, 1e-12, 1e-15])
+def test_nearly_linear_quadratic_is_solved_accurately(rule: str, c2: float) -> None:
+    # A tiny b_02 (an estimate passing near zero): the companion-matrix root of the
+    # small branch is off by ~eps·c1/c2 unless refined; the applied u must reach x.
+    c = np.array([0.3, 1.0, c2])
+    res = Inverter(BOUNDS, rule=rule).solve(c, 0.8, 0.0)
+    assert res.fallback == "" and not res.clipped
+    assert abs(res.x - 0.8) <= 1e-13
+    assert res.u == pytest.approx(0.5, abs=1e-6)
+
+
+def test_no_admissible_branch_uses_the_closest_x() -> None:
+    # the model's gain is negative everywhere but the process gain is known positive
+    inv = Inverter((-1.0, 1.0))
+    c = np.array([0.0, -1.0])
+    assert inv.admissible_interval(c, 0.0) is None
+    res = inv.solve(c, 0.5, 0.0)
+    assert res.fallback == "no_branch"
+    assert res.u == pytest.approx(-0.5, abs=1e-12)
+    res = inv.solve(c, 5.0, 0.0)  # x = −u is at most 1
+    assert res.fallback == "no_branch" and res.u == -1.0 and res.x == 1.0
+
+
+def test_linear_inversion_is_exact() -> None:
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        c0, c1 = rng.normal(), rng.uniform(0.01, 3.0)
+        sign = rng.choice([-1.0, 1.0])
+        u_true = rng.uniform(-90, 90)
+        c = np.array([c0, sign * c1])
+        x = c0 + sign * c1 * u_true
+        res = Inverter(BOUNDS, gain_sign=sign).solve(c, x, rng.uniform(-90, 90))
+        assert abs(res.u - u_true) <= 1e-12 * (1 + abs(u_true)) / c1
+        assert not res.clipped and res.fallback == ""
+
+
+# --- the nearest rule -----------------------------------------------------------------------
+
+
+def test_nearest_takes_the_root_closest_to_u_prev() -> None:
+    inv = Inverter(BOUNDS, rule="nearest")
+    assert inv.solve(C_MODEL2, A1, 0.0).u == pytest.approx(ROOT_RIGHT, abs=1e-10)
+    res = inv.solve(C_MODEL2, A1, -3.0)  # closer to the wrong-branch root: nearest takes it
+    assert res.u == pytest.approx(ROOT_WRONG, abs=1e-10) and res.fallback == ""
+
+
+@pytest.mark.parametrize(("sign", "expect"), [(1.0, ROOT_RIGHT), (-1.0, ROOT_WRONG)])
+def test_nearest_tie_goes_to_the_right_sign_branch(sign: float, expect: float) -> None:
+    inv = Inverter(BOUNDS, rule="nearest", gain_sign=sign)
+    mid = 0.5 * (ROOT_RIGHT + ROOT_WRONG)  # equidistant from both roots
+    assert inv.solve(C_MODEL2, A1, mid).u == pytest.approx(expect, abs=1e-10)
+
+
+def test_nearest_without_a_real_root_falls_back() -> None:
+    inv = Inverter(BOUNDS, rule="nearest")
+    c = np.array([1.0, 0.0, 1.0])  # x = 1 + u² ≥ 1
+    res = inv.solve(c, 0.0, 0.5)
+    assert res.fallback == "no_root"
+    assert res.clipped and res.u == pytest.approx(0.0, abs=1e-12)  # the default rule's edge
+    # real roots that lie outside the bounds count as none
+    res = Inverter((-1.0, 1.0), rule="nearest").solve(c, 10.0, 0.5)  # roots ±3
+    assert res.fallback == "no_root" and res.u == 1.0
+
+
+# --- the Newton rule ------------------------------------------------------------------------
+
+
+def test_newton_converges_to_the_admissible_root() -> None:
+    inv = Inverter(BOUNDS, rule="newton")
+    res = inv.solve(C_MODEL2, A1, 1.0)
+    assert res.fallback == ""
+    assert res.u == pytest.approx(ROOT_RIGHT, abs=1e-9)
+
+
+def test_newton_on_the_wrong_root_falls_back() -> None:
+    inv = Inverter(BOUNDS, rule="newton")
+    res = inv.solve(C_MODEL2, A1, -6.0)  # converges to ≈ −4.43, the wrong-sign root
+    assert res.fallback == "newton"
+    assert res.u == pytest.approx(ROOT_RIGHT, abs=1e-10)
+
+
+def test_newton_that_diverges_falls_back() -> None:
+    c = np.array([1.0, 0.0, 1.0])  # x = 1 + u²: no root for x = 0; Newton wanders
+    inv = Inverter(BOUNDS, rule="newton", newton_maxiter=30)
+    res = inv.solve(c, 0.0, 0.7)
+    assert res.fallback == "newton"
+    res = inv.solve(c, 0.0, 0.0)  # zero derivative at the start
+    assert res.fallback == "newton"
+
+
+# --- the realised x ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("rule", ["gain_sign", "nearest", "newton"])
+def test_realised_x_is_the_polynomial_at_the_applied_u(rule: str) -> None:
+    rng = np.random.default_rng(5)
+    for _ in range(100):
+        n = int(rng.integers(1, 4))
+        c = rng.normal(size=n + 1)
+        inv = Inverter((-5.0, 5.0), rule=rule, gain_sign=rng.choice([-1.0, 1.0]))
+        res = inv.solve(c, float(rng.normal(scale=3.0)), float(rng.uniform(-5, 5)))
+        assert -5.0 <= res.u <= 5.0
+        assert res.x == npoly.polyval(res.u, c)
+
+
+# --- inside the controller -----------------------------------------------------------------
+
+
+def test_unreachable_setpoint_is_clipped_and_counted() -> None:
+    # model 2 cannot go below y ≈ −0.146 at steady state (u at the vertex)
+    plant = HammersteinPlant.paper("model2", noise_var=0.0)
+    ctl = NLGPC(plant.structure, Tuning(), Inverter(BOUNDS))
+    w = np.full(60, -1.0)
+    res = run_closed_loop(
+        plant, ctl, w, rng=np.random.default_rng(0), bounds=BOUNDS, theta=plant.theta
+    )
+    assert not res.unstable
+    assert res.counters["x_clips"] >= 50
+    # clipped, u sits at the vertex of the x(u) polynomial of eq. 54, c1 u + c2 u² + r(t),
+    # with c1 = b_01, c2 = b_02: the smallest x reachable at this sample
+    u_edge = -0.0290 / (2 * 0.0210)
+    assert np.abs(res.u[10:] - u_edge).max() <= 1e-12
+    y_edge = (B1_1 * u_edge + B2_1 * u_edge**2) / A1  # the plant settles there
+    assert res.y[-1] == pytest.approx(y_edge, abs=1e-3)
+    # the recorded x is the realised x, not the unconstrained optimum
+    _, Bs, _ = plant.structure.split(plant.theta)
+    u_hist = np.r_[0.0, res.u]
+    for t in range(1, 60):
+        x_t = sum(
+            float(Bj @ (u_hist[t + 1 - Bj.size + 1 : t + 2][::-1] ** j))
+            for j, Bj in enumerate(Bs, start=1)
+        )
+        assert res.x[t] == pytest.approx(x_t, abs=1e-12)

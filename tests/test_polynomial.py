@@ -1,0 +1,214 @@
+"""Tests of nlgpc.polynomial: the Diophantine identities multiplied back (SPEC §5, §8).
+
+Every identity is checked by multiplying the solution back and comparing with
+the left-hand side, for many random polynomials, together with the degrees
+SPEC §5 states.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.signal import lfilter
+
+from nlgpc.polynomial import (
+    DELTA,
+    diophantine_E_F,
+    diophantine_G_H,
+    divide,
+    gpc_G_Gamma,
+    polymul,
+    series,
+)
+from nlgpc.prediction import CarimaPredictor
+
+HYP = settings(max_examples=150, deadline=None, database=None, derandomize=True)
+
+coef = st.floats(min_value=-1.5, max_value=1.5, allow_nan=False, allow_infinity=False)
+
+
+def monic(max_deg: int) -> st.SearchStrategy[np.ndarray]:
+    """Random monic polynomial of degree 0 … max_deg."""
+    return st.lists(coef, min_size=0, max_size=max_deg).map(lambda c: np.array([1.0, *c]))
+
+
+def poly(max_deg: int) -> st.SearchStrategy[np.ndarray]:
+    """Random polynomial of degree 0 … max_deg."""
+    return st.lists(coef, min_size=1, max_size=max_deg + 1).map(np.array)
+
+
+def padd(*polys: np.ndarray) -> np.ndarray:
+    """Sum of polynomials of different lengths."""
+    out = np.zeros(max(p.size for p in polys))
+    for p in polys:
+        out[: p.size] += p
+    return out
+
+
+def shift(p: np.ndarray, k: int) -> np.ndarray:
+    """q^-k · p."""
+    return np.concatenate([np.zeros(k), p])
+
+
+def assert_poly_equal(a: np.ndarray, b: np.ndarray, scale: float = 1.0) -> None:
+    """a == b as polynomials (trailing zeros ignored), relative to ``scale``."""
+    n = max(a.size, b.size)
+    diff = padd(a, -padd(b, np.zeros(n)))
+    tol = 1e-10 * max(1.0, scale)
+    assert np.abs(diff).max() <= tol, f"largest difference {np.abs(diff).max():.3g} > {tol:.3g}"
+
+
+def _scale(*polys: np.ndarray) -> float:
+    return max(float(np.abs(p).max()) for p in polys if p.size)
+
+
+# --- eq. 13: T = E_i ΔA + q^-i F_i ------------------------------------------------------
+
+
+@HYP
+@given(A=monic(4), T=monic(3), i=st.integers(1, 8))
+def test_diophantine_E_F_multiplies_back(A: np.ndarray, T: np.ndarray, i: int) -> None:
+    E, F = diophantine_E_F(T, A, i)
+    nA, nT = A.size - 1, T.size - 1
+    assert E.size - 1 == i - 1
+    assert F.size - 1 == max(nT - i, nA)
+    D = polymul(DELTA, A)
+    lhs = padd(polymul(E, D), shift(F, i))
+    assert_poly_equal(lhs, T, _scale(E, F, D))
+
+
+@HYP
+@given(A=monic(4), T=monic(3), i=st.integers(1, 8))
+def test_F_at_one_equals_T_at_one(A: np.ndarray, T: np.ndarray, i: int) -> None:
+    # SPEC §5: for D = ΔA, F_i(1) = T(1), so a constant model error is removed.
+    _, F = diophantine_E_F(T, A, i)
+    assert abs(F.sum() - T.sum()) <= 1e-10 * max(1.0, float(np.abs(F).sum()))
+
+
+def test_diophantine_E_F_known_case() -> None:
+    # A = 1 - 0.5 q^-1, T = 1, i = 1: ΔA = 1 - 1.5 q^-1 + 0.5 q^-2, E_1 = 1,
+    # F_1 = 1.5 - 0.5 q^-1 (the one-step predictor y(t+1) = 1.5 y(t) - 0.5 y(t-1)).
+    E, F = diophantine_E_F([1.0], [1.0, -0.5], 1)
+    np.testing.assert_allclose(E, [1.0], atol=1e-15)
+    np.testing.assert_allclose(F, [1.5, -0.5], atol=1e-15)
+
+
+# --- eq. 21: 1 = G'_i A + q^-(i-d) H_i -------------------------------------------------
+
+
+@HYP
+@given(A=monic(4), d=st.integers(0, 3), j=st.integers(1, 8))
+def test_diophantine_G_H_multiplies_back(A: np.ndarray, d: int, j: int) -> None:
+    i = d + j  # i >= d + 1
+    G, H = diophantine_G_H(A, i, d)
+    nA = A.size - 1
+    assert G.size - 1 == i - d - 1
+    assert H.size == max(nA, 1)  # deg H_i = nA - 1 (a single zero when nA = 0)
+    lhs = padd(polymul(G, A), shift(H, i - d))
+    assert_poly_equal(lhs, np.array([1.0]), _scale(G, H, A))
+    # G'_i holds the impulse response of 1/A
+    imp = np.zeros(i - d)
+    imp[0] = 1.0
+    np.testing.assert_allclose(G, lfilter([1.0], A, imp), rtol=1e-12, atol=1e-12)
+
+
+def test_diophantine_G_H_rejects_step_inside_dead_time() -> None:
+    with pytest.raises(ValueError, match=r"^i:"):
+        diophantine_G_H([1.0, -0.5], 2, d=2)
+
+
+# --- Clarke's identity: E_i B = G_i T + q^-k Γ_i ---------------------------------------
+
+
+@HYP
+@given(A=monic(4), T=monic(3), B=poly(3), i=st.integers(1, 8), d=st.integers(0, 3))
+def test_gpc_G_Gamma_multiplies_back(
+    A: np.ndarray, T: np.ndarray, B: np.ndarray, i: int, d: int
+) -> None:
+    E, _ = diophantine_E_F(T, A, i)
+    k = i - d
+    G, Gam = gpc_G_Gamma(E, B, T, k)
+    EB = polymul(E, B)
+    if k <= 0:
+        # every input term is past: no G, Γ_i = q^-(-k) E_i B
+        assert G.size == 0
+        np.testing.assert_array_equal(Gam[:-k], 0.0)
+        np.testing.assert_allclose(Gam[-k:], EB, rtol=0, atol=0)
+        return
+    assert G.size == k
+    lhs = padd(polymul(G, T), shift(Gam, k))
+    assert_poly_equal(lhs, EB, _scale(G, Gam, T, EB))
+    # G_i is the step response of B/A whatever T is (k <= i)
+    step = lfilter(B, A, np.ones(k))
+    np.testing.assert_allclose(G, step, rtol=1e-9, atol=1e-9 * max(1.0, _scale(step)))
+
+
+# --- series and divide ------------------------------------------------------------------
+
+
+@HYP
+@given(num=poly(4), den=monic(4), k=st.integers(1, 12))
+def test_series_is_the_impulse_response(num: np.ndarray, den: np.ndarray, k: int) -> None:
+    imp = np.zeros(k)
+    imp[0] = 1.0
+    ref = lfilter(num, den, imp)
+    got = series(num, den, k)
+    np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-10 * max(1.0, _scale(ref)))
+
+
+@HYP
+@given(A=monic(4), B=poly(3), k=st.integers(1, 12))
+def test_series_of_B_over_delta_A_is_the_step_response(
+    A: np.ndarray, B: np.ndarray, k: int
+) -> None:
+    ref = lfilter(B, A, np.ones(k))
+    got = series(B, polymul(DELTA, A), k)
+    np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-10 * max(1.0, _scale(ref)))
+
+
+@HYP
+@given(num=poly(6), den=monic(4), k=st.integers(0, 8))
+def test_divide_round_trips(num: np.ndarray, den: np.ndarray, k: int) -> None:
+    Q, R = divide(num, den, k)
+    assert Q.size == k
+    assert R.size == max(num.size - k, den.size - 1, 1)
+    lhs = padd(polymul(Q, den) if k else np.zeros(1), shift(R, k))
+    assert_poly_equal(lhs, num, _scale(Q, R, den, num))
+
+
+# --- the recursion of CarimaPredictor.set_model -----------------------------------------
+
+
+@HYP
+@given(
+    A=monic(4),
+    T=monic(3),
+    B=poly(3),
+    d=st.integers(0, 3),
+    extra=st.integers(1, 5),
+)
+def test_carima_recursion_equals_long_division(
+    A: np.ndarray, T: np.ndarray, B: np.ndarray, d: int, extra: int
+) -> None:
+    N2 = d + extra
+    p = CarimaPredictor(N2, d, T)
+    p.set_model(A, B)
+    nF = p.Fm.shape[1]
+    for i in range(1, N2 + 1):
+        E, F = diophantine_E_F(T, A, i)
+        sc = _scale(E, F)
+        assert np.abs(p.E[:i] - E).max() <= 1e-10 * max(1.0, sc), f"E_{i}"
+        Fpad = padd(F, np.zeros(nF))
+        assert Fpad.size == nF, f"F_{i} longer than the predictor's F storage"
+        assert np.abs(p.Fm[i - 1] - Fpad).max() <= 1e-10 * max(1.0, sc), f"F_{i}"
+        _, Gam = gpc_G_Gamma(E, B, T, i - d)
+        Gpad = padd(Gam, np.zeros(p.Gm.shape[1]))
+        assert np.abs(p.Gm[i - 1] - Gpad).max() <= 1e-9 * max(1.0, _scale(Gam)), f"Γ_{i}"
+    # forced-response matrix: the step response of B/A, delayed by d
+    step = lfilter(B, A, np.ones(N2))
+    for i in range(1, N2 + 1):
+        for m in range(N2 - d):
+            expect = step[i - d - 1 - m] if i - d - 1 - m >= 0 else 0.0
+            assert abs(p.G[i - 1, m] - expect) <= 1e-9 * max(1.0, _scale(step))
