@@ -148,32 +148,62 @@ def _check_gain_sign(v: float) -> None:
         raise ValueError(f"gain_sign: must be 1 or -1, got {v}")
 
 
-def _structure(cfg: DictConfig, plant: Any, rng_seed: int) -> ModelStructure:
-    """The controller's model structure: the plant's unless overridden (SPEC §10)."""
+def order_selection(plant: HammersteinPlant, order_seed: int) -> tuple[tuple[int, int], Any]:
+    """SPEC §8 / A15: the best-fitting linear ARX orders and the table behind them.
+
+    Like the paper's, the identification experiment is done once per plant, offline:
+    its data come from their own stream, seeded by ``order_seed``, not by the run's seed,
+    so every GPC run on a plant uses the same orders.
+    """
+    key_ = (plant.structure, plant.theta.tobytes(), plant.noise_var, int(order_seed))
+    if key_ not in _ORDER_CACHE:
+        from nlgpc.identification import select_orders
+
+        rng = np.random.default_rng([int(order_seed), ORDER_SELECTION_STREAM])
+        _ORDER_CACHE[key_] = select_orders(plant, rng)
+    return _ORDER_CACHE[key_]
+
+
+_ORDER_CACHE: dict[tuple[Any, ...], tuple[tuple[int, int], Any]] = {}
+
+
+def selected_orders(plant: HammersteinPlant, order_seed: int) -> tuple[int, int]:
+    """``(nA, nB)`` chosen by :func:`order_selection`."""
+    return order_selection(plant, order_seed)[0]
+
+
+def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
+    """The controller's model structure (SPEC §10).
+
+    Each ``controller.model`` key that is set wins; the others follow the plant's
+    structure, except GPC's orders, which by default come from the §8 selection (A15).
+    """
     cc, ov = cfg.controller, cfg.controller.model
     base: ModelStructure | None = getattr(plant, "structure", None)
     with key("controller"):
         check_choice("orders", cc.orders, ("plant", "selected"))
-    if cc.kind == "gpc" and cc.orders == "selected":
+    gpc = cc.kind == "gpc"
+    nA = None if base is None else base.nA
+    nB = None if base is None else (list(base.nB[:1]) if gpc else list(base.nB))
+    if gpc and cc.orders == "selected" and (ov.nA is None or ov.nB is None):
         if base is None:
-            raise ConfigError("controller.orders: 'selected' needs a difference-equation plant")
-        from nlgpc.identification import select_orders
-
-        (nA, nB), _ = select_orders(plant, np.random.default_rng([rng_seed, ORDER_SELECTION_STREAM]))
-        return ModelStructure(nA=nA, nB=(nB,), d=base.d)
-    if base is None and (ov.nA is None or ov.nB is None):
+            raise ConfigError(
+                "controller.orders: 'selected' needs a difference-equation plant; "
+                "for this plant set controller.model.nA and controller.model.nB"
+            )
+        sA, sB = selected_orders(plant, cc.order_seed)
+        nA, nB = sA, [sB]
+    if ov.nA is not None:
+        nA = ov.nA
+    if ov.nB is not None:
+        nB = list(ov.nB)
+    if nA is None or nB is None:
         raise ConfigError(
             "controller.model.nA: the CSTR has no difference-equation structure; "
             "set controller.model.nA and controller.model.nB"
         )
-    nA = ov.nA if ov.nA is not None else base.nA  # type: ignore[union-attr]
-    nB = list(ov.nB) if ov.nB is not None else list(base.nB)  # type: ignore[union-attr]
     plant_bl = base is not None and base.nBbl is not None
-    bilinear = ov.bilinear if ov.bilinear is not None else plant_bl
-    if cc.kind == "gpc":
-        if ov.nB is None:
-            nB = nB[:1]  # GPC's linear model takes the plant's linear part
-        bilinear = False if ov.bilinear is None else bilinear
+    bilinear = ov.bilinear if ov.bilinear is not None else (plant_bl and not gpc)
     nBbl = None
     if bilinear:
         nBbl = ov.nBbl if ov.nBbl is not None else (base.nBbl if plant_bl else 0)  # type: ignore[union-attr]
@@ -201,7 +231,7 @@ def build(cfg: DictConfig) -> Experiment:
         check_choice("kind", ec.kind, ("rls", "fixed"))
         check_choice("regressors", ec.regressors, ("positional", "incremental"))
         check_choice("b_sign", ec.b_sign, ("gain", "positive"))
-    s = _structure(cfg, plant, cfg.seed)
+    s = _structure(cfg, plant)
     b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
     with key("controller"):
         tuning = Tuning(

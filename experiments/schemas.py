@@ -85,7 +85,8 @@ class ControllerConfig:
     newton_tol: float = 1e-10
     newton_maxiter: int = 50
     memory: int = 100  # window of the 1/T filters when T ≠ 1, samples
-    orders: str = "plant"  # A15, GPC: plant (the plant's linear orders) or selected (§8 procedure)
+    orders: str = "selected"  # A15, GPC: selected (§8 best-fitting CARMA) or plant (its linear part)
+    order_seed: int = 0  # A15: seed of the identification experiment behind "selected" (run once)
     model: ModelOverride = field(default_factory=ModelOverride)
 
 

@@ -1,0 +1,173 @@
+"""The Hydra app: composition, presets, outputs, and one-line errors for bad input."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from experiments.build import ConfigError, build, run_config
+from experiments.compose import compose_config
+from experiments.paper import EXPERIMENTS
+
+ROOT = Path(__file__).resolve().parent.parent
+CUSTOM = [
+    "plant=custom",
+    "plant.A=[1,-1.2,0.35]",
+    "plant.B=[[0.5,0.2],[0.1],[0.05]]",
+    "plant.d=1",
+    "plant.noise_var=1e-4",
+]
+
+
+def cli(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "experiments.run", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
+def test_defaults_are_table_1() -> None:
+    cfg = compose_config()
+    assert cfg.plant.name == "model1"
+    assert cfg.controller.kind == "nlgpc"
+    c = cfg.controller
+    assert (c.N1, c.N2, c.Nu, c.lam, list(c.P), list(c.T)) == (2, 3, 1, 1e-4, [1.0], [1.0])
+    assert cfg.estimator.P0 == 1e4
+    assert cfg.plant.noise_var == 1e-3  # A1
+    assert cfg.samples == 200 and cfg.period == 50
+
+
+@pytest.mark.parametrize("name", list(EXPERIMENTS))
+def test_every_preset_builds(name: str) -> None:
+    cfg = compose_config([f"experiment={name}"])
+    exp = build(cfg)
+    assert exp.name == name
+    assert exp.w.size == 200
+
+
+def test_controller_structure_follows_the_plant() -> None:
+    exp = build(compose_config(["plant=model3"]))
+    assert exp.controller.structure == exp.plant.structure
+    gpc = build(compose_config(["plant=model3", "controller=gpc", "controller.orders=plant"]))
+    assert gpc.controller.structure.nB == (2,) and gpc.controller.structure.n == 1
+    sel = build(compose_config(["plant=model3", "controller=gpc"]))  # A15: §8 selection
+    assert sel.controller.structure.n == 1 and sel.controller.structure.nBbl is None
+    over = build(compose_config(["plant=model3", "controller.model.nB=[1,1]"]))
+    assert over.controller.structure.nB == (1, 1)
+    assert over.true_theta is None  # structures differ: no "true θ" to compare with
+
+
+def test_custom_plant_from_the_command_line_keys() -> None:
+    exp = build(compose_config(CUSTOM))
+    s = exp.plant.structure
+    assert (s.nA, s.nB, s.d) == (2, (1, 0, 0), 1)
+    assert exp.plant.noise_var == 1e-4
+    _, row = run_config(compose_config(CUSTOM))
+    assert row["unstable"] == 0.0
+
+
+@pytest.mark.parametrize(
+    ("overrides", "key"),
+    [
+        (["plant.A=[2,1]"], "plant.A"),
+        (["plant.A=[]"], "plant.A"),
+        (["plant.B=[]"], "plant.B"),
+        (["controller.N2=1"], "controller.N2"),
+        (["controller.N1=0"], "controller.N1"),
+        (["controller.Nu=5"], "controller.Nu"),
+        (["controller.lam=-1"], "controller.lam"),
+        (["controller.P=[0.5,1]"], "controller.P"),
+        (["controller.T=[]"], "controller.T"),
+        (["plant=model4", "plant.d=1"], "plant.d"),
+        (["plant.u_bounds=[100,-100]"], "plant.u_bounds"),
+        (["plant.u_bounds=[5,5]"], "plant.u_bounds"),
+        (["estimator.forgetting=1.5"], "estimator.forgetting"),
+        (["estimator.P0=0"], "estimator.P0"),
+        (["estimator.regressors=diff"], "estimator.regressors"),
+        (["controller.root_rule=best"], "controller.root_rule"),
+        (["controller.predictor=magic"], "controller.predictor"),
+        (["controller.future_x=free"], "controller.future_x"),
+        (["controller=gpc", "controller.orders=plant", "controller.model.nB=[1,1]"],
+         "controller.model"),
+        (["controller=gpc", "controller.orders=best"], "controller.orders"),
+        (["plant=cstr", "controller=gpc"], "controller.orders"),
+        (["plant=cstr", "controller.model.nA=null"], "controller.model.nA"),
+        (["plant=cstr", "plant.Ts_min=0"], "plant.Ts_min"),
+        (["plant=cstr", "estimator=fixed", "controller.model.nA=1", "controller.model.nB=[0]"],
+         "estimator.kind"),
+        (["plant.noise_var=-1"], "plant.noise_var"),
+        (["period=0"], "period"),
+        (["setpoints=[]"], "setpoints"),
+    ],
+)
+def test_bad_values_name_their_key(overrides: list[str], key: str) -> None:
+    with pytest.raises(ConfigError) as err:
+        build(compose_config(overrides))
+    msg = str(err.value)
+    assert msg.startswith(key), msg
+    assert "\n" not in msg
+
+
+def test_cli_writes_the_three_files(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    proc = cli("experiment=fig3", f"hydra.run.dir={out}")
+    assert proc.returncode == 0, proc.stderr
+    traj = pd.read_csv(out / "trajectory.csv")
+    metrics = pd.read_csv(out / "metrics.csv")
+    assert {"t", "w", "y", "u"} <= set(traj.columns) and len(traj) == 200
+    required = {"iae", "ise", "max_abs_offset", "tv_u", "max_abs_u", "sat_frac", "unstable"}
+    assert required <= set(metrics.columns) and len(metrics) == 1
+    assert "noise_var: 0.001" in (out / "config.yaml").read_text()
+    assert not list(out.glob(".*.tmp"))  # written whole, then renamed
+
+
+def test_cli_unstable_run_is_recorded_not_crashed(tmp_path: Path) -> None:
+    proc = cli("experiment=fig4", f"hydra.run.dir={tmp_path}")
+    assert proc.returncode == 0, proc.stderr
+    m = pd.read_csv(tmp_path / "metrics.csv").iloc[0]
+    assert m["unstable"] == 1.0 and m["iae"] == float("inf")
+    assert "UNSTABLE" in proc.stdout
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["plant.foo=1"], "foo"),
+        (["controller.N1=abc"], "N1"),
+        (["plant.A=[2,1]"], "plant.A"),
+        (["controller.N2=1"], "controller.N2"),
+    ],
+)
+def test_cli_bad_input_exits_without_traceback(tmp_path: Path, args: list[str], needle: str) -> None:
+    proc = cli(*args, f"hydra.run.dir={tmp_path}")
+    assert proc.returncode != 0
+    assert "Traceback" not in proc.stderr + proc.stdout
+    assert needle in proc.stderr
+    assert not (tmp_path / "trajectory.csv").exists()
+
+
+def test_same_config_same_bytes(tmp_path: Path) -> None:
+    a, b = tmp_path / "a", tmp_path / "b"
+    for d in (a, b):
+        assert cli("experiment=fig7", "seed=5", f"hydra.run.dir={d}").returncode == 0
+    assert (a / "trajectory.csv").read_bytes() == (b / "trajectory.csv").read_bytes()
+    assert (a / "metrics.csv").read_bytes() == (b / "metrics.csv").read_bytes()
+
+
+@pytest.mark.slow
+def test_multirun_sweep(tmp_path: Path) -> None:
+    proc = cli(
+        "-m", "controller=gpc", "controller.lam=1e-2,1", "seed=0,1",
+        f"hydra.sweep.dir={tmp_path}",
+    )
+    assert proc.returncode == 0, proc.stderr
+    rows = pd.concat(pd.read_csv(p) for p in sorted(tmp_path.glob("*/metrics.csv")))
+    assert len(rows) == 4
+    assert sorted(rows["seed"].unique().tolist()) == [0, 1]
