@@ -1,0 +1,536 @@
+"""REPORT.md, the replication report, generated from ``results/`` (no typed numbers).
+
+    python -m experiments.report        # or: make report (tables), make figures (all)
+
+Every table is read from the CSVs the experiments wrote: ``results/metrics.csv``,
+``results/trajectories/``, ``results/claims.csv``, ``results/sweeps/*.csv``,
+``results/gpc_order_selection.csv`` and, if present, ``results/timing.csv``. The
+prose quoting the paper is fixed text. The ambiguity ledger comes from
+:mod:`experiments.ledger`. The report carries no timestamp: the same results give
+the same file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from experiments.figures import FI_BOUNDS, output_stem, read_metrics
+from experiments.figures import load_run as load_figure_run
+from experiments.io import FIGURES, RESULTS, ROOT, write_text
+from experiments.ledger import LEDGER, Ambiguity
+from experiments.paper import EXPERIMENTS
+
+REPORT = ROOT / "REPORT.md"
+
+METRIC_COLUMNS = (
+    "iae",
+    "ise",
+    "max_abs_offset",
+    "tv_u",
+    "max_abs_u",
+    "sat_frac",
+    "unstable",
+    "unstable_at",
+    "x_clips",
+    "dead_zone_skips",
+)
+CLAIM_COLUMNS = (
+    "claim",
+    "statement",
+    "metric",
+    "median",
+    "q10",
+    "q90",
+    "n",
+    "threshold",
+    "verdict",
+    "reason",
+)
+STARTUP = 20  # samples counted as the start-up transient in the figure notes
+SWEEP_KEYS = ("plant", "controller", "forgetting", "orders")  # grouped beside the λ column
+SWEEP_METRICS = ("iae", "iae_post", "max_abs_offset", "offset_post", "unstable")
+
+# What the paper says about each figure (§3.1.1 and §3.2), quoted.
+PAPER_SAYS: dict[str, str] = {
+    "fig1": "“Figure 1 shows the performance of the NLGPC on process model 1. Model 1 has no "
+    "nonlinear term as B2 = 0.” … “for a linear process model, the general form of NLGPC "
+    "produces a response similar to that of the GPC. However, the NLGPC seems to be more "
+    "active at the instant of setpoint change. This may be due to the fact that the control "
+    "weighting on x includes the effect of the b-parameters, whereas if we weight u directly "
+    "its ‘effective parameter’ is unity.”",
+    "fig2": "“As expected, the performance of the standard GPC on process model 1 shown in "
+    "Figure 2 is similar to that of NLGPC shown in Figure 1.”",
+    "fig3": "“By contrast, Figures 3 and 4 show a large difference in performance between "
+    "NLGPC and GPC when applied to the nonlinear process. The NLGPC algorithm controls the "
+    "nonlinear process model 2 very well as shown in Figure 3.”",
+    "fig4": "“On the other hand, the GPC could not control the nonlinear process model well "
+    "enough as shown in Figure 4. Unacceptably, large process output occurs or sometimes the "
+    "closed-loop system went unstable when the GPC was loosely tuned. Better, though still "
+    "unsatisfactory, results were obtained when the GPC was heavily penalized. Even after "
+    "much tuning of the GPC a persistent offset (due to the second-order input nonlinearity) "
+    "was experienced which could not be properly eliminated by the integral action.”",
+    "fig5": "“Figure 5 demonstrates the performance of NLGPC on the nonlinear process model "
+    "3” … “the NLGPC showed good performance with both linear and nonlinear models.”",
+    "fig6": "“Figure 6 shows the corresponding performance of the GPC on the same model. It "
+    "is clear that GPC was unable to control the nonlinear processes well (models 2 and 3).”",
+    "fig7": "“The bilinear model (model 4) was simulated under the NLGPC control (Figure 7). "
+    "It can be observed that good control was obtained, thus showing the extended ability "
+    "of the NLGPC algorithm to control bilinear systems as well.”",
+    "model4_gpc": "No figure in the paper. The run completes the comparison on model 4; the "
+    "paper says only “In these examples the NLGPC outperformed the GPC for the nonlinear "
+    "processes.”",
+    "fig8": "“Fi was constrained between 10 000 and 50 000 kg/h, and the setpoint was changed "
+    "between 473 and 463 K every 50 sampling instants.” … “Figure 8 shows the results of a "
+    "closed loop run under the NLGPC when the load, Ti, is set to 456 K.” … “From Figure 8 "
+    "it can be seen that the NLGPC controls the CSTR temperature very well, while using a "
+    "simple Hammerstein model for parameter estimation.”",
+}
+
+HEADER = """\
+# Replication report: Katende & Jutan (1996), adaptive NLGPC vs adaptive GPC
+
+This is the replication of E. Katende and A. Jutan, “Nonlinear Predictive Control of
+Complex Processes”, *Ind. Eng. Chem. Res.* 1996, 35, 3539–3546: the adaptive nonlinear
+GPC (NLGPC) for Hammerstein and bilinear processes, compared with Clarke's adaptive GPC on
+the paper's four difference-equation models (Figures 1–7), one extra run (GPC on the
+bilinear model 4, which the paper does not show) and the adiabatic CSTR of Agarwal and
+Seborg (Figure 8). What was built, and every place where the paper had to be read, is in
+`SPEC.md`; the ambiguities and their switches are tabulated at the end of this report.
+
+**Regenerate.** `make figures` runs the nine experiments, the GPC order selection, the
+claim checks and their sweeps (`python -m experiments.reproduce`), draws `figures/` from
+the stored trajectories and writes this file (`python -m experiments.report`).
+`make report` rewrites only this file from `results/`; `python -m experiments.figures`
+redraws only the figures from the stored CSVs, without simulating.
+
+**What does not depend on the machine's state.** Every run draws its noise from a numpy
+`Generator` seeded from the config (`seed` below): the same configuration gives the same
+numbers bit for bit. The figures are byte-identical when redrawn from the same CSVs (no
+timestamps or version strings in the PNG/PDF metadata), and this report has no
+timestamp: from unchanged `results/` it is the same file. Every number in the tables below
+is read from `results/`; none is typed.
+"""
+
+
+# --------------------------------------------------------------------------- formatting
+
+
+def fmt(v: Any) -> str:
+    """One table cell: 4 significant digits, integers as integers, ±inf and NaN spelled out."""
+    if v is None:
+        return ""
+    if isinstance(v, bool | np.bool_):
+        return "yes" if v else "no"
+    if isinstance(v, int | np.integer):
+        return str(int(v))
+    if isinstance(v, float | np.floating):
+        f = float(v)
+        if math.isnan(f):
+            return ""
+        if math.isinf(f):
+            return "inf" if f > 0 else "−inf"
+        if f.is_integer() and abs(f) < 1e9:
+            return str(int(f))
+        if 1e3 <= abs(f) < 1e9:
+            return f"{f:.0f}"
+        return f"{f:.4g}"
+    return str(v).replace("\n", " ")
+
+
+def markdown_table(df: pd.DataFrame, columns: Sequence[str] | None = None) -> str:
+    """``df`` as a GitHub markdown table (``columns`` in that order, if given)."""
+    cols = list(df.columns if columns is None else columns)
+    lines = ["| " + " | ".join(cols) + " |", "|" + "|".join("---" for _ in cols) + "|"]
+    for _, row in df.iterrows():
+        lines.append("| " + " | ".join(fmt(row[c]).replace("|", "\\|") for c in cols) + " |")
+    return "\n".join(lines)
+
+
+def table_rows(table: str) -> list[list[str]]:
+    """The body cells of a table written by :func:`markdown_table` (for tests)."""
+    rows = []
+    for line in table.splitlines()[2:]:
+        cells = [c.strip() for c in line.strip()[1:-1].split(" | ")]
+        rows.append([c.replace("\\|", "|") for c in cells])
+    return rows
+
+
+def _value(v: Any) -> str:
+    """A config value as it would be written on the command line."""
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_value(x) for x in v) + "]"
+    return repr(v) if isinstance(v, str) else f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def _read_csv(path: Path) -> pd.DataFrame | None:
+    return pd.read_csv(path) if path.exists() else None
+
+
+# --------------------------------------------------------------------------- sections
+
+
+def setup_table() -> pd.DataFrame:
+    """The composed config of each paper experiment (the tuning actually run)."""
+    from experiments.compose import compose_config
+
+    rows = []
+    for name in EXPERIMENTS:
+        cfg = compose_config([f"experiment={name}"])
+        c, e, p = cfg.controller, cfg.estimator, cfg.plant
+        rows.append(
+            {
+                "run": name,
+                "plant": p.name,
+                "controller": c.kind,
+                "N1": c.N1,
+                "N2": c.N2,
+                "Nu": c.Nu,
+                "λ": c.lam,
+                "P": _value(list(c.P)),
+                "T": _value(list(c.T)),
+                "forgetting": e.forgetting,
+                "dead zone": e.dead_zone,
+                "P0": e.P0,
+                "u bounds": _value(list(p.u_bounds)),
+                "samples": cfg.samples,
+                "seed": cfg.seed,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def _range(v: pd.Series) -> str:
+    return f"{fmt(v.min())} to {fmt(v.max())}"
+
+
+def _longest_run(mask: np.ndarray) -> tuple[int, int]:
+    """``(start, length)`` of the longest stretch of True in ``mask`` (``(0, 0)`` if none)."""
+    best, start, i = (0, 0), 0, 0
+    for i, m in enumerate([*mask.tolist(), False]):
+        if not m:
+            if i - start > best[1]:
+                best = (start, i - start)
+            start = i + 1
+    return best
+
+
+def figure_notes(name: str, results_dir: Path, metrics: pd.DataFrame) -> list[str]:
+    """Facts read off the stored trajectory and metrics, for the text under a figure."""
+    run = load_figure_run(name, results_dir, metrics)
+    row = metrics.loc[name]
+    df = run.data
+    y_name = "To" if run.kind == "cstr" else "y"
+    u_name = "Fi" if run.kind == "cstr" else "u"
+    notes = []
+    if run.stopped_at is not None:
+        why = f": {run.reason}" if run.reason else ""
+        notes.append(
+            f"The run stopped at t = {run.stopped_at} of {run.samples}{why}; the stored "
+            f"trajectory holds the {len(df)} samples before."
+        )
+    if len(df):
+        head = df[df["t"] < STARTUP]
+        notes.append(
+            f"Start-up (first {min(STARTUP, len(df))} samples): {y_name} from "
+            f"{_range(head['y'])}, {u_name} from {_range(head['u'])}."
+        )
+    if len(df) > STARTUP + 2:
+        tail = df[df["t"] >= STARTUP]
+        du = np.diff(tail["u"].to_numpy())
+        du = du[du != 0]
+        text = f"After sample {STARTUP}: {u_name} from {_range(tail['u'])}"
+        if du.size > 1:
+            flips = float(np.mean(np.sign(du[1:]) != np.sign(du[:-1])))
+            text += (
+                f"; it reverses direction on {fmt(100 * flips)} % of its moves "
+                "(100 % would be a sample-to-sample oscillation)"
+            )
+        notes.append(text + ".")
+    if run.kind == "cstr" and len(df):
+        lo, hi = FI_BOUNDS
+        u = df["u"].to_numpy()
+        start, length = _longest_run(u <= lo)
+        text = (
+            f"Fi on its lower bound ({fmt(lo)} kg/h) in {int(np.sum(u <= lo))} samples "
+            f"(on its upper bound in {int(np.sum(u >= hi))})"
+        )
+        if length:
+            t = df["t"].to_numpy()
+            text += f"; the longest stretch is t = {int(t[start])}–{int(t[start + length - 1])}"
+        notes.append(text + f"; To from {_range(df['y'])} K.")
+    if "updates" in row and "dead_zone_skips" in row:
+        text = (
+            f"Estimator: {fmt(row['updates'])} updates, {fmt(row['dead_zone_skips'])} "
+            "skipped by the dead zone"
+        )
+        if run.controller == "nlgpc" and "x_clips" in row:
+            text += (
+                f"; x clipped into the admissible range {fmt(row['x_clips'])} times (the "
+                "optimal x was out of reach of the gain-sign branch, so u was set at the end "
+                "of that branch: a bound or the vertex of the estimated polynomial)"
+            )
+        notes.append(text + ".")
+    if run.stopped_at is None and row["reason"]:
+        notes.append(f"Loop note: {row['reason']}.")
+    return notes
+
+
+def figure_section(
+    name: str, results_dir: Path, metrics: pd.DataFrame, figures_dir: Path, report_dir: Path
+) -> str:
+    """The paper's words, our figure and its one-row metrics table."""
+    number, caption = EXPERIMENTS[name]
+    row = metrics.loc[name]
+    stem = output_stem(name, row["controller"], row["plant"])
+    heading = f"Figure {number}. {caption}" if number is not None else f"Extra run. {caption}"
+    png = Path(figures_dir) / f"{stem}.png"
+    rel = Path(os.path.relpath(png, report_dir)).as_posix()
+    parts = [f"### {heading}", "", f"**The paper.** {PAPER_SAYS[name]}", ""]
+    if png.exists():
+        pdf = rel[: -len(".png")] + ".pdf"
+        parts += [f"**Ours** (`{name}`, [PDF]({pdf})):", "", f"![{heading}]({rel})", ""]
+    else:
+        parts += [f"**Ours** (`{name}`): figure `{rel}` not drawn yet (run `make figures`).", ""]
+    cols = [c for c in METRIC_COLUMNS if c in metrics.columns]
+    parts += [markdown_table(metrics.loc[[name]], cols), ""]
+    notes = figure_notes(name, results_dir, metrics)
+    parts += [f"- {n}" for n in notes] + [""]
+    return "\n".join(parts)
+
+
+def claims_section(results_dir: Path) -> str:
+    """The claim verdicts from ``results/claims.csv``, or a note that they were not run."""
+    df = _read_csv(Path(results_dir) / "claims.csv")
+    parts = ["## The paper's claims", ""]
+    if df is None:
+        return "\n".join([*parts, "Claims not evaluated (run `make figures`).", ""])
+    cols = [c for c in CLAIM_COLUMNS if c in df.columns] + [
+        c for c in df.columns if c not in CLAIM_COLUMNS
+    ]
+    parts += [
+        "Each claim of SPEC §11 is tested on a metric over seeded runs (median and the "
+        "10–90 % range over n runs) against a threshold; `results/claims.csv`.",
+        "",
+        markdown_table(df, cols),
+        "",
+    ]
+    return "\n".join(parts)
+
+
+def _sweep_summary(df: pd.DataFrame) -> str:
+    """A λ sweep summarised: runs per grid point, medians of the metrics, unstable fraction.
+
+    Grouped by whichever of plant, controller, forgetting, orders exist, and the
+    λ column; a file without a λ column or known metrics shows its first rows.
+    """
+    lam = next((c for c in df.columns if "lam" in c.lower()), None)
+    metrics = [c for c in SWEEP_METRICS if c in df.columns]
+    if lam is None or not metrics:
+        return markdown_table(df.head(10))
+    keys = [c for c in SWEEP_KEYS if c in df.columns and c != lam] + [lam]
+    numeric = df[metrics].apply(pd.to_numeric, errors="coerce")
+    grouped = pd.concat([df[keys], numeric], axis=1).groupby(keys, sort=True)
+    out = grouped.size().rename("runs").to_frame()
+    for m in metrics:
+        out[f"{m} (median)" if m != "unstable" else "unstable (fraction)"] = (
+            grouped[m].mean() if m == "unstable" else grouped[m].median()
+        )
+    return markdown_table(out.reset_index())
+
+
+def sweeps_section(results_dir: Path) -> str:
+    """The sweep files that exist, their sizes, and the GPC λ sweep summarised."""
+    folder = Path(results_dir) / "sweeps"
+    files = sorted(folder.glob("*.csv")) if folder.is_dir() else []
+    parts = ["## Sweeps", ""]
+    if not files:
+        return "\n".join([*parts, "No sweeps in `results/sweeps/` (run `make figures`).", ""])
+    listing = pd.DataFrame(
+        [
+            {"file": f"`sweeps/{f.name}`", "rows": len(d), "columns": ", ".join(d.columns)}
+            for f in files
+            for d in [pd.read_csv(f)]
+        ]
+    )
+    parts += [markdown_table(listing), ""]
+    lam = folder / "gpc_lambda.csv"
+    if lam.exists():
+        parts += [
+            "GPC λ sweep (`sweeps/gpc_lambda.csv`):",
+            "",
+            _sweep_summary(pd.read_csv(lam)),
+            "",
+        ]
+    return "\n".join(parts)
+
+
+def _plant_linear_orders(plant: str) -> tuple[int, int] | None:
+    """The plant's own linear orders (nA, degree of B_1), or None for the CSTR."""
+    from experiments.compose import compose_config
+
+    p = compose_config([f"plant={plant}"]).plant
+    if p.kind != "hammerstein":
+        return None
+    return len(p.A) - 1, len(p.B[0]) - 1
+
+
+def order_selection_section(results_dir: Path) -> str:
+    """SPEC §8 / A15: the selected GPC orders per plant and the whole table."""
+    df = _read_csv(Path(results_dir) / "gpc_order_selection.csv")
+    parts = ["## GPC order selection (SPEC §8, A15)", ""]
+    if df is None:
+        return "\n".join([*parts, "Not run (`results/gpc_order_selection.csv` missing).", ""])
+    sel = df[df["selected"].astype(str).str.lower() == "true"].copy()
+    own = {p: _plant_linear_orders(p) for p in sel["plant"].unique()}
+    sel["plant's own (nA, nB), used by default"] = [
+        _value(list(own[p])) if own[p] else "" for p in sel["plant"]
+    ]
+    sel["same"] = [
+        own[p] is not None and (int(a), int(b)) == own[p]
+        for p, a, b in zip(sel["plant"], sel["nA"], sel["nB"], strict=True)
+    ]
+    parts += [
+        "Linear ARX models A y = B u(t−1) of every candidate order were fitted to "
+        "identification data from each plant over its operating range; the score is the "
+        "free-run error on validation data, and the fewest parameters within 2 % of the best "
+        "score are kept. The paper's GPC runs use the plant's own linear orders by default "
+        "(A15: `controller.orders=plant`; `controller.orders=selected` runs the selection).",
+        "",
+        "Selected orders:",
+        "",
+        markdown_table(sel.drop(columns=["selected"])),
+        "",
+        "<details><summary>All candidates</summary>",
+        "",
+        markdown_table(df),
+        "",
+        "</details>",
+        "",
+    ]
+    return "\n".join(parts)
+
+
+def ledger_table(ledger: Sequence[Ambiguity] = LEDGER) -> str:
+    """The ambiguity ledger as one markdown table."""
+    rows = []
+    for a in ledger:
+        keys = "<br>".join(
+            f"`{s.key}` = `{_value(s.default)}`"
+            + (f" ({', '.join(s.overrides)})" if s.overrides else "")
+            for s in a.settings
+        )
+        rows.append(
+            {
+                "id": a.id,
+                "topic": a.topic,
+                "the paper": a.paper,
+                "switch = default": keys,
+                "default": a.default,
+                "options": a.options,
+                "why": a.why,
+            }
+        )
+    return markdown_table(pd.DataFrame(rows))
+
+
+def ledger_section() -> str:
+    return "\n".join(
+        [
+            "## Ambiguity ledger (SPEC §12)",
+            "",
+            "Every place where the paper is silent or contradicts itself is a config switch. "
+            "The key and its default below are checked against the composed config by "
+            "`tests/test_report.py`; set any of them on the command line, e.g. "
+            "`python -m experiments.run experiment=fig3 estimator.dead_zone=0`.",
+            "",
+            ledger_table(),
+            "",
+        ]
+    )
+
+
+def timing_section(results_dir: Path) -> str:
+    df = _read_csv(Path(results_dir) / "timing.csv")
+    if df is None:
+        return ""
+    return "\n".join(["## Measured times", "", markdown_table(df), ""])
+
+
+def summary_section(metrics: pd.DataFrame) -> str:
+    cols = ["figure", "run", "controller", "plant", "iae", "max_abs_offset", "unstable_at"]
+    df = metrics.reset_index().rename(columns={"name": "run"})
+    df = df[df["run"].isin(list(EXPERIMENTS))]
+    df.insert(0, "figure", [EXPERIMENTS[n][0] or "extra" for n in df["run"]])
+    df["reason"] = df["reason"].fillna("")
+    return "\n".join(
+        [
+            "## The runs at a glance",
+            "",
+            "From `results/metrics.csv` (SPEC §13: IAE of w − y over the run, the largest "
+            "segment offset; a stopped run has infinite error metrics and `unstable_at` ≥ 0).",
+            "",
+            markdown_table(df, [*cols, "reason"]),
+            "",
+            "The tuning each run used (the composed config):",
+            "",
+            markdown_table(setup_table()),
+            "",
+        ]
+    )
+
+
+def build_report(
+    results_dir: Path = RESULTS, figures_dir: Path = FIGURES, report_path: Path = REPORT
+) -> str:
+    """The text of REPORT.md from ``results_dir`` (figures linked relative to ``report_path``)."""
+    results_dir, figures_dir = Path(results_dir), Path(figures_dir)
+    report_dir = Path(report_path).resolve().parent
+    metrics = read_metrics(results_dir)
+    sections = [HEADER, summary_section(metrics), "## The figures\n"]
+    for name in EXPERIMENTS:
+        if name in metrics.index:
+            sections.append(
+                figure_section(name, results_dir, metrics, figures_dir.resolve(), report_dir)
+            )
+    sections += [
+        claims_section(results_dir),
+        sweeps_section(results_dir),
+        order_selection_section(results_dir),
+        ledger_section(),
+        timing_section(results_dir),
+    ]
+    return "\n".join(s for s in sections if s).rstrip() + "\n"
+
+
+def write_report(
+    results_dir: Path = RESULTS, figures_dir: Path = FIGURES, report_path: Path = REPORT
+) -> Path:
+    """Write REPORT.md atomically; its path."""
+    write_text(build_report(results_dir, figures_dir, report_path), Path(report_path))
+    return Path(report_path)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--results", type=Path, default=RESULTS, help="results folder to read")
+    parser.add_argument("--figures", type=Path, default=FIGURES, help="figures folder to link")
+    parser.add_argument("--out", type=Path, default=REPORT, help="report file to write")
+    args = parser.parse_args(argv)
+    path = write_report(args.results, args.figures, args.out)
+    print(f"report -> {path}")
+
+
+if __name__ == "__main__":
+    main()

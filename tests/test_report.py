@@ -1,0 +1,199 @@
+"""REPORT.md: built from a results folder, its figures exist, its tables equal the CSVs.
+
+The ledger test composes the config and checks every key named in
+``experiments.ledger`` exists and has the ledger's default, so the ledger cannot
+drift from ``configs/``.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from omegaconf import DictConfig, ListConfig, OmegaConf
+
+from experiments import report
+from experiments.compose import compose_config
+from experiments.figures import draw_all
+from experiments.io import write_csv
+from experiments.ledger import LEDGER
+
+IDS = [f"A{i}" for i in range(1, 19)]
+_MISSING = object()
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory) -> Path:
+    """A results folder from the nine paper runs and the order selection, figures drawn."""
+    from experiments.reproduce import order_selection_table, run_paper
+
+    root = tmp_path_factory.mktemp("repo")
+    res = root / "results"
+    metrics, trajectories = run_paper()
+    write_csv(metrics, res / "metrics.csv")
+    for name, df in trajectories.items():
+        write_csv(df, res / "trajectories" / f"{name}.csv")
+    write_csv(order_selection_table(), res / "gpc_order_selection.csv")
+    draw_all(res, root / "figures")
+    return res
+
+
+def _copy(results: Path, tmp_path: Path) -> tuple[Path, Path]:
+    """A private copy of the results folder (and the figures beside it)."""
+    root = tmp_path / "repo"
+    shutil.copytree(results, root / "results")
+    shutil.copytree(results.parent / "figures", root / "figures")
+    return root / "results", root / "figures"
+
+
+def _build(res: Path, figs: Path) -> str:
+    return report.build_report(res, figs, res.parent / "REPORT.md")
+
+
+@pytest.mark.slow
+def test_report_builds_and_every_figure_it_links_exists(results, tmp_path):
+    res, figs = _copy(results, tmp_path)
+    path = report.write_report(res, figs, res.parent / "REPORT.md")
+    text = path.read_text(encoding="utf-8")
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
+    links = re.findall(r"\[PDF\]\(([^)]+)\)", text)
+    assert len(images) == 9 and len(links) == 9
+    for rel in images + links:
+        assert not Path(rel).is_absolute()
+        assert (path.parent / rel).is_file(), rel
+    assert "figures/fig3_nlgpc_model2.png" in images
+    assert "Claims not evaluated (run `make figures`)" in text  # no claims.csv here
+    metrics = pd.read_csv(res / "metrics.csv")
+    for _, row in metrics[metrics["unstable"] == 1].iterrows():
+        assert f"The run stopped at t = {row['unstable_at']} of 200: {row['reason']}" in text
+
+
+@pytest.mark.slow
+def test_report_is_deterministic_and_has_no_timestamp(results, tmp_path):
+    res, figs = _copy(results, tmp_path)
+    a, b = _build(res, figs), _build(res, figs)
+    assert a == b
+    assert not re.search(r"\b20\d\d-\d\d-\d\d\b|\d\d:\d\d:\d\d", a)
+
+
+@pytest.mark.slow
+def test_one_metrics_row_per_figure_equals_metrics_csv(results, tmp_path):
+    res, figs = _copy(results, tmp_path)
+    text = _build(res, figs)
+    metrics = pd.read_csv(res / "metrics.csv")
+    header = "| " + " | ".join(report.METRIC_COLUMNS) + " |"
+    tables = [block for block in text.split("\n\n") if block.startswith(header)]
+    assert len(tables) == len(metrics)
+    for table, (_, row) in zip(tables, metrics.iterrows(), strict=True):
+        assert report.table_rows(table) == [[report.fmt(row[c]) for c in report.METRIC_COLUMNS]]
+
+
+@pytest.mark.slow
+def test_claims_table_rows_equal_claims_csv(results, tmp_path):
+    res, figs = _copy(results, tmp_path)
+    claims = pd.DataFrame(
+        {
+            "claim": ["C1", "C2"],
+            "statement": ["NLGPC and GPC similar on model 1", "GPC fails | offset on model 2"],
+            "metric": ["iae_ratio", "max_abs_offset"],
+            "median": [1.1, 0.25],
+            "q10": [0.9, 0.1],
+            "q90": [1.3, float("inf")],
+            "n": [20, 20],
+            "threshold": [1.5, 0.05],
+            "verdict": ["supported", "supported"],
+            "reason": ["", "3 of 20 runs unstable"],
+        }
+    )
+    write_csv(claims, res / "claims.csv")
+    text = _build(res, figs)
+    assert "Claims not evaluated" not in text
+    stored = pd.read_csv(res / "claims.csv")
+    block = next(b for b in text.split("\n\n") if b.startswith("| claim | statement |"))
+    expected = [[report.fmt(r[c]) for c in report.CLAIM_COLUMNS] for _, r in stored.iterrows()]
+    assert report.table_rows(block) == expected
+
+
+@pytest.mark.slow
+def test_sweeps_listed_and_gpc_lambda_summarised(results, tmp_path):
+    res, figs = _copy(results, tmp_path)
+    sweep = pd.DataFrame(
+        {
+            "plant": ["model2"] * 4,
+            "lam": [1e-4, 1e-4, 1.0, 1.0],
+            "seed": [0, 1, 0, 1],
+            "iae": [float("inf"), 50.0, 30.0, 32.0],
+            "unstable": [1, 0, 0, 0],
+        }
+    )
+    write_csv(sweep, res / "sweeps" / "gpc_lambda.csv")
+    write_csv(sweep.head(3), res / "sweeps" / "other.csv")
+    write_csv(pd.DataFrame({"what": ["nine runs"], "seconds": [2.5]}), res / "timing.csv")
+    text = _build(res, figs)
+    assert "| `sweeps/gpc_lambda.csv` | 4 |" in text
+    assert "| `sweeps/other.csv` | 3 |" in text
+    assert "| plant | lam | runs | iae (median) | unstable (fraction) |" in text
+    assert "| model2 | 0.0001 | 2 | inf | 0.5 |" in text
+    assert "## Measured times" in text and "| nine runs | 2.5 |" in text
+
+
+@pytest.mark.slow
+def test_order_selection_lists_one_selected_row_per_plant(results, tmp_path):
+    res, figs = _copy(results, tmp_path)
+    text = _build(res, figs)
+    table = pd.read_csv(res / "gpc_order_selection.csv")
+    section = text.split("## GPC order selection")[1].split("\n## ")[0]
+    selected = next(b for b in section.split("\n\n") if b.startswith("| plant | nA | nB |"))
+    rows = report.table_rows(selected)
+    assert [r[0] for r in rows] == sorted(table["plant"].unique())
+    for r in rows:
+        sel = table[(table["plant"] == r[0]) & table["selected"]]
+        assert len(sel) == 1 and [r[1], r[2]] == [str(sel["nA"].iloc[0]), str(sel["nB"].iloc[0])]
+
+
+# ------------------------------------------------------------------ the ambiguity ledger
+
+
+def test_ledger_has_a1_to_a18_exactly_once():
+    assert [a.id for a in LEDGER] == IDS
+    table = report.ledger_table()
+    for i in IDS:
+        assert sum(line.startswith(f"| {i} |") for line in table.splitlines()) == 1
+    for a in LEDGER:
+        assert a.paper and a.default and a.options and a.why and a.settings
+
+
+def _plain(v):
+    return OmegaConf.to_container(v, resolve=True) if isinstance(v, DictConfig | ListConfig) else v
+
+
+@pytest.mark.parametrize(
+    "setting",
+    [s for a in LEDGER for s in a.settings],
+    ids=[f"{a.id}:{s.key}" for a in LEDGER for s in a.settings],
+)
+def test_ledger_key_exists_with_its_default(setting):
+    cfg = compose_config(list(setting.overrides))
+    value = OmegaConf.select(cfg, setting.key, default=_MISSING)
+    assert value is not _MISSING, f"{setting.key} is not a key of the composed config"
+    assert _plain(value) == setting.default, (
+        f"{setting.key}: config has {_plain(value)!r}, ledger says {setting.default!r}"
+    )
+
+
+def test_ledger_keys_are_set_by_the_paper_experiments_too():
+    """The paper's runs do not override a ledger default (they run the ledger's reading)."""
+    for name in ("fig3", "fig7", "fig8"):
+        cfg = compose_config([f"experiment={name}"])
+        kind = cfg.plant.kind
+        for a in LEDGER:
+            for s in a.settings:
+                needs_cstr = "plant=cstr" in s.overrides
+                if s.key.startswith("plant.") and needs_cstr != (kind == "cstr"):
+                    continue
+                if s.key.startswith("plant.") and s.overrides and not needs_cstr:
+                    continue  # a plant file's own value (model1's A, model4's lag)
+                assert _plain(OmegaConf.select(cfg, s.key)) == s.default, (name, s.key)
