@@ -73,6 +73,13 @@ def _filter_window(T: Array, seg: Array) -> Array:
     return lfilter([1.0], T, seg, zi=zi)[0]
 
 
+def _tail(EB: Array, k: int) -> Array:
+    """Γ_i for T = 1: ``E_i B = G_i + q^-k Γ_i`` (``k <= 0``: all of E_i B, delayed)."""
+    if k <= 0:
+        return np.concatenate([np.zeros(-k), EB])
+    return EB[k:]
+
+
 class CarimaPredictor:
     """Finite-memory i-step predictor of ``A Δy = B Δv(t−d−1) + T ξ`` for i = 1 … N2.
 
@@ -102,7 +109,15 @@ class CarimaPredictor:
         self.plain = self.T.size == 1
 
     def set_model(self, A: Array, B: Array) -> None:
-        """Recompute E_i, F_i, G_i, Γ_i for a new model ``(A, B)`` (eq. 13, Clarke's identity)."""
+        """Recompute E_i, F_i, G_i, Γ_i for a new model ``(A, B)`` (eq. 13, Clarke's identity).
+
+        A model equal to the previous one (an update skipped by the dead zone) costs
+        nothing.
+        """
+        key = (A.tobytes(), B.tobytes())
+        if key == getattr(self, "_key", None):
+            return
+        self._key = key
         N2, d, T = self.N2, self.d, self.T
         D = polymul(DELTA, A)
         nF = max(T.size - 1, D.size - 1)  # number of F_i coefficients
@@ -122,7 +137,11 @@ class CarimaPredictor:
         # step response of B/A: first N2 − d coefficients of B/(ΔA)
         self.s = series(B, D, max(N2 - d, 1))
         self.G = toeplitz_response(self.s, N2, d)
-        gam = [gpc_G_Gamma(E[:i], B, T, i - d)[1] for i in range(1, N2 + 1)]
+        if self.plain:
+            # T = 1: Γ_i is the tail of E_i·B beyond its first k = i − d coefficients
+            gam = [_tail(np.convolve(E[:i], B), i - d) for i in range(1, N2 + 1)]
+        else:
+            gam = [gpc_G_Gamma(E[:i], B, T, i - d)[1] for i in range(1, N2 + 1)]
         width = max(1, max(g.size for g in gam))
         self.Gm = np.zeros((N2, width))
         for i, g in enumerate(gam):

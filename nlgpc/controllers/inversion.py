@@ -25,6 +25,7 @@ closest to the target is used and counted as a fallback (``no_branch``).
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,6 +97,8 @@ class Inverter:
     def admissible_interval(self, c: Array, u_prev: float) -> tuple[float, float] | None:
         """Monotone interval of right gain sign inside the bounds (holding or nearest u_prev)."""
         lo, hi = self.lo, self.hi
+        if c.size <= 3:
+            return self._admissible_quadratic(c, u_prev)
         dc = npoly.polyder(c)
         cuts = [lo, hi]
         if dc.size > 1 and np.any(dc[1:] != 0):
@@ -123,6 +126,20 @@ class Inverter:
                 best, best_dist = (a, b), dist
         return best
 
+    def _admissible_quadratic(self, c: Array, u_prev: float) -> tuple[float, float] | None:
+        """Closed form of :meth:`admissible_interval` for n <= 2: dφ/du = c1 + 2 c2 u."""
+        c1 = float(c[1]) if c.size > 1 else 0.0
+        c2 = float(c[2]) if c.size > 2 else 0.0
+        lo, hi = self.lo, self.hi
+        if c2 == 0.0:
+            return (lo, hi) if self.sign * c1 > 0 else None
+        v = -c1 / (2.0 * c2)  # where the gain changes sign
+        if self.sign * c2 > 0:  # right sign for u > v
+            a, b = max(lo, v), hi
+        else:  # right sign for u < v
+            a, b = lo, min(hi, v)
+        return (a, b) if b > a else None
+
     # ---------------------------------------------------------------- rules
     def solve(self, c: Array, x_target: float, u_prev: float) -> InversionResult:
         """Input u for the target pseudo-input; ``c`` ascending coefficients of x(u)."""
@@ -144,7 +161,7 @@ class Inverter:
             u = self._closest_x(c, x)
             return InversionResult(u, float(npoly.polyval(u, c)), False, "no_branch")
         a, b = iv
-        xa, xb = float(npoly.polyval(a, c)), float(npoly.polyval(b, c))
+        xa, xb = _horner(c, a), _horner(c, b)
         x_lo, x_hi = min(xa, xb), max(xa, xb)
         clipped = not (x_lo <= x <= x_hi)
         xc = min(max(x, x_lo), x_hi)
@@ -154,7 +171,7 @@ class Inverter:
             u = b
         else:
             u = self._root_on(c, xc, a, b)
-        return InversionResult(u, float(npoly.polyval(u, c)), clipped, fallback)
+        return InversionResult(u, _horner(c, u), clipped, fallback)
 
     @staticmethod
     def _root_on(c: Array, x: float, a: float, b: float) -> float:
@@ -164,6 +181,15 @@ class Inverter:
         if p.size == 2 or np.all(p[2:] == 0):
             u = -p[0] / p[1]
             return float(min(max(u, a), b))
+        if p.size == 3:
+            p0, p1, p2 = float(p[0]), float(p[1]), float(p[2])
+            # the feasible-x clip guarantees a real root; round-off may leave disc ≈ −0
+            disc = max(p1 * p1 - 4.0 * p2 * p0, 0.0)
+            q = -0.5 * (p1 + math.copysign(math.sqrt(disc), p1))
+            roots = [q / p2] + ([p0 / q] if q != 0.0 else [])
+            mid = 0.5 * (a + b)
+            u = min(roots, key=lambda r: (not a - 1e-9 <= r <= b + 1e-9, abs(r - mid)))
+            return _polish(p, min(max(u, a), b), a, b)
         r = npoly.polyroots(p)
         span = b - a
         tol = 1e-9 * (1.0 + span)
@@ -234,6 +260,14 @@ class Inverter:
         return float(cand[int(np.argmin(vals))])
 
 
+def _horner(c: Array, u: float) -> float:
+    """Σ c_j u^j for a scalar u (plain floats: the hot path of every sample)."""
+    acc = 0.0
+    for cj in c[::-1].tolist():
+        acc = acc * u + cj
+    return acc
+
+
 def _polish(p: Array, u: float, a: float, b: float, steps: int = 8) -> float:
     """Refine a root ``u`` of ``p`` by Newton steps kept in ``[a, b]``, each accepted only
     when it reduces ``|p(u)|``.
@@ -244,15 +278,15 @@ def _polish(p: Array, u: float, a: float, b: float, steps: int = 8) -> float:
     remove.
     """
     dp = npoly.polyder(p)
-    fu = abs(float(npoly.polyval(u, p)))
+    fu = abs(_horner(p, u))
     for _ in range(steps):
         if fu == 0.0:
             break
-        du = float(npoly.polyval(u, dp))
+        du = _horner(dp, u)
         if du == 0.0 or not np.isfinite(du):
             break
-        v = min(max(u - float(npoly.polyval(u, p)) / du, a), b)
-        fv = abs(float(npoly.polyval(v, p)))
+        v = min(max(u - _horner(p, u) / du, a), b)
+        fv = abs(_horner(p, v))
         if not fv < fu:
             break
         u, fu = v, fv
