@@ -14,10 +14,9 @@ import argparse
 import time
 from collections.abc import Sequence
 
-import numpy as np
 import pandas as pd
 
-from experiments.build import build, run_config
+from experiments.build import build, order_selection, run_config
 from experiments.compose import compose_config
 from experiments.io import RESULTS, write_csv
 from experiments.paper import EXPERIMENTS
@@ -36,16 +35,13 @@ def run_paper(overrides: Sequence[str] = ()) -> tuple[pd.DataFrame, dict[str, pd
     return pd.DataFrame(rows), trajectories
 
 
-def order_selection_table(seed: int = 0) -> pd.DataFrame:
+def order_selection_table(order_seed: int = 0) -> pd.DataFrame:
     """SPEC §8 / A15: the "best-fitting CARMA" order table for each paper model."""
-    from nlgpc.identification import select_orders
-
-    from experiments.build import ORDER_SELECTION_STREAM
-
     tables = []
     for plant_name in ORDER_SELECTION_PLANTS:
-        exp = build(compose_config([f"plant={plant_name}", f"seed={seed}"]))
-        _, table = select_orders(exp.plant, np.random.default_rng([seed, ORDER_SELECTION_STREAM]))
+        exp = build(compose_config([f"plant={plant_name}", f"controller.order_seed={order_seed}"]))
+        _, table = order_selection(exp.plant, order_seed)
+        table = table.copy()
         table.insert(0, "plant", plant_name)
         tables.append(table)
     return pd.concat(tables, ignore_index=True)
@@ -64,15 +60,22 @@ def main(argv: Sequence[str] | None = None) -> None:
     print(f"nine paper runs: {time.perf_counter() - t0:.2f} s -> results/metrics.csv")
     t1 = time.perf_counter()
     write_csv(order_selection_table(), RESULTS / "gpc_order_selection.csv")
-    print(f"GPC order selection: {time.perf_counter() - t1:.2f} s -> results/gpc_order_selection.csv")
+    print(
+        f"GPC order selection: {time.perf_counter() - t1:.2f} s -> results/gpc_order_selection.csv"
+    )
     if not args.no_claims:
         from experiments.claims import evaluate_claims
 
         t1 = time.perf_counter()
-        claims = evaluate_claims()
-        write_csv(claims, RESULTS / "claims.csv")
-        print(f"claims C1-C7: {time.perf_counter() - t1:.2f} s -> results/claims.csv")
-        print(claims[["claim", "verdict"]].to_string(index=False))
+        out = evaluate_claims()
+        write_csv(out.table, RESULTS / "claims.csv")
+        for stem, sweep in out.sweeps.items():
+            write_csv(sweep, RESULTS / "sweeps" / f"{stem}.csv")
+        print(
+            f"claims C1-C7: {out.n_runs} runs, {time.perf_counter() - t1:.2f} s -> "
+            f"results/claims.csv, {len(out.sweeps)} files in results/sweeps/"
+        )
+        print(out.table[["claim", "verdict"]].to_string(index=False))
     if not args.no_figures:
         from experiments.figures import draw_all
 

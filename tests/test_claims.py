@@ -1,0 +1,236 @@
+"""Tests of the claim evaluation (experiments/claims.py; SPEC §11)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from experiments.build import run_config
+from experiments.claims import (
+    CLAIMS,
+    COLUMNS,
+    GPC_LAMBDAS,
+    NOISE_K,
+    PASS_NOT_REPRODUCED,
+    PASS_REPRODUCED,
+    VERDICTS,
+    _run_task,
+    combine,
+    evaluate_claims,
+    lambda_bias,
+    offset_noise_threshold,
+    quantile,
+    sub_claim_row,
+    verdict,
+    window_metrics,
+)
+from experiments.compose import compose_config
+from nlgpc.loop import Result
+
+# --- the verdict rule ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("fraction", "expected"),
+    [
+        (1.0, "reproduced"),
+        (PASS_REPRODUCED, "reproduced"),  # the boundary belongs to "reproduced"
+        (0.89, "partly"),
+        (0.5, "partly"),
+        (0.11, "partly"),
+        (PASS_NOT_REPRODUCED, "not reproduced"),
+        (0.0, "not reproduced"),
+        (math.nan, "not reproduced"),  # no run to judge
+    ],
+)
+def test_verdict_maps_pass_fractions_as_documented(fraction, expected):
+    assert verdict(fraction) == expected
+
+
+def test_combine_all_none_or_some():
+    assert combine(["reproduced", "reproduced"]) == "reproduced"
+    assert combine(["not reproduced", "not reproduced"]) == "not reproduced"
+    assert combine(["reproduced", "not reproduced"]) == "partly"
+    assert combine(["partly", "partly"]) == "partly"
+    assert combine([]) == "not reproduced"
+
+
+def test_an_impossible_criterion_is_not_reproduced():
+    values = np.linspace(0.0, 1.0, 20)
+    row = sub_claim_row(
+        "X1",
+        "a claim nobody can meet",
+        "some metric",
+        values,
+        values > np.inf,  # impossible: nothing exceeds +inf
+        "> inf",
+        lambda k, n: f"{k}/{n}",
+    )
+    assert row["verdict"] == "not reproduced"
+    assert row["reason"] == "0/20"
+    assert row["n"] == 20
+    assert row["median"] == pytest.approx(0.5)
+    assert list(row) == COLUMNS
+
+
+def test_a_criterion_met_by_18_of_20_is_reproduced_and_17_is_partly():
+    v = np.arange(20.0)
+    assert sub_claim_row("X", "", "", v, v < 18, "", lambda k, n: "")["verdict"] == "reproduced"
+    assert sub_claim_row("X", "", "", v, v < 17, "", lambda k, n: "")["verdict"] == "partly"
+
+
+def test_quantile_keeps_inf_and_matches_numpy_on_finite_data():
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=21)
+    for q in (0.1, 0.5, 0.9):
+        assert quantile(x, q) == pytest.approx(np.quantile(x, q))
+    assert quantile([1.0, 2.0, math.inf], 0.5) == 2.0
+    assert quantile([1.0, math.inf], 0.5) == math.inf  # numpy would give nan
+    assert quantile([math.inf] * 3, 0.1) == math.inf
+    assert math.isnan(quantile([], 0.5))
+
+
+# --- closed forms behind the thresholds --------------------------------------------------------
+
+
+def test_offset_threshold_white_noise():
+    # A = 1: the 10-sample mean of white noise has standard error σ/√10.
+    assert offset_noise_threshold([1.0], 1e-3) == pytest.approx(NOISE_K * math.sqrt(1e-3 / 10))
+
+
+def test_offset_threshold_ar1_closed_form():
+    # v = ξ/(1 − a q^-1): Var(mean of n) = σ²/(1−a²)/n² · [n + 2 Σ_{k=1}^{n−1} (n−k) a^k].
+    a, s2, n = 0.7, 1e-3, 10
+    var = s2 / (1 - a**2) / n**2 * (n + 2 * sum((n - k) * a**k for k in range(1, n)))
+    assert offset_noise_threshold([1.0, -a], s2) == pytest.approx(NOISE_K * math.sqrt(var))
+
+
+def test_offset_threshold_rejects_unstable_A():
+    with pytest.raises(ValueError, match="stable"):
+        offset_noise_threshold([1.0, -1.2], 1e-3)
+
+
+def test_lambda_bias_matches_a_fixed_model_run():
+    """NLGPC's weight on x (eq. 33) leaves w·κ/(1+κ) at steady state: run it and compare."""
+    lam = 1.0
+    cfg = compose_config(
+        ["experiment=fig1", "estimator=fixed", "plant.noise_var=0", f"controller.lam={lam}"]
+    )
+    result, _ = run_config(cfg)
+    got = window_metrics(cfg, result)["offset_post"]
+    want = lambda_bias(list(cfg.plant.A), lam, cfg.controller.N1, cfg.controller.N2, 0, 1.0)
+    assert want > 0.05  # large enough that the check means something
+    assert got == pytest.approx(want, rel=1e-3)
+    assert lambda_bias(list(cfg.plant.A), 0.0, 2, 3, 0, 1.0) == 0.0
+
+
+# --- the windowed metrics ------------------------------------------------------------------
+
+
+def _synthetic(cfg, y: np.ndarray, u: np.ndarray) -> Result:
+    n = y.size
+    w = np.where((np.arange(n) // 50) % 2 == 0, 1.0, 0.0)
+    return Result(
+        t=np.arange(n, dtype=float),
+        w=w,
+        y=y,
+        u=u,
+        x=u.copy(),
+        yhat=np.zeros((n, 2)),
+        theta=np.zeros((n, 1)),
+        param_names=["a1"],
+        horizon=(cfg.controller.N1, cfg.controller.N2),
+        samples=n,
+        bounds=(-100.0, 100.0),
+    )
+
+
+def test_window_metrics_on_a_known_trajectory():
+    cfg = compose_config(["experiment=fig1"])
+    n = 200
+    w = np.where((np.arange(n) // 50) % 2 == 0, 1.0, 0.0)
+    y = w - 0.1  # a constant offset of 0.1 everywhere
+    y[10] = 5.0  # a start-up spike: outside the post-start-up window
+    u = np.zeros(n)
+    u[120] = 1.0  # one input move, far from any setpoint change
+    m = window_metrics(cfg, _synthetic(cfg, y, u))
+    assert m["t_post"] == 50
+    assert m["offset_post"] == pytest.approx(0.1)
+    assert m["mean_offset_post"] == pytest.approx(0.1)
+    assert m["iae_post"] == pytest.approx(0.1 * 150)
+    assert m["excursion_post"] == pytest.approx(0.1)  # y = −0.1 is 0.1 ranges below 0
+    assert m["max_abs_y"] == 5.0
+    assert m["act_change"] == 0.0
+    assert m["act_between"] > 0.0
+    assert m["in_bounds"] == 1.0
+
+
+def test_window_metrics_count_activity_around_changes():
+    cfg = compose_config(["experiment=fig1"])
+    n = 200
+    w = np.where((np.arange(n) // 50) % 2 == 0, 1.0, 0.0)
+    u = np.zeros(n)
+    u[99] = 2.0  # moves inside [100 − N2, 100 + N2)
+    m = window_metrics(cfg, _synthetic(cfg, w.copy(), u))
+    assert m["act_change"] > 0.0
+    assert m["act_between"] == 0.0
+    assert m["offset_post"] == 0.0
+
+
+def test_dead_zone_count_agrees_with_the_estimator():
+    """The skips reconstructed from u match the estimator's counter (first d + 2 excepted)."""
+    (rec,) = _run_task(("fig8", ("experiment=fig8",), (0,)))
+    assert rec["dead_zone_skips"] > 0
+    assert 0 <= rec["dead_zone_skips"] - rec["skips_counted"] <= 2
+    assert rec["skips_at_bound"] <= rec["skips_counted"]
+
+
+def test_a_seed_set_on_a_composed_config_equals_composing_it():
+    base = compose_config(["experiment=fig3"])
+    base.seed = 3
+    assert base == compose_config(["experiment=fig3", "seed=3"])
+
+
+# --- the table -------------------------------------------------------------------------------
+
+
+def test_workers_do_not_change_the_numbers():
+    one = evaluate_claims(seeds=range(2), workers=1, claims=("C1", "C4"))
+    two = evaluate_claims(seeds=range(2), workers=2, claims=("C4", "C1"))
+    pd.testing.assert_frame_equal(one.table, two.table)
+    assert one.sweeps.keys() == two.sweeps.keys()
+    for key in one.sweeps:
+        pd.testing.assert_frame_equal(one.sweeps[key], two.sweeps[key])
+    assert list(one.table.columns) == COLUMNS
+    assert one.table["claim"].tolist() == ["C1", "C1a", "C1b", "C1c", "C4", "C4a"]
+    assert one.n_runs == 10  # 2 seeds x (fig1, fig2, fig7, model4_gpc) + 2 noise-free runs
+    assert set(one.table["n"].iloc[[1, 2, 5]]) == {2}
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="claims"):
+        evaluate_claims(seeds=range(1), claims=("C9",))
+    with pytest.raises(ValueError, match="seeds"):
+        evaluate_claims(seeds=[], claims=("C1",))
+    with pytest.raises(ValueError, match="workers"):
+        evaluate_claims(seeds=range(1), workers=0, claims=("C1",))
+
+
+@pytest.mark.slow
+def test_every_claim_has_a_row_and_an_allowed_verdict():
+    out = evaluate_claims(seeds=range(1), workers=2)
+    t = out.table
+    assert list(t.columns) == COLUMNS
+    assert set(CLAIMS) <= set(t["claim"])
+    assert set(t["verdict"]) <= set(VERDICTS)
+    for c in CLAIMS:  # a summary row and at least one sub-claim
+        assert (t["claim"] == c).sum() == 1
+        assert t["claim"].str.match(rf"^{c}.$").sum() >= 1
+    assert t["reason"].str.len().min() > 20
+    lam = out.sweeps["gpc_lambda"]
+    for plant in ("model2", "model3"):
+        assert set(GPC_LAMBDAS) <= set(lam.loc[lam["plant"] == plant, "lam"])
+    assert {"c1_model1", "cstr_ts_dead_zone", "nlgpc_lambda_bias", "c7_plants"} <= set(out.sweeps)
