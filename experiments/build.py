@@ -235,7 +235,12 @@ def build(cfg: DictConfig) -> Experiment:
     b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
     with key("controller"):
         tuning = Tuning(
-            N1=cc.N1, N2=cc.N2, Nu=cc.Nu, lam=cc.lam, P=tuple(cc.P), T=tuple(cc.T),
+            N1=cc.N1,
+            N2=cc.N2,
+            Nu=cc.Nu,
+            lam=cc.lam,
+            P=tuple(cc.P),
+            T=tuple(cc.T),
             preview=cc.preview,
         )
         tuning.check_delay(s.d)
@@ -248,7 +253,11 @@ def build(cfg: DictConfig) -> Experiment:
                 newton_maxiter=cc.newton_maxiter,
             )
             controller: NLGPC | GPC = NLGPC(
-                s, tuning, inverter, predictor=cc.predictor, future_x=cc.future_x,
+                s,
+                tuning,
+                inverter,
+                predictor=cc.predictor,
+                future_x=cc.future_x,
                 memory=cc.memory,
             )
         else:

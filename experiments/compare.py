@@ -35,8 +35,16 @@ def compare(reference: pd.DataFrame, new: pd.DataFrame) -> pd.DataFrame:
     cur = new.set_index(KEY)
     for name in sorted(set(ref.index) | set(cur.index)):
         if name not in ref.index or name not in cur.index:
-            rows.append(dict(name=name, metric="(row)", old="present" if name in ref.index else "-",
-                             new="present" if name in cur.index else "-", diff="", beyond=True))
+            rows.append(
+                dict(
+                    name=name,
+                    metric="(row)",
+                    old="present" if name in ref.index else "-",
+                    new="present" if name in cur.index else "-",
+                    diff="",
+                    beyond=True,
+                )
+            )
             continue
         for col in sorted(set(ref.columns) | set(cur.columns)):
             a = ref.at[name, col] if col in ref.columns else None
@@ -91,14 +99,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     table = compare(reference, new)
     n_metrics = reference.shape[0] * (reference.shape[1] - 1)
     if table.empty:
-        print(f"metrics regression: {n_metrics} values of {len(reference)} runs match "
-              f"{args.reference.name} (rtol {RTOL:g}, atol {ATOL:g})")
+        print(
+            f"metrics regression: {n_metrics} values of {len(reference)} runs match "
+            f"{args.reference.name} (rtol {RTOL:g}, atol {ATOL:g})"
+        )
         return 0
     with pd.option_context("display.width", 200, "display.max_rows", 500):
         print(table.to_string(index=False))
     bad = int(table["beyond"].sum())
-    print(f"metrics regression: {len(table)} of {n_metrics} values moved, {bad} beyond tolerance "
-          f"(rtol {RTOL:g}, atol {ATOL:g})")
+    print(
+        f"metrics regression: {len(table)} of {n_metrics} values moved, {bad} beyond tolerance "
+        f"(rtol {RTOL:g}, atol {ATOL:g})"
+    )
     return 1 if bad else 0
 
 

@@ -44,7 +44,9 @@ def main(cfg: DictConfig) -> float:
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
-    status = f"UNSTABLE at t={row['unstable_at']:.0f} ({row['reason']})" if row["unstable"] else "ok"
+    status = (
+        f"UNSTABLE at t={row['unstable_at']:.0f} ({row['reason']})" if row["unstable"] else "ok"
+    )
     print(
         f"{row['name']}: {row['plant']} / {row['controller']} / seed {row['seed']}: "
         f"IAE {row['iae']:.4g}, max |offset| {row['max_abs_offset']:.3g}, {status}"

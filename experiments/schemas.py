@@ -42,7 +42,9 @@ class CSTRConfig:
     Ti: float = 456.0  # feed temperature (unmeasured load), K
     Ts_min: float = 1.0  # A11: sampling interval, min (paper: not given)
     n_sub: int = 20  # RK4 sub-steps per sample (ZOH input); 20 keeps the RK4 error < 1e-4 K
-    To0: float | None = None  # A13: initial temperature, K; null = steady state at the first setpoint
+    To0: float | None = (
+        None  # A13: initial temperature, K; null = steady state at the first setpoint
+    )
     noise_std: float = 0.0  # A18: measurement noise std, K (paper: none mentioned)
     u_bounds: list[float] = field(default_factory=lambda: [10000.0, 50000.0])  # Fi bounds, kg/h
     envelope: list[float] = field(default_factory=lambda: [300.0, 600.0])  # To outside: runaway
@@ -85,7 +87,9 @@ class ControllerConfig:
     newton_tol: float = 1e-10
     newton_maxiter: int = 50
     memory: int = 100  # window of the 1/T filters when T ≠ 1, samples
-    orders: str = "selected"  # A15, GPC: selected (§8 best-fitting CARMA) or plant (its linear part)
+    orders: str = (
+        "selected"  # A15, GPC: selected (§8 best-fitting CARMA) or plant (its linear part)
+    )
     order_seed: int = 0  # A15: seed of the identification experiment behind "selected" (run once)
     model: ModelOverride = field(default_factory=ModelOverride)
 

@@ -94,14 +94,18 @@ def test_custom_plant_from_the_command_line_keys() -> None:
         (["controller.root_rule=best"], "controller.root_rule"),
         (["controller.predictor=magic"], "controller.predictor"),
         (["controller.future_x=free"], "controller.future_x"),
-        (["controller=gpc", "controller.orders=plant", "controller.model.nB=[1,1]"],
-         "controller.model"),
+        (
+            ["controller=gpc", "controller.orders=plant", "controller.model.nB=[1,1]"],
+            "controller.model",
+        ),
         (["controller=gpc", "controller.orders=best"], "controller.orders"),
         (["plant=cstr", "controller=gpc"], "controller.orders"),
         (["plant=cstr", "controller.model.nA=null"], "controller.model.nA"),
         (["plant=cstr", "plant.Ts_min=0"], "plant.Ts_min"),
-        (["plant=cstr", "estimator=fixed", "controller.model.nA=1", "controller.model.nB=[0]"],
-         "estimator.kind"),
+        (
+            ["plant=cstr", "estimator=fixed", "controller.model.nA=1", "controller.model.nB=[0]"],
+            "estimator.kind",
+        ),
         (["plant.noise_var=-1"], "plant.noise_var"),
         (["period=0"], "period"),
         (["setpoints=[]"], "setpoints"),
@@ -145,7 +149,9 @@ def test_cli_unstable_run_is_recorded_not_crashed(tmp_path: Path) -> None:
         (["controller.N2=1"], "controller.N2"),
     ],
 )
-def test_cli_bad_input_exits_without_traceback(tmp_path: Path, args: list[str], needle: str) -> None:
+def test_cli_bad_input_exits_without_traceback(
+    tmp_path: Path, args: list[str], needle: str
+) -> None:
     proc = cli(*args, f"hydra.run.dir={tmp_path}")
     assert proc.returncode != 0
     assert "Traceback" not in proc.stderr + proc.stdout
@@ -164,7 +170,10 @@ def test_same_config_same_bytes(tmp_path: Path) -> None:
 @pytest.mark.slow
 def test_multirun_sweep(tmp_path: Path) -> None:
     proc = cli(
-        "-m", "controller=gpc", "controller.lam=1e-2,1", "seed=0,1",
+        "-m",
+        "controller=gpc",
+        "controller.lam=1e-2,1",
+        "seed=0,1",
         f"hydra.sweep.dir={tmp_path}",
     )
     assert proc.returncode == 0, proc.stderr
