@@ -44,7 +44,7 @@ format: $(STAMP) ## ruff format and autofix
 	$(PY) -m ruff format .
 	$(PY) -m ruff check --fix .
 
-bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the nine runs
+bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
 	$(PY) -m experiments.bench
 
 clean: ## remove the venv, caches and Hydra outputs (not results/ or figures/)

@@ -1,4 +1,4 @@
-"""Benchmark: median time per closed-loop sample, and the wall time of the nine paper runs.
+"""Benchmark: median time per closed-loop sample, and the wall time of all the paper runs.
 
     python -m experiments.bench [--repeat 7]
 
@@ -16,6 +16,7 @@ from collections.abc import Sequence
 
 from experiments.build import build
 from experiments.compose import compose_config
+from experiments.paper import EXPERIMENTS
 from experiments.reproduce import run_paper
 
 CASES = {
@@ -53,7 +54,10 @@ def main(argv: Sequence[str] | None = None) -> None:
         t0 = time.perf_counter()
         run_paper()
         walls.append(time.perf_counter() - t0)
-    print(f"nine paper runs (compose + build + run): median {statistics.median(walls):.3f} s")
+    print(
+        f"{len(EXPERIMENTS)} paper runs (compose + build + run): "
+        f"median {statistics.median(walls):.3f} s"
+    )
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""Metrics regression: re-run the nine paper experiments, compare with results/metrics.csv.
+"""Metrics regression: re-run the paper experiments, compare them with results/metrics.csv.
 
     python -m experiments.compare [--reference results/metrics.csv]
 

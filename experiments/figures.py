@@ -77,10 +77,9 @@ class Run:
 
 
 def output_stem(name: str, controller: str, plant: str) -> str:
-    """``fig3`` → ``fig3_nlgpc_model2``; the extra run → ``extra_gpc_model4``."""
+    """``fig3`` → ``fig3_nlgpc_model2``; an extra run → ``extra_<name>`` (``extra_model4_gpc``)."""
     number = EXPERIMENTS[name][0]
-    prefix = f"fig{number}" if number is not None else "extra"
-    return f"{prefix}_{controller}_{plant}"
+    return f"fig{number}_{controller}_{plant}" if number is not None else f"extra_{name}"
 
 
 def read_metrics(results_dir: Path = RESULTS) -> pd.DataFrame:
@@ -238,6 +237,8 @@ fig6 = _figure("fig6")
 fig7 = _figure("fig7")
 fig8 = _figure("fig8")
 model4_gpc = _figure("model4_gpc")
+model2_gpc_lam1 = _figure("model2_gpc_lam1")
+model3_gpc_lam1 = _figure("model3_gpc_lam1")
 
 FIGURE_FUNCTIONS: dict[str, Callable[[Path], Figure]] = {
     "fig1": fig1,
@@ -249,6 +250,8 @@ FIGURE_FUNCTIONS: dict[str, Callable[[Path], Figure]] = {
     "fig7": fig7,
     "fig8": fig8,
     "model4_gpc": model4_gpc,
+    "model2_gpc_lam1": model2_gpc_lam1,
+    "model3_gpc_lam1": model3_gpc_lam1,
 }
 
 

@@ -87,6 +87,10 @@ PAPER_SAYS: dict[str, str] = {
     "model4_gpc": "No figure in the paper. The run completes the comparison on model 4; the "
     "paper says only “In these examples the NLGPC outperformed the GPC for the nonlinear "
     "processes.”",
+    "model2_gpc_lam1": "No figure in the paper, which says “Better, though still "
+    "unsatisfactory, results were obtained when the GPC was heavily penalized.” λ = 1 is "
+    "the best post-start-up IAE of the λ sweep behind claim C2 (`sweeps/gpc_lambda.csv`).",
+    "model3_gpc_lam1": "No figure in the paper; as the run above, for model 3 (claim C3).",
     "fig8": "“Fi was constrained between 10 000 and 50 000 kg/h, and the setpoint was changed "
     "between 473 and 463 K every 50 sampling instants.” … “Figure 8 shows the results of a "
     "closed loop run under the NLGPC when the load, Ti, is set to 456 K.” … “From Figure 8 "
@@ -105,11 +109,12 @@ bilinear model 4, which the paper does not show) and the adiabatic CSTR of Agarw
 Seborg (Figure 8). What was built, and every place where the paper had to be read, is in
 `SPEC.md`; the ambiguities and their switches are tabulated at the end of this report.
 
-**Regenerate.** `make figures` runs the nine experiments, the GPC order selection, the
-claim checks and their sweeps (`python -m experiments.reproduce`), draws `figures/` from
-the stored trajectories and writes this file (`python -m experiments.report`).
-`make report` rewrites only this file from `results/`; `python -m experiments.figures`
-redraws only the figures from the stored CSVs, without simulating.
+**Regenerate.** `make figures` runs the nine paper experiments (Figures 1–8 and GPC on
+model 4) and two heavily penalised GPC runs, the GPC order selection, the claim checks
+and their sweeps (`python -m experiments.reproduce`), draws `figures/` from the stored
+trajectories and writes this file (`python -m experiments.report`). `make report`
+rewrites only this file from `results/`; `python -m experiments.figures` redraws only
+the figures from the stored CSVs, without simulating.
 
 **What does not depend on the machine's state.** Every run draws its noise from a numpy
 `Generator` seeded from the config (`seed` below): the same configuration gives the same
@@ -394,7 +399,7 @@ def order_selection_section(results_dir: Path) -> str:
         return "\n".join([*parts, "Not run (`results/gpc_order_selection.csv` missing).", ""])
     sel = df[df["selected"].astype(str).str.lower() == "true"].copy()
     own = {p: _plant_linear_orders(p) for p in sel["plant"].unique()}
-    sel["plant's own (nA, nB), used by default"] = [
+    sel["plant's own linear (nA, nB)"] = [
         _value(list(own[p])) if own[p] else "" for p in sel["plant"]
     ]
     sel["same"] = [
@@ -405,8 +410,12 @@ def order_selection_section(results_dir: Path) -> str:
         "Linear ARX models A y = B u(t−1) of every candidate order were fitted to "
         "identification data from each plant over its operating range; the score is the "
         "free-run error on validation data, and the fewest parameters within 2 % of the best "
-        "score are kept. The paper's GPC runs use the plant's own linear orders by default "
-        "(A15: `controller.orders=plant`; `controller.orders=selected` runs the selection).",
+        "score are kept. The GPC runs use these selected orders (A15: "
+        "`controller.orders=selected`, the default, with the identification data seeded by "
+        "`controller.order_seed`); `controller.orders=plant` gives GPC the plant's own linear "
+        "orders instead. For models 2–4 every candidate with nA >= 2 scores within a few per "
+        "cent of the others: no linear order can fit a curved gain, so which one is kept "
+        "is close to arbitrary.",
         "",
         "Selected orders:",
         "",
@@ -491,6 +500,73 @@ def summary_section(metrics: pd.DataFrame) -> str:
     )
 
 
+FINDINGS = """\
+## Findings beyond the verdicts
+
+- **NLGPC weights x itself, not Δx (eq. 33).** With λ > 0 the optimum keeps a
+  steady-state error even with a perfect model, w·κ/(1 + κ) with κ = λ·A(1)/Σ s_i
+  (s_i the step response of 1/A over the cost horizon). At the paper's λ = 1e-4 it is
+  invisible; it grows linearly with λ (table below: model 1, true parameters, no noise).
+  The integral action the paper derives in §3.1.2 holds for λ → 0.
+- **The start-up is identification.** Every loop starts from b_0j = 1, other estimates
+  1e-3 (A10), so the first 10–20 samples are large excursions while RLS converges. GPC on
+  models 2–4 at Table 1's λ = 1e-4 leaves the |y| ≤ 100 envelope within about 3 samples
+  in every seed: an early blow-up rather than the slow, offset-ridden response the paper
+  describes. NLGPC also blows up in the start-up in a few seeds (C2a, C4a, C7 rows).
+- **At the lower setpoint the quadratic's vertex binds.** For models 2–4 at w = 0 the
+  optimal x often lies below the minimum of the estimated x(u) on the right-gain branch,
+  so x is clipped and u sits at −b̂_01/(2 b̂_02) (`x_clips` in the figure tables); y then
+  sits slightly above 0.
+- **Exact tracking needs N1 = N2 = d + 1.** The paper's remark after eq. 57 (the output
+  tracks the reference exactly at the sampling instants) holds in our tests for
+  N1 = N2 = d + 1 and λ = 0; with Table 1's N1 = 2, N2 = 3, Nu = 1 the output converges
+  to the setpoint geometrically instead.
+- **NLGPC's input rings.** On model 1, u = x/B_1 and B_1 has a zero at −0.928, so the
+  weight on x leaves u lightly damped: NLGPC is "more active" all the time, not only at
+  setpoint changes (C1b, and `act_between_ratio` in `sweeps/c1_model1.csv`).
+- **The CSTR's 473 K setpoint sits next to the Fi lower bound.** At Fi = 1e4 kg/h the
+  stable steady state is 473.6 K, so Fi rests on the bound for part of every 473 K
+  segment, and the dead zone then freezes the estimator (C6e; `skips_at_bound` in
+  `sweeps/cstr_ts_dead_zone.csv`).
+"""
+
+DEPARTURES = """\
+## Where this replication departs from, or corrects, the spec
+
+- **C5 / SPEC §5:** "no steady-state error whatever the modelling error" is stated for
+  any λ; with the weight on x it holds only as λ → 0 (see Findings).
+- **SPEC §13 offset window:** read as the 10 samples ending at the sample where the
+  controller first sees the next change, i.e. N2 − d − 1 samples before the segment's
+  last sample.
+- **SPEC §7:** a zero of dφ/du that does not change sign (an inflection of a cubic) does
+  not split a monotone interval; the two pieces are merged.
+- **A15:** SPEC gives no default; the GPC runs use the §8 selection, as the paper says it
+  did, run once per plant with its own seed (`controller.order_seed`).
+- **CSTR RK4:** SPEC asks for one sample of RK4 within 1e-6 K of a tight reference; with
+  10 sub-steps that holds only for Fi ≤ 1e4 kg/h, so the default is 20 sub-steps
+  (error < 1e-4 K up to the upper Fi bound) and the test checks 1e-6 K at 60 sub-steps.
+- **Model 2's reachable range:** its steady-state output has a minimum of −0.146 at
+  u ≈ −1.16; under the §7 rule with the estimated vertex the lowest reachable output is
+  about −0.12, well below the setpoint range used.
+"""
+
+
+def findings_section(results_dir: Path) -> str:
+    """Observations of this replication, with the λ-bias table from the sweeps."""
+    parts = [FINDINGS]
+    df = _read_csv(Path(results_dir) / "sweeps" / "nlgpc_lambda_bias.csv")
+    if df is not None:
+        cols = [c for c in ("lam", "offset_post", "predicted_bias", "iae") if c in df.columns]
+        parts += [
+            "NLGPC's steady-state error against λ (`sweeps/nlgpc_lambda_bias.csv`; "
+            "predicted = w·κ/(1 + κ)):",
+            "",
+            markdown_table(df, cols),
+            "",
+        ]
+    return "\n".join(parts)
+
+
 def build_report(
     results_dir: Path = RESULTS, figures_dir: Path = FIGURES, report_path: Path = REPORT
 ) -> str:
@@ -506,6 +582,8 @@ def build_report(
             )
     sections += [
         claims_section(results_dir),
+        findings_section(results_dir),
+        DEPARTURES,
         sweeps_section(results_dir),
         order_selection_section(results_dir),
         ledger_section(),

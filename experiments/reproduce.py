@@ -1,4 +1,4 @@
-"""Reproduce the paper: the nine experiments, the GPC order selection, the claims, the figures.
+"""Reproduce the paper: its runs, the GPC order selection, the claims, the figures.
 
     python -m experiments.reproduce [--no-figures] [--no-claims]
 
@@ -25,7 +25,7 @@ ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")
 
 
 def run_paper(overrides: Sequence[str] = ()) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
-    """The nine paper experiments: metrics (one row each) and trajectories by name."""
+    """Every run of ``EXPERIMENTS``: metrics (one row each) and trajectories by name."""
     rows, trajectories = [], {}
     for name in EXPERIMENTS:
         cfg = compose_config([f"experiment={name}", *overrides])
@@ -57,7 +57,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     write_csv(metrics, RESULTS / "metrics.csv")
     for name, df in trajectories.items():
         write_csv(df, RESULTS / "trajectories" / f"{name}.csv")
-    print(f"nine paper runs: {time.perf_counter() - t0:.2f} s -> results/metrics.csv")
+    print(f"{len(EXPERIMENTS)} paper runs: {time.perf_counter() - t0:.2f} s -> results/metrics.csv")
     t1 = time.perf_counter()
     write_csv(order_selection_table(), RESULTS / "gpc_order_selection.csv")
     print(

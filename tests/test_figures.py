@@ -24,7 +24,9 @@ EXPECTED_STEMS = {
     "fig6_gpc_model3",
     "fig7_nlgpc_model4",
     "fig8_nlgpc_cstr",
-    "extra_gpc_model4",
+    "extra_model4_gpc",
+    "extra_model2_gpc_lam1",
+    "extra_model3_gpc_lam1",
 }
 
 
@@ -171,7 +173,7 @@ def test_cstr_figure_has_units_and_the_feed_bounds(tmp_path):
 def test_output_stems():
     assert figures.output_stem("fig3", "nlgpc", "model2") == "fig3_nlgpc_model2"
     assert figures.output_stem("fig8", "nlgpc", "cstr") == "fig8_nlgpc_cstr"
-    assert figures.output_stem("model4_gpc", "gpc", "model4") == "extra_gpc_model4"
+    assert figures.output_stem("model4_gpc", "gpc", "model4") == "extra_model4_gpc"
 
 
 def test_missing_metrics_is_a_clear_error(tmp_path):

@@ -20,6 +20,7 @@ from experiments.compose import compose_config
 from experiments.figures import draw_all
 from experiments.io import write_csv
 from experiments.ledger import LEDGER
+from experiments.paper import EXPERIMENTS
 
 IDS = [f"A{i}" for i in range(1, 19)]
 _MISSING = object()
@@ -60,7 +61,7 @@ def test_report_builds_and_every_figure_it_links_exists(results, tmp_path):
     text = path.read_text(encoding="utf-8")
     images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
     links = re.findall(r"\[PDF\]\(([^)]+)\)", text)
-    assert len(images) == 9 and len(links) == 9
+    assert len(images) == len(EXPERIMENTS) and len(links) == len(EXPERIMENTS)
     for rel in images + links:
         assert not Path(rel).is_absolute()
         assert (path.parent / rel).is_file(), rel
