@@ -130,7 +130,7 @@ def run_closed_loop(
     estimator: RLSEstimator | None = None,
     theta: ArrayLike | None = None,
     scaling: Scaling = Scaling(),
-    u_init: float = 0.0,
+    u_init: float | None = None,
     y_init: float | None = None,
     true_theta: ArrayLike | None = None,
 ) -> Result:
@@ -156,7 +156,8 @@ def run_closed_loop(
     scaling
         Plant units → controller units.
     u_init, y_init
-        The plant at rest before t = 0 (plant units); ``y_init`` defaults to y(0).
+        The plant at rest before t = 0 (plant units); ``None`` takes the plant's
+        ``u_rest``/``y_rest`` (0 if it has none; y(0) for ``y_init``).
     true_theta
         The plant's parameters in the controller's structure, for the metrics.
     """
@@ -167,18 +168,30 @@ def run_closed_loop(
     if w.ndim != 1 or w.size < 1 or not np.all(np.isfinite(w)):
         raise ValueError("w: must be a non-empty 1-D array of finite setpoints")
     s = controller.structure
+    npar = s.n_params
+    if estimator is not None:
+        if estimator.theta.shape != (npar,):
+            raise ValueError(
+                f"estimator: must estimate the controller's {npar} parameters, "
+                f"got {estimator.theta.size}"
+            )
+        estimator.reset()  # every run starts from the estimator's initial state
+    th_fixed = None if theta is None else np.asarray(theta, dtype=float)
+    if th_fixed is not None and (th_fixed.shape != (npar,) or not np.all(np.isfinite(th_fixed))):
+        raise ValueError(
+            f"theta: must be {npar} finite numbers for the structure, got {th_fixed.tolist()}"
+        )
     n = w.size
     b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
     w_c = scaling.y_to(w)
 
     y0 = plant.reset(rng)
-    y_rest = y0 if y_init is None else y_init
-    h = History(n, controller.pad_needed, float(scaling.y_to(y_rest)), float(scaling.u_to(u_init)))
+    if u_init is None:
+        u_init = float(getattr(plant, "u_rest", 0.0))
+    if y_init is None:
+        y_init = float(getattr(plant, "y_rest", y0))
+    h = History(n, controller.pad_needed, float(scaling.y_to(y_init)), float(scaling.u_to(u_init)))
     controller.reset(h)
-    th_fixed = None if theta is None else np.asarray(theta, dtype=float)
-    npar = s.n_params
-    if th_fixed is not None and th_fixed.shape != (npar,):
-        raise ValueError(f"theta: must have {npar} entries for the structure, got {th_fixed.shape}")
 
     nh = controller.tuning.N2 - controller.tuning.N1 + 1  # type: ignore[attr-defined]
     Y, U, X = np.empty(n), np.empty(n), np.empty(n)
@@ -190,7 +203,11 @@ def run_closed_loop(
     n_sat = 0
     u_phys = float(u_init)
     for t in range(n):
-        y = y0 if t == 0 else plant.step(u_phys)
+        try:
+            y = y0 if t == 0 else plant.step(u_phys)
+        except ValueError as exc:
+            stop, reason = t, f"the plant rejected the input {u_phys:.6g}: {exc}"
+            break
         if not (np.isfinite(y) and env_lo <= y <= env_hi):
             stop, reason = t, f"output {y:.6g} left the envelope [{env_lo:g}, {env_hi:g}]"
             break

@@ -92,7 +92,11 @@ class CarimaPredictor:
     T
         Monic observer polynomial.
     memory
-        Window (samples) over which y and Δv are filtered by 1/T when T ≠ 1.
+        When T ≠ 1: the window (samples) over which y and Δv are filtered by
+        1/T, assuming the signal constant before it; ``None`` (default) filters
+        the whole history the caller passes, which is exact when that history
+        starts at rest. A window shorter than the decay of 1/T makes the
+        predictions wrong, so set one only to bound the cost of long runs.
 
     Notes
     -----
@@ -101,11 +105,13 @@ class CarimaPredictor:
     estimate costs O(N2·nA) operations, not N2 separate divisions.
     """
 
-    def __init__(self, N2: int, d: int = 0, T: ArrayLike = (1.0,), *, memory: int = 100) -> None:
+    def __init__(
+        self, N2: int, d: int = 0, T: ArrayLike = (1.0,), *, memory: int | None = None
+    ) -> None:
         self.N2 = check_int("N2", N2, minimum=1)
         self.d = check_int("d", d, minimum=0)
         self.T = as_poly("T", T, monic=True)
-        self.memory = check_int("memory", memory, minimum=1)
+        self.memory = None if memory is None else check_int("memory", memory, minimum=1)
         self.plain = self.T.size == 1
 
     def set_model(self, A: Array, B: Array) -> None:
@@ -147,15 +153,19 @@ class CarimaPredictor:
         for i, g in enumerate(gam):
             self.Gm[i, : g.size] = g
 
-    @property
-    def y_window(self) -> int:
-        """Samples of y (ending at y(t)) that :meth:`free_response` needs."""
-        return self.Fm.shape[1] if self.plain else max(self.memory, self.Fm.shape[1])
+    def y_window(self, available: int) -> int:
+        """Samples of y (ending at y(t)) to pass to :meth:`free_response`, of ``available``."""
+        need = self.Fm.shape[1]
+        if self.plain:
+            return need
+        return available if self.memory is None else min(available, max(self.memory, need))
 
-    @property
-    def dv_window(self) -> int:
-        """Samples of Δv (ending at Δv(t−1)) that :meth:`free_response` needs."""
-        return self.Gm.shape[1] if self.plain else max(self.memory, self.Gm.shape[1])
+    def dv_window(self, available: int) -> int:
+        """Samples of Δv (ending at Δv(t−1)) to pass to :meth:`free_response`, of ``available``."""
+        need = self.Gm.shape[1]
+        if self.plain:
+            return need
+        return available if self.memory is None else min(available, max(self.memory, need))
 
     def free_response(self, y_past: Array, dv_past: Array) -> Array:
         """Predictions with all future Δv = 0: ``Γ_i Δv^f(t−1) + F_i y^f(t)``, i = 1 … N2.
@@ -163,9 +173,9 @@ class CarimaPredictor:
         Parameters
         ----------
         y_past
-            ``[…, y(t−1), y(t)]``, at least :attr:`y_window` samples.
+            ``[…, y(t−1), y(t)]``, the :meth:`y_window` latest samples.
         dv_past
-            ``[…, Δv(t−2), Δv(t−1)]``, at least :attr:`dv_window` samples.
+            ``[…, Δv(t−2), Δv(t−1)]``, the :meth:`dv_window` latest samples.
         """
         if not self.plain:
             y_past = _filter_window(self.T, y_past)

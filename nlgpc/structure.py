@@ -215,6 +215,22 @@ class ModelStructure:
             x += float(B_bl @ (u[k - m + 1 : k + 1][::-1] * y[ky - m + 1 : ky + 1][::-1]))
         return x
 
+    def pseudo_input_series(
+        self, B: Sequence[Array], B_bl: Array | None, y: Array, u: Array, k0: int, k1: int
+    ) -> Array:
+        """x at buffer indices ``k0 … k1−1`` (eq. 8), as :meth:`pseudo_input` at each."""
+        x = np.zeros(max(k1 - k0, 0))
+        if x.size == 0:
+            return x
+        for j, Bj in enumerate(B, start=1):
+            seg = u[k0 - Bj.size + 1 : k1]
+            x += np.convolve(seg if j == 1 else seg**j, Bj, mode="valid")
+        if B_bl is not None:
+            m = B_bl.size
+            p = u[k0 - m + 1 : k1] * y[k0 - m + 1 - self.lag : k1 - self.lag]
+            x += np.convolve(p, B_bl, mode="valid")
+        return x
+
     def input_polynomial(
         self, B: Sequence[Array], B_bl: Array | None, y: Array, u: Array, k: int
     ) -> Array:

@@ -138,10 +138,13 @@ def test_rls_equals_regularised_batch_least_squares() -> None:
 
 @pytest.mark.parametrize(
     ("model", "lead_idx"),
-    [(2, [2, 4]), (3, [2, 5]), (4, [2, 4])],
+    [(1, [2]), (2, [2, 4]), (3, [2, 5]), (4, [2, 4])],
 )
 def test_recovers_paper_model_from_noise_free_data(model: int, lead_idx: list[int]) -> None:
-    Phi, y, theta_true = _simulate_arx(model, 300, np.random.default_rng(20 + model))
+    # model 1's B zero (−0.928) nearly cancels A's pole (−0.905): its regression is the
+    # worst conditioned, so it gets more data for the prior's pull to fall below 1e-6
+    n = 3000 if model == 1 else 300
+    Phi, y, theta_true = _simulate_arx(model, n, np.random.default_rng(20 + model))
     # P0 = 1e8 (not the paper's 1e4) so the prior's pull, ~1/(P0 λmin(Φ^TΦ)), is below 1e-6.
     est = RLSEstimator(_paper_theta0(theta_true, lead_idx), P0=1e8, dead_zone=0.0)
     for t in range(len(y)):

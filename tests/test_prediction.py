@@ -31,15 +31,16 @@ def _finite_memory(
     A: np.ndarray, T: tuple[float, ...], d: int, N2: int, x: np.ndarray, y: np.ndarray, t: int
 ) -> np.ndarray:
     """ŷ(t+1 … t+N2) of the CARIMA form with v = x, B = 1, history from rest."""
-    p = CarimaPredictor(N2, d, T, memory=t + 5)  # window covers the whole history
+    p = CarimaPredictor(N2, d, T)  # memory=None: filter the whole history given
     p.set_model(A, np.ones(1))
-    x_ext = np.r_[np.zeros(p.dv_window + 2), x]  # zeros before t = 0
-    y_ext = np.r_[np.zeros(p.y_window + 1), y]
-    off_x, off_y = p.dv_window + 2, p.y_window + 1
+    nd, ny = p.dv_window(t + 5), p.y_window(t + 5)
+    x_ext = np.r_[np.zeros(nd + 2), x]  # zeros before t = 0
+    y_ext = np.r_[np.zeros(ny + 1), y]
+    off_x, off_y = nd + 2, ny + 1
     dx = np.diff(x_ext)  # dx[j] = Δx at time j + 1 − off_x
     # Δx(t−w) … Δx(t−1): time s sits at dx index s − 1 + off_x
-    dv_past = dx[t - p.dv_window - 1 + off_x : t - 1 + off_x]
-    y_past = y_ext[t - p.y_window + 1 + off_y : t + 1 + off_y]
+    dv_past = dx[t - nd - 1 + off_x : t - 1 + off_x]
+    y_past = y_ext[t - ny + 1 + off_y : t + 1 + off_y]
     f = p.free_response(y_past, dv_past)
     # future Δx(t) … Δx(t+N2−d−1)
     dx_fut = dx[t - 1 + off_x : t + N2 - d - 1 + off_x]

@@ -48,7 +48,14 @@ class Tuning:
         check_int("Nu", self.Nu, minimum=1)
         check_float("lam", self.lam, low=0.0)
         object.__setattr__(self, "P", tuple(as_poly("P", self.P, monic=True).tolist()))
-        object.__setattr__(self, "T", tuple(as_poly("T", self.T, monic=True).tolist()))
+        T = as_poly("T", self.T, monic=True)
+        if T.size > 1 and np.max(np.abs(np.roots(T))) >= 1.0:
+            raise ValueError(
+                f"T: must be stable (all roots of T(z) inside the unit circle), got {T.tolist()}"
+            )
+        object.__setattr__(self, "T", tuple(T.tolist()))
+        if not isinstance(self.preview, bool | np.bool_):
+            raise ValueError(f"preview: must be true or false, got {self.preview!r}")
 
     def check_delay(self, d: int) -> None:
         """Reject a control horizon longer than the horizon the input can reach."""
@@ -102,6 +109,8 @@ class RecedingHorizonCost:
         if Gs.shape[1] == 1:
             g = Gs[:, 0]
             den = g @ g + self.tuning.lam
+            if not np.isfinite(den) or not np.all(np.isfinite(r)):
+                raise FloatingPointError("non-finite predictions in the cost")
             return np.array([g @ r / den]) if den > 0 else np.zeros(1)
         M = Gs.T @ Gs + self.lam_eye
         return np.linalg.lstsq(M, Gs.T @ r, rcond=None)[0]

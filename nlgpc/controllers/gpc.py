@@ -29,7 +29,7 @@ class GPC:
     bounds
         Input bounds ``(u_min, u_max)`` in controller units; u(t) is clipped.
     memory
-        Window for the 1/T filters when T ≠ 1.
+        Window of the 1/T filters when T ≠ 1; ``None`` (default) filters the whole run.
     """
 
     uses_pseudo_input = False
@@ -40,7 +40,7 @@ class GPC:
         tuning: Tuning,
         bounds: tuple[float, float],
         *,
-        memory: int = 100,
+        memory: int | None = None,
     ) -> None:
         if structure.n != 1 or structure.nBbl is not None:
             raise ValueError(
@@ -52,8 +52,10 @@ class GPC:
         self.tuning = tuning
         self.lo, self.hi = check_bounds("bounds", bounds)
         self.cost = RecedingHorizonCost(tuning)
-        self.memory = check_int("memory", memory, minimum=1)
-        self.pad_needed = structure.max_lag + memory + tuning.N2 + len(tuning.P) + len(tuning.T)
+        self.memory = None if memory is None else check_int("memory", memory, minimum=1)
+        self.pad_needed = (
+            structure.max_lag + (memory or 0) + tuning.N2 + len(tuning.P) + len(tuning.T)
+        )
 
     def reset(self, history: History) -> None:
         """Attach to the loop's signal buffers."""
@@ -71,8 +73,10 @@ class GPC:
         k = h.index(t)
         A, (B,), _ = self.structure.split(theta)
         p.set_model(A, B)
-        du = np.diff(h.u[k - p.dv_window - 1 : k])  # Δu(t−w) … Δu(t−1)
-        f = p.free_response(h.y[k - p.y_window + 1 : k + 1], du)
+        nd = p.dv_window(k - 1)
+        du = np.diff(h.u[k - nd - 1 : k])  # Δu(t−nd) … Δu(t−1)
+        ny = p.y_window(k + 1)
+        f = p.free_response(h.y[k - ny + 1 : k + 1], du)
         return p.G[:, : self.tuning.Nu], f
 
     def step(self, t: int, theta: Array, w: Array) -> float:

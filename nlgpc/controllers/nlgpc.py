@@ -36,7 +36,8 @@ class NLGPC:
     future_x
         Pseudo-input beyond the control horizon: ``"held"`` (default, A4) or ``"zero"``.
     memory
-        Window for the 1/T filters of the finite-memory form when T ≠ 1.
+        Window of the 1/T filters of the finite-memory form when T ≠ 1; ``None``
+        (default) filters the whole run (see :class:`CarimaPredictor`).
 
     Attributes
     ----------
@@ -60,7 +61,7 @@ class NLGPC:
         *,
         predictor: str = "finite_memory",
         future_x: str = "held",
-        memory: int = 100,
+        memory: int | None = None,
     ) -> None:
         self.structure = structure
         self.tuning = tuning
@@ -74,8 +75,10 @@ class NLGPC:
         # Δx = Dm x − e1 x(t−1): first differences of the future x sequence
         self.Dm = np.eye(n) - np.eye(n, k=-1)
         self.cost = RecedingHorizonCost(tuning)
-        self.memory = check_int("memory", memory, minimum=1)
-        self.pad_needed = structure.max_lag + memory + tuning.N2 + len(tuning.P) + len(tuning.T)
+        self.memory = None if memory is None else check_int("memory", memory, minimum=1)
+        self.pad_needed = (
+            structure.max_lag + (memory or 0) + tuning.N2 + len(tuning.P) + len(tuning.T)
+        )
 
     def reset(self, history: History) -> None:
         """Attach to the loop's signal buffers and clear counters."""
@@ -96,8 +99,7 @@ class NLGPC:
     # ------------------------------------------------------------------ law
     def _x_window(self, B: list[Array], Bbl: Array | None, k: int, n: int) -> Array:
         """x(t−n) … x(t−1) recomputed from past inputs with the current estimates."""
-        s, h = self.structure, self.h
-        return np.array([s.pseudo_input(B, Bbl, h.y, h.u, j) for j in range(k - n, k)])
+        return self.structure.pseudo_input_series(B, Bbl, self.h.y, self.h.u, k - n, k)
 
     def predictions(self, theta: Array, t: int) -> tuple[Array, Array]:
         """``(G, f)`` with ŷ(t+i) = (G x)_i + f_i, i = 1 … N2, x the Nu decisions (eq. 30–32)."""
@@ -107,9 +109,11 @@ class NLGPC:
         if self._fm is not None:
             p = self._fm
             p.set_model(A, np.ones(1))
-            nx = p.dv_window + 1
+            # x is recomputable from index max_lag on (the buffer's pre-history is at rest)
+            nx = p.dv_window(k - s.max_lag - 1) + 1
             xw = self._x_window(B, Bbl, k, nx)  # x(t−nx) … x(t−1)
-            f_dx = p.free_response(h.y[k - p.y_window + 1 : k + 1], np.diff(xw))
+            ny = p.y_window(k + 1)
+            f_dx = p.free_response(h.y[k - ny + 1 : k + 1], np.diff(xw))
             # ŷ = G_Δ Δx + f_Δ with Δx = Dm x − e1 x(t−1)
             GD = p.G
             G = GD @ self.Dm @ self.S

@@ -300,7 +300,7 @@ class CSTRPlant:
         params: CSTRParams = CSTRParams(),
         *,
         Ts_min: float = 1.0,
-        n_sub: int = 10,
+        n_sub: int = 20,
         To0: float = 473.0,
         noise_std: float = 0.0,
         envelope: tuple[float, float] = (300.0, 600.0),
@@ -340,6 +340,16 @@ class CSTRPlant:
     @property
     def initial_input(self) -> float:
         """Steady-state feed at ``To0``, kg/h: the loop's u(−1)."""
+        return self._initial_input
+
+    @property
+    def y_rest(self) -> float:
+        """Output before t = 0 (the reactor at rest at To0), K."""
+        return self.To0
+
+    @property
+    def u_rest(self) -> float:
+        """Input before t = 0 (the steady-state feed at To0), kg/h."""
         return self._initial_input
 
     def steady_state_input(self, To: float) -> float:

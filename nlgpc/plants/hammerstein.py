@@ -69,6 +69,13 @@ class HammersteinPlant:
         envelope: Sequence[float] = (-100.0, 100.0),
         samples: int = 1024,
     ) -> None:
+        if isinstance(B, str | bytes) or not hasattr(B, "__len__") or any(
+            np.ndim(Bj) != 1 for Bj in B
+        ):
+            raise ValueError(
+                "B: must be a list of polynomials, one per input power u, u², … "
+                f"(e.g. [[0.5, 0.2]] for B_1 = 0.5 + 0.2 q^-1), got {B!r}"
+            )
         self.structure, self.theta = ModelStructure.from_polynomials(A, B, B_bl, lag=lag, d=d)
         self.noise_var = check_float("noise_var", noise_var, low=0.0)
         self.envelope = check_bounds("envelope", envelope)
@@ -85,8 +92,13 @@ class HammersteinPlant:
         m = PAPER_MODELS[name]
         return cls(m["A"], m["B"], m["B_bl"], **kwargs)  # type: ignore[arg-type]
 
+    y_rest = 0.0  # output before t = 0: the plant is at rest
+    u_rest = 0.0  # input before t = 0
+
     def reset(self, rng: np.random.Generator) -> float:
         """Plant at rest (y = u = 0 before t = 0); return y(0) = ξ(0)."""
+        if not isinstance(rng, np.random.Generator):
+            raise ValueError(f"rng: must be a numpy.random.Generator, got {rng!r}")
         self._rng = rng
         self._h = History(self._capacity, self.structure.max_lag)
         self._t = 0
