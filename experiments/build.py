@@ -107,6 +107,12 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
         check_choice("kind", kind, ("hammerstein", "cstr"))
     if kind == "hammerstein":
         with key("plant"):
+            check_int("bilinear_lag", pc.bilinear_lag, minimum=0)
+            if any(not OmegaConf.is_list(b) for b in pc.B):
+                raise ValueError(
+                    "B: must be a list of polynomials, one per input power u, u², … "
+                    f"(e.g. [[0.5, 0.2]]), got {OmegaConf.to_container(pc.B)}"
+                )
             B = [list(b) for b in pc.B]
             if len(B) < 1:
                 raise ValueError("B: needs one polynomial per input power (at least one), got []")
@@ -183,25 +189,20 @@ def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
     with key("controller"):
         check_choice("orders", cc.orders, ("plant", "selected"))
     gpc = cc.kind == "gpc"
-    nA = None if base is None else base.nA
-    nB = None if base is None else (list(base.nB[:1]) if gpc else list(base.nB))
-    if gpc and cc.orders == "selected" and (ov.nA is None or ov.nB is None):
-        if base is None:
-            raise ConfigError(
-                "controller.orders: 'selected' needs a difference-equation plant; "
-                "for this plant set controller.model.nA and controller.model.nB"
-            )
+    if base is not None:
+        nA, nB = base.nA, list(base.nB)
+    else:  # the CSTR: the paper's Hammerstein model unless controller.model says otherwise
+        nA, nB = cfg.plant.model_nA, list(cfg.plant.model_nB)
+    if gpc:
+        nB = nB[:1]  # GPC's linear model: the linear part
+    # A15: GPC's orders from the §8 selection; it needs a difference-equation plant
+    if gpc and cc.orders == "selected" and base is not None and (ov.nA is None or ov.nB is None):
         sA, sB = selected_orders(plant, cc.order_seed)
         nA, nB = sA, [sB]
     if ov.nA is not None:
         nA = ov.nA
     if ov.nB is not None:
         nB = list(ov.nB)
-    if nA is None or nB is None:
-        raise ConfigError(
-            "controller.model.nA: the CSTR has no difference-equation structure; "
-            "set controller.model.nA and controller.model.nB"
-        )
     plant_bl = base is not None and base.nBbl is not None
     bilinear = ov.bilinear if ov.bilinear is not None else (plant_bl and not gpc)
     nBbl = None
@@ -213,10 +214,35 @@ def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
         return ModelStructure(nA=nA, nB=tuple(nB), nBbl=nBbl, lag=lag, d=d)
 
 
+def check_known_keys(cfg: DictConfig) -> None:
+    """Reject keys no schema declares (``+plant.foo=1`` gets past Hydra's own check)."""
+    from dataclasses import fields
+
+    from experiments.schemas import SCHEMAS
+
+    kind = cfg.plant.get("kind", "hammerstein")
+    nodes = {
+        "": cfg,
+        "plant": cfg.plant,
+        "controller": cfg.controller,
+        "controller.model": cfg.controller.model,
+        "estimator": cfg.estimator,
+    }
+    for path, node in nodes.items():
+        schema = SCHEMAS[f"plant/{kind}" if path == "plant" else path]
+        allowed = {f.name for f in fields(schema)}
+        extra = sorted(set(node.keys()) - allowed)
+        if extra:
+            where = f"{path}.{extra[0]}" if path else str(extra[0])
+            raise ConfigError(f"{where}: unknown key; allowed: {', '.join(sorted(allowed))}")
+
+
 def build(cfg: DictConfig) -> Experiment:
     """Build (and so validate) every object of one experiment from its config."""
+    check_known_keys(cfg)
     with key(""):
         check_int("samples", cfg.samples, minimum=1)
+        check_int("seed", cfg.seed, minimum=0)
     pc = cfg.plant
     levels = list(cfg.setpoints) if cfg.setpoints is not None else list(pc.setpoints)
     w = setpoint_schedule(levels, cfg.period, cfg.samples)
@@ -224,6 +250,8 @@ def build(cfg: DictConfig) -> Experiment:
     with key("plant"):
         bounds = check_bounds("u_bounds", list(pc.u_bounds))
     lo, hi = bounds
+    if pc.kind == "cstr" and lo < 0:
+        raise ConfigError(f"plant.u_bounds: the feed Fi must be >= 0 kg/h, got [{lo:g}, {hi:g}]")
     cc, ec = cfg.controller, cfg.estimator
     with key("controller"):
         check_choice("kind", cc.kind, ("nlgpc", "gpc"))

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from experiments.claims import COLUMNS as CLAIMS_TABLE_COLUMNS
 from experiments.figures import FI_BOUNDS, output_stem, read_metrics
 from experiments.figures import load_run as load_figure_run
 from experiments.io import FIGURES, RESULTS, ROOT, write_text
@@ -42,18 +43,7 @@ METRIC_COLUMNS = (
     "x_clips",
     "dead_zone_skips",
 )
-CLAIM_COLUMNS = (
-    "claim",
-    "statement",
-    "metric",
-    "median",
-    "q10",
-    "q90",
-    "n",
-    "threshold",
-    "verdict",
-    "reason",
-)
+CLAIM_COLUMNS = tuple(CLAIMS_TABLE_COLUMNS)  # the columns of results/claims.csv
 STARTUP = 20  # samples counted as the start-up transient in the figure notes
 SWEEP_KEYS = ("plant", "controller", "forgetting", "orders")  # grouped beside the λ column
 SWEEP_METRICS = ("iae", "iae_post", "max_abs_offset", "offset_post", "unstable")

@@ -22,7 +22,9 @@ class HammersteinConfig:
     kind: str = "hammerstein"
     name: str = "custom"
     A: list[float] = MISSING  # monic denominator [1, a1, ...]
-    B: list[list[float]] = MISSING  # one polynomial per input power u, u², u³, ...
+    # one polynomial per input power u, u², u³, ... (checked as numbers when built; typed Any
+    # because OmegaConf rejects an integer such as 0 inside a nested list of floats)
+    B: list[Any] = MISSING
     B_bl: list[float] | None = None  # bilinear polynomial on u(t−d−1)·y(t−1−ℓ), or null
     bilinear_lag: int = 0  # A5: ℓ = 0 pairs u(t−1) with y(t−1) (eq. 1); 1 pairs it with y(t−2)
     d: int = 0  # dead time beyond the sample-and-hold delay
@@ -42,6 +44,7 @@ class CSTRConfig:
     Ti: float = 456.0  # feed temperature (unmeasured load), K
     Ts_min: float = 1.0  # A11: sampling interval, min (paper: not given)
     n_sub: int = 20  # RK4 sub-steps per sample (ZOH input); 20 keeps the RK4 error < 1e-4 K
+    # (raise it with Ts_min: explicit RK4 needs a sub-step of about 0.5 min or less at Fi = 5e4)
     To0: float | None = (
         None  # A13: initial temperature, K; null = steady state at the first setpoint
     )
@@ -50,6 +53,10 @@ class CSTRConfig:
     envelope: list[float] = field(default_factory=lambda: [300.0, 600.0])  # To outside: runaway
     gain_sign: float = -1.0  # dTo/dFi < 0
     setpoints: list[float] = field(default_factory=lambda: [473.0, 463.0])  # K
+    # the controller's model when controller.model leaves it unset: the paper's
+    # y + a1 y(t-1) = b1 u(t-1) + b2 u²(t-1) (§3.2); GPC takes its linear part
+    model_nA: int = 1
+    model_nB: list[int] = field(default_factory=lambda: [0, 0])
     scaling: str = "deviation"  # A12: deviation (y = To − 473, u = (Fi − 1e4)/1e4) or raw
     y_offset: float = 473.0  # deviation variables of SPEC §10, K
     y_scale: float = 1.0  # K per controller unit
@@ -86,7 +93,7 @@ class ControllerConfig:
     root_rule: str = "gain_sign"  # A14: gain_sign (§7), nearest or newton; NLGPC only
     newton_tol: float = 1e-10
     newton_maxiter: int = 50
-    memory: int = 100  # window of the 1/T filters when T ≠ 1, samples
+    memory: int | None = None  # window of the 1/T filters when T ≠ 1; null: the whole run
     orders: str = (
         "selected"  # A15, GPC: selected (§8 best-fitting CARMA) or plant (its linear part)
     )
@@ -121,6 +128,16 @@ class Config:
     samples: int = 200
     period: int = 50  # A2: setpoint switch period, samples
     setpoints: list[float] | None = None  # null: the plant's setpoints (plant.setpoints)
+
+
+SCHEMAS: dict[str, type] = {
+    "": Config,
+    "plant/hammerstein": HammersteinConfig,
+    "plant/cstr": CSTRConfig,
+    "controller": ControllerConfig,
+    "controller.model": ModelOverride,
+    "estimator": EstimatorConfig,
+}
 
 
 def register() -> None:

@@ -64,6 +64,16 @@ def test_controller_structure_follows_the_plant() -> None:
     assert over.true_theta is None  # structures differ: no "true θ" to compare with
 
 
+def test_plant_alone_is_enough() -> None:
+    """The CSTR runs with the paper's Hammerstein model; GPC takes its linear part."""
+    nl = build(compose_config(["plant=cstr"]))
+    assert (nl.controller.structure.nA, nl.controller.structure.nB) == (1, (0, 0))
+    gpc = build(compose_config(["plant=cstr", "controller=gpc"]))
+    assert gpc.controller.structure.nB == (0,)
+    ints = build(compose_config(["plant=custom", "plant.A=[1,-0.5]", "plant.B=[[1,0],[0]]"]))
+    assert ints.plant.structure.nB == (1, 0)
+
+
 def test_custom_plant_from_the_command_line_keys() -> None:
     exp = build(compose_config(CUSTOM))
     s = exp.plant.structure
@@ -99,8 +109,6 @@ def test_custom_plant_from_the_command_line_keys() -> None:
             "controller.model",
         ),
         (["controller=gpc", "controller.orders=best"], "controller.orders"),
-        (["plant=cstr", "controller=gpc"], "controller.orders"),
-        (["plant=cstr", "controller.model.nA=null"], "controller.model.nA"),
         (["plant=cstr", "plant.Ts_min=0"], "plant.Ts_min"),
         (
             ["plant=cstr", "estimator=fixed", "controller.model.nA=1", "controller.model.nB=[0]"],
@@ -108,6 +116,14 @@ def test_custom_plant_from_the_command_line_keys() -> None:
         ),
         (["plant.noise_var=-1"], "plant.noise_var"),
         (["period=0"], "period"),
+        (["+plant.foo=1"], "plant.foo"),
+        (["+controller.lamda=5"], "controller.lamda"),
+        (["seed=-1"], "seed"),
+        (["plant=model4", "plant.bilinear_lag=-1"], "plant.bilinear_lag"),
+        (["controller.T=[1,-1.5]"], "controller.T"),
+        (["controller.T=[1,-1]"], "controller.T"),
+        (["plant=cstr", "plant.u_bounds=[-1,50000]"], "plant.u_bounds"),
+        (["plant.B=[1,2]"], "plant.B"),
         (["setpoints=[]"], "setpoints"),
     ],
 )
