@@ -69,8 +69,10 @@ class HammersteinPlant:
         envelope: Sequence[float] = (-100.0, 100.0),
         samples: int = 1024,
     ) -> None:
-        if isinstance(B, str | bytes) or not hasattr(B, "__len__") or any(
-            np.ndim(Bj) != 1 for Bj in B
+        if (
+            isinstance(B, str | bytes)
+            or not hasattr(B, "__len__")
+            or any(np.ndim(Bj) != 1 for Bj in B)
         ):
             raise ValueError(
                 "B: must be a list of polynomials, one per input power u, u², … "
