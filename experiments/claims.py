@@ -26,11 +26,15 @@ fraction of its runs that pass: **reproduced** if ``f >= 0.9``, **not
 reproduced** if ``f <= 0.1`` (or there is no run to judge), **partly**
 otherwise. A claim's summary row combines the sub-claims that test the paper's
 statement in the paper's setting (Table 1 tuning, the project's defaults):
-reproduced if all of them are, not reproduced if none is, partly otherwise.
-Rows whose statement starts with "Sensitivity:" test the claim under a
-switch of the ambiguity ledger (or a property the paper's argument leaves
-out); they carry their own verdict by the same rule and are not counted in the
-summary.
+reproduced if all of them are, not reproduced if all of them are not
+reproduced, partly otherwise. C5's rows count only stable seeds: the paper's
+argument (§3.1.2) assumes a stable closed loop, so an unstable seed is outside
+the claim (their number is in the reason); every other claim counts an unstable
+seed as a failure. Rows whose statement starts with "Sensitivity:" test the
+claim under a switch of the ambiguity ledger (or a property the paper's argument
+leaves out, such as the sign test of :func:`bias_row`); they carry their own
+verdict and are not counted in the summary. A row added after the first results
+says so in its reason (C1c, C1d, C6c and the sign-test rows).
 
 Windows
 -------
@@ -494,6 +498,45 @@ def sub_claim_row(
     }
 
 
+def bias_row(claim: str, label: str, nl: pd.DataFrame) -> dict[str, Any]:
+    """Sensitivity row: is NLGPC's steady-state offset systematic (one-signed across seeds)?
+
+    The offset rows test its size against the noise; this one tests its sign. Without a
+    systematic error the mean signed offset of a stable seed is as often positive as
+    negative, so the count of negative ones is Binomial(n, 1/2); a two-sided sign test
+    with p < 0.05 says the offset is systematic. Added after review (it is not counted in
+    the claim's summary).
+    """
+    from scipy.stats import binomtest
+
+    signed = nl.loc[_stable(nl), "mean_offset_post"].to_numpy(dtype=float)
+    n = int(signed.size)
+    k_neg = int(np.sum(signed < 0))
+    p = float(binomtest(k_neg, n, 0.5).pvalue) if n else math.nan
+    ok = n > 0 and p >= 0.05
+    return {
+        "claim": claim,
+        "statement": f"{SENSITIVITY} {label}: NLGPC's offset has no systematic sign across seeds",
+        "metric": "mean signed post-start-up offset w − y per stable seed",
+        "median": quantile(list(signed), 0.5),
+        "q10": quantile(list(signed), 0.1),
+        "q90": quantile(list(signed), 0.9),
+        "n": n,
+        "threshold": "sign test p >= 0.05",
+        "verdict": "reproduced" if ok else "not reproduced",
+        "reason": (
+            f"{k_neg} of {n} stable seeds have y above w on average (sign test p = {p:.2g}): "
+            + (
+                "no evidence of a systematic offset."
+                if ok
+                else "the offset is systematic, though within the noise threshold of the "
+                "size test. It sits in the w = 0 segments, where x is clipped at the vertex "
+                "of the estimated quadratic (x_clips), so the input cannot go lower."
+            )
+        ),
+    }
+
+
 def _summary(claim: str, statement: str, subs: list[dict[str, Any]], n_runs: int) -> dict:
     counted = [r for r in subs if not r["statement"].startswith(SENSITIVITY)]
     parts = ", ".join(f"{r['claim']} {r['verdict']}" for r in subs)
@@ -677,6 +720,8 @@ def _c1(f: dict[str, pd.DataFrame]) -> tuple[list[dict], dict[str, pd.DataFrame]
     with np.errstate(invalid="ignore"):
         similar = (ratio >= band[0]) & (ratio <= band[1])
         active = act > MORE_ACTIVE_RATIO
+        concentration = act / act_far
+        concentrated = concentration > 1.0
     rows = [
         sub_claim_row(
             "C1a",
@@ -709,6 +754,21 @@ def _c1(f: dict[str, pd.DataFrame]) -> tuple[list[dict], dict[str, pd.DataFrame]
             ),
         ),
         sub_claim_row(
+            "C1d",
+            "Model 1: NLGPC's extra activity is concentrated at the setpoint changes",
+            "(NLGPC/GPC activity ratio near changes) / (the same ratio between changes)",
+            concentration,
+            concentrated,
+            "> 1",
+            lambda k, n: (
+                f"The paper says 'more active at the instant of setpoint change': NLGPC's "
+                f"excess over GPC must be larger near the changes than between them. C1b's "
+                f"'> 1' also holds when NLGPC is more active everywhere, so this row was added "
+                f"after review; {_frac(k, n)} seeds (median ratio near changes "
+                f"{_g(_med(act))}, between {_g(_med(act_far))})."
+            ),
+        ),
+        sub_claim_row(
             "C1c",
             f"{SENSITIVITY} C1a without noise (plant.noise_var=0)",
             "post-start-up IAE ratio NLGPC/GPC, noise-free",
@@ -722,6 +782,7 @@ def _c1(f: dict[str, pd.DataFrame]) -> tuple[list[dict], dict[str, pd.DataFrame]
             ),
         ),
     ]
+    rows.sort(key=lambda r: r["claim"])
     sweep = pd.DataFrame(
         {
             "seed": nl["seed"],
@@ -847,6 +908,7 @@ def _c23(claim: str, f: dict[str, pd.DataFrame]) -> tuple[list[dict], dict[str, 
                 f"there GPC is too slow to reach the setpoint within a segment."
             ),
         ),
+        bias_row(f"{claim}f", m.capitalize(), nl),
     ]
     per_seed = pd.concat(
         [
@@ -912,7 +974,8 @@ def _c4(f: dict[str, pd.DataFrame]) -> tuple[list[dict], dict[str, pd.DataFrame]
                 f"{_g(_med(nl['iae']))}). For comparison GPC (no figure in the paper) is "
                 f"unstable in {n_gpc_unst}/{len(gp)} seeds."
             ),
-        )
+        ),
+        bias_row("C4b", "Model 4", nl),
     ]
     per_seed = pd.concat(
         [_cols(nl).assign(controller="nlgpc"), _cols(gp).assign(controller="gpc")],

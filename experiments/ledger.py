@@ -237,9 +237,9 @@ LEDGER: tuple[Ambiguity, ...] = (
         "best), run once per plant on its own seeded data (`controller.order_seed`)",
         options="`selected`, `plant` (the plant's linear part: nA and the degree of B_1)",
         why="It is what the paper says it did. The selection is close to arbitrary for "
-        "models 2–4 (every candidate with nA >= 2 scores within 1–2 % of the others: no "
-        "linear order fixes a curved gain), so the table is reported and `plant` is kept "
-        "as the other reading.",
+        "models 2–4 (the candidates with nA >= 2 score within a few per cent of each "
+        "other, see the order-selection table: no linear order fixes a curved gain), so "
+        "the table is reported and `plant` is kept as the other reading.",
     ),
     Ambiguity(
         id="A16",

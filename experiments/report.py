@@ -500,13 +500,20 @@ FINDINGS = """\
   The integral action the paper derives in §3.1.2 holds for λ → 0.
 - **The start-up is identification.** Every loop starts from b_0j = 1, other estimates
   1e-3 (A10), so the first 10–20 samples are large excursions while RLS converges. GPC on
-  models 2–4 at Table 1's λ = 1e-4 leaves the |y| ≤ 100 envelope within about 3 samples
-  in every seed: an early blow-up rather than the slow, offset-ridden response the paper
-  describes. NLGPC also blows up in the start-up in a few seeds (C2a, C4a, C7 rows).
+  models 2–4 at Table 1's λ = 1e-4 leaves the |y| ≤ 100 envelope during the start-up in
+  every seed (C2b, C3b: the sample is in their reasons): an early blow-up rather than the
+  slow, offset-ridden response the paper describes; heavily penalised (λ = 1, the extra
+  runs) GPC does show that response. NLGPC also blows up in the start-up in a few seeds
+  (the unstable counts in the C2a, C4a and C7 reasons).
 - **At the lower setpoint the quadratic's vertex binds.** For models 2–4 at w = 0 the
   optimal x often lies below the minimum of the estimated x(u) on the right-gain branch,
   so x is clipped and u sits at −b̂_01/(2 b̂_02) (`x_clips` in the figure tables); y then
-  sits slightly above 0.
+  sits slightly above 0. The offset this leaves is within the noise threshold of the size
+  tests (C2a, C3a, C4a) but it is systematic: the sign-test rows (C2f, C3f, C4b) show it
+  has the same sign in almost every seed.
+- **Verdicts on the boundary.** The rule calls a sub-claim reproduced when at least 90 %
+  of the seeds pass; C4a and C7d pass with exactly 18 of 20 (two seeds of C4a blow up in
+  the start-up). With 20 seeds such a fraction is uncertain by about ±0.15.
 - **Exact tracking needs N1 = N2 = d + 1.** The paper's remark after eq. 57 (the output
   tracks the reference exactly at the sampling instants) holds in our tests for
   N1 = N2 = d + 1 and λ = 0; with Table 1's N1 = 2, N2 = 3, Nu = 1 the output converges

@@ -205,9 +205,18 @@ def test_workers_do_not_change_the_numbers():
     for key in one.sweeps:
         pd.testing.assert_frame_equal(one.sweeps[key], two.sweeps[key])
     assert list(one.table.columns) == COLUMNS
-    assert one.table["claim"].tolist() == ["C1", "C1a", "C1b", "C1c", "C4", "C4a"]
+    assert one.table["claim"].tolist() == [
+        "C1",
+        "C1a",
+        "C1b",
+        "C1c",
+        "C1d",
+        "C4",
+        "C4a",
+        "C4b",
+    ]
     assert one.n_runs == 10  # 2 seeds x (fig1, fig2, fig7, model4_gpc) + 2 noise-free runs
-    assert set(one.table["n"].iloc[[1, 2, 5]]) == {2}
+    assert set(one.table["n"].iloc[[1, 2, 4, 6]]) == {2}
 
 
 def test_bad_arguments():
