@@ -5,8 +5,9 @@
     python -m experiments.run -m controller.lam=1e-4,1e-2,1 seed=0,1,2
 
 Writes ``trajectory.csv``, ``metrics.csv`` and ``config.yaml`` into the Hydra
-output directory (``hydra.run.dir=DIR`` places it). A configuration error exits
-with status 2 and one line naming the key, before anything is simulated.
+output directory (``hydra.run.dir=DIR`` places it). A value out of range exits
+with status 2 and one line naming the key, before anything is simulated; an
+unknown key or a wrong type is reported by Hydra itself (status 1).
 """
 
 from __future__ import annotations
