@@ -197,7 +197,13 @@ def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
         nB = nB[:1]  # GPC's linear model: the linear part
     # A15: GPC's orders from the §8 selection; it needs a difference-equation plant
     if gpc and cc.orders == "selected" and base is not None and (ov.nA is None or ov.nB is None):
-        sA, sB = selected_orders(plant, cc.order_seed)
+        try:
+            sA, sB = selected_orders(plant, cc.order_seed)
+        except (ValueError, RuntimeError) as exc:
+            raise ConfigError(
+                f"controller.orders: the §8 order selection failed for this plant ({exc}); "
+                "set controller.orders=plant or controller.model.nA and controller.model.nB"
+            ) from None
         nA, nB = sA, [sB]
     if ov.nA is not None:
         nA = ov.nA

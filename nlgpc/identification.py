@@ -420,6 +420,7 @@ def select_orders(
     samples: int = 1000,
     y_range: Sequence[float] = (-0.2, 1.2),
     tolerance: float = 0.02,
+    d: int | None = None,
 ) -> tuple[tuple[int, int], pd.DataFrame]:
     """Orders (nA, nB) of the best-fitting linear CARMA model (SPEC §8, A15).
 
@@ -427,7 +428,7 @@ def select_orders(
     identification run's noise, a validation input, the validation run's noise
     (:func:`identification_input` over :func:`operating_range` of ``y_range``,
     :func:`simulate_open_loop`). Every candidate is fitted by :func:`fit_arx`
-    (d = 0) on the identification data and scored by the RMS free-run error
+    (with the plant's dead time d) on the identification data and scored by the RMS free-run error
     of :func:`free_run` on the validation data, in plant units, over the
     samples ``t >= L`` of the largest candidate lag L. A fitted model with an
     unstable ``A`` cannot follow the plant in simulation: its score is ``inf``.
@@ -452,6 +453,9 @@ def select_orders(
         Steady-state output range the inputs span (setpoints 0 and 1 with a margin).
     tolerance
         Relative score margin, ``>= 0``.
+    d
+        Dead time of the candidate models; ``None`` takes ``plant.structure.d``
+        (0 for a plant without one).
 
     Returns
     -------
@@ -465,7 +469,11 @@ def select_orders(
     rng = _check_rng(rng)
     nAs = _check_range("nA_range", nA_range, 0)
     nBs = _check_range("nB_range", nB_range, 0)
-    lag = _max_lag(max(nAs), max(nBs), 0)
+    if d is None:
+        structure = getattr(plant, "structure", None)
+        d = 0 if structure is None else int(structure.d)
+    d = check_int("d", d, minimum=0)
+    lag = _max_lag(max(nAs), max(nBs), d)
     n_max = max(nAs) + max(nBs) + 1
     samples = check_int("samples", samples, minimum=lag + n_max)
     y_lo, y_hi = check_bounds("y_range", y_range)
@@ -480,10 +488,10 @@ def select_orders(
     rows = []
     for nA in nAs:
         for nB in nBs:
-            theta = fit_arx(y_id, u_id, nA, nB)
-            resid = y_id[_max_lag(nA, nB, 0) :] - arx_regressors(y_id, u_id, nA, nB) @ theta
+            theta = fit_arx(y_id, u_id, nA, nB, d)
+            resid = y_id[_max_lag(nA, nB, d) :] - arx_regressors(y_id, u_id, nA, nB, d) @ theta
             if _is_stable(theta, nA):
-                yhat = free_run(theta, nA, nB, u_val, y_val)
+                yhat = free_run(theta, nA, nB, u_val, y_val, d)
                 score = _rms(y_val[lag:] - yhat[lag:])
             else:
                 score = np.inf

@@ -16,7 +16,7 @@ from nlgpc.identification import (
     select_orders,
     simulate_open_loop,
 )
-from nlgpc.plants import HammersteinPlant
+from nlgpc.plants import PAPER_MODELS, HammersteinPlant
 from nlgpc.structure import History, ModelStructure
 
 # Model 1 (SPEC §2.1, Table 1): A = 1 + 0.0220 q^-1 − 0.7991 q^-2, B = 0.0290 + 0.0269 q^-1.
@@ -152,6 +152,18 @@ def test_select_orders_model1_noise_free_picks_true_order():
     lower = table[table["n_params"] < 4]
     assert lower["score"].min() > 1e-5
     assert table.loc[table["selected"], "score"].iloc[0] < 1e-12
+
+
+def test_select_orders_uses_the_plant_dead_time():
+    """Model 1 with d = 2: the candidates carry the delay, so the true order fits exactly;
+    fitted with d = 0 instead, the same order cannot."""
+    A, B = PAPER_MODELS["model1"]["A"], PAPER_MODELS["model1"]["B"]
+    plant = HammersteinPlant(A, B, d=2, noise_var=0.0)
+    best, table = select_orders(plant, np.random.default_rng(0))
+    assert best == (2, 1)
+    assert table.loc[table["selected"], "score"].iloc[0] < 1e-12
+    _, table0 = select_orders(plant, np.random.default_rng(0), d=0)
+    assert table0.set_index(["nA", "nB"]).loc[(2, 1), "score"] > 1e-3
 
 
 def test_select_orders_model1_noisy_picks_true_order():
