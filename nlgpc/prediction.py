@@ -230,9 +230,18 @@ class ParallelModelPredictor:
         self.g = series([1.0], A, max(N2 - d, 1))  # impulse response of 1/A (G'_i)
         self.G = toeplitz_response(self.g, N2, d)
         if not self._started:
-            self._start()
+            self.start()
 
-    def _start(self) -> None:
+    def start(self, x0: float | None = None, y0: float | None = None) -> None:
+        """Put the model at rest: x̄ = x0/A(1), c absorbs y0 − x̄ (after :meth:`set_model`).
+
+        ``None`` keeps the value given to the constructor. :meth:`set_model` calls it
+        on first use.
+        """
+        if x0 is not None:
+            self._x0 = float(x0)
+        if y0 is not None:
+            self._y0 = float(y0)
         depth = max(self.Hm.shape[1], self.d + 1, self.A.size) + 1
         a1 = float(self.A.sum())
         xbar0 = self._x0 / a1 if a1 != 0 else 0.0

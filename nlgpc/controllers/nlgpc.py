@@ -122,9 +122,8 @@ class NLGPC:
         par = self._par
         par.set_model(A)  # type: ignore[union-attr]
         if not self._started:
-            x_rest = s.pseudo_input(B, Bbl, h.y, h.u, k - 1)
-            par._x0 = x_rest  # type: ignore[union-attr]
-            par._start()  # type: ignore[union-attr]
+            x_rest = s.pseudo_input(B, Bbl, h.y, h.u, k - 1)  # the pre-history is at rest
+            par.start(x0=x_rest)  # type: ignore[union-attr]
             self.x[:k] = x_rest
             self._started = True
         par.observe(self.x[k - 1], h.y[k])  # type: ignore[union-attr]
