@@ -511,9 +511,10 @@ FINDINGS = """\
   sits slightly above 0. The offset this leaves is within the noise threshold of the size
   tests (C2a, C3a, C4a) but it is systematic: the sign-test rows (C2f, C3f, C4b) show it
   has the same sign in almost every seed.
-- **Verdicts on the boundary.** The rule calls a sub-claim reproduced when at least 90 %
-  of the seeds pass; C4a and C7d pass with exactly 18 of 20 (two seeds of C4a blow up in
-  the start-up). With 20 seeds such a fraction is uncertain by about ±0.15.
+- **Verdicts near the boundary.** The rule calls a sub-claim reproduced when at least
+  90 % of the seeds pass; several NLGPC rows pass with 18 or 19 of 20 (the pass count is
+  in each reason), the seeds that fail being start-up blow-ups. With 20 seeds a pass
+  fraction is uncertain by about ±0.15, so those verdicts are not sharp.
 - **Exact tracking needs N1 = N2 = d + 1.** The paper's remark after eq. 57 (the output
   tracks the reference exactly at the sampling instants) holds in our tests for
   N1 = N2 = d + 1 and λ = 0; with Table 1's N1 = 2, N2 = 3, Nu = 1 the output converges
