@@ -53,6 +53,12 @@ def key(prefix: str) -> Iterator[None]:
         raise ConfigError(f"{prefix}.{msg}" if prefix else msg) from None
 
 
+def setpoint_levels(cfg: DictConfig) -> list[float]:
+    """The setpoint levels: the top-level ``setpoints`` or else the plant's (A2)."""
+    levels = cfg.setpoints if cfg.setpoints is not None else cfg.plant.setpoints
+    return [float(v) for v in levels]
+
+
 def setpoint_schedule(levels: list[float], period: int, samples: int) -> np.ndarray:
     """Setpoint cycling through ``levels``, each held ``period`` samples (A2)."""
     if len(levels) < 1:
@@ -107,18 +113,10 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
         check_choice("kind", kind, ("hammerstein", "cstr"))
     if kind == "hammerstein":
         with key("plant"):
-            check_int("bilinear_lag", pc.bilinear_lag, minimum=0)
-            if any(not OmegaConf.is_list(b) for b in pc.B):
-                raise ValueError(
-                    "B: must be a list of polynomials, one per input power u, u², … "
-                    f"(e.g. [[0.5, 0.2]]), got {OmegaConf.to_container(pc.B)}"
-                )
-            B = [list(b) for b in pc.B]
-            if len(B) < 1:
-                raise ValueError("B: needs one polynomial per input power (at least one), got []")
+            check_int("bilinear_lag", pc.bilinear_lag, minimum=0)  # named as in the config
             plant = HammersteinPlant(
                 list(pc.A),
-                B,
+                OmegaConf.to_container(pc.B),  # the plant checks it is a list of polynomials
                 None if pc.B_bl is None else list(pc.B_bl),
                 lag=pc.bilinear_lag,
                 d=pc.d,
@@ -173,11 +171,6 @@ def order_selection(plant: HammersteinPlant, order_seed: int) -> tuple[tuple[int
 _ORDER_CACHE: dict[tuple[Any, ...], tuple[tuple[int, int], Any]] = {}
 
 
-def selected_orders(plant: HammersteinPlant, order_seed: int) -> tuple[int, int]:
-    """``(nA, nB)`` chosen by :func:`order_selection`."""
-    return order_selection(plant, order_seed)[0]
-
-
 def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
     """The controller's model structure (SPEC §10).
 
@@ -198,7 +191,7 @@ def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
     # A15: GPC's orders from the §8 selection; it needs a difference-equation plant
     if gpc and cc.orders == "selected" and base is not None and (ov.nA is None or ov.nB is None):
         try:
-            sA, sB = selected_orders(plant, cc.order_seed)
+            (sA, sB), _ = order_selection(plant, cc.order_seed)
         except (ValueError, RuntimeError) as exc:
             raise ConfigError(
                 f"controller.orders: the §8 order selection failed for this plant ({exc}); "
@@ -216,6 +209,11 @@ def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
         nBbl = ov.nBbl if ov.nBbl is not None else (base.nBbl if plant_bl else 0)  # type: ignore[union-attr]
     lag = ov.lag if ov.lag is not None else (base.lag if base is not None else 0)
     d = ov.d if ov.d is not None else (base.d if base is not None else 0)
+    if gpc and (len(nB) != 1 or nBbl is not None):
+        raise ConfigError(
+            "controller.model: GPC needs a linear model (one input power, no bilinear term), "
+            f"got nB = {list(nB)}, bilinear = {bool(bilinear)}"
+        )
     with key("controller.model"):
         return ModelStructure(nA=nA, nB=tuple(nB), nBbl=nBbl, lag=lag, d=d)
 
@@ -250,8 +248,7 @@ def build(cfg: DictConfig) -> Experiment:
         check_int("samples", cfg.samples, minimum=1)
         check_int("seed", cfg.seed, minimum=0)
     pc = cfg.plant
-    levels = list(cfg.setpoints) if cfg.setpoints is not None else list(pc.setpoints)
-    w = setpoint_schedule(levels, cfg.period, cfg.samples)
+    w = setpoint_schedule(setpoint_levels(cfg), cfg.period, cfg.samples)
     plant, scaling, u_init, y_init = _plant(pc, cfg.samples, float(w[0]))
     with key("plant"):
         bounds = check_bounds("u_bounds", list(pc.u_bounds))
@@ -277,7 +274,6 @@ def build(cfg: DictConfig) -> Experiment:
             T=tuple(cc.T),
             preview=cc.preview,
         )
-        tuning.check_delay(s.d)
         if cc.kind == "nlgpc":
             inverter = Inverter(
                 (b_lo, b_hi),
@@ -295,10 +291,7 @@ def build(cfg: DictConfig) -> Experiment:
                 memory=cc.memory,
             )
         else:
-            try:
-                controller = GPC(s, tuning, (b_lo, b_hi), memory=cc.memory)
-            except ValueError as exc:
-                raise ConfigError(f"controller.model: {exc}".replace("structure: ", "")) from None
+            controller = GPC(s, tuning, (b_lo, b_hi), memory=cc.memory)
     base = getattr(plant, "structure", None)
     true_theta = plant.theta if base is not None and base == s else None
     estimator, theta = None, None
@@ -348,13 +341,7 @@ def run_config(cfg: DictConfig) -> tuple[Result, dict[str, Any]]:
     """Build, run and measure one experiment: ``(result, metrics row)``."""
     exp = build(cfg)
     result = exp.run()
-    d = exp.controller.structure.d
     row: dict[str, Any] = dict(exp.labels)
-    row.update(compute_metrics(result, d=d, preview=bool(cfg.controller.preview)))
+    row.update(compute_metrics(result))
     row["reason"] = result.reason
     return result, row
-
-
-def to_container(cfg: DictConfig) -> dict[str, Any]:
-    """The resolved config as plain Python data."""
-    return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]

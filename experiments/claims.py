@@ -61,7 +61,7 @@ import pandas as pd
 from omegaconf import DictConfig
 from scipy.signal import lfilter
 
-from experiments.build import run_config
+from experiments.build import run_config, setpoint_levels
 from experiments.compose import compose_config
 from experiments.schemas import (
     Config,
@@ -71,7 +71,14 @@ from experiments.schemas import (
     HammersteinConfig,
 )
 from nlgpc.loop import Result
-from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND, offset_window_end, segments
+from nlgpc.metrics import (
+    OFFSET_WINDOW,
+    SETTLE_BAND,
+    at_bound,
+    offset_lead,
+    segment_offsets,
+    segments,
+)
 
 CLAIMS = ("C1", "C2", "C3", "C4", "C5", "C6", "C7")
 COLUMNS = [
@@ -315,32 +322,21 @@ def lambda_bias(A: Sequence[float], lam: float, N1: int, N2: int, d: int, w: flo
 # One run → one record (the worker side)
 
 
-def _controller_d(cfg: DictConfig) -> int:
-    """Dead time of the controller's model, as experiments.build resolves it."""
-    d = cfg.controller.model.d
-    return int(d) if d is not None else int(cfg.plant.get("d", 0))
-
-
 def window_metrics(cfg: DictConfig, result: Result) -> dict[str, float]:
     """Post-start-up metrics of one run (module docstring: Windows)."""
-    w_sched = result.w if not result.unstable else _schedule(cfg, result)
+    w_sched = result.schedule  # the whole schedule, also for a run stopped early
     segs = segments(w_sched)
     t_post = segs[1][0] if len(segs) > 1 else 0
     y, u, n_run = result.y, result.u, result.y.size
     e = result.w - y
-    d = _controller_d(cfg)
+    d = result.d
     N2 = result.horizon[1]
-    lead = (N2 - d - 1) if cfg.controller.preview else 0
+    lead = offset_lead(N2, d, result.preview)
     levels = np.asarray(sorted(set(w_sched.tolist())), dtype=float)
     span = float(levels[-1] - levels[0]) if levels.size > 1 else 1.0
     out: dict[str, float] = {"t_post": float(t_post)}
 
-    offsets = []
-    for start, end in segs:
-        if start < t_post or end > n_run:
-            continue
-        stop = offset_window_end(start, end, result.samples, lead)
-        offsets.append(float(np.mean(e[max(start, stop - OFFSET_WINDOW) : stop])))
+    offsets = [o for _, o in segment_offsets(e, result.w, result.samples, lead, first=t_post)]
     if result.unstable or not offsets:
         out.update(iae_post=math.inf, offset_post=math.inf, excursion_post=math.inf)
         out["mean_offset_post"] = math.nan
@@ -375,23 +371,16 @@ def window_metrics(cfg: DictConfig, result: Result) -> dict[str, float]:
     scale = _u_scale(cfg)
     lo, hi = result.bounds
     tol = 1e-9 * max(1.0, abs(lo), abs(hi))
+    on_bound = at_bound(u, result.bounds)
     skips = at_bound_skips = 0
     for t in range(d + 2, n_run):
         if abs(u[t - d - 1] - u[t - d - 2]) / scale < dz:
             skips += 1
-            at_bound_skips += bool(u[t - d - 1] <= lo + tol or u[t - d - 1] >= hi - tol)
+            at_bound_skips += bool(on_bound[t - d - 1])
     out["skips_counted"] = float(skips)
     out["skips_at_bound"] = float(at_bound_skips)
     out["in_bounds"] = float(bool(n_run == 0 or (u.min() >= lo - tol and u.max() <= hi + tol)))
     return out
-
-
-def _schedule(cfg: DictConfig, result: Result) -> np.ndarray:
-    """The full setpoint schedule of a run stopped early (its ``w`` is truncated)."""
-    from experiments.build import setpoint_schedule
-
-    levels = list(cfg.setpoints) if cfg.setpoints is not None else list(cfg.plant.setpoints)
-    return setpoint_schedule(levels, cfg.period, result.samples)
 
 
 def _u_scale(cfg: DictConfig) -> float:
@@ -405,7 +394,7 @@ def _thresholds(cfg: DictConfig) -> dict[str, float]:
     out = {"tau_offset": math.nan, "tau_paper_noise": math.nan, "lambda_bias_pred": math.nan}
     out["b1_zero"] = math.nan
     if pc.kind == "cstr":
-        levels = sorted(float(v) for v in pc.setpoints)
+        levels = sorted(setpoint_levels(cfg))
         out["tau_offset"] = SETTLE_BAND * (levels[-1] - levels[0])
         return out
     A = [float(a) for a in pc.A]
@@ -415,8 +404,7 @@ def _thresholds(cfg: DictConfig) -> dict[str, float]:
     out["tau_offset"] = offset_noise_threshold(A, float(pc.noise_var))
     out["tau_paper_noise"] = offset_noise_threshold(A, HammersteinConfig.noise_var)
     if cc.kind == "nlgpc" and cc.Nu == 1 and pc.B_bl is None:
-        levels = list(cfg.setpoints) if cfg.setpoints is not None else list(pc.setpoints)
-        w = max(abs(float(v)) for v in levels)
+        w = max(abs(v) for v in setpoint_levels(cfg))
         out["lambda_bias_pred"] = lambda_bias(A, float(cc.lam), cc.N1, cc.N2, int(pc.d), w)
     return out
 

@@ -240,30 +240,6 @@ model4_gpc = _figure("model4_gpc")
 model2_gpc_lam1 = _figure("model2_gpc_lam1")
 model3_gpc_lam1 = _figure("model3_gpc_lam1")
 
-FIGURE_FUNCTIONS: dict[str, Callable[[Path], Figure]] = {
-    "fig1": fig1,
-    "fig2": fig2,
-    "fig3": fig3,
-    "fig4": fig4,
-    "fig5": fig5,
-    "fig6": fig6,
-    "fig7": fig7,
-    "fig8": fig8,
-    "model4_gpc": model4_gpc,
-    "model2_gpc_lam1": model2_gpc_lam1,
-    "model3_gpc_lam1": model3_gpc_lam1,
-}
-
-
-def figure_files(results_dir: Path = RESULTS) -> dict[str, str]:
-    """Experiment name → the PNG's file name :func:`draw_all` writes for it."""
-    m = read_metrics(results_dir)
-    return {
-        name: f"{output_stem(name, m.loc[name, 'controller'], m.loc[name, 'plant'])}.png"
-        for name in EXPERIMENTS
-        if name in m.index
-    }
-
 
 def draw_all(results_dir: Path = RESULTS, figures_dir: Path = FIGURES) -> list[Path]:
     """Draw every figure from ``results_dir`` into ``figures_dir``; the files written."""

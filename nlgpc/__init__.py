@@ -15,7 +15,7 @@ The pieces compose as in SPEC §9::
     ctl = NLGPC(s, Tuning(), Inverter((-100, 100)))
     est = RLSEstimator(s.initial_theta())
     res = run_closed_loop(plant, ctl, w, rng=np.random.default_rng(0),
-                          bounds=(-100, 100), estimator=est)
+                          bounds=(-100, 100), estimator=est, true_theta=plant.theta)
     compute_metrics(res)
 """
 

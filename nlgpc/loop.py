@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
+from nlgpc.controllers.base import Tuning
 from nlgpc.estimation import RLSEstimator
 from nlgpc.plants.base import Plant
 from nlgpc.structure import History, ModelStructure
@@ -29,9 +30,14 @@ Array = NDArray[np.float64]
 
 
 class Controller(Protocol):
-    """What the loop needs of a controller (:class:`~nlgpc.controllers.NLGPC`, :class:`GPC`)."""
+    """What the loop needs of a controller (:class:`~nlgpc.controllers.NLGPC`, :class:`GPC`).
+
+    A controller that also has ``bounds`` (its input bounds, controller units; both
+    of the package's do) has them checked against the loop's.
+    """
 
     structure: ModelStructure
+    tuning: Tuning
     pad_needed: int
     x: Array
     yhat: Array
@@ -90,7 +96,21 @@ class Result:
     reason
         Why it stopped ("" if it ran to the end).
     counters
-        Estimator updates and skips, x clips, root-rule fallbacks, input saturation.
+        Estimator updates and skips, x clips, root-rule fallbacks, and ``saturated``
+        (samples at an input bound, counted in controller units).
+    horizon
+        ``(N1, N2)`` of the controller's cost: the columns of ``yhat``.
+    samples
+        Length of the setpoint schedule (the run's intended length).
+    schedule
+        The whole setpoint schedule, plant units (``w`` is its part that ran).
+    d, preview
+        The controller's dead time and whether it previewed the setpoint (A17),
+        which fix the metrics' offset windows (SPEC §13).
+    true_theta
+        The plant's parameters in the controller's structure, if they match.
+    bounds
+        Input bounds, plant units.
     """
 
     t: Array
@@ -109,6 +129,13 @@ class Result:
     counters: dict[str, int] = field(default_factory=dict)
     true_theta: Array | None = None
     bounds: tuple[float, float] = (-np.inf, np.inf)
+    schedule: Array | None = None
+    d: int = 0
+    preview: bool = True
+
+    def __post_init__(self) -> None:
+        if self.schedule is None:  # a hand-built result that ran to the end
+            self.schedule = np.asarray(self.w, dtype=float).copy()
 
     def to_frame(self) -> pd.DataFrame:
         """One row per sample: ``t, w, y, u, x, yhat_<i>…, <θ names>…``."""
@@ -167,6 +194,13 @@ def run_closed_loop(
     w = np.asarray(w, dtype=float)
     if w.ndim != 1 or w.size < 1 or not np.all(np.isfinite(w)):
         raise ValueError("w: must be a non-empty 1-D array of finite setpoints")
+    b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
+    c_lo, c_hi = getattr(controller, "bounds", (b_lo, b_hi))
+    if not np.allclose([c_lo, c_hi], [b_lo, b_hi], rtol=1e-12, atol=1e-12):
+        raise ValueError(
+            f"bounds: must be the controller's input bounds in plant units; the controller has "
+            f"[{c_lo:g}, {c_hi:g}] (controller units), these scale to [{b_lo:g}, {b_hi:g}]"
+        )
     s = controller.structure
     npar = s.n_params
     if estimator is not None:
@@ -182,7 +216,6 @@ def run_closed_loop(
             f"theta: must be {npar} finite numbers for the structure, got {th_fixed.tolist()}"
         )
     n = w.size
-    b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
     w_c = scaling.y_to(w)
 
     y0 = plant.reset(rng)
@@ -193,7 +226,8 @@ def run_closed_loop(
     h = History(n, controller.pad_needed, float(scaling.y_to(y_init)), float(scaling.u_to(u_init)))
     controller.reset(h)
 
-    nh = controller.tuning.N2 - controller.tuning.N1 + 1  # type: ignore[attr-defined]
+    tn = controller.tuning
+    nh = tn.N2 - tn.N1 + 1
     Y, U, X = np.empty(n), np.empty(n), np.empty(n)
     YH, TH = np.empty((n, nh)), np.empty((n, npar))
     phi = np.empty(npar)
@@ -220,8 +254,9 @@ def run_closed_loop(
                     estimator.update(phi, h.y[k], h.u[k - d - 1] - h.u[k - d - 2])
                     th = estimator.theta
                 else:
+                    assert th_fixed is not None  # exactly one of estimator and theta is given
                     th = th_fixed
-                u_c = controller.step(t, th, w_c)  # type: ignore[arg-type]
+                u_c = controller.step(t, th, w_c)
         except (FloatingPointError, np.linalg.LinAlgError, ZeroDivisionError) as exc:
             stop, reason = t, f"numerical trouble in the controller: {exc}"
             break
@@ -258,7 +293,7 @@ def run_closed_loop(
         yhat=YH[:stop],
         theta=TH[:stop],
         param_names=s.param_names,
-        horizon=(controller.tuning.N1, controller.tuning.N2),  # type: ignore[attr-defined]
+        horizon=(tn.N1, tn.N2),
         samples=n,
         unstable=stop < n,
         unstable_at=stop if stop < n else -1,
@@ -266,4 +301,7 @@ def run_closed_loop(
         counters=counters,
         true_theta=None if true_theta is None else np.asarray(true_theta, dtype=float),
         bounds=(lo, hi),
+        schedule=w.copy(),
+        d=s.d,
+        preview=tn.preview,
     )

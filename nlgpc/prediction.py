@@ -100,9 +100,10 @@ class CarimaPredictor:
 
     Notes
     -----
-    :meth:`set_model` runs the Diophantine recursion once for all i (E_{i} is
-    E_{i−1} with one more coefficient, F_i follows from F_{i−1}), so a new
-    estimate costs O(N2·nA) operations, not N2 separate divisions.
+    :meth:`set_model` runs the Diophantine recursion of eq. 13 once for all i
+    (E_i is E_{i−1} with one more coefficient, F_i follows from F_{i−1}), and a
+    model equal to the previous one costs nothing. With T ≠ 1 Clarke's second
+    identity is still one short division per i.
     """
 
     def __init__(
@@ -124,6 +125,7 @@ class CarimaPredictor:
         if key == getattr(self, "_key", None):
             return
         self._key = key
+        self.version = getattr(self, "version", -1) + 1  # bumped on every new model
         N2, d, T = self.N2, self.d, self.T
         D = polymul(DELTA, A)
         nF = max(T.size - 1, D.size - 1)  # number of F_i coefficients
@@ -213,7 +215,12 @@ class ParallelModelPredictor:
         self._started = False
 
     def set_model(self, A: Array) -> None:
-        """Recompute G'_i, H_i (eq. 21) and F_i (eq. 13) for a new A."""
+        """Recompute G'_i, H_i (eq. 21) and F_i (eq. 13) for a new A (a repeated A is free)."""
+        key = A.tobytes()
+        if key == getattr(self, "_key", None):
+            return
+        self._key = key
+        self.version = getattr(self, "version", -1) + 1
         N2, d = self.N2, self.d
         self.A = A
         D = polymul(DELTA, A)

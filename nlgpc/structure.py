@@ -85,7 +85,8 @@ class ModelStructure:
 
     @property
     def max_lag(self) -> int:
-        """Largest lag (in samples) any regressor or pseudo-input term reaches back."""
+        """Pre-history a buffer needs: one more than the largest lag any regressor or
+        pseudo-input term reaches back (two more with a bilinear term)."""
         lags = [self.nA, self.d + 1 + max(self.nB)]
         if self.nBbl is not None:
             lags.append(1 + self.lag + self.nBbl + 1)

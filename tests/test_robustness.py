@@ -197,3 +197,19 @@ def test_cubic_branch_respects_a_negative_gain_sign() -> None:
     res = neg.solve(c, 0.5, 0.0)
     assert res.fallback == "" and abs(np.polyval(c[::-1], res.u) - 0.5) < 1e-10
     assert Inverter((-10.0, 10.0), gain_sign=1.0).admissible_interval(c, 0.0) is None
+
+
+def test_loop_bounds_must_match_the_controller() -> None:
+    """The bounds are given to the controller (controller units) and to the loop (plant
+    units): a mismatch would clip silently and hide saturation, so it is refused."""
+    plant = HammersteinPlant.paper("model1")
+    ctl = NLGPC(plant.structure, Tuning(), Inverter((-1.0, 1.0)))
+    with pytest.raises(ValueError, match=r"^bounds:"):
+        run_closed_loop(
+            plant,
+            ctl,
+            W400[:10],
+            rng=np.random.default_rng(0),
+            bounds=(-100, 100),
+            theta=plant.theta,
+        )

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from nlgpc.structure import ModelStructure
 from nlgpc.validation import as_poly, check_float, check_int
 
 Array = NDArray[np.float64]
@@ -106,14 +107,19 @@ class RecedingHorizonCost:
         else:
             Gs, fs = G[self.rows], f[self.rows]
         r = self.P1 * w - fs
+        if not (np.all(np.isfinite(Gs)) and np.all(np.isfinite(r))):
+            raise FloatingPointError("non-finite predictions in the cost")
         if Gs.shape[1] == 1:
             g = Gs[:, 0]
             den = g @ g + self.tuning.lam
-            if not np.isfinite(den) or not np.all(np.isfinite(r)):
-                raise FloatingPointError("non-finite predictions in the cost")
             return np.array([g @ r / den]) if den > 0 else np.zeros(1)
         M = Gs.T @ Gs + self.lam_eye
         return np.linalg.lstsq(M, Gs.T @ r, rcond=None)[0]
+
+
+def history_pad(structure: ModelStructure, tuning: Tuning, memory: int | None) -> int:
+    """Pre-history samples a controller reads before t = 0 (lags, horizon, filters)."""
+    return structure.max_lag + (memory or 0) + tuning.N2 + len(tuning.P) + len(tuning.T)
 
 
 def setpoint_window(w: Array, t: int, tuning: Tuning) -> Array:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from nlgpc.controllers.base import RecedingHorizonCost, Tuning, setpoint_window
+from nlgpc.controllers.base import RecedingHorizonCost, Tuning, history_pad, setpoint_window
 from nlgpc.prediction import CarimaPredictor
 from nlgpc.structure import History, ModelStructure
 from nlgpc.validation import check_bounds, check_int
@@ -53,9 +53,12 @@ class GPC:
         self.lo, self.hi = check_bounds("bounds", bounds)
         self.cost = RecedingHorizonCost(tuning)
         self.memory = None if memory is None else check_int("memory", memory, minimum=1)
-        self.pad_needed = (
-            structure.max_lag + (memory or 0) + tuning.N2 + len(tuning.P) + len(tuning.T)
-        )
+        self.pad_needed = history_pad(structure, tuning, self.memory)
+
+    @property
+    def bounds(self) -> tuple[float, float]:
+        """Input bounds (controller units)."""
+        return self.lo, self.hi
 
     def reset(self, history: History) -> None:
         """Attach to the loop's signal buffers."""

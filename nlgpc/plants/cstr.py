@@ -18,9 +18,10 @@ wrapper, :class:`CSTRPlant`, which implements the
 Numerical note: RK4 is explicit. Linearised about a steady state the
 dynamics have rate ``λ ≈ Fi/M`` (1/h), so a sub-step ``h`` (h) is stable only
 for ``h·Fi/M ≲ 2.78`` and accurate for ``h·Fi/M ≲ 0.5``. At ``Fi = 5e4``
-kg/h that is a sub-step of at most 0.1 min for accuracy (the default
-``Ts_min = 1``, ``n_sub = 10`` gives exactly that); keep ``Ts_min / n_sub``
-near 0.1 min when sweeping ``Ts_min`` (ambiguity A11).
+kg/h that is a sub-step of at most 0.1 min for accuracy; the default
+``Ts_min = 1``, ``n_sub = 20`` (0.05 min) keeps one sample within 1e-4 K of a
+tight reference over the whole Fi range. Keep ``Ts_min / n_sub`` near 0.05 min
+when sweeping ``Ts_min`` (ambiguity A11).
 """
 
 from __future__ import annotations
