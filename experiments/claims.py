@@ -364,28 +364,17 @@ def window_metrics(cfg: DictConfig, result: Result) -> dict[str, float]:
     out["act_change"] = float(du[near].mean()) if near.any() else math.nan
     out["act_between"] = float(du[far].mean()) if far.any() else math.nan
 
-    # Dead zone (A8): the update at t is skipped when |u_c(t−d−1) − u_c(t−d−2)| < δ, u_c in
-    # controller units. Counted from t = d + 2 on (both inputs inside the record), with the
-    # input u(t−d−1) at a bound or not.
-    dz = float(cfg.estimator.dead_zone) if cfg.estimator.kind == "rls" else 0.0
-    scale = _u_scale(cfg)
+    # Dead zone (A8): the updates the estimator skipped (the loop records which), and how
+    # many of them came while the input behind them, u(t−d−1), sat on a bound.
     lo, hi = result.bounds
     tol = 1e-9 * max(1.0, abs(lo), abs(hi))
-    on_bound = at_bound(u, result.bounds)
-    skips = at_bound_skips = 0
-    for t in range(d + 2, n_run):
-        if abs(u[t - d - 1] - u[t - d - 2]) / scale < dz:
-            skips += 1
-            at_bound_skips += bool(on_bound[t - d - 1])
-    out["skips_counted"] = float(skips)
-    out["skips_at_bound"] = float(at_bound_skips)
+    skipped = np.zeros(n_run, dtype=bool) if result.dead_zone is None else result.dead_zone
+    behind = np.zeros(n_run, dtype=bool)  # u(t−d−1) on a bound (at rest before t = 0)
+    behind[d + 1 :] = at_bound(u, result.bounds)[: max(n_run - d - 1, 0)]
+    out["skips_counted"] = float(skipped.sum())
+    out["skips_at_bound"] = float((skipped & behind).sum())
     out["in_bounds"] = float(bool(n_run == 0 or (u.min() >= lo - tol and u.max() <= hi + tol)))
     return out
-
-
-def _u_scale(cfg: DictConfig) -> float:
-    pc = cfg.plant
-    return float(pc.u_scale) if pc.kind == "cstr" and pc.scaling == "deviation" else 1.0
 
 
 def _thresholds(cfg: DictConfig) -> dict[str, float]:

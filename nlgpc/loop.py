@@ -107,6 +107,9 @@ class Result:
     d, preview
         The controller's dead time and whether it previewed the setpoint (A17),
         which fix the metrics' offset windows (SPEC §13).
+    dead_zone
+        Per sample: the estimator's update was skipped by the dead zone (A8);
+        None for a fixed-model run.
     true_theta
         The plant's parameters in the controller's structure, if they match.
     bounds
@@ -132,6 +135,7 @@ class Result:
     schedule: Array | None = None
     d: int = 0
     preview: bool = True
+    dead_zone: NDArray[np.bool_] | None = None
 
     def __post_init__(self) -> None:
         if self.schedule is None:  # a hand-built result that ran to the end
@@ -230,6 +234,7 @@ def run_closed_loop(
     nh = tn.N2 - tn.N1 + 1
     Y, U, X = np.empty(n), np.empty(n), np.empty(n)
     YH, TH = np.empty((n, nh)), np.empty((n, npar))
+    DZ = np.zeros(n, dtype=bool)
     phi = np.empty(npar)
     d = s.d
     env_lo, env_hi = plant.envelope
@@ -251,7 +256,9 @@ def run_closed_loop(
             with np.errstate(over="raise", invalid="raise", divide="raise"):
                 if estimator is not None:
                     s.regressor(h.y, h.u, k, out=phi)
+                    skipped = estimator.n_skipped_dead_zone
                     estimator.update(phi, h.y[k], h.u[k - d - 1] - h.u[k - d - 2])
+                    DZ[t] = estimator.n_skipped_dead_zone > skipped
                     th = estimator.theta
                 else:
                     assert th_fixed is not None  # exactly one of estimator and theta is given
@@ -304,4 +311,5 @@ def run_closed_loop(
         schedule=w.copy(),
         d=s.d,
         preview=tn.preview,
+        dead_zone=None if estimator is None else DZ[:stop],
     )

@@ -166,6 +166,8 @@ def test_dead_zone_reads_the_input_increment_behind_the_dead_time() -> None:
     t = np.arange(r.u.size)
     du = u[t + 3 - 2] - u[t + 3 - 3]
     assert r.counters["dead_zone_skips"] == int(np.sum(np.abs(du) < delta))
+    # the per-sample record says which samples they were
+    np.testing.assert_array_equal(r.dead_zone, np.abs(du) < delta)
     du_wrong = u[t + 3 - 1] - u[t + 3 - 2]
     assert int(np.sum(np.abs(du_wrong) < delta)) != r.counters["dead_zone_skips"]
 
