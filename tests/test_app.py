@@ -52,6 +52,21 @@ def test_every_preset_builds(name: str) -> None:
     assert exp.w.size == 200
 
 
+@pytest.mark.parametrize("name", ["model1", "model2", "model3", "model4"])
+def test_plant_configs_hold_the_papers_polynomials(name: str) -> None:
+    """configs/plant/<model>.yaml and nlgpc.plants.PAPER_MODELS are two copies of Table 1."""
+    from nlgpc.plants import PAPER_MODELS
+
+    pc = compose_config([f"plant={name}"]).plant
+    m = PAPER_MODELS[name]
+    assert list(pc.A) == list(m["A"])
+    assert [list(b) for b in pc.B] == [list(b) for b in m["B"]]
+    assert (None if pc.B_bl is None else list(pc.B_bl)) == (
+        None if m["B_bl"] is None else list(m["B_bl"])
+    )
+    assert pc.bilinear_lag == 0 and pc.d == 0  # A5: ℓ = 0; all paper models have d = 0
+
+
 def test_controller_structure_follows_the_plant() -> None:
     exp = build(compose_config(["plant=model3"]))
     assert exp.controller.structure == exp.plant.structure

@@ -9,6 +9,7 @@ given to :meth:`HammersteinPlant.reset`.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -18,7 +19,17 @@ from nlgpc.validation import check_bounds, check_choice, check_float, check_int
 
 # Table 1 / eq. 58–61 of Katende & Jutan (1996). A3: A's last term is q^-2 as in eq. 58.
 PAPER_A = (1.0, 0.0220, -0.7991)
-PAPER_MODELS: dict[str, dict[str, object]] = {
+
+
+class PaperModel(TypedDict):
+    """The polynomials of one of the paper's models (ascending powers of q^-1)."""
+
+    A: tuple[float, ...]
+    B: list[tuple[float, ...]]  # one polynomial per input power u, u²
+    B_bl: tuple[float, ...] | None  # bilinear polynomial on u(t−1)·y(t−1)
+
+
+PAPER_MODELS: dict[str, PaperModel] = {
     "model1": {"A": PAPER_A, "B": [(0.0290, 0.0269)], "B_bl": None},
     "model2": {"A": PAPER_A, "B": [(0.0290, 0.0269), (0.0210, 0.0030)], "B_bl": None},
     "model3": {
@@ -92,7 +103,7 @@ class HammersteinPlant:
         """One of the paper's models ``"model1"`` … ``"model4"`` (Table 1, eq. 58–61)."""
         check_choice("name", name, list(PAPER_MODELS))
         m = PAPER_MODELS[name]
-        return cls(m["A"], m["B"], m["B_bl"], **kwargs)  # type: ignore[arg-type]
+        return cls(m["A"], m["B"], m["B_bl"], **kwargs)  # type: ignore[arg-type]  # kwargs
 
     y_rest = 0.0  # output before t = 0: the plant is at rest
     u_rest = 0.0  # input before t = 0
