@@ -8,6 +8,7 @@ before anything is simulated.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -31,6 +32,8 @@ from nlgpc import (
     compute_metrics,
     run_closed_loop,
 )
+from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND, run_status
+from nlgpc.noise import NOISE_K, offset_threshold
 from nlgpc.plants.cstr import steady_state_feed
 from nlgpc.validation import check_bounds, check_choice, check_int
 
@@ -337,11 +340,38 @@ def build(cfg: DictConfig) -> Experiment:
     )
 
 
+def run_offset_threshold(cfg: DictConfig) -> float:
+    """The steady-state offset a run may keep and still be ``ok`` (method §13), plant units.
+
+    Difference-equation plants: :func:`nlgpc.noise.offset_threshold` (what the
+    equation noise leaves in a window mean, at least 1 % of the setpoint span).
+    The CSTR: the 5 % settling band of the setpoint span, or what its
+    measurement noise leaves in a window mean if that is larger.
+    """
+    levels = setpoint_levels(cfg)
+    span = (max(levels) - min(levels)) or max(1.0, abs(levels[0]))
+    pc = cfg.plant
+    if pc.kind == "cstr":
+        return max(SETTLE_BAND * span, NOISE_K * float(pc.noise_std) / math.sqrt(OFFSET_WINDOW))
+    return offset_threshold(list(pc.A), float(pc.noise_var), span, window=OFFSET_WINDOW)
+
+
 def run_config(cfg: DictConfig) -> tuple[Result, dict[str, Any]]:
-    """Build, run and measure one experiment: ``(result, metrics row)``."""
+    """Build, run and measure one experiment: ``(result, metrics row)``.
+
+    The row holds the labels, the method §13 metrics, ``offset_threshold``, the
+    run's ``status`` (:func:`nlgpc.metrics.run_status`) and ``reason``.
+    """
     exp = build(cfg)
     result = exp.run()
     row: dict[str, Any] = dict(exp.labels)
     row.update(compute_metrics(result))
+    row["offset_threshold"] = run_offset_threshold(cfg)
+    row["status"] = run_status(
+        row,
+        offset_threshold=row["offset_threshold"],
+        adaptive=exp.estimator is not None,
+        trouble=result.reason.startswith("estimator"),
+    )
     row["reason"] = result.reason
     return result, row

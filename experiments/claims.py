@@ -59,7 +59,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
-from scipy.signal import lfilter
 
 from experiments.build import run_config, setpoint_levels
 from experiments.compose import compose_config
@@ -72,13 +71,13 @@ from experiments.schemas import (
 )
 from nlgpc.loop import Result
 from nlgpc.metrics import (
-    OFFSET_WINDOW,
     SETTLE_BAND,
+    OffsetWindow,
     at_bound,
-    offset_lead,
     segment_offsets,
     segments,
 )
+from nlgpc.noise import NOISE_K, lambda_bias, offset_noise_threshold
 
 CLAIMS = ("C1", "C2", "C3", "C4", "C5", "C6", "C7")
 COLUMNS = [
@@ -112,8 +111,8 @@ MORE_ACTIVE_RATIO = 1.0
 # Offsets are "noise-limited" when below NOISE_K standard errors of a 10-sample mean of the
 # plant's open-loop output noise ξ/A (the noise a constant input would leave in the offset
 # window; integral action only lowers it at low frequency). With 3 standard errors a seed
-# without any bias exceeds it with probability ~0.3 % per segment (Gaussian).
-NOISE_K = 3.0
+# without any bias exceeds it with probability ~0.3 % per segment (Gaussian). NOISE_K and the
+# closed forms live in nlgpc.noise, which the run status shares.
 # "Unacceptably large output": after the start-up the output leaves the setpoint range by
 # more than the range itself (y > 2 or y < -1 for the 0 ↔ 1 schedule, a 100 % overshoot).
 EXCURSION_RANGES = 1.0
@@ -277,48 +276,6 @@ def quantile(values: Sequence[float], q: float) -> float:
 
 
 # ---------------------------------------------------------------------------------------------
-# Closed forms used by the thresholds
-
-
-def impulse_response(A: Sequence[float], n: int = 5000) -> np.ndarray:
-    """The first ``n`` coefficients g_0 = 1, g_1, … of 1/A (A monic, stable)."""
-    roots = np.roots(np.asarray(A, dtype=float))
-    if roots.size and np.max(np.abs(roots)) >= 1.0:
-        raise ValueError(f"A: must be stable (roots inside the unit circle), got {list(A)}")
-    return lfilter([1.0], np.asarray(A, dtype=float), np.r_[1.0, np.zeros(n - 1)])
-
-
-def offset_noise_threshold(A: Sequence[float], noise_var: float, k: float = NOISE_K) -> float:
-    """``k`` standard errors of a 10-sample mean of the open-loop output noise ξ/A.
-
-    ``v = ξ/A`` with ξ white of variance σ²; the mean of ``OFFSET_WINDOW``
-    consecutive samples is ``ξ`` filtered by ``h = g * box/10``, whose variance
-    is ``σ² Σ h_k²`` (g the impulse response of 1/A).
-    """
-    g = impulse_response(A)
-    h = np.convolve(g, np.ones(OFFSET_WINDOW) / OFFSET_WINDOW)
-    return float(k * math.sqrt(noise_var * float(np.sum(h**2))))
-
-
-def lambda_bias(A: Sequence[float], lam: float, N1: int, N2: int, d: int, w: float) -> float:
-    """Steady-state error w − y of NLGPC with a perfect model and weight λ on x (Nu = 1).
-
-    At a steady state (y_ss, x_ss = A(1) y_ss) with x held over the horizon
-    (A4), ŷ(t+i) − y_ss = s_i (x − x_ss) with s_i = Σ_{k<i−d} g_k the step
-    response of q^-(d+1)/A. Setting ∂J/∂x = 0 at x = x_ss in eq. 33 gives
-    ``(w − y_ss) Σ s_i = λ x_ss``, so with κ = λ A(1) / Σ s_i::
-
-        w − y_ss = w κ / (1 + κ)
-
-    zero only for λ = 0: weighting x itself (not Δx) biases the steady state.
-    """
-    g = impulse_response(A, n=N2 + 1)
-    s = sum(float(np.sum(g[: i - d])) for i in range(N1, N2 + 1))
-    kappa = lam * float(np.sum(A)) / s
-    return float(w * kappa / (1.0 + kappa))
-
-
-# ---------------------------------------------------------------------------------------------
 # One run → one record (the worker side)
 
 
@@ -331,12 +288,12 @@ def window_metrics(cfg: DictConfig, result: Result) -> dict[str, float]:
     e = result.w - y
     d = result.d
     N2 = result.horizon[1]
-    lead = offset_lead(N2, d, result.preview)
+    window = OffsetWindow.of(result)
     levels = np.asarray(sorted(set(w_sched.tolist())), dtype=float)
     span = float(levels[-1] - levels[0]) if levels.size > 1 else 1.0
     out: dict[str, float] = {"t_post": float(t_post)}
 
-    offsets = [o for _, o in segment_offsets(e, result.w, result.samples, lead, first=t_post)]
+    offsets = [o for _, o in segment_offsets(e, result.w, result.samples, window, first=t_post)]
     if result.unstable or not offsets:
         out.update(iae_post=math.inf, offset_post=math.inf, excursion_post=math.inf)
         out["mean_offset_post"] = math.nan

@@ -1,4 +1,4 @@
-"""Per-run metrics of SPEC §13.
+"""Per-run metrics of method §13 (docs/method.md).
 
 Error metrics are sums over samples of the setpoint error ``e = w − y`` in
 plant units. A run stopped by the envelope rule has ``iae = ise = +inf`` (an
@@ -8,6 +8,9 @@ explicit infinity, never NaN) and ``unstable = True``.
 from __future__ import annotations
 
 import itertools
+import math
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,7 +20,11 @@ from nlgpc.loop import Result
 Array = NDArray[np.float64]
 
 OFFSET_WINDOW = 10  # samples over which a segment's steady-state offset is averaged
-SETTLE_BAND = 0.05  # settling band, fraction of the step
+SETTLE_ALLOWANCE = 10  # samples after a change's effect (d + 1) before its offset window may open
+SETTLE_BAND = 0.05  # settling band, fraction of the step ...
+SETTLE_NOISE_K = 4.0  # ... or this many noise standard deviations, whichever is wider
+
+NO_STEADY_WINDOW = "no steady window"
 
 
 def segments(w: Array) -> list[tuple[int, int]]:
@@ -29,18 +36,6 @@ def segments(w: Array) -> list[tuple[int, int]]:
     return list(itertools.pairwise(edges))
 
 
-def offset_window_end(start: int, end: int, total: int, lead: int) -> int:
-    """Where a segment's offset window ends: ``lead`` samples before the next change.
-
-    With setpoint preview the controller starts acting ``N2`` samples before a
-    change and the output moves ``d + 1`` samples after, so the segment is
-    undisturbed up to ``end − (N2 − d − 1)``; the last segment runs to the end.
-    """
-    if end >= total:
-        return end
-    return max(start + 1, end - lead)
-
-
 def offset_lead(N2: int, d: int, preview: bool) -> int:
     """Samples between the end of a segment's offset window and the next change.
 
@@ -50,22 +45,122 @@ def offset_lead(N2: int, d: int, preview: bool) -> int:
     return (N2 - d - 1) if preview else 0
 
 
+@dataclass(frozen=True)
+class OffsetWindow:
+    """Where each setpoint segment's steady-state offset is measured (method §13).
+
+    The window holds the ``length`` samples that end where the controller's
+    anticipation of the next change can first reach the output (``lead``
+    samples before the change; the last segment runs to the end of the
+    schedule). It is *steady* only if it opens at least ``settle`` samples
+    after the segment's own change (its effect arrives ``d + 1`` samples after
+    it, then ``SETTLE_ALLOWANCE`` samples of settling). A segment too short
+    for that, e.g. a horizon ``N2`` near the setpoint period with preview on,
+    has no steady window: its offset is not measured (NaN), never a
+    transient value passed off as an offset.
+
+    Attributes
+    ----------
+    lead
+        Samples between the window's end and the next change (:func:`offset_lead`).
+    settle
+        Samples after a change before a window may open (``d + 1 + SETTLE_ALLOWANCE``).
+    length
+        Samples averaged.
+    """
+
+    lead: int = 0
+    settle: int = 1 + SETTLE_ALLOWANCE
+    length: int = OFFSET_WINDOW
+
+    @classmethod
+    def for_loop(cls, N2: int, d: int, preview: bool) -> OffsetWindow:
+        """The window of a controller with horizon ``N2``, dead time ``d`` and preview."""
+        return cls(lead=offset_lead(N2, d, preview), settle=d + 1 + SETTLE_ALLOWANCE)
+
+    @classmethod
+    def of(cls, result: Result) -> OffsetWindow:
+        """The window of the controller behind ``result``."""
+        return cls.for_loop(result.horizon[1], result.d, result.preview)
+
+    def span(self, start: int, end: int, total: int) -> tuple[int, int] | None:
+        """``(begin, stop)`` of the segment ``[start, end)``'s window, or None if not steady.
+
+        ``total`` is the length of the whole schedule: the segment that reaches it
+        has no next change, so its window ends with it.
+        """
+        stop = end if end >= total else end - self.lead
+        begin = stop - self.length
+        if begin < start + self.settle:
+            return None
+        return begin, stop
+
+    def reason(self, start: int, end: int) -> str:
+        """Why the segment ``[start, end)`` has no steady window (for the metrics' note)."""
+        return (
+            f"{NO_STEADY_WINDOW}: the segment at t = {start} has {end - start} samples, "
+            f"fewer than the {self.settle} of settling + {self.length} of window + {self.lead} "
+            "of preview lead"
+        )
+
+
 def segment_offsets(
-    e: Array, w: Array, samples: int, lead: int, first: int = 0
+    e: Array, w: Array, samples: int, window: OffsetWindow, first: int = 0
 ) -> list[tuple[int, float]]:
     """``(start, offset)`` of each setpoint segment of ``w`` starting at or after ``first``.
 
-    The offset is the mean of the error ``e`` over the ``OFFSET_WINDOW`` samples
-    that end :func:`offset_window_end` (SPEC §13). ``samples`` is the length of
-    the whole schedule (the last segment runs to its end).
+    The offset is the mean of the error ``e`` over the segment's steady
+    :class:`OffsetWindow`; a segment without one is left out (see
+    :func:`unmeasured_segments`). ``samples`` is the length of the whole schedule.
     """
     out = []
     for start, end in segments(w):
         if start < first:
             continue
-        stop = offset_window_end(start, end, samples, lead)
-        out.append((start, float(np.mean(e[max(start, stop - OFFSET_WINDOW) : stop]))))
+        span = window.span(start, end, samples)
+        if span is not None:
+            out.append((start, float(np.mean(e[span[0] : span[1]]))))
     return out
+
+
+def unmeasured_segments(
+    w: Array, samples: int, window: OffsetWindow, first: int = 0
+) -> list[tuple[int, int]]:
+    """``(start, end)`` of the segments at or after ``first`` that have no steady window."""
+    return [
+        (start, end)
+        for start, end in segments(w)
+        if start >= first and window.span(start, end, samples) is None
+    ]
+
+
+def noise_std(e: Array, w: Array, samples: int, window: OffsetWindow) -> float:
+    """Pooled standard deviation of the error about each steady window's mean.
+
+    The noise level behind the settling band: within a steady window the error
+    is offset plus noise, so its spread about the window mean is the noise
+    (ddof = 1 per window). 0 if no window has two samples.
+    """
+    ss, dof = 0.0, 0
+    for start, end in segments(w):
+        span = window.span(start, end, samples)
+        if span is None or span[1] > e.size:
+            continue
+        seg = e[span[0] : span[1]]
+        if seg.size > 1:
+            ss += float(np.sum((seg - seg.mean()) ** 2))
+            dof += seg.size - 1
+    return math.sqrt(ss / dof) if dof else 0.0
+
+
+def settling_band(step: float, sigma: float) -> float:
+    """Half-width of the settling band: ``max(SETTLE_BAND·|step|, SETTLE_NOISE_K·σ)``.
+
+    A fixed 5 % band is as narrow as the paper's noise, so no noisy run would
+    ever settle; ``SETTLE_NOISE_K = 4`` standard deviations leave a settled
+    sample outside the band with probability ~6e-5 (Gaussian).
+    """
+    return max(SETTLE_BAND * abs(step), SETTLE_NOISE_K * sigma)
 
 
 def at_bound(u: Array, bounds: tuple[float, float]) -> NDArray[np.bool_]:
@@ -77,8 +172,8 @@ def at_bound(u: Array, bounds: tuple[float, float]) -> NDArray[np.bool_]:
 
 def compute_metrics(
     result: Result, *, d: int | None = None, preview: bool | None = None
-) -> dict[str, float]:
-    """SPEC §13 metrics of one run as a flat dict (one CSV row).
+) -> dict[str, Any]:
+    """Method §13 metrics of one run as a flat dict (one CSV row).
 
     Parameters
     ----------
@@ -87,42 +182,70 @@ def compute_metrics(
     d, preview
         Override the run's own controller dead time and setpoint preview (A17),
         which place the offset windows; ``None`` takes them from ``result``.
+
+    Returns
+    -------
+    dict
+        Numbers, plus ``offset_note`` (a string: empty, or which segments had no
+        steady window). ``max_abs_offset`` is ``inf`` for an unstable run and NaN
+        when no segment has a steady window.
     """
     d = result.d if d is None else d
     preview = result.preview if preview is None else preview
-    lead = offset_lead(result.horizon[1], d, preview)
+    window = OffsetWindow.for_loop(result.horizon[1], d, preview)
     w = result.w
     y, u = result.y, result.u
     n_run = y.size
-    out: dict[str, float] = {}
+    out: dict[str, Any] = {}
     e = w - y
     if result.unstable:
         out["iae"] = out["ise"] = np.inf
     else:
         out["iae"] = float(np.abs(e).sum())
         out["ise"] = float((e**2).sum())
-    offsets = segment_offsets(e, w, result.samples, lead)
+    offsets = segment_offsets(e, w, result.samples, window)
+    sigma = noise_std(e, w, result.samples, window)
     overs, settles = [], []
     for start, end in segments(w):
         if start == 0:
             continue
-        stop = offset_window_end(start, end, result.samples, lead)
+        span = window.span(start, end, result.samples)
+        if span is None:
+            continue
+        stop = span[1]
         step = w[start] - w[start - 1]
         seg = y[start:stop] - w[start]
         overs.append(float(max(0.0, np.max(seg * np.sign(step))) / abs(step)))
-        outside = np.flatnonzero(np.abs(seg) > SETTLE_BAND * abs(step))
+        outside = np.flatnonzero(np.abs(seg) > settling_band(step, sigma))
         settles.append(0.0 if outside.size == 0 else float(outside[-1] + 1))
         if outside.size and outside[-1] == seg.size - 1:
             settles[-1] = np.inf
-    if result.unstable or not offsets:
-        out["max_abs_offset"] = np.inf
-        out["mean_abs_offset"] = np.inf
+    missing = unmeasured_segments(w, result.samples, window)
+    if result.unstable:
+        out["max_abs_offset"] = out["mean_abs_offset"] = np.inf
+    elif not offsets:
+        out["max_abs_offset"] = out["mean_abs_offset"] = np.nan
     else:
         mags = [abs(o) for _, o in offsets]
         out["max_abs_offset"] = float(np.max(mags))
         out["mean_abs_offset"] = float(np.mean(mags))
-    out["max_overshoot"] = float(max(overs)) if overs and not result.unstable else np.inf
-    out["max_settling"] = float(max(settles)) if settles and not result.unstable else np.inf
+    out["offset_segments"] = float(len(offsets))
+    if result.unstable:
+        out["offset_note"] = ""
+    elif missing:
+        s0, e0 = missing[0]
+        out["offset_note"] = (
+            f"{len(missing)} of {len(missing) + len(offsets)} segments unmeasured, "
+            + window.reason(s0, e0)
+        )
+    else:
+        out["offset_note"] = ""
+    out["noise_std"] = sigma
+    if result.unstable:
+        out["max_overshoot"] = out["max_settling"] = np.inf
+    else:
+        out["max_overshoot"] = float(max(overs)) if overs else np.nan
+        out["max_settling"] = float(max(settles)) if settles else np.nan
     du = np.diff(u)
     out["tv_u"] = float(np.abs(du).sum())
     out["max_abs_u"] = float(np.max(np.abs(u))) if u.size else 0.0
@@ -137,3 +260,45 @@ def compute_metrics(
     for key, val in result.counters.items():
         out[key] = float(val)
     return out
+
+
+STATUSES = ("ok", "unstable", "estimator", "frozen", "unsettled", "offset")
+"""The words of :func:`run_status`, most severe first."""
+
+
+def run_status(
+    metrics: dict[str, Any],
+    *,
+    offset_threshold: float,
+    adaptive: bool,
+    trouble: bool = False,
+) -> str:
+    """One word for what a run did (method §13), the first that applies of:
+
+    ``unstable``
+        stopped: the output left the envelope or the numbers went non-finite;
+    ``estimator``
+        the estimator rejected an update (covariance or numerical trouble);
+    ``frozen``
+        adaptive, but the estimator never updated (e.g. every update fell in the
+        dead zone): the loop never learnt its model;
+    ``unsettled``
+        no segment had a steady window, so no offset could be measured;
+    ``offset``
+        the largest steady-state offset exceeds ``offset_threshold``
+        (:func:`nlgpc.noise.offset_threshold`: what the noise explains);
+    ``ok``
+        none of these.
+    """
+    if metrics["unstable"]:
+        return "unstable"
+    if trouble or metrics.get("rejected_updates", 0.0) > 0:
+        return "estimator"
+    if adaptive and metrics.get("updates", 0.0) == 0:
+        return "frozen"
+    off = metrics["max_abs_offset"]
+    if math.isnan(off):
+        return "unsettled"
+    if off > offset_threshold:
+        return "offset"
+    return "ok"

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.signal import lfilter
 
 from nlgpc.validation import as_poly
 
@@ -130,3 +131,45 @@ def gpc_G_Gamma(E: ArrayLike, B: ArrayLike, T: ArrayLike, k: int) -> tuple[Poly,
     if k <= 0:
         return np.zeros(0), np.concatenate([np.zeros(-k), EB])
     return divide(EB, T, k)
+
+
+def is_stable(A: ArrayLike) -> bool:
+    """All roots of ``A(z)`` (``A`` monic in q^-1) strictly inside the unit circle.
+
+    The one stability test of the package: the plant's ``A`` for the noise
+    threshold, the observer ``T``, the identified models of the order selection.
+    A constant (degree 0) is stable.
+    """
+    a = np.asarray(A, dtype=float)
+    if a.size <= 1:
+        return True
+    return bool(np.max(np.abs(np.roots(a))) < 1.0)
+
+
+def impulse_response(A: ArrayLike, n: int) -> Poly:
+    """The first ``n`` coefficients ``g_0 = 1, g_1, …`` of ``1/A`` (``A`` monic, stable).
+
+    The same numbers as :func:`series` ``([1], A, n)``, computed by a linear filter
+    so that long responses (thousands of samples) cost microseconds.
+    """
+    a = as_poly("A", A, monic=True)
+    if not is_stable(a):
+        raise ValueError(f"A: must be stable (roots inside the unit circle), got {a.tolist()}")
+    imp = np.zeros(n)
+    if n:
+        imp[0] = 1.0
+    return lfilter([1.0], a, imp)
+
+
+def step_response(B: ArrayLike, A: ArrayLike, n: int, d: int = 0) -> Poly:
+    """The first ``n`` samples ``s_0, s_1, …`` of the unit step response of ``q^-(d+1)·B/A``.
+
+    ``s_k = Σ_{j<=k} h_j`` with ``h`` the impulse response of ``q^-(d+1)·B/A``; the
+    sample-and-hold delay makes ``s_0 = … = s_d = 0``.
+    """
+    a = as_poly("A", A, monic=True)
+    b = np.concatenate([np.zeros(d + 1), np.asarray(B, dtype=float)])
+    imp = np.zeros(n)
+    if n:
+        imp[0] = 1.0
+    return np.cumsum(lfilter(b, a, imp))

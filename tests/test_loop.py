@@ -20,7 +20,7 @@ from nlgpc import (
     compute_metrics,
     run_closed_loop,
 )
-from nlgpc.metrics import offset_window_end, segments
+from nlgpc.metrics import OffsetWindow, segments
 from nlgpc.plants.cstr import feed_minimum
 
 BOUNDS = (-100.0, 100.0)
@@ -88,7 +88,7 @@ def _assert_flagged(res: Result, m: dict[str, float]) -> None:
     assert res.y.size == res.unstable_at  # the run stops where it left the envelope
     assert m["iae"] == np.inf and m["ise"] == np.inf
     assert m["unstable"] == 1.0 and m["unstable_at"] == res.unstable_at
-    nan_keys = [k for k, v in m.items() if np.isnan(v)]
+    nan_keys = [k for k, v in m.items() if not isinstance(v, str) and np.isnan(v)]
     assert nan_keys in ([], ["theta_err"])
 
 
@@ -288,8 +288,9 @@ def test_iae_and_ise_closed_forms() -> None:
 def test_segments_and_offset_windows() -> None:
     w = np.r_[np.ones(50), np.zeros(50), np.ones(50)]
     assert segments(w) == [(0, 50), (50, 100), (100, 150)]
-    assert offset_window_end(0, 50, 150, 2) == 48
-    assert offset_window_end(100, 150, 150, 2) == 150  # the last segment runs to the end
+    win = OffsetWindow.for_loop(N2=3, d=0, preview=True)
+    assert win.span(0, 50, 150) == (38, 48)
+    assert win.span(100, 150, 150) == (140, 150)  # the last segment runs to the end
     t = np.arange(150.0)
     e = 1e-3 * t  # distinct error per sample: each window's mean identifies the window
     res = _result(w, w - e)

@@ -212,3 +212,38 @@ def test_carima_recursion_equals_long_division(
         for m in range(N2 - d):
             expect = step[i - d - 1 - m] if i - d - 1 - m >= 0 else 0.0
             assert abs(p.G[i - 1, m] - expect) <= 1e-9 * max(1.0, _scale(step))
+
+
+# --- impulse and step responses, the one stability test (method §5, §13) ----------------------
+
+
+def test_impulse_response_equals_the_series_and_the_closed_form() -> None:
+    from nlgpc.polynomial import impulse_response
+
+    A = [1.0, -1.2, 0.35]  # roots 0.7 and 0.5
+    np.testing.assert_allclose(impulse_response(A, 30), series([1.0], A, 30), rtol=1e-13)
+    k = np.arange(30)
+    closed = (0.7 ** (k + 1) - 0.5 ** (k + 1)) / (0.7 - 0.5)
+    np.testing.assert_allclose(impulse_response(A, 30), closed, rtol=1e-12)
+    with pytest.raises(ValueError, match="A: must be stable"):
+        impulse_response([1.0, -1.0], 10)
+
+
+def test_step_response_of_a_first_order_lag_with_dead_time() -> None:
+    from nlgpc.polynomial import step_response
+
+    # y(t) = 0.5 y(t-1) + 0.25 u(t-d-1): steady-state gain 0.5, s_k = 0.5 (1 - 0.5^(k-d))
+    s = step_response([0.25], [1.0, -0.5], 20, d=2)
+    k = np.arange(20)
+    expect = np.where(k > 2, 0.5 * (1 - 0.5 ** (k - 2)), 0.0)
+    np.testing.assert_allclose(s, expect, rtol=1e-13, atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("A", "stable"),
+    [([1.0], True), ([1.0, -0.99], True), ([1.0, -1.0], False), ([1.0, 0.0, 1.01], False)],
+)
+def test_is_stable(A, stable) -> None:
+    from nlgpc.polynomial import is_stable
+
+    assert is_stable(A) is stable
