@@ -143,7 +143,9 @@ def test_long_horizon_offset_is_steady_state_or_nan(N2: int) -> None:
     """N2 = 40, 49 with preview used to report 0.63 and 0.99 for a loop that tracks."""
     rows = {}
     for preview in (True, False):
-        cfg = compose_config(["plant=model1", f"controller.N2={N2}", f"controller.preview={preview}"])
+        cfg = compose_config(
+            ["plant=model1", f"controller.N2={N2}", f"controller.preview={preview}"]
+        )
         _, rows[preview] = run_config(cfg)
     tau = rows[True]["offset_threshold"]
     off = rows[False]["max_abs_offset"]
