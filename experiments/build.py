@@ -9,12 +9,13 @@ before anything is simulated.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from nlgpc import (
@@ -32,7 +33,7 @@ from nlgpc import (
     compute_metrics,
     run_closed_loop,
 )
-from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND, run_status
+from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND, OffsetWindow, run_status
 from nlgpc.noise import NOISE_K, offset_threshold
 from nlgpc.plants.cstr import steady_state_feed
 from nlgpc.validation import check_bounds, check_choice, check_int
@@ -92,6 +93,8 @@ class Experiment:
     true_theta: np.ndarray | None
     seed: int
     labels: dict[str, Any]
+    offset_threshold: float = math.nan
+    warnings: list[str] = field(default_factory=list)
 
     def run(self) -> Result:
         """Simulate; the same experiment gives the same numbers bit for bit."""
@@ -115,6 +118,7 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
     with key("plant"):
         check_choice("kind", kind, ("hammerstein", "cstr"))
     if kind == "hammerstein":
+        _check_magnitudes(pc)
         with key("plant"):
             check_int("bilinear_lag", pc.bilinear_lag, minimum=0)  # named as in the config
             plant = HammersteinPlant(
@@ -130,8 +134,12 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
             _check_gain_sign(pc.gain_sign)
         return plant, Scaling(), 0.0, None
     with key("plant"):
-        check_choice("scaling", pc.scaling, ("deviation", "raw"))
         params = CSTRParams(Ti=pc.Ti)
+        if pc.To0 is None and not w0 > params.Ti:
+            raise ValueError(
+                f"Ti: must be below the first setpoint {w0:g} K, where the reactor starts "
+                f"(an adiabatic exothermic reactor runs hotter than its feed), got {params.Ti:g}"
+            )
         To0 = w0 if pc.To0 is None else pc.To0
         plant = CSTRPlant(
             params,
@@ -148,6 +156,23 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
             else Scaling()
         )
     return plant, scaling, float(steady_state_feed(To0, params)), float(To0)
+
+
+MAX_COEFFICIENT = 1e12  # |plant coefficient| above this: a typo, and float64 overflows in a sample
+
+
+def _check_magnitudes(pc: DictConfig) -> None:
+    """Refuse coefficients so large that one sample overflows (``plant.A=[1,1e308]``)."""
+    polys = {"A": list(pc.A), "B_bl": list(pc.B_bl or [])}
+    for j, b in enumerate(OmegaConf.to_container(pc.B) or []):
+        polys[f"B[{j}]"] = b if isinstance(b, list) else [b]
+    for name, coefs in polys.items():
+        for c in coefs:
+            if isinstance(c, int | float) and abs(c) > MAX_COEFFICIENT:
+                raise ConfigError(
+                    f"plant.{name}: coefficients must be at most {MAX_COEFFICIENT:g} in "
+                    f"magnitude, got {c:g}"
+                )
 
 
 def _check_gain_sign(v: float) -> None:
@@ -182,8 +207,6 @@ def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
     """
     cc, ov = cfg.controller, cfg.controller.model
     base: ModelStructure | None = getattr(plant, "structure", None)
-    with key("controller"):
-        check_choice("orders", cc.orders, ("plant", "selected"))
     gpc = cc.kind == "gpc"
     if base is not None:
         nA, nB = base.nA, list(base.nB)
@@ -222,26 +245,79 @@ def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
 
 
 def check_known_keys(cfg: DictConfig) -> None:
-    """Reject keys no schema declares (``+plant.foo=1`` gets past Hydra's own check)."""
+    """Reject keys the option's schema does not declare (``+plant.foo=1`` gets past Hydra).
+
+    Each group option has its own schema (NLGPC vs GPC, RLS vs fixed, Hammerstein vs
+    CSTR), so a key that belongs to another option (``controller=gpc
+    controller.root_rule=newton``) is refused too, naming the option it belongs to.
+    """
     from dataclasses import fields
 
     from experiments.schemas import SCHEMAS
 
-    kind = cfg.plant.get("kind", "hammerstein")
+    _check_kinds(cfg)
     nodes = {
-        "": cfg,
-        "plant": cfg.plant,
-        "controller": cfg.controller,
-        "controller.model": cfg.controller.model,
-        "estimator": cfg.estimator,
+        "": ("", cfg),
+        "plant": (f"plant/{cfg.plant.get('kind', 'hammerstein')}", cfg.plant),
+        "controller": (f"controller/{cfg.controller.get('kind', 'nlgpc')}", cfg.controller),
+        "controller.model": ("controller.model", cfg.controller.model),
+        "estimator": (f"estimator/{cfg.estimator.get('kind', 'rls')}", cfg.estimator),
+        "preset": ("preset", cfg.preset),
     }
-    for path, node in nodes.items():
-        schema = SCHEMAS[f"plant/{kind}" if path == "plant" else path]
-        allowed = {f.name for f in fields(schema)}
+    for path, (schema_key, node) in nodes.items():
+        if schema_key not in SCHEMAS:
+            group, _, kind = schema_key.partition("/")
+            options = sorted(k.split("/")[1] for k in SCHEMAS if k.startswith(group + "/"))
+            raise ConfigError(f"{group}.kind: must be one of {', '.join(options)}, got {kind!r}")
+        allowed = {f.name for f in fields(SCHEMAS[schema_key])}
         extra = sorted(set(node.keys()) - allowed)
         if extra:
             where = f"{path}.{extra[0]}" if path else str(extra[0])
+            owners = [
+                k.split("/")[1]
+                for k, sc in SCHEMAS.items()
+                if k.startswith(f"{path}/") and extra[0] in {f.name for f in fields(sc)}
+            ]
+            if owners:
+                raise ConfigError(
+                    f"{where}: belongs to {path}={'/'.join(owners)}, not to the chosen "
+                    f"{path}={schema_key.split('/')[1]}"
+                )
             raise ConfigError(f"{where}: unknown key; allowed: {', '.join(sorted(allowed))}")
+    _check_preset(cfg)
+
+
+def _check_kinds(cfg: DictConfig) -> None:
+    """``kind`` is set by the group option; overriding it by hand would mismatch the schema."""
+    for group in ("plant", "controller", "estimator"):
+        node = cfg[group]
+        schema = OmegaConf.get_type(node)
+        default = getattr(schema, "kind", None) if schema is not None else None
+        if isinstance(default, str) and default != "???" and node.kind != default:
+            raise ConfigError(
+                f"{group}.kind: is set by the option; choose {group}={node.kind} instead of "
+                f"overriding {group}.kind (the schema is {schema.__name__})"
+            )
+
+
+def _check_preset(cfg: DictConfig) -> None:
+    """An ``experiment=`` preset names what it fixes; a contradicting group override is refused."""
+    pr = cfg.preset
+    ran = {
+        "plant": cfg.plant.name,
+        "controller": cfg.controller.kind,
+        "estimator": cfg.estimator.kind,
+    }
+    for group, want in (
+        ("plant", pr.plant),
+        ("controller", pr.controller),
+        ("estimator", pr.estimator),
+    ):
+        if want is not None and ran[group] != want:
+            raise ConfigError(
+                f"{group}: experiment={cfg.name} fixes {group}={want}, got {group}={ran[group]}; "
+                f"drop experiment= to run {group}={ran[group]} under another name"
+            )
 
 
 def build(cfg: DictConfig) -> Experiment:
@@ -250,6 +326,7 @@ def build(cfg: DictConfig) -> Experiment:
     with key(""):
         check_int("samples", cfg.samples, minimum=1)
         check_int("seed", cfg.seed, minimum=0)
+    check_size(cfg)
     pc = cfg.plant
     w = setpoint_schedule(setpoint_levels(cfg), cfg.period, cfg.samples)
     plant, scaling, u_init, y_init = _plant(pc, cfg.samples, float(w[0]))
@@ -259,12 +336,6 @@ def build(cfg: DictConfig) -> Experiment:
     if pc.kind == "cstr" and lo < 0:
         raise ConfigError(f"plant.u_bounds: the feed Fi must be >= 0 kg/h, got [{lo:g}, {hi:g}]")
     cc, ec = cfg.controller, cfg.estimator
-    with key("controller"):
-        check_choice("kind", cc.kind, ("nlgpc", "gpc"))
-    with key("estimator"):
-        check_choice("kind", ec.kind, ("rls", "fixed"))
-        check_choice("regressors", ec.regressors, ("positional", "incremental"))
-        check_choice("b_sign", ec.b_sign, ("gain", "positive"))
     s = _structure(cfg, plant)
     b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
     with key("controller"):
@@ -281,7 +352,7 @@ def build(cfg: DictConfig) -> Experiment:
             inverter = Inverter(
                 (b_lo, b_hi),
                 gain_sign=pc.gain_sign,
-                rule=cc.root_rule,
+                rule=str(cc.root_rule),
                 newton_tol=cc.newton_tol,
                 newton_maxiter=cc.newton_maxiter,
             )
@@ -289,8 +360,8 @@ def build(cfg: DictConfig) -> Experiment:
                 s,
                 tuning,
                 inverter,
-                predictor=cc.predictor,
-                future_x=cc.future_x,
+                predictor=str(cc.predictor),
+                future_x=str(cc.future_x),
                 memory=cc.memory,
             )
         else:
@@ -324,6 +395,8 @@ def build(cfg: DictConfig) -> Experiment:
         "seed": int(cfg.seed),
     }
     return Experiment(
+        offset_threshold=run_offset_threshold(cfg),
+        warnings=tuning_warnings(cfg, s, w, plant.envelope),
         name=cfg.name,
         plant=plant,
         controller=controller,
@@ -356,22 +429,104 @@ def run_offset_threshold(cfg: DictConfig) -> float:
     return offset_threshold(list(pc.A), float(pc.noise_var), span, window=OFFSET_WINDOW)
 
 
-def run_config(cfg: DictConfig) -> tuple[Result, dict[str, Any]]:
-    """Build, run and measure one experiment: ``(result, metrics row)``.
+def measure(exp: Experiment, result: Result) -> dict[str, Any]:
+    """The metrics row of one run of ``exp``.
 
-    The row holds the labels, the method §13 metrics, ``offset_threshold``, the
-    run's ``status`` (:func:`nlgpc.metrics.run_status`) and ``reason``.
+    The labels, the method §13 metrics, ``offset_threshold``, the run's ``status``
+    (:func:`nlgpc.metrics.run_status`) and ``reason``.
     """
-    exp = build(cfg)
-    result = exp.run()
     row: dict[str, Any] = dict(exp.labels)
     row.update(compute_metrics(result))
-    row["offset_threshold"] = run_offset_threshold(cfg)
+    row["offset_threshold"] = exp.offset_threshold
     row["status"] = run_status(
         row,
-        offset_threshold=row["offset_threshold"],
+        offset_threshold=exp.offset_threshold,
         adaptive=exp.estimator is not None,
         trouble=result.reason.startswith("estimator"),
     )
     row["reason"] = result.reason
-    return result, row
+    return row
+
+
+def run_config(cfg: DictConfig) -> tuple[Result, dict[str, Any]]:
+    """Build, run and measure one experiment: ``(result, metrics row)`` (:func:`measure`)."""
+    exp = build(cfg)
+    return (result := exp.run()), measure(exp, result)
+
+
+BYTES_PER_VALUE = 8  # float64
+TRAJECTORY_FIXED_COLUMNS = 5  # t, w, y, u, x
+
+
+def trajectory_columns(cfg: DictConfig) -> int:
+    """Columns of a run's stored trajectory: t, w, y, u, x, one ŷ per horizon step, θ̂.
+
+    θ̂'s size is read off the plant's config (the controller's model may differ by
+    a few entries; the estimate is for the size limit only).
+    """
+    pc, cc = cfg.plant, cfg.controller
+    n_yhat = max(int(cc.N2) - int(cc.N1) + 1, 1)
+    if pc.kind == "cstr":
+        n_par = int(pc.model_nA) + sum(int(n) + 1 for n in pc.model_nB)
+    else:
+        n_par = len(pc.A) - 1 + sum(len(b) if isinstance(b, Sequence) else 1 for b in pc.B)
+        n_par += len(pc.B_bl) if pc.B_bl is not None else 0
+    return TRAJECTORY_FIXED_COLUMNS + n_yhat + n_par
+
+
+def check_size(cfg: DictConfig) -> None:
+    """Refuse a run whose trajectory would exceed ``max_trajectory_mb``, before allocating it."""
+    cols = trajectory_columns(cfg)
+    mb = int(cfg.samples) * cols * BYTES_PER_VALUE / 1e6
+    if mb > float(cfg.max_trajectory_mb):
+        raise ConfigError(
+            f"samples: {cfg.samples} samples × {cols} columns need {mb:,.0f} MB of trajectory, "
+            f"above max_trajectory_mb = {cfg.max_trajectory_mb:g}; lower samples or raise "
+            "max_trajectory_mb"
+        )
+
+
+def tuning_warnings(
+    cfg: DictConfig, s: ModelStructure, w: np.ndarray, envelope: tuple[float, float]
+) -> list[str]:
+    """Legal but suspicious settings, said before the run (method §6, §13)."""
+    cc = cfg.controller
+    out = []
+    if s.d + 1 > cc.N1:
+        out.append(
+            f"controller.N1 = {cc.N1} < d + 1 = {s.d + 1}: the first {s.d + 1 - cc.N1} "
+            "predicted output(s) cannot be moved by the input (a constant in the cost)"
+        )
+    window = OffsetWindow.for_loop(cc.N2, s.d, cc.preview)
+    if window.span(0, cfg.period, 2 * cfg.period) is None:
+        need = window.lead + window.settle + window.length
+        out.append(
+            f"controller.N2 = {cc.N2} with period = {cfg.period}: a segment needs {need} samples "
+            "for a steady offset window (settling, window, preview lead), so only the last "
+            "segment's offset is measured and the status cannot be ok"
+        )
+    lo, hi = envelope
+    outside = sorted({float(v) for v in w if not lo <= v <= hi})
+    if outside:
+        out.append(
+            f"setpoints: {outside} lie outside the plant's envelope [{lo:g}, {hi:g}]: "
+            "the output cannot reach them without the run being stopped as unstable"
+        )
+    return out
+
+
+def trajectory_frame(result: Result, scaling: Scaling) -> pd.DataFrame:
+    """``result.to_frame()`` with every signal column in plant units or named ``*_dev``.
+
+    ``t, w, y, u`` are in plant units already; the predictions ``yhat_<i>`` are
+    mapped back to plant units; ``x`` (the pseudo-input, which has no plant unit)
+    becomes ``x_dev`` when the controller works in scaled units (the CSTR's
+    deviation variables, A12). θ̂ columns are the parameters of the controller's
+    model (in its units, see docs/data.md).
+    """
+    df = result.to_frame()
+    if scaling == Scaling():
+        return df
+    yhat = [c for c in df.columns if c.startswith("yhat_")]
+    df[yhat] = df[yhat] * scaling.y_scale + scaling.y_offset
+    return df.rename(columns={"x": "x_dev"})

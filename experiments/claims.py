@@ -51,6 +51,7 @@ change) of the post-start-up segments; the metric is their largest |value|.
 from __future__ import annotations
 
 import math
+import signal
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -64,10 +65,10 @@ from experiments.build import run_config, setpoint_levels
 from experiments.compose import compose_config
 from experiments.schemas import (
     Config,
-    ControllerConfig,
     CSTRConfig,
-    EstimatorConfig,
+    GPCConfig,
     HammersteinConfig,
+    RLSConfig,
 )
 from nlgpc.loop import Result
 from nlgpc.metrics import (
@@ -131,7 +132,7 @@ GPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0, 100.0)
 # "After much tuning": at the best λ also the lowest forgetting factor of A9 and the other
 # choice of GPC's model orders (A15: the §8 selection or the plant's linear part, whichever is
 # not the default), alone and together.
-OTHER_ORDERS = "plant" if ControllerConfig.orders == "selected" else "selected"
+OTHER_ORDERS = "plant" if GPCConfig.orders == "selected" else "selected"
 GPC_VARIANTS: dict[str, tuple[str, ...]] = {
     "forgetting=0.98": ("estimator.forgetting=0.98",),
     f"orders={OTHER_ORDERS}": (f"controller.orders={OTHER_ORDERS}",),
@@ -359,7 +360,7 @@ def run_record(cfg: DictConfig, result: Result, row: dict[str, Any]) -> dict[str
     """The SPEC §13 metrics row of one run, plus its windowed metrics and thresholds."""
     rec = dict(row)
     rec["lam"] = float(cfg.controller.lam)
-    rec["forgetting"] = float(cfg.estimator.forgetting)
+    rec["forgetting"] = float(cfg.estimator.get("forgetting", math.nan))  # nan: fixed model
     rec["orders"] = str(cfg.controller.orders) if cfg.controller.kind == "gpc" else ""
     rec.update(window_metrics(cfg, result))
     rec.update(_thresholds(cfg))
@@ -380,6 +381,11 @@ def _run_task(task: Task) -> list[dict[str, Any]]:
     return out
 
 
+def ignore_sigint() -> None:
+    """Worker initializer: Ctrl-C is the parent's to handle (one line, no worker tracebacks)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _execute(tasks: Sequence[Task], workers: int) -> dict[str, pd.DataFrame]:
     """Run every task; the records of each key in seed order, whatever ``workers`` is."""
     if workers < 1:
@@ -392,7 +398,7 @@ def _execute(tasks: Sequence[Task], workers: int) -> dict[str, pd.DataFrame]:
     if workers == 1:
         done = [_run_task(tasks[i]) for i in order]
     else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        with ProcessPoolExecutor(max_workers=workers, initializer=ignore_sigint) as pool:
             done = list(pool.map(_run_task, [tasks[i] for i in order]))
     results: list[list[dict[str, Any]]] = [[] for _ in tasks]
     for i, recs in zip(order, done, strict=True):
@@ -1043,7 +1049,7 @@ def _c6(f: dict[str, pd.DataFrame]) -> tuple[list[dict], dict[str, pd.DataFrame]
         Ts_min=[float(k.split("/")[1].split("=")[1]) for k in sweep_keys],
         dead_zone=[float(k.split("/")[2].split("=")[1]) for k in sweep_keys],
     )
-    default_dz = EstimatorConfig.dead_zone
+    default_dz = RLSConfig.dead_zone
     ts_rows = sw[sw["dead_zone"] == default_dz].sort_values("Ts_min")
     dz_rows = sw[sw["Ts_min"] == CSTRConfig.Ts_min].sort_values("dead_zone")
     ts_fail = _cstr_failures(ts_rows, "Ts_min", settle_max)
@@ -1112,8 +1118,8 @@ def _c6(f: dict[str, pd.DataFrame]) -> tuple[list[dict], dict[str, pd.DataFrame]
     sweep = sw[front + [c for c in _cols(sw).columns]].sort_values(front).reset_index(drop=True)
     per_seed = pd.concat(
         [
-            _cols(det).assign(noise_std=0.0, dead_zone=EstimatorConfig.dead_zone),
-            _cols(noisy).assign(noise_std=CSTR_NOISE_STD, dead_zone=EstimatorConfig.dead_zone),
+            _cols(det).assign(noise_std=0.0, dead_zone=RLSConfig.dead_zone),
+            _cols(noisy).assign(noise_std=CSTR_NOISE_STD, dead_zone=RLSConfig.dead_zone),
             _cols(noisy_dz0).assign(noise_std=CSTR_NOISE_STD, dead_zone=0.0),
         ],
         ignore_index=True,

@@ -231,7 +231,10 @@ LEDGER: tuple[Ambiguity, ...] = (
         topic="GPC's model orders",
         paper='"Starting with first-order polynomials, A(q-1) and B(q-1) polynomial orders '
         'were gradually increased until the best approximate CARMA model was selected."',
-        settings=(Setting("controller.orders", "selected"), Setting("controller.order_seed", 0)),
+        settings=(
+            Setting("controller.orders", "selected", ("controller=gpc",)),
+            Setting("controller.order_seed", 0, ("controller=gpc",)),
+        ),
         default="`selected`: GPC's linear ARX orders come from the §8 procedure (nA 1–4, "
         "nB 0–3, free-run error on validation data, fewest parameters within 2 % of the "
         "best), run once per plant on its own seeded data (`controller.order_seed`)",

@@ -11,6 +11,7 @@ not at all.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from collections.abc import Sequence
 
@@ -39,7 +40,11 @@ def order_selection_table(order_seed: int = 0) -> pd.DataFrame:
     """SPEC §8 / A15: the "best-fitting CARMA" order table for each paper model."""
     tables = []
     for plant_name in ORDER_SELECTION_PLANTS:
-        exp = build(compose_config([f"plant={plant_name}", f"controller.order_seed={order_seed}"]))
+        exp = build(
+            compose_config(
+                [f"plant={plant_name}", "controller=gpc", f"controller.order_seed={order_seed}"]
+            )
+        )
         _, table = order_selection(exp.plant, order_seed)
         table = table.copy()
         table.insert(0, "plant", plant_name)
@@ -86,4 +91,8 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except KeyboardInterrupt:  # every file is written whole or not at all: nothing half-written
+        print("interrupted: results/ holds the files finished before Ctrl-C", file=sys.stderr)
+        sys.exit(130)

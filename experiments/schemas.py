@@ -8,16 +8,81 @@ that settles an ambiguity of the paper names its ledger id (SPEC §12).
 
 from __future__ import annotations
 
+import os
+import secrets
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING
+from omegaconf import MISSING, OmegaConf
+
+
+class Scaling(StrEnum):
+    """A12: the CSTR controller's units."""
+
+    deviation = "deviation"  # y = To − 473 K, u = (Fi − 1e4)/1e4
+    raw = "raw"  # K and kg/h
+
+
+class Predictor(StrEnum):
+    """A6: the NLGPC predictor's form."""
+
+    finite_memory = "finite_memory"  # eq. 12–22 with the measured past
+    parallel = "parallel"  # eq. 23, the parallel model x̄
+
+
+class FutureX(StrEnum):
+    """A4: x beyond the control horizon."""
+
+    held = "held"
+    zero = "zero"
+
+
+class RootRule(StrEnum):
+    """A14: which root of x = φ(u) becomes u."""
+
+    gain_sign = "gain_sign"  # §7: the branch where dx/du has the process gain's sign
+    nearest = "nearest"  # the real root nearest the previous input
+    newton = "newton"  # Newton from the previous input
+
+
+class Orders(StrEnum):
+    """A15: GPC's model orders."""
+
+    selected = "selected"  # §8: the best-fitting linear ARX orders
+    plant = "plant"  # the plant's own linear part
+
+
+class Regressors(StrEnum):
+    """A7: the estimator's regressor form."""
+
+    positional = "positional"
+    incremental = "incremental"  # Δ-differenced
+
+
+class BSign(StrEnum):
+    """A10: the sign of the initial b estimates."""
+
+    gain = "gain"  # the process gain's sign
+    positive = "positive"  # the paper, literally
 
 
 @dataclass
-class HammersteinConfig:
-    """A difference-equation plant (SPEC §2.1): ``A y = Σ B_j u^j(t−d−1) + B_bl[u·y] + ξ``."""
+class PlantConfig:
+    """What every plant has: its input bounds, its output envelope and its setpoints."""
+
+    kind: str = MISSING
+    name: str = MISSING
+    u_bounds: list[float] = MISSING  # input bounds, plant units
+    envelope: list[float] = MISSING  # an output outside stops the run: unstable (method §13)
+    gain_sign: float = 1.0  # sign of the process gain, known a priori (A14)
+    setpoints: list[float] = MISSING  # A2: the levels the setpoint cycles through
+
+
+@dataclass
+class HammersteinConfig(PlantConfig):
+    """A difference-equation plant (method §2.1): ``A y = Σ B_j u^j(t−d−1) + B_bl[u·y] + ξ``."""
 
     kind: str = "hammerstein"
     name: str = "custom"
@@ -36,8 +101,8 @@ class HammersteinConfig:
 
 
 @dataclass
-class CSTRConfig:
-    """The adiabatic CSTR of SPEC §2.2 (y = To in K, u = Fi in kg/h)."""
+class CSTRConfig(PlantConfig):
+    """The adiabatic CSTR of method §2.2 (y = To in K, u = Fi in kg/h)."""
 
     kind: str = "cstr"
     name: str = "cstr"
@@ -45,9 +110,7 @@ class CSTRConfig:
     Ts_min: float = 1.0  # A11: sampling interval, min (paper: not given)
     n_sub: int = 20  # RK4 sub-steps per sample (ZOH input); 20 keeps the RK4 error < 1e-4 K
     # (raise it with Ts_min: explicit RK4 needs a sub-step of about 0.5 min or less at Fi = 5e4)
-    To0: float | None = (
-        None  # A13: initial temperature, K; null = steady state at the first setpoint
-    )
+    To0: float | None = None  # A13: initial temperature, K; null: steady state at the 1st setpoint
     noise_std: float = 0.0  # A18: measurement noise std, K (paper: none mentioned)
     u_bounds: list[float] = field(default_factory=lambda: [10000.0, 50000.0])  # Fi bounds, kg/h
     envelope: list[float] = field(default_factory=lambda: [300.0, 600.0])  # To outside: runaway
@@ -57,7 +120,7 @@ class CSTRConfig:
     # y + a1 y(t-1) = b1 u(t-1) + b2 u²(t-1) (§3.2); GPC takes its linear part
     model_nA: int = 1
     model_nB: list[int] = field(default_factory=lambda: [0, 0])
-    scaling: str = "deviation"  # A12: deviation (y = To − 473, u = (Fi − 1e4)/1e4) or raw
+    scaling: Scaling = Scaling.deviation  # A12: deviation variables or raw units
     y_offset: float = 473.0  # deviation variables of SPEC §10, K
     y_scale: float = 1.0  # K per controller unit
     u_offset: float = 10000.0  # kg/h
@@ -78,73 +141,121 @@ class ModelOverride:
 
 @dataclass
 class ControllerConfig:
-    """NLGPC (SPEC §5–§7) or GPC (SPEC §8) with the tuning of Table 1."""
+    """What NLGPC and GPC share: the receding-horizon tuning of Table 1 (method §6, §8)."""
 
-    kind: str = MISSING  # nlgpc | gpc
+    kind: str = MISSING  # set by the group option (nlgpc | gpc); not to be overridden
     N1: int = 2  # A16: Table 1's N1 = 2 (the text says N1 = d + 1 = 1)
     N2: int = 3
     Nu: int = 1
     lam: float = 1e-4  # weight on x (NLGPC) or on Δu (GPC)
-    P: list[float] = field(default_factory=lambda: [1.0])  # monic output filter of the cost
-    T: list[float] = field(default_factory=lambda: [1.0])  # monic observer polynomial (C = T)
+    P: list[float] = field(default_factory=lambda: [1.0])  # monic, stable output filter of the cost
+    T: list[float] = field(default_factory=lambda: [1.0])  # monic, stable observer (C = T)
     preview: bool = True  # A17: the future setpoint is known over the horizon
-    predictor: str = "finite_memory"  # A6: finite_memory or parallel (eq. 23); NLGPC only
-    future_x: str = "held"  # A4: x beyond the control horizon held or zero; NLGPC only
-    root_rule: str = "gain_sign"  # A14: gain_sign (§7), nearest or newton; NLGPC only
-    newton_tol: float = 1e-10
-    newton_maxiter: int = 50
     memory: int | None = None  # window of the 1/T filters when T ≠ 1; null: the whole run
-    orders: str = (
-        "selected"  # A15, GPC: selected (§8 best-fitting CARMA) or plant (its linear part)
-    )
-    order_seed: int = 0  # A15: seed of the identification experiment behind "selected" (run once)
     model: ModelOverride = field(default_factory=ModelOverride)
 
 
 @dataclass
-class EstimatorConfig:
-    """UD-RLS (SPEC §4) or the plant's true parameters (``fixed``)."""
+class NLGPCConfig(ControllerConfig):
+    """NLGPC (method §5–§7): the cost on the pseudo-input x, then x → u."""
 
-    kind: str = "rls"  # rls | fixed (known parameters, no estimation)
+    kind: str = "nlgpc"
+    predictor: Predictor = Predictor.finite_memory  # A6
+    future_x: FutureX = FutureX.held  # A4
+    root_rule: RootRule = RootRule.gain_sign  # A14
+    newton_tol: float = 1e-10  # root_rule=newton: step tolerance
+    newton_maxiter: int = 50  # root_rule=newton: iterations before the fallback
+
+
+@dataclass
+class GPCConfig(ControllerConfig):
+    """Clarke's GPC (method §8) on a linear CARIMA model; lam weights Δu."""
+
+    kind: str = "gpc"
+    orders: Orders = Orders.selected  # A15: §8 best-fitting orders, or the plant's linear part
+    order_seed: int = 0  # A15: seed of the identification experiment behind "selected" (run once)
+
+
+@dataclass
+class EstimatorConfig:
+    """What every estimator option has: its kind."""
+
+    kind: str = MISSING  # set by the group option (rls | fixed); not to be overridden
+
+
+@dataclass
+class RLSConfig(EstimatorConfig):
+    """UD-RLS (method §4)."""
+
+    kind: str = "rls"
     P0: float = 1e4  # initial covariance P0·I
     forgetting: float = 1.0  # A9: forgetting factor, paper "0.98 to unity"
     dead_zone: float = 1e-3  # A8: skip the update when |Δu| < this (controller units); 0 = off
-    regressors: str = "positional"  # A7: positional or incremental (Δ-differenced)
+    regressors: Regressors = Regressors.positional  # A7
     theta0_b: float = 1.0  # A10: initial b_0j (times the process gain sign)
     theta0_small: float = 1e-3  # A10: every other initial estimate
-    b_sign: str = "gain"  # A10: gain (initial b carry the gain sign) or positive (paper literal)
+    b_sign: BSign = BSign.gain  # A10: initial b carry the gain sign, or positive (paper literal)
+
+
+@dataclass
+class FixedConfig(EstimatorConfig):
+    """No estimation: the controller uses the plant's true parameters (structures must match)."""
+
+    kind: str = "fixed"
+
+
+@dataclass
+class Preset:
+    """What an ``experiment=`` preset fixes; a group override that contradicts it is refused."""
+
+    plant: str | None = None  # the plant option's name (plant.name)
+    controller: str | None = None  # nlgpc | gpc
+    estimator: str | None = None  # rls | fixed
 
 
 @dataclass
 class Config:
     """One closed-loop experiment."""
 
-    plant: Any = MISSING
+    plant: PlantConfig = MISSING
     controller: ControllerConfig = MISSING
     estimator: EstimatorConfig = MISSING
     experiment: Any = None
+    preset: Preset = field(default_factory=Preset)  # set by experiment= presets
     name: str = "run"  # experiment name (fig1 … fig8 for the paper's)
     seed: int = 0  # seed of the numpy Generator behind all noise
     samples: int = 200
     period: int = 50  # A2: setpoint switch period, samples
     setpoints: list[float] | None = None  # null: the plant's setpoints (plant.setpoints)
+    max_trajectory_mb: float = 512.0  # refuse a run whose stored trajectory would be larger
 
 
 SCHEMAS: dict[str, type] = {
     "": Config,
     "plant/hammerstein": HammersteinConfig,
     "plant/cstr": CSTRConfig,
-    "controller": ControllerConfig,
+    "controller/nlgpc": NLGPCConfig,
+    "controller/gpc": GPCConfig,
     "controller.model": ModelOverride,
-    "estimator": EstimatorConfig,
+    "estimator/rls": RLSConfig,
+    "estimator/fixed": FixedConfig,
+    "preset": Preset,
 }
 
 
+RUN_ID = f"{os.getpid():x}{secrets.token_hex(2)}"
+"""This process's tag in its output directory's name (``${run_id:}``): pid and 16 random bits."""
+
+
 def register() -> None:
-    """Register the schemas in Hydra's ConfigStore (idempotent)."""
+    """Register the schemas in Hydra's ConfigStore and the ``run_id`` resolver (idempotent)."""
+    if not OmegaConf.has_resolver("run_id"):
+        OmegaConf.register_new_resolver("run_id", lambda: RUN_ID)
     cs = ConfigStore.instance()
     cs.store(name="base_config", node=Config)
     cs.store(group="plant", name="hammerstein_schema", node=HammersteinConfig)
     cs.store(group="plant", name="cstr_schema", node=CSTRConfig)
-    cs.store(group="controller", name="controller_schema", node=ControllerConfig)
-    cs.store(group="estimator", name="estimator_schema", node=EstimatorConfig)
+    cs.store(group="controller", name="nlgpc_schema", node=NLGPCConfig)
+    cs.store(group="controller", name="gpc_schema", node=GPCConfig)
+    cs.store(group="estimator", name="rls_schema", node=RLSConfig)
+    cs.store(group="estimator", name="fixed_schema", node=FixedConfig)

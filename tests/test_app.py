@@ -115,15 +115,10 @@ def test_custom_plant_from_the_command_line_keys() -> None:
         (["plant.u_bounds=[5,5]"], "plant.u_bounds"),
         (["estimator.forgetting=1.5"], "estimator.forgetting"),
         (["estimator.P0=0"], "estimator.P0"),
-        (["estimator.regressors=diff"], "estimator.regressors"),
-        (["controller.root_rule=best"], "controller.root_rule"),
-        (["controller.predictor=magic"], "controller.predictor"),
-        (["controller.future_x=free"], "controller.future_x"),
         (
             ["controller=gpc", "controller.orders=plant", "controller.model.nB=[1,1]"],
             "controller.model",
         ),
-        (["controller=gpc", "controller.orders=best"], "controller.orders"),
         (["plant=cstr", "plant.Ts_min=0"], "plant.Ts_min"),
         (
             ["plant=cstr", "estimator=fixed", "controller.model.nA=1", "controller.model.nB=[0]"],
@@ -143,6 +138,7 @@ def test_custom_plant_from_the_command_line_keys() -> None:
     ],
 )
 def test_bad_values_name_their_key(overrides: list[str], key: str) -> None:
+    """Values the schema's types admit but the library refuses: our one-line error."""
     with pytest.raises(ConfigError) as err:
         build(compose_config(overrides))
     msg = str(err.value)
@@ -168,7 +164,7 @@ def test_cli_unstable_run_is_recorded_not_crashed(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     m = pd.read_csv(tmp_path / "metrics.csv").iloc[0]
     assert m["unstable"] == 1.0 and m["iae"] == float("inf")
-    assert "UNSTABLE" in proc.stdout
+    assert "status unstable at t=" in proc.stdout
 
 
 @pytest.mark.parametrize(
@@ -211,3 +207,32 @@ def test_multirun_sweep(tmp_path: Path) -> None:
     rows = pd.concat(pd.read_csv(p) for p in sorted(tmp_path.glob("*/metrics.csv")))
     assert len(rows) == 4
     assert sorted(rows["seed"].unique().tolist()) == [0, 1]
+
+
+@pytest.mark.parametrize(
+    ("overrides", "key"),
+    [
+        (["estimator.regressors=diff"], "estimator.regressors"),
+        (["controller.root_rule=best"], "controller.root_rule"),
+        (["controller.predictor=magic"], "controller.predictor"),
+        (["controller.future_x=free"], "controller.future_x"),
+        (["controller=gpc", "controller.orders=best"], "controller.orders"),
+        (["plant=cstr", "plant.scaling=log"], "plant.scaling"),
+        # a key of another option of the group (each option has its own schema)
+        (["controller=gpc", "controller.root_rule=newton"], "controller.root_rule"),
+        (["controller=gpc", "controller.predictor=parallel"], "controller.predictor"),
+        (["controller.orders=plant"], "controller.orders"),
+        (["controller.order_seed=3"], "controller.order_seed"),
+        (["estimator=fixed", "estimator.forgetting=0.98"], "estimator.forgetting"),
+        (["estimator=fixed", "estimator.dead_zone=0"], "estimator.dead_zone"),
+        (["plant=cstr", "plant.noise_var=1e-3"], "plant.noise_var"),
+        (["plant.Ti=400"], "plant.Ti"),
+    ],
+)
+def test_choices_and_foreign_keys_fail_at_composition(overrides: list[str], key: str) -> None:
+    """An Enum choice out of range, or a key the chosen option does not have, fails in Hydra."""
+    from hydra.errors import ConfigCompositionException
+
+    with pytest.raises(ConfigCompositionException) as err:
+        compose_config(overrides)
+    assert key in str(err.value) + str(err.value.__cause__)

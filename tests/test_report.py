@@ -197,4 +197,6 @@ def test_ledger_keys_are_set_by_the_paper_experiments_too():
                     continue
                 if s.key.startswith("plant.") and s.overrides and not needs_cstr:
                     continue  # a plant file's own value (model1's A, model4's lag)
+                if "controller=gpc" in s.overrides and cfg.controller.kind != "gpc":
+                    continue  # a key of GPC's schema only
                 assert _plain(OmegaConf.select(cfg, s.key)) == s.default, (name, s.key)

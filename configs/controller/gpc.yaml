@@ -1,5 +1,4 @@
 # Clarke's adaptive GPC with the same tuning as NLGPC (SPEC §8); lam weights delta-u.
 defaults:
-  - controller_schema
+  - gpc_schema
   - _self_
-kind: gpc

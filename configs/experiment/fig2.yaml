@@ -5,3 +5,6 @@ defaults:
   - override /controller: gpc
 
 name: fig2
+preset:  # the groups this preset fixes: a command line that overrides them is refused
+  plant: model1
+  controller: gpc

@@ -5,3 +5,6 @@ defaults:
   - override /controller: gpc
 
 name: fig4
+preset:  # the groups this preset fixes: a command line that overrides them is refused
+  plant: model2
+  controller: gpc

@@ -6,6 +6,9 @@ defaults:
   - override /controller: nlgpc
 
 name: fig8
+preset:  # the groups this preset fixes: a command line that overrides them is refused
+  plant: cstr
+  controller: nlgpc
 controller:
   model:
     nA: 1

@@ -7,5 +7,8 @@ defaults:
   - override /controller: gpc
 
 name: model3_gpc_lam1
+preset:  # the groups this preset fixes: a command line that overrides them is refused
+  plant: model3
+  controller: gpc
 controller:
   lam: 1.0

@@ -5,3 +5,6 @@ defaults:
   - override /controller: gpc
 
 name: model4_gpc
+preset:  # the groups this preset fixes: a command line that overrides them is refused
+  plant: model4
+  controller: gpc

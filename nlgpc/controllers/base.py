@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from nlgpc.polynomial import is_stable
 from nlgpc.structure import ModelStructure
 from nlgpc.validation import as_poly, check_float, check_int
 
@@ -48,13 +49,16 @@ class Tuning:
             raise ValueError(f"N2: must be >= N1 = {self.N1}, got {self.N2}")
         check_int("Nu", self.Nu, minimum=1)
         check_float("lam", self.lam, low=0.0)
-        object.__setattr__(self, "P", tuple(as_poly("P", self.P, monic=True).tolist()))
-        T = as_poly("T", self.T, monic=True)
-        if T.size > 1 and np.max(np.abs(np.roots(T))) >= 1.0:
-            raise ValueError(
-                f"T: must be stable (all roots of T(z) inside the unit circle), got {T.tolist()}"
-            )
-        object.__setattr__(self, "T", tuple(T.tolist()))
+        # P shapes the closed loop's response (its zeros become closed-loop poles as
+        # λ → 0), T filters the data (1/T): both must be stable.
+        for name in ("P", "T"):
+            poly = as_poly(name, getattr(self, name), monic=True)
+            if not is_stable(poly):
+                raise ValueError(
+                    f"{name}: must be stable (all roots of {name}(z) inside the unit circle), "
+                    f"got {poly.tolist()}"
+                )
+            object.__setattr__(self, name, tuple(poly.tolist()))
         if not isinstance(self.preview, bool | np.bool_):
             raise ValueError(f"preview: must be true or false, got {self.preview!r}")
 
