@@ -6,12 +6,21 @@ defaults:
   - controller: nlgpc
   - estimator: rls
   - experiment: null
+  - override hydra/job_logging: nlgpc
 
 hydra:
   run:
-    dir: outputs/${name}/${now:%Y-%m-%d_%H-%M-%S}
+    # unique per run: the time to the second, then the process id and a random tag (run_id),
+    # so runs started in the same second never share a directory
+    dir: outputs/${name}/${now:%Y-%m-%d_%H-%M-%S}_${run_id:}
   sweep:
-    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
+    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}_${run_id:}
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  # no .hydra/ folder: each run writes its resolved config.yaml itself, and a directory that
+  # already holds a run's results is refused before anything is written into it
+  output_subdir: null
+  callbacks:
+    report_failures:
+      _target_: experiments.failures.ReportFailures

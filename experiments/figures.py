@@ -17,6 +17,7 @@ saved without timestamps, so the same CSV gives byte-identical PNG and PDF.
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -256,7 +257,16 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--results", type=Path, default=RESULTS, help="results folder to read")
     parser.add_argument("--figures", type=Path, default=FIGURES, help="folder to write")
     args = parser.parse_args(argv)
-    paths = draw_all(args.results, args.figures)
+    try:
+        paths = draw_all(args.results, args.figures)
+    except (KeyError, FileNotFoundError, pd.errors.EmptyDataError) as exc:
+        msg = str(exc.args[0]) if exc.args else str(exc)
+        print(
+            f"error: --results: {args.results} is not a results folder of `make figures` "
+            f"(metrics.csv with one row per paper run and trajectories/<name>.csv): {msg}",
+            file=sys.stderr,
+        )
+        sys.exit(2)
     print(f"{len(paths)} files in {args.figures}")
 
 

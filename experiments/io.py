@@ -1,4 +1,8 @@
-"""Writing results: whole files or nothing (write to a temporary file, then rename)."""
+"""Writing results: whole files or nothing (write to a temporary file, then rename).
+
+The temporary file gets the mode an ordinary ``open()`` would give (0666 less the
+umask, so 0644 under the usual umask 022), not ``mkstemp``'s private 0600.
+"""
 
 from __future__ import annotations
 
@@ -14,6 +18,16 @@ RESULTS = ROOT / "results"
 FIGURES = ROOT / "figures"
 CONFIGS = ROOT / "configs"
 
+
+def _file_mode() -> int:
+    """0666 less this process's umask (read without changing it for good)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+FILE_MODE = _file_mode()
+
 FLOAT_FORMAT = "%.10g"  # CSV precision: enough for the regression check, stable in diffs
 
 
@@ -24,6 +38,7 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
     try:
+        os.chmod(tmp, FILE_MODE)
         write(Path(tmp))
         os.replace(tmp, path)
     except BaseException:

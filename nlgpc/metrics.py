@@ -230,6 +230,7 @@ def compute_metrics(
         out["max_abs_offset"] = float(np.max(mags))
         out["mean_abs_offset"] = float(np.mean(mags))
     out["offset_segments"] = float(len(offsets))
+    out["offset_unmeasured"] = 0.0 if result.unstable else float(len(missing))
     if result.unstable:
         out["offset_note"] = ""
     elif missing:
@@ -254,7 +255,8 @@ def compute_metrics(
     out["unstable_at"] = float(result.unstable_at)
     out["samples_run"] = float(n_run)
     if result.true_theta is not None and result.theta.shape[0]:
-        out["theta_err"] = float(np.linalg.norm(result.theta[-1] - result.true_theta))
+        with np.errstate(over="ignore", invalid="ignore"):  # a huge θ gives inf, not a warning
+            out["theta_err"] = float(np.linalg.norm(result.theta[-1] - result.true_theta))
     else:
         out["theta_err"] = np.nan
     for key, val in result.counters.items():
@@ -283,7 +285,7 @@ def run_status(
         adaptive, but the estimator never updated (e.g. every update fell in the
         dead zone): the loop never learnt its model;
     ``unsettled``
-        no segment had a steady window, so no offset could be measured;
+        a segment had no steady window, so its offset could not be measured;
     ``offset``
         the largest steady-state offset exceeds ``offset_threshold``
         (:func:`nlgpc.noise.offset_threshold`: what the noise explains);
@@ -297,7 +299,7 @@ def run_status(
     if adaptive and metrics.get("updates", 0.0) == 0:
         return "frozen"
     off = metrics["max_abs_offset"]
-    if math.isnan(off):
+    if math.isnan(off) or metrics.get("offset_unmeasured", 0.0) > 0:
         return "unsettled"
     if off > offset_threshold:
         return "offset"
