@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP) ## create .venv and install nlgpc with its test extras
 
-figures: $(STAMP) ## run the nine paper experiments: figures/, results/*.csv, REPORT.md
+figures: $(STAMP) ## run every paper experiment and the claims: figures/, results/, REPORT.md
 	$(PY) -m experiments.reproduce
 	$(PY) -m experiments.report
 
@@ -48,4 +48,4 @@ bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
 	$(PY) -m experiments.bench
 
 clean: ## remove the venv, caches and Hydra outputs (not results/ or figures/)
-	rm -rf $(VENV) .pytest_cache .ruff_cache outputs multirun *.egg-info
+	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis outputs multirun *.egg-info

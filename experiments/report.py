@@ -99,7 +99,7 @@ bilinear model 4, which the paper does not show) and the adiabatic CSTR of Agarw
 Seborg (Figure 8). What was built, and every place where the paper had to be read, is in
 `SPEC.md`; the ambiguities and their switches are tabulated at the end of this report.
 
-**Regenerate.** `make figures` runs the nine paper experiments (Figures 1–8 and GPC on
+**Regenerate.** `make figures` runs the paper experiments (Figures 1–8 and GPC on
 model 4) and two heavily penalised GPC runs, the GPC order selection, the claim checks
 and their sweeps (`python -m experiments.reproduce`), draws `figures/` from the stored
 trajectories and writes this file (`python -m experiments.report`). `make report`

@@ -67,7 +67,7 @@ def test_rk4_step_is_exact_for_the_linear_part() -> None:
 @pytest.mark.parametrize("To", [463.0, 473.0, 478.0])
 @pytest.mark.parametrize("Fi", [1e4, 1.5e4, 3e4, 5e4])
 def test_one_sample_agrees_with_dop853(To: float, Fi: float) -> None:
-    # The default n_sub = 10 (h = 0.1 min) is within 1e-6 K only for Fi <= 1e4:
+    # n_sub = 10 (h = 0.1 min, half the default 20) is within 1e-6 K only for Fi <= 1e4:
     # the error grows like (h Fi/M)^4 and measures 1.6e-4 K at Fi = 3e4 and
     # 5.1e-4 K at Fi = 5e4 (the upper bound). n_sub = 60 is within 1e-6 K everywhere.
     want = reference(To, Fi, 1.0 * MIN)

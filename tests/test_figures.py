@@ -40,7 +40,7 @@ def write_results(metrics: pd.DataFrame, trajectories: dict[str, pd.DataFrame], 
 
 @pytest.fixture(scope="module")
 def paper_results(tmp_path_factory) -> Path:
-    """The nine paper runs, simulated now and written to a temporary results folder."""
+    """Every paper run, simulated now and written to a temporary results folder."""
     from experiments.reproduce import run_paper
 
     metrics, trajectories = run_paper()

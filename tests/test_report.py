@@ -28,7 +28,7 @@ _MISSING = object()
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory) -> Path:
-    """A results folder from the nine paper runs and the order selection, figures drawn."""
+    """A results folder from every paper run and the order selection, figures drawn."""
     from experiments.reproduce import order_selection_table, run_paper
 
     root = tmp_path_factory.mktemp("repo")
@@ -132,13 +132,13 @@ def test_sweeps_listed_and_gpc_lambda_summarised(results, tmp_path):
     )
     write_csv(sweep, res / "sweeps" / "gpc_lambda.csv")
     write_csv(sweep.head(3), res / "sweeps" / "other.csv")
-    write_csv(pd.DataFrame({"what": ["nine runs"], "seconds": [2.5]}), res / "timing.csv")
+    write_csv(pd.DataFrame({"what": ["paper runs"], "seconds": [2.5]}), res / "timing.csv")
     text = _build(res, figs)
     assert "| `sweeps/gpc_lambda.csv` | 4 |" in text
     assert "| `sweeps/other.csv` | 3 |" in text
     assert "| plant | lam | runs | iae (median) | unstable (fraction) |" in text
     assert "| model2 | 0.0001 | 2 | inf | 0.5 |" in text
-    assert "## Measured times" in text and "| nine runs | 2.5 |" in text
+    assert "## Measured times" in text and "| paper runs | 2.5 |" in text
 
 
 @pytest.mark.slow
