@@ -163,7 +163,7 @@ class NLGPCConfig(ControllerConfig):
     predictor: Predictor = Predictor.finite_memory  # A6
     future_x: FutureX = FutureX.held  # A4
     root_rule: RootRule = RootRule.gain_sign  # A14
-    newton_tol: float = 1e-10  # root_rule=newton: step tolerance
+    newton_tol: float = 1e-10  # root_rule=newton: residual tolerance, |φ(u) − x| <= tol·(1 + |x|)
     newton_maxiter: int = 50  # root_rule=newton: iterations before the fallback
 
 
