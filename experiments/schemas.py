@@ -128,6 +128,8 @@ class Config:
     samples: int = 200
     period: int = 50  # A2: setpoint switch period, samples
     setpoints: list[float] | None = None  # null: the plant's setpoints (plant.setpoints)
+    n_seeds: int = 1  # > 1: seeds seed … seed+n_seeds−1 as one batch (experiments/batch.py)
+    all_trajectories: bool = False  # with n_seeds > 1: also every seed's trajectory (long)
 
 
 SCHEMAS: dict[str, type] = {

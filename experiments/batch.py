@@ -1,0 +1,113 @@
+"""Many seeds of one experiment at once: the batched engine behind ``n_seeds``.
+
+    results, metrics = run_config_batch(cfg, seeds=range(1000))
+    q = bands(results)   # per-sample 10/50/90 % quantiles of y and u across seeds
+
+Member with seed s is the single run with ``seed=s`` (tests/test_batch.py).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig
+
+from experiments.build import Experiment, build
+from nlgpc.batch import BatchResult, run_batch
+from nlgpc.metrics import compute_metrics
+
+QUANTILES = (0.1, 0.5, 0.9)
+
+
+def run_experiment_batch(exp: Experiment, seeds: Sequence[int]) -> BatchResult:
+    """Run a built experiment once per seed, all seeds in one batch."""
+    return run_batch(
+        exp.plant,
+        exp.controller,
+        exp.w,
+        rngs=[np.random.default_rng(int(s)) for s in seeds],
+        bounds=exp.bounds,
+        estimator=exp.estimator,
+        theta=exp.theta,
+        scaling=exp.scaling,
+        u_init=exp.u_init,
+        y_init=exp.y_init,
+        true_theta=exp.true_theta,
+    )
+
+
+def run_config_batch(
+    cfg: DictConfig, seeds: Sequence[int] | None = None
+) -> tuple[BatchResult, pd.DataFrame]:
+    """Build ``cfg`` and run it for every seed: ``(batch, metrics with a seed column)``.
+
+    ``seeds`` defaults to ``cfg.seed … cfg.seed + cfg.n_seeds − 1``.
+    """
+    exp = build(cfg)
+    if seeds is None:
+        n = int(cfg.get("n_seeds", 1))
+        seeds = range(int(cfg.seed), int(cfg.seed) + n)
+    seeds = [int(s) for s in seeds]
+    if not seeds or min(seeds) < 0:
+        raise ValueError("seeds: must be one or more integers >= 0")
+    res = run_experiment_batch(exp, seeds)
+    rows = []
+    for i, seed in enumerate(seeds):
+        row: dict[str, Any] = dict(exp.labels)
+        row["seed"] = seed
+        r = res.member(i)
+        row.update(compute_metrics(r))
+        row["reason"] = r.reason
+        rows.append(row)
+    res.extra["seeds"] = seeds
+    return res, pd.DataFrame(rows)
+
+
+def bands(res: BatchResult, quantiles: Sequence[float] = QUANTILES) -> pd.DataFrame:
+    """Per sample, the quantiles of y and u across the members still running.
+
+    Columns ``t, w, n_running, y_q10, y_q50, y_q90, u_q10, …``; a sample where no
+    member runs any more has NaN quantiles.
+    """
+    out: dict[str, Any] = {"t": np.arange(res.samples), "w": res.w}
+    running = np.isfinite(res.y)
+    out["n_running"] = running.sum(axis=1)
+    for name, arr in (("y", res.y), ("u", res.u)):
+        qs = _nanquantiles(arr, quantiles)
+        for q, col in zip(quantiles, qs, strict=True):
+            out[f"{name}_q{round(100 * q):d}"] = col
+    return pd.DataFrame(out)
+
+
+def _nanquantiles(arr: np.ndarray, quantiles: Sequence[float]) -> list[np.ndarray]:
+    """Quantiles along the member axis ignoring NaN (frozen members); NaN rows stay NaN."""
+    ok = np.isfinite(arr).any(axis=1)
+    out = [np.full(arr.shape[0], np.nan) for _ in quantiles]
+    if ok.any():
+        qs = np.nanquantile(arr[ok], list(quantiles), axis=1)
+        for j in range(len(quantiles)):
+            out[j][ok] = qs[j]
+    return out
+
+
+def trajectories(res: BatchResult, seeds: Sequence[int]) -> pd.DataFrame:
+    """Every member's trajectory in long format: ``seed, t, w, y, u, x`` (samples it ran)."""
+    frames = []
+    for i, seed in enumerate(seeds):
+        n = int(res.stop[i])
+        frames.append(
+            pd.DataFrame(
+                {
+                    "seed": seed,
+                    "t": np.arange(n),
+                    "w": res.w[:n],
+                    "y": res.y[:n, i],
+                    "u": res.u[:n, i],
+                    "x": res.x[:n, i],
+                }
+            )
+        )
+    return pd.concat(frames, ignore_index=True)

@@ -1,0 +1,187 @@
+"""The batched engine: every member equals its single run, frozen members, bands."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from experiments.batch import bands, run_config_batch, run_experiment_batch
+from experiments.build import build
+from experiments.compose import compose_config
+from experiments.paper import EXPERIMENTS
+from nlgpc import compute_metrics
+from nlgpc.batch import run_batch
+from nlgpc.loop import Result
+
+RTOL = 1e-9  # the issue's bound: member s equals the single run with seed s
+SEEDS = [0, 1, 2, 3, 4, 7]
+
+
+def assert_same_run(single: Result, member: Result) -> None:
+    """Every array, the stop, the reason and the counters agree (arrays to RTOL)."""
+    assert (member.unstable, member.unstable_at, member.reason) == (
+        single.unstable,
+        single.unstable_at,
+        single.reason,
+    )
+    assert member.counters == single.counters
+    for name in ("t", "w", "y", "u", "x", "yhat", "theta"):
+        a, b = getattr(single, name), getattr(member, name)
+        assert a.shape == b.shape, name
+        np.testing.assert_allclose(b, a, rtol=RTOL, atol=1e-300, err_msg=name)
+    if single.dead_zone is None:
+        assert member.dead_zone is None
+    else:
+        np.testing.assert_array_equal(member.dead_zone, single.dead_zone)
+    ms, mb = compute_metrics(single), compute_metrics(member)
+    assert ms.keys() == mb.keys()
+    for k in ms:
+        np.testing.assert_allclose(mb[k], ms[k], rtol=RTOL, atol=1e-12, err_msg=k)
+
+
+def check_config(overrides: list[str], seeds: list[int] = SEEDS) -> None:
+    exp = build(compose_config(overrides))
+    batch = run_experiment_batch(exp, seeds)
+    for i, seed in enumerate(seeds):
+        exp.seed = seed
+        assert_same_run(exp.run(), batch.member(i))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(EXPERIMENTS))
+def test_every_paper_experiment_equals_its_single_runs(name: str) -> None:
+    """fig1 … fig8 (fig8 is the CSTR with RK4), model2/3_gpc_lam1, model4_gpc."""
+    exp = build(compose_config([f"experiment={name}"]))
+    batch = run_experiment_batch(exp, SEEDS)
+    assert batch.vectorised
+    for i, seed in enumerate(SEEDS):
+        exp.seed = seed
+        assert_same_run(exp.run(), batch.member(i))
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["experiment=fig3", "controller.predictor=parallel"],
+        ["experiment=fig7", "controller.predictor=parallel", "controller.T=[1,-0.6]"],
+        ["experiment=fig3", "controller.N2=5", "controller.Nu=2", "controller.P=[1,-0.4]"],
+        ["experiment=fig2", "controller.N2=6", "controller.Nu=3", "controller.lam=0.01"],
+        ["experiment=fig3", "controller.future_x=zero", "controller.N2=4", "controller.Nu=2"],
+        ["experiment=fig3", "estimator.regressors=incremental", "estimator.forgetting=0.98"],
+        ["experiment=fig3", "estimator=fixed"],
+        ["experiment=fig3", "controller.preview=false"],
+        ["experiment=fig3", "controller.root_rule=newton"],
+        ["experiment=fig5", "controller.root_rule=nearest"],
+        ["plant=custom", "plant.A=[1,-1.2,0.35]", "plant.B=[[0.5,0.2],[0.1],[0.05]]", "plant.d=1"],
+        ["plant=custom", "plant.A=[1,-1.2,0.35]", "plant.B=[[0.5,0.2]]", "plant.d=2",
+         "controller=gpc", "controller.orders=plant"],
+        ["experiment=fig8", "plant.noise_std=0.05", "controller.predictor=parallel"],
+    ],
+)  # fmt: skip
+def test_variants_equal_their_single_runs(overrides: list[str]) -> None:
+    """Predictor forms, horizons, P and T filters, A4, A7, A9, A14 rules, n = 3, d > 0."""
+    check_config(overrides, seeds=[0, 5])
+
+
+def test_unsupported_configuration_runs_member_by_member() -> None:
+    """The finite-memory predictor with T ≠ 1 has no vectorised form: same numbers, flagged."""
+    exp = build(compose_config(["experiment=fig3", "controller.T=[1,-0.5]"]))
+    batch = run_experiment_batch(exp, [0, 2])
+    assert not batch.vectorised
+    for i, seed in enumerate([0, 2]):
+        exp.seed = seed
+        assert_same_run(exp.run(), batch.member(i))
+
+
+def test_unstable_members_freeze_while_the_others_go_on() -> None:
+    """GPC on model 2 with λ = 1e-4 leaves the envelope (fig4), λ = 1 does not: one batch."""
+    exp = build(compose_config(["experiment=fig4"]))
+    lam = np.array([1e-4, 1.0, 1e-4, 1.0])
+    batch = run_batch(
+        exp.plant,
+        exp.controller,
+        exp.w,
+        rngs=[np.random.default_rng(s) for s in (0, 0, 3, 3)],
+        bounds=exp.bounds,
+        estimator=exp.estimator,
+        scaling=exp.scaling,
+        u_init=exp.u_init,
+        true_theta=exp.true_theta,
+        lam=lam,
+    )
+    np.testing.assert_array_equal(batch.unstable, [True, False, True, False])
+    assert np.all(np.isnan(batch.y[batch.stop[0] :, 0]))  # frozen: nothing after its stop
+    assert "left the envelope" in batch.reason[0]
+    for i, (name, seed) in enumerate(
+        [("fig4", 0), ("model2_gpc_lam1", 0), ("fig4", 3), ("model2_gpc_lam1", 3)]
+    ):
+        single = build(compose_config([f"experiment={name}", f"seed={seed}"])).run()
+        assert_same_run(single, batch.member(i))
+
+
+def test_a_member_does_not_depend_on_the_others() -> None:
+    """Seed 3 gives the same numbers alone, first or last in a batch: no cross-talk."""
+    exp = build(compose_config(["experiment=fig7"]))
+    alone = run_experiment_batch(exp, [3]).member(0)
+    first = run_experiment_batch(exp, [3, 1, 4]).member(0)
+    last = run_experiment_batch(exp, [1, 4, 5, 9, 3]).member(4)
+    for r in (first, last):
+        for name in ("y", "u", "x", "yhat", "theta"):
+            np.testing.assert_array_equal(getattr(r, name), getattr(alone, name))
+
+
+def test_batch_is_deterministic() -> None:
+    cfg = compose_config(["experiment=fig8"])
+    a, ma = run_config_batch(cfg, [0, 1, 2])
+    b, mb = run_config_batch(cfg, [0, 1, 2])
+    np.testing.assert_array_equal(a.y, b.y)
+    np.testing.assert_array_equal(a.theta, b.theta)
+    assert ma.equals(mb)
+    assert list(ma["seed"]) == [0, 1, 2]
+
+
+def test_run_config_batch_takes_n_seeds_from_the_config() -> None:
+    cfg = compose_config(["experiment=fig1", "seed=5", "n_seeds=3"])
+    _, metrics = run_config_batch(cfg)
+    assert list(metrics["seed"]) == [5, 6, 7]
+    single = build(compose_config(["experiment=fig1", "seed=6"])).run()
+    assert metrics["iae"].iloc[1] == pytest.approx(compute_metrics(single)["iae"], rel=RTOL)
+
+
+def test_bands_are_the_quantiles_across_seeds() -> None:
+    res, _ = run_config_batch(compose_config(["experiment=fig3"]), range(9))
+    q = bands(res)
+    assert list(q.columns) == [
+        "t",
+        "w",
+        "n_running",
+        *[f"{v}_q{p}" for v in "yu" for p in (10, 50, 90)],
+    ]
+    assert len(q) == res.samples
+    t = 120
+    ys = res.y[t][np.isfinite(res.y[t])]
+    assert q["n_running"].iloc[t] == ys.size
+    np.testing.assert_allclose(
+        q.loc[t, ["y_q10", "y_q50", "y_q90"]], np.quantile(ys, [0.1, 0.5, 0.9])
+    )
+    assert np.all(q["y_q10"] <= q["y_q50"]) and np.all(q["y_q50"] <= q["y_q90"])
+
+
+def test_bands_ignore_frozen_members() -> None:
+    res, _ = run_config_batch(compose_config(["experiment=fig4"]), range(3))  # all leave early
+    q = bands(res)
+    assert q["n_running"].iloc[-1] == 0
+    assert np.isnan(q["y_q50"].iloc[-1]) and np.isfinite(q["y_q50"].iloc[0])
+
+
+def test_bad_batch_arguments_fail_naming_the_argument() -> None:
+    exp = build(compose_config(["experiment=fig3"]))
+    kw = dict(bounds=exp.bounds, estimator=exp.estimator)
+    with pytest.raises(ValueError, match=r"^rngs"):
+        run_batch(exp.plant, exp.controller, exp.w, rngs=[], **kw)
+    with pytest.raises(ValueError, match=r"^lam"):
+        run_batch(
+            exp.plant, exp.controller, exp.w, rngs=[np.random.default_rng(0)], lam=[1, 2], **kw
+        )
+    with pytest.raises(ValueError, match=r"^rngs"):
+        run_batch(exp.plant, exp.controller, exp.w, rngs=[0], **kw)  # type: ignore[list-item]
