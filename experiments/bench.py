@@ -1,63 +1,130 @@
-"""Benchmark: median time per closed-loop sample, and the wall time of all the paper runs.
+"""Benchmark: single runs per sample, the batched engine per run-sample, Monte Carlo wall time.
 
-    python -m experiments.bench [--repeat 7]
+    python -m experiments.bench [--repeat 5] [--batch-size 1000] [--seeds 1000] [--json]
 
-Per-sample time covers plant, estimator and controller together (one full run
-divided by the samples it ran). Speed goals are checked here, never by a timed
+Per-sample time covers plant, estimator and controller together (a whole run divided
+by the samples it ran; for a batch, by the samples all its members ran). The Monte
+Carlo line runs every paper experiment over ``--seeds`` seeds, one batch per
+experiment, spread over the machine's cores. With ``--json`` the last line is one
+JSON object with every number. Speed goals are checked here, never by a timed
 assertion in a test.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import statistics
 import time
 from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
 
+from experiments.batch import run_experiment_batch
 from experiments.build import build
 from experiments.compose import compose_config
 from experiments.paper import EXPERIMENTS
-from experiments.reproduce import run_paper
 
-CASES = {
-    "NLGPC, model 2 (fig3)": ["experiment=fig3"],
-    "NLGPC, bilinear model 4 (fig7)": ["experiment=fig7"],
-    "NLGPC, CSTR with RK4 (fig8)": ["experiment=fig8"],
-    "GPC, model 1 (fig2)": ["experiment=fig2"],
-    "GPC, model 2, lam=1 (stable)": ["experiment=fig4", "controller.lam=1"],
-}
+GROWTH_CASE = "fig3"  # NLGPC on model 2: the growth lines vary S, samples and N2 on it
+S_GRID = (1, 10, 100, 1000, 3000)
+SAMPLES_GRID = (100, 200, 400, 800)
+N2_GRID = (3, 5, 10, 20)
 
 
-def per_sample(overrides: list[str], repeat: int) -> tuple[float, int]:
-    """Median seconds per sample over ``repeat`` full runs, and the samples per run."""
-    cfg = compose_config(overrides)
-    times, n = [], 0
+def single_us(name: str, repeat: int, overrides: Sequence[str] = ()) -> float:
+    """Median µs per sample of one single run of ``name``."""
+    cfg = compose_config([f"experiment={name}", *overrides])
+    times = []
     for _ in range(repeat):
         exp = build(cfg)
         t0 = time.perf_counter()
         res = exp.run()
-        times.append(time.perf_counter() - t0)
-        n = res.y.size
-    return statistics.median(times) / max(n, 1), n
+        times.append((time.perf_counter() - t0) / max(res.y.size, 1))
+    return statistics.median(times) * 1e6
+
+
+def batch_us(name: str, S: int, repeat: int, overrides: Sequence[str] = ()) -> float:
+    """Median µs per run-sample of a batch of S seeds of ``name``."""
+    cfg = compose_config([f"experiment={name}", *overrides])
+    times = []
+    for _ in range(repeat):
+        exp = build(cfg)
+        t0 = time.perf_counter()
+        res = run_experiment_batch(exp, range(S))
+        times.append((time.perf_counter() - t0) / max(int(res.stop.sum()), 1))
+    return statistics.median(times) * 1e6
+
+
+def _mc_job(job: tuple[str, int]) -> tuple[str, float, int]:
+    name, seeds = job
+    t0 = time.perf_counter()
+    res = run_experiment_batch(build(compose_config([f"experiment={name}"])), range(seeds))
+    return name, time.perf_counter() - t0, int(res.unstable.sum())
+
+
+def montecarlo(seeds: int, workers: int) -> tuple[float, dict[str, int]]:
+    """Wall time of every paper experiment over ``seeds`` seeds, and the unstable counts."""
+    jobs = [(name, seeds) for name in EXPERIMENTS]
+    t0 = time.perf_counter()
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            out = list(pool.map(_mc_job, jobs))
+    else:
+        out = [_mc_job(j) for j in jobs]
+    return time.perf_counter() - t0, {name: n for name, _, n in out}
 
 
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--batch-size", type=int, default=1000)
+    parser.add_argument("--seeds", type=int, default=1000, help="Monte Carlo seeds")
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--json", action="store_true", help="end with one JSON line")
     args = parser.parse_args(argv)
-    print(f"{'case':34s} {'us/sample':>10s} {'samples':>8s}")
-    for label, ov in CASES.items():
-        t, n = per_sample(ov, args.repeat)
-        print(f"{label:34s} {t * 1e6:10.1f} {n:8d}")
-    walls = []
-    for _ in range(max(1, args.repeat // 2)):
-        t0 = time.perf_counter()
-        run_paper()
-        walls.append(time.perf_counter() - t0)
+    S, rep = args.batch_size, args.repeat
+    out: dict[str, Any] = {"batch_size": S, "cpu_count": os.cpu_count()}
+    print(f"{'experiment':18s} {'single us/sample':>17s} {f'batch S={S} us/run-sample':>26s}")
+    single, batch = {}, {}
+    for name in EXPERIMENTS:
+        single[name] = single_us(name, rep)
+        batch[name] = batch_us(name, S, max(1, rep // 2))
+        print(f"{name:18s} {single[name]:17.1f} {batch[name]:26.3f}")
+    out["single_us_per_sample"] = single
+    out["batch_us_per_run_sample"] = batch
+    print(f"\ngrowth, {GROWTH_CASE} batched (us per run-sample):")
+    by_s = {s: batch_us(GROWTH_CASE, s, max(1, rep // 2)) for s in S_GRID}
+    print("  S       " + "  ".join(f"{s:>8d}" for s in by_s))
+    print("  us      " + "  ".join(f"{v:8.3f}" for v in by_s.values()))
+    by_n = {
+        n: batch_us(GROWTH_CASE, S, 1, [f"samples={n}"]) for n in SAMPLES_GRID
+    }  # per run-sample: flat when the cost per sample does not grow with the run
+    print("  samples " + "  ".join(f"{n:>8d}" for n in by_n))
+    print("  us      " + "  ".join(f"{v:8.3f}" for v in by_n.values()))
+    by_h = {h: batch_us(GROWTH_CASE, S, 1, [f"controller.N2={h}"]) for h in N2_GRID}
+    print("  N2      " + "  ".join(f"{h:>8d}" for h in by_h))
+    print("  us      " + "  ".join(f"{v:8.3f}" for v in by_h.values()))
+    out["growth"] = {
+        "case": GROWTH_CASE,
+        "by_batch_size": by_s,
+        "by_samples": by_n,
+        "by_N2": by_h,
+    }
+    wall, unstable = montecarlo(args.seeds, args.workers)
     print(
-        f"{len(EXPERIMENTS)} paper runs (compose + build + run): "
-        f"median {statistics.median(walls):.3f} s"
+        f"\nMonte Carlo: {len(EXPERIMENTS)} paper runs x {args.seeds} seeds on "
+        f"{args.workers} processes: {wall:.2f} s"
     )
+    print("  unstable members: " + ", ".join(f"{k} {v}" for k, v in unstable.items()))
+    out.update(
+        montecarlo_seeds=args.seeds,
+        montecarlo_s=wall,
+        montecarlo_workers=args.workers,
+        montecarlo_unstable=unstable,
+    )
+    if args.json:
+        print(json.dumps(out, sort_keys=True))
 
 
 if __name__ == "__main__":
