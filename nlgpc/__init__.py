@@ -19,8 +19,8 @@ The pieces compose as in SPEC §9::
     compute_metrics(res)
 """
 
-from nlgpc.controllers import GPC, NLGPC, Inverter, Tuning
-from nlgpc.estimation import RLSEstimator, covariance_update, ud_update
+from nlgpc.controllers import GPC, NLGPC, Inverter, StepRecord, Tuning
+from nlgpc.estimation import RLSEstimator, Update, covariance_update, ud_update
 from nlgpc.loop import Result, Scaling, run_closed_loop
 from nlgpc.metrics import compute_metrics
 from nlgpc.plants import CSTRParams, CSTRPlant, HammersteinPlant, Plant
@@ -39,7 +39,9 @@ __all__ = [
     "RLSEstimator",
     "Result",
     "Scaling",
+    "StepRecord",
     "Tuning",
+    "Update",
     "compute_metrics",
     "covariance_update",
     "run_closed_loop",

@@ -15,12 +15,28 @@ Academic Press, 1977 (UD measurement update, ch. V).
 
 from __future__ import annotations
 
+from enum import IntEnum
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from nlgpc.validation import as_poly, check_float
 
-__all__ = ["RLSEstimator", "covariance_update", "ud_update"]
+if TYPE_CHECKING:
+    from nlgpc.structure import ModelStructure
+
+__all__ = ["RLSEstimator", "Update", "covariance_update", "ud_update"]
+
+
+class Update(IntEnum):
+    """What one estimator call did with its sample (the batched engine uses the same codes)."""
+
+    APPLIED = 0  # θ and P were updated
+    DEAD_ZONE = 1  # skipped: |Δu| below the dead zone (A8)
+    WARM_UP = 2  # skipped: the incremental regressors' first sample (A7)
+    REJECTED = 3  # not applied: non-finite data or result, or a troubled covariance
+
 
 FloatArray = NDArray[np.float64]
 
@@ -207,8 +223,33 @@ class RLSEstimator:
         self.n_rejected = 0
         self.trouble: str | None = None
 
+    def start(self, structure: ModelStructure) -> None:
+        """Reset, and take the model structure whose regressor :meth:`observe` builds."""
+        if structure.n_params != self.n_params:
+            raise ValueError(
+                f"estimator: must estimate the controller's {structure.n_params} parameters, "
+                f"got {self.n_params}"
+            )
+        self.reset()
+        self._structure = structure
+        self._phi = np.empty(self.n_params)
+
+    def observe(self, y: FloatArray, u: FloatArray, k: int) -> Update:
+        """Take sample t from the loop's buffers (time t at index ``k``): build φ(t) and the
+        dead-zone test's ``Δu = u(t−d−1) − u(t−d−2)`` and update; say what was done.
+
+        Call :meth:`start` first.
+        """
+        s = self._structure
+        phi = s.regressor(y, u, k, out=self._phi)
+        return self.apply(phi, y[k], u[k - s.d - 1] - u[k - s.d - 2])
+
     def update(self, phi: ArrayLike, y: float, du: float) -> bool:
-        """Take the sample ``(phi(t), y(t))``; return True when θ was updated.
+        """Take ``(phi(t), y(t))``; return True when θ was updated (see :meth:`apply`)."""
+        return self.apply(phi, y, du) is Update.APPLIED
+
+    def apply(self, phi: ArrayLike, y: float, du: float) -> Update:
+        """Take the sample ``(phi(t), y(t))``; return what was done with it.
 
         Parameters
         ----------
@@ -221,9 +262,9 @@ class RLSEstimator:
 
         Returns
         -------
-        bool
-            True when the update was applied; False when it was skipped
-            (warm-up, dead zone) or rejected (numerical trouble).
+        Update
+            ``APPLIED``; ``WARM_UP`` or ``DEAD_ZONE`` when skipped; ``REJECTED`` for
+            numerical trouble.
         """
         phi_arr = np.asarray(phi, dtype=float)
         if phi_arr.shape != (self.n_params,):
@@ -240,7 +281,7 @@ class RLSEstimator:
             self._prev = (phi_arr.copy(), y_val)
             if prev is None:
                 self.n_skipped_warmup += 1
-                return False
+                return Update.WARM_UP
             with np.errstate(all="ignore"):
                 phi_arr = phi_arr - prev[0]
                 y_val = y_val - prev[1]
@@ -250,7 +291,7 @@ class RLSEstimator:
 
         if abs(du_val) < self.dead_zone:
             self.n_skipped_dead_zone += 1
-            return False
+            return Update.DEAD_ZONE
 
         with np.errstate(all="ignore"):
             U, D, theta = ud_update(self._U, self._D, self._theta, phi_arr, y_val, self.forgetting)
@@ -265,14 +306,14 @@ class RLSEstimator:
 
         self._U, self._D, self._theta = U, D, theta
         self.n_updates += 1
-        return True
+        return Update.APPLIED
 
-    def _reject(self, reason: str) -> bool:
+    def _reject(self, reason: str) -> Update:
         """Count a rejected update and remember the first reason."""
         self.n_rejected += 1
         if self.trouble is None:
             self.trouble = f"update call {self.n_calls}: {reason}"
-        return False
+        return Update.REJECTED
 
     @property
     def theta(self) -> FloatArray:

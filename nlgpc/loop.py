@@ -20,8 +20,8 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
-from nlgpc.controllers.base import Tuning
-from nlgpc.estimation import RLSEstimator
+from nlgpc.controllers.base import StepRecord, Tuning
+from nlgpc.estimation import Update
 from nlgpc.plants.base import Plant
 from nlgpc.structure import History, ModelStructure
 from nlgpc.validation import check_bounds, check_float
@@ -32,21 +32,45 @@ Array = NDArray[np.float64]
 class Controller(Protocol):
     """What the loop needs of a controller (:class:`~nlgpc.controllers.NLGPC`, :class:`GPC`).
 
-    A controller that also has ``bounds`` (its input bounds, controller units; both
-    of the package's do) has them checked against the loop's.
+    The loop reads nothing else: each step returns its :class:`StepRecord`, and the
+    loop keeps the counts.
     """
 
-    structure: ModelStructure
-    tuning: Tuning
-    pad_needed: int
-    x: Array
-    yhat: Array
-    n_clips: int
-    fallbacks: dict[str, int]
+    structure: ModelStructure  # the model it controls with (θ's layout, dead time)
+    tuning: Tuning  # horizons (the columns of the predictions), setpoint preview
+    pad_needed: int  # pre-history samples its buffers need before t = 0
 
-    def reset(self, history: History) -> None: ...
+    @property
+    def bounds(self) -> tuple[float, float]:
+        """Input bounds, controller units (checked against the loop's)."""
+        ...
 
-    def step(self, t: int, theta: Array, w: Array) -> float: ...
+    def reset(self, history: History) -> None:
+        """Attach to the loop's signal buffers, ready for t = 0."""
+        ...
+
+    def step(self, t: int, theta: Array, w: Array) -> StepRecord:
+        """Decide u(t) from θ̂ and the setpoint schedule (controller units)."""
+        ...
+
+
+class Estimator(Protocol):
+    """What the loop needs of an estimator (:class:`~nlgpc.estimation.RLSEstimator`)."""
+
+    @property
+    def theta(self) -> Array:
+        """The current estimate θ̂."""
+        ...
+
+    trouble: str | None  # the first rejected update's reason, if any
+
+    def start(self, structure: ModelStructure) -> None:
+        """Reset to the initial state and take the structure whose regressor it builds."""
+        ...
+
+    def observe(self, y: Array, u: Array, k: int) -> Update:
+        """Take sample t (buffer index ``k``); say what it did."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -158,7 +182,7 @@ def run_closed_loop(
     *,
     rng: np.random.Generator,
     bounds: tuple[float, float],
-    estimator: RLSEstimator | None = None,
+    estimator: Estimator | None = None,
     theta: ArrayLike | None = None,
     scaling: Scaling = Scaling(),
     u_init: float | None = None,
@@ -199,7 +223,7 @@ def run_closed_loop(
     if w.ndim != 1 or w.size < 1 or not np.all(np.isfinite(w)):
         raise ValueError("w: must be a non-empty 1-D array of finite setpoints")
     b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
-    c_lo, c_hi = getattr(controller, "bounds", (b_lo, b_hi))
+    c_lo, c_hi = controller.bounds
     if not np.allclose([c_lo, c_hi], [b_lo, b_hi], rtol=1e-12, atol=1e-12):
         raise ValueError(
             f"bounds: must be the controller's input bounds in plant units; the controller has "
@@ -208,12 +232,7 @@ def run_closed_loop(
     s = controller.structure
     npar = s.n_params
     if estimator is not None:
-        if estimator.theta.shape != (npar,):
-            raise ValueError(
-                f"estimator: must estimate the controller's {npar} parameters, "
-                f"got {estimator.theta.size}"
-            )
-        estimator.reset()  # every run starts from the estimator's initial state
+        estimator.start(s)  # every run starts from the estimator's initial state
     th_fixed = None if theta is None else np.asarray(theta, dtype=float)
     if th_fixed is not None and (th_fixed.shape != (npar,) or not np.all(np.isfinite(th_fixed))):
         raise ValueError(
@@ -224,9 +243,9 @@ def run_closed_loop(
 
     y0 = plant.reset(rng)
     if u_init is None:
-        u_init = float(getattr(plant, "u_rest", 0.0))
+        u_init = float(plant.u_rest)
     if y_init is None:
-        y_init = float(getattr(plant, "y_rest", y0))
+        y_init = float(plant.y_rest)
     h = History(n, controller.pad_needed, float(scaling.y_to(y_init)), float(scaling.u_to(u_init)))
     controller.reset(h)
 
@@ -235,11 +254,12 @@ def run_closed_loop(
     Y, U, X = np.empty(n), np.empty(n), np.empty(n)
     YH, TH = np.empty((n, nh)), np.empty((n, npar))
     DZ = np.zeros(n, dtype=bool)
-    phi = np.empty(npar)
-    d = s.d
     env_lo, env_hi = plant.envelope
     stop, reason = n, ""
-    n_sat = 0
+    n_sat = n_clips = 0
+    fallbacks: dict[str, int] = {}
+    done = [0, 0, 0, 0]  # estimator calls by Update code
+    DEAD_ZONE = Update.DEAD_ZONE
     u_phys = float(u_init)
     for t in range(n):
         try:
@@ -255,39 +275,42 @@ def run_closed_loop(
         try:
             with np.errstate(over="raise", invalid="raise", divide="raise"):
                 if estimator is not None:
-                    s.regressor(h.y, h.u, k, out=phi)
-                    skipped = estimator.n_skipped_dead_zone
-                    estimator.update(phi, h.y[k], h.u[k - d - 1] - h.u[k - d - 2])
-                    DZ[t] = estimator.n_skipped_dead_zone > skipped
+                    done_t = estimator.observe(h.y, h.u, k)
+                    done[done_t] += 1
+                    DZ[t] = done_t is DEAD_ZONE
                     th = estimator.theta
                 else:
                     assert th_fixed is not None  # exactly one of estimator and theta is given
                     th = th_fixed
-                u_c = controller.step(t, th, w_c)
+                rec = controller.step(t, th, w_c)
         except (FloatingPointError, np.linalg.LinAlgError, ZeroDivisionError) as exc:
             stop, reason = t, f"numerical trouble in the controller: {exc}"
             break
+        u_c = rec.u
         if not np.isfinite(u_c):
             stop, reason = t, "the controller returned a non-finite input"
             break
+        n_clips += rec.clipped
+        if rec.fallback:
+            fallbacks[rec.fallback] = fallbacks.get(rec.fallback, 0) + 1
         u_c = min(max(u_c, b_lo), b_hi)
         h.u[k] = u_c
         u_phys = float(u_c * scaling.u_scale + scaling.u_offset)
         n_sat += u_c <= b_lo or u_c >= b_hi
-        Y[t], U[t], X[t] = y, u_phys, controller.x[k]
-        YH[t], TH[t] = controller.yhat, th
+        Y[t], U[t], X[t] = y, u_phys, rec.x
+        YH[t], TH[t] = rec.yhat, th
     counters = {
-        "x_clips": controller.n_clips,
-        "fallbacks": sum(controller.fallbacks.values()),
+        "x_clips": int(n_clips),
+        "fallbacks": sum(fallbacks.values()),
         "saturated": int(n_sat),
     }
-    for kind, cnt in controller.fallbacks.items():
+    for kind, cnt in fallbacks.items():
         counters[f"fallback_{kind}"] = cnt
     if estimator is not None:
         counters.update(
-            updates=estimator.n_updates,
-            dead_zone_skips=estimator.n_skipped_dead_zone,
-            rejected_updates=estimator.n_rejected,
+            updates=done[Update.APPLIED],
+            dead_zone_skips=done[Update.DEAD_ZONE],
+            rejected_updates=done[Update.REJECTED],
         )
         if estimator.trouble and not reason:
             reason = f"estimator: {estimator.trouble}"

@@ -92,7 +92,7 @@ def test_one_step_is_linear_in_the_history(predictor: str) -> None:
             for tt in range(t):
                 ctl.predictions(theta, tt)
                 ctl.x[h.index(tt)] = s.pseudo_input(*s.split(theta)[1:], h.y, h.u, h.index(tt))
-        return ctl.step(t, theta, w)
+        return ctl.step(t, theta, w).u
 
     data = [
         (rng.standard_normal(t + 1), rng.standard_normal(t), rng.standard_normal(t + 10))
@@ -340,3 +340,25 @@ def test_nlgpc_rejects_an_unknown_predictor() -> None:
         NLGPC(ModelStructure(nA=2, nB=(1,)), Tuning(), Inverter(BOUNDS), predictor="kalman")
     with pytest.raises(ValueError, match=r"^future_x:"):
         NLGPC(ModelStructure(nA=2, nB=(1,)), Tuning(), Inverter(BOUNDS), future_x="ramp")
+
+
+def test_step_returns_its_record() -> None:
+    """The loop reads the decision from the record: u, realised x, predictions, flags."""
+    from nlgpc.controllers import StepRecord
+
+    plant = HammersteinPlant.paper("model2")
+    s = plant.structure
+    tn = Tuning()
+    ctl = NLGPC(s, tn, Inverter((-0.01, 0.01)))  # tight bounds: the target x is clipped
+    h = History(20, ctl.pad_needed)
+    ctl.reset(h)
+    rec = ctl.step(0, plant.theta, np.ones(20))
+    assert isinstance(rec, StepRecord)
+    assert rec.clipped and rec.fallback == "" and rec.u == pytest.approx(0.01)
+    c = s.input_polynomial(*s.split(plant.theta)[1:], h.y, h.u, h.index(0))
+    assert rec.x == pytest.approx(c[0] + c[1] * rec.u + c[2] * rec.u**2, rel=1e-12)
+    assert rec.yhat.shape == (tn.N2 - tn.N1 + 1,)
+    g = GPC(ModelStructure(nA=2, nB=(1,)), tn, (-100.0, 100.0))
+    g.reset(History(20, g.pad_needed))
+    rg = g.step(0, np.array([0.02, -0.8, 0.03, 0.03]), np.ones(20))
+    assert rg.x == rg.u and not rg.clipped

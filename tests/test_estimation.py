@@ -387,3 +387,39 @@ def test_theta_property_is_a_copy() -> None:
     th = est.theta
     th[0] = 99.0
     assert est.theta[0] == 1.0
+
+
+# --- the loop's interface: the estimator builds φ and Δu itself and says what it did ----------
+
+
+def test_observe_builds_the_regressor_and_reports_each_outcome() -> None:
+    from nlgpc.estimation import Update
+    from nlgpc.structure import History, ModelStructure
+
+    s = ModelStructure(nA=1, nB=(0,), d=1)  # y(t) = −a1 y(t−1) + b u(t−2)
+    est = RLSEstimator(s.initial_theta(), dead_zone=0.1, incremental=True)
+    est.start(s)
+    h = History(10, s.max_lag)
+    k = h.index(3)
+    h.y[k - 1], h.u[k - 2], h.u[k - 3] = 0.5, 1.0, 0.0  # Δu(t−d−1) = 1
+    assert est.observe(h.y, h.u, k) is Update.WARM_UP  # incremental: first sample stored
+    assert est.observe(h.y, h.u, k) is Update.APPLIED
+    np.testing.assert_array_equal(est._phi, s.regressor(h.y, h.u, k))
+    h.u[k - 3] = 0.95  # |Δu| = 0.05 < dead zone
+    assert est.observe(h.y, h.u, k) is Update.DEAD_ZONE
+    h.y[k] = np.nan
+    assert est.observe(h.y, h.u, k) is Update.REJECTED
+    assert (est.n_skipped_warmup, est.n_updates, est.n_skipped_dead_zone, est.n_rejected) == (
+        1,
+        1,
+        1,
+        1,
+    )
+
+
+def test_start_rejects_a_structure_of_another_size() -> None:
+    from nlgpc.structure import ModelStructure
+
+    est = RLSEstimator([1.0, 0.0])
+    with pytest.raises(ValueError, match=r"^estimator: must estimate the controller's 3"):
+        est.start(ModelStructure(nA=1, nB=(1,)))

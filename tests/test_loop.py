@@ -20,6 +20,7 @@ from nlgpc import (
     compute_metrics,
     run_closed_loop,
 )
+from nlgpc.controllers import StepRecord
 from nlgpc.metrics import offset_window_end, segments
 from nlgpc.plants.cstr import feed_minimum
 
@@ -30,22 +31,18 @@ W = np.r_[np.ones(50), np.zeros(50), np.ones(50), np.zeros(50)]
 class ConstantController:
     """A trivial controller holding one input (controller units): for runaway tests."""
 
-    def __init__(self, u: float) -> None:
+    def __init__(self, u: float, bounds: tuple[float, float] = BOUNDS) -> None:
         self.structure = ModelStructure(nA=1, nB=(0,))
         self.tuning = Tuning()
         self.pad_needed = 5
+        self.bounds = bounds  # controller units
         self.u_c = u
 
     def reset(self, history) -> None:
-        self.h = history
-        self.x = np.zeros_like(history.y)
         self.yhat = np.zeros(self.tuning.N2 - self.tuning.N1 + 1)
-        self.n_clips = 0
-        self.fallbacks: dict[str, int] = {}
 
-    def step(self, t: int, theta, w) -> float:
-        self.x[self.h.index(t)] = self.u_c
-        return self.u_c
+    def step(self, t: int, theta, w) -> StepRecord:
+        return StepRecord(self.u_c, self.u_c, self.yhat)
 
 
 def _adaptive_run(seed: int) -> Result:
@@ -111,7 +108,7 @@ def test_cstr_runaway_below_the_feed_minimum_is_recorded() -> None:
     _, fi_min = feed_minimum(plant.params)
     scaling = Scaling(y_offset=473.0, u_offset=1e4, u_scale=1e4)  # A12
     fi = 0.9 * fi_min  # no steady state: the reactor runs away
-    ctl = ConstantController(float(scaling.u_to(fi)))
+    ctl = ConstantController(float(scaling.u_to(fi)), bounds=(-1.0, 4.0))
     res = run_closed_loop(
         plant,
         ctl,
@@ -136,7 +133,7 @@ def test_cstr_at_the_lower_bound_does_not_run_away() -> None:
     scaling = Scaling(y_offset=473.0, u_offset=1e4, u_scale=1e4)
     res = run_closed_loop(
         plant,
-        ConstantController(0.0),  # Fi = 1e4, the lower bound
+        ConstantController(0.0, bounds=(0.0, 4.0)),  # Fi = 1e4, the lower bound
         np.full(200, 473.0),
         rng=np.random.default_rng(0),
         bounds=(1e4, 5e4),
@@ -198,7 +195,7 @@ def test_scaling_round_trips() -> None:
 def test_loop_records_plant_units() -> None:
     plant = CSTRPlant()
     scaling = Scaling(y_offset=473.0, u_offset=1e4, u_scale=1e4)
-    ctl = ConstantController(0.5)
+    ctl = ConstantController(0.5, bounds=(0.0, 4.0))
     res = run_closed_loop(
         plant,
         ctl,

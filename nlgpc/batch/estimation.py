@@ -11,13 +11,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from nlgpc.estimation import RLSEstimator
+from nlgpc.estimation import RLSEstimator, Update
 
 Array = NDArray[np.float64]
 
-APPLIED, DEAD_ZONE, WARM_UP, REJECTED = 0, 1, 2, 3
-"""Status codes of one update: applied, skipped by the dead zone, skipped while the
-incremental regressors warm up, rejected for numerical trouble."""
+APPLIED, DEAD_ZONE, WARM_UP, REJECTED = (int(v) for v in Update)
+"""Status codes of one update, those of :class:`~nlgpc.estimation.Update`."""
 
 
 def ud_update_batch(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -11,6 +12,31 @@ from nlgpc.structure import ModelStructure
 from nlgpc.validation import as_poly, check_float, check_int
 
 Array = NDArray[np.float64]
+
+
+class StepRecord(NamedTuple):
+    """What one controller step decided (all in controller units).
+
+    Attributes
+    ----------
+    u
+        The input u(t), inside the controller's bounds.
+    x
+        The realised signal driving the linear model (NLGPC: the pseudo-input; GPC: u).
+    yhat
+        Predictions ŷ(t+N1) … ŷ(t+N2) made with the decision.
+    clipped
+        The optimal x(t) was outside the feasible interval and was clipped (NLGPC).
+    fallback
+        ``""``, or why the x → u rule fell back (see
+        :class:`~nlgpc.controllers.inversion.InversionResult`).
+    """
+
+    u: float
+    x: float
+    yhat: Array
+    clipped: bool = False
+    fallback: str = ""
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,13 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from nlgpc.controllers.base import RecedingHorizonCost, Tuning, history_pad, setpoint_window
+from nlgpc.controllers.base import (
+    RecedingHorizonCost,
+    StepRecord,
+    Tuning,
+    history_pad,
+    setpoint_window,
+)
 from nlgpc.prediction import CarimaPredictor
 from nlgpc.structure import History, ModelStructure
 from nlgpc.validation import check_bounds, check_int
@@ -65,8 +71,6 @@ class GPC:
         tn = self.tuning
         self.h = history
         self.x = history.u  # the linear part is driven by u itself
-        self.n_clips = 0
-        self.fallbacks: dict[str, int] = {}
         self.yhat = np.zeros(tn.N2 - tn.N1 + 1)
         self._p = CarimaPredictor(tn.N2, self.structure.d, tn.T, memory=self.memory)
 
@@ -82,7 +86,7 @@ class GPC:
         f = p.free_response(h.y[k - ny + 1 : k + 1], du)
         return p.G[:, : self.tuning.Nu], f
 
-    def step(self, t: int, theta: Array, w: Array) -> float:
+    def step(self, t: int, theta: Array, w: Array) -> StepRecord:
         """Compute u(t) = u(t−1) + Δu(t), clipped to the bounds."""
         h, tn = self.h, self.tuning
         k = h.index(t)
@@ -94,4 +98,4 @@ class GPC:
         z = z.copy()
         z[0] = u - u_prev
         self.yhat = (G @ z + f)[tn.N1 - 1 : tn.N2]
-        return u
+        return StepRecord(u, u, self.yhat)

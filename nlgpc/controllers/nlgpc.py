@@ -10,7 +10,13 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from nlgpc.controllers.base import RecedingHorizonCost, Tuning, history_pad, setpoint_window
+from nlgpc.controllers.base import (
+    RecedingHorizonCost,
+    StepRecord,
+    Tuning,
+    history_pad,
+    setpoint_window,
+)
 from nlgpc.controllers.inversion import Inverter
 from nlgpc.prediction import CarimaPredictor, ParallelModelPredictor, future_input_map
 from nlgpc.structure import History, ModelStructure
@@ -43,10 +49,6 @@ class NLGPC:
 
     Attributes
     ----------
-    n_clips
-        Samples at which the optimal x(t) was outside the feasible interval.
-    fallbacks
-        Count of root-rule fallbacks by kind (see :class:`InversionResult`).
     x
         Realised pseudo-input per buffer index (valid after :meth:`step`).
     yhat
@@ -90,8 +92,6 @@ class NLGPC:
         tn, s = self.tuning, self.structure
         self.h = history
         self.x = np.zeros_like(history.y)
-        self.n_clips = 0
-        self.fallbacks: dict[str, int] = {}
         self.yhat = np.zeros(tn.N2 - tn.N1 + 1)
         if self.predictor_form == "finite_memory":
             self._fm = CarimaPredictor(tn.N2, s.d, tn.T, memory=self.memory)
@@ -146,7 +146,7 @@ class NLGPC:
         par.observe(self.x[k - 1], h.y[k])
         return self._forced(par.G, par.version), par.free_response()
 
-    def step(self, t: int, theta: Array, w: Array) -> float:
+    def step(self, t: int, theta: Array, w: Array) -> StepRecord:
         """Compute u(t) from the current θ̂ and the setpoint schedule ``w`` (SPEC §9 step 3)."""
         s, h, tn = self.structure, self.h, self.tuning
         k = h.index(t)
@@ -157,12 +157,8 @@ class NLGPC:
         _, B, Bbl = model
         c = s.input_polynomial(B, Bbl, h.y, h.u, k)
         res = self.inverter.solve(c, float(z[0]), float(h.u[k - 1]))
-        if res.clipped:
-            self.n_clips += 1
-        if res.fallback:
-            self.fallbacks[res.fallback] = self.fallbacks.get(res.fallback, 0) + 1
         self.x[k] = res.x
         z = z.copy()
         z[0] = res.x
         self.yhat = (G @ z + f)[tn.N1 - 1 : tn.N2]
-        return res.u
+        return StepRecord(res.u, res.x, self.yhat, res.clipped, res.fallback)

@@ -19,9 +19,21 @@ class Plant(Protocol):
     envelope
         ``(low, high)``: an output outside it (or non-finite) means the loop is
         unstable or the plant ran away (SPEC §13); the loop stops there.
+    y_rest, u_rest
+        The plant at rest before t = 0: the loop's pre-history unless it is given one.
     """
 
     envelope: tuple[float, float]
+
+    @property
+    def y_rest(self) -> float:
+        """Output before t = 0 (the plant at rest), plant units."""
+        ...
+
+    @property
+    def u_rest(self) -> float:
+        """Input before t = 0 (the plant at rest), plant units."""
+        ...
 
     def reset(self, rng: np.random.Generator) -> float:
         """Restore the initial state, take the noise source, return y(0)."""
