@@ -185,3 +185,43 @@ def test_bad_batch_arguments_fail_naming_the_argument() -> None:
         )
     with pytest.raises(ValueError, match=r"^rngs"):
         run_batch(exp.plant, exp.controller, exp.w, rngs=[0], **kw)  # type: ignore[list-item]
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+def test_batched_x_to_u_rule_equals_the_single_inverter(n: int) -> None:
+    """Closed form (n <= 2) and companion eigenvalues (n >= 3) against Inverter.solve."""
+    from nlgpc.batch.control import FALLBACK_KINDS, BatchInverter
+    from nlgpc.controllers.inversion import Inverter
+
+    rng = np.random.default_rng(n)
+    S = 400
+    c = rng.standard_normal((n + 1, S))
+    c[1] = np.abs(c[1]) + 0.1 * (rng.uniform(size=S) < 0.8)  # mostly the right gain sign
+    c[1, :20] *= -1.0  # some with the wrong sign at u = 0
+    if n > 1:
+        c[n, :10] = 0.0  # a vanishing leading coefficient: the single rule decides
+    x = rng.uniform(-3, 3, S)
+    u_prev = rng.uniform(-1.5, 1.5, S)
+    single = Inverter((-2.0, 2.0))
+    batch = BatchInverter(single, n)
+    u, xr, clipped, code = batch.solve(c, x, u_prev, np.ones(S, dtype=bool))
+    assert batch.n_scalar < S // 4  # most members were solved vectorised
+    for i in range(S):
+        r = single.solve(c[:, i].copy(), float(x[i]), float(u_prev[i]))
+        assert u[i] == pytest.approx(r.u, rel=RTOL, abs=1e-12), i
+        assert xr[i] == pytest.approx(r.x, rel=RTOL, abs=1e-12), i
+        assert (bool(clipped[i]), code[i]) == (
+            r.clipped,
+            FALLBACK_KINDS.index(r.fallback) + 1 if r.fallback else 0,
+        ), i
+
+
+def test_cubic_plant_runs_vectorised_and_equals_its_single_runs() -> None:
+    check_config(
+        [
+            "plant=custom",
+            "plant.A=[1,0.022,-0.7991]",
+            "plant.B=[[0.029,0.0269],[0.021,0.003],[0.004,0.001]]",
+        ],
+        seeds=[0, 3],
+    )

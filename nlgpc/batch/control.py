@@ -138,6 +138,48 @@ def horner(c: Array, u: Array) -> Array:
     return acc
 
 
+def companion_roots(c: Array) -> Array:
+    """Roots of each member's polynomial ``c`` ``(n+1, S)`` (``c[n] != 0``), ``(S, n)``.
+
+    ``numpy.polynomial.polynomial.polyroots`` for a stack: the same companion
+    matrices, eigenvalues of each, sorted the same way.
+    """
+    n = c.shape[0] - 1
+    S = c.shape[1]
+    if n == 1:
+        return (-c[0] / c[1])[:, None].astype(complex)
+    mat = np.zeros((S, n, n))
+    mat[:, np.arange(1, n), np.arange(n - 1)] = 1.0
+    mat[:, :, -1] -= (c[:-1] / c[-1]).T
+    ok = np.isfinite(mat).all(axis=(1, 2))
+    r = np.full((S, n), np.nan, dtype=complex)  # a member with non-finite numbers: NaN roots
+    if ok.any():
+        ev = np.linalg.eigvals(mat[ok])
+        ev.sort(axis=1)
+        r[ok] = ev
+    return r
+
+
+def polish(p: Array, u: Array, a: Array, b: Array, steps: int = 8) -> Array:
+    """``_polish`` per member: Newton steps on ``p`` kept in [a, b], each taken only when it
+    reduces ``|p(u)|``."""
+    dp = p[1:] * np.arange(1, p.shape[0])[:, None]
+    fu = np.abs(horner(p, u))
+    live = np.ones(u.shape, dtype=bool)
+    for _ in range(steps):
+        live &= fu != 0.0
+        du = horner(dp, u)
+        live &= (du != 0.0) & np.isfinite(du)
+        if not live.any():
+            break
+        v = np.minimum(np.maximum(u - horner(p, u) / du, a), b)
+        fv = np.abs(horner(p, v))
+        live &= fv < fu
+        u = np.where(live, v, u)
+        fu = np.where(live, fv, fu)
+    return u
+
+
 # -------------------------------------------------------------- predictors
 class BatchCarima:
     """:class:`~nlgpc.prediction.CarimaPredictor` with T = 1 for S members."""
@@ -342,8 +384,9 @@ class BatchInverter:
     def __init__(self, inverter: Inverter, n: int) -> None:
         self.single = inverter
         self.lo, self.hi, self.sign = inverter.lo, inverter.hi, inverter.sign
-        self.vector = inverter.rule == "gain_sign" and n <= 2
+        self.vector = inverter.rule == "gain_sign"
         self.n = n
+        self.n_scalar = 0  # member-steps the single Inverter solved (for the tests and bench)
 
     def solve(
         self, c: Array, x: Array, u_prev: Array, active: NDArray[np.bool_]
@@ -355,11 +398,16 @@ class BatchInverter:
         clipped = np.zeros(S, dtype=bool)
         code = np.zeros(S, dtype=np.int8)
         if self.vector:
-            scalar = self._vector(c, x, u, xr, clipped, active)
+            scalar = self._vector(c, x, u, xr, clipped, active, u_prev)
         else:
             scalar = active & np.isfinite(c).all(axis=0) & np.isfinite(x)
+        self.n_scalar += int(scalar.sum())
         for i in np.flatnonzero(scalar):
-            res = self.single.solve(c[:, i].copy(), float(x[i]), float(u_prev[i]))
+            try:
+                res = self.single.solve(c[:, i].copy(), float(x[i]), float(u_prev[i]))
+            except (np.linalg.LinAlgError, ZeroDivisionError, ValueError):
+                u[i] = np.nan  # the single loop stops such a run too; so does the batch
+                continue
             u[i], xr[i], clipped[i] = res.u, res.x, res.clipped
             code[i] = FALLBACK_KINDS.index(res.fallback) + 1 if res.fallback else 0
         return u, xr, clipped, code
@@ -372,8 +420,11 @@ class BatchInverter:
         xr: Array,
         clipped: NDArray[np.bool_],
         active: NDArray[np.bool_],
+        u_prev: Array,
     ) -> NDArray[np.bool_]:
         """Fill the members the closed form covers; return the mask of the others."""
+        if self.n > 2:
+            return self._vector_high(c, x, u, xr, clipped, active, u_prev)
         lo, hi, sign = self.lo, self.hi, self.sign
         with np.errstate(all="ignore"):
             c1 = c[1]
@@ -406,6 +457,105 @@ class BatchInverter:
         finite = np.isfinite(c).all(axis=0) & np.isfinite(x)
         u[active & ~finite] = np.nan  # the loop stops these members
         return active & finite & ~ok
+
+    def _vector_high(
+        self,
+        c: Array,
+        x: Array,
+        u: Array,
+        xr: Array,
+        clipped: NDArray[np.bool_],
+        active: NDArray[np.bool_],
+        u_prev: Array,
+    ) -> NDArray[np.bool_]:
+        """n >= 3: ``Inverter.admissible_interval`` and ``_root_on`` with batched
+        companion-matrix eigenvalues (the matrices and the root filters of ``polyroots``)."""
+        lo, hi, sign, n = self.lo, self.hi, self.sign, self.n
+        S = x.shape[0]
+        finite = active & np.isfinite(c).all(axis=0) & np.isfinite(x)
+        ok = finite & (c[-1] != 0.0)  # a vanishing leading coefficient: the single rule
+        idx = np.flatnonzero(ok)
+        if idx.size == 0:
+            return finite
+        with np.errstate(all="ignore"):
+            cc, xx, up = c[:, idx], x[idx], u_prev[idx]
+            m = idx.size
+            dc = cc[1:] * np.arange(1, n + 1)[:, None]  # polyder
+            r = companion_roots(dc)  # (m, n − 1), sorted as polyroots sorts
+            real = r.real
+            keep = (np.abs(r.imag) <= 1e-12 * (1 + np.abs(real))) & (real > lo) & (real < hi)
+            cuts = np.concatenate(
+                [np.full((m, 1), lo), np.full((m, 1), hi), np.where(keep, real, np.nan)], axis=1
+            )
+            cuts.sort(axis=1)  # NaN last
+            best_a = np.full(m, np.nan)
+            best_b = np.full(m, np.nan)
+            best_d = np.full(m, np.inf)
+            open_a = np.full(m, np.nan)
+            open_b = np.full(m, np.nan)
+
+            def close(mask: NDArray[np.bool_]) -> None:
+                a, b = open_a[mask], open_b[mask]
+                inside = (a <= up[mask]) & (up[mask] <= b)
+                dist = np.where(inside, 0.0, np.minimum(np.abs(up[mask] - a), np.abs(up[mask] - b)))
+                better = dist < best_d[mask]
+                sel = np.flatnonzero(mask)[better]
+                best_a[sel], best_b[sel], best_d[sel] = a[better], b[better], dist[better]
+
+            for j in range(cuts.shape[1] - 1):
+                a, b = cuts[:, j], cuts[:, j + 1]
+                mid = 0.5 * (a + b)
+                slope = dc[-1] + mid * 0
+                for i in range(dc.shape[0] - 2, -1, -1):  # polyval
+                    slope = dc[i] + slope * mid
+                take = (b > a) & (sign * slope > 0)
+                has_open = np.isfinite(open_a)
+                merge = take & has_open & (open_b == a)
+                new = take & ~merge
+                open_b[merge] = b[merge]
+                close(new & has_open)
+                open_a[new], open_b[new] = a[new], b[new]
+            close(np.isfinite(open_a))
+            found = np.isfinite(best_a)
+            a, b = best_a, best_b
+            xa, xb = horner(cc, a), horner(cc, b)
+            x_lo, x_hi = np.minimum(xa, xb), np.maximum(xa, xb)
+            clip = ~((x_lo <= xx) & (xx <= x_hi))
+            xc = np.minimum(np.maximum(xx, x_lo), x_hi)
+            at_a = xc == xa
+            at_b = ~at_a & (xc == xb)
+            p = cc.copy()
+            p[0] = p[0] - np.where(found, xc, 0.0)  # members without an interval: any finite
+            rp = companion_roots(p)  # (m, n)
+            tol = 1e-9 * (1.0 + (b - a))
+            rr = rp.real
+            ins = (np.abs(rp.imag) <= 1e-9 * (1 + np.abs(rr))) & (rr >= (a - tol)[:, None])
+            ins &= rr <= (b + tol)[:, None]
+            dist = np.where(ins, np.abs(rr - (0.5 * (a + b))[:, None]), np.inf)
+            pick = np.argmin(dist, axis=1)
+            has_root = ins.any(axis=1)
+            root = np.minimum(np.maximum(rr[np.arange(m), pick], a), b)
+            root = polish(p, root, a, b)
+            uu = np.where(at_a, a, np.where(at_b, b, root))
+            ready = found & (at_a | at_b | has_root) & np.isfinite(uu)
+            xv = horner(cc, uu)
+        # the rare rest: no admissible interval (the single rule's no_branch), or round-off
+        # hid the root (the single rule's bisection)
+        sel = idx[ready]
+        u[sel], xr[sel], clipped[sel] = uu[ready], xv[ready], clip[ready]
+        bis = found & ~ready
+        for jj in np.flatnonzero(bis):
+            i = idx[jj]
+            ui = Inverter._root_on(cc[:, jj].copy(), float(xc[jj]), float(a[jj]), float(b[jj]))
+            u[i], xr[i], clipped[i] = (
+                ui,
+                float(horner(cc[:, jj : jj + 1], np.array([ui]))[0]),
+                clip[jj],
+            )
+        done = np.zeros(S, dtype=bool)
+        done[sel] = True
+        done[idx[bis]] = True
+        return finite & ~done
 
     @staticmethod
     def _quadratic_root(p0: Array, p1: Array, p2: Array, a: Array, b: Array) -> Array:
