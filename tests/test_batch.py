@@ -225,3 +225,49 @@ def test_cubic_plant_runs_vectorised_and_equals_its_single_runs() -> None:
         ],
         seeds=[0, 3],
     )
+
+
+def test_per_member_forgetting_equals_single_runs_with_that_forgetting() -> None:
+    exp = build(compose_config(["experiment=fig3"]))
+    batch = run_batch(
+        exp.plant,
+        exp.controller,
+        exp.w,
+        rngs=[np.random.default_rng(2), np.random.default_rng(2)],
+        bounds=exp.bounds,
+        estimator=exp.estimator,
+        true_theta=exp.true_theta,
+        forgetting=[1.0, 0.98],
+    )
+    for i, lf in enumerate((1.0, 0.98)):
+        single = build(
+            compose_config(["experiment=fig3", "seed=2", f"estimator.forgetting={lf}"])
+        ).run()
+        assert_same_run(single, batch.member(i))
+    assert not np.array_equal(batch.theta[:, :, 0], batch.theta[:, :, 1])
+
+
+def test_app_writes_one_row_per_seed_bands_and_trajectories(tmp_path) -> None:
+    import pandas as pd
+
+    from experiments.run import run
+
+    cfg = compose_config(["experiment=fig1", "seed=2", "n_seeds=4", "all_trajectories=true"])
+    row = run(cfg, tmp_path)
+    metrics = pd.read_csv(tmp_path / "metrics.csv")
+    assert list(metrics["seed"]) == [2, 3, 4, 5] and row["seed"] == 2
+    assert len(pd.read_csv(tmp_path / "bands.csv")) == 200
+    first = pd.read_csv(tmp_path / "trajectory.csv")
+    single = build(compose_config(["experiment=fig1", "seed=2"])).run()
+    np.testing.assert_allclose(first["y"], single.y, rtol=1e-8)  # CSV precision
+    long = pd.read_csv(tmp_path / "trajectories.csv")
+    assert sorted(set(long["seed"])) == [2, 3, 4, 5] and len(long) == 4 * 200
+    assert (tmp_path / "config.yaml").exists()
+
+
+def test_app_rejects_zero_seeds(tmp_path) -> None:
+    from experiments.build import ConfigError
+    from experiments.run import run
+
+    with pytest.raises(ConfigError, match=r"^n_seeds: must be >= 1"):
+        run(compose_config(["experiment=fig1", "n_seeds=0"]), tmp_path)
