@@ -1,6 +1,6 @@
 """Reproduce the paper: its runs, the GPC order selection, the claims, the figures.
 
-    python -m experiments.reproduce [--no-figures] [--no-claims]
+    python -m experiments.reproduce [--no-figures] [--no-claims] [--seeds 20] [--workers 2]
 
 Writes ``results/metrics.csv`` (one row per experiment), ``results/trajectories/
 <name>.csv``, ``results/gpc_order_selection.csv``, ``results/claims.csv`` (and the
@@ -51,6 +51,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     parser.add_argument("--no-claims", action="store_true", help="skip the claim verdicts")
+    parser.add_argument("--seeds", type=int, default=20, help="noise seeds of the claims")
+    parser.add_argument("--workers", type=int, default=2, help="processes of the claims")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     metrics, trajectories = run_paper()
@@ -67,7 +69,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         from experiments.claims import evaluate_claims
 
         t1 = time.perf_counter()
-        out = evaluate_claims()
+        if args.seeds < 1:
+            parser.error(f"--seeds: must be >= 1, got {args.seeds}")
+        out = evaluate_claims(seeds=range(args.seeds), workers=args.workers)
         write_csv(out.table, RESULTS / "claims.csv")
         for stem, sweep in out.sweeps.items():
             write_csv(sweep, RESULTS / "sweeps" / f"{stem}.csv")
