@@ -51,6 +51,7 @@ def assert_same_run(single: Result, member: Result, *, elementwise: bool = True)
 def check_config(overrides: list[str], seeds: list[int] = SEEDS) -> None:
     exp = build(compose_config(overrides))
     batch = run_experiment_batch(exp, seeds)
+    assert batch.vectorised
     for i, seed in enumerate(seeds):
         exp.seed = seed
         assert_same_run(exp.run(), batch.member(i), elementwise=False)
@@ -98,14 +99,52 @@ def test_variants_equal_their_single_runs(overrides: list[str]) -> None:
     check_config(overrides, seeds=[0, 3, 5])
 
 
-def test_unsupported_configuration_runs_member_by_member() -> None:
-    """The finite-memory predictor with T ≠ 1 has no vectorised form: same numbers, flagged."""
-    exp = build(compose_config(["experiment=fig3", "controller.T=[1,-0.5]"]))
-    batch = run_experiment_batch(exp, [0, 2])
+def test_a_plant_without_a_batched_form_runs_member_by_member() -> None:
+    """A plant class of the user's own has no vectorised form: same numbers, flagged."""
+
+    class OwnPlant:  # the Plant protocol, by delegation
+        def __init__(self, inner) -> None:
+            self.inner = inner
+            self.envelope, self.y_rest, self.u_rest = inner.envelope, 0.0, 0.0
+
+        def reset(self, rng):
+            return self.inner.reset(rng)
+
+        def step(self, u):
+            return self.inner.step(u)
+
+    exp = build(compose_config(["experiment=fig3"]))
+    own = OwnPlant(exp.plant)
+    batch = run_batch(
+        own,
+        exp.controller,
+        exp.w,
+        rngs=[np.random.default_rng(s) for s in (0, 2)],
+        bounds=exp.bounds,
+        estimator=exp.estimator,
+        true_theta=exp.true_theta,
+    )
     assert not batch.vectorised
     for i, seed in enumerate([0, 2]):
         exp.seed = seed
         assert_same_run(exp.run(), batch.member(i))
+
+
+@pytest.mark.parametrize("memory", [None, 30])
+def test_observer_polynomial_t_runs_vectorised(memory: int | None) -> None:
+    """The finite-memory predictors with T ≠ 1 (whole-run or windowed 1/T filters)."""
+    mem = "null" if memory is None else str(memory)
+    for ctl in ("nlgpc", "gpc"):
+        check_config(
+            [
+                "experiment=fig3",
+                f"controller={ctl}",
+                "controller.T=[1,-0.5]",
+                f"controller.memory={mem}",
+                "controller.lam=0.1",
+            ],
+            seeds=[0, 2],
+        )
 
 
 def test_unstable_members_freeze_while_the_others_go_on() -> None:

@@ -1,7 +1,7 @@
 """Batched predictors, receding-horizon cost, x → u rule, GPC and NLGPC (members last axis).
 
 Each class mirrors its single counterpart and is built from it:
-:class:`BatchCarima` ↔ :class:`~nlgpc.prediction.CarimaPredictor` (T = 1),
+:class:`BatchCarima` ↔ :class:`~nlgpc.prediction.CarimaPredictor`,
 :class:`BatchParallel` ↔ :class:`~nlgpc.prediction.ParallelModelPredictor`,
 :func:`solve_cost` ↔ :class:`~nlgpc.controllers.base.RecedingHorizonCost`,
 :class:`BatchInverter` ↔ :class:`~nlgpc.controllers.inversion.Inverter`,
@@ -16,7 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
+from scipy.signal import lfilter, lfilter_zi
 
 from nlgpc.controllers.base import RecedingHorizonCost, Tuning
 from nlgpc.controllers.gpc import GPC
@@ -182,54 +183,78 @@ def polish(p: Array, u: Array, a: Array, b: Array, steps: int = 8) -> Array:
 
 # -------------------------------------------------------------- predictors
 class BatchCarima:
-    """:class:`~nlgpc.prediction.CarimaPredictor` with T = 1 for S members."""
+    """:class:`~nlgpc.prediction.CarimaPredictor` for S members (any stable monic T)."""
 
-    def __init__(self, N2: int, d: int) -> None:
+    def __init__(self, N2: int, d: int, T: ArrayLike = (1.0,), memory: int | None = None) -> None:
         self.N2, self.d = N2, d
+        self.T = np.asarray(T, dtype=float)
+        self.plain = self.T.size == 1
+        self.memory = memory
+        if not self.plain:
+            self._zi = lfilter_zi([1.0], self.T)
 
     def set_model(self, A: Array, B: Array) -> None:
         """E_i, F_i (eq. 13), the step response and Γ_i for every member's ``(A, B)``."""
-        N2, d = self.N2, self.d
+        N2, d, T = self.N2, self.d, self.T
         S = A.shape[1]
         D = delta_a(A)
-        nF = D.shape[0] - 1
+        nF = max(T.size - 1, D.shape[0] - 1)
         F = np.zeros((nF + 1, S))
-        F[0] = 1.0
+        F[: T.size] = T[:, None]
         E = np.zeros((N2, S))
         Fm = np.zeros((N2, nF, S))
+        nD = D.shape[0]
         for i in range(1, N2 + 1):
             e = F[0].copy()
             E[i - 1] = e
-            F -= e * D
+            F[:nD] -= e * D
             F[:-1] = F[1:]
             F[-1] = 0.0
             Fm[i - 1] = F[:nF]
         self.E, self.Fm = E, Fm
         self.s = series(B, D, max(N2 - d, 1))
         self.G = toeplitz(self.s, N2, d)
-        nb = B.shape[0]
-        width = max(1, d + nb - 1)
-        Gm = np.zeros((N2, width, S))
+        Tb = None if self.plain else np.repeat(T[:, None], S, axis=1)
+        gam = []
         for i in range(1, N2 + 1):
             EB = conv(E[:i], B)
             k = i - d
-            g = np.concatenate([np.zeros((-k, S)), EB]) if k <= 0 else EB[k:]
-            Gm[i - 1, : g.shape[0]] = g
+            if k <= 0:
+                g = np.concatenate([np.zeros((-k, S)), EB])
+            elif Tb is None:
+                g = EB[k:]  # T = 1: the tail of E_i B beyond its first k coefficients
+            else:
+                g = divide_rem(EB, Tb, k)  # Clarke's E_i B = G_i T + q^-k Γ_i
+            gam.append(g)
+        Gm = np.zeros((N2, max(1, max(g.shape[0] for g in gam)), S))
+        for i, g in enumerate(gam):
+            Gm[i, : g.shape[0]] = g
         self.Gm = Gm
 
-    @property
-    def ny(self) -> int:
-        """Samples of y (ending at y(t)) the free response reads."""
-        return self.Fm.shape[1]
+    def _window(self, need: int, available: int) -> int:
+        if self.plain:
+            return need
+        return available if self.memory is None else min(available, max(self.memory, need))
 
-    @property
-    def nv(self) -> int:
-        """Samples of Δv (ending at Δv(t−1)) the free response reads."""
-        return self.Gm.shape[1]
+    def y_window(self, available: int) -> int:
+        """Samples of y (ending at y(t)) :meth:`free_response` takes, of ``available``."""
+        return self._window(self.Fm.shape[1], available)
+
+    def dv_window(self, available: int) -> int:
+        """Samples of Δv (ending at Δv(t−1)) :meth:`free_response` takes, of ``available``."""
+        return self._window(self.Gm.shape[1], available)
+
+    def _filter(self, seg: Array) -> Array:
+        """1/T along time, each member's signal constant at its ``seg[0]`` before the window."""
+        return lfilter([1.0], self.T, seg, axis=0, zi=self._zi[:, None] * seg[0][None, :])[0]
 
     def free_response(self, y_past: Array, dv_past: Array) -> Array:
-        """``Γ_i Δv(t−1…) + F_i y(t…)`` per member: ``(N2, S)``; windows oldest first."""
-        return matvec(self.Fm, y_past[::-1]) + matvec(self.Gm, dv_past[::-1])
+        """``Γ_i Δv^f(t−1…) + F_i y^f(t…)`` per member: ``(N2, S)``; windows oldest first."""
+        if not self.plain:
+            y_past = self._filter(y_past)
+            dv_past = self._filter(dv_past)
+        nf, ng = self.Fm.shape[1], self.Gm.shape[1]
+        return matvec(self.Fm, y_past[::-1][:nf]) + matvec(self.Gm, dv_past[::-1][:ng])
 
 
 class BatchParallel:
@@ -659,7 +684,7 @@ class Step:
 
 
 class BatchNLGPC:
-    """S copies of an :class:`~nlgpc.controllers.NLGPC` (finite-memory with T = 1, or parallel)."""
+    """S copies of an :class:`~nlgpc.controllers.NLGPC` (either predictor form)."""
 
     def __init__(self, ctl: NLGPC, S: int, y0: float, lam: Array | None = None) -> None:
         tn = ctl.tuning
@@ -671,9 +696,7 @@ class BatchNLGPC:
         if self.parallel:
             self.par = BatchParallel(tn.N2, ctl.structure.d, np.asarray(tn.T), y0)
         else:
-            if len(tn.T) > 1:
-                raise ValueError("T: the batched finite-memory predictor needs T = 1")
-            self.fm = BatchCarima(tn.N2, ctl.structure.d)
+            self.fm = BatchCarima(tn.N2, ctl.structure.d, tn.T, ctl.memory)
         self.one = np.ones((1, S))
 
     def _forced(self, G: Array) -> Array:
@@ -707,9 +730,11 @@ class BatchNLGPC:
         else:
             p = self.fm
             p.set_model(A, self.one)
-            nx = p.nv + 1
+            # x is recomputable from index max_lag on (the buffer's pre-history is at rest)
+            nx = p.dv_window(k - s.max_lag - 1) + 1
             xw = pseudo_input_window(s, B, Bbl, y, u, k - nx, k)
-            f_dx = p.free_response(y[k - p.ny + 1 : k + 1], np.diff(xw, axis=0))
+            ny = p.y_window(k + 1)
+            f_dx = p.free_response(y[k - ny + 1 : k + 1], np.diff(xw, axis=0))
             GD = p.G.copy()
             GD[:, :-1] -= p.G[:, 1:]  # G_Δ · Dm: the impulse-response matrix
             G = self._forced(GD)
@@ -726,16 +751,14 @@ class BatchNLGPC:
 
 
 class BatchGPC:
-    """S copies of a :class:`~nlgpc.controllers.GPC` (T = 1)."""
+    """S copies of a :class:`~nlgpc.controllers.GPC`."""
 
     def __init__(self, ctl: GPC, S: int, lam: Array | None = None) -> None:
         tn = ctl.tuning
-        if len(tn.T) > 1:
-            raise ValueError("T: the batched GPC needs T = 1")
         self.s, self.tn = ctl.structure, tn
         self.lo, self.hi = ctl.lo, ctl.hi
         self.cost = Cost(tn, tn.lam if lam is None else lam)
-        self.p = BatchCarima(tn.N2, ctl.structure.d)
+        self.p = BatchCarima(tn.N2, ctl.structure.d, tn.T, ctl.memory)
 
     def step(
         self,
@@ -752,9 +775,10 @@ class BatchGPC:
         tn, p = self.tn, self.p
         A, (B,), _ = split(self.s, theta)
         p.set_model(A, B)
-        nd = p.nv
-        du = np.diff(u[k - nd - 1 : k], axis=0)
-        f = p.free_response(y[k - p.ny + 1 : k + 1], du)
+        nd = p.dv_window(k - 1)
+        du = np.diff(u[k - nd - 1 : k], axis=0)  # Δu(t−nd) … Δu(t−1)
+        ny = p.y_window(k + 1)
+        f = p.free_response(y[k - ny + 1 : k + 1], du)
         G = p.G[:, : tn.Nu]
         z, bad = self.cost.solve(G, f, y[k - self.cost.y_window + 1 : k + 1], w)
         u_prev = u[k - 1]

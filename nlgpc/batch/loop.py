@@ -4,7 +4,8 @@ Sample t for every active member: the plant produces y(t); the estimator updates
 the controller computes u(t); u(t) is clipped and held. A member whose output leaves
 the envelope, or whose numbers stop being finite, is frozen at that sample with the
 single loop's reason; the others go on. Configurations the vectorised engine does not
-cover (:func:`supports`) run member by member through :func:`~nlgpc.loop.run_closed_loop`.
+cover (:func:`supports`: a plant or controller class of the user's own) run member by
+member through :func:`~nlgpc.loop.run_closed_loop`.
 """
 
 from __future__ import annotations
@@ -113,11 +114,7 @@ def supports(controller: Controller, plant: Plant) -> str:
     """Why the vectorised engine does not cover this configuration, or ``""`` when it does."""
     if not isinstance(plant, HammersteinPlant | CSTRPlant):
         return f"plant {type(plant).__name__} has no batched form"
-    if isinstance(controller, GPC):
-        return "" if len(controller.tuning.T) == 1 else "GPC with T ≠ 1"
-    if isinstance(controller, NLGPC):
-        if controller.predictor_form == "finite_memory" and len(controller.tuning.T) > 1:
-            return "the finite-memory predictor with T ≠ 1"
+    if isinstance(controller, GPC | NLGPC):
         return ""
     return f"controller {type(controller).__name__} has no batched form"
 
