@@ -56,6 +56,18 @@ def batch_us(name: str, S: int, repeat: int, overrides: Sequence[str] = ()) -> f
     return statistics.median(times) * 1e6
 
 
+def peak_mb(name: str, S: int) -> float:
+    """Peak memory (MB, tracemalloc) of one batch of S seeds of ``name``, build excluded."""
+    import tracemalloc
+
+    exp = build(compose_config([f"experiment={name}"]))
+    tracemalloc.start()
+    run_experiment_batch(exp, range(S))
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return peak / 1e6
+
+
 def _mc_job(job: tuple[str, int]) -> tuple[str, float, int]:
     name, seeds = job
     t0 = time.perf_counter()
@@ -111,6 +123,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         "by_samples": by_n,
         "by_N2": by_h,
     }
+    mem = peak_mb(GROWTH_CASE, S)
+    print(f"  peak memory of one batch, {GROWTH_CASE} at S = {S}: {mem:.1f} MB")
+    out["batch_peak_mb"] = mem
     wall, unstable = montecarlo(args.seeds, args.workers)
     print(
         f"\nMonte Carlo: {len(EXPERIMENTS)} paper runs x {args.seeds} seeds on "

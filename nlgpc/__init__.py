@@ -17,6 +17,10 @@ The pieces compose as in SPEC §9::
     res = run_closed_loop(plant, ctl, w, rng=np.random.default_rng(0),
                           bounds=(-100, 100), estimator=est, true_theta=plant.theta)
     compute_metrics(res)
+
+Many seeds at once: :func:`nlgpc.batch.run_batch` takes the same objects and one
+Generator per member, and returns a :class:`~nlgpc.batch.BatchResult` whose
+``member(i)`` is the Result of the single run with that Generator.
 """
 
 from nlgpc.controllers import GPC, NLGPC, Inverter, StepRecord, Tuning
