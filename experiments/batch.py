@@ -22,8 +22,18 @@ from nlgpc.metrics import compute_metrics
 QUANTILES = (0.1, 0.5, 0.9)
 
 
-def run_experiment_batch(exp: Experiment, seeds: Sequence[int]) -> BatchResult:
-    """Run a built experiment once per seed, all seeds in one batch."""
+def run_experiment_batch(
+    exp: Experiment,
+    seeds: Sequence[int],
+    *,
+    lam: Sequence[float] | None = None,
+    forgetting: Sequence[float] | None = None,
+) -> BatchResult:
+    """Run a built experiment once per seed, all seeds in one batch.
+
+    ``lam`` and ``forgetting`` optionally give each member its own controller weight λ
+    and estimator forgetting factor (one per seed, see :func:`nlgpc.batch.run_batch`).
+    """
     return run_batch(
         exp.plant,
         exp.controller,
@@ -36,6 +46,8 @@ def run_experiment_batch(exp: Experiment, seeds: Sequence[int]) -> BatchResult:
         u_init=exp.u_init,
         y_init=exp.y_init,
         true_theta=exp.true_theta,
+        lam=lam,
+        forgetting=forgetting,
     )
 
 

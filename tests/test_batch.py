@@ -325,3 +325,37 @@ def test_app_rejects_zero_seeds(tmp_path) -> None:
 
     with pytest.raises(ConfigError, match=r"^n_seeds: must be >= 1"):
         run(compose_config(["experiment=fig1", "n_seeds=0"]), tmp_path)
+
+
+def test_batched_estimator_equals_the_single_one_including_rejections() -> None:
+    """Applied, dead-zone, warm-up and rejected updates, counters and the first trouble."""
+    from nlgpc import RLSEstimator
+    from nlgpc.batch.estimation import BatchRLS
+
+    rng = np.random.default_rng(4)
+    n, S, T = 3, 6, 60
+    for incremental in (False, True):
+        single = [
+            RLSEstimator(np.zeros(n), dead_zone=0.2, d_max=1e6, incremental=incremental)
+            for _ in range(S)
+        ]
+        batch = BatchRLS(single[0], S)
+        for t in range(T):
+            phi = rng.standard_normal((n, S)) * np.where(t % 17 == 5, 1e5, 1.0)
+            y = rng.standard_normal(S)
+            du = rng.uniform(-1, 1, S)
+            if t == 30:
+                phi[0, 2] = np.nan
+            status = batch.update(phi, y, du, np.ones(S, dtype=bool))
+            for i in range(S):
+                st = single[i].apply(phi[:, i], y[i], du[i])
+                assert status[i] == st, (t, i)
+        for i in range(S):
+            np.testing.assert_allclose(batch.theta[:, i], single[i].theta, rtol=1e-9)
+            assert batch.trouble[i] == single[i].trouble
+            assert (batch.n_updates[i], batch.n_dead_zone[i], batch.n_rejected[i]) == (
+                single[i].n_updates,
+                single[i].n_skipped_dead_zone,
+                single[i].n_rejected,
+            )
+        assert batch.n_rejected.sum() > 0 and batch.n_dead_zone.sum() > 0
