@@ -241,9 +241,10 @@ def test_bad_batch_arguments_fail_naming_the_argument() -> None:
         run_batch(exp.plant, exp.controller, exp.w, rngs=[0], **kw)  # type: ignore[list-item]
 
 
+@pytest.mark.parametrize("rule", ["gain_sign", "newton", "nearest"])
 @pytest.mark.parametrize("n", [1, 2, 3, 4])
-def test_batched_x_to_u_rule_equals_the_single_inverter(n: int) -> None:
-    """Closed form (n <= 2) and companion eigenvalues (n >= 3) against Inverter.solve."""
+def test_batched_x_to_u_rule_equals_the_single_inverter(n: int, rule: str) -> None:
+    """Each rule (A14), closed form (n <= 2) and eigenvalues (n >= 3), against Inverter.solve."""
     from nlgpc.batch.control import FALLBACK_KINDS, BatchInverter
     from nlgpc.controllers.inversion import Inverter
 
@@ -256,7 +257,7 @@ def test_batched_x_to_u_rule_equals_the_single_inverter(n: int) -> None:
         c[n, :10] = 0.0  # a vanishing leading coefficient: the single rule decides
     x = rng.uniform(-3, 3, S)
     u_prev = rng.uniform(-1.5, 1.5, S)
-    single = Inverter((-2.0, 2.0))
+    single = Inverter((-2.0, 2.0), rule=rule)
     batch = BatchInverter(single, n)
     u, xr, clipped, code = batch.solve(c, x, u_prev, np.ones(S, dtype=bool))
     assert batch.n_scalar < S // 4  # most members were solved vectorised

@@ -399,17 +399,19 @@ def setpoints(w: Array, t: int, tuning: Tuning) -> Array:
 
 # ---------------------------------------------------------------- x → u
 class BatchInverter:
-    """The default x → u rule (A14, ``gain_sign``) in closed form for n <= 2, per member.
+    """The x → u rules of :class:`~nlgpc.controllers.inversion.Inverter` (A14), per member.
 
-    A member the closed form does not cover (no admissible interval, a vanishing
-    leading coefficient, n > 2, another rule) is solved by the single
-    :class:`~nlgpc.controllers.inversion.Inverter`, so the rules exist once.
+    ``gain_sign`` in closed form for n <= 2 and with companion-matrix eigenvalues for
+    n >= 3; ``newton`` and ``nearest`` vectorised, falling back to ``gain_sign`` as the
+    single rule does. A member none of these covers (no admissible interval, a
+    vanishing leading coefficient, a root hidden by round-off) is solved by the single
+    :class:`~nlgpc.controllers.inversion.Inverter`, so every rule exists once.
     """
 
     def __init__(self, inverter: Inverter, n: int) -> None:
         self.single = inverter
         self.lo, self.hi, self.sign = inverter.lo, inverter.hi, inverter.sign
-        self.vector = inverter.rule == "gain_sign"
+        self.rule = inverter.rule
         self.n = n
         self.n_scalar = 0  # member-steps the single Inverter solved (for the tests and bench)
 
@@ -422,10 +424,26 @@ class BatchInverter:
         xr = np.zeros(S)
         clipped = np.zeros(S, dtype=bool)
         code = np.zeros(S, dtype=np.int8)
-        if self.vector:
+        if self.rule == "gain_sign":
             scalar = self._vector(c, x, u, xr, clipped, active, u_prev)
         else:
-            scalar = active & np.isfinite(c).all(axis=0) & np.isfinite(x)
+            finite = active & np.isfinite(c).all(axis=0) & np.isfinite(x)
+            with np.errstate(all="ignore"):
+                if self.rule == "newton":
+                    found, uu = self._newton(c, x, u_prev, finite)
+                    unsure = np.zeros_like(found)
+                    kind = FALLBACK_KINDS.index("newton") + 1
+                else:
+                    unsure = finite & (c[-1] == 0.0)  # trimmed by the single rule: its own
+                    found, uu = self._nearest(c, x, u_prev, finite & ~unsure)
+                    kind = FALLBACK_KINDS.index("no_root") + 1
+                u[found] = uu[found]
+                xr[found] = horner(c, uu)[found]
+            rest = finite & ~found & ~unsure
+            scalar = self._vector(c, x, u, xr, clipped, rest, u_prev)
+            code[rest & ~scalar] = kind
+            scalar |= unsure
+        u[active & ~(np.isfinite(c).all(axis=0) & np.isfinite(x))] = np.nan
         self.n_scalar += int(scalar.sum())
         for i in np.flatnonzero(scalar):
             try:
@@ -436,6 +454,61 @@ class BatchInverter:
             u[i], xr[i], clipped[i] = res.u, res.x, res.clipped
             code[i] = FALLBACK_KINDS.index(res.fallback) + 1 if res.fallback else 0
         return u, xr, clipped, code
+
+    def _newton(
+        self, c: Array, x: Array, u_prev: Array, live: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.bool_], Array]:
+        """``Inverter._newton`` (eq. 55–57) per member: ``(found, u)``."""
+        inv = self.single
+        dc = c[1:] * np.arange(1, c.shape[0])[:, None]
+        u = u_prev.copy()
+        live = live.copy()
+        found = np.zeros(u.shape, dtype=bool)
+        cap = 1e6 * (1 + abs(self.hi) + abs(self.lo))
+        for _ in range(inv.maxiter):
+            if not live.any():
+                break
+            phi = horner(c, u) - x
+            conv = live & (np.abs(phi) <= inv.tol * (1.0 + np.abs(x)))
+            ok = (self.lo <= u) & (u <= self.hi) & (self.sign * horner(dc, u) > 0)
+            found |= conv & ok
+            live &= ~conv
+            dphi = horner(dc, u)
+            live &= (dphi != 0) & np.isfinite(dphi)
+            u = np.where(live, u - phi / dphi, u)
+            live &= np.isfinite(u) & (np.abs(u) <= cap)
+        return found, u
+
+    def _nearest(
+        self, c: Array, x: Array, u_prev: Array, live: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.bool_], Array]:
+        """``Inverter._nearest`` per member: the real root in bounds closest to u(t−1)."""
+        lo, hi = self.lo, self.hi
+        p = c.copy()
+        p[0] = p[0] - x
+        ok = live  # the caller keeps out a vanishing leading coefficient (p[-1] = c[-1])
+        u = np.zeros(x.shape)
+        found = np.zeros(x.shape, dtype=bool)
+        idx = np.flatnonzero(ok)
+        if idx.size == 0:
+            return found, u
+        pp = p[:, idx]
+        r = companion_roots(pp)  # (m, n)
+        rr = r.real
+        real = (np.abs(r.imag) <= 1e-9 * (1 + np.abs(rr))) & (rr >= lo) & (rr <= hi)
+        dc = c[1:, idx] * np.arange(1, c.shape[0])[:, None]
+        slope = np.zeros_like(rr)
+        for i in range(dc.shape[0] - 1, -1, -1):  # polyval at every root
+            slope = dc[i][:, None] + slope * rr
+        right = self.sign * slope > 0
+        key = np.where(real, np.abs(rr - u_prev[idx][:, None]) - 1e-12 * right, np.inf)
+        has = real.any(axis=1)
+        pick = rr[np.arange(idx.size), np.argmin(key, axis=1)]
+        m = np.full(idx.size, lo)
+        pol = polish(pp, np.where(has, pick, 0.0), m, np.full(idx.size, hi))
+        u[idx] = pol
+        found[idx] = has
+        return found, u
 
     def _vector(
         self,
