@@ -3,11 +3,12 @@
     python -m experiments.bench [--repeat 5] [--batch-size 1000] [--seeds 1000] [--json]
 
 Per-sample time covers plant, estimator and controller together (a whole run divided
-by the samples it ran; for a batch, by the samples all its members ran). The Monte
-Carlo line runs every paper experiment over ``--seeds`` seeds, one batch per
-experiment, spread over the machine's cores. With ``--json`` the last line is one
-JSON object with every number. Speed goals are checked here, never by a timed
-assertion in a test.
+by the samples it ran; for a batch, by the samples all its members ran); it is the
+process's CPU time, so that other load on the machine inflates it less (the load
+average is printed). The Monte Carlo line is wall time: every paper experiment over
+``--seeds`` seeds, one batch per experiment, spread over the machine's cores. With
+``--json`` the last line is one JSON object with every number. Speed goals are
+checked here, never by a timed assertion in a test.
 """
 
 from __future__ import annotations
@@ -38,9 +39,9 @@ def single_us(name: str, repeat: int, overrides: Sequence[str] = ()) -> float:
     times = []
     for _ in range(repeat):
         exp = build(cfg)
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         res = exp.run()
-        times.append((time.perf_counter() - t0) / max(res.y.size, 1))
+        times.append((time.process_time() - t0) / max(res.y.size, 1))
     return statistics.median(times) * 1e6
 
 
@@ -50,9 +51,9 @@ def batch_us(name: str, S: int, repeat: int, overrides: Sequence[str] = ()) -> f
     times = []
     for _ in range(repeat):
         exp = build(cfg)
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         res = run_experiment_batch(exp, range(S))
-        times.append((time.perf_counter() - t0) / max(int(res.stop.sum()), 1))
+        times.append((time.process_time() - t0) / max(int(res.stop.sum()), 1))
     return statistics.median(times) * 1e6
 
 
@@ -97,6 +98,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = parser.parse_args(argv)
     S, rep = args.batch_size, args.repeat
     out: dict[str, Any] = {"batch_size": S, "cpu_count": os.cpu_count()}
+    out["load_average_start"] = os.getloadavg()[0]
+    print(f"load average (1 min) at the start: {out['load_average_start']:.2f}")
     print(f"{'experiment':18s} {'single us/sample':>17s} {f'batch S={S} us/run-sample':>26s}")
     single, batch = {}, {}
     for name in EXPERIMENTS:
@@ -138,6 +141,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         montecarlo_workers=args.workers,
         montecarlo_unstable=unstable,
     )
+    out["load_average_end"] = os.getloadavg()[0]
+    print(f"load average (1 min) at the end: {out['load_average_end']:.2f}")
     if args.json:
         print(json.dumps(out, sort_keys=True))
 
