@@ -9,14 +9,17 @@ Member with seed s is the single run with ``seed=s`` (tests/test_batch.py).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
-from experiments.build import Experiment, build
+from experiments.build import ConfigError, Experiment, build
+from experiments.io import write_csv, write_text
 from nlgpc.batch import BatchResult, run_batch
+from nlgpc.loop import Result
 from nlgpc.metrics import compute_metrics
 
 QUANTILES = (0.1, 0.5, 0.9)
@@ -68,14 +71,46 @@ def run_config_batch(
     res = run_experiment_batch(exp, seeds)
     rows = []
     for i, seed in enumerate(seeds):
-        row: dict[str, Any] = dict(exp.labels)
+        row = member_row(exp, res.member(i))
         row["seed"] = seed
-        r = res.member(i)
-        row.update(compute_metrics(r))
-        row["reason"] = r.reason
         rows.append(row)
     res.extra["seeds"] = seeds
     return res, pd.DataFrame(rows)
+
+
+def member_row(exp: Experiment, result: Result) -> dict[str, Any]:
+    """The metrics row of one member: what :func:`experiments.build.run_config` gives the
+    single run (labels, method §13 metrics, reason)."""
+    row: dict[str, Any] = dict(exp.labels)
+    row.update(compute_metrics(result))
+    row["reason"] = result.reason
+    return row
+
+
+def write_seeds(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
+    """``n_seeds`` > 1: run the seeds as one batch and write the run's files into ``out_dir``.
+
+    ``metrics.csv`` holds one row per seed (a ``seed`` column), ``bands.csv`` the
+    per-sample quantiles (:func:`bands`), ``trajectory.csv`` the first seed, and
+    ``trajectories.csv`` every seed in long format when ``all_trajectories``.
+    Returns the first seed's row.
+    """
+    if cfg.n_seeds < 1:
+        raise ConfigError(f"n_seeds: must be >= 1, got {cfg.n_seeds}")
+    res, metrics = run_config_batch(cfg)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_csv(res.member(0).to_frame(), out_dir / "trajectory.csv")
+    write_csv(bands(res), out_dir / "bands.csv")
+    if cfg.all_trajectories:
+        write_csv(trajectories(res, list(metrics["seed"])), out_dir / "trajectories.csv")
+    write_text(OmegaConf.to_yaml(cfg, resolve=True), out_dir / "config.yaml")
+    write_csv(metrics, out_dir / "metrics.csv")  # last: it marks the run complete
+    row = metrics.iloc[0].to_dict()
+    print(
+        f"{row['name']}: {len(metrics)} seeds from {row['seed']}: median IAE "
+        f"{metrics['iae'].median():.4g}, {int(metrics['unstable'].sum())} unstable"
+    )
+    return row
 
 
 def bands(res: BatchResult, quantiles: Sequence[float] = QUANTILES) -> pd.DataFrame:

@@ -29,40 +29,15 @@ register()
 
 def run(cfg: DictConfig, out_dir: Path) -> dict:
     """Run ``cfg`` and write its three files into ``out_dir``; return the metrics row."""
-    if cfg.n_seeds != 1:
-        return run_seeds(cfg, out_dir)
+    if cfg.n_seeds != 1:  # seeds seed … seed+n_seeds−1 as one batch (issue 8)
+        from experiments.batch import write_seeds
+
+        return write_seeds(cfg, out_dir)
     result, row = run_config(cfg)
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(result.to_frame(), out_dir / "trajectory.csv")
     write_csv(pd.DataFrame([row]), out_dir / "metrics.csv")
     write_text(OmegaConf.to_yaml(cfg, resolve=True), out_dir / "config.yaml")
-    return row
-
-
-def run_seeds(cfg: DictConfig, out_dir: Path) -> dict:
-    """``n_seeds`` > 1: one batch; metrics.csv has a row per seed, bands.csv the quantiles.
-
-    trajectory.csv holds the first seed, trajectories.csv (``all_trajectories``) every
-    seed in long format. Returns the first seed's metrics row.
-    """
-    from experiments.batch import bands, run_config_batch, trajectories
-
-    if cfg.n_seeds < 1:
-        raise ConfigError(f"n_seeds: must be >= 1, got {cfg.n_seeds}")
-    res, metrics = run_config_batch(cfg)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    write_csv(res.member(0).to_frame(), out_dir / "trajectory.csv")
-    write_csv(metrics, out_dir / "metrics.csv")
-    write_csv(bands(res), out_dir / "bands.csv")
-    if cfg.all_trajectories:
-        write_csv(trajectories(res, list(metrics["seed"])), out_dir / "trajectories.csv")
-    write_text(OmegaConf.to_yaml(cfg, resolve=True), out_dir / "config.yaml")
-    row = metrics.iloc[0].to_dict()
-    n_unstable = int(metrics["unstable"].sum())
-    print(
-        f"{row['name']}: {len(metrics)} seeds from {row['seed']}: median IAE "
-        f"{metrics['iae'].median():.4g}, {n_unstable} unstable"
-    )
     return row
 
 

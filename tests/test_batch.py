@@ -360,3 +360,19 @@ def test_batched_estimator_equals_the_single_one_including_rejections() -> None:
                 single[i].n_rejected,
             )
         assert batch.n_rejected.sum() > 0 and batch.n_dead_zone.sum() > 0
+
+
+def test_batch_rows_equal_the_single_runs_rows() -> None:
+    """metrics.csv of n_seeds has, per seed, the row run_config gives that seed's run."""
+    from experiments.build import run_config
+
+    _, metrics = run_config_batch(compose_config(["experiment=fig7"]), [1, 4])
+    for i, seed in enumerate([1, 4]):
+        _, row = run_config(compose_config(["experiment=fig7", f"seed={seed}"]))
+        got = metrics.iloc[i].to_dict()
+        assert got.keys() == row.keys()
+        for k, v in row.items():
+            if isinstance(v, str):
+                assert got[k] == v, k
+            else:
+                np.testing.assert_allclose(got[k], v, rtol=RTOL, atol=1e-12, err_msg=k)

@@ -16,11 +16,11 @@ from nlgpc import (
     Result,
     RLSEstimator,
     Scaling,
+    StepRecord,
     Tuning,
     compute_metrics,
     run_closed_loop,
 )
-from nlgpc.controllers import StepRecord
 from nlgpc.metrics import offset_window_end, segments
 from nlgpc.plants.cstr import feed_minimum
 
