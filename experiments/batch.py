@@ -61,20 +61,29 @@ def run_config_batch(
 
     ``seeds`` defaults to ``cfg.seed … cfg.seed + cfg.n_seeds − 1``.
     """
-    exp = build(cfg)
+    return measure_batch(build(cfg), config_seeds(cfg, seeds))
+
+
+def config_seeds(cfg: DictConfig, seeds: Sequence[int] | None = None) -> list[int]:
+    """``seeds`` as a list, or ``cfg.seed … cfg.seed + cfg.n_seeds − 1``."""
     if seeds is None:
         n = int(cfg.get("n_seeds", 1))
         seeds = range(int(cfg.seed), int(cfg.seed) + n)
-    seeds = [int(s) for s in seeds]
-    if not seeds or min(seeds) < 0:
-        raise ValueError("seeds: must be one or more integers >= 0")
+    out = [int(s) for s in seeds]
+    if not out or min(out) < 0:
+        raise ConfigError("n_seeds: the seeds must be one or more integers >= 0")
+    return out
+
+
+def measure_batch(exp: Experiment, seeds: Sequence[int]) -> tuple[BatchResult, pd.DataFrame]:
+    """Run a built experiment for every seed; the metrics rows as the single runs' (+ seed)."""
     res = run_experiment_batch(exp, seeds)
     rows = []
     for i, seed in enumerate(seeds):
         row = member_row(exp, res.member(i))
         row["seed"] = seed
         rows.append(row)
-    res.extra["seeds"] = seeds
+    res.extra["seeds"] = list(seeds)
     return res, pd.DataFrame(rows)
 
 
@@ -97,7 +106,8 @@ def write_seeds(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     """
     if cfg.n_seeds < 1:
         raise ConfigError(f"n_seeds: must be >= 1, got {cfg.n_seeds}")
-    res, metrics = run_config_batch(cfg)
+    exp = build(cfg)
+    res, metrics = measure_batch(exp, config_seeds(cfg))
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(res.member(0).to_frame(), out_dir / "trajectory.csv")
     write_csv(bands(res), out_dir / "bands.csv")

@@ -44,8 +44,11 @@ def assert_same_run(single: Result, member: Result, *, elementwise: bool = True)
         np.testing.assert_array_equal(member.dead_zone, single.dead_zone)
     ms, mb = compute_metrics(single), compute_metrics(member)
     assert ms.keys() == mb.keys()
-    for k in ms:
-        np.testing.assert_allclose(mb[k], ms[k], rtol=RTOL, atol=1e-12, err_msg=k)
+    for k, v in ms.items():
+        if isinstance(v, str):
+            assert mb[k] == v, k
+        else:
+            np.testing.assert_allclose(mb[k], v, rtol=RTOL, atol=1e-12, err_msg=k)
 
 
 def check_config(overrides: list[str], seeds: list[int] = SEEDS) -> None:
