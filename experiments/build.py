@@ -477,10 +477,13 @@ def trajectory_columns(cfg: DictConfig) -> int:
 def check_size(cfg: DictConfig) -> None:
     """Refuse a run whose trajectory would exceed ``max_trajectory_mb``, before allocating it."""
     cols = trajectory_columns(cfg)
-    mb = int(cfg.samples) * cols * BYTES_PER_VALUE / 1e6
+    seeds = max(int(cfg.n_seeds), 1)
+    mb = int(cfg.samples) * cols * seeds * BYTES_PER_VALUE / 1e6
     if mb > float(cfg.max_trajectory_mb):
+        times = f" × {seeds} seeds" if seeds > 1 else ""
         raise ConfigError(
-            f"samples: {cfg.samples} samples × {cols} columns need {mb:,.0f} MB of trajectory, "
+            f"samples: {cfg.samples} samples × {cols} columns{times} need {mb:,.0f} MB of "
+            "trajectory, "
             f"above max_trajectory_mb = {cfg.max_trajectory_mb:g}; lower samples or raise "
             "max_trajectory_mb"
         )
