@@ -15,3 +15,6 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  callbacks:  # completion markers (resume) and summary.csv at the sweep's root
+    sweep:
+      _target_: experiments.callbacks.SweepCallback

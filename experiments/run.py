@@ -23,6 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 from experiments.build import ConfigError, run_config
 from experiments.io import write_csv, write_text
 from experiments.schemas import register
+from experiments.sweep import reuse
 
 register()
 
@@ -40,6 +41,8 @@ def run(cfg: DictConfig, out_dir: Path) -> dict:
 @hydra.main(version_base="1.3", config_path="../configs", config_name="config")
 def main(cfg: DictConfig) -> float:
     """Hydra entry point; returns the IAE so that sweepers can minimise it."""
+    if (reused := reuse(cfg, Path(HydraConfig.get().runtime.output_dir))) is not None:
+        return reused  # a resumed sweep: this job's outputs are complete for this config
     try:
         row = run(cfg, Path(HydraConfig.get().runtime.output_dir))
     except ConfigError as exc:

@@ -1,0 +1,59 @@
+"""The sweep callback (``hydra.callbacks`` in ``configs/config.yaml``).
+
+In each job, after the app returned: writes the job's completion marker
+(:mod:`experiments.sweep`) and prints one line naming the job's overrides. When a
+multirun ends: writes ``summary.csv`` at the sweep's root
+(:mod:`experiments.collect`). Jobs run by joblib or submitit call the job hooks
+in their own process, the multirun hook runs where the sweep was launched.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+from hydra.core.utils import JobReturn, JobStatus
+from hydra.experimental.callback import Callback
+from hydra.types import RunMode
+from omegaconf import DictConfig
+
+from experiments.collect import describe, write_summary
+from experiments.sweep import mark_complete, was_reused
+
+
+def job_label(job_return: JobReturn) -> str:
+    """``job 3 [controller.lam=0.01 seed=1]``: the job's number and its overrides."""
+    hydra_cfg = job_return.hydra_cfg
+    num = hydra_cfg.hydra.job.get("num", "?") if hydra_cfg is not None else "?"
+    return f"job {num} [{' '.join(job_return.overrides or ())}]"
+
+
+class SweepCallback(Callback):
+    """Completion markers and console lines per job; ``summary.csv`` per sweep."""
+
+    def on_job_end(self, config: DictConfig, job_return: JobReturn, **kwargs: Any) -> None:
+        hydra_cfg = job_return.hydra_cfg
+        if hydra_cfg is None or job_return.cfg is None:
+            return
+        job_dir = Path(hydra_cfg.hydra.runtime.output_dir)
+        multirun = hydra_cfg.hydra.mode == RunMode.MULTIRUN
+        if job_return.status != JobStatus.COMPLETED:
+            if multirun:
+                err = job_return._return_value
+                print(f"{job_label(job_return)}: FAILED ({type(err).__name__}: {err})", flush=True)
+            return
+        done = mark_complete(job_dir, job_return.cfg)
+        if multirun:
+            value = job_return.return_value
+            iae = f"IAE {value:.4g}" if isinstance(value, float) and math.isfinite(value) else ""
+            how = "reused" if was_reused(job_dir) else ("done" if done else "not complete")
+            print(f"{job_label(job_return)}: {', '.join(filter(None, [how, iae]))}", flush=True)
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        sweep_dir = Path(config.hydra.sweep.dir)
+        if not sweep_dir.is_dir():
+            return
+        path, df = write_summary(sweep_dir)
+        if not df.empty:
+            print(f"summary: {describe(df)} -> {path}", flush=True)

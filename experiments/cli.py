@@ -1,0 +1,33 @@
+"""Console entry point ``nlgpc-run``: the same app as ``python -m experiments.run``.
+
+The package is installed as ``nlgpc_experiments`` (see ``setup.py``), never as a
+top-level ``experiments``, a name that other distributions also put into
+site-packages. The app reads ``configs/`` and writes ``results/`` beside its own
+folder, so it runs from a source checkout installed in editable mode (``make
+venv``); this shim puts that checkout first on ``sys.path`` and runs
+``experiments.run`` as ``__main__``, exactly as ``python -m`` would.
+"""
+
+from __future__ import annotations
+
+import runpy
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def main() -> None:
+    """Run ``experiments.run`` with the command line's arguments."""
+    if not (ROOT / "configs" / "config.yaml").is_file():
+        sys.exit(
+            f"error: nlgpc-run needs a source checkout (no configs/ beside {ROOT}); "
+            "install one with `pip install -e .` or `make venv`"
+        )
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    runpy.run_module("experiments.run", run_name="__main__", alter_sys=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,182 @@
+"""One table per sweep: ``summary.csv`` at the sweep's root, one row per job (per seed).
+
+    python -m experiments.collect DIR [--out PATH]
+
+Builds the table that the sweep callback writes when a multirun ends, for a
+sweep that was interrupted or run elsewhere. Its columns: the job's overrides,
+named as on the command line (``controller.lam``, ``seed``, ``plant`` …), then
+every column of the job's ``metrics.csv`` (one row per row there, so per seed
+where a job ran several), then ``status``, ``reused`` and ``job_dir`` (relative
+to DIR). A metrics column named like an override is left out where it holds the
+same values, and kept as ``metrics.<name>`` where it does not (a job's base
+``seed`` beside the seeds it ran). ``status`` is the one of ``metrics.csv`` where
+that file has it, ``complete`` where it has none, and ``incomplete`` (metrics
+left empty) for a job whose outputs are not complete: not finished, or written
+by another config.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import re
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import yaml
+
+from experiments.io import write_csv
+from experiments.sweep import FAILED_STATUSES, METRICS, is_complete, was_reused
+
+SUMMARY = "summary.csv"
+TAIL = ("status", "reused", "job_dir")
+
+
+def job_dirs(sweep_dir: Path) -> list[Path]:
+    """The job directories under ``sweep_dir`` (with ``.hydra/overrides.yaml``), in job order."""
+    sweep_dir = Path(sweep_dir)
+    found = [
+        p.parent.parent
+        for p in sweep_dir.rglob(".hydra/overrides.yaml")
+        if ".submitit" not in p.relative_to(sweep_dir).parts
+    ]
+    return sorted(found, key=lambda d: (_job_num(d), _natural(d.relative_to(sweep_dir))))
+
+
+def _job_num(job_dir: Path) -> float:
+    try:
+        hydra_cfg = yaml.safe_load((job_dir / ".hydra" / "hydra.yaml").read_text("utf-8"))
+        return float(hydra_cfg["hydra"]["job"]["num"])
+    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError):
+        return float("inf")
+
+
+def _natural(path: Path) -> list[Any]:
+    return [(0, int(t), "") if t.isdigit() else (1, 0, t) for t in re.split(r"(\d+)", str(path))]
+
+
+def parse_overrides(overrides: Sequence[str]) -> dict[str, Any]:
+    """Overrides as columns: ``["controller.lam=0.01"]`` → ``{"controller.lam": 0.01}``.
+
+    Keys are the override's key or group as typed (without ``+``/``++``/``~``);
+    a scalar value keeps its type, anything else (a list, a dict) its text.
+    """
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    out: dict[str, Any] = {}
+    for ov in OverridesParser.create().parse_overrides(list(overrides)):
+        key = ov.key_or_group + (f"@{ov.package}" if ov.package else "")
+        if ov.is_delete():
+            out[key] = "~"
+            continue
+        value = ov.value()
+        scalar = value is None or isinstance(value, bool | int | float | str)
+        out[key] = value if scalar else ov.get_value_element_as_str()
+    return out
+
+
+def job_rows(job_dir: Path, sweep_dir: Path) -> list[dict[str, Any]]:
+    """The summary rows of one job: its overrides, its metrics rows, status, reused, dir."""
+    raw = yaml.safe_load((job_dir / ".hydra" / "overrides.yaml").read_text("utf-8")) or []
+    overrides = parse_overrides([str(o) for o in raw])
+    complete = is_complete(job_dir)
+    metrics = None
+    with contextlib.suppress(OSError, ValueError):
+        metrics = pd.read_csv(job_dir / METRICS)
+    failed = (
+        metrics is not None
+        and "status" in metrics.columns
+        and metrics["status"].astype(str).str.lower().isin(FAILED_STATUSES).any()
+    )
+    tail = {"reused": complete and was_reused(job_dir), "job_dir": _rel(job_dir, sweep_dir)}
+    if metrics is None or metrics.empty or not (complete or failed):
+        return [{**overrides, "status": "incomplete", **tail}]
+    rows = []
+    for rec in metrics.to_dict(orient="records"):
+        status = rec.pop("status", "complete")
+        rows.append({**overrides, **_tag(rec, overrides), "status": status, **tail})
+    return rows
+
+
+def _rel(job_dir: Path, sweep_dir: Path) -> str:
+    return job_dir.relative_to(sweep_dir).as_posix()
+
+
+def _tag(rec: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
+    """Metrics with the names of overrides renamed ``metrics.<name>`` (dropped later if equal)."""
+    return {(f"metrics.{k}" if k in overrides or k in TAIL else k): v for k, v in rec.items()}
+
+
+def _same(a: Any, b: Any) -> bool:
+    if pd.isna(a) and pd.isna(b):
+        return True
+    try:
+        return float(a) == float(b)
+    except (TypeError, ValueError):
+        return str(a) == str(b)
+
+
+def summarize(sweep_dir: Path) -> pd.DataFrame:
+    """The summary table of the sweep at ``sweep_dir`` (empty when it holds no job)."""
+    sweep_dir = Path(sweep_dir)
+    jobs = job_dirs(sweep_dir)
+    rows = [row for job in jobs for row in job_rows(job, sweep_dir)]
+    override_cols: list[str] = []
+    metric_cols: list[str] = []
+    for job in jobs:
+        raw = yaml.safe_load((job / ".hydra" / "overrides.yaml").read_text("utf-8")) or []
+        for k in parse_overrides([str(o) for o in raw]):
+            if k not in override_cols:
+                override_cols.append(k)
+    for row in rows:
+        for k in row:
+            if k not in override_cols and k not in TAIL and k not in metric_cols:
+                metric_cols.append(k)
+    df = pd.DataFrame(rows, columns=[*override_cols, *metric_cols, *TAIL])
+    for col in [c for c in metric_cols if c.startswith("metrics.")]:
+        name = col.removeprefix("metrics.")
+        if name in df.columns and all(
+            _same(a, b) for a, b in zip(df[name], df[col], strict=True) if not pd.isna(b)
+        ):
+            df = df.drop(columns=col)
+    df["reused"] = df["reused"].astype(bool)
+    return df
+
+
+def write_summary(sweep_dir: Path, out: Path | None = None) -> tuple[Path, pd.DataFrame]:
+    """Write the summary of ``sweep_dir`` (to ``out``, default ``sweep_dir/summary.csv``)."""
+    df = summarize(sweep_dir)
+    path = Path(out) if out is not None else Path(sweep_dir) / SUMMARY
+    write_csv(df, path)
+    return path, df
+
+
+def describe(df: pd.DataFrame) -> str:
+    """One line: rows, jobs, how many reused and how many incomplete."""
+    jobs = df.drop_duplicates("job_dir")
+    n_reused = int(jobs["reused"].sum())
+    n_incomplete = int((jobs["status"] == "incomplete").sum())
+    return f"{len(df)} rows from {len(jobs)} jobs ({n_reused} reused, {n_incomplete} incomplete)"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("sweep_dir", type=Path, help="the sweep's root (its hydra.sweep.dir)")
+    parser.add_argument("--out", type=Path, default=None, help="default: DIR/summary.csv")
+    args = parser.parse_args(argv)
+    if not args.sweep_dir.is_dir():
+        print(f"error: sweep_dir: no directory {args.sweep_dir}", file=sys.stderr)
+        return 2
+    if not job_dirs(args.sweep_dir):
+        print(f"error: sweep_dir: no job directory under {args.sweep_dir}", file=sys.stderr)
+        return 2
+    path, df = write_summary(args.sweep_dir, args.out)
+    print(f"summary: {describe(df)} -> {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,131 @@
+"""Resumable sweeps: a job directory is complete only when its marker says so.
+
+A job's marker, ``.complete.json``, is written last and atomically (temporary
+file, then rename) by the sweep callback once the job returned: it holds the
+SHA-256 of the job's resolved config and of every output file. Rerunning a sweep
+into the same ``hydra.sweep.dir`` calls :func:`reuse` at the start of each job,
+which skips the job when the marker is there, its config hash is the one of the
+job about to run and every output file still has the recorded hash; otherwise it
+deletes the stale marker and the job runs again. So an interrupted job (no
+marker), a failed one (no marker), a changed one (another hash) and a half-written
+or edited output (another file hash) are all redone, and nothing half-written is
+mistaken for complete.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from omegaconf import DictConfig, OmegaConf
+
+from experiments.io import write_text
+
+MARKER = ".complete.json"  # written last: the job's outputs are complete
+REUSED = ".reused"  # present while the job's outputs are those of an earlier invocation
+METRICS = "metrics.csv"
+# metrics.csv ``status`` values of a job that ran but failed: redone on resume, never reused
+FAILED_STATUSES = frozenset({"failed", "error"})
+
+
+def config_hash(cfg: DictConfig | Mapping[str, Any]) -> str:
+    """SHA-256 of the resolved config as YAML (the ``hydra`` node, if any, left out)."""
+    node = OmegaConf.create(cfg) if not isinstance(cfg, DictConfig) else cfg
+    container = OmegaConf.to_container(node, resolve=True)
+    assert isinstance(container, dict)
+    container.pop("hydra", None)
+    text = OmegaConf.to_yaml(OmegaConf.create(container))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def file_hash(path: Path) -> str:
+    """SHA-256 of a file's bytes."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def output_files(job_dir: Path) -> list[Path]:
+    """The job's outputs: its top-level files, without hidden files and logs."""
+    return sorted(
+        p
+        for p in Path(job_dir).iterdir()
+        if p.is_file() and not p.name.startswith(".") and p.suffix != ".log"
+    )
+
+
+def _failed(job_dir: Path) -> bool:
+    """Whether ``metrics.csv`` is missing, unreadable or reports a failed run."""
+    try:
+        metrics = pd.read_csv(job_dir / METRICS)
+    except (OSError, ValueError):
+        return True
+    if "status" not in metrics.columns:
+        return False
+    return bool(metrics["status"].astype(str).str.lower().isin(FAILED_STATUSES).any())
+
+
+def mark_complete(job_dir: Path, cfg: DictConfig) -> bool:
+    """Write the job's marker if its outputs are those of a successful run; return whether."""
+    job_dir = Path(job_dir)
+    if _failed(job_dir):
+        return False
+    marker = {
+        "config_sha256": config_hash(cfg),
+        "files": {p.name: file_hash(p) for p in output_files(job_dir)},
+    }
+    text = json.dumps(marker, indent=2, sort_keys=True) + "\n"
+    path = job_dir / MARKER
+    if not (path.is_file() and path.read_text(encoding="utf-8") == text):
+        write_text(text, path)
+    return True
+
+
+def read_marker(job_dir: Path) -> dict[str, Any] | None:
+    """The job's marker if it is readable and every file it lists has its recorded hash."""
+    path = Path(job_dir) / MARKER
+    try:
+        marker = json.loads(path.read_text(encoding="utf-8"))
+        files = marker["files"]
+        if not isinstance(marker["config_sha256"], str) or METRICS not in files:
+            return None
+        for name, digest in files.items():
+            if file_hash(Path(job_dir) / name) != digest:
+                return None
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return marker
+
+
+def is_complete(job_dir: Path, cfg_hash: str | None = None) -> bool:
+    """Whether the job's outputs are complete (and, given ``cfg_hash``, of that config)."""
+    marker = read_marker(job_dir)
+    return marker is not None and (cfg_hash is None or marker["config_sha256"] == cfg_hash)
+
+
+def reuse(cfg: DictConfig, job_dir: Path) -> float | None:
+    """The hook at the start of a job: its earlier result if complete for ``cfg``, else None.
+
+    Returns the IAE stored in the job's ``metrics.csv`` (the mean over its rows) and
+    flags the job as reused. Otherwise removes any stale marker and flag, so that
+    the job about to run is complete only once it has finished.
+    """
+    job_dir = Path(job_dir)
+    if is_complete(job_dir, config_hash(cfg)):
+        write_text("", job_dir / REUSED)
+        metrics = pd.read_csv(job_dir / METRICS)
+        return float(metrics["iae"].mean()) if "iae" in metrics.columns else float("nan")
+    (job_dir / MARKER).unlink(missing_ok=True)
+    (job_dir / REUSED).unlink(missing_ok=True)
+    return None
+
+
+def was_reused(job_dir: Path) -> bool:
+    """Whether the job's complete outputs were reused by the last invocation."""
+    return (Path(job_dir) / REUSED).is_file()
