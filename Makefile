@@ -3,21 +3,37 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
+LOCK   := requirements.lock
+# `make lock` refreshes the lock to the newest versions that pyproject.toml allows;
+# `make lock LOCK_ARGS=` keeps the current pins and only adds what a change needs.
+LOCK_ARGS ?= --upgrade
+PIP_TOOLS := pip-tools==7.7.0
 
 .DEFAULT_GOAL := help
-.PHONY: help venv figures results report test regression lint format bench clean
+.PHONY: help venv lock figures results report test regression lint format bench clean
 
 help: ## list the targets
 	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-11s %s\n", $$1, $$2}'
 
-$(STAMP): pyproject.toml
+# Every package at the exact version and hash of requirements.lock, then nlgpc itself
+# (editable, no dependency resolution, built with the locked setuptools).
+$(STAMP): pyproject.toml setup.py $(LOCK)
 	@$(PYTHON) -c 'import sys; v = sys.version_info; sys.exit(0 if (3, 11) <= v[:2] < (3, 14) else "nlgpc needs Python 3.11-3.13, found %d.%d" % v[:2])'
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet --require-hashes --no-deps -r $(LOCK)
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	$(PY) -m pip check
 	@touch $(STAMP)
 
-venv: $(STAMP) ## create .venv and install nlgpc with its test extras
+venv: $(STAMP) ## create .venv with the exact versions of requirements.lock, nlgpc editable
+
+lock: ## refresh requirements.lock on purpose (pip-compile of pyproject.toml, with hashes)
+	$(PYTHON) -m venv $(VENV)-lock
+	$(VENV)-lock/bin/python -m pip install --quiet $(PIP_TOOLS)
+	$(VENV)-lock/bin/python -m piptools compile --quiet $(LOCK_ARGS) --extra test \
+	    --all-build-deps --generate-hashes --allow-unsafe --strip-extras \
+	    --no-emit-index-url --no-emit-find-links --output-file $(LOCK) pyproject.toml
+	@echo "$(LOCK) refreshed: review \`git diff $(LOCK)\`, run \`make results\`, commit both"
 
 figures: $(STAMP) ## run the nine paper experiments: figures/, results/*.csv, REPORT.md
 	$(PY) -m experiments.reproduce
@@ -48,4 +64,4 @@ bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
 	$(PY) -m experiments.bench
 
 clean: ## remove the venv, caches and Hydra outputs (not results/ or figures/)
-	rm -rf $(VENV) .pytest_cache .ruff_cache outputs multirun *.egg-info
+	rm -rf $(VENV) $(VENV)-lock .pytest_cache .ruff_cache outputs multirun *.egg-info
