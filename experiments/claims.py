@@ -63,6 +63,7 @@ from scipy.signal import lfilter
 
 from experiments.build import run_config, setpoint_levels
 from experiments.compose import compose_config
+from experiments.progress import progress
 from experiments.schemas import (
     Config,
     ControllerConfig,
@@ -436,7 +437,13 @@ def _execute(tasks: Sequence[Task], workers: int) -> dict[str, pd.DataFrame]:
         done = [_run_task(tasks[i]) for i in order]
     else:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            done = list(pool.map(_run_task, [tasks[i] for i in order]))
+            done = list(
+                progress(
+                    pool.map(_run_task, [tasks[i] for i in order]),
+                    total=len(order),
+                    desc="claims: configs run",
+                )
+            )
     results: list[list[dict[str, Any]]] = [[] for _ in tasks]
     for i, recs in zip(order, done, strict=True):
         results[i] = recs

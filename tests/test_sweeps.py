@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import shutil
@@ -18,6 +19,7 @@ import yaml
 from experiments import collect, sweep
 from experiments.build import run_config
 from experiments.compose import compose_config
+from experiments.progress import mode, progress
 
 ROOT = Path(__file__).resolve().parent.parent
 GRID = ["samples=30", "controller.lam=1e-4,1e-2", "seed=0,1"]
@@ -312,3 +314,38 @@ def test_console_entry_point_runs_from_anywhere(tmp_path: Path) -> None:
     assert got == pytest.approx(expected_iae(["samples=30", "seed=2"]), rel=1e-9)
     marker = json.loads((tmp_path / "run" / sweep.MARKER).read_text())
     assert marker["config_sha256"] == sweep.config_hash(compose_config(["samples=30", "seed=2"]))
+
+
+# --- progress --------------------------------------------------------------------------------
+
+
+class _Stream(io.StringIO):
+    def __init__(self, tty: bool) -> None:
+        super().__init__()
+        self.tty = tty
+
+    def isatty(self) -> bool:
+        return self.tty
+
+
+def test_progress_logs_plain_lines_off_a_terminal(monkeypatch) -> None:
+    monkeypatch.delenv("NLGPC_PROGRESS", raising=False)
+    stream = _Stream(tty=False)
+    assert list(progress(iter(range(25)), total=25, desc="runs", stream=stream)) == list(range(25))
+    lines = stream.getvalue().splitlines()
+    counts = [int(line.split(": ")[1].split("/")[0]) for line in lines]
+    assert counts == [3, 5, 8, 10, 13, 15, 18, 20, 23, 25]
+    assert lines[-1].startswith("runs: 25/25 (100%), ")
+
+
+def test_progress_draws_a_bar_on_a_terminal_unless_ci(monkeypatch) -> None:
+    monkeypatch.delenv("NLGPC_PROGRESS", raising=False)
+    monkeypatch.delenv("CI", raising=False)
+    tty = _Stream(tty=True)
+    assert list(progress(range(5), desc="runs", stream=tty)) == list(range(5))
+    assert tty.getvalue().startswith("\rruns:   0%|") and "0/5" in tty.getvalue()  # tqdm
+    monkeypatch.setenv("CI", "true")
+    assert mode(_Stream(tty=True)) == "log"
+    monkeypatch.setenv("NLGPC_PROGRESS", "off")
+    quiet = _Stream(tty=True)
+    assert list(progress(range(3), stream=quiet)) == [0, 1, 2] and quiet.getvalue() == ""
