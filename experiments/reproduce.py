@@ -20,6 +20,7 @@ from experiments.build import build, order_selection, run_config
 from experiments.compose import compose_config
 from experiments.io import RESULTS, write_csv
 from experiments.paper import EXPERIMENTS
+from experiments.provenance import write_provenance
 
 ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")
 
@@ -82,6 +83,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         t1 = time.perf_counter()
         paths = draw_all()
         print(f"figures: {time.perf_counter() - t1:.2f} s -> {len(paths)} files in figures/")
+    write_provenance()  # results/provenance.json: versions, platform, config hashes, seeds
     print(f"total: {time.perf_counter() - t0:.2f} s")
 
 
