@@ -5,11 +5,13 @@ top-level ``experiments``, a name that other distributions also put into
 site-packages. The app reads ``configs/`` and writes ``results/`` beside its own
 folder, so it runs from a source checkout installed in editable mode (``make
 venv``); this shim puts that checkout first on ``sys.path`` and runs
-``experiments.run`` as ``__main__``, exactly as ``python -m`` would.
+``experiments.run`` as ``__main__``, exactly as ``python -m`` would (and puts it
+on ``PYTHONPATH`` for the launchers' worker processes).
 """
 
 from __future__ import annotations
 
+import os
 import runpy
 import sys
 from pathlib import Path
@@ -26,6 +28,9 @@ def main() -> None:
         )
     if str(ROOT) not in sys.path:
         sys.path.insert(0, str(ROOT))
+    # launchers' worker processes (joblib, submitit) import `experiments` by name too
+    paths = [str(ROOT), *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))]
+    os.environ["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(paths))
     runpy.run_module("experiments.run", run_name="__main__", alter_sys=True)
 
 

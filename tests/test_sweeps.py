@@ -299,20 +299,24 @@ def test_no_top_level_experiments_package_is_installed(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_console_entry_point_runs_from_anywhere(tmp_path: Path) -> None:
+    """nlgpc-run from another folder, its job in a submitit subprocess that imports the app."""
     exe = shutil.which("nlgpc-run", path=str(Path(sys.executable).parent))
     if exe is None:
         pytest.skip("nlgpc-run is not installed (pip install -e .)")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    args = ["-m", "hydra/launcher=submitit_local", f"hydra.sweep.dir={tmp_path / 's'}"]
     out = subprocess.run(
-        [exe, "samples=30", "seed=2", f"hydra.run.dir={tmp_path / 'run'}"],
+        [exe, *args, "samples=30", "seed=2"],
         cwd=tmp_path,
+        env=env,
         capture_output=True,
         text=True,
         timeout=120,
     )
     assert out.returncode == 0, out.stderr
-    got = pd.read_csv(tmp_path / "run" / "metrics.csv")["iae"].iloc[0]
-    assert got == pytest.approx(expected_iae(["samples=30", "seed=2"]), rel=1e-9)
-    marker = json.loads((tmp_path / "run" / sweep.MARKER).read_text())
+    got = pd.read_csv(tmp_path / "s" / "summary.csv")
+    assert got["iae"].iloc[0] == pytest.approx(expected_iae(["samples=30", "seed=2"]), rel=1e-9)
+    marker = json.loads((tmp_path / "s" / "0" / sweep.MARKER).read_text())
     assert marker["config_sha256"] == sweep.config_hash(compose_config(["samples=30", "seed=2"]))
 
 
