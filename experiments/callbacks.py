@@ -1,10 +1,12 @@
 """The sweep callback (``hydra.callbacks`` in ``configs/config.yaml``).
 
-In each job, after the app returned: writes the job's completion marker
-(:mod:`experiments.sweep`) and prints one line naming the job's overrides. When a
+In each job of a multirun: when it starts, records its number and overrides
+(``.job.json``); after the app returned, writes its completion marker
+(:mod:`experiments.sweep`) and prints one line naming its overrides. When the
 multirun ends: writes ``summary.csv`` at the sweep's root
 (:mod:`experiments.collect`). Jobs run by joblib or submitit call the job hooks
-in their own process, the multirun hook runs where the sweep was launched.
+in their own process, the multirun hook runs where the sweep was launched. A
+single run (no ``-m``) is left alone.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from experiments.collect import describe, write_summary
-from experiments.sweep import mark_complete, was_reused
+from experiments.sweep import ERROR, mark_complete, was_reused, write_job
 
 
 def job_label(job_return: JobReturn) -> str:
@@ -30,25 +32,32 @@ def job_label(job_return: JobReturn) -> str:
 
 
 class SweepCallback(Callback):
-    """Completion markers and console lines per job; ``summary.csv`` per sweep."""
+    """Job records, completion markers and console lines per job; ``summary.csv`` per sweep."""
+
+    def on_job_start(self, config: DictConfig, **kwargs: Any) -> None:
+        hydra = config.hydra
+        if hydra.mode == RunMode.MULTIRUN:
+            write_job(Path(hydra.runtime.output_dir), hydra.job.num, list(hydra.overrides.task))
 
     def on_job_end(self, config: DictConfig, job_return: JobReturn, **kwargs: Any) -> None:
         hydra_cfg = job_return.hydra_cfg
-        if hydra_cfg is None or job_return.cfg is None:
+        if hydra_cfg is None or job_return.cfg is None or hydra_cfg.hydra.mode != RunMode.MULTIRUN:
             return
         job_dir = Path(hydra_cfg.hydra.runtime.output_dir)
-        multirun = hydra_cfg.hydra.mode == RunMode.MULTIRUN
         if job_return.status != JobStatus.COMPLETED:
-            if multirun:
-                err = job_return._return_value
-                print(f"{job_label(job_return)}: FAILED ({type(err).__name__}: {err})", flush=True)
+            err = job_return._return_value
+            print(f"{job_label(job_return)}: FAILED ({type(err).__name__}: {err})", flush=True)
             return
         done = mark_complete(job_dir, job_return.cfg)
-        if multirun:
-            value = job_return.return_value
-            iae = f"IAE {value:.4g}" if isinstance(value, float) and math.isfinite(value) else ""
-            how = "reused" if was_reused(job_dir) else ("done" if done else "not complete")
-            print(f"{job_label(job_return)}: {', '.join(filter(None, [how, iae]))}", flush=True)
+        value = job_return.return_value
+        iae = f"IAE {value:.4g}" if isinstance(value, float) and math.isfinite(value) else ""
+        if was_reused(job_dir):
+            how = "reused"
+        elif done:
+            how = "done"
+        else:
+            how = "failed" if (job_dir / ERROR).is_file() else "not complete"
+        print(f"{job_label(job_return)}: {', '.join(filter(None, [how, iae]))}", flush=True)
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         sweep_dir = Path(config.hydra.sweep.dir)

@@ -12,7 +12,8 @@ same values, and kept as ``metrics.<name>`` where it does not (a job's base
 ``seed`` beside the seeds it ran). ``status`` is the one of ``metrics.csv`` where
 that file has it, ``complete`` where it has none, and ``incomplete`` (metrics
 left empty) for a job whose outputs are not complete: not finished, or written
-by another config.
+by another config; ``failed`` for a job refused by validation, with its reason in
+an ``error`` column.
 """
 
 from __future__ import annotations
@@ -26,32 +27,41 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
-import yaml
 
 from experiments.io import write_csv
-from experiments.sweep import FAILED_STATUSES, METRICS, is_complete, was_reused
+from experiments.sweep import (
+    ERROR,
+    FAILED_STATUSES,
+    JOB,
+    METRICS,
+    is_complete,
+    read_job,
+    was_reused,
+)
 
 SUMMARY = "summary.csv"
 TAIL = ("status", "reused", "job_dir")
 
 
 def job_dirs(sweep_dir: Path) -> list[Path]:
-    """The job directories under ``sweep_dir`` (with ``.hydra/overrides.yaml``), in job order."""
+    """The job directories under ``sweep_dir``, in job order.
+
+    A job directory holds the record the sweep callback writes when the job starts
+    (``.job.json``) or, in a sweep run without it, Hydra's ``.hydra/overrides.yaml``.
+    """
     sweep_dir = Path(sweep_dir)
-    found = [
-        p.parent.parent
-        for p in sweep_dir.rglob(".hydra/overrides.yaml")
+    found = {
+        p.parent.parent if p.name == "overrides.yaml" else p.parent
+        for pattern in (JOB, ".hydra/overrides.yaml")
+        for p in sweep_dir.rglob(pattern)
         if ".submitit" not in p.relative_to(sweep_dir).parts
-    ]
+    }
     return sorted(found, key=lambda d: (_job_num(d), _natural(d.relative_to(sweep_dir))))
 
 
 def _job_num(job_dir: Path) -> float:
-    try:
-        hydra_cfg = yaml.safe_load((job_dir / ".hydra" / "hydra.yaml").read_text("utf-8"))
-        return float(hydra_cfg["hydra"]["job"]["num"])
-    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError):
-        return float("inf")
+    job = read_job(job_dir)
+    return float("inf") if job is None or job["num"] is None else float(job["num"])
 
 
 def _natural(path: Path) -> list[Any]:
@@ -80,8 +90,8 @@ def parse_overrides(overrides: Sequence[str]) -> dict[str, Any]:
 
 def job_rows(job_dir: Path, sweep_dir: Path) -> list[dict[str, Any]]:
     """The summary rows of one job: its overrides, its metrics rows, status, reused, dir."""
-    raw = yaml.safe_load((job_dir / ".hydra" / "overrides.yaml").read_text("utf-8")) or []
-    overrides = parse_overrides([str(o) for o in raw])
+    job = read_job(job_dir)
+    overrides = parse_overrides(job["overrides"] if job else [])
     complete = is_complete(job_dir)
     metrics = None
     with contextlib.suppress(OSError, ValueError):
@@ -92,6 +102,9 @@ def job_rows(job_dir: Path, sweep_dir: Path) -> list[dict[str, Any]]:
         and metrics["status"].astype(str).str.lower().isin(FAILED_STATUSES).any()
     )
     tail = {"reused": complete and was_reused(job_dir), "job_dir": _rel(job_dir, sweep_dir)}
+    if not complete and (job_dir / ERROR).is_file():  # refused: its one-line reason
+        error = (job_dir / ERROR).read_text(encoding="utf-8").strip()
+        return [{**overrides, "error": error, "status": "failed", **tail}]
     if metrics is None or metrics.empty or not (complete or failed):
         return [{**overrides, "status": "incomplete", **tail}]
     rows = []
@@ -127,8 +140,8 @@ def summarize(sweep_dir: Path) -> pd.DataFrame:
     override_cols: list[str] = []
     metric_cols: list[str] = []
     for job in jobs:
-        raw = yaml.safe_load((job / ".hydra" / "overrides.yaml").read_text("utf-8")) or []
-        for k in parse_overrides([str(o) for o in raw]):
+        record = read_job(job)
+        for k in parse_overrides(record["overrides"] if record else []):
             if k not in override_cols:
                 override_cols.append(k)
     for row in rows:

@@ -23,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 from experiments.build import ConfigError, run_config
 from experiments.io import write_csv, write_text
 from experiments.schemas import register
-from experiments.sweep import reuse
+from experiments.sweep import resume
 
 register()
 
@@ -41,8 +41,8 @@ def run(cfg: DictConfig, out_dir: Path) -> dict:
 @hydra.main(version_base="1.3", config_path="../configs", config_name="config")
 def main(cfg: DictConfig) -> float:
     """Hydra entry point; returns the IAE so that sweepers can minimise it."""
-    if (reused := reuse(cfg, Path(HydraConfig.get().runtime.output_dir))) is not None:
-        return reused  # a resumed sweep: this job's outputs are complete for this config
+    if (reused := resume(cfg)) is not None:
+        return reused  # a sweep run again: this job's outputs are complete for this config
     try:
         row = run(cfg, Path(HydraConfig.get().runtime.output_dir))
     except ConfigError as exc:

@@ -3,10 +3,11 @@
 A job's marker, ``.complete.json``, is written last and atomically (temporary
 file, then rename) by the sweep callback once the job returned: it holds the
 SHA-256 of the job's resolved config and of every output file. Rerunning a sweep
-into the same ``hydra.sweep.dir`` calls :func:`reuse` at the start of each job,
-which skips the job when the marker is there, its config hash is the one of the
-job about to run and every output file still has the recorded hash; otherwise it
-deletes the stale marker and the job runs again. So an interrupted job (no
+into the same ``hydra.sweep.dir`` calls :func:`reuse` at the start of each job
+(:func:`resume` is the hook in ``experiments.run``), which skips the job when the
+marker is there, its config hash is the one of the job about to run and every
+output file still has the recorded hash; otherwise it deletes the stale marker
+and the job runs again. So an interrupted job (no
 marker), a failed one (no marker), a changed one (another hash) and a half-written
 or edited output (another file hash) are all redone, and nothing half-written is
 mistaken for complete.
@@ -16,18 +17,21 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from experiments.io import write_text
 
 MARKER = ".complete.json"  # written last: the job's outputs are complete
 REUSED = ".reused"  # present while the job's outputs are those of an earlier invocation
+JOB = ".job.json"  # written when the job starts: its number and overrides
 METRICS = "metrics.csv"
+ERROR = "error.txt"  # a sweep job refused by validation leaves its one-line reason here
 # metrics.csv ``status`` values of a job that ran but failed: redone on resume, never reused
 FAILED_STATUSES = frozenset({"failed", "error"})
 
@@ -69,6 +73,32 @@ def _failed(job_dir: Path) -> bool:
     if "status" not in metrics.columns:
         return False
     return bool(metrics["status"].astype(str).str.lower().isin(FAILED_STATUSES).any())
+
+
+def write_job(job_dir: Path, num: int, overrides: Sequence[str]) -> None:
+    """Record the job's number and overrides (at its start, so that even a killed job has it)."""
+    record = {"num": int(num), "overrides": [str(o) for o in overrides]}
+    write_text(json.dumps(record, indent=2) + "\n", Path(job_dir) / JOB)
+
+
+def read_job(job_dir: Path) -> dict[str, Any] | None:
+    """The job's ``{"num", "overrides"}``: from its record, else from Hydra's ``.hydra/``."""
+    job_dir = Path(job_dir)
+    try:
+        record = json.loads((job_dir / JOB).read_text(encoding="utf-8"))
+        return {"num": int(record["num"]), "overrides": [str(o) for o in record["overrides"]]}
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    try:
+        overrides = yaml.safe_load((job_dir / ".hydra" / "overrides.yaml").read_text("utf-8"))
+    except (OSError, yaml.YAMLError):
+        return None
+    try:
+        hydra_cfg = yaml.safe_load((job_dir / ".hydra" / "hydra.yaml").read_text("utf-8"))
+        num: int | None = int(hydra_cfg["hydra"]["job"]["num"])
+    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError):
+        num = None
+    return {"num": num, "overrides": [str(o) for o in overrides or []]}
 
 
 def mark_complete(job_dir: Path, cfg: DictConfig) -> bool:
@@ -113,17 +143,30 @@ def reuse(cfg: DictConfig, job_dir: Path) -> float | None:
     """The hook at the start of a job: its earlier result if complete for ``cfg``, else None.
 
     Returns the IAE stored in the job's ``metrics.csv`` (the mean over its rows) and
-    flags the job as reused. Otherwise removes any stale marker and flag, so that
-    the job about to run is complete only once it has finished.
+    flags the job as reused. Otherwise removes any stale marker, flag and error
+    file, so that the job about to run is complete only once it has finished.
     """
     job_dir = Path(job_dir)
     if is_complete(job_dir, config_hash(cfg)):
         write_text("", job_dir / REUSED)
         metrics = pd.read_csv(job_dir / METRICS)
         return float(metrics["iae"].mean()) if "iae" in metrics.columns else float("nan")
-    (job_dir / MARKER).unlink(missing_ok=True)
-    (job_dir / REUSED).unlink(missing_ok=True)
+    for stale in (MARKER, REUSED, ERROR):  # the job starts from a clean slate
+        (job_dir / stale).unlink(missing_ok=True)
     return None
+
+
+def resume(cfg: DictConfig) -> float | None:
+    """The hook in ``experiments.run.main``: :func:`reuse` for a job of a multirun, else None."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    if not HydraConfig.initialized():
+        return None
+    hc = HydraConfig.get()
+    if hc.mode != RunMode.MULTIRUN:
+        return None  # a single run never reuses: its directory is its own
+    return reuse(cfg, Path(hc.runtime.output_dir))
 
 
 def was_reused(job_dir: Path) -> bool:

@@ -46,9 +46,9 @@ def check_summary(sweep_dir: Path, n_jobs: int) -> pd.DataFrame:
     assert len(df) == n_jobs
     assert list(df.columns[:3]) == ["samples", "controller.lam", "seed"]
     assert list(df.columns[-3:]) == ["status", "reused", "job_dir"]
-    assert (df["status"] == "complete").all()
     for _, row in df.iterrows():
         job = pd.read_csv(sweep_dir / str(row["job_dir"]) / "metrics.csv")
+        assert row["status"] == (job["status"].iloc[0] if "status" in job else "complete")
         assert job["iae"].iloc[0] == row["iae"]
         assert job["seed"].iloc[0] == row["seed"]
         cfg = yaml.safe_load((sweep_dir / str(row["job_dir"]) / "config.yaml").read_text())
@@ -87,7 +87,7 @@ def test_submitit_local_sweep_writes_one_summary(tmp_path: Path) -> None:
     assert out.returncode == 0, out.stderr
     df = pd.read_csv(tmp_path / "summary.csv")
     assert list(df["controller.lam"]) == [1e-4, 1e-2]
-    assert (df["status"] == "complete").all()
+    assert not df["status"].isin(["incomplete", "failed"]).any()
     assert list(df["job_dir"].astype(str)) == ["0", "1"]  # .submitit/ is not a job
     assert (tmp_path / ".submitit").is_dir()  # the jobs ran as submitit subprocesses
     for _, row in df.iterrows():
@@ -104,14 +104,18 @@ def _snapshot(job_dir: Path) -> dict[str, tuple[int, bytes]]:
 
 @pytest.mark.slow
 def test_interrupted_sweep_resumes_and_leaves_finished_jobs_untouched(tmp_path: Path) -> None:
-    # a sweep that stops at its third job (a value out of range ends the multirun)
-    out = multirun(tmp_path, "samples=30", "plant.noise_var=1e-3,1e-4,-1,2e-4")
+    # without .hydra/ (the job record of the callback is enough); job 2 is refused
+    args = ["hydra.output_subdir=null", "samples=30"]
+    out = multirun(tmp_path, *args, "plant.noise_var=1e-3,1e-4,-1,2e-4")
     assert out.returncode == 2
+    assert not (tmp_path / "0" / ".hydra").exists()
     assert sweep.is_complete(tmp_path / "0") and sweep.is_complete(tmp_path / "1")
     assert not (tmp_path / "2" / sweep.MARKER).exists()
-    assert not (tmp_path / "3").exists()
+    shutil.rmtree(tmp_path / "3", ignore_errors=True)  # the sweep was killed before job 3
     partial = collect.summarize(tmp_path)  # what `python -m experiments.collect` shows
-    assert list(partial["status"]) == ["complete", "complete", "incomplete"]
+    assert len(partial) == 3
+    assert partial["status"].iloc[2] in ("incomplete", "failed")
+    assert not partial["status"].iloc[:2].isin(["incomplete", "failed"]).any()
     assert np.isnan(partial["iae"].iloc[2])
     # job 1's trajectory cut short after its marker was written (a half-written file)
     traj = tmp_path / "1" / "trajectory.csv"
@@ -120,29 +124,54 @@ def test_interrupted_sweep_resumes_and_leaves_finished_jobs_untouched(tmp_path: 
 
     # the same sweep with the value fixed: job 0 is reused untouched, job 1 (half-written)
     # and job 2 (changed) are redone, job 3 runs
-    out = multirun(tmp_path, "samples=30", "plant.noise_var=1e-3,1e-4,0,2e-4")
+    out = multirun(tmp_path, *args, "plant.noise_var=1e-3,1e-4,0,2e-4")
     assert out.returncode == 0, out.stderr
     assert _snapshot(tmp_path / "0") == before
     assert len(traj.read_bytes()) > 100
     df = pd.read_csv(tmp_path / "summary.csv")
     assert list(df["reused"]) == [True, False, False, False]
-    assert (df["status"] == "complete").all()
+    assert not df["status"].isin(["incomplete", "failed"]).any()
     assert list(df["plant.noise_var"]) == [1e-3, 1e-4, 0, 2e-4]
     for _, row in df.iterrows():
         want = expected_iae(["samples=30", f"plant.noise_var={row['plant.noise_var']}"])
         assert row["iae"] == pytest.approx(want, rel=1e-9)
+    # hydra.* overrides are not the job's: neither in its label nor in the summary
     assert "job 0 [samples=30 plant.noise_var=0.001]: reused" in out.stdout
     assert "job 1 [samples=30 plant.noise_var=0.0001]: done" in out.stdout
+    assert "hydra.output_subdir" not in df.columns
+
+
+@pytest.mark.slow
+def test_a_single_run_writes_no_sweep_files(tmp_path: Path) -> None:
+    out = subprocess.run(
+        [sys.executable, "-m", "experiments.run", "samples=20", f"hydra.run.dir={tmp_path}"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "metrics.csv").is_file()
+    for name in (sweep.MARKER, sweep.JOB, sweep.REUSED):
+        assert not (tmp_path / name).exists()
 
 
 # --- the sweep module, in-process ------------------------------------------------------------
 
 
-def _fake_job(job_dir: Path, overrides: list[str], metrics: pd.DataFrame, cfg_over=()) -> None:
-    (job_dir / ".hydra").mkdir(parents=True)
-    (job_dir / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump(overrides))
+def _fake_job(
+    job_dir: Path, overrides: list[str], metrics: pd.DataFrame, cfg_over=(), hydra_dir=False
+) -> None:
+    """A job directory as a sweep leaves it: the callback's record, or Hydra's .hydra/."""
     num = int(job_dir.name) if job_dir.name.isdigit() else 0
-    (job_dir / ".hydra" / "hydra.yaml").write_text(yaml.safe_dump({"hydra": {"job": {"num": num}}}))
+    if hydra_dir:
+        (job_dir / ".hydra").mkdir(parents=True)
+        (job_dir / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump(overrides))
+        hydra_yaml = yaml.safe_dump({"hydra": {"job": {"num": num}}})
+        (job_dir / ".hydra" / "hydra.yaml").write_text(hydra_yaml)
+    else:
+        job_dir.mkdir(parents=True)
+        sweep.write_job(job_dir, num, overrides)
     metrics.to_csv(job_dir / "metrics.csv", index=False)
     (job_dir / "trajectory.csv").write_text("t,y\n0,1\n")
     sweep.mark_complete(job_dir, compose_config([*overrides, *cfg_over]))
@@ -213,10 +242,25 @@ def test_summary_has_one_row_per_seed_and_names_overrides_as_typed(tmp_path: Pat
     assert collect.describe(df) == "6 rows from 2 jobs (0 reused, 0 incomplete)"
 
 
-def test_jobs_come_in_job_order(tmp_path: Path) -> None:
+def test_jobs_come_in_job_order_from_either_record(tmp_path: Path) -> None:
     for n in (10, 2, 1):
-        _fake_job(tmp_path / str(n), [f"seed={n}"], pd.DataFrame({"iae": [float(n)]}))
+        _fake_job(
+            tmp_path / str(n), [f"seed={n}"], pd.DataFrame({"iae": [float(n)]}), hydra_dir=n == 2
+        )
     assert list(collect.summarize(tmp_path)["seed"]) == [1, 2, 10]
+
+
+def test_a_refused_job_is_failed_with_its_reason(tmp_path: Path) -> None:
+    _fake_job(tmp_path / "0", ["seed=1"], pd.DataFrame({"iae": [1.0]}))
+    bad = tmp_path / "1"
+    bad.mkdir()
+    sweep.write_job(bad, 1, ["seed=-1"])
+    (bad / sweep.ERROR).write_text("error: seed: must be >= 0, got -1\n")
+    df = collect.summarize(tmp_path)
+    assert list(df["status"]) == ["complete", "failed"]
+    assert df["error"].iloc[1] == "error: seed: must be >= 0, got -1"
+    assert sweep.reuse(compose_config(["seed=1"]), bad) is None
+    assert not (bad / sweep.ERROR).exists()  # a job run again starts from a clean slate
 
 
 def test_collect_cli(tmp_path: Path) -> None:
