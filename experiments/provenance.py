@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+from omegaconf import OmegaConf
 from packaging.requirements import Requirement
 
 from experiments.io import RESULTS, ROOT, write_text
@@ -94,7 +95,7 @@ def environment() -> dict[str, Any]:
 
 
 def paper_runs() -> dict[str, dict[str, Any]]:
-    """Each paper run (``experiments.paper.EXPERIMENTS``): overrides, config hash, seed."""
+    """Each paper run (``experiments.paper.EXPERIMENTS``): overrides, config hash, seeds."""
     from experiments.compose import compose_config
     from experiments.paper import EXPERIMENTS
     from experiments.sweep import config_hash
@@ -106,10 +107,22 @@ def paper_runs() -> dict[str, dict[str, Any]]:
         runs[name] = {
             "overrides": overrides,
             "config_sha256": config_hash(cfg),
-            "seed": int(cfg.seed),
-            "order_seed": int(cfg.controller.order_seed),
+            "seeds": seed_keys(OmegaConf.to_container(cfg, resolve=True)),
         }
     return runs
+
+
+def seed_keys(node: Any, prefix: str = "") -> dict[str, Any]:
+    """Every key of a config whose name holds "seed", by dotted path: ``{"seed": 0, …}``."""
+    out: dict[str, Any] = {}
+    if isinstance(node, dict):
+        for k, v in node.items():
+            path = f"{prefix}{k}"
+            if "seed" in str(k).lower() and not isinstance(v, dict):
+                out[path] = v
+            else:
+                out.update(seed_keys(v, f"{path}."))
+    return out
 
 
 def sweep_seeds(folder: Path = RESULTS / "sweeps") -> dict[str, dict[str, Any]]:

@@ -35,7 +35,7 @@ def test_config_hash_is_the_hash_of_the_config_a_run_writes(tmp_path: Path) -> N
     """The recorded hash is SHA-256 of the config.yaml that `experiments.run` saves."""
     runs = prov.paper_runs()
     run(compose_config(["experiment=fig1", "samples=20"]), tmp_path)
-    assert runs["fig1"]["seed"] == 0
+    assert runs["fig1"]["seeds"]["seed"] == 0
     written = hashlib.sha256((tmp_path / "config.yaml").read_bytes()).hexdigest()
     assert written != runs["fig1"]["config_sha256"]  # samples=20 is another config
     run(compose_config(["experiment=fig1"]), tmp_path)
@@ -67,6 +67,12 @@ def test_committed_record_matches_the_configs_and_sweeps() -> None:
     assert committed["environment"]["packages"] == {
         k: locked()[k] for k in committed["environment"]["packages"]
     }
+
+
+def test_seed_keys_finds_every_seed() -> None:
+    cfg = {"seed": 3, "controller": {"order_seed": 1, "lam": 0.1}, "n_seeds": 5, "plant": None}
+    assert prov.seed_keys(cfg) == {"seed": 3, "controller.order_seed": 1, "n_seeds": 5}
+    assert prov.paper_runs()["fig2"]["seeds"] == {"seed": 0, "controller.order_seed": 0}
 
 
 def test_ranges_and_differences() -> None:

@@ -333,9 +333,11 @@ def test_slurm_config_renders_the_sbatch_script(tmp_path: Path, monkeypatch) -> 
 def test_no_top_level_experiments_package_is_installed(tmp_path: Path) -> None:
     """`experiments` is found from the checkout only; installed, the app is nlgpc_experiments."""
     code = "import importlib.util as u; print(u.find_spec('experiments'), u.find_spec('nlgpc'))"
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}  # tests/conftest.py sets it
     out = subprocess.run(
-        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True
+        [sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True
     )
+    assert out.returncode == 0, out.stderr
     found_experiments, found_nlgpc = out.stdout.split(" ", 1)
     assert found_experiments == "None"
     assert "nlgpc" in found_nlgpc
