@@ -1,4 +1,4 @@
-"""Tests of the claim evaluation (experiments/claims.py; SPEC §11)."""
+"""Tests of the claim evaluation (experiments/claims/, method §11): runs, metrics, table."""
 
 from __future__ import annotations
 
@@ -9,77 +9,13 @@ import pandas as pd
 import pytest
 
 from experiments.build import run_config
-from experiments.claims import (
-    CLAIMS,
-    COLUMNS,
-    GPC_LAMBDAS,
-    NOISE_K,
-    PASS_NOT_REPRODUCED,
-    PASS_REPRODUCED,
-    VERDICTS,
-    _run_task,
-    combine,
-    evaluate_claims,
-    lambda_bias,
-    offset_noise_threshold,
-    quantile,
-    sub_claim_row,
-    verdict,
-    window_metrics,
-)
+from experiments.claims import CLAIMS, COLUMNS, GPC_LAMBDAS, VERDICTS, evaluate_claims, quantile
+from experiments.claims.plan import RunKey, Task, run_task
+from experiments.claims.records import window_metrics
+from experiments.claims.thresholds import NOISE_K, lambda_bias, offset_noise_threshold
+from experiments.claims.verdict import FINDINGS
 from experiments.compose import compose_config
 from nlgpc.loop import Result
-
-# --- the verdict rule ------------------------------------------------------------------------
-
-
-@pytest.mark.parametrize(
-    ("fraction", "expected"),
-    [
-        (1.0, "reproduced"),
-        (PASS_REPRODUCED, "reproduced"),  # the boundary belongs to "reproduced"
-        (0.89, "partly"),
-        (0.5, "partly"),
-        (0.11, "partly"),
-        (PASS_NOT_REPRODUCED, "not reproduced"),
-        (0.0, "not reproduced"),
-        (math.nan, "not reproduced"),  # no run to judge
-    ],
-)
-def test_verdict_maps_pass_fractions_as_documented(fraction, expected):
-    assert verdict(fraction) == expected
-
-
-def test_combine_all_none_or_some():
-    assert combine(["reproduced", "reproduced"]) == "reproduced"
-    assert combine(["not reproduced", "not reproduced"]) == "not reproduced"
-    assert combine(["reproduced", "not reproduced"]) == "partly"
-    assert combine(["partly", "partly"]) == "partly"
-    assert combine([]) == "not reproduced"
-
-
-def test_an_impossible_criterion_is_not_reproduced():
-    values = np.linspace(0.0, 1.0, 20)
-    row = sub_claim_row(
-        "X1",
-        "a claim nobody can meet",
-        "some metric",
-        values,
-        values > np.inf,  # impossible: nothing exceeds +inf
-        "> inf",
-        lambda k, n: f"{k}/{n}",
-    )
-    assert row["verdict"] == "not reproduced"
-    assert row["reason"] == "0/20"
-    assert row["n"] == 20
-    assert row["median"] == pytest.approx(0.5)
-    assert list(row) == COLUMNS
-
-
-def test_a_criterion_met_by_18_of_20_is_reproduced_and_17_is_partly():
-    v = np.arange(20.0)
-    assert sub_claim_row("X", "", "", v, v < 18, "", lambda k, n: "")["verdict"] == "reproduced"
-    assert sub_claim_row("X", "", "", v, v < 17, "", lambda k, n: "")["verdict"] == "partly"
 
 
 def test_quantile_keeps_inf_and_matches_numpy_on_finite_data():
@@ -182,7 +118,7 @@ def test_window_metrics_count_activity_around_changes():
 
 def test_dead_zone_count_agrees_with_the_estimator():
     """The skips reconstructed from u match the estimator's counter (first d + 2 excepted)."""
-    (rec,) = _run_task(("fig8", ("experiment=fig8",), (0,)))
+    (rec,) = run_task(Task(RunKey("fig8"), (0,)))
     assert rec["dead_zone_skips"] > 0
     assert 0 <= rec["dead_zone_skips"] - rec["skips_counted"] <= 2
     assert rec["skips_at_bound"] <= rec["skips_counted"]
@@ -217,6 +153,7 @@ def test_workers_do_not_change_the_numbers():
     ]
     assert one.n_runs == 10  # 2 seeds x (fig1, fig2, fig7, model4_gpc) + 2 noise-free runs
     assert set(one.table["n"].iloc[[1, 2, 4, 6]]) == {2}
+    assert one.table["kind"].tolist()[-1] == "finding"  # C4b, the sign test
 
 
 def test_bad_arguments():
@@ -234,7 +171,7 @@ def test_every_claim_has_a_row_and_an_allowed_verdict():
     t = out.table
     assert list(t.columns) == COLUMNS
     assert set(CLAIMS) <= set(t["claim"])
-    assert set(t["verdict"]) <= set(VERDICTS)
+    assert set(t["verdict"]) <= set(VERDICTS) | set(FINDINGS)
     for c in CLAIMS:  # a summary row and at least one sub-claim
         assert (t["claim"] == c).sum() == 1
         assert t["claim"].str.match(rf"^{c}.$").sum() >= 1

@@ -104,7 +104,12 @@ def test_claims_table_rows_equal_claims_csv(results, tmp_path):
             "q10": [0.9, 0.1],
             "q90": [1.3, float("inf")],
             "n": [20, 20],
+            "n_pass": [20, 19],
             "threshold": [1.5, 0.05],
+            "threshold_value": [1.5, 0.05],
+            "rule": ["fraction", "fraction"],
+            "counted": [True, True],
+            "kind": ["claim", "claim"],
             "verdict": ["supported", "supported"],
             "reason": ["", "3 of 20 runs unstable"],
         }
@@ -113,7 +118,7 @@ def test_claims_table_rows_equal_claims_csv(results, tmp_path):
     text = _build(res, figs)
     assert "Claims not evaluated" not in text
     stored = pd.read_csv(res / "claims.csv")
-    block = next(b for b in text.split("\n\n") if b.startswith("| claim | statement |"))
+    block = next(b for b in text.split("\n\n") if b.startswith("| claim | kind | statement |"))
     expected = [[report.fmt(r[c]) for c in report.CLAIM_COLUMNS] for _, r in stored.iterrows()]
     assert report.table_rows(block) == expected
 

@@ -1,0 +1,39 @@
+"""The paper's claims C1–C7 (method §11), each tested by code over noise seeds.
+
+The package is split by job:
+
+- :mod:`~experiments.claims.table` — the claims table as data: statements, the
+  paper's words, metric, comparison, threshold and its source, rule, counted,
+  reason templates;
+- :mod:`~experiments.claims.criteria` — the per-run pass/fail comparisons;
+- :mod:`~experiments.claims.verdict` — the one verdict rule, and
+  :func:`~experiments.claims.verdict.recompute` of every verdict from
+  ``claims.csv``'s own columns;
+- :mod:`~experiments.claims.plan` — the runs, as typed :class:`RunKey` s, and
+  running them over seeds;
+- :mod:`~experiments.claims.thresholds` — the constants of the thresholds and
+  the noise-threshold theory's use per run;
+- :mod:`~experiments.claims.records` — one run's windowed metrics;
+- :mod:`~experiments.claims.evaluate` — runs → evidence → rows.
+"""
+
+from experiments.claims.evaluate import COLUMNS, ClaimsOutput, evaluate_claims, quantile
+from experiments.claims.plan import GPC_LAMBDAS, RunKey
+from experiments.claims.table import CLAIM_IDS, ROWS
+from experiments.claims.verdict import FINDINGS, VERDICTS
+
+CLAIMS = CLAIM_IDS
+
+__all__ = [
+    "CLAIMS",
+    "CLAIM_IDS",
+    "COLUMNS",
+    "FINDINGS",
+    "GPC_LAMBDAS",
+    "ROWS",
+    "VERDICTS",
+    "ClaimsOutput",
+    "RunKey",
+    "evaluate_claims",
+    "quantile",
+]

@@ -1,0 +1,746 @@
+"""Evaluate the claims table: run the plan, compute each row's evidence, apply the table.
+
+    from experiments.claims import evaluate_claims
+    out = evaluate_claims(seeds=range(20), workers=2)
+    out.table    # one summary row per claim and one row per sub-claim (C2a, C2b, ...)
+    out.sweeps   # the per-seed rows behind every row, and every tuning sweep
+
+Each claim has one function that turns its runs into :class:`Evidence`, one per
+row of :data:`~experiments.claims.table.ROWS`: the per-run metric values, which
+runs stayed stable, the threshold, and the computed fields the row's templates
+use. :func:`build_row` then applies the row's criterion and rule; nothing about
+a verdict is decided outside :mod:`~experiments.claims.criteria` and
+:mod:`~experiments.claims.verdict`.
+
+About 790 runs with 20 seeds: each stochastic configuration over every seed,
+and the deterministic ones (noise-free CSTR default, its Ts × dead-zone grid,
+the fixed-model λ sweep, the noise-free mismatch and model-1 runs) once, with
+the first seed. The λ sweeps pick a best λ and then run the "much tuning"
+variants there (a second stage).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from experiments.claims import criteria as crit
+from experiments.claims.plan import (
+    CSTR_DEAD_ZONES,
+    CSTR_NOISE_STD,
+    CSTR_TS,
+    GPC_LAMBDAS,
+    GPC_VARIANTS,
+    HAMMERSTEIN_PAIRS,
+    MISMATCH_CASES,
+    NEW_PLANTS,
+    NLGPC_LAMBDAS,
+    NOISE_FREE,
+    RunKey,
+    cstr_noise_key,
+    cstr_sweep_key,
+    execute,
+    gpc_key,
+    lambda_key,
+    mismatch_key,
+    new_plant_key,
+    plan_stage1,
+    plan_stage2,
+)
+from experiments.claims.table import (
+    CLAIM_IDS,
+    CLAIMS_TABLE,
+    SUMMARY_KIND,
+    Row,
+    rows_of,
+)
+from experiments.claims.thresholds import (
+    CSTR_SETTLE_FRACTION,
+    EXCURSION_RANGES,
+    MORE_ACTIVE_RATIO,
+    SIMILAR_FACTOR,
+)
+from experiments.claims.verdict import (
+    SIGN_TEST,
+    SIGN_TEST_P,
+    SUMMARY,
+    combine,
+    row_verdict,
+    sign_test_p,
+)
+from experiments.schemas import Config, CSTRConfig, EstimatorConfig, HammersteinConfig
+
+COLUMNS = [
+    "claim",
+    "kind",
+    "statement",
+    "metric",
+    "median",
+    "q10",
+    "q90",
+    "n",
+    "n_pass",
+    "threshold",
+    "threshold_value",
+    "rule",
+    "counted",
+    "verdict",
+    "reason",
+]
+Frames = dict[RunKey, pd.DataFrame]
+
+
+@dataclass
+class Evidence:
+    """What one row is judged on.
+
+    Attributes
+    ----------
+    values
+        The row's metric, one value per run (for a sign test: per stable seed).
+    stable
+        Whether each run stayed in the plant's envelope.
+    limit
+        The threshold the criterion compares with (a scalar, or one per run).
+    threshold_value
+        The number written to ``threshold_value`` (NaN when ``limit`` is per run).
+    facts
+        The computed fields of the row's templates.
+    passed
+        Precomputed pass/fail per run, for a compound criterion (``"cstr"``).
+    """
+
+    values: Sequence[float]
+    stable: Sequence[bool]
+    limit: float | Sequence[float] = math.nan
+    threshold_value: float = math.nan
+    facts: dict[str, Any] = field(default_factory=dict)
+    passed: Sequence[bool] | None = None
+
+
+@dataclass
+class ClaimsOutput:
+    """What :func:`evaluate_claims` returns.
+
+    Attributes
+    ----------
+    table
+        One row per claim (summary) and per sub-claim, columns :data:`COLUMNS`.
+    sweeps
+        Per-seed rows behind the claims and every tuning sweep, by file stem.
+    n_runs
+        Number of closed-loop runs made.
+    """
+
+    table: pd.DataFrame
+    sweeps: dict[str, pd.DataFrame] = field(default_factory=dict)
+    n_runs: int = 0
+
+
+def quantile(values: Iterable[float], q: float) -> float:
+    """Linear-interpolation quantile that keeps +inf (an unstable run) instead of NaN."""
+    x = np.sort(np.asarray([v for v in values if not np.isnan(v)], dtype=float))
+    if x.size == 0:
+        return math.nan
+    pos = q * (x.size - 1)
+    lo, hi = math.floor(pos), math.ceil(pos)
+    a, b = float(x[lo]), float(x[hi])
+    if a == b or pos == lo:
+        return a
+    if math.isinf(b) or math.isinf(a):
+        return b if math.isinf(b) else a
+    return a + (b - a) * (pos - lo)
+
+
+def _med(x: Iterable[float]) -> float:
+    return quantile(list(x), 0.5)
+
+
+def _g(v: float) -> str:
+    return f"{v:.3g}"
+
+
+# ---------------------------------------------------------------------------------------------
+# Rows from evidence
+
+
+def build_row(spec: Row, ev: Evidence) -> dict[str, Any]:
+    """One row of ``claims.csv``: ``spec``'s criterion and rule applied to ``ev``."""
+    vals = np.asarray(ev.values, dtype=float)
+    facts = dict(ev.facts)
+    if spec.rule == SIGN_TEST:
+        n = int(vals.size)
+        n_pass = int(np.sum(vals < 0))
+        facts.update(n_negative=n_pass, p=sign_test_p(n_pass, n))
+        threshold_value = SIGN_TEST_P
+    else:
+        passed = (
+            np.asarray(ev.passed, dtype=bool)
+            if ev.passed is not None
+            else crit.CRITERIA[spec.criterion](vals, ev.stable, ev.limit)
+        )
+        n, n_pass = int(passed.size), int(passed.sum())
+        threshold_value = ev.threshold_value
+    facts.update(
+        n=n,
+        n_pass=n_pass,
+        threshold_value=threshold_value,
+        median=quantile(vals, 0.5),
+    )
+    return {
+        "claim": spec.id,
+        "kind": spec.kind,
+        "statement": spec.statement.format(**facts),
+        "metric": spec.metric.format(**facts),
+        "median": quantile(vals, 0.5),
+        "q10": quantile(vals, 0.1),
+        "q90": quantile(vals, 0.9),
+        "n": n,
+        "n_pass": n_pass,
+        "threshold": spec.threshold.format(**facts),
+        "threshold_value": threshold_value,
+        "rule": spec.rule,
+        "counted": spec.counted,
+        "verdict": row_verdict(spec.rule, n_pass, n, threshold_value),
+        "reason": spec.reason.format(**facts),
+    }
+
+
+def summary_row(claim: str, subs: Sequence[dict[str, Any]], n_runs: int) -> dict[str, Any]:
+    """A claim's summary row: :func:`~experiments.claims.verdict.combine` of its counted rows."""
+    spec = next(c for c in CLAIMS_TABLE if c.id == claim)
+    counted = [r for r in subs if r["counted"]]
+    verdict = combine(r["verdict"] for r in counted)
+    return {
+        "claim": claim,
+        "kind": SUMMARY_KIND,
+        "statement": spec.statement,
+        "metric": "verdicts of the counted sub-claims",
+        "median": math.nan,
+        "q10": math.nan,
+        "q90": math.nan,
+        "n": n_runs,
+        "n_pass": sum(r["verdict"] == "reproduced" for r in counted),
+        "threshold": f"all of {', '.join(r['claim'] for r in counted)} reproduced",
+        "threshold_value": math.nan,
+        "rule": SUMMARY,
+        "counted": False,
+        "verdict": verdict,
+        "reason": ", ".join(f"{r['claim']} {r['verdict']}" for r in subs)
+        + f"; counted: {', '.join(r['claim'] for r in counted)}; n = runs behind the claim.",
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# Per-seed frames
+
+
+PER_SEED = [
+    "seed",
+    "unstable",
+    "unstable_at",
+    "iae",
+    "iae_post",
+    "max_abs_offset",
+    "offset_post",
+    "mean_offset_post",
+    "excursion_post",
+    "max_abs_y",
+    "max_settling",
+    "tv_u",
+    "max_abs_u",
+    "act_change",
+    "act_between",
+    "sat_frac",
+    "x_clips",
+    "updates",
+    "dead_zone_skips",
+    "skips_counted",
+    "skips_at_bound",
+    "in_bounds",
+    "tau_offset",
+]
+
+
+def _cols(df: pd.DataFrame, extra: Sequence[str] = ()) -> pd.DataFrame:
+    return df[[c for c in [*PER_SEED, *extra] if c in df.columns]].reset_index(drop=True)
+
+
+def _stable(df: pd.DataFrame) -> np.ndarray:
+    return ~df["unstable"].astype(bool).to_numpy()
+
+
+def _unstable_note(df: pd.DataFrame) -> str:
+    """'k unstable (at samples …)' for a per-seed frame."""
+    at = df.loc[~_stable(df), "unstable_at"].astype(int).tolist()
+    return f"{len(at)} unstable" + (f", at samples {at}" if at else "")
+
+
+def _offset_evidence(df: pd.DataFrame) -> Evidence:
+    tau = float(df["tau_offset"].iloc[0])
+    return Evidence(
+        df["offset_post"].to_numpy(),
+        _stable(df),
+        tau,
+        tau,
+        {
+            "unstable_note": _unstable_note(df),
+            "median_iae_post": _med(df["iae_post"]),
+            "median_max_abs_u": _med(df["max_abs_u"]),
+        },
+    )
+
+
+def _sign_evidence(df: pd.DataFrame) -> Evidence:
+    st = _stable(df)
+    signed = df.loc[st, "mean_offset_post"].to_numpy(dtype=float)
+    clips = df.loc[st, "x_clips"].to_numpy(dtype=float)
+    neg = signed < 0
+    return Evidence(
+        signed,
+        np.ones(signed.size, dtype=bool),
+        facts={"n_x_clipped": int(np.sum(clips[neg] > 0)), "median_x_clips": _med(clips)},
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# The claims: runs → evidence per row, and the sweeps written beside claims.csv
+
+
+def _c1(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
+    nl, gp = f[RunKey("fig1")], f[RunKey("fig2")]
+    if not (nl["seed"].to_numpy() == gp["seed"].to_numpy()).all():
+        raise RuntimeError("C1: NLGPC and GPC runs are not paired by seed")
+    # Same seed → same noise sequence ξ: the comparison is paired seed by seed.
+    ratio = nl["iae_post"].to_numpy() / gp["iae_post"].to_numpy()
+    act = nl["act_change"].to_numpy() / gp["act_change"].to_numpy()
+    act_far = nl["act_between"].to_numpy() / gp["act_between"].to_numpy()
+    tv = nl["tv_u"].to_numpy() / gp["tv_u"].to_numpy()
+    nf_ratio = (
+        f[RunKey("fig1", (NOISE_FREE,))]["iae_post"].to_numpy()
+        / f[RunKey("fig2", (NOISE_FREE,))]["iae_post"].to_numpy()
+    )
+    with np.errstate(invalid="ignore"):
+        concentration = act / act_far
+    band = {"band_lo": 1.0 / SIMILAR_FACTOR, "band_hi": SIMILAR_FACTOR}
+    all_stable = np.ones(ratio.size, dtype=bool)
+    ev = {
+        "C1a": Evidence(
+            ratio,
+            all_stable,
+            SIMILAR_FACTOR,
+            SIMILAR_FACTOR,
+            {
+                **band,
+                "median_iae_post": _med(nl["iae_post"]),
+                "median_iae_post_gpc": _med(gp["iae_post"]),
+                "median_iae_ratio": _med(nl["iae"] / gp["iae"]),
+            },
+        ),
+        "C1b": Evidence(
+            act,
+            all_stable,
+            MORE_ACTIVE_RATIO,
+            MORE_ACTIVE_RATIO,
+            {
+                "median_act_between": _med(act_far),
+                "median_tv_ratio": _med(tv),
+                "b1_zero": _med(nl["b1_zero"]),
+            },
+        ),
+        "C1c": Evidence(
+            nf_ratio,
+            np.ones(nf_ratio.size, dtype=bool),
+            SIMILAR_FACTOR,
+            SIMILAR_FACTOR,
+            {**band, "median_ratio_noisy": _med(ratio)},
+        ),
+        "C1d": Evidence(
+            concentration,
+            all_stable,
+            1.0,
+            1.0,
+            {"median_act_change": _med(act), "median_act_between": _med(act_far)},
+        ),
+    }
+    sweep = pd.DataFrame(
+        {
+            "seed": nl["seed"],
+            "iae_post_nlgpc": nl["iae_post"],
+            "iae_post_gpc": gp["iae_post"],
+            "iae_post_ratio": ratio,
+            "iae_nlgpc": nl["iae"],
+            "iae_gpc": gp["iae"],
+            "act_change_nlgpc": nl["act_change"],
+            "act_change_gpc": gp["act_change"],
+            "act_change_ratio": act,
+            "act_between_ratio": act_far,
+            "tv_u_ratio": tv,
+            "offset_post_nlgpc": nl["offset_post"],
+            "offset_post_gpc": gp["offset_post"],
+        }
+    )
+    return ev, {"c1_model1": sweep}
+
+
+def best_key(frames: Frames, keys: Sequence[RunKey]) -> RunKey:
+    """The key with the lowest median post-start-up IAE (unstable = inf); ties: the first."""
+    meds = [_med(frames[k]["iae_post"]) for k in keys]
+    return keys[int(np.argmin(meds))]
+
+
+def best_lambda(frames: Frames, gp: str) -> float:
+    """Best λ among the heavily penalised ones (above Table 1's), by median post-start-up IAE."""
+    heavy = [lam for lam in GPC_LAMBDAS if lam > GPC_LAMBDAS[0]]
+    keys = [gpc_key(gp, lam) for lam in heavy]
+    return heavy[keys.index(best_key(frames, keys))]
+
+
+def _tuning_label(key: RunKey) -> str:
+    """``lam=1, forgetting=0.98`` for a GPC key (the settings' last name parts)."""
+    return ", ".join(
+        f"{k.rsplit('.', 1)[-1]}={v:g}" if isinstance(v, float) else f"{k.rsplit('.', 1)[-1]}={v}"
+        for k, v in key.settings
+    )
+
+
+def _c23(claim: str, f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
+    plant, nl_exp, gp = HAMMERSTEIN_PAIRS[claim]
+    nl = f[RunKey(nl_exp)]
+    lam0 = GPC_LAMBDAS[0]
+    loose = f[gpc_key(gp, lam0)]
+    lam = best_lambda(f, gp)
+    heavy = f[gpc_key(gp, lam)]
+    grid = [gpc_key(gp, x) for x in GPC_LAMBDAS] + [gpc_key(gp, lam, v) for v in GPC_VARIANTS]
+    best = best_key(f, grid)
+    tuned = f[best]
+    tau = float(nl["tau_offset"].iloc[0])
+    t_unst = loose.loc[~_stable(loose), "unstable_at"]
+    larger = ", ".join(
+        f"λ = {x:g}: {_g(_med(f[gpc_key(gp, x)]['offset_post']))}" for x in GPC_LAMBDAS if x > lam
+    )
+    ev = {
+        f"{claim}a": _offset_evidence(nl),
+        f"{claim}b": Evidence(
+            loose["excursion_post"].to_numpy(),
+            _stable(loose),
+            EXCURSION_RANGES,
+            EXCURSION_RANGES,
+            {
+                "lam_loose": lam0,
+                "orders": loose["orders"].iloc[0],
+                "n_unstable": int((~_stable(loose)).sum()),
+                "median_unstable_at": _g(_med(t_unst)) if len(t_unst) else "-",
+                "t_post": float(loose["t_post"].iloc[0]),
+                "median_max_abs_u": _med(loose["max_abs_u"]),
+                "u_bound": max(abs(b) for b in HammersteinConfig().u_bounds),
+            },
+        ),
+        f"{claim}c": Evidence(
+            heavy["iae_post"].to_numpy(),
+            _stable(heavy),
+            loose["iae_post"].to_numpy(),
+            math.nan,
+            {"lam": lam, "lam_loose": lam0, "n_stable": int(_stable(heavy).sum())},
+        ),
+        f"{claim}d": Evidence(
+            heavy["iae_post"].to_numpy() / nl["iae_post"].to_numpy(),
+            np.ones(len(nl), dtype=bool),
+            SIMILAR_FACTOR,
+            SIMILAR_FACTOR,
+            {
+                "lam": lam,
+                "median_iae_post_gpc": _med(heavy["iae_post"]),
+                "median_iae_post": _med(nl["iae_post"]),
+            },
+        ),
+        f"{claim}e": Evidence(
+            tuned["offset_post"].to_numpy(),
+            _stable(tuned),
+            tau,
+            tau,
+            {
+                "best_tuning": _tuning_label(best),
+                "n_grid": len(grid),
+                "median_offset_nlgpc": _med(nl["offset_post"]),
+                "median_mean_offset": _med(tuned["mean_offset_post"]),
+                "larger_lambda_offsets": larger or "no larger λ",
+            },
+        ),
+        f"{claim}f": _sign_evidence(nl),
+    }
+    per_seed = pd.concat(
+        [
+            _cols(nl).assign(controller="nlgpc", tuning="Table 1"),
+            _cols(loose).assign(controller="gpc", tuning=f"lam={lam0:g}"),
+            _cols(heavy).assign(controller="gpc", tuning=f"lam={lam:g} (best λ)"),
+            _cols(tuned).assign(controller="gpc", tuning=f"{_tuning_label(best)} (best tuned)"),
+        ],
+        ignore_index=True,
+    )
+    return ev, {f"{claim.lower()}_{plant}": per_seed}
+
+
+def gpc_sweep(f: Frames, claims: Sequence[str]) -> dict[str, pd.DataFrame]:
+    """Every GPC tuning run of C2/C3 (per seed) and its summary by grid point."""
+    parts = []
+    for c in ("C2", "C3"):
+        if c not in claims:
+            continue
+        plant, _, gp = HAMMERSTEIN_PAIRS[c]
+        for key in [k for k in f if k.experiment == gp and k.get("controller.lam") is not None]:
+            parts.append(_cols(f[key], ("lam", "forgetting", "orders")).assign(plant=plant))
+    if not parts:
+        return {}
+    per_seed = pd.concat(parts, ignore_index=True)
+    front = ["plant", "lam", "forgetting", "orders"]
+    per_seed = per_seed[front + [c for c in per_seed.columns if c not in front]]
+    summary = (
+        per_seed.groupby(front, sort=True)
+        .agg(
+            n=("seed", "size"),
+            stable_frac=("unstable", lambda s: float((s == 0).mean())),
+            median_unstable_at=("unstable_at", lambda s: _med(s[s >= 0]) if (s >= 0).any() else -1),
+            median_iae_post=("iae_post", _med),
+            q10_iae_post=("iae_post", lambda s: quantile(list(s), 0.1)),
+            q90_iae_post=("iae_post", lambda s: quantile(list(s), 0.9)),
+            median_offset_post=("offset_post", _med),
+            median_excursion_post=("excursion_post", _med),
+            median_max_abs_y=("max_abs_y", _med),
+        )
+        .reset_index()
+    )
+    return {"gpc_lambda": per_seed, "gpc_tuning_summary": summary}
+
+
+def _c4(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
+    nl, gp = f[RunKey("fig7")], f[RunKey("model4_gpc")]
+    a = _offset_evidence(nl)
+    a.facts.update(n_unstable_gpc=int((~_stable(gp)).sum()), n_gpc=len(gp))
+    per_seed = pd.concat(
+        [_cols(nl).assign(controller="nlgpc"), _cols(gp).assign(controller="gpc")],
+        ignore_index=True,
+    )
+    return {"C4a": a, "C4b": _sign_evidence(nl)}, {"c4_model4": per_seed}
+
+
+def _c5(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
+    ev: dict[str, Evidence] = {}
+    parts, nf_parts = [], []
+    for letter, (case, (text, _)) in zip("abcde", MISMATCH_CASES.items(), strict=True):
+        df = f[mismatch_key(case)]
+        nf = f[mismatch_key(case, noise_free=True)]
+        tau = float(df["tau_offset"].iloc[0])
+        st = _stable(df)
+        nf_off = float(nf["offset_post"].iloc[0])
+        ev[f"C5{letter}"] = Evidence(
+            df.loc[st, "offset_post"].to_numpy(),
+            np.ones(int(st.sum()), dtype=bool),
+            tau,
+            tau,
+            {
+                "case_text": text,
+                "n_unstable": int((~st).sum()),
+                "n_runs": len(df),
+                "noise_free_offset": f"offset {_g(nf_off)}"
+                if math.isfinite(nf_off)
+                else "unstable",
+                "median_x_clips": _med(df["x_clips"]),
+            },
+        )
+        parts.append(_cols(df).assign(case=case))
+        nf_parts.append(_cols(nf).assign(case=case))
+
+    lam_df = pd.concat([f[lambda_key(lam)] for lam in NLGPC_LAMBDAS], ignore_index=True)
+    lam_df = lam_df.assign(lam=list(NLGPC_LAMBDAS))
+    tau_paper = float(lam_df["tau_paper_noise"].iloc[0])
+    off = lam_df["offset_post"].to_numpy()
+    pred = lam_df["lambda_bias_pred"].to_numpy()
+    ev["C5λ"] = Evidence(
+        off,
+        ~lam_df["unstable"].astype(bool).to_numpy(),
+        tau_paper,
+        tau_paper,
+        {
+            "lambdas": list(NLGPC_LAMBDAS),
+            "measured": ", ".join(_g(v) for v in off),
+            "predicted": ", ".join(_g(v) for v in pred),
+            "monotone": "growing" if bool(np.all(np.diff(off) > 0)) else "not monotone",
+        },
+    )
+    sweeps = {
+        "c5_mismatch": pd.concat(parts, ignore_index=True),
+        "c5_noise_free": pd.concat(nf_parts, ignore_index=True),
+        "nlgpc_lambda_bias": lam_df[
+            ["lam", "offset_post", "lambda_bias_pred", "max_abs_offset", "iae", "unstable"]
+        ].rename(columns={"lambda_bias_pred": "predicted_bias"}),
+    }
+    return ev, sweeps
+
+
+def _cstr_evidence(df: pd.DataFrame, settle_max: float, **facts: Any) -> Evidence:
+    args = (
+        _stable(df),
+        df["in_bounds"].astype(bool).to_numpy(),
+        df["offset_post"].to_numpy(),
+        df["tau_offset"].to_numpy(),
+        df["max_settling"].to_numpy(),
+        settle_max,
+    )
+    tau = float(df["tau_offset"].iloc[0])
+    return Evidence(
+        df["offset_post"].to_numpy(),
+        _stable(df),
+        tau,
+        tau,
+        {
+            "settle_max": settle_max,
+            "median_settling": _med(df["max_settling"]),
+            "median_iae_post": _med(df["iae_post"]),
+            "n_in_bounds": int(df["in_bounds"].sum()),
+            "median_sat_pct": 100 * _med(df["sat_frac"]),
+            "median_skips": _med(df["dead_zone_skips"]),
+            "median_skips_at_bound": _med(df["skips_at_bound"]),
+            "median_x_clips": _med(df["x_clips"]),
+            **facts,
+        },
+        passed=crit.cstr_ok(*args),
+    )
+
+
+def _c6(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
+    settle_max = CSTR_SETTLE_FRACTION * Config.period
+    det, noisy = f[RunKey("fig8")], f[cstr_noise_key()]
+    noisy_dz0 = f[cstr_noise_key(dead_zone=0.0)]
+    grid = [(ts, dz) for ts in CSTR_TS for dz in CSTR_DEAD_ZONES]
+    sw = pd.concat([f[cstr_sweep_key(ts, dz)] for ts, dz in grid], ignore_index=True)
+    sw = sw.assign(Ts_min=[ts for ts, _ in grid], dead_zone=[dz for _, dz in grid])
+    ts_rows = sw[sw["dead_zone"] == EstimatorConfig.dead_zone].sort_values("Ts_min")
+    dz_rows = sw[sw["Ts_min"] == CSTRConfig.Ts_min].sort_values("dead_zone")
+
+    def failures(df: pd.DataFrame, col: str) -> str:
+        out = crit.cstr_failures(
+            [f"{col}={v:g}" for v in df[col]],
+            _stable(df),
+            df["in_bounds"].astype(bool).to_numpy(),
+            df["offset_post"].to_numpy(),
+            df["tau_offset"].to_numpy(),
+            df["max_settling"].to_numpy(),
+            settle_max,
+        )
+        return "; ".join(out) or "none"
+
+    ev = {
+        "C6a": _cstr_evidence(det, settle_max),
+        "C6b": _cstr_evidence(noisy, settle_max, noise_std=CSTR_NOISE_STD),
+        "C6c": _cstr_evidence(noisy_dz0, settle_max),
+        "C6d": _cstr_evidence(
+            ts_rows, settle_max, ts_grid=list(CSTR_TS), failures=failures(ts_rows, "Ts_min")
+        ),
+        "C6e": _cstr_evidence(
+            dz_rows,
+            settle_max,
+            dz_grid=list(CSTR_DEAD_ZONES),
+            failures=failures(dz_rows, "dead_zone"),
+            skips_by_dead_zone=", ".join(
+                f"δ={r.dead_zone:g}: {r.skips_at_bound:.0f} of {r.skips_counted:.0f}"
+                for r in dz_rows.itertuples()
+            ),
+        ),
+    }
+    front = ["Ts_min", "dead_zone"]
+    sweep = sw[front + list(_cols(sw).columns)].sort_values(front).reset_index(drop=True)
+    per_seed = pd.concat(
+        [
+            _cols(det).assign(noise_std=0.0, dead_zone=EstimatorConfig.dead_zone),
+            _cols(noisy).assign(noise_std=CSTR_NOISE_STD, dead_zone=EstimatorConfig.dead_zone),
+            _cols(noisy_dz0).assign(noise_std=CSTR_NOISE_STD, dead_zone=0.0),
+        ],
+        ignore_index=True,
+    )
+    return ev, {"c6_cstr": per_seed, "cstr_ts_dead_zone": sweep}
+
+
+def _c7(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
+    ev, parts = {}, []
+    for letter, (case, (text, _)) in zip("abcde", NEW_PLANTS.items(), strict=True):
+        df = f[new_plant_key(case)]
+        e = _offset_evidence(df)
+        e.facts["case_text"] = text
+        ev[f"C7{letter}"] = e
+        parts.append(_cols(df).assign(case=case))
+    return ev, {"c7_plants": pd.concat(parts, ignore_index=True)}
+
+
+EVALUATORS: dict[str, Callable[[Frames], tuple[dict[str, Evidence], dict[str, pd.DataFrame]]]] = {
+    "C1": _c1,
+    "C2": lambda f: _c23("C2", f),
+    "C3": lambda f: _c23("C3", f),
+    "C4": _c4,
+    "C5": _c5,
+    "C6": _c6,
+    "C7": _c7,
+}
+# The runs behind each claim's summary ``n``: keys of these experiments (and groups).
+_CLAIM_RUNS: dict[str, Callable[[RunKey], bool]] = {
+    "C1": lambda k: k.experiment in ("fig1", "fig2") and not k.group,
+    "C2": lambda k: k.experiment in ("fig3", "fig4") and not k.group,
+    "C3": lambda k: k.experiment in ("fig5", "fig6") and not k.group,
+    "C4": lambda k: k.experiment in ("fig7", "model4_gpc") and not k.group,
+    "C5": lambda k: k.group.startswith("c5"),
+    "C6": lambda k: k.experiment == "fig8",
+    "C7": lambda k: k.group == "c7",
+}
+
+
+def evaluate_claims(
+    seeds: Iterable[int] = range(20),
+    workers: int = 2,
+    claims: Sequence[str] = CLAIM_IDS,
+) -> ClaimsOutput:
+    """Evaluate the claims C1–C7 (method §11) over noise ``seeds``.
+
+    Parameters
+    ----------
+    seeds
+        Noise seeds of every stochastic run (at least 20 for the reported table).
+        Deterministic runs (noise-free CSTR, fixed-model λ sweep, noise-free
+        mismatch runs) use the first seed only.
+    workers
+        Worker processes; the numbers do not depend on it.
+    claims
+        A subset of the claim ids (for tests); the table then has only these.
+
+    Returns
+    -------
+    ClaimsOutput
+        The table (columns :data:`COLUMNS`) and the sweeps behind it.
+    """
+    seeds = tuple(int(s) for s in seeds)
+    if not seeds:
+        raise ValueError("seeds: must name at least one seed")
+    unknown = [c for c in claims if c not in CLAIM_IDS]
+    if unknown:
+        raise ValueError(f"claims: unknown {unknown}, choose from {list(CLAIM_IDS)}")
+    claims = tuple(c for c in CLAIM_IDS if c in claims)
+    frames = execute(plan_stage1(claims, seeds), workers)
+    best = {c: best_lambda(frames, HAMMERSTEIN_PAIRS[c][2]) for c in ("C2", "C3") if c in claims}
+    frames.update(execute(plan_stage2(claims, seeds, best), workers))
+
+    rows: list[dict[str, Any]] = []
+    sweeps: dict[str, pd.DataFrame] = {}
+    for c in claims:
+        evidence, sw = EVALUATORS[c](frames)
+        subs = [build_row(spec, evidence[spec.id]) for spec in rows_of(c)]
+        n_runs = int(sum(len(df) for k, df in frames.items() if _CLAIM_RUNS[c](k)))
+        rows.append(summary_row(c, subs, n_runs))
+        rows.extend(subs)
+        sweeps.update(sw)
+    sweeps.update(gpc_sweep(frames, claims))
+    table = pd.DataFrame(rows, columns=COLUMNS)
+    return ClaimsOutput(table=table, sweeps=sweeps, n_runs=sum(len(df) for df in frames.values()))

@@ -1,0 +1,312 @@
+"""Which runs the claims need, as typed keys, and running them over seeds.
+
+A :class:`RunKey` is one configuration: an experiment preset and the typed
+settings on top of it (``controller.lam = 0.01``, ``plant.Ts_min = 2.0`` …).
+Its command-line overrides are derived from it, never parsed back: the claim
+code reads ``key.get("plant.Ts_min")``. One task is a key and the seeds to run
+it with; the worker composes the overrides once and sets ``seed`` on the
+composed config for each seed (a test checks this equals composing
+``seed=<s>``). Every run is seeded, so the numbers do not depend on ``workers``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+import pandas as pd
+
+from experiments.build import run_config
+from experiments.claims.records import run_record
+from experiments.compose import compose_config
+from experiments.schemas import ControllerConfig, CSTRConfig
+
+Value = str | int | float | bool
+
+
+@dataclass(frozen=True)
+class RunKey:
+    """One configuration the claims run: ``experiment`` and typed ``settings`` on top.
+
+    ``group`` tells runs with the same settings apart by purpose (``"c5"``,
+    ``"c7"`` …); it is not an override. An empty ``experiment`` composes the
+    primary config with the settings alone (the C7 plants).
+    """
+
+    experiment: str
+    settings: tuple[tuple[str, Value], ...] = ()
+    group: str = ""
+
+    def overrides(self) -> tuple[str, ...]:
+        """The command-line overrides that compose this configuration."""
+        head = (f"experiment={self.experiment}",) if self.experiment else ()
+        return (*head, *(f"{k}={_text(v)}" for k, v in self.settings))
+
+    def get(self, name: str, default: Value | None = None) -> Value | None:
+        """The value of setting ``name`` (``default`` if the key does not set it)."""
+        return next((v for k, v in self.settings if k == name), default)
+
+    def with_(self, *settings: tuple[str, Value]) -> RunKey:
+        """This key with more settings."""
+        return RunKey(self.experiment, (*self.settings, *settings), self.group)
+
+    def __str__(self) -> str:
+        parts = [self.group] if self.group else []
+        parts += [self.experiment] if self.experiment else []
+        parts += [f"{k}={_text(v)}" for k, v in self.settings]
+        return "/".join(parts)
+
+
+def _text(v: Value) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v)
+    return str(v)
+
+
+@dataclass(frozen=True)
+class Task:
+    """One key and the seeds it runs with."""
+
+    key: RunKey
+    seeds: tuple[int, ...]
+
+
+# --- The runs ----------------------------------------------------------------------------------
+# GPC's λ weights Δu²; model 2's static gain dy/du is ≈ 0.7 at y = 1 (u ≈ 2.1), so λ = 100
+# weighs a unit input move like an output error of ~7 units: the grid runs from Table 1's
+# loose tuning to very heavy penalisation, in decades.
+GPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0, 100.0)
+# "After much tuning": at the best λ also the lowest forgetting factor of A9 and the other
+# choice of GPC's model orders (A15), alone and together.
+OTHER_ORDERS = "plant" if ControllerConfig.orders == "selected" else "selected"
+GPC_VARIANTS: dict[str, tuple[tuple[str, Value], ...]] = {
+    "forgetting=0.98": (("estimator.forgetting", 0.98),),
+    f"orders={OTHER_ORDERS}": (("controller.orders", OTHER_ORDERS),),
+    f"forgetting=0.98,orders={OTHER_ORDERS}": (
+        ("estimator.forgetting", 0.98),
+        ("controller.orders", OTHER_ORDERS),
+    ),
+}
+NLGPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0)  # C5λ, NLGPC's weight on x itself (eq. 33)
+CSTR_TS = (0.25, 0.5, 1.0, 2.0, 4.0)  # A11 sweep, min ("0.25–4 min")
+CSTR_DEAD_ZONES = (0.0, 1e-3, 1e-2)  # A8 sweep: off, the default, ten times the default
+# CSTR with measurement noise (A18 switch): σ = 0.1 K, 1 % of the 10 K step, a thermocouple's
+# typical resolution; its 10-sample mean has a standard error of 0.03 K, far below 0.5 K.
+CSTR_NOISE_STD = 0.1
+
+# claim → (plant, NLGPC experiment, GPC experiment)
+HAMMERSTEIN_PAIRS = {"C2": ("model2", "fig3", "fig4"), "C3": ("model3", "fig5", "fig6")}
+
+# C5: NLGPC with deliberately wrong model structures (adaptive, the paper's noise).
+MISMATCH_CASES: dict[str, tuple[str, RunKey]] = {
+    "model3_with_model2_structure": (
+        "model 3 plant, nB = [1, 1] (model 2's structure: B_j one degree short)",
+        RunKey("fig5", (("controller.model.nB", "[1,1]"),), "c5"),
+    ),
+    "model2_linear_controller": (
+        "model 2 plant, linear controller nB = [1] (no u² term)",
+        RunKey("fig3", (("controller.model.nB", "[1]"),), "c5"),
+    ),
+    "model4_no_bilinear": (
+        "model 4 plant, controller without the bilinear term",
+        RunKey("fig7", (("controller.model.bilinear", False),), "c5"),
+    ),
+    "model2_first_order_A": (
+        "model 2 plant, nA = 1 (A one order short)",
+        RunKey("fig3", (("controller.model.nA", 1),), "c5"),
+    ),
+    "model4_linear_controller": (
+        "model 4 plant, linear controller nB = [1], no bilinear term",
+        RunKey(
+            "fig7", (("controller.model.nB", "[1]"), ("controller.model.bilinear", False)), "c5"
+        ),
+    ),
+}
+
+# C7: plants that are not in the paper. With dead time d the horizons of Table 1 are shifted
+# by d (N1 = d + 2, N2 = d + 3), so the cost looks at the same part of the response as
+# Table 1 does for d = 0 (the text's rule N1 = d + 1, A16, shifted like Table 1's N1 = 2).
+# Setpoints stay 0 ↔ 1: each plant reaches y = 1 at a moderate input (|u| < 2), well inside
+# the bounds ±100; every static input map is monotone increasing on u >= -1.
+_CUSTOM = (("plant", "custom"),)
+NEW_PLANTS: dict[str, tuple[str, tuple[tuple[str, Value], ...]]] = {
+    "third_order_A": (
+        "third-order A (roots 0.9, 0.5, -0.3), quadratic input",
+        (
+            *_CUSTOM,
+            ("plant.A", "[1.0,-1.1,0.03,0.135]"),
+            ("plant.B", "[[0.02,0.01],[0.01,0.005]]"),
+        ),
+    ),
+    "cubic_input": (
+        "cubic input nonlinearity (n = 3, monotone: b02² < 3 b01 b03)",
+        (
+            *_CUSTOM,
+            ("plant.A", "[1.0,-1.2,0.35]"),
+            ("plant.B", "[[0.05,0.02],[0.02,0.01],[0.01,0.004]]"),
+        ),
+    ),
+    "model2_d1": (
+        "model 2 with dead time d = 1 (N1 = 3, N2 = 4)",
+        (("plant", "model2"), ("plant.d", 1), ("controller.N1", 3), ("controller.N2", 4)),
+    ),
+    "model3_d2": (
+        "model 3 with dead time d = 2 (N1 = 4, N2 = 5)",
+        (("plant", "model3"), ("plant.d", 2), ("controller.N1", 4), ("controller.N2", 5)),
+    ),
+    "high_nB": (
+        "nB = 3 on both input powers",
+        (
+            *_CUSTOM,
+            ("plant.A", "[1.0,-1.2,0.35]"),
+            ("plant.B", "[[0.03,0.02,0.01,0.005],[0.01,0.005,0.003,0.002]]"),
+        ),
+    ),
+}
+
+NOISE_FREE: tuple[str, Value] = ("plant.noise_var", 0)
+
+
+def gpc_key(exp: str, lam: float, variant: str = "") -> RunKey:
+    """GPC experiment ``exp`` at weight ``lam``, optionally with a :data:`GPC_VARIANTS` entry."""
+    extra = GPC_VARIANTS[variant] if variant else ()
+    return RunKey(exp, (("controller.lam", float(lam)), *extra))
+
+
+def mismatch_key(case: str, noise_free: bool = False) -> RunKey:
+    """C5 case ``case`` (of :data:`MISMATCH_CASES`), with the paper's noise or without."""
+    key = MISMATCH_CASES[case][1]
+    return (
+        RunKey(key.experiment, (*key.settings, NOISE_FREE), "c5_noise_free") if noise_free else key
+    )
+
+
+def lambda_key(lam: float) -> RunKey:
+    """C5λ: NLGPC with the true model (fixed estimator), noise-free, model 1, weight ``lam``."""
+    return RunKey(
+        "fig1",
+        (("estimator", "fixed"), NOISE_FREE, ("controller.lam", float(lam))),
+        "c5_lambda",
+    )
+
+
+def cstr_noise_key(dead_zone: float | None = None) -> RunKey:
+    """C6b/C6c: the CSTR with measurement noise, with the default dead zone or ``dead_zone``."""
+    key = RunKey("fig8", (("plant.noise_std", CSTR_NOISE_STD),))
+    return key if dead_zone is None else key.with_(("estimator.dead_zone", float(dead_zone)))
+
+
+def cstr_sweep_key(ts: float, dead_zone: float) -> RunKey:
+    """C6d/C6e: the noise-free CSTR at sampling interval ``ts`` and dead zone ``dead_zone``.
+
+    The RK4 sub-step stays at the default's (or finer): ``n_sub`` grows with ``ts``.
+    """
+    h = CSTRConfig.Ts_min / CSTRConfig.n_sub
+    n_sub = max(CSTRConfig.n_sub, math.ceil(ts / h - 1e-9))
+    return RunKey(
+        "fig8",
+        (
+            ("plant.Ts_min", float(ts)),
+            ("plant.n_sub", n_sub),
+            ("estimator.dead_zone", float(dead_zone)),
+        ),
+    )
+
+
+def new_plant_key(case: str) -> RunKey:
+    """C7 case ``case`` (of :data:`NEW_PLANTS`)."""
+    return RunKey("", (*NEW_PLANTS[case][1], ("name", f"c7_{case}")), "c7")
+
+
+def plan_stage1(claims: Sequence[str], seeds: Sequence[int]) -> list[Task]:
+    """Every run the claims need before the best GPC λ is known."""
+    tasks: dict[RunKey, Task] = {}
+    first = tuple(seeds[:1])
+
+    def add(key: RunKey, run_seeds: Sequence[int] = seeds) -> None:
+        tasks.setdefault(key, Task(key, tuple(int(s) for s in run_seeds)))
+
+    if "C1" in claims:
+        add(RunKey("fig1"))
+        add(RunKey("fig2"))
+        add(RunKey("fig1", (NOISE_FREE,)), first)
+        add(RunKey("fig2", (NOISE_FREE,)), first)
+    for c in ("C2", "C3"):
+        if c in claims:
+            _, nl, gp = HAMMERSTEIN_PAIRS[c]
+            add(RunKey(nl))
+            for lam in GPC_LAMBDAS:
+                add(gpc_key(gp, lam))
+    if "C4" in claims:
+        add(RunKey("fig7"))
+        add(RunKey("model4_gpc"))
+    if "C5" in claims:
+        for case in MISMATCH_CASES:
+            add(mismatch_key(case))
+            add(mismatch_key(case, noise_free=True), first)
+        for lam in NLGPC_LAMBDAS:
+            add(lambda_key(lam), first)
+    if "C6" in claims:
+        add(RunKey("fig8"), first)  # noise-free (A18): every seed is the same
+        add(cstr_noise_key())
+        add(cstr_noise_key(dead_zone=0.0))
+        for ts in CSTR_TS:
+            for dz in CSTR_DEAD_ZONES:
+                add(cstr_sweep_key(ts, dz), first)
+    if "C7" in claims:
+        for case in NEW_PLANTS:
+            add(new_plant_key(case))
+    return list(tasks.values())
+
+
+def plan_stage2(
+    claims: Sequence[str], seeds: Sequence[int], best_lam: dict[str, float]
+) -> list[Task]:
+    """The "much tuning" GPC variants at each claim's best λ (``best_lam[claim]``)."""
+    tasks = []
+    for c in ("C2", "C3"):
+        if c in claims:
+            gp = HAMMERSTEIN_PAIRS[c][2]
+            for variant in GPC_VARIANTS:
+                key = gpc_key(gp, best_lam[c], variant)
+                tasks.append(Task(key, tuple(int(s) for s in seeds)))
+    return tasks
+
+
+def run_task(task: Task) -> list[dict[str, Any]]:
+    """Worker: compose the key's overrides once, run it for each seed (in order)."""
+    overrides = list(task.key.overrides())
+    cfg = compose_config(overrides)
+    out = []
+    for s in task.seeds:
+        cfg.seed = int(s)  # run_config never mutates cfg; a copy per seed would cost ~20 ms
+        result, row = run_config(cfg)
+        rec: dict[str, Any] = {"key": str(task.key), "overrides": " ".join(overrides)}
+        rec.update(run_record(cfg, result, row))
+        out.append(rec)
+    return out
+
+
+def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
+    """Run every task; the records of each key in seed order, whatever ``workers`` is."""
+    if workers < 1:
+        raise ValueError(f"workers: must be >= 1, got {workers}")
+    if not tasks:
+        return {}
+    # Longest tasks (most seeds) first, so that the workers finish together; the records
+    # go back to the tasks' own order, so nothing downstream sees the schedule.
+    order = sorted(range(len(tasks)), key=lambda i: -len(tasks[i].seeds))
+    if workers == 1:
+        done = [run_task(tasks[i]) for i in order]
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            done = list(pool.map(run_task, [tasks[i] for i in order]))
+    results: list[list[dict[str, Any]]] = [[] for _ in tasks]
+    for i, recs in zip(order, done, strict=True):
+        results[i] = recs
+    return {t.key: pd.DataFrame(recs) for t, recs in zip(tasks, results, strict=True)}

@@ -1,0 +1,98 @@
+"""The thresholds that come from theory: the noise a steady-state offset must beat,
+and the steady-state error NLGPC's weight on x predicts (method §11, §13).
+
+The closed forms themselves live in the library (they are facts about the plant,
+not about the claims); this module holds the constants of the claims' thresholds
+and computes, for one composed config, the thresholds that belong to its plant.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from omegaconf import DictConfig
+from scipy.signal import lfilter
+
+from experiments.build import setpoint_levels
+from experiments.schemas import HammersteinConfig
+from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND
+
+# --- Thresholds, each with its reason ----------------------------------------------------
+# "Similar" performance: a ratio within a factor 1.25 either way (symmetric on a log scale),
+# i.e. a difference of less than a quarter. The same band decides "worse" (C2d, C3d): a ratio
+# above it is a difference the similarity test (C1a) would call dissimilar.
+SIMILAR_FACTOR = 1.25
+# "More active": strictly more input movement than GPC in the same windows (ratio > 1).
+MORE_ACTIVE_RATIO = 1.0
+# Offsets are "noise-limited" when below NOISE_K standard errors of a 10-sample mean of the
+# plant's open-loop output noise ξ/A (the noise a constant input would leave in the offset
+# window; integral action only lowers it at low frequency). With 3 standard errors a seed
+# without any bias exceeds it with probability ~0.3 % per segment (Gaussian).
+NOISE_K = 3.0
+# "Unacceptably large output": after the start-up the output leaves the setpoint range by
+# more than the range itself (y > 2 or y < -1 for the 0 ↔ 1 schedule, a 100 % overshoot).
+EXCURSION_RANGES = 1.0
+# CSTR: an offset within the 5 % band of the 10 K step (0.5 K, the settling band of SPEC §13),
+# and settled within half a setpoint segment (25 of the 50 samples).
+CSTR_SETTLE_FRACTION = 0.5
+
+
+def impulse_response(A: Sequence[float], n: int = 5000) -> np.ndarray:
+    """The first ``n`` coefficients g_0 = 1, g_1, … of 1/A (A monic, stable)."""
+    roots = np.roots(np.asarray(A, dtype=float))
+    if roots.size and np.max(np.abs(roots)) >= 1.0:
+        raise ValueError(f"A: must be stable (roots inside the unit circle), got {list(A)}")
+    return lfilter([1.0], np.asarray(A, dtype=float), np.r_[1.0, np.zeros(n - 1)])
+
+
+def offset_noise_threshold(A: Sequence[float], noise_var: float, k: float = NOISE_K) -> float:
+    """``k`` standard errors of a 10-sample mean of the open-loop output noise ξ/A.
+
+    ``v = ξ/A`` with ξ white of variance σ²; the mean of ``OFFSET_WINDOW``
+    consecutive samples is ``ξ`` filtered by ``h = g * box/10``, whose variance
+    is ``σ² Σ h_k²`` (g the impulse response of 1/A).
+    """
+    g = impulse_response(A)
+    h = np.convolve(g, np.ones(OFFSET_WINDOW) / OFFSET_WINDOW)
+    return float(k * math.sqrt(noise_var * float(np.sum(h**2))))
+
+
+def lambda_bias(A: Sequence[float], lam: float, N1: int, N2: int, d: int, w: float) -> float:
+    """Steady-state error w − y of NLGPC with a perfect model and weight λ on x (Nu = 1).
+
+    At a steady state (y_ss, x_ss = A(1) y_ss) with x held over the horizon
+    (A4), ŷ(t+i) − y_ss = s_i (x − x_ss) with s_i = Σ_{k<i−d} g_k the step
+    response of q^-(d+1)/A. Setting ∂J/∂x = 0 at x = x_ss in eq. 33 gives
+    ``(w − y_ss) Σ s_i = λ x_ss``, so with κ = λ A(1) / Σ s_i::
+
+        w − y_ss = w κ / (1 + κ)
+
+    zero only for λ = 0: weighting x itself (not Δx) biases the steady state.
+    """
+    g = impulse_response(A, n=N2 + 1)
+    s = sum(float(np.sum(g[: i - d])) for i in range(N1, N2 + 1))
+    kappa = lam * float(np.sum(A)) / s
+    return float(w * kappa / (1.0 + kappa))
+
+
+def thresholds(cfg: DictConfig) -> dict[str, float]:
+    """The offset thresholds that belong to this run's plant (and the λ-bias prediction)."""
+    pc, cc = cfg.plant, cfg.controller
+    out = {"tau_offset": math.nan, "tau_paper_noise": math.nan, "lambda_bias_pred": math.nan}
+    out["b1_zero"] = math.nan
+    if pc.kind == "cstr":
+        levels = sorted(setpoint_levels(cfg))
+        out["tau_offset"] = SETTLE_BAND * (levels[-1] - levels[0])
+        return out
+    A = [float(a) for a in pc.A]
+    zeros = np.roots(np.asarray(pc.B[0], dtype=float))  # zeros of B1 (largest modulus kept)
+    if zeros.size:
+        out["b1_zero"] = float(np.real(zeros[np.argmax(np.abs(zeros))]))
+    out["tau_offset"] = offset_noise_threshold(A, float(pc.noise_var))
+    out["tau_paper_noise"] = offset_noise_threshold(A, HammersteinConfig.noise_var)
+    if cc.kind == "nlgpc" and cc.Nu == 1 and pc.B_bl is None:
+        w = max(abs(v) for v in setpoint_levels(cfg))
+        out["lambda_bias_pred"] = lambda_bias(A, float(cc.lam), cc.N1, cc.N2, int(pc.d), w)
+    return out

@@ -1,0 +1,159 @@
+"""The claims table as data (experiments/claims/table.py) and the rows built from it."""
+
+from __future__ import annotations
+
+import math
+import string
+
+import numpy as np
+import pytest
+
+from experiments.claims import criteria
+from experiments.claims.evaluate import COLUMNS, Evidence, build_row, summary_row
+from experiments.claims.table import (
+    CLAIM,
+    CLAIM_IDS,
+    FINDING,
+    ROWS,
+    SENSITIVITY,
+    Row,
+    row,
+    rows_of,
+)
+from experiments.claims.verdict import (
+    ALL_RUNS,
+    FRACTION,
+    NOT_REPRODUCED,
+    PARTLY,
+    REPRODUCED,
+    RULES,
+    SIGN_TEST,
+    SUMMARY,
+    SYSTEMATIC,
+    recompute,
+)
+
+
+def test_every_row_is_complete_and_unique():
+    ids = [r.id for r in ROWS]
+    assert len(ids) == len(set(ids))
+    for r in ROWS:
+        assert r.claim in CLAIM_IDS and r.id.startswith(r.claim) and len(r.id) == len(r.claim) + 1
+        assert r.kind in (CLAIM, FINDING)
+        assert r.rule in RULES and r.rule != SUMMARY
+        assert r.criterion in criteria.CRITERIA or r.criterion in ("cstr", "")
+        assert (r.criterion == "") == (r.rule == SIGN_TEST)
+        assert r.statement and r.metric and r.threshold and r.source and r.reason and r.runs
+        assert r.source.startswith(("formula", "constant", "per seed"))
+    for c in CLAIM_IDS:
+        assert any(r.counted for r in rows_of(c)), c
+
+
+def test_findings_and_sensitivity_rows_are_not_counted():
+    for r in ROWS:
+        if r.kind == FINDING or r.statement.startswith(SENSITIVITY):
+            assert not r.counted, r.id
+        if r.kind == FINDING:
+            assert r.rule in (SIGN_TEST, ALL_RUNS) and r.quote == ""
+        else:
+            assert r.rule == FRACTION and r.quote, r.id
+
+
+def test_templates_name_only_fields():
+    """Every placeholder of a template is a plain field name (no attribute or index access)."""
+    for r in ROWS:
+        for text in (r.statement, r.metric, r.threshold, r.reason):
+            for _, name, _, _ in string.Formatter().parse(text):
+                if name is not None:
+                    assert name.isidentifier(), (r.id, name)
+
+
+def test_row_lookup():
+    assert row("C2e").claim == "C2"
+    with pytest.raises(KeyError, match="C9z"):
+        row("C9z")
+    assert [r.id for r in rows_of("C4")] == ["C4a", "C4b"]
+
+
+SPEC = Row(
+    id="X1a",
+    claim="X1",
+    kind=CLAIM,
+    statement="offset small at {where}",
+    quote="q",
+    runs="r",
+    metric="max |offset|",
+    criterion="stable and <=",
+    threshold="stable and <= {threshold_value:.3g}",
+    source="constant",
+    rule=FRACTION,
+    counted=True,
+    reason="{n_pass}/{n} pass, median {median:.3g}, {extra}",
+)
+
+
+def _ev(values, stable=None, limit=0.1):
+    stable = [True] * len(values) if stable is None else stable
+    return Evidence(values, stable, limit, limit, {"where": "w = 0", "extra": "x"})
+
+
+def test_build_row_applies_the_criterion_and_the_rule():
+    # 18 of 20 at or below the limit: reproduced; the 19th fails by being unstable.
+    values = [0.1] * 18 + [0.05, 0.2]
+    stable = [True] * 18 + [False, True]
+    out = build_row(SPEC, _ev(values, stable))
+    assert list(out) == COLUMNS
+    assert (out["n"], out["n_pass"], out["verdict"]) == (20, 18, REPRODUCED)
+    assert out["threshold"] == "stable and <= 0.1" and out["threshold_value"] == 0.1
+    assert out["statement"] == "offset small at w = 0"
+    assert out["reason"] == "18/20 pass, median 0.1, x"
+    assert out["counted"] is True and out["rule"] == FRACTION and out["kind"] == CLAIM
+    assert out["median"] == 0.1 and out["q10"] == pytest.approx(0.1) and out["q90"] == 0.1
+    # one more failure: 17/20 → partly
+    values[0] = 0.1 + 1e-12
+    assert build_row(SPEC, _ev(values, stable))["verdict"] == PARTLY
+
+
+def test_build_row_uses_precomputed_passes_and_sign_tests():
+    out = build_row(
+        SPEC,
+        Evidence(
+            [1.0, 2.0], [True, True], 0.1, 0.1, {"where": "", "extra": ""}, passed=[True, True]
+        ),
+    )
+    assert (out["n_pass"], out["verdict"]) == (2, REPRODUCED)
+    sign = Row(
+        **{
+            **SPEC.__dict__,
+            "rule": SIGN_TEST,
+            "criterion": "",
+            "kind": FINDING,
+            "reason": "{n_negative} of {n}, p = {p:.2g}",
+        }
+    )
+    out = build_row(sign, Evidence([-0.1] * 19 + [0.1], [True] * 20, facts={"where": ""}))
+    assert (out["n"], out["n_pass"], out["verdict"]) == (20, 19, SYSTEMATIC)
+    assert out["threshold_value"] == 0.05 and out["reason"] == "19 of 20, p = 4e-05"
+
+
+def test_summary_row_combines_counted_rows_only_and_recomputes():
+    subs = [
+        build_row(SPEC, _ev([0.0] * 10)),
+        build_row(Row(**{**SPEC.__dict__, "id": "X1b", "counted": False}), _ev([1.0] * 10)),
+    ]
+    for s in subs:
+        s["claim"] = s["claim"].replace("X1", "C1")
+    top = summary_row("C1", subs, 20)
+    assert top["verdict"] == REPRODUCED and top["n"] == 20 and top["n_pass"] == 1
+    assert top["rule"] == SUMMARY and top["kind"] == "summary" and top["counted"] is False
+    assert top["threshold"] == "all of C1a reproduced" and math.isnan(top["threshold_value"])
+    assert subs[1]["verdict"] == NOT_REPRODUCED
+    assert recompute([top, *subs]) == [top["verdict"]] + [s["verdict"] for s in subs]
+    subs[1]["counted"] = True
+    assert summary_row("C1", subs, 20)["verdict"] == PARTLY
+
+
+def test_evidence_arrays_are_not_modified():
+    values = np.array([0.0, 1.0])
+    build_row(SPEC, _ev(values))
+    assert values.tolist() == [0.0, 1.0]

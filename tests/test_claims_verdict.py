@@ -1,0 +1,154 @@
+"""The verdict rule (experiments/claims/verdict.py): cut-offs, summaries, findings, recompute."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from experiments.claims import verdict as v
+
+
+@pytest.mark.parametrize(
+    ("n_pass", "n", "expected"),
+    [
+        (20, 20, v.REPRODUCED),
+        (18, 20, v.REPRODUCED),  # 0.9: the boundary belongs to "reproduced"
+        (17, 20, v.PARTLY),
+        (10, 20, v.PARTLY),
+        (3, 20, v.PARTLY),
+        (2, 20, v.NOT_REPRODUCED),  # 0.1: the boundary belongs to "not reproduced"
+        (0, 20, v.NOT_REPRODUCED),
+        (0, 0, v.NOT_REPRODUCED),  # no run to judge
+        (1, 1, v.REPRODUCED),
+        (0, 1, v.NOT_REPRODUCED),
+        (9, 10, v.REPRODUCED),
+        (1, 10, v.NOT_REPRODUCED),
+        (89, 100, v.PARTLY),
+        (11, 100, v.PARTLY),
+    ],
+)
+def test_fraction_rule_cut_offs(n_pass, n, expected):
+    assert v.fraction_verdict(n_pass, n) == expected
+
+
+@pytest.mark.parametrize(("n_pass", "n"), [(-1, 5), (6, 5), (1, 0)])
+def test_fraction_rule_rejects_impossible_counts(n_pass, n):
+    with pytest.raises(ValueError, match="n_pass"):
+        v.fraction_verdict(n_pass, n)
+    assert v.fraction_verdict(5, 5) == v.REPRODUCED and v.fraction_verdict(0, 5) == v.NOT_REPRODUCED
+
+
+def test_combine_all_none_or_some():
+    R, P, N = v.REPRODUCED, v.PARTLY, v.NOT_REPRODUCED
+    assert v.combine([R, R]) == R
+    assert v.combine([R]) == R
+    assert v.combine([N, N]) == N
+    assert v.combine([R, N]) == P
+    assert v.combine([P, P]) == P
+    assert v.combine([N, P]) == P
+    assert v.combine([R, P]) == P
+    assert v.combine([]) == N
+    assert v.combine(iter([R, R])) == R  # any iterable, read once
+
+
+def test_sign_test_p_values():
+    # 20 of 20 one-signed: p = 2 / 2^20; 10 of 20: p = 1; n = 0: undefined.
+    assert v.sign_test_p(20, 20) == pytest.approx(2.0 / 2**20)
+    assert v.sign_test_p(0, 20) == pytest.approx(2.0 / 2**20)
+    assert v.sign_test_p(10, 20) == pytest.approx(1.0)
+    assert math.isnan(v.sign_test_p(0, 0))
+    # 15 of 20: p = 0.0414 (< 0.05), 14 of 20: p = 0.115 (>= 0.05)
+    assert v.sign_test_p(15, 20) == pytest.approx(0.04138946533203125)
+    assert v.sign_test_p(14, 20) == pytest.approx(0.11531829833984375)
+
+
+def test_sign_verdict_on_both_sides_of_the_level():
+    assert v.sign_verdict(15, 20) == v.SYSTEMATIC
+    assert v.sign_verdict(5, 20) == v.SYSTEMATIC
+    assert v.sign_verdict(14, 20) == v.NOT_SYSTEMATIC
+    assert v.sign_verdict(6, 20) == v.NOT_SYSTEMATIC
+    assert v.sign_verdict(0, 0) == v.NOT_SYSTEMATIC
+    # the level is the argument: p = 0.0414 is systematic at 0.05, not at 0.0414 (strict)
+    assert v.sign_verdict(15, 20, 0.04138946533203125) == v.NOT_SYSTEMATIC
+    assert v.sign_verdict(15, 20, 0.0414) == v.SYSTEMATIC
+    assert v.sign_verdict(14, 20, 0.2) == v.SYSTEMATIC
+    assert v.SIGN_TEST_P == 0.05
+
+
+def test_all_runs_rule():
+    assert v.all_runs_verdict(5, 5) == v.HOLDS
+    assert v.all_runs_verdict(4, 5) == v.DOES_NOT_HOLD
+    assert v.all_runs_verdict(0, 5) == v.DOES_NOT_HOLD
+    assert v.all_runs_verdict(0, 0) == v.DOES_NOT_HOLD
+    assert v.all_runs_verdict(1, 1) == v.HOLDS
+
+
+def test_row_verdict_dispatches_on_the_rule():
+    assert v.row_verdict(v.FRACTION, 18, 20) == v.REPRODUCED
+    assert v.row_verdict(v.FRACTION, 17, 20) == v.PARTLY
+    assert v.row_verdict(v.SIGN_TEST, 15, 20, 0.05) == v.SYSTEMATIC
+    assert v.row_verdict(v.SIGN_TEST, 15, 20, 0.01) == v.NOT_SYSTEMATIC
+    assert v.row_verdict(v.ALL_RUNS, 4, 4) == v.HOLDS
+    assert v.row_verdict(v.ALL_RUNS, 3, 4) == v.DOES_NOT_HOLD
+    with pytest.raises(ValueError, match="rule"):
+        v.row_verdict(v.SUMMARY, 1, 1)
+    with pytest.raises(ValueError, match="rule"):
+        v.row_verdict("majority", 1, 1)
+
+
+def _row(claim, rule, n_pass, n, verdict, counted=True, threshold_value=math.nan):
+    return {
+        "claim": claim,
+        "rule": rule,
+        "n_pass": n_pass,
+        "n": n,
+        "verdict": verdict,
+        "counted": counted,
+        "threshold_value": threshold_value,
+    }
+
+
+def test_recompute_a_table_with_every_rule():
+    rows = [
+        _row("C9", v.SUMMARY, 1, 60, "?", counted=False),
+        _row("C9a", v.FRACTION, 18, 20, v.REPRODUCED),
+        _row("C9b", v.FRACTION, 2, 20, v.NOT_REPRODUCED, counted="False"),
+        _row("C9c", v.SIGN_TEST, 20, 20, v.SYSTEMATIC, counted=False, threshold_value=0.05),
+        _row("C9d", v.ALL_RUNS, 5, 5, v.HOLDS, counted="false"),
+        _row("C8", v.SUMMARY, 0, 20, "?", counted=False),
+        _row("C8a", v.FRACTION, 17, 20, v.PARTLY, counted="True"),
+        _row("C8b", v.FRACTION, 18, 20, v.REPRODUCED, counted=1),
+        _row("C88", v.FRACTION, 0, 20, v.NOT_REPRODUCED),  # not a sub-claim of C8: 2 longer
+    ]
+    got = v.recompute(rows)
+    # C9: only C9a counted (C9b's "False" read as false) → reproduced; C8: partly
+    assert got == [
+        v.REPRODUCED,
+        v.REPRODUCED,
+        v.NOT_REPRODUCED,
+        v.SYSTEMATIC,
+        v.HOLDS,
+        v.PARTLY,
+        v.PARTLY,
+        v.REPRODUCED,
+        v.NOT_REPRODUCED,
+    ]
+    rows[2]["counted"] = "true"  # C9b now counted: reproduced + not reproduced → partly
+    assert v.recompute(rows)[0] == v.PARTLY
+    rows[2]["counted"] = "yes"
+    assert v.recompute(rows)[0] == v.PARTLY
+    rows[2]["counted"] = "1"
+    assert v.recompute(rows)[0] == v.PARTLY
+    rows[2]["counted"] = " TRUE "
+    assert v.recompute(rows)[0] == v.PARTLY
+    rows[2]["counted"] = "0"
+    assert v.recompute(rows)[0] == v.REPRODUCED
+
+
+def test_recompute_summary_without_counted_rows():
+    rows = [
+        _row("C1", v.SUMMARY, 0, 1, "?", counted=False),
+        _row("C1a", v.FRACTION, 1, 1, v.REPRODUCED, counted=False),
+    ]
+    assert v.recompute(rows) == [v.NOT_REPRODUCED, v.REPRODUCED]
