@@ -12,10 +12,10 @@ from experiments.build import run_config
 from experiments.claims import CLAIMS, COLUMNS, GPC_LAMBDAS, VERDICTS, evaluate_claims, quantile
 from experiments.claims.plan import RunKey, Task, run_task
 from experiments.claims.records import window_metrics
-from experiments.claims.thresholds import NOISE_K, lambda_bias, offset_noise_threshold
 from experiments.claims.verdict import FINDINGS
 from experiments.compose import compose_config
 from nlgpc.loop import Result
+from nlgpc.noise import NOISE_K, lambda_bias, offset_noise_threshold
 
 
 def test_quantile_keeps_inf_and_matches_numpy_on_finite_data():

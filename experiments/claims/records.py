@@ -19,7 +19,7 @@ from omegaconf import DictConfig
 
 from experiments.claims.thresholds import thresholds
 from nlgpc.loop import Result
-from nlgpc.metrics import at_bound, offset_lead, segment_offsets, segments
+from nlgpc.metrics import OffsetWindow, at_bound, segment_offsets, segments
 
 
 def window_metrics(cfg: DictConfig, result: Result) -> dict[str, float]:
@@ -31,12 +31,12 @@ def window_metrics(cfg: DictConfig, result: Result) -> dict[str, float]:
     e = result.w - y
     d = result.d
     N2 = result.horizon[1]
-    lead = offset_lead(N2, d, result.preview)
+    window = OffsetWindow.of(result)
     levels = np.asarray(sorted(set(w_sched.tolist())), dtype=float)
     span = float(levels[-1] - levels[0]) if levels.size > 1 else 1.0
     out: dict[str, float] = {"t_post": float(t_post)}
 
-    offsets = [o for _, o in segment_offsets(e, result.w, result.samples, lead, first=t_post)]
+    offsets = [o for _, o in segment_offsets(e, result.w, result.samples, window, first=t_post)]
     if result.unstable or not offsets:
         out.update(iae_post=math.inf, offset_post=math.inf, excursion_post=math.inf)
         out["mean_offset_post"] = math.nan

@@ -30,10 +30,10 @@ from experiments.claims.thresholds import (
     CSTR_SETTLE_FRACTION,
     EXCURSION_RANGES,
     MORE_ACTIVE_RATIO,
-    NOISE_K,
     SIMILAR_FACTOR,
 )
 from experiments.claims.verdict import ALL_RUNS, FRACTION, SIGN_TEST, SIGN_TEST_P
+from nlgpc.noise import NOISE_K
 
 SENSITIVITY = "Sensitivity:"
 CLAIM, FINDING, SUMMARY_KIND = "claim", "finding", "summary"

@@ -9,15 +9,14 @@ and computes, for one composed config, the thresholds that belong to its plant.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numpy as np
 from omegaconf import DictConfig
-from scipy.signal import lfilter
 
 from experiments.build import setpoint_levels
 from experiments.schemas import HammersteinConfig
-from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND
+from nlgpc.metrics import SETTLE_BAND
+from nlgpc.noise import lambda_bias, offset_noise_threshold
 
 # --- Thresholds, each with its reason ----------------------------------------------------
 # "Similar" performance: a ratio within a factor 1.25 either way (symmetric on a log scale),
@@ -29,52 +28,14 @@ MORE_ACTIVE_RATIO = 1.0
 # Offsets are "noise-limited" when below NOISE_K standard errors of a 10-sample mean of the
 # plant's open-loop output noise ξ/A (the noise a constant input would leave in the offset
 # window; integral action only lowers it at low frequency). With 3 standard errors a seed
-# without any bias exceeds it with probability ~0.3 % per segment (Gaussian).
-NOISE_K = 3.0
+# without any bias exceeds it with probability ~0.3 % per segment (Gaussian). NOISE_K and the
+# closed forms live in nlgpc.noise, which the run status shares.
 # "Unacceptably large output": after the start-up the output leaves the setpoint range by
 # more than the range itself (y > 2 or y < -1 for the 0 ↔ 1 schedule, a 100 % overshoot).
 EXCURSION_RANGES = 1.0
 # CSTR: an offset within the 5 % band of the 10 K step (0.5 K, the settling band of SPEC §13),
 # and settled within half a setpoint segment (25 of the 50 samples).
 CSTR_SETTLE_FRACTION = 0.5
-
-
-def impulse_response(A: Sequence[float], n: int = 5000) -> np.ndarray:
-    """The first ``n`` coefficients g_0 = 1, g_1, … of 1/A (A monic, stable)."""
-    roots = np.roots(np.asarray(A, dtype=float))
-    if roots.size and np.max(np.abs(roots)) >= 1.0:
-        raise ValueError(f"A: must be stable (roots inside the unit circle), got {list(A)}")
-    return lfilter([1.0], np.asarray(A, dtype=float), np.r_[1.0, np.zeros(n - 1)])
-
-
-def offset_noise_threshold(A: Sequence[float], noise_var: float, k: float = NOISE_K) -> float:
-    """``k`` standard errors of a 10-sample mean of the open-loop output noise ξ/A.
-
-    ``v = ξ/A`` with ξ white of variance σ²; the mean of ``OFFSET_WINDOW``
-    consecutive samples is ``ξ`` filtered by ``h = g * box/10``, whose variance
-    is ``σ² Σ h_k²`` (g the impulse response of 1/A).
-    """
-    g = impulse_response(A)
-    h = np.convolve(g, np.ones(OFFSET_WINDOW) / OFFSET_WINDOW)
-    return float(k * math.sqrt(noise_var * float(np.sum(h**2))))
-
-
-def lambda_bias(A: Sequence[float], lam: float, N1: int, N2: int, d: int, w: float) -> float:
-    """Steady-state error w − y of NLGPC with a perfect model and weight λ on x (Nu = 1).
-
-    At a steady state (y_ss, x_ss = A(1) y_ss) with x held over the horizon
-    (A4), ŷ(t+i) − y_ss = s_i (x − x_ss) with s_i = Σ_{k<i−d} g_k the step
-    response of q^-(d+1)/A. Setting ∂J/∂x = 0 at x = x_ss in eq. 33 gives
-    ``(w − y_ss) Σ s_i = λ x_ss``, so with κ = λ A(1) / Σ s_i::
-
-        w − y_ss = w κ / (1 + κ)
-
-    zero only for λ = 0: weighting x itself (not Δx) biases the steady state.
-    """
-    g = impulse_response(A, n=N2 + 1)
-    s = sum(float(np.sum(g[: i - d])) for i in range(N1, N2 + 1))
-    kappa = lam * float(np.sum(A)) / s
-    return float(w * kappa / (1.0 + kappa))
 
 
 def thresholds(cfg: DictConfig) -> dict[str, float]:
