@@ -11,10 +11,10 @@ import pytest
 from experiments.build import run_config
 from experiments.claims import CLAIMS, COLUMNS, GPC_LAMBDAS, VERDICTS, evaluate_claims, quantile
 from experiments.claims.plan import RunKey, Task, run_task
-from experiments.claims.records import window_metrics
 from experiments.claims.verdict import FINDINGS
 from experiments.compose import compose_config
 from nlgpc.loop import Result
+from nlgpc.metrics import window_metrics
 from nlgpc.noise import NOISE_K, lambda_bias, offset_noise_threshold
 
 
@@ -56,7 +56,7 @@ def test_lambda_bias_matches_a_fixed_model_run():
         ["experiment=fig1", "estimator=fixed", "plant.noise_var=0", f"controller.lam={lam}"]
     )
     result, _ = run_config(cfg)
-    got = window_metrics(cfg, result)["offset_post"]
+    got = window_metrics(result)["offset_post"]
     want = lambda_bias(list(cfg.plant.A), lam, cfg.controller.N1, cfg.controller.N2, 0, 1.0)
     assert want > 0.05  # large enough that the check means something
     assert got == pytest.approx(want, rel=1e-3)
@@ -92,7 +92,7 @@ def test_window_metrics_on_a_known_trajectory():
     y[10] = 5.0  # a start-up spike: outside the post-start-up window
     u = np.zeros(n)
     u[120] = 1.0  # one input move, far from any setpoint change
-    m = window_metrics(cfg, _synthetic(cfg, y, u))
+    m = window_metrics(_synthetic(cfg, y, u))
     assert m["t_post"] == 50
     assert m["offset_post"] == pytest.approx(0.1)
     assert m["mean_offset_post"] == pytest.approx(0.1)
@@ -110,7 +110,7 @@ def test_window_metrics_count_activity_around_changes():
     w = np.where((np.arange(n) // 50) % 2 == 0, 1.0, 0.0)
     u = np.zeros(n)
     u[99] = 2.0  # moves inside [100 − N2, 100 + N2)
-    m = window_metrics(cfg, _synthetic(cfg, w.copy(), u))
+    m = window_metrics(_synthetic(cfg, w.copy(), u))
     assert m["act_change"] > 0.0
     assert m["act_between"] == 0.0
     assert m["offset_post"] == 0.0
