@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
 .DEFAULT_GOAL := help
-.PHONY: help venv figures results report test regression lint format bench clean
+.PHONY: help venv figures results report test regression lint format bench clean mutation
 
 help: ## list the targets
 	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-11s %s\n", $$1, $$2}'
@@ -43,6 +43,13 @@ lint: $(STAMP) ## ruff check and format check
 format: $(STAMP) ## ruff format and autofix
 	$(PY) -m ruff format .
 	$(PY) -m ruff check --fix .
+
+mutation: $(STAMP) ## mutation score of the claims' decision modules (mutmut, ~1 min; not in test)
+	rm -rf mutants
+	$(PY) -m mutmut run >/dev/null 2>&1 || true
+	$(PY) -m mutmut export-cicd-stats >/dev/null
+	$(PY) -m mutmut results
+	$(PY) -c 'import json, sys; s = json.load(open("mutants/mutmut-cicd-stats.json")); k, t = s["killed"], s["total"]; print(f"mutation score: {k}/{t} killed = {100 * k / t:.1f} % (needs >= 90 %)"); sys.exit(k < 0.9 * t)'
 
 bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
 	$(PY) -m experiments.bench

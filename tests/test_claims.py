@@ -9,25 +9,13 @@ import pandas as pd
 import pytest
 
 from experiments.build import run_config
-from experiments.claims import CLAIMS, COLUMNS, GPC_LAMBDAS, VERDICTS, evaluate_claims, quantile
+from experiments.claims import CLAIMS, COLUMNS, GPC_LAMBDAS, VERDICTS, evaluate_claims
 from experiments.claims.plan import RunKey, Task, run_task
 from experiments.claims.verdict import FINDINGS
 from experiments.compose import compose_config
 from nlgpc.loop import Result
 from nlgpc.metrics import window_metrics
 from nlgpc.noise import NOISE_K, lambda_bias, offset_noise_threshold
-
-
-def test_quantile_keeps_inf_and_matches_numpy_on_finite_data():
-    rng = np.random.default_rng(0)
-    x = rng.normal(size=21)
-    for q in (0.1, 0.5, 0.9):
-        assert quantile(x, q) == pytest.approx(np.quantile(x, q))
-    assert quantile([1.0, 2.0, math.inf], 0.5) == 2.0
-    assert quantile([1.0, math.inf], 0.5) == math.inf  # numpy would give nan
-    assert quantile([math.inf] * 3, 0.1) == math.inf
-    assert math.isnan(quantile([], 0.5))
-
 
 # --- closed forms behind the thresholds --------------------------------------------------------
 

@@ -102,3 +102,54 @@ def test_cstr_failures_name_what_each_failing_run_misses():
         "c: Fi outside its bounds, offset 0.6 K, settling 30",
     ]
     assert c.cstr_failures([], [], [], [], 0.5, [], 25.0) == []
+
+
+def test_stability_given_as_numbers_and_missing_values():
+    """0/1 stability flags (as read from a CSV) act as bools; a missing value never passes."""
+    v = [0.1, 0.1, None]
+    s01 = [1, 0, 1]
+    assert c.stable_at_most(v, s01, T).tolist() == [True, False, False]
+    assert c.unstable_or_above(v, s01, T).tolist() == [False, True, False]
+    assert c.stable_above([0.9, 0.9, None], s01, T).tolist() == [True, False, False]
+    assert c.stable_below(v, s01, T).tolist() == [True, False, False]
+    assert c.at_most(v, s01, T).tolist() == [True, True, False]
+    assert c.above([0.9, 0.1, None], s01, T).tolist() == [True, False, False]
+    assert c.within_factor([1.0, None], [1, 0], 1.25).tolist() == [True, False]
+    assert c.within_factor([1.0], [1], 2).tolist() == [True]  # an int factor
+
+
+def test_cstr_criterion_reads_csv_columns():
+    """in_bounds comes as 1.0/0.0 floats and unstable flags as 0/1 from the records."""
+    got = c.cstr_ok(
+        stable=[1, 1, 0, 1],
+        in_bounds=[1.0, 0.0, 1.0, 1.0],
+        offset=[0.1, 0.1, 0.1, None],
+        tau=[0.5, 0.5, 0.5, 0.5],
+        settling=[3, 3, 3, 3],
+        settle_max=25.0,
+    )
+    assert got.tolist() == [True, False, False, False]
+    assert c.cstr_ok([1], [1.0], [0.1], [None], [3], 25.0).tolist() == [False]
+    assert c.cstr_ok([1], [1.0], [0.1], [0.5], [None], 25.0).tolist() == [False]
+
+
+def test_cstr_failures_at_the_limits_and_from_csv_columns():
+    out = c.cstr_failures(
+        ["a", "b", "c"],
+        stable=[0, 1, 1],
+        in_bounds=[1.0, 0.0, 1.0],
+        offset=[0.5, 0.5, None],  # exactly at tau: not an offset failure
+        tau=[0.5, 0.5, 0.5],
+        settling=[25.0, 25.0, None],  # exactly at the limit: not a settling failure
+        settle_max=25.0,
+    )
+    assert out == ["a: runaway", "b: Fi outside its bounds", "c: offset nan K, settling nan"]
+
+
+def test_cstr_stability_as_floats():
+    """Stability read from a CSV column with NaN elsewhere comes as 1.0/0.0 floats."""
+    got = c.cstr_ok([1.0, 0.0], [True, True], [0.1, 0.1], 0.5, [3.0, 3.0], 25.0)
+    assert got.tolist() == [True, False]
+    assert c.cstr_failures(["a", "b"], [1.0, 0.0], [1.0, 1.0], [0.1, 0.1], 0.5, [3, 3], 25.0) == [
+        "b: runaway"
+    ]

@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 
 from experiments.claims import criteria
-from experiments.claims.evaluate import COLUMNS, Evidence, build_row, summary_row
+from experiments.claims.rows import COLUMNS, Evidence, build_row, quantile, summary_row
 from experiments.claims.table import (
     CLAIM,
     CLAIM_IDS,
+    CLAIMS_TABLE,
     FINDING,
     ROWS,
     SENSITIVITY,
@@ -140,17 +141,66 @@ def test_summary_row_combines_counted_rows_only_and_recomputes():
     subs = [
         build_row(SPEC, _ev([0.0] * 10)),
         build_row(Row(**{**SPEC.__dict__, "id": "X1b", "counted": False}), _ev([1.0] * 10)),
+        build_row(Row(**{**SPEC.__dict__, "id": "X1c"}), _ev([0.0] * 10)),
     ]
     for s in subs:
-        s["claim"] = s["claim"].replace("X1", "C1")
-    top = summary_row("C1", subs, 20)
-    assert top["verdict"] == REPRODUCED and top["n"] == 20 and top["n_pass"] == 1
+        s["claim"] = s["claim"].replace("X1", "C4")
+    top = summary_row("C4", subs, 20)
+    assert list(top) == COLUMNS
+    assert top["statement"] == next(c.statement for c in CLAIMS_TABLE if c.id == "C4")
+    assert top["verdict"] == REPRODUCED and top["n"] == 20 and top["n_pass"] == 2
     assert top["rule"] == SUMMARY and top["kind"] == "summary" and top["counted"] is False
-    assert top["threshold"] == "all of C1a reproduced" and math.isnan(top["threshold_value"])
+    assert top["metric"] == "verdicts of the counted sub-claims"
+    assert all(math.isnan(top[k]) for k in ("median", "q10", "q90", "threshold_value"))
+    assert top["threshold"] == "all of C4a, C4c reproduced"
+    assert top["reason"] == (
+        "C4a reproduced, C4b not reproduced, C4c reproduced; counted: C4a, C4c; "
+        "n = runs behind the claim."
+    )
     assert subs[1]["verdict"] == NOT_REPRODUCED
     assert recompute([top, *subs]) == [top["verdict"]] + [s["verdict"] for s in subs]
     subs[1]["counted"] = True
-    assert summary_row("C1", subs, 20)["verdict"] == PARTLY
+    assert summary_row("C4", subs, 20)["verdict"] == PARTLY
+
+
+def test_quantile_keeps_inf_and_matches_numpy_on_finite_data():
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=21)
+    for q in (0.1, 0.25, 0.5, 0.9):
+        assert quantile(x, q) == pytest.approx(np.quantile(x, q))
+    assert quantile([1.0, 3.0], 0.25) == pytest.approx(1.5)
+    assert quantile([1.0, 2.0, 3.0], 0.75) == pytest.approx(2.5)  # interpolated above lo = 1
+    assert quantile([3.0], 0.5) == 3.0
+    assert quantile([2.0, math.nan, 1.0], 0.5) == 1.5  # NaN left out
+    assert quantile([1.0, 2.0, math.inf], 0.5) == 2.0
+    assert quantile([1.0, math.inf], 0.5) == math.inf  # numpy would give nan
+    assert quantile([-math.inf, 1.0], 0.5) == -math.inf
+    assert quantile([math.inf] * 3, 0.1) == math.inf
+    assert quantile([math.inf] * 2, 0.5) == math.inf
+    assert math.isnan(quantile([], 0.5))
+    assert math.isnan(quantile([math.nan], 0.5))
+
+
+def test_a_missing_value_is_left_out_of_the_quantiles_and_fails():
+    out = build_row(SPEC, _ev([0.0, None, 0.05]))
+    assert (out["n"], out["n_pass"]) == (3, 2)
+    assert out["median"] == pytest.approx(0.025)
+
+
+def test_a_zero_mean_offset_is_not_negative_in_the_sign_test():
+    sign = Row(**{**SPEC.__dict__, "rule": SIGN_TEST, "criterion": "", "reason": "{n_negative}"})
+    out = build_row(sign, Evidence([0.0, -0.1, 0.1], [True] * 3, facts={"where": ""}))
+    assert out["n_pass"] == 1 and out["reason"] == "1"
+    out = build_row(sign, Evidence([0.0, -0.1, None], [True] * 3, facts={"where": ""}))
+    assert out["n_pass"] == 1
+
+
+def test_precomputed_passes_are_read_as_truth_values():
+    ev = Evidence(
+        [1.0, 2.0, 3.0], [True] * 3, 0.1, 0.1, {"where": "", "extra": ""}, passed=[1, 0, 2]
+    )
+    out = build_row(SPEC, ev)
+    assert (out["n"], out["n_pass"]) == (3, 2)
 
 
 def test_evidence_arrays_are_not_modified():

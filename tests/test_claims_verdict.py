@@ -93,7 +93,10 @@ def test_row_verdict_dispatches_on_the_rule():
     assert v.row_verdict(v.ALL_RUNS, 3, 4) == v.DOES_NOT_HOLD
     with pytest.raises(ValueError, match="rule"):
         v.row_verdict(v.SUMMARY, 1, 1)
-    with pytest.raises(ValueError, match="rule"):
+    with pytest.raises(
+        ValueError,
+        match=r"rule: must be one of \['fraction', 'sign test', 'all runs'\], got 'majority'",
+    ):
         v.row_verdict("majority", 1, 1)
 
 

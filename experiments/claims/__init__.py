@@ -17,8 +17,9 @@ The package is split by job:
 - :mod:`~experiments.claims.evaluate` — runs → evidence → rows.
 """
 
-from experiments.claims.evaluate import COLUMNS, ClaimsOutput, evaluate_claims, quantile
+from experiments.claims.evaluate import ClaimsOutput, evaluate_claims
 from experiments.claims.plan import GPC_LAMBDAS, RunKey
+from experiments.claims.rows import COLUMNS, quantile
 from experiments.claims.table import CLAIM_IDS, ROWS
 from experiments.claims.verdict import FINDINGS, VERDICTS
 

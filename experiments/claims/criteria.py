@@ -6,8 +6,9 @@ stayed stable (``stable``) and the threshold, and returns one bool per run.
 refers to them by name, and ``tests/test_claims_criteria.py`` checks each at,
 just below and just above its threshold, with stable and unstable runs.
 
-NaN never passes a comparison (an undefined metric is not evidence for a claim),
-and +inf (an unstable run's error metric) compares as the largest value.
+NaN (or a missing value, None) never passes a comparison (an undefined metric
+is not evidence for a claim), and +inf (an unstable run's error metric)
+compares as the largest value. ``stable`` may come as bools or 0/1 numbers.
 """
 
 from __future__ import annotations
@@ -30,53 +31,46 @@ def _arrays(values: object, stable: object) -> tuple[Array, Array]:
 def stable_at_most(values: object, stable: object, limit: object) -> Array:
     """Stable and ``values <= limit`` ("controls well": an offset within the noise)."""
     v, s = _arrays(values, stable)
-    with np.errstate(invalid="ignore"):
-        return s & (v <= np.asarray(limit, dtype=float))
+    return s & (v <= limit)
 
 
 def at_most(values: object, stable: object, limit: object) -> Array:
     """``values <= limit`` whatever the stability (the caller passes stable runs only)."""
     v, _ = _arrays(values, stable)
-    with np.errstate(invalid="ignore"):
-        return v <= np.asarray(limit, dtype=float)
+    return v <= limit
 
 
 def stable_above(values: object, stable: object, limit: object) -> Array:
     """Stable and ``values > limit`` ("a persistent offset" beyond the noise)."""
     v, s = _arrays(values, stable)
-    with np.errstate(invalid="ignore"):
-        return s & (v > np.asarray(limit, dtype=float))
+    return s & (v > limit)
 
 
 def stable_below(values: object, stable: object, limit: object) -> Array:
     """Stable and ``values < limit`` ("better than": a lower IAE, per run)."""
     v, s = _arrays(values, stable)
-    with np.errstate(invalid="ignore"):
-        return s & (v < np.asarray(limit, dtype=float))
+    return s & (v < limit)
 
 
 def unstable_or_above(values: object, stable: object, limit: object) -> Array:
     """Unstable, or ``values > limit`` ("large outputs or instability")."""
     v, s = _arrays(values, stable)
-    with np.errstate(invalid="ignore"):
-        return ~s | (v > np.asarray(limit, dtype=float))
+    return ~s | (v > limit)
 
 
 def above(values: object, stable: object, limit: object) -> Array:
     """``values > limit`` (a ratio: "more active", "worse than")."""
     v, _ = _arrays(values, stable)
-    with np.errstate(invalid="ignore"):
-        return v > np.asarray(limit, dtype=float)
+    return v > limit
 
 
 def within_factor(values: object, stable: object, factor: object) -> Array:
     """``1/factor <= values <= factor`` ("similar": a ratio within a factor either way)."""
     v, _ = _arrays(values, stable)
-    f = float(np.asarray(factor, dtype=float))
+    f = float(factor)  # type: ignore[arg-type]
     if not f >= 1.0:
         raise ValueError(f"factor: must be >= 1, got {f}")
-    with np.errstate(invalid="ignore"):
-        return (v >= 1.0 / f) & (v <= f)
+    return (v >= 1.0 / f) & (v <= f)
 
 
 CRITERIA: dict[str, Callable[[object, object, object], Array]] = {
@@ -90,6 +84,22 @@ CRITERIA: dict[str, Callable[[object, object, object], Array]] = {
 }
 
 
+def _cstr_parts(
+    stable: object,
+    in_bounds: object,
+    offset: object,
+    tau: object,
+    settling: object,
+    settle_max: float,
+) -> tuple[Array, Array, Array, Array]:
+    """C6's four parts per run: stable, Fi in bounds, offset <= tau, settled in time."""
+    s = np.asarray(stable, dtype=bool)
+    b = np.asarray(in_bounds, dtype=bool)
+    small = np.asarray(offset, dtype=float) <= np.asarray(tau, dtype=float)
+    quick = np.asarray(settling, dtype=float) <= settle_max
+    return s, b, small, quick
+
+
 def cstr_ok(
     stable: object,
     in_bounds: object,
@@ -99,11 +109,7 @@ def cstr_ok(
     settle_max: float,
 ) -> Array:
     """C6: stable, Fi within its bounds, offset <= tau and settled within ``settle_max``."""
-    s = np.asarray(stable, dtype=bool)
-    b = np.asarray(in_bounds, dtype=bool)
-    with np.errstate(invalid="ignore"):
-        small = np.asarray(offset, dtype=float) <= np.asarray(tau, dtype=float)
-        quick = np.asarray(settling, dtype=float) <= settle_max
+    s, b, small, quick = _cstr_parts(stable, in_bounds, offset, tau, settling, settle_max)
     return s & b & small & quick
 
 
@@ -117,24 +123,20 @@ def cstr_failures(
     settle_max: float,
 ) -> list[str]:
     """For each failing run of :func:`cstr_ok`: ``'<label>: <criteria it misses>'``."""
-    s = np.asarray(stable, dtype=bool)
-    b = np.asarray(in_bounds, dtype=bool)
+    s, b, small, quick = _cstr_parts(stable, in_bounds, offset, tau, settling, settle_max)
     off = np.asarray(offset, dtype=float)
-    t = np.broadcast_to(np.asarray(tau, dtype=float), off.shape)
     st = np.asarray(settling, dtype=float)
     out = []
-    ok = cstr_ok(s, b, off, t, st, settle_max)
     for i, label in enumerate(labels):
-        if ok[i]:
-            continue
         why = []
         if not s[i]:
             why.append("runaway")
         if not b[i]:
             why.append("Fi outside its bounds")
-        if not off[i] <= t[i]:
+        if not small[i]:
             why.append(f"offset {off[i]:.3g} K")
-        if not st[i] <= settle_max:
+        if not quick[i]:
             why.append(f"settling {st[i]:.3g}")
-        out.append(f"{label}: {', '.join(why)}")
+        if why:
+            out.append(f"{label}: {', '.join(why)}")
     return out

@@ -52,75 +52,17 @@ from experiments.claims.plan import (
     plan_stage1,
     plan_stage2,
 )
-from experiments.claims.table import (
-    CLAIM_IDS,
-    CLAIMS_TABLE,
-    SUMMARY_KIND,
-    Row,
-    rows_of,
-)
+from experiments.claims.rows import COLUMNS, Evidence, build_row, quantile, summary_row
+from experiments.claims.table import CLAIM_IDS, rows_of
 from experiments.claims.thresholds import (
     CSTR_SETTLE_FRACTION,
     EXCURSION_RANGES,
     MORE_ACTIVE_RATIO,
     SIMILAR_FACTOR,
 )
-from experiments.claims.verdict import (
-    SIGN_TEST,
-    SIGN_TEST_P,
-    SUMMARY,
-    combine,
-    row_verdict,
-    sign_test_p,
-)
 from experiments.schemas import Config, CSTRConfig, EstimatorConfig, HammersteinConfig
 
-COLUMNS = [
-    "claim",
-    "kind",
-    "statement",
-    "metric",
-    "median",
-    "q10",
-    "q90",
-    "n",
-    "n_pass",
-    "threshold",
-    "threshold_value",
-    "rule",
-    "counted",
-    "verdict",
-    "reason",
-]
 Frames = dict[RunKey, pd.DataFrame]
-
-
-@dataclass
-class Evidence:
-    """What one row is judged on.
-
-    Attributes
-    ----------
-    values
-        The row's metric, one value per run (for a sign test: per stable seed).
-    stable
-        Whether each run stayed in the plant's envelope.
-    limit
-        The threshold the criterion compares with (a scalar, or one per run).
-    threshold_value
-        The number written to ``threshold_value`` (NaN when ``limit`` is per run).
-    facts
-        The computed fields of the row's templates.
-    passed
-        Precomputed pass/fail per run, for a compound criterion (``"cstr"``).
-    """
-
-    values: Sequence[float]
-    stable: Sequence[bool]
-    limit: float | Sequence[float] = math.nan
-    threshold_value: float = math.nan
-    facts: dict[str, Any] = field(default_factory=dict)
-    passed: Sequence[bool] | None = None
 
 
 @dataclass
@@ -142,98 +84,12 @@ class ClaimsOutput:
     n_runs: int = 0
 
 
-def quantile(values: Iterable[float], q: float) -> float:
-    """Linear-interpolation quantile that keeps +inf (an unstable run) instead of NaN."""
-    x = np.sort(np.asarray([v for v in values if not np.isnan(v)], dtype=float))
-    if x.size == 0:
-        return math.nan
-    pos = q * (x.size - 1)
-    lo, hi = math.floor(pos), math.ceil(pos)
-    a, b = float(x[lo]), float(x[hi])
-    if a == b or pos == lo:
-        return a
-    if math.isinf(b) or math.isinf(a):
-        return b if math.isinf(b) else a
-    return a + (b - a) * (pos - lo)
-
-
 def _med(x: Iterable[float]) -> float:
     return quantile(list(x), 0.5)
 
 
 def _g(v: float) -> str:
     return f"{v:.3g}"
-
-
-# ---------------------------------------------------------------------------------------------
-# Rows from evidence
-
-
-def build_row(spec: Row, ev: Evidence) -> dict[str, Any]:
-    """One row of ``claims.csv``: ``spec``'s criterion and rule applied to ``ev``."""
-    vals = np.asarray(ev.values, dtype=float)
-    facts = dict(ev.facts)
-    if spec.rule == SIGN_TEST:
-        n = int(vals.size)
-        n_pass = int(np.sum(vals < 0))
-        facts.update(n_negative=n_pass, p=sign_test_p(n_pass, n))
-        threshold_value = SIGN_TEST_P
-    else:
-        passed = (
-            np.asarray(ev.passed, dtype=bool)
-            if ev.passed is not None
-            else crit.CRITERIA[spec.criterion](vals, ev.stable, ev.limit)
-        )
-        n, n_pass = int(passed.size), int(passed.sum())
-        threshold_value = ev.threshold_value
-    facts.update(
-        n=n,
-        n_pass=n_pass,
-        threshold_value=threshold_value,
-        median=quantile(vals, 0.5),
-    )
-    return {
-        "claim": spec.id,
-        "kind": spec.kind,
-        "statement": spec.statement.format(**facts),
-        "metric": spec.metric.format(**facts),
-        "median": quantile(vals, 0.5),
-        "q10": quantile(vals, 0.1),
-        "q90": quantile(vals, 0.9),
-        "n": n,
-        "n_pass": n_pass,
-        "threshold": spec.threshold.format(**facts),
-        "threshold_value": threshold_value,
-        "rule": spec.rule,
-        "counted": spec.counted,
-        "verdict": row_verdict(spec.rule, n_pass, n, threshold_value),
-        "reason": spec.reason.format(**facts),
-    }
-
-
-def summary_row(claim: str, subs: Sequence[dict[str, Any]], n_runs: int) -> dict[str, Any]:
-    """A claim's summary row: :func:`~experiments.claims.verdict.combine` of its counted rows."""
-    spec = next(c for c in CLAIMS_TABLE if c.id == claim)
-    counted = [r for r in subs if r["counted"]]
-    verdict = combine(r["verdict"] for r in counted)
-    return {
-        "claim": claim,
-        "kind": SUMMARY_KIND,
-        "statement": spec.statement,
-        "metric": "verdicts of the counted sub-claims",
-        "median": math.nan,
-        "q10": math.nan,
-        "q90": math.nan,
-        "n": n_runs,
-        "n_pass": sum(r["verdict"] == "reproduced" for r in counted),
-        "threshold": f"all of {', '.join(r['claim'] for r in counted)} reproduced",
-        "threshold_value": math.nan,
-        "rule": SUMMARY,
-        "counted": False,
-        "verdict": verdict,
-        "reason": ", ".join(f"{r['claim']} {r['verdict']}" for r in subs)
-        + f"; counted: {', '.join(r['claim'] for r in counted)}; n = runs behind the claim.",
-    }
 
 
 # ---------------------------------------------------------------------------------------------

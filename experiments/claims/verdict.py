@@ -82,13 +82,13 @@ def sign_test_p(n_negative: int, n: int) -> float:
         return math.nan
     from scipy.stats import binomtest
 
-    return float(binomtest(n_negative, n, 0.5).pvalue)
+    return float(binomtest(n_negative, n).pvalue)  # against p = 1/2, scipy's default
 
 
 def sign_verdict(n_negative: int, n: int, p_cut: float = SIGN_TEST_P) -> str:
     """``rule = sign test``: systematic when the sign test rejects a symmetric sign."""
-    p = sign_test_p(n_negative, n)
-    return SYSTEMATIC if n > 0 and p < p_cut else NOT_SYSTEMATIC
+    # n = 0 gives p = NaN, and NaN < p_cut is false: no evidence, not systematic
+    return SYSTEMATIC if sign_test_p(n_negative, n) < p_cut else NOT_SYSTEMATIC
 
 
 def all_runs_verdict(n_pass: int, n: int) -> str:
