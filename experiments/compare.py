@@ -1,18 +1,24 @@
-"""Metrics regression: re-run the paper experiments, compare them with results/metrics.csv.
+"""Regression: re-run the paper experiments and the claims, compare with the committed results.
 
-    python -m experiments.compare [--reference results/metrics.csv]
+    python -m experiments.compare [--reference results/metrics.csv] [--claims results/claims.csv]
+                                  [--no-claims]
 
-Prints a table of every metric that moved (old, new, difference) and exits 1 when
+Prints a table of every value that moved (old, new, difference) and exits 1 when
 one moved beyond tolerance. The runs are deterministic (seeded Generators), so
 the tolerance only absorbs floating-point differences between machines and
 library builds: relative 1e-6 plus absolute 1e-9. A change larger than that is a
-change of behaviour and is reviewed as a diff of results/metrics.csv after
-``make results``.
+change of behaviour and is reviewed as a diff of results/ after ``make results``.
+
+``claims.csv`` is compared the same way, keyed by ``claim``: numbers to the same
+tolerance; verdicts, counts and the other labels exactly; in the free text
+(reasons, statements, thresholds) the words exactly and each number written
+there to the resolution it was printed with (3 significant digits).
 """
 
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -26,13 +32,26 @@ from experiments.reproduce import run_paper
 RTOL = 1e-6
 ATOL = 1e-9
 KEY = "name"
+CLAIMS_KEY = "claim"
+TEXT_COLUMNS = ("statement", "metric", "threshold", "reason")  # claims.csv's free text
+TEXT_RTOL = 5e-3  # half a unit of the 3rd significant digit, as the numbers are printed
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf")
 
 
-def compare(reference: pd.DataFrame, new: pd.DataFrame) -> pd.DataFrame:
-    """Every (experiment, metric) that differs: columns name, metric, old, new, diff, beyond."""
+def compare(
+    reference: pd.DataFrame,
+    new: pd.DataFrame,
+    key: str = KEY,
+    text_columns: Sequence[str] = (),
+) -> pd.DataFrame:
+    """Every (row, column) that differs: columns name, metric, old, new, diff, beyond.
+
+    ``key`` names the rows (``name`` for metrics.csv, ``claim`` for claims.csv);
+    ``text_columns`` are compared by :func:`text_close`.
+    """
     rows = []
-    ref = reference.set_index(KEY)
-    cur = new.set_index(KEY)
+    ref = reference.set_index(key)
+    cur = new.set_index(key)
     for name in sorted(set(ref.index) | set(cur.index)):
         if name not in ref.index or name not in cur.index:
             rows.append(
@@ -51,7 +70,7 @@ def compare(reference: pd.DataFrame, new: pd.DataFrame) -> pd.DataFrame:
             b = cur.at[name, col] if col in cur.columns else None
             if _same(a, b):
                 continue
-            beyond = not _close(a, b)
+            beyond = not (text_close(a, b) if col in text_columns else _close(a, b))
             diff = (float(b) - float(a)) if _numeric(a) and _numeric(b) else ""
             rows.append(dict(name=name, metric=col, old=a, new=b, diff=diff, beyond=beyond))
     return pd.DataFrame(rows, columns=["name", "metric", "old", "new", "diff", "beyond"])
@@ -79,39 +98,75 @@ def _close(a: object, b: object) -> bool:
     return _same(a, b)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--reference", type=Path, default=RESULTS / "metrics.csv")
-    args = parser.parse_args(argv)
-    if not args.reference.exists():
-        print(f"no reference {args.reference}: run `make results` and commit it", file=sys.stderr)
-        return 1
-    reference = pd.read_csv(args.reference)
-    new, _ = run_paper()
-    # round-trip through CSV so both sides have the same precision and types
+def text_close(a: object, b: object) -> bool:
+    """Two texts equal but for the numbers written in them, each within :data:`TEXT_RTOL`."""
+    sa, sb = str(a), str(b)
+    if _NUMBER.sub("#", sa) != _NUMBER.sub("#", sb):
+        return False
+    for x, y in zip(_NUMBER.findall(sa), _NUMBER.findall(sb), strict=True):
+        fx, fy = float(x), float(y)
+        if fx != fy and (np.isinf(fx) or not abs(fx - fy) <= ATOL + TEXT_RTOL * abs(fx)):
+            return False
+    return True
+
+
+def _round_trip(df: pd.DataFrame) -> pd.DataFrame:
+    """``df`` through CSV, so both sides have the same precision and types."""
     from io import StringIO
 
     from experiments.io import FLOAT_FORMAT
 
     buf = StringIO()
-    new.to_csv(buf, index=False, float_format=FLOAT_FORMAT)
-    new = pd.read_csv(StringIO(buf.getvalue()))
-    table = compare(reference, new)
-    n_metrics = reference.shape[0] * (reference.shape[1] - 1)
+    df.to_csv(buf, index=False, float_format=FLOAT_FORMAT)
+    return pd.read_csv(StringIO(buf.getvalue()))
+
+
+def _report(table: pd.DataFrame, what: str, n_values: int, name: str) -> int:
+    """Print the diff table and a summary line; 1 if a value moved beyond tolerance."""
     if table.empty:
-        print(
-            f"metrics regression: {n_metrics} values of {len(reference)} runs match "
-            f"{args.reference.name} (rtol {RTOL:g}, atol {ATOL:g})"
-        )
+        print(f"{what} regression: {n_values} values match {name} (rtol {RTOL:g}, atol {ATOL:g})")
         return 0
     with pd.option_context("display.width", 200, "display.max_rows", 500):
         print(table.to_string(index=False))
     bad = int(table["beyond"].sum())
     print(
-        f"metrics regression: {len(table)} of {n_metrics} values moved, {bad} beyond tolerance "
+        f"{what} regression: {len(table)} of {n_values} values moved, {bad} beyond tolerance "
         f"(rtol {RTOL:g}, atol {ATOL:g})"
     )
     return 1 if bad else 0
+
+
+def compare_claims(reference: pd.DataFrame, new: pd.DataFrame) -> pd.DataFrame:
+    """:func:`compare` for claims.csv: keyed by claim, its free text by :func:`text_close`."""
+    return compare(reference, new, key=CLAIMS_KEY, text_columns=TEXT_COLUMNS)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reference", type=Path, default=RESULTS / "metrics.csv")
+    parser.add_argument("--claims", type=Path, default=RESULTS / "claims.csv")
+    parser.add_argument("--no-claims", action="store_true", help="compare the metrics only")
+    args = parser.parse_args(argv)
+    refs = [args.reference] + ([] if args.no_claims else [args.claims])
+    for ref in refs:
+        if not ref.exists():
+            print(f"no reference {ref}: run `make results` and commit it", file=sys.stderr)
+            return 1
+    reference = pd.read_csv(args.reference)
+    new, _ = run_paper()
+    table = compare(reference, _round_trip(new))
+    status = _report(
+        table, "metrics", reference.shape[0] * (reference.shape[1] - 1), args.reference.name
+    )
+    if not args.no_claims:
+        from experiments.claims import evaluate_claims
+
+        ref_claims = pd.read_csv(args.claims)
+        out = evaluate_claims()
+        table = compare_claims(ref_claims, _round_trip(out.table))
+        n_values = ref_claims.shape[0] * (ref_claims.shape[1] - 1)
+        status |= _report(table, "claims", n_values, args.claims.name)
+    return status
 
 
 if __name__ == "__main__":

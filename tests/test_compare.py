@@ -48,3 +48,80 @@ def test_stability_flips_and_missing_runs_are_beyond_tolerance() -> None:
     dropped = ref[ref["name"] != "fig8"]
     table = compare(ref, dropped)
     assert table["beyond"].all() and "fig8" in table["name"].tolist()
+
+
+# --- claims.csv -------------------------------------------------------------------------------
+
+from experiments.compare import TEXT_RTOL, compare_claims, text_close  # noqa: E402
+
+
+def _claims() -> pd.DataFrame:
+    return pd.DataFrame(
+        {
+            "claim": ["C2", "C2a", "C2f"],
+            "kind": ["summary", "claim", "finding"],
+            "statement": ["Model 2: as stated", "Model 2: NLGPC controls well", "sign"],
+            "median": [np.nan, 0.0313, -0.0192],
+            "n": [220, 20, 20],
+            "n_pass": [4, 20, 20],
+            "threshold": ["all of C2a reproduced", "stable and <= 0.0887", "sign test p < 0.05"],
+            "threshold_value": [np.nan, 0.0887, 0.05],
+            "counted": [False, True, False],
+            "verdict": ["partly", "reproduced", "finding: systematic"],
+            "reason": ["C2a reproduced", "20/20 seeds within 0.0887 (median 15.4)", "p = 1.9e-06"],
+        }
+    )
+
+
+def test_identical_claims_report_nothing() -> None:
+    assert compare_claims(_claims(), _claims()).empty
+
+
+def test_a_flipped_verdict_is_beyond_tolerance() -> None:
+    new = _claims()
+    new.loc[1, "verdict"] = "partly"
+    table = compare_claims(_claims(), new)
+    assert table[["name", "metric", "old", "new"]].values.tolist() == [
+        ["C2a", "verdict", "reproduced", "partly"]
+    ]
+    assert table["beyond"].all()
+
+
+def test_a_count_or_counted_flag_that_moves_is_beyond_tolerance() -> None:
+    for col, value in (("n_pass", 19), ("counted", False), ("kind", "finding")):
+        new = _claims()
+        new.loc[1, col] = value
+        assert compare_claims(_claims(), new)["beyond"].all(), col
+
+
+def test_numbers_of_claims_move_within_the_metrics_tolerance() -> None:
+    new = _claims()
+    new.loc[1, "median"] = 0.0313 * (1 + RTOL / 10)
+    table = compare_claims(_claims(), new)
+    assert table["metric"].tolist() == ["median"] and not table["beyond"].any()
+    new.loc[1, "median"] = 0.0313 * (1 + 1e-3)
+    assert compare_claims(_claims(), new)["beyond"].all()
+
+
+def test_reasons_compare_words_exactly_and_printed_numbers_to_their_resolution() -> None:
+    a = "20/20 seeds within 0.0887 (median 15.4)"
+    assert text_close(a, a)
+    assert text_close(a, "20/20 seeds within 0.0888 (median 15.4)")  # last printed digit
+    assert not text_close(a, "19/20 seeds within 0.0887 (median 15.4)")
+    assert not text_close(a, "20/20 seeds within 0.0887 (median 16.4)")
+    assert not text_close(a, "20/20 seeds beyond 0.0887 (median 15.4)")
+    assert not text_close(a, "20/20 seeds within 0.0887 (median 15.4, 3)")
+    assert text_close("p = 1.9e-06, inf", "p = 1.9e-06, inf")
+    assert not text_close("offset inf", "offset 0.5")
+    assert TEXT_RTOL < 0.01
+    new = _claims()
+    new.loc[1, "reason"] = "20/20 seeds within 0.0888 (median 15.4)"
+    table = compare_claims(_claims(), new)
+    assert table["metric"].tolist() == ["reason"] and not table["beyond"].any()
+    new.loc[1, "reason"] = "18/20 seeds within 0.0887 (median 15.4)"
+    assert compare_claims(_claims(), new)["beyond"].all()
+
+
+def test_a_missing_claim_row_is_beyond_tolerance() -> None:
+    table = compare_claims(_claims(), _claims().iloc[:2])
+    assert table["beyond"].all() and table["name"].tolist() == ["C2f"]
