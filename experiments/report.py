@@ -23,8 +23,8 @@ import numpy as np
 import pandas as pd
 
 from experiments.claims import COLUMNS as CLAIMS_TABLE_COLUMNS
-from experiments.figures import FI_BOUNDS, output_stem, read_metrics
 from experiments.figures import load_run as load_figure_run
+from experiments.figures import output_stem, read_metrics
 from experiments.io import FIGURES, RESULTS, ROOT, write_text
 from experiments.ledger import LEDGER, Ambiguity
 from experiments.paper import EXPERIMENTS
@@ -47,46 +47,6 @@ CLAIM_COLUMNS = tuple(CLAIMS_TABLE_COLUMNS)  # the columns of results/claims.csv
 STARTUP = 20  # samples counted as the start-up transient in the figure notes
 SWEEP_KEYS = ("plant", "controller", "forgetting", "orders")  # grouped beside the λ column
 SWEEP_METRICS = ("iae", "iae_post", "max_abs_offset", "offset_post", "unstable")
-
-# What the paper says about each figure (§3.1.1 and §3.2), quoted.
-PAPER_SAYS: dict[str, str] = {
-    "fig1": "“Figure 1 shows the performance of the NLGPC on process model 1. Model 1 has no "
-    "nonlinear term as B2 = 0.” … “for a linear process model, the general form of NLGPC "
-    "produces a response similar to that of the GPC. However, the NLGPC seems to be more "
-    "active at the instant of setpoint change. This may be due to the fact that the control "
-    "weighting on x includes the effect of the b-parameters, whereas if we weight u directly "
-    "its ‘effective parameter’ is unity.”",
-    "fig2": "“As expected, the performance of the standard GPC on process model 1 shown in "
-    "Figure 2 is similar to that of NLGPC shown in Figure 1.”",
-    "fig3": "“By contrast, Figures 3 and 4 show a large difference in performance between "
-    "NLGPC and GPC when applied to the nonlinear process. The NLGPC algorithm controls the "
-    "nonlinear process model 2 very well as shown in Figure 3.”",
-    "fig4": "“On the other hand, the GPC could not control the nonlinear process model well "
-    "enough as shown in Figure 4. Unacceptably, large process output occurs or sometimes the "
-    "closed-loop system went unstable when the GPC was loosely tuned. Better, though still "
-    "unsatisfactory, results were obtained when the GPC was heavily penalized. Even after "
-    "much tuning of the GPC a persistent offset (due to the second-order input nonlinearity) "
-    "was experienced which could not be properly eliminated by the integral action.”",
-    "fig5": "“Figure 5 demonstrates the performance of NLGPC on the nonlinear process model "
-    "3” … “the NLGPC showed good performance with both linear and nonlinear models.”",
-    "fig6": "“Figure 6 shows the corresponding performance of the GPC on the same model. It "
-    "is clear that GPC was unable to control the nonlinear processes well (models 2 and 3).”",
-    "fig7": "“The bilinear model (model 4) was simulated under the NLGPC control (Figure 7). "
-    "It can be observed that good control was obtained, thus showing the extended ability "
-    "of the NLGPC algorithm to control bilinear systems as well.”",
-    "model4_gpc": "No figure in the paper. The run completes the comparison on model 4; the "
-    "paper says only “In these examples the NLGPC outperformed the GPC for the nonlinear "
-    "processes.”",
-    "model2_gpc_lam1": "No figure in the paper, which says “Better, though still "
-    "unsatisfactory, results were obtained when the GPC was heavily penalized.” λ = 1 is "
-    "the best post-start-up IAE of the λ sweep behind claim C2 (`sweeps/gpc_lambda.csv`).",
-    "model3_gpc_lam1": "No figure in the paper; as the run above, for model 3 (claim C3).",
-    "fig8": "“Fi was constrained between 10 000 and 50 000 kg/h, and the setpoint was changed "
-    "between 473 and 463 K every 50 sampling instants.” … “Figure 8 shows the results of a "
-    "closed loop run under the NLGPC when the load, Ti, is set to 456 K.” … “From Figure 8 "
-    "it can be seen that the NLGPC controls the CSTR temperature very well, while using a "
-    "simple Hammerstein model for parameter estimation.”",
-}
 
 HEADER = """\
 # Replication report: Katende & Jutan (1996), adaptive NLGPC vs adaptive GPC
@@ -254,7 +214,7 @@ def figure_notes(name: str, results_dir: Path, metrics: pd.DataFrame) -> list[st
             )
         notes.append(text + ".")
     if run.kind == "cstr" and len(df):
-        lo, hi = FI_BOUNDS
+        lo, hi = run.u_bounds
         u = df["u"].to_numpy()
         start, length = _longest_run(u <= lo)
         text = (
@@ -286,13 +246,12 @@ def figure_section(
     name: str, results_dir: Path, metrics: pd.DataFrame, figures_dir: Path, report_dir: Path
 ) -> str:
     """The paper's words, our figure and its one-row metrics table."""
-    number, caption = EXPERIMENTS[name]
     row = metrics.loc[name]
     stem = output_stem(name, row["controller"], row["plant"])
-    heading = f"Figure {number}. {caption}" if number is not None else f"Extra run. {caption}"
+    heading = EXPERIMENTS[name].heading
     png = Path(figures_dir) / f"{stem}.png"
     rel = Path(os.path.relpath(png, report_dir)).as_posix()
-    parts = [f"### {heading}", "", f"**The paper.** {PAPER_SAYS[name]}", ""]
+    parts = [f"### {heading}", "", f"**The paper.** {EXPERIMENTS[name].quote}", ""]
     if png.exists():
         pdf = rel[: -len(".png")] + ".pdf"
         parts += [f"**Ours** (`{name}`, [PDF]({pdf})):", "", f"![{heading}]({rel})", ""]
@@ -471,7 +430,7 @@ def summary_section(metrics: pd.DataFrame) -> str:
     cols = ["figure", "run", "controller", "plant", "iae", "max_abs_offset", "unstable_at"]
     df = metrics.reset_index().rename(columns={"name": "run"})
     df = df[df["run"].isin(list(EXPERIMENTS))]
-    df.insert(0, "figure", [EXPERIMENTS[n][0] or "extra" for n in df["run"]])
+    df.insert(0, "figure", [EXPERIMENTS[n].figure or "extra" for n in df["run"]])
     df["reason"] = df["reason"].fillna("")
     return "\n".join(
         [

@@ -3,9 +3,10 @@
     python -m experiments.reproduce [--no-figures] [--no-claims]
 
 Writes ``results/metrics.csv`` (one row per experiment), ``results/trajectories/
-<name>.csv``, ``results/gpc_order_selection.csv``, ``results/claims.csv`` (and the
-sweeps behind it) and ``figures/fig*.png|pdf``. Every file is written whole or
-not at all.
+<name>.csv``, each run's resolved config ``results/configs/<name>.yaml`` (what the
+figures and the report read the run's bounds, samples and tuning from),
+``results/gpc_order_selection.csv``, ``results/claims.csv`` (and the sweeps
+behind it) and ``figures/*.png|pdf``. Every file is written whole or not at all.
 """
 
 from __future__ import annotations
@@ -15,23 +16,31 @@ import time
 from collections.abc import Sequence
 
 import pandas as pd
+from omegaconf import DictConfig, OmegaConf
 
 from experiments.build import build, order_selection, run_config
 from experiments.compose import compose_config
-from experiments.io import RESULTS, write_csv
+from experiments.io import RESULTS, write_csv, write_text
 from experiments.paper import EXPERIMENTS
 
 ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")
 
 
-def run_paper(overrides: Sequence[str] = ()) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
-    """Every run of ``EXPERIMENTS``: metrics (one row each) and trajectories by name."""
+def run_paper(
+    overrides: Sequence[str] = (), configs: dict[str, DictConfig] | None = None
+) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
+    """Every run of ``EXPERIMENTS``: metrics (one row each) and trajectories by name.
+
+    ``configs``, if given, receives each run's composed config by name.
+    """
     rows, trajectories = [], {}
     for name in EXPERIMENTS:
         cfg = compose_config([f"experiment={name}", *overrides])
         result, row = run_config(cfg)
         rows.append(row)
         trajectories[name] = result.to_frame()
+        if configs is not None:
+            configs[name] = cfg
     return pd.DataFrame(rows), trajectories
 
 
@@ -53,10 +62,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--no-claims", action="store_true", help="skip the claim verdicts")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
-    metrics, trajectories = run_paper()
+    configs: dict[str, DictConfig] = {}
+    metrics, trajectories = run_paper(configs=configs)
     write_csv(metrics, RESULTS / "metrics.csv")
     for name, df in trajectories.items():
         write_csv(df, RESULTS / "trajectories" / f"{name}.csv")
+        write_text(
+            OmegaConf.to_yaml(configs[name], resolve=True), RESULTS / "configs" / f"{name}.yaml"
+        )
     print(f"{len(EXPERIMENTS)} paper runs: {time.perf_counter() - t0:.2f} s -> results/metrics.csv")
     t1 = time.perf_counter()
     write_csv(order_selection_table(), RESULTS / "gpc_order_selection.csv")

@@ -139,7 +139,8 @@ def test_workers_do_not_change_the_numbers():
         "C4a",
         "C4b",
     ]
-    assert one.n_runs == 10  # 2 seeds x (fig1, fig2, fig7, model4_gpc) + 2 noise-free runs
+    # 2 seeds x (fig1, fig2, fig7, model4_gpc at 7 λ) + 2 noise-free runs
+    assert one.n_runs == 22
     assert set(one.table["n"].iloc[[1, 2, 4, 6]]) == {2}
     assert one.table["kind"].tolist()[-1] == "finding"  # C4b, the sign test
 

@@ -9,10 +9,12 @@ import numpy as np
 import pandas as pd
 import pytest
 from matplotlib.figure import Figure
+from omegaconf import OmegaConf
 
 from experiments import figures
-from experiments.io import write_csv
-from experiments.paper import EXPERIMENTS
+from experiments.compose import compose_config
+from experiments.io import write_csv, write_text
+from experiments.paper import COMPARISONS, EXPERIMENTS
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 EXPECTED_STEMS = {
@@ -27,14 +29,26 @@ EXPECTED_STEMS = {
     "extra_model4_gpc",
     "extra_model2_gpc_lam1",
     "extra_model3_gpc_lam1",
+    "extra_model4_gpc_lam1",
+    "compare_model1",
+    "compare_model2",
+    "compare_model3",
+    "compare_model4",
 }
 
 
-def write_results(metrics: pd.DataFrame, trajectories: dict[str, pd.DataFrame], folder: Path):
+def write_results(
+    metrics: pd.DataFrame,
+    trajectories: dict[str, pd.DataFrame],
+    folder: Path,
+    configs: dict | None = None,
+):
     """Write a results folder the way ``experiments.reproduce`` does."""
     write_csv(metrics, folder / "metrics.csv")
     for name, df in trajectories.items():
         write_csv(df, folder / "trajectories" / f"{name}.csv")
+        if configs is not None:
+            write_text(OmegaConf.to_yaml(configs[name]), folder / "configs" / f"{name}.yaml")
     return folder
 
 
@@ -43,16 +57,28 @@ def paper_results(tmp_path_factory) -> Path:
     """The nine paper runs, simulated now and written to a temporary results folder."""
     from experiments.reproduce import run_paper
 
-    metrics, trajectories = run_paper()
-    return write_results(metrics, trajectories, tmp_path_factory.mktemp("results"))
+    configs: dict = {}
+    metrics, trajectories = run_paper(configs=configs)
+    return write_results(metrics, trajectories, tmp_path_factory.mktemp("results"), configs)
 
 
-def synthetic_results(folder: Path, *, stop: int | None, plant: str = "model2") -> Path:
-    """One hand-made run (``fig4``): 200 samples, or stopped at ``stop``."""
+def synthetic_results(
+    folder: Path, *, stop: int | None, plant: str = "model2", spike: float = 0.0, **settings
+) -> Path:
+    """One hand-made run (``fig4``): 200 samples, or stopped at ``stop``.
+
+    Its config is the fig4 preset (fig8's for the CSTR) with ``settings``
+    (dotted keys) on top; ``spike`` adds a start-up excursion to y at t = 5.
+    """
     n = 200 if stop is None else stop
     t = np.arange(n)
     w = np.where((t // 50) % 2 == 0, 1.0, 0.0) if plant != "cstr" else 473.0 - 10 * ((t // 50) % 2)
-    df = pd.DataFrame({"t": t, "w": w, "y": w * (1 - np.exp(-t / 3)), "u": np.sin(t / 5)})
+    y = w * (1 - np.exp(-t / 3)) if plant != "cstr" else w - np.exp(-t / 3)
+    y[t == 5] += spike
+    df = pd.DataFrame({"t": t, "w": w, "y": y, "u": np.sin(t / 5)})
+    cfg = compose_config(["experiment=fig8" if plant == "cstr" else "experiment=fig4"])
+    for key, value in settings.items():
+        OmegaConf.update(cfg, key.replace("__", "."), value)
     if plant == "cstr":
         df["u"] = 1e4 + 5e3 * (t > 50)
     metrics = pd.DataFrame(
@@ -68,7 +94,7 @@ def synthetic_results(folder: Path, *, stop: int | None, plant: str = "model2") 
             }
         ]
     )
-    return write_results(metrics, {"fig4": df}, folder)
+    return write_results(metrics, {"fig4": df}, folder, {"fig4": cfg})
 
 
 @pytest.mark.slow
@@ -112,7 +138,7 @@ def test_one_function_per_figure_draws_from_the_csv(tmp_path):
     fig = figures.fig4(results)
     try:
         assert isinstance(fig, Figure)
-        assert fig.get_suptitle() == f"Figure 4. {EXPERIMENTS['fig4'][1]}"
+        assert fig.get_suptitle() == f"Figure 4. {EXPERIMENTS['fig4'].caption}"
         ax_y, ax_u = fig.axes
         assert ax_u.get_xlabel() == "sample"
         assert "[–]" in ax_y.get_ylabel() and "[–]" in ax_u.get_ylabel()
@@ -179,3 +205,113 @@ def test_output_stems():
 def test_missing_metrics_is_a_clear_error(tmp_path):
     with pytest.raises(FileNotFoundError, match=r"experiments\.reproduce"):
         figures.draw_all(tmp_path, tmp_path / "figures")
+
+
+def _subtitle(fig: Figure) -> str:
+    return next(t.get_text() for t in fig.texts if t.get_gid() == "subtitle")
+
+
+def test_subtitle_states_tuning_noise_and_seed_from_the_runs_config(tmp_path):
+    results = synthetic_results(tmp_path, stop=None)
+    fig = figures.fig4(results)
+    try:
+        assert _subtitle(fig) == (
+            "GPC, N1=2, N2=3, Nu=1, λ=0.0001; noise variance 0.001; seed 0, setpoint preview (A17)"
+        )
+    finally:
+        plt.close(fig)
+    other = synthetic_results(
+        tmp_path / "b",
+        stop=None,
+        seed=7,
+        controller__lam=0.5,
+        plant__noise_var=1e-4,
+        controller__preview=False,
+    )
+    fig = figures.fig4(other)
+    try:
+        assert _subtitle(fig) == (
+            "GPC, N1=2, N2=3, Nu=1, λ=0.5; noise variance 0.0001; seed 7, no setpoint preview (A17)"
+        )
+        assert not [p for p in fig.axes[0].patches if p.get_gid() == "preview"]
+    finally:
+        plt.close(fig)
+
+
+def test_preview_windows_are_shaded_before_each_change(tmp_path):
+    fig = figures.fig4(synthetic_results(tmp_path, stop=None))
+    try:
+        spans = [p for p in fig.axes[0].patches if p.get_gid() == "preview"]
+        assert len(spans) == 3  # changes at 50, 100, 150
+        x0, x1 = (spans[0].get_x(), spans[0].get_x() + spans[0].get_width())
+        assert (x0, x1) == (47.0, 50.0)  # N2 = 3 samples before the change
+    finally:
+        plt.close(fig)
+
+
+def test_cstr_reads_its_bounds_and_sampling_interval_from_the_stored_config(tmp_path):
+    results = synthetic_results(
+        tmp_path, stop=None, plant="cstr", plant__u_bounds=[5000.0, 40000.0], plant__Ts_min=2.0
+    )
+    fig = figures.draw(figures.load_run("fig4", results))
+    try:
+        _, ax_u = fig.axes
+        horizontal = {
+            float(line.get_ydata()[0])
+            for line in ax_u.get_lines()
+            if len(set(line.get_ydata())) == 1
+        }
+        assert {5e3, 4e4} <= horizontal and 5e4 not in horizontal
+        assert ax_u.get_xlabel() == "time [min]"
+        assert ax_u.get_xlim() == (0.0, 400.0)  # 200 samples of 2 min
+        assert "measurement" in _subtitle(fig)
+    finally:
+        plt.close(fig)
+
+
+def test_a_start_up_spike_gets_a_whole_run_panel_and_the_tracking_is_zoomed(tmp_path):
+    fig = figures.fig4(synthetic_results(tmp_path, stop=None, spike=20.0))
+    try:
+        assert len(fig.axes) == 3 and fig.axes[0].get_gid() == "startup-panel"
+        lo, hi = fig.axes[1].get_ylim()
+        assert lo < 0.0 and 1.0 < hi < 2.0  # the tracking range, not the spike
+        assert fig.axes[0].get_ylim()[1] > 20.0
+    finally:
+        plt.close(fig)
+    fig = figures.fig4(synthetic_results(tmp_path / "b", stop=None, spike=1.0))
+    try:
+        assert len(fig.axes) == 2  # a small excursion: no zoom
+    finally:
+        plt.close(fig)
+
+
+def test_zoom_limits_rule():
+    t = np.arange(100.0)
+    w = np.where(t < 50, 1.0, 0.0)
+    y = w.copy()
+    assert figures.zoom_limits(t, y, w, 50.0) is None
+    y[3] = 3.0 + 1e-9  # 3 setpoint ranges away from a [0, 1] range: just beyond the factor
+    assert figures.zoom_limits(t, y, w, 50.0) == pytest.approx((-0.08, 1.08))
+    y[3] = 3.0
+    assert figures.zoom_limits(t, y, w, 50.0) is None
+    y[3] = np.inf
+    assert figures.zoom_limits(t, y, w, 50.0) is None
+
+
+@pytest.mark.slow
+def test_comparison_figures_put_nlgpc_and_gpc_on_the_same_axes(paper_results):
+    for plant, runs in COMPARISONS.items():
+        fig = figures.compare(plant, paper_results)
+        try:
+            labels = fig.axes[0].get_legend_handles_labels()[1]
+            assert [lab.split(" (")[1].split(")")[0] for lab in labels if "λ" in lab] == [
+                e.name for e in runs
+            ]
+            assert labels[0].startswith("NLGPC") is False  # setpoint or preview come first
+            assert any(lab.startswith("NLGPC") for lab in labels)
+            assert any(lab.startswith("GPC") for lab in labels)
+            assert "seed 0" in _subtitle(fig)
+        finally:
+            plt.close(fig)
+    assert [e.role for e in COMPARISONS["model2"]] == ["nlgpc", "gpc", "gpc at the best λ"]
+    assert [e.name for e in COMPARISONS["model1"]] == ["fig1", "fig2"]

@@ -35,6 +35,7 @@ from experiments.claims.plan import (
     CSTR_NOISE_STD,
     CSTR_TS,
     GPC_LAMBDAS,
+    GPC_SWEEPS,
     GPC_VARIANTS,
     HAMMERSTEIN_PAIRS,
     MISMATCH_CASES,
@@ -60,7 +61,13 @@ from experiments.claims.thresholds import (
     MORE_ACTIVE_RATIO,
     SIMILAR_FACTOR,
 )
-from experiments.schemas import Config, CSTRConfig, EstimatorConfig, HammersteinConfig
+from experiments.schemas import (
+    Config,
+    ControllerConfig,
+    CSTRConfig,
+    EstimatorConfig,
+    HammersteinConfig,
+)
 
 Frames = dict[RunKey, pd.DataFrame]
 
@@ -257,6 +264,23 @@ def best_lambda(frames: Frames, gp: str) -> float:
     return heavy[keys.index(best_key(frames, keys))]
 
 
+def best_lambda_of_summary(summary: pd.DataFrame, plant: str) -> float:
+    """:func:`best_lambda` read back from ``sweeps/gpc_tuning_summary.csv`` for ``plant``.
+
+    The λ > Table 1's at the default forgetting and orders with the lowest
+    median post-start-up IAE (the first of a tie, in λ order), as the claims chose it.
+    """
+    df = summary[
+        (summary["plant"] == plant)
+        & (summary["forgetting"] == EstimatorConfig.forgetting)
+        & (summary["orders"] == ControllerConfig.orders)
+        & (summary["lam"] > GPC_LAMBDAS[0])
+    ].sort_values("lam")
+    if df.empty:
+        raise KeyError(f"{plant}: no GPC λ sweep in the summary")
+    return float(df["lam"].iloc[int(np.argmin(df["median_iae_post"].to_numpy()))])
+
+
 def _tuning_label(key: RunKey) -> str:
     """``lam=1, forgetting=0.98`` for a GPC key (the settings' last name parts)."""
     return ", ".join(
@@ -345,10 +369,9 @@ def _c23(claim: str, f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataF
 def gpc_sweep(f: Frames, claims: Sequence[str]) -> dict[str, pd.DataFrame]:
     """Every GPC tuning run of C2/C3 (per seed) and its summary by grid point."""
     parts = []
-    for c in ("C2", "C3"):
+    for c, (plant, gp) in GPC_SWEEPS.items():
         if c not in claims:
             continue
-        plant, _, gp = HAMMERSTEIN_PAIRS[c]
         for key in [k for k in f if k.experiment == gp and k.get("controller.lam") is not None]:
             parts.append(_cols(f[key], ("lam", "forgetting", "orders")).assign(plant=plant))
     if not parts:
@@ -375,9 +398,17 @@ def gpc_sweep(f: Frames, claims: Sequence[str]) -> dict[str, pd.DataFrame]:
 
 
 def _c4(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
-    nl, gp = f[RunKey("fig7")], f[RunKey("model4_gpc")]
+    nl, gp = f[RunKey("fig7")], f[gpc_key("model4_gpc", GPC_LAMBDAS[0])]
+    lam = best_lambda(f, "model4_gpc")
+    best = f[gpc_key("model4_gpc", lam)]
     a = _offset_evidence(nl)
-    a.facts.update(n_unstable_gpc=int((~_stable(gp)).sum()), n_gpc=len(gp))
+    a.facts.update(
+        n_unstable_gpc=int((~_stable(gp)).sum()),
+        n_gpc=len(gp),
+        lam_gpc=lam,
+        n_stable_gpc_best=int(_stable(best).sum()),
+        median_iae_post_gpc_best=_med(best["iae_post"]),
+    )
     per_seed = pd.concat(
         [_cols(nl).assign(controller="nlgpc"), _cols(gp).assign(controller="gpc")],
         ignore_index=True,

@@ -101,6 +101,12 @@ CSTR_NOISE_STD = 0.1
 
 # claim → (plant, NLGPC experiment, GPC experiment)
 HAMMERSTEIN_PAIRS = {"C2": ("model2", "fig3", "fig4"), "C3": ("model3", "fig5", "fig6")}
+# claim → (plant, GPC experiment) of every GPC λ sweep (C4's shows GPC on model 4 at its best λ)
+GPC_SWEEPS = {
+    "C2": ("model2", "fig4"),
+    "C3": ("model3", "fig6"),
+    "C4": ("model4", "model4_gpc"),
+}
 
 # C5: NLGPC with deliberately wrong model structures (adaptive, the paper's noise).
 MISMATCH_CASES: dict[str, tuple[str, RunKey]] = {
@@ -244,7 +250,8 @@ def plan_stage1(claims: Sequence[str], seeds: Sequence[int]) -> list[Task]:
                 add(gpc_key(gp, lam))
     if "C4" in claims:
         add(RunKey("fig7"))
-        add(RunKey("model4_gpc"))
+        for lam in GPC_LAMBDAS:
+            add(gpc_key("model4_gpc", lam))
     if "C5" in claims:
         for case in MISMATCH_CASES:
             add(mismatch_key(case))

@@ -395,7 +395,9 @@ ROWS: tuple[Row, ...] = (
         FRACTION,
         True,
         _OFFSET_REASON + " GPC (no figure in the paper, model4_gpc) is unstable in "
-        "{n_unstable_gpc}/{n_gpc} seeds.",
+        "{n_unstable_gpc}/{n_gpc} seeds at Table 1's λ; at the best λ = {lam_gpc:g} of its "
+        "sweep {n_stable_gpc_best}/{n_gpc} are stable, median IAE_post "
+        "{median_iae_post_gpc_best:.3g}.",
     ),
     _sign_row("C4b", "C4", "Model 4", "fig7 × seeds"),
     *(
