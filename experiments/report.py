@@ -52,27 +52,38 @@ HEADER = """\
 # Replication report: Katende & Jutan (1996), adaptive NLGPC vs adaptive GPC
 
 This is the replication of E. Katende and A. Jutan, “Nonlinear Predictive Control of
-Complex Processes”, *Ind. Eng. Chem. Res.* 1996, 35, 3539–3546: the adaptive nonlinear
-GPC (NLGPC) for Hammerstein and bilinear processes, compared with Clarke's adaptive GPC on
-the paper's four difference-equation models (Figures 1–7), one extra run (GPC on the
-bilinear model 4, which the paper does not show) and the adiabatic CSTR of Agarwal and
-Seborg (Figure 8). What was built, and every place where the paper had to be read, is in
-`SPEC.md`; the ambiguities and their switches are tabulated at the end of this report.
-
-**Regenerate.** `make figures` runs the nine paper experiments (Figures 1–8 and GPC on
-model 4) and two heavily penalised GPC runs, the GPC order selection, the claim checks
-and their sweeps (`python -m experiments.reproduce`), draws `figures/` from the stored
-trajectories and writes this file (`python -m experiments.report`). `make report`
-rewrites only this file from `results/`; `python -m experiments.figures` redraws only
-the figures from the stored CSVs, without simulating.
-
-**What does not depend on the machine's state.** Every run draws its noise from a numpy
-`Generator` seeded from the config (`seed` below): the same configuration gives the same
-numbers bit for bit. The figures are byte-identical when redrawn from the same CSVs (no
-timestamps or version strings in the PNG/PDF metadata), and this report has no
-timestamp: from unchanged `results/` it is the same file. Every number in the tables below
-is read from `results/`; none is typed.
+Complex Processes”, *Ind. Eng. Chem. Res.* 1996: the adaptive nonlinear GPC (NLGPC) for
+Hammerstein and bilinear processes, compared with Clarke's adaptive GPC on the paper's
+difference-equation models and the adiabatic CSTR of Agarwal and Seborg. What was built,
+and every place where the paper had to be read, is in `docs/method.md`; explanations
+that the code cannot compute from `results/` are in `docs/discussion.md`, kept apart from
+the findings here. Every number and every factual sentence below is computed from
+`results/` by `experiments/report.py`; none is typed.
 """
+
+
+def header_section(metrics: pd.DataFrame) -> str:
+    """The fixed header and the counts of what was run, read from ``metrics``."""
+    shown = [n for n in EXPERIMENTS if n in metrics.index]
+    paper = [n for n in shown if EXPERIMENTS[n].figure is not None]
+    return "\n".join(
+        [
+            HEADER,
+            f"**Regenerate.** `make figures` runs the {len(shown)} registered experiments "
+            f"({len(paper)} with a figure of the paper, {len(shown) - len(paper)} beside it), "
+            "the GPC order selection, the claim checks and their sweeps "
+            "(`python -m experiments.reproduce`), draws `figures/` from the stored "
+            "trajectories and configs and writes this file (`python -m experiments.report`). "
+            "`make report` rewrites only this file from `results/`.",
+            "",
+            "**What does not depend on the machine's state.** Every run draws its noise from a "
+            "numpy `Generator` seeded from the config: the same configuration gives the same "
+            "numbers bit for bit. The figures are byte-identical when redrawn from the same "
+            "CSVs, and this report has no timestamp: from unchanged `results/` it is the same "
+            "file.",
+            "",
+        ]
+    )
 
 
 # --------------------------------------------------------------------------- formatting
@@ -136,31 +147,32 @@ def _read_csv(path: Path) -> pd.DataFrame | None:
 # --------------------------------------------------------------------------- sections
 
 
-def setup_table() -> pd.DataFrame:
-    """The composed config of each paper experiment (the tuning actually run)."""
-    from experiments.compose import compose_config
+def setup_table(results_dir: Path = RESULTS, names: Sequence[str] | None = None) -> pd.DataFrame:
+    """The stored config of each run (the tuning actually run)."""
+    from experiments.figures import read_config
 
     rows = []
-    for name in EXPERIMENTS:
-        cfg = compose_config([f"experiment={name}"])
-        c, e, p = cfg.controller, cfg.estimator, cfg.plant
+    for name in EXPERIMENTS if names is None else names:
+        cfg = read_config(name, results_dir)
+        c, e, p = cfg["controller"], cfg["estimator"], cfg["plant"]
         rows.append(
             {
                 "run": name,
-                "plant": p.name,
-                "controller": c.kind,
-                "N1": c.N1,
-                "N2": c.N2,
-                "Nu": c.Nu,
-                "λ": c.lam,
-                "P": _value(list(c.P)),
-                "T": _value(list(c.T)),
-                "forgetting": e.forgetting,
-                "dead zone": e.dead_zone,
-                "P0": e.P0,
-                "u bounds": _value(list(p.u_bounds)),
-                "samples": cfg.samples,
-                "seed": cfg.seed,
+                "plant": p["name"],
+                "controller": c["kind"],
+                "N1": c["N1"],
+                "N2": c["N2"],
+                "Nu": c["Nu"],
+                "λ": c["lam"],
+                "P": _value(list(c["P"])),
+                "T": _value(list(c["T"])),
+                "preview": c["preview"],
+                "forgetting": e["forgetting"],
+                "dead zone": e["dead_zone"],
+                "P0": e["P0"],
+                "u bounds": _value(list(p["u_bounds"])),
+                "samples": cfg["samples"],
+                "seed": cfg["seed"],
             }
         )
     return pd.DataFrame(rows)
@@ -264,18 +276,127 @@ def figure_section(
     return "\n".join(parts)
 
 
+def _counted(df: pd.DataFrame, claim: str) -> pd.DataFrame:
+    """The counted sub-claim rows of ``claim``."""
+    subs = df[df["claim"].str.startswith(claim) & (df["claim"].str.len() == len(claim) + 1)]
+    return subs[subs["counted"].astype(str).str.lower().isin(("true", "1"))]
+
+
+def _passes(r: pd.Series) -> str:
+    return f"{int(r['n_pass'])}/{int(r['n'])}"
+
+
+def we_find(df: pd.DataFrame, claim: str) -> str:
+    """The verdict table's short "we find" cell of ``claim``, from claims.csv."""
+    subs = _counted(df, claim)
+    missed = subs[subs["verdict"] != "reproduced"]
+    if subs.empty:
+        return "no counted sub-claim"
+    if missed.empty:
+        return (
+            "the counted sub-claim reproduced"
+            if len(subs) == 1
+            else (f"all {len(subs)} counted sub-claims reproduced")
+        )
+    parts = [f"{r['claim']} {r['verdict']} ({_passes(r)})" for _, r in missed.iterrows()]
+    return f"{len(subs) - len(missed)} of {len(subs)} reproduced; " + ", ".join(parts)
+
+
+def key_number(df: pd.DataFrame, claim: str) -> str:
+    """The counted sub-claim with the lowest pass fraction, as ``C2e: 1/20 pass``."""
+    subs = _counted(df, claim)
+    if subs.empty:
+        return ""
+    frac = subs["n_pass"] / subs["n"].where(subs["n"] > 0)
+    r = subs.loc[frac.fillna(-1).idxmin()]
+    return f"{r['claim']}: {_passes(r)} pass"
+
+
+def verdict_section(results_dir: Path) -> str:
+    """The one-screen verdict table (one line per claim), then the findings' lines."""
+    from experiments.claims.table import CLAIMS_TABLE
+    from experiments.claims.verdict import PASS_REPRODUCED
+
+    df = _read_csv(Path(results_dir) / "claims.csv")
+    parts = ["## Verdicts at a glance", ""]
+    if df is None or "counted" not in df.columns:
+        return "\n".join([*parts, "Claims not evaluated (run `make figures`).", ""])
+    rows = []
+    for c in CLAIMS_TABLE:
+        top = df[df["claim"] == c.id]
+        if top.empty:
+            continue
+        rows.append(
+            {
+                "claim": c.id,
+                "paper says": c.short,
+                "we find": we_find(df, c.id),
+                "verdict": top["verdict"].iloc[0],
+                "key number": key_number(df, c.id),
+            }
+        )
+    findings = df[df["kind"] == "finding"]
+    parts += [
+        f"The paper's claims (verdict rule in the README: a sub-claim is reproduced when at "
+        f"least {PASS_REPRODUCED:.0%} of its runs pass, a claim when all its counted "
+        "sub-claims are):",
+        "",
+        markdown_table(pd.DataFrame(rows)),
+        "",
+    ]
+    if not findings.empty:
+        frows = [
+            {
+                "id": r["claim"],
+                "finding": r["statement"],
+                "we find": r["verdict"],
+                "numbers": f"{_passes(r)}, threshold {fmt(r['threshold_value'])}",
+            }
+            for _, r in findings.iterrows()
+        ]
+        parts += [
+            "Findings of this replication (not claims of the paper; not counted):",
+            "",
+            markdown_table(pd.DataFrame(frows)),
+            "",
+        ]
+    return "\n".join(parts)
+
+
+def comparison_section(figures_dir: Path, report_dir: Path) -> str:
+    """The comparison figures, NLGPC and GPC on the same axes, model by model."""
+    from experiments.paper import COMPARISONS
+
+    parts = ["## NLGPC and GPC on the same axes", ""]
+    for plant, runs in COMPARISONS.items():
+        png = Path(figures_dir) / f"compare_{plant}.png"
+        if not png.exists():
+            continue
+        rel = Path(os.path.relpath(png, report_dir)).as_posix()
+        names = ", ".join(f"`{e.name}`" for e in runs)
+        parts += [
+            f"**{plant}** ({names}; [PDF]({rel[: -len('.png')]}.pdf)):",
+            "",
+            f"![{plant}]({rel})",
+            "",
+        ]
+    return "\n".join(parts) if len(parts) > 2 else ""
+
+
 def claims_section(results_dir: Path) -> str:
     """The claim verdicts from ``results/claims.csv``, or a note that they were not run."""
     df = _read_csv(Path(results_dir) / "claims.csv")
-    parts = ["## The paper's claims", ""]
+    parts = ["## The paper's claims, in detail", ""]
     if df is None:
         return "\n".join([*parts, "Claims not evaluated (run `make figures`).", ""])
     cols = [c for c in CLAIM_COLUMNS if c in df.columns] + [
         c for c in df.columns if c not in CLAIM_COLUMNS
     ]
     parts += [
-        "Each claim of SPEC §11 is tested on a metric over seeded runs (median and the "
-        "10–90 % range over n runs) against a threshold; `results/claims.csv`.",
+        "Each claim of method §11 is tested on a metric over seeded runs (median and the "
+        "10–90 % range over n runs) against a threshold; `results/claims.csv`. The table of "
+        "claims as data (statement, the paper's words, metric, comparison, threshold and "
+        "where it comes from, rule) is `experiments/claims/table.py`.",
         "",
         markdown_table(df, cols),
         "",
@@ -341,9 +462,9 @@ def _plant_linear_orders(plant: str) -> tuple[int, int] | None:
 
 
 def order_selection_section(results_dir: Path) -> str:
-    """SPEC §8 / A15: the selected GPC orders per plant and the whole table."""
+    """Method §8 / A15: the selected GPC orders per plant and the whole table."""
     df = _read_csv(Path(results_dir) / "gpc_order_selection.csv")
-    parts = ["## GPC order selection (SPEC §8, A15)", ""]
+    parts = ["## GPC order selection (method §8, A15)", ""]
     if df is None:
         return "\n".join([*parts, "Not run (`results/gpc_order_selection.csv` missing).", ""])
     sel = df[df["selected"].astype(str).str.lower() == "true"].copy()
@@ -358,13 +479,17 @@ def order_selection_section(results_dir: Path) -> str:
     parts += [
         "Linear ARX models A y = B u(t−1) of every candidate order were fitted to "
         "identification data from each plant over its operating range; the score is the "
-        "free-run error on validation data, and the fewest parameters within 2 % of the best "
-        "score are kept. The GPC runs use these selected orders (A15: "
+        "free-run error on validation data, and the fewest parameters close to the best "
+        "score are kept (method §8). The GPC runs use these selected orders (A15: "
         "`controller.orders=selected`, the default, with the identification data seeded by "
         "`controller.order_seed`); `controller.orders=plant` gives GPC the plant's own linear "
-        "orders instead. For models 2–4 every candidate with nA >= 2 scores within a few per "
-        "cent of the others: no linear order can fit a curved gain, so which one is kept "
-        "is close to arbitrary.",
+        "orders instead. Spread of the scores of the candidates with nA ≥ 2, relative to the "
+        "best of them: "
+        + "; ".join(
+            f"{p} {fmt(100 * (g['score'].max() - g['score'].min()) / g['score'].min())} %"
+            for p, g in df[df["nA"] >= 2].groupby("plant", sort=True)
+        )
+        + ".",
         "",
         "Selected orders:",
         "",
@@ -406,7 +531,7 @@ def ledger_table(ledger: Sequence[Ambiguity] = LEDGER) -> str:
 def ledger_section() -> str:
     return "\n".join(
         [
-            "## Ambiguity ledger (SPEC §12)",
+            "## Ambiguity ledger (method §12)",
             "",
             "Every place where the paper is silent or contradicts itself is a config switch. "
             "The key and its default below are checked against the composed config by "
@@ -426,7 +551,7 @@ def timing_section(results_dir: Path) -> str:
     return "\n".join(["## Measured times", "", markdown_table(df), ""])
 
 
-def summary_section(metrics: pd.DataFrame) -> str:
+def summary_section(metrics: pd.DataFrame, results_dir: Path = RESULTS) -> str:
     cols = ["figure", "run", "controller", "plant", "iae", "max_abs_offset", "unstable_at"]
     df = metrics.reset_index().rename(columns={"name": "run"})
     df = df[df["run"].isin(list(EXPERIMENTS))]
@@ -436,92 +561,40 @@ def summary_section(metrics: pd.DataFrame) -> str:
         [
             "## The runs at a glance",
             "",
-            "From `results/metrics.csv` (SPEC §13: IAE of w − y over the run, the largest "
+            "From `results/metrics.csv` (method §13: IAE of w − y over the run, the largest "
             "segment offset; a stopped run has infinite error metrics and `unstable_at` ≥ 0).",
             "",
             markdown_table(df, [*cols, "reason"]),
             "",
-            "The tuning each run used (the composed config):",
+            "The tuning each run used (its stored config, `results/configs/<run>.yaml`):",
             "",
-            markdown_table(setup_table()),
+            markdown_table(setup_table(results_dir, list(df["run"]))),
             "",
         ]
     )
 
 
-FINDINGS = """\
-## Findings beyond the verdicts
-
-- **NLGPC weights x itself, not Δx (eq. 33).** With λ > 0 the optimum keeps a
-  steady-state error even with a perfect model, w·κ/(1 + κ) with κ = λ·A(1)/Σ s_i
-  (s_i the step response of 1/A over the cost horizon). At the paper's λ = 1e-4 it is
-  invisible; it grows linearly with λ (table below: model 1, true parameters, no noise).
-  The integral action the paper derives in §3.1.2 holds for λ → 0.
-- **The start-up is identification.** Every loop starts from b_0j = 1, other estimates
-  1e-3 (A10), so the first 10–20 samples are large excursions while RLS converges. GPC on
-  models 2–4 at Table 1's λ = 1e-4 leaves the |y| ≤ 100 envelope during the start-up in
-  every seed (C2b, C3b: the sample is in their reasons): an early blow-up rather than the
-  slow, offset-ridden response the paper describes; heavily penalised (λ = 1, the extra
-  runs) GPC does show that response. NLGPC also blows up in the start-up in a few seeds
-  (the unstable counts in the C2a, C4a and C7 reasons).
-- **At the lower setpoint the quadratic's vertex binds.** For models 2–4 at w = 0 the
-  optimal x often lies below the minimum of the estimated x(u) on the right-gain branch,
-  so x is clipped and u sits at −b̂_01/(2 b̂_02) (`x_clips` in the figure tables); y then
-  sits slightly above 0. The offset this leaves is within the noise threshold of the size
-  tests (C2a, C3a, C4a) but it is systematic: the sign-test rows (C2f, C3f, C4b) show it
-  has the same sign in almost every seed.
-- **Verdicts near the boundary.** The rule calls a sub-claim reproduced when at least
-  90 % of the seeds pass; several NLGPC rows pass with 18 or 19 of 20 (the pass count is
-  in each reason), the seeds that fail being start-up blow-ups. With 20 seeds a pass
-  fraction is uncertain by about ±0.15, so those verdicts are not sharp.
-- **Exact tracking needs N1 = N2 = d + 1.** The paper's remark after eq. 57 (the output
-  tracks the reference exactly at the sampling instants) holds in our tests for
-  N1 = N2 = d + 1 and λ = 0; with Table 1's N1 = 2, N2 = 3, Nu = 1 the output converges
-  to the setpoint geometrically instead.
-- **NLGPC's input rings.** On model 1, u = x/B_1 and B_1 has a zero at −0.928, so the
-  weight on x leaves u lightly damped: NLGPC is "more active" all the time, not only at
-  setpoint changes (C1b, and `act_between_ratio` in `sweeps/c1_model1.csv`).
-- **The CSTR's 473 K setpoint sits next to the Fi lower bound.** At Fi = 1e4 kg/h the
-  stable steady state is 473.6 K, so Fi rests on the bound for part of every 473 K
-  segment, and the dead zone then freezes the estimator (C6e; `skips_at_bound` in
-  `sweeps/cstr_ts_dead_zone.csv`).
-"""
-
-DEPARTURES = """\
-## Where this replication departs from, or corrects, the spec
-
-- **C5 / SPEC §5:** "no steady-state error whatever the modelling error" is stated for
-  any λ; with the weight on x it holds only as λ → 0 (see Findings).
-- **SPEC §13 offset window:** read as the 10 samples ending at the sample where the
-  controller first sees the next change, i.e. N2 − d − 1 samples before the segment's
-  last sample.
-- **SPEC §7:** a zero of dφ/du that does not change sign (an inflection of a cubic) does
-  not split a monotone interval; the two pieces are merged.
-- **A15:** SPEC gives no default; the GPC runs use the §8 selection, as the paper says it
-  did, run once per plant with its own seed (`controller.order_seed`).
-- **CSTR RK4:** SPEC asks for one sample of RK4 within 1e-6 K of a tight reference; with
-  10 sub-steps that holds only for Fi ≤ 1e4 kg/h, so the default is 20 sub-steps
-  (error < 1e-4 K up to the upper Fi bound) and the test checks 1e-6 K at 60 sub-steps.
-- **Model 2's reachable range:** its steady-state output has a minimum of −0.146 at
-  u ≈ −1.16; under the §7 rule with the estimated vertex the lowest reachable output is
-  about −0.12, well below the setpoint range used.
-"""
-
-
 def findings_section(results_dir: Path) -> str:
-    """Observations of this replication, with the λ-bias table from the sweeps."""
-    parts = [FINDINGS]
+    """NLGPC's steady-state error against λ, measured and predicted (sweeps/nlgpc_lambda_bias)."""
     df = _read_csv(Path(results_dir) / "sweeps" / "nlgpc_lambda_bias.csv")
-    if df is not None:
-        cols = [c for c in ("lam", "offset_post", "predicted_bias", "iae") if c in df.columns]
-        parts += [
-            "NLGPC's steady-state error against λ (`sweeps/nlgpc_lambda_bias.csv`; "
-            "predicted = w·κ/(1 + κ)):",
+    if df is None:
+        return ""
+    cols = [c for c in ("lam", "offset_post", "predicted_bias", "iae") if c in df.columns]
+    rel = (df["offset_post"] - df["predicted_bias"]).abs() / df["predicted_bias"].abs()
+    return "\n".join(
+        [
+            "## NLGPC's weight on x: measured and predicted steady-state error",
+            "",
+            f"Model 1 with its true parameters (fixed estimator), no noise, λ from "
+            f"{fmt(df['lam'].min())} to {fmt(df['lam'].max())} "
+            "(`sweeps/nlgpc_lambda_bias.csv`; predicted = w·κ/(1 + κ), "
+            "`nlgpc.noise.lambda_bias`): the measured offset differs from the prediction by "
+            f"at most {fmt(100 * float(rel.max()))} % of it.",
             "",
             markdown_table(df, cols),
             "",
         ]
-    return "\n".join(parts)
+    )
 
 
 def build_report(
@@ -531,16 +604,21 @@ def build_report(
     results_dir, figures_dir = Path(results_dir), Path(figures_dir)
     report_dir = Path(report_path).resolve().parent
     metrics = read_metrics(results_dir)
-    sections = [HEADER, summary_section(metrics), "## The figures\n"]
+    sections = [
+        header_section(metrics),
+        verdict_section(results_dir),
+        summary_section(metrics, results_dir),
+        "## The figures\n",
+    ]
     for name in EXPERIMENTS:
         if name in metrics.index:
             sections.append(
                 figure_section(name, results_dir, metrics, figures_dir.resolve(), report_dir)
             )
     sections += [
+        comparison_section(figures_dir.resolve(), report_dir),
         claims_section(results_dir),
         findings_section(results_dir),
-        DEPARTURES,
         sweeps_section(results_dir),
         order_selection_section(results_dir),
         ledger_section(),

@@ -18,9 +18,9 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 from experiments import report
 from experiments.compose import compose_config
 from experiments.figures import draw_all
-from experiments.io import write_csv
+from experiments.io import write_csv, write_text
 from experiments.ledger import LEDGER
-from experiments.paper import EXPERIMENTS
+from experiments.paper import COMPARISONS, EXPERIMENTS
 
 IDS = [f"A{i}" for i in range(1, 19)]
 _MISSING = object()
@@ -33,10 +33,12 @@ def results(tmp_path_factory) -> Path:
 
     root = tmp_path_factory.mktemp("repo")
     res = root / "results"
-    metrics, trajectories = run_paper()
+    configs: dict = {}
+    metrics, trajectories = run_paper(configs=configs)
     write_csv(metrics, res / "metrics.csv")
     for name, df in trajectories.items():
         write_csv(df, res / "trajectories" / f"{name}.csv")
+        write_text(OmegaConf.to_yaml(configs[name]), res / "configs" / f"{name}.yaml")
     write_csv(order_selection_table(), res / "gpc_order_selection.csv")
     draw_all(res, root / "figures")
     return res
@@ -61,11 +63,13 @@ def test_report_builds_and_every_figure_it_links_exists(results, tmp_path):
     text = path.read_text(encoding="utf-8")
     images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
     links = re.findall(r"\[PDF\]\(([^)]+)\)", text)
-    assert len(images) == len(EXPERIMENTS) and len(links) == len(EXPERIMENTS)
+    n_figures = len(EXPERIMENTS) + len(COMPARISONS)  # one per run, one per compared model
+    assert len(images) == n_figures and len(links) == n_figures
     for rel in images + links:
         assert not Path(rel).is_absolute()
         assert (path.parent / rel).is_file(), rel
     assert "figures/fig3_nlgpc_model2.png" in images
+    assert "figures/compare_model2.png" in images
     assert "Claims not evaluated (run `make figures`)" in text  # no claims.csv here
     metrics = pd.read_csv(res / "metrics.csv")
     for _, row in metrics[metrics["unstable"] == 1].iterrows():
@@ -203,3 +207,82 @@ def test_ledger_keys_are_set_by_the_paper_experiments_too():
                 if s.key.startswith("plant.") and s.overrides and not needs_cstr:
                     continue  # a plant file's own value (model1's A, model4's lag)
                 assert _plain(OmegaConf.select(cfg, s.key)) == s.default, (name, s.key)
+
+
+# ------------------------------------------------------------------ facts, not typed text
+
+
+@pytest.fixture(scope="module")
+def small_claims() -> pd.DataFrame:
+    """A claims table of C2 and C4 over two seeds (the real evaluation, small)."""
+    from experiments.claims import evaluate_claims
+
+    return evaluate_claims(seeds=range(2), workers=2, claims=("C2", "C4")).table
+
+
+def _set(claims: pd.DataFrame, claim: str, **values) -> None:
+    i = claims.index[claims["claim"] == claim][0]
+    for k, v in values.items():
+        claims.loc[i, k] = v
+
+
+def _glance(text: str) -> list[list[str]]:
+    block = next(b for b in text.split("\n\n") if b.startswith("| claim | paper says |"))
+    return report.table_rows(block)
+
+
+@pytest.mark.slow
+def test_verdict_table_opens_the_report_and_follows_claims_csv(results, small_claims, tmp_path):
+    res, figs = _copy(results, tmp_path)
+    claims = small_claims.copy()
+    for c in ("C2a", "C2b", "C2c", "C2d"):
+        _set(claims, c, n_pass=2, verdict="reproduced")
+    _set(claims, "C2e", n_pass=0, verdict="not reproduced")
+    _set(claims, "C2", verdict="partly")
+    write_csv(claims, res / "claims.csv")
+    text = _build(res, figs)
+    assert text.index("## Verdicts at a glance") < text.index("## The runs at a glance")
+    rows = _glance(text)
+    top = claims[claims["kind"] == "summary"]
+    assert [r[0] for r in rows] == top["claim"].tolist()
+    assert [r[3] for r in rows] == top["verdict"].tolist()
+    assert len(rows) <= 10 and all(len(c) <= 120 for r in rows for c in r)  # one screen
+    before = next(r for r in rows if r[0] == "C2")
+    assert before[2:] == ["4 of 5 reproduced; C2e not reproduced (0/2)", "partly", "C2e: 0/2 pass"]
+    # change a fact in the copy: C2e now passes in both seeds
+    _set(claims, "C2e", n_pass=2, verdict="reproduced")
+    _set(claims, "C2", verdict="reproduced")
+    write_csv(claims, res / "claims.csv")
+    after = next(r for r in _glance(_build(res, figs)) if r[0] == "C2")
+    assert after[2:] == ["all 5 counted sub-claims reproduced", "reproduced", "C2a: 2/2 pass"]
+
+
+@pytest.mark.slow
+def test_a_figure_note_follows_the_metrics(results, tmp_path):
+    res, figs = _copy(results, tmp_path)
+    metrics = pd.read_csv(res / "metrics.csv")
+    i = metrics.index[metrics["name"] == "fig3"][0]
+    old = int(metrics.loc[i, "x_clips"])
+    assert f"x clipped into the admissible range {old} times" in _build(res, figs)
+    metrics.loc[i, "x_clips"] = old + 17
+    write_csv(metrics, res / "metrics.csv")
+    text = _build(res, figs)
+    assert f"x clipped into the admissible range {old + 17} times" in text
+
+
+@pytest.mark.slow
+def test_the_tuning_table_reads_the_stored_config(results, tmp_path):
+    res, figs = _copy(results, tmp_path)
+    path = res / "configs" / "fig3.yaml"
+    cfg = OmegaConf.load(path)
+    cfg.controller.lam = 0.125
+    write_text(OmegaConf.to_yaml(cfg), path)
+    text = _build(res, figs)
+    assert "| fig3 | model2 | nlgpc | 2 | 3 | 1 | 0.125 |" in text
+
+
+def test_the_fixed_text_types_no_number():
+    """Digits in the report's fixed prose are only ids (C2, A17, method §13) or the year."""
+    fixed = report.HEADER
+    stripped = re.sub(r"\b[ACF]\d+|§\d+|1996", "", fixed)
+    assert not re.search(r"\d", stripped), stripped

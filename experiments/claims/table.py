@@ -112,11 +112,12 @@ class Row:
 
 @dataclass(frozen=True)
 class Claim:
-    """A claim of the paper: id, statement and the paper's words."""
+    """A claim of the paper: id, statement, the paper's words, and a short form for tables."""
 
     id: str
     statement: str
     quote: str
+    short: str = ""
 
 
 Q_C1 = (
@@ -164,6 +165,7 @@ CLAIMS_TABLE: tuple[Claim, ...] = (
         "Model 1 (linear): NLGPC and GPC give similar responses; NLGPC more active at "
         "setpoint changes",
         Q_C1,
+        "NLGPC ≈ GPC on a linear plant; NLGPC more active at changes",
     ),
     Claim(
         "C2",
@@ -171,6 +173,7 @@ CLAIMS_TABLE: tuple[Claim, ...] = (
         "tuned, better but unsatisfactory heavily penalised, a persistent offset after much "
         "tuning)",
         f"{Q_GOOD['C2']} … {Q_LOOSE} {Q_HEAVY} {Q_OFFSET}",
+        "model 2: NLGPC good; GPC large/unstable, then an offset",
     ),
     Claim(
         "C3",
@@ -178,18 +181,28 @@ CLAIMS_TABLE: tuple[Claim, ...] = (
         "It is clear that GPC was unable to control the nonlinear processes well (models 2 "
         "and 3), whereas the NLGPC showed good performance with both linear and nonlinear "
         "models.",
+        "model 3: as C2",
     ),
-    Claim("C4", "Model 4 (bilinear): NLGPC gives good control", Q_C4),
-    Claim("C5", "NLGPC has no steady-state error whatever the modelling error (§3.1.2)", Q_C5),
+    Claim(
+        "C4", "Model 4 (bilinear): NLGPC gives good control", Q_C4, "model 4 (bilinear): NLGPC good"
+    ),
+    Claim(
+        "C5",
+        "NLGPC has no steady-state error whatever the modelling error (§3.1.2)",
+        Q_C5,
+        "no steady-state error whatever the model error",
+    ),
     Claim(
         "C6",
         "CSTR: NLGPC controls To well with a simple Hammerstein model, Fi within its bounds",
         Q_C6,
+        "CSTR: To well controlled, Fi in bounds",
     ),
     Claim(
         "C7",
         "The algorithm is not restricted to a particular order of dynamics or nonlinearity",
         Q_C7,
+        "any order of dynamics or nonlinearity",
     ),
 )
 CLAIM_IDS = tuple(c.id for c in CLAIMS_TABLE)
