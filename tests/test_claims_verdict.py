@@ -155,3 +155,24 @@ def test_recompute_summary_without_counted_rows():
         _row("C1a", v.FRACTION, 1, 1, v.REPRODUCED, counted=False),
     ]
     assert v.recompute(rows) == [v.NOT_REPRODUCED, v.REPRODUCED]
+
+
+def test_every_committed_verdict_follows_from_its_own_columns():
+    """results/claims.csv: recompute every verdict from n, n_pass, threshold_value, rule,
+    counted (and a summary's sub-claim rows) alone, with the one rule of verdict.py."""
+    import pandas as pd
+
+    from experiments.claims import COLUMNS
+    from experiments.io import RESULTS
+
+    df = pd.read_csv(RESULTS / "claims.csv")
+    assert list(df.columns) == COLUMNS
+    rows = df.to_dict("records")
+    assert v.recompute(rows) == df["verdict"].tolist()
+    assert set(df["rule"]) <= set(v.RULES)
+    assert (df["n_pass"] <= df["n"]).all()
+    # a flipped verdict in a copy is caught
+    flipped = [dict(r) for r in rows]
+    i = next(k for k, r in enumerate(flipped) if r["verdict"] == v.REPRODUCED)
+    flipped[i]["verdict"] = v.PARTLY
+    assert v.recompute(flipped)[i] != flipped[i]["verdict"]

@@ -55,14 +55,11 @@ def test_comparisons_hold_one_nlgpc_and_the_gpc_runs_of_each_model():
 def test_best_lambda_presets_agree_with_the_sweep():
     """The λ typed in model*_gpc_lam1.yaml is the best λ the claims' sweep found."""
     summary = pd.read_csv(RESULTS / "sweeps" / "gpc_tuning_summary.csv")
-    checked = 0
-    for e in REGISTRY:
-        if e.role != GPC_BEST or e.plant not in set(summary["plant"]):
-            continue
+    best = [e for e in REGISTRY if e.role == GPC_BEST]
+    assert {e.plant for e in best} <= set(summary["plant"])
+    for e in best:
         lam = float(compose_config([f"experiment={e.name}"]).controller.lam)
         assert lam == best_lambda_of_summary(summary, e.plant), e.name
-        checked += 1
-    assert checked >= 2
 
 
 def test_best_lambda_rule_on_a_summary():

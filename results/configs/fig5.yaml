@@ -1,0 +1,69 @@
+plant:
+  kind: hammerstein
+  name: model3
+  A:
+  - 1.0
+  - 0.022
+  - -0.7991
+  B:
+  - - 0.029
+    - 0.0269
+    - 0.0156
+  - - 0.021
+    - 0.003
+    - 0.0023
+  B_bl: null
+  bilinear_lag: 0
+  d: 0
+  noise_var: 0.001
+  u_bounds:
+  - -100.0
+  - 100.0
+  envelope:
+  - -100.0
+  - 100.0
+  gain_sign: 1.0
+  setpoints:
+  - 1.0
+  - 0.0
+controller:
+  kind: nlgpc
+  N1: 2
+  N2: 3
+  Nu: 1
+  lam: 0.0001
+  P:
+  - 1.0
+  T:
+  - 1.0
+  preview: true
+  predictor: finite_memory
+  future_x: held
+  root_rule: gain_sign
+  newton_tol: 1.0e-10
+  newton_maxiter: 50
+  memory: null
+  orders: selected
+  order_seed: 0
+  model:
+    nA: null
+    nB: null
+    nBbl: null
+    bilinear: null
+    lag: null
+    d: null
+estimator:
+  kind: rls
+  P0: 10000.0
+  forgetting: 1.0
+  dead_zone: 0.001
+  regressors: positional
+  theta0_b: 1.0
+  theta0_small: 0.001
+  b_sign: gain
+experiment: null
+name: fig5
+seed: 0
+samples: 200
+period: 50
+setpoints: null
