@@ -207,3 +207,83 @@ def test_evidence_arrays_are_not_modified():
     values = np.array([0.0, 1.0])
     build_row(SPEC, _ev(values))
     assert values.tolist() == [0.0, 1.0]
+
+
+# The comparison each statement calls for ("controls well" = small offset, "worse" = a ratio
+# above the band, ...): changing a row's comparison in the table fails here.
+EXPECTED_CRITERIA = {
+    "C1a": "within a factor",
+    "C1b": ">",
+    "C1c": "within a factor",
+    "C1d": ">",
+    "C2a": "stable and <=",
+    "C2b": "unstable or >",
+    "C2c": "stable and <",
+    "C2d": ">",
+    "C2e": "stable and >",
+    "C2f": "",
+    "C4a": "stable and <=",
+    "C4b": "",
+    "C5λ": "<=",
+    "C6a": "cstr",
+}
+
+
+def test_each_row_uses_the_comparison_its_statement_calls_for():
+    for rid, name in EXPECTED_CRITERIA.items():
+        assert row(rid).criterion == name, rid
+        c3 = rid.replace("C2", "C3")
+        if c3 != rid:
+            assert row(c3).criterion == name, c3
+    for letter in "abcde":
+        assert row(f"C5{letter}").criterion == "<="
+        assert row(f"C7{letter}").criterion == "stable and <="
+    for letter in "bcde":
+        assert row(f"C6{letter}").criterion == "cstr"
+
+
+def test_sign_evidence_counts_stable_seeds_only_and_c5_filters_unstable_ones():
+    import pandas as pd
+
+    from experiments.claims import evaluate as ev
+    from experiments.claims.plan import MISMATCH_CASES, NLGPC_LAMBDAS, lambda_key, mismatch_key
+
+    df = pd.DataFrame(
+        {
+            "unstable": [0, 0, 1, 0],
+            "mean_offset_post": [-0.1, -0.2, np.nan, 0.3],
+            "x_clips": [3, 0, 0, 5],
+            "offset_post": [0.01, 0.02, np.inf, 0.5],
+            "tau_offset": [0.1] * 4,
+            "iae_post": [1.0, 2.0, np.inf, 3.0],
+            "max_abs_u": [1.0] * 4,
+            "unstable_at": [-1, -1, 7, -1],
+        }
+    )
+    e = ev._sign_evidence(df)
+    assert list(e.values) == [-0.1, -0.2, 0.3] and e.facts["n_x_clipped"] == 1
+    o = ev._offset_evidence(df)
+    assert list(o.stable) == [True, True, False, True] and o.threshold_value == 0.1
+    assert o.facts["unstable_note"] == "1 unstable, at samples [7]"
+    frames = {}
+    for case in MISMATCH_CASES:
+        frames[mismatch_key(case)] = df.assign(seed=range(4))
+        frames[mismatch_key(case, noise_free=True)] = df.iloc[:1].assign(seed=0)
+    for lam in NLGPC_LAMBDAS:
+        frames[lambda_key(lam)] = pd.DataFrame(
+            {
+                "unstable": [0],
+                "offset_post": [lam],
+                "lambda_bias_pred": [lam],
+                "tau_paper_noise": [0.1],
+                "max_abs_offset": [lam],
+                "iae": [1.0],
+            }
+        )
+    evidence, _ = ev._c5(frames)
+    a = build_row(row("C5a"), evidence["C5a"])
+    assert (a["n"], a["n_pass"]) == (3, 2)  # the unstable seed is outside the claim
+    assert "1 of 4 unstable" in a["reason"]
+    lam_row = build_row(row("C5λ"), evidence["C5λ"])
+    assert (lam_row["n"], lam_row["n_pass"]) == (5, 4)  # every λ but 1 is <= 0.1 (0.1 at it)
+    assert lam_row["verdict"] == "finding: does not hold"
