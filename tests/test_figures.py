@@ -54,7 +54,7 @@ def write_results(
 
 @pytest.fixture(scope="module")
 def paper_results(tmp_path_factory) -> Path:
-    """The nine paper runs, simulated now and written to a temporary results folder."""
+    """Every paper run, simulated now and written to a temporary results folder."""
     from experiments.reproduce import run_paper
 
     configs: dict = {}

@@ -63,10 +63,10 @@ from experiments.claims.thresholds import (
 )
 from experiments.schemas import (
     Config,
-    ControllerConfig,
     CSTRConfig,
-    EstimatorConfig,
+    GPCConfig,
     HammersteinConfig,
+    RLSConfig,
 )
 
 Frames = dict[RunKey, pd.DataFrame]
@@ -272,8 +272,8 @@ def best_lambda_of_summary(summary: pd.DataFrame, plant: str) -> float:
     """
     df = summary[
         (summary["plant"] == plant)
-        & (summary["forgetting"] == EstimatorConfig.forgetting)
-        & (summary["orders"] == ControllerConfig.orders)
+        & (summary["forgetting"] == RLSConfig.forgetting)
+        & (summary["orders"] == GPCConfig.orders)
         & (summary["lam"] > GPC_LAMBDAS[0])
     ].sort_values("lam")
     if df.empty:
@@ -507,7 +507,7 @@ def _c6(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     grid = [(ts, dz) for ts in CSTR_TS for dz in CSTR_DEAD_ZONES]
     sw = pd.concat([f[cstr_sweep_key(ts, dz)] for ts, dz in grid], ignore_index=True)
     sw = sw.assign(Ts_min=[ts for ts, _ in grid], dead_zone=[dz for _, dz in grid])
-    ts_rows = sw[sw["dead_zone"] == EstimatorConfig.dead_zone].sort_values("Ts_min")
+    ts_rows = sw[sw["dead_zone"] == RLSConfig.dead_zone].sort_values("Ts_min")
     dz_rows = sw[sw["Ts_min"] == CSTRConfig.Ts_min].sort_values("dead_zone")
 
     def failures(df: pd.DataFrame, col: str) -> str:
@@ -544,8 +544,8 @@ def _c6(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     sweep = sw[front + list(_cols(sw).columns)].sort_values(front).reset_index(drop=True)
     per_seed = pd.concat(
         [
-            _cols(det).assign(noise_std=0.0, dead_zone=EstimatorConfig.dead_zone),
-            _cols(noisy).assign(noise_std=CSTR_NOISE_STD, dead_zone=EstimatorConfig.dead_zone),
+            _cols(det).assign(noise_std=0.0, dead_zone=RLSConfig.dead_zone),
+            _cols(noisy).assign(noise_std=CSTR_NOISE_STD, dead_zone=RLSConfig.dead_zone),
             _cols(noisy_dz0).assign(noise_std=CSTR_NOISE_STD, dead_zone=0.0),
         ],
         ignore_index=True,

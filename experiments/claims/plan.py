@@ -12,6 +12,7 @@ composed config for each seed (a test checks this equals composing
 from __future__ import annotations
 
 import math
+import signal
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -22,7 +23,7 @@ import pandas as pd
 from experiments.build import run_config
 from experiments.claims.records import run_record
 from experiments.compose import compose_config
-from experiments.schemas import ControllerConfig, CSTRConfig
+from experiments.schemas import CSTRConfig, GPCConfig
 
 Value = str | int | float | bool
 
@@ -83,7 +84,7 @@ class Task:
 GPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0, 100.0)
 # "After much tuning": at the best λ also the lowest forgetting factor of A9 and the other
 # choice of GPC's model orders (A15), alone and together.
-OTHER_ORDERS = "plant" if ControllerConfig.orders == "selected" else "selected"
+OTHER_ORDERS = "plant" if GPCConfig.orders == "selected" else "selected"
 GPC_VARIANTS: dict[str, tuple[tuple[str, Value], ...]] = {
     "forgetting=0.98": (("estimator.forgetting", 0.98),),
     f"orders={OTHER_ORDERS}": (("controller.orders", OTHER_ORDERS),),
@@ -299,6 +300,11 @@ def run_task(task: Task) -> list[dict[str, Any]]:
     return out
 
 
+def ignore_sigint() -> None:
+    """Worker initializer: Ctrl-C is the parent's to handle (one line, no worker tracebacks)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
     """Run every task; the records of each key in seed order, whatever ``workers`` is."""
     if workers < 1:
@@ -311,7 +317,7 @@ def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
     if workers == 1:
         done = [run_task(tasks[i]) for i in order]
     else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        with ProcessPoolExecutor(max_workers=workers, initializer=ignore_sigint) as pool:
             done = list(pool.map(run_task, [tasks[i] for i in order]))
     results: list[list[dict[str, Any]]] = [[] for _ in tasks]
     for i, recs in zip(order, done, strict=True):

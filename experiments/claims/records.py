@@ -11,6 +11,7 @@ is their largest |value|.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from omegaconf import DictConfig
@@ -24,7 +25,7 @@ def run_record(cfg: DictConfig, result: Result, row: dict[str, Any]) -> dict[str
     """The method §13 metrics row of one run, plus its windowed metrics and thresholds."""
     rec = dict(row)
     rec["lam"] = float(cfg.controller.lam)
-    rec["forgetting"] = float(cfg.estimator.forgetting)
+    rec["forgetting"] = float(cfg.estimator.get("forgetting", math.nan))  # nan: fixed model
     rec["orders"] = str(cfg.controller.orders) if cfg.controller.kind == "gpc" else ""
     rec.update(window_metrics(result))
     rec.update(thresholds(cfg))
