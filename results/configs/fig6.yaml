@@ -1,6 +1,16 @@
 plant:
   kind: hammerstein
   name: model3
+  u_bounds:
+  - -100.0
+  - 100.0
+  envelope:
+  - -100.0
+  - 100.0
+  gain_sign: 1.0
+  setpoints:
+  - 1.0
+  - 0.0
   A:
   - 1.0
   - 0.022
@@ -16,16 +26,6 @@ plant:
   bilinear_lag: 0
   d: 0
   noise_var: 0.001
-  u_bounds:
-  - -100.0
-  - 100.0
-  envelope:
-  - -100.0
-  - 100.0
-  gain_sign: 1.0
-  setpoints:
-  - 1.0
-  - 0.0
 controller:
   kind: gpc
   N1: 2
@@ -37,14 +37,7 @@ controller:
   T:
   - 1.0
   preview: true
-  predictor: finite_memory
-  future_x: held
-  root_rule: gain_sign
-  newton_tol: 1.0e-10
-  newton_maxiter: 50
   memory: null
-  orders: selected
-  order_seed: 0
   model:
     nA: null
     nB: null
@@ -52,6 +45,8 @@ controller:
     bilinear: null
     lag: null
     d: null
+  orders: selected
+  order_seed: 0
 estimator:
   kind: rls
   P0: 10000.0
@@ -62,8 +57,13 @@ estimator:
   theta0_small: 0.001
   b_sign: gain
 experiment: null
+preset:
+  plant: model3
+  controller: gpc
+  estimator: null
 name: fig6
 seed: 0
 samples: 200
 period: 50
 setpoints: null
+max_trajectory_mb: 512.0

@@ -1,11 +1,6 @@
 plant:
   kind: cstr
   name: cstr
-  Ti: 456.0
-  Ts_min: 1.0
-  n_sub: 20
-  To0: null
-  noise_std: 0.0
   u_bounds:
   - 10000.0
   - 50000.0
@@ -16,6 +11,11 @@ plant:
   setpoints:
   - 473.0
   - 463.0
+  Ti: 456.0
+  Ts_min: 1.0
+  n_sub: 20
+  To0: null
+  noise_std: 0.0
   model_nA: 1
   model_nB:
   - 0
@@ -36,14 +36,7 @@ controller:
   T:
   - 1.0
   preview: true
-  predictor: finite_memory
-  future_x: held
-  root_rule: gain_sign
-  newton_tol: 1.0e-10
-  newton_maxiter: 50
   memory: null
-  orders: selected
-  order_seed: 0
   model:
     nA: 1
     nB:
@@ -53,6 +46,11 @@ controller:
     bilinear: null
     lag: null
     d: null
+  predictor: finite_memory
+  future_x: held
+  root_rule: gain_sign
+  newton_tol: 1.0e-10
+  newton_maxiter: 50
 estimator:
   kind: rls
   P0: 10000.0
@@ -63,8 +61,13 @@ estimator:
   theta0_small: 0.001
   b_sign: gain
 experiment: null
+preset:
+  plant: cstr
+  controller: nlgpc
+  estimator: null
 name: fig8
 seed: 0
 samples: 200
 period: 50
 setpoints: null
+max_trajectory_mb: 512.0
