@@ -391,7 +391,7 @@ def _run_label(run: Run) -> str:
     c = run.config["controller"]
     label = f"{run.controller.upper()} λ = {c['lam']:g} ({run.name})"
     if run.stopped_at is not None:
-        label += f", stopped at t = {run.stopped_at}"
+        label += f", stopped at t={run.stopped_at}"
     return label
 
 
@@ -421,19 +421,36 @@ def draw_comparison(plant: str, runs: Sequence[Run]) -> Figure:
                 for ax in (ax_y, ax_u):
                     ax.axvline(run.stopped_at * step, color=color, lw=0.8, ls="-.")
         if finished:  # the axes show the runs that finished; a blow-up would squash them
-            ys = np.concatenate([y for _, y, _ in finished])
-            us = np.concatenate([u for _, _, u in finished])
-            lo, hi = float(min(ys.min(), w.min())), float(max(ys.max(), w.max()))
-            pad = 0.06 * ((hi - lo) or 1.0)
-            ax_y.set_ylim(lo - pad, hi + pad)
-            ulo, uhi = float(us.min()), float(us.max())
-            upad = 0.06 * ((uhi - ulo) or 1.0)
-            ax_u.set_ylim(ulo - upad, uhi + upad)
+            t_post = _first_change(first) * step
+            ts = np.concatenate([t for t, _, _ in finished])
+            for ax, k, ref in ((ax_y, 1, w), (ax_u, 2, None)):
+                v = np.concatenate([f[k] for f in finished])
+                ref_v = v[ts >= t_post] if ref is None else ref
+                lim = zoom_limits(ts, v, ref_v, t_post)
+                if lim is None:
+                    lo = float(min(v.min(), ref_v.min()))
+                    hi = float(max(v.max(), ref_v.max()))
+                    pad = 0.06 * ((hi - lo) or 1.0)
+                    lim = (lo - pad, hi + pad)
+                else:
+                    ax.text(
+                        0.005,
+                        0.03,
+                        f"zoomed on the tracking after t = {t_post:g}; the start-up reaches "
+                        f"{v.min():.3g} to {v.max():.3g}",
+                        transform=ax.transAxes,
+                        fontsize=7,
+                        color="0.3",
+                        gid="zoom-note",
+                    )
+                ax.set_ylim(*lim)
         ax_u.set_xlim(0, first.samples * step)
         ax_u.set_xlabel(x_label)
         ax_y.set_ylabel(y_label)
         ax_u.set_ylabel(u_label)
-        ax_y.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncols=2, borderaxespad=0.2)
+        ax_y.legend(
+            loc="lower left", bbox_to_anchor=(0.0, 1.0), ncols=2, borderaxespad=0.2, fontsize=7
+        )
         number = plant.replace("model", "")
         fig.suptitle(f"Model {number}: NLGPC and GPC on the same axes", x=0.5, y=0.985)
         seeds = sorted({str(r.config["seed"]) for r in runs})

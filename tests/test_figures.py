@@ -311,6 +311,9 @@ def test_comparison_figures_put_nlgpc_and_gpc_on_the_same_axes(paper_results):
             assert any(lab.startswith("NLGPC") for lab in labels)
             assert any(lab.startswith("GPC") for lab in labels)
             assert "seed 0" in _subtitle(fig)
+            if plant == "model4":  # NLGPC's start-up spike would squash the tracking
+                assert fig.axes[0].get_ylim()[1] < 2.0
+                assert any(t.get_gid() == "zoom-note" for t in fig.axes[0].texts)
         finally:
             plt.close(fig)
     assert [e.role for e in COMPARISONS["model2"]] == ["nlgpc", "gpc", "gpc at the best λ"]
