@@ -55,7 +55,13 @@ def run(cfg: DictConfig, out_dir: Path) -> dict:
     """Build, warn, simulate, measure ``cfg``; write its files into ``out_dir``; return the row.
 
     Everything is built (and so validated) before anything is simulated or written.
+    With ``n_seeds > 1`` the seeds ``seed … seed+n_seeds−1`` run as one batch
+    (:func:`experiments.batch.write_seeds`).
     """
+    if cfg.n_seeds != 1:
+        from experiments.batch import write_seeds
+
+        return write_seeds(cfg, out_dir)
     exp = build(cfg)
     for msg in exp.warnings:
         log.warning("warning: %s", msg)
@@ -136,7 +142,8 @@ def main(cfg: DictConfig) -> float:
     except KeyboardInterrupt:
         say_error(f"interrupted: the run is incomplete (no metrics.csv in {out_dir})")
         sys.exit(EXIT_INTERRUPTED)
-    log.info("%s", console_line(row))
+    if cfg.n_seeds == 1:  # a batch logged its own summary line
+        log.info("%s", console_line(row))
     log.info("output: %s", out_dir)
     return float(row["iae"])
 

@@ -17,10 +17,14 @@ The pieces compose as in SPEC §9::
     res = run_closed_loop(plant, ctl, w, rng=np.random.default_rng(0),
                           bounds=(-100, 100), estimator=est, true_theta=plant.theta)
     compute_metrics(res)
+
+Many seeds at once: :func:`nlgpc.batch.run_batch` takes the same objects and one
+Generator per member, and returns a :class:`~nlgpc.batch.BatchResult` whose
+``member(i)`` is the Result of the single run with that Generator.
 """
 
-from nlgpc.controllers import GPC, NLGPC, Inverter, Tuning
-from nlgpc.estimation import RLSEstimator, covariance_update, ud_update
+from nlgpc.controllers import GPC, NLGPC, Inverter, StepRecord, Tuning
+from nlgpc.estimation import RLSEstimator, Update, covariance_update, ud_update
 from nlgpc.loop import Result, Scaling, run_closed_loop
 from nlgpc.metrics import compute_metrics
 from nlgpc.plants import CSTRParams, CSTRPlant, HammersteinPlant, Plant
@@ -39,7 +43,9 @@ __all__ = [
     "RLSEstimator",
     "Result",
     "Scaling",
+    "StepRecord",
     "Tuning",
+    "Update",
     "compute_metrics",
     "covariance_update",
     "run_closed_loop",
