@@ -66,3 +66,5 @@ samples: 200
 period: 50
 setpoints: null
 max_trajectory_mb: 512.0
+n_seeds: 1
+all_trajectories: false
