@@ -338,6 +338,7 @@ def build(cfg: DictConfig) -> Experiment:
     cc, ec = cfg.controller, cfg.estimator
     s = _structure(cfg, plant)
     b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
+    du_max = _du_max(cc.get("du_max"), scaling)
     with key("controller"):
         tuning = Tuning(
             N1=cc.N1,
@@ -363,9 +364,10 @@ def build(cfg: DictConfig) -> Experiment:
                 predictor=str(cc.predictor),
                 future_x=str(cc.future_x),
                 memory=cc.memory,
+                du_max=du_max,
             )
         else:
-            controller = GPC(s, tuning, (b_lo, b_hi), memory=cc.memory)
+            controller = GPC(s, tuning, (b_lo, b_hi), memory=cc.memory, du_max=du_max)
     base = getattr(plant, "structure", None)
     true_theta = plant.theta if base is not None and base == s else None
     estimator, theta = None, None
@@ -411,6 +413,15 @@ def build(cfg: DictConfig) -> Experiment:
         seed=int(cfg.seed),
         labels=labels,
     )
+
+
+def _du_max(v: Any, scaling: Scaling) -> float | None:
+    """controller.du_max (plant units per sample) in controller units, or None."""
+    if v is None:
+        return None
+    if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v) or v <= 0:
+        raise ConfigError(f"controller.du_max: must be a number > 0 or null, got {v!r}")
+    return float(v) / scaling.u_scale
 
 
 def run_offset_threshold(cfg: DictConfig) -> float:

@@ -152,6 +152,7 @@ class ControllerConfig:
     T: list[float] = field(default_factory=lambda: [1.0])  # monic, stable observer (C = T)
     preview: bool = True  # A17: the future setpoint is known over the horizon
     memory: int | None = None  # window of the 1/T filters when T ≠ 1; null: the whole run
+    du_max: float | None = None  # rate limit |u(t) − u(t−1)|, plant units per sample; null: none
     model: ModelOverride = field(default_factory=ModelOverride)
 
 

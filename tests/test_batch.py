@@ -51,10 +51,10 @@ def assert_same_run(single: Result, member: Result, *, elementwise: bool = True)
             np.testing.assert_allclose(mb[k], v, rtol=RTOL, atol=1e-12, err_msg=k)
 
 
-def check_config(overrides: list[str], seeds: list[int] = SEEDS) -> None:
+def check_config(overrides: list[str], seeds: list[int] = SEEDS, vectorised: bool = True) -> None:
     exp = build(compose_config(overrides))
     batch = run_experiment_batch(exp, seeds)
-    assert batch.vectorised
+    assert batch.vectorised == vectorised
     for i, seed in enumerate(seeds):
         exp.seed = seed
         assert_same_run(exp.run(), batch.member(i), elementwise=False)
@@ -93,13 +93,22 @@ def test_every_paper_experiment_equals_its_single_runs(name: str) -> None:
         ["experiment=fig8", "plant.Ts_min=5.0", "plant.n_sub=100"],
         ["plant=model3", "plant.d=2", "controller.N1=4", "controller.N2=5"],
         ["plant=model3", "plant.d=2", "controller.N1=4", "controller.N2=5", "controller=gpc"],
+        ["experiment=fig3", "controller.du_max=0.5"],
+        ["experiment=model2_gpc_lam1", "controller.du_max=0.5", "controller.N2=5",
+         "controller.Nu=3"],
+        ["experiment=fig7", "controller.N2=5", "controller.Nu=2", "controller.du_max=1.0"],
         ["plant=custom", "plant.A=[1.0,-1.2,0.35]",
          "plant.B=[[0.03,0.02,0.01,0.005],[0.01,0.005,0.003,0.002]]"],
     ],
 )  # fmt: skip
 def test_variants_equal_their_single_runs(overrides: list[str]) -> None:
-    """Predictor forms, horizons, P and T filters, A4, A7, A9, A14 rules, n = 3, d > 0."""
-    check_config(overrides, seeds=[0, 3, 5])
+    """Predictor forms, horizons, P and T filters, A4, A7, A9, A14 rules, n = 3, d > 0.
+
+    Nu > 1 and a rate limit (method §6.1) run through the single controller, member by member.
+    """
+    qp = any("du_max" in o or (o.startswith("controller.Nu=") and o != "controller.Nu=1")
+             for o in overrides)  # fmt: skip
+    check_config(overrides, seeds=[0, 3, 5], vectorised=not qp)
 
 
 def test_a_plant_without_a_batched_form_runs_member_by_member() -> None:

@@ -218,7 +218,8 @@ def test_a_bad_job_is_reported_at_the_end_and_the_others_run(tmp_path: Path) -> 
     [
         ([], "ok"),
         (["experiment=fig4"], "unstable"),
-        (["plant=model3", "controller.Nu=2"], "frozen"),  # 0 updates, every one in the dead zone
+        (["estimator.dead_zone=1000"], "frozen"),  # 0 updates, every one in the dead zone
+        (["plant=model3", "controller.Nu=2"], "offset"),  # no longer frozen (method §6.1)
         (["setpoints=[500,0]"], "offset"),  # the input saturates far below 500
         (["controller.N2=500"], "unsettled"),  # no steady window but the last segment's
         (["controller=gpc", "controller.lam=0.1", "estimator=fixed"], "ok"),

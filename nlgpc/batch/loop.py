@@ -115,6 +115,10 @@ def supports(controller: Controller, plant: Plant) -> str:
     if not isinstance(plant, HammersteinPlant | CSTRPlant):
         return f"plant {type(plant).__name__} has no batched form"
     if isinstance(controller, GPC | NLGPC):
+        if controller.du_max is not None:
+            return "a rate limit (du_max) runs the single controller's QP"
+        if controller.tuning.Nu > 1:
+            return "Nu > 1 runs the single controller's bounded least squares"
         return ""
     return f"controller {type(controller).__name__} has no batched form"
 

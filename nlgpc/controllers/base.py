@@ -89,9 +89,64 @@ class Tuning:
             raise ValueError(f"preview: must be true or false, got {self.preview!r}")
 
     def check_delay(self, d: int) -> None:
-        """Reject a control horizon longer than the horizon the input can reach."""
+        """Reject a control horizon longer than the horizon the input can reach.
+
+        With ``Nu > 1`` and ``N1 > d + 1`` the first decision is held over the
+        samples the cost does not see (:func:`first_block`, method §6.1), which
+        leaves ``N2 − N1 + 1`` distinct future inputs.
+        """
         if self.Nu > self.N2 - d:
             raise ValueError(f"Nu: must be <= N2 − d = {self.N2 - d}, got {self.Nu}")
+        b = first_block(self, d)
+        if self.Nu > 1 and b > 1 and self.Nu > self.N2 - self.N1 + 1:
+            raise ValueError(
+                f"Nu: must be <= N2 − N1 + 1 = {self.N2 - self.N1 + 1} when N1 > d + 1 "
+                f"(the first move is held until it reaches ŷ(t+N1), method §6.1), got {self.Nu}"
+            )
+
+
+def check_du_max(du_max: float | None) -> float | None:
+    """A rate limit is ``None`` (none) or a finite number > 0 (controller units per sample)."""
+    if du_max is None:
+        return None
+    return check_float("du_max", du_max, low=0.0, low_open=True)
+
+
+def first_block(tuning: Tuning, d: int) -> int:
+    """Samples the first decision is held for: ``N1 − d`` when ``Nu > 1``, else 1 (method §6.1).
+
+    With ``N1 > d + 1`` the cost starts after the first move's direct effect: the
+    second decision reaches ŷ(t+N1) directly, the first only through the model's
+    dynamics. The optimiser then loads the second move and keeps the first near
+    zero, and at the next sample it plans the same again: the move is postponed
+    for ever (with the initial model a ≈ 0 the first column of G is ≈ 0). Holding
+    the first decision over x(t) … x(t+N1−d−1) makes it reach ŷ(t+N1) directly.
+    ``Nu = 1`` is untouched (its one decision is held anyway, or zeroed, A4).
+    """
+    if tuning.Nu == 1:
+        return 1
+    return max(tuning.N1 - d, 1)
+
+
+def decision_map(n: int, Nu: int, block: int, mode: str) -> Array:
+    """Map the Nu decisions to the ``n = N2 − d`` future inputs with the first held ``block``.
+
+    ``mode`` is ``"held"`` (inputs past the last decision keep it), ``"zero"``
+    (they are 0) or ``"delta"`` (GPC's Δu: the held samples of a block have Δu = 0).
+    Equals :func:`~nlgpc.prediction.future_input_map` when ``block == 1``.
+    """
+    S = np.zeros((n, Nu))
+    if mode == "delta":
+        S[0, 0] = 1.0
+        for j in range(1, Nu):
+            S[block + j - 1, j] = 1.0
+        return S
+    S[:block, 0] = 1.0
+    for j in range(1, Nu):
+        S[block + j - 1, j] = 1.0
+    if mode == "held":
+        S[block + Nu - 1 :, Nu - 1] = 1.0
+    return S
 
 
 class RecedingHorizonCost:
@@ -129,8 +184,8 @@ class RecedingHorizonCost:
                 out[i - 1] += P[k] * y_past[-1 - (k - i)]
         return out
 
-    def solve(self, G: Array, f: Array, y_past: Array, w: Array) -> Array:
-        """Optimal decisions for predictions ``G z + f`` and setpoints ``w`` (N1 … N2)."""
+    def reduce(self, G: Array, f: Array, y_past: Array, w: Array) -> tuple[Array, Array]:
+        """``(Gs, r)`` with ``J = ‖Gs z − r‖² + λ‖z‖²`` (rows N1 … N2, filtered by P)."""
         if self.P.size > 1:
             Gs = (self.Pm @ G)[self.rows]
             fs = (self.Pm @ f + self.past_terms(y_past))[self.rows]
@@ -139,6 +194,14 @@ class RecedingHorizonCost:
         r = self.P1 * w - fs
         if not (np.all(np.isfinite(Gs)) and np.all(np.isfinite(r))):
             raise FloatingPointError("non-finite predictions in the cost")
+        return Gs, r
+
+    def solve(self, G: Array, f: Array, y_past: Array, w: Array) -> Array:
+        """Optimal decisions for predictions ``G z + f`` and setpoints ``w`` (N1 … N2)."""
+        return self.solve_reduced(*self.reduce(G, f, y_past, w))
+
+    def solve_reduced(self, Gs: Array, r: Array) -> Array:
+        """The unconstrained minimiser of :meth:`reduce`'s cost (eq. 45)."""
         if Gs.shape[1] == 1:
             g = Gs[:, 0]
             den = g @ g + self.tuning.lam

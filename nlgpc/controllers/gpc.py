@@ -13,10 +13,13 @@ from nlgpc.controllers.base import (
     RecedingHorizonCost,
     StepRecord,
     Tuning,
+    check_du_max,
+    first_block,
     history_pad,
     setpoint_window,
 )
 from nlgpc.prediction import CarimaPredictor
+from nlgpc.qp import ineq_qp, rate_constraints
 from nlgpc.structure import History, ModelStructure
 from nlgpc.validation import check_bounds, check_int
 
@@ -36,6 +39,15 @@ class GPC:
         Input bounds ``(u_min, u_max)`` in controller units; u(t) is clipped.
     memory
         Window of the 1/T filters when T ≠ 1; ``None`` (default) filters the whole run.
+    du_max
+        Rate limit ``|Δu(t)| <= du_max`` (controller units); ``None``: none.
+
+    Notes
+    -----
+    ``Nu = 1``: the closed form, Δu(t) clipped into the interval the bounds and the
+    rate limit leave (exact for a one-dimensional convex cost). ``Nu > 1``: the cost
+    is minimised over the Δu decisions subject to the input bounds at every future
+    sample and the rate limit on every move, by :func:`~nlgpc.qp.ineq_qp` (method §6.1).
     """
 
     uses_pseudo_input = False
@@ -47,6 +59,7 @@ class GPC:
         bounds: tuple[float, float],
         *,
         memory: int | None = None,
+        du_max: float | None = None,
     ) -> None:
         if structure.n != 1 or structure.nBbl is not None:
             raise ValueError(
@@ -58,6 +71,10 @@ class GPC:
         self.tuning = tuning
         self.lo, self.hi = check_bounds("bounds", bounds)
         self.cost = RecedingHorizonCost(tuning)
+        self.du_max = check_du_max(du_max)
+        block = first_block(tuning, structure.d)
+        # Δu decisions at t, t+block, t+block+1, …; Δu = 0 in between (method §6.1)
+        self.cols = [0] + [block + j - 1 for j in range(1, tuning.Nu)]
         self.memory = None if memory is None else check_int("memory", memory, minimum=1)
         self.pad_needed = history_pad(structure, tuning, self.memory)
 
@@ -84,7 +101,9 @@ class GPC:
         du = np.diff(h.u[k - nd - 1 : k])  # Δu(t−nd) … Δu(t−1)
         ny = p.y_window(k + 1)
         f = p.free_response(h.y[k - ny + 1 : k + 1], du)
-        return p.G[:, : self.tuning.Nu], f
+        if self.tuning.Nu == 1:
+            return p.G[:, :1], f
+        return p.G[:, self.cols], f
 
     def step(self, t: int, theta: Array, w: Array) -> StepRecord:
         """Compute u(t) = u(t−1) + Δu(t), clipped to the bounds."""
@@ -92,8 +111,22 @@ class GPC:
         k = h.index(t)
         G, f = self.predictions(theta, t)
         wf = setpoint_window(w, t, tn)
-        z = self.cost.solve(G, f, h.y[k - self.cost.y_window + 1 : k + 1], wf)
+        y_past = h.y[k - self.cost.y_window + 1 : k + 1]
         u_prev = float(h.u[k - 1])
+        du = self.du_max
+        if tn.Nu == 1:
+            z = self.cost.solve(G, f, y_past, wf)
+            if du is not None:
+                z = z.copy()
+                z[0] = min(max(float(z[0]), -du), du)
+        else:
+            Gs, r = self.cost.reduce(G, f, y_past, wf)
+            C, b = rate_constraints(tn.Nu, u_prev, self.lo, self.hi, du)
+            z = self.cost.solve_reduced(Gs, r)
+            if np.any(C @ z > b):
+                z = ineq_qp(Gs, r, tn.lam, C, b, np.zeros(tn.Nu))
+            if du is not None:  # round-off of the active-set steps
+                z[0] = min(max(float(z[0]), -du), du)
         u = min(max(u_prev + float(z[0]), self.lo), self.hi)
         z = z.copy()
         z[0] = u - u_prev

@@ -94,11 +94,16 @@ class Inverter:
         self.maxiter = check_int("newton_maxiter", newton_maxiter, minimum=1)
 
     # ------------------------------------------------------------ branches
-    def admissible_interval(self, c: Array, u_prev: float) -> tuple[float, float] | None:
-        """Monotone interval of right gain sign inside the bounds (holding or nearest u_prev)."""
-        lo, hi = self.lo, self.hi
+    def admissible_interval(
+        self, c: Array, u_prev: float, within: tuple[float, float] | None = None
+    ) -> tuple[float, float] | None:
+        """Monotone interval of right gain sign inside the bounds (holding or nearest u_prev).
+
+        ``within`` narrows the bounds further (a rate limit, method §6.1).
+        """
+        lo, hi = self._limits(within)
         if c.size <= 3:
-            return self._admissible_quadratic(c, u_prev)
+            return self._admissible_quadratic(c, u_prev, lo, hi)
         dc = npoly.polyder(c)
         cuts = [lo, hi]
         if dc.size > 1 and np.any(dc[1:] != 0):
@@ -126,11 +131,28 @@ class Inverter:
                 best, best_dist = (a, b), dist
         return best
 
-    def _admissible_quadratic(self, c: Array, u_prev: float) -> tuple[float, float] | None:
+    def _limits(self, within: tuple[float, float] | None) -> tuple[float, float]:
+        """The bounds, narrowed to ``within`` when given."""
+        if within is None:
+            return self.lo, self.hi
+        return max(self.lo, within[0]), min(self.hi, within[1])
+
+    def feasible_x(
+        self, c: Array, u_prev: float, within: tuple[float, float] | None = None
+    ) -> tuple[float, float] | None:
+        """``(x_lo, x_hi)``: the image of the admissible interval, or None without one."""
+        iv = self.admissible_interval(c, u_prev, within)
+        if iv is None:
+            return None
+        xa, xb = _horner(c, iv[0]), _horner(c, iv[1])
+        return min(xa, xb), max(xa, xb)
+
+    def _admissible_quadratic(
+        self, c: Array, u_prev: float, lo: float, hi: float
+    ) -> tuple[float, float] | None:
         """Closed form of :meth:`admissible_interval` for n <= 2: dφ/du = c1 + 2 c2 u."""
         c1 = float(c[1]) if c.size > 1 else 0.0
         c2 = float(c[2]) if c.size > 2 else 0.0
-        lo, hi = self.lo, self.hi
         if c2 == 0.0:
             return (lo, hi) if self.sign * c1 > 0 else None
         v = -c1 / (2.0 * c2)  # where the gain changes sign
@@ -141,24 +163,41 @@ class Inverter:
         return (a, b) if b > a else None
 
     # ---------------------------------------------------------------- rules
-    def solve(self, c: Array, x_target: float, u_prev: float) -> InversionResult:
-        """Input u for the target pseudo-input; ``c`` ascending coefficients of x(u)."""
+    def solve(
+        self,
+        c: Array,
+        x_target: float,
+        u_prev: float,
+        within: tuple[float, float] | None = None,
+    ) -> InversionResult:
+        """Input u for the target pseudo-input; ``c`` ascending coefficients of x(u).
+
+        ``within``: u must also lie in this interval (a rate limit, method §6.1); a
+        ``nearest`` or ``newton`` root outside it falls back to the default rule.
+        """
         if self.rule == "nearest":
             u = self._nearest(c, x_target, u_prev)
-            if u is not None:
+            if u is not None and (within is None or within[0] <= u <= within[1]):
                 return InversionResult(u, float(npoly.polyval(u, c)), False, "")
-            return self._gain_sign(c, x_target, u_prev, fallback="no_root")
+            return self._gain_sign(c, x_target, u_prev, "no_root", within)
         if self.rule == "newton":
             u = self._newton(c, x_target, u_prev)
-            if u is not None:
+            if u is not None and (within is None or within[0] <= u <= within[1]):
                 return InversionResult(u, float(npoly.polyval(u, c)), False, "")
-            return self._gain_sign(c, x_target, u_prev, fallback="newton")
-        return self._gain_sign(c, x_target, u_prev, fallback="")
+            return self._gain_sign(c, x_target, u_prev, "newton", within)
+        return self._gain_sign(c, x_target, u_prev, "", within)
 
-    def _gain_sign(self, c: Array, x: float, u_prev: float, fallback: str) -> InversionResult:
-        iv = self.admissible_interval(c, u_prev)
+    def _gain_sign(
+        self,
+        c: Array,
+        x: float,
+        u_prev: float,
+        fallback: str,
+        within: tuple[float, float] | None = None,
+    ) -> InversionResult:
+        iv = self.admissible_interval(c, u_prev, within)
         if iv is None:
-            u = self._closest_x(c, x)
+            u = self._closest_x(c, x, *self._limits(within))
             return InversionResult(u, float(npoly.polyval(u, c)), False, "no_branch")
         a, b = iv
         xa, xb = _horner(c, a), _horner(c, b)
@@ -244,10 +283,10 @@ class Inverter:
                 return None
         return None
 
-    def _closest_x(self, c: Array, x: float) -> float:
-        """Input in bounds whose x is closest to the target (no admissible branch)."""
+    def _closest_x(self, c: Array, x: float, lo: float, hi: float) -> float:
+        """Input in ``[lo, hi]`` whose x is closest to the target (no admissible branch)."""
         dc = npoly.polyder(c)
-        cand = [self.lo, self.hi]
+        cand = [lo, hi]
         if dc.size > 1 or dc[0] != 0:
             p = c.copy()
             p[0] -= x
@@ -255,7 +294,7 @@ class Inverter:
                 t = np.trim_zeros(poly, "b")
                 if t.size > 1:
                     r = npoly.polyroots(t)
-                    cand += [v.real for v in r if abs(v.imag) < 1e-9 and self.lo < v.real < self.hi]
+                    cand += [v.real for v in r if abs(v.imag) < 1e-9 and lo < v.real < hi]
         vals = [abs(npoly.polyval(v, c) - x) for v in cand]
         return float(cand[int(np.argmin(vals))])
 

@@ -14,11 +14,15 @@ from nlgpc.controllers.base import (
     RecedingHorizonCost,
     StepRecord,
     Tuning,
+    check_du_max,
+    decision_map,
+    first_block,
     history_pad,
     setpoint_window,
 )
 from nlgpc.controllers.inversion import Inverter
 from nlgpc.prediction import CarimaPredictor, ParallelModelPredictor, future_input_map
+from nlgpc.qp import box_lsq
 from nlgpc.structure import History, ModelStructure
 from nlgpc.validation import check_choice, check_int
 
@@ -46,6 +50,18 @@ class NLGPC:
     memory
         Window of the 1/T filters of the finite-memory form when T ≠ 1; ``None``
         (default) filters the whole run (see :class:`CarimaPredictor`).
+    du_max
+        Rate limit ``|u(t) − u(t−1)| <= du_max`` (controller units); ``None``: none.
+
+    Notes
+    -----
+    ``Nu = 1`` keeps the closed form (eq. 45) and the clip of x(t) into the feasible
+    interval, which is the exact constrained minimum of a one-dimensional convex
+    cost. ``Nu > 1`` solves the cost in x as a bounded least-squares problem
+    (method §6.1): x(t) in the exact image of the admissible input interval (the
+    bounds, narrowed by the rate limit); the later x's in the image, under the
+    current x(u) polynomial, of the bounds narrowed by the accumulated rate limit
+    (an approximation: their polynomial will have other past inputs).
 
     Attributes
     ----------
@@ -66,6 +82,7 @@ class NLGPC:
         predictor: str = "finite_memory",
         future_x: str = "held",
         memory: int | None = None,
+        du_max: float | None = None,
     ) -> None:
         self.structure = structure
         self.tuning = tuning
@@ -73,8 +90,14 @@ class NLGPC:
         self.inverter = inverter
         self.predictor_form = check_choice("predictor", predictor, PREDICTORS)
         self.future_x = future_x
+        self.du_max = check_du_max(du_max)
         d = structure.d
-        self.S = future_input_map(tuning.N2, d, tuning.Nu, future_x)
+        self.block = first_block(tuning, d)
+        if tuning.Nu == 1:
+            self.S = future_input_map(tuning.N2, d, tuning.Nu, future_x)
+        else:
+            check_choice("future_x", future_x, ("held", "zero"))
+            self.S = decision_map(tuning.N2 - d, tuning.Nu, self.block, future_x)
         n = tuning.N2 - d
         # Δx = Dm x − e1 x(t−1): first differences of the future x sequence
         self.Dm = np.eye(n) - np.eye(n, k=-1)
@@ -153,12 +176,59 @@ class NLGPC:
         model = s.split(theta)
         G, f = self._predict(model, t)
         wf = setpoint_window(w, t, tn)
-        z = self.cost.solve(G, f, h.y[k - self.cost.y_window + 1 : k + 1], wf)
+        y_past = h.y[k - self.cost.y_window + 1 : k + 1]
         _, B, Bbl = model
         c = s.input_polynomial(B, Bbl, h.y, h.u, k)
-        res = self.inverter.solve(c, float(z[0]), float(h.u[k - 1]))
+        u_prev = float(h.u[k - 1])
+        du = self.du_max
+        within = None if du is None else (u_prev - du, u_prev + du)
+        if tn.Nu == 1:
+            z = self.cost.solve(G, f, y_past, wf)
+            clipped = False
+        else:
+            z, clipped = self._bounded(G, f, y_past, wf, c, u_prev)
+        res = self.inverter.solve(c, float(z[0]), u_prev, within)
         self.x[k] = res.x
         z = z.copy()
         z[0] = res.x
         self.yhat = (G @ z + f)[tn.N1 - 1 : tn.N2]
-        return StepRecord(res.u, res.x, self.yhat, res.clipped, res.fallback)
+        return StepRecord(res.u, res.x, self.yhat, res.clipped or clipped, res.fallback)
+
+    def x_box(self, c: Array, u_prev: float) -> tuple[Array, Array] | None:
+        """Bounds on the Nu decisions in x (method §6.1); None without an admissible branch.
+
+        Decision 0 is x(t): the exact image of the admissible interval inside the bounds
+        and the rate limit. Decision j >= 1 is the input m = block + j − 1 samples later,
+        which the rate limit keeps within ``(m + 1)·du_max`` of u(t−1); its x interval is
+        taken under the current polynomial ``c`` (the approximation).
+        """
+        inv, du = self.inverter, self.du_max
+        Nu = self.tuning.Nu
+        lo, hi = np.empty(Nu), np.empty(Nu)
+        for j in range(Nu):
+            if du is None:
+                within = None
+            else:
+                m = 0 if j == 0 else self.block + j - 1
+                within = (u_prev - (m + 1) * du, u_prev + (m + 1) * du)
+            box = inv.feasible_x(c, u_prev, within)
+            if box is None:
+                return None
+            lo[j], hi[j] = box
+        return lo, hi
+
+    def _bounded(
+        self, G: Array, f: Array, y_past: Array, wf: Array, c: Array, u_prev: float
+    ) -> tuple[Array, bool]:
+        """Nu > 1: the cost in x minimised over :meth:`x_box` (bounded least squares)."""
+        Gs, r = self.cost.reduce(G, f, y_past, wf)
+        z = self.cost.solve_reduced(Gs, r)
+        box = self.x_box(c, u_prev)
+        if box is None:  # no admissible branch: the inverter's closest-x fallback decides
+            return z, False
+        lo, hi = box
+        outside = bool(np.any(z < lo) or np.any(z > hi))
+        if not outside:
+            return z, False
+        zb = box_lsq(Gs, r, self.tuning.lam, lo, hi)
+        return zb, not (lo[0] <= z[0] <= hi[0])
