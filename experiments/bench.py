@@ -1,6 +1,8 @@
 """Benchmark: single runs per sample, the batched engine per run-sample, Monte Carlo wall time.
 
     python -m experiments.bench [--repeat 5] [--batch-size 1000] [--seeds 1000] [--json]
+    python -m experiments.bench --qp [--repeat 5]    # only the constrained (QP) paths
+
 
 Per-sample time covers plant, estimator and controller together (a whole run divided
 by the samples it ran; for a batch, by the samples all its members ran); it is the
@@ -88,6 +90,66 @@ def montecarlo(seeds: int, workers: int) -> tuple[float, dict[str, int]]:
     return time.perf_counter() - t0, {name: n for name, _, n in out}
 
 
+QP_CASES = {  # label → (preset, overrides): the constrained paths of method §6.1
+    "NLGPC Nu=1 (closed form)": ("fig3", ["controller.N2=5"]),
+    "NLGPC Nu=1 du_max=0.5 (clip)": ("fig3", ["controller.N2=5", "controller.du_max=0.5"]),
+    "NLGPC Nu=2 (box LS)": ("fig3", ["controller.N2=5", "controller.Nu=2"]),
+    "NLGPC Nu=3 du_max=0.5 (box LS)": (
+        "fig3",
+        ["controller.N2=5", "controller.Nu=3", "controller.du_max=0.5"],
+    ),
+    "GPC Nu=1 (closed form)": ("model2_gpc_lam1", ["controller.N2=5"]),
+    "GPC Nu=2 du_max=0.5 (active set)": (
+        "model2_gpc_lam1",
+        ["controller.N2=5", "controller.Nu=2", "controller.du_max=0.5"],
+    ),
+    "GPC Nu=3 du_max=0.2 (active set)": (
+        "model2_gpc_lam1",
+        ["controller.N2=5", "controller.Nu=3", "controller.du_max=0.2"],
+    ),
+}
+
+
+def qp_path(repeat: int) -> dict[str, dict[str, float]]:
+    """Per-sample cost of the constrained paths: µs per sample and QP solves per sample.
+
+    The solves are counted by wrapping the solvers the controllers call; a sample whose
+    unconstrained optimum is feasible needs no solve.
+    """
+    from nlgpc.controllers import gpc, nlgpc
+
+    calls = [0]
+
+    def counted(fn):  # type: ignore[no-untyped-def]
+        def wrap(*a, **k):  # type: ignore[no-untyped-def]
+            calls[0] += 1
+            return fn(*a, **k)
+
+        return wrap
+
+    orig = nlgpc.box_lsq, gpc.ineq_qp
+    out: dict[str, dict[str, float]] = {}
+    try:
+        nlgpc.box_lsq, gpc.ineq_qp = counted(orig[0]), counted(orig[1])
+        for label, (name, ov) in QP_CASES.items():
+            us = single_us(name, repeat, ov)
+            calls[0] = 0
+            res = build(compose_config([f"experiment={name}", *ov])).run()
+            out[label] = {"us_per_sample": us, "solves_per_sample": calls[0] / res.y.size}
+    finally:
+        nlgpc.box_lsq, gpc.ineq_qp = orig
+    return out
+
+
+def print_qp(repeat: int) -> dict[str, dict[str, float]]:
+    """Print :func:`qp_path`'s table and return it."""
+    table = qp_path(repeat)
+    print(f"{'constrained path (single run)':36s} {'us/sample':>10s} {'solves/sample':>14s}")
+    for label, v in table.items():
+        print(f"{label:36s} {v['us_per_sample']:10.1f} {v['solves_per_sample']:14.2f}")
+    return table
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
@@ -95,7 +157,13 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--seeds", type=int, default=1000, help="Monte Carlo seeds")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--json", action="store_true", help="end with one JSON line")
+    parser.add_argument("--qp", action="store_true", help="only the constrained (QP) paths")
     args = parser.parse_args(argv)
+    if args.qp:
+        table = print_qp(args.repeat)
+        if args.json:
+            print(json.dumps({"qp_path": table}, sort_keys=True))
+        return
     S, rep = args.batch_size, args.repeat
     out: dict[str, Any] = {"batch_size": S, "cpu_count": os.cpu_count()}
     out["load_average_start"] = os.getloadavg()[0]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import pandas as pd
 import pytest
 from scipy.optimize import minimize
 
@@ -213,3 +214,21 @@ def test_the_batch_runs_constrained_members_singly_with_equal_numbers() -> None:
     for i in range(2):
         exp.seed = i
         np.testing.assert_array_equal(exp.run().u, batch.member(i).u)
+
+
+def test_the_constraints_study_writes_its_table_and_figures(tmp_path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    from experiments import constraints
+
+    monkeypatch.setattr(constraints, "RATE_CASES", constraints.RATE_CASES[:2])
+    monkeypatch.setattr(constraints, "NU_CASES", constraints.NU_CASES[:2])
+    table = constraints.constraints_study(tmp_path / "r", tmp_path / "f")
+    on_disk = pd.read_csv(tmp_path / "r" / "constraints.csv")
+    assert len(on_disk) == len(table) == 4
+    assert list(on_disk["Nu"]) == [1, 1, 1, 2]
+    limited = on_disk[on_disk["du_max"] == 0.5]
+    assert len(limited) == 1 and limited["max_move"].iloc[0] <= 0.5 * (1 + 1e-12)
+    assert on_disk["max_move"].iloc[0] > 0.5  # without the limit the first move is larger
+    assert sorted(p.name for p in (tmp_path / "f").iterdir()) == [
+        "constraints_nu.png",
+        "constraints_rate.png",
+    ]

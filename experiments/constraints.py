@@ -1,0 +1,153 @@
+"""Constraints beyond the paper (method §6.1): rate limit on model 2, Nu = 1, 2, 3 on 2 and 4.
+
+    python -m experiments.constraints [--results results] [--figures figures]
+
+Writes ``results/constraints.csv`` (one metrics row per run, with the case's
+``study``, ``du_max`` and ``Nu`` and the largest applied move) and
+``figures/constraints_rate.png``, ``figures/constraints_nu.png``. Every run is
+one seed-0 run of a preset with command-line overrides, so any row can be
+rerun from the CLI (its ``overrides`` column).
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from experiments.build import build, measure
+from experiments.compose import compose_config
+
+STYLE = Path(__file__).with_name("nlgpc.mplstyle")
+DU_MAX = 0.5  # plant units per sample, model 2
+NU_N2 = 5  # N2 of the Nu comparison (Nu = 3 needs N2 − N1 + 1 >= 3)
+# (study, label, preset, overrides)
+RATE_CASES = [
+    ("rate", "NLGPC", "fig3", []),
+    ("rate", "NLGPC", "fig3", [f"controller.du_max={DU_MAX}"]),
+    ("rate", "GPC λ=1", "model2_gpc_lam1", []),
+    ("rate", "GPC λ=1", "model2_gpc_lam1", [f"controller.du_max={DU_MAX}"]),
+    ("rate", "GPC λ=1e-4", "fig4", []),  # Table 1's λ: unstable without the limit
+    ("rate", "GPC λ=1e-4", "fig4", [f"controller.du_max={DU_MAX}"]),
+]
+NU_CASES = [
+    ("nu", label, preset, [f"controller.N2={NU_N2}", f"controller.Nu={nu}"])
+    for label, preset in (
+        ("NLGPC model 2", "fig3"),
+        ("NLGPC model 4", "fig7"),
+        ("GPC λ=1 model 2", "model2_gpc_lam1"),
+        ("GPC model 4", "model4_gpc"),
+    )
+    for nu in (1, 2, 3)
+]
+
+
+def run_case(preset: str, overrides: Sequence[str]) -> tuple[Any, dict[str, Any]]:
+    """``(result, metrics row)`` of one seed-0 run."""
+    exp = build(compose_config([f"experiment={preset}", *overrides]))
+    res = exp.run()
+    row = measure(exp, res)
+    u0 = exp.u_init
+    row["max_move"] = float(np.abs(np.diff(np.concatenate([[u0], res.u]))).max())
+    return res, row
+
+
+def constraints_study(
+    results_dir: Path = Path("results"), figures_dir: Path = Path("figures")
+) -> pd.DataFrame:
+    """Run every case, write ``constraints.csv`` and the two figures; return the table."""
+    rows, runs = [], {}
+    for study, label, preset, ov in RATE_CASES + NU_CASES:
+        res, row = run_case(preset, ov)
+        cfg = compose_config([f"experiment={preset}", *ov])
+        du = cfg.controller.get("du_max")
+        row = {
+            "study": study,
+            "case": label,
+            "preset": preset,
+            "overrides": " ".join(ov),
+            "du_max": "" if du is None else du,
+            "Nu": int(cfg.controller.Nu),
+            "N2": int(cfg.controller.N2),
+            **row,
+        }
+        rows.append(row)
+        runs[(study, label, row["du_max"], row["Nu"])] = res
+    table = pd.DataFrame(rows)
+    results_dir.mkdir(parents=True, exist_ok=True)
+    table.to_csv(results_dir / "constraints.csv", index=False, float_format="%.10g")
+    figures_dir.mkdir(parents=True, exist_ok=True)
+    with plt.style.context(STYLE):
+        _rate_figure(runs).savefig(figures_dir / "constraints_rate.png")
+        _nu_figure(runs).savefig(figures_dir / "constraints_nu.png")
+    plt.close("all")
+    return table
+
+
+def _rate_figure(runs: dict) -> plt.Figure:
+    labels = list(dict.fromkeys(c[1] for c in RATE_CASES))
+    fig, axes = plt.subplots(3, len(labels), sharex=True, figsize=(4.5 * len(labels), 7))
+    axes = axes.reshape(3, len(labels))
+    for col, label in enumerate(labels):
+        res = None
+        for du, style in (("", "-"), (DU_MAX, "--")):
+            res = runs.get(("rate", label, du, 1), res)
+            if ("rate", label, du, 1) not in runs:
+                continue
+            t = np.arange(res.y.size)
+            name = "no rate limit" if du == "" else f"du_max = {du}"
+            axes[0, col].plot(t, res.y, style, label=name)
+            axes[1, col].step(t, res.u, style, where="post", label=name)
+            axes[2, col].step(t, np.diff(np.concatenate([[0.0], res.u])), style, where="post")
+        if res is not None:
+            axes[0, col].plot(np.arange(res.w.size), res.w, ":", color="0.3", lw=0.8)
+        axes[0, col].set_title(f"{label} on model 2")
+        axes[2, col].axhline(DU_MAX, color="0.5", lw=0.6)
+        axes[2, col].axhline(-DU_MAX, color="0.5", lw=0.6)
+        axes[2, col].set_xlabel("sample t")
+    axes[0, 0].set_ylabel("y")
+    axes[1, 0].set_ylabel("u")
+    axes[2, 0].set_ylabel("Δu")
+    axes[0, 0].legend()
+    fig.tight_layout()
+    return fig
+
+
+def _nu_figure(runs: dict) -> plt.Figure:
+    labels = list(dict.fromkeys(c[1] for c in NU_CASES))
+    fig, axes = plt.subplots(2, 2, sharex=True, figsize=(9, 6))
+    for ax, label in zip(axes.ravel(), labels, strict=False):  # fewer cases: empty panels
+        for nu in (1, 2, 3):
+            res = runs.get(("nu", label, "", nu))
+            if res is not None:
+                ax.plot(np.arange(res.y.size), res.y, label=f"Nu = {nu}")
+        ax.set_title(f"{label}, N2 = {NU_N2}")
+        ax.set_ylabel("y")
+    axes[0, 0].legend()
+    for ax in axes[1]:
+        ax.set_xlabel("sample t")
+    fig.tight_layout()
+    return fig
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Command-line entry: run the study and print the table's key columns."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--results", type=Path, default=Path("results"))
+    ap.add_argument("--figures", type=Path, default=Path("figures"))
+    a = ap.parse_args(argv)
+    table = constraints_study(a.results, a.figures)
+    cols = [c for c in ("case", "du_max", "Nu", "iae", "status", "max_move") if c in table]
+    print(table[cols].to_string(index=False))
+
+
+if __name__ == "__main__":
+    main()
