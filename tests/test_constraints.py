@@ -232,3 +232,40 @@ def test_the_constraints_study_writes_its_table_and_figures(tmp_path, monkeypatc
         "constraints_nu.png",
         "constraints_rate.png",
     ]
+
+
+def test_nlgpc_with_inactive_bounds_is_the_unconstrained_closed_form() -> None:
+    from nlgpc.structure import History
+
+    s = ModelStructure(nA=2, nB=(1,))
+    tn = Tuning(N1=1, N2=5, Nu=3, lam=1e-3)
+    ctl = NLGPC(s, tn, Inverter((-1e6, 1e6)), du_max=1e5)
+    h = History(10, ctl.pad_needed)
+    ctl.reset(h)
+    k = h.index(0)
+    h.y[k] = 0.3
+    theta = np.array([-0.6, 0.1, 0.5, 0.3])
+    w = np.full(10, 2.0)
+    G, f = ctl.predictions(theta, 0)
+    z = ctl.cost.solve(G, f, h.y[k : k + 1], w[1:6])
+    rec = ctl.step(0, theta, w)
+    assert not rec.clipped
+    assert rec.x == pytest.approx(z[0], rel=1e-12)
+
+
+def test_the_blocked_first_move_reaches_row_n1_directly() -> None:
+    """Method §6.1: with the initial model (a ≈ 0) the paper's map leaves x(t) ≈ unseen."""
+    from nlgpc.structure import History
+
+    s = ModelStructure(nA=2, nB=(1, 1))
+    theta0 = s.initial_theta(b_lead=1.0, small=1e-3)
+    tn = Tuning(N1=2, N2=3, Nu=2)
+    ctl = NLGPC(s, tn, Inverter((-100.0, 100.0)))
+    ctl.reset(History(10, ctl.pad_needed))
+    G, _ = ctl.predictions(theta0, 0)
+    assert G[tn.N1 - 1, 0] > 0.9  # x(t) = x(t+1): h0 + h1 = 1 − a1 on ŷ(t+2)
+    Gx = ctl._fm.G @ ctl.Dm  # impulse-response matrix of the x-form
+    paper = Gx @ future_input_map(3, 0, 2, "held")
+    assert abs(paper[tn.N1 - 1, 0]) < 1e-2  # only h1 = −a1 ≈ −0.001 without the block
+    _, row = run_config(compose_config(["plant=model3", "controller.Nu=2"]))
+    assert row["updates"] > 0 and row["status"] != "frozen"
