@@ -45,7 +45,7 @@ results: $(STAMP) ## regenerate the committed reference results/ (no figures), o
 report: $(STAMP) ## regenerate REPORT.md tables from results/
 	$(PY) -m experiments.report
 
-test: $(STAMP) ## unit tests, then the paper runs compared with results/metrics.csv
+test: $(STAMP) ## unit tests, then the paper runs and claims compared with results/
 	$(PY) -m pytest
 	$(PY) -m experiments.compare
 

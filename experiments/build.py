@@ -181,7 +181,7 @@ def _check_gain_sign(v: float) -> None:
 
 
 def order_selection(plant: HammersteinPlant, order_seed: int) -> tuple[tuple[int, int], Any]:
-    """SPEC §8 / A15: the best-fitting linear ARX orders and the table behind them.
+    """method §8 / A15: the best-fitting linear ARX orders and the table behind them.
 
     Like the paper's, the identification experiment is done once per plant, offline:
     its data come from their own stream, seeded by ``order_seed``, not by the run's seed,
@@ -200,7 +200,7 @@ _ORDER_CACHE: dict[tuple[Any, ...], tuple[tuple[int, int], Any]] = {}
 
 
 def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
-    """The controller's model structure (SPEC §10).
+    """The controller's model structure (method §10).
 
     Each ``controller.model`` key that is set wins; the others follow the plant's
     structure, except GPC's orders, which by default come from the §8 selection (A15).

@@ -25,6 +25,8 @@ import pandas as pd
 
 from experiments.build import build, measure
 from experiments.compose import compose_config
+from experiments.figures import save
+from experiments.io import FIGURES, RESULTS, write_csv
 
 STYLE = Path(__file__).with_name("nlgpc.mplstyle")
 DU_MAX = 0.5  # plant units per sample, model 2
@@ -61,9 +63,12 @@ def run_case(preset: str, overrides: Sequence[str]) -> tuple[Any, dict[str, Any]
 
 
 def constraints_study(
-    results_dir: Path = Path("results"), figures_dir: Path = Path("figures")
+    results_dir: Path = RESULTS, figures_dir: Path | None = FIGURES
 ) -> pd.DataFrame:
-    """Run every case, write ``constraints.csv`` and the two figures; return the table."""
+    """Run every case, write ``constraints.csv`` and the two figures; return the table.
+
+    ``figures_dir = None`` writes the table only.
+    """
     rows, runs = [], {}
     for study, label, preset, ov in RATE_CASES + NU_CASES:
         res, row = run_case(preset, ov)
@@ -82,12 +87,12 @@ def constraints_study(
         rows.append(row)
         runs[(study, label, row["du_max"], row["Nu"])] = res
     table = pd.DataFrame(rows)
-    results_dir.mkdir(parents=True, exist_ok=True)
-    table.to_csv(results_dir / "constraints.csv", index=False, float_format="%.10g")
-    figures_dir.mkdir(parents=True, exist_ok=True)
+    write_csv(table, Path(results_dir) / "constraints.csv")
+    if figures_dir is None:
+        return table
     with plt.style.context(STYLE):
-        _rate_figure(runs).savefig(figures_dir / "constraints_rate.png")
-        _nu_figure(runs).savefig(figures_dir / "constraints_nu.png")
+        save(_rate_figure(runs), "constraints_rate", Path(figures_dir))
+        save(_nu_figure(runs), "constraints_nu", Path(figures_dir))
     plt.close("all")
     return table
 
@@ -141,8 +146,8 @@ def _nu_figure(runs: dict) -> plt.Figure:
 def main(argv: Sequence[str] | None = None) -> None:
     """Command-line entry: run the study and print the table's key columns."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--results", type=Path, default=Path("results"))
-    ap.add_argument("--figures", type=Path, default=Path("figures"))
+    ap.add_argument("--results", type=Path, default=RESULTS)
+    ap.add_argument("--figures", type=Path, default=FIGURES)
     a = ap.parse_args(argv)
     table = constraints_study(a.results, a.figures)
     cols = [c for c in ("case", "du_max", "Nu", "iae", "status", "max_move") if c in table]

@@ -1,4 +1,4 @@
-"""The ambiguity ledger A1–A18 (SPEC §12) as data: what the paper says, the switch, the default.
+"""The ambiguity ledger A1–A18 (method §12) as data: what the paper says, the switch, the default.
 
 Each entry names the exact Hydra key(s) that settle it and the default value
 those keys take in the composed configuration. ``tests/test_report.py``
@@ -33,7 +33,7 @@ class Setting:
 
 @dataclass(frozen=True)
 class Ambiguity:
-    """One place where the paper is silent or contradicts itself (SPEC §12)."""
+    """One place where the paper is silent or contradicts itself (method §12)."""
 
     id: str  # A1 … A18
     topic: str  # a few words

@@ -383,6 +383,37 @@ def comparison_section(figures_dir: Path, report_dir: Path) -> str:
     return "\n".join(parts) if len(parts) > 2 else ""
 
 
+CONSTRAINT_COLUMNS = ("study", "case", "du_max", "Nu", "N2", "iae", "max_abs_offset", "status")
+
+
+def constraints_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
+    """Beyond the paper: rate limits and Nu > 1 (method §6.1), from results/constraints.csv."""
+    df = _read_csv(Path(results_dir) / "constraints.csv")
+    if df is None or df.empty:
+        return ""
+    df = df.copy()
+    if "max_move" in df:
+        df["max |Δu|"] = df["max_move"]
+    cols = [c for c in (*CONSTRAINT_COLUMNS, "max |Δu|") if c in df]
+    parts = [
+        "## Constraints beyond the paper",
+        "",
+        "Rate limits (`controller.du_max`, plant units per sample) and control horizons "
+        "Nu > 1, solved as bounded problems in x (NLGPC) or Δu (GPC); method §6.1. "
+        f"{len(df)} runs, seed {int(df['seed'].iloc[0])} (`results/constraints.csv`, "
+        "`python -m experiments.constraints`).",
+        "",
+        markdown_table(df, cols),
+        "",
+    ]
+    for stem in ("constraints_rate", "constraints_nu"):
+        png = Path(figures_dir) / f"{stem}.png"
+        if png.exists():
+            rel = Path(os.path.relpath(png, report_dir)).as_posix()
+            parts += [f"![{stem}]({rel})", ""]
+    return "\n".join(parts)
+
+
 def claims_section(results_dir: Path) -> str:
     """The claim verdicts from ``results/claims.csv``, or a note that they were not run."""
     df = _read_csv(Path(results_dir) / "claims.csv")
@@ -618,6 +649,7 @@ def build_report(
     sections += [
         comparison_section(figures_dir.resolve(), report_dir),
         claims_section(results_dir),
+        constraints_section(results_dir, figures_dir.resolve(), report_dir),
         findings_section(results_dir),
         sweeps_section(results_dir),
         order_selection_section(results_dir),

@@ -21,7 +21,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from experiments.build import build, measure, order_selection, trajectory_frame
 from experiments.compose import compose_config
-from experiments.io import RESULTS, write_csv, write_text
+from experiments.io import FIGURES, RESULTS, write_csv, write_text
 from experiments.paper import EXPERIMENTS
 from experiments.provenance import write_provenance
 
@@ -48,7 +48,7 @@ def run_paper(
 
 
 def order_selection_table(order_seed: int = 0) -> pd.DataFrame:
-    """SPEC §8 / A15: the "best-fitting CARMA" order table for each paper model."""
+    """method §8 / A15: the "best-fitting CARMA" order table for each paper model."""
     tables = []
     for plant_name in ORDER_SELECTION_PLANTS:
         exp = build(
@@ -100,6 +100,13 @@ def main(argv: Sequence[str] | None = None) -> None:
             f"results/claims.csv, {len(out.sweeps)} files in results/sweeps/"
         )
         print(out.table[["claim", "verdict"]].to_string(index=False))
+    from experiments.constraints import constraints_study
+
+    t1 = time.perf_counter()
+    constraints_study(RESULTS, None if args.no_figures else FIGURES)
+    print(
+        f"constraints beyond the paper: {time.perf_counter() - t1:.2f} s -> results/constraints.csv"
+    )
     if not args.no_figures:
         from experiments.figures import draw_all
 

@@ -3,7 +3,7 @@
 Each YAML file of a group extends the schema registered for that group
 (``defaults: [hammerstein_schema, _self_]``), so an unknown key or a value of
 the wrong type fails at composition, before anything is simulated. Each switch
-that settles an ambiguity of the paper names its ledger id (SPEC §12).
+that settles an ambiguity of the paper names its ledger id (method §12).
 """
 
 from __future__ import annotations
@@ -121,7 +121,7 @@ class CSTRConfig(PlantConfig):
     model_nA: int = 1
     model_nB: list[int] = field(default_factory=lambda: [0, 0])
     scaling: Scaling = Scaling.deviation  # A12: deviation variables or raw units
-    y_offset: float = 473.0  # deviation variables of SPEC §10, K
+    y_offset: float = 473.0  # deviation variables of method §10, K
     y_scale: float = 1.0  # K per controller unit
     u_offset: float = 10000.0  # kg/h
     u_scale: float = 10000.0  # kg/h per controller unit
@@ -129,7 +129,7 @@ class CSTRConfig(PlantConfig):
 
 @dataclass
 class ModelOverride:
-    """The controller's model structure; null entries follow the plant's (SPEC §10)."""
+    """The controller's model structure; null entries follow the plant's (method §10)."""
 
     nA: int | None = None  # number of a coefficients
     nB: list[int] | None = None  # degree of each B_j (one entry per input power)

@@ -8,7 +8,7 @@ Array conventions, used everywhere in the package:
 - signals inside the loop live in :class:`~nlgpc.structure.History` buffers,
   where time t sits at index ``pad + t``.
 
-The pieces compose as in SPEC §9::
+The pieces compose as in method §9::
 
     plant = HammersteinPlant.paper("model2")
     s = plant.structure

@@ -1,4 +1,4 @@
-"""Recursive least squares for the ARX regression ``y(t) = phi(t)^T theta + e(t)`` (SPEC §4).
+"""Recursive least squares for the ARX regression ``y(t) = phi(t)^T theta + e(t)`` (method §4).
 
 The pure core is :func:`ud_update` (Bierman's UD measurement update with
 exponential forgetting); :func:`covariance_update` is the textbook covariance
@@ -155,7 +155,7 @@ def covariance_update(
 
 
 class RLSEstimator:
-    """Stateful RLS in UD form with forgetting, dead zone and trouble checks (SPEC §4).
+    """Stateful RLS in UD form with forgetting, dead zone and trouble checks (method §4).
 
     Parameters
     ----------

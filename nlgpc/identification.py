@@ -1,10 +1,10 @@
-"""Order selection of the "best-fitting CARMA model" for the GPC baseline (SPEC §8, A15).
+"""Order selection of the "best-fitting CARMA model" for the GPC baseline (method §8, A15).
 
 §3.1 of Katende & Jutan (1996): "Starting with first-order polynomials, A and B
 polynomial orders were gradually increased until the best approximate CARMA
 model was selected which suitably matched the dynamics of the Hammerstein
 model, in the given range." The paper gives neither the data nor the score, so
-this module fixes a procedure (SPEC §8):
+this module fixes a procedure (method §8):
 
 1. an input range that spans the steady-state outputs of the setpoints with a
    margin (:func:`operating_range`);
@@ -253,7 +253,7 @@ def operating_range(
     y_low, y_high
         Steady-state outputs at the ends of the range, ``y_low < y_high``.
     u_bounds
-        Input bounds (SPEC §7: −100 … 100 for models 1–4); the search stops there.
+        Input bounds (method §7: −100 … 100 for models 1–4); the search stops there.
     du
         Search step in u, ``> 0``; it must be smaller than the branch's extent.
     clip
@@ -295,7 +295,7 @@ def operating_range(
 def arx_regressors(y: ArrayLike, u: ArrayLike, nA: int, nB: int, d: int = 0) -> Array:
     """Regressor matrix of the ARX model, one row per sample ``t = L … N−1``.
 
-    Row t is ``φ(t) = [−y(t−1) … −y(t−nA), u(t−d−1) … u(t−d−1−nB)]`` (SPEC §4
+    Row t is ``φ(t) = [−y(t−1) … −y(t−nA), u(t−d−1) … u(t−d−1−nB)]`` (method §4
     with one input power), ``L = max(nA, d + 1 + nB)`` the largest lag, so that
     ``y[L:] ≈ Φ θ``.
     """
@@ -422,7 +422,7 @@ def select_orders(
     tolerance: float = 0.02,
     d: int | None = None,
 ) -> tuple[tuple[int, int], pd.DataFrame]:
-    """Orders (nA, nB) of the best-fitting linear CARMA model (SPEC §8, A15).
+    """Orders (nA, nB) of the best-fitting linear CARMA model (method §8, A15).
 
     Draws, in this order from ``rng``: an identification input, the
     identification run's noise, a validation input, the validation run's noise

@@ -1,4 +1,4 @@
-"""The closed loop of SPEC §9 and its result.
+"""The closed loop of method §9 and its result.
 
 One sample t: (1) the plant produces y(t); (2) the estimator updates θ̂ with
 φ(t), y(t) unless the dead zone skips it; (3) the controller computes u(t)
@@ -8,7 +8,7 @@ and held until t+1.
 Signals go through an affine :class:`Scaling` between the plant's units and
 the controller's (A12: the CSTR's deviation variables); the result holds both.
 An output outside the plant's envelope, or a non-finite number anywhere in the
-loop, stops the run and flags it (SPEC §13): nothing escapes to the caller.
+loop, stops the run and flags it (method §13): nothing escapes to the caller.
 """
 
 from __future__ import annotations
@@ -130,7 +130,7 @@ class Result:
         The whole setpoint schedule, plant units (``w`` is its part that ran).
     d, preview
         The controller's dead time and whether it previewed the setpoint (A17),
-        which fix the metrics' offset windows (SPEC §13).
+        which fix the metrics' offset windows (method §13).
     dead_zone
         Per sample: the estimator's update was skipped by the dead zone (A8);
         None for a fixed-model run.

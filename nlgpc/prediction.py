@@ -1,6 +1,6 @@
 """Multi-step output prediction: one CARIMA predictor and the parallel-model form.
 
-Both controllers predict with the same CARIMA algebra (SPEC §5, §8) for
+Both controllers predict with the same CARIMA algebra (method §5, §8) for
 
     A Δy(t) = B Δv(t−d−1) + T ξ(t)
 

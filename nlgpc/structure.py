@@ -2,12 +2,12 @@
 
 One :class:`ModelStructure` says how many ``a`` coefficients there are, the
 degree of each ``B_j`` (one per input power ``u, u², …``), the optional bilinear
-polynomial ``B_bl`` with its lag ℓ and the dead time ``d`` (SPEC §2.1, §3, §4):
+polynomial ``B_bl`` with its lag ℓ and the dead time ``d`` (method §2.1, §3, §4):
 
     A y(t) = Σ_j B_j u^j(t−d−1) + B_bl [u(t−d−1) y(t−1−ℓ)] + ξ(t)
 
 From it follow the parameter vector θ, the regressor φ(t) of the ARX
-regression ``y(t) = φ(t)ᵀθ + e(t)`` (SPEC §4), the pseudo-input x(t) (eq. 8)
+regression ``y(t) = φ(t)ᵀθ + e(t)`` (method §4), the pseudo-input x(t) (eq. 8)
 and the polynomial in u(t) that the x → u step solves (eq. 54).
 
 Signals live in :class:`History` buffers: plain arrays with ``pad`` samples of
@@ -173,14 +173,14 @@ class ModelStructure:
         return s, s.pack(A, Bs, Bbl)
 
     def initial_theta(self, b_lead: float = 1.0, small: float = 1e-3) -> Array:
-        """Initial estimate of SPEC §4 (A10): ``b_0j = b_lead``, every other entry ``small``."""
+        """Initial estimate of method §4 (A10): ``b_0j = b_lead``, every other entry ``small``."""
         theta = np.full(self.n_params, float(small))
         theta[self.b_lead_index] = float(b_lead)
         return theta
 
     # --------------------------------------------------------------- signals
     def regressor(self, y: Array, u: Array, k: int, out: Array | None = None) -> Array:
-        """φ(t) of SPEC §4 at buffer index ``k`` (time t) of the history arrays.
+        """φ(t) of method §4 at buffer index ``k`` (time t) of the history arrays.
 
         ``φ = [−y(t−1) … −y(t−nA), u(t−d−1) … u(t−d−1−nB1), u²(t−d−1) …,
         p(t) … p(t−nBbl)]`` with ``p(t) = u(t−d−1)·y(t−1−ℓ)``.

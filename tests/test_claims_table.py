@@ -76,7 +76,7 @@ def test_row_lookup():
     assert [r.id for r in rows_of("C4")] == ["C4a", "C4b"]
 
 
-SPEC = Row(
+ROW = Row(
     id="X1a",
     claim="X1",
     kind=CLAIM,
@@ -102,7 +102,7 @@ def test_build_row_applies_the_criterion_and_the_rule():
     # 18 of 20 at or below the limit: reproduced; the 19th fails by being unstable.
     values = [0.1] * 18 + [0.05, 0.2]
     stable = [True] * 18 + [False, True]
-    out = build_row(SPEC, _ev(values, stable))
+    out = build_row(ROW, _ev(values, stable))
     assert list(out) == COLUMNS
     assert (out["n"], out["n_pass"], out["verdict"]) == (20, 18, REPRODUCED)
     assert out["threshold"] == "stable and <= 0.1" and out["threshold_value"] == 0.1
@@ -112,12 +112,12 @@ def test_build_row_applies_the_criterion_and_the_rule():
     assert out["median"] == 0.1 and out["q10"] == pytest.approx(0.1) and out["q90"] == 0.1
     # one more failure: 17/20 → partly
     values[0] = 0.1 + 1e-12
-    assert build_row(SPEC, _ev(values, stable))["verdict"] == PARTLY
+    assert build_row(ROW, _ev(values, stable))["verdict"] == PARTLY
 
 
 def test_build_row_uses_precomputed_passes_and_sign_tests():
     out = build_row(
-        SPEC,
+        ROW,
         Evidence(
             [1.0, 2.0], [True, True], 0.1, 0.1, {"where": "", "extra": ""}, passed=[True, True]
         ),
@@ -125,7 +125,7 @@ def test_build_row_uses_precomputed_passes_and_sign_tests():
     assert (out["n_pass"], out["verdict"]) == (2, REPRODUCED)
     sign = Row(
         **{
-            **SPEC.__dict__,
+            **ROW.__dict__,
             "rule": SIGN_TEST,
             "criterion": "",
             "kind": FINDING,
@@ -139,9 +139,9 @@ def test_build_row_uses_precomputed_passes_and_sign_tests():
 
 def test_summary_row_combines_counted_rows_only_and_recomputes():
     subs = [
-        build_row(SPEC, _ev([0.0] * 10)),
-        build_row(Row(**{**SPEC.__dict__, "id": "X1b", "counted": False}), _ev([1.0] * 10)),
-        build_row(Row(**{**SPEC.__dict__, "id": "X1c"}), _ev([0.0] * 10)),
+        build_row(ROW, _ev([0.0] * 10)),
+        build_row(Row(**{**ROW.__dict__, "id": "X1b", "counted": False}), _ev([1.0] * 10)),
+        build_row(Row(**{**ROW.__dict__, "id": "X1c"}), _ev([0.0] * 10)),
     ]
     for s in subs:
         s["claim"] = s["claim"].replace("X1", "C4")
@@ -182,13 +182,13 @@ def test_quantile_keeps_inf_and_matches_numpy_on_finite_data():
 
 
 def test_a_missing_value_is_left_out_of_the_quantiles_and_fails():
-    out = build_row(SPEC, _ev([0.0, None, 0.05]))
+    out = build_row(ROW, _ev([0.0, None, 0.05]))
     assert (out["n"], out["n_pass"]) == (3, 2)
     assert out["median"] == pytest.approx(0.025)
 
 
 def test_a_zero_mean_offset_is_not_negative_in_the_sign_test():
-    sign = Row(**{**SPEC.__dict__, "rule": SIGN_TEST, "criterion": "", "reason": "{n_negative}"})
+    sign = Row(**{**ROW.__dict__, "rule": SIGN_TEST, "criterion": "", "reason": "{n_negative}"})
     out = build_row(sign, Evidence([0.0, -0.1, 0.1], [True] * 3, facts={"where": ""}))
     assert out["n_pass"] == 1 and out["reason"] == "1"
     out = build_row(sign, Evidence([0.0, -0.1, None], [True] * 3, facts={"where": ""}))
@@ -199,13 +199,13 @@ def test_precomputed_passes_are_read_as_truth_values():
     ev = Evidence(
         [1.0, 2.0, 3.0], [True] * 3, 0.1, 0.1, {"where": "", "extra": ""}, passed=[1, 0, 2]
     )
-    out = build_row(SPEC, ev)
+    out = build_row(ROW, ev)
     assert (out["n"], out["n_pass"]) == (3, 2)
 
 
 def test_evidence_arrays_are_not_modified():
     values = np.array([0.0, 1.0])
-    build_row(SPEC, _ev(values))
+    build_row(ROW, _ev(values))
     assert values.tolist() == [0.0, 1.0]
 
 

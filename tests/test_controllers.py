@@ -1,4 +1,4 @@
-"""Tests of the predictive controllers NLGPC and GPC (SPEC §5, §6, §8) and of argument checks.
+"""Tests of the predictive controllers NLGPC and GPC (method §5, §6, §8) and of argument checks.
 
 Closed forms first (GPC's step-response matrix and free response against a
 brute-force simulation of the CARIMA model, the steady-state offset that the
@@ -113,7 +113,7 @@ CHANGES = (150, 300, 450)
 
 
 def _segment_offsets(res, lead: int = 2) -> np.ndarray:
-    """Mean of w − y over the 10 samples ending ``lead`` before each change (SPEC §13)."""
+    """Mean of w − y over the 10 samples ending ``lead`` before each change (method §13)."""
     e = res.w - res.y
     return np.array([e[c - lead - 10 : c - lead].mean() for c in CHANGES])
 
@@ -154,7 +154,7 @@ def test_nlgpc_offset_from_the_weight_on_x_has_its_closed_form(lam: float) -> No
 @pytest.mark.parametrize("P", [(1.0,), (1.0, -0.5)], ids=["P1", "P"])
 @pytest.mark.parametrize("kind", ["nlgpc", "gpc"])
 def test_integral_action_removes_the_offset_of_a_wrong_model(kind: str, P) -> None:
-    # SPEC §5 / claim C5: F_i(1) = T(1) removes a constant model error (λ = 0 for NLGPC,
+    # method §5 / claim C5: F_i(1) = T(1) removes a constant model error (λ = 0 for NLGPC,
     # whose weight on x would otherwise leave the offset above). With P ≠ 1 the target
     # P(1)·w keeps the steady state at w (eq. 33).
     plant = _model1()

@@ -1,4 +1,4 @@
-"""Tests of the adiabatic CSTR (eq. 75 of Katende & Jutan 1996; SPEC §2.2)."""
+"""Tests of the adiabatic CSTR (eq. 75 of Katende & Jutan 1996; method §2.2)."""
 
 from __future__ import annotations
 
@@ -104,7 +104,7 @@ def test_plant_step_equals_the_pure_core() -> None:
 
 def test_feed_minimum_is_where_the_paper_says() -> None:
     # Katende & Jutan (1996), §3.2: "Here Fi passes through a minimum at
-    # To = 478.2 K" for Ti = 456 K; SPEC §2.2: Fi_min ≈ 9.77e3 kg/h.
+    # To = 478.2 K" for Ti = 456 K; method §2.2: Fi_min ≈ 9.77e3 kg/h.
     To_min, Fi_min = feed_minimum(P)
     assert To_min == pytest.approx(478.2, abs=0.1)
     assert Fi_min == pytest.approx(9.77e3, rel=0.005)
@@ -116,14 +116,14 @@ def test_feed_minimum_is_where_the_paper_says() -> None:
         assert steady_state_feed(To_min + d, P) > Fi_min
 
 
-def test_steady_state_feeds_quoted_in_spec() -> None:
-    # SPEC §2.2: 473 K needs Fi ≈ 1.007e4 kg/h, 463 K needs Fi ≈ 1.529e4 kg/h.
+def test_steady_state_feeds_quoted_in_the_method() -> None:
+    # method §2.2: 473 K needs Fi ≈ 1.007e4 kg/h, 463 K needs Fi ≈ 1.529e4 kg/h.
     assert steady_state_feed(473.0, P) == pytest.approx(1.007e4, abs=0.5e1)
     assert steady_state_feed(463.0, P) == pytest.approx(1.529e4, abs=0.5e1)
 
 
-def test_steady_states_quoted_in_spec() -> None:
-    # SPEC §2.2: at Fi = 1e4 the stable steady state is ≈ 473.6 K, the unstable ≈ 483.7 K.
+def test_steady_states_quoted_in_the_method() -> None:
+    # method §2.2: at Fi = 1e4 the stable steady state is ≈ 473.6 K, the unstable ≈ 483.7 K.
     pair = steady_states(1e4, P)
     assert pair is not None
     stable, unstable = pair

@@ -1,4 +1,4 @@
-"""Tests of nlgpc.estimation: UD-form RLS against its closed forms (SPEC §4)."""
+"""Tests of nlgpc.estimation: UD-form RLS against its closed forms (method §4)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 
 from nlgpc.estimation import RLSEstimator, covariance_update, ud_update
 
-# Paper model parameters (SPEC §2.1, Table 1): A = 1 + 0.0220 q^-1 - 0.7991 q^-2.
+# Paper model parameters (method §2.1, Table 1): A = 1 + 0.0220 q^-1 - 0.7991 q^-2.
 A_COEF = [0.0220, -0.7991]
 
 

@@ -1,4 +1,4 @@
-"""Tests of nlgpc.identification: ARX fits and the CARMA order selection (SPEC §8, A15)."""
+"""Tests of nlgpc.identification: ARX fits and the CARMA order selection (method §8, A15)."""
 
 from __future__ import annotations
 
@@ -19,9 +19,9 @@ from nlgpc.identification import (
 from nlgpc.plants import PAPER_MODELS, HammersteinPlant
 from nlgpc.structure import History, ModelStructure
 
-# Model 1 (SPEC §2.1, Table 1): A = 1 + 0.0220 q^-1 − 0.7991 q^-2, B = 0.0290 + 0.0269 q^-1.
+# Model 1 (method §2.1, Table 1): A = 1 + 0.0220 q^-1 − 0.7991 q^-2, B = 0.0290 + 0.0269 q^-1.
 THETA_MODEL1 = np.array([0.0220, -0.7991, 0.0290, 0.0269])
-GAIN_MODEL1 = 0.0559 / 0.2229  # B(1)/A(1) ≈ 0.2508 (SPEC §2.1)
+GAIN_MODEL1 = 0.0559 / 0.2229  # B(1)/A(1) ≈ 0.2508 (method §2.1)
 
 
 def _model1_data(noise_var: float = 0.0, seed: int = 0, samples: int = 400):

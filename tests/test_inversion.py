@@ -1,4 +1,4 @@
-"""Tests of the x → u step (SPEC §7, eq. 53–57, ambiguity A14): nlgpc.controllers.inversion."""
+"""Tests of the x → u step (method §7, eq. 53–57, ambiguity A14): nlgpc.controllers.inversion."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ ROOT_WRONG = (-B1_1 - np.sqrt(B1_1**2 + 4 * B2_1 * A1)) / (2 * B2_1)  # ≈ -4.4
 
 
 def test_model2_roots_are_the_papers() -> None:
-    # SPEC §7: for model 2, y = 1 is reached at u ≈ 2.1 and at u ≈ −4.4.
+    # method §7: for model 2, y = 1 is reached at u ≈ 2.1 and at u ≈ −4.4.
     assert pytest.approx(2.1, abs=0.01) == ROOT_RIGHT
     assert pytest.approx(-4.43, abs=0.01) == ROOT_WRONG
 

@@ -1,4 +1,4 @@
-"""Tests of the closed loop (SPEC §9), its Result and the per-run metrics (SPEC §13)."""
+"""Tests of the closed loop (method §9), its Result and the per-run metrics (method §13)."""
 
 from __future__ import annotations
 
@@ -128,7 +128,7 @@ def test_cstr_runaway_below_the_feed_minimum_is_recorded() -> None:
 
 
 def test_cstr_at_the_lower_bound_does_not_run_away() -> None:
-    # inside the stated bounds a runaway is impossible (SPEC §2.2)
+    # inside the stated bounds a runaway is impossible (method §2.2)
     plant = CSTRPlant()
     scaling = Scaling(y_offset=473.0, u_offset=1e4, u_scale=1e4)
     res = run_closed_loop(

@@ -1,8 +1,8 @@
-"""Tests of nlgpc.polynomial: the Diophantine identities multiplied back (SPEC §5, §8).
+"""Tests of nlgpc.polynomial: the Diophantine identities multiplied back (method §5, §8).
 
 Every identity is checked by multiplying the solution back and comparing with
 the left-hand side, for many random polynomials, together with the degrees
-SPEC §5 states.
+method §5 states.
 """
 
 from __future__ import annotations
@@ -82,7 +82,7 @@ def test_diophantine_E_F_multiplies_back(A: np.ndarray, T: np.ndarray, i: int) -
 @HYP
 @given(A=monic(4), T=monic(3), i=st.integers(1, 8))
 def test_F_at_one_equals_T_at_one(A: np.ndarray, T: np.ndarray, i: int) -> None:
-    # SPEC §5: for D = ΔA, F_i(1) = T(1), so a constant model error is removed.
+    # method §5: for D = ΔA, F_i(1) = T(1), so a constant model error is removed.
     _, F = diophantine_E_F(T, A, i)
     assert abs(F.sum() - T.sum()) <= 1e-10 * max(1.0, float(np.abs(F).sum()))
 

@@ -1,4 +1,4 @@
-"""Tests of nlgpc.prediction and the NLGPC predictors (SPEC §5, ambiguity A6).
+"""Tests of nlgpc.prediction and the NLGPC predictors (method §5, ambiguity A6).
 
 Layers: (1) the finite-memory (CARIMA in x) and parallel-model (eq. 23) forms
 give the same predictions for a fixed model and any y; (2) on data from the

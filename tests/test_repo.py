@@ -39,3 +39,25 @@ def test_pyproject_license_is_spdx_and_the_linter_is_pinned() -> None:
     assert isinstance(meta["project"]["license"], str)  # a table is deprecated in setuptools
     ruff = [d for d in meta["project"]["optional-dependencies"]["test"] if d.startswith("ruff")]
     assert ruff and "==" in ruff[0]  # a new ruff release must not turn `make lint` red
+
+
+def test_the_repository_cites_only_itself() -> None:
+    """The method document is docs/method.md; the material it was written from is not shipped."""
+    pattern = re.compile(
+        "|".join([r"\.\./shared", "SPEC" + r"\.md", "SPEC" + " §", r"\bthe spec\b"])
+    )
+    offenders = [
+        str(p.relative_to(ROOT))
+        for p in [*text_files(), ROOT / "Makefile", ROOT / ".ci" / "run"]
+        if pattern.search(p.read_text(encoding="utf-8"))
+    ]
+    assert offenders == []
+
+
+def test_method_sections_cited_in_the_code_exist() -> None:
+    method = (ROOT / "docs" / "method.md").read_text(encoding="utf-8")
+    sections = set(re.findall(r"^#{2,3} (\d+(?:\.\d+)?)\.? ", method, flags=re.M))
+    cited = set()
+    for p in text_files():
+        cited |= set(re.findall(r"method §(\d+(?:\.\d+)?)", p.read_text(encoding="utf-8")))
+    assert cited and cited <= sections, sorted(cited - sections)

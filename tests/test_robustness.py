@@ -24,7 +24,7 @@ W400 = np.where(np.arange(400) // 50 % 2 == 0, 1.0, 0.0)
 @pytest.mark.parametrize("T", [(1.0, -0.98), (1.0, -1.7, 0.72)])
 def test_finite_memory_equals_parallel_over_a_long_run_with_a_slow_observer(T) -> None:
     """T = 1 − 0.98 q^-1 decays over hundreds of samples: the default 1/T filter
-    covers the whole run, so the two predictor forms still agree (SPEC §5, A6)."""
+    covers the whole run, so the two predictor forms still agree (method §5, A6)."""
     plant = HammersteinPlant.paper("model2", noise_var=1e-3)
     us = []
     for form in ("finite_memory", "parallel"):
@@ -149,7 +149,7 @@ def test_B_must_be_a_list_of_polynomials() -> None:
 
 
 def test_dead_zone_reads_the_input_increment_behind_the_dead_time() -> None:
-    """With d = 1 the update at t is skipped when |u(t−2) − u(t−3)| < δ (SPEC §4, A8)."""
+    """With d = 1 the update at t is skipped when |u(t−2) − u(t−3)| < δ (method §4, A8)."""
     plant = HammersteinPlant([1.0, -0.6], [[0.4, 0.1]], d=1, noise_var=1e-3)
     s = plant.structure
     ctl = NLGPC(s, Tuning(N1=2, N2=3), Inverter((-100, 100)))

@@ -1,4 +1,4 @@
-"""Tests of nlgpc.structure (θ, φ(t), x(t), eq. 54) and the Hammerstein plants (SPEC §2.1–§4)."""
+"""Tests of nlgpc.structure (θ, φ(t), x(t), eq. 54) and the Hammerstein plants (method §2.1–§4)."""
 
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ def _history(s: ModelStructure, samples: int = 12, seed: int = 0) -> History:
 
 
 def _expected_phi(name: str, y, u, k: int, lag: int = 0) -> list[float]:
-    """φ(t) of SPEC §4 written out by hand for the paper's models (d = 0)."""
+    """φ(t) of method §4 written out by hand for the paper's models (d = 0)."""
     base = [-y[k - 1], -y[k - 2], u[k - 1], u[k - 2]]
     if name == "model1":
         return base
@@ -185,7 +185,7 @@ def test_steady_state_output_matches_a_long_run(name: str, u: float) -> None:
 def test_paper_facts_of_spec_2_1() -> None:
     m1 = HammersteinPlant.paper("model1", noise_var=0.0)
     A, (B,), _ = m1.structure.split(m1.theta)
-    # SPEC §2.1: B1(1)/A(1) = 0.0559/0.2229 ≈ 0.2508, A's roots 0.883 and −0.905
+    # method §2.1: B1(1)/A(1) = 0.0559/0.2229 ≈ 0.2508, A's roots 0.883 and −0.905
     assert B.sum() == pytest.approx(0.0559, abs=1e-12)
     assert A.sum() == pytest.approx(0.2229, abs=1e-12)
     assert m1.steady_state_output(1.0) == pytest.approx(0.2508, abs=1e-4)

@@ -33,7 +33,7 @@ MORE_ACTIVE_RATIO = 1.0
 # "Unacceptably large output": after the start-up the output leaves the setpoint range by
 # more than the range itself (y > 2 or y < -1 for the 0 ↔ 1 schedule, a 100 % overshoot).
 EXCURSION_RANGES = 1.0
-# CSTR: an offset within the 5 % band of the 10 K step (0.5 K, the settling band of SPEC §13),
+# CSTR: an offset within the 5 % band of the 10 K step (0.5 K, the settling band of method §13),
 # and settled within half a setpoint segment (25 of the 50 samples).
 CSTR_SETTLE_FRACTION = 0.5
 

@@ -1,4 +1,4 @@
-"""Adaptive GPC of Clarke, Mohtadi & Tuffs (1987), the paper's baseline (SPEC §8).
+"""Adaptive GPC of Clarke, Mohtadi & Tuffs (1987), the paper's baseline (method §8).
 
 Linear CARIMA model ``A Δy = B Δu(t−d−1) + T ξ``; decision Δu over the control
 horizon (Δu = 0 beyond it); cost ``Σ (P ŷ − P(1) w)² + λ Σ Δu²``.

@@ -1,4 +1,4 @@
-"""From the optimal pseudo-input x(t) back to the input u(t) (SPEC §7, eq. 53–57).
+"""From the optimal pseudo-input x(t) back to the input u(t) (method §7, eq. 53–57).
 
 Given ``x(t)``, u(t) solves the degree-n polynomial (eq. 54)
 
@@ -62,7 +62,7 @@ class InversionResult:
 
 
 class Inverter:
-    """x → u with admissibility and input bounds (SPEC §7).
+    """x → u with admissibility and input bounds (method §7).
 
     Parameters
     ----------

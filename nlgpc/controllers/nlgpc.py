@@ -1,4 +1,4 @@
-"""Nonlinear GPC of Katende & Jutan (1996), SPEC §3–§7.
+"""Nonlinear GPC of Katende & Jutan (1996), method §3–§7.
 
 The linear predictive law is derived for the pseudo-input x (eq. 8), with the
 weight on x itself (eq. 33), and the optimal x(t) is turned into u(t) by
@@ -170,7 +170,7 @@ class NLGPC:
         return self._forced(par.G, par.version), par.free_response()
 
     def step(self, t: int, theta: Array, w: Array) -> StepRecord:
-        """Compute u(t) from the current θ̂ and the setpoint schedule ``w`` (SPEC §9 step 3)."""
+        """Compute u(t) from the current θ̂ and the setpoint schedule ``w`` (method §9 step 3)."""
         s, h, tn = self.structure, self.h, self.tuning
         k = h.index(t)
         model = s.split(theta)

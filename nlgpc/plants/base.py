@@ -11,14 +11,14 @@ import numpy as np
 class Plant(Protocol):
     """A sampled single-input single-output process.
 
-    The closed loop (SPEC §9) calls :meth:`reset` once, then :meth:`step` once
+    The closed loop (method §9) calls :meth:`reset` once, then :meth:`step` once
     per sample. Signals are in the plant's own units.
 
     Attributes
     ----------
     envelope
         ``(low, high)``: an output outside it (or non-finite) means the loop is
-        unstable or the plant ran away (SPEC §13); the loop stops there.
+        unstable or the plant ran away (method §13); the loop stops there.
     y_rest, u_rest
         The plant at rest before t = 0: the loop's pre-history unless it is given one.
     """

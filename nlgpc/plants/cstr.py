@@ -7,7 +7,7 @@ balance (eq. 75, time t' in hours) is::
     M Cp dTo/dt' = Fi Cp (Ti − To) + k0 V (−ΔH) exp(−ΔE / (R To))
 
 Output ``y = To`` (K), input ``u = Fi`` (kg/h), unmeasured load ``Ti`` (K).
-The steady-state feed ``Fi(To)`` has a minimum (SPEC §2.2): below ``Fi_min``
+The steady-state feed ``Fi(To)`` has a minimum (method §2.2): below ``Fi_min``
 no steady state exists and the reactor runs away.
 
 The module has a pure core (:func:`rhs`, :func:`rk4_step`,
@@ -284,7 +284,7 @@ class CSTRPlant:
         A18, default none). Drawn from the Generator given to :meth:`reset`,
         one draw per returned sample, and only when ``noise_std > 0``.
     envelope
-        ``(low, high)`` in K; the run is unstable outside it (SPEC §13).
+        ``(low, high)`` in K; the run is unstable outside it (method §13).
 
     Attributes
     ----------

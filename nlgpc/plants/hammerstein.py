@@ -1,6 +1,6 @@
 """Hammerstein / bilinear difference-equation plants and the paper's models 1–4.
 
-    A y(t) = Σ_j B_j u^j(t−d−1) + B_bl [u(t−d−1) y(t−1−ℓ)] + ξ(t)      (SPEC §2.1)
+    A y(t) = Σ_j B_j u^j(t−d−1) + B_bl [u(t−d−1) y(t−1−ℓ)] + ξ(t)      (method §2.1)
 
 ξ is white Gaussian equation noise of variance σ² drawn from the Generator
 given to :meth:`HammersteinPlant.reset`.
@@ -63,7 +63,7 @@ class HammersteinPlant:
     noise_var
         Variance σ² of the equation noise ξ (ambiguity A1), ``>= 0``.
     envelope
-        Output range outside which the loop is declared unstable (SPEC §13).
+        Output range outside which the loop is declared unstable (method §13).
     samples
         Capacity of the internal history (grows when exceeded).
     """

@@ -38,6 +38,7 @@ controller:
   - 1.0
   preview: true
   memory: null
+  du_max: null
   model:
     nA: null
     nB: null

@@ -37,6 +37,7 @@ controller:
   - 1.0
   preview: true
   memory: null
+  du_max: null
   model:
     nA: 1
     nB:
