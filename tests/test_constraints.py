@@ -229,7 +229,9 @@ def test_the_constraints_study_writes_its_table_and_figures(tmp_path, monkeypatc
     assert len(limited) == 1 and limited["max_move"].iloc[0] <= 0.5 * (1 + 1e-12)
     assert on_disk["max_move"].iloc[0] > 0.5  # without the limit the first move is larger
     assert sorted(p.name for p in (tmp_path / "f").iterdir()) == [
+        "constraints_nu.pdf",
         "constraints_nu.png",
+        "constraints_rate.pdf",
         "constraints_rate.png",
     ]
 
