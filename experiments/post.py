@@ -1,0 +1,61 @@
+"""Post-start-up metrics of every member of a batch (method §13 windows).
+
+The *post-start-up* window is every sample from the first setpoint change on (the
+start-up transient from rest is the same for any tuning and says little about
+control quality). Per member:
+
+- ``iae_post``: Σ |w − y| over that window; ``inf`` for a member stopped early;
+- ``offset_post``: the largest |steady-state offset| of the segments that start in
+  the window, each the mean error over its steady window
+  (:func:`nlgpc.metrics.segment_offsets` with the loop's :class:`OffsetWindow`);
+  ``inf`` for a member stopped early, NaN when no segment has a steady window;
+- ``unstable``: the member was stopped before the end.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from nlgpc.batch import BatchResult
+from nlgpc.metrics import OffsetWindow, segment_offsets, segments
+
+
+def t_post(w: np.ndarray) -> int:
+    """The first setpoint change (0 if the setpoint never changes)."""
+    segs = segments(w)
+    return segs[1][0] if len(segs) > 1 else 0
+
+
+def post_metrics(res: BatchResult, first: int | None = None) -> pd.DataFrame:
+    """One row per member: ``iae_post, offset_post, unstable`` (module docstring).
+
+    ``first`` overrides the window's first sample (default: the first setpoint change).
+    """
+    w = res.w
+    t0 = t_post(w) if first is None else int(first)
+    window = OffsetWindow.for_loop(res.horizon[1], res.d, res.preview)
+    rows = []
+    for i in range(res.size):
+        if res.stop[i] < res.samples:
+            rows.append({"iae_post": math.inf, "offset_post": math.inf, "unstable": True})
+            continue
+        e = w - res.y[:, i]
+        offs = [abs(o) for _, o in segment_offsets(e, w, res.samples, window, first=t0)]
+        rows.append(
+            {
+                "iae_post": float(np.abs(e[t0:]).sum()),
+                "offset_post": max(offs) if offs else math.nan,
+                "unstable": False,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def finite_median(x: pd.Series | np.ndarray) -> float:
+    """Median with ``inf`` counted as the largest value (an unstable run is the worst)."""
+    a = np.asarray(x, dtype=float)
+    a = a[~np.isnan(a)]
+    return float(np.median(a)) if a.size else math.nan

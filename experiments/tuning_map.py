@@ -1,0 +1,302 @@
+"""GPC "after much tuning": a stability / performance map of adaptive GPC on models 2–4.
+
+The paper says GPC keeps a persistent offset on models 2 and 3 "after much tuning".
+This module maps adaptive GPC over a grid of tunings (:data:`GRID`) on models 2, 3
+and 4, :data:`N_SEEDS` seeds each, with the batched engine (one batch per model and
+structural tuning; λ and the forgetting factor vary per member), and compares the
+best tuning per model with NLGPC at Table 1's tuning on the same seeds.
+
+    python -m experiments.tuning_map      # writes the files below
+
+Time: about 62 s of CPU time in all (2376 rows × 20 seeds, 2 worker processes), so
+about 35 s wall on 2 idle cores; measured 119 s wall on a shared machine at load 6.
+
+Writes ``results/gpc_tuning_map.csv`` (one row per model and tuning: the tuning
+columns, ``seeds``, ``unstable_frac``, ``median_iae_post``, ``median_offset_post``),
+``results/gpc_best_vs_nlgpc.csv`` and ``figures/gpc_tuning_map.{png,pdf}``.
+Metrics: :mod:`experiments.post` (post-start-up window, method §13 offset windows).
+The best tuning is the one with the lowest median post-start-up IAE (an unstable
+seed counts as ``inf``); ties go to the first in grid order.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import itertools
+import logging
+import math
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import yaml
+from omegaconf import DictConfig, OmegaConf
+
+from experiments.batch import run_experiment_batch
+from experiments.build import build
+from experiments.compose import compose_config
+from experiments.io import FIGURES, RESULTS, write_csv
+from experiments.post import finite_median, post_metrics
+
+log = logging.getLogger("nlgpc")
+
+MODELS = ("model2", "model3", "model4")
+NLGPC_PRESET = {"model2": "fig3", "model3": "fig5", "model4": "fig7"}  # Table 1 tuning
+JOBS = 2  # worker processes (one model each); the map does not depend on it
+N_SEEDS = 20  # seeds 0 … 19 for every tuning (and for NLGPC)
+
+# λ from 1e-4 to 10, log-spaced (two per decade plus the ends).
+LAMBDAS = tuple(float(v) for v in np.logspace(-4, 1, 11))
+
+
+@dataclass(frozen=True)
+class Structural:
+    """The tunings that change the controller's structure (one batch each)."""
+
+    N2: int
+    Nu: int
+    T: tuple[float, ...]
+    orders: str  # "selected" (§8 order selection), "plant" (the plant's linear part), or "nA,nB"
+
+    def overrides(self) -> list[str]:
+        """The config overrides of this tuning."""
+        out = [
+            f"controller.N2={self.N2}",
+            f"controller.Nu={self.Nu}",
+            f"controller.T=[{','.join(repr(v) for v in self.T)}]",
+        ]
+        if self.orders in ("selected", "plant"):
+            out.append(f"controller.orders={self.orders}")
+        else:
+            nA, nB = self.orders.split(",")
+            out += [f"controller.model.nA={nA}", f"controller.model.nB=[{nB}]"]
+        return out
+
+    def apply(self, base: DictConfig) -> DictConfig:
+        """``base`` (a composed GPC config) with this tuning set (a copy; composing is slow)."""
+        cfg = copy.deepcopy(base)
+        for item in self.overrides():
+            k, v = item.split("=", 1)
+            OmegaConf.update(cfg, k, yaml.safe_load(v), merge=False)
+        return cfg
+
+
+GRID = {
+    "N2": (3, 6, 10),
+    "Nu": (1, 2),
+    "T": ((1.0,), (1.0, -0.8)),  # no observer, and Clarke's usual T = 1 − 0.8 q^-1
+    "orders": ("selected", "plant", "3,2"),
+    "forgetting": (1.0, 0.98),  # the paper's "0.98 to unity" (A9)
+    "lam": LAMBDAS,
+}
+"""The grid: 3 × 2 × 2 × 3 × 2 × 11 = 792 tunings per model."""
+
+
+def structurals() -> list[Structural]:
+    """Every structural tuning of :data:`GRID`, in grid order."""
+    return [
+        Structural(N2, Nu, T, orders)
+        for N2, Nu, T, orders in itertools.product(
+            GRID["N2"], GRID["Nu"], GRID["T"], GRID["orders"]
+        )
+    ]
+
+
+@functools.cache
+def _base(model: str) -> DictConfig:
+    """The composed GPC config of ``model`` (composed once per process: composing is slow)."""
+    return compose_config([f"plant={model}", "controller=gpc"])
+
+
+def run_tuning(model: str, st: Structural, seeds: Sequence[int]) -> list[dict[str, Any]]:
+    """The map's rows of one model and structural tuning: every forgetting factor and λ."""
+    ff_lam = list(itertools.product(GRID["forgetting"], GRID["lam"]))
+    n = len(seeds)
+    exp = build(st.apply(_base(model)))
+    all_seeds = [s for _ in ff_lam for s in seeds]
+    ff = np.repeat([f for f, _ in ff_lam], n)
+    lam = np.repeat([v for _, v in ff_lam], n)
+    res = run_experiment_batch(exp, all_seeds, lam=lam, forgetting=ff)
+    pm = post_metrics(res)
+    rows = []
+    for j, (f, v) in enumerate(ff_lam):
+        part = pm.iloc[j * n : (j + 1) * n]
+        rows.append(
+            {
+                "model": model,
+                "N2": st.N2,
+                "Nu": st.Nu,
+                "T": " ".join(f"{c:g}" for c in st.T),
+                "orders": st.orders,
+                "nA": exp.controller.structure.nA,
+                "nB": exp.controller.structure.nB[0],
+                "forgetting": f,
+                "lam": v,
+                "seeds": n,
+                "unstable_frac": float(part["unstable"].mean()),
+                "median_iae_post": finite_median(part["iae_post"]),
+                "median_offset_post": finite_median(part["offset_post"]),
+            }
+        )
+    return rows
+
+
+def _task(args: tuple[str, Structural, list[int]]) -> list[dict[str, Any]]:
+    return run_tuning(*args)
+
+
+def run_model(model: str, seeds: Sequence[int]) -> pd.DataFrame:
+    """The map's rows of one model: every tuning of :data:`GRID` over ``seeds``."""
+    return pd.DataFrame([r for st in structurals() for r in run_tuning(model, st, list(seeds))])
+
+
+def tuning_map(seeds: Sequence[int] = range(N_SEEDS), jobs: int = JOBS) -> pd.DataFrame:
+    """The whole map: :func:`run_model` for each of :data:`MODELS`, ``jobs`` processes.
+
+    Each model's numbers depend only on its seeds, so the map is the same for any ``jobs``.
+    """
+    tasks = [(m, st, list(seeds)) for m in MODELS for st in structurals()]
+    if jobs <= 1:
+        parts = [_task(t) for t in tasks]
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            parts = list(pool.map(_task, tasks))
+    return pd.DataFrame([r for p in parts for r in p])
+
+
+TUNING_COLUMNS = ["N2", "Nu", "T", "orders", "forgetting", "lam"]
+
+
+def best_tunings(df: pd.DataFrame) -> pd.DataFrame:
+    """Per model, the best tuning: the lowest median post-start-up IAE among the tunings
+    with no unstable seed (first in grid order on a tie).
+
+    A tuning that loses some seeds can have a lower *median* IAE, but a controller that
+    goes unstable on a fifth of its runs is not a good tuning; if no tuning keeps every
+    seed stable, the lowest median over all tunings is taken (``best_rule`` says which).
+    """
+    out = []
+    for _, g in df.groupby("model", sort=True):
+        stable = g[g["unstable_frac"] == 0]
+        rule = "lowest median IAE_post, no unstable seed"
+        if stable.empty:
+            stable, rule = g, "lowest median IAE_post (no tuning kept every seed stable)"
+        iae = stable["median_iae_post"].to_numpy(dtype=float)
+        row = stable.iloc[int(np.argmin(np.where(np.isnan(iae), np.inf, iae)))].copy()
+        row["best_rule"] = rule
+        out.append(row)
+    return pd.DataFrame(out).reset_index(drop=True)
+
+
+def best_vs_nlgpc(best: pd.DataFrame, seeds: Sequence[int] = range(N_SEEDS)) -> pd.DataFrame:
+    """The best GPC tuning per model against NLGPC at Table 1's tuning, same seeds."""
+    rows = []
+    for _, b in best.iterrows():
+        model = b["model"]
+        st = Structural(int(b["N2"]), int(b["Nu"]), tuple(float(c) for c in b["T"].split()),
+                        str(b["orders"]))  # fmt: skip
+        lam, ff = float(b["lam"]), float(b["forgetting"])
+        over = [f"controller.lam={lam!r}", f"estimator.forgetting={ff!r}"]
+        gp_cfg = compose_config([f"plant={model}", "controller=gpc", *st.overrides(), *over])
+        gp = post_metrics(run_experiment_batch(build(gp_cfg), list(seeds)))
+        nl_exp = build(compose_config([f"experiment={NLGPC_PRESET[model]}"]))
+        nl = post_metrics(run_experiment_batch(nl_exp, list(seeds)))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratio = nl["iae_post"].to_numpy() / gp["iae_post"].to_numpy()
+        rows.append(
+            {
+                "model": model,
+                **{f"gpc_{c}": b[c] for c in TUNING_COLUMNS},
+                "best_rule": b["best_rule"],
+                "seeds": len(seeds),
+                "gpc_unstable_frac": float(gp["unstable"].mean()),
+                "gpc_median_iae_post": finite_median(gp["iae_post"]),
+                "gpc_median_offset_post": finite_median(gp["offset_post"]),
+                "nlgpc_unstable_frac": float(nl["unstable"].mean()),
+                "nlgpc_median_iae_post": finite_median(nl["iae_post"]),
+                "nlgpc_median_offset_post": finite_median(nl["offset_post"]),
+                "median_iae_ratio_nlgpc_gpc": finite_median(ratio),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def draw(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib Figure
+    """One panel per model: rows = structural tunings × forgetting, columns = λ.
+
+    Colour: log10 of the median post-start-up IAE; a cell where more than half the
+    seeds went unstable is black (its median is infinite); a white dot marks a cell
+    with some (but at most half) unstable seeds.
+    """
+    import matplotlib.pyplot as plt
+
+    from experiments.figures import STYLE
+
+    keys = ["N2", "Nu", "T", "orders", "forgetting"]
+    with plt.style.context(STYLE):
+        fig, axes = plt.subplots(1, len(MODELS), figsize=(11, 9), sharey=True)
+        finite = df["median_iae_post"].replace(math.inf, np.nan)
+        vmin, vmax = np.log10(finite.min()), np.log10(finite.max())
+        cmap = plt.get_cmap("viridis").copy()
+        cmap.set_bad("black")
+        im = None
+        labels: list[str] = []
+        for ax, model in zip(axes, MODELS, strict=True):
+            g = df[df["model"] == model]
+            piv = g.pivot_table(index=keys, columns="lam", values="median_iae_post", sort=False)
+            unst = g.pivot_table(index=keys, columns="lam", values="unstable_frac", sort=False)
+            z = np.log10(piv.to_numpy(dtype=float))
+            z[~np.isfinite(z)] = np.nan
+            im = ax.imshow(z, aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax,
+                           interpolation="nearest")  # fmt: skip
+            some = (unst.to_numpy() > 0) & (unst.to_numpy() <= 0.5)
+            r, c = np.nonzero(some)
+            ax.plot(c, r, "o", ms=2, color="white", mew=0)
+            ax.set_xticks(range(len(piv.columns)))
+            ax.set_xticklabels([f"{v:.0e}" for v in piv.columns], rotation=90, fontsize=6)
+            ax.grid(False)
+            ax.set_title(model)
+            ax.set_xlabel("λ (weight on Δu)")
+            labels = [
+                f"N2={a} Nu={b} T={t} ord={o} ff={f:g}" for a, b, t, o, f in piv.index.tolist()
+            ]
+        axes[0].set_yticks(range(len(labels)))
+        axes[0].set_yticklabels(labels, fontsize=4)
+        fig.subplots_adjust(left=0.2)
+        fig.colorbar(im, ax=axes, shrink=0.6, label="log10 median post-start-up IAE")
+        fig.suptitle(
+            f"Adaptive GPC tuning map ({N_SEEDS} seeds per cell; black: > half unstable, "
+            "dot: some unstable)"
+        )
+    return fig
+
+
+def main(
+    seeds: Sequence[int] = range(N_SEEDS),
+    results: Path = RESULTS,
+    figures: Path = FIGURES,
+    jobs: int = JOBS,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Run the map, write its CSVs and figure; return ``(map, best vs NLGPC)``."""
+    from experiments.figures import save
+
+    t0 = time.perf_counter()
+    df = tuning_map(seeds, jobs)
+    cmp = best_vs_nlgpc(best_tunings(df), seeds)
+    write_csv(df, Path(results) / "gpc_tuning_map.csv")
+    write_csv(cmp, Path(results) / "gpc_best_vs_nlgpc.csv")
+    save(draw(df), "gpc_tuning_map", Path(figures))
+    log.info("tuning map: %d rows in %.1f s", len(df), time.perf_counter() - t0)
+    print(f"tuning map: {len(df)} rows in {time.perf_counter() - t0:.1f} s")
+    print(cmp.to_string(index=False))
+    return df, cmp
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,65 @@
+"""The GPC tuning map (experiments/tuning_map.py) and the post-start-up metrics behind it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from experiments import tuning_map as tm
+from experiments.build import run_config
+from experiments.compose import compose_config
+from experiments.post import finite_median, t_post
+
+
+def test_grid_has_at_least_200_tunings_per_model() -> None:
+    n = len(tm.structurals()) * len(tm.GRID["forgetting"]) * len(tm.GRID["lam"])
+    assert n >= 200
+    lams = tm.GRID["lam"]
+    assert min(lams) == pytest.approx(1e-4) and max(lams) == pytest.approx(10.0)
+    assert np.allclose(np.diff(np.log10(lams)), np.diff(np.log10(lams))[0])  # log-spaced
+
+
+def test_rows_equal_single_runs() -> None:
+    """A row of the map is the median over the single runs with that tuning."""
+    st = tm.Structural(N2=3, Nu=1, T=(1.0, -0.8), orders="plant")
+    seeds = [0, 1, 2]
+    rows = pd.DataFrame(tm.run_tuning("model2", st, seeds))
+    assert len(rows) == len(tm.GRID["forgetting"]) * len(tm.GRID["lam"])
+    row = rows[(rows["lam"] == 1.0) & (rows["forgetting"] == 0.98)].iloc[0]
+    base = compose_config(
+        ["plant=model2", "controller=gpc", *st.overrides(), "controller.lam=1.0",
+         "estimator.forgetting=0.98"]
+    )  # fmt: skip
+    iae = []
+    for s in seeds:
+        cfg = base.copy()
+        cfg.seed = s
+        res, _ = run_config(cfg)
+        t0 = t_post(res.schedule)
+        iae.append(math.inf if res.unstable else float(np.abs(res.w - res.y)[t0:].sum()))
+    assert row["median_iae_post"] == pytest.approx(float(np.median(iae)), rel=1e-9)
+    assert row["unstable_frac"] == pytest.approx(np.mean([math.isinf(v) for v in iae]))
+    assert row["nA"] == 2 and row["nB"] == 1  # the plant's linear part
+
+
+def test_best_tuning_needs_every_seed_stable() -> None:
+    df = pd.DataFrame(
+        {
+            "model": ["m", "m", "m"],
+            "unstable_frac": [0.3, 0.0, 0.0],
+            "median_iae_post": [1.0, 3.0, 2.0],
+        }
+    )
+    best = tm.best_tunings(df)
+    assert best["median_iae_post"].tolist() == [2.0]
+    df["unstable_frac"] = 0.5
+    assert tm.best_tunings(df)["median_iae_post"].tolist() == [1.0]
+
+
+def test_finite_median_counts_inf_as_worst() -> None:
+    assert finite_median([1.0, 2.0, math.inf]) == 2.0
+    assert math.isinf(finite_median([1.0, math.inf, math.inf]))
+    assert math.isnan(finite_median([math.nan]))
