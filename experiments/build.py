@@ -33,6 +33,7 @@ from nlgpc import (
     compute_metrics,
     run_closed_loop,
 )
+from nlgpc.controllers.nmpc import NMPC
 from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND, OffsetWindow, run_status
 from nlgpc.noise import NOISE_K, offset_threshold
 from nlgpc.plants.cstr import steady_state_feed
@@ -82,7 +83,7 @@ class Experiment:
 
     name: str
     plant: Any
-    controller: NLGPC | GPC
+    controller: NLGPC | GPC | NMPC
     estimator: RLSEstimator | None
     theta: np.ndarray | None
     w: np.ndarray
@@ -356,7 +357,7 @@ def build(cfg: DictConfig) -> Experiment:
                 newton_tol=cc.newton_tol,
                 newton_maxiter=cc.newton_maxiter,
             )
-            controller: NLGPC | GPC = NLGPC(
+            controller: NLGPC | GPC | NMPC = NLGPC(
                 s,
                 tuning,
                 inverter,
@@ -364,6 +365,9 @@ def build(cfg: DictConfig) -> Experiment:
                 future_x=str(cc.future_x),
                 memory=cc.memory,
             )
+        elif cc.kind == "nmpc":
+            _check_nmpc(cfg)
+            controller = NMPC(s, tuning, (b_lo, b_hi), maxiter=cc.maxiter, tol=cc.tol)
         else:
             controller = GPC(s, tuning, (b_lo, b_hi), memory=cc.memory)
     base = getattr(plant, "structure", None)
@@ -411,6 +415,19 @@ def build(cfg: DictConfig) -> Experiment:
         seed=int(cfg.seed),
         labels=labels,
     )
+
+
+def _check_nmpc(cfg: DictConfig) -> None:
+    """``controller=nmpc`` is a true-model yardstick: a difference-equation plant, θ fixed."""
+    if cfg.plant.kind != "hammerstein":
+        raise ConfigError(
+            f"controller.kind: nmpc needs a difference-equation plant's true model, got "
+            f"plant={cfg.plant.name} ({cfg.plant.kind})"
+        )
+    if cfg.estimator.kind != "fixed":
+        raise ConfigError(
+            "estimator.kind: controller=nmpc uses the plant's true model; choose estimator=fixed"
+        )
 
 
 def run_offset_threshold(cfg: DictConfig) -> float:

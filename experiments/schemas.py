@@ -177,6 +177,17 @@ class GPCConfig(ControllerConfig):
 
 
 @dataclass
+class NMPCConfig(ControllerConfig):
+    """Nonlinear MPC on the plant's true model (nlgpc.controllers.nmpc): u optimised
+    directly, bounded; lam weights Δu. A yardstick: needs estimator=fixed and a
+    difference-equation plant; P and T must be [1]."""
+
+    kind: str = "nmpc"
+    maxiter: int = 200  # SLSQP iterations per sample
+    tol: float = 1e-16  # SLSQP ftol: stop when the cost changes by less than this (absolute)
+
+
+@dataclass
 class EstimatorConfig:
     """What every estimator option has: its kind."""
 
@@ -238,6 +249,7 @@ SCHEMAS: dict[str, type] = {
     "plant/cstr": CSTRConfig,
     "controller/nlgpc": NLGPCConfig,
     "controller/gpc": GPCConfig,
+    "controller/nmpc": NMPCConfig,
     "controller.model": ModelOverride,
     "estimator/rls": RLSConfig,
     "estimator/fixed": FixedConfig,
@@ -259,5 +271,6 @@ def register() -> None:
     cs.store(group="plant", name="cstr_schema", node=CSTRConfig)
     cs.store(group="controller", name="nlgpc_schema", node=NLGPCConfig)
     cs.store(group="controller", name="gpc_schema", node=GPCConfig)
+    cs.store(group="controller", name="nmpc_schema", node=NMPCConfig)
     cs.store(group="estimator", name="rls_schema", node=RLSConfig)
     cs.store(group="estimator", name="fixed_schema", node=FixedConfig)

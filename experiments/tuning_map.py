@@ -15,8 +15,8 @@ Writes ``results/gpc_tuning_map.csv`` (one row per model and tuning: the tuning
 columns, ``seeds``, ``unstable_frac``, ``median_iae_post``, ``median_offset_post``),
 ``results/gpc_best_vs_nlgpc.csv`` and ``figures/gpc_tuning_map.{png,pdf}``.
 Metrics: :mod:`experiments.post` (post-start-up window, method §13 offset windows).
-The best tuning is the one with the lowest median post-start-up IAE (an unstable
-seed counts as ``inf``); ties go to the first in grid order.
+The best tuning is the one with the lowest median post-start-up IAE among the tunings
+that kept every seed stable (:func:`best_tunings`); ties go to the first in grid order.
 """
 
 from __future__ import annotations

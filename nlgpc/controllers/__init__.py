@@ -1,13 +1,16 @@
-"""Predictive controllers: NLGPC (the paper's), GPC (the baseline) and the x → u step."""
+"""Predictive controllers: NLGPC (the paper's), GPC (the baseline), the x → u step, and
+NMPC (a true-model yardstick)."""
 
 from nlgpc.controllers.base import RecedingHorizonCost, StepRecord, Tuning
 from nlgpc.controllers.gpc import GPC
 from nlgpc.controllers.inversion import InversionResult, Inverter
 from nlgpc.controllers.nlgpc import NLGPC
+from nlgpc.controllers.nmpc import NMPC
 
 __all__ = [
     "GPC",
     "NLGPC",
+    "NMPC",
     "InversionResult",
     "Inverter",
     "RecedingHorizonCost",

@@ -1,0 +1,102 @@
+"""controller=nmpc: the true-model nonlinear MPC yardstick (nlgpc/controllers/nmpc.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from experiments.build import ConfigError, build, run_config
+from experiments.compose import compose_config
+from nlgpc import GPC, HammersteinPlant, Tuning, run_closed_loop
+from nlgpc.controllers import NMPC
+
+W = np.repeat([1.0, 0.0, 0.5], 30)
+
+
+def _run(plant: HammersteinPlant, ctl, bounds=(-100.0, 100.0)):  # type: ignore[no-untyped-def]
+    return run_closed_loop(
+        plant, ctl, W, rng=np.random.default_rng(0), bounds=bounds, theta=plant.theta
+    )
+
+
+def test_one_step_problem_is_solved_exactly() -> None:
+    """N1 = N2 = Nu = 1, λ = 0, noise-free true model: the optimum puts y(t+1) on w(t+1)
+    (a real root of 0.5 y + 0.5 u + 0.1 u² = w exists in the bounds every sample), so
+    the output follows the previewed setpoint without error from the first sample on."""
+    plant = HammersteinPlant([1.0, -0.5], [[0.5], [0.1]], noise_var=0.0)
+    ctl = NMPC(plant.structure, Tuning(N1=1, N2=1, Nu=1, lam=0.0), (-100.0, 100.0))
+    res = _run(plant, ctl)
+    assert not res.unstable
+    np.testing.assert_allclose(res.y[1:], W[1:], atol=1e-6)
+    # every u is a root of the one-step equation (checked independently of the controller)
+    x = 0.5 * res.y[:-1] + 0.5 * res.u[:-1] + 0.1 * res.u[:-1] ** 2
+    np.testing.assert_allclose(x, W[1:], atol=1e-6)
+
+
+def test_one_step_unreachable_target_gives_the_vertex() -> None:
+    """With 0.2 u + 0.1 u² >= −0.1 the step from y = 1 down to 0 is out of reach:
+    the exact minimiser of (0.5 y + 0.2 u + 0.1 u² − w)² is then the vertex u = −1."""
+    plant = HammersteinPlant([1.0, -0.5], [[0.2], [0.1]], noise_var=0.0)
+    ctl = NMPC(plant.structure, Tuning(N1=1, N2=1, Nu=1, lam=0.0), (-100.0, 100.0))
+    res = _run(plant, ctl)
+    np.testing.assert_allclose(res.y[1:30], 1.0, atol=1e-6)
+    np.testing.assert_allclose(res.u[29:40], -1.0, atol=1e-5)
+
+
+def test_linear_plant_matches_the_closed_form_gpc() -> None:
+    """On a noise-free linear plant with the true model, NMPC's problem (u decisions, Δu
+    weight) is GPC's unconstrained quadratic problem, whose minimiser is in closed form
+    (eq. 45): the two loops give the same inputs."""
+    plant = HammersteinPlant([1.0, -0.8], [[0.5, 0.3]], noise_var=0.0)
+    tn = Tuning(N1=1, N2=4, Nu=2, lam=0.1)
+    nm = _run(plant, NMPC(plant.structure, tn, (-100.0, 100.0)))
+    gp = _run(plant, GPC(plant.structure, tn, (-100.0, 100.0)))
+    assert np.max(np.abs(gp.u)) < 10  # the bounds never bind, so the closed form applies
+    np.testing.assert_allclose(nm.u, gp.u, atol=1e-6)
+    np.testing.assert_allclose(nm.y, gp.y, atol=1e-6)
+
+
+def test_bounds_hold_and_bind() -> None:
+    plant = HammersteinPlant([1.0, -0.8], [[0.5, 0.3]], noise_var=0.0)
+    ctl = NMPC(plant.structure, Tuning(N1=1, N2=3, Nu=1, lam=1e-4), (-0.1, 0.1))
+    res = _run(plant, ctl, bounds=(-0.1, 0.1))
+    assert res.u.max() <= 0.1 and res.u.min() >= -0.1
+    assert np.isclose(res.u[:20], 0.1).mean() > 0.5  # the setpoint 1 needs u = 0.125
+
+
+def test_warm_start_follows_the_previous_solution() -> None:
+    plant = HammersteinPlant([1.0, -0.5], [[0.2], [0.1]], noise_var=0.0)
+    ctl = NMPC(plant.structure, Tuning(N1=1, N2=3, Nu=2, lam=1e-3), (-100.0, 100.0))
+    res = _run(plant, ctl)
+    assert res.counters["fallbacks"] == 0
+    assert ctl._z is not None and ctl._z.size == 2
+
+
+def test_cli_runs_and_refuses_what_it_cannot_do() -> None:
+    row = run_config(compose_config(["plant=model2", "controller=nmpc", "estimator=fixed"]))[1]
+    assert row["controller"] == "nmpc" and row["status"] == "ok"
+    with pytest.raises(ConfigError, match=r"estimator\.kind"):
+        build(compose_config(["plant=model2", "controller=nmpc"]))
+    with pytest.raises(ConfigError, match=r"controller\.kind: nmpc needs"):
+        build(compose_config(["plant=cstr", "controller=nmpc", "estimator=fixed"]))
+    with pytest.raises(ConfigError, match=r"controller\.T"):
+        build(compose_config(["plant=model2", "controller=nmpc", "estimator=fixed",
+                              "controller.T=[1,-0.5]"]))  # fmt: skip
+
+
+@pytest.mark.parametrize("model", ["model2", "model3", "model4"])
+def test_gradient_matches_finite_differences(model: str) -> None:
+    plant = HammersteinPlant.paper(model, noise_var=1e-3)
+    ctl = NMPC(plant.structure, Tuning(N1=2, N2=5, Nu=3, lam=0.1), (-100.0, 100.0))
+    res = _run(plant, ctl)  # fills the loop's buffers with a realistic past
+    assert not res.unstable
+    rng = np.random.default_rng(1)
+    z, wf, t = rng.normal(size=3), np.array([1.0, 1.0, 0.0, 0.0]), 40
+    _, g = ctl.cost(plant.theta, t, z, wf)
+    h = 1e-6
+    fd = [
+        (ctl.cost(plant.theta, t, z + h * e, wf)[0] - ctl.cost(plant.theta, t, z - h * e, wf)[0])
+        / (2 * h)
+        for e in np.eye(3)
+    ]
+    np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-8)
