@@ -131,6 +131,8 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
                 noise_var=pc.noise_var,
                 envelope=list(pc.envelope),
                 samples=samples + 1,
+                load_step=None if pc.load_step is None else list(pc.load_step),
+                drift=None if pc.drift is None else list(pc.drift),
             )
             _check_gain_sign(pc.gain_sign)
         return plant, Scaling(), 0.0, None
@@ -149,6 +151,7 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
             To0=To0,
             noise_std=pc.noise_std,
             envelope=tuple(pc.envelope),
+            Ti_step=None if pc.Ti_step is None else list(pc.Ti_step),
         )
         _check_gain_sign(pc.gain_sign)
         scaling = (
@@ -218,7 +221,7 @@ def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
     # A15: GPC's orders from the §8 selection; it needs a difference-equation plant
     if gpc and cc.orders == "selected" and base is not None and (ov.nA is None or ov.nB is None):
         try:
-            (sA, sB), _ = order_selection(plant, cc.order_seed)
+            (sA, sB), _ = order_selection(plant.undisturbed(), cc.order_seed)
         except (ValueError, RuntimeError) as exc:
             raise ConfigError(
                 f"controller.orders: the §8 order selection failed for this plant ({exc}); "

@@ -98,6 +98,8 @@ class HammersteinConfig(PlantConfig):
     envelope: list[float] = field(default_factory=lambda: [-100.0, 100.0])  # |y| > 100: unstable
     gain_sign: float = 1.0  # sign of the process gain, known a priori (A14)
     setpoints: list[float] = field(default_factory=lambda: [1.0, 0.0])  # A2: levels 1 ↔ 0
+    load_step: list[float] | None = None  # [t, size]: unmeasured output step from sample t on
+    drift: list[float] | None = None  # [t0, t1, factor]: B_2 ramps to factor × nominal over t0…t1
 
 
 @dataclass
@@ -112,6 +114,7 @@ class CSTRConfig(PlantConfig):
     # (raise it with Ts_min: explicit RK4 needs a sub-step of about 0.5 min or less at Fi = 5e4)
     To0: float | None = None  # A13: initial temperature, K; null: steady state at the 1st setpoint
     noise_std: float = 0.0  # A18: measurement noise std, K (paper: none mentioned)
+    Ti_step: list[float] | None = None  # [t, Ti]: the feed temperature becomes Ti K at sample t
     u_bounds: list[float] = field(default_factory=lambda: [10000.0, 50000.0])  # Fi bounds, kg/h
     envelope: list[float] = field(default_factory=lambda: [300.0, 600.0])  # To outside: runaway
     gain_sign: float = -1.0  # dTo/dFi < 0

@@ -379,3 +379,32 @@ def test_batch_rows_equal_the_single_runs_rows() -> None:
                 assert got[k] == v, k
             else:
                 np.testing.assert_allclose(got[k], v, rtol=RTOL, atol=1e-12, err_msg=k)
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["experiment=fig3", "plant.load_step=[60,0.2]", "plant.drift=[40,120,1.5]"],
+        ["experiment=model2_gpc_lam1", "plant.load_step=[75,-0.3]"],
+        ["experiment=fig7", "plant.drift=[0,150,0.5]"],
+        ["experiment=fig8", "plant.Ti_step=[80,451.0]"],
+        ["experiment=fig8", "plant.Ti_step=[0,460.0]", "plant.noise_std=0.1"],
+    ],
+)
+def test_disturbed_members_equal_single_runs(overrides: list[str]) -> None:
+    """Load step, B_2 drift and feed-temperature step act in the batched plants as in
+    the single ones (issue 10 part 4)."""
+    check_config(overrides, seeds=[0, 3, 5])
+
+
+def test_disturbances_change_the_run() -> None:
+    """Each disturbance moves the output after its start (so the tests above test it)."""
+    for base, extra, t0 in [
+        ("experiment=fig3", "plant.load_step=[60,0.2]", 60),
+        ("experiment=fig3", "plant.drift=[40,120,1.5]", 41),
+        ("experiment=fig8", "plant.Ti_step=[80,451.0]", 81),
+    ]:
+        a = build(compose_config([base])).run()
+        b = build(compose_config([base, extra])).run()
+        np.testing.assert_array_equal(a.y[:t0], b.y[:t0])
+        assert a.y[t0] != b.y[t0]

@@ -62,6 +62,9 @@ class BatchHammerstein:
         self.envelope = plant.envelope
         self.samples = samples
         self.pad = self.structure.max_lag
+        self.load_step = plant.load_step
+        self.drift = plant.drift
+        self._single = plant  # theta_at(t): the drift schedule, in one place
 
     def reset(self, rngs: Sequence[np.random.Generator]) -> Array:
         """Plants at rest; draw every member's noise; return y(0) of each, ``(S,)``."""
@@ -84,10 +87,13 @@ class BatchHammerstein:
     def _output(self) -> Array:
         k = self.pad + self.t
         phi = regressor_batch(self.structure, self.y, self.u, k, self._phi)
-        y = _dot_rows(self.theta, phi)
+        theta = self.theta if self.drift is None else self._single.theta_at(self.t)
+        y = _dot_rows(theta, phi)
         if self.noise is not None:
             y = y + self.sigma * self.noise[self.t]
         self.y[k] = y
+        if self.load_step is not None and self.t >= self.load_step[0]:
+            return y + self.load_step[1]
         return y
 
 
@@ -113,7 +119,8 @@ class BatchCSTR:
         # the constants of rhs(), grouped as that function's left-to-right products are
         self._q = p.k0 * p.V * p.minus_dH
         self._cp = p.Cp
-        self._ti = p.Ti
+        self._ti = self._ti0 = p.Ti
+        self.Ti_step = plant.Ti_step
         self._mcp = p.M * p.Cp
         self._de = -p.dE
         self._r = p.R
@@ -121,6 +128,7 @@ class BatchCSTR:
     def reset(self, rngs: Sequence[np.random.Generator]) -> Array:
         """Reactors at To0; draw every member's noise; return the measured To(0)."""
         S = len(rngs)
+        self._ti = self._ti0
         self.To = np.full(S, float(self.To0))
         self.runaway = np.zeros(S, dtype=bool)
         self.noise = draw_normals(rngs, self.samples) if self.noise_std > 0 else None
@@ -133,6 +141,8 @@ class BatchCSTR:
 
     def step(self, Fi: Array) -> Array:
         """Hold the feeds ``Fi`` (``(S,)``, kg/h) for one sample; return the measured To."""
+        if self.Ti_step is not None and self.t == self.Ti_step[0]:
+            self._ti = self.Ti_step[1]  # the feed temperature of this sample on
         self.t += 1
         lo, hi = self.envelope
         h = self.h

@@ -27,7 +27,7 @@ when sweeping ``Ts_min`` (ambiguity A11).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 from scipy.optimize import brentq
@@ -58,6 +58,16 @@ class CSTRParams:
         for f in fields(self):
             value = check_float(f.name, getattr(self, f.name), low=0.0, low_open=True)
             object.__setattr__(self, f.name, value)
+
+
+def _check_ti_step(v: object) -> tuple[int, float] | None:
+    """``[t0, Ti]`` with an integer sample ``t0 >= 0`` and a positive finite Ti (K), or None."""
+    if v is None:
+        return None
+    vals = list(v)  # type: ignore[call-overload]
+    if len(vals) != 2 or not float(vals[0]).is_integer() or vals[0] < 0:
+        raise ValueError(f"Ti_step: must be [t, Ti] with an integer sample t >= 0, got {v}")
+    return int(vals[0]), check_float("Ti_step", vals[1], low=0.0, low_open=True)
 
 
 def rhs(To: float, Fi: float, p: CSTRParams) -> float:
@@ -285,6 +295,10 @@ class CSTRPlant:
         one draw per returned sample, and only when ``noise_std > 0``.
     envelope
         ``(low, high)`` in K; the run is unstable outside it (SPEC §13).
+    Ti_step
+        ``(t0, Ti)``: the feed temperature becomes ``Ti`` K (an unmeasured load step)
+        for the sample interval that starts at sample ``t0``, so To(t0 + 1) is the first
+        output it moves; None (default): no step.
 
     Attributes
     ----------
@@ -305,10 +319,13 @@ class CSTRPlant:
         To0: float = 473.0,
         noise_std: float = 0.0,
         envelope: tuple[float, float] = (300.0, 600.0),
+        Ti_step: tuple[float, float] | None = None,
     ) -> None:
         if not isinstance(params, CSTRParams):
             raise ValueError(f"params: must be a CSTRParams, got {params!r}")
         self.params = params
+        self.Ti_step = _check_ti_step(Ti_step)
+        self._params_after = None if self.Ti_step is None else replace(params, Ti=self.Ti_step[1])
         self.Ts_min = check_float("Ts_min", Ts_min, low=0.0, low_open=True)
         self.n_sub = check_int("n_sub", n_sub, minimum=1)
         self.noise_std = check_float("noise_std", noise_std, low=0.0)
@@ -375,9 +392,10 @@ class CSTRPlant:
         Fi = check_float("u", u, low=0.0)
         if self.runaway:
             return self._To
+        after = self._params_after is not None and self._t >= self.Ti_step[0]  # type: ignore[index]
         self._t += 1
         lo, hi = self.envelope
-        p, h = self.params, self._h
+        p, h = self._params_after if after else self.params, self._h
         T = self._To
         for _ in range(self.n_sub):
             try:

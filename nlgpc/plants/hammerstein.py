@@ -4,6 +4,14 @@
 
 ξ is white Gaussian equation noise of variance σ² drawn from the Generator
 given to :meth:`HammersteinPlant.reset`.
+
+Disturbances (issue 10, method §2.1), both off by default:
+
+- ``load_step = (t0, size)``: an unmeasured step on the output, ``y_meas(t) = y(t) +
+  size`` for ``t >= t0``; the process itself (the y in the regressors) is unchanged.
+- ``drift = (t0, t1, factor)``: the nonlinear gain B_2 (the u² polynomial) drifts:
+  its coefficients are nominal up to ``t0``, ramp linearly to ``factor ×`` nominal at
+  ``t1`` and stay there. Output y(t) uses the gain of sample t (:func:`drift_gain`).
 """
 
 from __future__ import annotations
@@ -45,6 +53,51 @@ PAPER_MODELS: dict[str, PaperModel] = {
 }
 
 
+def drift_gain(t: int, drift: tuple[int, int, float] | None) -> float:
+    """The factor on B_2 at sample ``t`` of the ``drift = (t0, t1, factor)`` schedule."""
+    if drift is None:
+        return 1.0
+    t0, t1, factor = drift
+    if t <= t0:
+        return 1.0
+    if t >= t1:
+        return float(factor)
+    return 1.0 + (float(factor) - 1.0) * (t - t0) / (t1 - t0)
+
+
+def check_load_step(v: Sequence[float] | None) -> tuple[int, float] | None:
+    """``[t0, size]`` with an integer sample ``t0 >= 0`` and a finite size, or None."""
+    if v is None:
+        return None
+    vals = list(v)
+    if len(vals) != 2 or not float(vals[0]).is_integer() or vals[0] < 0:
+        raise ValueError(f"load_step: must be [t, size] with an integer sample t >= 0, got {v}")
+    return int(vals[0]), check_float("load_step", vals[1])
+
+
+def check_drift(
+    v: Sequence[float] | None, structure: ModelStructure
+) -> tuple[int, int, float] | None:
+    """``[t0, t1, factor]`` with integer samples ``0 <= t0 < t1`` and a finite factor."""
+    if v is None:
+        return None
+    vals = list(v)
+    ok = len(vals) == 3 and all(float(x).is_integer() for x in vals[:2])
+    if not ok or not 0 <= vals[0] < vals[1]:
+        raise ValueError(
+            f"drift: must be [t0, t1, factor] with integer samples 0 <= t0 < t1, got {v}"
+        )
+    if structure.n < 2:
+        raise ValueError("drift: drifts the gain B_2 of u², but this plant has no u² term")
+    return int(vals[0]), int(vals[1]), check_float("drift", vals[2])
+
+
+def b2_slice(structure: ModelStructure) -> slice:
+    """Where B_2's coefficients sit in θ."""
+    start = structure.nA + structure.nB[0] + 1
+    return slice(start, start + structure.nB[1] + 1)
+
+
 class HammersteinPlant:
     """Difference-equation plant with input powers and an optional bilinear term.
 
@@ -66,6 +119,10 @@ class HammersteinPlant:
         Output range outside which the loop is declared unstable (SPEC §13).
     samples
         Capacity of the internal history (grows when exceeded).
+    load_step
+        ``(t0, size)``: unmeasured output step (module docstring), or None.
+    drift
+        ``(t0, t1, factor)``: drift of the nonlinear gain B_2 (module docstring), or None.
     """
 
     def __init__(
@@ -79,6 +136,8 @@ class HammersteinPlant:
         noise_var: float = 1e-3,
         envelope: Sequence[float] = (-100.0, 100.0),
         samples: int = 1024,
+        load_step: Sequence[float] | None = None,
+        drift: Sequence[float] | None = None,
     ) -> None:
         if (
             isinstance(B, str | bytes)
@@ -93,6 +152,9 @@ class HammersteinPlant:
         self.noise_var = check_float("noise_var", noise_var, low=0.0)
         self.envelope = check_bounds("envelope", envelope)
         self._capacity = check_int("samples", samples, minimum=1)
+        self.load_step = check_load_step(load_step)
+        self.drift = check_drift(drift, self.structure)
+        self._b2 = b2_slice(self.structure) if self.drift is not None else None
         self._sigma = float(np.sqrt(self.noise_var))
         self._phi = np.empty(self.structure.n_params)
         self._rng: np.random.Generator | None = None
@@ -137,11 +199,32 @@ class HammersteinPlant:
     def _output(self) -> float:
         h, k = self._h, self._h.index(self._t)
         phi = self.structure.regressor(h.y, h.u, k, out=self._phi)
-        y = float(phi @ self.theta)
+        theta = self.theta_at(self._t)
+        y = float(phi @ theta)
         if self._sigma:
             y += self._sigma * float(self._rng.standard_normal())  # type: ignore[union-attr]
         h.y[k] = y
+        if self.load_step is not None and self._t >= self.load_step[0]:
+            return y + self.load_step[1]
         return y
+
+    def theta_at(self, t: int) -> np.ndarray:
+        """The plant's parameters at sample ``t`` (B_2 scaled by the drift schedule)."""
+        if self._b2 is None:
+            return self.theta
+        th = self.theta.copy()
+        th[self._b2] *= drift_gain(t, self.drift)
+        return th
+
+    def undisturbed(self) -> HammersteinPlant:
+        """The same plant without load step and drift (for offline identification, A15)."""
+        if self.load_step is None and self.drift is None:
+            return self
+        A, Bs, Bbl = self.structure.split(self.theta)
+        return HammersteinPlant(
+            A, Bs, Bbl, lag=self.structure.lag, d=self.structure.d, noise_var=self.noise_var,
+            envelope=self.envelope, samples=self._capacity,
+        )  # fmt: skip
 
     def steady_state_output(self, u: float) -> float:
         """Noise-free steady-state output for a constant input ``u``."""
