@@ -36,6 +36,7 @@ from omegaconf import DictConfig, OmegaConf
 from experiments.build import ConfigError, build, measure, trajectory_frame
 from experiments.io import write_csv, write_text
 from experiments.schemas import register
+from experiments.sweep import resume
 
 register()
 log = logging.getLogger("nlgpc")
@@ -125,6 +126,8 @@ def main(cfg: DictConfig) -> float:
     hc = HydraConfig.get()
     out_dir = Path(hc.runtime.output_dir)
     sweep = hc.mode == RunMode.MULTIRUN
+    if (reused := resume(cfg)) is not None:
+        return reused  # a sweep run again: this job's outputs are complete for this config
     try:
         if not sweep:
             _check_free(out_dir)

@@ -79,6 +79,9 @@ def test_cli_runs_and_refuses_what_it_cannot_do() -> None:
         build(compose_config(["plant=model2", "controller=nmpc"]))
     with pytest.raises(ConfigError, match=r"controller\.kind: nmpc needs"):
         build(compose_config(["plant=cstr", "controller=nmpc", "estimator=fixed"]))
+    with pytest.raises(ConfigError, match=r"controller\.du_max"):
+        build(compose_config(["plant=model2", "controller=nmpc", "estimator=fixed",
+                              "controller.du_max=0.1"]))  # fmt: skip
     with pytest.raises(ConfigError, match=r"controller\.T"):
         build(compose_config(["plant=model2", "controller=nmpc", "estimator=fixed",
                               "controller.T=[1,-0.5]"]))  # fmt: skip

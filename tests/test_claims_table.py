@@ -1,0 +1,289 @@
+"""The claims table as data (experiments/claims/table.py) and the rows built from it."""
+
+from __future__ import annotations
+
+import math
+import string
+
+import numpy as np
+import pytest
+
+from experiments.claims import criteria
+from experiments.claims.rows import COLUMNS, Evidence, build_row, quantile, summary_row
+from experiments.claims.table import (
+    CLAIM,
+    CLAIM_IDS,
+    CLAIMS_TABLE,
+    FINDING,
+    ROWS,
+    SENSITIVITY,
+    Row,
+    row,
+    rows_of,
+)
+from experiments.claims.verdict import (
+    ALL_RUNS,
+    FRACTION,
+    NOT_REPRODUCED,
+    PARTLY,
+    REPRODUCED,
+    RULES,
+    SIGN_TEST,
+    SUMMARY,
+    SYSTEMATIC,
+    recompute,
+)
+
+
+def test_every_row_is_complete_and_unique():
+    ids = [r.id for r in ROWS]
+    assert len(ids) == len(set(ids))
+    for r in ROWS:
+        assert r.claim in CLAIM_IDS and r.id.startswith(r.claim) and len(r.id) == len(r.claim) + 1
+        assert r.kind in (CLAIM, FINDING)
+        assert r.rule in RULES and r.rule != SUMMARY
+        assert r.criterion in criteria.CRITERIA or r.criterion in ("cstr", "")
+        assert (r.criterion == "") == (r.rule == SIGN_TEST)
+        assert r.statement and r.metric and r.threshold and r.source and r.reason and r.runs
+        assert r.source.startswith(("formula", "constant", "per seed"))
+    for c in CLAIM_IDS:
+        assert any(r.counted for r in rows_of(c)), c
+
+
+def test_findings_and_sensitivity_rows_are_not_counted():
+    for r in ROWS:
+        if r.kind == FINDING or r.statement.startswith(SENSITIVITY):
+            assert not r.counted, r.id
+        if r.kind == FINDING:
+            assert r.rule in (SIGN_TEST, ALL_RUNS) and r.quote == ""
+        else:
+            assert r.rule == FRACTION and r.quote, r.id
+
+
+def test_templates_name_only_fields():
+    """Every placeholder of a template is a plain field name (no attribute or index access)."""
+    for r in ROWS:
+        for text in (r.statement, r.metric, r.threshold, r.reason):
+            for _, name, _, _ in string.Formatter().parse(text):
+                if name is not None:
+                    assert name.isidentifier(), (r.id, name)
+
+
+def test_row_lookup():
+    assert row("C2e").claim == "C2"
+    with pytest.raises(KeyError, match="C9z"):
+        row("C9z")
+    assert [r.id for r in rows_of("C4")] == ["C4a", "C4b"]
+
+
+SPEC = Row(
+    id="X1a",
+    claim="X1",
+    kind=CLAIM,
+    statement="offset small at {where}",
+    quote="q",
+    runs="r",
+    metric="max |offset|",
+    criterion="stable and <=",
+    threshold="stable and <= {threshold_value:.3g}",
+    source="constant",
+    rule=FRACTION,
+    counted=True,
+    reason="{n_pass}/{n} pass, median {median:.3g}, {extra}",
+)
+
+
+def _ev(values, stable=None, limit=0.1):
+    stable = [True] * len(values) if stable is None else stable
+    return Evidence(values, stable, limit, limit, {"where": "w = 0", "extra": "x"})
+
+
+def test_build_row_applies_the_criterion_and_the_rule():
+    # 18 of 20 at or below the limit: reproduced; the 19th fails by being unstable.
+    values = [0.1] * 18 + [0.05, 0.2]
+    stable = [True] * 18 + [False, True]
+    out = build_row(SPEC, _ev(values, stable))
+    assert list(out) == COLUMNS
+    assert (out["n"], out["n_pass"], out["verdict"]) == (20, 18, REPRODUCED)
+    assert out["threshold"] == "stable and <= 0.1" and out["threshold_value"] == 0.1
+    assert out["statement"] == "offset small at w = 0"
+    assert out["reason"] == "18/20 pass, median 0.1, x"
+    assert out["counted"] is True and out["rule"] == FRACTION and out["kind"] == CLAIM
+    assert out["median"] == 0.1 and out["q10"] == pytest.approx(0.1) and out["q90"] == 0.1
+    # one more failure: 17/20 → partly
+    values[0] = 0.1 + 1e-12
+    assert build_row(SPEC, _ev(values, stable))["verdict"] == PARTLY
+
+
+def test_build_row_uses_precomputed_passes_and_sign_tests():
+    out = build_row(
+        SPEC,
+        Evidence(
+            [1.0, 2.0], [True, True], 0.1, 0.1, {"where": "", "extra": ""}, passed=[True, True]
+        ),
+    )
+    assert (out["n_pass"], out["verdict"]) == (2, REPRODUCED)
+    sign = Row(
+        **{
+            **SPEC.__dict__,
+            "rule": SIGN_TEST,
+            "criterion": "",
+            "kind": FINDING,
+            "reason": "{n_negative} of {n}, p = {p:.2g}",
+        }
+    )
+    out = build_row(sign, Evidence([-0.1] * 19 + [0.1], [True] * 20, facts={"where": ""}))
+    assert (out["n"], out["n_pass"], out["verdict"]) == (20, 19, SYSTEMATIC)
+    assert out["threshold_value"] == 0.05 and out["reason"] == "19 of 20, p = 4e-05"
+
+
+def test_summary_row_combines_counted_rows_only_and_recomputes():
+    subs = [
+        build_row(SPEC, _ev([0.0] * 10)),
+        build_row(Row(**{**SPEC.__dict__, "id": "X1b", "counted": False}), _ev([1.0] * 10)),
+        build_row(Row(**{**SPEC.__dict__, "id": "X1c"}), _ev([0.0] * 10)),
+    ]
+    for s in subs:
+        s["claim"] = s["claim"].replace("X1", "C4")
+    top = summary_row("C4", subs, 20)
+    assert list(top) == COLUMNS
+    assert top["statement"] == next(c.statement for c in CLAIMS_TABLE if c.id == "C4")
+    assert top["verdict"] == REPRODUCED and top["n"] == 20 and top["n_pass"] == 2
+    assert top["rule"] == SUMMARY and top["kind"] == "summary" and top["counted"] is False
+    assert top["metric"] == "verdicts of the counted sub-claims"
+    assert all(math.isnan(top[k]) for k in ("median", "q10", "q90", "threshold_value"))
+    assert top["threshold"] == "all of C4a, C4c reproduced"
+    assert top["reason"] == (
+        "C4a reproduced, C4b not reproduced, C4c reproduced; counted: C4a, C4c; "
+        "n = runs behind the claim."
+    )
+    assert subs[1]["verdict"] == NOT_REPRODUCED
+    assert recompute([top, *subs]) == [top["verdict"]] + [s["verdict"] for s in subs]
+    subs[1]["counted"] = True
+    assert summary_row("C4", subs, 20)["verdict"] == PARTLY
+
+
+def test_quantile_keeps_inf_and_matches_numpy_on_finite_data():
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=21)
+    for q in (0.1, 0.25, 0.5, 0.9):
+        assert quantile(x, q) == pytest.approx(np.quantile(x, q))
+    assert quantile([1.0, 3.0], 0.25) == pytest.approx(1.5)
+    assert quantile([1.0, 2.0, 3.0], 0.75) == pytest.approx(2.5)  # interpolated above lo = 1
+    assert quantile([3.0], 0.5) == 3.0
+    assert quantile([2.0, math.nan, 1.0], 0.5) == 1.5  # NaN left out
+    assert quantile([1.0, 2.0, math.inf], 0.5) == 2.0
+    assert quantile([1.0, math.inf], 0.5) == math.inf  # numpy would give nan
+    assert quantile([-math.inf, 1.0], 0.5) == -math.inf
+    assert quantile([math.inf] * 3, 0.1) == math.inf
+    assert quantile([math.inf] * 2, 0.5) == math.inf
+    assert math.isnan(quantile([], 0.5))
+    assert math.isnan(quantile([math.nan], 0.5))
+
+
+def test_a_missing_value_is_left_out_of_the_quantiles_and_fails():
+    out = build_row(SPEC, _ev([0.0, None, 0.05]))
+    assert (out["n"], out["n_pass"]) == (3, 2)
+    assert out["median"] == pytest.approx(0.025)
+
+
+def test_a_zero_mean_offset_is_not_negative_in_the_sign_test():
+    sign = Row(**{**SPEC.__dict__, "rule": SIGN_TEST, "criterion": "", "reason": "{n_negative}"})
+    out = build_row(sign, Evidence([0.0, -0.1, 0.1], [True] * 3, facts={"where": ""}))
+    assert out["n_pass"] == 1 and out["reason"] == "1"
+    out = build_row(sign, Evidence([0.0, -0.1, None], [True] * 3, facts={"where": ""}))
+    assert out["n_pass"] == 1
+
+
+def test_precomputed_passes_are_read_as_truth_values():
+    ev = Evidence(
+        [1.0, 2.0, 3.0], [True] * 3, 0.1, 0.1, {"where": "", "extra": ""}, passed=[1, 0, 2]
+    )
+    out = build_row(SPEC, ev)
+    assert (out["n"], out["n_pass"]) == (3, 2)
+
+
+def test_evidence_arrays_are_not_modified():
+    values = np.array([0.0, 1.0])
+    build_row(SPEC, _ev(values))
+    assert values.tolist() == [0.0, 1.0]
+
+
+# The comparison each statement calls for ("controls well" = small offset, "worse" = a ratio
+# above the band, ...): changing a row's comparison in the table fails here.
+EXPECTED_CRITERIA = {
+    "C1a": "within a factor",
+    "C1b": ">",
+    "C1c": "within a factor",
+    "C1d": ">",
+    "C2a": "stable and <=",
+    "C2b": "unstable or >",
+    "C2c": "stable and <",
+    "C2d": ">",
+    "C2e": "stable and >",
+    "C2f": "",
+    "C4a": "stable and <=",
+    "C4b": "",
+    "C5λ": "<=",
+    "C6a": "cstr",
+}
+
+
+def test_each_row_uses_the_comparison_its_statement_calls_for():
+    for rid, name in EXPECTED_CRITERIA.items():
+        assert row(rid).criterion == name, rid
+        c3 = rid.replace("C2", "C3")
+        if c3 != rid:
+            assert row(c3).criterion == name, c3
+    for letter in "abcde":
+        assert row(f"C5{letter}").criterion == "<="
+        assert row(f"C7{letter}").criterion == "stable and <="
+    for letter in "bcde":
+        assert row(f"C6{letter}").criterion == "cstr"
+
+
+def test_sign_evidence_counts_stable_seeds_only_and_c5_filters_unstable_ones():
+    import pandas as pd
+
+    from experiments.claims import evaluate as ev
+    from experiments.claims.plan import MISMATCH_CASES, NLGPC_LAMBDAS, lambda_key, mismatch_key
+
+    df = pd.DataFrame(
+        {
+            "unstable": [0, 0, 1, 0],
+            "mean_offset_post": [-0.1, -0.2, np.nan, 0.3],
+            "x_clips": [3, 0, 0, 5],
+            "offset_post": [0.01, 0.02, np.inf, 0.5],
+            "tau_offset": [0.1] * 4,
+            "iae_post": [1.0, 2.0, np.inf, 3.0],
+            "max_abs_u": [1.0] * 4,
+            "unstable_at": [-1, -1, 7, -1],
+        }
+    )
+    e = ev._sign_evidence(df)
+    assert list(e.values) == [-0.1, -0.2, 0.3] and e.facts["n_x_clipped"] == 1
+    o = ev._offset_evidence(df)
+    assert list(o.stable) == [True, True, False, True] and o.threshold_value == 0.1
+    assert o.facts["unstable_note"] == "1 unstable, at samples [7]"
+    frames = {}
+    for case in MISMATCH_CASES:
+        frames[mismatch_key(case)] = df.assign(seed=range(4))
+        frames[mismatch_key(case, noise_free=True)] = df.iloc[:1].assign(seed=0)
+    for lam in NLGPC_LAMBDAS:
+        frames[lambda_key(lam)] = pd.DataFrame(
+            {
+                "unstable": [0],
+                "offset_post": [lam],
+                "lambda_bias_pred": [lam],
+                "tau_paper_noise": [0.1],
+                "max_abs_offset": [lam],
+                "iae": [1.0],
+            }
+        )
+    evidence, _ = ev._c5(frames)
+    a = build_row(row("C5a"), evidence["C5a"])
+    assert (a["n"], a["n_pass"]) == (3, 2)  # the unstable seed is outside the claim
+    assert "1 of 4 unstable" in a["reason"]
+    lam_row = build_row(row("C5λ"), evidence["C5λ"])
+    assert (lam_row["n"], lam_row["n_pass"]) == (5, 4)  # every λ but 1 is <= 0.1 (0.1 at it)
+    assert lam_row["verdict"] == "finding: does not hold"
