@@ -3,13 +3,14 @@
 The paper says GPC keeps a persistent offset on models 2 and 3 "after much tuning".
 This module maps adaptive GPC over a grid of tunings (:data:`GRID`) on models 2, 3
 and 4, :data:`N_SEEDS` seeds each, with the batched engine (one batch per model and
-structural tuning; λ and the forgetting factor vary per member), and compares the
+structural tuning, λ and the forgetting factor varying per member; for Nu = 2, whose
+bounded QP the engine runs seed by seed, one batch per λ), and compares the
 best tuning per model with NLGPC at Table 1's tuning on the same seeds.
 
     python -m experiments.tuning_map      # writes the files below
 
-Time: about 62 s of CPU time in all (2376 rows × 20 seeds, 2 worker processes), so
-about 35 s wall on 2 idle cores; measured 119 s wall on a shared machine at load 6.
+Time: 418 tunings × 20 seeds per model; measured 52 s wall on 2 cores at load ~3 (the
+test suite running beside it), about half of it the Nu = 2 sub-grid (:data:`GRID_NU2`).
 
 Writes ``results/gpc_tuning_map.csv`` (one row per model and tuning: the tuning
 columns, ``seeds``, ``unstable_frac``, ``median_iae_post``, ``median_offset_post``),
@@ -89,23 +90,49 @@ class Structural:
 
 GRID = {
     "N2": (3, 6, 10),
-    "Nu": (1, 2),
+    "Nu": (1,),
     "T": ((1.0,), (1.0, -0.8)),  # no observer, and Clarke's usual T = 1 − 0.8 q^-1
     "orders": ("selected", "plant", "3,2"),
     "forgetting": (1.0, 0.98),  # the paper's "0.98 to unity" (A9)
     "lam": LAMBDAS,
 }
-"""The grid: 3 × 2 × 2 × 3 × 2 × 11 = 792 tunings per model."""
+"""The Nu = 1 grid: 3 × 2 × 3 × 2 × 11 = 396 tunings per model (vectorised batches)."""
+
+GRID_NU2 = {
+    "N2": (6, 10),
+    "Nu": (2,),
+    "T": ((1.0,),),
+    "orders": ("selected",),
+    "forgetting": (1.0,),
+    "lam": LAMBDAS,
+}
+"""The Nu = 2 sub-grid: 2 × 11 = 22 tunings per model. GPC with Nu > 1 solves a bounded
+QP each sample (method §6.1), which the batched engine runs seed by seed (~0.03 s per
+run), so this axis is sampled more coarsely to keep the map near a minute."""
 
 
-def structurals() -> list[Structural]:
-    """Every structural tuning of :data:`GRID`, in grid order."""
+def _grid_structurals(grid: dict[str, tuple]) -> list[Structural]:  # type: ignore[type-arg]
     return [
         Structural(N2, Nu, T, orders)
         for N2, Nu, T, orders in itertools.product(
-            GRID["N2"], GRID["Nu"], GRID["T"], GRID["orders"]
+            grid["N2"], grid["Nu"], grid["T"], grid["orders"]
         )
     ]
+
+
+def structurals() -> list[Structural]:
+    """Every structural tuning, in grid order (:data:`GRID`, then :data:`GRID_NU2`)."""
+    return _grid_structurals(GRID) + _grid_structurals(GRID_NU2)
+
+
+def grid_of(st: Structural) -> dict[str, tuple]:  # type: ignore[type-arg]
+    """The grid a structural tuning belongs to (its forgetting factors and λ)."""
+    return GRID if st.Nu == 1 else GRID_NU2
+
+
+def n_tunings() -> int:
+    """Tunings per model."""
+    return sum(len(grid_of(st)["forgetting"]) * len(grid_of(st)["lam"]) for st in structurals())
 
 
 @functools.cache
@@ -116,14 +143,23 @@ def _base(model: str) -> DictConfig:
 
 def run_tuning(model: str, st: Structural, seeds: Sequence[int]) -> list[dict[str, Any]]:
     """The map's rows of one model and structural tuning: every forgetting factor and λ."""
-    ff_lam = list(itertools.product(GRID["forgetting"], GRID["lam"]))
+    grid = grid_of(st)
+    ff_lam = list(itertools.product(grid["forgetting"], grid["lam"]))
     n = len(seeds)
-    exp = build(st.apply(_base(model)))
-    all_seeds = [s for _ in ff_lam for s in seeds]
-    ff = np.repeat([f for f, _ in ff_lam], n)
-    lam = np.repeat([v for _, v in ff_lam], n)
-    res = run_experiment_batch(exp, all_seeds, lam=lam, forgetting=ff)
-    pm = post_metrics(res)
+    cfg = st.apply(_base(model))
+    exp = build(cfg)
+    if st.Nu == 1:  # one vectorised batch, λ and λ_f per member
+        all_seeds = [s for _ in ff_lam for s in seeds]
+        ff = np.repeat([f for f, _ in ff_lam], n)
+        lam = np.repeat([v for _, v in ff_lam], n)
+        pm = post_metrics(run_experiment_batch(exp, all_seeds, lam=lam, forgetting=ff))
+    else:  # the QP controller: one batch (seed by seed) per λ and λ_f
+        parts = []
+        for f, v in ff_lam:
+            c = copy.deepcopy(cfg)
+            c.controller.lam, c.estimator.forgetting = float(v), float(f)
+            parts.append(post_metrics(run_experiment_batch(build(c), list(seeds))))
+        pm = pd.concat(parts, ignore_index=True)
     rows = []
     for j, (f, v) in enumerate(ff_lam):
         part = pm.iloc[j * n : (j + 1) * n]

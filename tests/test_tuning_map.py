@@ -15,8 +15,9 @@ from experiments.post import finite_median, t_post
 
 
 def test_grid_has_at_least_200_tunings_per_model() -> None:
-    n = len(tm.structurals()) * len(tm.GRID["forgetting"]) * len(tm.GRID["lam"])
+    n = tm.n_tunings()
     assert n >= 200
+    assert {st.Nu for st in tm.structurals()} == {1, 2}
     lams = tm.GRID["lam"]
     assert min(lams) == pytest.approx(1e-4) and max(lams) == pytest.approx(10.0)
     assert np.allclose(np.diff(np.log10(lams)), np.diff(np.log10(lams))[0])  # log-spaced
