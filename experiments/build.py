@@ -33,6 +33,7 @@ from nlgpc import (
     compute_metrics,
     run_closed_loop,
 )
+from nlgpc.controllers.nmpc import NMPC
 from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND, OffsetWindow, run_status
 from nlgpc.noise import NOISE_K, offset_threshold
 from nlgpc.plants.cstr import steady_state_feed
@@ -82,7 +83,7 @@ class Experiment:
 
     name: str
     plant: Any
-    controller: NLGPC | GPC
+    controller: NLGPC | GPC | NMPC
     estimator: RLSEstimator | None
     theta: np.ndarray | None
     w: np.ndarray
@@ -130,6 +131,8 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
                 noise_var=pc.noise_var,
                 envelope=list(pc.envelope),
                 samples=samples + 1,
+                load_step=None if pc.load_step is None else list(pc.load_step),
+                drift=None if pc.drift is None else list(pc.drift),
             )
             _check_gain_sign(pc.gain_sign)
         return plant, Scaling(), 0.0, None
@@ -148,6 +151,7 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
             To0=To0,
             noise_std=pc.noise_std,
             envelope=tuple(pc.envelope),
+            Ti_step=None if pc.Ti_step is None else list(pc.Ti_step),
         )
         _check_gain_sign(pc.gain_sign)
         scaling = (
@@ -217,7 +221,7 @@ def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
     # A15: GPC's orders from the §8 selection; it needs a difference-equation plant
     if gpc and cc.orders == "selected" and base is not None and (ov.nA is None or ov.nB is None):
         try:
-            (sA, sB), _ = order_selection(plant, cc.order_seed)
+            (sA, sB), _ = order_selection(plant.undisturbed(), cc.order_seed)
         except (ValueError, RuntimeError) as exc:
             raise ConfigError(
                 f"controller.orders: the §8 order selection failed for this plant ({exc}); "
@@ -357,7 +361,7 @@ def build(cfg: DictConfig) -> Experiment:
                 newton_tol=cc.newton_tol,
                 newton_maxiter=cc.newton_maxiter,
             )
-            controller: NLGPC | GPC = NLGPC(
+            controller: NLGPC | GPC | NMPC = NLGPC(
                 s,
                 tuning,
                 inverter,
@@ -366,6 +370,9 @@ def build(cfg: DictConfig) -> Experiment:
                 memory=cc.memory,
                 du_max=du_max,
             )
+        elif cc.kind == "nmpc":
+            _check_nmpc(cfg)
+            controller = NMPC(s, tuning, (b_lo, b_hi), maxiter=cc.maxiter, tol=cc.tol)
         else:
             controller = GPC(s, tuning, (b_lo, b_hi), memory=cc.memory, du_max=du_max)
     base = getattr(plant, "structure", None)
@@ -413,6 +420,21 @@ def build(cfg: DictConfig) -> Experiment:
         seed=int(cfg.seed),
         labels=labels,
     )
+
+
+def _check_nmpc(cfg: DictConfig) -> None:
+    """``controller=nmpc`` is a true-model yardstick: a difference-equation plant, θ fixed."""
+    if cfg.plant.kind != "hammerstein":
+        raise ConfigError(
+            f"controller.kind: nmpc needs a difference-equation plant's true model, got "
+            f"plant={cfg.plant.name} ({cfg.plant.kind})"
+        )
+    if cfg.estimator.kind != "fixed":
+        raise ConfigError(
+            "estimator.kind: controller=nmpc uses the plant's true model; choose estimator=fixed"
+        )
+    if cfg.controller.get("du_max") is not None:
+        raise ConfigError("controller.du_max: nmpc has no rate limit; leave it null")
 
 
 def _du_max(v: Any, scaling: Scaling) -> float | None:
