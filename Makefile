@@ -10,7 +10,7 @@ LOCK_ARGS ?= --upgrade
 PIP_TOOLS := pip-tools==7.7.0
 
 .DEFAULT_GOAL := help
-.PHONY: help venv lock figures results report test regression lint format bench clean mutation
+.PHONY: help venv lock figures results report test regression lint format bench clean mutation studies
 
 help: ## list the targets
 	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-11s %s\n", $$1, $$2}'
@@ -66,6 +66,11 @@ mutation: $(STAMP) ## mutation score of the claims' decision modules (mutmut, ~1
 	$(PY) -m mutmut export-cicd-stats >/dev/null
 	$(PY) -m mutmut results
 	$(PY) -c 'import json, sys; s = json.load(open("mutants/mutmut-cicd-stats.json")); k, t = s["killed"], s["total"]; print(f"mutation score: {k}/{t} killed = {100 * k / t:.1f} % (needs >= 90 %)"); sys.exit(k < 0.9 * t)'
+
+studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc), disturbances (~2 min)
+	$(PY) -m experiments.tuning_map
+	$(PY) -m experiments.yardsticks
+	$(PY) -m experiments.disturbances
 
 bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
 	$(PY) -m experiments.bench
