@@ -414,6 +414,93 @@ def constraints_section(results_dir: Path, figures_dir: Path, report_dir: Path) 
     return "\n".join(parts)
 
 
+def studies_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
+    """Beyond the paper (method §10.1, ``make studies``): tuning map, yardsticks, disturbances."""
+    rd = Path(results_dir)
+    best = _read_csv(rd / "gpc_best_vs_nlgpc.csv")
+    yard = _read_csv(rd / "yardsticks.csv")
+    dist = _read_csv(rd / "disturbances.csv")
+    tmap = _read_csv(rd / "gpc_tuning_map.csv")
+    if best is None and yard is None and dist is None:
+        return ""
+    parts = ["## Studies beyond the paper", "", "Written by `make studies` (method §10.1).", ""]
+    if best is not None and tmap is not None:
+        per_model = tmap.groupby("model").size()
+        stable = tmap[tmap["unstable_frac"] == 0].groupby("model").size()
+        counts = ", ".join(
+            f"{m}: {int(stable.get(m, 0))} of {int(n)}" for m, n in per_model.items()
+        )
+        parts += [
+            "**GPC tuning map** (`results/gpc_tuning_map.csv`): tunings with every seed "
+            f"stable, per model: {counts}. The best of them against NLGPC at Table 1's "
+            "tuning on the same seeds (`results/gpc_best_vs_nlgpc.csv`):",
+            "",
+            markdown_table(
+                best,
+                [
+                    "model",
+                    "gpc_lam",
+                    "gpc_N2",
+                    "gpc_Nu",
+                    "gpc_T",
+                    "gpc_orders",
+                    "gpc_forgetting",
+                    "seeds",
+                    "gpc_median_iae_post",
+                    "gpc_median_offset_post",
+                    "nlgpc_median_iae_post",
+                    "median_iae_ratio_nlgpc_gpc",
+                ],
+            ),
+            "",
+        ]
+        png = Path(figures_dir) / "gpc_tuning_map.png"
+        if png.exists():
+            parts += [f"![gpc_tuning_map]({Path(os.path.relpath(png, report_dir)).as_posix()})", ""]
+    if yard is not None:
+        parts += [
+            "**Yardsticks** (`results/yardsticks.csv`): median post-start-up IAE as a ratio "
+            "to NLGPC with the true parameters and to `controller=nmpc` on the true model:",
+            "",
+            markdown_table(
+                yard,
+                [
+                    "model",
+                    "noise_var",
+                    "controller",
+                    "seeds",
+                    "unstable_frac",
+                    "median_iae_post",
+                    "ratio_to_nlgpc_fixed",
+                    "ratio_to_nmpc",
+                ],
+            ),
+            "",
+        ]
+    if dist is not None:
+        parts += [
+            "**Disturbances** (`results/disturbances.csv`; pass: no seed newly unstable and "
+            "the median offset after the disturbance within the threshold):",
+            "",
+            markdown_table(
+                dist,
+                [
+                    "scenario",
+                    "model",
+                    "controller",
+                    "disturbance",
+                    "seeds",
+                    "new_unstable",
+                    "median_offset_after",
+                    "threshold",
+                    "verdict",
+                ],
+            ),
+            "",
+        ]
+    return "\n".join(parts)
+
+
 def claims_section(results_dir: Path) -> str:
     """The claim verdicts from ``results/claims.csv``, or a note that they were not run."""
     df = _read_csv(Path(results_dir) / "claims.csv")
@@ -650,6 +737,7 @@ def build_report(
         comparison_section(figures_dir.resolve(), report_dir),
         claims_section(results_dir),
         constraints_section(results_dir, figures_dir.resolve(), report_dir),
+        studies_section(results_dir, figures_dir.resolve(), report_dir),
         findings_section(results_dir),
         sweeps_section(results_dir),
         order_selection_section(results_dir),
