@@ -176,3 +176,57 @@ def test_every_committed_verdict_follows_from_its_own_columns():
     i = next(k for k, r in enumerate(flipped) if r["verdict"] == v.REPRODUCED)
     flipped[i]["verdict"] = v.PARTLY
     assert v.recompute(flipped)[i] != flipped[i]["verdict"]
+
+
+# --- the Wilson score interval -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "k, n, lo, hi",
+    [
+        # Newcombe (1998), Stat. Med. 17:857, Table I, method 3 (Wilson score, no correction)
+        (81, 263, 0.2553, 0.3662),
+        (15, 148, 0.0624, 0.1605),
+        (0, 20, 0.0, 0.1611),
+        (1, 29, 0.0061, 0.1718),
+    ],
+)
+def test_wilson_interval_against_published_values(k, n, lo, hi):
+    got = v.wilson_interval(k, n)
+    assert got == pytest.approx((lo, hi), abs=1e-4)
+
+
+@pytest.mark.parametrize("k, n", [(0, 1), (18, 20), (20, 20), (177, 200), (3, 200), (100, 200)])
+def test_wilson_interval_equals_scipys(k, n):
+    from scipy.stats import binomtest
+
+    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+    assert v.wilson_interval(k, n) == pytest.approx((ci.low, ci.high), rel=1e-12, abs=1e-15)
+
+
+def test_wilson_interval_bounds_and_bad_counts():
+    for k in range(0, 21):
+        lo, hi = v.wilson_interval(k, 20)
+        assert 0.0 <= lo <= k / 20 <= hi <= 1.0
+    assert v.wilson_interval(0, 20)[0] == 0.0 and v.wilson_interval(20, 20)[1] == 1.0
+    assert all(math.isnan(x) for x in v.wilson_interval(0, 0))
+    with pytest.raises(ValueError, match="n_pass"):
+        v.wilson_interval(3, 2)
+    # more seeds, a narrower interval at the same fraction
+    w20, w200 = (b - a for a, b in (v.wilson_interval(18, 20), v.wilson_interval(180, 200)))
+    assert w200 < w20 / 2
+
+
+def test_committed_intervals_follow_from_n_and_n_pass():
+    """results/claims.csv: ci_low, ci_high of every non-summary row are Wilson's of n_pass/n."""
+    import pandas as pd
+
+    from experiments.io import RESULTS
+
+    df = pd.read_csv(RESULTS / "claims.csv")
+    for r in df.to_dict("records"):
+        if r["rule"] == v.SUMMARY or r["n"] == 0:
+            assert math.isnan(r["ci_low"]) and math.isnan(r["ci_high"]), r["claim"]
+            continue
+        lo, hi = v.wilson_interval(int(r["n_pass"]), int(r["n"]))
+        assert (r["ci_low"], r["ci_high"]) == pytest.approx((lo, hi), rel=1e-8), r["claim"]

@@ -1,7 +1,7 @@
 """Evaluate the claims table: run the plan, compute each row's evidence, apply the table.
 
     from experiments.claims import evaluate_claims
-    out = evaluate_claims(seeds=range(20), workers=2)
+    out = evaluate_claims(seeds=range(200), workers=2)
     out.table    # one summary row per claim and one row per sub-claim (C2a, C2b, ...)
     out.sweeps   # the per-seed rows behind every row, and every tuning sweep
 
@@ -12,7 +12,8 @@ use. :func:`build_row` then applies the row's criterion and rule; nothing about
 a verdict is decided outside :mod:`~experiments.claims.criteria` and
 :mod:`~experiments.claims.verdict`.
 
-About 790 runs with 20 seeds: each stochastic configuration over every seed,
+About 8 800 runs with the default 200 seeds (:data:`DEFAULT_SEEDS`): each
+stochastic configuration over every seed, as one batch of the batched engine,
 and the deterministic ones (noise-free CSTR default, its Ts × dead-zone grid,
 the fixed-model λ sweep, the noise-free mismatch and model-1 runs) once, with
 the first seed. The λ sweeps pick a best λ and then run the "much tuning"
@@ -585,8 +586,11 @@ _CLAIM_RUNS: dict[str, Callable[[RunKey], bool]] = {
 }
 
 
+DEFAULT_SEEDS = 200  # noise seeds 0 … 199 of every stochastic configuration
+
+
 def evaluate_claims(
-    seeds: Iterable[int] = range(20),
+    seeds: Iterable[int] = range(DEFAULT_SEEDS),
     workers: int = 2,
     claims: Sequence[str] = CLAIM_IDS,
 ) -> ClaimsOutput:
@@ -595,7 +599,9 @@ def evaluate_claims(
     Parameters
     ----------
     seeds
-        Noise seeds of every stochastic run (at least 20 for the reported table).
+        Noise seeds of every stochastic run (the reported table has
+        :data:`DEFAULT_SEEDS`; each pass fraction's Wilson interval shows what
+        that many seeds pin down).
         Deterministic runs (noise-free CSTR, fixed-model λ sweep, noise-free
         mismatch runs) use the first seed only.
     workers

@@ -5,8 +5,11 @@ settings on top of it (``controller.lam = 0.01``, ``plant.Ts_min = 2.0`` …).
 Its command-line overrides are derived from it, never parsed back: the claim
 code reads ``key.get("plant.Ts_min")``. One task is a key and the seeds to run
 it with; the worker composes the overrides once and sets ``seed`` on the
-composed config for each seed (a test checks this equals composing
-``seed=<s>``). Every run is seeded, so the numbers do not depend on ``workers``.
+experiment once and runs every seed of the task as one batch of the batched
+engine (:func:`experiments.batch.run_experiment_batch`): member ``s`` is the
+single run with ``seed=<s>`` to 1e-9 (tests/test_batch.py; tests/test_claims.py
+checks a task's batched records against its single-run records). Every run is
+seeded, so the numbers do not depend on ``workers``.
 """
 
 from __future__ import annotations
@@ -20,8 +23,9 @@ from typing import Any
 
 import pandas as pd
 
-from experiments.build import run_config
-from experiments.claims.records import run_record
+from experiments.batch import member_row, run_experiment_batch
+from experiments.build import build, run_config
+from experiments.claims.records import config_fields, run_record
 from experiments.compose import compose_config
 from experiments.progress import progress
 from experiments.schemas import CSTRConfig, GPCConfig
@@ -288,17 +292,45 @@ def plan_stage2(
 
 
 def run_task(task: Task) -> list[dict[str, Any]]:
-    """Worker: compose the key's overrides once, run it for each seed (in order)."""
+    """Worker: build the key's experiment once, run all its seeds as one batch (seed order)."""
+    overrides = list(task.key.overrides())
+    cfg = compose_config(overrides)
+    cfg.seed = int(task.seeds[0])  # the labels' seed; each member's row gets its own
+    exp = build(cfg)
+    res = run_experiment_batch(exp, task.seeds)
+    fields = config_fields(cfg)  # the same for every seed
+    out = []
+    for i, s in enumerate(task.seeds):
+        result = res.member(i)
+        row = member_row(exp, result)
+        row["seed"] = int(s)
+        out.append(_record(task, overrides, cfg, result, row, fields))
+    return out
+
+
+def run_task_single(task: Task) -> list[dict[str, Any]]:
+    """:func:`run_task` one single run per seed (the reference the batch is tested against)."""
     overrides = list(task.key.overrides())
     cfg = compose_config(overrides)
     out = []
     for s in task.seeds:
         cfg.seed = int(s)  # run_config never mutates cfg; a copy per seed would cost ~20 ms
         result, row = run_config(cfg)
-        rec: dict[str, Any] = {"key": str(task.key), "overrides": " ".join(overrides)}
-        rec.update(run_record(cfg, result, row))
-        out.append(rec)
+        out.append(_record(task, overrides, cfg, result, row))
     return out
+
+
+def _record(
+    task: Task,
+    overrides: Sequence[str],
+    cfg: Any,
+    result: Any,
+    row: dict[str, Any],
+    fields: Any = None,
+) -> dict[str, Any]:
+    rec: dict[str, Any] = {"key": str(task.key), "overrides": " ".join(overrides)}
+    rec.update(run_record(cfg, result, row, fields))
+    return rec
 
 
 def ignore_sigint() -> None:

@@ -21,12 +21,31 @@ from nlgpc.loop import Result
 from nlgpc.metrics import window_metrics
 
 
-def run_record(cfg: DictConfig, result: Result, row: dict[str, Any]) -> dict[str, Any]:
-    """The method §13 metrics row of one run, plus its windowed metrics and thresholds."""
+def run_record(
+    cfg: DictConfig,
+    result: Result,
+    row: dict[str, Any],
+    fields: tuple[dict[str, Any], dict[str, float]] | None = None,
+) -> dict[str, Any]:
+    """The method §13 metrics row of one run, plus its windowed metrics and thresholds.
+
+    ``fields`` is :func:`config_fields` of ``cfg``, computed once for many seeds
+    of one configuration (it does not depend on the seed).
+    """
+    tuning, limits = config_fields(cfg) if fields is None else fields
     rec = dict(row)
-    rec["lam"] = float(cfg.controller.lam)
-    rec["forgetting"] = float(cfg.estimator.get("forgetting", math.nan))  # nan: fixed model
-    rec["orders"] = str(cfg.controller.orders) if cfg.controller.kind == "gpc" else ""
+    rec.update(tuning)
     rec.update(window_metrics(result))
-    rec.update(thresholds(cfg))
+    rec.update(limits)
     return rec
+
+
+def config_fields(cfg: DictConfig) -> tuple[dict[str, Any], dict[str, float]]:
+    """The record's fields that come from the configuration alone: the tuning
+    (``lam``, ``forgetting``, ``orders``) and the thresholds of the run's plant."""
+    tuning = {
+        "lam": float(cfg.controller.lam),
+        "forgetting": float(cfg.estimator.get("forgetting", math.nan)),  # nan: fixed model
+        "orders": str(cfg.controller.orders) if cfg.controller.kind == "gpc" else "",
+    }
+    return tuning, thresholds(cfg)

@@ -26,6 +26,7 @@ from experiments.claims.verdict import (
     combine,
     row_verdict,
     sign_test_p,
+    wilson_interval,
 )
 
 COLUMNS = [
@@ -38,6 +39,8 @@ COLUMNS = [
     "q90",
     "n",
     "n_pass",
+    "ci_low",
+    "ci_high",
     "threshold",
     "threshold_value",
     "rule",
@@ -127,6 +130,7 @@ def build_row(spec: Row, ev: Evidence) -> dict[str, Any]:
         "q90": quantile(vals, 0.9),
         "n": n,
         "n_pass": n_pass,
+        **dict(zip(("ci_low", "ci_high"), wilson_interval(n_pass, n), strict=True)),
         "threshold": spec.threshold.format(**facts),
         "threshold_value": threshold_value,
         "rule": spec.rule,
@@ -151,6 +155,8 @@ def summary_row(claim: str, subs: Sequence[dict[str, Any]], n_runs: int) -> dict
         "q90": math.nan,
         "n": n_runs,
         "n_pass": sum(r["verdict"] == REPRODUCED for r in counted),
+        "ci_low": math.nan,  # a count of sub-claims, not a pass fraction of runs
+        "ci_high": math.nan,
         "threshold": f"all of {', '.join(r['claim'] for r in counted)} reproduced",
         "threshold_value": math.nan,
         "rule": SUMMARY,

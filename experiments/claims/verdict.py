@@ -22,6 +22,10 @@ this for every committed row). The rule, also in the README:
     systematic**.
 ``rule = all runs`` (a finding: a property checked on every run of a sweep)
     **finding: holds** if ``n_pass = n > 0``, else **finding: does not hold**.
+
+Beside each pass fraction ``claims.csv`` gives its 95 % Wilson score interval
+``[ci_low, ci_high]`` (:func:`wilson_interval`); it describes how well ``n`` seeds
+pin the fraction down and takes no part in the verdict.
 """
 
 from __future__ import annotations
@@ -48,6 +52,32 @@ RULES = (FRACTION, SUMMARY, SIGN_TEST, ALL_RUNS)
 PASS_REPRODUCED = 0.9
 PASS_NOT_REPRODUCED = 0.1
 SIGN_TEST_P = 0.05  # the sign test's significance level (two-sided)
+WILSON_Z = 1.959963984540054  # the standard normal's 97.5 % quantile: a two-sided 95 % interval
+
+
+def wilson_interval(k: int, n: int, z: float = WILSON_Z) -> tuple[float, float]:
+    """The Wilson score interval of a binomial fraction ``k / n`` (95 % by default).
+
+    With p̂ = k/n, the interval is
+
+        (p̂ + z²/2n ± z √(p̂(1 − p̂)/n + z²/4n²)) / (1 + z²/n),
+
+    the set of p whose score test ``|p̂ − p| / √(p(1 − p)/n) <= z`` does not
+    reject (Wilson 1927). Unlike p̂ ± z√(p̂(1 − p̂)/n) it stays inside [0, 1] and
+    is not empty at k = 0 or k = n. ``n = 0`` gives ``(nan, nan)``.
+    """
+    if n < 0 or k < 0 or k > n:
+        raise ValueError(f"n_pass: must be in [0, n = {n}], got {k}")
+    if n == 0:
+        return math.nan, math.nan
+    p = k / n
+    z2 = z * z
+    centre = p + z2 / (2 * n)
+    half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n))
+    denom = 1 + z2 / n
+    lo = 0.0 if k == 0 else (centre - half) / denom
+    hi = 1.0 if k == n else (centre + half) / denom
+    return lo, hi
 
 
 def fraction_verdict(n_pass: int, n: int) -> str:
