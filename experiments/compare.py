@@ -9,7 +9,9 @@ the tolerance only absorbs floating-point differences between machines and
 library builds: relative 1e-6 plus absolute 1e-9. A change larger than that is a
 change of behaviour and is reviewed as a diff of results/ after ``make results``.
 
-``claims.csv`` is compared the same way, keyed by ``claim``: numbers to the same
+``claims.csv`` is re-evaluated over the seeds recorded beside it
+(``results/claims_seeds.json``, written by ``experiments.reproduce``; the
+default 200 without a record) and compared the same way, keyed by ``claim``: numbers to the same
 tolerance; verdicts, counts and the other labels exactly; in the free text
 (reasons, statements, thresholds) the words exactly and each number written
 there to the resolution it was printed with (3 significant digits).
@@ -27,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from experiments.io import RESULTS
-from experiments.reproduce import run_paper
+from experiments.reproduce import DEFAULT_SEEDS, read_claims_seeds, run_paper
 
 RTOL = 1e-6
 ATOL = 1e-9
@@ -162,7 +164,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         from experiments.claims import evaluate_claims
 
         ref_claims = pd.read_csv(args.claims)
-        out = evaluate_claims()
+        seeds = read_claims_seeds(args.claims.parent) or range(DEFAULT_SEEDS)
+        out = evaluate_claims(seeds=seeds)
         table = compare_claims(ref_claims, _round_trip(out.table))
         n_values = ref_claims.shape[0] * (ref_claims.shape[1] - 1)
         status |= _report(table, "claims", n_values, args.claims.name)

@@ -20,6 +20,11 @@ vertical line and the reason; the axis still spans the full run.
 (``figures/compare_model<k>.png``), with GPC also at the best λ of the sweep
 where Table 1's tuning leaves the envelope.
 
+:func:`draw_bands` draws each run's band companion ``<stem>_bands.png`` from
+``results/bands/<name>.csv``: per sample the median and the 10–90 % band of y
+and u over the seeds (the claims' seeds, run as one batch), seed 0's own run
+drawn over it, and how many seeds left the plant's envelope.
+
 Every figure uses the one style file ``experiments/nlgpc.mplstyle`` and is
 saved without timestamps, so the same CSV gives byte-identical PNG and PDF.
 """
@@ -470,6 +475,127 @@ def draw_comparison(plant: str, runs: Sequence[Run]) -> Figure:
     return fig
 
 
+def read_bands(name: str, results_dir: Path = RESULTS) -> pd.DataFrame | None:
+    """``results/bands/<name>.csv`` (None if the results folder has no bands)."""
+    path = Path(results_dir) / "bands" / f"{name}.csv"
+    return pd.read_csv(path) if path.exists() else None
+
+
+@dataclass(frozen=True)
+class BandFacts:
+    """What a bands CSV says about its seeds."""
+
+    n_seeds: int  # seeds in the batch (all run at t = 0)
+    n_left: int  # seeds whose run left the plant's envelope before the end
+    first_left: int | None  # the first sample at which one had left, None if none did
+
+    def sentence(self) -> str:
+        """``3 of 200 seeds left the plant's envelope (the first by t = 41).``"""
+        if self.n_left == 0:
+            return f"None of the {self.n_seeds} seeds left the plant's envelope."
+        return (
+            f"{self.n_left} of {self.n_seeds} seeds left the plant's envelope (the first by "
+            f"t = {self.first_left}); the band is over the seeds still running."
+        )
+
+
+def band_facts(q: pd.DataFrame) -> BandFacts:
+    """Seeds, and how many left the envelope, from a bands frame's ``n_running``."""
+    running = q["n_running"].to_numpy(dtype=int)
+    n = int(running[0]) if running.size else 0
+    below = np.flatnonzero(running < n)
+    first = int(q["t"].to_numpy()[below[0]]) if below.size else None
+    return BandFacts(
+        n_seeds=n, n_left=n - int(running[-1]) if running.size else 0, first_left=first
+    )
+
+
+def band_subtitle(run: Run, q: pd.DataFrame) -> str:
+    """Tuning, noise, the seeds and what the band is, in one line."""
+    facts = band_facts(q)
+    seeds = f"seeds 0–{facts.n_seeds - 1}" if facts.n_seeds > 1 else "seed 0"
+    return (
+        f"{run.tuning()}; {run.noise()}\n{seeds}: median and 10–90 % band, "
+        f"seed {run.config['seed']} drawn over it"
+    )
+
+
+def draw_bands(run: Run, q: pd.DataFrame) -> Figure:
+    """The band companion of ``run``: median and 10–90 % band of y and u, the run over it."""
+    y_label, u_label, out_label = LABELS[run.kind]
+    _, step, x_label = _time(run)
+    t_b = q["t"].to_numpy(dtype=float) * step
+    t, _, _ = _time(run)
+    facts = band_facts(q)
+    with plt.style.context(STYLE):
+        fig, (ax_y, ax_u) = plt.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": (3, 2)})
+        w_t, w_h = _held(t_b, q["w"].to_numpy(), step)
+        ax_y.step(w_t, w_h, where="post", ls="--", lw=0.9, color="0.35", label="setpoint w")
+        for ax, sig, color, own in (
+            (ax_y, "y", "C0", out_label),
+            (ax_u, "u", "C1", "input"),
+        ):
+            lo, mid, hi = (q[f"{sig}_q{k}"].to_numpy() for k in (10, 50, 90))
+            ax.fill_between(
+                t_b,
+                lo,
+                hi,
+                step="post" if sig == "u" else None,
+                color=color,
+                alpha=0.25,
+                lw=0,
+                label="10–90 % of seeds",
+            )
+            ax.plot(
+                t_b,
+                mid,
+                color=color,
+                lw=0.9,
+                ls=":",
+                drawstyle="steps-post" if sig == "u" else "default",
+                label="median",
+            )
+            ax.plot(
+                t,
+                run.data[sig].to_numpy(),
+                color="k",
+                lw=0.6,
+                drawstyle="steps-post" if sig == "u" else "default",
+                label=f"seed {run.config['seed']} {own}",
+            )
+        if run.kind == "cstr":
+            _draw_bounds(ax_u, run.u_bounds)
+        ax_u.set_xlim(0, run.samples * step)
+        ax_u.set_xlabel(x_label)
+        ax_y.set_ylabel(y_label)
+        ax_u.set_ylabel(u_label)
+        handles, labels = ax_y.get_legend_handles_labels()
+        ax_y.legend(
+            handles,
+            labels,
+            loc="lower right",
+            bbox_to_anchor=(1.0, 1.0),
+            ncols=4,
+            borderaxespad=0.2,
+            fontsize=7,
+        )
+        ax_u.text(
+            0.005,
+            0.03,
+            facts.sentence(),
+            transform=ax_u.transAxes,
+            fontsize=7,
+            color="0.3",
+            gid="band-note",
+        )
+        fig.suptitle(f"{title(run)}: {facts.n_seeds} seeds", x=0.5, y=0.985)
+        fig.text(
+            0.5, 0.945, band_subtitle(run, q), ha="center", va="top", fontsize=7.5, gid="subtitle"
+        )
+        fig.subplots_adjust(top=0.80)
+    return fig
+
+
 def save(fig: Figure, stem: str, figures_dir: Path = FIGURES) -> list[Path]:
     """Write ``<stem>.png`` and ``<stem>.pdf`` atomically, with no timestamps; close ``fig``."""
     paths = []
@@ -517,6 +643,9 @@ def draw_all(results_dir: Path = RESULTS, figures_dir: Path = FIGURES) -> list[P
     for name in EXPERIMENTS:
         run = load_run(name, results_dir, metrics)
         paths += save(draw(run), run.stem, figures_dir)
+        q = read_bands(name, results_dir)
+        if q is not None:
+            paths += save(draw_bands(run, q), f"{run.stem}_bands", figures_dir)
     for plant in COMPARISONS:
         paths += save(compare(plant, results_dir, metrics), f"compare_{plant}", figures_dir)
     return paths

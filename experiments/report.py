@@ -23,8 +23,8 @@ import numpy as np
 import pandas as pd
 
 from experiments.claims import COLUMNS as CLAIMS_TABLE_COLUMNS
+from experiments.figures import band_facts, output_stem, read_bands, read_metrics
 from experiments.figures import load_run as load_figure_run
-from experiments.figures import output_stem, read_metrics
 from experiments.io import FIGURES, RESULTS, ROOT, write_text
 from experiments.ledger import LEDGER, Ambiguity
 from experiments.paper import EXPERIMENTS
@@ -254,6 +254,36 @@ def figure_notes(name: str, results_dir: Path, metrics: pd.DataFrame) -> list[st
     return notes
 
 
+def band_paragraph(
+    name: str, stem: str, results_dir: Path, figures_dir: Path, report_dir: Path
+) -> list[str]:
+    """The link to the run's band companion and what its bands CSV says (none if absent)."""
+    q = read_bands(name, results_dir)
+    png = Path(figures_dir) / f"{stem}_bands.png"
+    if q is None or not png.exists():
+        return []
+    facts = band_facts(q)
+    rel = Path(os.path.relpath(png, report_dir)).as_posix()
+    pdf = rel[: -len(".png")] + ".pdf"
+    spread = q["y_q90"] - q["y_q10"]
+    post = spread[(q["t"] >= STARTUP) & (q["n_running"] > 1)].dropna()
+    if spread.abs().max() == 0:
+        width = " Every seed gives the same run (the run has no noise)."
+    elif post.empty:
+        width = f" After sample {STARTUP} fewer than two seeds are still running."
+    else:
+        width = (
+            f" After sample {STARTUP} the band's median width in the output is "
+            f"{fmt(post.median())}."
+        )
+    return [
+        f"**Over {facts.n_seeds} seeds** ([figure]({rel}), [PDF]({pdf}); "
+        f"`results/bands/{name}.csv`): median and 10–90 % band of the output and the input, "
+        f"the run above drawn over it. {facts.sentence()}{width}",
+        "",
+    ]
+
+
 def figure_section(
     name: str, results_dir: Path, metrics: pd.DataFrame, figures_dir: Path, report_dir: Path
 ) -> str:
@@ -269,6 +299,7 @@ def figure_section(
         parts += [f"**Ours** (`{name}`, [PDF]({pdf})):", "", f"![{heading}]({rel})", ""]
     else:
         parts += [f"**Ours** (`{name}`): figure `{rel}` not drawn yet (run `make figures`).", ""]
+    parts += band_paragraph(name, stem, results_dir, figures_dir, report_dir)
     cols = [c for c in METRIC_COLUMNS if c in metrics.columns]
     parts += [markdown_table(metrics.loc[[name]], cols), ""]
     notes = figure_notes(name, results_dir, metrics)
@@ -425,7 +456,9 @@ def claims_section(results_dir: Path) -> str:
     ]
     parts += [
         "Each claim of method §11 is tested on a metric over seeded runs (median and the "
-        "10–90 % range over n runs) against a threshold; `results/claims.csv`. The table of "
+        "10–90 % range over n runs) against a threshold; `results/claims.csv`. `ci_low`, "
+        "`ci_high`: the 95 % Wilson score interval of the pass fraction n_pass / n "
+        "(`experiments/claims/verdict.py`; it takes no part in the verdict). The table of "
         "claims as data (statement, the paper's words, metric, comparison, threshold and "
         "where it comes from, rule) is `experiments/claims/table.py`.",
         "",

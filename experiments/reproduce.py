@@ -1,24 +1,31 @@
 """Reproduce the paper: its runs, the GPC order selection, the claims, the figures.
 
-    python -m experiments.reproduce [--no-figures] [--no-claims] [--seeds 20] [--workers 2]
+    python -m experiments.reproduce [--no-figures] [--no-claims] [--seeds 200] [--workers 2]
 
 Writes ``results/metrics.csv`` (one row per experiment), ``results/trajectories/
 <name>.csv``, each run's resolved config ``results/configs/<name>.yaml`` (what the
 figures and the report read the run's bounds, samples and tuning from),
 ``results/gpc_order_selection.csv``, ``results/claims.csv`` (and the sweeps
-behind it) and ``figures/*.png|pdf``. Every file is written whole or not at all.
+behind it, and ``results/claims_seeds.json``: the seeds it was run with, which
+``experiments.compare`` re-runs), ``results/bands/<name>.csv`` (each paper run
+over the same seeds as one batch: per sample the median and 10–90 % band of y
+and u, :func:`experiments.batch.bands`) and ``figures/*.png|pdf``. Every file
+is written whole or not at all.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
+from experiments.batch import bands, run_config_batch
 from experiments.build import build, measure, order_selection, trajectory_frame
 from experiments.compose import compose_config
 from experiments.io import FIGURES, RESULTS, write_csv, write_text
@@ -26,6 +33,41 @@ from experiments.paper import EXPERIMENTS
 from experiments.provenance import write_provenance
 
 ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")
+DEFAULT_SEEDS = 200  # = experiments.claims.evaluate.DEFAULT_SEEDS (tests/test_claims.py)
+CLAIMS_SEEDS = "claims_seeds.json"  # results/<this>: the seeds of claims.csv
+
+
+def write_bands(configs: dict[str, DictConfig], seeds: Sequence[int]) -> dict[str, pd.DataFrame]:
+    """Each paper run over ``seeds`` as one batch: ``results/bands/<name>.csv``.
+
+    Per sample ``t, w, n_running`` and the 10/50/90 % quantiles of y and u across
+    the seeds still running (:func:`experiments.batch.bands`); ``n_running`` falls
+    where a seed's run left the plant's envelope.
+    """
+    out = {}
+    for name, cfg in configs.items():
+        res, _ = run_config_batch(cfg, seeds)
+        out[name] = bands(res)
+        write_csv(out[name], RESULTS / "bands" / f"{name}.csv")
+    return out
+
+
+def write_claims_seeds(seeds: Sequence[int], results_dir: Path = RESULTS) -> None:
+    """``results/claims_seeds.json``: the seeds ``claims.csv`` was evaluated over."""
+    s = [int(v) for v in seeds]
+    if not s or s != list(range(s[0], s[0] + len(s))):
+        raise ValueError(f"seeds: must be one or more consecutive integers, got {s[:5]}")
+    text = json.dumps({"first": s[0], "n_seeds": len(s)}, indent=2) + "\n"
+    write_text(text, Path(results_dir) / CLAIMS_SEEDS)
+
+
+def read_claims_seeds(results_dir: Path = RESULTS) -> range | None:
+    """The seeds recorded by :func:`write_claims_seeds`, None if there is no record."""
+    path = Path(results_dir) / CLAIMS_SEEDS
+    if not path.exists():
+        return None
+    d = json.loads(path.read_text())
+    return range(int(d["first"]), int(d["first"]) + int(d["n_seeds"]))
 
 
 def run_paper(
@@ -67,9 +109,16 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     parser.add_argument("--no-claims", action="store_true", help="skip the claim verdicts")
-    parser.add_argument("--seeds", type=int, default=20, help="noise seeds of the claims")
+    parser.add_argument(
+        "--seeds",
+        type=int,
+        default=DEFAULT_SEEDS,
+        help="noise seeds 0 … N-1 of the claims and of the bands",
+    )
     parser.add_argument("--workers", type=int, default=2, help="processes of the claims")
     args = parser.parse_args(argv)
+    if args.seeds < 1:
+        parser.error(f"--seeds: must be >= 1, got {args.seeds}")
     t0 = time.perf_counter()
     configs: dict[str, DictConfig] = {}
     metrics, trajectories = run_paper(configs=configs)
@@ -85,14 +134,19 @@ def main(argv: Sequence[str] | None = None) -> None:
     print(
         f"GPC order selection: {time.perf_counter() - t1:.2f} s -> results/gpc_order_selection.csv"
     )
+    t1 = time.perf_counter()
+    write_bands(configs, range(args.seeds))
+    print(
+        f"bands: {len(configs)} runs x {args.seeds} seeds, {time.perf_counter() - t1:.2f} s "
+        "-> results/bands/"
+    )
     if not args.no_claims:
         from experiments.claims import evaluate_claims
 
         t1 = time.perf_counter()
-        if args.seeds < 1:
-            parser.error(f"--seeds: must be >= 1, got {args.seeds}")
         out = evaluate_claims(seeds=range(args.seeds), workers=args.workers)
         write_csv(out.table, RESULTS / "claims.csv")
+        write_claims_seeds(range(args.seeds))
         for stem, sweep in out.sweeps.items():
             write_csv(sweep, RESULTS / "sweeps" / f"{stem}.csv")
         print(

@@ -169,3 +169,59 @@ def test_every_claim_has_a_row_and_an_allowed_verdict():
     for plant in ("model2", "model3"):
         assert set(GPC_LAMBDAS) <= set(lam.loc[lam["plant"] == plant, "lam"])
     assert {"c1_model1", "cstr_ts_dead_zone", "nlgpc_lambda_bias", "c7_plants"} <= set(out.sweeps)
+
+
+# --- batched tasks -----------------------------------------------------------------------------
+
+
+def _same_record(batched: dict, single: dict) -> None:
+    assert list(batched) == list(single)
+    for k, b in batched.items():
+        s = single[k]
+        if isinstance(s, float) and isinstance(b, float):
+            if math.isnan(s) or math.isinf(s):
+                assert b == s or (math.isnan(b) and math.isnan(s)), k
+            else:
+                assert b == pytest.approx(s, rel=1e-9, abs=1e-12), k
+        else:
+            assert b == s, k
+
+
+@pytest.mark.parametrize(
+    "key",
+    [
+        RunKey("fig3"),  # NLGPC on model 2, adaptive
+        RunKey("fig4", (("controller.lam", 0.0001),)),  # GPC loosely tuned: runs stop early
+        RunKey("fig8", (("plant.noise_std", 0.1),)),  # the CSTR (RK4) with measurement noise
+        RunKey("fig3", (("controller.model.nB", "[1]"),), "c5"),  # a mismatched structure
+    ],
+    ids=str,
+)
+def test_a_tasks_batched_records_equal_its_single_run_records(key):
+    """run_task runs a task's seeds as one batch; each record is the single run's (1e-9)."""
+    from experiments.claims.plan import run_task_single
+
+    task = Task(key, (0, 1, 4, 9))
+    batched, single = run_task(task), run_task_single(task)
+    assert [r["seed"] for r in batched] == [0, 1, 4, 9]
+    assert len(batched) == len(single)
+    for b, s in zip(batched, single, strict=True):
+        _same_record(b, s)
+
+
+def test_default_seeds_are_200_in_the_claims_and_in_reproduce():
+    from experiments.claims.evaluate import DEFAULT_SEEDS
+    from experiments.reproduce import DEFAULT_SEEDS as REPRODUCE_SEEDS
+
+    assert DEFAULT_SEEDS == REPRODUCE_SEEDS == 200
+    assert tuple(evaluate_claims.__defaults__[0]) == tuple(range(200))  # type: ignore[index]
+
+
+def test_claims_seeds_round_trip(tmp_path):
+    from experiments.reproduce import read_claims_seeds, write_claims_seeds
+
+    assert read_claims_seeds(tmp_path) is None
+    write_claims_seeds(range(0, 200), tmp_path)
+    assert read_claims_seeds(tmp_path) == range(0, 200)
+    with pytest.raises(ValueError, match="seeds"):
+        write_claims_seeds([0, 2], tmp_path)

@@ -318,3 +318,94 @@ def test_comparison_figures_put_nlgpc_and_gpc_on_the_same_axes(paper_results):
             plt.close(fig)
     assert [e.role for e in COMPARISONS["model2"]] == ["nlgpc", "gpc", "gpc at the best λ"]
     assert [e.name for e in COMPARISONS["model1"]] == ["fig1", "fig2"]
+
+
+# --- the band companions -----------------------------------------------------------------------
+
+
+def _band_frame(n: int = 200, seeds: int = 50, stop_at: int | None = 40) -> pd.DataFrame:
+    """A hand-made bands frame: ``seeds`` seeds, three of them gone from ``stop_at`` on."""
+    t = np.arange(n)
+    w = np.where((t // 50) % 2 == 0, 1.0, 0.0)
+    running = np.full(n, seeds)
+    if stop_at is not None:
+        running[stop_at:] = seeds - 3
+    return pd.DataFrame(
+        {
+            "t": t,
+            "w": w,
+            "n_running": running,
+            "y_q10": w - 0.1,
+            "y_q50": w,
+            "y_q90": w + 0.1,
+            "u_q10": np.sin(t / 5) - 0.2,
+            "u_q50": np.sin(t / 5),
+            "u_q90": np.sin(t / 5) + 0.2,
+        }
+    )
+
+
+def test_band_facts_count_the_seeds_that_left_the_envelope():
+    facts = figures.band_facts(_band_frame())
+    assert (facts.n_seeds, facts.n_left, facts.first_left) == (50, 3, 40)
+    assert facts.sentence().startswith(
+        "3 of 50 seeds left the plant's envelope (the first by t = 40)"
+    )
+    none = figures.band_facts(_band_frame(stop_at=None))
+    assert (none.n_left, none.first_left) == (0, None)
+    assert none.sentence() == "None of the 50 seeds left the plant's envelope."
+
+
+def test_band_figure_is_drawn_from_the_stored_csv(tmp_path):
+    results = synthetic_results(tmp_path, stop=None)
+    write_csv(_band_frame(), results / "bands" / "fig4.csv")
+    q = figures.read_bands("fig4", results)
+    assert figures.read_bands("fig1", results) is None
+    run = figures.load_run("fig4", results)
+    paths = figures.save(figures.draw_bands(run, q), f"{run.stem}_bands", tmp_path / "figures")
+    assert [p.name for p in paths] == ["fig4_gpc_model2_bands.png", "fig4_gpc_model2_bands.pdf"]
+    assert paths[0].read_bytes().startswith(PNG_SIGNATURE)
+    fig = figures.draw_bands(figures.load_run("fig4", results), _band_frame())
+    try:
+        assert _subtitle(fig) == (
+            "GPC, N1=2, N2=3, Nu=1, λ=0.0001; noise variance 0.001\n"
+            "seeds 0–49: median and 10–90 % band, seed 0 drawn over it"
+        )
+        assert fig._suptitle.get_text().endswith(": 50 seeds")
+        note = next(t.get_text() for t in fig.axes[1].texts if t.get_gid() == "band-note")
+        assert note.startswith("3 of 50 seeds left")
+        band = fig.axes[0].collections[0].get_paths()[0].vertices[:, 1]
+        assert band.min() == pytest.approx(-0.1) and band.max() == pytest.approx(1.1)
+    finally:
+        plt.close(fig)
+
+
+@pytest.mark.slow
+def test_draw_all_draws_a_band_companion_where_bands_are_stored(paper_results, tmp_path):
+    import shutil
+
+    res = tmp_path / "results"
+    shutil.copytree(paper_results, res)
+    write_csv(_band_frame(), res / "bands" / "fig3.csv")
+    names = {p.name for p in figures.draw_all(res, tmp_path / "figures")}
+    extra = names - {f"{stem}.{ext}" for stem in EXPECTED_STEMS for ext in ("png", "pdf")}
+    assert extra == {"fig3_nlgpc_model2_bands.png", "fig3_nlgpc_model2_bands.pdf"}
+
+
+def test_committed_bands_cover_every_run_over_the_claims_seeds():
+    """results/bands/<name>.csv: every paper run, over the seeds of claims.csv, 10 ≤ 50 ≤ 90 %."""
+    from experiments.io import RESULTS
+    from experiments.reproduce import read_claims_seeds
+
+    seeds = read_claims_seeds(RESULTS)
+    assert seeds is not None and len(seeds) >= 200
+    for name in EXPERIMENTS:
+        q = figures.read_bands(name, RESULTS)
+        assert q is not None, name
+        assert figures.band_facts(q).n_seeds == len(seeds), name
+        assert len(q) == int(figures.read_config(name, RESULTS)["samples"]), name
+        ok = q["y_q10"].notna()
+        assert (q.loc[ok, "y_q10"] <= q.loc[ok, "y_q50"] + 1e-12).all(), name
+        assert (q.loc[ok, "y_q50"] <= q.loc[ok, "y_q90"] + 1e-12).all(), name
+        w = pd.read_csv(RESULTS / "trajectories" / f"{name}.csv")["w"].to_numpy()
+        np.testing.assert_array_equal(q["w"].to_numpy()[: w.size], w, err_msg=name)

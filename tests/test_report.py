@@ -109,6 +109,8 @@ def test_claims_table_rows_equal_claims_csv(results, tmp_path):
             "q90": [1.3, float("inf")],
             "n": [20, 20],
             "n_pass": [20, 19],
+            "ci_low": [0.8389, 0.7639],
+            "ci_high": [1.0, 0.9911],
             "threshold": [1.5, 0.05],
             "threshold_value": [1.5, 0.05],
             "rule": ["fraction", "fraction"],
@@ -288,3 +290,30 @@ def test_the_fixed_text_types_no_number():
     fixed = report.HEADER
     stripped = re.sub(r"\b[ACF]\d+|§\d+|1996", "", fixed)
     assert not re.search(r"\d", stripped), stripped
+
+
+def test_band_paragraph_links_the_companion_and_states_the_seeds(tmp_path):
+    import numpy as np
+
+    res, figs = tmp_path / "results", tmp_path / "figures"
+    assert report.band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path) == []
+    t = np.arange(100)
+    running = np.where(t < 30, 200, 196)
+    q = pd.DataFrame(
+        {"t": t, "w": 1.0, "n_running": running, "y_q10": 0.9, "y_q50": 1.0, "y_q90": 1.2}
+    )
+    write_csv(q, res / "bands" / "fig3.csv")
+    assert report.band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path) == []  # no png
+    figs.mkdir()
+    (figs / "fig3_nlgpc_model2_bands.png").write_bytes(b"")
+    (text, blank) = report.band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path)
+    assert blank == ""
+    assert text.startswith("**Over 200 seeds** ([figure](figures/fig3_nlgpc_model2_bands.png)")
+    assert "4 of 200 seeds left the plant's envelope (the first by t = 30)" in text
+    assert "median width in the output is 0.3." in text
+    write_csv(q.assign(n_running=np.where(t < 10, 200, 1)), res / "bands" / "fig3.csv")
+    (text, _) = report.band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path)
+    assert text.endswith("After sample 20 fewer than two seeds are still running.")
+    write_csv(q.assign(y_q10=1.0, y_q90=1.0), res / "bands" / "fig3.csv")
+    (text, _) = report.band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path)
+    assert text.endswith("Every seed gives the same run (the run has no noise).")
