@@ -703,7 +703,7 @@ def timing_section(results_dir: Path) -> str:
 
 
 def summary_section(metrics: pd.DataFrame, results_dir: Path = RESULTS) -> str:
-    cols = ["figure", "run", "controller", "plant", "iae", "max_abs_offset", "unstable_at"]
+    cols = ["figure", "run", "controller", "plant", "iae", "max_abs_offset", "status"]
     df = metrics.reset_index().rename(columns={"name": "run"})
     df = df[df["run"].isin(list(EXPERIMENTS))]
     df.insert(0, "figure", [EXPERIMENTS[n].figure or "extra" for n in df["run"]])
@@ -713,7 +713,8 @@ def summary_section(metrics: pd.DataFrame, results_dir: Path = RESULTS) -> str:
             "## The runs at a glance",
             "",
             "From `results/metrics.csv` (method §13: IAE of w − y over the run, the largest "
-            "segment offset; a stopped run has infinite error metrics and `unstable_at` ≥ 0).",
+            "steady-state segment offset, the run's status; a stopped run has infinite error "
+            "metrics).",
             "",
             markdown_table(df, [*cols, "reason"]),
             "",

@@ -22,6 +22,8 @@ plant:
   bilinear_lag: 0
   d: 0
   noise_var: 0.001
+  load_step: null
+  drift: null
 controller:
   kind: nlgpc
   N1: 2

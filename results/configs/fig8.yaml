@@ -16,6 +16,7 @@ plant:
   n_sub: 20
   To0: null
   noise_std: 0.0
+  Ti_step: null
   model_nA: 1
   model_nB:
   - 0
