@@ -10,7 +10,7 @@ LOCK_ARGS ?= --upgrade
 PIP_TOOLS := pip-tools==7.7.0
 
 .DEFAULT_GOAL := help
-.PHONY: help venv lock figures results report test regression lint format bench clean mutation studies
+.PHONY: help venv lock figures results report test regression lint format bench clean mutation studies multiverse
 
 help: ## list the targets
 	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-11s %s\n", $$1, $$2}'
@@ -71,6 +71,9 @@ studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc), distur
 	$(PY) -m experiments.tuning_map
 	$(PY) -m experiments.yardsticks
 	$(PY) -m experiments.disturbances
+
+multiverse: $(STAMP) ## every claim under each ledger reading, one at a time (~8 min at 10 seeds on 2 cores)
+	$(PY) -m experiments.multiverse --seeds $(or $(SEEDS),10)
 
 bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
 	$(PY) -m experiments.bench

@@ -30,6 +30,7 @@ import numpy as np
 import pandas as pd
 
 from experiments.claims import criteria as crit
+from experiments.claims.extra import Extra, with_extra
 from experiments.claims.plan import (
     CSTR_DEAD_ZONES,
     CSTR_NOISE_STD,
@@ -589,6 +590,7 @@ def evaluate_claims(
     seeds: Iterable[int] = range(20),
     workers: int = 2,
     claims: Sequence[str] = CLAIM_IDS,
+    extra: Extra | None = None,
 ) -> ClaimsOutput:
     """Evaluate the claims C1–C7 (method §11) over noise ``seeds``.
 
@@ -602,6 +604,9 @@ def evaluate_claims(
         Worker processes; the numbers do not depend on it.
     claims
         A subset of the claim ids (for tests); the table then has only these.
+    extra
+        Settings to add to each run (``key → settings``, :mod:`experiments.multiverse`);
+        the runs stay filed under their own key, so the evaluation is unchanged.
 
     Returns
     -------
@@ -615,9 +620,10 @@ def evaluate_claims(
     if unknown:
         raise ValueError(f"claims: unknown {unknown}, choose from {list(CLAIM_IDS)}")
     claims = tuple(c for c in CLAIM_IDS if c in claims)
-    frames = execute(plan_stage1(claims, seeds), workers)
+    run = with_extra(execute, extra)
+    frames = run(plan_stage1(claims, seeds), workers)
     best = {c: best_lambda(frames, HAMMERSTEIN_PAIRS[c][2]) for c in ("C2", "C3") if c in claims}
-    frames.update(execute(plan_stage2(claims, seeds, best), workers))
+    frames.update(run(plan_stage2(claims, seeds, best), workers))
 
     rows: list[dict[str, Any]] = []
     sweeps: dict[str, pd.DataFrame] = {}

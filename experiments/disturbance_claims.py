@@ -1,0 +1,105 @@
+"""The disturbance sub-claims (C5 beyond model error) as rows of ``claims.csv``.
+
+:mod:`experiments.disturbances` judges each scenario by its median offset. The
+claims table has one verdict rule (:mod:`experiments.claims.verdict`): one
+pass/fail per run, ``rule = fraction``. So the rows here are judged per seed on
+the same runs and the same threshold τ: a seed passes if it stays stable with
+the disturbance and the largest |offset| of the segments after the disturbance
+is at most τ (:func:`experiments.build.run_offset_threshold`). A seed that is
+unstable without the disturbance too is left out of ``n`` (it says nothing about
+the disturbance; the same exclusion as ``new_unstable`` in disturbances.csv).
+The rows are beyond the paper: ``kind = claim``, ``counted = false``, their
+statements start with "Beyond the paper:". GPC's median offset (same scenario,
+the GPC tuning of disturbances.py) is given in the reason for comparison.
+
+    from experiments.disturbance_claims import disturbance_claim_rows
+    rows = disturbance_claim_rows(range(20))   # a DataFrame in claims.csv's columns
+
+Time: about 15 s (the same runs as ``python -m experiments.disturbances``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+from experiments.claims.rows import COLUMNS, quantile
+from experiments.claims.verdict import FRACTION, fraction_verdict
+from experiments.disturbances import (
+    GPC_OVERRIDES,
+    N_SEEDS,
+    NLGPC_PRESET,
+    SCENARIOS,
+    Scenario,
+    _run,
+    offsets_after,
+)
+from experiments.post import finite_median
+
+PREFIX = "Beyond the paper:"
+
+
+def row_id(sc: Scenario, model: str) -> str:
+    """``C5-load-model2``: the scenario's claim tag and the model."""
+    tag = sc.claim.split(":", 1)[0]
+    if sc.name.startswith("drift_"):
+        tag += "-" + sc.name.removeprefix("drift_")
+    return f"{tag}-{model}"
+
+
+def judge(
+    off: np.ndarray, unstable: np.ndarray, unstable_ref: np.ndarray, tau: float
+) -> np.ndarray:
+    """Per counted seed: passed (stable, offset after ≤ ``tau``); seeds unstable without
+    the disturbance are left out."""
+    keep = ~unstable_ref
+    ok = ~unstable & np.isfinite(off) & (off <= tau)
+    return ok[keep]
+
+
+def scenario_claim_rows(sc: Scenario, seeds: Sequence[int]) -> list[dict[str, object]]:
+    """One claims.csv row per model of scenario ``sc`` (NLGPC judged, GPC for comparison)."""
+    rows = []
+    for model in sc.models:
+        base = [f"experiment={NLGPC_PRESET[model]}", f"samples={sc.samples}"]
+        dist, tau = _run([*base, *sc.overrides], seeds)
+        ref, _ = _run(base, seeds)
+        gbase = [f"plant={model}", "controller=gpc", *GPC_OVERRIDES[model], f"samples={sc.samples}"]
+        gdist, _ = _run([*gbase, *sc.overrides], seeds)
+        off = offsets_after(dist, sc.after)
+        passed = judge(off, dist.unstable, ref.unstable, tau)
+        vals = off[~ref.unstable]
+        n, n_pass = int(passed.size), int(passed.sum())
+        left_out = int(ref.unstable.sum())
+        gpc = ", ".join(GPC_OVERRIDES[model]) or "Table 1's tuning"
+        rows.append(
+            {
+                "claim": row_id(sc, model),
+                "kind": "claim",
+                "statement": f"{PREFIX} {model}: {sc.claim.split(':', 1)[1].strip()}",
+                "metric": f"max |offset| of the setpoint segments from sample {sc.after} "
+                f"({' '.join(sc.overrides)}; inf if unstable)",
+                "median": quantile(list(vals), 0.5),
+                "q10": quantile(list(vals), 0.1),
+                "q90": quantile(list(vals), 0.9),
+                "n": n,
+                "n_pass": n_pass,
+                "threshold": f"stable and <= {tau:.3g}",
+                "threshold_value": tau,
+                "rule": FRACTION,
+                "counted": False,
+                "verdict": fraction_verdict(n_pass, n),
+                "reason": f"{n_pass}/{n} seeds stable and within {tau:.3g} after the "
+                f"disturbance ({left_out} seed(s) unstable without it left out); GPC "
+                f"({gpc}) median offset after {finite_median(offsets_after(gdist, sc.after)):.3g}.",
+            }
+        )
+    return rows
+
+
+def disturbance_claim_rows(seeds: Sequence[int] = range(N_SEEDS)) -> pd.DataFrame:
+    """Every scenario's rows, in claims.csv's columns (append them to the claims table)."""
+    rows = [r for sc in SCENARIOS for r in scenario_claim_rows(sc, list(seeds))]
+    return pd.DataFrame(rows, columns=COLUMNS)
