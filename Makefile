@@ -72,8 +72,8 @@ studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc), distur
 	$(PY) -m experiments.yardsticks
 	$(PY) -m experiments.disturbances
 
-multiverse: $(STAMP) ## every claim under each ledger reading, one at a time (~8 min at 10 seeds on 2 cores)
-	$(PY) -m experiments.multiverse --seeds $(or $(SEEDS),10)
+multiverse: $(STAMP) ## every claim under each ledger reading, one at a time (100 seeds; SEEDS=N)
+	$(PY) -m experiments.multiverse --seeds $(or $(SEEDS),100)
 
 bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
 	$(PY) -m experiments.bench

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from experiments.claims.rows import COLUMNS, quantile
-from experiments.claims.verdict import FRACTION, fraction_verdict
+from experiments.claims.verdict import FRACTION, fraction_verdict, wilson_interval
 from experiments.disturbances import (
     GPC_OVERRIDES,
     N_SEEDS,
@@ -91,12 +91,13 @@ def scenario_claim_rows(sc: Scenario, seeds: Sequence[int]) -> list[dict[str, ob
                 "rule": FRACTION,
                 "counted": False,
                 "verdict": fraction_verdict(n_pass, n),
+                **dict(zip(("ci_low", "ci_high"), wilson_interval(n_pass, n), strict=True)),
                 "reason": f"{n_pass}/{n} seeds stable and within {tau:.3g} after the "
                 f"disturbance ({left_out} seed(s) unstable without it left out); GPC "
                 f"({gpc}) median offset after {finite_median(offsets_after(gdist, sc.after)):.3g}.",
             }
         )
-    return rows
+    return [{k: r[k] for k in COLUMNS} for r in rows]  # in claims.csv's column order
 
 
 def disturbance_claim_rows(seeds: Sequence[int] = range(N_SEEDS)) -> pd.DataFrame:

@@ -553,7 +553,7 @@ def write(df: pd.DataFrame, results_dir: Path = RESULTS, figures_dir: Path = FIG
 def main(argv: Sequence[str] | None = None) -> None:
     """``python -m experiments.multiverse [--seeds N] [--workers W]``."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--seeds", type=int, default=10, help="noise seeds per stochastic run")
+    p.add_argument("--seeds", type=int, default=100, help="noise seeds per stochastic run")
     p.add_argument("--workers", type=int, default=2)
     a = p.parse_args(argv)
     if a.seeds < 1:

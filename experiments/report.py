@@ -445,6 +445,15 @@ def constraints_section(results_dir: Path, figures_dir: Path, report_dir: Path) 
     return "\n".join(parts)
 
 
+def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
+    """The claims under each ledger reading (``make multiverse``), if it has been run."""
+    if not (Path(results_dir) / "multiverse.csv").exists():
+        return ""
+    from experiments.multiverse import multiverse_section as section
+
+    return section(results_dir, figures_dir, report_dir)
+
+
 def studies_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
     """Beyond the paper (method §10.1, ``make studies``): tuning map, yardsticks, disturbances."""
     rd = Path(results_dir)
@@ -772,6 +781,7 @@ def build_report(
         claims_section(results_dir),
         constraints_section(results_dir, figures_dir.resolve(), report_dir),
         studies_section(results_dir, figures_dir.resolve(), report_dir),
+        multiverse_section(results_dir, figures_dir.resolve(), report_dir),
         findings_section(results_dir),
         sweeps_section(results_dir),
         order_selection_section(results_dir),
