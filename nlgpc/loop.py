@@ -175,6 +175,28 @@ class Result:
         return pd.DataFrame(cols)
 
 
+def check_loop_inputs(
+    controller: Any, w: ArrayLike, bounds: tuple[float, float], scaling: Scaling
+) -> tuple[Array, tuple[float, float], tuple[float, float]]:
+    """Validate a loop's setpoints and bounds (single and batched loops alike).
+
+    Returns ``w`` as a float array, the bounds in plant units and in controller
+    units; the controller's own bounds must be the latter.
+    """
+    lo, hi = check_bounds("bounds", bounds)
+    w = np.asarray(w, dtype=float)
+    if w.ndim != 1 or w.size < 1 or not np.all(np.isfinite(w)):
+        raise ValueError("w: must be a non-empty 1-D array of finite setpoints")
+    b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
+    c_lo, c_hi = controller.bounds
+    if not np.allclose([c_lo, c_hi], [b_lo, b_hi], rtol=1e-12, atol=1e-12):
+        raise ValueError(
+            f"bounds: must be the controller's input bounds in plant units; the controller has "
+            f"[{c_lo:g}, {c_hi:g}] (controller units), these scale to [{b_lo:g}, {b_hi:g}]"
+        )
+    return w, (lo, hi), (b_lo, b_hi)
+
+
 def run_closed_loop(
     plant: Plant,
     controller: Controller,
@@ -218,17 +240,7 @@ def run_closed_loop(
     """
     if (estimator is None) == (theta is None):
         raise ValueError("estimator: give exactly one of estimator (adaptive) or theta (fixed)")
-    lo, hi = check_bounds("bounds", bounds)
-    w = np.asarray(w, dtype=float)
-    if w.ndim != 1 or w.size < 1 or not np.all(np.isfinite(w)):
-        raise ValueError("w: must be a non-empty 1-D array of finite setpoints")
-    b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
-    c_lo, c_hi = controller.bounds
-    if not np.allclose([c_lo, c_hi], [b_lo, b_hi], rtol=1e-12, atol=1e-12):
-        raise ValueError(
-            f"bounds: must be the controller's input bounds in plant units; the controller has "
-            f"[{c_lo:g}, {c_hi:g}] (controller units), these scale to [{b_lo:g}, {b_hi:g}]"
-        )
+    w, (lo, hi), (b_lo, b_hi) = check_loop_inputs(controller, w, bounds, scaling)
     s = controller.structure
     npar = s.n_params
     if estimator is not None:

@@ -22,11 +22,10 @@ from nlgpc.batch.plants import BatchCSTR, batch_plant, regressor_batch
 from nlgpc.controllers.gpc import GPC
 from nlgpc.controllers.nlgpc import NLGPC
 from nlgpc.estimation import RLSEstimator
-from nlgpc.loop import Controller, Result, Scaling, run_closed_loop
+from nlgpc.loop import Controller, Result, Scaling, check_loop_inputs, run_closed_loop
 from nlgpc.plants.base import Plant
 from nlgpc.plants.cstr import CSTRPlant
 from nlgpc.plants.hammerstein import HammersteinPlant
-from nlgpc.validation import check_bounds
 
 Array = NDArray[np.float64]
 _UNIT = Scaling()  # no scaling: controller units are plant units
@@ -255,17 +254,7 @@ def _run_vectorised(
     forgetting,
 ) -> BatchResult:  # type: ignore[no-untyped-def]
     S = len(rngs)
-    lo, hi = check_bounds("bounds", bounds)
-    w = np.asarray(w, dtype=float)
-    if w.ndim != 1 or w.size < 1 or not np.all(np.isfinite(w)):
-        raise ValueError("w: must be a non-empty 1-D array of finite setpoints")
-    b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
-    c_lo, c_hi = controller.bounds
-    if not np.allclose([c_lo, c_hi], [b_lo, b_hi], rtol=1e-12, atol=1e-12):
-        raise ValueError(
-            f"bounds: must be the controller's input bounds in plant units; the controller has "
-            f"[{c_lo:g}, {c_hi:g}] (controller units), these scale to [{b_lo:g}, {b_hi:g}]"
-        )
+    w, (lo, hi), (b_lo, b_hi) = check_loop_inputs(controller, w, bounds, scaling)
     s = controller.structure
     npar = s.n_params
     if estimator is not None and estimator.n_params != npar:
