@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import string
 
 import numpy as np
@@ -11,6 +12,7 @@ import pytest
 from experiments.claims import criteria
 from experiments.claims.rows import COLUMNS, Evidence, build_row, quantile, summary_row
 from experiments.claims.table import (
+    BEYOND,
     CLAIM,
     CLAIM_IDS,
     CLAIMS_TABLE,
@@ -39,7 +41,8 @@ def test_every_row_is_complete_and_unique():
     ids = [r.id for r in ROWS]
     assert len(ids) == len(set(ids))
     for r in ROWS:
-        assert r.claim in CLAIM_IDS and r.id.startswith(r.claim) and len(r.id) == len(r.claim) + 1
+        # C2a, C5λ; a row beyond the paper re-reads one with a suffix: C2e-map
+        assert r.claim in CLAIM_IDS and re.fullmatch(rf"{r.claim}[a-zλ](-[a-z]+)?", r.id), r.id
         assert r.kind in (CLAIM, FINDING)
         assert r.rule in RULES and r.rule != SUMMARY
         assert r.criterion in criteria.CRITERIA or r.criterion in ("cstr", "")
@@ -52,7 +55,7 @@ def test_every_row_is_complete_and_unique():
 
 def test_findings_and_sensitivity_rows_are_not_counted():
     for r in ROWS:
-        if r.kind == FINDING or r.statement.startswith(SENSITIVITY):
+        if r.kind == FINDING or r.statement.startswith((SENSITIVITY, BEYOND)):
             assert not r.counted, r.id
         if r.kind == FINDING:
             assert r.rule in (SIGN_TEST, ALL_RUNS) and r.quote == ""

@@ -50,6 +50,7 @@ from experiments.claims.plan import (
     execute,
     gpc_key,
     lambda_key,
+    map_best_key,
     mismatch_key,
     new_plant_key,
     plan_stage1,
@@ -291,6 +292,40 @@ def _tuning_label(key: RunKey) -> str:
     )
 
 
+def _map_evidence(claim: str, f: Frames, nl: pd.DataFrame, tau: float) -> dict[str, Evidence]:
+    """C2d-map, C2e-map (C3 alike): GPC at the tuning map's best tuning against NLGPC."""
+    key = map_best_key(claim)
+    gpc = f[key]
+    facts: dict[str, Any] = {
+        "map_tuning": _tuning_label(key),
+        "n_unstable_gpc": int((~_stable(gpc)).sum()),
+    }
+    return {
+        f"{claim}d-map": Evidence(
+            gpc["iae_post"].to_numpy() / nl["iae_post"].to_numpy(),
+            np.ones(len(nl), dtype=bool),
+            SIMILAR_FACTOR,
+            SIMILAR_FACTOR,
+            {
+                **facts,
+                "median_iae_post_gpc": _med(gpc["iae_post"]),
+                "median_iae_post": _med(nl["iae_post"]),
+            },
+        ),
+        f"{claim}e-map": Evidence(
+            gpc["offset_post"].to_numpy(),
+            _stable(gpc),
+            tau,
+            tau,
+            {
+                **facts,
+                "median_offset_nlgpc": _med(nl["offset_post"]),
+                "median_mean_offset": _med(gpc["mean_offset_post"]),
+            },
+        ),
+    }
+
+
 def _c23(claim: str, f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     plant, nl_exp, gp = HAMMERSTEIN_PAIRS[claim]
     nl = f[RunKey(nl_exp)]
@@ -356,12 +391,16 @@ def _c23(claim: str, f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataF
         ),
         f"{claim}f": _sign_evidence(nl),
     }
+    ev.update(_map_evidence(claim, f, nl, tau))
     per_seed = pd.concat(
         [
             _cols(nl).assign(controller="nlgpc", tuning="Table 1"),
             _cols(loose).assign(controller="gpc", tuning=f"lam={lam0:g}"),
             _cols(heavy).assign(controller="gpc", tuning=f"lam={lam:g} (best λ)"),
             _cols(tuned).assign(controller="gpc", tuning=f"{_tuning_label(best)} (best tuned)"),
+            _cols(f[map_best_key(claim)]).assign(
+                controller="gpc", tuning=f"{_tuning_label(map_best_key(claim))} (tuning map)"
+            ),
         ],
         ignore_index=True,
     )
@@ -374,7 +413,11 @@ def gpc_sweep(f: Frames, claims: Sequence[str]) -> dict[str, pd.DataFrame]:
     for c, (plant, gp) in GPC_SWEEPS.items():
         if c not in claims:
             continue
-        for key in [k for k in f if k.experiment == gp and k.get("controller.lam") is not None]:
+        for key in [
+            k
+            for k in f
+            if k.experiment == gp and not k.group and k.get("controller.lam") is not None
+        ]:
             parts.append(_cols(f[key], ("lam", "forgetting", "orders")).assign(plant=plant))
     if not parts:
         return {}

@@ -98,6 +98,29 @@ GPC_VARIANTS: dict[str, tuple[tuple[str, Value], ...]] = {
         ("controller.orders", OTHER_ORDERS),
     ),
 }
+# "After much tuning", the wide search: the best GPC tuning of the tuning map
+# (results/gpc_best_vs_nlgpc.csv, :mod:`experiments.tuning_map`: 418 tunings of λ, N2, Nu,
+# T, forgetting and orders, 20 seeds each) per Hammerstein claim. Copied here so the claims
+# do not depend on a study's output; tests/test_claims_map.py fails when the committed map
+# names a different best tuning (then update this table and `make results`).
+MAP_BEST_GPC: dict[str, tuple[tuple[str, Value], ...]] = {
+    "C2": (
+        ("controller.lam", 1.0),
+        ("controller.N2", 3),
+        ("controller.Nu", 1),
+        ("controller.T", "[1,-0.8]"),
+        ("controller.orders", "selected"),
+        ("estimator.forgetting", 0.98),
+    ),
+    "C3": (
+        ("controller.lam", 1.0),
+        ("controller.N2", 3),
+        ("controller.Nu", 1),
+        ("controller.T", "[1,-0.8]"),
+        ("controller.orders", "selected"),
+        ("estimator.forgetting", 0.98),
+    ),
+}
 NLGPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0)  # C5λ, NLGPC's weight on x itself (eq. 33)
 CSTR_TS = (0.25, 0.5, 1.0, 2.0, 4.0)  # A11 sweep, min ("0.25–4 min")
 CSTR_DEAD_ZONES = (0.0, 1e-3, 1e-2)  # A8 sweep: off, the default, ten times the default
@@ -190,6 +213,11 @@ def gpc_key(exp: str, lam: float, variant: str = "") -> RunKey:
     return RunKey(exp, (("controller.lam", float(lam)), *extra))
 
 
+def map_best_key(claim: str) -> RunKey:
+    """GPC of ``claim`` (C2, C3) at the tuning map's best tuning (:data:`MAP_BEST_GPC`)."""
+    return RunKey(HAMMERSTEIN_PAIRS[claim][2], MAP_BEST_GPC[claim], "map")
+
+
 def mismatch_key(case: str, noise_free: bool = False) -> RunKey:
     """C5 case ``case`` (of :data:`MISMATCH_CASES`), with the paper's noise or without."""
     key = MISMATCH_CASES[case][1]
@@ -254,6 +282,7 @@ def plan_stage1(claims: Sequence[str], seeds: Sequence[int]) -> list[Task]:
             add(RunKey(nl))
             for lam in GPC_LAMBDAS:
                 add(gpc_key(gp, lam))
+            add(map_best_key(c))
     if "C4" in claims:
         add(RunKey("fig7"))
         for lam in GPC_LAMBDAS:

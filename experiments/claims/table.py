@@ -36,6 +36,7 @@ from experiments.claims.verdict import ALL_RUNS, FRACTION, SIGN_TEST, SIGN_TEST_
 from nlgpc.noise import NOISE_K
 
 SENSITIVITY = "Sensitivity:"
+BEYOND = "Beyond the paper:"  # statements of uncounted rows that go past what the paper tested
 CLAIM, FINDING, SUMMARY_KIND = "claim", "finding", "summary"
 
 # Where the thresholds come from: a formula with its inputs, or a constant with its reason.
@@ -324,6 +325,44 @@ def _hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
             "offset at the larger λ: {larger_lambda_offsets}.",
         ),
         _sign_row(f"{claim}f", claim, M, f"{nl} × seeds"),
+        # Beyond the paper: C2d/C3d and C2e/C3e again at the best of the GPC tuning map's
+        # much wider search (plan.MAP_BEST_GPC), not counted: the claims' own grid stays the
+        # paper's "much tuning"; these rows say whether a wider search changes the verdict.
+        Row(
+            f"{claim}d-map",
+            claim,
+            CLAIM,
+            f"{BEYOND} {m}: GPC at the tuning map's best tuning is still unsatisfactory "
+            "(worse than NLGPC)",
+            Q_HEAVY,
+            f"{gp} at plan.MAP_BEST_GPC (the best of results/gpc_tuning_map.csv) and {nl}, "
+            "paired by seed",
+            "post-start-up IAE ratio GPC({map_tuning}) / NLGPC (paired by seed)",
+            ">",
+            "> {threshold_value:g}",
+            SIMILAR_SOURCE + " (a ratio above it is 'worse')",
+            FRACTION,
+            False,
+            "{n_pass}/{n} seeds (median IAE_post GPC {median_iae_post_gpc:.3g}, NLGPC "
+            "{median_iae_post:.3g}; {n_unstable_gpc} GPC seeds unstable).",
+        ),
+        Row(
+            f"{claim}e-map",
+            claim,
+            CLAIM,
+            f"{BEYOND} {m}: a persistent offset remains at the tuning map's best GPC tuning",
+            Q_OFFSET,
+            f"{gp} at plan.MAP_BEST_GPC (the best of results/gpc_tuning_map.csv) × seeds",
+            "post-start-up max |offset| of GPC at {map_tuning}",
+            "stable and >",
+            "stable and > {threshold_value:.3g}",
+            NOISE_SOURCE,
+            FRACTION,
+            False,
+            "{n_pass}/{n} seeds stable with an offset beyond the noise threshold (median "
+            "{median:.3g} vs NLGPC {median_offset_nlgpc:.3g}; mean signed offset "
+            "{median_mean_offset:.3g}; {n_unstable_gpc} seeds unstable).",
+        ),
     )
 
 
