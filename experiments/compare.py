@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from experiments.io import RESULTS
-from experiments.reproduce import DEFAULT_SEEDS, read_claims_seeds, run_paper
+from experiments.reproduce import DEFAULT_SEEDS, claims_table, read_claims_seeds, run_paper
 
 RTOL = 1e-6
 ATOL = 1e-9
@@ -161,12 +161,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         table, "metrics", reference.shape[0] * (reference.shape[1] - 1), args.reference.name
     )
     if not args.no_claims:
-        from experiments.claims import evaluate_claims
-
         ref_claims = pd.read_csv(args.claims)
         seeds = read_claims_seeds(args.claims.parent) or range(DEFAULT_SEEDS)
-        out = evaluate_claims(seeds=seeds)
-        table = compare_claims(ref_claims, _round_trip(out.table))
+        new_claims, _ = claims_table(seeds)
+        table = compare_claims(ref_claims, _round_trip(new_claims))
         n_values = ref_claims.shape[0] * (ref_claims.shape[1] - 1)
         status |= _report(table, "claims", n_values, args.claims.name)
     return status

@@ -14,8 +14,9 @@ the GPC tuning of disturbances.py) is given in the reason for comparison.
 
     from experiments.disturbance_claims import disturbance_claim_rows
     rows = disturbance_claim_rows(range(20))   # a DataFrame in claims.csv's columns
+    table = with_disturbance_rows(claims_table, range(20))  # inserted after C5's rows
 
-Time: about 15 s (the same runs as ``python -m experiments.disturbances``).
+Time: 8 s at 200 seeds (the batched engine; measured on 2 cores).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from experiments.claims.rows import COLUMNS, quantile
+from experiments.claims.table import BEYOND
 from experiments.claims.verdict import FRACTION, fraction_verdict, wilson_interval
 from experiments.disturbances import (
     GPC_OVERRIDES,
@@ -38,7 +40,7 @@ from experiments.disturbances import (
 )
 from experiments.post import finite_median
 
-PREFIX = "Beyond the paper:"
+PREFIX = BEYOND  # "Beyond the paper:", as the claims table marks its rows beyond the paper
 
 
 def row_id(sc: Scenario, model: str) -> str:
@@ -47,6 +49,11 @@ def row_id(sc: Scenario, model: str) -> str:
     if sc.name.startswith("drift_"):
         tag += "-" + sc.name.removeprefix("drift_")
     return f"{tag}-{model}"
+
+
+def _label(model: str) -> str:
+    """``model2`` → ``model 2`` (as the claims table writes it), ``cstr`` → ``CSTR``."""
+    return "CSTR" if model == "cstr" else model.replace("model", "model ")
 
 
 def judge(
@@ -78,7 +85,7 @@ def scenario_claim_rows(sc: Scenario, seeds: Sequence[int]) -> list[dict[str, ob
             {
                 "claim": row_id(sc, model),
                 "kind": "claim",
-                "statement": f"{PREFIX} {model}: {sc.claim.split(':', 1)[1].strip()}",
+                "statement": f"{PREFIX} {_label(model)}: {sc.claim.split(':', 1)[1].strip()}",
                 "metric": f"max |offset| of the setpoint segments from sample {sc.after} "
                 f"({' '.join(sc.overrides)}; inf if unstable)",
                 "median": quantile(list(vals), 0.5),
@@ -104,3 +111,13 @@ def disturbance_claim_rows(seeds: Sequence[int] = range(N_SEEDS)) -> pd.DataFram
     """Every scenario's rows, in claims.csv's columns (append them to the claims table)."""
     rows = [r for sc in SCENARIOS for r in scenario_claim_rows(sc, list(seeds))]
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def with_disturbance_rows(table: pd.DataFrame, seeds: Sequence[int]) -> pd.DataFrame:
+    """``table`` (claims.csv's rows) with :func:`disturbance_claim_rows` after C5's rows."""
+    rows = disturbance_claim_rows(seeds)
+    ids = table["claim"].astype(str)
+    c5 = np.flatnonzero(ids.str.match(r"^C5(?![0-9])").to_numpy())
+    at = int(c5[-1]) + 1 if c5.size else len(table)
+    parts = [table.iloc[:at], rows, table.iloc[at:]]
+    return pd.concat([p for p in parts if not p.empty], ignore_index=True)

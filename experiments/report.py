@@ -345,7 +345,7 @@ def key_number(df: pd.DataFrame, claim: str) -> str:
 
 def verdict_section(results_dir: Path) -> str:
     """The one-screen verdict table (one line per claim), then the findings' lines."""
-    from experiments.claims.table import CLAIMS_TABLE
+    from experiments.claims.table import BEYOND, CLAIMS_TABLE
     from experiments.claims.verdict import PASS_REPRODUCED
 
     df = _read_csv(Path(results_dir) / "claims.csv")
@@ -389,6 +389,25 @@ def verdict_section(results_dir: Path) -> str:
             "Findings of this replication (not claims of the paper; not counted):",
             "",
             markdown_table(pd.DataFrame(frows)),
+            "",
+        ]
+    beyond = df[df["statement"].astype(str).str.startswith(BEYOND)]
+    if not beyond.empty:
+        brows = [
+            {
+                "id": r["claim"],
+                "tests": r["statement"].removeprefix(BEYOND).strip(),
+                "verdict": r["verdict"],
+                "numbers": f"{_passes(r)} pass, median {fmt(r['median'])}, threshold "
+                f"{r['threshold']}",
+            }
+            for _, r in beyond.iterrows()
+        ]
+        parts += [
+            "The claims beyond what the paper tested (the GPC tuning map's best tuning, "
+            "disturbances; not counted, same verdict rule):",
+            "",
+            markdown_table(pd.DataFrame(brows)),
             "",
         ]
     return "\n".join(parts)

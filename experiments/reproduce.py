@@ -5,7 +5,8 @@
 Writes ``results/metrics.csv`` (one row per experiment), ``results/trajectories/
 <name>.csv``, each run's resolved config ``results/configs/<name>.yaml`` (what the
 figures and the report read the run's bounds, samples and tuning from),
-``results/gpc_order_selection.csv``, ``results/claims.csv`` (and the sweeps
+``results/gpc_order_selection.csv``, ``results/claims.csv`` (the claims and the
+disturbance sub-claims of :mod:`experiments.disturbance_claims`; the sweeps
 behind it, and ``results/claims_seeds.json``: the seeds it was run with, which
 ``experiments.compare`` re-runs), ``results/bands/<name>.csv`` (each paper run
 over the same seeds as one batch: per sample the median and 10–90 % band of y
@@ -21,6 +22,7 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
@@ -31,6 +33,9 @@ from experiments.compose import compose_config
 from experiments.io import FIGURES, RESULTS, write_csv, write_text
 from experiments.paper import EXPERIMENTS
 from experiments.provenance import write_provenance
+
+if TYPE_CHECKING:
+    from experiments.claims import ClaimsOutput
 
 ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")
 DEFAULT_SEEDS = 200  # = experiments.claims.evaluate.DEFAULT_SEEDS (tests/test_claims.py)
@@ -105,6 +110,20 @@ def order_selection_table(order_seed: int = 0) -> pd.DataFrame:
     return pd.concat(tables, ignore_index=True)
 
 
+def claims_table(seeds: Sequence[int], workers: int = 2) -> tuple[pd.DataFrame, ClaimsOutput]:
+    """``claims.csv``: the claims C1–C7 over ``seeds`` and the disturbance sub-claims.
+
+    Returns the table and the :class:`~experiments.claims.ClaimsOutput` (its sweeps).
+    The disturbance rows (:mod:`experiments.disturbance_claims`, not counted) are run
+    over the same seeds; :mod:`experiments.compare` re-evaluates the same function.
+    """
+    from experiments.claims import evaluate_claims
+    from experiments.disturbance_claims import with_disturbance_rows
+
+    out = evaluate_claims(seeds=seeds, workers=workers)
+    return with_disturbance_rows(out.table, seeds), out
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
@@ -141,19 +160,18 @@ def main(argv: Sequence[str] | None = None) -> None:
         "-> results/bands/"
     )
     if not args.no_claims:
-        from experiments.claims import evaluate_claims
-
         t1 = time.perf_counter()
-        out = evaluate_claims(seeds=range(args.seeds), workers=args.workers)
-        write_csv(out.table, RESULTS / "claims.csv")
+        table, out = claims_table(range(args.seeds), workers=args.workers)
+        write_csv(table, RESULTS / "claims.csv")
         write_claims_seeds(range(args.seeds))
         for stem, sweep in out.sweeps.items():
             write_csv(sweep, RESULTS / "sweeps" / f"{stem}.csv")
         print(
-            f"claims C1-C7: {out.n_runs} runs, {time.perf_counter() - t1:.2f} s -> "
+            f"claims C1-C7 and disturbances: {out.n_runs} runs, "
+            f"{time.perf_counter() - t1:.2f} s -> "
             f"results/claims.csv, {len(out.sweeps)} files in results/sweeps/"
         )
-        print(out.table[["claim", "verdict"]].to_string(index=False))
+        print(table[["claim", "verdict"]].to_string(index=False))
     from experiments.constraints import constraints_study
 
     t1 = time.perf_counter()
