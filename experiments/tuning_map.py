@@ -230,6 +230,41 @@ def best_tunings(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out).reset_index(drop=True)
 
 
+UNSTABLE_CAPS = (0.0, 0.05, 0.1, 0.25, 0.5)  # the frontier's allowed unstable fractions
+
+
+def frontier(df: pd.DataFrame, caps: Sequence[float] = UNSTABLE_CAPS) -> pd.DataFrame:
+    """Per model and cap: the tuning with the lowest median IAE_post among those whose
+    unstable fraction is at most the cap (the price in lost seeds of a lower IAE).
+
+    :func:`best_tunings` is the cap 0 row. A median over seeds ignores up to half of
+    them going unstable, so a lower median bought with lost seeds shows here, not there.
+    Columns: ``model``, ``max_unstable_frac`` (the cap), the tuning columns,
+    ``unstable_frac``, ``median_iae_post``, ``median_offset_post``, ``n_tunings`` (how
+    many tunings meet the cap).
+    """
+    rows = []
+    for model, g in df.groupby("model", sort=True):
+        for cap in caps:
+            ok = g[g["unstable_frac"] <= cap + 1e-12]
+            iae = ok["median_iae_post"].to_numpy(dtype=float)
+            if ok.empty or not np.isfinite(iae).any():
+                continue
+            r = ok.iloc[int(np.argmin(np.where(np.isfinite(iae), iae, np.inf)))]
+            rows.append(
+                {
+                    "model": model,
+                    "max_unstable_frac": cap,
+                    **{c: r[c] for c in TUNING_COLUMNS},
+                    "unstable_frac": float(r["unstable_frac"]),
+                    "median_iae_post": float(r["median_iae_post"]),
+                    "median_offset_post": float(r["median_offset_post"]),
+                    "n_tunings": len(ok),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
 def best_vs_nlgpc(best: pd.DataFrame, seeds: Sequence[int] = range(N_SEEDS)) -> pd.DataFrame:
     """The best GPC tuning per model against NLGPC at Table 1's tuning, same seeds."""
     rows = []

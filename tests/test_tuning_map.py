@@ -64,3 +64,33 @@ def test_finite_median_counts_inf_as_worst() -> None:
     assert finite_median([1.0, 2.0, math.inf]) == 2.0
     assert math.isinf(finite_median([1.0, math.inf, math.inf]))
     assert math.isnan(finite_median([math.nan]))
+
+
+def test_frontier_trades_lost_seeds_for_iae() -> None:
+    from experiments.tuning_map import best_tunings, frontier
+
+    df = pd.DataFrame(
+        {
+            "model": ["m"] * 3,
+            "N2": [3, 6, 10],
+            "Nu": [1, 1, 1],
+            "T": ["1", "1", "1"],
+            "orders": ["selected"] * 3,
+            "forgetting": [1.0] * 3,
+            "lam": [1.0, 1.0, 1.0],
+            "unstable_frac": [0.0, 0.05, 0.4],
+            "median_iae_post": [30.0, 20.0, 10.0],
+            "median_offset_post": [0.1, 0.05, 0.02],
+        }
+    )
+    f = frontier(df, caps=(0.0, 0.1, 0.5))
+    assert list(f["N2"]) == [3, 6, 10]
+    assert list(f["n_tunings"]) == [1, 2, 3]
+    # the cap-0 row is the best tuning of best_tunings
+    assert f.iloc[0]["N2"] == best_tunings(df).iloc[0]["N2"]
+    # the committed map: the IAE falls (never rises) as more lost seeds are allowed
+    from experiments.io import RESULTS
+
+    committed = frontier(pd.read_csv(RESULTS / "gpc_tuning_map.csv"))
+    for _, g in committed.groupby("model"):
+        assert (g["median_iae_post"].diff().dropna() <= 0).all()
