@@ -32,9 +32,16 @@ comparison. GPC runs at Table 1's tuning where that is stable (the CSTR) and at 
 heavily penalised λ = 1 of the project's presets on models 2–4, where Table 1's
 λ = 1e-4 leaves the envelope within a few samples (results/yardsticks.csv).
 
-    python -m experiments.disturbances     # writes results/disturbances.csv
+The figure ``figures/disturbances.{png,pdf}`` (:func:`draw`) shows, per scenario and
+model, the median output over the seeds and its 10–90 % band for NLGPC and GPC with
+the disturbance, the setpoint, when the disturbance acts and the ±τ band of the "after"
+region. It is drawn from the same batches as the table (:func:`run_all`: each
+configuration is run once; the rows and the per-sample bands, :func:`band_frame`, are
+both computed from those batches).
 
-Time: about 15 s of CPU time.
+    python -m experiments.disturbances     # results/disturbances.csv, figures/disturbances.*
+
+Time: measured 11 s wall on 2 cores (20 batches of 20 seeds and the figure).
 """
 
 from __future__ import annotations
@@ -43,17 +50,23 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
+import yaml
 
 from experiments.batch import run_experiment_batch
 from experiments.build import build, run_offset_threshold
 from experiments.compose import compose_config
-from experiments.io import RESULTS, write_csv
-from experiments.post import finite_median
+from experiments.io import FIGURES, RESULTS, write_csv
+from experiments.post import finite_median, t_post
 from nlgpc.batch import BatchResult
 from nlgpc.metrics import OffsetWindow, segment_offsets
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 N_SEEDS = 20
 NLGPC_PRESET = {"model2": "fig3", "model3": "fig5", "model4": "fig7", "cstr": "fig8"}
@@ -134,57 +147,239 @@ def _run(overrides: list[str], seeds: Sequence[int]) -> tuple[BatchResult, float
     return run_experiment_batch(build(cfg), list(seeds)), run_offset_threshold(cfg)
 
 
-def scenario_rows(sc: Scenario, seeds: Sequence[int]) -> list[dict[str, object]]:
-    """The rows of one scenario: per model, NLGPC (the sub-claim) and GPC."""
-    rows = []
+CONTROLLERS = ("nlgpc", "gpc")  # the sub-claim's controller first, then the comparison
+
+
+@dataclass(frozen=True)
+class Runs:
+    """One scenario, model and controller: the batch with the disturbance, the same
+    seeds without it, and the run's offset threshold τ."""
+
+    dist: BatchResult
+    ref: BatchResult
+    tau: float
+
+
+def base_overrides(model: str, ctl: str, samples: int) -> list[str]:
+    """The undisturbed configuration of ``ctl`` on ``model`` (module docstring)."""
+    if ctl == "nlgpc":
+        base = [f"experiment={NLGPC_PRESET[model]}"]
+    else:
+        base = [f"plant={model}", "controller=gpc", *GPC_OVERRIDES[model]]
+    return [*base, f"samples={samples}"]
+
+
+def scenario_runs(sc: Scenario, seeds: Sequence[int]) -> dict[tuple[str, str], Runs]:
+    """Every batch of scenario ``sc``, keyed by ``(model, controller)``, each run once."""
+    out = {}
     for model in sc.models:
-        for ctl in ("nlgpc", "gpc"):
-            if ctl == "nlgpc":
-                base = [f"experiment={NLGPC_PRESET[model]}"]
-            else:
-                base = [f"plant={model}", "controller=gpc", *GPC_OVERRIDES[model]]
-            base.append(f"samples={sc.samples}")
+        for ctl in CONTROLLERS:
+            base = base_overrides(model, ctl, sc.samples)
             dist, tau = _run([*base, *sc.overrides], seeds)
             ref, _ = _run(base, seeds)
-            off = offsets_after(dist, sc.after)
-            off_ref = offsets_after(ref, sc.after)
-            unstable = float(np.mean(dist.unstable))
-            new_unstable = int(np.sum(dist.unstable & ~ref.unstable))
-            med = finite_median(off)
-            ok = new_unstable == 0 and med <= tau
-            rows.append(
-                {
-                    "scenario": sc.name,
-                    "model": model,
-                    "controller": ctl,
-                    "disturbance": " ".join(sc.overrides),
-                    "after": sc.after,
-                    "seeds": len(seeds),
-                    "unstable_frac": unstable,
-                    "new_unstable": new_unstable,
-                    "median_offset_after": med,
-                    "median_offset_after_undisturbed": finite_median(off_ref),
-                    "undisturbed_unstable_frac": float(np.mean(ref.unstable)),
-                    "threshold": tau,
-                    "verdict": "pass" if ok else "fail",
-                    "claim": sc.claim if ctl == "nlgpc" else "",
-                }
-            )
+            out[model, ctl] = Runs(dist, ref, tau)
+    return out
+
+
+def scenario_rows(
+    sc: Scenario, seeds: Sequence[int], runs: dict[tuple[str, str], Runs] | None = None
+) -> list[dict[str, object]]:
+    """The rows of one scenario: per model, NLGPC (the sub-claim) and GPC.
+
+    ``runs`` are the batches of :func:`scenario_runs` (run here when not given).
+    """
+    runs = scenario_runs(sc, seeds) if runs is None else runs
+    rows = []
+    for (model, ctl), r in runs.items():
+        off = offsets_after(r.dist, sc.after)
+        off_ref = offsets_after(r.ref, sc.after)
+        new_unstable = int(np.sum(r.dist.unstable & ~r.ref.unstable))
+        med = finite_median(off)
+        ok = new_unstable == 0 and med <= r.tau
+        rows.append(
+            {
+                "scenario": sc.name,
+                "model": model,
+                "controller": ctl,
+                "disturbance": " ".join(sc.overrides),
+                "after": sc.after,
+                "seeds": len(seeds),
+                "unstable_frac": float(np.mean(r.dist.unstable)),
+                "new_unstable": new_unstable,
+                "median_offset_after": med,
+                "median_offset_after_undisturbed": finite_median(off_ref),
+                "undisturbed_unstable_frac": float(np.mean(r.ref.unstable)),
+                "threshold": r.tau,
+                "verdict": "pass" if ok else "fail",
+                "claim": sc.claim if ctl == "nlgpc" else "",
+            }
+        )
     return rows
 
 
+def output_bands(res: BatchResult) -> pd.DataFrame:
+    """Per sample: the setpoint, the 10/50/90 % quantiles of y over the members still
+    running (NaN once none is) and how many are running."""
+    y = res.y
+    running = np.isfinite(y).sum(axis=1)
+    q = np.full((res.samples, 3), np.nan)
+    some = running > 0
+    if some.any():
+        q[some] = np.nanquantile(y[some], [0.1, 0.5, 0.9], axis=1).T
+    return pd.DataFrame(
+        {"t": np.arange(res.samples), "w": res.w, "y_q10": q[:, 0], "y_q50": q[:, 1],
+         "y_q90": q[:, 2], "running": running}
+    )  # fmt: skip
+
+
+def band_frame(sc: Scenario, runs: dict[tuple[str, str], Runs]) -> pd.DataFrame:
+    """The figure's data of scenario ``sc``: :func:`output_bands` of every disturbed batch,
+    labelled by scenario, model and controller, with the run's τ."""
+    parts = []
+    for (model, ctl), r in runs.items():
+        b = output_bands(r.dist)
+        b.insert(0, "controller", ctl)
+        b.insert(0, "model", model)
+        b.insert(0, "scenario", sc.name)
+        b["threshold"] = r.tau
+        parts.append(b)
+    return pd.concat(parts, ignore_index=True)
+
+
+def disturbance_span(sc: Scenario) -> tuple[int, int]:
+    """When the disturbance acts: ``(t, t)`` for a step, ``(t0, t1)`` for a drift's ramp."""
+    for item in sc.overrides:
+        key, value = item.split("=", 1)
+        v = yaml.safe_load(value)
+        if key == "plant.drift":
+            return int(v[0]), int(v[1])
+        if key in ("plant.load_step", "plant.Ti_step"):
+            return int(v[0]), int(v[0])
+    raise ValueError(f"{sc.name}: no disturbance among {sc.overrides}")
+
+
+def run_all(
+    seeds: Sequence[int] = range(N_SEEDS), scenarios: Sequence[Scenario] = SCENARIOS
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """``(rows, bands)``: the table and the figure's data, from one run of each batch."""
+    seeds = list(seeds)
+    rows, bands = [], []
+    for sc in scenarios:
+        runs = scenario_runs(sc, seeds)
+        rows += scenario_rows(sc, seeds, runs)
+        bands.append(band_frame(sc, runs))
+    return pd.DataFrame(rows), pd.concat(bands, ignore_index=True)
+
+
 def disturbances(seeds: Sequence[int] = range(N_SEEDS)) -> pd.DataFrame:
-    """Every scenario of :data:`SCENARIOS`."""
-    return pd.DataFrame([r for sc in SCENARIOS for r in scenario_rows(sc, list(seeds))])
+    """Every scenario of :data:`SCENARIOS` (the table only)."""
+    return run_all(seeds)[0]
 
 
-def main(seeds: Sequence[int] = range(N_SEEDS), results: Path = RESULTS) -> pd.DataFrame:
-    """Write ``results/disturbances.csv``; return it."""
+COLORS = {"nlgpc": "#1f4e9c", "gpc": "#b2182b"}
+LABELS = {"nlgpc": "NLGPC (Table 1)", "gpc": "GPC (λ = 1 on models 2–4, Table 1 on the CSTR)"}
+
+
+def _panel(ax: Axes, sc: Scenario, model: str, bands: pd.DataFrame, rows: pd.DataFrame) -> None:
+    """One scenario on one model: bands, setpoint, disturbance and the after region."""
+    t0, t1 = disturbance_span(sc)
+    if t1 > t0:
+        ax.axvspan(t0, t1, color="#f4a582", alpha=0.25, lw=0, label="drift ramp")
+    else:
+        ax.axvline(t0, color="#d6604d", lw=1.0, ls="-.", label="step")
+    first = bands[(bands["scenario"] == sc.name) & (bands["model"] == model)]
+    ref = first[first["controller"] == CONTROLLERS[0]]
+    t, w = ref["t"].to_numpy(), ref["w"].to_numpy()
+    tau = float(ref["threshold"].iloc[0])
+    after = t >= sc.after
+    ax.fill_between(t[after], w[after] - tau, w[after] + tau, step="post", color="#5aae61",
+                    alpha=0.3, lw=0, label="after: w ± τ")  # fmt: skip
+    ax.step(t, w, where="post", color="0.2", lw=0.8, ls="--", label="setpoint w")
+    lows, highs = [w.min() - tau, w.max() + tau], [w.min() - tau, w.max() + tau]
+    for ctl in CONTROLLERS:
+        b = first[first["controller"] == ctl]
+        c = COLORS[ctl]
+        ax.fill_between(b["t"], b["y_q10"], b["y_q90"], color=c, alpha=0.2, lw=0)
+        ax.plot(b["t"], b["y_q50"], color=c, lw=0.9, label=LABELS[ctl])
+        post = b[b["t"] >= t_post(w)]  # the axis spans the tracking, not the start-up
+        lows.append(float(np.nanmin(post["y_q10"])))
+        highs.append(float(np.nanmax(post["y_q90"])))
+    lo, hi = min(lows), max(highs)
+    pad = 0.05 * (hi - lo)
+    ax.set_ylim(lo - pad, hi + pad)
+    ax.set_xlim(0, int(t[-1]) + 1)
+    r = rows[(rows["scenario"] == sc.name) & (rows["model"] == model)].set_index("controller")
+    verdicts = ", ".join(
+        f"{n} {r.loc[c, 'verdict']} ({r.loc[c, 'median_offset_after']:.3g})"
+        for c, n in (("nlgpc", "NLGPC"), ("gpc", "GPC"))
+        if c in r.index
+    )
+    ax.set_title(f"{sc.name}, {model}\n{verdicts}; τ = {tau:.3g}", fontsize=7.5)
+
+
+def draw(
+    bands: pd.DataFrame, rows: pd.DataFrame, scenarios: Sequence[Scenario] = SCENARIOS
+) -> Figure:
+    """Rows = scenario, columns = model (:func:`_panel` each); empty cells hold the legend."""
+    import matplotlib.pyplot as plt
+
+    from experiments.figures import STYLE
+
+    ncols = max(len(sc.models) for sc in scenarios)
+    seeds = int(rows["seeds"].max())
+    with plt.style.context(STYLE):
+        fig, axes = plt.subplots(len(scenarios), ncols, figsize=(3.3 * ncols, 2.3 * len(scenarios)),
+                                 squeeze=False)  # fmt: skip
+        spare = []
+        for i, sc in enumerate(scenarios):
+            for j in range(ncols):
+                ax = axes[i, j]
+                if j >= len(sc.models):
+                    ax.set_axis_off()
+                    spare.append(ax)
+                    continue
+                _panel(ax, sc, sc.models[j], bands, rows)
+                if i == len(scenarios) - 1 or j >= len(scenarios[i + 1].models):
+                    ax.set_xlabel("t (samples)")
+                if j == 0:
+                    ax.set_ylabel("y")
+        legend: dict[str, object] = {}
+        for ax in axes.flat:
+            for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+                legend.setdefault(lab, h)
+        handles, labels = list(legend.values()), list(legend)
+        note = (
+            f"Lines: median of {seeds} seeds, band 10–90 %. Title: verdict and median "
+            "offset after (pass: no seed newly unstable, median offset ≤ τ). The y axis "
+            "spans the tracking from the first setpoint change; the start-up from rest "
+            "can leave it."
+        )
+        if spare:
+            spare[0].legend(handles, labels, loc="center left", fontsize=7)
+            spare[-1].text(0.0, 0.5, note, wrap=True, fontsize=7, va="center",
+                           transform=spare[-1].transAxes)  # fmt: skip
+        else:
+            fig.legend(handles, labels, loc="lower center", ncols=4, fontsize=7)
+        fig.suptitle("Unmeasured disturbances: output with the disturbance (C5 beyond model error)")
+        fig.subplots_adjust(left=0.07, right=0.985, top=0.92, bottom=0.06, hspace=0.75, wspace=0.18)
+    return fig
+
+
+def main(
+    seeds: Sequence[int] = range(N_SEEDS),
+    results: Path = RESULTS,
+    figures: Path = FIGURES,
+    scenarios: Sequence[Scenario] = SCENARIOS,
+) -> pd.DataFrame:
+    """Write ``results/disturbances.csv`` and ``figures/disturbances.{png,pdf}``; return it."""
+    from experiments.figures import save
+
     t0 = time.perf_counter()
-    df = disturbances(seeds)
+    df, bands = run_all(seeds, scenarios)
     write_csv(df, Path(results) / "disturbances.csv")
-    print(f"disturbances: {len(df)} rows in {time.perf_counter() - t0:.1f} s")
+    save(draw(bands, df, scenarios), "disturbances", Path(figures))
     print(df.drop(columns=["claim", "disturbance"]).to_string(index=False))
+    print(f"disturbances: {len(df)} rows and the figure in {time.perf_counter() - t0:.1f} s wall")
     return df
 
 

@@ -4,8 +4,10 @@ their validation, and experiments/disturbances.py."""
 from __future__ import annotations
 
 import dataclasses
+import types
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from experiments import disturbances as ds
@@ -82,3 +84,99 @@ def test_scenario_rows_verdicts_follow_their_rule() -> None:
         ok = r["new_unstable"] == 0 and r["median_offset_after"] <= r["threshold"]
         assert r["verdict"] == ("pass" if ok else "fail")
     assert rows[0]["claim"].startswith("C5-load") and rows[1]["claim"] == ""
+
+
+def test_disturbance_span_of_every_scenario() -> None:
+    spans = {sc.name: ds.disturbance_span(sc) for sc in ds.SCENARIOS}
+    assert spans == {
+        "load_step": (125, 125),
+        "drift_up": (50, 200),
+        "drift_down": (50, 200),
+        "Ti_step": (125, 125),
+    }
+    with pytest.raises(ValueError, match="no disturbance"):
+        ds.disturbance_span(dataclasses.replace(ds.SCENARIOS[0], overrides=("seed=1",)))
+
+
+def test_output_bands_over_the_members_still_running() -> None:
+    y = np.array([[0.0, 1.0, 2.0], [1.0, 3.0, np.nan], [np.nan, np.nan, np.nan]])
+    res = types.SimpleNamespace(y=y, w=np.array([1.0, 1.0, 0.0]), samples=3)
+    b = ds.output_bands(res)  # type: ignore[arg-type]
+    assert b["running"].tolist() == [3, 2, 0]
+    np.testing.assert_allclose(b["y_q50"][:2], [1.0, 2.0])
+    np.testing.assert_allclose(b["y_q10"][:2], [0.2, 1.2])
+    np.testing.assert_allclose(b["y_q90"][:2], [1.8, 2.8])
+    assert b.loc[2, ["y_q10", "y_q50", "y_q90"]].isna().all()  # nobody left: no band
+    assert b["w"].tolist() == [1.0, 1.0, 0.0]
+
+
+ONE = dataclasses.replace(ds.SCENARIOS[0], models=("model2",))
+
+
+def test_rows_and_figure_data_come_from_one_set_of_batches(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    calls: list[list[str]] = []
+    real = ds._run
+
+    def counted(overrides, seeds):  # type: ignore[no-untyped-def]
+        calls.append(list(overrides))
+        return real(overrides, seeds)
+
+    monkeypatch.setattr(ds, "_run", counted)
+    rows, bands = ds.run_all([0, 1], [ONE])
+    assert len(calls) == 4  # NLGPC and GPC, each with and without the load step, once
+    assert len({tuple(c) for c in calls}) == 4
+    assert rows["controller"].tolist() == ["nlgpc", "gpc"]
+    assert len(bands) == 2 * ONE.samples
+    # the band is the disturbed batch's: the median y over the two seeds, sample by sample
+    dist, tau = real([*ds.base_overrides("model2", "nlgpc", ONE.samples), *ONE.overrides], [0, 1])
+    nl = bands[bands["controller"] == "nlgpc"]
+    np.testing.assert_allclose(nl["y_q50"], np.median(dist.y, axis=1), rtol=1e-12)
+    assert (nl["threshold"] == tau).all() and rows.loc[0, "threshold"] == tau
+
+
+def test_figure_titles_carry_the_table_verdicts() -> None:
+    t = np.arange(ONE.samples)
+    w = np.where((t // 50) % 2 == 0, 1.0, 0.0)
+    bands = pd.concat(
+        [
+            pd.DataFrame(
+                {
+                    "scenario": ONE.name,
+                    "model": "model2",
+                    "controller": c,
+                    "t": t,
+                    "w": w,
+                    "y_q10": w - 0.1,
+                    "y_q50": w,
+                    "y_q90": w + 0.1,
+                    "running": 2,
+                    "threshold": 0.05,
+                }
+            )
+            for c in ds.CONTROLLERS
+        ]
+    )
+    rows = pd.DataFrame(
+        {"scenario": ONE.name, "model": "model2", "controller": list(ds.CONTROLLERS),
+         "verdict": ["fail", "pass"], "median_offset_after": [0.123, 0.0456], "seeds": 2}
+    )  # fmt: skip
+    fig = ds.draw(bands, rows, [ONE])
+    title = fig.axes[0].get_title()
+    assert "NLGPC fail (0.123)" in title and "GPC pass (0.0456)" in title and "τ = 0.05" in title
+    labels = fig.axes[0].get_legend_handles_labels()[1]
+    assert {"step", "after: w ± τ", "setpoint w"} <= set(labels)
+
+
+@pytest.mark.slow
+def test_main_writes_the_same_files_twice(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    drift = dataclasses.replace(ds.SCENARIOS[1], models=("model3",))
+    out = []
+    for k in ("a", "b"):
+        res, fig = tmp_path / k / "results", tmp_path / k / "figures"
+        res.mkdir(parents=True)
+        fig.mkdir()
+        ds.main(seeds=[0, 1], results=res, figures=fig, scenarios=[ONE, drift])
+        out.append([res / "disturbances.csv", fig / "disturbances.png", fig / "disturbances.pdf"])
+    for a, b in zip(*out, strict=True):
+        assert a.read_bytes() == b.read_bytes(), f"{a.name} differs between two runs"
+    assert out[0][1].read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
