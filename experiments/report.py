@@ -454,91 +454,267 @@ def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
     return section(results_dir, figures_dir, report_dir)
 
 
-def studies_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
-    """Beyond the paper (method §10.1, ``make studies``): tuning map, yardsticks, disturbances."""
+def _figure_lines(figures_dir: Path, report_dir: Path, stem: str, caption: str) -> list[str]:
+    """The markdown image of ``figures/<stem>.png`` with its caption and PDF link; none if
+    the figure has not been drawn."""
+    png = Path(figures_dir) / f"{stem}.png"
+    if not png.exists():
+        return []
+    rel = Path(os.path.relpath(png, report_dir)).as_posix()
+    return [f"![{stem}]({rel})", "", f"{caption} ([PDF]({rel[: -len('.png')]}.pdf))", ""]
+
+
+def _span(values: Sequence[float]) -> str:
+    """``a–b`` (3 significant digits) of the finite values, ``a`` if they agree."""
+    v = [float(x) for x in values if math.isfinite(float(x))]
+    if not v:
+        return "none finite"
+    lo, hi = f"{min(v):.3g}", f"{max(v):.3g}"
+    return lo if lo == hi else f"{lo}–{hi}"
+
+
+def _truthy(col: pd.Series) -> pd.Series:
+    return col.astype(str).str.lower().isin(("true", "1", "1.0"))
+
+
+TUNING_MAP_CAPTION = (
+    "Per model, rows = structural tuning × forgetting, columns = λ; colour: median "
+    "post-start-up IAE; black: more than half the seeds unstable."
+)
+YARDSTICKS_CAPTION = (
+    "Rows = floor, columns = model: the median paired ratio per adaptive controller, with "
+    "noise (filled, whiskers 10–90 % of the seeds) and without (open); a triangle at the "
+    "top marks an unstable entry."
+)
+DISTURBANCES_CAPTION = (
+    "Rows = scenario, columns = model: median output over the seeds and its 10–90 % band "
+    "with the disturbance, NLGPC and GPC; the step (dash-dot line) or the drift's ramp "
+    "(shaded), and the after region's band w ± τ (green)."
+)
+
+
+def tuning_map_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
+    """GPC over a grid of tunings (``experiments.tuning_map``), the best against NLGPC."""
     rd = Path(results_dir)
     best = _read_csv(rd / "gpc_best_vs_nlgpc.csv")
-    yard = _read_csv(rd / "yardsticks.csv")
-    dist = _read_csv(rd / "disturbances.csv")
     tmap = _read_csv(rd / "gpc_tuning_map.csv")
-    if best is None and yard is None and dist is None:
+    if best is None or tmap is None:
         return ""
-    parts = ["## Studies beyond the paper", "", "Written by `make studies` (method §10.1).", ""]
-    if best is not None and tmap is not None:
-        per_model = tmap.groupby("model").size()
-        stable = tmap[tmap["unstable_frac"] == 0].groupby("model").size()
-        counts = ", ".join(
-            f"{m}: {int(stable.get(m, 0))} of {int(n)}" for m, n in per_model.items()
-        )
-        parts += [
-            "**GPC tuning map** (`results/gpc_tuning_map.csv`): tunings with every seed "
-            f"stable, per model: {counts}. The best of them against NLGPC at Table 1's "
-            "tuning on the same seeds (`results/gpc_best_vs_nlgpc.csv`):",
-            "",
-            markdown_table(
-                best,
-                [
-                    "model",
-                    "gpc_lam",
-                    "gpc_N2",
-                    "gpc_Nu",
-                    "gpc_T",
-                    "gpc_orders",
-                    "gpc_forgetting",
-                    "seeds",
-                    "gpc_median_iae_post",
-                    "gpc_median_offset_post",
-                    "nlgpc_median_iae_post",
-                    "median_iae_ratio_nlgpc_gpc",
-                ],
-            ),
-            "",
-        ]
-        png = Path(figures_dir) / "gpc_tuning_map.png"
-        if png.exists():
-            parts += [f"![gpc_tuning_map]({Path(os.path.relpath(png, report_dir)).as_posix()})", ""]
-    if yard is not None:
-        parts += [
-            "**Yardsticks** (`results/yardsticks.csv`): median post-start-up IAE as a ratio "
-            "to NLGPC with the true parameters and to `controller=nmpc` on the true model:",
-            "",
-            markdown_table(
-                yard,
-                [
-                    "model",
-                    "noise_var",
-                    "controller",
-                    "seeds",
-                    "unstable_frac",
-                    "median_iae_post",
-                    "ratio_to_nlgpc_fixed",
-                    "ratio_to_nmpc",
-                ],
-            ),
-            "",
-        ]
-    if dist is not None:
-        parts += [
-            "**Disturbances** (`results/disturbances.csv`; pass: no seed newly unstable and "
-            "the median offset after the disturbance within the threshold):",
-            "",
-            markdown_table(
-                dist,
-                [
-                    "scenario",
-                    "model",
-                    "controller",
-                    "disturbance",
-                    "seeds",
-                    "new_unstable",
-                    "median_offset_after",
-                    "threshold",
-                    "verdict",
-                ],
-            ),
-            "",
-        ]
-    return "\n".join(parts)
+    per_model = tmap.groupby("model").size()
+    stable = tmap[tmap["unstable_frac"] == 0].groupby("model").size()
+    counts = ", ".join(f"{m}: {int(stable.get(m, 0))} of {int(n)}" for m, n in per_model.items())
+    ratio = best["median_iae_ratio_nlgpc_gpc"].astype(float)
+    below = best.loc[ratio < 1, "model"].tolist()
+    parts = [
+        '## GPC tuning map: "after much tuning"',
+        "",
+        "The paper: “Even after much tuning of the GPC a persistent offset (due to the "
+        "second-order input nonlinearity) was experienced”. Adaptive GPC over a grid of "
+        "tunings (λ, N2, Nu, the T filter, forgetting, the model orders) on models 2–4 "
+        "(method §10.1, `make studies`; `results/gpc_tuning_map.csv`). Tunings with every "
+        f"seed stable, per model: {counts}. The best of them (lowest median post-start-up "
+        "IAE) against NLGPC at Table 1's tuning on the same seeds "
+        "(`results/gpc_best_vs_nlgpc.csv`): NLGPC's median IAE over the best GPC's is "
+        f"{_span(ratio)} (below 1, NLGPC better, on {len(below)} of {len(best)} models"
+        f"{': ' + ', '.join(below) if below else ''}).",
+        "",
+        markdown_table(
+            best,
+            [
+                "model",
+                "gpc_lam",
+                "gpc_N2",
+                "gpc_Nu",
+                "gpc_T",
+                "gpc_orders",
+                "gpc_forgetting",
+                "seeds",
+                "gpc_median_iae_post",
+                "gpc_median_offset_post",
+                "nlgpc_median_iae_post",
+                "median_iae_ratio_nlgpc_gpc",
+            ],
+        ),
+        "",
+    ]
+    return "\n".join(
+        parts + _figure_lines(figures_dir, report_dir, "gpc_tuning_map", TUNING_MAP_CAPTION)
+    )
+
+
+YARDSTICK_FLOORS = {"nmpc": "NMPC on the true model", "nlgpc_fixed": "NLGPC with the true θ"}
+YARDSTICK_ADAPTIVE = {
+    "nlgpc_adaptive": "adaptive NLGPC",
+    "gpc_adaptive": "adaptive GPC at Table 1's λ = 1e-4",
+    "gpc_adaptive_lam1": "adaptive GPC at λ = 1",
+}
+
+
+def _ratio_cell(r: pd.Series, floor: str) -> str:
+    """``median (q10–q90)`` of a yardstick ratio (the median alone for one seed)."""
+    med = fmt(r[f"ratio_to_{floor}"])
+    q10, q90 = r.get(f"ratio_to_{floor}_q10"), r.get(f"ratio_to_{floor}_q90")
+    if q10 is None or q90 is None or int(r["seeds"]) < 2:
+        return med
+    return f"{med} ({fmt(q10)}–{fmt(q90)})"
+
+
+def yardstick_findings(yard: pd.DataFrame) -> list[str]:
+    """One line per noise setting and adaptive controller: its ratios over the models
+    (the spread of the per-model medians) and the models where it is unstable."""
+    lines = []
+    noise = _truthy(yard["noise"])
+    for noisy in (True, False):
+        sub = yard[noise == noisy]
+        if sub.empty:
+            continue
+        if noisy:
+            where = (
+                f"With noise (σ² = {sub['noise_var'].iloc[0]:g}, {int(sub['seeds'].max())} seeds)"
+            )
+        else:
+            where = "Without noise (one run)"
+        for ctl, name in YARDSTICK_ADAPTIVE.items():
+            s = sub[sub["controller"] == ctl]
+            if s.empty:
+                continue
+            inf = s.loc[np.isinf(s["ratio_to_nmpc"].astype(float)), "model"].tolist()
+            fin = s[~s["model"].isin(inf)]
+            text = f"- {where}, {name}: "
+            if not fin.empty:
+                text += (
+                    f"{_span(fin['ratio_to_nmpc'])} × the IAE of NMPC on the true model and "
+                    f"{_span(fin['ratio_to_nlgpc_fixed'])} × that of NLGPC with the true "
+                    f"parameters ({', '.join(fin['model'])})"
+                )
+            if inf:
+                text += "; " if not fin.empty else ""
+                who = "more than half the seeds unstable" if noisy else "unstable"
+                text += f"{who} on {', '.join(inf)} (ratio inf)"
+            lines.append(text + ".")
+    return lines
+
+
+def yardsticks_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
+    """Adaptive NLGPC and GPC against two floors (``experiments.yardsticks``)."""
+    yard = _read_csv(Path(results_dir) / "yardsticks.csv")
+    if yard is None:
+        return ""
+    table = yard.copy()
+    for floor in YARDSTICK_FLOORS:
+        table[f"IAE / {floor} (10–90 %)"] = [_ratio_cell(r, floor) for _, r in yard.iterrows()]
+    parts = [
+        "## Yardsticks: how close to the best achievable",
+        "",
+        "Two floors per model, both with the plant's true parameters and Table 1's horizons: "
+        "NLGPC with `estimator=fixed`, and `controller=nmpc`, a nonlinear MPC on the true "
+        "model that optimises u directly (method §10.1, `make studies`; "
+        "`results/yardsticks.csv`). A ratio is the controller's post-start-up IAE over the "
+        "floor's on the same seed; the table gives its median over seeds and the 10–90 % "
+        "range, inf when the controller left the envelope.",
+        "",
+        *yardstick_findings(yard),
+        "",
+        markdown_table(
+            table,
+            [
+                "model",
+                "noise_var",
+                "controller",
+                "seeds",
+                "unstable_frac",
+                "median_iae_post",
+                *(f"IAE / {floor} (10–90 %)" for floor in YARDSTICK_FLOORS),
+            ],
+        ),
+        "",
+    ]
+    return "\n".join(
+        parts + _figure_lines(figures_dir, report_dir, "yardsticks", YARDSTICKS_CAPTION)
+    )
+
+
+def _disturbance_fails(dist: pd.DataFrame, ctl: str) -> str:
+    """How ``ctl`` fared over the (scenario, model) rows, with each failure's numbers."""
+    d = dist[dist["controller"] == ctl]
+    fails = d[d["verdict"] != "pass"]
+    text = f"{ctl.upper()} passes {len(d) - len(fails)} of its {len(d)} (scenario, model) rows"
+    why = []
+    for _, r in fails.iterrows():
+        if int(r["new_unstable"]) > 0:
+            reason = f"{int(r['new_unstable'])} seed(s) newly unstable"
+        else:
+            reason = f"median offset after {r['median_offset_after']:.3g} > τ {r['threshold']:.3g}"
+        why.append(f"{r['scenario']} on {r['model']} ({reason})")
+    return text + (f"; fails {', '.join(why)}" if why else "")
+
+
+def _disturbance_claims_line(dist: pd.DataFrame, results_dir: Path) -> list[str]:
+    """A pointer to the disturbance sub-claim rows of claims.csv, if they are there."""
+    from experiments.disturbance_claims import row_id
+    from experiments.disturbances import SCENARIOS
+
+    claims = _read_csv(Path(results_dir) / "claims.csv")
+    if claims is None:
+        return []
+    by_name = {sc.name: sc for sc in SCENARIOS}
+    nl = dist[(dist["controller"] == "nlgpc") & dist["scenario"].isin(list(by_name))]
+    ids = [row_id(by_name[r["scenario"]], r["model"]) for _, r in nl.iterrows()]
+    rows = claims[claims["claim"].isin(ids)]
+    if rows.empty:
+        return []
+    cells = ", ".join(f"{r['claim']} {r['verdict']} ({_passes(r)})" for _, r in rows.iterrows())
+    return [
+        "The NLGPC rows are also sub-claims of `results/claims.csv`, judged seed by seed "
+        f"(beyond the paper, not counted): {cells}.",
+        "",
+    ]
+
+
+def disturbances_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
+    """Unmeasured disturbances (``experiments.disturbances``) and their figure."""
+    dist = _read_csv(Path(results_dir) / "disturbances.csv")
+    if dist is None:
+        return ""
+    parts = [
+        "## Disturbances (C5 beyond model error)",
+        "",
+        "An unmeasured output step, a slow drift of the nonlinear gain B₂ up and down, and "
+        "a feed-temperature step on the CSTR (method §10.1, `make studies`; "
+        "`results/disturbances.csv`). Pass: no seed that is stable without the disturbance "
+        "goes unstable with it, and the median steady-state offset of the setpoint segments "
+        "after it (column `after`) is within the run's offset threshold τ (method §13). "
+        f"{_disturbance_fails(dist, 'nlgpc')}. {_disturbance_fails(dist, 'gpc')}.",
+        "",
+        *_disturbance_claims_line(dist, results_dir),
+        markdown_table(
+            dist,
+            [
+                "scenario",
+                "model",
+                "controller",
+                "disturbance",
+                "after",
+                "seeds",
+                "new_unstable",
+                "median_offset_after",
+                "median_offset_after_undisturbed",
+                "threshold",
+                "verdict",
+            ],
+        ),
+        "",
+    ]
+    return "\n".join(
+        parts + _figure_lines(figures_dir, report_dir, "disturbances", DISTURBANCES_CAPTION)
+    )
+
+
+def studies_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
+    """Beyond the paper (method §10.1, ``make studies``): one section per study, each
+    present only when its CSV is."""
+    sections = (tuning_map_section, yardsticks_section, disturbances_section)
+    return "\n".join(s for f in sections if (s := f(results_dir, figures_dir, report_dir)))
 
 
 def claims_section(results_dir: Path) -> str:

@@ -2,15 +2,28 @@
 
 from __future__ import annotations
 
+import math
 import shutil
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
 from experiments.io import RESULTS
-from experiments.report import constraints_section, studies_section
+from experiments.report import (
+    constraints_section,
+    disturbances_section,
+    studies_section,
+    tuning_map_section,
+    yardsticks_section,
+)
 
 FILES = ("gpc_best_vs_nlgpc.csv", "yardsticks.csv", "disturbances.csv", "gpc_tuning_map.csv")
+HEADINGS = {
+    "gpc_tuning_map": '## GPC tuning map: "after much tuning"',
+    "yardsticks": "## Yardsticks: how close to the best achievable",
+    "disturbances": "## Disturbances (C5 beyond model error)",
+}
 
 
 def _copy(tmp: Path, names: tuple[str, ...]) -> Path:
@@ -24,7 +37,9 @@ def _copy(tmp: Path, names: tuple[str, ...]) -> Path:
 def test_studies_section_follows_the_csvs(tmp_path: Path) -> None:
     res = _copy(tmp_path, FILES)
     before = studies_section(res, tmp_path, tmp_path)
-    assert "## Studies beyond the paper" in before
+    for h in HEADINGS.values():
+        assert before.count(h) == 1
+    assert "## Studies beyond the paper" not in before  # one section per study now
     tmap = pd.read_csv(res / "gpc_tuning_map.csv")
     n_stable = int((tmap[tmap["model"] == "model2"]["unstable_frac"] == 0).sum())
     assert f"model2: {n_stable} of" in before
@@ -38,14 +53,83 @@ def test_studies_section_follows_the_csvs(tmp_path: Path) -> None:
     assert f"model2: {n_all} of {n_all}" in after and "flipped" in after
 
 
+@pytest.mark.parametrize("stem", list(HEADINGS))
+def test_each_section_links_its_figure_only_when_drawn(tmp_path: Path, stem: str) -> None:
+    res = _copy(tmp_path, FILES)
+    figs = tmp_path / "figures"
+    figs.mkdir()
+    link = f"![{stem}](figures/{stem}.png)"
+    assert link not in studies_section(res, figs, tmp_path)
+    (figs / f"{stem}.png").write_bytes(b"")
+    text = studies_section(res, figs, tmp_path)
+    assert link in text and f"[PDF](figures/{stem}.pdf)" in text
+    section = text.split(HEADINGS[stem], 1)[1].split("\n## ", 1)[0]
+    assert link in section  # under its own heading
+
+
+def test_each_section_vanishes_without_its_csv(tmp_path: Path) -> None:
+    res = _copy(tmp_path, FILES)
+    (res / "yardsticks.csv").unlink()
+    text = studies_section(res, tmp_path, tmp_path)
+    assert HEADINGS["yardsticks"] not in text
+    assert HEADINGS["gpc_tuning_map"] in text and HEADINGS["disturbances"] in text
+    (res / "gpc_best_vs_nlgpc.csv").unlink()
+    assert tuning_map_section(res, tmp_path, tmp_path) == ""
+    assert yardsticks_section(res, tmp_path, tmp_path) == ""
+    (res / "disturbances.csv").unlink()
+    assert disturbances_section(res, tmp_path, tmp_path) == ""
+
+
 def test_studies_and_constraints_sections_vanish_without_their_files(tmp_path: Path) -> None:
     assert studies_section(tmp_path, tmp_path, tmp_path) == ""
     assert constraints_section(tmp_path, tmp_path, tmp_path) == ""
 
 
-def test_constraints_section_follows_its_csv(tmp_path: Path) -> None:
-    res = _copy(tmp_path, ("constraints.csv",))
-    df = pd.read_csv(res / "constraints.csv")
-    assert f"{len(df)} runs" in constraints_section(res, tmp_path, tmp_path)
-    df.iloc[:2].to_csv(res / "constraints.csv", index=False)
-    assert "2 runs" in constraints_section(res, tmp_path, tmp_path)
+def _yard(tmp_path: Path) -> tuple[Path, pd.DataFrame]:
+    res = _copy(tmp_path, ("yardsticks.csv",))
+    return res, pd.read_csv(res / "yardsticks.csv")
+
+
+def test_yardstick_sentences_follow_the_csv(tmp_path: Path) -> None:
+    res, yard = _yard(tmp_path)
+    nl = (yard["controller"] == "nlgpc_adaptive") & yard["noise"].astype(bool)
+    lo, hi = yard.loc[nl, "ratio_to_nmpc"].min(), yard.loc[nl, "ratio_to_nmpc"].max()
+    text = yardsticks_section(res, tmp_path, tmp_path)
+    assert f"adaptive NLGPC: {lo:.3g}–{hi:.3g} × the IAE of NMPC" in text
+    first = yard.index[nl][0]
+    model = yard.loc[first, "model"]
+    yard.loc[first, ["ratio_to_nmpc", "ratio_to_nlgpc_fixed"]] = math.inf
+    yard.to_csv(res / "yardsticks.csv", index=False)
+    text = yardsticks_section(res, tmp_path, tmp_path)
+    line = next(s for s in text.splitlines() if "With noise" in s and "adaptive NLGPC" in s)
+    assert f"more than half the seeds unstable on {model} (ratio inf)" in line
+
+
+def test_yardstick_table_shows_the_spread(tmp_path: Path) -> None:
+    res, yard = _yard(tmp_path)
+    yard.loc[0, ["seeds", "ratio_to_nmpc", "ratio_to_nmpc_q10", "ratio_to_nmpc_q90"]] = [
+        20, 1.5, 1.25, 1.75
+    ]  # fmt: skip
+    yard.to_csv(res / "yardsticks.csv", index=False)
+    assert "| 1.5 (1.25–1.75) |" in yardsticks_section(res, tmp_path, tmp_path)
+
+
+def test_disturbance_sentence_and_claims_pointer(tmp_path: Path) -> None:
+    res = _copy(tmp_path, ("disturbances.csv",))
+    dist = pd.read_csv(res / "disturbances.csv")
+    n_nl = int((dist["controller"] == "nlgpc").sum())
+    dist.loc[dist["controller"] == "nlgpc", "verdict"] = "pass"
+    i = dist.index[(dist["controller"] == "nlgpc") & (dist["scenario"] == "load_step")][0]
+    dist.loc[i, ["verdict", "new_unstable"]] = ["fail", 3]
+    dist.to_csv(res / "disturbances.csv", index=False)
+    text = disturbances_section(res, tmp_path, tmp_path)
+    model = dist.loc[i, "model"]
+    assert f"NLGPC passes {n_nl - 1} of its {n_nl} (scenario, model) rows; fails " in text
+    assert f"load_step on {model} (3 seed(s) newly unstable)" in text
+    assert "sub-claims of `results/claims.csv`" not in text  # no claims.csv, no pointer
+    pd.DataFrame(
+        {"claim": [f"C5-load-{model}", "C1"], "verdict": ["not reproduced", "reproduced"],
+         "n": [20, 5], "n_pass": [1, 5]}
+    ).to_csv(res / "claims.csv", index=False)  # fmt: skip
+    text = disturbances_section(res, tmp_path, tmp_path)
+    assert f"C5-load-{model} not reproduced (1/20)" in text and "C1 " not in text
