@@ -41,7 +41,8 @@ both computed from those batches).
 
     python -m experiments.disturbances     # results/disturbances.csv, figures/disturbances.*
 
-Time: measured 11 s wall on 2 cores (20 batches of 20 seeds and the figure).
+Time: measured 13 s wall in ``make studies`` (2 cores at load ~3): 20 batches of 20
+seeds and the figure. ``make studies`` as a whole: 91 s wall.
 """
 
 from __future__ import annotations

@@ -25,8 +25,9 @@ NaN, left out, when the floor did); ``ratio_to_<floor>`` is its median over seed
 
     python -m experiments.yardsticks      # results/yardsticks.csv, figures/yardsticks.{png,pdf}
 
-Time: measured 29 s wall on 2 cores (the NMPC runs one seed at a time, ~0.2 s per run;
-the GPC and NLGPC runs are batches).
+Time: measured 26 s and 31 s wall in two runs on 2 cores at load ~3 (the NMPC runs one
+seed at a time, ~0.2 s per run; the GPC and NLGPC runs are batches). ``make studies``
+as a whole: 91 s wall.
 """
 
 from __future__ import annotations
