@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import types
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import pytest
@@ -164,6 +165,7 @@ def test_figure_titles_carry_the_table_verdicts() -> None:
     title = fig.axes[0].get_title()
     assert "NLGPC fail (0.123)" in title and "GPC pass (0.0456)" in title and "τ = 0.05" in title
     labels = fig.axes[0].get_legend_handles_labels()[1]
+    plt.close(fig)
     assert {"step", "after: w ± τ", "setpoint w"} <= set(labels)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import pytest
@@ -108,6 +109,7 @@ def test_figure_data_labels_an_infinite_median_unstable(fake: pd.DataFrame) -> N
     assert (lab.loc[["nlgpc_adaptive", "gpc_adaptive_lam1"]] == "").all()
     fig = ys.draw(fake.reset_index())
     marks = [t for ax in fig.axes for t in ax.texts if t.get_gid() == "unstable"]
+    plt.close(fig)
     assert len(marks) == (data["label"] == ys.UNSTABLE).sum()
     assert all(t.get_text().startswith(ys.UNSTABLE) and "75%" in t.get_text() for t in marks)
 
