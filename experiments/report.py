@@ -556,9 +556,62 @@ def tuning_map_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
         ),
         "",
     ]
+    parts += _frontier_lines(tmap, best)
     return "\n".join(
         parts + _figure_lines(figures_dir, report_dir, "gpc_tuning_map", TUNING_MAP_CAPTION)
     )
+
+
+def _frontier_lines(tmap: pd.DataFrame, best: pd.DataFrame) -> list[str]:
+    """The price of a lower GPC IAE in lost seeds (``experiments.tuning_map.frontier``)."""
+    from experiments.tuning_map import frontier
+
+    fr = frontier(tmap)
+    if fr.empty:
+        return []
+    nl = dict(zip(best["model"], best["nlgpc_median_iae_post"].astype(float), strict=True))
+    nl_unst = dict(zip(best["model"], best["nlgpc_unstable_frac"].astype(float), strict=True))
+    fr = fr.assign(
+        tuning=[
+            f"λ={r['lam']:.3g}, N2={int(r['N2'])}, Nu={int(r['Nu'])}, T={r['T']}, "
+            f"{r['orders']}, ff={r['forgetting']:g}"
+            for _, r in fr.iterrows()
+        ],
+        nlgpc_median_iae_post=[nl.get(m, np.nan) for m in fr["model"]],
+        nlgpc_unstable_frac=[nl_unst.get(m, np.nan) for m in fr["model"]],
+    )
+    beats = fr[fr["median_iae_post"] <= fr["nlgpc_median_iae_post"]]
+    if beats.empty:
+        first = "at no allowed unstable fraction does the best GPC reach NLGPC's median IAE"
+    else:
+        at = beats.groupby("model")["unstable_frac"].min()  # the fewest seeds lost to get there
+        first = (
+            "the smallest unstable fraction at which GPC's median IAE reaches NLGPC's: "
+            + ", ".join(
+                f"{m} {u:.0%} of the seeds (NLGPC at Table 1: {nl_unst.get(m, np.nan):.0%})"
+                for m, u in at.items()
+            )
+        )
+    return [
+        "A median over seeds hides up to half of them going unstable. The best tuning per "
+        "allowed unstable fraction (`experiments/tuning_map.py::frontier`) shows what a "
+        f"lower median costs in lost seeds; {first}:",
+        "",
+        markdown_table(
+            fr,
+            [
+                "model",
+                "max_unstable_frac",
+                "tuning",
+                "unstable_frac",
+                "median_iae_post",
+                "nlgpc_median_iae_post",
+                "nlgpc_unstable_frac",
+                "n_tunings",
+            ],
+        ),
+        "",
+    ]
 
 
 YARDSTICK_FLOORS = {"nmpc": "NMPC on the true model", "nlgpc_fixed": "NLGPC with the true θ"}

@@ -133,3 +133,16 @@ def test_disturbance_sentence_and_claims_pointer(tmp_path: Path) -> None:
     ).to_csv(res / "claims.csv", index=False)  # fmt: skip
     text = disturbances_section(res, tmp_path, tmp_path)
     assert f"C5-load-{model} not reproduced (1/20)" in text and "C1 " not in text
+
+
+def test_tuning_map_frontier_follows_the_map(tmp_path: Path) -> None:
+    """The frontier sentence names the lost seeds it takes GPC to reach NLGPC's IAE; when
+    no GPC tuning reaches it, the sentence says so instead."""
+    res = _copy(tmp_path, FILES)
+    text = tuning_map_section(res, tmp_path, tmp_path)
+    assert "the smallest unstable fraction at which GPC's median IAE reaches NLGPC's" in text
+    tmap = pd.read_csv(res / "gpc_tuning_map.csv")
+    tmap["median_iae_post"] = tmap["median_iae_post"] + 1000.0  # GPC never reaches NLGPC
+    tmap.to_csv(res / "gpc_tuning_map.csv", index=False)
+    text = tuning_map_section(res, tmp_path, tmp_path)
+    assert "at no allowed unstable fraction does the best GPC reach NLGPC's median IAE" in text
