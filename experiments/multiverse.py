@@ -47,7 +47,7 @@ from omegaconf import OmegaConf
 from experiments.claims.evaluate import _CLAIM_RUNS, evaluate_claims
 from experiments.claims.plan import RunKey, Value
 from experiments.compose import compose_config
-from experiments.io import FIGURES, RESULTS
+from experiments.io import FIGURES, RESULTS, write_csv
 from experiments.schemas import CSTRConfig
 
 DIFF_PLANTS = ("model1", "model2", "model3", "model4", "custom")  # difference-equation plants
@@ -449,9 +449,7 @@ def plot_grid(df: pd.DataFrame, path: Path) -> None:
         bbox_to_anchor=(1.0, 1.0),
     )
     fig.tight_layout()
-    for ext in ("png", "pdf"):
-        fig.savefig(path.with_suffix(f".{ext}"), dpi=150)
-    plt.close(fig)
+    _save(fig, path)
 
 
 HEADLINE = {"C2d": "model 2", "C3d": "model 3"}  # GPC(best λ)/NLGPC post-start-up IAE ratio
@@ -490,9 +488,7 @@ def plot_spec_curve(df: pd.DataFrame, path: Path) -> None:
     )
     ax.legend(fontsize=7)
     fig.tight_layout()
-    for ext in ("png", "pdf"):
-        fig.savefig(path.with_suffix(f".{ext}"), dpi=150)
-    plt.close(fig)
+    _save(fig, path)
 
 
 # --- REPORT.md ---------------------------------------------------------------------------------
@@ -537,6 +533,13 @@ def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
     return "\n".join(lines) + "\n"
 
 
+def _save(fig: plt.Figure, path: Path) -> None:
+    """``path``'s stem as PNG and PDF, atomically and without timestamps (deterministic)."""
+    from experiments.figures import save
+
+    save(fig, path.stem, path.parent)
+
+
 def _relpath(target: Path, start: Path) -> str:
     return os.path.relpath(target.resolve(), start.resolve())
 
@@ -545,7 +548,7 @@ def write(df: pd.DataFrame, results_dir: Path = RESULTS, figures_dir: Path = FIG
     """Write the CSV and both figures."""
     results_dir.mkdir(parents=True, exist_ok=True)
     figures_dir.mkdir(parents=True, exist_ok=True)
-    df.to_csv(results_dir / "multiverse.csv", index=False)
+    write_csv(df, results_dir / "multiverse.csv")  # atomic, the fixed float format
     plot_grid(df, figures_dir / "multiverse.png")
     plot_spec_curve(df, figures_dir / "multiverse_spec_curve.png")
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -164,3 +166,28 @@ def test_small_multiverse_end_to_end() -> None:
     cstr = df[df["option"] == a18.option].set_index("claim")
     assert not cstr["applied"].any()  # a CSTR key reaches no model-1 run
     assert np.allclose(base["median"].astype(float), cstr["median"].astype(float), equal_nan=True)
+
+
+def test_written_files_are_deterministic(tmp_path: Path) -> None:
+    """The CSV and both figures, written twice from the same rows, are byte-identical
+    (the figures once carried a PDF creation date; the CSV now has the fixed float format)."""
+    from experiments.io import RESULTS
+    from experiments.multiverse import write
+
+    df = pd.read_csv(RESULTS / "multiverse.csv")
+    for k in ("a", "b"):
+        write(df, tmp_path / k / "results", tmp_path / k / "figures")
+    for rel in (
+        "results/multiverse.csv",
+        "figures/multiverse.png",
+        "figures/multiverse.pdf",
+        "figures/multiverse_spec_curve.png",
+        "figures/multiverse_spec_curve.pdf",
+    ):
+        a = (tmp_path / "a" / rel).read_bytes()
+        assert a == (tmp_path / "b" / rel).read_bytes(), rel
+        assert b"CreationDate" not in a, rel
+    # the committed CSV is what write() writes of its own rows
+    assert (tmp_path / "a" / "results" / "multiverse.csv").read_bytes() == (
+        RESULTS / "multiverse.csv"
+    ).read_bytes()
