@@ -67,8 +67,12 @@ UNSTABLE = "unstable"  # the figure's label of an entry whose median ratio is in
 
 
 def _iae(overrides: Sequence[str], seeds: Sequence[int]) -> pd.DataFrame:
-    """Post-start-up metrics per seed of one configuration (one batch)."""
-    return post_metrics(run_experiment_batch(build(compose_config(list(overrides))), seeds))
+    """Post-start-up metrics per seed of one configuration (one batch); ``attrs["lam"]``
+    is the run's ``controller.lam``."""
+    cfg = compose_config(list(overrides))
+    df = post_metrics(run_experiment_batch(build(cfg), seeds))
+    df.attrs["lam"] = float(cfg.controller.lam)
+    return df
 
 
 def paired_ratio(iae: np.ndarray, floor: np.ndarray) -> np.ndarray:
@@ -102,7 +106,7 @@ def model_rows(model: str, noise: bool, seeds: Sequence[int]) -> list[dict[str, 
             "noise": noise,
             "noise_var": nv,
             "controller": name,
-            "lam": GPC_LAM1 if name == "gpc_adaptive_lam1" else math.nan,
+            "lam": m.attrs["lam"],  # controller.lam as run (λ on x for NLGPC, on Δu else)
             "seeds": len(seeds),
             "unstable_frac": float(m["unstable"].mean()),
             "median_iae_post": finite_median(iae),
