@@ -12,9 +12,9 @@ samples; the CSTR 473 ↔ 463 K), :data:`N_SEEDS` seeds, the batched engine:
   (``plant.Ti_step``; a step down to 451 K would put the 473 K setpoint's steady feed
   below the 1e4 kg/h bound, i.e. out of any controller's reach).
 
-"After" is every setpoint segment that starts at least one segment after the
-disturbance has reached its final value (t >= 150 for the steps, t >= 200 for the
-drifts). Per run the *offset after* is the largest |steady-state offset| of those
+"After" is every setpoint segment that starts at or after the first setpoint change
+once the disturbance has reached its final value (t >= 150 for the steps at t = 125,
+t >= 200 for the drifts that end at t = 200). Per run the *offset after* is the largest |steady-state offset| of those
 segments (method §13 windows, :func:`nlgpc.metrics.segment_offsets`); the same run
 without the disturbance gives the reference.
 
