@@ -37,8 +37,10 @@ DEFAULT_SEEDS = 200  # = experiments.claims.evaluate.DEFAULT_SEEDS (tests/test_c
 CLAIMS_SEEDS = "claims_seeds.json"  # results/<this>: the seeds of claims.csv
 
 
-def write_bands(configs: dict[str, DictConfig], seeds: Sequence[int]) -> dict[str, pd.DataFrame]:
-    """Each paper run over ``seeds`` as one batch: ``results/bands/<name>.csv``.
+def write_bands(
+    configs: dict[str, DictConfig], seeds: Sequence[int], results_dir: Path = RESULTS
+) -> dict[str, pd.DataFrame]:
+    """Each paper run over ``seeds`` as one batch: ``<results_dir>/bands/<name>.csv``.
 
     Per sample ``t, w, n_running`` and the 10/50/90 % quantiles of y and u across
     the seeds still running (:func:`experiments.batch.bands`); ``n_running`` falls
@@ -48,7 +50,7 @@ def write_bands(configs: dict[str, DictConfig], seeds: Sequence[int]) -> dict[st
     for name, cfg in configs.items():
         res, _ = run_config_batch(cfg, seeds)
         out[name] = bands(res)
-        write_csv(out[name], RESULTS / "bands" / f"{name}.csv")
+        write_csv(out[name], Path(results_dir) / "bands" / f"{name}.csv")
     return out
 
 
@@ -89,6 +91,23 @@ def run_paper(
     return pd.DataFrame(rows), trajectories
 
 
+def write_runs(
+    metrics: pd.DataFrame,
+    trajectories: dict[str, pd.DataFrame],
+    configs: dict[str, DictConfig],
+    results_dir: Path = RESULTS,
+) -> None:
+    """Write :func:`run_paper`'s output into ``results_dir``: ``metrics.csv``,
+    ``trajectories/<name>.csv`` and each run's resolved config ``configs/<name>.yaml``."""
+    results_dir = Path(results_dir)
+    write_csv(metrics, results_dir / "metrics.csv")
+    for name, df in trajectories.items():
+        write_csv(df, results_dir / "trajectories" / f"{name}.csv")
+        write_text(
+            OmegaConf.to_yaml(configs[name], resolve=True), results_dir / "configs" / f"{name}.yaml"
+        )
+
+
 def order_selection_table(order_seed: int = 0) -> pd.DataFrame:
     """method §8 / A15: the "best-fitting CARMA" order table for each paper model."""
     tables = []
@@ -122,12 +141,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     t0 = time.perf_counter()
     configs: dict[str, DictConfig] = {}
     metrics, trajectories = run_paper(configs=configs)
-    write_csv(metrics, RESULTS / "metrics.csv")
-    for name, df in trajectories.items():
-        write_csv(df, RESULTS / "trajectories" / f"{name}.csv")
-        write_text(
-            OmegaConf.to_yaml(configs[name], resolve=True), RESULTS / "configs" / f"{name}.yaml"
-        )
+    write_runs(metrics, trajectories, configs)
     print(f"{len(EXPERIMENTS)} paper runs: {time.perf_counter() - t0:.2f} s -> results/metrics.csv")
     t1 = time.perf_counter()
     write_csv(order_selection_table(), RESULTS / "gpc_order_selection.csv")
