@@ -45,12 +45,14 @@ results: $(STAMP) ## regenerate the committed reference results/ (no figures), o
 report: $(STAMP) ## regenerate REPORT.md tables from results/
 	$(PY) -m experiments.report
 
-test: $(STAMP) ## unit tests, then the paper runs and claims compared with results/
+test: $(STAMP) ## unit tests, then every committed result re-run and compared with results/
 	$(PY) -m pytest
 	$(PY) -m experiments.compare
+	$(PY) -m experiments.check_results $(if $(FULL),--full)
 
-regression: $(STAMP) ## only the metrics comparison with results/metrics.csv
+regression: $(STAMP) ## only the comparisons with results/ (FULL=1: the whole multiverse too)
 	$(PY) -m experiments.compare
+	$(PY) -m experiments.check_results $(if $(FULL),--full)
 
 lint: $(STAMP) ## ruff check and format check
 	$(PY) -m ruff check .

@@ -1,0 +1,329 @@
+"""The regression of every other committed result (experiments/check_results.py).
+
+The real re-runs are slow (that is `make test`'s job); these tests use the one fast
+product (the GPC order selection, about a second) and stand-in products whose
+"re-run" copies the pristine committed file, so that a tampered committed copy must
+be caught by the comparison alone.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from experiments import check_results as cr
+from experiments.check_results import (
+    KEY,
+    MULTIVERSE_SUBSET,
+    PRODUCTS,
+    Context,
+    Product,
+    check,
+    keyed,
+    multiverse_problems,
+    uncovered,
+)
+from experiments.io import FIGURES, RESULTS
+
+ORDER = "gpc_order_selection.csv"
+
+
+def _snapshot(*roots: Path) -> dict[str, tuple[int, int]]:
+    return {
+        str(p): (p.stat().st_mtime_ns, p.stat().st_size)
+        for root in roots
+        for p in root.rglob("*")
+        if p.is_file()
+    }
+
+
+def _copy(tmp: Path, *rels: str) -> Path:
+    res = tmp / "results"
+    for rel in rels:
+        (res / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(RESULTS / rel, res / rel)
+    return res
+
+
+def _stand_in(pattern: str, keys: tuple[str, ...] | None, **kw) -> Product:  # type: ignore[no-untyped-def]
+    """A product whose re-run writes the pristine committed files of ``pattern``."""
+
+    def write(out: Path, ctx: Context) -> None:
+        for p in RESULTS.glob(pattern):
+            rel = p.relative_to(RESULTS)
+            (out / rel).parent.mkdir(parents=True, exist_ok=True)
+            df = pd.read_csv(p) if keys is not None else None
+            if df is not None and kw.get("select") is not None:
+                kw["select"](df, ctx).to_csv(out / rel, index=False)
+            else:
+                shutil.copy(p, out / rel)
+
+    return Product("stand_in", ((pattern, keys),), write, "make something", **kw)
+
+
+# --- which files are checked ----------------------------------------------------------------
+
+
+def test_every_committed_csv_is_checked_here_or_by_compare() -> None:
+    assert uncovered(RESULTS) == []
+    assert {"metrics.csv", "claims.csv"} == set(cr.COMPARED_ELSEWHERE)
+    for rel in ("bands/fig3.csv", "sweeps/gpc_lambda.csv", "multiverse.csv", "yardsticks.csv"):
+        assert sum(p.covers(rel) for p in PRODUCTS) == 1, rel
+
+
+def test_a_new_committed_csv_that_nothing_checks_fails(tmp_path: Path, capsys) -> None:
+    res = _copy(tmp_path, ORDER)
+    pd.DataFrame({"a": [1]}).to_csv(res / "new_study.csv", index=False)
+    assert uncovered(res) == ["new_study.csv"]
+    assert check(PRODUCTS, Context(res), files=[]) == 1  # the coverage check alone
+    out = capsys.readouterr().out
+    assert out.count("checked by nothing") == 1
+    assert "results/new_study.csv: committed, but checked by nothing" in out
+
+
+# --- the real fast product ------------------------------------------------------------------
+
+
+def test_an_untouched_copy_passes_and_nothing_is_written_to_results(tmp_path: Path, capsys) -> None:
+    res = _copy(tmp_path, ORDER)
+    before = _snapshot(RESULTS, FIGURES, res)
+    assert check(files=[ORDER], ctx=Context(res), coverage=False) == 0
+    out = capsys.readouterr().out
+    n = pd.read_csv(RESULTS / ORDER).size
+    assert f"results/{ORDER}: {n} values match" in out
+    assert _snapshot(RESULTS, FIGURES, res) == before
+
+
+@pytest.mark.parametrize("tamper", ["number", "row", "label"])
+def test_a_tampered_committed_copy_fails_naming_the_file(
+    tmp_path: Path, capsys, tamper: str
+) -> None:
+    res = _copy(tmp_path, ORDER)
+    df = pd.read_csv(res / ORDER)
+    if tamper == "number":
+        df.loc[3, "fit_rms"] *= 1 + 1e-4  # far beyond rtol 1e-6
+    elif tamper == "row":
+        df = df.drop(index=5)
+    else:
+        df.loc[2, "selected"] = not df.loc[2, "selected"]
+    df.to_csv(res / ORDER, index=False, float_format="%.10g")
+    assert check(files=[ORDER], ctx=Context(res), coverage=False) == 1
+    out = capsys.readouterr().out
+    assert f"results/{ORDER}: 1 of" in out and "1 beyond tolerance" in out
+    assert "FAILED" in out.splitlines()[-1]
+    if tamper == "row":
+        assert "(row)" in out
+
+
+def test_round_off_within_tolerance_passes(tmp_path: Path, capsys) -> None:
+    res = _copy(tmp_path, ORDER)
+    df = pd.read_csv(res / ORDER)
+    df.loc[3, "fit_rms"] *= 1 + 1e-8
+    df.to_csv(res / ORDER, index=False, float_format="%.12g")
+    assert check(files=[ORDER], ctx=Context(res), coverage=False) == 0
+    assert "0 beyond tolerance" in capsys.readouterr().out
+
+
+def test_a_missing_committed_file_fails_before_any_rerun(tmp_path: Path, capsys, monkeypatch):
+    res = tmp_path / "results"
+    res.mkdir()
+
+    def boom(out: Path, ctx: Context) -> None:
+        raise AssertionError("re-ran with nothing to compare with")
+
+    product = Product("order_selection", ((ORDER, ("plant",)),), boom, "make results")
+    assert check((product,), Context(res), files=[ORDER], coverage=False) == 1
+    out = capsys.readouterr().out
+    assert f"results/{ORDER}: committed file missing (make results writes it)" in out
+
+
+# --- the comparison of real committed files (stand-in re-runs) ------------------------------
+
+
+def test_a_flipped_verdict_in_a_study_fails(tmp_path: Path, capsys) -> None:
+    rel = "disturbances.csv"
+    res = _copy(tmp_path, rel)
+    product = _stand_in(rel, ("scenario", "model", "controller"))
+    assert check((product,), Context(res), coverage=False) == 0
+    df = pd.read_csv(res / rel)
+    df.loc[0, "verdict"] = "pass" if df.loc[0, "verdict"] == "fail" else "fail"
+    df.to_csv(res / rel, index=False, float_format="%.10g")
+    assert check((product,), Context(res), coverage=False) == 1
+    out = capsys.readouterr().out
+    assert "verdict" in out and f"results/{rel}: 1 of" in out
+
+
+@pytest.mark.parametrize("product", PRODUCTS, ids=lambda p: p.name)
+def test_every_products_keys_name_each_committed_row_once(product: Product) -> None:
+    for pattern, keys in product.files:
+        files = sorted(RESULTS.glob(pattern))
+        assert files, pattern
+        if keys is None:
+            continue
+        for f in files:
+            df = pd.read_csv(f)
+            k = keyed(df, keys)[KEY]
+            assert k.is_unique, f
+            assert not k.str.contains("#").any(), f"{f}: keys {keys} repeat"
+
+
+def test_a_file_the_rerun_stops_writing_or_starts_writing_fails(tmp_path: Path, capsys) -> None:
+    res = tmp_path / "results"
+    (res / "sub").mkdir(parents=True)
+    pd.DataFrame({"x": [1.0]}).to_csv(res / "sub" / "a.csv", index=False)
+    pd.DataFrame({"x": [2.0]}).to_csv(res / "sub" / "b.csv", index=False)
+
+    def write(out: Path, ctx: Context) -> None:
+        (out / "sub").mkdir()
+        pd.DataFrame({"x": [1.0]}).to_csv(out / "sub" / "a.csv", index=False)
+        pd.DataFrame({"x": [3.0]}).to_csv(out / "sub" / "c.csv", index=False)
+
+    product = Product("sub", (("sub/*.csv", ("x",)),), write, "make results")
+    assert check((product,), Context(res), coverage=False) == 1
+    out = capsys.readouterr().out
+    assert "results/sub/a.csv: 1 values match" in out
+    assert "results/sub/b.csv: committed, but the re-run does not write it any more" in out
+    assert "results/sub/c.csv: committed file missing (the re-run writes it" in out
+
+
+def test_a_text_file_must_be_identical(tmp_path: Path, capsys) -> None:
+    rel = "configs/fig3.yaml"
+    res = _copy(tmp_path, rel)
+    product = _stand_in("configs/*.yaml", None)
+    assert check((product,), Context(res), files=[rel], coverage=False) == 0
+    text = (res / rel).read_text()
+    (res / rel).write_text(text.replace("N2: 3", "N2: 4", 1))
+    assert "N2: 3" in text
+    assert check((product,), Context(res), files=[rel], coverage=False) == 1
+    out = capsys.readouterr().out
+    assert "N2: 4" in out and "N2: 3" in out  # the diff's two sides
+    assert f"results/{rel}: differs from the re-run" in out
+
+
+def test_keys_repeat_with_a_count_and_fall_back_to_the_row_number() -> None:
+    df = pd.DataFrame({"a": [1, 1, 2], "v": [0.1, 0.2, 0.3]})
+    assert keyed(df, ("a", "absent"))[KEY].tolist() == ["a=1", "a=1 #1", "a=2"]
+    assert keyed(df, ("absent",))[KEY].tolist() == ["#0", "#1", "#2"]
+    assert keyed(df.iloc[:0], ("a",))[KEY].tolist() == []
+    with pytest.raises(ValueError, match=KEY):
+        keyed(df.assign(**{KEY: 1}), ("a",))
+
+
+# --- the multiverse -------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def multiverse() -> pd.DataFrame:
+    return pd.read_csv(RESULTS / "multiverse.csv")
+
+
+def test_the_committed_multiverse_is_consistent(multiverse: pd.DataFrame) -> None:
+    assert multiverse_problems(multiverse) == []
+
+
+def _first(df: pd.DataFrame, **where) -> int:  # type: ignore[no-untyped-def]
+    m = np.ones(len(df), dtype=bool)
+    for k, v in where.items():
+        m &= (df[k] == v).to_numpy()
+    return int(df.index[m][0])
+
+
+def test_a_verdict_that_does_not_follow_from_n_and_n_pass_is_named(multiverse) -> None:
+    df = multiverse.copy()
+    i = _first(df, ledger="A9", claim="C2a")  # a fraction row
+    old = df.loc[i, "verdict"]
+    df.loc[i, "verdict"] = "partly" if old != "partly" else "reproduced"
+    problems = multiverse_problems(df)
+    assert any(p.startswith("A9 forgetting=0.98 C2a: verdict") for p in problems), problems
+    df = multiverse.copy()
+    j = _first(df, ledger="A9", claim="C2a")
+    df.loc[j, "n_pass"] = df.loc[j, "n"] + 1
+    assert any("n_pass" in p for p in multiverse_problems(df))
+
+
+def test_missing_rows_readings_and_wrong_flags_are_named(multiverse) -> None:
+    gone_row = multiverse.drop(index=_first(multiverse, ledger="A7", claim="C4a"))
+    assert any("A7 regressors=incremental: claims-table rows missing: C4a" in p
+               for p in multiverse_problems(gone_row))  # fmt: skip
+    gone_reading = multiverse[multiverse["option"] != "To0=483"]
+    assert "reading A13 To0=483: missing" in multiverse_problems(gone_reading)
+    assert "ledger A13: no reading of it" in multiverse_problems(gone_reading)
+    flag = multiverse.copy()
+    flag.loc[_first(flag, ledger="A2", claim="C1"), "default"] = True
+    assert any("A2 period=25 C1: default = True" in p for p in multiverse_problems(flag))
+    seeds = multiverse.copy()
+    seeds.loc[7, "seeds"] = 10
+    assert any(p.startswith("seeds:") for p in multiverse_problems(seeds))
+    dup = pd.concat([multiverse, multiverse.iloc[[3]]], ignore_index=True)
+    assert any("2 rows, one expected" in p for p in multiverse_problems(dup))
+
+
+def test_a_row_its_switch_did_not_reach_repeats_the_default(multiverse) -> None:
+    df = multiverse.copy()
+    i = _first(df, ledger="A12", applied=False)  # the CSTR's units: models 1-4 untouched
+    df.loc[i, "median"] = float(df.loc[i, "median"]) * 1.01 if pd.notna(df.loc[i, "median"]) else 1
+    assert any("not applied, yet" in p and "median" in p for p in multiverse_problems(df))
+
+
+def test_the_subset_names_readings_that_reach_every_claim(multiverse) -> None:
+    from experiments.multiverse import SWITCHES
+
+    labels = {s.label for s in SWITCHES}
+    for label in MULTIVERSE_SUBSET:
+        assert label in labels
+        led, opt = label.split(" ", 1)
+        rows = multiverse[(multiverse.ledger == led) & (multiverse.option == opt)]
+        assert len(rows) and rows["applied"].astype(bool).all(), label
+
+
+def test_the_subset_selects_the_default_and_its_readings_rows(multiverse) -> None:
+    sel = cr._multiverse_select(multiverse, Context())
+    per = sel.groupby(["ledger", "option"], sort=False).size()
+    n_rows = multiverse.groupby(["ledger", "option"]).size().max()
+    assert per[("default", "default")] == n_rows
+    assert list(per.index) == [("default", "default")] + [
+        tuple(label.split(" ", 1)) for label in MULTIVERSE_SUBSET
+    ]
+    assert (per == n_rows).all()
+    assert cr._multiverse_select(multiverse, Context(full=True)).equals(multiverse)
+
+
+def test_the_multiverse_check_compares_the_subset_and_reports_consistency(
+    tmp_path: Path, capsys
+) -> None:
+    res = _copy(tmp_path, "multiverse.csv")
+    product = _stand_in(
+        "multiverse.csv",
+        ("ledger", "option", "claim"),
+        select=cr._multiverse_select,
+        problems=multiverse_problems,
+    )
+    assert check((product,), Context(res), coverage=False) == 0
+    out = capsys.readouterr().out
+    assert "results/multiverse.csv: consistent (24 readings" in out
+    assert "rows re-run match" in out
+    df = pd.read_csv(res / "multiverse.csv")
+    i = _first(df, ledger="A7", claim="C3a")  # in the subset
+    df.loc[i, "n_pass"] = int(df.loc[i, "n_pass"]) + 1
+    df.to_csv(res / "multiverse.csv", index=False)
+    assert check((product,), Context(res), coverage=False) == 1
+    out = capsys.readouterr().out
+    assert "results/multiverse.csv: 1 of" in out  # the re-run's n_pass differs
+
+
+# --- the command line -----------------------------------------------------------------------
+
+
+def test_the_command_line_lists_checks_and_refuses_bad_input(tmp_path: Path, capsys) -> None:
+    assert cr.main(["--list"]) == 0
+    out = capsys.readouterr().out
+    assert "multiverse" in out and "sweeps/*.csv" in out
+    assert cr.main(["--results", str(tmp_path / "nowhere")]) == 1
+    with pytest.raises(SystemExit):
+        cr.main(["--workers", "0"])
+    res = _copy(tmp_path, ORDER)
+    assert cr.main(["--only", "order_selection", "--results", str(res)]) == 0
