@@ -1,6 +1,7 @@
 """Regression of every other committed result: re-run what wrote it, compare with results/.
 
-    python -m experiments.check_results [--only NAME ...] [--full] [--workers 2] [--list]
+    python -m experiments.check_results [--only NAME ...] [--full] [--workers 2]
+                                        [--results results] [--list]
 
 :mod:`experiments.compare` re-runs the paper runs and the claims and compares them
 with ``results/metrics.csv`` and ``results/claims.csv``. This module does the same
@@ -16,8 +17,9 @@ with ``#k`` added to the k-th repeat of a key); a YAML file must be identical.
 
 One line per file, ``N values match`` or the table of the values that moved, and
 exit status 1 if a value moved beyond tolerance, a committed file is missing, the
-re-run writes a file that is not committed, or a committed CSV is checked neither
-here nor by :mod:`experiments.compare` (so a new result cannot go unchecked).
+re-run writes a file that is not committed, a re-run fails (one line, the others
+still run), or a committed CSV is checked neither here nor by
+:mod:`experiments.compare` (so a new result cannot go unchecked).
 
 The multiverse (``results/multiverse.csv``, 24 readings of the claims, about 270 s
 at 100 seeds on 2 cores) is too slow to re-run whole on every ``make test``. By
@@ -507,8 +509,14 @@ def check_product(product: Product, ctx: Context, only: Sequence[str] | None = N
         return 1
     with tempfile.TemporaryDirectory(prefix="nlgpc-check-") as tmp:
         out = Path(tmp)
-        with contextlib.redirect_stdout(io.StringIO()):  # the producers' own tables
-            product.write(out, ctx)
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):  # the producers' own tables
+                product.write(out, ctx)
+        except Exception as e:  # one broken re-run does not hide the other files' checks
+            print(
+                f"results/{'|'.join(product.patterns)}: the re-run failed: {type(e).__name__}: {e}"
+            )
+            return 1
         generated = _files(out, product)
         for rel in sorted(set(only or ()) | committed | generated):
             if not wanted(rel):

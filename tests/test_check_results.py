@@ -190,6 +190,20 @@ def test_a_file_the_rerun_stops_writing_or_starts_writing_fails(tmp_path: Path, 
     assert "results/sub/c.csv: committed file missing (the re-run writes it" in out
 
 
+def test_a_rerun_that_fails_is_one_line_and_the_others_still_run(tmp_path: Path, capsys) -> None:
+    res = _copy(tmp_path, ORDER)
+
+    def broken(out: Path, ctx: Context) -> None:
+        raise RuntimeError("the study broke")
+
+    bad = Product("bad", ((ORDER, ("plant",)),), broken, "make results")
+    good = _stand_in(ORDER, ("plant", "nA", "nB"))
+    assert check((bad, good), Context(res), coverage=False) == 1
+    out = capsys.readouterr().out
+    assert f"results/{ORDER}: the re-run failed: RuntimeError: the study broke" in out
+    assert f"results/{ORDER}: {pd.read_csv(RESULTS / ORDER).size} values match" in out
+
+
 def test_a_text_file_must_be_identical(tmp_path: Path, capsys) -> None:
     rel = "configs/fig3.yaml"
     res = _copy(tmp_path, rel)
