@@ -195,8 +195,8 @@ MULTIVERSE_SUBSET = ("A2 period=25", "A7 regressors=incremental")
 """The readings that ``make test`` re-runs, with the default reading. Each reaches every
 claim (both controllers, all five plants; so no run is repeated for nothing): A2 through
 a top-level key (the setpoint schedule), A7 through the estimator's. In the committed
-file they change 10 and 8 verdicts. Three readings at 100 seeds take about an eighth of
-the whole multiverse's time (24 readings)."""
+file they change 10 and 8 verdicts. The three readings at 100 seeds took 41 s on 2 cores
+at load 1 (the whole multiverse, 24 readings: 273 s idle, 399 s at load 3)."""
 
 MULTIVERSE_COLUMNS = ("ledger", "option", "claim", "kind", "counted", "verdict", "n", "n_pass")
 MULTIVERSE_COLUMNS += ("median", "q10", "q90", "default", "applied", "seeds")
