@@ -78,7 +78,9 @@ def fake(monkeypatch: pytest.MonkeyPatch) -> pd.DataFrame:
 
     def _iae(overrides, seeds):  # type: ignore[no-untyped-def]
         v = IAE[_which(list(overrides))][: len(seeds)]
-        return pd.DataFrame({"iae_post": v, "offset_post": [0.0] * len(v), "unstable": np.isinf(v)})
+        df = pd.DataFrame({"iae_post": v, "offset_post": [0.0] * len(v), "unstable": np.isinf(v)})
+        df.attrs["lam"] = 1.0 if _which(list(overrides)) == "gpc_adaptive_lam1" else 1e-4
+        return df
 
     monkeypatch.setattr(ys, "_iae", _iae)
     return pd.DataFrame(ys.model_rows("model1", True, range(4))).set_index("controller")
@@ -128,3 +130,13 @@ def test_main_writes_the_same_files_twice(tmp_path) -> None:  # type: ignore[no-
     df = pd.read_csv(out[0][0])
     assert len(df) == 2 * (len(ys.ADAPTIVE) + len(ys.FLOORS))
     assert {"ratio_to_nmpc_q10", "ratio_to_nmpc_q90", "ratio_to_nlgpc_fixed_q90"} <= set(df)
+
+
+def test_every_row_names_the_lambda_it_ran_with() -> None:
+    """``lam`` is each row's controller.lam as run (it was once empty on most rows)."""
+    from experiments.io import RESULTS
+
+    y = pd.read_csv(RESULTS / "yardsticks.csv")
+    assert y["lam"].notna().all()
+    assert (y.loc[y["controller"] == "gpc_adaptive_lam1", "lam"] == 1.0).all()
+    assert (y.loc[y["controller"] == "gpc_adaptive", "lam"] == 1e-4).all()
