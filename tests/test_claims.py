@@ -225,3 +225,23 @@ def test_claims_seeds_round_trip(tmp_path):
     assert read_claims_seeds(tmp_path) == range(0, 200)
     with pytest.raises(ValueError, match="seeds"):
         write_claims_seeds([0, 2], tmp_path)
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["experiment=fig3"],
+        ["experiment=fig1", "plant.noise_var=0"],  # noise-free: the 1 % floor, not 0
+        ["experiment=fig8"],
+        ["experiment=fig8", "plant.noise_std=0.1"],
+    ],
+)
+def test_claims_and_run_status_share_one_offset_threshold(overrides: list[str]) -> None:
+    """The claims' τ is the run status's τ (it was once computed twice, without the floor)."""
+    from experiments.build import run_offset_threshold
+    from experiments.claims.thresholds import thresholds
+    from experiments.compose import compose_config
+
+    cfg = compose_config(overrides)
+    tau = thresholds(cfg)["tau_offset"]
+    assert tau == run_offset_threshold(cfg) and tau > 0

@@ -13,9 +13,8 @@ import math
 import numpy as np
 from omegaconf import DictConfig
 
-from experiments.build import setpoint_levels
+from experiments.build import run_offset_threshold, setpoint_levels
 from experiments.schemas import HammersteinConfig
-from nlgpc.metrics import SETTLE_BAND
 from nlgpc.noise import lambda_bias, offset_noise_threshold
 
 # --- Thresholds, each with its reason ----------------------------------------------------
@@ -43,15 +42,15 @@ def thresholds(cfg: DictConfig) -> dict[str, float]:
     pc, cc = cfg.plant, cfg.controller
     out = {"tau_offset": math.nan, "tau_paper_noise": math.nan, "lambda_bias_pred": math.nan}
     out["b1_zero"] = math.nan
+    # The one offset threshold of the project, shared with the run status (method §13):
+    # the noise part, at least 1 % of the setpoint span; the CSTR's 5 % band.
+    out["tau_offset"] = run_offset_threshold(cfg)
     if pc.kind == "cstr":
-        levels = sorted(setpoint_levels(cfg))
-        out["tau_offset"] = SETTLE_BAND * (levels[-1] - levels[0])
         return out
     A = [float(a) for a in pc.A]
     zeros = np.roots(np.asarray(pc.B[0], dtype=float))  # zeros of B1 (largest modulus kept)
     if zeros.size:
         out["b1_zero"] = float(np.real(zeros[np.argmax(np.abs(zeros))]))
-    out["tau_offset"] = offset_noise_threshold(A, float(pc.noise_var))
     out["tau_paper_noise"] = offset_noise_threshold(A, HammersteinConfig.noise_var)
     if cc.kind == "nlgpc" and cc.Nu == 1 and pc.B_bl is None:
         w = max(abs(v) for v in setpoint_levels(cfg))
