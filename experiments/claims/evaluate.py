@@ -301,29 +301,41 @@ def _map_evidence(claim: str, f: Frames, nl: pd.DataFrame, tau: float) -> dict[s
         "n_unstable_gpc": int((~_stable(gpc)).sum()),
     }
     return {
-        f"{claim}d-map": Evidence(
-            gpc["iae_post"].to_numpy() / nl["iae_post"].to_numpy(),
-            np.ones(len(nl), dtype=bool),
-            SIMILAR_FACTOR,
-            SIMILAR_FACTOR,
-            {
-                **facts,
-                "median_iae_post_gpc": _med(gpc["iae_post"]),
-                "median_iae_post": _med(nl["iae_post"]),
-            },
-        ),
-        f"{claim}e-map": Evidence(
-            gpc["offset_post"].to_numpy(),
-            _stable(gpc),
-            tau,
-            tau,
-            {
-                **facts,
-                "median_offset_nlgpc": _med(nl["offset_post"]),
-                "median_mean_offset": _med(gpc["mean_offset_post"]),
-            },
-        ),
+        f"{claim}d-map": _worse_evidence(gpc, nl, facts),
+        f"{claim}e-map": _gpc_offset_evidence(gpc, nl, tau, facts),
     }
+
+
+def _worse_evidence(gpc: pd.DataFrame, nl: pd.DataFrame, facts: dict[str, Any]) -> Evidence:
+    """C2d and alike: GPC's IAE_post over NLGPC's, paired by seed, above the 'similar' band."""
+    return Evidence(
+        gpc["iae_post"].to_numpy() / nl["iae_post"].to_numpy(),
+        np.ones(len(nl), dtype=bool),
+        SIMILAR_FACTOR,
+        SIMILAR_FACTOR,
+        {
+            **facts,
+            "median_iae_post_gpc": _med(gpc["iae_post"]),
+            "median_iae_post": _med(nl["iae_post"]),
+        },
+    )
+
+
+def _gpc_offset_evidence(
+    gpc: pd.DataFrame, nl: pd.DataFrame, tau: float, facts: dict[str, Any]
+) -> Evidence:
+    """C2e and alike: GPC's post-start-up offset, stable seeds, beyond the noise threshold."""
+    return Evidence(
+        gpc["offset_post"].to_numpy(),
+        _stable(gpc),
+        tau,
+        tau,
+        {
+            **facts,
+            "median_offset_nlgpc": _med(nl["offset_post"]),
+            "median_mean_offset": _med(gpc["mean_offset_post"]),
+        },
+    )
 
 
 def _c23(claim: str, f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
@@ -365,27 +377,14 @@ def _c23(claim: str, f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataF
             math.nan,
             {"lam": lam, "lam_loose": lam0, "n_stable": int(_stable(heavy).sum())},
         ),
-        f"{claim}d": Evidence(
-            heavy["iae_post"].to_numpy() / nl["iae_post"].to_numpy(),
-            np.ones(len(nl), dtype=bool),
-            SIMILAR_FACTOR,
-            SIMILAR_FACTOR,
-            {
-                "lam": lam,
-                "median_iae_post_gpc": _med(heavy["iae_post"]),
-                "median_iae_post": _med(nl["iae_post"]),
-            },
-        ),
-        f"{claim}e": Evidence(
-            tuned["offset_post"].to_numpy(),
-            _stable(tuned),
-            tau,
+        f"{claim}d": _worse_evidence(heavy, nl, {"lam": lam}),
+        f"{claim}e": _gpc_offset_evidence(
+            tuned,
+            nl,
             tau,
             {
                 "best_tuning": _tuning_label(best),
                 "n_grid": len(grid),
-                "median_offset_nlgpc": _med(nl["offset_post"]),
-                "median_mean_offset": _med(tuned["mean_offset_post"]),
                 "larger_lambda_offsets": larger or "no larger λ",
             },
         ),
