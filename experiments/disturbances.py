@@ -14,9 +14,10 @@ samples; the CSTR 473 ↔ 463 K), :data:`N_SEEDS` seeds, the batched engine:
 
 "After" is every setpoint segment that starts at or after the first setpoint change
 once the disturbance has reached its final value (t >= 150 for the steps at t = 125,
-t >= 200 for the drifts that end at t = 200). Per run the *offset after* is the largest |steady-state offset| of those
-segments (method §13 windows, :func:`nlgpc.metrics.segment_offsets`); the same run
-without the disturbance gives the reference.
+t >= 200 for the drifts that end at t = 200). Per run the *offset after* is the
+largest |steady-state offset| of those segments (method §13 windows,
+:func:`nlgpc.metrics.segment_offsets`); the same run without the disturbance gives
+the reference.
 
 Verdict per (scenario, model, controller): ``pass`` if the disturbance made no seed
 unstable that is stable without it (``new_unstable == 0``; a seed unstable in the
