@@ -155,4 +155,6 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from experiments.entry import command
+
+    command(main)

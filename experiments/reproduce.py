@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -204,8 +203,6 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except KeyboardInterrupt:  # every file is written whole or not at all: nothing half-written
-        print("interrupted: results/ holds the files finished before Ctrl-C", file=sys.stderr)
-        sys.exit(130)
+    from experiments.entry import command
+
+    command(main)

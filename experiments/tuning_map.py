@@ -42,6 +42,7 @@ from omegaconf import DictConfig, OmegaConf
 from experiments.batch import run_experiment_batch
 from experiments.build import build
 from experiments.compose import compose_config
+from experiments.entry import ignore_sigint
 from experiments.io import FIGURES, RESULTS, write_csv
 from experiments.post import finite_median, post_metrics
 
@@ -201,7 +202,7 @@ def tuning_map(seeds: Sequence[int] = range(N_SEEDS), jobs: int = JOBS) -> pd.Da
     if jobs <= 1:
         parts = [_task(t) for t in tasks]
     else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        with ProcessPoolExecutor(max_workers=jobs, initializer=ignore_sigint) as pool:
             parts = list(pool.map(_task, tasks))
     return pd.DataFrame([r for p in parts for r in p])
 
@@ -370,4 +371,6 @@ def main(
 
 
 if __name__ == "__main__":
-    main()
+    from experiments.entry import command
+
+    command(main)

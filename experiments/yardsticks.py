@@ -263,4 +263,6 @@ def main(
 
 
 if __name__ == "__main__":
-    main()
+    from experiments.entry import command
+
+    command(main)

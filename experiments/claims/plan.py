@@ -15,7 +15,6 @@ seeded, so the numbers do not depend on ``workers``.
 from __future__ import annotations
 
 import math
-import signal
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -27,6 +26,7 @@ from experiments.batch import member_row, run_experiment_batch
 from experiments.build import build, run_config
 from experiments.claims.records import config_fields, run_record
 from experiments.compose import compose_config
+from experiments.entry import ignore_sigint
 from experiments.progress import progress
 from experiments.schemas import CSTRConfig, GPCConfig
 
@@ -360,11 +360,6 @@ def _record(
     rec: dict[str, Any] = {"key": str(task.key), "overrides": " ".join(overrides)}
     rec.update(run_record(cfg, result, row, fields))
     return rec
-
-
-def ignore_sigint() -> None:
-    """Worker initializer: Ctrl-C is the parent's to handle (one line, no worker tracebacks)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:

@@ -1,0 +1,37 @@
+"""How every ``python -m experiments.<module>`` command ends: its status, or Ctrl-C as one line.
+
+    if __name__ == "__main__":
+        command(main)
+
+A module's ``main()`` may return its exit status; any other return value (``None``, the
+table a study returns to its Python callers) is status 0. Ctrl-C stops it with
+one line on stderr and status 130, the shell's convention for SIGINT, instead of a
+traceback; every file the project writes is written whole or not at all
+(:func:`experiments.io.atomic_write`), so what is on disk is the files finished before
+the interrupt. Worker processes ignore SIGINT (:func:`ignore_sigint`) so that only
+this one line is printed.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+from collections.abc import Callable
+from typing import NoReturn
+
+INTERRUPTED = "interrupted: every file written before Ctrl-C is complete; nothing half-written"
+
+
+def command(main: Callable[[], object]) -> NoReturn:
+    """Run ``main`` as a command: exit with its status, or with 130 and one line on Ctrl-C."""
+    try:
+        status = main()
+    except KeyboardInterrupt:
+        print(INTERRUPTED, file=sys.stderr)
+        sys.exit(130)
+    sys.exit(status if isinstance(status, int) else 0)
+
+
+def ignore_sigint() -> None:
+    """Initializer of worker processes: Ctrl-C is the parent's to report (it ends the pool)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)

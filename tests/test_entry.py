@@ -1,0 +1,77 @@
+"""Every command module ends the same way: its status, or Ctrl-C as one line and 130."""
+
+from __future__ import annotations
+
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from experiments.entry import INTERRUPTED, command
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize(("ret", "status"), [(None, 0), (0, 0), (2, 2), ("a table", 0)])
+def test_command_exits_with_mains_status(ret: object, status: int) -> None:
+    with pytest.raises(SystemExit) as e:
+        command(lambda: ret)
+    assert e.value.code == status
+
+
+def test_command_turns_ctrl_c_into_one_line_and_130(capsys: pytest.CaptureFixture[str]) -> None:
+    def main() -> None:
+        raise KeyboardInterrupt
+
+    with pytest.raises(SystemExit) as e:
+        command(main)
+    assert e.value.code == 130
+    assert capsys.readouterr().err == INTERRUPTED + "\n"
+
+
+def test_every_command_module_ends_through_command() -> None:
+    """A module run with ``python -m`` that handles its own end would print a traceback
+    on Ctrl-C (check_results and the studies once did)."""
+    for path in sorted((ROOT / "experiments").rglob("*.py")):
+        text = path.read_text(encoding="utf-8")
+        m = re.search(r'\nif __name__ == "__main__":\n(.*)\Z', text, re.S)
+        if m is None:
+            continue
+        body = m.group(1)
+        if path.name == "run.py":  # the Hydra app: its own handler (run.py, also 130)
+            continue
+        assert "command(main)" in body, path.relative_to(ROOT)
+
+
+@pytest.mark.slow
+def test_ctrl_c_in_a_study_is_one_line(tmp_path: Path) -> None:
+    """The tuning map runs a process pool: Ctrl-C gives one line, no worker traceback."""
+    p = subprocess.Popen(
+        [sys.executable, "-c", _MAP, str(tmp_path)],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(6.0)
+    assert p.poll() is None, "the study ended before Ctrl-C"
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130
+    assert "Traceback" not in err, err
+    assert err.strip() == INTERRUPTED
+    assert not list(tmp_path.iterdir())  # nothing written, not even half
+
+
+_MAP = """
+import sys
+from pathlib import Path
+from experiments import tuning_map
+from experiments.entry import command
+out = Path(sys.argv[1])
+command(lambda: tuning_map.main(results=out, figures=out))
+"""
