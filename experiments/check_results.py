@@ -57,7 +57,7 @@ from pathlib import Path
 import pandas as pd
 
 from experiments.compare import ATOL, RTOL, compare
-from experiments.io import RESULTS
+from experiments.io import RESULTS, write_csv
 
 COMPARED_ELSEWHERE = ("metrics.csv", "claims.csv")  # experiments.compare checks these
 KEY = "row"  # the composite key column added to both sides before compare()
@@ -225,7 +225,7 @@ def _write_multiverse(out: Path, ctx: Context) -> None:
         mv.write(mv.run_multiverse(seeds, ctx.workers), out, out / "figures")
     else:  # the CSV as multiverse.write writes it (its figures need every reading)
         df = mv.run_multiverse(seeds, ctx.workers, switches=[_switch(s) for s in MULTIVERSE_SUBSET])
-        df.to_csv(out / "multiverse.csv", index=False)
+        write_csv(df, out / "multiverse.csv")  # as multiverse.write: the fixed float format
 
 
 def _multiverse_select(ref: pd.DataFrame, ctx: Context) -> pd.DataFrame:

@@ -341,3 +341,20 @@ def test_the_command_line_lists_checks_and_refuses_bad_input(tmp_path: Path, cap
         cr.main(["--workers", "0"])
     res = _copy(tmp_path, ORDER)
     assert cr.main(["--only", "order_selection", "--results", str(res)]) == 0
+
+
+def test_multiverse_subset_is_written_like_multiverse_write(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The subset re-run goes through the float format of multiverse.write, so that an
+    unchanged re-run matches the committed file exactly (it once wrote full precision and
+    showed hundreds of 1e-10 'moves')."""
+    from experiments import multiverse as mv
+    from experiments.io import write_csv
+
+    rows = pd.read_csv(RESULTS / "multiverse.csv").head(5)
+    rows["median"] = rows["median"] * (1 + 1e-13)  # digits beyond the written precision
+    monkeypatch.setattr(mv, "run_multiverse", lambda *a, **k: rows)
+    cr._write_multiverse(tmp_path, cr.Context(RESULTS, 1, False))
+    write_csv(rows, tmp_path / "want.csv")
+    assert (tmp_path / "multiverse.csv").read_bytes() == (tmp_path / "want.csv").read_bytes()
