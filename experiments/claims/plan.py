@@ -103,24 +103,15 @@ GPC_VARIANTS: dict[str, tuple[tuple[str, Value], ...]] = {
 # T, forgetting and orders, 20 seeds each) per Hammerstein claim. Copied here so the claims
 # do not depend on a study's output; tests/test_claims_map.py fails when the committed map
 # names a different best tuning (then update this table and `make results`).
-MAP_BEST_GPC: dict[str, tuple[tuple[str, Value], ...]] = {
-    "C2": (
-        ("controller.lam", 1.0),
-        ("controller.N2", 3),
-        ("controller.Nu", 1),
-        ("controller.T", "[1,-0.8]"),
-        ("controller.orders", "selected"),
-        ("estimator.forgetting", 0.98),
-    ),
-    "C3": (
-        ("controller.lam", 1.0),
-        ("controller.N2", 3),
-        ("controller.Nu", 1),
-        ("controller.T", "[1,-0.8]"),
-        ("controller.orders", "selected"),
-        ("estimator.forgetting", 0.98),
-    ),
-}
+_MAP_BEST = (  # the same best tuning on models 2 and 3
+    ("controller.lam", 1.0),
+    ("controller.N2", 3),
+    ("controller.Nu", 1),
+    ("controller.T", "[1,-0.8]"),
+    ("controller.orders", "selected"),
+    ("estimator.forgetting", 0.98),
+)
+MAP_BEST_GPC: dict[str, tuple[tuple[str, Value], ...]] = {"C2": _MAP_BEST, "C3": _MAP_BEST}
 NLGPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0)  # C5λ, NLGPC's weight on x itself (eq. 33)
 CSTR_TS = (0.25, 0.5, 1.0, 2.0, 4.0)  # A11 sweep, min ("0.25–4 min")
 CSTR_DEAD_ZONES = (0.0, 1e-3, 1e-2)  # A8 sweep: off, the default, ten times the default
