@@ -1,4 +1,5 @@
-"""Constraints beyond the paper (method §6.1): rate limit on model 2, Nu = 1, 2, 3 on 2 and 4.
+"""Constraints beyond the paper (method §6.1): rate limit on model 2, Nu = 1, 2, 3 on 2 and 4,
+and Nu = 2, 3 with the rate limit on model 2.
 
     python -m experiments.constraints [--results results] [--figures figures]
 
@@ -50,6 +51,13 @@ NU_CASES = [
     )
     for nu in (1, 2, 3)
 ]
+RATE = f"controller.du_max={DU_MAX}"
+# Nu > 1 together with the rate limit: the accumulated limit of the later moves (method §6.1)
+NU_RATE_CASES = [
+    ("nu_rate", label, preset, [f"controller.N2={NU_N2}", f"controller.Nu={nu}", RATE])
+    for label, preset in (("NLGPC model 2", "fig3"), ("GPC λ=1 model 2", "model2_gpc_lam1"))
+    for nu in (2, 3)
+]
 
 
 def run_case(preset: str, overrides: Sequence[str]) -> tuple[Any, dict[str, Any]]:
@@ -70,7 +78,7 @@ def constraints_study(
     ``figures_dir = None`` writes the table only.
     """
     rows, runs = [], {}
-    for study, label, preset, ov in RATE_CASES + NU_CASES:
+    for study, label, preset, ov in RATE_CASES + NU_CASES + NU_RATE_CASES:
         res, row = run_case(preset, ov)
         cfg = compose_config([f"experiment={preset}", *ov])
         du = cfg.controller.get("du_max")

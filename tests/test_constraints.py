@@ -221,12 +221,14 @@ def test_the_constraints_study_writes_its_table_and_figures(tmp_path, monkeypatc
 
     monkeypatch.setattr(constraints, "RATE_CASES", constraints.RATE_CASES[:2])
     monkeypatch.setattr(constraints, "NU_CASES", constraints.NU_CASES[:2])
+    monkeypatch.setattr(constraints, "NU_RATE_CASES", constraints.NU_RATE_CASES[:1])
     table = constraints.constraints_study(tmp_path / "r", tmp_path / "f")
     on_disk = pd.read_csv(tmp_path / "r" / "constraints.csv")
-    assert len(on_disk) == len(table) == 4
-    assert list(on_disk["Nu"]) == [1, 1, 1, 2]
+    assert len(on_disk) == len(table) == 5
+    assert list(on_disk["Nu"]) == [1, 1, 1, 2, 2]
     limited = on_disk[on_disk["du_max"] == 0.5]
-    assert len(limited) == 1 and limited["max_move"].iloc[0] <= 0.5 * (1 + 1e-12)
+    assert list(limited["study"]) == ["rate", "nu_rate"]
+    assert (limited["max_move"] <= 0.5 * (1 + 1e-12)).all()
     assert on_disk["max_move"].iloc[0] > 0.5  # without the limit the first move is larger
     assert sorted(p.name for p in (tmp_path / "f").iterdir()) == [
         "constraints_nu.pdf",
