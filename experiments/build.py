@@ -202,6 +202,38 @@ def order_selection(plant: HammersteinPlant, order_seed: int) -> tuple[tuple[int
 
 _ORDER_CACHE: dict[tuple[Any, ...], tuple[tuple[int, int], Any]] = {}
 
+STARTS = ("paper", "identified")  # A19: estimator.start
+
+
+def identified_theta(cfg: DictConfig, plant: Any, s: ModelStructure) -> np.ndarray:
+    """A19: the estimator's start, a least-squares fit of the controller's model ``s``.
+
+    Fitted (:func:`nlgpc.identification.fit_structure`) on the identification data of
+    the §8 order selection: the same seeded stream (``controller.order_seed`` for GPC,
+    its default 0 otherwise) and plant (undisturbed), so GPC with the selected orders
+    starts from the selected candidate's estimate, and NLGPC from its own structure
+    fitted to the same data.
+    """
+    from experiments.schemas import GPCConfig
+    from nlgpc.identification import fit_structure, identification_data
+
+    if getattr(plant, "structure", None) is None:
+        raise ConfigError(
+            "estimator.start: 'identified' needs a difference-equation plant (the §8 "
+            f"identification data), got plant={cfg.plant.name}; use estimator.start=paper"
+        )
+    base = plant.undisturbed()
+    seed = int(cfg.controller.get("order_seed", GPCConfig.order_seed))
+    key_ = (base.structure, base.theta.tobytes(), base.noise_var, seed)
+    if key_ not in _DATA_CACHE:
+        rng = np.random.default_rng([seed, ORDER_SELECTION_STREAM])
+        _DATA_CACHE[key_] = identification_data(base, rng)
+    data = _DATA_CACHE[key_]
+    return fit_structure(s, data.y_id, data.u_id)
+
+
+_DATA_CACHE: dict[tuple[Any, ...], Any] = {}
+
 
 def _structure(cfg: DictConfig, plant: Any) -> ModelStructure:
     """The controller's model structure (method §10).
@@ -388,7 +420,11 @@ def build(cfg: DictConfig) -> Experiment:
     else:
         sign = pc.gain_sign if ec.b_sign == "gain" else 1.0
         with key("estimator"):
-            theta0 = s.initial_theta(b_lead=ec.theta0_b * sign, small=ec.theta0_small)
+            check_choice("start", ec.start, STARTS)
+            if ec.start == "identified":
+                theta0 = identified_theta(cfg, plant, s)
+            else:
+                theta0 = s.initial_theta(b_lead=ec.theta0_b * sign, small=ec.theta0_small)
             estimator = RLSEstimator(
                 theta0,
                 P0=ec.P0,

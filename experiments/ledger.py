@@ -1,4 +1,4 @@
-"""The ambiguity ledger A1–A18 (method §12) as data: what the paper says, the switch, the default.
+"""The ambiguity ledger A1–A19 (method §12) as data: what the paper says, the switch, the default.
 
 Each entry names the exact Hydra key(s) that settle it and the default value
 those keys take in the composed configuration. ``tests/test_report.py``
@@ -35,7 +35,7 @@ class Setting:
 class Ambiguity:
     """One place where the paper is silent or contradicts itself (method §12)."""
 
-    id: str  # A1 … A18
+    id: str  # A1 … A19
     topic: str  # a few words
     paper: str  # what the paper says (quoted where it says anything)
     settings: tuple[Setting, ...]  # the switch(es) and their defaults
@@ -272,6 +272,34 @@ LEDGER: tuple[Ambiguity, ...] = (
         default="none",
         options="Gaussian measurement noise with standard deviation `plant.noise_std` in K",
         why="Nothing in §3.2 describes noise; adding it would be an assumption.",
+    ),
+    Ambiguity(
+        id="A19",
+        topic="the estimators' start (GPC and NLGPC)",
+        paper="§3.1: GPC's linear models: \"Starting with first-order polynomials, A(q-1) and "
+        "B(q-1) polynomial orders were gradually increased until the best approximate CARMA "
+        "model was selected [...] These best-fitting CARMA models were used in the GPC design "
+        'routine."; the estimation: "The parameters of the A, B1, and B2 polynomials were '
+        "estimated using a standard UDU version of RLS [...] The parameter estimates were "
+        "initialized in simulation with b01 and b02 equal to unity and the rest equal to very "
+        'small numbers."',
+        settings=(Setting("estimator.start", "paper"),),
+        default="`paper`: both controllers' estimators start from b_0j = 1 (× the gain sign) "
+        "and 1e-3 (A10)",
+        options="`paper`, `identified` (difference-equation plants: θ̂(0) = a least-squares fit "
+        "of the controller's own model, with the estimator's regressor, on the §8 "
+        "identification data: 1000 samples of a random-level input over the inputs whose "
+        "steady states span −0.2 … 1.2, with the plant's noise, from the stream of "
+        "`controller.order_seed` (0); for GPC at the selected orders it is the selected "
+        "candidate's estimate; `P0` is unchanged)",
+        why="The text does not say that GPC's estimates started from the fitted CARMA "
+        'models: "used in the GPC design routine" names the model GPC was designed with, '
+        'which A15 already takes (its orders), and the baseline is "the standard adaptive '
+        'GPC", estimated on line. The one sentence on starting values gives b_0j = 1 and '
+        "very small numbers; it names the estimates of A, B1 and B2 (NLGPC's model) and "
+        "states no other start for GPC, so GPC starts the same way and both controllers "
+        "begin alike. Starting from the fit is the other reading; it is given to NLGPC "
+        "too (its own structure on the same data), so the comparison stays symmetric.",
     ),
 )
 

@@ -283,6 +283,17 @@ SWITCHES: tuple[Switch, ...] = (
         None,
         "Measurement noise σ = 0.1 K on the CSTR (C6b's level); a CSTR key.",
     ),
+    Switch(
+        "A19",
+        "start=identified",
+        (("estimator.start", "identified"),),
+        DIFF_PLANTS,
+        None,
+        "GPC (and NLGPC, for symmetry) started from a least-squares fit of its own model on "
+        'the §8 identification data (§3.1: the best-fitting CARMA models "were used in the '
+        'GPC design routine") instead of b_0j = 1 and 1e-3; an RLS key, difference-equation '
+        "plants only (the CSTR has no identification experiment).",
+    ),
 )
 
 

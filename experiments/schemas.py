@@ -210,6 +210,10 @@ class RLSConfig(EstimatorConfig):
     theta0_b: float = 1.0  # A10: initial b_0j (times the process gain sign)
     theta0_small: float = 1e-3  # A10: every other initial estimate
     b_sign: BSign = BSign.gain  # A10: initial b carry the gain sign, or positive (paper literal)
+    # A19: the initial θ: "paper" (theta0_b, theta0_small, b_sign above) or "identified" (a
+    # least-squares fit of the controller's model on the §8 identification data); checked
+    # when built, with a one-line error
+    start: str = "paper"
 
 
 @dataclass

@@ -21,6 +21,13 @@ this module fixes a procedure (method §8):
    (:func:`free_run`); keep the candidate with the fewest parameters whose
    score is within a relative tolerance of the best (:func:`select_orders`).
 
+The same identification data also give the estimates a controller may start from
+(ambiguity A19, method §12): :func:`identification_data` draws them as
+:func:`select_orders` does, and :func:`fit_structure` fits any
+:class:`~nlgpc.structure.ModelStructure` to them by least squares, with the
+regressor φ the on-line estimator uses (method §4); for a linear structure it is
+:func:`fit_arx`.
+
 Signals are 1-D arrays on a common time axis: ``y[t]`` is the output at sample
 t and ``u[t]`` the input held from t to t+1, so ``u[t]`` first shows in
 ``y[t+d+1]``. The plant is at rest (y = u = 0) before t = 0.
@@ -29,6 +36,7 @@ t and ``u[t]`` the input held from t to t+1, so ``u[t]`` first shows in
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -36,6 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq, minimize_scalar
 
 from nlgpc.plants.base import Plant
+from nlgpc.structure import ModelStructure
 from nlgpc.validation import check_bounds, check_float, check_int
 
 Array = NDArray[np.float64]
@@ -44,13 +53,17 @@ Array = NDArray[np.float64]
 _ROUNDING = 1e-9
 
 __all__ = [
+    "IdentificationData",
     "arx_regressors",
     "fit_arx",
+    "fit_structure",
     "free_run",
+    "identification_data",
     "identification_input",
     "operating_range",
     "select_orders",
     "simulate_open_loop",
+    "structure_lag",
 ]
 
 
@@ -411,6 +424,98 @@ def _check_range(name: str, values: Sequence[int], minimum: int) -> tuple[int, .
     return tuple(check_int(f"{name}[{i}]", v, minimum=minimum) for i, v in enumerate(vals))
 
 
+@dataclass(frozen=True)
+class IdentificationData:
+    """The two open-loop experiments of the order selection (method §8).
+
+    Attributes
+    ----------
+    u_id, y_id
+        Identification input and output (the candidates are fitted on these).
+    u_val, y_val
+        Validation input and output (the candidates are scored on these).
+    """
+
+    u_id: Array
+    y_id: Array
+    u_val: Array
+    y_val: Array
+
+
+def identification_data(
+    plant: Plant,
+    rng: np.random.Generator,
+    *,
+    samples: int = 1000,
+    y_range: Sequence[float] = (-0.2, 1.2),
+) -> IdentificationData:
+    """The order selection's data: draws, in this order, from ``rng``.
+
+    An identification input, the identification run's noise, a validation input,
+    the validation run's noise (:func:`identification_input` over
+    :func:`operating_range` of ``y_range``, :func:`simulate_open_loop`), so the
+    same generator state gives the data :func:`select_orders` fits and scores.
+    """
+    rng = _check_rng(rng)
+    samples = check_int("samples", samples, minimum=1)
+    y_lo, y_hi = check_bounds("y_range", y_range)
+    u_lo, u_hi = operating_range(plant, y_lo, y_hi)
+    u_id = identification_input(rng, samples, u_lo, u_hi)
+    y_id = simulate_open_loop(plant, u_id, rng)
+    u_val = identification_input(rng, samples, u_lo, u_hi)
+    y_val = simulate_open_loop(plant, u_val, rng)
+    return IdentificationData(u_id, y_id, u_val, y_val)
+
+
+def structure_lag(structure: ModelStructure) -> int:
+    """Largest lag the regressor φ(t) of ``structure`` reads (method §4).
+
+    ``y(t−nA)``, ``u(t−d−1−nB_j)`` and, with a bilinear term, ``y(t−1−ℓ−nBbl)``.
+    """
+    lags = [structure.nA, structure.d + 1 + max(structure.nB)]
+    if structure.nBbl is not None:
+        lags.append(1 + structure.lag + structure.nBbl)
+    return max(lags)
+
+
+def fit_structure(structure: ModelStructure, y: ArrayLike, u: ArrayLike) -> Array:
+    """Least-squares θ of ``structure`` on one data set: ``y(t) = φ(t)ᵀθ + e(t)``.
+
+    φ(t) is :meth:`~nlgpc.structure.ModelStructure.regressor`, the regressor the
+    on-line estimator uses (method §4), for ``t = L … N−1`` with ``L``
+    :func:`structure_lag` (the first ``L`` samples only serve as lags, as in
+    :func:`fit_arx`, which this is for a linear structure).
+
+    Parameters
+    ----------
+    structure
+        Orders, input powers, bilinear term and dead time of the model.
+    y, u
+        Output and input on a common time axis (module docstring).
+
+    Returns
+    -------
+    ndarray
+        θ in the layout of ``structure`` (``structure.param_names``).
+    """
+    y = _check_signal("y", y)
+    u = _check_signal("u", u)
+    if u.size != y.size:
+        raise ValueError(f"u: must have the length of y ({y.size}), got {u.size}")
+    L = structure_lag(structure)
+    n = structure.n_params
+    if y.size - L < n:
+        raise ValueError(
+            f"y: needs at least max lag + {n} = {L + n} samples for {n} parameters, got {y.size}"
+        )
+    pad = structure.max_lag  # the plant at rest before t = 0 (never read from row L on)
+    yb = np.concatenate([np.zeros(pad), y])
+    ub = np.concatenate([np.zeros(pad), u])
+    Phi = np.array([structure.regressor(yb, ub, pad + t) for t in range(L, y.size)])
+    theta, *_ = np.linalg.lstsq(Phi, y[L:], rcond=None)
+    return theta
+
+
 def select_orders(
     plant: Plant,
     rng: np.random.Generator,
@@ -479,11 +584,8 @@ def select_orders(
     y_lo, y_hi = check_bounds("y_range", y_range)
     tolerance = check_float("tolerance", tolerance, low=0.0)
 
-    u_lo, u_hi = operating_range(plant, y_lo, y_hi)
-    u_id = identification_input(rng, samples, u_lo, u_hi)
-    y_id = simulate_open_loop(plant, u_id, rng)
-    u_val = identification_input(rng, samples, u_lo, u_hi)
-    y_val = simulate_open_loop(plant, u_val, rng)
+    data = identification_data(plant, rng, samples=samples, y_range=(y_lo, y_hi))
+    u_id, y_id, u_val, y_val = data.u_id, data.y_id, data.u_val, data.y_val
 
     rows = []
     for nA in nAs:

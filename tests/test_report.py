@@ -22,7 +22,7 @@ from experiments.io import write_csv, write_text
 from experiments.ledger import LEDGER
 from experiments.paper import COMPARISONS, EXPERIMENTS
 
-IDS = [f"A{i}" for i in range(1, 19)]
+IDS = [f"A{i}" for i in range(1, 20)]
 _MISSING = object()
 
 
@@ -169,7 +169,7 @@ def test_order_selection_lists_one_selected_row_per_plant(results, tmp_path):
 # ------------------------------------------------------------------ the ambiguity ledger
 
 
-def test_ledger_has_a1_to_a18_exactly_once():
+def test_ledger_has_a1_to_a19_exactly_once():
     assert [a.id for a in LEDGER] == IDS
     table = report.ledger_table()
     for i in IDS:
