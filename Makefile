@@ -62,7 +62,7 @@ format: $(STAMP) ## ruff format and autofix
 	$(PY) -m ruff format .
 	$(PY) -m ruff check --fix .
 
-mutation: $(STAMP) ## mutation score of the claims' decision modules (mutmut, ~1 min; not in test)
+mutation: $(STAMP) ## mutation score of the claims' decision modules (mutmut, ~10 min; not in test)
 	$(PY) -c "import shutil; shutil.rmtree('mutants', ignore_errors=True)"
 	$(PY) -m mutmut run >/dev/null 2>&1 || true
 	$(PY) -m mutmut export-cicd-stats >/dev/null

@@ -217,6 +217,16 @@ def test_wilson_interval_bounds_and_bad_counts():
     assert w200 < w20 / 2
 
 
+def test_wilson_interval_ends_are_exact_at_none_and_all_passing():
+    """0/n and n/n give exactly 0 and 1: the closed form alone misses them by rounding
+    for 93 (lower end) and 145 (upper end) of the seed counts 1 … 300 (4.9e-17 at n = 3)."""
+    for n in range(1, 301):
+        assert v.wilson_interval(0, n)[0] == 0.0 and v.wilson_interval(n, n)[1] == 1.0
+    for k, n in ((-1, 5), (0, -1), (-2, -1)):
+        with pytest.raises(ValueError, match="n_pass"):
+            v.wilson_interval(k, n)
+
+
 def test_committed_intervals_follow_from_n_and_n_pass():
     """results/claims.csv: ci_low, ci_high of every non-summary row are Wilson's of n_pass/n."""
     import pandas as pd

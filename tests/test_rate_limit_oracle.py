@@ -125,8 +125,9 @@ def _oracle(case: Case, w: np.ndarray, grid: int = 61) -> tuple[np.ndarray, np.n
     X = np.stack([g.ravel() for g in axes], axis=-1)
     start = X[np.argmin(evaluate(X)[0])]
     opts = {"ftol": 1e-16, "gtol": 1e-13, "maxiter": 2000}
-    res = minimize(lambda v: evaluate(v[None, :])[0][0], start, bounds=X_box, method="L-BFGS-B",
-                   options=opts)  # fmt: skip
+    res = minimize(
+        lambda v: evaluate(v[None, :])[0][0], start, bounds=X_box, method="L-BFGS-B", options=opts
+    )
     return res.x, evaluate(res.x[None, :])[1][0], X_box
 
 

@@ -141,6 +141,15 @@ def _stable(df: pd.DataFrame) -> np.ndarray:
     return ~df["unstable"].astype(bool).to_numpy()
 
 
+def _constant(df: pd.DataFrame, col: str) -> Any:
+    """The one value of ``col`` in a configuration's frame (a threshold, the GPC orders)."""
+    vals = df[col].unique()
+    if len(vals) != 1:
+        shown = ", ".join(str(v) for v in vals[:3])
+        raise RuntimeError(f"{col}: one value per configuration expected, got {shown}")
+    return vals[0]
+
+
 def _unstable_note(df: pd.DataFrame) -> str:
     """'k unstable (at samples …)' for a per-seed frame."""
     at = df.loc[~_stable(df), "unstable_at"].astype(int).tolist()
@@ -148,7 +157,7 @@ def _unstable_note(df: pd.DataFrame) -> str:
 
 
 def _offset_evidence(df: pd.DataFrame) -> Evidence:
-    tau = float(df["tau_offset"].iloc[0])
+    tau = float(_constant(df, "tau_offset"))
     return Evidence(
         df["offset_post"].to_numpy(),
         _stable(df),
@@ -164,12 +173,12 @@ def _offset_evidence(df: pd.DataFrame) -> Evidence:
 
 def _sign_evidence(df: pd.DataFrame) -> Evidence:
     st = _stable(df)
-    signed = df.loc[st, "mean_offset_post"].to_numpy(dtype=float)
-    clips = df.loc[st, "x_clips"].to_numpy(dtype=float)
+    signed = df.loc[st, "mean_offset_post"].to_numpy()
+    clips = df.loc[st, "x_clips"].to_numpy()
     neg = signed < 0
     return Evidence(
         signed,
-        np.ones(signed.size, dtype=bool),
+        np.full(signed.size, True),
         facts={"n_x_clipped": int(np.sum(clips[neg] > 0)), "median_x_clips": _med(clips)},
     )
 
@@ -194,7 +203,7 @@ def _c1(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     with np.errstate(invalid="ignore"):
         concentration = act / act_far
     band = {"band_lo": 1.0 / SIMILAR_FACTOR, "band_hi": SIMILAR_FACTOR}
-    all_stable = np.ones(ratio.size, dtype=bool)
+    all_stable = np.full(ratio.size, True)
     ev = {
         "C1a": Evidence(
             ratio,
@@ -221,7 +230,7 @@ def _c1(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
         ),
         "C1c": Evidence(
             nf_ratio,
-            np.ones(nf_ratio.size, dtype=bool),
+            np.full(nf_ratio.size, True),
             SIMILAR_FACTOR,
             SIMILAR_FACTOR,
             {**band, "median_ratio_noisy": _med(ratio)},
@@ -287,7 +296,7 @@ def best_lambda_of_summary(summary: pd.DataFrame, plant: str) -> float:
 def _tuning_label(key: RunKey) -> str:
     """``lam=1, forgetting=0.98`` for a GPC key (the settings' last name parts)."""
     return ", ".join(
-        f"{k.rsplit('.', 1)[-1]}={v:g}" if isinstance(v, float) else f"{k.rsplit('.', 1)[-1]}={v}"
+        f"{k.rpartition('.')[2]}={v:g}" if isinstance(v, float) else f"{k.rpartition('.')[2]}={v}"
         for k, v in key.settings
     )
 
@@ -310,7 +319,7 @@ def _worse_evidence(gpc: pd.DataFrame, nl: pd.DataFrame, facts: dict[str, Any]) 
     """C2d and alike: GPC's IAE_post over NLGPC's, paired by seed, above the 'similar' band."""
     return Evidence(
         gpc["iae_post"].to_numpy() / nl["iae_post"].to_numpy(),
-        np.ones(len(nl), dtype=bool),
+        np.full(len(nl), True),
         SIMILAR_FACTOR,
         SIMILAR_FACTOR,
         {
@@ -348,7 +357,7 @@ def _c23(claim: str, f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataF
     grid = [gpc_key(gp, x) for x in GPC_LAMBDAS] + [gpc_key(gp, lam, v) for v in GPC_VARIANTS]
     best = best_key(f, grid)
     tuned = f[best]
-    tau = float(nl["tau_offset"].iloc[0])
+    tau = float(_constant(nl, "tau_offset"))
     t_unst = loose.loc[~_stable(loose), "unstable_at"]
     larger = ", ".join(
         f"λ = {x:g}: {_g(_med(f[gpc_key(gp, x)]['offset_post']))}" for x in GPC_LAMBDAS if x > lam
@@ -362,10 +371,10 @@ def _c23(claim: str, f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataF
             EXCURSION_RANGES,
             {
                 "lam_loose": lam0,
-                "orders": loose["orders"].iloc[0],
+                "orders": _constant(loose, "orders"),
                 "n_unstable": int((~_stable(loose)).sum()),
                 "median_unstable_at": _g(_med(t_unst)) if len(t_unst) else "-",
-                "t_post": float(loose["t_post"].iloc[0]),
+                "t_post": float(_constant(loose, "t_post")),
                 "median_max_abs_u": _med(loose["max_abs_u"]),
                 "u_bound": max(abs(b) for b in HammersteinConfig().u_bounds),
             },
@@ -424,7 +433,7 @@ def gpc_sweep(f: Frames, claims: Sequence[str]) -> dict[str, pd.DataFrame]:
     front = ["plant", "lam", "forgetting", "orders"]
     per_seed = per_seed[front + [c for c in per_seed.columns if c not in front]]
     summary = (
-        per_seed.groupby(front, sort=True)
+        per_seed.groupby(front)  # sorted by the grid point
         .agg(
             n=("seed", "size"),
             stable_frac=("unstable", lambda s: float((s == 0).mean())),
@@ -466,12 +475,12 @@ def _c5(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     for letter, (case, (text, _)) in zip("abcde", MISMATCH_CASES.items(), strict=True):
         df = f[mismatch_key(case)]
         nf = f[mismatch_key(case, noise_free=True)]
-        tau = float(df["tau_offset"].iloc[0])
+        tau = float(_constant(df, "tau_offset"))
         st = _stable(df)
         nf_off = float(nf["offset_post"].iloc[0])
         ev[f"C5{letter}"] = Evidence(
             df.loc[st, "offset_post"].to_numpy(),
-            np.ones(int(st.sum()), dtype=bool),
+            np.full(int(st.sum()), True),
             tau,
             tau,
             {
@@ -489,7 +498,7 @@ def _c5(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
 
     lam_df = pd.concat([f[lambda_key(lam)] for lam in NLGPC_LAMBDAS], ignore_index=True)
     lam_df = lam_df.assign(lam=list(NLGPC_LAMBDAS))
-    tau_paper = float(lam_df["tau_paper_noise"].iloc[0])
+    tau_paper = float(_constant(lam_df, "tau_paper_noise"))
     off = lam_df["offset_post"].to_numpy()
     pred = lam_df["lambda_bias_pred"].to_numpy()
     ev["C5λ"] = Evidence(
@@ -517,7 +526,7 @@ def _c5(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
 def _cstr_evidence(df: pd.DataFrame, settle_max: float, **facts: Any) -> Evidence:
     args = (
         _stable(df),
-        df["in_bounds"].astype(bool).to_numpy(),
+        df["in_bounds"].to_numpy(),
         df["offset_post"].to_numpy(),
         df["tau_offset"].to_numpy(),
         df["max_settling"].to_numpy(),
@@ -549,7 +558,7 @@ def _c6(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     det, noisy = f[RunKey("fig8")], f[cstr_noise_key()]
     noisy_dz0 = f[cstr_noise_key(dead_zone=0.0)]
     grid = [(ts, dz) for ts in CSTR_TS for dz in CSTR_DEAD_ZONES]
-    sw = pd.concat([f[cstr_sweep_key(ts, dz)] for ts, dz in grid], ignore_index=True)
+    sw = pd.concat([f[cstr_sweep_key(ts, dz)] for ts, dz in grid])
     sw = sw.assign(Ts_min=[ts for ts, _ in grid], dead_zone=[dz for _, dz in grid])
     ts_rows = sw[sw["dead_zone"] == RLSConfig.dead_zone].sort_values("Ts_min")
     dz_rows = sw[sw["Ts_min"] == CSTRConfig.Ts_min].sort_values("dead_zone")
@@ -558,7 +567,7 @@ def _c6(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
         out = crit.cstr_failures(
             [f"{col}={v:g}" for v in df[col]],
             _stable(df),
-            df["in_bounds"].astype(bool).to_numpy(),
+            df["in_bounds"].to_numpy(),
             df["offset_post"].to_numpy(),
             df["tau_offset"].to_numpy(),
             df["max_settling"].to_numpy(),
@@ -637,7 +646,7 @@ def evaluate_claims(
     workers: int = 2,
     claims: Sequence[str] = CLAIM_IDS,
     extra: Extra | None = None,
-) -> ClaimsOutput:
+) -> ClaimsOutput:  # pragma: no mutate block (runs simulations; `make test` covers it)
     """Evaluate the claims C1–C7 (method §11) over noise ``seeds``.
 
     Parameters

@@ -120,6 +120,7 @@ def build_row(spec: Row, ev: Evidence) -> dict[str, Any]:
         threshold_value=threshold_value,
         median=quantile(vals, 0.5),
     )
+    ci_low, ci_high = wilson_interval(n_pass, n)
     return {
         "claim": spec.id,
         "kind": spec.kind,
@@ -130,7 +131,8 @@ def build_row(spec: Row, ev: Evidence) -> dict[str, Any]:
         "q90": quantile(vals, 0.9),
         "n": n,
         "n_pass": n_pass,
-        **dict(zip(("ci_low", "ci_high"), wilson_interval(n_pass, n), strict=True)),
+        "ci_low": ci_low,
+        "ci_high": ci_high,
         "threshold": spec.threshold.format(**facts),
         "threshold_value": threshold_value,
         "rule": spec.rule,

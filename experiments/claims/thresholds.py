@@ -48,7 +48,7 @@ def thresholds(cfg: DictConfig) -> dict[str, float]:
     if pc.kind == "cstr":
         return out
     A = [float(a) for a in pc.A]
-    zeros = np.roots(np.asarray(pc.B[0], dtype=float))  # zeros of B1 (largest modulus kept)
+    zeros = np.roots(np.asarray(pc.B[0]))  # zeros of B1 (largest modulus kept)
     if zeros.size:
         out["b1_zero"] = float(np.real(zeros[np.argmax(np.abs(zeros))]))
     out["tau_paper_noise"] = offset_noise_threshold(A, HammersteinConfig.noise_var)

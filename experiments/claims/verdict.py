@@ -66,7 +66,7 @@ def wilson_interval(k: int, n: int, z: float = WILSON_Z) -> tuple[float, float]:
     reject (Wilson 1927). Unlike p̂ ± z√(p̂(1 − p̂)/n) it stays inside [0, 1] and
     is not empty at k = 0 or k = n. ``n = 0`` gives ``(nan, nan)``.
     """
-    if n < 0 or k < 0 or k > n:
+    if k < 0 or k > n:  # (n < 0 implies one of the two)
         raise ValueError(f"n_pass: must be in [0, n = {n}], got {k}")
     if n == 0:
         return math.nan, math.nan
