@@ -318,7 +318,9 @@ def test_the_multiverse_check_compares_the_subset_and_reports_consistency(
     )
     assert check((product,), Context(res), coverage=False) == 0
     out = capsys.readouterr().out
-    assert "results/multiverse.csv: consistent (24 readings" in out
+    from experiments.multiverse import SWITCHES
+
+    assert f"results/multiverse.csv: consistent ({len(SWITCHES) + 1} readings" in out
     assert "rows re-run match" in out
     df = pd.read_csv(res / "multiverse.csv")
     i = _first(df, ledger="A7", claim="C3a")  # in the subset

@@ -55,6 +55,7 @@ estimator:
   theta0_b: 1.0
   theta0_small: 0.001
   b_sign: gain
+  start: paper
 experiment: null
 preset:
   plant: model1

@@ -59,6 +59,7 @@ estimator:
   theta0_b: 1.0
   theta0_small: 0.001
   b_sign: gain
+  start: paper
 experiment: null
 preset:
   plant: model3
