@@ -8,11 +8,12 @@ the receding-horizon form of GPC (method §8) with the same horizons and Δu wei
 
 where ŷ simulates the model ``y(t+i) = φ(t+i)ᵀθ`` forward from the measured past
 (noise-free; the controller is given the true θ, ``estimator=fixed``). The bounded
-problem is solved with SLSQP (:func:`scipy.optimize.minimize`, exact gradient from
-forward sensitivities), warm-started from the previous solution shifted by one sample. The cost
-is a polynomial in z, so it can have more than one local minimum; the warm start
-keeps the solution on the branch the loop is on. No integral action: with the true
-model and white equation noise the predictions are unbiased.
+problem is solved with SLSQP (:func:`scipy.optimize.minimize`, exact gradient by a
+reverse (adjoint) pass, :meth:`NMPC.adjoint`), warm-started from the previous solution
+shifted by one sample. The cost is a polynomial in z, so it can have more than one
+local minimum; the warm start keeps the solution on the branch the loop is on. No
+integral action: with the true model and white equation noise the predictions are
+unbiased.
 """
 
 from __future__ import annotations
@@ -136,17 +137,61 @@ class NMPC:
             dy[k] = g
         return dy[m + 1 : m + tn.N2 + 1]
 
+    def adjoint(self, theta: Array, z: Array, g: Array) -> Array:
+        """``Σ_i g_i ∂ŷ(t+N1−1+i)/∂z``, ``(Nu,)``: :meth:`jacobian`'s ``Jᵀg`` by a reverse pass.
+
+        For the buffers the last :meth:`predict` filled; ``g`` has one entry per
+        ŷ(t+N1) … ŷ(t+N2). The adjoint λ_k = ∂(Σ g ŷ)/∂ŷ_k runs back from ŷ(t+N2) through
+        the recursion's dependences on earlier predictions (the measured past has
+        none); O(N2) scalar operations where the Jacobian is O(N2·Nu), which is what
+        makes long horizons (Nu = N2 = 50) affordable.
+        """
+        s, tn, m = self.structure, self.tuning, self._m
+        yb, ub = self._yb.tolist(), self._ub.tolist()
+        A, Bs, Bbl = s.split(theta)
+        a, bs = A.tolist(), [(p, Bp.tolist()) for p, Bp in enumerate(Bs, start=1)]
+        bl = None if Bbl is None else Bbl.tolist()
+        N2, d, lag = tn.N2, s.d, s.lag
+        lam = [0.0] * (m + N2 + 1)  # by buffer index; the predictions sit at m+1 … m+N2
+        for i, gi in enumerate(np.asarray(g, dtype=float).tolist()):
+            lam[m + tn.N1 + i] = gi
+        gu = [0.0] * N2  # ∂/∂u(t+j), j = 0 … N2−1
+        for k in range(m + N2, m, -1):
+            lk = lam[k]
+            if lk == 0.0:
+                continue
+            for i in range(1, len(a)):
+                if k - i > m:
+                    lam[k - i] -= a[i] * lk
+            k0 = k - d - 1
+            for p, Bp in bs:
+                for r, b in enumerate(Bp):
+                    ku = k0 - r
+                    if ku >= m:
+                        gu[ku - m] += lk * b * (1.0 if p == 1 else p * ub[ku] ** (p - 1))
+            if bl is not None:
+                for r, c in enumerate(bl):
+                    ku, ky = k - 1 - r, k - 1 - lag - r
+                    if ky > m:
+                        lam[ky] += lk * c * ub[ku]
+                    if ku >= m:
+                        gu[ku - m] += lk * c * yb[ky]
+        nz = z.size
+        out = np.zeros(nz)
+        for j, gj in enumerate(gu):
+            out[min(j, nz - 1)] += gj
+        return out
+
     def cost(self, theta: Array, t: int, z: Array, wf: Array) -> tuple[float, Array]:
         """J(z) of the module docstring and its gradient (``wf`` = w(t+N1) … w(t+N2))."""
         tn = self.tuning
         e = self.predict(theta, t, z)[tn.N1 - 1 : tn.N2] - wf
-        Jy = self.jacobian(theta, z)[tn.N1 - 1 : tn.N2]
         du = np.diff(np.concatenate(([self.h.u[self.h.index(t) - 1]], z)))
         j = float(e @ e + tn.lam * (du @ du))
         # ∂Σ Δu²/∂z_l = 2 Δu_l − 2 Δu_{l+1}
         gdu = 2.0 * du
         gdu[:-1] -= 2.0 * du[1:]
-        grad = 2.0 * (Jy.T @ e) + tn.lam * gdu
+        grad = self.adjoint(theta, z, 2.0 * e) + tn.lam * gdu
         if not (np.isfinite(j) and np.all(np.isfinite(grad))):
             return np.inf, np.zeros_like(z)
         return j, grad
