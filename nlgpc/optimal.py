@@ -46,6 +46,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize
+from scipy.signal import lfilter, lfiltic
 
 from nlgpc.plants.cstr import MIN_PER_HOUR, CSTRParams, CSTRPlant, rk4_step, steady_state_feed
 from nlgpc.plants.hammerstein import HammersteinPlant
@@ -110,6 +111,9 @@ class DifferenceEquation:
     ``y(t) = Σ_{i=1..L} α_i(t) y(t−i) + g(t)``: ``g`` holds the input powers and
     ``α_i(t) = −a_i + Σ_{r: 1+ℓ+r=i} c_r u(t−1−r)`` the (input-dependent) feedback, so
     the adjoint is the time-reversed recursion ``λ(t) = q(t) + Σ_i α_i(t+i) λ(t+i)``.
+    Without a bilinear term α is constant and both recursions are the linear filter
+    ``1/A`` (:func:`scipy.signal.lfilter`, forward and in reversed time); with one they
+    run sample by sample.
 
     Parameters
     ----------
@@ -142,6 +146,9 @@ class DifferenceEquation:
         if self.c is not None:
             lags.append(1 + structure.lag + self.c.size - 1)
         self.L = max(max(lags), 1)  # feedback taps α_1 … α_L
+        self._den = np.zeros(self.L + 1)  # A padded to L taps: 1/A is the constant feedback
+        self._den[: A.size] = A
+        self._zi = lfiltic([1.0], self._den, [self.y_rest] * self.L)  # y at rest before 0
 
     @classmethod
     def of(cls, plant: HammersteinPlant) -> DifferenceEquation:
@@ -182,15 +189,17 @@ class DifferenceEquation:
             for r, b in enumerate(Bj):
                 g += b * pw[k0 - r : k0 - r + n]  # b_{j,r} u^j(t−d−1−r)
         alpha = self._alpha(up, n)
+        if self.c is None:  # constant feedback: the linear filter 1/A, in C
+            y = lfilter([1.0], self._den, g, zi=self._zi)[0]
+            ypad = np.concatenate([np.full(P, self.y_rest), y])
+            return y, (ypad, alpha)
         yp = [self.y_rest] * P + [0.0] * n
-        L = self.L
         al, gl = alpha.tolist(), g.tolist()
         for t in range(n):
             k = P + t
             acc = gl[t]
-            row = al[t]
-            for i in range(L):
-                acc += row[i] * yp[k - 1 - i]
+            for i, a in enumerate(al[t], start=1):
+                acc += a * yp[k - i]
             yp[k] = acc
         ypad = np.asarray(yp)
         return ypad[P:].copy(), (ypad, alpha)
@@ -200,13 +209,18 @@ class DifferenceEquation:
         u = np.asarray(u, dtype=float)
         ypad, alpha = tape  # type: ignore[misc]
         n, P, L, s = u.size, self.pad, self.L, self.structure
-        lam = np.asarray(q, dtype=float).tolist()
-        al = alpha.tolist()
-        for t in range(n - 1, -1, -1):
-            acc = lam[t]
-            for i in range(1, min(L, n - 1 - t) + 1):
-                acc += al[t + i][i - 1] * lam[t + i]
-            lam[t] = acc
+        q = np.asarray(q, dtype=float)
+        if self.c is None:  # λ(t) = q(t) − Σ a_i λ(t+i): the filter 1/A in reversed time
+            lam = lfilter([1.0], self._den, q[::-1])[::-1]
+        else:
+            lam = q.tolist() + [0.0] * L  # nothing beyond the run
+            al = alpha.tolist() + [[0.0] * L] * L
+            for t in range(n - 1, -1, -1):
+                acc = lam[t]
+                for i in range(1, L + 1):
+                    acc += al[t + i][i - 1] * lam[t + i]
+                lam[t] = acc
+            lam = lam[:n]
         shift = self.delay + max(b.size for b in self.B) + (0 if self.c is None else self.c.size)
         lp = np.zeros(n + shift)
         lp[:n] = lam
