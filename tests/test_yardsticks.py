@@ -1,8 +1,10 @@
-"""experiments/yardsticks.py: the floors, the paired ratios and their spread, the figure."""
+"""experiments/yardsticks.py: the floors, the limit, the paired ratios and their spread, the
+figures."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -16,19 +18,41 @@ from experiments.compose import compose_config
 from experiments.post import t_post
 
 
-def test_rows_and_ratios_noise_free_model1() -> None:
-    rows = pd.DataFrame(ys.model_rows("model1", False, [0])).set_index("controller")
-    assert set(rows.index) == {*ys.ADAPTIVE, *ys.FLOORS}
+@pytest.fixture(autouse=True)
+def _one_blas_thread() -> Iterator[None]:
+    """As the study runs (SLSQP and L-BFGS-B are many times slower on a loaded machine
+    with OpenBLAS threads)."""
+    with ys.one_blas_thread():
+        yield
+
+
+@pytest.fixture
+def short_sweep(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The horizon sweep cut to N2 ∈ {3, 10} (the long horizons take seconds each)."""
+    monkeypatch.setattr(ys, "HORIZONS", (3, 10))
+
+
+def test_rows_and_ratios_noise_free_model1(short_sweep: None) -> None:
+    runs = ys.model_runs("model1", False, [0])
+    rows = pd.DataFrame(ys.model_rows("model1", False, runs, {})).set_index("controller")
+    assert set(rows.index) == {*ys.ADAPTIVE, *ys.FLOORS, "nmpc_N3", "nmpc_N10"}
     assert rows.loc["nmpc", "ratio_to_nmpc"] == 1.0
     assert rows.loc["nlgpc_fixed", "ratio_to_nlgpc_fixed"] == 1.0
+    assert rows["ratio_to_optimal"].isna().all()  # no limit given: no ratio to it
     # the floor's IAE is the single run's, computed here from its trajectory
     res, _ = run_config(
         compose_config(
             ["plant=model1", "controller=nmpc", "estimator=fixed", "plant.noise_var=0.0"]
         )
     )
-    iae = float(np.abs(res.w - res.y)[t_post(res.schedule) :].sum())
+    e = np.abs(res.w - res.y)[t_post(res.schedule) :]
+    iae = float(e.sum())
     assert rows.loc["nmpc", "median_iae_post"] == pytest.approx(iae, rel=1e-12)
+    w = res.schedule[t_post(res.schedule) :]
+    assert rows.loc["nmpc", "median_iae_post_high"] == pytest.approx(e[w == 1.0].sum(), rel=1e-12)
+    assert rows.loc["nmpc", "median_iae_post_low"] == pytest.approx(e[w == 0.0].sum(), rel=1e-12)
+    whole = float(np.abs(res.w - res.y)[1:].sum())  # from y(1), the first output u moves
+    assert rows.loc["nmpc", "median_iae_whole"] == pytest.approx(whole, rel=1e-12)
     want = rows.loc["nlgpc_adaptive", "median_iae_post"] / iae
     assert rows.loc["nlgpc_adaptive", "ratio_to_nmpc"] == pytest.approx(want, rel=1e-12)
     # one seed: the spread is the median itself
@@ -36,16 +60,51 @@ def test_rows_and_ratios_noise_free_model1() -> None:
         rows.loc["nlgpc_adaptive", "ratio_to_nmpc_q10"]
         == rows.loc["nlgpc_adaptive", "ratio_to_nmpc"]
     )
+    # the sweep ran with N1 = 1 and Nu = N2; the floor with Table 1's horizons
+    assert rows.loc["nmpc_N10", ["N1", "N2", "Nu"]].tolist() == [1.0, 10.0, 10.0]
+    assert rows.loc["nmpc", ["N1", "N2", "Nu"]].tolist() == [2.0, 3.0, 1.0]
 
 
-def test_unstable_controller_has_an_infinite_ratio_and_lam1_does_not() -> None:
-    rows = pd.DataFrame(ys.model_rows("model2", False, [0])).set_index("controller")
+def test_unstable_controller_has_an_infinite_ratio_and_lam1_does_not(short_sweep: None) -> None:
+    runs = ys.model_runs("model2", False, [0])
+    rows = pd.DataFrame(ys.model_rows("model2", False, runs, {})).set_index("controller")
     assert rows.loc["gpc_adaptive", "unstable_frac"] == 1.0  # Table 1's λ leaves the envelope
     assert math.isinf(rows.loc["gpc_adaptive", "ratio_to_nmpc"])
     assert rows.loc["gpc_adaptive_lam1", "unstable_frac"] == 0.0  # λ = 1 stays inside
     assert rows.loc["gpc_adaptive_lam1", "lam"] == ys.GPC_LAM1
     # λ = 1 is a different run from Table 1's GPC and from NLGPC
     assert 1.0 < rows.loc["gpc_adaptive_lam1", "ratio_to_nmpc"] < math.inf
+
+
+def test_the_limit_row_is_its_replay_through_the_plant() -> None:
+    """Model 1's limit (fast: it is deadbeat): the row's numbers come from the plant's own
+    steps with the solver's inputs, which agree with the solver's outputs."""
+    runs = {"nlgpc_adaptive": ys._iae(["experiment=fig1", "plant.noise_var=0.0"], [0])}
+    lr = ys.solve_limit("model1", runs["nlgpc_adaptive"].u)
+    assert lr.replay_error < 1e-12
+    assert lr.limit.first == 50 and lr.limit.iae < ys.ZERO_IAE
+    assert {r.name for r in lr.limit.runs} == {"nlgpc", "static", "rest"}
+    rows = pd.DataFrame(ys.model_rows("model1", False, runs, {ys.LIMIT: lr})).set_index(
+        "controller"
+    )
+    lim = rows.loc[ys.LIMIT]
+    assert lim["median_iae_post"] < ys.ZERO_IAE and lim["lam"] == 0.0
+    assert math.isnan(lim["median_offset_post"]) and math.isnan(lim["N2"])
+    assert lim["ratio_to_optimal"] == 1.0  # 0 over 0 (both below ZERO_IAE)
+    assert math.isinf(rows.loc["nlgpc_adaptive", "ratio_to_optimal"])  # x over 0
+    only = ys.solve_limit("model1", runs["nlgpc_adaptive"].u, starts=[lr.limit.start])
+    assert only.limit.iae == lr.limit.iae  # the best start alone gives the same limit
+    np.testing.assert_array_equal(only.limit.u, lr.limit.u)
+    whole = ys.solve_limit("model1", runs["nlgpc_adaptive"].u, "whole", starts=["rest"])
+    assert whole.limit.first == 1  # d + 1: the first output an input moves
+
+
+def test_limit_ratio_treats_a_zero_limit_as_zero() -> None:
+    r = ys.limit_ratio(np.array([2.0, math.inf, 4.0]), 2.0)
+    assert r.tolist() == [1.0, math.inf, 2.0]
+    z = ys.limit_ratio(np.array([1e-9, 0.5, math.inf]), 3e-10)  # a deadbeat limit
+    assert z.tolist() == [1.0, math.inf, math.inf]
+    assert np.isnan(ys.limit_ratio(np.array([1.0]), math.inf)).all()  # no limit
 
 
 def test_paired_ratio_marks_unstable_controller_and_floor() -> None:
@@ -72,18 +131,39 @@ def _which(overrides: list[str]) -> str:
     return "gpc_adaptive" if "experiment=fig2" in overrides else "nlgpc_adaptive"
 
 
+def _fake_runs(v: list[float], lam: float, horizon=(2.0, 3.0, 1.0)) -> ys.Runs:  # type: ignore[no-untyped-def]
+    df = pd.DataFrame(
+        {
+            "iae_post": v,
+            "offset_post": [0.0] * len(v),
+            "unstable": np.isinf(v),
+            "iae_high": [x / 4 for x in v],
+            "iae_low": [3 * x / 4 for x in v],
+            "iae_whole": [2 * x for x in v],
+        }
+    )
+    return ys.Runs(df, lam, horizon, np.zeros(200))
+
+
+FAKE_LIMIT = 0.5  # the fake limit's IAE (a quarter of it on the high level)
+
+
 @pytest.fixture
 def fake(monkeypatch: pytest.MonkeyPatch) -> pd.DataFrame:
-    """model_rows on model1 with :data:`IAE` in place of the runs (no simulation)."""
+    """model_rows on model1 with :data:`IAE` in place of the runs (no simulation) and a
+    limit of :data:`FAKE_LIMIT`."""
 
     def _iae(overrides, seeds):  # type: ignore[no-untyped-def]
-        v = IAE[_which(list(overrides))][: len(seeds)]
-        df = pd.DataFrame({"iae_post": v, "offset_post": [0.0] * len(v), "unstable": np.isinf(v)})
-        df.attrs["lam"] = 1.0 if _which(list(overrides)) == "gpc_adaptive_lam1" else 1e-4
-        return df
+        which = _which(list(overrides))
+        return _fake_runs(IAE[which][: len(seeds)], 1.0 if which == "gpc_adaptive_lam1" else 1e-4)
 
     monkeypatch.setattr(ys, "_iae", _iae)
-    return pd.DataFrame(ys.model_rows("model1", True, range(4))).set_index("controller")
+    monkeypatch.setattr(ys, "HORIZONS", ())
+    limit = ys.LimitRun(None, _fake_runs([FAKE_LIMIT], 0.0, (math.nan,) * 3), 0.0)  # type: ignore[arg-type]
+    runs = ys.model_runs("model1", True, range(4))
+    return pd.DataFrame(ys.model_rows("model1", True, runs, {ys.LIMIT: limit})).set_index(
+        "controller"
+    )
 
 
 def test_ratios_are_paired_per_seed_with_their_spread(fake: pd.DataFrame) -> None:
@@ -100,6 +180,12 @@ def test_ratios_are_paired_per_seed_with_their_spread(fake: pd.DataFrame) -> Non
     assert g["unstable_frac"] == 0.75
     lam1 = fake.loc["gpc_adaptive_lam1"]  # one seed of four unstable: the median stays finite
     assert lam1["ratio_to_nmpc"] == 3.0 and math.isinf(lam1["ratio_to_nmpc_q90"])
+    # the one noise-free limit pairs with every seed: the ratios are the IAEs over 0.5
+    assert r["ratio_to_optimal"] == 10.0  # median of 4, 8, 12, 16
+    assert r["ratio_to_optimal_q10"] == pytest.approx(4 + 0.1 * 3 * 4)
+    assert r["ratio_to_optimal_high"] == 10.0 and r["ratio_to_optimal_low"] == 10.0
+    assert math.isinf(g["ratio_to_optimal"]) and math.isinf(g["ratio_to_optimal_q10"])
+    assert ys.LIMIT not in fake.index  # with noise: the limit has no row of its own
 
 
 def test_figure_data_labels_an_infinite_median_unstable(fake: pd.DataFrame) -> None:
@@ -117,19 +203,69 @@ def test_figure_data_labels_an_infinite_median_unstable(fake: pd.DataFrame) -> N
 
 
 @pytest.mark.slow
-def test_main_writes_the_same_files_twice(tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_main_writes_the_same_files_twice(tmp_path, short_sweep) -> None:  # type: ignore[no-untyped-def]
     out = []
     for k in ("a", "b"):
         res, fig = tmp_path / k / "results", tmp_path / k / "figures"
         res.mkdir(parents=True)
         fig.mkdir()
-        ys.main(seeds=[0, 1], results=res, figures=fig, models=("model2",))
-        out.append([res / "yardsticks.csv", fig / "yardsticks.png", fig / "yardsticks.pdf"])
+        ys.main(seeds=[0, 1], results=res, figures=fig, models=("model1",))
+        out.append(
+            [res / "yardsticks.csv", res / "yardsticks_limit.csv"]
+            + [fig / f"{stem}.{ext}" for stem in ("yardsticks", "yardsticks_limit")
+               for ext in ("png", "pdf")]
+        )  # fmt: skip
     for a, b in zip(*out, strict=True):
         assert a.read_bytes() == b.read_bytes(), f"{a.name} differs between two runs"
     df = pd.read_csv(out[0][0])
-    assert len(df) == 2 * (len(ys.ADAPTIVE) + len(ys.FLOORS))
-    assert {"ratio_to_nmpc_q10", "ratio_to_nmpc_q90", "ratio_to_nlgpc_fixed_q90"} <= set(df)
+    n_free = len(ys.ADAPTIVE) + len(ys.FLOORS) + 2 + len(ys.LIMITS)  # + N2 ∈ {3, 10}
+    assert len(df) == len(ys.ADAPTIVE) + len(ys.FLOORS) + n_free
+    assert {"ratio_to_nmpc_q10", "ratio_to_optimal_q90", "ratio_to_optimal_high"} <= set(df)
+    lim = pd.read_csv(out[0][1])
+    assert set(lim["controller"]) == set(ys.LIMITS)
+    # per limit one best start: its starting inputs (stage 0) and the six stages
+    assert lim.groupby("controller")["best"].sum().tolist() == [7, 7]
+
+
+def test_figure_of_the_limit_marks_a_zero_limit() -> None:
+    """Model 1's limit is zero: its panels say so instead of drawing infinite ratios."""
+    from experiments.io import RESULTS
+
+    y = pd.read_csv(RESULTS / "yardsticks.csv")
+    fig = ys.draw_limit(y)
+    notes = [t for ax in fig.axes for t in ax.texts if t.get_gid() == "zero"]
+    plt.close(fig)
+    assert len(notes) == 2  # the noise-free panel and the noisy one of model 1
+
+
+def test_one_blas_thread_sets_and_restores() -> None:
+    from experiments.yardsticks import _openblas_controls
+
+    controls = _openblas_controls()
+    before = [get() for get, _ in controls]
+    with ys.one_blas_thread() as n:
+        assert n == len(controls)
+        assert all(get() == 1 for get, _ in controls)
+    assert [get() for get, _ in controls] == before
+
+
+def test_nmpc_adjoint_is_the_jacobian_transposed() -> None:
+    """The horizon sweep's gradient: NMPC.adjoint against jacobian()ᵀ g, bilinear model,
+    N1 = 1, Nu = N2 = 20 and a held tail (Nu < N2)."""
+    from nlgpc import HammersteinPlant, Tuning, run_closed_loop
+    from nlgpc.controllers import NMPC
+
+    plant = HammersteinPlant.paper("model4", noise_var=1e-3)
+    for N1, N2, Nu in ((1, 20, 20), (2, 9, 4)):
+        ctl = NMPC(plant.structure, Tuning(N1=N1, N2=N2, Nu=Nu, lam=0.1), (-100.0, 100.0))
+        w = np.repeat([1.0, 0.0], 30)
+        run_closed_loop(plant, ctl, w, rng=np.random.default_rng(0), bounds=(-100.0, 100.0),
+                        theta=plant.theta)  # fmt: skip
+        rng = np.random.default_rng(1)
+        z, g = rng.normal(size=Nu), rng.normal(size=N2 - N1 + 1)
+        ctl.predict(plant.theta, 40, z)
+        J = ctl.jacobian(plant.theta, z)[N1 - 1 : N2]
+        np.testing.assert_allclose(ctl.adjoint(plant.theta, z, g), J.T @ g, atol=1e-14)
 
 
 def test_every_row_names_the_lambda_it_ran_with() -> None:
@@ -140,3 +276,67 @@ def test_every_row_names_the_lambda_it_ran_with() -> None:
     assert y["lam"].notna().all()
     assert (y.loc[y["controller"] == "gpc_adaptive_lam1", "lam"] == 1.0).all()
     assert (y.loc[y["controller"] == "gpc_adaptive", "lam"] == 1e-4).all()
+
+
+# --- the report's part: the limit, the horizon sweep, the CSTR by segment --------------------
+
+
+def _results(tmp_path):  # type: ignore[no-untyped-def]
+    import shutil
+
+    from experiments.io import RESULTS
+
+    res = tmp_path / "results"
+    res.mkdir()
+    for name in ("yardsticks.csv", "yardsticks_limit.csv"):
+        shutil.copy(RESULTS / name, res / name)
+    return res, pd.read_csv(res / "yardsticks.csv")
+
+
+def test_report_states_the_limit_and_the_horizon_from_the_csv(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from experiments.report import LIMIT_ZERO, fmt, yardsticks_section
+
+    assert LIMIT_ZERO == ys.ZERO_IAE
+    res, y = _results(tmp_path)
+    text = yardsticks_section(res, tmp_path, tmp_path)
+    free = y[~y["noise"].astype(bool)].set_index(["model", "controller"])
+    lim = free.loc[("model2", "optimal"), "median_iae_post"]
+    assert f"- model2: the limit's post-start-up IAE is {fmt(lim)}" in text
+    assert "model1: the limit's post-start-up IAE is" in text and "deadbeat" in text
+    # put NMPC at N2 = 20 within 10 % of model 2's limit: the sentence follows
+    i = y.index[(y["model"] == "model2") & (y["controller"] == "nmpc_N20")][0]
+    y.loc[i, "median_iae_post"] = 1.05 * lim
+    y.to_csv(res / "yardsticks.csv", index=False)
+    text = yardsticks_section(res, tmp_path, tmp_path)
+    line = next(s for s in text.splitlines() if s.startswith("- model2:"))
+    assert "NMPC within 10 % of the limit from N2 = 20" in line
+    assert "Solver: best start `" in line
+
+
+def test_report_segment_table_of_the_cstr(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from experiments.report import segment_table
+
+    _, y = _results(tmp_path)
+    st = segment_table(y).set_index("controller")
+    assert set(st.index) == {*ys.ADAPTIVE, *ys.LIMITS}
+    assert (st.loc[ys.LIMIT, ["/ limit all", "/ limit 463 K", "/ limit 473 K"]] == 1.0).all()
+    np.testing.assert_allclose(st["IAE all"], st["IAE 463 K"] + st["IAE 473 K"], rtol=1e-9)
+
+
+def test_regression_reruns_each_limit_from_its_best_start_only() -> None:
+    """check_results re-runs the study with each limit's committed best start alone (the
+    same limit) and compares those rows of yardsticks_limit.csv; --full compares all."""
+    from experiments import check_results as cr
+    from experiments.io import RESULTS
+
+    starts = ys.best_starts(RESULTS)
+    assert set(starts) == {(m, name) for m in ys.PRESETS for name in ys.LIMITS}
+    assert all(len(v) == 1 and v[0] in {"nlgpc", "static", "rest", "nmpc"} for v in starts.values())
+    lim = pd.read_csv(RESULTS / "yardsticks_limit.csv")
+    kept = cr._yardsticks_select(lim, cr.Context())
+    assert len(kept) == len(starts) * (1 + 6) and kept["best"].all()
+    assert len(cr._yardsticks_select(lim, cr.Context(full=True))) == len(lim)
+    y = pd.read_csv(RESULTS / "yardsticks.csv")
+    assert len(cr._yardsticks_select(y, cr.Context())) == len(y)  # the table: every row
+    (product,) = [p for p in cr.PRODUCTS if p.name == "yardsticks"]
+    assert product.covers("yardsticks_limit.csv") and product.covers("yardsticks.csv")
