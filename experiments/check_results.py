@@ -38,6 +38,11 @@ default it gets
 
 ``--full`` (``make regression FULL=1``) re-runs every reading and compares the
 whole file instead of 2.
+
+The yardsticks' limits (``results/yardsticks_limit.csv``, the solver's stages from three
+starts per limit) are re-run by default from the start that gave each committed limit
+only: the same limit, hence the whole of ``yardsticks.csv``, at a third of the solver
+time; ``--full`` re-runs every start.
 """
 
 from __future__ import annotations
@@ -178,9 +183,20 @@ def _write_tuning_map(out: Path, ctx: Context) -> None:
 
 
 def _write_yardsticks(out: Path, ctx: Context) -> None:
+    """The whole study; each limit from the committed best start only, unless ``--full``
+    (the best start alone gives the same limit, so yardsticks.csv is re-run whole)."""
     from experiments import yardsticks
 
-    yardsticks.main(results=out)
+    starts = None if ctx.full else yardsticks.best_starts(ctx.results_dir)
+    yardsticks.main(results=out, figures=out / "figures", starts=starts)
+
+
+def _yardsticks_select(df: pd.DataFrame, ctx: Context) -> pd.DataFrame:
+    """The committed rows the default re-run repeats: all of yardsticks.csv, and of
+    yardsticks_limit.csv the rows of the start that gave each limit (``--full``: all)."""
+    if ctx.full or "best" not in df.columns:
+        return df
+    return df[df["best"].astype(bool)].reset_index(drop=True)
 
 
 def _write_disturbances(out: Path, ctx: Context) -> None:
@@ -379,9 +395,13 @@ PRODUCTS: tuple[Product, ...] = (
     ),
     Product(
         "yardsticks",
-        (("yardsticks.csv", ("model", "noise", "controller")),),
+        (
+            ("yardsticks.csv", ("model", "noise", "controller")),
+            ("yardsticks_limit.csv", ("model", "controller", "start", "stage")),
+        ),
         _write_yardsticks,
         "make studies",
+        select=_yardsticks_select,
     ),
     Product(
         "disturbances",
