@@ -69,7 +69,7 @@ mutation: $(STAMP) ## mutation score of the claims' decision modules (mutmut, ~1
 	$(PY) -m mutmut results
 	$(PY) -c 'import json, sys; s = json.load(open("mutants/mutmut-cicd-stats.json")); k, t = s["killed"], s["total"]; print(f"mutation score: {k}/{t} killed = {100 * k / t:.1f} % (needs >= 90 %)"); sys.exit(k < 0.9 * t)'
 
-studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc), disturbances (~2 min)
+studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc, the limit), disturbances (~6 min)
 	$(PY) -m experiments.tuning_map
 	$(PY) -m experiments.yardsticks
 	$(PY) -m experiments.disturbances

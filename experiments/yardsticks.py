@@ -51,7 +51,10 @@ BLAS runs on one thread throughout (:func:`one_blas_thread`): SLSQP and L-BFGS-B
 OpenBLAS, whose thread pool made them up to 10x slower on the loaded 2-core machine, and
 whose result can depend on the thread count.
 
-Time: see :data:`TIME_NOTE`.
+Time: 505 s wall (208 s CPU) on 2 cores at a load average of 6–7 from other work;
+before the limit and the horizon sweep it was 26–31 s at load ~3 (164 s at load 7–8).
+The limits take most of it: the CSTR's sub-stepped RK4 (about 10 ms per objective
+evaluation) and model 4's sample-by-sample bilinear recursion.
 """
 
 from __future__ import annotations
@@ -100,10 +103,6 @@ ADAPTIVE = {  # the controllers measured against the floors, and their figure la
 UNSTABLE = "unstable"  # the figure's label of an entry whose median ratio is inf
 ZERO_IAE = 1e-6  # a limit below this is zero (deadbeat): ratios to it are inf
 WITHIN = 1.1  # "within 10 % of the limit"
-TIME_NOTE = (
-    "measured 26 s and 31 s wall before the limit and the horizon sweep (load ~3); see "
-    "the report of issue 16 for the time with them"
-)
 
 
 def sweep_name(N2: int) -> str:
