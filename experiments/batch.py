@@ -19,7 +19,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from experiments.build import ConfigError, Experiment, build, measure, trajectory_frame
 from experiments.io import write_csv, write_text
-from nlgpc.batch import BatchResult, run_batch
+from nlgpc import BatchResult, run_batch
 from nlgpc.loop import Result
 
 log = logging.getLogger("nlgpc")
@@ -37,7 +37,7 @@ def run_experiment_batch(
     """Run a built experiment once per seed, all seeds in one batch.
 
     ``lam`` and ``forgetting`` optionally give each member its own controller weight λ
-    and estimator forgetting factor (one per seed, see :func:`nlgpc.batch.run_batch`).
+    and estimator forgetting factor (one per seed, see :func:`nlgpc.run_batch`).
     """
     return run_batch(
         exp.plant,

@@ -16,12 +16,15 @@ checked here, never by a timed assertion in a test.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
+import platform
 import statistics
 import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 from typing import Any
 
 from experiments.batch import run_experiment_batch
@@ -35,16 +38,38 @@ SAMPLES_GRID = (100, 200, 400, 800)
 N2_GRID = (3, 5, 10, 20)
 
 
-def single_us(name: str, repeat: int, overrides: Sequence[str] = ()) -> float:
-    """Median µs per sample of one single run of ``name``."""
+SINGLE_RUN_GOAL_S = 0.25  # issue 17: a single run of any paper experiment
+BATCH_GOAL_US = 1.5  # issue 17: fig3 at S = 1000, µs per run-sample
+
+
+def single_times(name: str, repeat: int, overrides: Sequence[str] = ()) -> tuple[float, float]:
+    """Median µs per sample and median seconds of one single run of ``name``."""
     cfg = compose_config([f"experiment={name}", *overrides])
-    times = []
+    per_sample, whole = [], []
     for _ in range(repeat):
         exp = build(cfg)
         t0 = time.process_time()
         res = exp.run()
-        times.append((time.process_time() - t0) / max(res.y.size, 1))
-    return statistics.median(times) * 1e6
+        dt = time.process_time() - t0
+        per_sample.append(dt / max(res.y.size, 1))
+        whole.append(dt)
+    return statistics.median(per_sample) * 1e6, statistics.median(whole)
+
+
+def single_us(name: str, repeat: int, overrides: Sequence[str] = ()) -> float:
+    """Median µs per sample of one single run of ``name``."""
+    return single_times(name, repeat, overrides)[0]
+
+
+def machine() -> str:
+    """The CPU model and the number of cores, for the line beside the numbers."""
+    model = platform.processor() or platform.machine()
+    with contextlib.suppress(OSError):
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    return f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
 def batch_us(name: str, S: int, repeat: int, overrides: Sequence[str] = ()) -> float:
@@ -166,16 +191,27 @@ def main(argv: Sequence[str] | None = None) -> None:
         return
     S, rep = args.batch_size, args.repeat
     out: dict[str, Any] = {"batch_size": S, "cpu_count": os.cpu_count()}
+    out["machine"] = machine()
     out["load_average_start"] = os.getloadavg()[0]
+    print(f"machine: {out['machine']}")
     print(f"load average (1 min) at the start: {out['load_average_start']:.2f}")
-    print(f"{'experiment':18s} {'single us/sample':>17s} {f'batch S={S} us/run-sample':>26s}")
-    single, batch = {}, {}
+    head = f"{'single us/sample':>17s} {'single run s':>13s} {f'batch S={S} us/run-sample':>26s}"
+    print(f"{'experiment':18s} {head}")
+    single, single_s, batch = {}, {}, {}
     for name in EXPERIMENTS:
-        single[name] = single_us(name, rep)
+        single[name], single_s[name] = single_times(name, rep)
         batch[name] = batch_us(name, S, max(1, rep // 2))
-        print(f"{name:18s} {single[name]:17.1f} {batch[name]:26.3f}")
+        print(f"{name:18s} {single[name]:17.1f} {single_s[name]:13.3f} {batch[name]:26.3f}")
     out["single_us_per_sample"] = single
+    out["single_run_s"] = single_s
     out["batch_us_per_run_sample"] = batch
+    worst = max(single_s, key=single_s.__getitem__)
+    fig3 = batch.get(GROWTH_CASE, float("nan"))
+    print(
+        f"goals (issue 17, CPU time at load {os.getloadavg()[0]:.2f}): slowest single run "
+        f"{worst} {single_s[worst]:.3f} s (<= {SINGLE_RUN_GOAL_S} s); {GROWTH_CASE} at S = {S} "
+        f"{fig3:.3f} us per run-sample (<= {BATCH_GOAL_US} at S = 1000)"
+    )
     print(f"\ngrowth, {GROWTH_CASE} batched (us per run-sample):")
     by_s = {s: batch_us(GROWTH_CASE, s, max(1, rep // 2)) for s in S_GRID}
     print("  S       " + "  ".join(f"{s:>8d}" for s in by_s))

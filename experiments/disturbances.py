@@ -63,7 +63,7 @@ from experiments.build import build, run_offset_threshold
 from experiments.compose import compose_config
 from experiments.io import FIGURES, RESULTS, write_csv
 from experiments.post import finite_median, t_post
-from nlgpc.batch import BatchResult
+from nlgpc import BatchResult
 from nlgpc.metrics import OffsetWindow, segment_offsets
 
 if TYPE_CHECKING:

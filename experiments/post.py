@@ -19,7 +19,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from nlgpc.batch import BatchResult
+from nlgpc import BatchResult
 from nlgpc.metrics import OffsetWindow, segment_offsets, segments
 
 

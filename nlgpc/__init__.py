@@ -18,14 +18,15 @@ The pieces compose as in method §9::
                           bounds=(-100, 100), estimator=est, true_theta=plant.theta)
     compute_metrics(res)
 
-Many seeds at once: :func:`nlgpc.batch.run_batch` takes the same objects and one
-Generator per member, and returns a :class:`~nlgpc.batch.BatchResult` whose
-``member(i)`` is the Result of the single run with that Generator.
+Many seeds at once: :func:`run_batch` takes the same objects and one Generator
+per member, and returns a :class:`BatchResult` whose ``member(i)`` is the Result
+of the single run with that Generator. There is one closed loop: a single run is
+the batch of one (:func:`run_closed_loop`).
 """
 
-from nlgpc.controllers import GPC, NLGPC, Inverter, StepRecord, Tuning
-from nlgpc.estimation import RLSEstimator, Update, covariance_update, ud_update
-from nlgpc.loop import Result, Scaling, run_closed_loop
+from nlgpc.controllers import GPC, NLGPC, Decision, Inverter, StepRecord, Tuning
+from nlgpc.estimation import RLSEstimator, Update, ud_update
+from nlgpc.loop import BatchResult, Result, Scaling, run_batch, run_closed_loop
 from nlgpc.metrics import compute_metrics
 from nlgpc.plants import CSTRParams, CSTRPlant, HammersteinPlant, Plant
 from nlgpc.structure import History, ModelStructure
@@ -33,8 +34,10 @@ from nlgpc.structure import History, ModelStructure
 __all__ = [
     "GPC",
     "NLGPC",
+    "BatchResult",
     "CSTRParams",
     "CSTRPlant",
+    "Decision",
     "HammersteinPlant",
     "History",
     "Inverter",
@@ -47,7 +50,7 @@ __all__ = [
     "Tuning",
     "Update",
     "compute_metrics",
-    "covariance_update",
+    "run_batch",
     "run_closed_loop",
     "ud_update",
 ]

@@ -1,11 +1,13 @@
 """Recursive least squares for the ARX regression ``y(t) = phi(t)^T theta + e(t)`` (method §4).
 
-The pure core is :func:`ud_update` (Bierman's UD measurement update with
-exponential forgetting); :func:`covariance_update` is the textbook covariance
-form, kept as the reference the tests compare against. :class:`RLSEstimator`
-is the thin stateful wrapper the closed loop calls once per sample: it adds the
-dead zone (ambiguity A8), the optional incremental regressors (A7) and the
-rejection of numerically troubled updates.
+The core is :func:`ud_update`, Bierman's UD measurement update with exponential
+forgetting, for one estimate or for S members at once (members on the last
+axis). :class:`RLSMembers` is the state of S estimators that the closed loop
+updates once per sample: it adds the dead zone (ambiguity A8), the optional
+incremental regressors (A7) and the rejection of numerically troubled updates.
+:class:`RLSEstimator` holds the settings, makes the members of a run
+(:meth:`RLSEstimator.members`) and is itself one estimator (a member of one) for
+use outside the loop.
 
 References
 ----------
@@ -26,11 +28,13 @@ from nlgpc.validation import as_poly, check_float
 if TYPE_CHECKING:
     from nlgpc.structure import ModelStructure
 
-__all__ = ["RLSEstimator", "Update", "covariance_update", "ud_update"]
+__all__ = ["RLSEstimator", "RLSMembers", "Update", "ud_update"]
+
+FloatArray = NDArray[np.float64]
 
 
 class Update(IntEnum):
-    """What one estimator call did with its sample (the batched engine uses the same codes)."""
+    """What one estimator call did with its sample."""
 
     APPLIED = 0  # θ and P were updated
     DEAD_ZONE = 1  # skipped: |Δu| below the dead zone (A8)
@@ -38,7 +42,7 @@ class Update(IntEnum):
     REJECTED = 3  # not applied: non-finite data or result, or a troubled covariance
 
 
-FloatArray = NDArray[np.float64]
+APPLIED, DEAD_ZONE, WARM_UP, REJECTED = (int(v) for v in Update)
 
 
 def ud_update(
@@ -46,16 +50,16 @@ def ud_update(
     D: FloatArray,
     theta: FloatArray,
     phi: FloatArray,
-    y: float,
-    lam: float,
+    y: float | FloatArray,
+    forgetting: float | FloatArray,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """One RLS step in UD form with forgetting factor ``lam`` (Bierman 1977).
+    """One RLS step in UD form with forgetting factor λ_f = ``forgetting`` (Bierman 1977).
 
     With ``P = U diag(D) U^T`` (``U`` unit upper triangular) this computes the
     factors of
 
-        P' = (P - P phi phi^T P / (lam + phi^T P phi)) / lam
-        theta' = theta + P phi (y - phi^T theta) / (lam + phi^T P phi)
+        P' = (P - P phi phi^T P / (λ_f + phi^T P phi)) / λ_f
+        theta' = theta + P phi (y - phi^T theta) / (λ_f + phi^T P phi)
 
     without forming ``P``, so ``P'`` stays symmetric and, as long as every
     ``D > 0``, positive definite whatever the round-off.
@@ -63,17 +67,17 @@ def ud_update(
     Parameters
     ----------
     U
-        ``(n, n)`` unit upper triangular factor.
+        ``(n, n)`` unit upper triangular factor, or ``(n, n, S)`` for S members.
     D
-        ``(n,)`` diagonal factor (all positive).
+        ``(n,)`` diagonal factor (all positive), or ``(n, S)``.
     theta
-        ``(n,)`` current estimate.
+        ``(n,)`` current estimate, or ``(n, S)``.
     phi
-        ``(n,)`` regressor.
+        ``(n,)`` regressor, or ``(n, S)``.
     y
-        Measured output.
-    lam
-        Forgetting factor in (0, 1].
+        Measured output (``(S,)`` for S members).
+    forgetting
+        Forgetting factor λ_f in (0, 1] (a number, or one per member).
 
     Returns
     -------
@@ -82,80 +86,177 @@ def ud_update(
 
     Notes
     -----
-    Bierman's algorithm with ``alpha_0 = lam``: ``f = U^T phi``, ``v = D f``;
+    Bierman's algorithm with ``alpha_0 = λ_f``: ``f = U^T phi``, ``v = D f``;
     for ``j = 1..n``: ``alpha_j = alpha_{j-1} + f_j v_j``,
-    ``D'_j = D_j alpha_{j-1} / (alpha_j lam)``, ``p_j = -f_j / alpha_{j-1}``,
+    ``D'_j = D_j alpha_{j-1} / (alpha_j λ_f)``, ``p_j = -f_j / alpha_{j-1}``,
     ``U'_ij = U_ij + b_i p_j`` and ``b_i <- b_i + U_ij v_j`` for ``i < j``,
-    ``b_j = v_j``. At the end ``b = P phi`` and ``alpha_n = lam + phi^T P phi``,
-    so the gain is ``K = b / alpha_n``.
+    ``b_j = v_j``. At the end ``b = P phi`` and ``alpha_n = λ_f + phi^T P phi``,
+    so the gain is ``K = b / alpha_n``. Every sum runs in ascending index, so a
+    member's numbers do not depend on the other members.
     """
     n = D.shape[0]
-    U_new = U.copy()
-    D_new = D.copy()
-    # f = U^T phi ;  v = D f
-    f = U.T @ phi
+    # f = U^T phi (U unit upper triangular): f_j = Σ_{i<=j} U_ij phi_i, ascending i
+    f = U[0] * phi[0]
+    for i in range(1, n):
+        f[i:] += U[i, i:] * phi[i]
     v = D * f
-    b = np.zeros(n)
-    alpha = lam
-    for j in range(n):
-        # alpha_j = alpha_{j-1} + f_j v_j
-        alpha_next = alpha + f[j] * v[j]
-        # D'_j = D_j alpha_{j-1} / (alpha_j lam)
-        D_new[j] = D[j] * alpha / (alpha_next * lam)
-        # U'_ij = U_ij + b_i p_j,  p_j = -f_j / alpha_{j-1};  then b_i += U_ij v_j   (i < j)
+    # alpha_j = alpha_{j-1} + f_j v_j from alpha_0 = λ_f: a running sum (ascending j)
+    alpha = np.empty((n + 1, *D.shape[1:]))
+    alpha[0] = forgetting
+    alpha[1:] = f * v
+    np.cumsum(alpha, axis=0, out=alpha)
+    # D'_j = D_j alpha_{j-1} / (alpha_j λ_f)
+    D_new = D * alpha[:-1] / (alpha[1:] * forgetting)
+    # U'_ij = U_ij + b_i p_j,  p_j = -f_j / alpha_{j-1};  then b_i += U_ij v_j   (i < j);
+    # b_j = v_j, and at the end b = P phi
+    U_new = U.copy()
+    b = v.copy()
+    for j in range(1, n):
         col = U[:j, j]
-        U_new[:j, j] = col - b[:j] * (f[j] / alpha)
+        U_new[:j, j] = col - b[:j] * (f[j] / alpha[j])
         b[:j] += col * v[j]
-        b[j] = v[j]
-        alpha = alpha_next
-    # theta' = theta + K e,  K = P phi / (lam + phi^T P phi)
-    e = y - phi @ theta
-    theta_new = theta + b * (e / alpha)
-    return U_new, D_new, theta_new
+    # theta' = theta + K e,  K = P phi / (λ_f + phi^T P phi)
+    e = y - _dot(phi, theta)
+    return U_new, D_new, theta + b * (e / alpha[n])
 
 
-def covariance_update(
-    P: FloatArray,
-    theta: FloatArray,
-    phi: FloatArray,
-    y: float,
-    lam: float,
-) -> tuple[FloatArray, FloatArray]:
-    """One textbook covariance-form RLS step with forgetting factor ``lam``.
+def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
+    """``Σ_j a_j b_j`` along axis 0, in ascending j (per member)."""
+    acc = a[0] * b[0]
+    for j in range(1, a.shape[0]):
+        acc = acc + a[j] * b[j]
+    return acc
 
-    The reference for :func:`ud_update`; it does not re-symmetrise ``P``, so
-    on ill-conditioned data it can lose symmetry and positive definiteness.
+
+class RLSMembers:
+    """S estimators with the settings of one :class:`RLSEstimator`, from its initial state.
+
+    The closed loop calls :meth:`observe` once per sample. Arrays have the members
+    on the last axis: :attr:`theta` is ``(n, S)``, :attr:`U` ``(n, n, S)``, :attr:`D`
+    ``(n, S)``, each counter ``(S,)``.
 
     Parameters
     ----------
-    P
-        ``(n, n)`` covariance.
-    theta
-        ``(n,)`` current estimate.
-    phi
-        ``(n,)`` regressor.
-    y
-        Measured output.
-    lam
-        Forgetting factor in (0, 1].
-
-    Returns
-    -------
-    P, theta
-        New arrays; the inputs are not modified.
+    est
+        The settings (θ0, P0, forgetting, dead zone, incremental, d_max).
+    structure
+        The model structure whose regressor :meth:`observe` builds, or None
+        (then only :meth:`update` can be used).
+    S
+        Number of members.
+    forgetting
+        Per-member forgetting factors ``(S,)`` instead of ``est.forgetting``.
     """
-    Pphi = P @ phi
-    # K = P phi / (lam + phi^T P phi)
-    K = Pphi / (lam + phi @ Pphi)
-    # theta' = theta + K (y - phi^T theta)
-    theta_new = theta + K * (y - phi @ theta)
-    # P' = (P - K phi^T P) / lam
-    P_new = (P - np.outer(K, Pphi)) / lam
-    return P_new, theta_new
+
+    def __init__(
+        self,
+        est: RLSEstimator,
+        structure: ModelStructure | None,
+        S: int,
+        forgetting: FloatArray | None = None,
+    ) -> None:
+        n = est.n_params
+        self.structure = structure
+        self.S = S
+        self.forgetting: FloatArray | float = est.forgetting if forgetting is None else forgetting
+        self.dead_zone = est.dead_zone
+        self.incremental = est.incremental
+        self.d_max = est.d_max
+        self.theta = np.repeat(est.theta0[:, None], S, axis=1)
+        self.U = np.repeat(np.eye(n)[:, :, None], S, axis=2)
+        self.D = np.full((n, S), est.P0)
+        self.phi = np.empty((n, S))
+        self.prev: tuple[FloatArray, FloatArray] | None = None
+        self.n_calls = np.zeros(S, dtype=np.int64)
+        self.n_updates = np.zeros(S, dtype=np.int64)
+        self.n_dead_zone = np.zeros(S, dtype=np.int64)
+        self.n_warmup = np.zeros(S, dtype=np.int64)
+        self.n_rejected = np.zeros(S, dtype=np.int64)
+        self.trouble: list[str | None] = [None] * S
+
+    def observe(self, y: FloatArray, u: FloatArray, k: int, active: NDArray[np.bool_]) -> NDArray:
+        """Take sample t from the loop's buffers ``(length, S)`` (time t at index ``k``).
+
+        Builds φ(t) and the dead-zone test's ``Δu = u(t−d−1) − u(t−d−2)`` and
+        updates; returns each member's :class:`Update` code (:meth:`update`).
+        """
+        s = self.structure
+        assert s is not None, "RLSMembers.observe needs the structure"
+        phi = s.regressor(y, u, k, out=self.phi)
+        return self.update(phi, y[k], u[k - s.d - 1] - u[k - s.d - 2], active)
+
+    def update(
+        self, phi: FloatArray, y: FloatArray, du: FloatArray, active: NDArray[np.bool_]
+    ) -> NDArray:
+        """Take ``(φ(t), y(t))`` and the dead zone's Δu for the active members.
+
+        Returns each member's :class:`Update` code. Inactive (frozen) members keep
+        their state and get ``REJECTED`` without being counted. A troubled update
+        (non-finite data or result, ``D`` above ``d_max`` or not positive) is not
+        applied; it is counted and the member's first one described in :attr:`trouble`.
+        """
+        self.n_calls += active
+        with np.errstate(all="ignore"):
+            if self.incremental:
+                prev = self.prev
+                self.prev = (phi.copy(), y.copy())  # every call: consecutive samples
+                if prev is None:
+                    self.n_warmup += active
+                    return np.full(self.S, WARM_UP, dtype=np.int8)
+                phi = phi - prev[0]
+                y = y - prev[1]
+            finite = np.isfinite(phi).all(axis=0) & np.isfinite(y) & np.isfinite(du)
+            dz = active & finite & (np.abs(du) < self.dead_zone)
+            U, D, theta = ud_update(self.U, self.D, self.theta, phi, y, self.forgetting)
+            ok = np.isfinite(U).all(axis=(0, 1)) & np.isfinite(D).all(axis=0)
+            ok &= np.isfinite(theta).all(axis=0)
+        d_hi = D.max(axis=0)
+        d_lo = D.min(axis=0)
+        apply = active & finite & ~dz & ok & (d_hi <= self.d_max) & (d_lo > 0.0)
+        rejected = active & ~apply & ~dz
+        status = np.full(self.S, REJECTED, dtype=np.int8)
+        status[dz] = DEAD_ZONE
+        status[apply] = APPLIED
+        self.n_dead_zone += dz
+        self.n_updates += apply
+        self.n_rejected += rejected
+        if rejected.any():
+            for i in np.flatnonzero(rejected):
+                self._note(int(i), finite[i], ok[i], d_hi[i], d_lo[i])
+        if apply.all():
+            self.U, self.D, self.theta = U, D, theta
+        elif apply.any():
+            np.copyto(self.U, U, where=apply)
+            np.copyto(self.D, D, where=apply)
+            np.copyto(self.theta, theta, where=apply)
+        return status
+
+    def _note(self, i: int, finite: bool, ok: bool, d_hi: float, d_lo: float) -> None:
+        """Remember member i's first rejected update and why."""
+        if self.trouble[i] is not None:
+            return
+        if not finite:
+            reason = "non-finite data (phi, y or du)"
+        elif not ok:
+            reason = "non-finite result"
+        elif d_hi > self.d_max:
+            reason = f"covariance blow-up: max D = {d_hi:.3g} > d_max = {self.d_max:g}"
+        else:
+            reason = f"covariance lost positive definiteness: min D = {d_lo:.3g}"
+        self.trouble[i] = f"update call {int(self.n_calls[i])}: {reason}"
+
+
+def _count(name: str, doc: str) -> property:
+    """A counter of the lone estimator: member 0's entry of :class:`RLSMembers`'s array."""
+    return property(lambda self: int(getattr(self._m, name)[0]), doc=doc)
 
 
 class RLSEstimator:
-    """Stateful RLS in UD form with forgetting, dead zone and trouble checks (method §4).
+    """RLS in UD form with forgetting, dead zone and trouble checks (method §4).
+
+    The settings of the closed loop's estimators (:meth:`members`), and one
+    estimator itself (:meth:`apply`, :meth:`observe`): the same update, for a
+    member of one.
 
     Parameters
     ----------
@@ -192,7 +293,7 @@ class RLSEstimator:
         incremental: bool = False,
         d_max: float = 1e12,
     ) -> None:
-        self._theta0 = as_poly("theta0", theta0)
+        self.theta0 = as_poly("theta0", theta0)
         if np.ndim(theta0) != 1:
             raise ValueError(f"theta0: must be a 1-D list of numbers, got {theta0!r}")
         self.P0 = check_float("P0", P0, low=0, low_open=True)
@@ -202,47 +303,45 @@ class RLSEstimator:
             raise ValueError(f"incremental: must be True or False, got {incremental!r}")
         self.incremental = bool(incremental)
         self.d_max = check_float("d_max", d_max, low=0, low_open=True)
+        self._structure: ModelStructure | None = None
         self.reset()
 
     @property
     def n_params(self) -> int:
         """Number of estimated parameters."""
-        return self._theta0.size
+        return self.theta0.size
 
-    def reset(self) -> None:
-        """Return to the initial estimate and covariance, and zero every counter."""
-        n = self._theta0.size
-        self._theta = self._theta0.copy()
-        self._U = np.eye(n)
-        self._D = np.full(n, self.P0)
-        self._prev: tuple[FloatArray, float] | None = None
-        self.n_calls = 0
-        self.n_updates = 0
-        self.n_skipped_dead_zone = 0
-        self.n_skipped_warmup = 0
-        self.n_rejected = 0
-        self.trouble: str | None = None
+    def members(
+        self, structure: ModelStructure, S: int, forgetting: FloatArray | None = None
+    ) -> RLSMembers:
+        """S estimators with these settings from the initial state, for one run.
 
-    def start(self, structure: ModelStructure) -> None:
-        """Reset, and take the model structure whose regressor :meth:`observe` builds."""
+        ``forgetting``: one factor per member instead of :attr:`forgetting`.
+        """
         if structure.n_params != self.n_params:
             raise ValueError(
                 f"estimator: must estimate the controller's {structure.n_params} parameters, "
                 f"got {self.n_params}"
             )
-        self.reset()
+        return RLSMembers(self, structure, S, forgetting)
+
+    # ----------------------------------------------------- one estimator
+    def reset(self) -> None:
+        """Return to the initial estimate and covariance, and zero every counter."""
+        self._m = RLSMembers(self, self._structure, 1)
+
+    def start(self, structure: ModelStructure) -> None:
+        """Reset, and take the model structure whose regressor :meth:`observe` builds."""
+        self._m = self.members(structure, 1)
         self._structure = structure
-        self._phi = np.empty(self.n_params)
 
     def observe(self, y: FloatArray, u: FloatArray, k: int) -> Update:
-        """Take sample t from the loop's buffers (time t at index ``k``): build φ(t) and the
+        """Take sample t from 1-D signal buffers (time t at index ``k``): build φ(t) and the
         dead-zone test's ``Δu = u(t−d−1) − u(t−d−2)`` and update; say what was done.
 
         Call :meth:`start` first.
         """
-        s = self._structure
-        phi = s.regressor(y, u, k, out=self._phi)
-        return self.apply(phi, y[k], u[k - s.d - 1] - u[k - s.d - 2])
+        return Update(int(self._m.observe(y[:, None], u[:, None], k, _ONE)[0]))
 
     def update(self, phi: ArrayLike, y: float, du: float) -> bool:
         """Take ``(phi(t), y(t))``; return True when θ was updated (see :meth:`apply`)."""
@@ -271,66 +370,43 @@ class RLSEstimator:
             raise ValueError(
                 f"phi: must be a 1-D array of length {self.n_params}, got shape {phi_arr.shape}"
             )
-        y_val = float(y)
-        du_val = float(du)
-        self.n_calls += 1
-
-        if self.incremental:
-            prev = self._prev
-            # Stored every call, so the difference is always of consecutive samples.
-            self._prev = (phi_arr.copy(), y_val)
-            if prev is None:
-                self.n_skipped_warmup += 1
-                return Update.WARM_UP
-            with np.errstate(all="ignore"):
-                phi_arr = phi_arr - prev[0]
-                y_val = y_val - prev[1]
-
-        if not (np.all(np.isfinite(phi_arr)) and np.isfinite(y_val) and np.isfinite(du_val)):
-            return self._reject("non-finite data (phi, y or du)")
-
-        if abs(du_val) < self.dead_zone:
-            self.n_skipped_dead_zone += 1
-            return Update.DEAD_ZONE
-
-        with np.errstate(all="ignore"):
-            U, D, theta = ud_update(self._U, self._D, self._theta, phi_arr, y_val, self.forgetting)
-        if not (np.all(np.isfinite(U)) and np.all(np.isfinite(D)) and np.all(np.isfinite(theta))):
-            return self._reject("non-finite result")
-        d_hi = float(D.max())
-        if d_hi > self.d_max:
-            return self._reject(f"covariance blow-up: max D = {d_hi:.3g} > d_max = {self.d_max:g}")
-        d_lo = float(D.min())
-        if d_lo <= 0.0:
-            return self._reject(f"covariance lost positive definiteness: min D = {d_lo:.3g}")
-
-        self._U, self._D, self._theta = U, D, theta
-        self.n_updates += 1
-        return Update.APPLIED
-
-    def _reject(self, reason: str) -> Update:
-        """Count a rejected update and remember the first reason."""
-        self.n_rejected += 1
-        if self.trouble is None:
-            self.trouble = f"update call {self.n_calls}: {reason}"
-        return Update.REJECTED
+        y1 = np.array([float(y)])
+        du1 = np.array([float(du)])
+        return Update(int(self._m.update(phi_arr[:, None].copy(), y1, du1, _ONE)[0]))
 
     @property
     def theta(self) -> FloatArray:
         """Current estimate θ (a copy)."""
-        return self._theta.copy()
+        return self._m.theta[:, 0].copy()
 
     @property
     def U(self) -> FloatArray:
         """Unit upper triangular factor of P (a copy)."""
-        return self._U.copy()
+        return self._m.U[:, :, 0].copy()
 
     @property
     def D(self) -> FloatArray:
         """Diagonal factor of P as a 1-D array (a copy)."""
-        return self._D.copy()
+        return self._m.D[:, 0].copy()
 
     @property
     def P(self) -> FloatArray:
         """Covariance ``P = U diag(D) U^T``."""
-        return (self._U * self._D) @ self._U.T
+        U = self.U
+        return (U * self.D) @ U.T
+
+    n_calls = _count("n_calls", "Samples taken since the last reset.")
+    n_updates = _count("n_updates", "Updates applied.")
+    n_skipped_dead_zone = _count("n_dead_zone", "Samples skipped by the dead zone.")
+    n_skipped_warmup = _count(
+        "n_warmup", "Samples only stored (the incremental regressors' first)."
+    )
+    n_rejected = _count("n_rejected", "Updates rejected for numerical trouble.")
+
+    @property
+    def trouble(self) -> str | None:
+        """The first rejected update's reason, if any."""
+        return self._m.trouble[0]
+
+
+_ONE = np.ones(1, dtype=bool)  # the one member of a lone estimator is active

@@ -1,61 +1,114 @@
-"""The closed loop of method §9 and its result.
+"""The closed loop of method §9, for S members at once; a single run is a batch of one.
 
-One sample t: (1) the plant produces y(t); (2) the estimator updates θ̂ with
-φ(t), y(t) unless the dead zone skips it; (3) the controller computes u(t)
-from θ̂, the setpoint schedule and past data; (4) u(t) is clipped to the bounds
-and held until t+1.
+One sample t, for every member still running: (1) the plant produces y(t); (2) the
+estimator updates θ̂ with φ(t), y(t) unless the dead zone skips it; (3) the
+controller computes u(t) from θ̂, the setpoint schedule and past data; (4) u(t) is
+clipped to the bounds and held until t+1.
 
-Signals go through an affine :class:`Scaling` between the plant's units and
-the controller's (A12: the CSTR's deviation variables); the result holds both.
-An output outside the plant's envelope, or a non-finite number anywhere in the
-loop, stops the run and flags it (method §13): nothing escapes to the caller.
+Members differ only in their random streams (one Generator each) and, optionally,
+in the control weight λ and the forgetting factor λ_f. Every array has the members
+on its *last* axis (time, when there is one, on axis 0): a signal buffer is
+``(samples, S)``, θ̂ ``(n_params, S)``. A member's numbers do not depend on the
+other members (every sum runs in a fixed order).
+
+Signals go through an affine :class:`Scaling` between the plant's units and the
+controller's (A12: the CSTR's deviation variables); the result holds both. A member
+whose output leaves the plant's envelope, whose plant refuses its input, or whose
+numbers stop being finite is stopped and flagged there (method §13, the reasons of
+:mod:`nlgpc.reasons`); the others go on, and nothing escapes to the caller.
+
+The package's plants, estimator and controllers (NLGPC, GPC) are vectorised over
+the members; NMPC and a user's own plant, controller or estimator run as one copy
+per member (:mod:`nlgpc.members`).
+
+    res = run_batch(plant, controller, w, rngs=[np.random.default_rng(s) for s in seeds],
+                    bounds=(-100, 100), estimator=est)
+    res.member(3)  # the Result of the fourth member
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Protocol
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
-import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
-from nlgpc.controllers.base import StepRecord, Tuning
-from nlgpc.estimation import Update
-from nlgpc.plants.base import Plant
+from nlgpc import reasons
+from nlgpc.controllers.base import Decision, StepRecord, Tuning
+from nlgpc.estimation import DEAD_ZONE, Update
+from nlgpc.members import EachController, EachEstimator, EachPlant
+from nlgpc.plants.base import Plant, check_generators
+from nlgpc.result import BatchResult, Result
 from nlgpc.structure import History, ModelStructure
 from nlgpc.validation import check_bounds, check_float
 
 Array = NDArray[np.float64]
+Mask = NDArray[np.bool_]
+
+__all__ = [
+    "BatchResult",
+    "Controller",
+    "Estimator",
+    "Law",
+    "Result",
+    "Scaling",
+    "check_loop_inputs",
+    "run_batch",
+    "run_closed_loop",
+]
 
 
-class Controller(Protocol):
-    """What the loop needs of a controller (:class:`~nlgpc.controllers.NLGPC`, :class:`GPC`).
-
-    The loop reads nothing else: each step returns its :class:`StepRecord`, and the
-    loop keeps the counts.
-    """
+@runtime_checkable
+class Law(Protocol):
+    """A controller that decides for every member at once (:class:`~nlgpc.controllers.NLGPC`,
+    :class:`~nlgpc.controllers.GPC`)."""
 
     structure: ModelStructure  # the model it controls with (θ's layout, dead time)
     tuning: Tuning  # horizons (the columns of the predictions), setpoint preview
     pad_needed: int  # pre-history samples its buffers need before t = 0
+    fallbacks: tuple[str, ...]  # the kinds of its Decision.fallback codes
 
     @property
     def bounds(self) -> tuple[float, float]:
         """Input bounds, controller units (checked against the loop's)."""
         ...
 
+    def start(self, y: Array, u: Array, lam: Array | None = None) -> None:
+        """Attach to the loop's buffers ``(length, S)``; ``lam``: per-member weights λ."""
+        ...
+
+    def step(self, t: int, theta: Array, w: Array, active: Mask) -> Decision:
+        """Decide u(t) of every member from θ̂ ``(n_params, S)`` and the setpoints ``w``."""
+        ...
+
+
+class Controller(Protocol):
+    """A controller that decides for one loop (:class:`~nlgpc.controllers.NMPC`, a user's own);
+    the loop runs one copy per member."""
+
+    structure: ModelStructure
+    tuning: Tuning
+    pad_needed: int
+
+    @property
+    def bounds(self) -> tuple[float, float]:
+        """Input bounds, controller units."""
+        ...
+
     def reset(self, history: History) -> None:
-        """Attach to the loop's signal buffers, ready for t = 0."""
+        """Attach to one member's signal buffers, ready for t = 0."""
         ...
 
     def step(self, t: int, theta: Array, w: Array) -> StepRecord:
-        """Decide u(t) from θ̂ and the setpoint schedule (controller units)."""
+        """Decide u(t) from θ̂ ``(n_params,)`` and the setpoint schedule (controller units)."""
         ...
 
 
 class Estimator(Protocol):
-    """What the loop needs of an estimator (:class:`~nlgpc.estimation.RLSEstimator`)."""
+    """A one-loop estimator of the user's own (the package's is
+    :class:`~nlgpc.estimation.RLSEstimator`); the loop runs one copy per member."""
 
     @property
     def theta(self) -> Array:
@@ -96,89 +149,10 @@ class Scaling:
         return np.asarray(u, dtype=float) * self.u_scale + self.u_offset
 
 
-@dataclass
-class Result:
-    """One closed-loop run; arrays have time on axis 0 and stop where the run stopped.
-
-    Attributes
-    ----------
-    t, w, y, u
-        Sample index, setpoint, output and input in plant units.
-    x
-        Signal driving the controller's linear model (NLGPC: realised pseudo-input;
-        GPC: u), controller units.
-    yhat
-        Predictions ŷ(t+N1) … ŷ(t+N2) made at sample t, controller units.
-    theta
-        θ̂ used at sample t (after that sample's update).
-    param_names
-        Names of θ's entries.
-    unstable
-        The run was stopped (output outside the envelope or non-finite numbers).
-    unstable_at
-        The sample where it stopped, or -1.
-    reason
-        Why it stopped ("" if it ran to the end).
-    counters
-        Estimator updates and skips, x clips, root-rule fallbacks, and ``saturated``
-        (samples at an input bound, counted in controller units).
-    horizon
-        ``(N1, N2)`` of the controller's cost: the columns of ``yhat``.
-    samples
-        Length of the setpoint schedule (the run's intended length).
-    schedule
-        The whole setpoint schedule, plant units (``w`` is its part that ran).
-    d, preview
-        The controller's dead time and whether it previewed the setpoint (A17),
-        which fix the metrics' offset windows (method §13).
-    dead_zone
-        Per sample: the estimator's update was skipped by the dead zone (A8);
-        None for a fixed-model run.
-    true_theta
-        The plant's parameters in the controller's structure, if they match.
-    bounds
-        Input bounds, plant units.
-    """
-
-    t: Array
-    w: Array
-    y: Array
-    u: Array
-    x: Array
-    yhat: Array
-    theta: Array
-    param_names: list[str]
-    horizon: tuple[int, int]
-    samples: int
-    unstable: bool = False
-    unstable_at: int = -1
-    reason: str = ""
-    counters: dict[str, int] = field(default_factory=dict)
-    true_theta: Array | None = None
-    bounds: tuple[float, float] = (-np.inf, np.inf)
-    schedule: Array | None = None
-    d: int = 0
-    preview: bool = True
-    dead_zone: NDArray[np.bool_] | None = None
-
-    def __post_init__(self) -> None:
-        if self.schedule is None:  # a hand-built result that ran to the end
-            self.schedule = np.asarray(self.w, dtype=float).copy()
-
-    def to_frame(self) -> pd.DataFrame:
-        """One row per sample: ``t, w, y, u, x, yhat_<i>…, <θ names>…``."""
-        cols: dict[str, Array] = {"t": self.t, "w": self.w, "y": self.y, "u": self.u, "x": self.x}
-        for j, i in enumerate(range(self.horizon[0], self.horizon[1] + 1)):
-            cols[f"yhat_{i}"] = self.yhat[:, j]
-        for j, name in enumerate(self.param_names):
-            cols[f"theta_{name}"] = self.theta[:, j]
-        return pd.DataFrame(cols)
-
-
 def check_loop_inputs(
     controller: Any, w: ArrayLike, bounds: tuple[float, float], scaling: Scaling
 ) -> tuple[Array, tuple[float, float], tuple[float, float]]:
-    """Validate a loop's setpoints and bounds (single and batched loops alike).
+    """Validate a loop's setpoints and bounds.
 
     Returns ``w`` as a float array, the bounds in plant units and in controller
     units; the controller's own bounds must be the latter.
@@ -199,12 +173,12 @@ def check_loop_inputs(
 
 def run_closed_loop(
     plant: Plant,
-    controller: Controller,
+    controller: Law | Controller,
     w: ArrayLike,
     *,
     rng: np.random.Generator,
     bounds: tuple[float, float],
-    estimator: Estimator | None = None,
+    estimator: Any = None,
     theta: ArrayLike | None = None,
     scaling: Scaling = Scaling(),
     u_init: float | None = None,
@@ -213,12 +187,14 @@ def run_closed_loop(
 ) -> Result:
     """Run the closed loop over the setpoint schedule ``w`` (plant units, one per sample).
 
+    The run is the one member of :func:`run_batch` with ``rngs=[rng]``.
+
     Parameters
     ----------
     plant
         The simulated process.
     controller
-        NLGPC or GPC, not yet reset.
+        NLGPC, GPC, NMPC or any :class:`Controller`.
     w
         Setpoint per sample; its length is the number of samples.
     rng
@@ -226,7 +202,8 @@ def run_closed_loop(
     bounds
         Input bounds in plant units.
     estimator
-        Adaptive run: θ̂ from this estimator, updated each sample.
+        Adaptive run: θ̂ from this estimator (:class:`~nlgpc.estimation.RLSEstimator`),
+        updated each sample.
     theta
         Fixed-model run: these parameters (e.g. the plant's true ones). Exactly
         one of ``estimator`` and ``theta`` is given.
@@ -238,113 +215,169 @@ def run_closed_loop(
     true_theta
         The plant's parameters in the controller's structure, for the metrics.
     """
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"rng: must be a numpy.random.Generator, got {rng!r}")
+    return run_batch(
+        plant, controller, w, rngs=[rng], bounds=bounds, estimator=estimator, theta=theta,
+        scaling=scaling, u_init=u_init, y_init=y_init, true_theta=true_theta,
+    ).member(0)  # fmt: skip
+
+
+def run_batch(
+    plant: Plant,
+    controller: Law | Controller,
+    w: ArrayLike,
+    *,
+    rngs: Sequence[np.random.Generator],
+    bounds: tuple[float, float],
+    estimator: Any = None,
+    theta: ArrayLike | None = None,
+    scaling: Scaling = Scaling(),
+    u_init: float | None = None,
+    y_init: float | None = None,
+    true_theta: ArrayLike | None = None,
+    lam: ArrayLike | None = None,
+    forgetting: ArrayLike | None = None,
+) -> BatchResult:
+    """Run ``len(rngs)`` closed loops of one configuration at once.
+
+    The arguments are those of :func:`run_closed_loop`, with one Generator per
+    member, plus optional per-member numeric tunings: ``lam`` (the controller's
+    weight λ, NLGPC and GPC) and ``forgetting`` (the estimator's λ_f), each ``(S,)``.
+    """
+    rngs = check_generators(rngs)
+    S = len(rngs)
+    lam_m = _per_member("lam", lam, S, low=0.0, low_open=False)
+    ff_m = _per_member("forgetting", forgetting, S, low=0.0, low_open=True)
     if (estimator is None) == (theta is None):
         raise ValueError("estimator: give exactly one of estimator (adaptive) or theta (fixed)")
     w, (lo, hi), (b_lo, b_hi) = check_loop_inputs(controller, w, bounds, scaling)
     s = controller.structure
     npar = s.n_params
-    if estimator is not None:
-        estimator.start(s)  # every run starts from the estimator's initial state
-    th_fixed = None if theta is None else np.asarray(theta, dtype=float)
-    if th_fixed is not None and (th_fixed.shape != (npar,) or not np.all(np.isfinite(th_fixed))):
-        raise ValueError(
-            f"theta: must be {npar} finite numbers for the structure, got {th_fixed.tolist()}"
-        )
+    if estimator is None:
+        est = None
+        th = np.asarray(theta, dtype=float)
+        if th.shape != (npar,) or not np.all(np.isfinite(th)):
+            raise ValueError(
+                f"theta: must be {npar} finite numbers for the structure, got {th.tolist()}"
+            )
+        th = np.repeat(th[:, None], S, axis=1)
+    elif hasattr(estimator, "members"):
+        est = estimator.members(s, S, ff_m)
+    elif ff_m is not None:
+        raise ValueError("forgetting: per-member factors need an RLSEstimator")
+    else:
+        est = EachEstimator(estimator, s, S)
+    ctl = controller if isinstance(controller, Law) else EachController(controller)
     n = w.size
     w_c = scaling.y_to(w)
-
-    y0 = plant.reset(rng)
+    pl = plant.members(rngs, n) if hasattr(plant, "members") else EachPlant(plant, rngs)
     if u_init is None:
-        u_init = float(plant.u_rest)
+        u_init = float(getattr(plant, "u_rest", 0.0))
     if y_init is None:
-        y_init = float(plant.y_rest)
-    h = History(n, controller.pad_needed, float(scaling.y_to(y_init)), float(scaling.u_to(u_init)))
-    controller.reset(h)
+        y_init = float(getattr(plant, "y_rest", pl.y0[0]))
+    pad = ctl.pad_needed
+    Hy = np.full((pad + n + 1, S), float(scaling.y_to(y_init)))
+    Hu = np.full((pad + n + 1, S), float(scaling.u_to(u_init)))
+    ctl.start(Hy, Hu, lam_m)
 
-    tn = controller.tuning
-    nh = tn.N2 - tn.N1 + 1
-    Y, U, X = np.empty(n), np.empty(n), np.empty(n)
-    YH, TH = np.empty((n, nh)), np.empty((n, npar))
-    DZ = np.zeros(n, dtype=bool)
-    env_lo, env_hi = plant.envelope
-    stop, reason = n, ""
-    n_sat = n_clips = 0
-    fallbacks: dict[str, int] = {}
-    done = [0, 0, 0, 0]  # estimator calls by Update code
-    DEAD_ZONE = Update.DEAD_ZONE
-    u_phys = float(u_init)
-    for t in range(n):
-        try:
-            y = y0 if t == 0 else plant.step(u_phys)
-        except ValueError as exc:
-            stop, reason = t, f"the plant rejected the input {u_phys:.6g}: {exc}"
-            break
-        if not (np.isfinite(y) and env_lo <= y <= env_hi):
-            stop, reason = t, f"output {y:.6g} left the envelope [{env_lo:g}, {env_hi:g}]"
-            break
-        k = h.index(t)
-        h.y[k] = (y - scaling.y_offset) / scaling.y_scale
-        try:
-            with np.errstate(over="raise", invalid="raise", divide="raise"):
-                if estimator is not None:
-                    done_t = estimator.observe(h.y, h.u, k)
-                    done[done_t] += 1
-                    DZ[t] = done_t is DEAD_ZONE
-                    th = estimator.theta
-                else:
-                    assert th_fixed is not None  # exactly one of estimator and theta is given
-                    th = th_fixed
-                rec = controller.step(t, th, w_c)
-        except (FloatingPointError, np.linalg.LinAlgError, ZeroDivisionError) as exc:
-            stop, reason = t, f"numerical trouble in the controller: {exc}"
-            break
-        u_c = rec.u
-        if not np.isfinite(u_c):
-            stop, reason = t, "the controller returned a non-finite input"
-            break
-        n_clips += rec.clipped
-        if rec.fallback:
-            fallbacks[rec.fallback] = fallbacks.get(rec.fallback, 0) + 1
-        u_c = min(max(u_c, b_lo), b_hi)
-        h.u[k] = u_c
-        u_phys = float(u_c * scaling.u_scale + scaling.u_offset)
-        n_sat += u_c <= b_lo or u_c >= b_hi
-        Y[t], U[t], X[t] = y, u_phys, rec.x
-        YH[t], TH[t] = rec.yhat, th
-    counters = {
-        "x_clips": int(n_clips),
-        "fallbacks": sum(fallbacks.values()),
-        "saturated": int(n_sat),
+    tn = ctl.tuning
+    Y, U, X = np.empty((n, S)), np.empty((n, S)), np.empty((n, S))
+    YH = np.empty((n, tn.N2 - tn.N1 + 1, S))
+    TH = np.empty((n, npar, S))
+    DZ = np.zeros((n, S), dtype=bool)
+    CL = np.zeros((n, S), dtype=bool)  # x(t) was clipped
+    FB = np.zeros((n, S), dtype=np.int8)  # the x → u rule's fallback code
+    stop = np.full(S, n, dtype=np.int64)
+    reason = [""] * S
+    active = np.ones(S, dtype=bool)
+    envelope = plant.envelope
+
+    def halt(t: int, why: dict[int, str]) -> None:
+        for i, msg in why.items():
+            if active[i]:
+                stop[i], reason[i] = t, msg
+                active[i] = False
+
+    u_phys = np.full(S, float(u_init))
+    y = pl.y0
+    with np.errstate(all="ignore"):
+        for t in range(n):
+            if t:
+                y, refused = pl.step(u_phys, active)
+                halt(t, {i: reasons.plant_rejected(u_phys[i], m) for i, m in refused.items()})
+            out = active & ~(np.isfinite(y) & (y >= envelope[0]) & (y <= envelope[1]))
+            halt(t, {int(i): reasons.left_envelope(y[i], envelope) for i in np.flatnonzero(out)})
+            if not active.any():
+                break
+            k = pad + t
+            Hy[k] = (y - scaling.y_offset) / scaling.y_scale
+            if est is not None:
+                DZ[t] = est.observe(Hy, Hu, k, active) == DEAD_ZONE
+                th = est.theta
+            dec = ctl.step(t, th, w_c, active)
+            halt(t, dec.stops)
+            u_c = np.minimum(np.maximum(dec.u, b_lo), b_hi)
+            Hu[k] = u_c
+            u_phys = u_c * scaling.u_scale + scaling.u_offset
+            Y[t], U[t], X[t], YH[t], TH[t] = y, u_phys, dec.x, dec.yhat, th
+            CL[t], FB[t] = dec.clipped, dec.fallback
+    # a member's samples from its stop on are NaN (it was frozen there) and count for nothing
+    ran = np.arange(n)[:, None] < stop[None, :]
+    for arr in (Y, U, X):
+        arr[~ran] = np.nan
+    YH[~np.broadcast_to(ran[:, None], YH.shape)] = np.nan
+    TH[~np.broadcast_to(ran[:, None], TH.shape)] = np.nan
+    DZ &= ran
+    u_c = Hu[pad : pad + n]
+    counters: dict[str, NDArray[np.int64]] = {
+        "x_clips": (CL & ran).sum(axis=0),
+        "fallbacks": ((FB > 0) & ran).sum(axis=0),
+        "saturated": (((u_c <= b_lo) | (u_c >= b_hi)) & ran).sum(axis=0),
     }
-    for kind, cnt in fallbacks.items():
-        counters[f"fallback_{kind}"] = cnt
-    if estimator is not None:
+    for code, kind in enumerate(ctl.fallbacks, start=1):
+        counters[f"fallback_{kind}"] = ((code == FB) & ran).sum(axis=0)
+    if est is not None:
         counters.update(
-            updates=done[Update.APPLIED],
-            dead_zone_skips=done[Update.DEAD_ZONE],
-            rejected_updates=done[Update.REJECTED],
+            updates=est.n_updates.copy(),
+            dead_zone_skips=est.n_dead_zone.copy(),
+            rejected_updates=est.n_rejected.copy(),
         )
-        if estimator.trouble and not reason:
-            reason = f"estimator: {estimator.trouble}"
-    return Result(
-        t=np.arange(stop),
-        w=w[:stop].copy(),
-        y=Y[:stop],
-        u=U[:stop],
-        x=X[:stop],
-        yhat=YH[:stop],
-        theta=TH[:stop],
-        param_names=s.param_names,
-        horizon=(tn.N1, tn.N2),
-        samples=n,
-        unstable=stop < n,
-        unstable_at=stop if stop < n else -1,
+        for i, trouble in enumerate(est.trouble):
+            if trouble and not reason[i]:
+                reason[i] = reasons.estimator_trouble(trouble)
+    return BatchResult(
+        w=w.copy(),
+        y=Y,
+        u=U,
+        x=X,
+        yhat=YH,
+        theta=TH,
+        stop=stop,
         reason=reason,
         counters=counters,
-        true_theta=None if true_theta is None else np.asarray(true_theta, dtype=float),
+        param_names=s.param_names,
+        horizon=(tn.N1, tn.N2),
         bounds=(lo, hi),
-        schedule=w.copy(),
         d=s.d,
         preview=tn.preview,
-        dead_zone=None if estimator is None else DZ[:stop],
+        dead_zone=None if est is None else DZ,
+        true_theta=None if true_theta is None else np.asarray(true_theta, dtype=float),
     )
+
+
+def _per_member(
+    name: str, v: ArrayLike | None, S: int, *, low: float, low_open: bool
+) -> Array | None:
+    """A per-member tuning: S finite numbers above ``low`` (and at most 1 for λ_f)."""
+    if v is None:
+        return None
+    a = np.asarray(v, dtype=float)
+    high = 1.0 if name == "forgetting" else np.inf
+    bad = a.shape != (S,) or not np.all(np.isfinite(a))
+    if not bad:
+        bad = bool(np.any(a <= low if low_open else a < low) or np.any(a > high))
+    if bad:
+        where = f"({low:g}, 1]" if name == "forgetting" else f"[{low:g}, inf)"
+        raise ValueError(f"{name}: must be {S} finite numbers in {where}, one per member")
+    return a

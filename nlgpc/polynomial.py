@@ -5,6 +5,11 @@ A polynomial ``P(q^-1) = p0 + p1 q^-1 + ... + pn q^-n`` is the float array
 Every identity here is solved by polynomial long division in ascending powers,
 which is the recursion of Clarke et al. (1987): the quotient's first k
 coefficients are the first k coefficients of the power series of ``N / D``.
+
+Coefficients run along axis 0; any trailing axes are the members of a batch
+(method §9: S closed loops at once), so one call solves an identity for every
+member. Sums run in a fixed order, so a member's numbers do not depend on the
+others.
 """
 
 from __future__ import annotations
@@ -19,11 +24,27 @@ Poly = NDArray[np.float64]
 
 DELTA: Poly = np.array([1.0, -1.0])
 """The difference operator Δ = 1 − q^-1."""
+_ONE: Poly = np.ones(1)
 
 
 def polymul(a: ArrayLike, b: ArrayLike) -> Poly:
-    """Product of two polynomials in q^-1 (a convolution of their coefficients)."""
-    return np.convolve(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    """Product of two polynomials in q^-1 (a convolution of their coefficients).
+
+    Coefficients run along axis 0; trailing axes (members of a batch) broadcast.
+    The sum of each coefficient runs over ascending powers of ``a``, so a member's
+    numbers do not depend on the other members.
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    na, nb = a.shape[0], b.shape[0]
+    out = np.zeros((na + nb - 1, *np.broadcast_shapes(a.shape[1:], b.shape[1:])))
+    if nb < na:  # loop over the shorter one, last first: the same sums in the same order
+        for j in range(nb - 1, -1, -1):
+            out[j : j + na] += a * b[j]
+        return out
+    for i in range(na):
+        out[i : i + nb] += a[i] * b
+    return out
 
 
 def series(num: ArrayLike, den: ArrayLike, k: int) -> Poly:
@@ -31,18 +52,17 @@ def series(num: ArrayLike, den: ArrayLike, k: int) -> Poly:
 
     ``den`` must be monic. For ``num = 1`` this is the impulse response of
     ``1 / den``; for ``num = B`` and ``den = ΔA`` it is the step response of
-    ``B / A``.
+    ``B / A``. Coefficients run along axis 0, trailing axes broadcast.
     """
     num = np.asarray(num, dtype=float)
     den = np.asarray(den, dtype=float)
-    out = np.zeros(k)
+    out = np.zeros((k, *np.broadcast_shapes(num.shape[1:], den.shape[1:])))
     for j in range(k):
-        # q_j = n_j − Σ_{m=1..min(j, nD)} d_m q_{j−m}
-        m = min(j, den.size - 1)
-        acc = num[j] if j < num.size else 0.0
-        if m > 0:
-            acc -= den[1 : m + 1] @ out[j - m : j][::-1]
-        out[j] = acc
+        # q_j = n_j − Σ_{m=1..min(j, nD)} d_m q_{j−m}, summed in ascending m
+        if j < num.shape[0]:
+            out[j] += num[j]
+        for m in range(1, min(j, den.shape[0] - 1) + 1):
+            out[j] -= den[m] * out[j - m]
     return out
 
 
@@ -52,7 +72,8 @@ def divide(num: ArrayLike, den: ArrayLike, k: int) -> tuple[Poly, Poly]:
     Parameters
     ----------
     num, den
-        Polynomials in q^-1; ``den`` monic.
+        Polynomials in q^-1 (coefficients along axis 0, trailing axes broadcast);
+        ``den`` monic.
     k
         Number of quotient coefficients (k >= 0).
 
@@ -65,13 +86,54 @@ def divide(num: ArrayLike, den: ArrayLike, k: int) -> tuple[Poly, Poly]:
     num = np.asarray(num, dtype=float)
     den = np.asarray(den, dtype=float)
     q = series(num, den, k)
-    width = max(num.size, den.size + k)
-    rem = np.zeros(width)
-    rem[: num.size] = num
-    prod = np.convolve(q, den) if k > 0 else np.zeros(0)
-    rem[: prod.size] -= prod
-    r_len = max(num.size - k, den.size - 1, 1)
+    rem = np.zeros((max(num.shape[0], den.shape[0] + k), *q.shape[1:]))
+    rem[: num.shape[0]] = num
+    if k > 0:
+        prod = polymul(q, den)
+        rem[: prod.shape[0]] -= prod
+    r_len = max(num.shape[0] - k, den.shape[0] - 1, 1)
     return q, rem[k : k + r_len].copy()
+
+
+def diophantine_series(T: ArrayLike, D: ArrayLike, N2: int) -> tuple[Poly, Poly]:
+    """Eq. 13 for every step at once: ``T = E_i·D + q^-i·F_i``, ``i = 1 … N2``.
+
+    Clarke's recursion (Clarke et al. 1987): ``F_0 = T``; ``e_i`` is the leading
+    coefficient of ``F_{i−1}``, and ``F_i`` is ``F_{i−1} − e_i D`` shifted by one
+    power, so ``E_i`` is ``E_{i−1}`` with one more coefficient.
+
+    Parameters
+    ----------
+    T
+        Monic observer polynomial (1-D).
+    D
+        Monic ``ΔA``, coefficients along axis 0 (trailing axes: members).
+    N2
+        Largest step.
+
+    Returns
+    -------
+    E, F
+        ``E[:i]`` are the coefficients of ``E_i`` (``(N2, …)``); ``F[i − 1]`` those
+        of ``F_i``, padded with zeros to a common width ``max(nT, nD − 1)``
+        (``(N2, width, …)``).
+    """
+    T = np.asarray(T, dtype=float)
+    D = np.asarray(D, dtype=float)
+    nD = D.shape[0]
+    width = max(T.size - 1, nD - 1)
+    F = np.zeros((width + 1, *D.shape[1:]))
+    F[: T.size] = T.reshape(T.size, *(1,) * (D.ndim - 1))
+    E = np.zeros((N2, *D.shape[1:]))
+    Fm = np.zeros((N2, width, *D.shape[1:]))
+    for i in range(N2):
+        e = F[0].copy()
+        E[i] = e
+        F[:nD] -= e * D
+        F[:-1] = F[1:]
+        F[-1] = 0.0
+        Fm[i] = F[:width]
+    return E, Fm
 
 
 def diophantine_E_F(T: ArrayLike, A: ArrayLike, i: int) -> tuple[Poly, Poly]:
@@ -89,18 +151,21 @@ def diophantine_E_F(T: ArrayLike, A: ArrayLike, i: int) -> tuple[Poly, Poly]:
     Returns
     -------
     E_i, F_i
-        ``deg E_i = i − 1``, ``deg F_i = max(nT − i, nA)``.
+        ``deg E_i = i − 1``, ``deg F_i = max(nT − i, nA)``
+        (by :func:`diophantine_series`).
     """
     T = as_poly("T", T, monic=True)
-    D = polymul(DELTA, as_poly("A", A, monic=True))
-    return divide(T, D, i)
+    A = as_poly("A", A, monic=True)
+    E, F = diophantine_series(T, polymul(DELTA, A), i)
+    return E, F[i - 1, : max(T.size - i, A.size)].copy()
 
 
 def diophantine_G_H(A: ArrayLike, i: int, d: int = 0) -> tuple[Poly, Poly]:
     """Solve eq. 21 of Katende & Jutan (1996): ``1 = G'_i·A + q^-(i−d)·H_i``.
 
     ``G'_i`` (degree ``i − d − 1``) holds the impulse response ``g_0 = 1, g_1,
-    ...`` of ``1/A``; ``H_i`` has degree ``nA − 1``.
+    ...`` of ``1/A``; ``H_i`` has degree ``nA − 1``. ``A`` may carry members on
+    its trailing axes (then it is not checked).
 
     Parameters
     ----------
@@ -111,12 +176,12 @@ def diophantine_G_H(A: ArrayLike, i: int, d: int = 0) -> tuple[Poly, Poly]:
     d
         Dead time beyond the sample-and-hold delay.
     """
-    A = as_poly("A", A, monic=True)
+    A = as_poly("A", A, monic=True) if np.ndim(A) <= 1 else np.asarray(A, dtype=float)
     k = i - d
     if k < 1:
         raise ValueError(f"i: must be >= d + 1 = {d + 1}, got {i}")
-    G, H = divide([1.0], A, k)
-    return G, H[: max(A.size - 1, 1)]
+    G, H = divide(_ONE.reshape(1, *(1,) * (A.ndim - 1)), A, k)
+    return G, H[: max(A.shape[0] - 1, 1)]
 
 
 def gpc_G_Gamma(E: ArrayLike, B: ArrayLike, T: ArrayLike, k: int) -> tuple[Poly, Poly]:
@@ -125,12 +190,20 @@ def gpc_G_Gamma(E: ArrayLike, B: ArrayLike, T: ArrayLike, k: int) -> tuple[Poly,
     It separates the future input increments (``G_i``, ``k`` coefficients, the
     step response of ``B/A``) from the past ones filtered by ``1/T`` (``Γ_i``).
     For ``k <= 0`` (a prediction step within the dead time) every term is past:
-    ``G_i`` is empty and ``Γ_i = q^-(−k)·E_i·B``.
+    ``G_i`` is empty and ``Γ_i = q^-(−k)·E_i·B``. ``E`` and ``B`` may carry
+    members on their trailing axes; ``T`` is 1-D.
     """
     EB = polymul(E, B)
     if k <= 0:
-        return np.zeros(0), np.concatenate([np.zeros(-k), EB])
-    return divide(EB, T, k)
+        return np.zeros((0, *EB.shape[1:])), np.concatenate([np.zeros((-k, *EB.shape[1:])), EB])
+    T = np.asarray(T, dtype=float)
+    if T.size > 1:
+        return divide(EB, T.reshape(T.size, *(1,) * (EB.ndim - 1)), k)
+    # T = 1: no division; G_i is the first k coefficients of E_i·B and Γ_i the rest
+    n = EB.shape[0]
+    G = EB[:k] if n >= k else np.concatenate([EB, np.zeros((k - n, *EB.shape[1:]))])
+    Gam = EB[k:] if n > k else np.zeros((1, *EB.shape[1:]))
+    return G, Gam
 
 
 def is_stable(A: ArrayLike) -> bool:

@@ -105,19 +105,22 @@ def ineq_qp(
 
 
 def rate_constraints(
-    Nu: int, u_prev: float, lo: float, hi: float, du_max: float | None
+    Nu: int, u_prev: float | Array, lo: float, hi: float, du_max: float | None
 ) -> tuple[Array, Array]:
     """``C z <= b`` for GPC's Δu decisions (input bounds and rate limit).
 
-    ``lo <= u(t−1) + Σ_{i<=j} z_i <= hi`` and ``|z_j| <= du_max``.
+    ``lo <= u(t−1) + Σ_{i<=j} z_i <= hi`` and ``|z_j| <= du_max``. ``u_prev`` may be one
+    number per member; then ``b`` has the members on its last axis (``C`` is the same).
 
     The input stays at its last value between and after the decisions, so the bounds
     at the decision samples cover the whole horizon.
     """
+    u_prev = np.asarray(u_prev, dtype=float)
+    ones = np.ones((Nu, *u_prev.shape))
     L = np.tril(np.ones((Nu, Nu)))
     rows = [L, -L]
-    rhs = [np.full(Nu, hi - u_prev), np.full(Nu, u_prev - lo)]
+    rhs = [ones * (hi - u_prev), ones * (u_prev - lo)]
     if du_max is not None:
         rows += [np.eye(Nu), -np.eye(Nu)]
-        rhs += [np.full(Nu, du_max), np.full(Nu, du_max)]
+        rhs += [ones * du_max, ones * du_max]
     return np.vstack(rows), np.concatenate(rhs)

@@ -113,11 +113,17 @@ class ModelStructure:
 
     # ------------------------------------------------------ θ ↔ polynomials
     def split(self, theta: ArrayLike) -> tuple[Array, list[Array], Array | None]:
-        """θ → ``(A, [B_1 … B_n], B_bl)``; ``A`` monic, ``B_bl`` None if absent."""
+        """θ → ``(A, [B_1 … B_n], B_bl)``; ``A`` monic, ``B_bl`` None if absent.
+
+        θ is ``(n_params,)`` or ``(n_params, S)`` for S members; the polynomials
+        keep the trailing axis (``A`` is ``(nA + 1, S)``, the ``B``'s are views of θ).
+        """
         theta = np.asarray(theta, dtype=float)
-        if theta.shape != (self.n_params,):
+        if theta.ndim not in (1, 2) or theta.shape[0] != self.n_params:
             raise ValueError(f"theta: must have {self.n_params} entries, got shape {theta.shape}")
-        A = np.concatenate([[1.0], theta[: self.nA]])
+        A = np.empty((self.nA + 1, *theta.shape[1:]))
+        A[0] = 1.0
+        A[1:] = theta[: self.nA]
         pos, Bs = self.nA, []
         for deg in self.nB:
             Bs.append(theta[pos : pos + deg + 1])
@@ -179,13 +185,16 @@ class ModelStructure:
         return theta
 
     # --------------------------------------------------------------- signals
+    # Signal buffers have time on axis 0 and, for a batch, the members on axis 1;
+    # every method below works on either (``(length,)`` or ``(length, S)``).
     def regressor(self, y: Array, u: Array, k: int, out: Array | None = None) -> Array:
         """φ(t) of method §4 at buffer index ``k`` (time t) of the history arrays.
 
         ``φ = [−y(t−1) … −y(t−nA), u(t−d−1) … u(t−d−1−nB1), u²(t−d−1) …,
-        p(t) … p(t−nBbl)]`` with ``p(t) = u(t−d−1)·y(t−1−ℓ)``.
+        p(t) … p(t−nBbl)]`` with ``p(t) = u(t−d−1)·y(t−1−ℓ)``; ``(n_params,)`` or
+        ``(n_params, S)``.
         """
-        phi = np.empty(self.n_params) if out is None else out
+        phi = np.empty((self.n_params, *y.shape[1:])) if out is None else out
         nA = self.nA
         if nA:
             phi[:nA] = -y[k - nA : k][::-1]
@@ -202,34 +211,29 @@ class ModelStructure:
             phi[pos:] = u[ku - m : ku + 1][::-1] * y[ky - m : ky + 1][::-1]
         return phi
 
-    def pseudo_input(
-        self, B: Sequence[Array], B_bl: Array | None, y: Array, u: Array, k: int
-    ) -> float:
-        """x(t) = Σ_j B_j u^j(t) + B_bl [u(t)·y(t−ℓ)] at buffer index ``k`` (eq. 8)."""
-        x = 0.0
-        for j, Bj in enumerate(B, start=1):
-            seg = u[k - Bj.size + 1 : k + 1][::-1]
-            x += float(Bj @ (seg if j == 1 else seg**j))
-        if B_bl is not None:
-            m = B_bl.size
-            ky = k - self.lag
-            x += float(B_bl @ (u[k - m + 1 : k + 1][::-1] * y[ky - m + 1 : ky + 1][::-1]))
-        return x
-
     def pseudo_input_series(
         self, B: Sequence[Array], B_bl: Array | None, y: Array, u: Array, k0: int, k1: int
     ) -> Array:
-        """x at buffer indices ``k0 … k1−1`` (eq. 8), as :meth:`pseudo_input` at each."""
-        x = np.zeros(max(k1 - k0, 0))
-        if x.size == 0:
+        """x(t) = Σ_j B_j u^j(t) + B_bl [u(t)·y(t−ℓ)] at buffer indices ``k0 … k1−1`` (eq. 8).
+
+        Summed term by term in ascending powers of q^-1, ``(k1 − k0,)`` or ``(k1 − k0, S)``.
+        """
+        n = max(k1 - k0, 0)
+        x = np.zeros((n, *u.shape[1:]))
+        if n == 0:
             return x
         for j, Bj in enumerate(B, start=1):
-            seg = u[k0 - Bj.size + 1 : k1]
-            x += np.convolve(seg if j == 1 else seg**j, Bj, mode="valid")
+            m = Bj.shape[0]
+            seg = u[k0 - m + 1 : k1]
+            if j > 1:
+                seg = seg**j
+            for ll in range(m):  # x(k) += b_l u^j(k − l)
+                x += Bj[ll] * seg[m - 1 - ll : m - 1 - ll + n]
         if B_bl is not None:
-            m = B_bl.size
+            m = B_bl.shape[0]
             p = u[k0 - m + 1 : k1] * y[k0 - m + 1 - self.lag : k1 - self.lag]
-            x += np.convolve(p, B_bl, mode="valid")
+            for ll in range(m):
+                x += B_bl[ll] * p[m - 1 - ll : m - 1 - ll + n]
         return x
 
     def input_polynomial(
@@ -239,20 +243,18 @@ class ModelStructure:
 
         ``x(t) = c0 + c1 u + … + cn u^n`` with ``c0 = r(t)``, every term of x(t)
         that holds only past inputs, ``c1 = b_01 + bl_0 y(t−ℓ)`` and
-        ``cj = b_0j`` (eq. 54). ``u[k]`` is not read.
+        ``cj = b_0j`` (eq. 54); ``(n + 1,)`` or ``(n + 1, S)``. ``u[k]`` is not read.
         """
-        c = np.zeros(self.n + 1)
+        c = np.zeros((self.n + 1, *u.shape[1:]))
         for j, Bj in enumerate(B, start=1):
             c[j] = Bj[0]
-            if Bj.size > 1:
-                seg = u[k - Bj.size + 1 : k][::-1]
-                c[0] += float(Bj[1:] @ (seg if j == 1 else seg**j))
+            for ll in range(1, Bj.shape[0]):
+                c[0] += Bj[ll] * (u[k - ll] if j == 1 else u[k - ll] ** j)
         if B_bl is not None:
             ky = k - self.lag
             c[1] += B_bl[0] * y[ky]
-            m = B_bl.size
-            if m > 1:
-                c[0] += float(B_bl[1:] @ (u[k - m + 1 : k][::-1] * y[ky - m + 1 : ky][::-1]))
+            for ll in range(1, B_bl.shape[0]):
+                c[0] += B_bl[ll] * (u[k - ll] * y[ky - ll])
         return c
 
 
@@ -273,6 +275,13 @@ class History:
         n = self.pad + self.samples + 1
         self.y = np.full(n, float(self.y0))
         self.u = np.full(n, float(self.u0))
+
+    @classmethod
+    def view(cls, y: Array, u: Array, pad: int) -> History:
+        """A History over existing buffers (one member's column of the loop's), not a copy."""
+        h = cls(0, 0, float(y[0]), float(u[0]))
+        h.samples, h.pad, h.y, h.u = y.shape[0] - pad - 1, pad, y, u
+        return h
 
     def index(self, t: int) -> int:
         """Buffer index of time ``t``."""

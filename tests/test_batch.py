@@ -1,4 +1,9 @@
-"""The batched engine: every member equals its single run, frozen members, bands."""
+"""The closed loop over S members: members independent of each other, frozen members,
+per-member tunings and hooks, bands.
+
+There is one loop: a single run is the batch of one (:func:`nlgpc.run_closed_loop`), so
+"a member equals its single run" is "a member does not depend on the other members".
+"""
 
 from __future__ import annotations
 
@@ -8,9 +13,7 @@ import pytest
 from experiments.batch import bands, run_config_batch, run_experiment_batch
 from experiments.build import build
 from experiments.compose import compose_config
-from experiments.paper import EXPERIMENTS
-from nlgpc import compute_metrics
-from nlgpc.batch import run_batch
+from nlgpc import compute_metrics, run_batch
 from nlgpc.loop import Result
 
 RTOL = 1e-9  # the issue's bound: member s equals the single run with seed s
@@ -51,68 +54,45 @@ def assert_same_run(single: Result, member: Result, *, elementwise: bool = True)
             np.testing.assert_allclose(mb[k], v, rtol=RTOL, atol=1e-12, err_msg=k)
 
 
-def check_config(overrides: list[str], seeds: list[int] = SEEDS, vectorised: bool = True) -> None:
-    exp = build(compose_config(overrides))
-    batch = run_experiment_batch(exp, seeds)
-    assert batch.vectorised == vectorised
-    for i, seed in enumerate(seeds):
-        exp.seed = seed
-        assert_same_run(exp.run(), batch.member(i), elementwise=False)
+INDEPENDENCE = [
+    ["experiment=fig7"],  # NLGPC, bilinear model 4
+    ["experiment=model2_gpc_lam1"],  # GPC
+    ["experiment=fig8"],  # the CSTR: RK4 on one member (a number) or on many (arrays)
+    ["experiment=fig8", "plant.Ti_step=[80,451.0]", "plant.noise_std=0.1"],
+    ["experiment=fig3", "plant.load_step=[60,0.2]", "plant.drift=[40,120,1.5]"],
+    ["experiment=fig3", "controller.predictor=parallel", "controller.T=[1,-0.6]"],
+    ["experiment=fig3", "controller.N2=5", "controller.Nu=2", "controller.du_max=0.5"],
+    ["experiment=model2_gpc_lam1", "controller.du_max=0.5", "controller.N2=5", "controller.Nu=3"],
+    ["experiment=fig5", "controller.root_rule=nearest"],
+    ["plant=custom", "plant.A=[1,0.022,-0.7991]",
+     "plant.B=[[0.029,0.0269],[0.021,0.003],[0.004,0.001]]"],  # n = 3: eigenvalue roots
+    ["plant=model2", "controller=nmpc", "estimator=fixed"],  # one copy per member
+]  # fmt: skip
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", list(EXPERIMENTS))
-def test_every_paper_experiment_equals_its_single_runs(name: str) -> None:
-    """fig1 … fig8 (fig8 is the CSTR with RK4), model2/3_gpc_lam1, model4_gpc."""
-    exp = build(compose_config([f"experiment={name}"]))
-    batch = run_experiment_batch(exp, SEEDS)
-    assert batch.vectorised
-    for i, seed in enumerate(SEEDS):
-        exp.seed = seed
-        assert_same_run(exp.run(), batch.member(i))
-
-
-@pytest.mark.parametrize(
-    "overrides",
-    [
-        ["experiment=fig3", "controller.predictor=parallel"],
-        ["experiment=fig7", "controller.predictor=parallel", "controller.T=[1,-0.6]"],
-        ["experiment=fig3", "controller.N2=5", "controller.Nu=2", "controller.P=[1,-0.4]"],
-        ["experiment=fig2", "controller.N2=6", "controller.Nu=3", "controller.lam=0.01"],
-        ["experiment=fig3", "controller.future_x=zero", "controller.N2=4", "controller.Nu=2"],
-        ["experiment=fig3", "estimator.regressors=incremental", "estimator.forgetting=0.98"],
-        ["experiment=fig3", "estimator=fixed"],
-        ["experiment=fig3", "controller.preview=false"],
-        ["experiment=fig3", "controller.root_rule=newton"],
-        ["experiment=fig5", "controller.root_rule=nearest"],
-        ["plant=custom", "plant.A=[1,-1.2,0.35]", "plant.B=[[0.5,0.2],[0.1],[0.05]]", "plant.d=1"],
-        ["plant=custom", "plant.A=[1,-1.2,0.35]", "plant.B=[[0.5,0.2]]", "plant.d=2",
-         "controller=gpc", "controller.orders=plant"],
-        ["experiment=fig8", "plant.noise_std=0.05", "controller.predictor=parallel"],
-        ["experiment=fig8", "plant.noise_std=0.05", "estimator.dead_zone=0.0"],
-        ["experiment=fig8", "plant.Ts_min=5.0", "plant.n_sub=100"],
-        ["plant=model3", "plant.d=2", "controller.N1=4", "controller.N2=5"],
-        ["plant=model3", "plant.d=2", "controller.N1=4", "controller.N2=5", "controller=gpc"],
-        ["experiment=fig3", "controller.du_max=0.5"],
-        ["experiment=model2_gpc_lam1", "controller.du_max=0.5", "controller.N2=5",
-         "controller.Nu=3"],
-        ["experiment=fig7", "controller.N2=5", "controller.Nu=2", "controller.du_max=1.0"],
-        ["plant=custom", "plant.A=[1.0,-1.2,0.35]",
-         "plant.B=[[0.03,0.02,0.01,0.005],[0.01,0.005,0.003,0.002]]"],
-    ],
-)  # fmt: skip
-def test_variants_equal_their_single_runs(overrides: list[str]) -> None:
-    """Predictor forms, horizons, P and T filters, A4, A7, A9, A14 rules, n = 3, d > 0.
-
-    Nu > 1 and a rate limit (method §6.1) run through the single controller, member by member.
+@pytest.mark.parametrize("overrides", INDEPENDENCE, ids=lambda o: " ".join(o[1:]) or o[0])
+def test_a_member_does_not_depend_on_the_others(overrides: list[str]) -> None:
+    """Seed 3 gives the same numbers alone (the single run), first or last in a batch:
+    no cross-talk, whatever the members' own paths (a box or QP solve, a fallback, a stop).
     """
-    qp = any("du_max" in o or (o.startswith("controller.Nu=") and o != "controller.Nu=1")
-             for o in overrides)  # fmt: skip
-    check_config(overrides, seeds=[0, 3, 5], vectorised=not qp)
+    exp = build(compose_config(overrides))
+    exp.seed = 3
+    alone = exp.run()
+    first = run_experiment_batch(exp, [3, 1, 4]).member(0)
+    last = run_experiment_batch(exp, [1, 4, 5, 9, 3]).member(4)
+    for r in (first, last):
+        assert (r.unstable_at, r.reason, r.counters) == (
+            alone.unstable_at,
+            alone.reason,
+            alone.counters,
+        )
+        for name in ("y", "u", "x", "yhat", "theta"):
+            np.testing.assert_array_equal(getattr(r, name), getattr(alone, name), err_msg=name)
 
 
 def test_a_plant_without_a_batched_form_runs_member_by_member() -> None:
-    """A plant class of the user's own has no vectorised form: same numbers, flagged."""
+    """A plant class of the user's own runs one copy per member (the per-member hook):
+    the numbers of the package's plant, which advances every member at once."""
 
     class OwnPlant:  # the Plant protocol, by delegation
         def __init__(self, inner) -> None:
@@ -136,27 +116,63 @@ def test_a_plant_without_a_batched_form_runs_member_by_member() -> None:
         estimator=exp.estimator,
         true_theta=exp.true_theta,
     )
-    assert not batch.vectorised
     for i, seed in enumerate([0, 2]):
         exp.seed = seed
         assert_same_run(exp.run(), batch.member(i))
 
 
-@pytest.mark.parametrize("memory", [None, 30])
-def test_observer_polynomial_t_runs_vectorised(memory: int | None) -> None:
-    """The finite-memory predictors with T ≠ 1 (whole-run or windowed 1/T filters)."""
-    mem = "null" if memory is None else str(memory)
-    for ctl in ("nlgpc", "gpc"):
-        check_config(
-            [
-                "plant=model2",
-                f"controller={ctl}",
-                "controller.T=[1,-0.5]",
-                f"controller.memory={mem}",
-                "controller.lam=0.1",
-            ],
-            seeds=[0, 2],
-        )
+def test_a_controller_and_an_estimator_of_ones_own_run_one_copy_per_member() -> None:
+    """One-loop objects (reset/step, start/observe) by delegation: each member drives its
+    own copy on its own signals, and the numbers are those of the package's objects; a
+    per-member weight λ needs a vectorised controller."""
+    from nlgpc import History, StepRecord
+
+    exp = build(compose_config(["experiment=fig3"]))
+
+    class OwnController:  # NLGPC behind the one-loop protocol, a batch of one per copy
+        def __init__(self, inner) -> None:
+            self.inner = inner
+            self.structure, self.tuning = inner.structure, inner.tuning
+            self.pad_needed, self.bounds = inner.pad_needed, inner.bounds
+
+        def reset(self, history: History) -> None:
+            self.h = history
+            self.inner.start(history.y[:, None], history.u[:, None])
+
+        def step(self, t, theta, w) -> StepRecord:
+            d = self.inner.step(t, theta[:, None], w, np.ones(1, dtype=bool))
+            return StepRecord(float(d.u[0]), float(d.x[0]), d.yhat[:, 0], bool(d.clipped[0]))
+
+    class OwnEstimator:  # the RLS estimator behind the one-loop protocol
+        def __init__(self, inner) -> None:
+            self.inner = inner
+
+        theta = property(lambda self: self.inner.theta)
+        trouble = property(lambda self: self.inner.trouble)
+
+        def start(self, structure) -> None:
+            self.inner.start(structure)
+
+        def observe(self, y, u, k):
+            return self.inner.observe(y, u, k)
+
+    seeds = (0, 2, 5)
+    rngs = [np.random.default_rng(s) for s in seeds]
+    own = run_batch(
+        exp.plant, OwnController(exp.controller), exp.w, rngs=rngs, bounds=exp.bounds,
+        estimator=OwnEstimator(exp.estimator), true_theta=exp.true_theta,
+    )  # fmt: skip
+    ref = run_experiment_batch(exp, seeds)
+    for i in range(len(seeds)):
+        a, b = own.member(i), ref.member(i)
+        assert a.counters == b.counters
+        for name in ("y", "u", "x", "yhat", "theta"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    with pytest.raises(ValueError, match=r"^lam: per-member weights need NLGPC or GPC"):
+        run_batch(
+            exp.plant, OwnController(exp.controller), exp.w, rngs=rngs, bounds=exp.bounds,
+            estimator=exp.estimator, lam=[1e-4, 1e-3, 1e-2],
+        )  # fmt: skip
 
 
 def test_unstable_members_freeze_while_the_others_go_on() -> None:
@@ -183,17 +199,6 @@ def test_unstable_members_freeze_while_the_others_go_on() -> None:
     ):
         single = build(compose_config([f"experiment={name}", f"seed={seed}"])).run()
         assert_same_run(single, batch.member(i))
-
-
-def test_a_member_does_not_depend_on_the_others() -> None:
-    """Seed 3 gives the same numbers alone, first or last in a batch: no cross-talk."""
-    exp = build(compose_config(["experiment=fig7"]))
-    alone = run_experiment_batch(exp, [3]).member(0)
-    first = run_experiment_batch(exp, [3, 1, 4]).member(0)
-    last = run_experiment_batch(exp, [1, 4, 5, 9, 3]).member(4)
-    for r in (first, last):
-        for name in ("y", "u", "x", "yhat", "theta"):
-            np.testing.assert_array_equal(getattr(r, name), getattr(alone, name))
 
 
 def test_batch_is_deterministic() -> None:
@@ -253,47 +258,6 @@ def test_bad_batch_arguments_fail_naming_the_argument() -> None:
         run_batch(exp.plant, exp.controller, exp.w, rngs=[0], **kw)  # type: ignore[list-item]
 
 
-@pytest.mark.parametrize("rule", ["gain_sign", "newton", "nearest"])
-@pytest.mark.parametrize("n", [1, 2, 3, 4])
-def test_batched_x_to_u_rule_equals_the_single_inverter(n: int, rule: str) -> None:
-    """Each rule (A14), closed form (n <= 2) and eigenvalues (n >= 3), against Inverter.solve."""
-    from nlgpc.batch.control import FALLBACK_KINDS, BatchInverter
-    from nlgpc.controllers.inversion import Inverter
-
-    rng = np.random.default_rng(n)
-    S = 400
-    c = rng.standard_normal((n + 1, S))
-    c[1] = np.abs(c[1]) + 0.1 * (rng.uniform(size=S) < 0.8)  # mostly the right gain sign
-    c[1, :20] *= -1.0  # some with the wrong sign at u = 0
-    if n > 1:
-        c[n, :10] = 0.0  # a vanishing leading coefficient: the single rule decides
-    x = rng.uniform(-3, 3, S)
-    u_prev = rng.uniform(-1.5, 1.5, S)
-    single = Inverter((-2.0, 2.0), rule=rule)
-    batch = BatchInverter(single, n)
-    u, xr, clipped, code = batch.solve(c, x, u_prev, np.ones(S, dtype=bool))
-    assert batch.n_scalar < S // 4  # most members were solved vectorised
-    for i in range(S):
-        r = single.solve(c[:, i].copy(), float(x[i]), float(u_prev[i]))
-        assert u[i] == pytest.approx(r.u, rel=RTOL, abs=1e-12), i
-        assert xr[i] == pytest.approx(r.x, rel=RTOL, abs=1e-12), i
-        assert (bool(clipped[i]), code[i]) == (
-            r.clipped,
-            FALLBACK_KINDS.index(r.fallback) + 1 if r.fallback else 0,
-        ), i
-
-
-def test_cubic_plant_runs_vectorised_and_equals_its_single_runs() -> None:
-    check_config(
-        [
-            "plant=custom",
-            "plant.A=[1,0.022,-0.7991]",
-            "plant.B=[[0.029,0.0269],[0.021,0.003],[0.004,0.001]]",
-        ],
-        seeds=[0, 3],
-    )
-
-
 def test_per_member_forgetting_equals_single_runs_with_that_forgetting() -> None:
     exp = build(compose_config(["experiment=fig3"]))
     batch = run_batch(
@@ -340,40 +304,6 @@ def test_app_rejects_zero_seeds(tmp_path) -> None:
         run(compose_config(["experiment=fig1", "n_seeds=0"]), tmp_path)
 
 
-def test_batched_estimator_equals_the_single_one_including_rejections() -> None:
-    """Applied, dead-zone, warm-up and rejected updates, counters and the first trouble."""
-    from nlgpc import RLSEstimator
-    from nlgpc.batch.estimation import BatchRLS
-
-    rng = np.random.default_rng(4)
-    n, S, T = 3, 6, 60
-    for incremental in (False, True):
-        single = [
-            RLSEstimator(np.zeros(n), dead_zone=0.2, d_max=1e6, incremental=incremental)
-            for _ in range(S)
-        ]
-        batch = BatchRLS(single[0], S)
-        for t in range(T):
-            phi = rng.standard_normal((n, S)) * np.where(t % 17 == 5, 1e5, 1.0)
-            y = rng.standard_normal(S)
-            du = rng.uniform(-1, 1, S)
-            if t == 30:
-                phi[0, 2] = np.nan
-            status = batch.update(phi, y, du, np.ones(S, dtype=bool))
-            for i in range(S):
-                st = single[i].apply(phi[:, i], y[i], du[i])
-                assert status[i] == st, (t, i)
-        for i in range(S):
-            np.testing.assert_allclose(batch.theta[:, i], single[i].theta, rtol=1e-9)
-            assert batch.trouble[i] == single[i].trouble
-            assert (batch.n_updates[i], batch.n_dead_zone[i], batch.n_rejected[i]) == (
-                single[i].n_updates,
-                single[i].n_skipped_dead_zone,
-                single[i].n_rejected,
-            )
-        assert batch.n_rejected.sum() > 0 and batch.n_dead_zone.sum() > 0
-
-
 def test_batch_rows_equal_the_single_runs_rows() -> None:
     """metrics.csv of n_seeds has, per seed, the row run_config gives that seed's run."""
     from experiments.build import run_config
@@ -388,22 +318,6 @@ def test_batch_rows_equal_the_single_runs_rows() -> None:
                 assert got[k] == v, k
             else:
                 np.testing.assert_allclose(got[k], v, rtol=RTOL, atol=1e-12, err_msg=k)
-
-
-@pytest.mark.parametrize(
-    "overrides",
-    [
-        ["experiment=fig3", "plant.load_step=[60,0.2]", "plant.drift=[40,120,1.5]"],
-        ["experiment=model2_gpc_lam1", "plant.load_step=[75,-0.3]"],
-        ["experiment=fig7", "plant.drift=[0,150,0.5]"],
-        ["experiment=fig8", "plant.Ti_step=[80,451.0]"],
-        ["experiment=fig8", "plant.Ti_step=[0,460.0]", "plant.noise_std=0.1"],
-    ],
-)
-def test_disturbed_members_equal_single_runs(overrides: list[str]) -> None:
-    """Load step, B_2 drift and feed-temperature step act in the batched plants as in
-    the single ones (issue 10 part 4)."""
-    check_config(overrides, seeds=[0, 3, 5])
 
 
 def test_disturbances_change_the_run() -> None:

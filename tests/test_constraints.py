@@ -13,9 +13,9 @@ from experiments.build import ConfigError, build, run_config
 from experiments.compose import compose_config
 from nlgpc.controllers import GPC, NLGPC, Inverter, Tuning
 from nlgpc.controllers.base import decision_map, first_block
-from nlgpc.prediction import future_input_map
 from nlgpc.qp import box_lsq, ineq_qp, lsq_cost, rate_constraints
 from nlgpc.structure import ModelStructure
+from tests.helpers import ONE, attach
 
 
 def _problem(rng: np.random.Generator, m: int, n: int) -> tuple[np.ndarray, np.ndarray, float]:
@@ -114,8 +114,11 @@ def test_ineq_qp_with_inactive_constraints_is_the_closed_form() -> None:
 
 # ------------------------------------------------------------- decision maps
 def test_decision_map_with_block_one_is_the_paper_map() -> None:
-    for mode in ("held", "zero"):
-        np.testing.assert_array_equal(decision_map(5, 3, 1, mode), future_input_map(5, 0, 3, mode))
+    """A4: decision j is the input at t + j; beyond the horizon held (or zero)."""
+    held = [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 1], [0, 0, 1]]
+    np.testing.assert_array_equal(decision_map(5, 3, 1, "held"), held)
+    np.testing.assert_array_equal(decision_map(5, 3, 1, "zero"), np.eye(5, 3))
+    np.testing.assert_array_equal(decision_map(3, 1, 1, "held"), [[1], [1], [1]])
 
 
 def test_first_block_holds_the_first_move_until_n1() -> None:
@@ -174,22 +177,24 @@ def test_nlgpc_nu2_equals_brute_force_in_x() -> None:
     s = ModelStructure(nA=2, nB=(1, 1))
     tn = Tuning(N1=1, N2=4, Nu=2, lam=1e-3)
     ctl = NLGPC(s, tn, Inverter((-0.5, 0.5)), du_max=0.1)
-    theta = np.array([-0.6, 0.1, 0.5, 0.3, 0.2, 0.1])
-    from nlgpc.structure import History
-
-    h = History(10, ctl.pad_needed)
-    ctl.reset(h)
-    k = h.index(0)
-    h.y[k] = -0.2
+    theta = np.array([[-0.6, 0.1, 0.5, 0.3, 0.2, 0.1]]).T
+    y, u, pad = attach(ctl, 10)
+    k = pad
+    y[k] = -0.2
     w = np.full(10, 3.0)
     G, f = ctl.predictions(theta, 0)
-    c = s.input_polynomial(*s.split(theta)[1:], h.y, h.u, k)
-    lo, hi = ctl.x_box(c, 0.0)
-    Gs, r = ctl.cost.reduce(G, f, h.y[k : k + 1], w[1:5])
+    c = s.input_polynomial(*s.split(theta)[1:], y, u, k)
+    found, lo, hi = ctl.x_box(c, np.zeros(1))
+    assert found[0]
+    Gs, r, _ = ctl.cost.reduce(G, f, y[k : k + 1], w[1:5])
+    Gs, r, lo, hi = Gs[:, :, 0], r[:, 0], lo[:, 0], hi[:, 0]
     z = box_lsq(Gs, r, tn.lam, lo, hi)
-    rec = ctl.step(0, theta, w)
-    assert abs(rec.u) <= 0.1 + 1e-15 and rec.clipped
-    assert rec.x == pytest.approx(z[0], abs=1e-12)
+    ctl2 = NLGPC(s, tn, Inverter((-0.5, 0.5)), du_max=0.1)  # a fresh run of the same step
+    y2, _, _ = attach(ctl2, 10)
+    y2[k] = -0.2
+    dec = ctl2.step(0, theta, w, ONE)
+    assert abs(dec.u[0]) <= 0.1 + 1e-15 and dec.clipped[0]
+    assert dec.x[0] == pytest.approx(z[0], abs=1e-12)
     res = _lbfgs(lambda v: lsq_cost(Gs, r, tn.lam, v), lo, hi)
     np.testing.assert_allclose(z, res.x, atol=1e-6)
 
@@ -197,23 +202,23 @@ def test_nlgpc_nu2_equals_brute_force_in_x() -> None:
 def test_gpc_nu1_rate_limit_is_the_clip() -> None:
     s = ModelStructure(nA=1, nB=(1,))
     ctl = GPC(s, Tuning(N1=1, N2=3, Nu=1, lam=1e-3), (-5.0, 5.0), du_max=0.2)
-    from nlgpc.structure import History
-
-    h = History(5, ctl.pad_needed)
-    ctl.reset(h)
-    rec = ctl.step(0, np.array([-0.5, 0.4, 0.2]), np.full(5, 10.0))
-    assert rec.u == pytest.approx(0.2, abs=1e-15)
+    attach(ctl, 5)
+    dec = ctl.step(0, np.array([[-0.5], [0.4], [0.2]]), np.full(5, 10.0), ONE)
+    assert dec.u[0] == pytest.approx(0.2, abs=1e-15)
 
 
-def test_the_batch_runs_constrained_members_singly_with_equal_numbers() -> None:
+def test_constrained_members_run_in_the_one_loop() -> None:
+    """A rate limit and Nu > 1 (the per-member box solve) run in the batch itself: each
+    member is its own single run, and the limit holds for every member."""
     from experiments.batch import run_experiment_batch
 
-    exp = build(compose_config(["experiment=fig3", "controller.du_max=0.5", "samples=80"]))
-    batch = run_experiment_batch(exp, range(2))
-    assert not batch.vectorised
-    for i in range(2):
+    ov = ["experiment=fig3", "controller.du_max=0.5", "controller.N2=5", "controller.Nu=2"]
+    exp = build(compose_config([*ov, "samples=80"]))
+    batch = run_experiment_batch(exp, range(3))
+    for i in range(3):
         exp.seed = i
         np.testing.assert_array_equal(exp.run().u, batch.member(i).u)
+        assert np.abs(np.diff(np.r_[0.0, batch.member(i).u])).max() <= 0.5 * (1 + 1e-12)
 
 
 def test_the_constraints_study_writes_its_table_and_figures(tmp_path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
@@ -237,37 +242,38 @@ def test_the_constraints_study_writes_its_table_and_figures(tmp_path, monkeypatc
 
 
 def test_nlgpc_with_inactive_bounds_is_the_unconstrained_closed_form() -> None:
-    from nlgpc.structure import History
-
     s = ModelStructure(nA=2, nB=(1,))
     tn = Tuning(N1=1, N2=5, Nu=3, lam=1e-3)
-    ctl = NLGPC(s, tn, Inverter((-1e6, 1e6)), du_max=1e5)
-    h = History(10, ctl.pad_needed)
-    ctl.reset(h)
-    k = h.index(0)
-    h.y[k] = 0.3
-    theta = np.array([-0.6, 0.1, 0.5, 0.3])
+    theta = np.array([[-0.6, 0.1, 0.5, 0.3]]).T
     w = np.full(10, 2.0)
+
+    def started() -> NLGPC:
+        ctl = NLGPC(s, tn, Inverter((-1e6, 1e6)), du_max=1e5)
+        y, _, pad = attach(ctl, 10)
+        y[pad] = 0.3
+        return ctl
+
+    ctl = started()
     G, f = ctl.predictions(theta, 0)
-    z = ctl.cost.solve(G, f, h.y[k : k + 1], w[1:6])
-    rec = ctl.step(0, theta, w)
-    assert not rec.clipped
-    assert rec.x == pytest.approx(z[0], rel=1e-12)
+    z = ctl.cost.solve(
+        *ctl.cost.reduce(G, f, ctl.y[ctl.pad_needed : ctl.pad_needed + 1], w[1:6])[:2]
+    )
+    dec = started().step(0, theta, w, ONE)
+    assert not dec.clipped[0]
+    assert dec.x[0] == pytest.approx(z[0, 0], rel=1e-12)
 
 
 def test_the_blocked_first_move_reaches_row_n1_directly() -> None:
     """Method §6.1: with the initial model (a ≈ 0) the paper's map leaves x(t) ≈ unseen."""
-    from nlgpc.structure import History
-
     s = ModelStructure(nA=2, nB=(1, 1))
-    theta0 = s.initial_theta(b_lead=1.0, small=1e-3)
+    theta0 = s.initial_theta(b_lead=1.0, small=1e-3)[:, None]
     tn = Tuning(N1=2, N2=3, Nu=2)
     ctl = NLGPC(s, tn, Inverter((-100.0, 100.0)))
-    ctl.reset(History(10, ctl.pad_needed))
+    attach(ctl, 10)
     G, _ = ctl.predictions(theta0, 0)
-    assert G[tn.N1 - 1, 0] > 0.9  # x(t) = x(t+1): h0 + h1 = 1 − a1 on ŷ(t+2)
-    Gx = ctl._fm.G @ ctl.Dm  # impulse-response matrix of the x-form
-    paper = Gx @ future_input_map(3, 0, 2, "held")
+    assert G[tn.N1 - 1, 0, 0] > 0.9  # x(t) = x(t+1): h0 + h1 = 1 − a1 on ŷ(t+2)
+    Gx = ctl._fm.G[:, :, 0] @ (np.eye(3) - np.eye(3, k=-1))  # impulse-response matrix, x-form
+    paper = Gx @ decision_map(3, 2, 1, "held")
     assert abs(paper[tn.N1 - 1, 0]) < 1e-2  # only h1 = −a1 ≈ −0.001 without the block
     _, row = run_config(compose_config(["plant=model3", "controller.Nu=2"]))
     assert row["updates"] > 0 and row["status"] != "frozen"

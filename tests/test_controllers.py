@@ -17,7 +17,6 @@ from nlgpc import (
     GPC,
     NLGPC,
     HammersteinPlant,
-    History,
     Inverter,
     ModelStructure,
     Tuning,
@@ -25,6 +24,7 @@ from nlgpc import (
 )
 from nlgpc.metrics import compute_metrics
 from nlgpc.polynomial import DELTA, polymul, series
+from tests.helpers import attach as _attach
 
 BOUNDS = (-100.0, 100.0)
 
@@ -83,16 +83,17 @@ def test_one_step_is_linear_in_the_history(predictor: str) -> None:
 
     def u_at(y: np.ndarray, u: np.ndarray, w: np.ndarray) -> float:
         ctl = NLGPC(s, tn, Inverter((-1e6, 1e6)), predictor=predictor, memory=60)
-        h = History(t + 10, ctl.pad_needed)
-        ctl.reset(h)
-        k = h.index(t)
-        h.y[h.pad : k + 1] = y
-        h.u[h.pad : k] = u
+        Y, U, pad = _attach(ctl, t + 10)
+        k = pad + t
+        Y[pad : k + 1, 0] = y
+        U[pad:k, 0] = u
+        th = theta[:, None]
         if predictor == "parallel":  # the parallel model runs recursively: feed it t = 0 … t
+            _, Bs, Bbl = s.split(theta)
             for tt in range(t):
-                ctl.predictions(theta, tt)
-                ctl.x[h.index(tt)] = s.pseudo_input(*s.split(theta)[1:], h.y, h.u, h.index(tt))
-        return ctl.step(t, theta, w).u
+                ctl.predictions(th, tt)
+                ctl.x[pad + tt] = s.pseudo_input_series(Bs, Bbl, Y, U, pad + tt, pad + tt + 1)[0]
+        return float(ctl.step(t, th, w, np.ones(1, dtype=bool)).u[0])
 
     data = [
         (rng.standard_normal(t + 1), rng.standard_normal(t), rng.standard_normal(t + 10))
@@ -193,8 +194,8 @@ def test_gpc_step_response_matrix(d: int) -> None:
     N2 = d + 5
     tn = Tuning(N1=1, N2=N2, Nu=N2 - d, lam=0.0)
     ctl = GPC(s, tn, BOUNDS)
-    ctl.reset(History(20, ctl.pad_needed))
-    G, _ = ctl.predictions(theta, 0)
+    _attach(ctl, 20)
+    G = ctl.predictions(theta[:, None], 0)[0][:, :, 0]
     step = lfilter(B, A, np.ones(N2))
     # the same step response from scipy's dlsim-like filter of a unit step of u
     expect = np.zeros((N2, N2 - d))
@@ -249,14 +250,15 @@ def test_gpc_free_response_is_the_carima_simulation(T: tuple[float, ...], d: int
     t = 40
     tn = Tuning(N1=1, N2=N2, Nu=1, T=T)
     ctl = GPC(s, tn, BOUNDS, memory=t + 10)  # the 1/T window covers the whole history
-    h = History(t + N2 + 5, ctl.pad_needed)
-    ctl.reset(h)
-    y, u = rng.standard_normal(t + 1), rng.standard_normal(t)
-    h.y[h.pad : h.pad + t + 1] = y
-    h.u[h.pad : h.pad + t] = u
-    _, f = ctl.predictions(theta, t)
-    brute = _carima_free_response(A, B, np.asarray(T), d, y, u, t, N2)
-    np.testing.assert_allclose(f, brute, rtol=1e-9, atol=1e-9)
+    S = 3  # three members, each with its own history
+    Y, U, pad = _attach(ctl, t + N2 + 5, S)
+    y, u = rng.standard_normal((t + 1, S)), rng.standard_normal((t, S))
+    Y[pad : pad + t + 1] = y
+    U[pad : pad + t] = u
+    _, f = ctl.predictions(np.repeat(theta[:, None], S, axis=1), t)
+    for i in range(S):
+        brute = _carima_free_response(A, B, np.asarray(T), d, y[:, i], u[:, i], t, N2)
+        np.testing.assert_allclose(f[:, i], brute, rtol=1e-9, atol=1e-9)
 
 
 # --- argument checks ---------------------------------------------------------------------
@@ -342,23 +344,24 @@ def test_nlgpc_rejects_an_unknown_predictor() -> None:
         NLGPC(ModelStructure(nA=2, nB=(1,)), Tuning(), Inverter(BOUNDS), future_x="ramp")
 
 
-def test_step_returns_its_record() -> None:
-    """The loop reads the decision from the record: u, realised x, predictions, flags."""
-    from nlgpc.controllers import StepRecord
+def test_step_returns_its_decision() -> None:
+    """The loop reads the decision of every member: u, realised x, predictions, flags."""
+    from nlgpc.controllers import Decision
 
     plant = HammersteinPlant.paper("model2")
     s = plant.structure
     tn = Tuning()
     ctl = NLGPC(s, tn, Inverter((-0.01, 0.01)))  # tight bounds: the target x is clipped
-    h = History(20, ctl.pad_needed)
-    ctl.reset(h)
-    rec = ctl.step(0, plant.theta, np.ones(20))
-    assert isinstance(rec, StepRecord)
-    assert rec.clipped and rec.fallback == "" and rec.u == pytest.approx(0.01)
-    c = s.input_polynomial(*s.split(plant.theta)[1:], h.y, h.u, h.index(0))
-    assert rec.x == pytest.approx(c[0] + c[1] * rec.u + c[2] * rec.u**2, rel=1e-12)
-    assert rec.yhat.shape == (tn.N2 - tn.N1 + 1,)
+    y, u, pad = _attach(ctl, 20, S=2)
+    one = np.ones(2, dtype=bool)
+    dec = ctl.step(0, np.repeat(plant.theta[:, None], 2, axis=1), np.ones(20), one)
+    assert isinstance(dec, Decision)
+    assert dec.clipped.all() and not dec.fallback.any() and not dec.stops
+    np.testing.assert_allclose(dec.u, 0.01)
+    c = s.input_polynomial(*s.split(plant.theta)[1:], y[:, 0], u[:, 0], pad)
+    assert dec.x[0] == pytest.approx(c[0] + c[1] * dec.u[0] + c[2] * dec.u[0] ** 2, rel=1e-12)
+    assert dec.yhat.shape == (tn.N2 - tn.N1 + 1, 2)
     g = GPC(ModelStructure(nA=2, nB=(1,)), tn, (-100.0, 100.0))
-    g.reset(History(20, g.pad_needed))
-    rg = g.step(0, np.array([0.02, -0.8, 0.03, 0.03]), np.ones(20))
-    assert rg.x == rg.u and not rg.clipped
+    _attach(g, 20)
+    dg = g.step(0, np.array([[0.02], [-0.8], [0.03], [0.03]]), np.ones(20), np.ones(1, dtype=bool))
+    assert dg.x[0] == dg.u[0] and not dg.clipped[0]

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nlgpc.estimation import RLSEstimator, covariance_update, ud_update
+from nlgpc.estimation import RLSEstimator, ud_update
+from tests.oracles import bierman_update, covariance_update
 
 # Paper model parameters (method §2.1, Table 1): A = 1 + 0.0220 q^-1 - 0.7991 q^-2.
 A_COEF = [0.0220, -0.7991]
@@ -95,6 +96,68 @@ def test_ud_update_does_not_mutate_inputs() -> None:
     P_ref, theta_ref = covariance_update(P, theta, phi, 0.3, 0.99)
     assert np.allclose(_ud_to_p(U2, D2), P_ref, rtol=0, atol=1e-12)
     assert np.allclose(theta2, theta_ref, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("n", [1, 4, 8])
+def test_members_update_is_each_members_bierman_update(n: int) -> None:
+    """S estimates at once (members on the last axis, one forgetting factor each) equal
+    Bierman's update written for one estimate with matrix products, member by member."""
+    rng = np.random.default_rng(20 + n)
+    S = 7
+    U = np.triu(rng.standard_normal((S, n, n)), 1) + np.eye(n)
+    D = rng.uniform(0.5, 2.0, (S, n))
+    theta, phi, y = rng.standard_normal((S, n)), rng.standard_normal((S, n)), rng.standard_normal(S)
+    ff = rng.uniform(0.95, 1.0, S)
+    Ub, Db, thb = ud_update(np.moveaxis(U, 0, 2), D.T, theta.T, phi.T, y, ff)
+    for i in range(S):
+        Ui, Di, thi = bierman_update(U[i], D[i], theta[i], phi[i], float(y[i]), float(ff[i]))
+        np.testing.assert_allclose(Ub[:, :, i], Ui, rtol=1e-13, atol=1e-15)
+        np.testing.assert_allclose(Db[:, i], Di, rtol=1e-13)
+        np.testing.assert_allclose(thb[:, i], thi, rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("incremental", [False, True])
+def test_members_follow_the_scalar_estimator_including_rejections(incremental: bool) -> None:
+    """Applied, dead-zone, warm-up and rejected updates, the counters and the first trouble
+    of each member are those of the loop-by-loop estimator (tests/oracles.py)."""
+    from nlgpc.estimation import RLSMembers
+    from tests.oracles import ScalarRLS
+
+    rng = np.random.default_rng(4)
+    n, S, T = 3, 6, 60
+    est = RLSEstimator(np.zeros(n), dead_zone=0.2, d_max=1e6, incremental=incremental)
+    members = RLSMembers(est, None, S)
+    oracles = [ScalarRLS(np.zeros(n), dead_zone=0.2, d_max=1e6, incremental=incremental)
+               for _ in range(S)]  # fmt: skip
+    for t in range(T):
+        phi = rng.standard_normal((n, S)) * np.where(t % 17 == 5, 1e5, 1.0)
+        y, du = rng.standard_normal(S), rng.uniform(-1, 1, S)
+        if t == 30:
+            phi[0, 2] = np.nan
+        status = members.update(phi, y, du, np.ones(S, dtype=bool))
+        for i in range(S):
+            assert status[i] == oracles[i].apply(phi[:, i], float(y[i]), float(du[i])), (t, i)
+    for i, o in enumerate(oracles):
+        np.testing.assert_allclose(members.theta[:, i], o.theta, rtol=1e-9)
+        assert members.trouble[i] == o.trouble
+        assert (members.n_updates[i], members.n_dead_zone[i], members.n_rejected[i]) == (
+            o.updates,
+            o.skips,
+            o.rejected,
+        )
+    assert members.n_rejected.sum() > 0 and members.n_dead_zone.sum() > 0
+
+
+def test_inactive_members_keep_their_state_uncounted() -> None:
+    from nlgpc.estimation import RLSMembers
+
+    est = RLSEstimator(np.zeros(2), dead_zone=0.0)
+    m = RLSMembers(est, None, 3)
+    active = np.array([True, False, True])
+    status = m.update(np.ones((2, 3)), np.ones(3), np.ones(3), active)
+    assert list(status) == [0, 3, 0]
+    np.testing.assert_array_equal(m.theta[:, 1], [0.0, 0.0])
+    assert list(m.n_updates) == [1, 0, 1] and list(m.n_rejected) == [0, 0, 0]
 
 
 def test_estimator_equals_pure_function() -> None:
@@ -404,7 +467,6 @@ def test_observe_builds_the_regressor_and_reports_each_outcome() -> None:
     h.y[k - 1], h.u[k - 2], h.u[k - 3] = 0.5, 1.0, 0.0  # Δu(t−d−1) = 1
     assert est.observe(h.y, h.u, k) is Update.WARM_UP  # incremental: first sample stored
     assert est.observe(h.y, h.u, k) is Update.APPLIED
-    np.testing.assert_array_equal(est._phi, s.regressor(h.y, h.u, k))
     h.u[k - 3] = 0.95  # |Δu| = 0.05 < dead zone
     assert est.observe(h.y, h.u, k) is Update.DEAD_ZONE
     h.y[k] = np.nan

@@ -121,7 +121,11 @@ def test_cstr_runaway_below_the_feed_minimum_is_recorded() -> None:
     )
     m = compute_metrics(res)
     _assert_flagged(res, m)
-    assert plant.runaway and res.unstable_at == plant.runaway_sample
+    alone = CSTRPlant()  # the same feed held on the plant by itself: where it runs away
+    alone.reset(np.random.default_rng(0))
+    while not alone.runaway:
+        alone.step(fi)
+    assert res.unstable_at == alone.runaway_sample
     assert "envelope" in res.reason
     np.testing.assert_allclose(res.u, fi, rtol=1e-12)  # plant units in the Result
     assert np.all(np.diff(res.y) > 0)  # heating up all the way

@@ -193,12 +193,15 @@ def test_theta_error_is_measured_at_the_end_of_the_run() -> None:
 def test_cubic_branch_respects_a_negative_gain_sign() -> None:
     """x(u) = −(u − 1)³ − u is decreasing everywhere: with gain −1 every u is admissible,
     with gain +1 none is."""
-    c = np.array([1.0, -4.0, 3.0, -1.0])  # −(u−1)³ − u = 1 − 4u + 3u² − u³
+    c = np.array([[1.0, -4.0, 3.0, -1.0]]).T  # −(u−1)³ − u = 1 − 4u + 3u² − u³
+    zero = np.zeros(1)
     neg = Inverter((-10.0, 10.0), gain_sign=-1.0)
-    assert neg.admissible_interval(c, 0.0) == (-10.0, 10.0)
-    res = neg.solve(c, 0.5, 0.0)
-    assert res.fallback == "" and abs(np.polyval(c[::-1], res.u) - 0.5) < 1e-10
-    assert Inverter((-10.0, 10.0), gain_sign=1.0).admissible_interval(c, 0.0) is None
+    ok, a, b = neg.admissible(c, zero, *neg.limits(1))
+    assert ok[0] and (a[0], b[0]) == (-10.0, 10.0)
+    res = neg.solve(c, np.array([0.5]), zero)
+    assert res.fallback[0] == 0 and abs(np.polyval(c[::-1, 0], res.u[0]) - 0.5) < 1e-10
+    pos = Inverter((-10.0, 10.0), gain_sign=1.0)
+    assert not pos.admissible(c, zero, *pos.limits(1))[0][0]
 
 
 def test_loop_bounds_must_match_the_controller() -> None:

@@ -81,12 +81,36 @@ def test_input_polynomial_matches_pseudo_input(name: str, lag: int) -> None:
         c = s.input_polynomial(Bs, Bbl, h.y, h.u, k)
         assert c.size == s.n + 1
         assert c[1] == pytest.approx(Bs[0][0] + (0 if Bbl is None else Bbl[0] * h.y[k - lag]))
-        x = s.pseudo_input(Bs, Bbl, h.y, h.u, k)
+        x = float(s.pseudo_input_series(Bs, Bbl, h.y, h.u, k, k + 1)[0])
         assert npoly.polyval(h.u[k], c) == pytest.approx(x, rel=1e-13, abs=1e-13)
         # the regressor one sample later is built from the same x: y(t+1) = −a·y + x(t)
         phi = s.regressor(h.y, h.u, k + 1)
         A = s.split(plant.theta)[0]
         assert phi @ plant.theta == pytest.approx(-(A[1:] @ h.y[k : k - s.nA : -1]) + x)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_signals_of_members_are_each_members_own(name: str) -> None:
+    """Buffers ``(length, S)`` and θ ``(n, S)``: member i's regressor, pseudo-input and input
+    polynomial are those of its own 1-D signals and θ, bit for bit (no cross-talk)."""
+    s = HammersteinPlant.paper(name, lag=1).structure
+    rng = np.random.default_rng(8)
+    S, L = 5, 40
+    y, u = rng.standard_normal((L, S)), rng.standard_normal((L, S))
+    theta = rng.standard_normal((s.n_params, S))
+    A, Bs, Bbl = s.split(theta)
+    k = 30
+    phi = s.regressor(y, u, k)
+    xs = s.pseudo_input_series(Bs, Bbl, y, u, k - 6, k)
+    c = s.input_polynomial(Bs, Bbl, y, u, k)
+    assert A.shape == (s.nA + 1, S) and phi.shape == (s.n_params, S) and xs.shape == (6, S)
+    for i in range(S):
+        Ai, Bi, Bbli = s.split(theta[:, i])
+        np.testing.assert_array_equal(A[:, i], Ai)
+        np.testing.assert_array_equal(phi[:, i], s.regressor(y[:, i], u[:, i], k))
+        xi = s.pseudo_input_series(Bi, Bbli, y[:, i], u[:, i], k - 6, k)
+        np.testing.assert_array_equal(xs[:, i], xi)
+        np.testing.assert_array_equal(c[:, i], s.input_polynomial(Bi, Bbli, y[:, i], u[:, i], k))
 
 
 def test_input_polynomial_does_not_read_the_current_input() -> None:

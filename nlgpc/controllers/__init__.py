@@ -1,7 +1,7 @@
 """Predictive controllers: NLGPC (the paper's), GPC (the baseline), the x → u step, and
 NMPC (a true-model yardstick)."""
 
-from nlgpc.controllers.base import RecedingHorizonCost, StepRecord, Tuning
+from nlgpc.controllers.base import Decision, RecedingHorizonCost, StepRecord, Tuning
 from nlgpc.controllers.gpc import GPC
 from nlgpc.controllers.inversion import InversionResult, Inverter
 from nlgpc.controllers.nlgpc import NLGPC
@@ -11,6 +11,7 @@ __all__ = [
     "GPC",
     "NLGPC",
     "NMPC",
+    "Decision",
     "InversionResult",
     "Inverter",
     "RecedingHorizonCost",

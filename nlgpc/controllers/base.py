@@ -1,4 +1,12 @@
-"""What GPC and NLGPC share: the tuning and the receding-horizon quadratic cost."""
+"""What the predictive controllers share: the tuning, the receding-horizon quadratic cost
+and what a step returns.
+
+A controller of the package (:class:`~nlgpc.controllers.NLGPC`,
+:class:`~nlgpc.controllers.GPC`) decides for every member of a batch at once and
+returns a :class:`Decision`; a controller that decides for one loop at a time
+(:class:`~nlgpc.controllers.NMPC`, a user's own) returns a :class:`StepRecord`,
+and the closed loop runs one copy of it per member.
+"""
 
 from __future__ import annotations
 
@@ -8,9 +16,10 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from nlgpc import reasons
 from nlgpc.polynomial import is_stable
 from nlgpc.structure import ModelStructure
-from nlgpc.validation import as_poly, check_float, check_int
+from nlgpc.validation import as_poly, check_choice, check_float, check_int
 
 Array = NDArray[np.float64]
 
@@ -38,6 +47,51 @@ class StepRecord(NamedTuple):
     yhat: Array
     clipped: bool = False
     fallback: str = ""
+
+
+class Decision(NamedTuple):
+    """What one step of a vectorised controller decided, per member (controller units).
+
+    Attributes
+    ----------
+    u
+        ``(S,)`` inputs u(t), inside the controller's bounds (NaN for a member in trouble).
+    x
+        ``(S,)`` realised signal driving the linear model (NLGPC: the pseudo-input; GPC: u).
+    yhat
+        ``(N2 − N1 + 1, S)`` predictions ŷ(t+N1) … ŷ(t+N2) made with the decision.
+    clipped
+        ``(S,)``: the optimal x(t) was outside the feasible interval and was clipped.
+    fallback
+        ``(S,)`` codes: 0, or ``1 + i`` when the x → u rule fell back for the reason
+        ``FALLBACKS[i]`` of the controller.
+    stops
+        Member → why it must stop (a sentence of :mod:`nlgpc.reasons`).
+    """
+
+    u: Array
+    x: Array
+    yhat: Array
+    clipped: NDArray[np.bool_]
+    fallback: NDArray[np.int8]
+    stops: dict[int, str]
+
+
+def stops(
+    active: NDArray[np.bool_], bad_cost: NDArray[np.bool_], u: Array, yhat: Array
+) -> dict[int, str]:
+    """Why the active members whose numbers went wrong stop: the cost, else u, else ŷ."""
+    bad_u = ~np.isfinite(u)
+    bad_y = ~np.isfinite(yhat).all(axis=0)
+    out: dict[int, str] = {}
+    for i in np.flatnonzero(active & (bad_cost | bad_u | bad_y)):
+        if bad_cost[i]:
+            out[int(i)] = reasons.NON_FINITE_COST
+        elif bad_u[i]:
+            out[int(i)] = reasons.NON_FINITE_INPUT
+        else:
+            out[int(i)] = reasons.NON_FINITE_PREDICTIONS
+    return out
 
 
 @dataclass(frozen=True)
@@ -128,25 +182,30 @@ def first_block(tuning: Tuning, d: int) -> int:
     return max(tuning.N1 - d, 1)
 
 
-def decision_map(n: int, Nu: int, block: int, mode: str) -> Array:
-    """Map the Nu decisions to the ``n = N2 − d`` future inputs with the first held ``block``.
+FUTURE_MODES = ("held", "zero")  # A4: the pseudo-input beyond the control horizon
 
-    ``mode`` is ``"held"`` (inputs past the last decision keep it), ``"zero"``
-    (they are 0) or ``"delta"`` (GPC's Δu: the held samples of a block have Δu = 0).
-    Equals :func:`~nlgpc.prediction.future_input_map` when ``block == 1``.
+
+def decision_map(n: int, Nu: int, block: int = 1, mode: str = "held") -> Array:
+    """Map the Nu decisions to the ``n = N2 − d`` future inputs, the first held ``block``.
+
+    ``mode`` is ``"held"`` (inputs past the last decision keep it; for a Δ decision
+    the standard GPC assumption Δv = 0), ``"zero"`` (they are 0, ambiguity A4) or
+    ``"delta"`` (GPC's Δu: the held samples of a block have Δu = 0). ``block = 1`` is
+    the paper's map: decision j is the input at t + j.
     """
-    S = np.zeros((n, Nu))
+    check_choice("future_x", mode, (*FUTURE_MODES, "delta"))
+    M = np.zeros((n, Nu))
     if mode == "delta":
-        S[0, 0] = 1.0
+        M[0, 0] = 1.0
         for j in range(1, Nu):
-            S[block + j - 1, j] = 1.0
-        return S
-    S[:block, 0] = 1.0
+            M[block + j - 1, j] = 1.0
+        return M
+    M[:block, 0] = 1.0
     for j in range(1, Nu):
-        S[block + j - 1, j] = 1.0
+        M[block + j - 1, j] = 1.0
     if mode == "held":
-        S[block + Nu - 1 :, Nu - 1] = 1.0
-    return S
+        M[block + Nu - 1 :, Nu - 1] = 1.0
+    return M
 
 
 class RecedingHorizonCost:
@@ -155,9 +214,14 @@ class RecedingHorizonCost:
     The predictions are affine in the decisions, ``ŷ = G z + f`` for i = 1 … N2;
     the filter ``P`` reads the measured y for ``t+i−k <= t`` (eq. 34). The
     minimiser is ``z = (GᵀG + λI)^-1 Gᵀ(w* − f*)`` (eq. 45).
+
+    Every array has the members of a batch on its last axis (``G`` is
+    ``(N2, Nu, S)``, ``f`` ``(N2, S)``); ``lam`` gives each member its own weight λ
+    (default: the tuning's). Sums run in a fixed order, so a member's decision does
+    not depend on the other members.
     """
 
-    def __init__(self, tuning: Tuning) -> None:
+    def __init__(self, tuning: Tuning, lam: Array | None = None) -> None:
         self.tuning = tuning
         N2 = tuning.N2
         P = np.asarray(tuning.P)
@@ -168,46 +232,94 @@ class RecedingHorizonCost:
             Pm += pk * np.eye(N2, k=-k)
         self.Pm = Pm
         self.rows = slice(tuning.N1 - 1, N2)
-        self.lam_eye = tuning.lam * np.eye(tuning.Nu)
+        self.lam: Array | float = tuning.lam if lam is None else lam
 
     @property
     def y_window(self) -> int:
         """Samples of measured y (ending at y(t)) the P filter reads."""
         return max(self.P.size - 1, 1)
 
-    def past_terms(self, y_past: Array) -> Array:
-        """Σ_{k>=i} p_k y(t+i−k) for i = 1 … N2: the measured part of P ŷ(t+i)."""
-        N2, P = self.tuning.N2, self.P
-        out = np.zeros(N2)
-        for i in range(1, min(N2, P.size - 1) + 1):
-            for k in range(i, P.size):
-                out[i - 1] += P[k] * y_past[-1 - (k - i)]
-        return out
+    def reduce(
+        self, G: Array, f: Array, y_past: Array, w: Array
+    ) -> tuple[Array, Array, NDArray[np.bool_]]:
+        """``(Gs, r, bad)`` with ``J = ‖Gs z − r‖² + λ‖z‖²`` (rows N1 … N2, filtered by P).
 
-    def reduce(self, G: Array, f: Array, y_past: Array, w: Array) -> tuple[Array, Array]:
-        """``(Gs, r)`` with ``J = ‖Gs z − r‖² + λ‖z‖²`` (rows N1 … N2, filtered by P)."""
+        ``y_past`` is the :attr:`y_window` latest measured outputs, ``w`` the setpoints
+        w(t+N1) … w(t+N2); ``bad`` flags the members whose predictions are not finite.
+        """
+        rows = self.rows
         if self.P.size > 1:
-            Gs = (self.Pm @ G)[self.rows]
-            fs = (self.Pm @ f + self.past_terms(y_past))[self.rows]
+            Gs = right_matmul(self.Pm, G)[rows]
+            # Σ_{k>=i} p_k y(t+i−k) for i = 1 … N2: the measured part of P ŷ(t+i)
+            past = np.zeros_like(f)
+            P = self.P
+            for i in range(1, min(self.tuning.N2, P.size - 1) + 1):
+                for k in range(i, P.size):
+                    past[i - 1] = past[i - 1] + P[k] * y_past[-1 - (k - i)]
+            fs = (right_matmul(self.Pm, f) + past)[rows]
         else:
-            Gs, fs = G[self.rows], f[self.rows]
-        r = self.P1 * w - fs
-        if not (np.all(np.isfinite(Gs)) and np.all(np.isfinite(r))):
-            raise FloatingPointError("non-finite predictions in the cost")
-        return Gs, r
+            Gs, fs = G[rows], f[rows]
+        r = self.P1 * w[:, None] - fs
+        bad = ~(np.isfinite(Gs).all(axis=(0, 1)) & np.isfinite(r).all(axis=0))
+        return Gs, r, bad
 
-    def solve(self, G: Array, f: Array, y_past: Array, w: Array) -> Array:
-        """Optimal decisions for predictions ``G z + f`` and setpoints ``w`` (N1 … N2)."""
-        return self.solve_reduced(*self.reduce(G, f, y_past, w))
-
-    def solve_reduced(self, Gs: Array, r: Array) -> Array:
-        """The unconstrained minimiser of :meth:`reduce`'s cost (eq. 45)."""
-        if Gs.shape[1] == 1:
+    def solve(self, Gs: Array, r: Array) -> Array:
+        """The unconstrained minimiser of :meth:`reduce`'s cost (eq. 45), ``(Nu, S)``."""
+        Nu = Gs.shape[1]
+        if Nu == 1:
             g = Gs[:, 0]
-            den = g @ g + self.tuning.lam
-            return np.array([g @ r / den]) if den > 0 else np.zeros(1)
-        M = Gs.T @ Gs + self.lam_eye
-        return np.linalg.lstsq(M, Gs.T @ r, rcond=None)[0]
+            den = _dot(g, g) + self.lam
+            with np.errstate(all="ignore"):
+                z = np.where(den > 0, _dot(g, r) / np.where(den > 0, den, 1.0), 0.0)
+            return z[None]
+        S = r.shape[1]
+        lam = np.broadcast_to(np.asarray(self.lam, dtype=float), (S,))
+        M = np.zeros((Nu, Nu, S))  # GsᵀGs + λI, summed over the rows in ascending order
+        rhs = np.zeros((Nu, S))
+        for row in range(Gs.shape[0]):
+            g = Gs[row]
+            M += g[:, None] * g[None, :]
+            rhs += g * r[row]
+        M[np.arange(Nu), np.arange(Nu)] += lam
+        Mt, bt = np.moveaxis(M, 2, 0), rhs.T
+        z = np.zeros((S, Nu))
+        ok = np.isfinite(Mt).all(axis=(1, 2)) & np.isfinite(bt).all(axis=1)
+        try:
+            z[ok] = np.linalg.solve(Mt[ok], bt[ok][..., None])[..., 0]
+        except np.linalg.LinAlgError:  # a singular member: least squares, one by one
+            for i in np.flatnonzero(ok):
+                z[i] = np.linalg.lstsq(Mt[i], bt[i], rcond=None)[0]
+        return z.T
+
+
+def _dot(a: Array, b: Array) -> Array:
+    """``Σ_j a_j b_j`` along axis 0, ascending j."""
+    acc = a[0] * b[0]
+    for j in range(1, a.shape[0]):
+        acc = acc + a[j] * b[j]
+    return acc
+
+
+def left_matmul(G: Array, M: Array) -> Array:
+    """``G_s @ M`` per member: ``(r, m, S)`` times a constant ``(m, c)`` → ``(r, c, S)``.
+
+    Summed in ascending m, skipping zeros of M, so that a member's numbers do not
+    depend on how many members there are (einsum's inner loops do).
+    """
+    out = np.zeros((G.shape[0], M.shape[1], *G.shape[2:]))
+    for c in range(M.shape[1]):
+        for m in np.flatnonzero(M[:, c]):
+            out[:, c] += M[m, c] * G[:, m]
+    return out
+
+
+def right_matmul(M: Array, G: Array) -> Array:
+    """``M @ G_s`` per member: a constant ``(r, m)`` times ``(m, …, S)`` → ``(r, …, S)``."""
+    out = np.zeros((M.shape[0], *G.shape[1:]))
+    for i in range(M.shape[0]):
+        for m in np.flatnonzero(M[i]):
+            out[i] += M[i, m] * G[m]
+    return out
 
 
 def history_pad(structure: ModelStructure, tuning: Tuning, memory: int | None) -> int:

@@ -20,49 +20,60 @@ u(t−1)); both fall back to the default rule, counted, when they find nothing
 admissible. If the current model has the wrong gain sign everywhere inside the
 bounds there is no admissible interval; then the input in bounds whose x is
 closest to the target is used and counted as a fallback (``no_branch``).
+
+Every member of a batch is solved at once: the interval and the root in closed
+form for n <= 2, from companion-matrix eigenvalues for n >= 3. A polynomial whose
+leading coefficient vanishes is solved as the polynomial of lower degree it is.
+The two rare cases without a closed form run member by member: the closest-x
+input when there is no admissible interval, and bisection when round-off hides
+the root of a monotone interval.
 """
 
 from __future__ import annotations
 
-import itertools
-import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.polynomial import polynomial as npoly
 from numpy.typing import NDArray
 
+from nlgpc.controllers.roots import companion_roots, derivative, horner, polish, real_in
 from nlgpc.validation import check_bounds, check_choice, check_float, check_int
 
 Array = NDArray[np.float64]
+Mask = NDArray[np.bool_]
 RULES = ("gain_sign", "nearest", "newton")
+FALLBACKS = ("no_root", "newton", "no_branch")
+"""Why the x → u rule fell back (fallback code ``1 + index``; 0: it did not)."""
+NO_ROOT, NEWTON, NO_BRANCH = 1, 2, 3
 
 
-@dataclass(frozen=True)
-class InversionResult:
-    """Outcome of one x → u step.
+class InversionResult(NamedTuple):
+    """Outcome of one x → u step, per member (``(S,)`` arrays).
 
     Attributes
     ----------
     u
-        Input to apply (inside the bounds).
+        Input to apply (inside the bounds); NaN where the coefficients or the
+        target are not finite.
     x
         Realised pseudo-input φ(u) + x_target, i.e. ``Σ c_j u^j``.
     clipped
         The target x was outside the feasible interval and was clipped.
     fallback
-        ``""`` when the chosen rule succeeded, else why the default rule
-        (or the closest-x input) was used: ``"no_root"``, ``"newton"``, ``"no_branch"``.
+        0 when the chosen rule succeeded, else ``1 + FALLBACKS.index(reason)``:
+        the default rule (or the closest-x input) was used because of
+        ``"no_root"`` (nearest), ``"newton"`` or ``"no_branch"``.
     """
 
-    u: float
-    x: float
-    clipped: bool
-    fallback: str
+    u: Array
+    x: Array
+    clipped: Mask
+    fallback: NDArray[np.int8]
 
 
 class Inverter:
-    """x → u with admissibility and input bounds (method §7).
+    """x → u with admissibility and input bounds (method §7), for S members at once.
 
     Parameters
     ----------
@@ -93,240 +104,335 @@ class Inverter:
         self.tol = check_float("newton_tol", newton_tol, low=0.0, low_open=True)
         self.maxiter = check_int("newton_maxiter", newton_maxiter, minimum=1)
 
-    # ------------------------------------------------------------ branches
-    def admissible_interval(
-        self, c: Array, u_prev: float, within: tuple[float, float] | None = None
-    ) -> tuple[float, float] | None:
-        """Monotone interval of right gain sign inside the bounds (holding or nearest u_prev).
-
-        ``within`` narrows the bounds further (a rate limit, method §6.1).
-        """
-        lo, hi = self._limits(within)
-        if c.size <= 3:
-            return self._admissible_quadratic(c, u_prev, lo, hi)
-        dc = npoly.polyder(c)
-        cuts = [lo, hi]
-        if dc.size > 1 and np.any(dc[1:] != 0):
-            r = npoly.polyroots(dc)
-            real = r.real[(np.abs(r.imag) <= 1e-12 * (1 + np.abs(r.real))) & (r.real > lo)]
-            cuts += [v for v in real if v < hi]
-        cuts = sorted(cuts)
-        pieces: list[tuple[float, float]] = []
-        for a, b in itertools.pairwise(cuts):
-            if b <= a:
-                continue
-            if self.sign * npoly.polyval(0.5 * (a + b), dc) <= 0:
-                continue
-            if pieces and pieces[-1][1] == a:
-                # dφ/du vanishes at a without changing sign (e.g. an inflection of a
-                # cubic): φ stays monotone across it, so the two pieces are one interval
-                pieces[-1] = (pieces[-1][0], b)
-            else:
-                pieces.append((a, b))
-        best: tuple[float, float] | None = None
-        best_dist = np.inf
-        for a, b in pieces:
-            dist = 0.0 if a <= u_prev <= b else min(abs(u_prev - a), abs(u_prev - b))
-            if dist < best_dist:
-                best, best_dist = (a, b), dist
-        return best
-
-    def _limits(self, within: tuple[float, float] | None) -> tuple[float, float]:
-        """The bounds, narrowed to ``within`` when given."""
+    def limits(self, S: int, within: tuple[Array, Array] | None = None) -> tuple[Array, Array]:
+        """``(lo, hi)`` per member: the bounds, narrowed to ``within`` (a rate limit)."""
+        lo = np.full(S, self.lo)
+        hi = np.full(S, self.hi)
         if within is None:
-            return self.lo, self.hi
-        return max(self.lo, within[0]), min(self.hi, within[1])
-
-    def feasible_x(
-        self, c: Array, u_prev: float, within: tuple[float, float] | None = None
-    ) -> tuple[float, float] | None:
-        """``(x_lo, x_hi)``: the image of the admissible interval, or None without one."""
-        iv = self.admissible_interval(c, u_prev, within)
-        if iv is None:
-            return None
-        xa, xb = _horner(c, iv[0]), _horner(c, iv[1])
-        return min(xa, xb), max(xa, xb)
-
-    def _admissible_quadratic(
-        self, c: Array, u_prev: float, lo: float, hi: float
-    ) -> tuple[float, float] | None:
-        """Closed form of :meth:`admissible_interval` for n <= 2: dφ/du = c1 + 2 c2 u."""
-        c1 = float(c[1]) if c.size > 1 else 0.0
-        c2 = float(c[2]) if c.size > 2 else 0.0
-        if c2 == 0.0:
-            return (lo, hi) if self.sign * c1 > 0 else None
-        v = -c1 / (2.0 * c2)  # where the gain changes sign
-        if self.sign * c2 > 0:  # right sign for u > v
-            a, b = max(lo, v), hi
-        else:  # right sign for u < v
-            a, b = lo, min(hi, v)
-        return (a, b) if b > a else None
+            return lo, hi
+        return np.maximum(lo, within[0]), np.minimum(hi, within[1])
 
     # ---------------------------------------------------------------- rules
     def solve(
         self,
         c: Array,
-        x_target: float,
-        u_prev: float,
-        within: tuple[float, float] | None = None,
+        x: Array,
+        u_prev: Array,
+        active: Mask | None = None,
+        within: tuple[Array, Array] | None = None,
     ) -> InversionResult:
-        """Input u for the target pseudo-input; ``c`` ascending coefficients of x(u).
+        """Inputs u for the target pseudo-inputs ``x``; ``c`` ``(n + 1, S)`` ascending.
 
-        ``within``: u must also lie in this interval (a rate limit, method §6.1); a
-        ``nearest`` or ``newton`` root outside it falls back to the default rule.
+        ``within``: each member's u must also lie in ``[within[0], within[1]]`` (a
+        rate limit, method §6.1); a ``nearest`` or ``newton`` root outside it falls
+        back to the default rule. Inactive members are left at 0.
         """
-        if self.rule == "nearest":
-            u = self._nearest(c, x_target, u_prev)
-            if u is not None and (within is None or within[0] <= u <= within[1]):
-                return InversionResult(u, float(npoly.polyval(u, c)), False, "")
-            return self._gain_sign(c, x_target, u_prev, "no_root", within)
-        if self.rule == "newton":
-            u = self._newton(c, x_target, u_prev)
-            if u is not None and (within is None or within[0] <= u <= within[1]):
-                return InversionResult(u, float(npoly.polyval(u, c)), False, "")
-            return self._gain_sign(c, x_target, u_prev, "newton", within)
-        return self._gain_sign(c, x_target, u_prev, "", within)
+        S = x.shape[0]
+        if active is None:
+            active = np.ones(S, dtype=bool)
+        lo, hi = self.limits(S, within)
+        u = np.zeros(S)
+        xr = np.zeros(S)
+        clipped = np.zeros(S, dtype=bool)
+        code = np.zeros(S, dtype=np.int8)
+        finite = active & np.isfinite(c).all(axis=0) & np.isfinite(x)
+        with np.errstate(all="ignore"):
+            rest = finite
+            if self.rule != "gain_sign":
+                if self.rule == "newton":
+                    found, uu = self._newton(c, x, u_prev, finite)
+                    kind = NEWTON
+                else:
+                    found, uu = self._nearest(c, x, u_prev, finite)
+                    kind = NO_ROOT
+                if within is not None:
+                    found &= (lo <= uu) & (uu <= hi)
+                u[found] = uu[found]
+                xr[found] = horner(c, uu)[found]
+                rest = finite & ~found
+                code[rest] = kind
+            out = InversionResult(u, xr, clipped, code)
+            if rest.all():  # the usual case: every member, no subsets
+                self._gain_sign(c, x, u_prev, lo, hi, np.arange(S), out)
+            else:
+                idx = np.flatnonzero(rest)
+                self._gain_sign(c[:, idx], x[idx], u_prev[idx], lo[idx], hi[idx], idx, out)
+        u[active & ~finite] = np.nan  # the loop stops these members
+        return InversionResult(u, xr, clipped, code)
 
     def _gain_sign(
         self,
         c: Array,
-        x: float,
-        u_prev: float,
-        fallback: str,
-        within: tuple[float, float] | None = None,
-    ) -> InversionResult:
-        iv = self.admissible_interval(c, u_prev, within)
-        if iv is None:
-            u = self._closest_x(c, x, *self._limits(within))
-            return InversionResult(u, float(npoly.polyval(u, c)), False, "no_branch")
-        a, b = iv
-        xa, xb = _horner(c, a), _horner(c, b)
-        x_lo, x_hi = min(xa, xb), max(xa, xb)
-        clipped = not (x_lo <= x <= x_hi)
-        xc = min(max(x, x_lo), x_hi)
-        if xc == xa:
-            u = a
-        elif xc == xb:
-            u = b
+        x: Array,
+        u_prev: Array,
+        lo: Array,
+        hi: Array,
+        idx: NDArray,
+        out: InversionResult,
+    ) -> None:
+        """The default rule (A14) for the members ``idx`` of ``out`` (arrays: those members)."""
+        if idx.size == 0:
+            return
+        if c.shape[0] > 3 and (c[-1] == 0.0).any():  # a lower degree in disguise: solve it so
+            low = c[-1] == 0.0
+            self._gain_sign(c[:-1, low], x[low], u_prev[low], lo[low], hi[low], idx[low], out)
+            keep = ~low
+            c, x, u_prev, lo, hi, idx = (
+                c[:, keep],
+                x[keep],
+                u_prev[keep],
+                lo[keep],
+                hi[keep],
+                idx[keep],
+            )
+            if idx.size == 0:
+                return
+        ok, a, b = self._interval(c, u_prev, lo, hi)
+        xa, xb = horner(c, a), horner(c, b)
+        x_lo, x_hi = np.minimum(xa, xb), np.maximum(xa, xb)
+        clip = ~((x_lo <= x) & (x <= x_hi))
+        xc = np.minimum(np.maximum(x, x_lo), x_hi)
+        at_a = xc == xa
+        at_b = ~at_a & (xc == xb)
+        root = self._root(c, xc, a, b, ok & ~at_a & ~at_b)
+        uu = np.where(at_a, a, np.where(at_b, b, root))
+        if idx.size == out.u.size:  # every member, in order
+            np.copyto(out.u, uu, where=ok)
+            np.copyto(out.x, horner(c, uu), where=ok)
+            np.copyto(out.clipped, clip, where=ok)
         else:
-            u = self._root_on(c, xc, a, b)
-        return InversionResult(u, _horner(c, u), clipped, fallback)
+            sel = idx[ok]
+            out.u[sel], out.x[sel], out.clipped[sel] = uu[ok], horner(c, uu)[ok], clip[ok]
+        for j in np.flatnonzero(~ok):  # no admissible interval: the closest x in the limits
+            i = idx[j]
+            try:
+                ui = _closest_x(c[:, j], float(x[j]), float(lo[j]), float(hi[j]))
+            except (np.linalg.LinAlgError, ZeroDivisionError, ValueError):
+                out.u[i] = np.nan  # the loop stops the member
+                continue
+            out.u[i], out.x[i], out.clipped[i] = ui, _horner1(c[:, j], ui), False
+            out.fallback[i] = NO_BRANCH
 
-    @staticmethod
-    def _root_on(c: Array, x: float, a: float, b: float) -> float:
-        """The root of φ on the monotone interval [a, b] (a sign change is guaranteed)."""
+    # ------------------------------------------------------------ intervals
+    def admissible(
+        self, c: Array, u_prev: Array, lo: Array, hi: Array
+    ) -> tuple[Mask, Array, Array]:
+        """Per member: is there an admissible interval in ``[lo, hi]``, and its ends ``(a, b)``.
+
+        The monotone interval where dφ/du has the gain's sign holding u(t−1), else the
+        nearest one (step 1 of the module's rule).
+        """
+        n = c.shape[0] - 1
+        if n >= 3 and (c[-1] == 0.0).any():
+            low = c[-1] == 0.0
+            ok, a, b = np.zeros(low.shape, dtype=bool), np.zeros(low.shape), np.zeros(low.shape)
+            ok[low], a[low], b[low] = self.admissible(c[:-1, low], u_prev[low], lo[low], hi[low])
+            ok[~low], a[~low], b[~low] = self._interval(
+                c[:, ~low], u_prev[~low], lo[~low], hi[~low]
+            )
+            return ok, a, b
+        with np.errstate(all="ignore"):
+            return self._interval(c, u_prev, lo, hi)
+
+    def feasible_x(
+        self, c: Array, u_prev: Array, lo: Array, hi: Array
+    ) -> tuple[Mask, Array, Array]:
+        """Per member: ``(found, x_lo, x_hi)``, the image of the admissible interval."""
+        ok, a, b = self.admissible(c, u_prev, lo, hi)
+        xa, xb = horner(c, a), horner(c, b)
+        return ok, np.minimum(xa, xb), np.maximum(xa, xb)
+
+    def _interval(self, c: Array, u_prev: Array, lo: Array, hi: Array) -> tuple[Mask, Array, Array]:
+        """:meth:`admissible` for full-degree polynomials (or n <= 2)."""
+        n, sign = c.shape[0] - 1, self.sign
+        if n == 0:
+            return np.zeros(lo.shape, dtype=bool), lo.copy(), hi.copy()
+        c1 = c[1]
+        if n == 1:  # dφ/du = c1
+            return sign * c1 > 0, lo.copy(), hi.copy()
+        if n == 2:  # dφ/du = c1 + 2 c2 u changes sign at v = −c1/(2 c2)
+            c2 = c[2]
+            v = -c1 / (2.0 * c2)
+            right = sign * c2 > 0  # the right sign for u > v (else for u < v)
+            a = np.where(right, np.maximum(lo, v), lo)
+            b = np.where(right, hi, np.minimum(hi, v))
+            lin = c2 == 0.0  # linear after all: the whole range or nothing
+            ok = ~lin & (b > a)
+            if not lin.any():
+                return ok, a, b
+            return np.where(lin, sign * c1 > 0, ok), np.where(lin, lo, a), np.where(lin, hi, b)
+        return self._interval_high(c, u_prev, lo, hi)
+
+    def _interval_high(
+        self, c: Array, u_prev: Array, lo: Array, hi: Array
+    ) -> tuple[Mask, Array, Array]:
+        """n >= 3: cut the limits at the real roots of dφ/du, keep the right-sign pieces
+        (merging two that meet at an inflection), take the one holding or nearest u(t−1)."""
+        sign, m = self.sign, c.shape[1]
+        dc = derivative(c)
+        r = companion_roots(dc)  # (m, n − 1), sorted as polyroots sorts
+        real = r.real
+        keep = (np.abs(r.imag) <= 1e-12 * (1 + np.abs(real))) & (real > lo[:, None])
+        keep &= real < hi[:, None]
+        cuts = np.concatenate([lo[:, None], hi[:, None], np.where(keep, real, np.nan)], axis=1)
+        cuts.sort(axis=1)  # NaN last
+        best_a, best_b = np.full(m, np.nan), np.full(m, np.nan)
+        best_d = np.full(m, np.inf)
+        open_a, open_b = np.full(m, np.nan), np.full(m, np.nan)
+
+        def close(mask: Mask) -> None:
+            a, b, up = open_a[mask], open_b[mask], u_prev[mask]
+            inside = (a <= up) & (up <= b)
+            dist = np.where(inside, 0.0, np.minimum(np.abs(up - a), np.abs(up - b)))
+            better = dist < best_d[mask]
+            sel = np.flatnonzero(mask)[better]
+            best_a[sel], best_b[sel], best_d[sel] = a[better], b[better], dist[better]
+
+        for j in range(cuts.shape[1] - 1):
+            a, b = cuts[:, j], cuts[:, j + 1]
+            slope = horner(dc, 0.5 * (a + b))
+            take = (b > a) & (sign * slope > 0)
+            has_open = np.isfinite(open_a)
+            merge = take & has_open & (open_b == a)
+            new = take & ~merge
+            open_b[merge] = b[merge]
+            close(new & has_open)
+            open_a[new], open_b[new] = a[new], b[new]
+        close(np.isfinite(open_a))
+        return np.isfinite(best_a), best_a, best_b
+
+    # ---------------------------------------------------------------- roots
+    def _root(self, c: Array, x: Array, a: Array, b: Array, mask: Mask) -> Array:
+        """The root of ``φ = c − x`` on each member's monotone interval ``[a, b]`` (in ``mask``)."""
+        n = c.shape[0] - 1
+        p0 = c[0] - x
+        if n == 1:
+            return np.minimum(np.maximum(-p0 / c[1], a), b)
+        if n == 2:
+            lin = c[2] == 0.0  # linear after all
+            if lin.all():
+                return np.minimum(np.maximum(-p0 / c[1], a), b)
+            quad = _quadratic_root(p0, c[1], c[2], a, b)
+            if not lin.any():
+                return quad
+            return np.where(lin, np.minimum(np.maximum(-p0 / c[1], a), b), quad)
         p = c.copy()
-        p[0] -= x
-        if p.size == 2 or np.all(p[2:] == 0):
-            u = -p[0] / p[1]
-            return float(min(max(u, a), b))
-        if p.size == 3:
-            p0, p1, p2 = float(p[0]), float(p[1]), float(p[2])
-            # the feasible-x clip guarantees a real root; round-off may leave disc ≈ −0
-            disc = max(p1 * p1 - 4.0 * p2 * p0, 0.0)
-            q = -0.5 * (p1 + math.copysign(math.sqrt(disc), p1))
-            roots = [q / p2] + ([p0 / q] if q != 0.0 else [])
-            mid = 0.5 * (a + b)
-            u = min(roots, key=lambda r: (not a - 1e-9 <= r <= b + 1e-9, abs(r - mid)))
-            return _polish(p, min(max(u, a), b), a, b)
-        r = npoly.polyroots(p)
-        span = b - a
-        tol = 1e-9 * (1.0 + span)
-        real = r.real[np.abs(r.imag) <= 1e-9 * (1 + np.abs(r.real))]
-        inside = real[(real >= a - tol) & (real <= b + tol)]
-        if inside.size:
-            u = float(min(max(inside[np.argmin(np.abs(inside - 0.5 * (a + b)))], a), b))
-            return _polish(p, u, a, b)
-        # round-off hid the root: bisection on the monotone interval
-        fa = npoly.polyval(a, p)
-        lo, hi = a, b
-        for _ in range(200):
-            mid = 0.5 * (lo + hi)
-            fm = npoly.polyval(mid, p)
-            if (fm > 0) == (fa > 0):
-                lo, fa = mid, fm
-            else:
-                hi = mid
-        return 0.5 * (lo + hi)
+        p[0] = p[0] - np.where(mask, x, 0.0)  # members without an interval: any finite
+        rp = companion_roots(p)  # (m, n)
+        tol = 1e-9 * (1.0 + (b - a))
+        ins = real_in(rp, (a - tol)[:, None], (b + tol)[:, None], 1e-9)
+        rr = rp.real
+        pick = np.argmin(np.where(ins, np.abs(rr - (0.5 * (a + b))[:, None]), np.inf), axis=1)
+        root = np.minimum(np.maximum(rr[np.arange(rr.shape[0]), pick], a), b)
+        root = polish(p, root, a, b)
+        for j in np.flatnonzero(mask & ~(ins.any(axis=1) & np.isfinite(root))):
+            root[j] = _bisect(p[:, j], float(a[j]), float(b[j]))  # round-off hid the root
+        return root
 
-    def _nearest(self, c: Array, x: float, u_prev: float) -> float | None:
-        p = c.copy()
-        p[0] -= x
-        if np.all(p[1:] == 0):
-            return None
-        trimmed = np.trim_zeros(p, "b")
-        r = npoly.polyroots(trimmed) if trimmed.size > 1 else np.zeros(0)
-        real = r.real[np.abs(r.imag) <= 1e-9 * (1 + np.abs(r.real))]
-        real = real[(real >= self.lo) & (real <= self.hi)]
-        if real.size == 0:
-            return None
-        dc = npoly.polyder(c)
-        right = self.sign * npoly.polyval(real, dc) > 0
-        # closest to u(t−1); ties (to 1e-12) go to the right-sign branch
-        key = np.abs(real - u_prev) - 1e-12 * right
-        return _polish(p, float(real[np.argmin(key)]), self.lo, self.hi)
+    def _nearest(self, c: Array, x: Array, u_prev: Array, live: Mask) -> tuple[Mask, Array]:
+        """The real root in bounds closest to u(t−1) (ties to the right-sign branch)."""
+        lo, hi = self.lo, self.hi
+        n = c.shape[0] - 1
+        u = np.zeros(x.shape)
+        found = np.zeros(x.shape, dtype=bool)
+        if n == 0:
+            return found, u
+        low = live & (c[-1] == 0.0)  # a lower degree in disguise: solve it as such
+        if low.any():
+            found[low], u[low] = self._nearest(c[:-1, low], x[low], u_prev[low], live[low])
+        idx = np.flatnonzero(live & ~low)
+        if idx.size == 0:
+            return found, u
+        pp = c[:, idx].copy()
+        pp[0] = pp[0] - x[idx]
+        r = companion_roots(pp)  # (m, n)
+        rr = r.real
+        real = real_in(r, lo, hi, 1e-9)
+        dc = derivative(c[:, idx])
+        slope = np.zeros_like(rr)
+        for i in range(dc.shape[0] - 1, -1, -1):  # dφ/du at every root
+            slope = dc[i][:, None] + slope * rr
+        right = self.sign * slope > 0
+        key = np.where(real, np.abs(rr - u_prev[idx][:, None]) - 1e-12 * right, np.inf)
+        has = real.any(axis=1)
+        pick = rr[np.arange(idx.size), np.argmin(key, axis=1)]
+        m = np.full(idx.size, lo)
+        u[idx] = polish(pp, np.where(has, pick, 0.0), m, np.full(idx.size, hi))
+        found[idx] = has
+        return found, u
 
-    def _newton(self, c: Array, x: float, u_prev: float) -> float | None:
-        """Eq. 55–57: u ← u − φ(u)/φ'(u) from u(t−1); None if it fails or is inadmissible."""
-        dc = npoly.polyder(c)
-        u = u_prev
+    def _newton(self, c: Array, x: Array, u_prev: Array, live: Mask) -> tuple[Mask, Array]:
+        """Eq. 55–57: u ← u − φ(u)/φ'(u) from u(t−1); found where it converges admissibly."""
+        dc = derivative(c)
+        u = u_prev.copy()
+        live = live.copy()
+        found = np.zeros(u.shape, dtype=bool)
+        cap = 1e6 * (1 + abs(self.hi) + abs(self.lo))
         for _ in range(self.maxiter):
-            phi = npoly.polyval(u, c) - x
-            if abs(phi) <= self.tol * (1.0 + abs(x)):
-                ok = self.lo <= u <= self.hi and self.sign * npoly.polyval(u, dc) > 0
-                return float(u) if ok else None
-            dphi = npoly.polyval(u, dc)
-            if dphi == 0 or not np.isfinite(dphi):
-                return None
-            u = u - phi / dphi
-            if not np.isfinite(u) or abs(u) > 1e6 * (1 + abs(self.hi) + abs(self.lo)):
-                return None
-        return None
-
-    def _closest_x(self, c: Array, x: float, lo: float, hi: float) -> float:
-        """Input in ``[lo, hi]`` whose x is closest to the target (no admissible branch)."""
-        dc = npoly.polyder(c)
-        cand = [lo, hi]
-        if dc.size > 1 or dc[0] != 0:
-            p = c.copy()
-            p[0] -= x
-            for poly in (p, dc):
-                t = np.trim_zeros(poly, "b")
-                if t.size > 1:
-                    r = npoly.polyroots(t)
-                    cand += [v.real for v in r if abs(v.imag) < 1e-9 and lo < v.real < hi]
-        vals = [abs(npoly.polyval(v, c) - x) for v in cand]
-        return float(cand[int(np.argmin(vals))])
+            if not live.any():
+                break
+            phi = horner(c, u) - x
+            conv = live & (np.abs(phi) <= self.tol * (1.0 + np.abs(x)))
+            ok = (self.lo <= u) & (u <= self.hi) & (self.sign * horner(dc, u) > 0)
+            found |= conv & ok
+            live &= ~conv
+            dphi = horner(dc, u)
+            live &= (dphi != 0) & np.isfinite(dphi)
+            u = np.where(live, u - phi / dphi, u)
+            live &= np.isfinite(u) & (np.abs(u) <= cap)
+        return found, u
 
 
-def _horner(c: Array, u: float) -> float:
-    """Σ c_j u^j for a scalar u (plain floats: the hot path of every sample)."""
+def _quadratic_root(p0: Array, p1: Array, p2: Array, a: Array, b: Array) -> Array:
+    """The root of ``p0 + p1 u + p2 u²`` on [a, b] (the cancellation-free pair), polished."""
+    # the feasible-x clip guarantees a real root; round-off may leave disc ≈ −0
+    disc = np.maximum(p1 * p1 - 4.0 * p2 * p0, 0.0)
+    q = -0.5 * (p1 + np.copysign(np.sqrt(disc), p1))
+    r1 = q / p2
+    r2 = p0 / q
+    mid = 0.5 * (a + b)
+    a_tol, b_tol = a - 1e-9, b + 1e-9
+    out1 = ~((a_tol <= r1) & (r1 <= b_tol))
+    out2 = ~((a_tol <= r2) & (r2 <= b_tol))
+    d1, d2 = np.abs(r1 - mid), np.abs(r2 - mid)
+    take2 = (q != 0.0) & ((out1 & ~out2) | ((out1 == out2) & (d2 < d1)))
+    u = np.minimum(np.maximum(np.where(take2, r2, r1), a), b)
+    return polish(np.stack([p0, p1, p2]), u, a, b)
+
+
+def _horner1(c: Array, u: float) -> float:
+    """Σ c_j u^j for one member's coefficients and a number (as :func:`horner`)."""
     acc = 0.0
     for cj in c[::-1].tolist():
         acc = acc * u + cj
     return acc
 
 
-def _polish(p: Array, u: float, a: float, b: float, steps: int = 8) -> float:
-    """Refine a root ``u`` of ``p`` by Newton steps kept in ``[a, b]``, each accepted only
-    when it reduces ``|p(u)|``.
+def _bisect(p: Array, a: float, b: float) -> float:
+    """The root of ``p`` on the monotone interval [a, b] where round-off hid it (200 halvings)."""
+    fa = npoly.polyval(a, p)
+    lo, hi = a, b
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        fm = npoly.polyval(mid, p)
+        if (fm > 0) == (fa > 0):
+            lo, fa = mid, fm
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
 
-    The eigenvalue roots of ``polyroots`` lose accuracy when the leading coefficient
-    is tiny (a nearly linear model, e.g. an estimated b_02 near zero): the small root
-    then carries an absolute error of about eps·|c1/c_n|, which a few Newton steps
-    remove.
-    """
-    dp = npoly.polyder(p)
-    fu = abs(_horner(p, u))
-    for _ in range(steps):
-        if fu == 0.0:
-            break
-        du = _horner(dp, u)
-        if du == 0.0 or not np.isfinite(du):
-            break
-        v = min(max(u - _horner(p, u) / du, a), b)
-        fv = abs(_horner(p, v))
-        if not fv < fu:
-            break
-        u, fu = v, fv
-    return u
+
+def _closest_x(c: Array, x: float, lo: float, hi: float) -> float:
+    """Input in ``[lo, hi]`` whose x is closest to the target (no admissible interval)."""
+    dc = npoly.polyder(c)
+    cand = [lo, hi]
+    if dc.size > 1 or dc[0] != 0:
+        p = c.copy()
+        p[0] -= x
+        for poly in (p, dc):
+            t = np.trim_zeros(poly, "b")
+            if t.size > 1:
+                r = npoly.polyroots(t)
+                cand += [v.real for v in r if abs(v.imag) < 1e-9 and lo < v.real < hi]
+    vals = [abs(npoly.polyval(v, c) - x) for v in cand]
+    return float(cand[int(np.argmin(vals))])

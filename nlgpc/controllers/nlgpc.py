@@ -10,25 +10,29 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from nlgpc import reasons
 from nlgpc.controllers.base import (
+    FUTURE_MODES,
+    Decision,
     RecedingHorizonCost,
-    StepRecord,
     Tuning,
     check_du_max,
     decision_map,
     first_block,
     history_pad,
+    left_matmul,
     setpoint_window,
+    stops,
 )
-from nlgpc.controllers.inversion import Inverter
-from nlgpc.prediction import CarimaPredictor, ParallelModelPredictor, future_input_map
+from nlgpc.controllers.inversion import FALLBACKS, Inverter
+from nlgpc.prediction import CarimaPredictor, ParallelModelPredictor, matvec
 from nlgpc.qp import box_lsq
-from nlgpc.structure import History, ModelStructure
+from nlgpc.structure import ModelStructure
 from nlgpc.validation import check_choice, check_int
 
 Array = NDArray[np.float64]
+Mask = NDArray[np.bool_]
 PREDICTORS = ("finite_memory", "parallel")
-_ONE = np.ones(1)  # B = 1: the linear part of the model is driven by x itself
 Model = tuple[Array, list[Array], Array | None]  # (A, [B_j], B_bl) from ModelStructure.split
 
 
@@ -63,15 +67,21 @@ class NLGPC:
     current x(u) polynomial, of the bounds narrowed by the accumulated rate limit
     (an approximation: their polynomial will have other past inputs).
 
+    The law is vectorised over the members of a batch (method §9): :meth:`start`
+    attaches it to the loop's buffers, :meth:`step` decides for every member at once.
+    With ``Nu > 1`` the bounded least squares runs member by member, for the members
+    whose unconstrained optimum leaves the box.
+
     Attributes
     ----------
+    decision_map
+        ``(N2 − d, Nu)``: the future pseudo-inputs as a function of the decisions (A4).
     x
-        Realised pseudo-input per buffer index (valid after :meth:`step`).
-    yhat
-        The predictions ŷ(t+N1) … ŷ(t+N2) made at the last step.
+        Realised pseudo-input per buffer index and member (valid after :meth:`step`).
     """
 
     uses_pseudo_input = True
+    fallbacks = FALLBACKS  # the kinds of Decision.fallback
 
     def __init__(
         self,
@@ -89,19 +99,12 @@ class NLGPC:
         tuning.check_delay(structure.d)
         self.inverter = inverter
         self.predictor_form = check_choice("predictor", predictor, PREDICTORS)
-        self.future_x = future_x
+        self.future_x = check_choice("future_x", future_x, FUTURE_MODES)
         self.du_max = check_du_max(du_max)
         d = structure.d
         self.block = first_block(tuning, d)
-        if tuning.Nu == 1:
-            self.S = future_input_map(tuning.N2, d, tuning.Nu, future_x)
-        else:
-            check_choice("future_x", future_x, ("held", "zero"))
-            self.S = decision_map(tuning.N2 - d, tuning.Nu, self.block, future_x)
-        n = tuning.N2 - d
-        # Δx = Dm x − e1 x(t−1): first differences of the future x sequence
-        self.Dm = np.eye(n) - np.eye(n, k=-1)
-        self.cost = RecedingHorizonCost(tuning)
+        # the Nu decisions → the N2 − d future pseudo-inputs (A4, the first held, method §6.1)
+        self.decision_map = decision_map(tuning.N2 - d, tuning.Nu, self.block, future_x)
         self.memory = None if memory is None else check_int("memory", memory, minimum=1)
         self.pad_needed = history_pad(structure, tuning, self.memory)
 
@@ -110,125 +113,141 @@ class NLGPC:
         """Input bounds (controller units): the inverter's."""
         return self.inverter.lo, self.inverter.hi
 
-    def reset(self, history: History) -> None:
-        """Attach to the loop's signal buffers and clear counters."""
+    def start(self, y: Array, u: Array, lam: Array | None = None) -> None:
+        """Attach to the loop's signal buffers ``(length, S)`` for a run of S members.
+
+        The buffers hold :attr:`pad_needed` samples of pre-history before t = 0;
+        ``lam`` gives each member its own weight λ (default: the tuning's).
+        """
         tn, s = self.tuning, self.structure
-        self.h = history
-        self.x = np.zeros_like(history.y)
-        self.yhat = np.zeros(tn.N2 - tn.N1 + 1)
+        self.y, self.u = y, u
+        self.x = np.zeros_like(y)  # realised pseudo-input per buffer index
+        self.cost = RecedingHorizonCost(tn, lam)
         if self.predictor_form == "finite_memory":
             self._fm = CarimaPredictor(tn.N2, s.d, tn.T, memory=self.memory)
-            self._predict = self._predict_finite_memory
+            self._one = np.ones((1, y.shape[1]))  # B = 1: x drives the linear part itself
         else:
-            self._par = ParallelModelPredictor(tn.N2, s.d, tn.T, y0=history.y0)
-            self._predict = self._predict_parallel
-        self._Gx_version = -1  # which predictor model self._Gx was built from
-        self._started = False
+            self._par = ParallelModelPredictor(tn.N2, s.d, tn.T, y0=float(y[0, 0]))
+            self._started = False
 
     # ------------------------------------------------------------------ law
     def predictions(self, theta: Array, t: int) -> tuple[Array, Array]:
         """``(G, f)`` with ŷ(t+i) = (G x)_i + f_i, i = 1 … N2, x the Nu decisions (eq. 30–32).
 
-        The parallel form advances its state: call it once per sample, as :meth:`step` does.
+        ``G`` is ``(N2, Nu, S)``, ``f`` ``(N2, S)``. The parallel form advances its
+        state: call it once per sample, as :meth:`step` does.
         """
         return self._predict(self.structure.split(theta), t)
 
-    def _forced(self, G: Array, version: int) -> Array:
-        """The decision matrix G·S (x held or zeroed beyond Nu, A4), rebuilt on a new model."""
-        if version != self._Gx_version:
-            self._Gx = G @ self.S
-            self._Gx_version = version
-        return self._Gx
-
-    def _predict_finite_memory(self, model: Model, t: int) -> tuple[Array, Array]:
-        """Finite-memory form: x(t−n) … x(t−1) recomputed with the current estimates."""
-        s, h, p = self.structure, self.h, self._fm
+    def _predict(self, model: Model, t: int) -> tuple[Array, Array]:
+        s, y, u, X = self.structure, self.y, self.u, self.x
+        k = self.pad_needed + t
         A, B, Bbl = model
-        k = h.index(t)
-        p.set_model(A, _ONE)
+        if self.predictor_form == "parallel":  # eq. 23, driven by the realised x
+            par = self._par
+            par.set_model(A)
+            if not self._started:
+                x_rest = s.pseudo_input_series(B, Bbl, y, u, k - 1, k)[0]  # the rest before t = 0
+                par.start(x_rest)
+                X[:k] = x_rest
+                self._started = True
+            par.observe(X[k - 1], y[k])
+            return left_matmul(par.G, self.decision_map), par.free_response()
+        p = self._fm  # finite memory: x(t−n) … x(t−1) recomputed with the current estimates
+        p.set_model(A, self._one)
         # x is recomputable from index max_lag on (the buffer's pre-history is at rest)
         nx = p.dv_window(k - s.max_lag - 1) + 1
-        xw = s.pseudo_input_series(B, Bbl, h.y, h.u, k - nx, k)  # x(t−nx) … x(t−1)
+        xw = s.pseudo_input_series(B, Bbl, y, u, k - nx, k)  # x(t−nx) … x(t−1)
         ny = p.y_window(k + 1)
-        f_dx = p.free_response(h.y[k - ny + 1 : k + 1], np.diff(xw))
+        f_dx = p.free_response(y[k - ny + 1 : k + 1], np.diff(xw, axis=0))
         # ŷ = G_Δ Δx + f_Δ with Δx = Dm x − e1 x(t−1): G_Δ·Dm is the impulse-response matrix
-        G = self._forced(p.G @ self.Dm, p.version)
-        return G, f_dx - p.G[:, 0] * xw[-1]
+        GD = p.G.copy()
+        GD[:, :-1] -= p.G[:, 1:]
+        return left_matmul(GD, self.decision_map), f_dx - p.G[:, 0] * xw[-1]
 
-    def _predict_parallel(self, model: Model, t: int) -> tuple[Array, Array]:
-        """Parallel-model form (eq. 23), driven by the realised x."""
-        s, h, par = self.structure, self.h, self._par
-        A, B, Bbl = model
-        k = h.index(t)
-        par.set_model(A)
-        if not self._started:
-            x_rest = s.pseudo_input(B, Bbl, h.y, h.u, k - 1)  # the pre-history is at rest
-            par.start(x0=x_rest)
-            self.x[:k] = x_rest
-            self._started = True
-        par.observe(self.x[k - 1], h.y[k])
-        return self._forced(par.G, par.version), par.free_response()
-
-    def step(self, t: int, theta: Array, w: Array) -> StepRecord:
-        """Compute u(t) from the current θ̂ and the setpoint schedule ``w`` (method §9 step 3)."""
-        s, h, tn = self.structure, self.h, self.tuning
-        k = h.index(t)
+    def step(self, t: int, theta: Array, w: Array, active: Mask) -> Decision:
+        """u(t) of every member from θ̂ ``(n_params, S)`` and the setpoint schedule ``w``
+        (controller units; method §9 step 3). Inactive members are computed but ignored."""
+        s, tn, y, u = self.structure, self.tuning, self.y, self.u
+        k = self.pad_needed + t
         model = s.split(theta)
         G, f = self._predict(model, t)
         wf = setpoint_window(w, t, tn)
-        y_past = h.y[k - self.cost.y_window + 1 : k + 1]
-        _, B, Bbl = model
-        c = s.input_polynomial(B, Bbl, h.y, h.u, k)
-        u_prev = float(h.u[k - 1])
+        Gs, r, bad = self.cost.reduce(G, f, y[k - self.cost.y_window + 1 : k + 1], wf)
+        z = self.cost.solve(Gs, r)
+        c = s.input_polynomial(*model[1:], y, u, k)
+        u_prev = u[k - 1]
         du = self.du_max
         within = None if du is None else (u_prev - du, u_prev + du)
-        if tn.Nu == 1:
-            z = self.cost.solve(G, f, y_past, wf)
-            clipped = False
-        else:
-            z, clipped = self._bounded(G, f, y_past, wf, c, u_prev)
-        res = self.inverter.solve(c, float(z[0]), u_prev, within)
-        self.x[k] = res.x
+        live = active & ~bad
+        halt: dict[int, str] = {}
+        clipped = np.zeros(u_prev.shape, dtype=bool)
+        if tn.Nu > 1:
+            z, clipped = self._bounded(Gs, r, z, c, u_prev, live, halt)
+        inv = self.inverter.solve(c, z[0], u_prev, live, within)
+        self.x[k] = inv.x
         z = z.copy()
-        z[0] = res.x
-        self.yhat = (G @ z + f)[tn.N1 - 1 : tn.N2]
-        return StepRecord(res.u, res.x, self.yhat, res.clipped or clipped, res.fallback)
+        z[0] = inv.x
+        yhat = matvec(G, z) + f
+        halt = {**stops(active, bad, inv.u, yhat), **halt}
+        return Decision(
+            inv.u, inv.x, yhat[tn.N1 - 1 : tn.N2], inv.clipped | clipped, inv.fallback, halt
+        )
 
-    def x_box(self, c: Array, u_prev: float) -> tuple[Array, Array] | None:
-        """Bounds on the Nu decisions in x (method §6.1); None without an admissible branch.
+    def x_box(self, c: Array, u_prev: Array) -> tuple[Mask, Array, Array]:
+        """Bounds on the Nu decisions in x (method §6.1): ``(found, lo, hi)``, ``(Nu, S)``.
 
         Decision 0 is x(t): the exact image of the admissible interval inside the bounds
         and the rate limit. Decision j >= 1 is the input m = block + j − 1 samples later,
         which the rate limit keeps within ``(m + 1)·du_max`` of u(t−1); its x interval is
-        taken under the current polynomial ``c`` (the approximation).
+        taken under the current polynomial ``c`` (the approximation). ``found`` is false
+        for a member without an admissible interval.
         """
-        inv, du = self.inverter, self.du_max
-        Nu = self.tuning.Nu
-        lo, hi = np.empty(Nu), np.empty(Nu)
+        inv, du, Nu = self.inverter, self.du_max, self.tuning.Nu
+        S = u_prev.shape[0]
+        found = np.ones(S, dtype=bool)
+        lo, hi = np.empty((Nu, S)), np.empty((Nu, S))
         for j in range(Nu):
             if du is None:
                 within = None
             else:
                 m = 0 if j == 0 else self.block + j - 1
                 within = (u_prev - (m + 1) * du, u_prev + (m + 1) * du)
-            box = inv.feasible_x(c, u_prev, within)
-            if box is None:
-                return None
-            lo[j], hi[j] = box
-        return lo, hi
+            ok, lo[j], hi[j] = inv.feasible_x(c, u_prev, *inv.limits(S, within))
+            found &= ok
+        return found, lo, hi
 
     def _bounded(
-        self, G: Array, f: Array, y_past: Array, wf: Array, c: Array, u_prev: float
-    ) -> tuple[Array, bool]:
-        """Nu > 1: the cost in x minimised over :meth:`x_box` (bounded least squares)."""
-        Gs, r = self.cost.reduce(G, f, y_past, wf)
-        z = self.cost.solve_reduced(Gs, r)
-        box = self.x_box(c, u_prev)
-        if box is None:  # no admissible branch: the inverter's closest-x fallback decides
-            return z, False
-        lo, hi = box
-        outside = bool(np.any(z < lo) or np.any(z > hi))
-        if not outside:
-            return z, False
-        zb = box_lsq(Gs, r, self.tuning.lam, lo, hi)
-        return zb, not (lo[0] <= z[0] <= hi[0])
+        self,
+        Gs: Array,
+        r: Array,
+        z: Array,
+        c: Array,
+        u_prev: Array,
+        live: Mask,
+        halt: dict[int, str],
+    ) -> tuple[Array, Mask]:
+        """Nu > 1: the cost in x minimised over :meth:`x_box` (bounded least squares).
+
+        Members whose unconstrained minimiser ``z`` lies in the box keep it; the others
+        are solved one by one (:func:`~nlgpc.qp.box_lsq`). A member without an
+        admissible interval keeps ``z``: the inverter's closest-x fallback decides.
+        """
+        found, lo, hi = self.x_box(c, u_prev)
+        outside = live & found & ((z < lo) | (z > hi)).any(axis=0)
+        clipped = np.zeros(u_prev.shape, dtype=bool)
+        if not outside.any():
+            return z, clipped
+        z = z.copy()
+        lam = np.broadcast_to(np.asarray(self.cost.lam, dtype=float), u_prev.shape)
+        for i in np.flatnonzero(outside):
+            try:
+                # contiguous copies: a member's products do not depend on the batch's layout
+                Gi, ri, li, hi_ = (np.ascontiguousarray(v[..., i]) for v in (Gs, r, lo, hi))
+                zb = box_lsq(Gi, ri, float(lam[i]), li, hi_)
+            except (ValueError, np.linalg.LinAlgError) as exc:
+                halt[int(i)] = reasons.controller_trouble(str(exc))
+                continue
+            clipped[i] = not (lo[0, i] <= z[0, i] <= hi[0, i])
+            z[:, i] = zb
+        return z, clipped

@@ -11,9 +11,10 @@ The steady-state feed ``Fi(To)`` has a minimum (method §2.2): below ``Fi_min``
 no steady state exists and the reactor runs away.
 
 The module has a pure core (:func:`rhs`, :func:`rk4_step`,
-:func:`rk4_sample`, and the steady-state functions) and a thin stateful
-wrapper, :class:`CSTRPlant`, which implements the
-:class:`~nlgpc.plants.base.Plant` protocol and detects a runaway.
+:func:`rk4_sample`, and the steady-state functions), the reactor's members
+(:class:`CSTRMembers`: S copies advanced at once with :func:`rk4_step`, which
+detect a runaway) and :class:`CSTRPlant`, which holds the settings and
+implements the :class:`~nlgpc.plants.base.Plant` protocol as a member of one.
 
 Numerical note: RK4 is explicit. Linearised about a steady state the
 dynamics have rate ``λ ≈ Fi/M`` (1/h), so a sub-step ``h`` (h) is stable only
@@ -27,12 +28,19 @@ when sweeping ``Ts_min`` (ambiguity A11).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, fields, replace
+from typing import TypeVar
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.optimize import brentq
 
+from nlgpc.plants.base import NoiseStream, check_generators
 from nlgpc.validation import check_bounds, check_float, check_int
+
+Array = NDArray[np.float64]
+Temperature = TypeVar("Temperature", float, Array)  # one temperature, or one per member
 
 MIN_PER_HOUR = 60.0
 """Minutes per hour: ``Ts_min`` is in minutes, eq. 75 in hours (A11)."""
@@ -70,7 +78,7 @@ def _check_ti_step(v: object) -> tuple[int, float] | None:
     return int(vals[0]), check_float("Ti_step", vals[1], low=0.0, low_open=True)
 
 
-def rhs(To: float, Fi: float, p: CSTRParams) -> float:
+def rhs(To: Temperature, Fi: Temperature, p: CSTRParams) -> Temperature:
     """Right-hand side of eq. 75 of Katende & Jutan (1996), in K/h.
 
     ``dTo/dt' = [Fi Cp (Ti − To) + k0 V (−ΔH) exp(−ΔE / (R To))] / (M Cp)``.
@@ -79,29 +87,32 @@ def rhs(To: float, Fi: float, p: CSTRParams) -> float:
     ----------
     To
         Outlet (= tank) temperature, K; must be positive (not checked: this is
-        the integrator's hot path).
+        the integrator's hot path). A number, or an array (one per member).
     Fi
-        Feed flow rate, kg/h.
+        Feed flow rate, kg/h (a number or an array like ``To``).
     p
         Reactor constants.
 
     Returns
     -------
-    float
+    float or ndarray
         dTo/dt' in K/h.
     """
     # heat of reaction released, kcal/h: k0 V (−ΔH) exp(−ΔE / (R To))
-    q_rx = p.k0 * p.V * p.minus_dH * math.exp(-p.dE / (p.R * To))
+    q_rx = p.k0 * p.V * p.minus_dH * np.exp(-p.dE / (p.R * To))
     return (Fi * p.Cp * (p.Ti - To) + q_rx) / (p.M * p.Cp)
 
 
-def rk4_step(To: float, Fi: float, h_hours: float, p: CSTRParams) -> float:
+def rk4_step(To: Temperature, Fi: Temperature, h_hours: float, p: CSTRParams) -> Temperature:
     """One classical fourth-order Runge–Kutta step of eq. 75, Fi held constant.
+
+    The one integrator of the package: the plant advances every member of a batch
+    with it (arrays), and :func:`rk4_sample` a single temperature.
 
     Parameters
     ----------
     To
-        Temperature at the start of the step, K.
+        Temperature at the start of the step, K (a number or an array).
     Fi
         Feed flow rate over the step, kg/h.
     h_hours
@@ -111,7 +122,7 @@ def rk4_step(To: float, Fi: float, h_hours: float, p: CSTRParams) -> float:
 
     Returns
     -------
-    float
+    float or ndarray
         Temperature at the end of the step, K.
     """
     k1 = rhs(To, Fi, p)
@@ -152,7 +163,7 @@ def rk4_sample(To: float, Fi: float, Ts_hours: float, n_sub: int, p: CSTRParams)
     h = Ts_hours / n_sub
     T = float(To)
     for _ in range(n_sub):
-        T = rk4_step(T, Fi, h, p)
+        T = float(rk4_step(T, Fi, h, p))
     return T
 
 
@@ -325,7 +336,7 @@ class CSTRPlant:
             raise ValueError(f"params: must be a CSTRParams, got {params!r}")
         self.params = params
         self.Ti_step = _check_ti_step(Ti_step)
-        self._params_after = None if self.Ti_step is None else replace(params, Ti=self.Ti_step[1])
+        self.params_after = params if self.Ti_step is None else replace(params, Ti=self.Ti_step[1])
         self.Ts_min = check_float("Ts_min", Ts_min, low=0.0, low_open=True)
         self.n_sub = check_int("n_sub", n_sub, minimum=1)
         self.noise_std = check_float("noise_std", noise_std, low=0.0)
@@ -337,11 +348,10 @@ class CSTRPlant:
                 f"To0: must be above the feed temperature Ti = {self.params.Ti:g} K "
                 f"(no steady state otherwise), got {self.To0:g}"
             )
-        self._h = self.Ts_min / MIN_PER_HOUR / self.n_sub  # RK4 sub-step, h
         self._initial_input = steady_state_feed(self.To0, self.params)
         self._To = self.To0
         self._t = 0
-        self._rng: np.random.Generator | None = None
+        self._one: CSTRMembers | None = None  # the state of reset() / step()
         self.runaway = False
         self.runaway_sample: int | None = None
 
@@ -374,48 +384,122 @@ class CSTRPlant:
         """Feed (kg/h) that holds ``To`` (K) steady; see :func:`steady_state_feed`."""
         return steady_state_feed(To, self.params)
 
+    def members(
+        self, rngs: Sequence[np.random.Generator], samples: int, *, chunk: int | None = None
+    ) -> CSTRMembers:
+        """S copies of this reactor at To0, member i's noise from ``rngs[i]`` (the loop's form)."""
+        return CSTRMembers(self, rngs, samples, chunk=chunk)
+
     def reset(self, rng: np.random.Generator) -> float:
         """Restore To = To0, take the noise source, return the measured To(0), K."""
         if not isinstance(rng, np.random.Generator):
             raise ValueError(f"rng: must be a numpy.random.Generator, got {rng!r}")
-        self._rng = rng
+        # one noise draw per returned sample, as it is needed
+        self._one = self.members([rng], 1, chunk=1)
         self._To = self.To0
         self._t = 0
         self.runaway = False
         self.runaway_sample = None
-        return self._measure()
+        return float(self._one.y0[0])
 
     def step(self, u: float) -> float:
         """Hold feed ``u`` (kg/h, >= 0) for one sample; return the measured To, K."""
-        if self._rng is None:
+        if self._one is None:
             raise RuntimeError("CSTRPlant.step: call reset(rng) first")
         Fi = check_float("u", u, low=0.0)
         if self.runaway:
             return self._To
-        after = self._params_after is not None and self._t >= self.Ti_step[0]  # type: ignore[index]
         self._t += 1
-        lo, hi = self.envelope
-        p, h = self._params_after if after else self.params, self._h
-        T = self._To
-        for _ in range(self.n_sub):
-            try:
-                T = rk4_step(T, Fi, h, p)
-            except (OverflowError, ZeroDivisionError):
-                # an RK4 stage reached To <= 0 (an unstable step): non-finite
-                T = math.inf
-            if not math.isfinite(T):
-                T = math.inf
-            if not lo <= T <= hi:
-                self._To = T
-                self.runaway = True
-                self.runaway_sample = self._t
-                return T
-        self._To = T
-        return self._measure()
+        y, _ = self._one.step(np.array([Fi]))
+        self._To = float(self._one.To[0])
+        if self._one.runaway[0]:
+            self.runaway = True
+            self.runaway_sample = self._t
+        return float(y[0])
 
-    def _measure(self) -> float:
-        """True temperature plus the measurement noise, K."""
-        rng = self._rng
-        if self.noise_std > 0.0 and rng is not None:
-            return self._To + self.noise_std * float(rng.standard_normal())
-        return self._To
+
+def input_error(u: float) -> str:
+    """Why the reactor refuses the feed ``u`` (the message of its argument check)."""
+    try:
+        check_float("u", u, low=0.0)
+    except ValueError as exc:
+        return str(exc)
+    return ""
+
+
+class CSTRMembers:
+    """S copies of a :class:`CSTRPlant` advanced at once (eq. 75, RK4 sub-steps, runaway).
+
+    Member i's measurement noise comes from its own Generator (one normal per
+    returned sample, in order). After each sub-step a member's temperature is
+    checked against the envelope; a member that leaves it stays at the temperature
+    where it left (``inf`` if non-finite) and is returned without noise from then on.
+    """
+
+    def __init__(
+        self,
+        plant: CSTRPlant,
+        rngs: Sequence[np.random.Generator],
+        samples: int,
+        *,
+        chunk: int | None = None,
+    ) -> None:
+        self.plant = plant
+        self.rngs = check_generators(rngs)
+        S = len(self.rngs)
+        self.h = plant.Ts_min / MIN_PER_HOUR / plant.n_sub  # RK4 sub-step, h
+        self.To = np.full(S, float(plant.To0))
+        self.runaway = np.zeros(S, dtype=bool)
+        self.noise = NoiseStream(self.rngs, samples, chunk) if plant.noise_std > 0 else None
+        self.t = 0
+        self.y0 = self._measure()
+
+    def step(
+        self, Fi: Array, active: NDArray[np.bool_] | None = None
+    ) -> tuple[Array, dict[int, str]]:
+        """Hold the feeds ``Fi`` (``(S,)``, kg/h) for one sample; return the measured To
+        and, for the active members whose feed the reactor refuses, why."""
+        plant = self.plant
+        bad = ~(np.isfinite(Fi) & (Fi >= 0.0))
+        if active is not None:
+            bad &= active
+        rejected = {int(i): input_error(float(Fi[i])) for i in np.flatnonzero(bad)}
+        step = plant.Ti_step
+        p = plant.params if step is None or self.t < step[0] else plant.params_after
+        self.t += 1
+        lo, hi = plant.envelope
+        with np.errstate(all="ignore"):
+            if self.To.size == 1:
+                self._step_one(Fi, p, lo, hi)
+            else:
+                T = self.To.copy()
+                out = np.zeros(T.shape, dtype=bool)  # left the envelope during this sample
+                live = ~self.runaway
+                for _ in range(plant.n_sub):
+                    run = live & ~out  # the members still integrating
+                    Tn = rk4_step(T, Fi, self.h, p)
+                    Tn[~np.isfinite(Tn)] = np.inf
+                    out |= run & ~((Tn >= lo) & (Tn <= hi))
+                    T = np.where(run, Tn, T)  # one that left stays where it left
+                self.To = T
+                self.runaway |= out
+        return np.where(self.runaway, self.To, self._measure()), rejected
+
+    def _step_one(self, Fi: Array, p: CSTRParams, lo: float, hi: float) -> None:
+        """:meth:`step` for one member: the same sub-steps on a number (a fast path)."""
+        if self.runaway[0]:
+            return
+        T, F = self.To[0], Fi[0]
+        for _ in range(self.plant.n_sub):
+            T = rk4_step(T, F, self.h, p)
+            if not np.isfinite(T):
+                T = np.inf
+            if not lo <= T <= hi:
+                self.runaway[0] = True
+                break
+        self.To[0] = T
+
+    def _measure(self) -> Array:
+        if self.noise is not None:
+            return self.To + self.plant.noise_std * self.noise.at(self.t)
+        return self.To.copy()

@@ -20,10 +20,13 @@ from collections.abc import Sequence
 from typing import TypedDict
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
-from nlgpc.structure import History, ModelStructure
+from nlgpc.plants.base import NoiseStream, check_generators
+from nlgpc.structure import ModelStructure
 from nlgpc.validation import check_bounds, check_choice, check_float, check_int
+
+Array = NDArray[np.float64]
 
 # Table 1 / eq. 58–61 of Katende & Jutan (1996). A3: A's last term is q^-2 as in eq. 58.
 PAPER_A = (1.0, 0.0220, -0.7991)
@@ -155,10 +158,7 @@ class HammersteinPlant:
         self.load_step = check_load_step(load_step)
         self.drift = check_drift(drift, self.structure)
         self._b2 = b2_slice(self.structure) if self.drift is not None else None
-        self._sigma = float(np.sqrt(self.noise_var))
-        self._phi = np.empty(self.structure.n_params)
-        self._rng: np.random.Generator | None = None
-        self._t = 0
+        self._one: HammersteinMembers | None = None  # the state of reset() / step()
 
     @classmethod
     def paper(cls, name: str, **kwargs: object) -> HammersteinPlant:
@@ -170,43 +170,26 @@ class HammersteinPlant:
     y_rest = 0.0  # output before t = 0: the plant is at rest
     u_rest = 0.0  # input before t = 0
 
+    def members(
+        self, rngs: Sequence[np.random.Generator], samples: int, *, chunk: int | None = None
+    ) -> HammersteinMembers:
+        """S copies of this plant at rest, member i's noise from ``rngs[i]`` (the loop's form)."""
+        return HammersteinMembers(self, rngs, samples, chunk=chunk)
+
     def reset(self, rng: np.random.Generator) -> float:
         """Plant at rest (y = u = 0 before t = 0); return y(0) = ξ(0)."""
         if not isinstance(rng, np.random.Generator):
             raise ValueError(f"rng: must be a numpy.random.Generator, got {rng!r}")
-        self._rng = rng
-        self._h = History(self._capacity, self.structure.max_lag)
-        self._t = 0
-        return self._output()
+        # one noise draw per sample, as it is needed: the Generator stays where a caller expects
+        self._one = self.members([rng], self._capacity, chunk=1)
+        return float(self._one.y0[0])
 
     def step(self, u: float) -> float:
         """Apply u(t) over one sample and return y(t+1)."""
-        if self._rng is None:
+        if self._one is None:
             raise RuntimeError("call reset(rng) before step()")
-        h = self._h
-        h.u[h.index(self._t)] = u
-        self._t += 1
-        if h.index(self._t) >= h.y.size:
-            self._grow()
-        return self._output()
-
-    def _grow(self) -> None:
-        old = self._h
-        self._h = History(2 * old.samples, old.pad)
-        self._h.y[: old.y.size] = old.y
-        self._h.u[: old.u.size] = old.u
-
-    def _output(self) -> float:
-        h, k = self._h, self._h.index(self._t)
-        phi = self.structure.regressor(h.y, h.u, k, out=self._phi)
-        theta = self.theta_at(self._t)
-        y = float(phi @ theta)
-        if self._sigma:
-            y += self._sigma * float(self._rng.standard_normal())  # type: ignore[union-attr]
-        h.y[k] = y
-        if self.load_step is not None and self._t >= self.load_step[0]:
-            return y + self.load_step[1]
-        return y
+        y, _ = self._one.step(np.array([float(u)]))
+        return float(y[0])
 
     def theta_at(self, t: int) -> np.ndarray:
         """The plant's parameters at sample ``t`` (B_2 scaled by the drift schedule)."""
@@ -235,3 +218,60 @@ class HammersteinPlant:
             return float(num / a1)
         # A(1) y = Σ B_j(1) u^j + B_bl(1) u y  →  y = num / (A(1) − B_bl(1) u)
         return float(num / (a1 - Bbl.sum() * u))
+
+
+class HammersteinMembers:
+    """S copies of a :class:`HammersteinPlant` advanced at once (members on the last axis).
+
+    Member i's equation noise comes from its own Generator, one normal per output
+    sample in order, drawn ``chunk`` samples at a time (default: all ``samples`` at
+    once), so a member's numbers do not depend on the other members or on ``chunk``.
+    """
+
+    def __init__(
+        self,
+        plant: HammersteinPlant,
+        rngs: Sequence[np.random.Generator],
+        samples: int,
+        *,
+        chunk: int | None = None,
+    ) -> None:
+        self.plant = plant
+        self.structure = plant.structure
+        self.sigma = float(np.sqrt(plant.noise_var))
+        self.rngs = check_generators(rngs)
+        S = len(self.rngs)
+        self.pad = self.structure.max_lag
+        self.y = np.zeros((self.pad + samples + 1, S))
+        self.u = np.zeros_like(self.y)
+        self.noise = NoiseStream(self.rngs, samples, chunk) if self.sigma else None
+        self.phi = np.empty((self.structure.n_params, S))
+        self.t = 0
+        self.y0 = self._output()
+
+    def step(
+        self, u: Array, active: NDArray[np.bool_] | None = None
+    ) -> tuple[Array, dict[int, str]]:
+        """Apply u(t) (``(S,)``) over one sample; return y(t+1) and the rejected inputs (none)."""
+        self.u[self.pad + self.t] = u
+        self.t += 1
+        return self._output(), {}
+
+    def _output(self) -> Array:
+        """y(t) of every member: ``φ(t)ᵀθ(t)`` summed in ascending order, plus noise and load."""
+        k = self.pad + self.t
+        if k >= self.y.shape[0]:  # a lone plant run past its capacity: double the buffers
+            self.y = np.concatenate([self.y, np.zeros_like(self.y)])
+            self.u = np.concatenate([self.u, np.zeros_like(self.u)])
+        phi = self.structure.regressor(self.y, self.u, k, out=self.phi)
+        theta = self.plant.theta_at(self.t)
+        y = theta[0] * phi[0]
+        for j in range(1, theta.size):
+            y = y + theta[j] * phi[j]
+        if self.noise is not None:
+            y = y + self.sigma * self.noise.at(self.t)
+        self.y[k] = y
+        load = self.plant.load_step
+        if load is not None and self.t >= load[0]:
+            return y + load[1]
+        return y

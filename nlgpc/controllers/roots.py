@@ -1,0 +1,94 @@
+"""Real polynomials in u for many members at once: evaluation, roots and Newton polish.
+
+The x → u step (method §7) solves a polynomial per member of a batch. A
+polynomial here is the array of its ascending coefficients ``[c0 … cn]`` along
+axis 0, one column per member (``(n + 1, S)``). Sums run in a fixed order, so a
+member's numbers do not depend on the other members.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+
+def horner(c: Array, u: Array) -> Array:
+    """``Σ_j c_j u^j`` per member (Horner's scheme, as ``numpy.polynomial.polyval``)."""
+    acc = np.zeros_like(u)
+    for j in range(c.shape[0] - 1, -1, -1):
+        acc = acc * u + c[j]
+    return acc
+
+
+def derivative(c: Array) -> Array:
+    """Coefficients of dc/du per member (``polyder``): ``(n, S)``."""
+    return c[1:] * np.arange(1, c.shape[0])[:, None]
+
+
+def companion_roots(c: Array) -> Array:
+    """Roots of each member's polynomial ``c`` ``(n+1, S)`` (``c[n] != 0``), ``(S, n)``.
+
+    ``numpy.polynomial.polynomial.polyroots`` for a stack: the same companion
+    matrices, eigenvalues of each, sorted the same way. A member with non-finite
+    coefficients gets NaN roots.
+    """
+    n = c.shape[0] - 1
+    S = c.shape[1]
+    if n == 1:
+        return (-c[0] / c[1])[:, None].astype(complex)
+    mat = np.zeros((S, n, n))
+    mat[:, np.arange(1, n), np.arange(n - 1)] = 1.0
+    mat[:, :, -1] -= (c[:-1] / c[-1]).T
+    ok = np.isfinite(mat).all(axis=(1, 2))
+    r = np.full((S, n), np.nan, dtype=complex)
+    if ok.any():
+        ev = np.linalg.eigvals(mat[ok])
+        ev.sort(axis=1)
+        r[ok] = ev
+    return r
+
+
+def polish(p: Array, u: Array, a: Array, b: Array, steps: int = 8) -> Array:
+    """Refine roots ``u`` of ``p`` by Newton steps kept in ``[a, b]``, each taken only when
+    it reduces ``|p(u)|``.
+
+    The eigenvalue roots lose accuracy when the leading coefficient is tiny (a
+    nearly linear model, e.g. an estimated b_02 near zero): the small root then
+    carries an absolute error of about eps·|c1/c_n|, which a few Newton steps
+    remove; the closed-form root of a quadratic is refined the same way.
+    """
+    dp = derivative(p)
+    pu = horner(p, u)
+    u = u.copy()
+    live = pu != 0.0  # the members still being refined
+    idx = None if live.all() else np.flatnonzero(live)  # None: every member
+    if idx is not None:
+        p, dp, u_l, pu, a, b = p[:, idx], dp[:, idx], u[idx], pu[idx], a[idx], b[idx]
+    else:
+        u_l = u
+    for _ in range(steps):
+        du = horner(dp, u_l)
+        v = np.minimum(np.maximum(u_l - pu / du, a), b)
+        pv = horner(p, v)
+        taken = (du != 0.0) & np.isfinite(du) & (np.abs(pv) < np.abs(pu))
+        better = taken & (pv != 0.0)  # an exact root ends the refinement
+        if idx is None:
+            np.copyto(u, v, where=taken)
+        else:
+            u[idx[taken]] = v[taken]
+        if not better.any():
+            break
+        if not better.all():
+            sel = np.flatnonzero(better)
+            idx = sel if idx is None else idx[sel]
+            p, dp, v, pv, a, b = p[:, sel], dp[:, sel], v[sel], pv[sel], a[sel], b[sel]
+        u_l, pu = v, pv
+    return u
+
+
+def real_in(r: Array, lo: Array, hi: Array, rel: float) -> NDArray[np.bool_]:
+    """Which roots ``r`` ``(S, n)`` are real (|imag| <= rel·(1 + |real|)) and in ``[lo, hi]``."""
+    rr = r.real
+    return (np.abs(r.imag) <= rel * (1 + np.abs(rr))) & (rr >= lo) & (rr <= hi)
