@@ -37,7 +37,7 @@ def polymul(a: ArrayLike, b: ArrayLike) -> Poly:
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
     na, nb = a.shape[0], b.shape[0]
-    out = np.zeros((na + nb - 1, *np.broadcast_shapes(a.shape[1:], b.shape[1:])))
+    out = np.zeros((na + nb - 1, *_trailing(a, b)))
     if nb < na:  # loop over the shorter one, last first: the same sums in the same order
         for j in range(nb - 1, -1, -1):
             out[j : j + na] += a * b[j]
@@ -45,6 +45,13 @@ def polymul(a: ArrayLike, b: ArrayLike) -> Poly:
     for i in range(na):
         out[i : i + nb] += a[i] * b
     return out
+
+
+def _trailing(a: Poly, b: Poly) -> tuple[int, ...]:
+    """The broadcast shape of the two polynomials' trailing (member) axes."""
+    if a.shape[1:] == b.shape[1:]:
+        return a.shape[1:]
+    return np.broadcast_shapes(a.shape[1:], b.shape[1:])
 
 
 def series(num: ArrayLike, den: ArrayLike, k: int) -> Poly:
@@ -56,7 +63,7 @@ def series(num: ArrayLike, den: ArrayLike, k: int) -> Poly:
     """
     num = np.asarray(num, dtype=float)
     den = np.asarray(den, dtype=float)
-    out = np.zeros((k, *np.broadcast_shapes(num.shape[1:], den.shape[1:])))
+    out = np.zeros((k, *_trailing(num, den)))
     for j in range(k):
         # q_j = n_j − Σ_{m=1..min(j, nD)} d_m q_{j−m}, summed in ascending m
         if j < num.shape[0]:

@@ -1,16 +1,19 @@
 """Reference forms the tests compare the library with: textbook algorithms, one loop at a time.
 
-None of these runs in the library. Each is an independent statement of an equation
-the library implements once, vectorised over the members of a batch:
+None of these runs in the library, which implements each equation once, vectorised
+over the members of a batch. Each is an independent statement of it:
 
 - :func:`covariance_update`: recursive least squares in covariance form (the
   textbook recursion the UD factorisation replaces, method §4);
 - :func:`bierman_update`: Bierman's UD measurement update written for one
   estimate with matrix products (Bierman 1977, ch. V);
-- :func:`carima_predictions`: the i-step predictions of a CARIMA model by simulating
-  the model forward with future noise zero (method §5, §8);
-- :func:`gpc_law`: Clarke's textbook GPC (step-response matrix and free response
-  from simulation, then the regularised least squares of eq. 45).
+- :class:`ScalarRLS`: the estimator of method §4 written loop by loop (dead zone,
+  incremental regressors, rejection of troubled updates) around it;
+- :func:`gain_sign_oracle`: the default x → u rule (A14) by brute force on a grid.
+
+Other oracles live beside their tests: the CARIMA model simulated forward
+(``tests/test_controllers.py``), exhaustive active sets and a grid for the QPs
+(``tests/test_constraints.py``), scipy's DOP853 for RK4 (``tests/test_cstr.py``).
 """
 
 from __future__ import annotations

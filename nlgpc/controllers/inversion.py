@@ -188,7 +188,7 @@ class Inverter:
             if idx.size == 0:
                 return
         ok, a, b = self._interval(c, u_prev, lo, hi)
-        xa, xb = horner(c, a), horner(c, b)
+        xa, xb = horner(c, np.stack([a, b]))  # the ends' images
         x_lo, x_hi = np.minimum(xa, xb), np.maximum(xa, xb)
         clip = ~((x_lo <= x) & (x <= x_hi))
         xc = np.minimum(np.maximum(x, x_lo), x_hi)
@@ -239,7 +239,7 @@ class Inverter:
     ) -> tuple[Mask, Array, Array]:
         """Per member: ``(found, x_lo, x_hi)``, the image of the admissible interval."""
         ok, a, b = self.admissible(c, u_prev, lo, hi)
-        xa, xb = horner(c, a), horner(c, b)
+        xa, xb = horner(c, np.stack([a, b]))
         return ok, np.minimum(xa, xb), np.maximum(xa, xb)
 
     def _interval(self, c: Array, u_prev: Array, lo: Array, hi: Array) -> tuple[Mask, Array, Array]:
@@ -312,7 +312,9 @@ class Inverter:
             lin = c[2] == 0.0  # linear after all
             if lin.all():
                 return np.minimum(np.maximum(-p0 / c[1], a), b)
-            quad = _quadratic_root(p0, c[1], c[2], a, b)
+            p = c.copy()
+            p[0] = p0
+            quad = _quadratic_root(p, a, b)
             if not lin.any():
                 return quad
             return np.where(lin, np.minimum(np.maximum(-p0 / c[1], a), b), quad)
@@ -383,8 +385,9 @@ class Inverter:
         return found, u
 
 
-def _quadratic_root(p0: Array, p1: Array, p2: Array, a: Array, b: Array) -> Array:
+def _quadratic_root(p: Array, a: Array, b: Array) -> Array:
     """The root of ``p0 + p1 u + p2 u²`` on [a, b] (the cancellation-free pair), polished."""
+    p0, p1, p2 = p
     # the feasible-x clip guarantees a real root; round-off may leave disc ≈ −0
     disc = np.maximum(p1 * p1 - 4.0 * p2 * p0, 0.0)
     q = -0.5 * (p1 + np.copysign(np.sqrt(disc), p1))
@@ -397,7 +400,7 @@ def _quadratic_root(p0: Array, p1: Array, p2: Array, a: Array, b: Array) -> Arra
     d1, d2 = np.abs(r1 - mid), np.abs(r2 - mid)
     take2 = (q != 0.0) & ((out1 & ~out2) | ((out1 == out2) & (d2 < d1)))
     u = np.minimum(np.maximum(np.where(take2, r2, r1), a), b)
-    return polish(np.stack([p0, p1, p2]), u, a, b)
+    return polish(p, u, a, b)
 
 
 def _horner1(c: Array, u: float) -> float:

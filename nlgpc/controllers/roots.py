@@ -61,31 +61,33 @@ def polish(p: Array, u: Array, a: Array, b: Array, steps: int = 8) -> Array:
     """
     dp = derivative(p)
     pu = horner(p, u)
-    u = u.copy()
     live = pu != 0.0  # the members still being refined
-    idx = None if live.all() else np.flatnonzero(live)  # None: every member
-    if idx is not None:
-        p, dp, u_l, pu, a, b = p[:, idx], dp[:, idx], u[idx], pu[idx], a[idx], b[idx]
-    else:
-        u_l = u
+    idx = None  # None: the working arrays are every member's; else the members ``idx``
+    out = u
     for _ in range(steps):
-        du = horner(dp, u_l)
-        v = np.minimum(np.maximum(u_l - pu / du, a), b)
-        pv = horner(p, v)
-        taken = (du != 0.0) & np.isfinite(du) & (np.abs(pv) < np.abs(pu))
-        better = taken & (pv != 0.0)  # an exact root ends the refinement
-        if idx is None:
-            np.copyto(u, v, where=taken)
-        else:
-            u[idx[taken]] = v[taken]
-        if not better.any():
+        if not live.any():
             break
-        if not better.all():
-            sel = np.flatnonzero(better)
+        if 4 * live.sum() < live.size:  # few left: go on with those only
+            if idx is None:
+                out = u.copy()
+            else:
+                out[idx] = u
+            sel = np.flatnonzero(live)
             idx = sel if idx is None else idx[sel]
-            p, dp, v, pv, a, b = p[:, sel], dp[:, sel], v[sel], pv[sel], a[sel], b[sel]
-        u_l, pu = v, pv
-    return u
+            p, dp, u, pu, a, b = p[:, sel], dp[:, sel], u[sel], pu[sel], a[sel], b[sel]
+            live = np.ones(sel.size, dtype=bool)
+        du = horner(dp, u)
+        v = np.minimum(np.maximum(u - pu / du, a), b)
+        pv = horner(p, v)
+        # a step is taken when it reduces |p(u)| (a non-finite du cannot: then v = u or NaN)
+        taken = live & (du != 0.0) & (np.abs(pv) < np.abs(pu))
+        u = np.where(taken, v, u)
+        pu = np.where(taken, pv, pu)
+        live = taken & (pv != 0.0)  # an exact root ends the refinement
+    if idx is None:
+        return u
+    out[idx] = u
+    return out
 
 
 def real_in(r: Array, lo: Array, hi: Array, rel: float) -> NDArray[np.bool_]:
