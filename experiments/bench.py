@@ -10,7 +10,9 @@ process's CPU time, so that other load on the machine inflates it less (the load
 average is printed). The Monte Carlo line is wall time: every paper experiment over
 ``--seeds`` seeds, one batch per experiment, spread over the machine's cores. With
 ``--json`` the last line is one JSON object with every number. Speed goals are
-checked here, never by a timed assertion in a test.
+checked here, never by a timed assertion in a test: the line ``goals`` gives issue
+17's two (a single run of any paper experiment within 0.25 s, fig3 at S = 1000
+within 1.5 µs per run-sample) beside the machine and the load.
 """
 
 from __future__ import annotations

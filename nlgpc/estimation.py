@@ -162,7 +162,7 @@ class RLSMembers:
         self.dead_zone = est.dead_zone
         self.incremental = est.incremental
         self.d_max = est.d_max
-        self.theta = np.repeat(est.theta0[:, None], S, axis=1)
+        self.theta = np.repeat(est._theta0[:, None], S, axis=1)
         self.U = np.repeat(np.eye(n)[:, :, None], S, axis=2)
         self.D = np.full((n, S), est.P0)
         self.phi = np.empty((n, S))
@@ -293,7 +293,7 @@ class RLSEstimator:
         incremental: bool = False,
         d_max: float = 1e12,
     ) -> None:
-        self.theta0 = as_poly("theta0", theta0)
+        self._theta0 = as_poly("theta0", theta0)
         if np.ndim(theta0) != 1:
             raise ValueError(f"theta0: must be a 1-D list of numbers, got {theta0!r}")
         self.P0 = check_float("P0", P0, low=0, low_open=True)
@@ -309,7 +309,7 @@ class RLSEstimator:
     @property
     def n_params(self) -> int:
         """Number of estimated parameters."""
-        return self.theta0.size
+        return self._theta0.size
 
     def members(
         self, structure: ModelStructure, S: int, forgetting: FloatArray | None = None
