@@ -109,11 +109,12 @@ def ud_update(
     D_new = D * alpha[:-1] / (alpha[1:] * forgetting)
     # U'_ij = U_ij + b_i p_j,  p_j = -f_j / alpha_{j-1};  then b_i += U_ij v_j   (i < j);
     # b_j = v_j, and at the end b = P phi
+    r = f / alpha[:-1]  # r_j = f_j / alpha_{j-1} = −p_j
     U_new = U.copy()
     b = v.copy()
     for j in range(1, n):
         col = U[:j, j]
-        U_new[:j, j] = col - b[:j] * (f[j] / alpha[j])
+        U_new[:j, j] = col - b[:j] * r[j]
         b[:j] += col * v[j]
     # theta' = theta + K e,  K = P phi / (λ_f + phi^T P phi)
     e = y - _dot(phi, theta)
