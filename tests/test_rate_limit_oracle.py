@@ -24,13 +24,14 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from scipy.optimize import minimize
 
 from nlgpc.controllers import NLGPC, Inverter, Tuning
-from nlgpc.structure import History, ModelStructure
+from nlgpc.structure import ModelStructure
 
 # model 2 of the paper (eq. 59): A y(t) = B1 u(t−1) + B2 u²(t−1) + ξ(t)
 A = np.array([1.0, 0.022, -0.7991])
@@ -76,14 +77,25 @@ def _reachable(u_prev: float, du: float, lo: float, hi: float, moves: int) -> tu
     return min(ends), max(ends)
 
 
-def _controller(case: Case) -> tuple[NLGPC, History, int]:
+def _controller(case: Case) -> tuple[NLGPC, int]:
+    """The controller started on buffers of one member, its pre-history set at sample 0."""
     ctl = NLGPC(STRUCTURE, case.tuning, Inverter(case.bounds), du_max=case.du_max)
-    h = History(20, ctl.pad_needed, y0=Y_PAST[0], u0=U_PAST[0])
-    ctl.reset(h)
-    k = h.index(0)
-    h.u[k - 3 : k] = U_PAST
-    h.y[k - 2 : k + 1] = Y_PAST
-    return ctl, h, k
+    k = ctl.pad_needed  # buffer index of sample 0
+    y = np.full((k + 20, 1), Y_PAST[0])
+    u = np.full((k + 20, 1), U_PAST[0])
+    u[k - 3 : k, 0] = U_PAST
+    y[k - 2 : k + 1, 0] = Y_PAST
+    ctl.start(y, u)
+    return ctl, k
+
+
+def _step(ctl: NLGPC, w: np.ndarray) -> SimpleNamespace:
+    """Sample 0's decision of the one member, as plain numbers."""
+    dec = ctl.step(0, THETA[:, None], w, np.ones(1, dtype=bool))
+    assert not dec.stops
+    return SimpleNamespace(
+        u=float(dec.u[0]), x=float(dec.x[0]), yhat=dec.yhat[:, 0], clipped=bool(dec.clipped[0])
+    )
 
 
 def _x_of(u: np.ndarray | float) -> np.ndarray | float:
@@ -134,10 +146,10 @@ def _oracle(case: Case, w: np.ndarray, grid: int = 61) -> tuple[np.ndarray, np.n
 @pytest.mark.parametrize("name", list(CASES))
 def test_nu_gt_1_with_a_rate_limit_equals_the_oracle(name: str) -> None:
     case = CASES[name]
-    ctl, _, _ = _controller(case)
+    ctl, _ = _controller(case)
     w = np.full(20, case.w)
     x_opt, yhat, box = _oracle(case, w)
-    rec = ctl.step(0, THETA, w)
+    rec = _step(ctl, w)
     # the case is meaningful: a decision sits on an end of its interval
     ends = [min(abs(x_opt[j] - box[j][0]), abs(x_opt[j] - box[j][1])) for j in range(len(box))]
     assert min(ends) < 1e-12
@@ -150,10 +162,10 @@ def test_nu_gt_1_with_a_rate_limit_equals_the_oracle(name: str) -> None:
 def test_the_oracle_equals_the_controller_without_binding_limits() -> None:
     """The oracle itself: with limits that never bind it is the unconstrained law."""
     case = Case(Tuning(N1=2, N2=5, Nu=3, lam=1e-3), (-100.0, 100.0), 50.0, 1.0)
-    ctl, _, _ = _controller(case)
+    ctl, _ = _controller(case)
     w = np.full(20, case.w)
     x_opt, yhat, box = _oracle(case, w)
-    rec = ctl.step(0, THETA, w)
+    rec = _step(ctl, w)
     assert not rec.clipped
     assert all(box[j][0] + 1e-3 < x_opt[j] < box[j][1] - 1e-3 for j in range(3))
     assert rec.x == pytest.approx(x_opt[0], abs=1e-8)
