@@ -69,13 +69,14 @@ mutation: $(STAMP) ## mutation score of the claims' decision modules (mutmut, ~1
 	$(PY) -m mutmut results
 	$(PY) -c 'import json, sys; s = json.load(open("mutants/mutmut-cicd-stats.json")); k, t = s["killed"], s["total"]; print(f"mutation score: {k}/{t} killed = {100 * k / t:.1f} % (needs >= 90 %)"); sys.exit(k < 0.9 * t)'
 
-studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc), disturbances (~2 min)
+studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc), disturbances, causes
 	$(PY) -m experiments.tuning_map
 	$(PY) -m experiments.yardsticks
 	$(PY) -m experiments.disturbances
+	$(PY) -m experiments.causes
 
-multiverse: $(STAMP) ## every claim under each ledger reading, one at a time (100 seeds; SEEDS=N)
-	$(PY) -m experiments.multiverse --seeds $(or $(SEEDS),100)
+multiverse: $(STAMP) ## every claims row under each reading, one at a time (the claims' seeds; SEEDS=N)
+	$(PY) -m experiments.multiverse $(if $(SEEDS),--seeds $(SEEDS))
 
 bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
 	$(PY) -m experiments.bench

@@ -21,20 +21,24 @@ re-run writes a file that is not committed, a re-run fails (one line, the others
 still run), or a committed CSV is checked neither here nor by
 :mod:`experiments.compare` (so a new result cannot go unchecked).
 
-The multiverse (``results/multiverse.csv``, 24 readings of the claims, about 270 s
-at 100 seeds on 2 cores) is too slow to re-run whole on every ``make test``. By
-default it gets
+The multiverse (``results/multiverse.csv``: every reading of the ledger and of the
+analysis's choices, over the claims' seeds) is too slow to re-run whole on every
+``make test``. By default it gets
 
 1. a check of the whole file (:func:`multiverse_problems`): every reading of
-   :data:`experiments.multiverse.SWITCHES` and every ledger item they cover is
-   there, each reading has every row of the claims table exactly once, each
+   :data:`experiments.multiverse.SWITCHES` and of
+   :data:`experiments.claims.analysis.ANALYSIS_SWITCHES`, and every ledger item they
+   cover, is there, each reading has every row of the claims table exactly once, each
    verdict follows from its ``n`` and ``n_pass`` by the claims' own rule
-   (:func:`experiments.claims.verdict.recompute`), ``kind`` and ``counted`` are
-   the claims table's, ``default`` is true exactly on the default reading's rows,
-   a row whose switch reached none of its claim's runs (``applied`` false) repeats
-   the default's numbers, and one seed count is recorded;
-2. a re-run of the fixed subset :data:`MULTIVERSE_SUBSET` at the committed seed
-   count, compared with the corresponding rows like any other file.
+   (:func:`experiments.claims.verdict.recompute`, with the reading's cut-offs for
+   X3), ``kind`` and ``counted`` are the claims table's, ``default`` is true exactly
+   on the default reading's rows, a row whose switch reached none of its runs
+   (``applied`` false) repeats the default's numbers, one seed count is recorded per
+   reading, and the default reading is ``claims.csv`` (verdict, ``n``, ``n_pass``: one
+   verdict per row) and ``claims.csv``'s ``robust`` labels are the file's flips;
+2. a re-run of the fixed subset :data:`MULTIVERSE_SUBSET` of readings on the claims
+   :data:`MULTIVERSE_CLAIMS` at the committed seed count, compared with the
+   corresponding rows like any other file.
 
 ``--full`` (``make regression FULL=1``) re-runs every reading and compares the
 whole file instead of 2.
@@ -92,7 +96,8 @@ class Product:
     select
         For a partial re-run: ``select(committed, ctx)`` keeps the rows it re-ran.
     problems
-        A whole-file consistency check of the committed CSV: one line per problem.
+        A whole-file consistency check of the committed CSV (and the committed results
+        folder it may be checked against): one line per problem.
     """
 
     name: str
@@ -100,7 +105,7 @@ class Product:
     write: Callable[[Path, Context], None]
     make: str
     select: Callable[[pd.DataFrame, Context], pd.DataFrame] | None = None
-    problems: Callable[[pd.DataFrame], list[str]] | None = None
+    problems: Callable[[pd.DataFrame, Path], list[str]] | None = None
 
     @property
     def patterns(self) -> tuple[str, ...]:
@@ -160,9 +165,21 @@ def _write_sweeps(out: Path, ctx: Context) -> None:
     from experiments.claims import evaluate_claims
     from experiments.io import write_csv
 
-    res = evaluate_claims(seeds=_claims_seeds(ctx), workers=ctx.workers)
+    # the sweeps hold no disturbance run: leave those out
+    res = evaluate_claims(seeds=_claims_seeds(ctx), workers=ctx.workers, disturbances=False)
     for stem, sweep in res.sweeps.items():  # as experiments.reproduce writes them
         write_csv(sweep, out / "sweeps" / f"{stem}.csv")
+
+
+def _read_claims(results_dir: Path) -> pd.DataFrame | None:
+    path = Path(results_dir) / "claims.csv"
+    return pd.read_csv(path) if path.exists() else None
+
+
+def _write_causes(out: Path, ctx: Context) -> None:
+    from experiments import causes
+
+    causes.main(results=out, seeds=_claims_seeds(ctx))
 
 
 def _write_constraints(out: Path, ctx: Context) -> None:
@@ -191,12 +208,20 @@ def _write_disturbances(out: Path, ctx: Context) -> None:
 
 # --- The multiverse --------------------------------------------------------------------------
 
-MULTIVERSE_SUBSET = ("A2 period=25", "A7 regressors=incremental")
-"""The readings that ``make test`` re-runs, with the default reading. Each reaches every
-claim (both controllers, all five plants; so no run is repeated for nothing): A2 through
-a top-level key (the setpoint schedule), A7 through the estimator's. In the committed
-file they change 10 and 8 verdicts. The three readings at 100 seeds took 41 s on 2 cores
-at load 1 (the whole multiverse, 24 readings: 273 s idle, 399 s at load 3)."""
+MULTIVERSE_SUBSET = (
+    "A14 root_rule=nearest",
+    "X1 threshold=closed_loop",
+    "X2 window=20",
+    "X3 cuts=0.8/0.2",
+    "X4 floor=zero",
+)
+"""The readings that ``make test`` re-runs, with the default reading, on the claims of
+:data:`MULTIVERSE_CLAIMS`: A14, the reading the disturbance rows' labels name (it runs
+NLGPC again and reuses the default's GPC runs), and one option of each analysis choice
+(no runs: they re-judge the default's records)."""
+MULTIVERSE_CLAIMS = ("C1", "C2", "C5")
+"""The claims of the subset: C1 (the closed-loop threshold's reference loop), C2 (both
+controllers' offsets and sign tests), C5 (the disturbance rows, the mismatch rows)."""
 
 MULTIVERSE_COLUMNS = ("ledger", "option", "claim", "kind", "counted", "verdict", "n", "n_pass")
 MULTIVERSE_COLUMNS += ("median", "q10", "q90", "default", "applied", "seeds")
@@ -204,28 +229,54 @@ _SAME_AS_DEFAULT = ("verdict", "n", "n_pass", "median", "q10", "q90")
 
 
 def _switch(label: str):  # type: ignore[no-untyped-def]
+    from experiments.claims.analysis import ANALYSIS_SWITCHES
     from experiments.multiverse import SWITCHES
 
-    for sw in SWITCHES:
+    for sw in (*SWITCHES, *ANALYSIS_SWITCHES):
         if sw.label == label:
             return sw
-    raise KeyError(f"MULTIVERSE_SUBSET: {label!r} is not a reading of multiverse.SWITCHES")
+    raise KeyError(f"MULTIVERSE_SUBSET: {label!r} is not a reading of the multiverse")
 
 
 def _multiverse_seeds(ctx: Context) -> range:
-    df = pd.read_csv(ctx.results_dir / "multiverse.csv", usecols=["seeds"])
-    return range(int(df["seeds"].iloc[0]))
+    from experiments.multiverse import DEFAULT
+
+    df = pd.read_csv(ctx.results_dir / "multiverse.csv", usecols=["ledger", "seeds"])
+    others = df.loc[df["ledger"] != DEFAULT, "seeds"]
+    first = _claims_seeds(ctx).start
+    return range(first, first + int((others if len(others) else df["seeds"]).iloc[0]))
 
 
 def _write_multiverse(out: Path, ctx: Context) -> None:
     from experiments import multiverse as mv
+    from experiments.claims.analysis import ANALYSIS_SWITCHES
 
     seeds = _multiverse_seeds(ctx)
+    default_table = None
+    if len(seeds) != len(_claims_seeds(ctx)):  # as multiverse.main: claims.csv's own rows
+        default_table = pd.read_csv(ctx.results_dir / "claims.csv")
+        default_table.attrs["seeds"] = len(_claims_seeds(ctx))
     if ctx.full:
-        mv.write(mv.run_multiverse(seeds, ctx.workers), out, out / "figures")
-    else:  # the CSV as multiverse.write writes it (its figures need every reading)
-        df = mv.run_multiverse(seeds, ctx.workers, switches=[_switch(s) for s in MULTIVERSE_SUBSET])
-        write_csv(df, out / "multiverse.csv")  # as multiverse.write: the fixed float format
+        df = mv.run_multiverse(seeds, ctx.workers, default_table=default_table)
+        mv.write(df, out, out / "figures")
+        return
+    picked = [_switch(s) for s in MULTIVERSE_SUBSET]
+    df = mv.run_multiverse(
+        seeds,
+        ctx.workers,
+        switches=[s for s in picked if s in mv.SWITCHES],
+        claims=MULTIVERSE_CLAIMS,
+        analysis_switches=[s for s in picked if s in ANALYSIS_SWITCHES],
+        default_table=None
+        if default_table is None
+        else default_table[default_table["claim"].map(_claim_of).isin(MULTIVERSE_CLAIMS)],
+    )
+    write_csv(df, out / "multiverse.csv")  # as multiverse.write: the fixed float format
+
+
+def _claim_of(row_id: object) -> str:
+    """``C5-load-model2`` → ``C5``: the claim a claims-table row belongs to."""
+    return str(row_id)[:2]
 
 
 def _multiverse_select(ref: pd.DataFrame, ctx: Context) -> pd.DataFrame:
@@ -236,13 +287,18 @@ def _multiverse_select(ref: pd.DataFrame, ctx: Context) -> pd.DataFrame:
 
     label = ref["ledger"].astype(str) + " " + ref["option"].astype(str)
     default = (ref["ledger"] == DEFAULT) & (ref["option"] == DEFAULT)
-    return ref[default | label.isin(MULTIVERSE_SUBSET)]
+    mine = ref["claim"].map(_claim_of).isin(MULTIVERSE_CLAIMS)
+    return ref[(default | label.isin(MULTIVERSE_SUBSET)) & mine]
 
 
-def multiverse_problems(df: pd.DataFrame) -> list[str]:
-    """Whatever is inconsistent in a multiverse table (empty: consistent); see the module doc."""
+def multiverse_problems(df: pd.DataFrame, claims: pd.DataFrame | None = None) -> list[str]:
+    """Whatever is inconsistent in a multiverse table (empty: consistent); see the module doc.
+
+    ``claims``: the committed ``claims.csv``, whose verdicts and labels the file must give.
+    """
+    from experiments.claims.analysis import ANALYSIS_IDS, ANALYSIS_SWITCHES
     from experiments.claims.table import CLAIM_IDS, ROW_IDS, row
-    from experiments.claims.verdict import SIGN_TEST, SIGN_TEST_P, SUMMARY, recompute
+    from experiments.claims.verdict import DEFAULT_CUTS, SIGN_TEST, SUMMARY, recompute
     from experiments.ledger import LEDGER
     from experiments.multiverse import DEFAULT, SWITCHES
 
@@ -250,18 +306,24 @@ def multiverse_problems(df: pd.DataFrame) -> list[str]:
     if missing:
         return [f"columns missing: {', '.join(missing)}"]
     out: list[str] = []
-    seeds = df["seeds"].unique()
-    if len(seeds) != 1 or not float(seeds[0]).is_integer() or int(seeds[0]) < 1:
-        out.append(f"seeds: one positive seed count expected, got {sorted(seeds)[:5]}")
+    for (led, opt), g in df.groupby(["ledger", "option"], sort=False):
+        seeds = g["seeds"].unique()
+        if len(seeds) != 1 or not float(seeds[0]).is_integer() or int(seeds[0]) < 1:
+            out.append(f"{led} {opt}: one positive seed count expected, got {sorted(seeds)[:5]}")
+    others = df.loc[df["ledger"] != DEFAULT, "seeds"].unique()
+    if len(others) > 1:
+        out.append(f"seeds: the readings other than the default differ: {sorted(others)}")
+    cuts = {(s.ledger, s.option): s.analysis.cuts for s in ANALYSIS_SWITCHES}
     expected = [(DEFAULT, DEFAULT)] + [(s.ledger, s.option) for s in SWITCHES]
+    expected += [(s.ledger, s.option) for s in ANALYSIS_SWITCHES]
     present = set(zip(df["ledger"], df["option"], strict=True))
     out += [f"reading {a} {b}: missing" for a, b in expected if (a, b) not in present]
     out += [
         f"reading {a} {b}: not a reading of experiments.multiverse.SWITCHES"
         for a, b in sorted(present - set(expected))
     ]
-    switched = {s.ledger for s in SWITCHES}
-    ids = {a.id for a in LEDGER}
+    switched = {s.ledger for s in SWITCHES} | {s.ledger for s in ANALYSIS_SWITCHES}
+    ids = {a.id for a in LEDGER} | set(ANALYSIS_IDS)
     out += [f"ledger {a.id}: no reading of it" for a in LEDGER if a.id in switched - set(df.ledger)]
     out += [f"ledger {x}: switched but not in experiments.ledger" for x in sorted(switched - ids)]
     is_default = (df["ledger"] == DEFAULT) & (df["option"] == DEFAULT)
@@ -291,20 +353,21 @@ def multiverse_problems(df: pd.DataFrame) -> list[str]:
                     f"{where} {r.claim}: kind, counted = {r.kind}, {r.counted}; the claims "
                     f"table has {kind}, {counted}"
                 )
+        c = cuts.get((led, opt), DEFAULT_CUTS)
         records = [
             {
                 "claim": r.claim,
                 "rule": spec[r.claim][0],
                 "n": r.n,
                 "n_pass": r.n_pass,
-                "threshold_value": SIGN_TEST_P if spec[r.claim][0] == SIGN_TEST else float("nan"),
+                "threshold_value": c.sign_p if spec[r.claim][0] == SIGN_TEST else float("nan"),
                 "counted": spec[r.claim][2],
                 "verdict": r.verdict,
             }
             for r in g.itertuples()
         ]
         try:
-            verdicts = recompute(records)
+            verdicts = recompute(records, c)
         except ValueError as e:
             out.append(f"{where}: {e}")
             continue
@@ -323,7 +386,43 @@ def multiverse_problems(df: pd.DataFrame) -> list[str]:
                     f"{where} {r.claim}: not applied, yet {', '.join(moved)} differ from the "
                     "default reading's"
                 )
+    if claims is not None:
+        out += _claims_agree(df[is_default], claims)
+        if "robust" in claims.columns:
+            out += robust_problems(df, claims)
     return out
+
+
+def _claims_agree(default: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
+    """The multiverse's default reading against ``claims.csv``: the same verdict, ``n`` and
+    ``n_pass`` per row."""
+    out = []
+    c = claims.set_index("claim")
+    for r in default.itertuples():
+        if r.claim not in c.index:
+            out.append(f"default {r.claim}: not a row of claims.csv")
+            continue
+        want = c.loc[r.claim]
+        for col in ("verdict", "n", "n_pass"):
+            if str(want[col]) != str(getattr(r, col)):
+                out.append(
+                    f"default {r.claim}: {col} {getattr(r, col)!r}, claims.csv has "
+                    f"{want[col]!r} (run make multiverse)"
+                )
+    return out
+
+
+def robust_problems(mv: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
+    """``claims.csv``'s ``robust`` labels against the ones the multiverse table gives."""
+    from experiments.claims.robust import apply_labels
+
+    want = apply_labels(claims, mv).set_index("claim")["robust"]
+    got = claims.set_index("claim")["robust"].fillna("")
+    return [
+        f"claims.csv {c}: robust = {got[c]!r}, the multiverse gives {want[c]!r}"
+        for c in got.index
+        if got[c] != want[c]
+    ]
 
 
 def _equal(a: object, b: object) -> bool:
@@ -360,7 +459,12 @@ PRODUCTS: tuple[Product, ...] = (
         _write_order_selection,
         "make results",
     ),
-    Product("bands", (("bands/*.csv", ("t",)),), _write_bands, "make results"),
+    Product(
+        "bands",
+        (("bands/*.csv", ("t",)), ("run_statuses.csv", ("run", "status"))),
+        _write_bands,
+        "make results",
+    ),
     Product("sweeps", (("sweeps/*.csv", SWEEP_KEYS),), _write_sweeps, "make results"),
     Product(
         "constraints",
@@ -390,12 +494,18 @@ PRODUCTS: tuple[Product, ...] = (
         "make studies",
     ),
     Product(
+        "causes",
+        (("causes.csv", ("cause",)),),
+        _write_causes,
+        "make studies",
+    ),
+    Product(
         "multiverse",
         (("multiverse.csv", ("ledger", "option", "claim")),),
         _write_multiverse,
         "make multiverse",
         select=_multiverse_select,
-        problems=multiverse_problems,
+        problems=lambda df, rd: multiverse_problems(df, _read_claims(rd)),
     ),
 )
 
@@ -538,7 +648,7 @@ def _consistency(product: Product, results_dir: Path, rel: str) -> int:
     """Print the whole-file consistency problems of ``rel`` (or one line: consistent)."""
     assert product.problems is not None
     df = pd.read_csv(results_dir / rel)
-    problems = product.problems(df)
+    problems = product.problems(df, results_dir)
     for line in problems[:MAX_ROWS]:
         print(f"results/{rel}: {line}")
     if len(problems) > MAX_ROWS:

@@ -19,19 +19,18 @@ largest |steady-state offset| of those segments (method §13 windows,
 :func:`nlgpc.metrics.segment_offsets`); the same run without the disturbance gives
 the reference.
 
-Verdict per (scenario, model, controller): ``pass`` if the disturbance made no seed
-unstable that is stable without it (``new_unstable == 0``; a seed unstable in the
-undisturbed run too says nothing about the disturbance; a first version counted it and
-so failed rows for a reason unrelated to the disturbance) and the median offset after
-(an unstable seed counting ``inf``) is at most the run's offset threshold τ
-(:func:`experiments.build.run_offset_threshold`: what the noise alone leaves in a
-window mean, at least 1 % of the setpoint span; the CSTR: 5 % of its 10 K step).
-Reason for τ: an offset below it cannot be told from the noise in a 10-sample mean,
-and it is the threshold every other offset verdict of the project uses, fixed before
-these runs. The NLGPC rows are the sub-claims (``claim`` column); the GPC rows are the
-comparison. GPC runs at Table 1's tuning where that is stable (the CSTR) and at the
-heavily penalised λ = 1 of the project's presets on models 2–4, where Table 1's
-λ = 1e-4 leaves the envelope within a few samples (results/yardsticks.csv).
+This study gives no verdict: each (scenario, model, controller) is judged once, by the
+claims table, over the claims' seeds (``C5-load-model2``, ``C5-load-model2-gpc`` …,
+:mod:`experiments.disturbance_claims`). Its rows are the medians behind the figure:
+how many seeds the disturbance made unstable that are stable without it
+(``new_unstable``), the median offset after (an unstable seed counting ``inf``) with
+and without the disturbance, the floor (``floor_after``: the largest over the
+segments after of the smallest offset any input within the bounds can reach,
+:func:`experiments.disturbance_claims.reachable`) and the run's offset threshold τ
+(:func:`experiments.build.run_offset_threshold`). GPC runs at Table 1's tuning where
+that is stable (the CSTR) and at the heavily penalised λ = 1 of the project's presets
+on models 2–4, where Table 1's λ = 1e-4 leaves the envelope within a few samples
+(results/yardsticks.csv).
 
 The figure ``figures/disturbances.{png,pdf}`` (:func:`draw`) shows, per scenario and
 model, the median output over the seeds and its 10–90 % band for NLGPC and GPC with
@@ -155,11 +154,12 @@ CONTROLLERS = ("nlgpc", "gpc")  # the sub-claim's controller first, then the com
 @dataclass(frozen=True)
 class Runs:
     """One scenario, model and controller: the batch with the disturbance, the same
-    seeds without it, and the run's offset threshold τ."""
+    seeds without it, the run's offset threshold τ and the floor after the disturbance."""
 
     dist: BatchResult
     ref: BatchResult
     tau: float
+    floor: float = 0.0
 
 
 def base_overrides(model: str, ctl: str, samples: int) -> list[str]:
@@ -179,8 +179,20 @@ def scenario_runs(sc: Scenario, seeds: Sequence[int]) -> dict[tuple[str, str], R
             base = base_overrides(model, ctl, sc.samples)
             dist, tau = _run([*base, *sc.overrides], seeds)
             ref, _ = _run(base, seeds)
-            out[model, ctl] = Runs(dist, ref, tau)
+            out[model, ctl] = Runs(dist, ref, tau, floor_after(sc, [*base, *sc.overrides]))
     return out
+
+
+def floor_after(sc: Scenario, overrides: list[str]) -> float:
+    """The largest, over the setpoint levels of the segments after the disturbance, of the
+    smallest offset any constant input within the bounds reaches (the claims' floor)."""
+    from experiments.disturbance_claims import floor_of, reachable
+
+    cfg = compose_config(overrides)
+    exp = build(cfg)
+    floor = floor_of(reachable(exp, sc.samples - 1))
+    levels = {float(v) for t, v in enumerate(exp.w) if t >= sc.after}
+    return max(floor(v) for v in levels)
 
 
 def scenario_rows(
@@ -197,7 +209,6 @@ def scenario_rows(
         off_ref = offsets_after(r.ref, sc.after)
         new_unstable = int(np.sum(r.dist.unstable & ~r.ref.unstable))
         med = finite_median(off)
-        ok = new_unstable == 0 and med <= r.tau
         rows.append(
             {
                 "scenario": sc.name,
@@ -211,9 +222,8 @@ def scenario_rows(
                 "median_offset_after": med,
                 "median_offset_after_undisturbed": finite_median(off_ref),
                 "undisturbed_unstable_frac": float(np.mean(r.ref.unstable)),
+                "floor_after": r.floor,
                 "threshold": r.tau,
-                "verdict": "pass" if ok else "fail",
-                "claim": sc.claim if ctl == "nlgpc" else "",
             }
         )
     return rows
@@ -311,12 +321,16 @@ def _panel(ax: Axes, sc: Scenario, model: str, bands: pd.DataFrame, rows: pd.Dat
     ax.set_ylim(lo - pad, hi + pad)
     ax.set_xlim(0, int(t[-1]) + 1)
     r = rows[(rows["scenario"] == sc.name) & (rows["model"] == model)].set_index("controller")
-    verdicts = ", ".join(
-        f"{n} {r.loc[c, 'verdict']} ({r.loc[c, 'median_offset_after']:.3g})"
+    medians = ", ".join(
+        f"{n} {r.loc[c, 'median_offset_after']:.3g}"
         for c, n in (("nlgpc", "NLGPC"), ("gpc", "GPC"))
         if c in r.index
     )
-    ax.set_title(f"{sc.name}, {model}\n{verdicts}; τ = {tau:.3g}", fontsize=7.5)
+    floor = float(r["floor_after"].max()) if "floor_after" in r else 0.0
+    ax.set_title(
+        f"{sc.name}, {model}\nmedian offset after: {medians}; floor {floor:.3g}, τ = {tau:.3g}",
+        fontsize=7.5,
+    )
 
 
 def draw(
@@ -351,10 +365,10 @@ def draw(
                 legend.setdefault(lab, h)
         handles, labels = list(legend.values()), list(legend)
         note = (
-            f"Lines: median of {seeds} seeds, band 10–90 %. Title: verdict and median "
-            "offset after (pass: no seed newly unstable, median offset ≤ τ). The y axis "
-            "spans the tracking from the first setpoint change; the start-up from rest "
-            "can leave it."
+            f"Lines: median of {seeds} seeds, band 10–90 %. Title: median offset after the "
+            "disturbance, the floor no input in bounds goes below, τ (the verdicts: "
+            "claims.csv). The y axis spans the tracking from the first setpoint change; the "
+            "start-up from rest can leave it."
         )
         if spare:
             spare[0].legend(handles, labels, loc="center left", fontsize=7)
@@ -380,7 +394,7 @@ def main(
     df, bands = run_all(seeds, scenarios)
     write_csv(df, Path(results) / "disturbances.csv")
     save(draw(bands, df, scenarios), "disturbances", Path(figures))
-    print(df.drop(columns=["claim", "disturbance"]).to_string(index=False))
+    print(df.drop(columns=["disturbance"]).to_string(index=False))
     print(f"disturbances: {len(df)} rows and the figure in {time.perf_counter() - t0:.1f} s wall")
     return df
 

@@ -1,27 +1,42 @@
-"""The claims under every reading of the paper: a multiverse over the ambiguity ledger.
+"""The claims under every reading of the paper and of the analysis: a multiverse.
 
-For every ledger item (method §12) with an alternative reading, every claim
-(method §11) is evaluated again with that one item switched and every other at
-its default. A switch is a set of config settings plus the plants and
-controllers it applies to (:data:`SWITCHES`, with a reason per option): the
-configs refuse unknown keys, and some readings only exist for some plants
-(A11 Ts is a CSTR key, A15 GPC's orders a GPC key, A3 is model 1's A). A run
+For every ledger item (method §12) with an alternative reading, every row of the
+claims table (method §11: C1–C7 and the rows beyond the paper, the tuning-map
+re-reads and the disturbance rows) is evaluated again with that one item switched
+and every other at its default. The analysis's own choices (method §11.1: the
+offset threshold, the offset window, the verdict rule's cut-offs, the disturbance
+floor; :data:`experiments.claims.analysis.ANALYSIS_SWITCHES`) are switches too:
+they re-judge the default reading's stored per-seed records, with no new runs.
+
+A switch is a set of config settings plus the plants and controllers it applies
+to (:data:`SWITCHES`, with a reason per option): the configs refuse unknown keys,
+and some readings only exist for some plants (A11 Ts is a CSTR key, A15 GPC's orders a GPC key, A3 is model 1's A). A run
 gets a switch's settings only if its composed config holds every key, its plant
 and controller are among the switch's, and the run does not set one of the keys
 itself (a claim that sweeps a key, e.g. C6's Ts × dead-zone grid, keeps its
-sweep). The run is then filed under its own key, so the claim code is the same.
+sweep). The run is then filed under its own key, so the claim code is the same;
+a run the switch does not reach is the default reading's run, reused (same key,
+same seeds: the same numbers), not run again. Every switch of :data:`SWITCHES`
+is run, so a reading added there reaches the CSV, the robustness labels and the
+report with no other edit.
 
-    python -m experiments.multiverse --seeds 10 --workers 2
+    python -m experiments.multiverse [--seeds N] [--workers 2]
     # writes results/multiverse.csv, figures/multiverse.{png,pdf},
-    #        figures/multiverse_spec_curve.{png,pdf}
+    #        figures/multiverse_spec_curve.{png,pdf}, and relabels results/claims.csv
 
-``results/multiverse.csv``: one row per (ledger, option, claims-table row) with
-the verdict, ``n``, ``n_pass``, the median and q10/q90 of the row's metric,
-``default`` (true for the ledger's default reading), ``applied`` (whether the
-switch reached any run of that claim; if not, the row repeats the default's) and
-``seeds`` (noise seeds per stochastic run). :func:`flips` says which readings
-change which verdicts; :func:`multiverse_section` writes REPORT.md's section
-from the CSV alone.
+The seeds are the claims' (``results/claims_seeds.json``) unless ``--seeds`` says
+otherwise; with fewer, the default reading's rows are taken from ``claims.csv`` (one
+verdict per row) and the other readings' ``seeds`` column says how many they had.
+
+``results/multiverse.csv``: one row per (reading, claims-table row) with the
+verdict, ``n``, ``n_pass``, the median and q10/q90 of the row's metric,
+``default`` (true for the default reading), ``applied`` (whether the switch
+reached any run of that row; if not, the row repeats the default's; an analysis
+choice re-judges every row) and ``seeds`` (noise seeds per stochastic run).
+:func:`flips` says which readings change which verdicts, and
+:func:`experiments.claims.robust.labels` turns them into ``claims.csv``'s
+``robust`` column; :func:`multiverse_section` writes REPORT.md's section from
+the CSV alone.
 """
 
 from __future__ import annotations
@@ -29,7 +44,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import re
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -44,8 +58,9 @@ import numpy as np
 import pandas as pd
 from omegaconf import OmegaConf
 
-from experiments.claims.evaluate import _CLAIM_RUNS, evaluate_claims
-from experiments.claims.plan import RunKey, Value
+from experiments.claims.analysis import ANALYSIS_SWITCHES, AnalysisSwitch
+from experiments.claims.evaluate import judge_claims, row_runs, run_claims
+from experiments.claims.plan import RunKey, Task, Value, execute
 from experiments.compose import compose_config
 from experiments.io import FIGURES, RESULTS, write_csv
 from experiments.schemas import CSTRConfig
@@ -322,9 +337,46 @@ class Applier:
         return self.switch.settings
 
 
-def _claim_of(row_id: str) -> str:
-    m = re.match(r"C\d", row_id)
-    return m.group(0) if m else row_id
+def _rows(table: pd.DataFrame, reading: Switch | AnalysisSwitch | None, seeds: int,
+          applied: set[RunKey] | None) -> list[dict[str, object]]:  # fmt: skip
+    """The CSV rows of one reading's claims table."""
+    out = []
+    for r in table.itertuples(index=False):
+        if reading is None or isinstance(reading, AnalysisSwitch):
+            hit = reading is not None  # an analysis choice re-judges every row
+        else:
+            hit = any(row_runs(r.claim)(k) for k in applied or ())
+        out.append(
+            {
+                "ledger": reading.ledger if reading else DEFAULT,
+                "option": reading.option if reading else DEFAULT,
+                "claim": r.claim,
+                "kind": r.kind,
+                "counted": bool(r.counted),
+                "verdict": r.verdict,
+                "n": int(r.n),
+                "n_pass": int(r.n_pass),
+                "median": r.median,
+                "q10": r.q10,
+                "q90": r.q90,
+                "default": reading is None,
+                "applied": hit,
+                "seeds": seeds,
+            }
+        )
+    return out
+
+
+def reusing(cache: dict[RunKey, pd.DataFrame]):  # type: ignore[no-untyped-def]
+    """An executor that takes a task's records from ``cache`` (the default reading's, same
+    seeds) when its key is there, and runs the others."""
+
+    def run(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
+        todo = [t for t in tasks if t.key not in cache]
+        out = execute(todo, workers) if todo else {}
+        return {t.key: cache[t.key] if t.key in cache else out[t.key] for t in tasks}
+
+    return run
 
 
 def run_multiverse(
@@ -332,44 +384,40 @@ def run_multiverse(
     workers: int = 2,
     switches: Sequence[Switch] = SWITCHES,
     claims: Sequence[str] | None = None,
+    analysis_switches: Sequence[AnalysisSwitch] = ANALYSIS_SWITCHES,
+    default_table: pd.DataFrame | None = None,
 ) -> pd.DataFrame:
-    """Evaluate the claims at the default and under each switch; the rows of the CSV."""
+    """Evaluate the claims at the default and under each switch; the rows of the CSV.
+
+    ``default_table``: the default reading's rows to write instead of this run's own (the
+    committed ``claims.csv`` when the other readings run fewer seeds than it has).
+    """
     kw = {} if claims is None else {"claims": tuple(claims)}
-    rows = []
+    seeds = list(seeds)
+    t0 = time.perf_counter()
+    frames = run_claims(seeds=seeds, workers=workers, **kw)
+    base = judge_claims(frames, **kw).table
+    shown = base if default_table is None else default_table
+    n_default = len(seeds) if default_table is None else int(default_table.attrs.get("seeds", 0))
+    rows = _rows(shown, None, n_default or len(seeds), None)
+    print(f"multiverse: default: {time.perf_counter() - t0:.1f} s", flush=True)
     errors: list[str] = []
-    for sw in (None, *switches):
+    for sw in switches:
         t0 = time.perf_counter()
-        applier = Applier(sw) if sw is not None else None
+        applier = Applier(sw)
         try:
-            table = evaluate_claims(seeds=seeds, workers=workers, extra=applier, **kw).table
+            f = run_claims(seeds=seeds, workers=workers, extra=applier,
+                           execute_fn=reusing(frames), **kw)  # fmt: skip
+            table = judge_claims(f, **kw).table
         except Exception as e:  # a reading that cannot be run is recorded, not fatal
-            if sw is None:
-                raise
             print(f"multiverse: {sw.label}: {type(e).__name__}: {e}", flush=True)
             errors.append(f"{sw.label}: {type(e).__name__}: {e}")
             continue
-        for r in table.itertuples(index=False):
-            c = _claim_of(r.claim)
-            rows.append(
-                {
-                    "ledger": sw.ledger if sw else DEFAULT,
-                    "option": sw.option if sw else DEFAULT,
-                    "claim": r.claim,
-                    "kind": r.kind,
-                    "counted": bool(r.counted),
-                    "verdict": r.verdict,
-                    "n": int(r.n),
-                    "n_pass": int(r.n_pass),
-                    "median": r.median,
-                    "q10": r.q10,
-                    "q90": r.q90,
-                    "default": sw is None,
-                    "applied": sw is not None and any(_CLAIM_RUNS[c](k) for k in applier.applied),
-                    "seeds": len(seeds),
-                }
-            )
-        name = sw.label if sw else DEFAULT
-        print(f"multiverse: {name}: {time.perf_counter() - t0:.1f} s", flush=True)
+        rows += _rows(table, sw, len(seeds), applier.applied)
+        print(f"multiverse: {sw.label}: {time.perf_counter() - t0:.1f} s", flush=True)
+    for asw in analysis_switches:
+        table = judge_claims(frames, analysis=asw.analysis, **kw).table
+        rows += _rows(table, asw, len(seeds), None)
     if errors:
         print("multiverse: readings that failed to run:\n  " + "\n  ".join(errors))
     return pd.DataFrame(rows)
@@ -502,26 +550,52 @@ def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
     df = pd.read_csv(csv)
     grid = _relpath(Path(figures_dir) / "multiverse.png", Path(report_dir))
     curve = _relpath(Path(figures_dir) / "multiverse_spec_curve.png", Path(report_dir))
-    n_opt = df.loc[~df["default"].astype(bool), ["ledger", "option"]].drop_duplicates()
-    seeds = int(df["seeds"].iloc[0])
+    alt = df[~df["default"].astype(bool)]
+    readings = alt[["ledger", "option"]].drop_duplicates()
+    analysis = readings[readings["ledger"].astype(str).str.startswith("X")]
+    ledger = readings[~readings["ledger"].astype(str).str.startswith("X")]
+    seeds_default = int(df.loc[df["default"].astype(bool), "seeds"].iloc[0])
+    seeds_alt = sorted({int(s) for s in alt["seeds"]})
+    seed_text = (
+        f"{seeds_default} noise seeds per stochastic run in every reading, the claims' own"
+        if seeds_alt == [seeds_default]
+        else f"the default reading is `claims.csv`'s ({seeds_default} seeds), the other "
+        f"readings had {', '.join(map(str, seeds_alt))} seeds per stochastic run"
+    )
     lines = [
         "## The claims under every reading (multiverse)",
         "",
-        f"Every claim re-evaluated with one ledger item switched at a time ({len(n_opt)} "
-        f"readings of {n_opt['ledger'].nunique()} ledger items, {seeds} noise seeds per "
-        "stochastic run; the option table with a reason per reading is "
-        "`experiments/multiverse.py`). Data: `results/multiverse.csv`.",
+        f"Every row of the claims table re-evaluated with one reading switched at a time: "
+        f"{len(ledger)} readings of {ledger['ledger'].nunique()} ledger items (runs again; "
+        f"a run a switch does not reach is the default's) and {len(analysis)} options of "
+        f"the analysis's own choices X1–X4 (method §11.1: re-judging the default's runs); "
+        f"{seed_text}. The option table with a reason per reading is "
+        "`experiments/multiverse.py` and `experiments/claims/analysis.py`; data: "
+        "`results/multiverse.csv`. Each row's label in `claims.csv` (`robust`) is this "
+        "table's row.",
         "",
         f"![verdicts under each reading]({grid})",
         "",
         f"![specification curve of the headline comparison]({curve})",
         "",
-        "| row | default verdict | readings that change it |",
+        "| row | default verdict | readings that change it (→ the verdict they give) |",
         "|---|---|---|",
     ]
     base = df[df["default"].astype(bool)].set_index("claim")["verdict"]
-    for claim, readings in flips_by_claim(df).items():
-        lines.append(f"| {claim} | {base[claim]} | {', '.join(readings) or '—'} |")
+    f = flips(df)
+    for claim in dict.fromkeys(df["claim"]):
+        moved = f[f["claim"] == claim]
+        cells = [f"{r.ledger} {r.option} → {r.verdict}" for r in moved.itertuples()]
+        lines.append(f"| {claim} | {base[claim]} | {'; '.join(cells) or '—'} |")
+    by_choice = []
+    for led in sorted(analysis["ledger"].unique()):
+        moved = f[f["ledger"] == led]
+        by_choice.append(f"{led}: {len(moved)} verdicts move")
+    if by_choice:
+        lines += [
+            "",
+            "Verdicts that move with the analysis's choices: " + "; ".join(by_choice) + ".",
+        ]
     h = df[df["claim"].isin(list(HEADLINE))]
     if len(h):
         lo, hi = h["median"].astype(float).min(), h["median"].astype(float).max()
@@ -553,17 +627,46 @@ def write(df: pd.DataFrame, results_dir: Path = RESULTS, figures_dir: Path = FIG
     plot_spec_curve(df, figures_dir / "multiverse_spec_curve.png")
 
 
+def claims_seeds(results_dir: Path = RESULTS) -> range:
+    """The seeds of ``results_dir/claims.csv`` (its record), the claims' default without one."""
+    from experiments.claims.evaluate import DEFAULT_SEEDS
+    from experiments.reproduce import read_claims_seeds
+
+    return read_claims_seeds(results_dir) or range(DEFAULT_SEEDS)
+
+
+def relabel_claims(df: pd.DataFrame, results_dir: Path = RESULTS) -> pd.DataFrame | None:
+    """Write ``claims.csv``'s ``robust`` column from the multiverse table ``df``; the
+    relabelled table (None without a ``claims.csv``)."""
+    from experiments.claims.robust import apply_labels
+
+    path = Path(results_dir) / "claims.csv"
+    if not path.exists():
+        return None
+    table = apply_labels(pd.read_csv(path), df)
+    write_csv(table, path)
+    return table
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """``python -m experiments.multiverse [--seeds N] [--workers W]``."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--seeds", type=int, default=100, help="noise seeds per stochastic run")
+    p.add_argument("--seeds", type=int, default=None,
+                   help="noise seeds per stochastic run (default: the claims')")  # fmt: skip
     p.add_argument("--workers", type=int, default=2)
     a = p.parse_args(argv)
-    if a.seeds < 1:
+    own = claims_seeds()
+    if a.seeds is not None and a.seeds < 1:
         raise SystemExit(f"--seeds: must be >= 1, got {a.seeds}")
+    seeds = own if a.seeds is None else range(own.start, own.start + a.seeds)
     t0 = time.perf_counter()
-    df = run_multiverse(range(a.seeds), a.workers)
+    default_table = None
+    if len(seeds) != len(own) and (RESULTS / "claims.csv").exists():
+        default_table = pd.read_csv(RESULTS / "claims.csv")
+        default_table.attrs["seeds"] = len(own)
+    df = run_multiverse(seeds, a.workers, default_table=default_table)
     write(df)
+    relabel_claims(df)
     print(flips(df).to_string(index=False))
     print(f"multiverse: {time.perf_counter() - t0:.0f} s in all")
 

@@ -279,9 +279,35 @@ def band_paragraph(
     return [
         f"**Over {facts.n_seeds} seeds** ([figure]({rel}), [PDF]({pdf}); "
         f"`results/bands/{name}.csv`): median and 10–90 % band of the output and the input, "
-        f"the run above drawn over it. {facts.sentence()}{width}",
+        f"the run above drawn over it. {facts.sentence()}{width}"
+        f"{status_sentence(name, results_dir)}",
         "",
     ]
+
+
+def status_sentence(name: str, results_dir: Path) -> str:
+    """' Run status over the seeds: ok 180, saturated 5 (seeds …), …' from
+    ``results/run_statuses.csv`` (method §13; empty if the file is absent)."""
+    df = _read_csv(Path(results_dir) / "run_statuses.csv")
+    if df is None:
+        return ""
+    d = df[df["run"] == name]
+    if d.empty:
+        return ""
+    parts = []
+    for r in d.itertuples():
+        which = str(r.which) if isinstance(r.which, str) and r.which else ""
+        seeds = f" (seeds {', '.join(which.split())})" if which and r.status != "ok" else ""
+        parts.append(f"{r.status} {int(r.seeds)}{seeds}")
+    locked = d[d["status"] == "saturated"]
+    note = ""
+    if not locked.empty:
+        note = (
+            f" {int(locked['seeds'].iloc[0])} seeds ended locked on an input bound (status "
+            "`saturated`: the input unmoved on one bound through the last setpoint change); "
+            "why is in the section on causes."
+        )
+    return f" Run status over the seeds (`results/run_statuses.csv`): {', '.join(parts)}.{note}"
 
 
 def figure_section(
@@ -317,36 +343,78 @@ def _passes(r: pd.Series) -> str:
     return f"{int(r['n_pass'])}/{int(r['n'])}"
 
 
+def _is_true(v: Any) -> bool:
+    return str(v).strip().lower() in ("true", "1", "1.0")
+
+
+def verdict_cell(r: pd.Series, df: pd.DataFrame | None = None) -> str:
+    """A row's verdict as every table shows it: the verdict, ``borderline`` when its Wilson
+    interval holds a cut-off (a summary: which borderline row it rests on)."""
+    v = str(r["verdict"])
+    if not _is_true(r.get("borderline", False)):
+        return v
+    if r.get("rule") == "counted sub-claims" and df is not None:
+        reason = str(r["reason"])
+        rests = (
+            reason.split("rests on borderline ", 1)[-1].rstrip(".") if "rests on" in reason else ""
+        )
+        return f"{v} (borderline: rests on {rests})" if rests else f"{v} (borderline)"
+    return f"{v} (borderline)"
+
+
+def robust_cell(r: pd.Series) -> str:
+    """A row's robustness label (``claims.csv``'s ``robust``), '' when absent."""
+    v = r.get("robust", "")
+    return "" if not isinstance(v, str) else v
+
+
 def we_find(df: pd.DataFrame, claim: str) -> str:
     """The verdict table's short "we find" cell of ``claim``, from claims.csv."""
+    from experiments.claims.verdict import NOT_TESTABLE
+
     subs = _counted(df, claim)
-    missed = subs[subs["verdict"] != "reproduced"]
     if subs.empty:
         return "no counted sub-claim"
+    untestable = subs[subs["verdict"] == NOT_TESTABLE]
+    testable = subs[subs["verdict"] != NOT_TESTABLE]
+    missed = testable[testable["verdict"] != "reproduced"]
+    tail = (
+        f"; not testable: {', '.join(untestable['claim'])} (no run meets the premise)"
+        if len(untestable)
+        else ""
+    )
+    if testable.empty:
+        return "no counted sub-claim testable" + tail
     if missed.empty:
-        return (
+        head = (
             "the counted sub-claim reproduced"
-            if len(subs) == 1
-            else (f"all {len(subs)} counted sub-claims reproduced")
+            if len(testable) == 1
+            else f"all {len(testable)} testable counted sub-claims reproduced"
         )
-    parts = [f"{r['claim']} {r['verdict']} ({_passes(r)})" for _, r in missed.iterrows()]
-    return f"{len(subs) - len(missed)} of {len(subs)} reproduced; " + ", ".join(parts)
+        return head + tail
+    parts = [f"{r['claim']} {verdict_cell(r)} ({_passes(r)})" for _, r in missed.iterrows()]
+    return (
+        f"{len(testable) - len(missed)} of {len(testable)} testable reproduced; "
+        + ", ".join(parts)
+        + tail
+    )
 
 
 def key_number(df: pd.DataFrame, claim: str) -> str:
-    """The counted sub-claim with the lowest pass fraction, as ``C2e: 1/20 pass``."""
+    """The testable counted sub-claim with the lowest pass fraction, as ``C2e: 1/20 pass``."""
     subs = _counted(df, claim)
+    subs = subs[subs["n"] > 0]
     if subs.empty:
         return ""
-    frac = subs["n_pass"] / subs["n"].where(subs["n"] > 0)
-    r = subs.loc[frac.fillna(-1).idxmin()]
+    frac = subs["n_pass"] / subs["n"]
+    r = subs.loc[frac.idxmin()]
     return f"{r['claim']}: {_passes(r)} pass"
 
 
 def verdict_section(results_dir: Path) -> str:
     """The one-screen verdict table (one line per claim), then the findings' lines."""
     from experiments.claims.table import BEYOND, CLAIMS_TABLE
-    from experiments.claims.verdict import PASS_REPRODUCED
+    from experiments.claims.verdict import NOT_TESTABLE, PASS_REPRODUCED
 
     df = _read_csv(Path(results_dir) / "claims.csv")
     parts = ["## Verdicts at a glance", ""]
@@ -362,31 +430,45 @@ def verdict_section(results_dir: Path) -> str:
                 "claim": c.id,
                 "paper says": c.short,
                 "we find": we_find(df, c.id),
-                "verdict": top["verdict"].iloc[0],
+                "verdict": verdict_cell(top.iloc[0], df),
+                "robustness (multiverse)": robust_cell(top.iloc[0]),
                 "key number": key_number(df, c.id),
             }
         )
     findings = df[df["kind"] == "finding"]
+    untestable = df[(df["verdict"] == NOT_TESTABLE) & (df["rule"] != "counted sub-claims")]
+    border = df[df["borderline"].map(_is_true)] if "borderline" in df.columns else df.iloc[:0]
     parts += [
         f"The paper's claims (verdict rule in the README: a sub-claim is reproduced when at "
-        f"least {PASS_REPRODUCED:.0%} of its runs pass, a claim when all its counted "
-        "sub-claims are):",
+        f"least {PASS_REPRODUCED:.0%} of its runs pass, a claim when all its testable counted "
+        "sub-claims are; a row with no run that meets its premise is not testable). The "
+        "robustness column is the multiverse's (`results/multiverse.csv`, the section "
+        "below): `robust`, or every reading of the paper or of the analysis that changes "
+        "the verdict and what it gives.",
         "",
         markdown_table(pd.DataFrame(rows)),
         "",
+        f"{len(untestable)} rows of `claims.csv` are not testable "
+        f"({', '.join(untestable['claim']) or 'none'}); {len(border)} are borderline, their "
+        "Wilson interval holding a cut-off "
+        f"({', '.join(border['claim']) or 'none'}).",
+        "",
     ]
+    parts += _headline_readings(df)
     if not findings.empty:
         frows = [
             {
                 "id": r["claim"],
                 "finding": r["statement"],
                 "we find": r["verdict"],
+                "robustness": robust_cell(r),
                 "numbers": f"{_passes(r)}, threshold {fmt(r['threshold_value'])}",
             }
             for _, r in findings.iterrows()
         ]
         parts += [
-            "Findings of this replication (not claims of the paper; not counted):",
+            "Findings of this replication (not claims of the paper; not counted; the sign "
+            "test is applied to both controllers' offsets):",
             "",
             markdown_table(pd.DataFrame(frows)),
             "",
@@ -397,7 +479,8 @@ def verdict_section(results_dir: Path) -> str:
             {
                 "id": r["claim"],
                 "tests": r["statement"].removeprefix(BEYOND).strip(),
-                "verdict": r["verdict"],
+                "verdict": verdict_cell(r),
+                "robustness": robust_cell(r),
                 "numbers": f"{_passes(r)} pass, median {fmt(r['median'])}, threshold "
                 f"{r['threshold']}",
             }
@@ -405,12 +488,28 @@ def verdict_section(results_dir: Path) -> str:
         ]
         parts += [
             "The claims beyond what the paper tested (the GPC tuning map's best tuning, "
-            "disturbances; not counted, same verdict rule):",
+            "disturbances for both controllers; not counted, same verdict rule):",
             "",
             markdown_table(pd.DataFrame(brows)),
             "",
         ]
     return "\n".join(parts)
+
+
+def _headline_readings(df: pd.DataFrame) -> list[str]:
+    """One line per reading that changes a claim's summary verdict (from the labels)."""
+    from experiments.claims.robust import flips_of
+    from experiments.claims.table import CLAIM_IDS
+
+    by_reading: dict[str, list[str]] = {}
+    for _, r in df[df["claim"].isin(list(CLAIM_IDS))].iterrows():
+        for reading, verdict in flips_of(robust_cell(r)):
+            by_reading.setdefault(reading, []).append(f"{r['claim']} → {verdict}")
+    if not by_reading:
+        return []
+    lines = ["Readings that change a claim's verdict:", ""]
+    lines += [f"- {reading}: {', '.join(v)}" for reading, v in by_reading.items()]
+    return [*lines, ""]
 
 
 def comparison_section(figures_dir: Path, report_dir: Path) -> str:
@@ -706,79 +805,168 @@ def yardsticks_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
     )
 
 
-def _disturbance_fails(dist: pd.DataFrame, ctl: str) -> str:
-    """How ``ctl`` fared over the (scenario, model) rows, with each failure's numbers."""
-    d = dist[dist["controller"] == ctl]
-    fails = d[d["verdict"] != "pass"]
-    text = f"{ctl.upper()} passes {len(d) - len(fails)} of its {len(d)} (scenario, model) rows"
-    why = []
-    for _, r in fails.iterrows():
-        if int(r["new_unstable"]) > 0:
-            reason = f"{int(r['new_unstable'])} seed(s) newly unstable"
-        else:
-            reason = f"median offset after {r['median_offset_after']:.3g} > τ {r['threshold']:.3g}"
-        why.append(f"{r['scenario']} on {r['model']} ({reason})")
-    return text + (f"; fails {', '.join(why)}" if why else "")
+def _multiverse_cell(mv: pd.DataFrame | None, claim: str, label: str) -> str:
+    """``verdict (n_pass/n)`` of ``claim`` under the multiverse reading ``label``."""
+    if mv is None:
+        return ""
+    m = mv[(mv["claim"] == claim) & ((mv["ledger"] + " " + mv["option"]) == label)]
+    if m.empty:
+        return ""
+    r = m.iloc[0]
+    return f"{r['verdict']} ({int(r['n_pass'])}/{int(r['n'])})"
 
 
-def _disturbance_claims_line(dist: pd.DataFrame, results_dir: Path) -> list[str]:
-    """A pointer to the disturbance sub-claim rows of claims.csv, if they are there."""
-    from experiments.disturbance_claims import row_id
-    from experiments.disturbances import SCENARIOS
+ROOT_RULE_READING = "A14 root_rule=nearest"
+
+
+def disturbance_claims_table(results_dir: Path) -> pd.DataFrame | None:
+    """The disturbance rows of claims.csv, both controllers, with their root-rule
+    counterfactual (the multiverse's A14 reading) and floor."""
+    from experiments.claims.table import BEYOND
 
     claims = _read_csv(Path(results_dir) / "claims.csv")
     if claims is None:
-        return []
-    by_name = {sc.name: sc for sc in SCENARIOS}
-    nl = dist[(dist["controller"] == "nlgpc") & dist["scenario"].isin(list(by_name))]
-    ids = [row_id(by_name[r["scenario"]], r["model"]) for _, r in nl.iterrows()]
-    rows = claims[claims["claim"].isin(ids)]
+        return None
+    rows = claims[claims["claim"].astype(str).str.startswith("C5-")]
     if rows.empty:
-        return []
-    cells = ", ".join(f"{r['claim']} {r['verdict']} ({_passes(r)})" for _, r in rows.iterrows())
-    return [
-        "The NLGPC rows are also sub-claims of `results/claims.csv`, judged seed by seed "
-        f"(beyond the paper, not counted): {cells}.",
-        "",
-    ]
+        return None
+    mv = _read_csv(Path(results_dir) / "multiverse.csv")
+    out = []
+    for _, r in rows.iterrows():
+        reason = str(r["reason"])
+        floor = (
+            reason.split("beyond the floor (", 1)[1].split(", the smallest")[0]
+            if ("beyond the floor (" in reason)
+            else "0"
+        )
+        out.append(
+            {
+                "row": r["claim"],
+                "tests": str(r["statement"]).removeprefix(BEYOND).strip(),
+                "n": int(r["n"]),
+                "pass": _passes(r),
+                "median |offset| beyond the floor": r["median"],
+                "floor": floor,
+                "verdict (gain_sign)": verdict_cell(r),
+                "root rule nearest (A14)": _multiverse_cell(mv, r["claim"], ROOT_RULE_READING),
+                "robustness": robust_cell(r),
+            }
+        )
+    return pd.DataFrame(out)
 
 
 def disturbances_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
-    """Unmeasured disturbances (``experiments.disturbances``) and their figure."""
+    """Unmeasured disturbances: the claims rows (one verdict per row, claims.csv's), their
+    root-rule counterfactual and floor, the study's medians and its figure."""
     dist = _read_csv(Path(results_dir) / "disturbances.csv")
-    if dist is None:
+    table = disturbance_claims_table(results_dir)
+    if dist is None and table is None:
         return ""
     parts = [
         "## Disturbances (C5 beyond model error)",
         "",
         "An unmeasured output step, a slow drift of the nonlinear gain B₂ up and down, and "
-        "a feed-temperature step on the CSTR (method §10.1, `make studies`; "
-        "`results/disturbances.csv`). Pass: no seed that is stable without the disturbance "
-        "goes unstable with it, and the median steady-state offset of the setpoint segments "
-        "after it (column `after`) is within the run's offset threshold τ (method §13). "
-        f"{_disturbance_fails(dist, 'nlgpc')}. {_disturbance_fails(dist, 'gpc')}.",
-        "",
-        *_disturbance_claims_line(dist, results_dir),
-        markdown_table(
-            dist,
-            [
-                "scenario",
-                "model",
-                "controller",
-                "disturbance",
-                "after",
-                "seeds",
-                "new_unstable",
-                "median_offset_after",
-                "median_offset_after_undisturbed",
-                "threshold",
-                "verdict",
-            ],
-        ),
+        "a feed-temperature step on the CSTR (method §10.1). The verdicts are the claims "
+        "table's (`results/claims.csv`, over the claims' seeds, one run for the noise-free "
+        "CSTR): per seed, stable with the disturbance and the largest |offset| of the "
+        "segments after it, beyond the *floor*, within τ. The floor is the smallest offset "
+        "any constant input within the bounds can reach after the disturbance, from the "
+        "plant's steady-state map (X4 of method §11.1; the multiverse also judges against "
+        "zero). NLGPC and GPC get the same test; the column `root rule nearest (A14)` is the "
+        "same row under the multiverse's A14 reading.",
         "",
     ]
+    if table is not None:
+        parts += [markdown_table(table), ""]
+    parts += _cause_lines(results_dir, ("cstr_ti_root_rule", "load_root_rule_model2",
+                                        "load_estimates_model2"))  # fmt: skip
+    if dist is not None:
+        parts += [
+            f"The study's own runs ({int(dist['seeds'].max())} seeds; `results/disturbances.csv`, "
+            "`make studies`) draw the figure; its medians, without a verdict:",
+            "",
+            markdown_table(
+                dist,
+                [
+                    c
+                    for c in (
+                        "scenario",
+                        "model",
+                        "controller",
+                        "disturbance",
+                        "after",
+                        "seeds",
+                        "new_unstable",
+                        "median_offset_after",
+                        "median_offset_after_undisturbed",
+                        "floor_after",
+                        "threshold",
+                    )
+                    if c in dist.columns
+                ],
+            ),
+            "",
+        ]
     return "\n".join(
         parts + _figure_lines(figures_dir, report_dir, "disturbances", DISTURBANCES_CAPTION)
+    )
+
+
+def _cause_lines(results_dir: Path, ids: Sequence[str]) -> list[str]:
+    """One bullet per cause of ``results/causes.csv`` among ``ids``: statement, citation."""
+    df = _read_csv(Path(results_dir) / "causes.csv")
+    if df is None:
+        return []
+    rows = df[df["cause"].isin(list(ids))]
+    lines = [
+        f"- **{r['cause']}** ({r['explains']}). {r['statement']} {_cause_label(r)}: "
+        f"{r['citation']}."
+        for _, r in rows.iterrows()
+    ]
+    return [*lines, ""] if lines else []
+
+
+def _cause_label(r: pd.Series) -> str:
+    return "Shown" if r["verdict"] == "shown" else "Not shown (a conjecture)"
+
+
+def causes_section(results_dir: Path) -> str:
+    """Every cause the report and the discussion name, as a counterfactual (results/causes.csv)."""
+    df = _read_csv(Path(results_dir) / "causes.csv")
+    if df is None:
+        return ""
+    shown = int((df["verdict"] == "shown").sum())
+    return "\n".join(
+        [
+            "## Causes, computed",
+            "",
+            "Each sentence of this report or of `docs/discussion.md` that names a cause is a "
+            "row here (`experiments/causes.py`, `make studies`; `results/causes.csv`): the "
+            "same seeds run with the mechanism and with the one setting that removes it, the "
+            "effect with and without, and the mechanism's events in the window where it acts. "
+            f"{shown} of {len(df)} causes are shown (the counterfactual removes the effect); "
+            "the others are conjectures, and are called so where they are stated.",
+            "",
+            markdown_table(
+                df,
+                [
+                    "cause",
+                    "explains",
+                    "counterfactual",
+                    "seeds",
+                    "effect",
+                    "with_cause",
+                    "without_cause",
+                    "threshold",
+                    "event",
+                    "events_with",
+                    "events_without",
+                    "verdict",
+                ],
+            ),
+            "",
+            *_cause_lines(results_dir, list(df["cause"])),
+        ]
     )
 
 
@@ -1029,6 +1217,7 @@ def build_report(
         claims_section(results_dir),
         constraints_section(results_dir, figures_dir.resolve(), report_dir),
         studies_section(results_dir, figures_dir.resolve(), report_dir),
+        causes_section(results_dir),
         multiverse_section(results_dir, figures_dir.resolve(), report_dir),
         findings_section(results_dir),
         sweeps_section(results_dir),

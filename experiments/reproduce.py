@@ -6,12 +6,14 @@ Writes ``results/metrics.csv`` (one row per experiment), ``results/trajectories/
 <name>.csv``, each run's resolved config ``results/configs/<name>.yaml`` (what the
 figures and the report read the run's bounds, samples and tuning from),
 ``results/gpc_order_selection.csv``, ``results/claims.csv`` (the claims and the
-disturbance sub-claims of :mod:`experiments.disturbance_claims`; the sweeps
-behind it, and ``results/claims_seeds.json``: the seeds it was run with, which
+disturbance sub-claims of :mod:`experiments.disturbance_claims`, each row's
+robustness label from ``results/multiverse.csv``; the sweeps behind it, and
+``results/claims_seeds.json``: the seeds it was run with, which
 ``experiments.compare`` re-runs), ``results/bands/<name>.csv`` (each paper run
 over the same seeds as one batch: per sample the median and 10–90 % band of y
-and u, :func:`experiments.batch.bands`) and ``figures/*.png|pdf``. Every file
-is written whole or not at all.
+and u, :func:`experiments.batch.bands`), ``results/run_statuses.csv`` (the run
+status of every seed of those batches, counted) and ``figures/*.png|pdf``. Every
+file is written whole or not at all.
 """
 
 from __future__ import annotations
@@ -41,6 +43,9 @@ DEFAULT_SEEDS = 200  # = experiments.claims.evaluate.DEFAULT_SEEDS (tests/test_c
 CLAIMS_SEEDS = "claims_seeds.json"  # results/<this>: the seeds of claims.csv
 
 
+RUN_STATUSES = "run_statuses.csv"  # results/<this>: the status of each seed of the bands
+
+
 def write_bands(
     configs: dict[str, DictConfig], seeds: Sequence[int], results_dir: Path = RESULTS
 ) -> dict[str, pd.DataFrame]:
@@ -48,14 +53,33 @@ def write_bands(
 
     Per sample ``t, w, n_running`` and the 10/50/90 % quantiles of y and u across
     the seeds still running (:func:`experiments.batch.bands`); ``n_running`` falls
-    where a seed's run left the plant's envelope.
+    where a seed's run left the plant's envelope. Beside them
+    ``<results_dir>/run_statuses.csv``: per run and status (method §13) the number of
+    seeds and which (:func:`status_counts`), so that a seed that ends locked on an
+    input bound (``saturated``) is counted, not only one that left the envelope.
     """
-    out = {}
+    out, statuses = {}, []
     for name, cfg in configs.items():
-        res, _ = run_config_batch(cfg, seeds)
+        res, metrics = run_config_batch(cfg, seeds)
         out[name] = bands(res)
         write_csv(out[name], Path(results_dir) / "bands" / f"{name}.csv")
+        statuses.append(status_counts(name, [int(s) for s in seeds], list(metrics["status"])))
+    write_csv(pd.concat(statuses, ignore_index=True), Path(results_dir) / RUN_STATUSES)
     return out
+
+
+def status_counts(name: str, seeds: Sequence[int], status: Sequence[str]) -> pd.DataFrame:
+    """One row per status of run ``name`` over ``seeds``: ``run, status, seeds, which``
+    (``which``: the seeds, space-separated, when at most 20 have that status)."""
+    from nlgpc.metrics import STATUSES
+
+    rows = []
+    for st in STATUSES:
+        which = [s for s, x in zip(seeds, status, strict=True) if x == st]
+        if which:
+            listed = " ".join(str(s) for s in which) if len(which) <= 20 else ""
+            rows.append({"run": name, "status": st, "seeds": len(which), "which": listed})
+    return pd.DataFrame(rows, columns=["run", "status", "seeds", "which"])
 
 
 def write_claims_seeds(seeds: Sequence[int], results_dir: Path = RESULTS) -> None:
@@ -128,18 +152,22 @@ def order_selection_table(order_seed: int = 0) -> pd.DataFrame:
     return pd.concat(tables, ignore_index=True)
 
 
-def claims_table(seeds: Sequence[int], workers: int = 2) -> tuple[pd.DataFrame, ClaimsOutput]:
-    """``claims.csv``: the claims C1–C7 over ``seeds`` and the disturbance sub-claims.
+def claims_table(
+    seeds: Sequence[int], workers: int = 2, results_dir: Path = RESULTS
+) -> tuple[pd.DataFrame, ClaimsOutput]:
+    """``claims.csv``: the claims C1–C7 over ``seeds``, with the disturbance sub-claims.
 
     Returns the table and the :class:`~experiments.claims.ClaimsOutput` (its sweeps).
     The disturbance rows (:mod:`experiments.disturbance_claims`, not counted) are run
-    over the same seeds; :mod:`experiments.compare` re-evaluates the same function.
+    over the same seeds, as part of the claims. Each row's ``robust`` label comes from
+    ``results_dir/multiverse.csv`` (:mod:`experiments.claims.robust`);
+    :mod:`experiments.compare` re-evaluates the same function.
     """
     from experiments.claims import evaluate_claims
-    from experiments.disturbance_claims import with_disturbance_rows
+    from experiments.claims.robust import apply_labels, read_multiverse
 
     out = evaluate_claims(seeds=seeds, workers=workers)
-    return with_disturbance_rows(out.table, seeds), out
+    return apply_labels(out.table, read_multiverse(results_dir)), out
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -175,6 +203,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     if not args.no_claims:
         t1 = time.perf_counter()
         table, out = claims_table(range(args.seeds), workers=args.workers)
+        from experiments.claims.robust import NOT_RUN
+
+        if (table["robust"] == NOT_RUN).all() or table["robust"].str.startswith("unknown").any():
+            print("claims: robustness labels not current; run `make multiverse` to label them")
         write_csv(table, RESULTS / "claims.csv")
         write_claims_seeds(range(args.seeds))
         for stem, sweep in out.sweeps.items():

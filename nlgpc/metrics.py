@@ -170,6 +170,29 @@ def at_bound(u: Array, bounds: tuple[float, float]) -> NDArray[np.bool_]:
     return (u <= lo + tol) | (u >= hi - tol)
 
 
+def locked_at_bound(u: Array, bounds: tuple[float, float], schedule: Array) -> bool:
+    """Whether the input ends locked on one bound: saturated and unmoved through the last
+    setpoint change to the end of the run (every sample of the last two segments; with a
+    single segment, the last half of the run).
+
+    A loop whose input stays on a bound while the setpoint changes under it is no
+    longer controlling (e.g. an estimator frozen by the dead zone while Δu = 0 on the
+    bound, method §4); an input that only rests on a bound for part of a segment, as
+    the CSTR's Fi does at 473 K, is not locked.
+    """
+    n = u.size
+    if n == 0 or n < schedule.size:  # a run stopped early is unstable, not locked
+        return False
+    segs = segments(schedule)
+    first = segs[-2][0] if len(segs) > 1 else n // 2
+    tail = u[first:]
+    if tail.size == 0:
+        return False
+    lo, hi = bounds
+    tol = 1e-9 * max(1.0, abs(lo), abs(hi))
+    return bool(np.all(tail <= lo + tol) or np.all(tail >= hi - tol))
+
+
 def compute_metrics(
     result: Result, *, d: int | None = None, preview: bool | None = None
 ) -> dict[str, Any]:
@@ -251,6 +274,7 @@ def compute_metrics(
     out["tv_u"] = float(np.abs(du).sum())
     out["max_abs_u"] = float(np.max(np.abs(u))) if u.size else 0.0
     out["sat_frac"] = float(at_bound(u, result.bounds).mean()) if u.size else 0.0
+    out["locked"] = float(locked_at_bound(u, result.bounds, result.schedule))
     out["unstable"] = float(result.unstable)
     out["unstable_at"] = float(result.unstable_at)
     out["samples_run"] = float(n_run)
@@ -264,8 +288,8 @@ def compute_metrics(
     return out
 
 
-STATUSES = ("ok", "unstable", "estimator", "frozen", "unsettled", "offset")
-"""The words of :func:`run_status`, most severe first."""
+STATUSES = ("ok", "unstable", "estimator", "frozen", "saturated", "unsettled", "offset")
+"""The words of :func:`run_status` (``ok``, then the others most severe first)."""
 
 
 def run_status(
@@ -284,6 +308,9 @@ def run_status(
     ``frozen``
         adaptive, but the estimator never updated (e.g. every update fell in the
         dead zone): the loop never learnt its model;
+    ``saturated``
+        the input ended locked on one bound, unmoved through the last setpoint
+        change (:func:`locked_at_bound`): the loop no longer controls;
     ``unsettled``
         a segment had no steady window, so its offset could not be measured;
     ``offset``
@@ -298,6 +325,8 @@ def run_status(
         return "estimator"
     if adaptive and metrics.get("updates", 0.0) == 0:
         return "frozen"
+    if metrics.get("locked", 0.0) > 0:
+        return "saturated"
     off = metrics["max_abs_offset"]
     if math.isnan(off) or metrics.get("offset_unmeasured", 0.0) > 0:
         return "unsettled"

@@ -41,8 +41,10 @@ def test_every_row_is_complete_and_unique():
     ids = [r.id for r in ROWS]
     assert len(ids) == len(set(ids))
     for r in ROWS:
-        # C2a, C5λ; a row beyond the paper re-reads one with a suffix: C2e-map
-        assert r.claim in CLAIM_IDS and re.fullmatch(rf"{r.claim}[a-zλ](-[a-z]+)?", r.id), r.id
+        # C2a, C5λ; a row beyond the paper re-reads one with a suffix: C2e-map, or is a
+        # disturbance row of C5: C5-load-model2, C5-load-model2-gpc
+        pattern = rf"{r.claim}[a-zλ](-[a-z]+)?|C5-[a-zA-Z]+(-(up|down))?-[a-z0-9]+(-gpc)?"
+        assert r.claim in CLAIM_IDS and re.fullmatch(pattern, r.id), r.id
         assert r.kind in (CLAIM, FINDING)
         assert r.rule in RULES and r.rule != SUMMARY
         assert r.criterion in criteria.CRITERIA or r.criterion in ("cstr", "")
@@ -66,7 +68,7 @@ def test_findings_and_sensitivity_rows_are_not_counted():
 def test_templates_name_only_fields():
     """Every placeholder of a template is a plain field name (no attribute or index access)."""
     for r in ROWS:
-        for text in (r.statement, r.metric, r.threshold, r.reason):
+        for text in (r.statement, r.metric, r.threshold, r.reason, r.untestable):
             for _, name, _, _ in string.Formatter().parse(text):
                 if name is not None:
                     assert name.isidentifier(), (r.id, name)
@@ -76,7 +78,7 @@ def test_row_lookup():
     assert row("C2e").claim == "C2"
     with pytest.raises(KeyError, match="C9z"):
         row("C9z")
-    assert [r.id for r in rows_of("C4")] == ["C4a", "C4b"]
+    assert [r.id for r in rows_of("C4")] == ["C4a", "C4b", "C4c"]
 
 
 ROW = Row(
@@ -110,7 +112,12 @@ def test_build_row_applies_the_criterion_and_the_rule():
     assert (out["n"], out["n_pass"], out["verdict"]) == (20, 18, REPRODUCED)
     assert out["threshold"] == "stable and <= 0.1" and out["threshold_value"] == 0.1
     assert out["statement"] == "offset small at w = 0"
-    assert out["reason"] == "18/20 pass, median 0.1, x"
+    # 18/20: the Wilson interval 0.699–0.972 holds 0.9: borderline, said first in the reason
+    assert out["borderline"] is True and out["deterministic"] is False
+    assert out["reason"] == (
+        "Borderline: 18/20 = 0.9, interval 0.699–0.972 holds the cut-off 0.9. "
+        "18/20 pass, median 0.1, x"
+    )
     assert out["counted"] is True and out["rule"] == FRACTION and out["kind"] == CLAIM
     assert out["median"] == 0.1 and out["q10"] == pytest.approx(0.1) and out["q90"] == 0.1
     # one more failure: 17/20 → partly
@@ -156,10 +163,13 @@ def test_summary_row_combines_counted_rows_only_and_recomputes():
     assert top["metric"] == "verdicts of the counted sub-claims"
     assert all(math.isnan(top[k]) for k in ("median", "q10", "q90", "threshold_value"))
     assert top["threshold"] == "all of C4a, C4c reproduced"
+    # 10/10 of C4a, C4c: intervals 0.72–1 hold 0.9, but moving either to partly moves the
+    # summary: it rests on both
     assert top["reason"] == (
         "C4a reproduced, C4b not reproduced, C4c reproduced; counted: C4a, C4c; "
-        "n = runs behind the claim."
+        "n = runs behind the claim. The verdict rests on borderline C4a, C4c."
     )
+    assert top["borderline"] is True
     assert subs[1]["verdict"] == NOT_REPRODUCED
     assert recompute([top, *subs]) == [top["verdict"]] + [s["verdict"] for s in subs]
     subs[1]["counted"] = True
@@ -263,9 +273,13 @@ def test_sign_evidence_counts_stable_seeds_only_and_c5_filters_unstable_ones():
             "unstable_at": [-1, -1, 7, -1],
         }
     )
-    e = ev._sign_evidence(df)
+    from experiments.claims.analysis import DEFAULT, Taus
+
+    df = df.assign(tau_w10=0.1, tau_band=0.0, deterministic=False, seed=range(4), status="ok")
+    j = ev.Judge(DEFAULT, Taus.of(DEFAULT, None))
+    e = ev._sign_evidence(df, j)
     assert list(e.values) == [-0.1, -0.2, 0.3] and e.facts["n_x_clipped"] == 1
-    o = ev._offset_evidence(df)
+    o = ev._offset_evidence(df, j)
     assert list(o.stable) == [True, True, False, True] and o.threshold_value == 0.1
     assert o.facts["unstable_note"] == "1 unstable, at samples [7]"
     frames = {}
@@ -279,11 +293,14 @@ def test_sign_evidence_counts_stable_seeds_only_and_c5_filters_unstable_ones():
                 "offset_post": [lam],
                 "lambda_bias_pred": [lam],
                 "tau_paper_noise": [0.1],
+                "tau_paper_w10": [0.1],
+                "tau_band": [0.0],
+                "deterministic": [True],
                 "max_abs_offset": [lam],
                 "iae": [1.0],
             }
         )
-    evidence, _ = ev._c5(frames)
+    evidence, _ = ev._c5(frames, j, disturbances=False)
     a = build_row(row("C5a"), evidence["C5a"])
     assert (a["n"], a["n_pass"]) == (3, 2)  # the unstable seed is outside the claim
     assert "1 of 4 unstable" in a["reason"]

@@ -19,7 +19,7 @@ from experiments.claims import verdict as v
         (3, 20, v.PARTLY),
         (2, 20, v.NOT_REPRODUCED),  # 0.1: the boundary belongs to "not reproduced"
         (0, 20, v.NOT_REPRODUCED),
-        (0, 0, v.NOT_REPRODUCED),  # no run to judge
+        (0, 0, v.NOT_TESTABLE),  # no run to judge: the premise is not met
         (1, 1, v.REPRODUCED),
         (0, 1, v.NOT_REPRODUCED),
         (9, 10, v.REPRODUCED),
@@ -48,8 +48,12 @@ def test_combine_all_none_or_some():
     assert v.combine([P, P]) == P
     assert v.combine([N, P]) == P
     assert v.combine([R, P]) == P
-    assert v.combine([]) == N
+    assert v.combine([]) == v.NOT_TESTABLE
     assert v.combine(iter([R, R])) == R  # any iterable, read once
+    T = v.NOT_TESTABLE  # left out: the summary is over the testable sub-claims
+    assert v.combine([R, T]) == R
+    assert v.combine([N, T, N]) == N
+    assert v.combine([T, T]) == T
 
 
 def test_sign_test_p_values():
@@ -68,7 +72,7 @@ def test_sign_verdict_on_both_sides_of_the_level():
     assert v.sign_verdict(5, 20) == v.SYSTEMATIC
     assert v.sign_verdict(14, 20) == v.NOT_SYSTEMATIC
     assert v.sign_verdict(6, 20) == v.NOT_SYSTEMATIC
-    assert v.sign_verdict(0, 0) == v.NOT_SYSTEMATIC
+    assert v.sign_verdict(0, 0) == v.NOT_TESTABLE
     # the level is the argument: p = 0.0414 is systematic at 0.05, not at 0.0414 (strict)
     assert v.sign_verdict(15, 20, 0.04138946533203125) == v.NOT_SYSTEMATIC
     assert v.sign_verdict(15, 20, 0.0414) == v.SYSTEMATIC
@@ -80,7 +84,7 @@ def test_all_runs_rule():
     assert v.all_runs_verdict(5, 5) == v.HOLDS
     assert v.all_runs_verdict(4, 5) == v.DOES_NOT_HOLD
     assert v.all_runs_verdict(0, 5) == v.DOES_NOT_HOLD
-    assert v.all_runs_verdict(0, 0) == v.DOES_NOT_HOLD
+    assert v.all_runs_verdict(0, 0) == v.NOT_TESTABLE
     assert v.all_runs_verdict(1, 1) == v.HOLDS
 
 
@@ -154,7 +158,7 @@ def test_recompute_summary_without_counted_rows():
         _row("C1", v.SUMMARY, 0, 1, "?", counted=False),
         _row("C1a", v.FRACTION, 1, 1, v.REPRODUCED, counted=False),
     ]
-    assert v.recompute(rows) == [v.NOT_REPRODUCED, v.REPRODUCED]
+    assert v.recompute(rows) == [v.NOT_TESTABLE, v.REPRODUCED]
 
 
 def test_every_committed_verdict_follows_from_its_own_columns():
@@ -225,8 +229,84 @@ def test_committed_intervals_follow_from_n_and_n_pass():
 
     df = pd.read_csv(RESULTS / "claims.csv")
     for r in df.to_dict("records"):
-        if r["rule"] == v.SUMMARY or r["n"] == 0:
+        if r["rule"] == v.SUMMARY or r["n"] == 0 or r["deterministic"]:
+            # a deterministic row's runs do not depend on the seed: no interval to give
             assert math.isnan(r["ci_low"]) and math.isnan(r["ci_high"]), r["claim"]
             continue
         lo, hi = v.wilson_interval(int(r["n_pass"]), int(r["n"]))
         assert (r["ci_low"], r["ci_high"]) == pytest.approx((lo, hi), rel=1e-8), r["claim"]
+
+
+def test_committed_borderline_and_not_testable_rows_follow_from_their_numbers():
+    """results/claims.csv: ``borderline`` is the Wilson rule (a summary: rests on one), a
+    row with n = 0 is not testable and says why, a deterministic row counts one run."""
+    import pandas as pd
+
+    from experiments.io import RESULTS
+
+    df = pd.read_csv(RESULTS / "claims.csv")
+    rows = df.to_dict("records")
+    for r in rows:
+        if r["rule"] == v.FRACTION:
+            want = not r["deterministic"] and v.borderline(int(r["n_pass"]), int(r["n"]))
+            assert bool(r["borderline"]) == want, r["claim"]
+            assert r["reason"].startswith("Borderline") == want, r["claim"]
+        if r["n"] == 0 and r["rule"] != v.SUMMARY:
+            assert r["verdict"] == v.NOT_TESTABLE and r["reason"].startswith("Not testable")
+        if r["rule"] == v.SUMMARY:
+            subs = [s for s in rows if s["claim"].startswith(r["claim"])
+                    and len(s["claim"]) == len(r["claim"]) + 1]  # fmt: skip
+            assert bool(r["borderline"]) == bool(v.summary_rests_on(subs)), r["claim"]
+    assert "0/0" not in " ".join(df["reason"])
+
+
+# --- cut-offs, borderline rows, summaries that rest on them --------------------------------------
+
+
+def test_other_cut_offs_move_the_verdicts_at_their_own_boundaries():
+    loose, strict = v.Cuts(0.8, 0.2), v.Cuts(0.95, 0.05)
+    assert v.fraction_verdict(16, 20, loose) == v.REPRODUCED
+    assert v.fraction_verdict(15, 20, loose) == v.PARTLY
+    assert v.fraction_verdict(4, 20, loose) == v.NOT_REPRODUCED
+    assert v.fraction_verdict(18, 20, strict) == v.PARTLY
+    assert v.fraction_verdict(19, 20, strict) == v.REPRODUCED
+    assert v.fraction_verdict(1, 20, strict) == v.NOT_REPRODUCED
+    assert v.fraction_verdict(2, 20, strict) == v.PARTLY
+    assert v.row_verdict(v.FRACTION, 16, 20, cuts=loose) == v.REPRODUCED
+    rows = [_row("C9a", v.FRACTION, 16, 20, v.REPRODUCED)]
+    assert v.recompute(rows, loose) == [v.REPRODUCED]
+    assert v.recompute(rows) == [v.PARTLY]
+    with pytest.raises(ValueError, match="cuts"):
+        v.Cuts(0.1, 0.9)
+
+
+def test_borderline_is_a_wilson_interval_holding_a_cut_off():
+    # C6b's 180/200 = 0.9 exactly: the interval 0.851–0.934 holds 0.9
+    assert v.borderline(180, 200)
+    assert v.neighbour(180, 200) == v.PARTLY
+    # 199/200: interval 0.972–0.999, clear of 0.9
+    assert not v.borderline(199, 200)
+    assert v.neighbour(199, 200) is None
+    # 23/200 = 0.115 (partly): the interval 0.078–0.167 holds 0.1, the other side is "not
+    # reproduced"
+    assert v.borderline(23, 200) and v.neighbour(23, 200) == v.NOT_REPRODUCED
+    # 17/20 = 0.85 (partly), interval 0.64–0.95 holds 0.9: it could be reproduced
+    assert v.neighbour(17, 20) == v.REPRODUCED
+    assert not v.borderline(0, 0)
+    lo, hi = v.wilson_interval(180, 200)
+    assert lo < 0.9 < hi
+
+
+def test_a_summary_rests_on_a_borderline_row_only_when_moving_it_moves_the_summary():
+    def sub(claim, n_pass, n, counted=True):
+        verdict = v.fraction_verdict(n_pass, n)
+        return {"claim": claim, "rule": v.FRACTION, "n_pass": n_pass, "n": n,
+                "verdict": verdict, "counted": counted,
+                "borderline": v.borderline(n_pass, n)}  # fmt: skip
+
+    # C6: C6a clear, C6b on the cut-off: the summary "reproduced" rests on C6b
+    assert v.summary_rests_on([sub("C6a", 200, 200), sub("C6b", 180, 200)]) == ["C6b"]
+    # C7: two partly rows: moving either to reproduced leaves the other partly
+    assert v.summary_rests_on([sub("C7a", 177, 200), sub("C7e", 175, 200)]) == []
+    # an uncounted borderline row does not count
+    assert v.summary_rests_on([sub("C6a", 200, 200), sub("C6c", 180, 200, False)]) == []

@@ -143,22 +143,101 @@ def test_flips_on_a_synthetic_csv(tmp_path) -> None:
     assert flips_by_claim(df) == {"C1a": ["A1 noise_var=1e-4"], "C2d": ["A9 forgetting=0.98"]}
     df.to_csv(tmp_path / "multiverse.csv", index=False)
     text = multiverse_section(tmp_path, tmp_path / "figures", tmp_path)
-    assert "| C1a | reproduced | A1 noise_var=1e-4 |" in text
-    assert "| C2d | reproduced | A9 forgetting=0.98 |" in text
+    assert "| C1a | reproduced | A1 noise_var=1e-4 → partly |" in text
+    assert "| C2d | reproduced | A9 forgetting=0.98 → not reproduced |" in text
     assert "figures/multiverse.png" in text and "5 noise seeds" in text
+
+
+def test_robustness_labels_name_every_flip() -> None:
+    from experiments.claims.robust import ROBUST, apply_labels, flips_of, labels
+
+    df = _synthetic()
+    lab = labels(df)
+    assert lab["C1a"] == ("reproduced", "A1 noise_var=1e-4 → partly")
+    assert lab["C2d"] == ("reproduced", "A9 forgetting=0.98 → not reproduced")
+    assert flips_of(lab["C1a"][1]) == [("A1 noise_var=1e-4", "partly")]
+    # a row no reading moves is robust; a table whose verdict the multiverse does not give
+    # (an older multiverse) is not labelled
+    df.loc[(df["ledger"] == "A1") & (df["claim"] == "C1a"), "verdict"] = "reproduced"
+    assert labels(df)["C1a"][1] == ROBUST
+    table = pd.DataFrame({"claim": ["C1a", "C2d"], "verdict": ["reproduced", "partly"]})
+    got = apply_labels(table, df)["robust"].tolist()
+    assert got[0] == ROBUST and got[1].startswith("unknown")
+    assert apply_labels(table, None)["robust"].str.startswith("unknown").all()
+
+
+def test_committed_labels_reflect_every_flip_of_the_committed_multiverse() -> None:
+    """results/claims.csv's ``robust`` column is results/multiverse.csv's flips, row by row:
+    a flip that the label does not name (or a label that names none) fails here."""
+    from experiments.claims.robust import ROBUST, flips_of
+    from experiments.io import RESULTS
+
+    mv = pd.read_csv(RESULTS / "multiverse.csv")
+    claims = pd.read_csv(RESULTS / "claims.csv").set_index("claim")
+    f = flips(mv)
+    for claim, label in claims["robust"].items():
+        moved = f[f["claim"] == claim]
+        want = [(f"{r.ledger} {r.option}", r.verdict) for r in moved.itertuples()]
+        assert flips_of(label) == want, claim
+        assert (label == ROBUST) == (not want), claim
+    base = mv[mv["default"].astype(bool)].set_index("claim")
+    assert (base["verdict"] == claims.loc[base.index, "verdict"]).all()  # one verdict per row
+    assert set(base.index) == set(claims.index)
+
+
+def test_every_switch_and_analysis_choice_is_in_the_committed_multiverse() -> None:
+    """A reading added to SWITCHES (or an analysis option) must reach the CSV: make multiverse
+    runs them all, with no list of its own to update."""
+    from experiments.claims.analysis import ANALYSIS_SWITCHES
+    from experiments.io import RESULTS
+
+    mv = pd.read_csv(RESULTS / "multiverse.csv")
+    present = set(mv["ledger"] + " " + mv["option"])
+    for sw in (*SWITCHES, *ANALYSIS_SWITCHES):
+        assert sw.label in present, sw.label
 
 
 def test_section_without_the_csv(tmp_path) -> None:
     assert "Not run" in multiverse_section(tmp_path, tmp_path, tmp_path)
 
 
+def test_reusing_runs_only_what_the_cache_lacks(monkeypatch) -> None:
+    import experiments.multiverse as mv
+
+    ran = []
+    monkeypatch.setattr(
+        mv, "execute", lambda tasks, w: ran.extend(t.key for t in tasks) or {
+            t.key: pd.DataFrame({"k": [str(t.key)]}) for t in tasks
+        }
+    )  # fmt: skip
+    a, b = RunKey("fig1"), RunKey("fig2")
+    cache = {a: pd.DataFrame({"k": ["cached"]})}
+    out = mv.reusing(cache)([Task(a, (0,)), Task(b, (0,))], 1)
+    assert ran == [b] and out[a]["k"].iloc[0] == "cached" and out[b]["k"].iloc[0] == "fig2"
+
+
 @pytest.mark.slow
-def test_small_multiverse_end_to_end() -> None:
+def test_small_multiverse_end_to_end(monkeypatch) -> None:
+    import experiments.multiverse as mv
+    from experiments.claims.analysis import ANALYSIS_SWITCHES
+
     a9 = next(s for s in SWITCHES if s.label == "A9 forgetting=0.98")
     a18 = next(s for s in SWITCHES if s.ledger == "A18")
-    df = run_multiverse([0, 1], workers=1, switches=[a9, a18], claims=["C1"])
-    assert set(df["option"]) == {DEFAULT, a9.option, a18.option}
+    new = mv.Switch("A99", "period=30", (("period", 30),), None, ("nlgpc",), "a reading added")
+    x3 = next(s for s in ANALYSIS_SWITCHES if s.ledger == "X3")
+    runs: list[int] = []
+    real = mv.execute
+    monkeypatch.setattr(mv, "execute", lambda t, w: runs.append(len(t)) or real(t, w))
+    df = run_multiverse(
+        [0, 1], workers=1, switches=[a9, a18, new], claims=["C1"], analysis_switches=[x3]
+    )
+    assert set(df["option"]) == {DEFAULT, a9.option, a18.option, new.option, x3.option}
     assert (df["seeds"] == 2).all()
+    # after the default's, A9 runs C1's 4 configurations again (an estimator key), A18 none
+    # (a CSTR key: every run is the default's), the new switch NLGPC's 2 (GPC's are the
+    # default's), the analysis choice none
+    assert sum(runs) == 4 + 0 + 2
+    assert df[df["option"] == x3.option]["applied"].all()
     base = df[df["default"]].set_index("claim")
     alt = df[df["option"] == a9.option].set_index("claim")
     assert alt["applied"].all()

@@ -31,6 +31,8 @@ import numpy as np
 import pandas as pd
 
 from experiments.claims import criteria as crit
+from experiments.claims.analysis import DEFAULT as DEFAULT_ANALYSIS
+from experiments.claims.analysis import Analysis, Taus, max_offsets, mean_offsets
 from experiments.claims.extra import Extra, with_extra
 from experiments.claims.plan import (
     CSTR_DEAD_ZONES,
@@ -87,11 +89,14 @@ class ClaimsOutput:
         Per-seed rows behind the claims and every tuning sweep, by file stem.
     n_runs
         Number of closed-loop runs made.
+    frames
+        The per-seed records of every run, by key (what :func:`judge_claims` judges).
     """
 
     table: pd.DataFrame
     sweeps: dict[str, pd.DataFrame] = field(default_factory=dict)
     n_runs: int = 0
+    frames: dict[RunKey, pd.DataFrame] = field(default_factory=dict)
 
 
 def _med(x: Iterable[float]) -> float:
@@ -130,6 +135,7 @@ PER_SEED = [
     "skips_at_bound",
     "in_bounds",
     "tau_offset",
+    "status",
 ]
 
 
@@ -137,20 +143,59 @@ def _cols(df: pd.DataFrame, extra: Sequence[str] = ()) -> pd.DataFrame:
     return df[[c for c in [*PER_SEED, *extra] if c in df.columns]].reset_index(drop=True)
 
 
+def _det(*dfs: pd.DataFrame) -> bool:
+    """Whether every run behind these per-seed frames is deterministic (as each was run:
+    under a ledger reading, the reading's configuration)."""
+    return all(bool(df["deterministic"].astype(bool).all()) for df in dfs)
+
+
 def _stable(df: pd.DataFrame) -> np.ndarray:
     return ~df["unstable"].astype(bool).to_numpy()
 
 
 def _unstable_note(df: pd.DataFrame) -> str:
-    """'k unstable (at samples …)' for a per-seed frame."""
+    """'k unstable (at samples …)' for a per-seed frame, and the seeds that ended locked on
+    an input bound (status ``saturated``), if any."""
     at = df.loc[~_stable(df), "unstable_at"].astype(int).tolist()
-    return f"{len(at)} unstable" + (f", at samples {at}" if at else "")
+    text = f"{len(at)} unstable" + (f", at samples {at}" if at else "")
+    return text + _saturated_note(df)
 
 
-def _offset_evidence(df: pd.DataFrame) -> Evidence:
-    tau = float(df["tau_offset"].iloc[0])
+def _saturated_note(df: pd.DataFrame) -> str:
+    """'; k saturated (seeds …: locked on an input bound)' or ''."""
+    if "status" not in df.columns:
+        return ""
+    seeds = df.loc[df["status"] == "saturated", "seed"].astype(int).tolist()
+    if not seeds:
+        return ""
+    return f"; {len(seeds)} saturated (seeds {seeds}: the input locked on a bound)"
+
+
+@dataclass(frozen=True)
+class Judge:
+    """How one evaluation judges the per-seed frames: the analysis (method §11.1) and its
+    offset thresholds."""
+
+    analysis: Analysis
+    taus: Taus
+
+    def offsets(self, df: pd.DataFrame) -> np.ndarray:
+        """Per run: the largest post-start-up |offset| (the analysis's window)."""
+        return max_offsets(df, self.analysis)
+
+    def means(self, df: pd.DataFrame) -> np.ndarray:
+        """Per run: the mean signed post-start-up offset (the analysis's window)."""
+        return mean_offsets(df, self.analysis)
+
+    def tau(self, df: pd.DataFrame, paper_noise: bool = False) -> float:
+        """The offset threshold of ``df``'s configuration."""
+        return self.taus(df, paper_noise)
+
+
+def _offset_evidence(df: pd.DataFrame, j: Judge) -> Evidence:
+    tau = j.tau(df)
     return Evidence(
-        df["offset_post"].to_numpy(),
+        j.offsets(df),
         _stable(df),
         tau,
         tau,
@@ -159,18 +204,25 @@ def _offset_evidence(df: pd.DataFrame) -> Evidence:
             "median_iae_post": _med(df["iae_post"]),
             "median_max_abs_u": _med(df["max_abs_u"]),
         },
+        deterministic=_det(df),
     )
 
 
-def _sign_evidence(df: pd.DataFrame) -> Evidence:
+def _sign_evidence(df: pd.DataFrame, j: Judge, **facts: Any) -> Evidence:
     st = _stable(df)
-    signed = df.loc[st, "mean_offset_post"].to_numpy(dtype=float)
+    signed = j.means(df)[st]
     clips = df.loc[st, "x_clips"].to_numpy(dtype=float)
     neg = signed < 0
     return Evidence(
         signed,
         np.ones(signed.size, dtype=bool),
-        facts={"n_x_clipped": int(np.sum(clips[neg] > 0)), "median_x_clips": _med(clips)},
+        facts={
+            "n_x_clipped": int(np.sum(clips[neg] > 0)),
+            "median_x_clips": _med(clips),
+            "n_positive": int(np.sum(signed > 0)),
+            **facts,
+        },
+        deterministic=_det(df),
     )
 
 
@@ -178,7 +230,7 @@ def _sign_evidence(df: pd.DataFrame) -> Evidence:
 # The claims: runs → evidence per row, and the sweeps written beside claims.csv
 
 
-def _c1(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
+def _c1(f: Frames, j: Judge) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     nl, gp = f[RunKey("fig1")], f[RunKey("fig2")]
     if not (nl["seed"].to_numpy() == gp["seed"].to_numpy()).all():
         raise RuntimeError("C1: NLGPC and GPC runs are not paired by seed")
@@ -193,6 +245,10 @@ def _c1(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     )
     with np.errstate(invalid="ignore"):
         concentration = act / act_far
+    det, det_nf = (
+        _det(nl, gp),
+        _det(f[RunKey("fig1", (NOISE_FREE,))], f[RunKey("fig2", (NOISE_FREE,))]),
+    )
     band = {"band_lo": 1.0 / SIMILAR_FACTOR, "band_hi": SIMILAR_FACTOR}
     all_stable = np.ones(ratio.size, dtype=bool)
     ev = {
@@ -206,7 +262,11 @@ def _c1(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
                 "median_iae_post": _med(nl["iae_post"]),
                 "median_iae_post_gpc": _med(gp["iae_post"]),
                 "median_iae_ratio": _med(nl["iae"] / gp["iae"]),
+                "saturated_note": _saturated_note(nl).removeprefix("; ").join(("; NLGPC: ", ""))
+                if _saturated_note(nl)
+                else "",
             },
+            deterministic=det,
         ),
         "C1b": Evidence(
             act,
@@ -218,6 +278,7 @@ def _c1(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
                 "median_tv_ratio": _med(tv),
                 "b1_zero": _med(nl["b1_zero"]),
             },
+            deterministic=det,
         ),
         "C1c": Evidence(
             nf_ratio,
@@ -225,6 +286,7 @@ def _c1(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
             SIMILAR_FACTOR,
             SIMILAR_FACTOR,
             {**band, "median_ratio_noisy": _med(ratio)},
+            deterministic=det_nf,
         ),
         "C1d": Evidence(
             concentration,
@@ -232,6 +294,7 @@ def _c1(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
             1.0,
             1.0,
             {"median_act_change": _med(act), "median_act_between": _med(act_far)},
+            deterministic=det,
         ),
     }
     sweep = pd.DataFrame(
@@ -249,6 +312,8 @@ def _c1(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
             "tv_u_ratio": tv,
             "offset_post_nlgpc": nl["offset_post"],
             "offset_post_gpc": gp["offset_post"],
+            "status_nlgpc": nl["status"],
+            "status_gpc": gp["status"],
         }
     )
     return ev, {"c1_model1": sweep}
@@ -292,7 +357,7 @@ def _tuning_label(key: RunKey) -> str:
     )
 
 
-def _map_evidence(claim: str, f: Frames, nl: pd.DataFrame, tau: float) -> dict[str, Evidence]:
+def _map_evidence(claim: str, f: Frames, nl: pd.DataFrame, j: Judge) -> dict[str, Evidence]:
     """C2d-map, C2e-map (C3 alike): GPC at the tuning map's best tuning against NLGPC."""
     key = map_best_key(claim)
     gpc = f[key]
@@ -302,7 +367,7 @@ def _map_evidence(claim: str, f: Frames, nl: pd.DataFrame, tau: float) -> dict[s
     }
     return {
         f"{claim}d-map": _worse_evidence(gpc, nl, facts),
-        f"{claim}e-map": _gpc_offset_evidence(gpc, nl, tau, facts),
+        f"{claim}e-map": _gpc_offset_evidence(gpc, nl, j, facts),
     }
 
 
@@ -318,27 +383,31 @@ def _worse_evidence(gpc: pd.DataFrame, nl: pd.DataFrame, facts: dict[str, Any]) 
             "median_iae_post_gpc": _med(gpc["iae_post"]),
             "median_iae_post": _med(nl["iae_post"]),
         },
+        deterministic=_det(gpc, nl),
     )
 
 
 def _gpc_offset_evidence(
-    gpc: pd.DataFrame, nl: pd.DataFrame, tau: float, facts: dict[str, Any]
+    gpc: pd.DataFrame, nl: pd.DataFrame, j: Judge, facts: dict[str, Any]
 ) -> Evidence:
-    """C2e and alike: GPC's post-start-up offset, stable seeds, beyond the noise threshold."""
+    """C2e and alike: GPC's post-start-up offset, stable seeds, beyond the noise threshold
+    (the same threshold and window as NLGPC's offset rows)."""
+    tau = j.tau(gpc)
     return Evidence(
-        gpc["offset_post"].to_numpy(),
+        j.offsets(gpc),
         _stable(gpc),
         tau,
         tau,
         {
             **facts,
-            "median_offset_nlgpc": _med(nl["offset_post"]),
-            "median_mean_offset": _med(gpc["mean_offset_post"]),
+            "median_offset_nlgpc": _med(j.offsets(nl)),
+            "median_mean_offset": _med(j.means(gpc)),
         },
+        deterministic=_det(gpc),
     )
 
 
-def _c23(claim: str, f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
+def _c23(claim: str, f: Frames, j: Judge) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     plant, nl_exp, gp = HAMMERSTEIN_PAIRS[claim]
     nl = f[RunKey(nl_exp)]
     lam0 = GPC_LAMBDAS[0]
@@ -348,13 +417,12 @@ def _c23(claim: str, f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataF
     grid = [gpc_key(gp, x) for x in GPC_LAMBDAS] + [gpc_key(gp, lam, v) for v in GPC_VARIANTS]
     best = best_key(f, grid)
     tuned = f[best]
-    tau = float(nl["tau_offset"].iloc[0])
     t_unst = loose.loc[~_stable(loose), "unstable_at"]
     larger = ", ".join(
-        f"λ = {x:g}: {_g(_med(f[gpc_key(gp, x)]['offset_post']))}" for x in GPC_LAMBDAS if x > lam
+        f"λ = {x:g}: {_g(_med(j.offsets(f[gpc_key(gp, x)])))}" for x in GPC_LAMBDAS if x > lam
     )
     ev = {
-        f"{claim}a": _offset_evidence(nl),
+        f"{claim}a": _offset_evidence(nl, j),
         f"{claim}b": Evidence(
             loose["excursion_post"].to_numpy(),
             _stable(loose),
@@ -369,6 +437,7 @@ def _c23(claim: str, f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataF
                 "median_max_abs_u": _med(loose["max_abs_u"]),
                 "u_bound": max(abs(b) for b in HammersteinConfig().u_bounds),
             },
+            deterministic=_det(loose),
         ),
         f"{claim}c": Evidence(
             heavy["iae_post"].to_numpy(),
@@ -376,21 +445,23 @@ def _c23(claim: str, f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataF
             loose["iae_post"].to_numpy(),
             math.nan,
             {"lam": lam, "lam_loose": lam0, "n_stable": int(_stable(heavy).sum())},
+            deterministic=_det(heavy, loose),
         ),
         f"{claim}d": _worse_evidence(heavy, nl, {"lam": lam}),
         f"{claim}e": _gpc_offset_evidence(
             tuned,
             nl,
-            tau,
+            j,
             {
                 "best_tuning": _tuning_label(best),
                 "n_grid": len(grid),
                 "larger_lambda_offsets": larger or "no larger λ",
             },
         ),
-        f"{claim}f": _sign_evidence(nl),
+        f"{claim}f": _sign_evidence(nl, j),
+        f"{claim}g": _sign_evidence(tuned, j, tuning=_tuning_label(best)),
     }
-    ev.update(_map_evidence(claim, f, nl, tau))
+    ev.update(_map_evidence(claim, f, nl, j))
     per_seed = pd.concat(
         [
             _cols(nl).assign(controller="nlgpc", tuning="Table 1"),
@@ -441,11 +512,11 @@ def gpc_sweep(f: Frames, claims: Sequence[str]) -> dict[str, pd.DataFrame]:
     return {"gpc_lambda": per_seed, "gpc_tuning_summary": summary}
 
 
-def _c4(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
+def _c4(f: Frames, j: Judge) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     nl, gp = f[RunKey("fig7")], f[gpc_key("model4_gpc", GPC_LAMBDAS[0])]
     lam = best_lambda(f, "model4_gpc")
     best = f[gpc_key("model4_gpc", lam)]
-    a = _offset_evidence(nl)
+    a = _offset_evidence(nl, j)
     a.facts.update(
         n_unstable_gpc=int((~_stable(gp)).sum()),
         n_gpc=len(gp),
@@ -457,20 +528,27 @@ def _c4(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
         [_cols(nl).assign(controller="nlgpc"), _cols(gp).assign(controller="gpc")],
         ignore_index=True,
     )
-    return {"C4a": a, "C4b": _sign_evidence(nl)}, {"c4_model4": per_seed}
+    ev = {
+        "C4a": a,
+        "C4b": _sign_evidence(nl, j),
+        "C4c": _sign_evidence(best, j, tuning=f"lam={lam:g}"),
+    }
+    return ev, {"c4_model4": per_seed}
 
 
-def _c5(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
+def _c5(
+    f: Frames, j: Judge, disturbances: bool = True
+) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     ev: dict[str, Evidence] = {}
     parts, nf_parts = [], []
     for letter, (case, (text, _)) in zip("abcde", MISMATCH_CASES.items(), strict=True):
         df = f[mismatch_key(case)]
         nf = f[mismatch_key(case, noise_free=True)]
-        tau = float(df["tau_offset"].iloc[0])
+        tau = j.tau(df)
         st = _stable(df)
-        nf_off = float(nf["offset_post"].iloc[0])
+        nf_off = float(j.offsets(nf)[0])
         ev[f"C5{letter}"] = Evidence(
-            df.loc[st, "offset_post"].to_numpy(),
+            j.offsets(df)[st],
             np.ones(int(st.sum()), dtype=bool),
             tau,
             tau,
@@ -483,14 +561,16 @@ def _c5(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
                 else "unstable",
                 "median_x_clips": _med(df["x_clips"]),
             },
+            deterministic=_det(df),
         )
         parts.append(_cols(df).assign(case=case))
         nf_parts.append(_cols(nf).assign(case=case))
 
-    lam_df = pd.concat([f[lambda_key(lam)] for lam in NLGPC_LAMBDAS], ignore_index=True)
-    lam_df = lam_df.assign(lam=list(NLGPC_LAMBDAS))
-    tau_paper = float(lam_df["tau_paper_noise"].iloc[0])
-    off = lam_df["offset_post"].to_numpy()
+    lam_df = pd.concat(
+        [f[lambda_key(lam)].assign(lam=lam) for lam in NLGPC_LAMBDAS], ignore_index=True
+    )
+    tau_paper = j.tau(lam_df, paper_noise=True)
+    off = j.offsets(lam_df)
     pred = lam_df["lambda_bias_pred"].to_numpy()
     ev["C5λ"] = Evidence(
         off,
@@ -503,6 +583,7 @@ def _c5(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
             "predicted": ", ".join(_g(v) for v in pred),
             "monotone": "growing" if bool(np.all(np.diff(off) > 0)) else "not monotone",
         },
+        deterministic=_det(lam_df),
     )
     sweeps = {
         "c5_mismatch": pd.concat(parts, ignore_index=True),
@@ -511,21 +592,26 @@ def _c5(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
             ["lam", "offset_post", "lambda_bias_pred", "max_abs_offset", "iae", "unstable"]
         ].rename(columns={"lambda_bias_pred": "predicted_bias"}),
     }
+    if disturbances:
+        from experiments.disturbance_claims import disturbance_evidence
+
+        ev.update(disturbance_evidence(f, j.analysis, j.taus))
     return ev, sweeps
 
 
-def _cstr_evidence(df: pd.DataFrame, settle_max: float, **facts: Any) -> Evidence:
+def _cstr_evidence(df: pd.DataFrame, settle_max: float, j: Judge, **facts: Any) -> Evidence:
+    offsets = j.offsets(df)
+    tau = j.tau(df)
     args = (
         _stable(df),
         df["in_bounds"].astype(bool).to_numpy(),
-        df["offset_post"].to_numpy(),
-        df["tau_offset"].to_numpy(),
+        offsets,
+        np.full(len(df), tau),
         df["max_settling"].to_numpy(),
         settle_max,
     )
-    tau = float(df["tau_offset"].iloc[0])
     return Evidence(
-        df["offset_post"].to_numpy(),
+        offsets,
         _stable(df),
         tau,
         tau,
@@ -541,41 +627,45 @@ def _cstr_evidence(df: pd.DataFrame, settle_max: float, **facts: Any) -> Evidenc
             **facts,
         },
         passed=crit.cstr_ok(*args),
+        deterministic=_det(df),
     )
 
 
-def _c6(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
+def _c6(f: Frames, j: Judge) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     settle_max = CSTR_SETTLE_FRACTION * Config.period
     det, noisy = f[RunKey("fig8")], f[cstr_noise_key()]
     noisy_dz0 = f[cstr_noise_key(dead_zone=0.0)]
     grid = [(ts, dz) for ts in CSTR_TS for dz in CSTR_DEAD_ZONES]
-    sw = pd.concat([f[cstr_sweep_key(ts, dz)] for ts, dz in grid], ignore_index=True)
-    sw = sw.assign(Ts_min=[ts for ts, _ in grid], dead_zone=[dz for _, dz in grid])
-    ts_rows = sw[sw["dead_zone"] == RLSConfig.dead_zone].sort_values("Ts_min")
-    dz_rows = sw[sw["Ts_min"] == CSTRConfig.Ts_min].sort_values("dead_zone")
+    sw = pd.concat(
+        [f[cstr_sweep_key(ts, dz)].assign(Ts_min=ts, dead_zone=dz) for ts, dz in grid],
+        ignore_index=True,
+    )
+    ts_rows = sw[sw["dead_zone"] == RLSConfig.dead_zone].sort_values("Ts_min", kind="stable")
+    dz_rows = sw[sw["Ts_min"] == CSTRConfig.Ts_min].sort_values("dead_zone", kind="stable")
 
     def failures(df: pd.DataFrame, col: str) -> str:
         out = crit.cstr_failures(
             [f"{col}={v:g}" for v in df[col]],
             _stable(df),
             df["in_bounds"].astype(bool).to_numpy(),
-            df["offset_post"].to_numpy(),
-            df["tau_offset"].to_numpy(),
+            j.offsets(df),
+            np.full(len(df), j.tau(df)),
             df["max_settling"].to_numpy(),
             settle_max,
         )
         return "; ".join(out) or "none"
 
     ev = {
-        "C6a": _cstr_evidence(det, settle_max),
-        "C6b": _cstr_evidence(noisy, settle_max, noise_std=CSTR_NOISE_STD),
-        "C6c": _cstr_evidence(noisy_dz0, settle_max),
+        "C6a": _cstr_evidence(det, settle_max, j),
+        "C6b": _cstr_evidence(noisy, settle_max, j, noise_std=CSTR_NOISE_STD),
+        "C6c": _cstr_evidence(noisy_dz0, settle_max, j),
         "C6d": _cstr_evidence(
-            ts_rows, settle_max, ts_grid=list(CSTR_TS), failures=failures(ts_rows, "Ts_min")
+            ts_rows, settle_max, j, ts_grid=list(CSTR_TS), failures=failures(ts_rows, "Ts_min")
         ),
         "C6e": _cstr_evidence(
             dz_rows,
             settle_max,
+            j,
             dz_grid=list(CSTR_DEAD_ZONES),
             failures=failures(dz_rows, "dead_zone"),
             skips_by_dead_zone=", ".join(
@@ -585,7 +675,9 @@ def _c6(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
         ),
     }
     front = ["Ts_min", "dead_zone"]
-    sweep = sw[front + list(_cols(sw).columns)].sort_values(front).reset_index(drop=True)
+    sweep = (
+        sw[front + list(_cols(sw).columns)].sort_values(front, kind="stable").reset_index(drop=True)
+    )
     per_seed = pd.concat(
         [
             _cols(det).assign(noise_std=0.0, dead_zone=RLSConfig.dead_zone),
@@ -597,21 +689,22 @@ def _c6(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     return ev, {"c6_cstr": per_seed, "cstr_ts_dead_zone": sweep}
 
 
-def _c7(f: Frames) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
+def _c7(f: Frames, j: Judge) -> tuple[dict[str, Evidence], dict[str, pd.DataFrame]]:
     ev, parts = {}, []
     for letter, (case, (text, _)) in zip("abcde", NEW_PLANTS.items(), strict=True):
         df = f[new_plant_key(case)]
-        e = _offset_evidence(df)
+        e = _offset_evidence(df, j)
         e.facts["case_text"] = text
         ev[f"C7{letter}"] = e
         parts.append(_cols(df).assign(case=case))
     return ev, {"c7_plants": pd.concat(parts, ignore_index=True)}
 
 
-EVALUATORS: dict[str, Callable[[Frames], tuple[dict[str, Evidence], dict[str, pd.DataFrame]]]] = {
+Evaluator = Callable[[Frames, Judge], tuple[dict[str, Evidence], dict[str, pd.DataFrame]]]
+EVALUATORS: dict[str, Evaluator] = {
     "C1": _c1,
-    "C2": lambda f: _c23("C2", f),
-    "C3": lambda f: _c23("C3", f),
+    "C2": lambda f, j: _c23("C2", f, j),
+    "C3": lambda f, j: _c23("C3", f, j),
     "C4": _c4,
     "C5": _c5,
     "C6": _c6,
@@ -624,12 +717,91 @@ _CLAIM_RUNS: dict[str, Callable[[RunKey], bool]] = {
     "C3": lambda k: k.experiment in ("fig5", "fig6") and not k.group,
     "C4": lambda k: k.experiment in ("fig7", "model4_gpc") and not k.group,
     "C5": lambda k: k.group.startswith("c5"),
-    "C6": lambda k: k.experiment == "fig8",
+    "C6": lambda k: k.experiment == "fig8" and k.group != "dist",
     "C7": lambda k: k.group == "c7",
 }
 
 
+def row_runs(row_id: str) -> Callable[[RunKey], bool]:
+    """The runs a claims-table row is judged on (for the multiverse's ``applied``): the
+    disturbance rows' own runs, a ``-map`` row's NLGPC and map-tuned GPC, else the claim's."""
+    from experiments.claims.plan import DISTURBANCE_GROUP
+
+    claim = row_id[:2]
+    if row_id.startswith("C5-"):
+        return lambda k: k.group == DISTURBANCE_GROUP
+    if row_id.endswith("-map"):
+        nl = HAMMERSTEIN_PAIRS[claim][1]
+        return lambda k: (k.experiment == nl and not k.group) or k.group == "map"
+    return _CLAIM_RUNS[claim]
+
+
 DEFAULT_SEEDS = 200  # noise seeds 0 … 199 of every stochastic configuration
+
+
+def run_claims(
+    seeds: Iterable[int] = range(DEFAULT_SEEDS),
+    workers: int = 2,
+    claims: Sequence[str] = CLAIM_IDS,
+    extra: Extra | None = None,
+    disturbances: bool = True,
+    execute_fn: Callable[..., Frames] | None = None,
+) -> Frames:
+    """Every run the claims need, by key: the per-seed records :func:`judge_claims` judges.
+
+    ``execute_fn`` replaces :func:`experiments.claims.plan.execute` (the multiverse reuses
+    the default reading's runs that a switch does not reach).
+    """
+    seeds = tuple(int(s) for s in seeds)
+    if not seeds:
+        raise ValueError("seeds: must name at least one seed")
+    claims = _claim_ids(claims)
+    run = with_extra(execute if execute_fn is None else execute_fn, extra)
+    frames = run(plan_stage1(claims, seeds, disturbances), workers)
+    best = {c: best_lambda(frames, HAMMERSTEIN_PAIRS[c][2]) for c in ("C2", "C3") if c in claims}
+    frames.update(run(plan_stage2(claims, seeds, best), workers))
+    return frames
+
+
+def _claim_ids(claims: Sequence[str]) -> tuple[str, ...]:
+    unknown = [c for c in claims if c not in CLAIM_IDS]
+    if unknown:
+        raise ValueError(f"claims: unknown {unknown}, choose from {list(CLAIM_IDS)}")
+    return tuple(c for c in CLAIM_IDS if c in claims)
+
+
+def judge_claims(
+    frames: Frames,
+    claims: Sequence[str] = CLAIM_IDS,
+    analysis: Analysis = DEFAULT_ANALYSIS,
+    disturbances: bool = True,
+) -> ClaimsOutput:
+    """The claims table from the per-seed records of :func:`run_claims`, judged with
+    ``analysis`` (method §11.1; the default: ``claims.csv``'s). No run is made."""
+    claims = _claim_ids(claims)
+    ref = frames.get(RunKey("fig2"))
+    j = Judge(analysis, Taus.of(analysis, ref))
+    rows: list[dict[str, Any]] = []
+    sweeps: dict[str, pd.DataFrame] = {}
+    for c in claims:
+        if c == "C5":
+            evidence, sw = _c5(frames, j, disturbances)
+        else:
+            evidence, sw = EVALUATORS[c](frames, j)
+        specs = [s for s in rows_of(c) if disturbances or not s.id.startswith("C5-")]
+        subs = [build_row(spec, evidence[spec.id], analysis.cuts) for spec in specs]
+        n_runs = int(sum(len(df) for k, df in frames.items() if _CLAIM_RUNS[c](k)))
+        rows.append(summary_row(c, subs, n_runs, analysis.cuts))
+        rows.extend(subs)
+        sweeps.update(sw)
+    sweeps.update(gpc_sweep(frames, claims))
+    table = pd.DataFrame(rows, columns=COLUMNS)
+    return ClaimsOutput(
+        table=table,
+        sweeps=sweeps,
+        n_runs=sum(len(df) for df in frames.values()),
+        frames=frames,
+    )
 
 
 def evaluate_claims(
@@ -637,6 +809,8 @@ def evaluate_claims(
     workers: int = 2,
     claims: Sequence[str] = CLAIM_IDS,
     extra: Extra | None = None,
+    analysis: Analysis = DEFAULT_ANALYSIS,
+    disturbances: bool = True,
 ) -> ClaimsOutput:
     """Evaluate the claims C1–C7 (method §11) over noise ``seeds``.
 
@@ -645,9 +819,8 @@ def evaluate_claims(
     seeds
         Noise seeds of every stochastic run (the reported table has
         :data:`DEFAULT_SEEDS`; each pass fraction's Wilson interval shows what
-        that many seeds pin down).
-        Deterministic runs (noise-free CSTR, fixed-model λ sweep, noise-free
-        mismatch runs) use the first seed only.
+        that many seeds pin down). A deterministic run (no noise) is run once,
+        with the first seed (:func:`experiments.claims.plan.execute`).
     workers
         Worker processes; the numbers do not depend on it.
     claims
@@ -655,33 +828,15 @@ def evaluate_claims(
     extra
         Settings to add to each run (``key → settings``, :mod:`experiments.multiverse`);
         the runs stay filed under their own key, so the evaluation is unchanged.
+    analysis
+        How the runs are judged (method §11.1); the default is ``claims.csv``'s.
+    disturbances
+        With C5, also the disturbance rows (:mod:`experiments.disturbance_claims`).
 
     Returns
     -------
     ClaimsOutput
-        The table (columns :data:`COLUMNS`) and the sweeps behind it.
+        The table (columns :data:`COLUMNS`), the sweeps behind it and the runs' records.
     """
-    seeds = tuple(int(s) for s in seeds)
-    if not seeds:
-        raise ValueError("seeds: must name at least one seed")
-    unknown = [c for c in claims if c not in CLAIM_IDS]
-    if unknown:
-        raise ValueError(f"claims: unknown {unknown}, choose from {list(CLAIM_IDS)}")
-    claims = tuple(c for c in CLAIM_IDS if c in claims)
-    run = with_extra(execute, extra)
-    frames = run(plan_stage1(claims, seeds), workers)
-    best = {c: best_lambda(frames, HAMMERSTEIN_PAIRS[c][2]) for c in ("C2", "C3") if c in claims}
-    frames.update(run(plan_stage2(claims, seeds, best), workers))
-
-    rows: list[dict[str, Any]] = []
-    sweeps: dict[str, pd.DataFrame] = {}
-    for c in claims:
-        evidence, sw = EVALUATORS[c](frames)
-        subs = [build_row(spec, evidence[spec.id]) for spec in rows_of(c)]
-        n_runs = int(sum(len(df) for k, df in frames.items() if _CLAIM_RUNS[c](k)))
-        rows.append(summary_row(c, subs, n_runs))
-        rows.extend(subs)
-        sweeps.update(sw)
-    sweeps.update(gpc_sweep(frames, claims))
-    table = pd.DataFrame(rows, columns=COLUMNS)
-    return ClaimsOutput(table=table, sweeps=sweeps, n_runs=sum(len(df) for df in frames.values()))
+    frames = run_claims(seeds, workers, claims, extra, disturbances)
+    return judge_claims(frames, claims, analysis, disturbances)

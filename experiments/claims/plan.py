@@ -10,6 +10,14 @@ engine (:func:`experiments.batch.run_experiment_batch`): member ``s`` is the
 single run with ``seed=<s>`` to 1e-9 (tests/test_batch.py; tests/test_claims.py
 checks a task's batched records against its single-run records). Every run is
 seeded, so the numbers do not depend on ``workers``.
+
+**Deterministic runs once** (method §11). A configuration whose outcome cannot
+depend on the seed (:func:`~experiments.claims.records.is_deterministic`: no
+equation noise, no measurement noise; nothing else in a run draws from the
+seed's Generator) is run with the first seed only and counts as one run
+(``n = 1``), whatever seeds its task names: :func:`run_task` applies the rule to
+the configuration it composes, so a ledger reading that adds noise to a
+noise-free run (A18) gets every seed, and one that removes it gets one.
 """
 
 from __future__ import annotations
@@ -18,17 +26,20 @@ import math
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
 from experiments.batch import member_row, run_experiment_batch
 from experiments.build import build, run_config
-from experiments.claims.records import config_fields, run_record
+from experiments.claims.records import config_fields, is_deterministic, run_record
 from experiments.compose import compose_config
 from experiments.entry import ignore_sigint
 from experiments.progress import progress
 from experiments.schemas import CSTRConfig, GPCConfig
+
+if TYPE_CHECKING:
+    from experiments.disturbances import Scenario
 
 Value = str | int | float | bool
 
@@ -254,19 +265,67 @@ def new_plant_key(case: str) -> RunKey:
     return RunKey("", (*NEW_PLANTS[case][1], ("name", f"c7_{case}")), "c7")
 
 
-def plan_stage1(claims: Sequence[str], seeds: Sequence[int]) -> list[Task]:
-    """Every run the claims need before the best GPC λ is known."""
-    tasks: dict[RunKey, Task] = {}
-    first = tuple(seeds[:1])
+DISTURBANCE_GROUP = "dist"
+# The GPC the disturbance rows compare with (the tuning of experiments.disturbances)
+DISTURBANCE_GPC: dict[str, tuple[tuple[str, Value], ...]] = {
+    "model2": (("controller.lam", 1.0),),
+    "model3": (("controller.lam", 1.0),),
+    "model4": (("controller.lam", 1.0),),
+    "cstr": (),
+}
+DISTURBANCE_NLGPC = {"model2": "fig3", "model3": "fig5", "model4": "fig7", "cstr": "fig8"}
 
-    def add(key: RunKey, run_seeds: Sequence[int] = seeds) -> None:
-        tasks.setdefault(key, Task(key, tuple(int(s) for s in run_seeds)))
+
+def disturbance_key(sc: Scenario, model: str, controller: str, disturbed: bool = True) -> RunKey:
+    """A disturbance scenario's run (``disturbed``) or its reference without the disturbance.
+
+    NLGPC: the model's paper preset; GPC: :data:`DISTURBANCE_GPC` (λ = 1 on models 2–4,
+    where Table 1's λ leaves the envelope; Table 1 on the CSTR), as
+    :mod:`experiments.disturbances` runs them.
+    """
+    dist: tuple[tuple[str, Value], ...] = ()
+    if disturbed:
+        dist = tuple((k, v) for k, v in (o.split("=", 1) for o in sc.overrides))
+    length = (("samples", int(sc.samples)),)
+    if controller == "nlgpc":
+        return RunKey(DISTURBANCE_NLGPC[model], (*length, *dist), DISTURBANCE_GROUP)
+    if controller != "gpc":
+        raise ValueError(f"controller: must be 'nlgpc' or 'gpc', got {controller!r}")
+    head = (("plant", model), ("controller", "gpc"), *DISTURBANCE_GPC[model])
+    return RunKey("", (*head, *length, *dist), DISTURBANCE_GROUP)
+
+
+def disturbance_keys() -> list[RunKey]:
+    """Every run of the disturbance rows: per scenario, model and controller, with and
+    without the disturbance."""
+    from experiments.disturbances import SCENARIOS
+
+    keys = []
+    for sc in SCENARIOS:
+        for model in sc.models:
+            for ctl in ("nlgpc", "gpc"):
+                keys += [disturbance_key(sc, model, ctl, d) for d in (True, False)]
+    return list(dict.fromkeys(keys))
+
+
+def plan_stage1(
+    claims: Sequence[str], seeds: Sequence[int], disturbances: bool = True
+) -> list[Task]:
+    """Every run the claims need before the best GPC λ is known.
+
+    Every task names every seed; :func:`execute` runs a deterministic one once.
+    ``disturbances``: with C5, also the disturbance rows' runs.
+    """
+    tasks: dict[RunKey, Task] = {}
+
+    def add(key: RunKey) -> None:
+        tasks.setdefault(key, Task(key, tuple(int(s) for s in seeds)))
 
     if "C1" in claims:
         add(RunKey("fig1"))
         add(RunKey("fig2"))
-        add(RunKey("fig1", (NOISE_FREE,)), first)
-        add(RunKey("fig2", (NOISE_FREE,)), first)
+        add(RunKey("fig1", (NOISE_FREE,)))
+        add(RunKey("fig2", (NOISE_FREE,)))
     for c in ("C2", "C3"):
         if c in claims:
             _, nl, gp = HAMMERSTEIN_PAIRS[c]
@@ -281,16 +340,19 @@ def plan_stage1(claims: Sequence[str], seeds: Sequence[int]) -> list[Task]:
     if "C5" in claims:
         for case in MISMATCH_CASES:
             add(mismatch_key(case))
-            add(mismatch_key(case, noise_free=True), first)
+            add(mismatch_key(case, noise_free=True))
         for lam in NLGPC_LAMBDAS:
-            add(lambda_key(lam), first)
+            add(lambda_key(lam))
+        if disturbances:
+            for key in disturbance_keys():
+                add(key)
     if "C6" in claims:
-        add(RunKey("fig8"), first)  # noise-free (A18): every seed is the same
+        add(RunKey("fig8"))  # noise-free (A18): one run stands for every seed
         add(cstr_noise_key())
         add(cstr_noise_key(dead_zone=0.0))
         for ts in CSTR_TS:
             for dz in CSTR_DEAD_ZONES:
-                add(cstr_sweep_key(ts, dz), first)
+                add(cstr_sweep_key(ts, dz))
     if "C7" in claims:
         for case in NEW_PLANTS:
             add(new_plant_key(case))
@@ -312,15 +374,20 @@ def plan_stage2(
 
 
 def run_task(task: Task) -> list[dict[str, Any]]:
-    """Worker: build the key's experiment once, run all its seeds as one batch (seed order)."""
+    """Worker: build the key's experiment once, run all its seeds as one batch (seed order).
+
+    A deterministic configuration (:func:`experiments.claims.records.is_deterministic`)
+    runs the first seed only: one run stands for every seed.
+    """
     overrides = list(task.key.overrides())
     cfg = compose_config(overrides)
     cfg.seed = int(task.seeds[0])  # the labels' seed; each member's row gets its own
     exp = build(cfg)
-    res = run_experiment_batch(exp, task.seeds)
-    fields = config_fields(cfg)  # the same for every seed
+    seeds = task.seeds[:1] if is_deterministic(cfg) else task.seeds
+    res = run_experiment_batch(exp, seeds)
+    fields = config_fields(cfg, exp)  # the same for every seed
     out = []
-    for i, s in enumerate(task.seeds):
+    for i, s in enumerate(seeds):
         result = res.member(i)
         row = member_row(exp, result)
         row["seed"] = int(s)
@@ -333,7 +400,7 @@ def run_task_single(task: Task) -> list[dict[str, Any]]:
     overrides = list(task.key.overrides())
     cfg = compose_config(overrides)
     out = []
-    for s in task.seeds:
+    for s in task.seeds[:1] if is_deterministic(cfg) else task.seeds:
         cfg.seed = int(s)  # run_config never mutates cfg; a copy per seed would cost ~20 ms
         result, row = run_config(cfg)
         out.append(_record(task, overrides, cfg, result, row))
@@ -354,7 +421,10 @@ def _record(
 
 
 def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
-    """Run every task; the records of each key in seed order, whatever ``workers`` is."""
+    """Run every task; the records of each key in seed order, whatever ``workers`` is.
+
+    A deterministic task runs its first seed only (:func:`run_task`).
+    """
     if workers < 1:
         raise ValueError(f"workers: must be >= 1, got {workers}")
     if not tasks:

@@ -14,11 +14,14 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
 from omegaconf import DictConfig
 
 from experiments.claims.thresholds import thresholds
 from nlgpc.loop import Result
-from nlgpc.metrics import window_metrics
+from nlgpc.metrics import OffsetWindow, segments, window_metrics
+
+Segment = tuple[int, float, tuple[float, ...]]  # start, setpoint level, offset per window
 
 
 def run_record(
@@ -37,15 +40,61 @@ def run_record(
     rec.update(tuning)
     rec.update(window_metrics(result))
     rec.update(limits)
+    rec["segs"] = segment_table(result)
     return rec
 
 
-def config_fields(cfg: DictConfig) -> tuple[dict[str, Any], dict[str, float]]:
+def segment_table(result: Result) -> tuple[Segment, ...]:
+    """Every setpoint segment of a run that ran to the end: ``(start, level, offsets)``.
+
+    ``offsets`` holds the segment's signed offset (mean of w − y over its
+    :class:`~nlgpc.metrics.OffsetWindow`) for each window length of
+    :data:`experiments.claims.analysis.WINDOWS` (X2), NaN where the segment has no
+    steady window of that length. An unstable run has none (its offsets are inf).
+    The claims re-judge these without new runs.
+    """
+    from experiments.claims.analysis import WINDOWS
+
+    if result.unstable:
+        return ()
+    base = OffsetWindow.of(result)
+    wins = [OffsetWindow(base.lead, base.settle, length) for length in WINDOWS]
+    e = result.w - result.y
+    out = []
+    for start, end in segments(result.schedule):
+        offs = []
+        for win in wins:
+            span = win.span(start, end, result.samples)
+            offs.append(np.nan if span is None else float(np.mean(e[span[0] : span[1]])))
+        out.append((int(start), float(result.schedule[start]), tuple(offs)))
+    return tuple(out)
+
+
+def is_deterministic(cfg: DictConfig) -> bool:
+    """Whether a run's outcome cannot depend on its seed: the seed's Generator feeds only
+    the plant's noise (equation noise ``noise_var``, measurement noise ``noise_std``)."""
+    pc = cfg.plant
+    noise = float(pc.get("noise_var", 0.0) or 0.0), float(pc.get("noise_std", 0.0) or 0.0)
+    return noise == (0.0, 0.0)
+
+
+def config_fields(cfg: DictConfig, exp: Any = None) -> tuple[dict[str, Any], dict[str, float]]:
     """The record's fields that come from the configuration alone: the tuning
-    (``lam``, ``forgetting``, ``orders``) and the thresholds of the run's plant."""
+    (``lam``, ``forgetting``, ``orders``), whether the run is deterministic, the
+    thresholds of the run's plant and, for a run with a disturbance (``exp``, the built
+    experiment, given), the outputs a constant input can reach after it
+    (``reach_lo``, ``reach_hi``: :func:`experiments.disturbance_claims.reachable`)."""
     tuning = {
         "lam": float(cfg.controller.lam),
         "forgetting": float(cfg.estimator.get("forgetting", math.nan)),  # nan: fixed model
         "orders": str(cfg.controller.orders) if cfg.controller.kind == "gpc" else "",
+        "deterministic": is_deterministic(cfg),
     }
-    return tuning, thresholds(cfg)
+    limits = thresholds(cfg)
+    pc = cfg.plant
+    disturbed = any(pc.get(k) is not None for k in ("load_step", "drift", "Ti_step"))
+    if exp is not None and disturbed:
+        from experiments.disturbance_claims import reachable
+
+        limits["reach_lo"], limits["reach_hi"] = reachable(exp, int(cfg.samples) - 1)
+    return tuning, limits

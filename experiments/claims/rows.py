@@ -19,13 +19,18 @@ import numpy as np
 from experiments.claims import criteria as crit
 from experiments.claims.table import CLAIMS_TABLE, SUMMARY_KIND, Row
 from experiments.claims.verdict import (
+    DEFAULT_CUTS,
+    FRACTION,
+    NOT_TESTABLE,
     REPRODUCED,
     SIGN_TEST,
-    SIGN_TEST_P,
     SUMMARY,
+    Cuts,
+    borderline,
     combine,
     row_verdict,
     sign_test_p,
+    summary_rests_on,
     wilson_interval,
 )
 
@@ -41,13 +46,17 @@ COLUMNS = [
     "n_pass",
     "ci_low",
     "ci_high",
+    "deterministic",
+    "borderline",
     "threshold",
     "threshold_value",
     "rule",
     "counted",
     "verdict",
+    "robust",
     "reason",
 ]
+UNLABELLED = ""  # ``robust`` before the multiverse has labelled the row (experiments.robustness)
 
 
 @dataclass
@@ -68,6 +77,9 @@ class Evidence:
         The computed fields of the row's templates.
     passed
         Precomputed pass/fail per run, for a compound criterion (``"cstr"``).
+    deterministic
+        Every run behind the row is deterministic (one run per configuration, no
+        seed to vary): no Wilson interval, never borderline.
     """
 
     values: Sequence[float]
@@ -76,6 +88,7 @@ class Evidence:
     threshold_value: float = math.nan
     facts: dict[str, Any] = field(default_factory=dict)
     passed: Sequence[bool] | None = None
+    deterministic: bool = False
 
 
 def quantile(values: Iterable[float], q: float) -> float:
@@ -97,7 +110,7 @@ def quantile(values: Iterable[float], q: float) -> float:
     return a + (b - a) * (pos - lo)
 
 
-def build_row(spec: Row, ev: Evidence) -> dict[str, Any]:
+def build_row(spec: Row, ev: Evidence, cuts: Cuts = DEFAULT_CUTS) -> dict[str, Any]:
     """One row of ``claims.csv``: ``spec``'s criterion and rule applied to ``ev``."""
     vals = np.asarray(ev.values, dtype=float)
     facts = dict(ev.facts)
@@ -105,7 +118,7 @@ def build_row(spec: Row, ev: Evidence) -> dict[str, Any]:
         n = int(vals.size)
         n_pass = int(np.sum(vals < 0))
         facts.update(n_negative=n_pass, p=sign_test_p(n_pass, n))
-        threshold_value = SIGN_TEST_P
+        threshold_value = cuts.sign_p
     else:
         passed = (
             np.array([bool(p) for p in ev.passed])
@@ -120,6 +133,10 @@ def build_row(spec: Row, ev: Evidence) -> dict[str, Any]:
         threshold_value=threshold_value,
         median=quantile(vals, 0.5),
     )
+    verdict = row_verdict(spec.rule, n_pass, n, threshold_value, cuts)
+    ci = (math.nan, math.nan) if ev.deterministic else wilson_interval(n_pass, n)
+    edge = spec.rule == FRACTION and not ev.deterministic and borderline(n_pass, n, cuts)
+    reason = spec.untestable if verdict == NOT_TESTABLE else spec.reason
     return {
         "claim": spec.id,
         "kind": spec.kind,
@@ -130,21 +147,55 @@ def build_row(spec: Row, ev: Evidence) -> dict[str, Any]:
         "q90": quantile(vals, 0.9),
         "n": n,
         "n_pass": n_pass,
-        **dict(zip(("ci_low", "ci_high"), wilson_interval(n_pass, n), strict=True)),
+        "ci_low": ci[0],
+        "ci_high": ci[1],
+        "deterministic": bool(ev.deterministic),
+        "borderline": bool(edge),
         "threshold": spec.threshold.format(**facts),
         "threshold_value": threshold_value,
         "rule": spec.rule,
         "counted": spec.counted,
-        "verdict": row_verdict(spec.rule, n_pass, n, threshold_value),
-        "reason": spec.reason.format(**facts),
+        "verdict": verdict,
+        "robust": UNLABELLED,
+        "reason": _borderline_note(edge, n_pass, n, ci, cuts) + reason.format(**facts),
     }
 
 
-def summary_row(claim: str, subs: Sequence[dict[str, Any]], n_runs: int) -> dict[str, Any]:
-    """A claim's summary row: :func:`~experiments.claims.verdict.combine` of its counted rows."""
+def _borderline_note(edge: bool, n_pass: int, n: int, ci: tuple[float, float], cuts: Cuts) -> str:
+    """'Borderline: …' for a row whose Wilson interval holds a cut-off, else ''."""
+    if not edge:
+        return ""
+    held = [c for c in (cuts.reproduced, cuts.not_reproduced) if ci[0] <= c <= ci[1]]
+    return (
+        f"Borderline: {n_pass}/{n} = {n_pass / n:.3g}, interval {ci[0]:.3g}–{ci[1]:.3g} "
+        f"holds the cut-off {held[0]:g}. "
+    )
+
+
+def summary_row(
+    claim: str, subs: Sequence[dict[str, Any]], n_runs: int, cuts: Cuts = DEFAULT_CUTS
+) -> dict[str, Any]:
+    """A claim's summary row: :func:`~experiments.claims.verdict.combine` of its counted rows.
+
+    Its reason lists the sub-claims proper (one letter after the claim's id; the rows
+    beyond the paper are counted, not listed), says which counted rows are not testable,
+    and which borderline rows the verdict rests on (then the row is ``borderline``).
+    """
     spec = next(c for c in CLAIMS_TABLE if c.id == claim)
     counted = [r for r in subs if r["counted"]]
     verdict = combine(r["verdict"] for r in counted)
+    rests = summary_rests_on(counted, cuts)
+    untestable = [r["claim"] for r in counted if r["verdict"] == NOT_TESTABLE]
+    own = [r for r in subs if len(str(r["claim"])) == len(claim) + 1]
+    beyond = len(subs) - len(own)
+    notes = ""
+    if untestable:
+        notes += (
+            f" {len(untestable)} of {len(counted)} counted sub-claims not testable "
+            f"({', '.join(untestable)}), left out of the verdict."
+        )
+    if rests:
+        notes += f" The verdict rests on borderline {', '.join(rests)}."
     return {
         "claim": claim,
         "kind": SUMMARY_KIND,
@@ -157,11 +208,16 @@ def summary_row(claim: str, subs: Sequence[dict[str, Any]], n_runs: int) -> dict
         "n_pass": sum(r["verdict"] == REPRODUCED for r in counted),
         "ci_low": math.nan,  # a count of sub-claims, not a pass fraction of runs
         "ci_high": math.nan,
+        "deterministic": False,
+        "borderline": bool(rests),
         "threshold": f"all of {', '.join(r['claim'] for r in counted)} reproduced",
         "threshold_value": math.nan,
         "rule": SUMMARY,
         "counted": False,
         "verdict": verdict,
-        "reason": ", ".join(f"{r['claim']} {r['verdict']}" for r in subs)
-        + f"; counted: {', '.join(r['claim'] for r in counted)}; n = runs behind the claim.",
+        "robust": UNLABELLED,
+        "reason": ", ".join(f"{r['claim']} {r['verdict']}" for r in own)
+        + (f" ({beyond} rows beyond the paper, not counted)" if beyond else "")
+        + f"; counted: {', '.join(r['claim'] for r in counted)}; n = runs behind the claim."
+        + notes,
     }

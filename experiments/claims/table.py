@@ -94,6 +94,9 @@ class Row:
         Whether it counts toward its claim's summary verdict.
     reason
         The reason template, over computed fields only.
+    untestable
+        The reason template when no run meets the row's premise (``n = 0``, verdict
+        "not testable"): which premise and why none meets it.
     """
 
     id: str
@@ -109,6 +112,7 @@ class Row:
     rule: str
     counted: bool
     reason: str
+    untestable: str = "Not testable: no run to judge."
 
 
 @dataclass(frozen=True)
@@ -212,18 +216,33 @@ _SIGN_REASON = (
     "{n_negative} of {n} stable seeds have y above w on average (sign test p = {p:.2g}); "
     "{n_x_clipped} of them had x clipped at least once (median {median_x_clips:.3g} x clips)."
 )
+_GPC_SIGN_REASON = (
+    "{n_negative} of {n} stable seeds have y above w on average, {n_positive} below (sign test "
+    "p = {p:.2g}); GPC at {tuning}."
+)
+_UNTESTABLE_STABLE = (
+    "Not testable: the claim is about a stable closed loop (the paper's argument starts "
+    "“for a stable closed loop”) and none of the {n_runs} runs is stable."
+)
 _OFFSET_REASON = (
     "{n_pass}/{n} seeds stable and within {threshold_value:.3g} ({unstable_note}; median "
     "IAE_post {median_iae_post:.3g})."
 )
 
 
-def _sign_row(rid: str, claim: str, label: str, runs: str) -> Row:
+def _sign_row(rid: str, claim: str, label: str, runs: str, controller: str = "NLGPC") -> Row:
+    """A sign-test finding: the post-start-up offset of ``controller`` has a systematic sign.
+
+    The same test for both controllers (method §11.1): NLGPC at Table 1, GPC at the
+    tuning its claim's offset row judges.
+    """
+    gpc = controller == "GPC"
     return Row(
         id=rid,
         claim=claim,
         kind=FINDING,
-        statement=f"{label}: NLGPC's post-start-up offset has a systematic sign across seeds",
+        statement=f"{label}: {controller}'s post-start-up offset has a systematic sign across "
+        "seeds" + (" ({tuning})" if gpc else ""),
         quote="",
         runs=runs,
         metric="mean signed post-start-up offset w − y per stable seed",
@@ -232,7 +251,8 @@ def _sign_row(rid: str, claim: str, label: str, runs: str) -> Row:
         source=SIGN_SOURCE,
         rule=SIGN_TEST,
         counted=False,
-        reason=_SIGN_REASON,
+        reason=_GPC_SIGN_REASON if gpc else _SIGN_REASON,
+        untestable="Not testable: no stable seed whose offset has a sign.",
     )
 
 
@@ -325,6 +345,7 @@ def _hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
             "offset at the larger λ: {larger_lambda_offsets}.",
         ),
         _sign_row(f"{claim}f", claim, M, f"{nl} × seeds"),
+        _sign_row(f"{claim}g", claim, M, f"{gp}: the best-tuned GPC of {claim}e × seeds", "GPC"),
         # Beyond the paper: C2d/C3d and C2e/C3e again at the best of the GPC tuning map's
         # much wider search (plan.MAP_BEST_GPC), not counted: the claims' own grid stays the
         # paper's "much tuning"; these rows say whether a wider search changes the verdict.
@@ -366,6 +387,46 @@ def _hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
     )
 
 
+def _disturbance_rows() -> tuple[Row, ...]:
+    """C5 beyond model error: per disturbance scenario and model, NLGPC's row and GPC's
+    (the same test for both controllers; neither counted). See
+    :mod:`experiments.disturbance_claims`."""
+    from experiments.disturbance_claims import gpc_label, model_label, row_id
+    from experiments.disturbances import SCENARIOS
+
+    out = []
+    for sc in SCENARIOS:
+        what = sc.claim.split(":", 1)[1].strip().removeprefix("NLGPC ")
+        for model in sc.models:
+            for ctl in ("nlgpc", "gpc"):
+                who = "NLGPC" if ctl == "nlgpc" else f"GPC ({gpc_label(model)})"
+                out.append(
+                    Row(
+                        row_id(sc, model, ctl),
+                        "C5",
+                        CLAIM,
+                        f"{BEYOND} {model_label(model)}: {who} {what}",
+                        Q_C5,
+                        f"{' '.join(sc.overrides)} and without it, {sc.samples} samples × seeds",
+                        "max over the segments from sample {after:g} of |offset|{beyond_floor} "
+                        f"({' '.join(sc.overrides)}; inf if unstable)",
+                        "stable and <=",
+                        "stable and <= {threshold_value:.3g}",
+                        NOISE_SOURCE + "; the floor: the plant's steady-state map after the "
+                        "disturbance over the inputs in bounds (X4, method §11.1)",
+                        FRACTION,
+                        False,
+                        "{n_pass}/{n} runs stable and within {threshold_value:.3g}{floor_note} "
+                        "after the disturbance ({n_left_out} seed(s) unstable without it left "
+                        "out; median |offset| {median_raw:.3g}); {other} median "
+                        "{median_other:.3g}.",
+                        "Not testable: every seed is unstable without the disturbance, so none "
+                        "says anything about it.",
+                    )
+                )
+    return tuple(out)
+
+
 ROWS: tuple[Row, ...] = (
     Row(
         "C1a",
@@ -381,7 +442,8 @@ ROWS: tuple[Row, ...] = (
         FRACTION,
         True,
         "{n_pass}/{n} seeds within the band (median IAE_post NLGPC {median_iae_post:.3g}, "
-        "GPC {median_iae_post_gpc:.3g}; whole-run IAE ratio {median_iae_ratio:.3g}).",
+        "GPC {median_iae_post_gpc:.3g}; whole-run IAE ratio {median_iae_ratio:.3g}"
+        "{saturated_note}).",
     ),
     Row(
         "C1b",
@@ -452,6 +514,7 @@ ROWS: tuple[Row, ...] = (
         "{median_iae_post_gpc_best:.3g}.",
     ),
     _sign_row("C4b", "C4", "Model 4", "fig7 × seeds"),
+    _sign_row("C4c", "C4", "Model 4", "model4_gpc at the best λ of its sweep × seeds", "GPC"),
     *(
         Row(
             f"C5{letter}",
@@ -470,6 +533,7 @@ ROWS: tuple[Row, ...] = (
             "{n_pass}/{n} stable seeds within it ({n_unstable} of {n_runs} unstable). "
             "Noise-free the same mismatch: {noise_free_offset} (median {median_x_clips:.3g} "
             "x clips).",
+            _UNTESTABLE_STABLE + " Noise-free the same mismatch: {noise_free_offset}.",
         )
         for letter in "abcde"
     ),
@@ -490,6 +554,7 @@ ROWS: tuple[Row, ...] = (
         "Measured {measured} vs predicted w·κ/(1+κ), κ = λA(1)/Σ_i s_i: {predicted} "
         "({monotone} with λ); {n_pass}/{n} λ values below {threshold_value:.3g}.",
     ),
+    *_disturbance_rows(),
     *(
         Row(
             rid,

@@ -15,7 +15,8 @@ from omegaconf import DictConfig
 
 from experiments.build import run_offset_threshold, setpoint_levels
 from experiments.schemas import HammersteinConfig
-from nlgpc.noise import lambda_bias, offset_noise_threshold
+from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND
+from nlgpc.noise import NOISE_K, lambda_bias, offset_noise_threshold, offset_threshold
 
 # --- Thresholds, each with its reason ----------------------------------------------------
 # "Similar" performance: a ratio within a factor 1.25 either way (symmetric on a log scale),
@@ -37,6 +38,21 @@ EXCURSION_RANGES = 1.0
 CSTR_SETTLE_FRACTION = 0.5
 
 
+def tau_for_window(cfg: DictConfig, window: int, noise_var: float | None = None) -> float:
+    """The run's open-loop offset threshold (method §13) for a ``window``-sample mean (X2).
+
+    ``window = OFFSET_WINDOW`` gives :func:`experiments.build.run_offset_threshold`;
+    ``noise_var`` replaces the plant's equation-noise variance (the paper's noise for C5λ).
+    """
+    levels = setpoint_levels(cfg)
+    span = (max(levels) - min(levels)) or max(1.0, abs(levels[0]))
+    pc = cfg.plant
+    if pc.kind == "cstr":
+        return max(SETTLE_BAND * span, NOISE_K * float(pc.noise_std) / math.sqrt(window))
+    var = float(pc.noise_var) if noise_var is None else float(noise_var)
+    return offset_threshold(list(pc.A), var, span, window=window)
+
+
 def thresholds(cfg: DictConfig) -> dict[str, float]:
     """The offset thresholds that belong to this run's plant (and the λ-bias prediction)."""
     pc, cc = cfg.plant, cfg.controller
@@ -45,6 +61,13 @@ def thresholds(cfg: DictConfig) -> dict[str, float]:
     # The one offset threshold of the project, shared with the run status (method §13):
     # the noise part, at least 1 % of the setpoint span; the CSTR's 5 % band.
     out["tau_offset"] = run_offset_threshold(cfg)
+    from experiments.claims.analysis import WINDOWS
+
+    for w in WINDOWS:  # X2: the open-loop threshold of every window length
+        out[f"tau_w{w}"] = tau_for_window(cfg, w) if w != OFFSET_WINDOW else out["tau_offset"]
+    levels = setpoint_levels(cfg)
+    out["setpoint_span"] = (max(levels) - min(levels)) or max(1.0, abs(levels[0]))
+    out["tau_band"] = float(pc.kind == "cstr")  # the CSTR's τ is a settling band, not noise
     if pc.kind == "cstr":
         return out
     A = [float(a) for a in pc.A]
@@ -52,6 +75,8 @@ def thresholds(cfg: DictConfig) -> dict[str, float]:
     if zeros.size:
         out["b1_zero"] = float(np.real(zeros[np.argmax(np.abs(zeros))]))
     out["tau_paper_noise"] = offset_noise_threshold(A, HammersteinConfig.noise_var)
+    for w in WINDOWS:  # C5λ's threshold (the paper's noise) at every window length
+        out[f"tau_paper_w{w}"] = offset_noise_threshold(A, HammersteinConfig.noise_var, window=w)
     if cc.kind == "nlgpc" and cc.Nu == 1 and pc.B_bl is None:
         w = max(abs(v) for v in setpoint_levels(cfg))
         out["lambda_bias_pred"] = lambda_bias(A, float(cc.lam), cc.N1, cc.N2, int(pc.d), w)
