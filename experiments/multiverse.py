@@ -10,7 +10,8 @@ they re-judge the default reading's stored per-seed records, with no new runs.
 
 A switch is a set of config settings plus the plants and controllers it applies
 to (:data:`SWITCHES`, with a reason per option): the configs refuse unknown keys,
-and some readings only exist for some plants (A11 Ts is a CSTR key, A15 GPC's orders a GPC key, A3 is model 1's A). A run
+and some readings only exist for some plants (A11 Ts is a CSTR key, A15 GPC's
+orders a GPC key, A3 is model 1's A). A run
 gets a switch's settings only if its composed config holds every key, its plant
 and controller are among the switch's, and the run does not set one of the keys
 itself (a claim that sweeps a key, e.g. C6's Ts × dead-zone grid, keeps its
