@@ -128,8 +128,12 @@ def _hammerstein_reachable(plant: Any, lo: float, hi: float, t: int) -> tuple[fl
         if stable[max(i - 1, 0)] and stable[min(i + 1, u.size - 1)] and c > a:
             from scipy.optimize import minimize_scalar
 
-            r = minimize_scalar(lambda v, k=sign: k * float(y_ss(v)), bounds=(a, c), method="bounded",
-                                options={"xatol": 1e-12})  # fmt: skip
+            r = minimize_scalar(
+                lambda v, k=sign: k * float(y_ss(v)),
+                bounds=(a, c),
+                method="bounded",
+                options={"xatol": 1e-12},
+            )
             ext.append(min(float(y[i]) * sign, float(r.fun)) * sign)
         else:
             ext.append(float(y[i]))
