@@ -819,6 +819,23 @@ def _multiverse_cell(mv: pd.DataFrame | None, claim: str, label: str) -> str:
 ROOT_RULE_READING = "A14 root_rule=nearest"
 
 
+def _disturbance_floors(results_dir: Path) -> dict[str, float]:
+    """Row id → the floor after the disturbance (``disturbances.csv``'s ``floor_after``: the
+    plant's steady-state map, the same for every seed)."""
+    from experiments.disturbance_claims import row_id
+    from experiments.disturbances import SCENARIOS
+
+    dist = _read_csv(Path(results_dir) / "disturbances.csv")
+    if dist is None or "floor_after" not in dist.columns:
+        return {}
+    by_name = {sc.name: sc for sc in SCENARIOS}
+    return {
+        row_id(by_name[r["scenario"]], r["model"], r["controller"]): float(r["floor_after"])
+        for _, r in dist.iterrows()
+        if r["scenario"] in by_name
+    }
+
+
 def disturbance_claims_table(results_dir: Path) -> pd.DataFrame | None:
     """The disturbance rows of claims.csv, both controllers, with their root-rule
     counterfactual (the multiverse's A14 reading) and floor."""
@@ -831,14 +848,9 @@ def disturbance_claims_table(results_dir: Path) -> pd.DataFrame | None:
     if rows.empty:
         return None
     mv = _read_csv(Path(results_dir) / "multiverse.csv")
+    floors = _disturbance_floors(results_dir)
     out = []
     for _, r in rows.iterrows():
-        reason = str(r["reason"])
-        floor = (
-            reason.split("beyond the floor (", 1)[1].split(", the smallest")[0]
-            if ("beyond the floor (" in reason)
-            else "0"
-        )
         out.append(
             {
                 "row": r["claim"],
@@ -846,7 +858,7 @@ def disturbance_claims_table(results_dir: Path) -> pd.DataFrame | None:
                 "n": int(r["n"]),
                 "pass": _passes(r),
                 "median |offset| beyond the floor": r["median"],
-                "floor": floor,
+                "floor": floors.get(str(r["claim"]), math.nan),
                 "verdict (gain_sign)": verdict_cell(r),
                 "root rule nearest (A14)": _multiverse_cell(mv, r["claim"], ROOT_RULE_READING),
                 "robustness": robust_cell(r),

@@ -56,14 +56,20 @@ def write_bands(
     where a seed's run left the plant's envelope. Beside them
     ``<results_dir>/run_statuses.csv``: per run and status (method §13) the number of
     seeds and which (:func:`status_counts`), so that a seed that ends locked on an
-    input bound (``saturated``) is counted, not only one that left the envelope.
+    input bound (``saturated``) is counted, not only one that left the envelope; a
+    noise-free run (every seed the same) counts once.
     """
+    from experiments.claims.records import is_deterministic
+
     out, statuses = {}, []
     for name, cfg in configs.items():
         res, metrics = run_config_batch(cfg, seeds)
         out[name] = bands(res)
         write_csv(out[name], Path(results_dir) / "bands" / f"{name}.csv")
-        statuses.append(status_counts(name, [int(s) for s in seeds], list(metrics["status"])))
+        k = 1 if is_deterministic(cfg) else len(metrics)  # a noise-free run counts once
+        statuses.append(
+            status_counts(name, [int(s) for s in seeds][:k], list(metrics["status"])[:k])
+        )
     write_csv(pd.concat(statuses, ignore_index=True), Path(results_dir) / RUN_STATUSES)
     return out
 

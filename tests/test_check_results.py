@@ -145,12 +145,12 @@ def test_a_missing_committed_file_fails_before_any_rerun(tmp_path: Path, capsys,
 
 
 def test_a_flipped_verdict_in_a_study_fails(tmp_path: Path, capsys) -> None:
-    rel = "disturbances.csv"
+    rel = "causes.csv"
     res = _copy(tmp_path, rel)
-    product = _stand_in(rel, ("scenario", "model", "controller"))
+    product = _stand_in(rel, ("cause",))
     assert check((product,), Context(res), coverage=False) == 0
     df = pd.read_csv(res / rel)
-    df.loc[0, "verdict"] = "pass" if df.loc[0, "verdict"] == "fail" else "fail"
+    df.loc[0, "verdict"] = "shown" if df.loc[0, "verdict"] == "not shown" else "not shown"
     df.to_csv(res / rel, index=False, float_format="%.10g")
     assert check((product,), Context(res), coverage=False) == 1
     out = capsys.readouterr().out
@@ -236,7 +236,21 @@ def multiverse() -> pd.DataFrame:
 
 
 def test_the_committed_multiverse_is_consistent(multiverse: pd.DataFrame) -> None:
-    assert multiverse_problems(multiverse) == []
+    claims = pd.read_csv(RESULTS / "claims.csv")
+    assert multiverse_problems(multiverse, claims) == []
+
+
+def test_a_stale_label_or_a_second_default_verdict_is_named(multiverse) -> None:
+    claims = pd.read_csv(RESULTS / "claims.csv")
+    stale = claims.copy()
+    stale.loc[stale["claim"] == "C6b", "robust"] = "robust-looking but wrong"
+    assert any(
+        p.startswith("claims.csv C6b: robust") for p in multiverse_problems(multiverse, stale)
+    )
+    other = claims.copy()
+    i = int(other.index[other["claim"] == "C2e"][0])
+    other.loc[i, "n_pass"] = int(other.loc[i, "n_pass"]) + 1
+    assert any(p.startswith("default C2e: n_pass") for p in multiverse_problems(multiverse, other))
 
 
 def _first(df: pd.DataFrame, **where) -> int:  # type: ignore[no-untyped-def]
@@ -271,7 +285,7 @@ def test_missing_rows_readings_and_wrong_flags_are_named(multiverse) -> None:
     assert any("A2 period=25 C1: default = True" in p for p in multiverse_problems(flag))
     seeds = multiverse.copy()
     seeds.loc[7, "seeds"] = 10
-    assert any(p.startswith("seeds:") for p in multiverse_problems(seeds))
+    assert any("one positive seed count expected" in p for p in multiverse_problems(seeds))
     dup = pd.concat([multiverse, multiverse.iloc[[3]]], ignore_index=True)
     assert any("2 rows, one expected" in p for p in multiverse_problems(dup))
 
@@ -283,21 +297,25 @@ def test_a_row_its_switch_did_not_reach_repeats_the_default(multiverse) -> None:
     assert any("not applied, yet" in p and "median" in p for p in multiverse_problems(df))
 
 
-def test_the_subset_names_readings_that_reach_every_claim(multiverse) -> None:
+def test_the_subset_names_readings_that_reach_its_claims(multiverse) -> None:
+    from experiments.claims.analysis import ANALYSIS_SWITCHES
     from experiments.multiverse import SWITCHES
 
-    labels = {s.label for s in SWITCHES}
+    labels = {s.label for s in (*SWITCHES, *ANALYSIS_SWITCHES)}
+    mine = multiverse["claim"].map(cr._claim_of).isin(cr.MULTIVERSE_CLAIMS)
     for label in MULTIVERSE_SUBSET:
         assert label in labels
         led, opt = label.split(" ", 1)
-        rows = multiverse[(multiverse.ledger == led) & (multiverse.option == opt)]
-        assert len(rows) and rows["applied"].astype(bool).all(), label
+        rows = multiverse[(multiverse.ledger == led) & (multiverse.option == opt) & mine]
+        summaries = rows[rows["claim"].isin(cr.MULTIVERSE_CLAIMS)]
+        assert len(rows) and summaries["applied"].astype(bool).all(), label
 
 
 def test_the_subset_selects_the_default_and_its_readings_rows(multiverse) -> None:
     sel = cr._multiverse_select(multiverse, Context())
     per = sel.groupby(["ledger", "option"], sort=False).size()
-    n_rows = multiverse.groupby(["ledger", "option"]).size().max()
+    mine = multiverse["claim"].map(cr._claim_of).isin(cr.MULTIVERSE_CLAIMS)
+    n_rows = multiverse[mine].groupby(["ledger", "option"]).size().max()
     assert per[("default", "default")] == n_rows
     assert list(per.index) == [("default", "default")] + [
         tuple(label.split(" ", 1)) for label in MULTIVERSE_SUBSET
@@ -310,18 +328,22 @@ def test_the_multiverse_check_compares_the_subset_and_reports_consistency(
     tmp_path: Path, capsys
 ) -> None:
     res = _copy(tmp_path, "multiverse.csv")
+    from experiments.claims.analysis import ANALYSIS_SWITCHES
+    from experiments.multiverse import SWITCHES
+
     product = _stand_in(
         "multiverse.csv",
         ("ledger", "option", "claim"),
         select=cr._multiverse_select,
-        problems=multiverse_problems,
+        problems=lambda df, rd: multiverse_problems(df),
     )
     assert check((product,), Context(res), coverage=False) == 0
     out = capsys.readouterr().out
-    assert "results/multiverse.csv: consistent (24 readings" in out
+    n = 1 + len(SWITCHES) + len(ANALYSIS_SWITCHES)
+    assert f"results/multiverse.csv: consistent ({n} readings" in out
     assert "rows re-run match" in out
     df = pd.read_csv(res / "multiverse.csv")
-    i = _first(df, ledger="A7", claim="C3a")  # in the subset
+    i = _first(df, ledger="A14", claim="C2a")  # in the subset
     df.loc[i, "n_pass"] = int(df.loc[i, "n_pass"]) + 1
     df.to_csv(res / "multiverse.csv", index=False)
     assert check((product,), Context(res), coverage=False) == 1

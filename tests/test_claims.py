@@ -138,11 +138,12 @@ def test_workers_do_not_change_the_numbers():
         "C4",
         "C4a",
         "C4b",
+        "C4c",
     ]
     # 2 seeds x (fig1, fig2, fig7, model4_gpc at 7 λ) + 2 noise-free runs
     assert one.n_runs == 22
     assert set(one.table["n"].iloc[[1, 2, 4, 6]]) == {2}
-    assert one.table["kind"].tolist()[-1] == "finding"  # C4b, the sign test
+    assert one.table["kind"].tolist()[-2:] == ["finding", "finding"]  # C4b, C4c: sign tests
 
 
 def test_bad_arguments():
@@ -178,7 +179,12 @@ def _same_record(batched: dict, single: dict) -> None:
     assert list(batched) == list(single)
     for k, b in batched.items():
         s = single[k]
-        if isinstance(s, float) and isinstance(b, float):
+        if k == "segs":  # (start, level, offsets per window) per segment
+            assert [x[:2] for x in b] == [x[:2] for x in s]
+            got = np.array([x[2] for x in b], dtype=float)
+            want = np.array([x[2] for x in s], dtype=float)
+            np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)
+        elif isinstance(s, float) and isinstance(b, float):
             if math.isnan(s) or math.isinf(s):
                 assert b == s or (math.isnan(b) and math.isnan(s)), k
             else:
@@ -245,3 +251,29 @@ def test_claims_and_run_status_share_one_offset_threshold(overrides: list[str]) 
     cfg = compose_config(overrides)
     tau = thresholds(cfg)["tau_offset"]
     assert tau == run_offset_threshold(cfg) and tau > 0
+
+
+def test_a_deterministic_task_runs_once():
+    """A noise-free configuration is one run whatever seeds its task names (method §11.2);
+    adding noise to it gives every seed."""
+    one = run_task(Task(RunKey("fig8"), (0, 1, 2)))
+    assert [r["seed"] for r in one] == [0] and one[0]["deterministic"]
+    noisy = run_task(Task(RunKey("fig1"), (0, 1, 2)))
+    assert [r["seed"] for r in noisy] == [0, 1, 2] and not noisy[0]["deterministic"]
+
+
+def test_segment_table_holds_the_window_metrics_offsets():
+    """records.segment_table's default-window offsets are window_metrics' (X2 re-judges them)."""
+    from experiments.claims.analysis import DEFAULT, WINDOWS, Analysis, max_offsets, mean_offsets
+
+    recs = pd.DataFrame(run_task(Task(RunKey("fig3"), (0, 1, 2))))
+    stored = recs["offset_post"].to_numpy()
+    # recomputed from the segments with the default window: the stored metric, not a copy of it
+    fake = DEFAULT.with_(window=WINDOWS[0])
+    assert fake == DEFAULT
+    recomputed = max_offsets(recs, DEFAULT, first=recs["t_post"].to_numpy())
+    np.testing.assert_allclose(recomputed, stored, rtol=1e-12)
+    np.testing.assert_allclose(mean_offsets(recs, DEFAULT), recs["mean_offset_post"], rtol=1e-12)
+    longer = max_offsets(recs, Analysis(window=20))
+    assert not np.allclose(longer, stored)  # another window, other offsets
+    assert recs["tau_w20"].iloc[0] < recs["tau_w10"].iloc[0] < recs["tau_w5"].iloc[0]

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pandas as pd
 import pytest
 
 from experiments.claims.plan import HAMMERSTEIN_PAIRS, MAP_BEST_GPC, map_best_key
 from experiments.claims.table import BEYOND, row
-from experiments.disturbance_claims import with_disturbance_rows
 from experiments.io import RESULTS
 
 MAP_COLUMNS = {  # results/gpc_best_vs_nlgpc.csv column → the setting it names
@@ -60,11 +58,10 @@ def test_committed_claims_hold_the_map_and_disturbance_rows() -> None:
     assert min(ids.index(r) for r in ids if r.startswith("C5-")) > ids.index("C5λ")
 
 
-def test_disturbance_rows_are_inserted_after_c5(monkeypatch: pytest.MonkeyPatch) -> None:
-    import experiments.disturbance_claims as dc
+def test_disturbance_rows_come_after_c5s_own_rows_in_the_table() -> None:
+    from experiments.claims.table import rows_of
 
-    fake = pd.DataFrame({"claim": ["C5-load-model2"], "x": [-1]})
-    monkeypatch.setattr(dc, "disturbance_claim_rows", lambda seeds: fake)
-    table = pd.DataFrame({"claim": ["C4", "C5", "C5a", "C5λ", "C6", "C6a"], "x": np.arange(6)})
-    out = with_disturbance_rows(table, range(1))
-    assert list(out["claim"]) == ["C4", "C5", "C5a", "C5λ", "C5-load-model2", "C6", "C6a"]
+    ids = [r.id for r in rows_of("C5")]
+    first = next(i for i, r in enumerate(ids) if r.startswith("C5-"))
+    assert ids[:first] == ["C5a", "C5b", "C5c", "C5d", "C5e", "C5λ"]
+    assert all(r.startswith("C5-") for r in ids[first:])

@@ -77,14 +77,15 @@ def test_gpc_order_selection_ignores_the_disturbance() -> None:
     assert a == b
 
 
-def test_scenario_rows_verdicts_follow_their_rule() -> None:
+def test_scenario_rows_carry_numbers_and_the_floor_but_no_verdict() -> None:
+    """The verdicts are the claims table's (one per row): the study gives medians only."""
     sc = ds.SCENARIOS[0]
     rows = ds.scenario_rows(dataclasses.replace(sc, models=("model2",)), [0, 1])
     assert [r["controller"] for r in rows] == ["nlgpc", "gpc"]
     for r in rows:
-        ok = r["new_unstable"] == 0 and r["median_offset_after"] <= r["threshold"]
-        assert r["verdict"] == ("pass" if ok else "fail")
-    assert rows[0]["claim"].startswith("C5-load") and rows[1]["claim"] == ""
+        assert "verdict" not in r and "claim" not in r
+        # model 2 after +0.2: no input brings y below ≈ 0.054, so w = 0 is out of reach
+        assert r["floor_after"] == pytest.approx(0.054, abs=1e-3)
 
 
 def test_disturbance_span_of_every_scenario() -> None:
@@ -135,7 +136,7 @@ def test_rows_and_figure_data_come_from_one_set_of_batches(monkeypatch) -> None:
     assert (nl["threshold"] == tau).all() and rows.loc[0, "threshold"] == tau
 
 
-def test_figure_titles_carry_the_table_verdicts() -> None:
+def test_figure_titles_carry_the_medians_and_the_floor() -> None:
     t = np.arange(ONE.samples)
     w = np.where((t // 50) % 2 == 0, 1.0, 0.0)
     bands = pd.concat(
@@ -159,11 +160,12 @@ def test_figure_titles_carry_the_table_verdicts() -> None:
     )
     rows = pd.DataFrame(
         {"scenario": ONE.name, "model": "model2", "controller": list(ds.CONTROLLERS),
-         "verdict": ["fail", "pass"], "median_offset_after": [0.123, 0.0456], "seeds": 2}
+         "median_offset_after": [0.123, 0.0456], "floor_after": 0.054, "seeds": 2}
     )  # fmt: skip
     fig = ds.draw(bands, rows, [ONE])
     title = fig.axes[0].get_title()
-    assert "NLGPC fail (0.123)" in title and "GPC pass (0.0456)" in title and "τ = 0.05" in title
+    assert "NLGPC 0.123" in title and "GPC 0.0456" in title and "τ = 0.05" in title
+    assert "floor 0.054" in title and "fail" not in title and "pass" not in title
     labels = fig.axes[0].get_legend_handles_labels()[1]
     plt.close(fig)
     assert {"step", "after: w ± τ", "setpoint w"} <= set(labels)

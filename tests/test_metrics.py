@@ -126,6 +126,43 @@ def test_run_status_words() -> None:
     )
 
 
+def test_saturated_status_and_the_locked_rule() -> None:
+    from nlgpc.metrics import locked_at_bound
+
+    base = {"unstable": 0.0, "max_abs_offset": 25.0, "updates": 4.0, "rejected_updates": 0.0}
+    locked = {**base, "locked": 1.0}
+    assert run_status(locked, offset_threshold=0.05, adaptive=True) == "saturated"
+    assert run_status({**locked, "updates": 0.0}, offset_threshold=0.05, adaptive=True) == (
+        "frozen"  # never learnt is said first
+    )
+    assert run_status({**base, "locked": 0.0}, offset_threshold=0.05, adaptive=True) == "offset"
+    w = np.repeat([1.0, 0.0, 1.0, 0.0], 50)
+    u = np.full(200, 100.0)
+    assert locked_at_bound(u, (-100.0, 100.0), w)
+    u[120] = 99.0  # one move inside the last two segments: not locked
+    assert not locked_at_bound(u, (-100.0, 100.0), w)
+    u = np.full(200, 100.0)
+    u[:100] = 5.0  # on the bound for the last two segments only: still locked
+    assert locked_at_bound(u, (-100.0, 100.0), w)
+    u[100] = 5.0  # it moved at the start of the next-to-last segment
+    assert not locked_at_bound(u, (-100.0, 100.0), w)
+    assert not locked_at_bound(np.full(150, 100.0), (-100.0, 100.0), w)  # stopped early
+    assert locked_at_bound(np.full(200, -100.0), (-100.0, 100.0), np.zeros(200))  # one segment
+    # the CSTR's Fi resting on its bound for part of a segment is not a lock-up
+    fi = np.full(200, 12000.0)
+    fi[150:170] = 10000.0
+    assert not locked_at_bound(fi, (10000.0, 50000.0), w)
+
+
+@pytest.mark.slow
+def test_the_model1_lockups_are_saturated() -> None:
+    """NLGPC on model 1, seed 6: u on +100 from t = 2, y ≈ 25: status saturated, not offset."""
+    _, row = run_config(compose_config(["experiment=fig1", "seed=6"]))
+    assert row["locked"] == 1.0 and row["status"] == "saturated"
+    _, ok = run_config(compose_config(["experiment=fig1", "seed=0"]))
+    assert ok["locked"] == 0.0 and ok["status"] != "saturated"
+
+
 def test_offset_threshold_floor_and_unstable_fallback() -> None:
     A = [1.0, -0.5]
     assert offset_threshold(A, 1e-3, span=1.0) == offset_noise_threshold(A, 1e-3)

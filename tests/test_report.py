@@ -111,12 +111,15 @@ def test_claims_table_rows_equal_claims_csv(results, tmp_path):
             "n_pass": [20, 19],
             "ci_low": [0.8389, 0.7639],
             "ci_high": [1.0, 0.9911],
+            "deterministic": [False, False],
+            "borderline": [False, True],
             "threshold": [1.5, 0.05],
             "threshold_value": [1.5, 0.05],
             "rule": ["fraction", "fraction"],
             "counted": [True, True],
             "kind": ["claim", "claim"],
             "verdict": ["supported", "supported"],
+            "robust": ["robust", "A1 noise_var=1e-4 → partly"],
             "reason": ["", "3 of 20 runs unstable"],
         }
     )
@@ -239,6 +242,7 @@ def _glance(text: str) -> list[list[str]]:
 def test_verdict_table_opens_the_report_and_follows_claims_csv(results, small_claims, tmp_path):
     res, figs = _copy(results, tmp_path)
     claims = small_claims.copy()
+    claims["borderline"] = False  # two seeds make every row borderline: not what is tested here
     for c in ("C2a", "C2b", "C2c", "C2d"):
         _set(claims, c, n_pass=2, verdict="reproduced")
     _set(claims, "C2e", n_pass=0, verdict="not reproduced")
@@ -252,13 +256,28 @@ def test_verdict_table_opens_the_report_and_follows_claims_csv(results, small_cl
     assert [r[3] for r in rows] == top["verdict"].tolist()
     assert len(rows) <= 10 and all(len(c) <= 120 for r in rows for c in r)  # one screen
     before = next(r for r in rows if r[0] == "C2")
-    assert before[2:] == ["4 of 5 reproduced; C2e not reproduced (0/2)", "partly", "C2e: 0/2 pass"]
+    assert before[2:] == [
+        "4 of 5 testable reproduced; C2e not reproduced (0/2)",
+        "partly",
+        before[4],  # the robustness label: claims.csv's, here the evaluation's "unlabelled"
+        "C2e: 0/2 pass",
+    ]
     # change a fact in the copy: C2e now passes in both seeds
     _set(claims, "C2e", n_pass=2, verdict="reproduced")
     _set(claims, "C2", verdict="reproduced")
     write_csv(claims, res / "claims.csv")
     after = next(r for r in _glance(_build(res, figs)) if r[0] == "C2")
-    assert after[2:] == ["all 5 counted sub-claims reproduced", "reproduced", "C2a: 2/2 pass"]
+    assert after[2:] == [
+        "all 5 testable counted sub-claims reproduced",
+        "reproduced",
+        after[4],
+        "C2a: 2/2 pass",
+    ]
+    # a borderline summary says what it rests on, beside its verdict
+    _set(claims, "C2", borderline=True, reason="…; n = runs. The verdict rests on borderline C2e.")
+    write_csv(claims, res / "claims.csv")
+    again = next(r for r in _glance(_build(res, figs)) if r[0] == "C2")
+    assert again[3] == "reproduced (borderline: rests on C2e)"
 
 
 @pytest.mark.slow

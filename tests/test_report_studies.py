@@ -46,7 +46,7 @@ def test_studies_section_follows_the_csvs(tmp_path: Path) -> None:
     tmap.loc[tmap["model"] == "model2", "unstable_frac"] = 0.0  # every tuning stable now
     tmap.to_csv(res / "gpc_tuning_map.csv", index=False)
     dist = pd.read_csv(res / "disturbances.csv")
-    dist.loc[0, "verdict"] = "flipped"
+    dist.loc[0, "scenario"] = "flipped"
     dist.to_csv(res / "disturbances.csv", index=False)
     after = studies_section(res, tmp_path, tmp_path)
     n_all = int((tmap["model"] == "model2").sum())
@@ -114,25 +114,46 @@ def test_yardstick_table_shows_the_spread(tmp_path: Path) -> None:
     assert "| 1.5 (1.25–1.75) |" in yardsticks_section(res, tmp_path, tmp_path)
 
 
-def test_disturbance_sentence_and_claims_pointer(tmp_path: Path) -> None:
+def test_disturbance_verdicts_are_the_claims_rows_with_their_counterfactual(
+    tmp_path: Path,
+) -> None:
+    """The section's verdicts come from claims.csv only (one verdict per row), beside the
+    multiverse's A14 reading of the same row; the study's CSV brings medians, no verdict."""
+    from experiments.report import fmt
+
     res = _copy(tmp_path, ("disturbances.csv",))
+    text = disturbances_section(res, tmp_path, tmp_path)
+    assert "| row |" not in text  # no claims.csv: no verdict table
+    assert "| verdict |" not in text  # the study's table has no verdict column
     dist = pd.read_csv(res / "disturbances.csv")
-    n_nl = int((dist["controller"] == "nlgpc").sum())
-    dist.loc[dist["controller"] == "nlgpc", "verdict"] = "pass"
-    i = dist.index[(dist["controller"] == "nlgpc") & (dist["scenario"] == "load_step")][0]
-    dist.loc[i, ["verdict", "new_unstable"]] = ["fail", 3]
-    dist.to_csv(res / "disturbances.csv", index=False)
-    text = disturbances_section(res, tmp_path, tmp_path)
-    model = dist.loc[i, "model"]
-    assert f"NLGPC passes {n_nl - 1} of its {n_nl} (scenario, model) rows; fails " in text
-    assert f"load_step on {model} (3 seed(s) newly unstable)" in text
-    assert "sub-claims of `results/claims.csv`" not in text  # no claims.csv, no pointer
+    floor = dist.loc[
+        (dist["scenario"] == "load_step") & (dist["model"] == "model2")
+        & (dist["controller"] == "nlgpc"), "floor_after"
+    ].iloc[0]  # fmt: skip
     pd.DataFrame(
-        {"claim": [f"C5-load-{model}", "C1"], "verdict": ["not reproduced", "reproduced"],
-         "n": [20, 5], "n_pass": [1, 5]}
-    ).to_csv(res / "claims.csv", index=False)  # fmt: skip
+        {
+            "claim": ["C5-load-model2", "C1"],
+            "statement": ["Beyond the paper: model 2: NLGPC removes it", "x"],
+            "verdict": ["partly", "reproduced"],
+            "borderline": [True, False],
+            "robust": ["A14 root_rule=nearest → reproduced", "robust"],
+            "rule": ["fraction", "counted sub-claims"],
+            "n": [198, 5],
+            "n_pass": [174, 5],
+            "median": [0.05, 1.0],
+            "reason": ["…", ""],
+        }
+    ).to_csv(res / "claims.csv", index=False)
+    pd.DataFrame(
+        {"ledger": ["A14"], "option": ["root_rule=nearest"], "claim": ["C5-load-model2"],
+         "verdict": ["reproduced"], "n": [197], "n_pass": [190]}
+    ).to_csv(res / "multiverse.csv", index=False)  # fmt: skip
     text = disturbances_section(res, tmp_path, tmp_path)
-    assert f"C5-load-{model} not reproduced (1/20)" in text and "C1 " not in text
+    line = next(x for x in text.splitlines() if x.startswith("| C5-load-model2 |"))
+    assert "partly (borderline)" in line and "reproduced (190/197)" in line
+    assert "A14 root_rule=nearest → reproduced" in line and f"| {fmt(floor)} |" in line
+    assert floor == pytest.approx(0.054, abs=1e-3)
+    assert "| C1 |" not in text
 
 
 def test_tuning_map_frontier_follows_the_map(tmp_path: Path) -> None:

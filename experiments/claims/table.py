@@ -396,7 +396,7 @@ def _disturbance_rows() -> tuple[Row, ...]:
 
     out = []
     for sc in SCENARIOS:
-        what = sc.claim.split(":", 1)[1].strip().removeprefix("NLGPC ")
+        what = sc.claim.split(":", 1)[1].strip().removeprefix("NLGPC ").removesuffix(" (CSTR)")
         for model in sc.models:
             for ctl in ("nlgpc", "gpc"):
                 who = "NLGPC" if ctl == "nlgpc" else f"GPC ({gpc_label(model)})"

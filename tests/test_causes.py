@@ -1,0 +1,101 @@
+"""Causes as counterfactuals (experiments/causes.py, results/causes.csv): the mechanism
+counters against hand-made runs, one cause end to end, and the citations of the docs."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from experiments.causes import (
+    CAUSES,
+    COLUMNS,
+    NOT_SHOWN,
+    SHOWN,
+    Runner,
+    decaying_windows,
+    reversals,
+)
+from experiments.io import RESULTS, ROOT
+from nlgpc.loop import Result
+
+CITE = re.compile(r"`causes\.csv` `(\w+)`: ")
+# The causes docs/discussion.md states as shown: each must stay shown (its counterfactual
+# must keep removing the effect), or the sentence must become a conjecture.
+STATED_SHOWN = {
+    "lambda_bias",
+    "lockup_dead_zone",
+    "lockup_bound",
+    "vertex_lower_setpoint_model2",
+    "vertex_lower_setpoint_model4",
+    "gpc_sign_slow_transient",
+    "b1_zero_activity",
+    "b1_zero_iae",
+    "cstr_fi_bound",
+    "cstr_ti_root_rule",
+}
+
+
+def _result(u: np.ndarray, y: np.ndarray, w: np.ndarray) -> Result:
+    n = u.size
+    return Result(
+        t=np.arange(n, dtype=float), w=w, y=y, u=u, x=u.copy(), yhat=np.zeros((n, 2)),
+        theta=np.zeros((n, 1)), param_names=["a1"], horizon=(2, 3), samples=n,
+        bounds=(-100.0, 100.0),
+    )  # fmt: skip
+
+
+def test_reversals_count_moves_that_change_direction() -> None:
+    w = np.zeros(60)
+    u = np.concatenate([np.zeros(50), [1.0, 0.0, 1.0, 0.0, 1.0, 2.0, 3.0, 3.0, 4.0, 5.0]])
+    # moves within t >= 50: −1, +1, −1, +1, +1, +1, (0 dropped), +1, +1: 3 reversals in 7 pairs
+    assert reversals(_result(u, w, w), 50) == pytest.approx(3 / 7)
+
+
+def test_decaying_windows_tell_a_transient_from_a_constant_offset() -> None:
+    w = np.repeat([1.0, 0.0, 1.0, 0.0], 50)
+    t = np.arange(200)
+    decaying = w - 0.3 * np.exp(-(t % 50) / 30.0) * np.where(w > 0, 1, -1)
+    n_dec, n = decaying_windows(_result(np.zeros(200), decaying, w), 50)
+    assert (n_dec, n) == (3, 3)
+    rng = np.random.default_rng(0)
+    rising = w - 0.01 * (t % 50) / 50 * np.where(w > 0, 1, -1) + 1e-6 * rng.standard_normal(200)
+    assert decaying_windows(_result(np.zeros(200), rising, w), 50) == (0, 3)
+
+
+@pytest.mark.slow
+def test_the_lockup_cause_on_two_seeds() -> None:
+    """Seed 6 locks on model 1, seed 0 does not; without the dead zone neither does."""
+    c = next(x for x in CAUSES if x.id == "lockup_dead_zone")
+    o = c.compute(Runner([0, 6]))
+    assert (o.with_cause, o.without_cause, o.removed) == (1.0, 0.0, True)
+    assert o.events_with > 100 and o.events_without == 0  # skips with u on the bound
+
+
+def test_committed_causes_and_the_discussions_citations() -> None:
+    df = pd.read_csv(RESULTS / "causes.csv")
+    assert list(df.columns) == COLUMNS
+    assert list(df["cause"]) == [c.id for c in CAUSES]
+    assert set(df["verdict"]) <= {SHOWN, NOT_SHOWN}
+    rows = df.set_index("cause")
+    for cid in STATED_SHOWN:
+        assert rows.loc[cid, "verdict"] == SHOWN, cid
+    text = (ROOT / "docs" / "discussion.md").read_text()
+    cited = CITE.findall(text)
+    assert set(cited) >= STATED_SHOWN
+    for m in CITE.finditer(text):
+        cid = m.group(1)
+        assert text[m.end() :].replace("\n  ", " ").startswith(rows.loc[cid, "citation"]), cid
+    # a cause cited as not shown is called a conjecture in the same bullet
+    for bullet in text.split("\n- "):
+        for cid in CITE.findall(bullet):
+            if rows.loc[cid, "verdict"] == NOT_SHOWN:
+                assert "conjecture" in bullet, cid
+
+
+def test_the_report_cites_every_cause() -> None:
+    report = (ROOT / "REPORT.md").read_text()
+    for c in pd.read_csv(RESULTS / "causes.csv").itertuples():
+        assert f"**{c.cause}**" in report and c.citation in report, c.cause
