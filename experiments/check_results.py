@@ -219,9 +219,11 @@ MULTIVERSE_SUBSET = (
 :data:`MULTIVERSE_CLAIMS`: A14, the reading the disturbance rows' labels name (it runs
 NLGPC again and reuses the default's GPC runs), and one option of each analysis choice
 (no runs: they re-judge the default's records)."""
-MULTIVERSE_CLAIMS = ("C1", "C2", "C5")
-"""The claims of the subset: C1 (the closed-loop threshold's reference loop), C2 (both
-controllers' offsets and sign tests), C5 (the disturbance rows, the mismatch rows)."""
+MULTIVERSE_CLAIMS = ("C1", "C5")
+"""The claims of the subset: C1 (the closed-loop threshold's reference loop, both
+controllers on model 1) and C5 (the mismatch rows and the disturbance rows of both
+controllers, which A14 and X4 move); C2's GPC sweep would double the time for the same
+code paths."""
 
 MULTIVERSE_COLUMNS = ("ledger", "option", "claim", "kind", "counted", "verdict", "n", "n_pass")
 MULTIVERSE_COLUMNS += ("median", "q10", "q90", "default", "applied", "seeds")

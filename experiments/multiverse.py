@@ -457,6 +457,7 @@ _COLOURS = {
     "finding: holds": "#377eb8",
     "finding: not systematic": "#bbbbbb",
     "finding: does not hold": "#bbbbbb",
+    "not testable": "#e0e0e0",
 }
 
 
@@ -489,10 +490,11 @@ def plot_grid(df: pd.DataFrame, path: Path) -> None:
         "· = switch reaches no run of the claim",
         fontsize=7,
     )
-    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in list(_COLOURS.values())[:4]]
+    shown = ["reproduced", "partly", "not reproduced", "finding: systematic", "not testable"]
+    handles = [plt.Rectangle((0, 0), 1, 1, color=_COLOURS[v]) for v in shown]
     ax.legend(
         handles,
-        ["reproduced", "partly", "not reproduced", "finding"],
+        ["reproduced", "partly", "not reproduced", "finding", "not testable"],
         fontsize=6,
         loc="upper left",
         bbox_to_anchor=(1.0, 1.0),

@@ -343,7 +343,7 @@ def test_the_multiverse_check_compares_the_subset_and_reports_consistency(
     assert f"results/multiverse.csv: consistent ({n} readings" in out
     assert "rows re-run match" in out
     df = pd.read_csv(res / "multiverse.csv")
-    i = _first(df, ledger="A14", claim="C2a")  # in the subset
+    i = _first(df, ledger="A14", claim="C5a")  # in the subset
     df.loc[i, "n_pass"] = int(df.loc[i, "n_pass"]) + 1
     df.to_csv(res / "multiverse.csv", index=False)
     assert check((product,), Context(res), coverage=False) == 1
