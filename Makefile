@@ -36,23 +36,23 @@ lock: ## refresh requirements.lock on purpose (pip-compile of pyproject.toml, wi
 	@echo "$(LOCK) refreshed: review \`git diff $(LOCK)\`, run \`make results\`, commit both"
 
 figures: $(STAMP) ## run every paper experiment and the claims: figures/, results/, REPORT.md
-	$(PY) -m experiments.reproduce
+	$(PY) -m experiments.paper.reproduce
 	$(PY) -m experiments.report
 
 results: $(STAMP) ## regenerate the committed reference results/ (no figures), on purpose
-	$(PY) -m experiments.reproduce --no-figures
+	$(PY) -m experiments.paper.reproduce --no-figures
 
 report: $(STAMP) ## regenerate REPORT.md tables from results/
 	$(PY) -m experiments.report
 
 test: $(STAMP) ## unit tests, then every committed result re-run and compared with results/
 	$(PY) -m pytest
-	$(PY) -m experiments.compare
-	$(PY) -m experiments.check_results $(if $(FULL),--full)
+	$(PY) -m experiments.checks.compare
+	$(PY) -m experiments.checks.results $(if $(FULL),--full)
 
 regression: $(STAMP) ## only the comparisons with results/ (FULL=1: the whole multiverse too)
-	$(PY) -m experiments.compare
-	$(PY) -m experiments.check_results $(if $(FULL),--full)
+	$(PY) -m experiments.checks.compare
+	$(PY) -m experiments.checks.results $(if $(FULL),--full)
 
 lint: $(STAMP) ## ruff check and format check
 	$(PY) -m ruff check .
@@ -70,16 +70,16 @@ mutation: $(STAMP) ## mutation score of the claims' decision modules (mutmut, ~1
 	$(PY) -c 'import json, sys; s = json.load(open("mutants/mutmut-cicd-stats.json")); k, t = s["killed"], s["total"]; print(f"mutation score: {k}/{t} killed = {100 * k / t:.1f} % (needs >= 90 %)"); sys.exit(k < 0.9 * t)'
 
 studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc, the limit), disturbances, causes
-	$(PY) -m experiments.tuning_map
-	$(PY) -m experiments.yardsticks
-	$(PY) -m experiments.disturbances
-	$(PY) -m experiments.causes
+	$(PY) -m experiments.studies.tuning_map
+	$(PY) -m experiments.studies.yardsticks
+	$(PY) -m experiments.studies.disturbances
+	$(PY) -m experiments.studies.causes
 
 multiverse: $(STAMP) ## every claims row under each reading, one at a time (the claims' seeds; SEEDS=N)
-	$(PY) -m experiments.multiverse $(if $(SEEDS),--seeds $(SEEDS))
+	$(PY) -m experiments.studies.multiverse $(if $(SEEDS),--seeds $(SEEDS))
 
 bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
-	$(PY) -m experiments.bench
+	$(PY) -m experiments.checks.bench
 
 clean: ## remove the venv, caches and Hydra outputs (not results/ or figures/)
 	rm -rf $(VENV) $(VENV)-lock .pytest_cache .ruff_cache .hypothesis outputs multirun *.egg-info

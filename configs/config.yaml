@@ -23,8 +23,8 @@ hydra:
   output_subdir: null
   callbacks:
     report_failures:
-      _target_: experiments.failures.ReportFailures
+      _target_: experiments.app.failures.ReportFailures
     # completion markers (resume) and summary.csv at the sweep's root; Hydra runs the end
     # hooks in reverse order, so the summary is written before report_failures exits
     sweep:
-      _target_: experiments.callbacks.SweepCallback
+      _target_: experiments.app.callbacks.SweepCallback

@@ -9,9 +9,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from experiments.build import ConfigError, build, run_config
-from experiments.compose import compose_config
-from experiments.paper import EXPERIMENTS
+from experiments.app.build import ConfigError, build, run_config
+from experiments.app.compose import compose_config
+from experiments.paper.registry import EXPERIMENTS
 
 ROOT = Path(__file__).resolve().parent.parent
 CUSTOM = [

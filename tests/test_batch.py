@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from experiments.batch import bands, run_config_batch, run_experiment_batch
-from experiments.build import build
-from experiments.compose import compose_config
+from experiments.app.batch import bands, run_config_batch, run_experiment_batch
+from experiments.app.build import build
+from experiments.app.compose import compose_config
 from nlgpc import compute_metrics, run_batch
 from nlgpc.loop import Result
 
@@ -281,7 +281,7 @@ def test_per_member_forgetting_equals_single_runs_with_that_forgetting() -> None
 def test_app_writes_one_row_per_seed_bands_and_trajectories(tmp_path) -> None:
     import pandas as pd
 
-    from experiments.run import run
+    from experiments.app.run import run
 
     cfg = compose_config(["experiment=fig1", "seed=2", "n_seeds=4", "all_trajectories=true"])
     row = run(cfg, tmp_path)
@@ -297,8 +297,8 @@ def test_app_writes_one_row_per_seed_bands_and_trajectories(tmp_path) -> None:
 
 
 def test_app_rejects_zero_seeds(tmp_path) -> None:
-    from experiments.build import ConfigError
-    from experiments.run import run
+    from experiments.app.build import ConfigError
+    from experiments.app.run import run
 
     with pytest.raises(ConfigError, match=r"^n_seeds: must be >= 1"):
         run(compose_config(["experiment=fig1", "n_seeds=0"]), tmp_path)
@@ -306,7 +306,7 @@ def test_app_rejects_zero_seeds(tmp_path) -> None:
 
 def test_batch_rows_equal_the_single_runs_rows() -> None:
     """metrics.csv of n_seeds has, per seed, the row run_config gives that seed's run."""
-    from experiments.build import run_config
+    from experiments.app.build import run_config
 
     _, metrics = run_config_batch(compose_config(["experiment=fig7"]), [1, 4])
     for i, seed in enumerate([1, 4]):

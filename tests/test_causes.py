@@ -1,4 +1,4 @@
-"""Causes as counterfactuals (experiments/causes.py, results/causes.csv): the mechanism
+"""Causes as counterfactuals (experiments/studies/causes.py, results/causes.csv): the mechanism
 counters against hand-made runs, one cause end to end, and the citations of the docs."""
 
 from __future__ import annotations
@@ -9,7 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.causes import (
+from experiments.app.io import RESULTS, ROOT
+from experiments.studies.causes import (
     CAUSES,
     COLUMNS,
     NOT_SHOWN,
@@ -18,7 +19,6 @@ from experiments.causes import (
     decaying_windows,
     reversals,
 )
-from experiments.io import RESULTS, ROOT
 from nlgpc.loop import Result
 
 CITE = re.compile(r"`causes\.csv` `(\w+)`: ")

@@ -1,4 +1,4 @@
-"""The regression of every other committed result (experiments/check_results.py).
+"""The regression of every other committed result (experiments/checks/results.py).
 
 The real re-runs are slow (that is `make test`'s job); these tests use the one fast
 product (the GPC order selection, about a second) and stand-in products whose
@@ -15,8 +15,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments import check_results as cr
-from experiments.check_results import (
+from experiments.app.io import FIGURES, RESULTS
+from experiments.checks import results as cr
+from experiments.checks.results import (
     KEY,
     MULTIVERSE_SUBSET,
     PRODUCTS,
@@ -27,7 +28,6 @@ from experiments.check_results import (
     multiverse_problems,
     uncovered,
 )
-from experiments.io import FIGURES, RESULTS
 
 ORDER = "gpc_order_selection.csv"
 
@@ -299,7 +299,7 @@ def test_a_row_its_switch_did_not_reach_repeats_the_default(multiverse) -> None:
 
 def test_the_subset_names_readings_that_reach_its_claims(multiverse) -> None:
     from experiments.claims.analysis import ANALYSIS_SWITCHES
-    from experiments.multiverse import SWITCHES
+    from experiments.studies.multiverse import SWITCHES
 
     labels = {s.label for s in (*SWITCHES, *ANALYSIS_SWITCHES)}
     mine = multiverse["claim"].map(cr._claim_of).isin(cr.MULTIVERSE_CLAIMS)
@@ -329,7 +329,7 @@ def test_the_multiverse_check_compares_the_subset_and_reports_consistency(
 ) -> None:
     res = _copy(tmp_path, "multiverse.csv")
     from experiments.claims.analysis import ANALYSIS_SWITCHES
-    from experiments.multiverse import SWITCHES
+    from experiments.studies.multiverse import SWITCHES
 
     product = _stand_in(
         "multiverse.csv",
@@ -371,8 +371,8 @@ def test_multiverse_subset_is_written_like_multiverse_write(
     """The subset re-run goes through the float format of multiverse.write, so that an
     unchanged re-run matches the committed file exactly (it once wrote full precision and
     showed hundreds of 1e-10 'moves')."""
-    from experiments import multiverse as mv
-    from experiments.io import write_csv
+    from experiments.app.io import write_csv
+    from experiments.studies import multiverse as mv
 
     rows = pd.read_csv(RESULTS / "multiverse.csv").head(5)
     rows["median"] = rows["median"] * (1 + 1e-13)  # digits beyond the written precision

@@ -8,11 +8,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.build import run_config
+from experiments.app.build import run_config
+from experiments.app.compose import compose_config
 from experiments.claims import CLAIMS, COLUMNS, GPC_LAMBDAS, VERDICTS, evaluate_claims
 from experiments.claims.plan import RunKey, Task, run_task
 from experiments.claims.verdict import FINDINGS
-from experiments.compose import compose_config
 from nlgpc.loop import Result
 from nlgpc.metrics import window_metrics
 from nlgpc.noise import NOISE_K, lambda_bias, offset_noise_threshold
@@ -217,14 +217,14 @@ def test_a_tasks_batched_records_equal_its_single_run_records(key):
 
 def test_default_seeds_are_200_in_the_claims_and_in_reproduce():
     from experiments.claims.evaluate import DEFAULT_SEEDS
-    from experiments.reproduce import DEFAULT_SEEDS as REPRODUCE_SEEDS
+    from experiments.paper.reproduce import DEFAULT_SEEDS as REPRODUCE_SEEDS
 
     assert DEFAULT_SEEDS == REPRODUCE_SEEDS == 200
     assert tuple(evaluate_claims.__defaults__[0]) == tuple(range(200))  # type: ignore[index]
 
 
 def test_claims_seeds_round_trip(tmp_path):
-    from experiments.reproduce import read_claims_seeds, write_claims_seeds
+    from experiments.paper.reproduce import read_claims_seeds, write_claims_seeds
 
     assert read_claims_seeds(tmp_path) is None
     write_claims_seeds(range(0, 200), tmp_path)
@@ -244,9 +244,9 @@ def test_claims_seeds_round_trip(tmp_path):
 )
 def test_claims_and_run_status_share_one_offset_threshold(overrides: list[str]) -> None:
     """The claims' τ is the run status's τ (it was once computed twice, without the floor)."""
-    from experiments.build import run_offset_threshold
+    from experiments.app.build import run_offset_threshold
+    from experiments.app.compose import compose_config
     from experiments.claims.thresholds import thresholds
-    from experiments.compose import compose_config
 
     cfg = compose_config(overrides)
     tau = thresholds(cfg)["tau_offset"]

@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from experiments.app.schemas import CSTRConfig, GPCConfig, RLSConfig
 from experiments.claims import evaluate as ev
 from experiments.claims.plan import (
     CSTR_DEAD_ZONES,
@@ -43,7 +44,6 @@ from experiments.claims.plan import (
 from experiments.claims.rows import build_row
 from experiments.claims.table import row
 from experiments.claims.thresholds import SIMILAR_FACTOR
-from experiments.schemas import CSTRConfig, GPCConfig, RLSConfig
 
 N = 4  # seeds of a hand-made frame
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
+from experiments.app.io import RESULTS
 from experiments.claims.plan import HAMMERSTEIN_PAIRS, MAP_BEST_GPC, map_best_key
 from experiments.claims.table import BEYOND, row
-from experiments.io import RESULTS
 
 MAP_COLUMNS = {  # results/gpc_best_vs_nlgpc.csv column → the setting it names
     "gpc_lam": "controller.lam",

@@ -13,9 +13,9 @@ import math
 import numpy as np
 import pytest
 
-from experiments.build import run_offset_threshold
+from experiments.app.build import run_offset_threshold
+from experiments.app.compose import compose_config
 from experiments.claims.thresholds import thresholds
-from experiments.compose import compose_config
 from nlgpc.noise import offset_noise_threshold
 
 KEYS = {"tau_offset", "tau_paper_noise", "lambda_bias_pred", "b1_zero"}

@@ -166,8 +166,8 @@ def test_every_committed_verdict_follows_from_its_own_columns():
     counted (and a summary's sub-claim rows) alone, with the one rule of verdict.py."""
     import pandas as pd
 
+    from experiments.app.io import RESULTS
     from experiments.claims import COLUMNS
-    from experiments.io import RESULTS
 
     df = pd.read_csv(RESULTS / "claims.csv")
     assert list(df.columns) == COLUMNS
@@ -235,7 +235,7 @@ def test_committed_intervals_follow_from_n_and_n_pass():
     """results/claims.csv: ci_low, ci_high of every non-summary row are Wilson's of n_pass/n."""
     import pandas as pd
 
-    from experiments.io import RESULTS
+    from experiments.app.io import RESULTS
 
     df = pd.read_csv(RESULTS / "claims.csv")
     for r in df.to_dict("records"):
@@ -252,7 +252,7 @@ def test_committed_borderline_and_not_testable_rows_follow_from_their_numbers():
     row with n = 0 is not testable and says why, a deterministic row counts one run."""
     import pandas as pd
 
-    from experiments.io import RESULTS
+    from experiments.app.io import RESULTS
 
     df = pd.read_csv(RESULTS / "claims.csv")
     rows = df.to_dict("records")

@@ -1,12 +1,12 @@
-"""The metrics regression check of `make test` (experiments/compare.py)."""
+"""The metrics regression check of `make test` (experiments/checks/compare.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 
-from experiments.compare import ATOL, RTOL, compare
-from experiments.io import RESULTS
+from experiments.app.io import RESULTS
+from experiments.checks.compare import ATOL, RTOL, compare
 
 
 def _reference() -> pd.DataFrame:
@@ -52,7 +52,7 @@ def test_stability_flips_and_missing_runs_are_beyond_tolerance() -> None:
 
 # --- claims.csv -------------------------------------------------------------------------------
 
-from experiments.compare import TEXT_RTOL, compare_claims, text_close  # noqa: E402
+from experiments.checks.compare import TEXT_RTOL, compare_claims, text_close  # noqa: E402
 
 
 def _claims() -> pd.DataFrame:

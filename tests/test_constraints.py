@@ -9,8 +9,8 @@ import pandas as pd
 import pytest
 from scipy.optimize import minimize
 
-from experiments.build import ConfigError, build, run_config
-from experiments.compose import compose_config
+from experiments.app.build import ConfigError, build, run_config
+from experiments.app.compose import compose_config
 from nlgpc.controllers import GPC, NLGPC, Inverter, Tuning
 from nlgpc.controllers.base import decision_map, first_block
 from nlgpc.qp import box_lsq, ineq_qp, lsq_cost, rate_constraints
@@ -210,7 +210,7 @@ def test_gpc_nu1_rate_limit_is_the_clip() -> None:
 def test_constrained_members_run_in_the_one_loop() -> None:
     """A rate limit and Nu > 1 (the per-member box solve) run in the batch itself: each
     member is its own single run, and the limit holds for every member."""
-    from experiments.batch import run_experiment_batch
+    from experiments.app.batch import run_experiment_batch
 
     ov = ["experiment=fig3", "controller.du_max=0.5", "controller.N2=5", "controller.Nu=2"]
     exp = build(compose_config([*ov, "samples=80"]))
@@ -222,7 +222,7 @@ def test_constrained_members_run_in_the_one_loop() -> None:
 
 
 def test_the_constraints_study_writes_its_table_and_figures(tmp_path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    from experiments import constraints
+    from experiments.studies import constraints
 
     monkeypatch.setattr(constraints, "RATE_CASES", constraints.RATE_CASES[:2])
     monkeypatch.setattr(constraints, "NU_CASES", constraints.NU_CASES[:2])

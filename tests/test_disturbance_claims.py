@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from experiments.build import build
-from experiments.compose import compose_config
-from experiments.disturbance_claims import floor_of, judge, reachable, row_id
-from experiments.disturbances import SCENARIOS
+from experiments.app.build import build
+from experiments.app.compose import compose_config
+from experiments.claims.disturbance import floor_of, judge, reachable, row_id
+from experiments.studies.disturbances import SCENARIOS
 from nlgpc.plants.cstr import CSTRParams, steady_state_feed
 
 

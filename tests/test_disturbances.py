@@ -1,5 +1,5 @@
 """Disturbances (issue 10 part 4): plant load step, B_2 drift, CSTR feed-temperature step,
-their validation, and experiments/disturbances.py."""
+their validation, and experiments/studies/disturbances.py."""
 
 from __future__ import annotations
 
@@ -11,9 +11,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments import disturbances as ds
-from experiments.build import ConfigError, build
-from experiments.compose import compose_config
+from experiments.app.build import ConfigError, build
+from experiments.app.compose import compose_config
+from experiments.studies import disturbances as ds
 from nlgpc import CSTRParams, CSTRPlant, HammersteinPlant
 from nlgpc.plants.cstr import rk4_step
 from nlgpc.plants.hammerstein import drift_gain

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from experiments.entry import INTERRUPTED, command
+from experiments.app.entry import INTERRUPTED, command
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -70,8 +70,8 @@ def test_ctrl_c_in_a_study_is_one_line(tmp_path: Path) -> None:
 _MAP = """
 import sys
 from pathlib import Path
-from experiments import tuning_map
-from experiments.entry import command
+from experiments.studies import tuning_map
+from experiments.app.entry import command
 out = Path(sys.argv[1])
 command(lambda: tuning_map.main(results=out, figures=out))
 """

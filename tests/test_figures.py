@@ -11,10 +11,10 @@ import pytest
 from matplotlib.figure import Figure
 from omegaconf import OmegaConf
 
-from experiments import figures
-from experiments.compose import compose_config
-from experiments.io import write_csv, write_text
-from experiments.paper import COMPARISONS, EXPERIMENTS
+from experiments.app.compose import compose_config
+from experiments.app.io import write_csv, write_text
+from experiments.paper import figures
+from experiments.paper.registry import COMPARISONS, EXPERIMENTS
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 EXPECTED_STEMS = {
@@ -43,7 +43,7 @@ def write_results(
     folder: Path,
     configs: dict | None = None,
 ):
-    """Write a results folder the way ``experiments.reproduce`` does."""
+    """Write a results folder the way ``experiments.paper.reproduce`` does."""
     write_csv(metrics, folder / "metrics.csv")
     for name, df in trajectories.items():
         write_csv(df, folder / "trajectories" / f"{name}.csv")
@@ -55,7 +55,7 @@ def write_results(
 @pytest.fixture(scope="module")
 def paper_results(tmp_path_factory) -> Path:
     """Every paper run, simulated now and written to a temporary results folder."""
-    from experiments.reproduce import run_paper
+    from experiments.paper.reproduce import run_paper
 
     configs: dict = {}
     metrics, trajectories = run_paper(configs=configs)
@@ -394,8 +394,8 @@ def test_draw_all_draws_a_band_companion_where_bands_are_stored(paper_results, t
 
 def test_committed_bands_cover_every_run_over_the_claims_seeds():
     """results/bands/<name>.csv: every paper run, over the seeds of claims.csv, 10 ≤ 50 ≤ 90 %."""
-    from experiments.io import RESULTS
-    from experiments.reproduce import read_claims_seeds
+    from experiments.app.io import RESULTS
+    from experiments.paper.reproduce import read_claims_seeds
 
     seeds = read_claims_seeds(RESULTS)
     assert seeds is not None and len(seeds) >= 200

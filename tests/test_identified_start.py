@@ -6,9 +6,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.build import ORDER_SELECTION_STREAM, ConfigError, build, order_selection
-from experiments.compose import compose_config
-from experiments.io import RESULTS
+from experiments.app.build import ORDER_SELECTION_STREAM, ConfigError, build, order_selection
+from experiments.app.compose import compose_config
+from experiments.app.io import RESULTS
 from nlgpc.identification import fit_arx, fit_structure, identification_data
 from nlgpc.structure import ModelStructure
 

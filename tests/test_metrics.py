@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from experiments.build import run_config
-from experiments.compose import compose_config
+from experiments.app.build import run_config
+from experiments.app.compose import compose_config
 from nlgpc.loop import Result
 from nlgpc.metrics import (
     NO_STEADY_WINDOW,

@@ -9,11 +9,11 @@ import pandas as pd
 import pytest
 from omegaconf import ListConfig, OmegaConf
 
+from experiments.app.compose import compose_config
 from experiments.claims.extra import with_extra
 from experiments.claims.plan import RunKey, Task
-from experiments.compose import compose_config
-from experiments.ledger import LEDGER
-from experiments.multiverse import (
+from experiments.paper.ledger import LEDGER
+from experiments.studies.multiverse import (
     DEFAULT,
     SWITCHES,
     applies,
@@ -169,8 +169,8 @@ def test_robustness_labels_name_every_flip() -> None:
 def test_committed_labels_reflect_every_flip_of_the_committed_multiverse() -> None:
     """results/claims.csv's ``robust`` column is results/multiverse.csv's flips, row by row:
     a flip that the label does not name (or a label that names none) fails here."""
+    from experiments.app.io import RESULTS
     from experiments.claims.robust import ROBUST, flips_of
-    from experiments.io import RESULTS
 
     mv = pd.read_csv(RESULTS / "multiverse.csv")
     claims = pd.read_csv(RESULTS / "claims.csv").set_index("claim")
@@ -188,8 +188,8 @@ def test_committed_labels_reflect_every_flip_of_the_committed_multiverse() -> No
 def test_every_switch_and_analysis_choice_is_in_the_committed_multiverse() -> None:
     """A reading added to SWITCHES (or an analysis option) must reach the CSV: make multiverse
     runs them all, with no list of its own to update."""
+    from experiments.app.io import RESULTS
     from experiments.claims.analysis import ANALYSIS_SWITCHES
-    from experiments.io import RESULTS
 
     mv = pd.read_csv(RESULTS / "multiverse.csv")
     present = set(mv["ledger"] + " " + mv["option"])
@@ -202,7 +202,7 @@ def test_section_without_the_csv(tmp_path) -> None:
 
 
 def test_reusing_runs_only_what_the_cache_lacks(monkeypatch) -> None:
-    import experiments.multiverse as mv
+    import experiments.studies.multiverse as mv
 
     ran = []
     monkeypatch.setattr(
@@ -218,7 +218,7 @@ def test_reusing_runs_only_what_the_cache_lacks(monkeypatch) -> None:
 
 @pytest.mark.slow
 def test_small_multiverse_end_to_end(monkeypatch) -> None:
-    import experiments.multiverse as mv
+    import experiments.studies.multiverse as mv
     from experiments.claims.analysis import ANALYSIS_SWITCHES
 
     a9 = next(s for s in SWITCHES if s.label == "A9 forgetting=0.98")
@@ -250,8 +250,8 @@ def test_small_multiverse_end_to_end(monkeypatch) -> None:
 def test_written_files_are_deterministic(tmp_path: Path) -> None:
     """The CSV and both figures, written twice from the same rows, are byte-identical
     (the figures once carried a PDF creation date; the CSV now has the fixed float format)."""
-    from experiments.io import RESULTS
-    from experiments.multiverse import write
+    from experiments.app.io import RESULTS
+    from experiments.studies.multiverse import write
 
     df = pd.read_csv(RESULTS / "multiverse.csv")
     for k in ("a", "b"):

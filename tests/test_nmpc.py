@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from experiments.build import ConfigError, build, run_config
-from experiments.compose import compose_config
+from experiments.app.build import ConfigError, build, run_config
+from experiments.app.compose import compose_config
 from nlgpc import GPC, HammersteinPlant, Tuning, run_closed_loop
 from nlgpc.controllers import NMPC
 

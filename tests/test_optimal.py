@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 from scipy.optimize import linprog
 
-from experiments.io import RESULTS
+from experiments.app.io import RESULTS
 from nlgpc.optimal import (
     DifferenceEquation,
     SampledReactor,

@@ -18,9 +18,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from experiments.build import ConfigError, build, run_config
-from experiments.compose import compose_config
-from experiments.io import write_csv, write_text
+from experiments.app.build import ConfigError, build, run_config
+from experiments.app.compose import compose_config
+from experiments.app.io import write_csv, write_text
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -101,7 +101,7 @@ def test_written_files_honour_the_umask(tmp_path: Path) -> None:
     try:
         import importlib
 
-        import experiments.io as io
+        import experiments.app.io as io
 
         importlib.reload(io)  # FILE_MODE is read at import
         io.write_text("x", tmp_path / "a.txt")
@@ -307,7 +307,7 @@ def test_figures_from_a_run_directory_is_a_one_line_error(tmp_path: Path) -> Non
     write_csv(pd.DataFrame({"name": ["run"]}), tmp_path / "metrics.csv")
     write_text("", tmp_path / "config.yaml")
     proc = subprocess.run(
-        [sys.executable, "-m", "experiments.figures", "--results", str(tmp_path)],
+        [sys.executable, "-m", "experiments.paper.figures", "--results", str(tmp_path)],
         cwd=ROOT,
         capture_output=True,
         text=True,

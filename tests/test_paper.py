@@ -1,14 +1,14 @@
-"""The registry of experiments (experiments/paper.py) against the presets and the sweeps."""
+"""The registry of experiments (experiments/paper/registry.py) against presets and sweeps."""
 
 from __future__ import annotations
 
 import pandas as pd
 import pytest
 
+from experiments.app.compose import compose_config
+from experiments.app.io import CONFIGS, RESULTS
 from experiments.claims.evaluate import best_lambda_of_summary
-from experiments.compose import compose_config
-from experiments.io import CONFIGS, RESULTS
-from experiments.paper import (
+from experiments.paper.registry import (
     BEST_LAMBDA_CLAIM,
     COMPARISONS,
     EXPERIMENTS,

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from experiments import provenance as prov
-from experiments.compose import compose_config
-from experiments.run import run
+from experiments.app import provenance as prov
+from experiments.app.compose import compose_config
+from experiments.app.run import run
 
 ROOT = Path(__file__).resolve().parent.parent
 

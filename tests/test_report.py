@@ -1,7 +1,7 @@
 """REPORT.md: built from a results folder, its figures exist, its tables equal the CSVs.
 
 The ledger test composes the config and checks every key named in
-``experiments.ledger`` exists and has the ledger's default, so the ledger cannot
+``experiments.paper.ledger`` exists and has the ledger's default, so the ledger cannot
 drift from ``configs/``.
 """
 
@@ -15,12 +15,12 @@ import pandas as pd
 import pytest
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from experiments import report
-from experiments.compose import compose_config
-from experiments.figures import draw_all
-from experiments.io import write_csv, write_text
-from experiments.ledger import LEDGER
-from experiments.paper import COMPARISONS, EXPERIMENTS
+from experiments.app.compose import compose_config
+from experiments.app.io import write_csv, write_text
+from experiments.paper.figures import draw_all
+from experiments.paper.ledger import LEDGER
+from experiments.paper.registry import COMPARISONS, EXPERIMENTS
+from experiments.report import build as report
 
 IDS = [f"A{i}" for i in range(1, 20)]
 _MISSING = object()
@@ -29,7 +29,7 @@ _MISSING = object()
 @pytest.fixture(scope="module")
 def results(tmp_path_factory) -> Path:
     """A results folder from every paper run and the order selection, figures drawn."""
-    from experiments.reproduce import order_selection_table, run_paper
+    from experiments.paper.reproduce import order_selection_table, run_paper
 
     root = tmp_path_factory.mktemp("repo")
     res = root / "results"

@@ -9,8 +9,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from experiments.io import RESULTS
-from experiments.report import (
+from experiments.app.io import RESULTS
+from experiments.report.build import (
     constraints_section,
     disturbances_section,
     studies_section,
@@ -119,7 +119,7 @@ def test_disturbance_verdicts_are_the_claims_rows_with_their_counterfactual(
 ) -> None:
     """The section's verdicts come from claims.csv only (one verdict per row), beside the
     multiverse's A14 reading of the same row; the study's CSV brings medians, no verdict."""
-    from experiments.report import fmt
+    from experiments.report.build import fmt
 
     res = _copy(tmp_path, ("disturbances.csv",))
     text = disturbances_section(res, tmp_path, tmp_path)

@@ -16,10 +16,10 @@ import pandas as pd
 import pytest
 import yaml
 
-from experiments import collect, sweep
-from experiments.build import run_config
-from experiments.compose import compose_config
-from experiments.progress import mode, progress
+from experiments.app import collect, sweep
+from experiments.app.build import run_config
+from experiments.app.compose import compose_config
+from experiments.app.progress import mode, progress
 
 ROOT = Path(__file__).resolve().parent.parent
 GRID = ["samples=30", "controller.lam=1e-4,1e-2", "seed=0,1"]
@@ -112,7 +112,7 @@ def test_interrupted_sweep_resumes_and_leaves_finished_jobs_untouched(tmp_path: 
     assert sweep.is_complete(tmp_path / "0") and sweep.is_complete(tmp_path / "1")
     assert not (tmp_path / "2" / sweep.MARKER).exists()
     shutil.rmtree(tmp_path / "3", ignore_errors=True)  # the sweep was killed before job 3
-    partial = collect.summarize(tmp_path)  # what `python -m experiments.collect` shows
+    partial = collect.summarize(tmp_path)  # what `python -m experiments.app.collect` shows
     assert len(partial) == 3
     assert partial["status"].iloc[2] in ("incomplete", "failed")
     assert not partial["status"].iloc[:2].isin(["incomplete", "failed"]).any()
@@ -268,7 +268,7 @@ def test_collect_cli(tmp_path: Path) -> None:
     assert collect.main([str(tmp_path)]) == 0
     assert pd.read_csv(tmp_path / "summary.csv")["seed"].tolist() == [3]
     out = subprocess.run(
-        [sys.executable, "-m", "experiments.collect", str(tmp_path / "nothing")],
+        [sys.executable, "-m", "experiments.app.collect", str(tmp_path / "nothing")],
         cwd=ROOT,
         capture_output=True,
         text=True,

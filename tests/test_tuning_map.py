@@ -1,4 +1,4 @@
-"""The GPC tuning map (experiments/tuning_map.py) and the post-start-up metrics behind it."""
+"""The GPC tuning map (experiments/studies/tuning_map.py) and its post-start-up metrics."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments import tuning_map as tm
-from experiments.build import run_config
-from experiments.compose import compose_config
-from experiments.post import finite_median, t_post
+from experiments.app.build import run_config
+from experiments.app.compose import compose_config
+from experiments.app.post import finite_median, t_post
+from experiments.studies import tuning_map as tm
 
 
 def test_grid_has_at_least_200_tunings_per_model() -> None:
@@ -67,7 +67,7 @@ def test_finite_median_counts_inf_as_worst() -> None:
 
 
 def test_frontier_trades_lost_seeds_for_iae() -> None:
-    from experiments.tuning_map import best_tunings, frontier
+    from experiments.studies.tuning_map import best_tunings, frontier
 
     df = pd.DataFrame(
         {
@@ -89,7 +89,7 @@ def test_frontier_trades_lost_seeds_for_iae() -> None:
     # the cap-0 row is the best tuning of best_tunings
     assert f.iloc[0]["N2"] == best_tunings(df).iloc[0]["N2"]
     # the committed map: the IAE falls (never rises) as more lost seeds are allowed
-    from experiments.io import RESULTS
+    from experiments.app.io import RESULTS
 
     committed = frontier(pd.read_csv(RESULTS / "gpc_tuning_map.csv"))
     for _, g in committed.groupby("model"):

@@ -1,4 +1,4 @@
-"""experiments/yardsticks.py: the floors, the limit, the paired ratios and their spread, the
+"""experiments/studies/yardsticks.py: the floors, the limit, the paired ratios and their spread, the
 figures."""
 
 from __future__ import annotations
@@ -11,11 +11,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments import yardsticks as ys
-from experiments.build import run_config
+from experiments.app.build import run_config
+from experiments.app.compose import compose_config
+from experiments.app.post import t_post
 from experiments.claims.rows import quantile
-from experiments.compose import compose_config
-from experiments.post import t_post
+from experiments.studies import yardsticks as ys
 
 
 @pytest.fixture(autouse=True)
@@ -229,7 +229,7 @@ def test_main_writes_the_same_files_twice(tmp_path, short_sweep) -> None:  # typ
 
 def test_figure_of_the_limit_marks_a_zero_limit() -> None:
     """Model 1's limit is zero: its panels say so instead of drawing infinite ratios."""
-    from experiments.io import RESULTS
+    from experiments.app.io import RESULTS
 
     y = pd.read_csv(RESULTS / "yardsticks.csv")
     fig = ys.draw_limit(y)
@@ -239,7 +239,7 @@ def test_figure_of_the_limit_marks_a_zero_limit() -> None:
 
 
 def test_one_blas_thread_sets_and_restores() -> None:
-    from experiments.yardsticks import _openblas_controls
+    from experiments.studies.yardsticks import _openblas_controls
 
     controls = _openblas_controls()
     before = [get() for get, _ in controls]
@@ -270,7 +270,7 @@ def test_nmpc_adjoint_is_the_jacobian_transposed() -> None:
 
 def test_every_row_names_the_lambda_it_ran_with() -> None:
     """``lam`` is each row's controller.lam as run (it was once empty on most rows)."""
-    from experiments.io import RESULTS
+    from experiments.app.io import RESULTS
 
     y = pd.read_csv(RESULTS / "yardsticks.csv")
     assert y["lam"].notna().all()
@@ -284,7 +284,7 @@ def test_every_row_names_the_lambda_it_ran_with() -> None:
 def _results(tmp_path):  # type: ignore[no-untyped-def]
     import shutil
 
-    from experiments.io import RESULTS
+    from experiments.app.io import RESULTS
 
     res = tmp_path / "results"
     res.mkdir()
@@ -294,7 +294,7 @@ def _results(tmp_path):  # type: ignore[no-untyped-def]
 
 
 def test_report_states_the_limit_and_the_horizon_from_the_csv(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from experiments.report import LIMIT_ZERO, fmt, yardsticks_section
+    from experiments.report.build import LIMIT_ZERO, fmt, yardsticks_section
 
     assert LIMIT_ZERO == ys.ZERO_IAE
     res, y = _results(tmp_path)
@@ -314,7 +314,7 @@ def test_report_states_the_limit_and_the_horizon_from_the_csv(tmp_path) -> None:
 
 
 def test_report_segment_table_of_the_cstr(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from experiments.report import segment_table
+    from experiments.report.build import segment_table
 
     _, y = _results(tmp_path)
     st = segment_table(y).set_index("controller")
@@ -326,8 +326,8 @@ def test_report_segment_table_of_the_cstr(tmp_path) -> None:  # type: ignore[no-
 def test_regression_reruns_each_limit_from_its_best_start_only() -> None:
     """check_results re-runs the study with each limit's committed best start alone (the
     same limit) and compares those rows of yardsticks_limit.csv; --full compares all."""
-    from experiments import check_results as cr
-    from experiments.io import RESULTS
+    from experiments.app.io import RESULTS
+    from experiments.checks import results as cr
 
     starts = ys.best_starts(RESULTS)
     assert set(starts) == {(m, name) for m in ys.PRESETS for name in ys.LIMITS}

@@ -17,11 +17,11 @@ The package is split by job:
 - :mod:`~experiments.claims.evaluate` — runs → evidence → rows.
 """
 
-from experiments.claims.evaluate import ClaimsOutput, evaluate_claims
-from experiments.claims.plan import GPC_LAMBDAS, RunKey
-from experiments.claims.rows import COLUMNS, quantile
-from experiments.claims.table import CLAIM_IDS, ROWS
-from experiments.claims.verdict import FINDINGS, VERDICTS
+from .evaluate import ClaimsOutput, evaluate_claims
+from .plan import GPC_LAMBDAS, RunKey
+from .rows import COLUMNS, quantile
+from .table import CLAIM_IDS, ROWS
+from .verdict import FINDINGS, VERDICTS
 
 CLAIMS = CLAIM_IDS
 

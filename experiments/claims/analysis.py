@@ -4,7 +4,8 @@ The runs of the claims do not depend on these choices; the verdicts do. An
 :class:`Analysis` names one option of each:
 
 - ``threshold`` (X1): the offset threshold τ, ``open_loop`` (3 standard errors of a
-  window mean of the plant's open-loop noise ξ/A, :func:`experiments.build.run_offset_threshold`)
+  window mean of the plant's open-loop noise ξ/A,
+  :func:`experiments.app.build.run_offset_threshold`)
   or ``closed_loop`` (measured on a loop where no offset is expected:
   :func:`closed_loop_scale`);
 - ``window`` (X2): the length of the offset window (10 samples, or 5, 20): each
@@ -29,9 +30,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pandas as pd
 
-from experiments.claims.verdict import DEFAULT_CUTS, Cuts
 from nlgpc.metrics import OFFSET_WINDOW
 from nlgpc.noise import OFFSET_FLOOR, offset_threshold
+
+from .verdict import DEFAULT_CUTS, Cuts
 
 OPEN_LOOP, CLOSED_LOOP = "open_loop", "closed_loop"
 THRESHOLDS = (OPEN_LOOP, CLOSED_LOOP)

@@ -1,6 +1,6 @@
 """Evaluate the claims table: run the plan, compute each row's evidence, apply the table.
 
-    from experiments.claims import evaluate_claims
+    from . import evaluate_claims
     out = evaluate_claims(seeds=range(200), workers=2)
     out.table    # one summary row per claim and one row per sub-claim (C2a, C2b, ...)
     out.sweeps   # the per-seed rows behind every row, and every tuning sweep
@@ -30,11 +30,18 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from experiments.claims import criteria as crit
-from experiments.claims.analysis import DEFAULT as DEFAULT_ANALYSIS
-from experiments.claims.analysis import Analysis, Taus, max_offsets, mean_offsets
-from experiments.claims.extra import Extra, with_extra
-from experiments.claims.plan import (
+from ..app.schemas import (
+    Config,
+    CSTRConfig,
+    GPCConfig,
+    HammersteinConfig,
+    RLSConfig,
+)
+from . import criteria as crit
+from .analysis import DEFAULT as DEFAULT_ANALYSIS
+from .analysis import Analysis, Taus, max_offsets, mean_offsets
+from .extra import Extra, with_extra
+from .plan import (
     CSTR_DEAD_ZONES,
     CSTR_NOISE_STD,
     CSTR_TS,
@@ -58,20 +65,13 @@ from experiments.claims.plan import (
     plan_stage1,
     plan_stage2,
 )
-from experiments.claims.rows import COLUMNS, Evidence, build_row, quantile, summary_row
-from experiments.claims.table import CLAIM_IDS, rows_of
-from experiments.claims.thresholds import (
+from .rows import COLUMNS, Evidence, build_row, quantile, summary_row
+from .table import CLAIM_IDS, rows_of
+from .thresholds import (
     CSTR_SETTLE_FRACTION,
     EXCURSION_RANGES,
     MORE_ACTIVE_RATIO,
     SIMILAR_FACTOR,
-)
-from experiments.schemas import (
-    Config,
-    CSTRConfig,
-    GPCConfig,
-    HammersteinConfig,
-    RLSConfig,
 )
 
 Frames = dict[RunKey, pd.DataFrame]
@@ -602,7 +602,7 @@ def _c5(
         ].rename(columns={"lambda_bias_pred": "predicted_bias"}),
     }
     if disturbances:
-        from experiments.disturbance_claims import disturbance_evidence
+        from .disturbance import disturbance_evidence
 
         ev.update(disturbance_evidence(f, j.analysis, j.taus))
     return ev, sweeps
@@ -734,7 +734,7 @@ _CLAIM_RUNS: dict[str, Callable[[RunKey], bool]] = {
 def row_runs(row_id: str) -> Callable[[RunKey], bool]:
     """The runs a claims-table row is judged on (for the multiverse's ``applied``): the
     disturbance rows' own runs, a ``-map`` row's NLGPC and map-tuned GPC, else the claim's."""
-    from experiments.claims.plan import DISTURBANCE_GROUP
+    from .plan import DISTURBANCE_GROUP
 
     claim = row_id[:2]
     if row_id.startswith("C5-"):
@@ -835,12 +835,12 @@ def evaluate_claims(
     claims
         A subset of the claim ids (for tests); the table then has only these.
     extra
-        Settings to add to each run (``key → settings``, :mod:`experiments.multiverse`);
+        Settings to add to each run (``key → settings``, :mod:`experiments.studies.multiverse`);
         the runs stay filed under their own key, so the evaluation is unchanged.
     analysis
         How the runs are judged (method §11.1); the default is ``claims.csv``'s.
     disturbances
-        With C5, also the disturbance rows (:mod:`experiments.disturbance_claims`).
+        With C5, also the disturbance rows (:mod:`experiments.claims.disturbance`).
 
     Returns
     -------

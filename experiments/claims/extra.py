@@ -1,6 +1,6 @@
 """Run the claims' tasks with extra settings, filing the results under the tasks' own keys.
 
-The multiverse (:mod:`experiments.multiverse`) re-evaluates every claim with one
+The multiverse (:mod:`experiments.studies.multiverse`) re-evaluates every claim with one
 ledger reading switched. The claim code finds its runs by :class:`RunKey`
 (``frames[RunKey("fig1")]``), so the switched runs must come back under the
 unswitched keys: :func:`with_extra` wraps the executor to do that. A configuration
@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 
 import pandas as pd
 
-from experiments.claims.plan import RunKey, Task, Value
+from .plan import RunKey, Task, Value
 
 Extra = Callable[[RunKey], tuple[tuple[str, Value], ...]]
 Executor = Callable[[Sequence[Task], int], dict[RunKey, pd.DataFrame]]

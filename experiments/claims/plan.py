@@ -6,7 +6,7 @@ Its command-line overrides are derived from it, never parsed back: the claim
 code reads ``key.get("plant.Ts_min")``. One task is a key and the seeds to run
 it with; the worker composes the overrides once and sets ``seed`` on the
 experiment once and runs every seed of the task as one batch of the batched
-engine (:func:`experiments.batch.run_experiment_batch`): member ``s`` is the
+engine (:func:`experiments.app.batch.run_experiment_batch`): member ``s`` is the
 single run with ``seed=<s>`` to 1e-9 (tests/test_batch.py; tests/test_claims.py
 checks a task's batched records against its single-run records). Every run is
 seeded, so the numbers do not depend on ``workers``.
@@ -30,16 +30,16 @@ from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
-from experiments.batch import member_row, run_experiment_batch
-from experiments.build import build, run_config
-from experiments.claims.records import config_fields, is_deterministic, run_record
-from experiments.compose import compose_config
-from experiments.entry import ignore_sigint
-from experiments.progress import progress
-from experiments.schemas import CSTRConfig, GPCConfig
+from ..app.batch import member_row, run_experiment_batch
+from ..app.build import build, run_config
+from ..app.compose import compose_config
+from ..app.entry import ignore_sigint
+from ..app.progress import progress
+from ..app.schemas import CSTRConfig, GPCConfig
+from .records import config_fields, is_deterministic, run_record
 
 if TYPE_CHECKING:
-    from experiments.disturbances import Scenario
+    from ..studies.disturbances import Scenario
 
 Value = str | int | float | bool
 
@@ -110,7 +110,7 @@ GPC_VARIANTS: dict[str, tuple[tuple[str, Value], ...]] = {
     ),
 }
 # "After much tuning", the wide search: the best GPC tuning of the tuning map
-# (results/gpc_best_vs_nlgpc.csv, :mod:`experiments.tuning_map`: 418 tunings of λ, N2, Nu,
+# (results/gpc_best_vs_nlgpc.csv, :mod:`experiments.studies.tuning_map`: 418 tunings of λ, N2, Nu,
 # T, forgetting and orders, 20 seeds each) per Hammerstein claim. Copied here so the claims
 # do not depend on a study's output; tests/test_claims_map.py fails when the committed map
 # names a different best tuning (then update this table and `make results`).
@@ -266,7 +266,7 @@ def new_plant_key(case: str) -> RunKey:
 
 
 DISTURBANCE_GROUP = "dist"
-# The GPC the disturbance rows compare with (the tuning of experiments.disturbances)
+# The GPC the disturbance rows compare with (the tuning of experiments.studies.disturbances)
 DISTURBANCE_GPC: dict[str, tuple[tuple[str, Value], ...]] = {
     "model2": (("controller.lam", 1.0),),
     "model3": (("controller.lam", 1.0),),
@@ -281,7 +281,7 @@ def disturbance_key(sc: Scenario, model: str, controller: str, disturbed: bool =
 
     NLGPC: the model's paper preset; GPC: :data:`DISTURBANCE_GPC` (λ = 1 on models 2–4,
     where Table 1's λ leaves the envelope; Table 1 on the CSTR), as
-    :mod:`experiments.disturbances` runs them.
+    :mod:`experiments.studies.disturbances` runs them.
     """
     dist: tuple[tuple[str, Value], ...] = ()
     if disturbed:
@@ -298,7 +298,7 @@ def disturbance_key(sc: Scenario, model: str, controller: str, disturbed: bool =
 def disturbance_keys() -> list[RunKey]:
     """Every run of the disturbance rows: per scenario, model and controller, with and
     without the disturbance."""
-    from experiments.disturbances import SCENARIOS
+    from ..studies.disturbances import SCENARIOS
 
     keys = []
     for sc in SCENARIOS:

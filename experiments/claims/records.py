@@ -17,9 +17,10 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig
 
-from experiments.claims.thresholds import thresholds
 from nlgpc.loop import Result
 from nlgpc.metrics import OffsetWindow, segments, window_metrics
+
+from .thresholds import thresholds
 
 Segment = tuple[int, float, tuple[float, ...]]  # start, setpoint level, offset per window
 
@@ -53,7 +54,7 @@ def segment_table(result: Result) -> tuple[Segment, ...]:
     steady window of that length. An unstable run has none (its offsets are inf).
     The claims re-judge these without new runs.
     """
-    from experiments.claims.analysis import WINDOWS
+    from .analysis import WINDOWS
 
     if result.unstable:
         return ()
@@ -83,7 +84,7 @@ def config_fields(cfg: DictConfig, exp: Any = None) -> tuple[dict[str, Any], dic
     (``lam``, ``forgetting``, ``orders``), whether the run is deterministic, the
     thresholds of the run's plant and, for a run with a disturbance (``exp``, the built
     experiment, given), the outputs a constant input can reach after it
-    (``reach_lo``, ``reach_hi``: :func:`experiments.disturbance_claims.reachable`)."""
+    (``reach_lo``, ``reach_hi``: :func:`experiments.claims.disturbance.reachable`)."""
     tuning = {
         "lam": float(cfg.controller.lam),
         "forgetting": float(cfg.estimator.get("forgetting", math.nan)),  # nan: fixed model
@@ -94,7 +95,7 @@ def config_fields(cfg: DictConfig, exp: Any = None) -> tuple[dict[str, Any], dic
     pc = cfg.plant
     disturbed = any(pc.get(k) is not None for k in ("load_step", "drift", "Ti_step"))
     if exp is not None and disturbed:
-        from experiments.disturbance_claims import reachable
+        from .disturbance import reachable
 
         limits["reach_lo"], limits["reach_hi"] = reachable(exp, int(cfg.samples) - 1)
     return tuning, limits

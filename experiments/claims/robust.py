@@ -10,7 +10,7 @@ verdict it gives, in the multiverse's order::
 A row the multiverse has not judged, or whose default verdict there differs from
 the table's own (the multiverse is older than the table), is labelled
 ``unknown: …`` with the reason; ``make multiverse`` writes the labels afresh
-(:func:`experiments.multiverse.main` relabels ``claims.csv`` after it runs).
+(:func:`experiments.studies.multiverse.main` relabels ``claims.csv`` after it runs).
 """
 
 from __future__ import annotations

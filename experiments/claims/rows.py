@@ -16,9 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from experiments.claims import criteria as crit
-from experiments.claims.table import CLAIMS_TABLE, SUMMARY_KIND, Row
-from experiments.claims.verdict import (
+from . import criteria as crit
+from .table import CLAIMS_TABLE, SUMMARY_KIND, Row
+from .verdict import (
     DEFAULT_CUTS,
     FRACTION,
     NOT_TESTABLE,

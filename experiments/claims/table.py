@@ -1,6 +1,6 @@
 """The claims table as data: every claim and sub-claim, what it needs and how it is judged.
 
-In the spirit of the ambiguity ledger (:mod:`experiments.ledger`), one entry per
+In the spirit of the ambiguity ledger (:mod:`experiments.paper.ledger`), one entry per
 row of ``results/claims.csv``: its id, the paper's statement and words, the
 runs it needs, the metric, the comparison (a name in
 :data:`experiments.claims.criteria.CRITERIA`), the threshold and where it comes
@@ -26,14 +26,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from experiments.claims.thresholds import (
+from nlgpc.noise import NOISE_K
+
+from .thresholds import (
     CSTR_SETTLE_FRACTION,
     EXCURSION_RANGES,
     MORE_ACTIVE_RATIO,
     SIMILAR_FACTOR,
 )
-from experiments.claims.verdict import ALL_RUNS, FRACTION, SIGN_TEST, SIGN_TEST_P
-from nlgpc.noise import NOISE_K
+from .verdict import ALL_RUNS, FRACTION, SIGN_TEST, SIGN_TEST_P
 
 SENSITIVITY = "Sensitivity:"
 BEYOND = "Beyond the paper:"  # statements of uncounted rows that go past what the paper tested
@@ -390,9 +391,9 @@ def _hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
 def _disturbance_rows() -> tuple[Row, ...]:
     """C5 beyond model error: per disturbance scenario and model, NLGPC's row and GPC's
     (the same test for both controllers; neither counted). See
-    :mod:`experiments.disturbance_claims`."""
-    from experiments.disturbance_claims import gpc_label, model_label, row_id
-    from experiments.disturbances import SCENARIOS
+    :mod:`experiments.claims.disturbance`."""
+    from ..studies.disturbances import SCENARIOS
+    from .disturbance import gpc_label, model_label, row_id
 
     out = []
     for sc in SCENARIOS:

@@ -13,10 +13,11 @@ import math
 import numpy as np
 from omegaconf import DictConfig
 
-from experiments.build import run_offset_threshold, setpoint_levels
-from experiments.schemas import HammersteinConfig
 from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND
 from nlgpc.noise import NOISE_K, lambda_bias, offset_noise_threshold, offset_threshold
+
+from ..app.build import run_offset_threshold, setpoint_levels
+from ..app.schemas import HammersteinConfig
 
 # --- Thresholds, each with its reason ----------------------------------------------------
 # "Similar" performance: a ratio within a factor 1.25 either way (symmetric on a log scale),
@@ -41,7 +42,7 @@ CSTR_SETTLE_FRACTION = 0.5
 def tau_for_window(cfg: DictConfig, window: int, noise_var: float | None = None) -> float:
     """The run's open-loop offset threshold (method §13) for a ``window``-sample mean (X2).
 
-    ``window = OFFSET_WINDOW`` gives :func:`experiments.build.run_offset_threshold`;
+    ``window = OFFSET_WINDOW`` gives :func:`experiments.app.build.run_offset_threshold`;
     ``noise_var`` replaces the plant's equation-noise variance (the paper's noise for C5λ).
     """
     levels = setpoint_levels(cfg)
@@ -61,7 +62,7 @@ def thresholds(cfg: DictConfig) -> dict[str, float]:
     # The one offset threshold of the project, shared with the run status (method §13):
     # the noise part, at least 1 % of the setpoint span; the CSTR's 5 % band.
     out["tau_offset"] = run_offset_threshold(cfg)
-    from experiments.claims.analysis import WINDOWS
+    from .analysis import WINDOWS
 
     for w in WINDOWS:  # X2: the open-loop threshold of every window length
         out[f"tau_w{w}"] = tau_for_window(cfg, w) if w != OFFSET_WINDOW else out["tau_offset"]

@@ -16,7 +16,7 @@ import runpy
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def main() -> None:
@@ -31,10 +31,10 @@ def main() -> None:
     # launchers' worker processes (joblib, submitit) import `experiments` by name too
     paths = [str(ROOT), *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))]
     os.environ["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(paths))
-    runpy.run_module("experiments.run", run_name="__main__", alter_sys=True)
+    runpy.run_module("experiments.app.run", run_name="__main__", alter_sys=True)
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from .entry import command
 
     command(main)

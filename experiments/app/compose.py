@@ -8,8 +8,8 @@ from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import DictConfig
 
-from experiments.io import CONFIGS
-from experiments.schemas import register
+from .io import CONFIGS
+from .schemas import register
 
 
 def compose_config(overrides: Sequence[str] = ()) -> DictConfig:

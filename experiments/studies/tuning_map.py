@@ -7,7 +7,7 @@ structural tuning, λ and the forgetting factor varying per member; for Nu = 2, 
 bounded QP the engine runs seed by seed, one batch per λ), and compares the
 best tuning per model with NLGPC at Table 1's tuning on the same seeds.
 
-    python -m experiments.tuning_map      # writes the files below
+    python -m experiments.studies.tuning_map      # writes the files below
 
 Time: 418 tunings × 20 seeds per model; measured 52 s wall on 2 cores at load ~3 (the
 test suite running beside it), about half of it the Nu = 2 sub-grid (:data:`GRID_NU2`).
@@ -15,7 +15,7 @@ test suite running beside it), about half of it the Nu = 2 sub-grid (:data:`GRID
 Writes ``results/gpc_tuning_map.csv`` (one row per model and tuning: the tuning
 columns, ``seeds``, ``unstable_frac``, ``median_iae_post``, ``median_offset_post``),
 ``results/gpc_best_vs_nlgpc.csv`` and ``figures/gpc_tuning_map.{png,pdf}``.
-Metrics: :mod:`experiments.post` (post-start-up window, method §13 offset windows).
+Metrics: :mod:`experiments.app.post` (post-start-up window, method §13 offset windows).
 The best tuning is the one with the lowest median post-start-up IAE among the tunings
 that kept every seed stable (:func:`best_tunings`); ties go to the first in grid order.
 """
@@ -39,12 +39,12 @@ import pandas as pd
 import yaml
 from omegaconf import DictConfig, OmegaConf
 
-from experiments.batch import run_experiment_batch
-from experiments.build import build
-from experiments.compose import compose_config
-from experiments.entry import ignore_sigint
-from experiments.io import FIGURES, RESULTS, write_csv
-from experiments.post import finite_median, post_metrics
+from ..app.batch import run_experiment_batch
+from ..app.build import build
+from ..app.compose import compose_config
+from ..app.entry import ignore_sigint
+from ..app.io import FIGURES, RESULTS, write_csv
+from ..app.post import finite_median, post_metrics
 
 log = logging.getLogger("nlgpc")
 
@@ -308,7 +308,7 @@ def draw(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib Figure
     """
     import matplotlib.pyplot as plt
 
-    from experiments.figures import STYLE
+    from ..paper.figures import STYLE
 
     keys = ["N2", "Nu", "T", "orders", "forgetting"]
     with plt.style.context(STYLE):
@@ -356,7 +356,7 @@ def main(
     jobs: int = JOBS,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Run the map, write its CSVs and figure; return ``(map, best vs NLGPC)``."""
-    from experiments.figures import save
+    from ..paper.figures import save
 
     t0 = time.perf_counter()
     df = tuning_map(seeds, jobs)
@@ -371,6 +371,6 @@ def main(
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from ..app.entry import command
 
     command(main)

@@ -21,13 +21,13 @@ the reference.
 
 This study gives no verdict: each (scenario, model, controller) is judged once, by the
 claims table, over the claims' seeds (``C5-load-model2``, ``C5-load-model2-gpc`` …,
-:mod:`experiments.disturbance_claims`). Its rows are the medians behind the figure:
+:mod:`experiments.claims.disturbance`). Its rows are the medians behind the figure:
 how many seeds the disturbance made unstable that are stable without it
 (``new_unstable``), the median offset after (an unstable seed counting ``inf``) with
 and without the disturbance, the floor (``floor_after``: the largest over the
 segments after of the smallest offset any input within the bounds can reach,
-:func:`experiments.disturbance_claims.reachable`) and the run's offset threshold τ
-(:func:`experiments.build.run_offset_threshold`). GPC runs at Table 1's tuning where
+:func:`experiments.claims.disturbance.reachable`) and the run's offset threshold τ
+(:func:`experiments.app.build.run_offset_threshold`). GPC runs at Table 1's tuning where
 that is stable (the CSTR) and at the heavily penalised λ = 1 of the project's presets
 on models 2–4, where Table 1's λ = 1e-4 leaves the envelope within a few samples
 (results/yardsticks.csv).
@@ -39,7 +39,7 @@ region. It is drawn from the same batches as the table (:func:`run_all`: each
 configuration is run once; the rows and the per-sample bands, :func:`band_frame`, are
 both computed from those batches).
 
-    python -m experiments.disturbances     # results/disturbances.csv, figures/disturbances.*
+    python -m experiments.studies.disturbances  # results/disturbances.csv, figures/disturbances.*
 
 Time: measured 13 s wall in ``make studies`` (2 cores at load ~3): 20 batches of 20
 seeds and the figure. ``make studies`` as a whole: 91 s wall.
@@ -57,13 +57,14 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from experiments.batch import run_experiment_batch
-from experiments.build import build, run_offset_threshold
-from experiments.compose import compose_config
-from experiments.io import FIGURES, RESULTS, write_csv
-from experiments.post import finite_median, t_post
 from nlgpc import BatchResult
 from nlgpc.metrics import OffsetWindow, segment_offsets
+
+from ..app.batch import run_experiment_batch
+from ..app.build import build, run_offset_threshold
+from ..app.compose import compose_config
+from ..app.io import FIGURES, RESULTS, write_csv
+from ..app.post import finite_median, t_post
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -186,7 +187,7 @@ def scenario_runs(sc: Scenario, seeds: Sequence[int]) -> dict[tuple[str, str], R
 def floor_after(sc: Scenario, overrides: list[str]) -> float:
     """The largest, over the setpoint levels of the segments after the disturbance, of the
     smallest offset any constant input within the bounds reaches (the claims' floor)."""
-    from experiments.disturbance_claims import floor_of, reachable
+    from ..claims.disturbance import floor_of, reachable
 
     cfg = compose_config(overrides)
     exp = build(cfg)
@@ -339,7 +340,7 @@ def draw(
     """Rows = scenario, columns = model (:func:`_panel` each); empty cells hold the legend."""
     import matplotlib.pyplot as plt
 
-    from experiments.figures import STYLE
+    from ..paper.figures import STYLE
 
     ncols = max(len(sc.models) for sc in scenarios)
     seeds = int(rows["seeds"].max())
@@ -388,7 +389,7 @@ def main(
     scenarios: Sequence[Scenario] = SCENARIOS,
 ) -> pd.DataFrame:
     """Write ``results/disturbances.csv`` and ``figures/disturbances.{png,pdf}``; return it."""
-    from experiments.figures import save
+    from ..paper.figures import save
 
     t0 = time.perf_counter()
     df, bands = run_all(seeds, scenarios)
@@ -400,6 +401,6 @@ def main(
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from ..app.entry import command
 
     command(main)

@@ -1,7 +1,7 @@
 """Benchmark: single runs per sample, the batched engine per run-sample, Monte Carlo wall time.
 
-    python -m experiments.bench [--repeat 5] [--batch-size 1000] [--seeds 1000] [--json]
-    python -m experiments.bench --qp [--repeat 5]    # only the constrained (QP) paths
+    python -m experiments.checks.bench [--repeat 5] [--batch-size 1000] [--seeds 1000] [--json]
+    python -m experiments.checks.bench --qp [--repeat 5]    # only the constrained (QP) paths
 
 
 Per-sample time covers plant, estimator and controller together (a whole run divided
@@ -29,10 +29,10 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from experiments.batch import run_experiment_batch
-from experiments.build import build
-from experiments.compose import compose_config
-from experiments.paper import EXPERIMENTS
+from ..app.batch import run_experiment_batch
+from ..app.build import build
+from ..app.compose import compose_config
+from ..paper.registry import EXPERIMENTS
 
 GROWTH_CASE = "fig3"  # NLGPC on model 2: the growth lines vary S, samples and N2 on it
 S_GRID = (1, 10, 100, 1000, 3000)
@@ -254,6 +254,6 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from ..app.entry import command
 
     command(main)

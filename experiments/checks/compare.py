@@ -1,7 +1,7 @@
 """Regression: re-run the paper experiments and the claims, compare with the committed results.
 
-    python -m experiments.compare [--reference results/metrics.csv] [--claims results/claims.csv]
-                                  [--no-claims]
+    python -m experiments.checks.compare [--reference results/metrics.csv]
+        [--claims results/claims.csv] [--no-claims]
 
 Prints a table of every value that moved (old, new, difference) and exits 1 when
 one moved beyond tolerance. The runs are deterministic (seeded Generators), so
@@ -10,7 +10,7 @@ library builds: relative 1e-6 plus absolute 1e-9. A change larger than that is a
 change of behaviour and is reviewed as a diff of results/ after ``make results``.
 
 ``claims.csv`` is re-evaluated over the seeds recorded beside it
-(``results/claims_seeds.json``, written by ``experiments.reproduce``; the
+(``results/claims_seeds.json``, written by ``experiments.paper.reproduce``; the
 default 200 without a record) and compared the same way, keyed by ``claim``: numbers to the same
 tolerance; verdicts, counts and the other labels exactly; in the free text
 (reasons, statements, thresholds) the words exactly and each number written
@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from experiments.io import RESULTS
-from experiments.reproduce import DEFAULT_SEEDS, claims_table, read_claims_seeds, run_paper
+from ..app.io import RESULTS
+from ..paper.reproduce import DEFAULT_SEEDS, claims_table, read_claims_seeds, run_paper
 
 RTOL = 1e-6
 ATOL = 1e-9
@@ -116,7 +116,7 @@ def _round_trip(df: pd.DataFrame) -> pd.DataFrame:
     """``df`` through CSV, so both sides have the same precision and types."""
     from io import StringIO
 
-    from experiments.io import FLOAT_FORMAT
+    from ..app.io import FLOAT_FORMAT
 
     buf = StringIO()
     df.to_csv(buf, index=False, float_format=FLOAT_FORMAT)
@@ -171,6 +171,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from ..app.entry import command
 
     command(main)

@@ -21,7 +21,7 @@ same seeds: the same numbers), not run again. Every switch of :data:`SWITCHES`
 is run, so a reading added there reaches the CSV, the robustness labels and the
 report with no other edit.
 
-    python -m experiments.multiverse [--seeds N] [--workers 2]
+    python -m experiments.studies.multiverse [--seeds N] [--workers 2]
     # writes results/multiverse.csv, figures/multiverse.{png,pdf},
     #        figures/multiverse_spec_curve.{png,pdf}, and relabels results/claims.csv
 
@@ -59,12 +59,12 @@ import numpy as np
 import pandas as pd
 from omegaconf import OmegaConf
 
-from experiments.claims.analysis import ANALYSIS_SWITCHES, AnalysisSwitch
-from experiments.claims.evaluate import judge_claims, row_runs, run_claims
-from experiments.claims.plan import RunKey, Task, Value, execute
-from experiments.compose import compose_config
-from experiments.io import FIGURES, RESULTS, write_csv
-from experiments.schemas import CSTRConfig
+from ..app.compose import compose_config
+from ..app.io import FIGURES, RESULTS, write_csv
+from ..app.schemas import CSTRConfig
+from ..claims.analysis import ANALYSIS_SWITCHES, AnalysisSwitch
+from ..claims.evaluate import judge_claims, row_runs, run_claims
+from ..claims.plan import RunKey, Task, Value, execute
 
 DIFF_PLANTS = ("model1", "model2", "model3", "model4", "custom")  # difference-equation plants
 DEFAULT = "default"  # the option name of the ledger's default reading
@@ -584,7 +584,7 @@ def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
         f"a run a switch does not reach is the default's) and {len(analysis)} options of "
         f"the analysis's own choices X1–X4 (method §11.1: re-judging the default's runs); "
         f"{seed_text}. The option table with a reason per reading is "
-        "`experiments/multiverse.py` and `experiments/claims/analysis.py`; data: "
+        "`experiments/studies/multiverse.py` and `experiments/claims/analysis.py`; data: "
         "`results/multiverse.csv`. Each row's label in `claims.csv` (`robust`) is this "
         "table's row.",
         "",
@@ -623,7 +623,7 @@ def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
 
 def _save(fig: plt.Figure, path: Path) -> None:
     """``path``'s stem as PNG and PDF, atomically and without timestamps (deterministic)."""
-    from experiments.figures import save
+    from ..paper.figures import save
 
     save(fig, path.stem, path.parent)
 
@@ -643,8 +643,8 @@ def write(df: pd.DataFrame, results_dir: Path = RESULTS, figures_dir: Path = FIG
 
 def claims_seeds(results_dir: Path = RESULTS) -> range:
     """The seeds of ``results_dir/claims.csv`` (its record), the claims' default without one."""
-    from experiments.claims.evaluate import DEFAULT_SEEDS
-    from experiments.reproduce import read_claims_seeds
+    from ..claims.evaluate import DEFAULT_SEEDS
+    from ..paper.reproduce import read_claims_seeds
 
     return read_claims_seeds(results_dir) or range(DEFAULT_SEEDS)
 
@@ -652,7 +652,7 @@ def claims_seeds(results_dir: Path = RESULTS) -> range:
 def relabel_claims(df: pd.DataFrame, results_dir: Path = RESULTS) -> pd.DataFrame | None:
     """Write ``claims.csv``'s ``robust`` column from the multiverse table ``df``; the
     relabelled table (None without a ``claims.csv``)."""
-    from experiments.claims.robust import apply_labels
+    from ..claims.robust import apply_labels
 
     path = Path(results_dir) / "claims.csv"
     if not path.exists():
@@ -663,7 +663,7 @@ def relabel_claims(df: pd.DataFrame, results_dir: Path = RESULTS) -> pd.DataFram
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    """``python -m experiments.multiverse [--seeds N] [--workers W]``."""
+    """``python -m experiments.studies.multiverse [--seeds N] [--workers W]``."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=None,
                    help="noise seeds per stochastic run (default: the claims')")  # fmt: skip
@@ -686,6 +686,6 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from ..app.entry import command
 
     command(main)

@@ -1,6 +1,6 @@
 """The disturbance sub-claims (C5 beyond model error) as rows of ``claims.csv``.
 
-:mod:`experiments.disturbances` draws each scenario over a few seeds; the claims
+:mod:`experiments.studies.disturbances` draws each scenario over a few seeds; the claims
 table judges the same scenarios with its one verdict rule
 (:mod:`experiments.claims.verdict`, ``rule = fraction``: one pass/fail per seed)
 over the claims' seeds, as part of :func:`experiments.claims.evaluate_claims`
@@ -8,7 +8,7 @@ over the claims' seeds, as part of :func:`experiments.claims.evaluate_claims`
 reading of the multiverse reaches them too). Per scenario and model there are
 two rows, the same test for both controllers: NLGPC's (``C5-load-model2``) and
 GPC's (``C5-load-model2-gpc``, GPC at the tuning of
-:mod:`experiments.disturbances`). Neither is counted; the statements start with
+:mod:`experiments.studies.disturbances`). Neither is counted; the statements start with
 "Beyond the paper:".
 
 A seed passes if its run stays stable with the disturbance and, over the
@@ -32,14 +32,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from experiments.disturbances import GPC_OVERRIDES, SCENARIOS, Scenario
+from ..studies.disturbances import GPC_OVERRIDES, SCENARIOS, Scenario
 
 if TYPE_CHECKING:
     import pandas as pd
 
-    from experiments.claims.analysis import Analysis, Taus
-    from experiments.claims.plan import RunKey
-    from experiments.claims.rows import Evidence
+    from .analysis import Analysis, Taus
+    from .plan import RunKey
+    from .rows import Evidence
 
 FLOOR_GRID = 20001  # constant inputs per bound interval of the steady-state map
 
@@ -146,7 +146,7 @@ def _cstr_reachable(plant: Any, lo: float, hi: float, t: int) -> tuple[float, fl
     from nlgpc.plants.cstr import steady_states
 
     after = plant.Ti_step is not None and t >= plant.Ti_step[0]
-    p = plant._params_after if after else plant.params
+    p = plant.params_after if after else plant.params
     temps = []
     for fi in np.linspace(lo, hi, 401):
         ss = steady_states(float(fi), p)
@@ -188,9 +188,9 @@ def disturbance_evidence(
     frames: dict[RunKey, pd.DataFrame], analysis: Analysis, taus: Taus
 ) -> dict[str, Evidence]:
     """Every disturbance row's :class:`~experiments.claims.rows.Evidence` (NLGPC and GPC)."""
-    from experiments.claims.analysis import FLOOR, max_offsets
-    from experiments.claims.plan import disturbance_key
-    from experiments.claims.rows import Evidence, quantile
+    from .analysis import FLOOR, max_offsets
+    from .plan import disturbance_key
+    from .rows import Evidence, quantile
 
     out: dict[str, Evidence] = {}
     for sc in SCENARIOS:

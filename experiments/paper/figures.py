@@ -1,8 +1,8 @@
 """The paper's figures and the comparison figures, redrawn from the stored results.
 
-    python -m experiments.figures            # figures/ from results/
+    python -m experiments.paper.figures            # figures/ from results/
 
-One function per run of the registry (:data:`experiments.paper.EXPERIMENTS`):
+One function per run of the registry (:data:`experiments.paper.registry.EXPERIMENTS`):
 :func:`fig1` … :func:`fig8`, and the runs beside the paper. Each reads
 ``results/trajectories/<name>.csv``, its row of ``results/metrics.csv`` and the
 run's own resolved config ``results/configs/<name>.yaml`` (bounds, samples,
@@ -25,7 +25,7 @@ where Table 1's tuning leaves the envelope.
 and u over the seeds (the claims' seeds, run as one batch), seed 0's own run
 drawn over it, and how many seeds left the plant's envelope.
 
-Every figure uses the one style file ``experiments/nlgpc.mplstyle`` and is
+Every figure uses the one style file ``experiments/paper/nlgpc.mplstyle`` and is
 saved without timestamps, so the same CSV gives byte-identical PNG and PDF.
 """
 
@@ -48,8 +48,8 @@ import pandas as pd
 from matplotlib.figure import Figure
 from omegaconf import OmegaConf
 
-from experiments.io import FIGURES, RESULTS, atomic_write
-from experiments.paper import COMPARISONS, EXPERIMENTS
+from ..app.io import FIGURES, RESULTS, atomic_write
+from .registry import COMPARISONS, EXPERIMENTS
 
 STYLE = Path(__file__).with_name("nlgpc.mplstyle")
 FORMATS = ("png", "pdf")
@@ -75,9 +75,9 @@ RUN_COLORS = ("C0", "C3", "C2")  # NLGPC, GPC (Table 1), GPC (best λ) on the co
 class Run:
     """One stored run, as the figures need it."""
 
-    name: str  # experiment preset (experiments.paper.EXPERIMENTS)
+    name: str  # experiment preset (experiments.paper.registry.EXPERIMENTS)
     figure: int | None  # the paper's figure number, None for a run beside the paper
-    caption: str  # the caption (experiments.paper.EXPERIMENTS)
+    caption: str  # the caption (experiments.paper.registry.EXPERIMENTS)
     plant: str  # plant name: model1 … model4, cstr
     controller: str  # nlgpc | gpc
     samples: int  # intended length of the run, samples
@@ -147,7 +147,9 @@ def read_metrics(results_dir: Path = RESULTS) -> pd.DataFrame:
     """``results/metrics.csv`` indexed by experiment name (``reason`` as text)."""
     path = Path(results_dir) / "metrics.csv"
     if not path.exists():
-        raise FileNotFoundError(f"{path} not found: run `python -m experiments.reproduce` first")
+        raise FileNotFoundError(
+            f"{path} not found: run `python -m experiments.paper.reproduce` first"
+        )
     df = pd.read_csv(path, dtype={"reason": str})
     df["reason"] = df["reason"].fillna("")
     return df.set_index("name")
@@ -163,7 +165,7 @@ def read_config(name: str, results_dir: Path = RESULTS) -> dict[str, Any]:
     if path.exists():
         cfg = OmegaConf.load(path)
     else:
-        from experiments.compose import compose_config
+        from ..app.compose import compose_config
 
         cfg = compose_config([f"experiment={name}"])
     out = OmegaConf.to_container(cfg, resolve=True)
@@ -670,6 +672,6 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from ..app.entry import command
 
     command(main)

@@ -1,7 +1,7 @@
 """Constraints beyond the paper (method §6.1): rate limit on model 2, Nu = 1, 2, 3 on 2 and 4,
 and Nu = 2, 3 with the rate limit on model 2.
 
-    python -m experiments.constraints [--results results] [--figures figures]
+    python -m experiments.studies.constraints [--results results] [--figures figures]
 
 Writes ``results/constraints.csv`` (one metrics row per run, with the case's
 ``study``, ``du_max`` and ``Nu`` and the largest applied move) and
@@ -24,12 +24,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from experiments.build import build, measure
-from experiments.compose import compose_config
-from experiments.figures import save
-from experiments.io import FIGURES, RESULTS, write_csv
+from ..app.build import build, measure
+from ..app.compose import compose_config
+from ..app.io import FIGURES, RESULTS, write_csv
+from ..paper.figures import STYLE, save
 
-STYLE = Path(__file__).with_name("nlgpc.mplstyle")
 DU_MAX = 0.5  # plant units per sample, model 2
 NU_N2 = 5  # N2 of the Nu comparison (Nu = 3 needs N2 − N1 + 1 >= 3)
 # (study, label, preset, overrides)
@@ -163,6 +162,6 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from ..app.entry import command
 
     command(main)

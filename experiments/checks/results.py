@@ -1,16 +1,16 @@
 """Regression of every other committed result: re-run what wrote it, compare with results/.
 
-    python -m experiments.check_results [--only NAME ...] [--full] [--workers 2]
+    python -m experiments.checks.results [--only NAME ...] [--full] [--workers 2]
                                         [--results results] [--list]
 
-:mod:`experiments.compare` re-runs the paper runs and the claims and compares them
+:mod:`experiments.checks.compare` re-runs the paper runs and the claims and compares them
 with ``results/metrics.csv`` and ``results/claims.csv``. This module does the same
 for every other file in ``results/`` (the table :data:`PRODUCTS`: each entry is one
 computation, the files it writes and the columns that name a row of each). Each
 computation is re-run into a temporary directory, through the same writer as
 ``make results`` / ``make studies`` / ``make multiverse`` (never into ``results/`` or
 ``figures/``), and each file it writes is compared with the committed one by
-:func:`experiments.compare.compare`: numbers to rtol 1e-6 plus atol 1e-9, labels
+:func:`experiments.checks.compare.compare`: numbers to rtol 1e-6 plus atol 1e-9, labels
 and verdicts exactly, a missing or extra row always beyond tolerance. A CSV's rows
 are keyed by its identifying columns (a composite key, ``plant=model2 lam=0.0001 …``,
 with ``#k`` added to the k-th repeat of a key); a YAML file must be identical.
@@ -19,14 +19,14 @@ One line per file, ``N values match`` or the table of the values that moved, and
 exit status 1 if a value moved beyond tolerance, a committed file is missing, the
 re-run writes a file that is not committed, a re-run fails (one line, the others
 still run), or a committed CSV is checked neither here nor by
-:mod:`experiments.compare` (so a new result cannot go unchecked).
+:mod:`experiments.checks.compare` (so a new result cannot go unchecked).
 
 The multiverse (``results/multiverse.csv``: every reading of the ledger and of the
 analysis's choices, over the claims' seeds) is too slow to re-run whole on every
 ``make test``. By default it gets
 
 1. a check of the whole file (:func:`multiverse_problems`): every reading of
-   :data:`experiments.multiverse.SWITCHES` and of
+   :data:`experiments.studies.multiverse.SWITCHES` and of
    :data:`experiments.claims.analysis.ANALYSIS_SWITCHES`, and every ledger item they
    cover, is there, each reading has every row of the claims table exactly once, each
    verdict follows from its ``n`` and ``n_pass`` by the claims' own rule
@@ -65,10 +65,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from experiments.compare import ATOL, RTOL, compare
-from experiments.io import RESULTS, write_csv
+from ..app.io import RESULTS, write_csv
+from .compare import ATOL, RTOL, compare
 
-COMPARED_ELSEWHERE = ("metrics.csv", "claims.csv")  # experiments.compare checks these
+COMPARED_ELSEWHERE = ("metrics.csv", "claims.csv")  # experiments.checks.compare checks these
 KEY = "row"  # the composite key column added to both sides before compare()
 MAX_ROWS = 40  # rows of a diff table printed per file (the count says how many moved)
 
@@ -133,20 +133,20 @@ class Product:
 
 
 def _claims_seeds(ctx: Context) -> range:
-    from experiments.reproduce import DEFAULT_SEEDS, read_claims_seeds
+    from ..paper.reproduce import DEFAULT_SEEDS, read_claims_seeds
 
     return read_claims_seeds(ctx.results_dir) or range(DEFAULT_SEEDS)
 
 
 def _paper_configs() -> dict:  # type: ignore[type-arg]
-    from experiments.compose import compose_config
-    from experiments.paper import EXPERIMENTS
+    from ..app.compose import compose_config
+    from ..paper.registry import EXPERIMENTS
 
     return {name: compose_config([f"experiment={name}"]) for name in EXPERIMENTS}
 
 
 def _write_paper(out: Path, ctx: Context) -> None:
-    from experiments.reproduce import run_paper, write_runs
+    from ..paper.reproduce import run_paper, write_runs
 
     configs: dict = {}  # type: ignore[type-arg]
     metrics, trajectories = run_paper(configs=configs)
@@ -154,25 +154,25 @@ def _write_paper(out: Path, ctx: Context) -> None:
 
 
 def _write_order_selection(out: Path, ctx: Context) -> None:
-    from experiments.io import write_csv
-    from experiments.reproduce import order_selection_table
+    from ..app.io import write_csv
+    from ..paper.reproduce import order_selection_table
 
     write_csv(order_selection_table(), out / "gpc_order_selection.csv")
 
 
 def _write_bands(out: Path, ctx: Context) -> None:
-    from experiments.reproduce import write_bands
+    from ..paper.reproduce import write_bands
 
     write_bands(_paper_configs(), _claims_seeds(ctx), out)
 
 
 def _write_sweeps(out: Path, ctx: Context) -> None:
-    from experiments.claims import evaluate_claims
-    from experiments.io import write_csv
+    from ..app.io import write_csv
+    from ..claims import evaluate_claims
 
     # the sweeps hold no disturbance run: leave those out
     res = evaluate_claims(seeds=_claims_seeds(ctx), workers=ctx.workers, disturbances=False)
-    for stem, sweep in res.sweeps.items():  # as experiments.reproduce writes them
+    for stem, sweep in res.sweeps.items():  # as experiments.paper.reproduce writes them
         write_csv(sweep, out / "sweeps" / f"{stem}.csv")
 
 
@@ -182,19 +182,19 @@ def _read_claims(results_dir: Path) -> pd.DataFrame | None:
 
 
 def _write_causes(out: Path, ctx: Context) -> None:
-    from experiments import causes
+    from ..studies import causes
 
     causes.main(results=out, seeds=_claims_seeds(ctx))
 
 
 def _write_constraints(out: Path, ctx: Context) -> None:
-    from experiments.constraints import constraints_study
+    from ..studies.constraints import constraints_study
 
     constraints_study(out, None)
 
 
 def _write_tuning_map(out: Path, ctx: Context) -> None:
-    from experiments import tuning_map
+    from ..studies import tuning_map
 
     tuning_map.main(results=out, figures=out / "figures", jobs=ctx.workers)
 
@@ -202,7 +202,7 @@ def _write_tuning_map(out: Path, ctx: Context) -> None:
 def _write_yardsticks(out: Path, ctx: Context) -> None:
     """The whole study; each limit from the committed best start only, unless ``--full``
     (the best start alone gives the same limit, so yardsticks.csv is re-run whole)."""
-    from experiments import yardsticks
+    from ..studies import yardsticks
 
     starts = None if ctx.full else yardsticks.best_starts(ctx.results_dir)
     yardsticks.main(results=out, figures=out / "figures", starts=starts)
@@ -217,7 +217,7 @@ def _yardsticks_select(df: pd.DataFrame, ctx: Context) -> pd.DataFrame:
 
 
 def _write_disturbances(out: Path, ctx: Context) -> None:
-    from experiments import disturbances
+    from ..studies import disturbances
 
     disturbances.main(results=out)
 
@@ -247,8 +247,8 @@ _SAME_AS_DEFAULT = ("verdict", "n", "n_pass", "median", "q10", "q90")
 
 
 def _switch(label: str):  # type: ignore[no-untyped-def]
-    from experiments.claims.analysis import ANALYSIS_SWITCHES
-    from experiments.multiverse import SWITCHES
+    from ..claims.analysis import ANALYSIS_SWITCHES
+    from ..studies.multiverse import SWITCHES
 
     for sw in (*SWITCHES, *ANALYSIS_SWITCHES):
         if sw.label == label:
@@ -257,7 +257,7 @@ def _switch(label: str):  # type: ignore[no-untyped-def]
 
 
 def _multiverse_seeds(ctx: Context) -> range:
-    from experiments.multiverse import DEFAULT
+    from ..studies.multiverse import DEFAULT
 
     df = pd.read_csv(ctx.results_dir / "multiverse.csv", usecols=["ledger", "seeds"])
     others = df.loc[df["ledger"] != DEFAULT, "seeds"]
@@ -266,8 +266,8 @@ def _multiverse_seeds(ctx: Context) -> range:
 
 
 def _write_multiverse(out: Path, ctx: Context) -> None:
-    from experiments import multiverse as mv
-    from experiments.claims.analysis import ANALYSIS_SWITCHES
+    from ..claims.analysis import ANALYSIS_SWITCHES
+    from ..studies import multiverse as mv
 
     seeds = _multiverse_seeds(ctx)
     default_table = None
@@ -301,7 +301,7 @@ def _multiverse_select(ref: pd.DataFrame, ctx: Context) -> pd.DataFrame:
     """The committed rows that :func:`_write_multiverse` re-runs."""
     if ctx.full:
         return ref
-    from experiments.multiverse import DEFAULT
+    from ..studies.multiverse import DEFAULT
 
     label = ref["ledger"].astype(str) + " " + ref["option"].astype(str)
     default = (ref["ledger"] == DEFAULT) & (ref["option"] == DEFAULT)
@@ -314,11 +314,11 @@ def multiverse_problems(df: pd.DataFrame, claims: pd.DataFrame | None = None) ->
 
     ``claims``: the committed ``claims.csv``, whose verdicts and labels the file must give.
     """
-    from experiments.claims.analysis import ANALYSIS_IDS, ANALYSIS_SWITCHES
-    from experiments.claims.table import CLAIM_IDS, ROW_IDS, row
-    from experiments.claims.verdict import DEFAULT_CUTS, SIGN_TEST, SUMMARY, recompute
-    from experiments.ledger import LEDGER
-    from experiments.multiverse import DEFAULT, SWITCHES
+    from ..claims.analysis import ANALYSIS_IDS, ANALYSIS_SWITCHES
+    from ..claims.table import CLAIM_IDS, ROW_IDS, row
+    from ..claims.verdict import DEFAULT_CUTS, SIGN_TEST, SUMMARY, recompute
+    from ..paper.ledger import LEDGER
+    from ..studies.multiverse import DEFAULT, SWITCHES
 
     missing = [c for c in MULTIVERSE_COLUMNS if c not in df.columns]
     if missing:
@@ -337,13 +337,15 @@ def multiverse_problems(df: pd.DataFrame, claims: pd.DataFrame | None = None) ->
     present = set(zip(df["ledger"], df["option"], strict=True))
     out += [f"reading {a} {b}: missing" for a, b in expected if (a, b) not in present]
     out += [
-        f"reading {a} {b}: not a reading of experiments.multiverse.SWITCHES"
+        f"reading {a} {b}: not a reading of experiments.studies.multiverse.SWITCHES"
         for a, b in sorted(present - set(expected))
     ]
     switched = {s.ledger for s in SWITCHES} | {s.ledger for s in ANALYSIS_SWITCHES}
     ids = {a.id for a in LEDGER} | set(ANALYSIS_IDS)
     out += [f"ledger {a.id}: no reading of it" for a in LEDGER if a.id in switched - set(df.ledger)]
-    out += [f"ledger {x}: switched but not in experiments.ledger" for x in sorted(switched - ids)]
+    out += [
+        f"ledger {x}: switched but not in experiments.paper.ledger" for x in sorted(switched - ids)
+    ]
     is_default = (df["ledger"] == DEFAULT) & (df["option"] == DEFAULT)
     for r in df[df["default"].astype(bool) != is_default].itertuples():
         out.append(
@@ -432,7 +434,7 @@ def _claims_agree(default: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
 
 def robust_problems(mv: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
     """``claims.csv``'s ``robust`` labels against the ones the multiverse table gives."""
-    from experiments.claims.robust import apply_labels
+    from ..claims.robust import apply_labels
 
     want = apply_labels(claims, mv).set_index("claim")["robust"]
     got = claims.set_index("claim")["robust"].fillna("")
@@ -559,7 +561,7 @@ def keyed(df: pd.DataFrame, keys: Sequence[str]) -> pd.DataFrame:
 
 
 def compare_csv(ref: pd.DataFrame, new: pd.DataFrame, keys: Sequence[str]) -> pd.DataFrame:
-    """:func:`experiments.compare.compare` of two versions of a CSV, keyed by ``keys``."""
+    """:func:`experiments.checks.compare.compare` of two versions of a CSV, keyed by ``keys``."""
     return compare(keyed(ref, keys), keyed(new, keys), key=KEY)
 
 
@@ -614,7 +616,7 @@ def _files(root: Path, product: Product) -> set[str]:
 
 
 def uncovered(results_dir: Path = RESULTS, products: Sequence[Product] = PRODUCTS) -> list[str]:
-    """The committed CSVs that neither a product nor :mod:`experiments.compare` checks."""
+    """The committed CSVs that neither a product nor :mod:`experiments.checks.compare` checks."""
     out = []
     for p in sorted(Path(results_dir).rglob("*.csv")):
         rel = p.relative_to(results_dir).as_posix()
@@ -695,7 +697,7 @@ def check(
     """Check ``products`` (only the ``files`` among them, if given); 0 if everything matches.
 
     ``files`` are relative to ``results/``. ``coverage``: also fail on a committed CSV
-    that no product (and not :mod:`experiments.compare`) checks.
+    that no product (and not :mod:`experiments.checks.compare`) checks.
     """
     ctx = Context() if ctx is None else ctx
     status = 0
@@ -745,6 +747,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from ..app.entry import command
 
     command(main)

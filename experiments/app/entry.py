@@ -7,7 +7,7 @@ A module's ``main()`` may return its exit status; any other return value (``None
 table a study returns to its Python callers) is status 0. Ctrl-C stops it with
 one line on stderr and status 130, the shell's convention for SIGINT, instead of a
 traceback; every file the project writes is written whole or not at all
-(:func:`experiments.io.atomic_write`), so what is on disk is the files finished before
+(:func:`experiments.app.io.atomic_write`), so what is on disk is the files finished before
 the interrupt. Worker processes ignore SIGINT (:func:`ignore_sigint`) so that only
 this one line is printed.
 """

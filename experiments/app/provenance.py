@@ -1,6 +1,6 @@
 """What produced ``results/``: ``results/provenance.json``.
 
-    python -m experiments.provenance [--check]
+    python -m experiments.app.provenance [--check]
 
 Records the Python version and implementation, the platform (system and
 machine, not the kernel release or host name), the installed version of every
@@ -35,7 +35,7 @@ import pandas as pd
 from omegaconf import OmegaConf
 from packaging.requirements import Requirement
 
-from experiments.io import RESULTS, ROOT, write_text
+from .io import RESULTS, ROOT, write_text
 
 PROVENANCE = RESULTS / "provenance.json"
 DISTRIBUTION = "nlgpc"
@@ -95,10 +95,10 @@ def environment() -> dict[str, Any]:
 
 
 def paper_runs() -> dict[str, dict[str, Any]]:
-    """Each paper run (``experiments.paper.EXPERIMENTS``): overrides, config hash, seeds."""
-    from experiments.compose import compose_config
-    from experiments.paper import EXPERIMENTS
-    from experiments.sweep import config_hash
+    """Each paper run (``paper.registry.EXPERIMENTS``): overrides, config hash, seeds."""
+    from ..paper.registry import EXPERIMENTS
+    from .compose import compose_config
+    from .sweep import config_hash
 
     runs = {}
     for name in EXPERIMENTS:
@@ -150,7 +150,7 @@ def _ranges(values: Sequence[int]) -> str:
 def provenance() -> dict[str, Any]:
     """The whole record (see the module's docstring)."""
     return {
-        "about": "what produced results/: see experiments/provenance.py; the commit is "
+        "about": "what produced results/: see experiments/app/provenance.py; the commit is "
         "git log -1 -- results/provenance.json",
         "environment": environment(),
         "paper_runs": paper_runs(),
@@ -200,6 +200,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from .entry import command
 
     command(main)

@@ -25,7 +25,7 @@ import pandas as pd
 import yaml
 from omegaconf import DictConfig, OmegaConf
 
-from experiments.io import write_text
+from .io import write_text
 
 MARKER = ".complete.json"  # written last: the job's outputs are complete
 REUSED = ".reused"  # present while the job's outputs are those of an earlier invocation
@@ -157,7 +157,7 @@ def reuse(cfg: DictConfig, job_dir: Path) -> float | None:
 
 
 def resume(cfg: DictConfig) -> float | None:
-    """The hook in ``experiments.run.main``: :func:`reuse` for a job of a multirun, else None."""
+    """The hook in ``app.run.main``: :func:`reuse` for a job of a multirun, else None."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 

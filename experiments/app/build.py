@@ -214,8 +214,9 @@ def identified_theta(cfg: DictConfig, plant: Any, s: ModelStructure) -> np.ndarr
     starts from the selected candidate's estimate, and NLGPC from its own structure
     fitted to the same data.
     """
-    from experiments.schemas import GPCConfig
     from nlgpc.identification import fit_structure, identification_data
+
+    from .schemas import GPCConfig
 
     if getattr(plant, "structure", None) is None:
         raise ConfigError(
@@ -289,7 +290,7 @@ def check_known_keys(cfg: DictConfig) -> None:
     """
     from dataclasses import fields
 
-    from experiments.schemas import SCHEMAS
+    from .schemas import SCHEMAS
 
     _check_kinds(cfg)
     nodes = {

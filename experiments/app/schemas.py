@@ -247,7 +247,7 @@ class Config:
     period: int = 50  # A2: setpoint switch period, samples
     setpoints: list[float] | None = None  # null: the plant's setpoints (plant.setpoints)
     max_trajectory_mb: float = 512.0  # refuse a run whose stored trajectory would be larger
-    n_seeds: int = 1  # > 1: seeds seed … seed+n_seeds−1 as one batch (experiments/batch.py)
+    n_seeds: int = 1  # > 1: seeds seed … seed+n_seeds−1 as one batch (experiments/app/batch.py)
     all_trajectories: bool = False  # with n_seeds > 1: also every seed's trajectory (long)
 
 

@@ -1,17 +1,17 @@
 """Reproduce the paper: its runs, the GPC order selection, the claims, the figures.
 
-    python -m experiments.reproduce [--no-figures] [--no-claims] [--seeds 200] [--workers 2]
+    python -m experiments.paper.reproduce [--no-figures] [--no-claims] [--seeds 200] [--workers 2]
 
 Writes ``results/metrics.csv`` (one row per experiment), ``results/trajectories/
 <name>.csv``, each run's resolved config ``results/configs/<name>.yaml`` (what the
 figures and the report read the run's bounds, samples and tuning from),
 ``results/gpc_order_selection.csv``, ``results/claims.csv`` (the claims and the
-disturbance sub-claims of :mod:`experiments.disturbance_claims`, each row's
+disturbance sub-claims of :mod:`experiments.claims.disturbance`, each row's
 robustness label from ``results/multiverse.csv``; the sweeps behind it, and
 ``results/claims_seeds.json``: the seeds it was run with, which
-``experiments.compare`` re-runs), ``results/bands/<name>.csv`` (each paper run
+``experiments.checks.compare`` re-runs), ``results/bands/<name>.csv`` (each paper run
 over the same seeds as one batch: per sample the median and 10–90 % band of y
-and u, :func:`experiments.batch.bands`), ``results/run_statuses.csv`` (the run
+and u, :func:`experiments.app.batch.bands`), ``results/run_statuses.csv`` (the run
 status of every seed of those batches, counted) and ``figures/*.png|pdf``. Every
 file is written whole or not at all.
 """
@@ -28,15 +28,15 @@ from typing import TYPE_CHECKING
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
-from experiments.batch import bands, run_config_batch
-from experiments.build import build, measure, order_selection, trajectory_frame
-from experiments.compose import compose_config
-from experiments.io import FIGURES, RESULTS, write_csv, write_text
-from experiments.paper import EXPERIMENTS
-from experiments.provenance import write_provenance
+from ..app.batch import bands, run_config_batch
+from ..app.build import build, measure, order_selection, trajectory_frame
+from ..app.compose import compose_config
+from ..app.io import FIGURES, RESULTS, write_csv, write_text
+from ..app.provenance import write_provenance
+from .registry import EXPERIMENTS
 
 if TYPE_CHECKING:
-    from experiments.claims import ClaimsOutput
+    from ..claims import ClaimsOutput
 
 ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")
 DEFAULT_SEEDS = 200  # = experiments.claims.evaluate.DEFAULT_SEEDS (tests/test_claims.py)
@@ -52,14 +52,14 @@ def write_bands(
     """Each paper run over ``seeds`` as one batch: ``<results_dir>/bands/<name>.csv``.
 
     Per sample ``t, w, n_running`` and the 10/50/90 % quantiles of y and u across
-    the seeds still running (:func:`experiments.batch.bands`); ``n_running`` falls
+    the seeds still running (:func:`experiments.app.batch.bands`); ``n_running`` falls
     where a seed's run left the plant's envelope. Beside them
     ``<results_dir>/run_statuses.csv``: per run and status (method §13) the number of
     seeds and which (:func:`status_counts`), so that a seed that ends locked on an
     input bound (``saturated``) is counted, not only one that left the envelope; a
     noise-free run (every seed the same) counts once.
     """
-    from experiments.claims.records import is_deterministic
+    from ..claims.records import is_deterministic
 
     out, statuses = {}, []
     for name, cfg in configs.items():
@@ -164,13 +164,13 @@ def claims_table(
     """``claims.csv``: the claims C1–C7 over ``seeds``, with the disturbance sub-claims.
 
     Returns the table and the :class:`~experiments.claims.ClaimsOutput` (its sweeps).
-    The disturbance rows (:mod:`experiments.disturbance_claims`, not counted) are run
+    The disturbance rows (:mod:`experiments.claims.disturbance`, not counted) are run
     over the same seeds, as part of the claims. Each row's ``robust`` label comes from
     ``results_dir/multiverse.csv`` (:mod:`experiments.claims.robust`);
-    :mod:`experiments.compare` re-evaluates the same function.
+    :mod:`experiments.checks.compare` re-evaluates the same function.
     """
-    from experiments.claims import evaluate_claims
-    from experiments.claims.robust import apply_labels, read_multiverse
+    from ..claims import evaluate_claims
+    from ..claims.robust import apply_labels, read_multiverse
 
     out = evaluate_claims(seeds=seeds, workers=workers)
     return apply_labels(out.table, read_multiverse(results_dir)), out
@@ -209,7 +209,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     if not args.no_claims:
         t1 = time.perf_counter()
         table, out = claims_table(range(args.seeds), workers=args.workers)
-        from experiments.claims.robust import NOT_RUN
+        from ..claims.robust import NOT_RUN
 
         if (table["robust"] == NOT_RUN).all() or table["robust"].str.startswith("unknown").any():
             print("claims: robustness labels not current; run `make multiverse` to label them")
@@ -223,7 +223,7 @@ def main(argv: Sequence[str] | None = None) -> None:
             f"results/claims.csv, {len(out.sweeps)} files in results/sweeps/"
         )
         print(table[["claim", "verdict"]].to_string(index=False))
-    from experiments.constraints import constraints_study
+    from ..studies.constraints import constraints_study
 
     t1 = time.perf_counter()
     constraints_study(RESULTS, None if args.no_figures else FIGURES)
@@ -231,7 +231,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         f"constraints beyond the paper: {time.perf_counter() - t1:.2f} s -> results/constraints.csv"
     )
     if not args.no_figures:
-        from experiments.figures import draw_all
+        from .figures import draw_all
 
         t1 = time.perf_counter()
         paths = draw_all()
@@ -241,6 +241,6 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from ..app.entry import command
 
     command(main)

@@ -17,10 +17,11 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
-from experiments.build import ConfigError, Experiment, build, measure, trajectory_frame
-from experiments.io import write_csv, write_text
 from nlgpc import BatchResult, run_batch
 from nlgpc.loop import Result
+
+from .build import ConfigError, Experiment, build, measure, trajectory_frame
+from .io import write_csv, write_text
 
 log = logging.getLogger("nlgpc")
 
@@ -90,7 +91,7 @@ def measure_batch(exp: Experiment, seeds: Sequence[int]) -> tuple[BatchResult, p
 
 
 def member_row(exp: Experiment, result: Result) -> dict[str, Any]:
-    """The metrics row of one member: what :func:`experiments.build.run_config` gives the
+    """The metrics row of one member: what :func:`experiments.app.build.run_config` gives the
     single run (labels, method §13 metrics, offset threshold, status, reason)."""
     return measure(exp, result)
 

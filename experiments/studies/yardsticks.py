@@ -29,12 +29,12 @@ same seeds: GPC at Table 1's λ = 1e-4 (``fig2/4/6``, ``model4_gpc`` and
 ``plant=cstr controller=gpc``; it leaves the envelope on models 2–4, so its ratios there
 are inf) and, as ``gpc_adaptive_lam1``, the same at the heavily penalised λ = 1, the best
 λ of the claims' λ sweep on models 2–4 (the ``model<k>_gpc_lam1`` presets and
-:data:`experiments.disturbances.GPC_OVERRIDES` make the same choice; models 1 and the
+:data:`experiments.studies.disturbances.GPC_OVERRIDES` make the same choice; models 1 and the
 CSTR get the row too so that every model has the same rows). Models 1–4 are run with
 the paper's equation noise (σ² = 1e-3, :data:`N_SEEDS` seeds) and without
 (``plant.noise_var=0``: every seed gives the same run, so one seed); the CSTR without
 noise only (the paper's CSTR has none, A18). The measure is the post-start-up IAE
-(:mod:`experiments.post`), also split into the samples whose setpoint is the schedule's
+(:mod:`experiments.app.post`), also split into the samples whose setpoint is the schedule's
 highest level (``_high``: 1, 473 K) and its lowest (``_low``: 0, 463 K). Per seed the
 *paired ratio* is ``IAE(controller) / IAE(floor)`` on that seed (inf when the controller
 went unstable, NaN, left out, when the floor did; the limit is noise-free, so a noisy
@@ -45,7 +45,7 @@ seed is paired with the one limit); ``ratio_to_<floor>`` is its median over seed
 :data:`ZERO_IAE` is zero to the solver's precision (model 1 is deadbeat): every ratio to
 it is inf, the limit's own 1.
 
-    python -m experiments.yardsticks   # results/yardsticks{,_limit}.csv, figures/yardsticks*
+    python -m experiments.studies.yardsticks  # results/yardsticks{,_limit}.csv, figures/yardsticks*
 
 BLAS runs on one thread throughout (:func:`one_blas_thread`): SLSQP and L-BFGS-B call
 OpenBLAS, whose thread pool made them up to 10x slower on the loaded 2-core machine, and
@@ -70,14 +70,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from experiments.batch import run_experiment_batch
-from experiments.build import build
-from experiments.claims.rows import quantile
-from experiments.compose import compose_config
-from experiments.io import FIGURES, RESULTS, write_csv
-from experiments.post import finite_median, post_metrics, t_post
 from nlgpc.batch import BatchResult
 from nlgpc.optimal import Limit, dynamics_of, solve, static_start
+
+from ..app.batch import run_experiment_batch
+from ..app.build import build
+from ..app.compose import compose_config
+from ..app.io import FIGURES, RESULTS, write_csv
+from ..app.post import finite_median, post_metrics, t_post
+from ..claims.rows import quantile
 
 N_SEEDS = 20  # noisy runs: seeds 0 … 19
 NOISE_VAR = 1e-3  # A1: the paper's equation-noise variance (the plants' default)
@@ -520,7 +521,7 @@ def draw(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib Figure
     labelled "unstable" with its unstable fraction; an inf q90 whisker runs to the top."""
     import matplotlib.pyplot as plt
 
-    from experiments.figures import STYLE
+    from ..paper.figures import STYLE
 
     data = plot_data(df)
     models = list(dict.fromkeys(data["model"]))
@@ -650,7 +651,7 @@ def draw_limit(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib 
     10–90 % of the seeds, per controller."""
     import matplotlib.pyplot as plt
 
-    from experiments.figures import STYLE
+    from ..paper.figures import STYLE
 
     models = list(dict.fromkeys(df["model"]))
     free = df[~df["noise"].astype(bool)]
@@ -829,7 +830,7 @@ def main(
 
     ``starts`` as :func:`yardsticks` (the regression's: only each limit's best start).
     """
-    from experiments.figures import save
+    from ..paper.figures import save
 
     t0 = time.perf_counter()
     df, solver = yardsticks(seeds, models, starts)
@@ -845,6 +846,6 @@ def main(
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from ..app.entry import command
 
     command(main)

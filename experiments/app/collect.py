@@ -1,6 +1,6 @@
 """One table per sweep: ``summary.csv`` at the sweep's root, one row per job (per seed).
 
-    python -m experiments.collect DIR [--out PATH]
+    python -m experiments.app.collect DIR [--out PATH]
 
 Builds the table that the sweep callback writes when a multirun ends, for a
 sweep that was interrupted or run elsewhere. Its columns: the job's overrides,
@@ -28,8 +28,8 @@ from typing import Any
 
 import pandas as pd
 
-from experiments.io import write_csv
-from experiments.sweep import (
+from .io import write_csv
+from .sweep import (
     ERROR,
     FAILED_STATUSES,
     JOB,
@@ -192,6 +192,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from .entry import command
 
     command(main)

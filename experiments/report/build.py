@@ -6,7 +6,7 @@ Every table is read from the CSVs the experiments wrote: ``results/metrics.csv``
 ``results/trajectories/``, ``results/claims.csv``, ``results/sweeps/*.csv``,
 ``results/gpc_order_selection.csv`` and, if present, ``results/timing.csv``. The
 prose quoting the paper is fixed text. The ambiguity ledger comes from
-:mod:`experiments.ledger`. The report carries no timestamp: the same results give
+:mod:`experiments.paper.ledger`. The report carries no timestamp: the same results give
 the same file.
 """
 
@@ -22,12 +22,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from experiments.claims import COLUMNS as CLAIMS_TABLE_COLUMNS
-from experiments.figures import band_facts, output_stem, read_bands, read_metrics
-from experiments.figures import load_run as load_figure_run
-from experiments.io import FIGURES, RESULTS, ROOT, write_text
-from experiments.ledger import LEDGER, Ambiguity
-from experiments.paper import EXPERIMENTS
+from ..app.io import FIGURES, RESULTS, ROOT, write_text
+from ..claims import COLUMNS as CLAIMS_TABLE_COLUMNS
+from ..paper.figures import band_facts, output_stem, read_bands, read_metrics
+from ..paper.figures import load_run as load_figure_run
+from ..paper.ledger import LEDGER, Ambiguity
+from ..paper.registry import EXPERIMENTS
 
 REPORT = ROOT / "REPORT.md"
 
@@ -58,7 +58,7 @@ difference-equation models and the adiabatic CSTR of Agarwal and Seborg. What wa
 and every place where the paper had to be read, is in `docs/method.md`; explanations
 that the code cannot compute from `results/` are in `docs/discussion.md`, kept apart from
 the findings here. Every number and every factual sentence below is computed from
-`results/` by `experiments/report.py`; none is typed.
+`results/` by `experiments/report/build.py`; none is typed.
 """
 
 
@@ -72,7 +72,7 @@ def header_section(metrics: pd.DataFrame) -> str:
             f"**Regenerate.** `make figures` runs the {len(shown)} registered experiments "
             f"({len(paper)} with a figure of the paper, {len(shown) - len(paper)} beside it), "
             "the GPC order selection, the claim checks and their sweeps "
-            "(`python -m experiments.reproduce`), draws `figures/` from the stored "
+            "(`python -m experiments.paper.reproduce`), draws `figures/` from the stored "
             "trajectories and configs and writes this file (`python -m experiments.report`). "
             "`make report` rewrites only this file from `results/`.",
             "",
@@ -149,7 +149,7 @@ def _read_csv(path: Path) -> pd.DataFrame | None:
 
 def setup_table(results_dir: Path = RESULTS, names: Sequence[str] | None = None) -> pd.DataFrame:
     """The stored config of each run (the tuning actually run)."""
-    from experiments.figures import read_config
+    from ..paper.figures import read_config
 
     rows = []
     for name in EXPERIMENTS if names is None else names:
@@ -370,7 +370,7 @@ def robust_cell(r: pd.Series) -> str:
 
 def we_find(df: pd.DataFrame, claim: str) -> str:
     """The verdict table's short "we find" cell of ``claim``, from claims.csv."""
-    from experiments.claims.verdict import NOT_TESTABLE
+    from ..claims.verdict import NOT_TESTABLE
 
     subs = _counted(df, claim)
     if subs.empty:
@@ -413,8 +413,8 @@ def key_number(df: pd.DataFrame, claim: str) -> str:
 
 def verdict_section(results_dir: Path) -> str:
     """The one-screen verdict table (one line per claim), then the findings' lines."""
-    from experiments.claims.table import BEYOND, CLAIMS_TABLE
-    from experiments.claims.verdict import NOT_TESTABLE, PASS_REPRODUCED
+    from ..claims.table import BEYOND, CLAIMS_TABLE
+    from ..claims.verdict import NOT_TESTABLE, PASS_REPRODUCED
 
     df = _read_csv(Path(results_dir) / "claims.csv")
     parts = ["## Verdicts at a glance", ""]
@@ -498,8 +498,8 @@ def verdict_section(results_dir: Path) -> str:
 
 def _headline_readings(df: pd.DataFrame) -> list[str]:
     """One line per reading that changes a claim's summary verdict (from the labels)."""
-    from experiments.claims.robust import flips_of
-    from experiments.claims.table import CLAIM_IDS
+    from ..claims.robust import flips_of
+    from ..claims.table import CLAIM_IDS
 
     by_reading: dict[str, list[str]] = {}
     for _, r in df[df["claim"].isin(list(CLAIM_IDS))].iterrows():
@@ -514,7 +514,7 @@ def _headline_readings(df: pd.DataFrame) -> list[str]:
 
 def comparison_section(figures_dir: Path, report_dir: Path) -> str:
     """The comparison figures, NLGPC and GPC on the same axes, model by model."""
-    from experiments.paper import COMPARISONS
+    from ..paper.registry import COMPARISONS
 
     parts = ["## NLGPC and GPC on the same axes", ""]
     for plant, runs in COMPARISONS.items():
@@ -550,7 +550,7 @@ def constraints_section(results_dir: Path, figures_dir: Path, report_dir: Path) 
         "Rate limits (`controller.du_max`, plant units per sample) and control horizons "
         "Nu > 1, solved as bounded problems in x (NLGPC) or Δu (GPC); method §6.1. "
         f"{len(df)} runs, seed {int(df['seed'].iloc[0])} (`results/constraints.csv`, "
-        "`python -m experiments.constraints`).",
+        "`python -m experiments.studies.constraints`).",
         "",
         markdown_table(df, cols),
         "",
@@ -567,7 +567,7 @@ def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
     """The claims under each ledger reading (``make multiverse``), if it has been run."""
     if not (Path(results_dir) / "multiverse.csv").exists():
         return ""
-    from experiments.multiverse import multiverse_section as section
+    from ..studies.multiverse import multiverse_section as section
 
     return section(results_dir, figures_dir, report_dir)
 
@@ -619,7 +619,7 @@ DISTURBANCES_CAPTION = (
 
 
 def tuning_map_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
-    """GPC over a grid of tunings (``experiments.tuning_map``), the best against NLGPC."""
+    """GPC over a grid of tunings (``experiments.studies.tuning_map``), the best against NLGPC."""
     rd = Path(results_dir)
     best = _read_csv(rd / "gpc_best_vs_nlgpc.csv")
     tmap = _read_csv(rd / "gpc_tuning_map.csv")
@@ -669,8 +669,8 @@ def tuning_map_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
 
 
 def _frontier_lines(tmap: pd.DataFrame, best: pd.DataFrame) -> list[str]:
-    """The price of a lower GPC IAE in lost seeds (``experiments.tuning_map.frontier``)."""
-    from experiments.tuning_map import frontier
+    """The price of a lower GPC IAE in lost seeds (``experiments.studies.tuning_map.frontier``)."""
+    from ..studies.tuning_map import frontier
 
     fr = frontier(tmap)
     if fr.empty:
@@ -700,7 +700,7 @@ def _frontier_lines(tmap: pd.DataFrame, best: pd.DataFrame) -> list[str]:
         )
     return [
         "A median over seeds hides up to half of them going unstable. The best tuning per "
-        "allowed unstable fraction (`experiments/tuning_map.py::frontier`) shows what a "
+        "allowed unstable fraction (`experiments/studies/tuning_map.py::frontier`) shows what a "
         f"lower median costs in lost seeds; {first}:",
         "",
         markdown_table(
@@ -778,7 +778,7 @@ def yardstick_findings(yard: pd.DataFrame) -> list[str]:
 LIMIT_NAMES = {"optimal": "the limit", "optimal_whole": "the whole-run limit"}
 LIMIT_MEASURE = {"optimal": "median_iae_post", "optimal_whole": "median_iae_whole"}  # what each
 # limit minimises: the post-start-up IAE, the whole run's from the first output an input moves
-LIMIT_ZERO = 1e-6  # experiments.yardsticks.ZERO_IAE: a limit below it is zero (deadbeat)
+LIMIT_ZERO = 1e-6  # experiments.studies.yardsticks.ZERO_IAE: a limit below it is zero (deadbeat)
 
 
 def _ratio(v: float, lim: float) -> float:
@@ -905,7 +905,7 @@ def segment_table(yard: pd.DataFrame, model: str = "cstr") -> pd.DataFrame:
 
 
 def yardsticks_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
-    """Adaptive NLGPC and GPC against two floors and the limit (``experiments.yardsticks``)."""
+    """Adaptive NLGPC and GPC against two floors and the limit (``studies.yardsticks``)."""
     yard = _read_csv(Path(results_dir) / "yardsticks.csv")
     if yard is None:
         return ""
@@ -1017,8 +1017,8 @@ ROOT_RULE_READING = "A14 root_rule=nearest"
 def _disturbance_floors(results_dir: Path) -> dict[str, float]:
     """Row id → the floor after the disturbance (``disturbances.csv``'s ``floor_after``: the
     plant's steady-state map, the same for every seed)."""
-    from experiments.disturbance_claims import row_id
-    from experiments.disturbances import SCENARIOS
+    from ..claims.disturbance import row_id
+    from ..studies.disturbances import SCENARIOS
 
     dist = _read_csv(Path(results_dir) / "disturbances.csv")
     if dist is None or "floor_after" not in dist.columns:
@@ -1034,7 +1034,7 @@ def _disturbance_floors(results_dir: Path) -> dict[str, float]:
 def disturbance_claims_table(results_dir: Path) -> pd.DataFrame | None:
     """The disturbance rows of claims.csv, both controllers, with their root-rule
     counterfactual (the multiverse's A14 reading) and floor."""
-    from experiments.claims.table import BEYOND
+    from ..claims.table import BEYOND
 
     claims = _read_csv(Path(results_dir) / "claims.csv")
     if claims is None:
@@ -1148,7 +1148,7 @@ def causes_section(results_dir: Path) -> str:
             "## Causes, computed",
             "",
             "Each sentence of this report or of `docs/discussion.md` that names a cause is a "
-            "row here (`experiments/causes.py`, `make studies`; `results/causes.csv`): the "
+            "row here (`experiments/studies/causes.py`, `make studies`; `results/causes.csv`): the "
             "same seeds run with the mechanism and with the one setting that removes it, the "
             "effect with and without, and the mechanism's events in the window where it acts. "
             f"{shown} of {len(df)} causes are shown (the counterfactual removes the effect); "
@@ -1256,7 +1256,7 @@ def sweeps_section(results_dir: Path) -> str:
 
 def _plant_linear_orders(plant: str) -> tuple[int, int] | None:
     """The plant's own linear orders (nA, degree of B_1), or None for the CSTR."""
-    from experiments.compose import compose_config
+    from ..app.compose import compose_config
 
     p = compose_config([f"plant={plant}"]).plant
     if p.kind != "hammerstein":
@@ -1454,6 +1454,6 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from ..app.entry import command
 
     command(main)

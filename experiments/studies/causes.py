@@ -18,7 +18,7 @@ that REPORT.md and docs/discussion.md cite (a test checks that each cause the
 discussion names is cited with this row's numbers). A cause that no run here can
 show is called a conjecture where it is stated.
 
-    python -m experiments.causes          # results/causes.csv (make studies)
+    python -m experiments.studies.causes          # results/causes.csv (make studies)
 """
 
 from __future__ import annotations
@@ -33,13 +33,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from experiments.batch import member_row, run_experiment_batch
-from experiments.build import build
-from experiments.compose import compose_config
-from experiments.io import RESULTS, write_csv
 from nlgpc.loop import Result
 from nlgpc.metrics import OffsetWindow, at_bound, segment_offsets, window_metrics
 from nlgpc.noise import OFFSET_FLOOR
+
+from ..app.batch import member_row, run_experiment_batch
+from ..app.build import build
+from ..app.compose import compose_config
+from ..app.io import RESULTS, write_csv
 
 SHOWN, NOT_SHOWN = "shown", "not shown"
 COLUMNS = [
@@ -203,7 +204,7 @@ class Cause:
 
 
 def _tau(*overrides: str) -> float:
-    from experiments.build import run_offset_threshold
+    from ..app.build import run_offset_threshold
 
     return run_offset_threshold(compose_config(list(overrides)))
 
@@ -229,7 +230,7 @@ def _sign_counts(means: Sequence[float], positive: bool) -> tuple[int, int]:
 
 
 def _not_systematic(k: int, n: int) -> bool:
-    from experiments.claims.verdict import SIGN_TEST_P, sign_test_p
+    from ..claims.verdict import SIGN_TEST_P, sign_test_p
 
     return n > 0 and sign_test_p(k, n) >= SIGN_TEST_P
 
@@ -254,7 +255,7 @@ ZERO_FREE_B1 = "plant.B=[[0.0559]]"  # B₁(1) = 0.0290 + 0.0269: model 1's stat
 
 
 def _b1_zero(metric: str) -> Callable[[Runner], Outcome]:
-    from experiments.claims.thresholds import SIMILAR_FACTOR
+    from ..claims.thresholds import SIMILAR_FACTOR
 
     def compute(run: Runner) -> Outcome:
         vals, evs = [], []
@@ -288,7 +289,7 @@ def _cstr_ti(run: Runner) -> Outcome:
 
 def _load(preset: str, extra: str) -> Callable[[Runner], Outcome]:
     def compute(run: Runner) -> Outcome:
-        from experiments.disturbance_claims import floor_of, reachable
+        from ..claims.disturbance import floor_of, reachable
 
         base = (f"experiment={preset}", "samples=250", "plant.load_step=[125,0.2]")
         out = []
@@ -536,7 +537,7 @@ def causes(seeds: Sequence[int], which: Sequence[Cause] = CAUSES) -> pd.DataFram
 
 def main(results: Path = RESULTS, seeds: Sequence[int] | None = None) -> pd.DataFrame:
     """Write ``results/causes.csv`` over the claims' seeds; return it."""
-    from experiments.reproduce import DEFAULT_SEEDS, read_claims_seeds
+    from ..paper.reproduce import DEFAULT_SEEDS, read_claims_seeds
 
     t0 = time.perf_counter()
     if seeds is None:
@@ -551,6 +552,6 @@ def main(results: Path = RESULTS, seeds: Sequence[int] | None = None) -> pd.Data
 
 
 if __name__ == "__main__":
-    from experiments.entry import command
+    from ..app.entry import command
 
     command(main)

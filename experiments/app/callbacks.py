@@ -2,9 +2,9 @@
 
 In each job of a multirun: when it starts, records its number and overrides
 (``.job.json``); after the app returned, writes its completion marker
-(:mod:`experiments.sweep`) and prints one line naming its overrides. When the
+(:mod:`experiments.app.sweep`) and prints one line naming its overrides. When the
 multirun ends: writes ``summary.csv`` at the sweep's root
-(:mod:`experiments.collect`). Jobs run by joblib or submitit call the job hooks
+(:mod:`experiments.app.collect`). Jobs run by joblib or submitit call the job hooks
 in their own process, the multirun hook runs where the sweep was launched. A
 single run (no ``-m``) is left alone.
 """
@@ -20,8 +20,8 @@ from hydra.experimental.callback import Callback
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
-from experiments.collect import describe, write_summary
-from experiments.sweep import ERROR, mark_complete, was_reused, write_job
+from .collect import describe, write_summary
+from .sweep import ERROR, mark_complete, was_reused, write_job
 
 
 def job_label(job_return: JobReturn) -> str:

@@ -1,0 +1,1 @@
+"""Checks: the regression of every committed result, and the benchmark."""

@@ -1,0 +1,1 @@
+"""The paper: the registry of its runs, the ambiguity ledger, reproduce, the figures."""

@@ -1,0 +1,1 @@
+"""REPORT.md, written from results/ only."""
