@@ -146,7 +146,7 @@ def _cstr_reachable(plant: Any, lo: float, hi: float, t: int) -> tuple[float, fl
     from nlgpc.plants.cstr import steady_states
 
     after = plant.Ti_step is not None and t >= plant.Ti_step[0]
-    p = plant._params_after if after else plant.params
+    p = plant.params_after if after else plant.params
     temps = []
     for fi in np.linspace(lo, hi, 401):
         ss = steady_states(float(fi), p)
