@@ -1,30 +1,35 @@
 """The claims' evidence functions (experiments/claims/evaluate.py) on hand-made per-seed frames.
 
-Each claim's function turns per-seed frames into :class:`Evidence`; here the
-frames are small tables whose right answer is known by hand (which tuning is
-best, which seeds pass a threshold), so a wrong choice (argmax for argmin, a
-mean for a median, the wrong threshold or band) fails a test in milliseconds
-instead of only in the 90-second regression. The rows are built with the
-claims table's own :func:`build_row`, so every field a row's text needs is
-exercised too. With ``tests/test_claims_thresholds.py`` these tests are the
-test selection of ``make mutation`` for ``evaluate.py`` (pyproject's
-``[tool.mutmut]``).
+Each claim's function turns per-seed frames into :class:`Evidence`, judged by a
+:class:`~experiments.claims.evaluate.Judge` (the analysis of method §11.1 and its
+offset thresholds); here the frames are small tables whose right answer is known
+by hand (which tuning is best, which seeds pass a threshold), so a wrong choice
+(argmax for argmin, a mean for a median, the wrong threshold, window or band, one
+controller judged differently from the other) fails a test in milliseconds
+instead of only in the 90-second regression. The rows are built with the claims
+table's own :func:`build_row`, so every field a row's text needs is exercised
+too. With ``tests/test_claims_thresholds.py`` these tests are the test selection
+of ``make mutation`` for ``evaluate.py`` (pyproject's ``[tool.mutmut]``).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 import pandas as pd
 import pytest
 
+from experiments import disturbance_claims
 from experiments.claims import evaluate as ev
+from experiments.claims.analysis import CLOSED_LOOP, DEFAULT, WINDOWS, Analysis, Taus
 from experiments.claims.plan import (
     CSTR_DEAD_ZONES,
     CSTR_NOISE_STD,
     CSTR_TS,
+    DISTURBANCE_GROUP,
     GPC_LAMBDAS,
     GPC_VARIANTS,
     MISMATCH_CASES,
@@ -32,6 +37,7 @@ from experiments.claims.plan import (
     NLGPC_LAMBDAS,
     NOISE_FREE,
     RunKey,
+    Task,
     cstr_noise_key,
     cstr_sweep_key,
     gpc_key,
@@ -39,13 +45,23 @@ from experiments.claims.plan import (
     map_best_key,
     mismatch_key,
     new_plant_key,
+    plan_stage1,
 )
-from experiments.claims.rows import build_row
-from experiments.claims.table import row
+from experiments.claims.rows import COLUMNS, build_row
+from experiments.claims.table import ROWS, row
 from experiments.claims.thresholds import SIMILAR_FACTOR
+from experiments.claims.verdict import NOT_TESTABLE, PARTLY, REPRODUCED, SUMMARY, Cuts
 from experiments.schemas import CSTRConfig, GPCConfig, RLSConfig
 
 N = 4  # seeds of a hand-made frame
+# The default analysis: the stored 10-sample offsets, the open-loop threshold tau_w10
+J = ev.Judge(DEFAULT, Taus.of(DEFAULT, None))
+# Another window (X2): the 5-sample offsets of the stored segments, tau_w5
+J5 = ev.Judge(Analysis(window=5), Taus.of(Analysis(window=5), None))
+# The closed-loop threshold (X1): a reference loop's 0.04 at a reference tau of 0.1, so a
+# configuration whose open-loop tau_w10 is 0.05 gets 0.04 * 0.05 / 0.1 = 0.02
+CLOSED = Analysis(threshold=CLOSED_LOOP)
+JC = ev.Judge(CLOSED, Taus(CLOSED, reference=0.04, reference_tau=0.1))
 
 
 def _frame(n: int = N, **cols: Any) -> pd.DataFrame:
@@ -74,6 +90,7 @@ def _frame(n: int = N, **cols: Any) -> pd.DataFrame:
         "skips_at_bound": np.zeros(n),
         "in_bounds": np.ones(n, dtype=bool),
         "tau_offset": np.full(n, 0.05),
+        "status": ["ok"] * n,
         "b1_zero": np.full(n, -0.9),
         "orders": ["(2, 1)"] * n,
         "t_post": np.full(n, 50.0),
@@ -81,10 +98,32 @@ def _frame(n: int = N, **cols: Any) -> pd.DataFrame:
         "forgetting": np.full(n, 1.0),
         "tau_paper_noise": np.full(n, 0.03),
         "lambda_bias_pred": np.full(n, 0.001),
+        "deterministic": np.zeros(n, dtype=bool),
+        # the open-loop thresholds per window (X2), at the run's noise and at the paper's
+        "tau_w10": np.full(n, 0.05),
+        "tau_w5": np.full(n, 0.07),
+        "tau_w20": np.full(n, 0.04),
+        "tau_paper_w10": np.full(n, 0.03),
+        "tau_paper_w5": np.full(n, 0.035),
+        "tau_paper_w20": np.full(n, 0.025),
+        "tau_band": np.zeros(n),
+        "setpoint_span": np.ones(n),
+        "segs": [()] * n,  # no stored segment: another window than the default sees none
     }
     for k, v in cols.items():
         base[k] = np.asarray(v) if not isinstance(v, list | np.ndarray) else v
     return pd.DataFrame(base)
+
+
+def _segs(w5: Sequence[float], w10: Sequence[float] | None = None) -> list[Any]:
+    """One post-start-up segment per seed (start 50, level 1) with these signed offsets for
+    the 5-sample window (and the 10-sample one, NaN if not given; 20 samples: NaN)."""
+    w10 = [math.nan] * len(w5) if w10 is None else w10
+    out = []
+    for a, b in zip(w5, w10, strict=True):
+        offs = {5: a, 10: b, 20: math.nan}
+        out.append(((0, 0.0, (9.0, 9.0, 9.0)), (50, 1.0, tuple(offs[w] for w in WINDOWS))))
+    return out
 
 
 def _rows(evidence: dict[str, ev.Evidence]) -> dict[str, dict[str, Any]]:
@@ -156,11 +195,55 @@ def test_median_and_the_unstable_note() -> None:
     assert ev._unstable_note(_frame()) == "0 unstable"
 
 
+def test_seeds_locked_on_an_input_bound_are_named() -> None:
+    df = _frame(status=["ok", "saturated", "unstable", "saturated"], unstable=[0, 0, 1, 0])
+    note = "; 2 saturated (seeds [1, 3]: the input locked on a bound)"
+    assert ev._saturated_note(df) == note
+    assert ev._unstable_note(df) == "1 unstable, at samples [-1]" + note
+    assert ev._saturated_note(_frame()) == ""  # none saturated
+    assert ev._saturated_note(_frame().drop(columns="status")) == ""  # no status recorded
+
+
+def test_deterministic_only_when_every_run_behind_a_row_is() -> None:
+    det, noisy = _frame(deterministic=[True] * N), _frame()
+    mixed = _frame(deterministic=[True, True, False, True])
+    assert ev._det(det) is True and ev._det(det, det) is True
+    assert ev._det(noisy) is False and ev._det(det, noisy) is False and ev._det(mixed) is False
+    assert ev._det(_frame(deterministic=[1, 1, 1, 1])) is True  # stored as 0/1 in a CSV
+
+
 def test_cols_keeps_the_per_seed_columns_in_order() -> None:
     df = _frame().assign(other=1.0)
     out = ev._cols(df.iloc[::-1], ("lam",))
     assert list(out.columns) == [*ev.PER_SEED, "lam"]
+    assert "status" in ev.PER_SEED and "segs" not in out.columns
     assert list(out.index) == list(range(N)) and out["seed"].tolist() == [3, 2, 1, 0]
+
+
+def test_a_value_that_differs_within_a_configuration_is_refused() -> None:
+    assert ev._constant(_frame(), "t_post") == 50.0
+    df = _frame(orders=["(2, 1)", "(2, 1)", "(1, 1)", "(2, 1)"])
+    with pytest.raises(RuntimeError, match=r"^orders: one value per configuration expected"):
+        ev._constant(df, "orders")
+    many = _frame(t_post=[50.0, 51.0, 52.0, 53.0])
+    with pytest.raises(RuntimeError, match=r"expected, got 50\.0, 51\.0, 52\.0$"):
+        ev._constant(many, "t_post")  # the first three values named
+
+
+def test_the_judge_reads_its_window_and_threshold() -> None:
+    df = _frame(
+        offset_post=[0.01, 0.02, 0.03, 0.04],
+        mean_offset_post=[-0.01, 0.0, 0.01, 0.02],
+        segs=_segs([-0.06, 0.02, -0.08, 0.075]),
+    )
+    np.testing.assert_array_equal(J.offsets(df), [0.01, 0.02, 0.03, 0.04])  # stored metric
+    np.testing.assert_array_equal(J.means(df), [-0.01, 0.0, 0.01, 0.02])
+    np.testing.assert_allclose(J5.offsets(df), [0.06, 0.02, 0.08, 0.075])  # the segments
+    np.testing.assert_allclose(J5.means(df), [-0.06, 0.02, -0.08, 0.075])
+    assert (J.tau(df), J5.tau(df)) == (0.05, 0.07)
+    assert (J.tau(df, paper_noise=True), J5.tau(df, paper_noise=True)) == (0.03, 0.035)
+    assert JC.tau(df) == pytest.approx(0.02)  # the closed-loop figure scaled to this plant
+    assert JC.tau(df.assign(tau_band=1.0)) == 0.05  # the CSTR's band: the same either way
 
 
 def test_offset_and_sign_evidence() -> None:
@@ -172,43 +255,55 @@ def test_offset_and_sign_evidence() -> None:
         max_abs_u=[1.0, 2.0, 100.0, 4.0],
         mean_offset_post=[-0.1, 0.2, -0.3, 0.0],
         x_clips=[3, 5, 7, 2],
+        tau_offset=[0.5] * N,  # the stored run threshold is not what the claims judge with
     )
-    off = ev._offset_evidence(df)
+    off = ev._offset_evidence(df, J)
     assert off.limit == off.threshold_value == 0.05
     assert off.facts == {
         "unstable_note": "1 unstable, at samples [9]",
         "median_iae_post": 2.5,
         "median_max_abs_u": 3.0,
     }
+    assert off.deterministic is False
     r = build_row(row("C2a"), off)
     assert (r["n"], r["n_pass"]) == (4, 2)  # stable and <= τ: 0.01 and 0.05
-    sign = ev._sign_evidence(df)
+    sign = ev._sign_evidence(df, J)
     np.testing.assert_array_equal(sign.values, [-0.1, 0.2, 0.0])  # stable seeds only
     assert list(sign.stable) == [True] * 3
-    # negative seeds with an x clip: −0.1 (3 clips); +0.2 is positive and 0.0 is not negative
-    assert sign.facts == {"n_x_clipped": 1, "median_x_clips": 3.0}
+    # negative seeds with an x clip: −0.1 (3 clips); +0.2 is positive and 0.0 is neither
+    assert sign.facts == {"n_x_clipped": 1, "median_x_clips": 3.0, "n_positive": 1}
+    assert sign.deterministic is False
     r = build_row(row("C2f"), sign)
     assert (r["n"], r["n_pass"]) == (3, 1)
-
-
-def test_a_threshold_that_differs_within_a_configuration_is_refused() -> None:
-    df = _frame(tau_offset=[0.05, 0.05, 0.06, 0.05])
-    with pytest.raises(RuntimeError, match=r"^tau_offset: one value per configuration expected"):
-        ev._offset_evidence(df)
-    many = _frame(tau_offset=[0.01, 0.02, 0.03, 0.04])
-    with pytest.raises(RuntimeError, match=r"expected, got 0\.01, 0\.02, 0\.03$"):
-        ev._offset_evidence(many)  # the first three values named
+    # a fact of the caller's (GPC's tuning) is passed through; deterministic runs marked
+    det = df.assign(deterministic=True)
+    gpc = ev._sign_evidence(det, J, tuning="lam=1")
+    assert gpc.facts["tuning"] == "lam=1" and gpc.deterministic is True
+    assert ev._offset_evidence(det, J).deterministic is True
+    # another window: the segments' offsets and that window's threshold
+    five = df.assign(segs=_segs([0.06, -0.02, 0.0, -0.075]))
+    off5 = ev._offset_evidence(five, J5)
+    np.testing.assert_allclose(off5.values, [0.06, 0.02, math.inf, 0.075])
+    assert off5.limit == off5.threshold_value == 0.07
+    sign5 = ev._sign_evidence(five, J5)
+    np.testing.assert_allclose(sign5.values, [0.06, -0.02, -0.075])
+    assert (sign5.facts["n_positive"], sign5.facts["n_x_clipped"]) == (1, 2)
+    assert ev._offset_evidence(df, JC).limit == pytest.approx(0.02)
 
 
 # ---------------------------------------------------------------- C1
-def _c1_frames(ratios: list[float], act: list[float]) -> dict[RunKey, pd.DataFrame]:
+def _c1_frames(
+    ratios: list[float], act: list[float], deterministic: tuple[bool, ...] = (False,) * 4
+) -> dict[RunKey, pd.DataFrame]:
     """NLGPC / GPC ratios ``ratios`` (IAE_post) and ``act`` (input activity at the changes);
     GPC's metrics are 2 everywhere, NLGPC's activity between the changes half of GPC's
-    (none at all on the last seed)."""
+    (none at all on the last seed). ``deterministic``: of fig1, fig2 and their noise-free
+    runs."""
     n = len(ratios)
     two = np.full(n, 2.0)
     between = np.ones(n)
     between[-1] = 0.0
+    d1, d2, d1nf, d2nf = deterministic
     return {
         RunKey("fig1"): _frame(
             n,
@@ -218,12 +313,21 @@ def _c1_frames(ratios: list[float], act: list[float]) -> dict[RunKey, pd.DataFra
             act_between=between,
             tv_u=3 * two,
             offset_post=np.arange(n) / 100,
+            status=["ok"] * (n - 1) + ["saturated"],
+            deterministic=[d1] * n,
         ),
         RunKey("fig2"): _frame(
-            n, iae_post=two, iae=2 * two, act_change=two, act_between=two, tv_u=two
+            n,
+            iae_post=two,
+            iae=2 * two,
+            act_change=two,
+            act_between=two,
+            tv_u=two,
+            status=["saturated"] + ["ok"] * (n - 1),
+            deterministic=[d2] * n,
         ),
-        RunKey("fig1", (NOISE_FREE,)): _frame(1, iae_post=[2.6]),
-        RunKey("fig2", (NOISE_FREE,)): _frame(1, iae_post=[2.0]),
+        RunKey("fig1", (NOISE_FREE,)): _frame(1, iae_post=[2.6], deterministic=[d1nf]),
+        RunKey("fig2", (NOISE_FREE,)): _frame(1, iae_post=[2.0], deterministic=[d2nf]),
     }
 
 
@@ -232,7 +336,7 @@ def test_c1_similar_means_within_a_factor_of_1_25_either_way() -> None:
     assert SIMILAR_FACTOR == 1.25  # the band docs/method.md and REPORT.md state
     ratios = [1.25, 0.8, 1.24, 0.81, 1.26, 0.79]
     act = [1.01, 1.0, 0.99, 2.0, 3.0, 0.0]
-    evidence, sweeps = ev._c1(_c1_frames(ratios, act))
+    evidence, sweeps = ev._c1(_c1_frames(ratios, act), J)
     rows = _rows(evidence)
     assert (rows["C1a"]["n"], rows["C1a"]["n_pass"]) == (6, 4)
     assert rows["C1a"]["threshold"] == "in [0.80, 1.25]"
@@ -245,6 +349,8 @@ def test_c1_similar_means_within_a_factor_of_1_25_either_way() -> None:
         "median_iae_post": pytest.approx(2.05),
         "median_iae_post_gpc": 2.0,
         "median_iae_ratio": pytest.approx(2.05),  # whole-run IAE: 8 ratios / 4
+        # NLGPC's saturated seeds are named (GPC's first seed is not NLGPC's business)
+        "saturated_note": "; NLGPC: 1 saturated (seeds [5]: the input locked on a bound)",
     }
     # "more active": strictly more movement than GPC at the changes
     assert rows["C1b"]["n_pass"] == 3 and rows["C1b"]["threshold_value"] == 1.0
@@ -255,7 +361,11 @@ def test_c1_similar_means_within_a_factor_of_1_25_either_way() -> None:
     }
     assert (rows["C1c"]["n"], rows["C1c"]["n_pass"]) == (1, 0)  # noise-free ratio 1.3
     assert evidence["C1c"].values == pytest.approx([1.3])
-    assert evidence["C1c"].facts["median_ratio_noisy"] == pytest.approx(1.025)
+    assert evidence["C1c"].facts == {
+        "band_lo": 0.8,
+        "band_hi": 1.25,
+        "median_ratio_noisy": pytest.approx(1.025),
+    }
     # C1d: the excess near the changes over the excess between them, > 1; no movement at
     # all (0/0) is no evidence either way and fails
     expected = np.array(act[:-1]) / 0.5
@@ -278,6 +388,8 @@ def test_c1_similar_means_within_a_factor_of_1_25_either_way() -> None:
         "tv_u_ratio",
         "offset_post_nlgpc",
         "offset_post_gpc",
+        "status_nlgpc",
+        "status_gpc",
     ]
     np.testing.assert_allclose(sweep["iae_post_ratio"], ratios)
     np.testing.assert_allclose(sweep["act_change_ratio"], act)
@@ -287,16 +399,42 @@ def test_c1_similar_means_within_a_factor_of_1_25_either_way() -> None:
     np.testing.assert_allclose(sweep["offset_post_nlgpc"], np.arange(6) / 100)
     assert sweep["offset_post_gpc"].eq(0.02).all() and sweep["iae_gpc"].eq(4.0).all()
     assert sweep["seed"].tolist() == list(range(6))
+    assert sweep["status_nlgpc"].tolist() == ["ok"] * 5 + ["saturated"]
+    assert sweep["status_gpc"].tolist() == ["saturated"] + ["ok"] * 5
+    # no NLGPC seed saturated: no note
+    quiet = _c1_frames(ratios, act)
+    quiet[RunKey("fig1")] = quiet[RunKey("fig1")].assign(status="ok")
+    assert ev._c1(quiet, J)[0]["C1a"].facts["saturated_note"] == ""
+    assert "saturated" not in build_row(row("C1a"), ev._c1(quiet, J)[0]["C1a"])["reason"]
+
+
+def test_c1_rows_are_deterministic_only_when_both_controllers_runs_are() -> None:
+    ratios, act = [1.0, 1.1], [2.0, 0.0]
+    rows = ("C1a", "C1b", "C1d")
+    noisy = ev._c1(_c1_frames(ratios, act), J)[0]
+    assert not any(noisy[r].deterministic for r in (*rows, "C1c"))
+    det = ev._c1(_c1_frames(ratios, act, (True, True, True, True)), J)[0]
+    assert all(det[r].deterministic for r in (*rows, "C1c"))
+    # the noisy pair and the noise-free pair are judged apart
+    nf_only = ev._c1(_c1_frames(ratios, act, (False, True, True, True)), J)[0]
+    assert not any(nf_only[r].deterministic for r in rows) and nf_only["C1c"].deterministic
+    one_nf = ev._c1(_c1_frames(ratios, act, (True, True, True, False)), J)[0]
+    assert all(one_nf[r].deterministic for r in rows) and not one_nf["C1c"].deterministic
+    built = _rows(det)
+    assert built["C1a"]["deterministic"] and math.isnan(built["C1a"]["ci_low"])
 
 
 def test_c1_needs_paired_seeds() -> None:
     frames = _c1_frames([1.0, 1.0], [1.0, 1.0])
     frames[RunKey("fig2")] = _frame(2, seed=[0, 5])
     with pytest.raises(RuntimeError, match=r"^C1: NLGPC and GPC runs are not paired by seed$"):
-        ev._c1(frames)
+        ev._c1(frames, J)
 
 
 # ---------------------------------------------------------------- C2 (C3 alike)
+BEST = next(iter(GPC_VARIANTS))  # the best-tuned GPC of _c2_frames: λ = 0.1 and this variant
+
+
 def _c2_frames() -> dict[RunKey, pd.DataFrame]:
     frames: dict[RunKey, pd.DataFrame] = {}
     frames[RunKey("fig3")] = _frame(
@@ -322,12 +460,11 @@ def _c2_frames() -> dict[RunKey, pd.DataFrame]:
     frames[gpc_key("fig4", 0.1)] = _frame(iae_post=[8.0, 12.0, 9.0, 8.9], unstable=[0, 0, 0, 1])
     for v in GPC_VARIANTS:
         frames[gpc_key("fig4", 0.1, v)] = _frame(iae_post=[20.0] * N)
-    best = next(iter(GPC_VARIANTS))
-    frames[gpc_key("fig4", 0.1, best)] = _frame(
+    frames[gpc_key("fig4", 0.1, BEST)] = _frame(
         iae_post=[5.0] * N,
         offset_post=[0.1, 0.01, 0.2, 0.06],
         unstable=[0, 0, 1, 0],
-        mean_offset_post=[0.05, 0.0, 0.1, 0.02],
+        mean_offset_post=[0.05, -0.01, 0.1, 0.02],
     )
     for key, df in frames.items():  # the tuning columns the records carry
         if key.get("controller.lam") is not None:
@@ -344,7 +481,7 @@ def _c2_frames() -> dict[RunKey, pd.DataFrame]:
 
 def test_c2_rows_from_hand_made_runs() -> None:
     frames = _c2_frames()
-    evidence, sweeps = ev._c23("C2", frames)
+    evidence, sweeps = ev._c23("C2", frames, J)
     rows = _rows(evidence)
     n_pass = {rid: r["n_pass"] for rid, r in rows.items()}
     assert n_pass == {
@@ -354,12 +491,16 @@ def test_c2_rows_from_hand_made_runs() -> None:
         "C2d": 2,  # IAE ratio to NLGPC 8/4 = 2 and 8.9/7 = 1.27 above 1.25; 1.2, 1 not
         "C2e": 2,  # the best-tuned GPC (a variant): stable and offset > 0.05: 0.1, 0.06
         "C2f": 3,  # NLGPC's negative mean offsets
+        "C2g": 1,  # the best-tuned GPC's negative mean offsets, stable seeds: −0.01
         "C2d-map": 3,  # ratios 2, 2 (an unstable seed counts too), 1.29 above 1.25; 0.78 not
         "C2e-map": 2,  # stable seeds with offset > 0.05: 0.06, 0.07
     }
     assert rows["C2b"]["threshold"] == "unstable or > 1"
     assert math.isnan(rows["C2c"]["threshold_value"])  # a per-seed limit: no one number
     np.testing.assert_array_equal(evidence["C2c"].limit, [math.inf, 10.0, 10.0, 10.0])
+    # NLGPC's and GPC's offset rows: the same threshold (this plant's, from each frame)
+    assert rows["C2a"]["threshold_value"] == rows["C2e"]["threshold_value"] == 0.05
+    assert rows["C2e-map"]["threshold_value"] == 0.05
     facts = {rid: e.facts for rid, e in evidence.items()}
     assert facts["C2b"] == {
         "lam_loose": GPC_LAMBDAS[0],
@@ -380,16 +521,39 @@ def test_c2_rows_from_hand_made_runs() -> None:
         "median_offset_nlgpc": 0.025,
         "median_mean_offset": 0.035,
     }
-    assert facts["C2f"] == {"n_x_clipped": 2, "median_x_clips": 1.5}
-    assert facts["C2d-map"]["map_tuning"].startswith("lam=1, N2=3, Nu=1")
-    assert facts["C2d-map"]["n_unstable_gpc"] == facts["C2e-map"]["n_unstable_gpc"] == 1
+    assert facts["C2f"] == {"n_x_clipped": 2, "median_x_clips": 1.5, "n_positive": 1}
+    # the GPC sign test: the best-tuned GPC's stable seeds (not the loose or best-λ runs)
+    np.testing.assert_array_equal(evidence["C2g"].values, [0.05, -0.01, 0.02])
+    assert facts["C2g"] == {
+        "n_x_clipped": 0,
+        "median_x_clips": 0.0,
+        "n_positive": 2,
+        "tuning": "lam=0.1, forgetting=0.98",
+    }
+    assert rows["C2g"]["reason"] == (
+        "1 of 3 stable seeds have y above w on average, 2 below (sign test p = 1); GPC at "
+        "lam=0.1, forgetting=0.98."
+    )
+    map_tuning = "lam=1, N2=3, Nu=1, T=[1,-0.8], orders=selected, forgetting=0.98"
+    assert facts["C2d-map"] == {
+        "map_tuning": map_tuning,
+        "n_unstable_gpc": 1,
+        "median_iae_post_gpc": 8.5,
+        "median_iae_post": 8.0,
+    }
+    assert facts["C2e-map"] == {
+        "map_tuning": map_tuning,
+        "n_unstable_gpc": 1,
+        "median_offset_nlgpc": 0.025,
+        "median_mean_offset": -0.01,
+    }
     per_seed = sweeps["c2_model2"]
     assert per_seed.groupby("tuning", sort=False).size().to_dict() == {
         "Table 1": N,
         "lam=0.0001": N,
         "lam=0.1 (best λ)": N,
         "lam=0.1, forgetting=0.98 (best tuned)": N,
-        f"{facts['C2d-map']['map_tuning']} (tuning map)": N,
+        f"{map_tuning} (tuning map)": N,
     }
     assert per_seed["controller"].tolist() == ["nlgpc"] * N + ["gpc"] * 4 * N
     assert per_seed.index.equals(pd.RangeIndex(5 * N))
@@ -398,14 +562,93 @@ def test_c2_rows_from_hand_made_runs() -> None:
 def test_c2_without_unstable_loose_runs_says_so() -> None:
     frames = _c2_frames()
     frames[gpc_key("fig4", GPC_LAMBDAS[0])] = _frame(excursion_post=[0.5, 2.0, 0.5, 0.5])
-    evidence, _ = ev._c23("C2", frames)
+    evidence, _ = ev._c23("C2", frames, J)
     assert evidence["C2b"].facts["median_unstable_at"] == "-"
     assert evidence["C2e"].facts["best_tuning"] == "lam=0.1, forgetting=0.98"
     frames[gpc_key("fig4", 100.0)] = _frame(iae_post=[1.0] * N)  # now the best λ is the largest
     evidence, _ = ev._c23(
-        "C2", {**frames, **{gpc_key("fig4", 100.0, v): _frame() for v in GPC_VARIANTS}}
+        "C2", {**frames, **{gpc_key("fig4", 100.0, v): _frame() for v in GPC_VARIANTS}}, J
     )
     assert evidence["C2e"].facts["larger_lambda_offsets"] == "no larger λ"
+
+
+def _c2_window5_frames() -> dict[RunKey, pd.DataFrame]:
+    """:func:`_c2_frames` with 5-sample segment offsets that tell another story."""
+    frames = _c2_frames()
+
+    def seg(key: RunKey, w5: list[float]) -> None:
+        frames[key] = frames[key].assign(segs=_segs(w5))
+
+    seg(RunKey("fig3"), [-0.06, 0.02, -0.08, 0.075])
+    seg(gpc_key("fig4", 0.1, BEST), [0.09, -0.08, 0.5, 0.075])  # seed 2 unstable
+    seg(map_best_key("C2"), [0.08, 0.5, 0.075, 0.072])  # seed 1 unstable
+    for lam, o in ((1.0, 0.21), (10.0, 0.22), (100.0, 0.23)):
+        seg(gpc_key("fig4", lam), [o] * N)
+    return frames
+
+
+def test_c2_another_window_judges_both_controllers_with_it() -> None:
+    """X2: NLGPC's offset and sign rows and GPC's alike read the 5-sample offsets and are
+    held to the 5-sample threshold; the IAE rows do not depend on the window."""
+    frames = _c2_window5_frames()
+    evidence, _ = ev._c23("C2", frames, J5)
+    rows = _rows(evidence)
+    default = _rows(ev._c23("C2", frames, J)[0])
+    assert {rid: r["n_pass"] for rid, r in rows.items()} == {
+        "C2a": 2,  # |−0.06|, 0.02 <= 0.07; 0.08 and 0.075 not
+        "C2b": default["C2b"]["n_pass"],
+        "C2c": default["C2c"]["n_pass"],
+        "C2d": default["C2d"]["n_pass"],
+        "C2e": 3,  # stable and > 0.07: 0.09, |−0.08|, 0.075
+        "C2f": 2,  # NLGPC's negative 5-sample offsets
+        "C2g": 1,  # the best-tuned GPC's: −0.08 of 0.09, −0.08, 0.075
+        "C2d-map": default["C2d-map"]["n_pass"],
+        "C2e-map": 3,  # 0.08, 0.075, 0.072 (seed 1 unstable)
+    }
+    for rid in ("C2a", "C2e", "C2e-map"):
+        assert rows[rid]["threshold_value"] == 0.07, rid
+    f = {rid: e.facts for rid, e in evidence.items()}
+    assert f["C2e"]["median_offset_nlgpc"] == pytest.approx(0.0675)  # NLGPC's, 5 samples
+    assert f["C2e"]["median_mean_offset"] == pytest.approx(0.075)  # unstable seed: no mean
+    assert f["C2e"]["larger_lambda_offsets"] == "λ = 1: 0.21, λ = 10: 0.22, λ = 100: 0.23"
+    assert f["C2e-map"]["median_mean_offset"] == pytest.approx(0.075)
+    assert f["C2e-map"]["median_offset_nlgpc"] == pytest.approx(0.0675)
+    assert (f["C2f"]["n_positive"], f["C2g"]["n_positive"]) == (2, 2)
+    np.testing.assert_allclose(evidence["C2g"].values, [0.09, -0.08, 0.075])
+
+
+def test_c2_closed_loop_threshold_is_the_same_for_both_controllers() -> None:
+    """X1 closed_loop: τ = 0.04 · 0.05 / 0.1 = 0.02 for NLGPC's row and GPC's."""
+    evidence, _ = ev._c23("C2", _c2_frames(), JC)
+    rows = _rows(evidence)
+    for rid in ("C2a", "C2e", "C2e-map"):
+        assert rows[rid]["threshold_value"] == pytest.approx(0.02), rid
+    assert (rows["C2a"]["n_pass"], rows["C2e"]["n_pass"], rows["C2e-map"]["n_pass"]) == (2, 2, 3)
+
+
+def test_c2_gpc_sign_test_without_a_stable_seed_is_not_testable() -> None:
+    frames = _c2_frames()
+    frames[gpc_key("fig4", 0.1, BEST)] = frames[gpc_key("fig4", 0.1, BEST)].assign(unstable=1)
+    r = build_row(row("C2g"), ev._c23("C2", frames, J)[0]["C2g"])
+    assert (r["n"], r["verdict"]) == (0, NOT_TESTABLE)
+    assert r["reason"] == "Not testable: no stable seed whose offset has a sign."
+
+
+def test_c2_rows_are_deterministic_when_their_runs_are() -> None:
+    det = {k: df.assign(deterministic=True) for k, df in _c2_frames().items()}
+    evidence = ev._c23("C2", det, J)[0]
+    assert all(e.deterministic for e in evidence.values())
+    noisy = ev._c23("C2", _c2_frames(), J)[0]
+    assert not any(e.deterministic for e in noisy.values())
+    # a noisy NLGPC: every row that judges NLGPC's runs; a noisy loose GPC: C2b and C2c
+    nl = ev._c23("C2", {**det, RunKey("fig3"): _c2_frames()[RunKey("fig3")]}, J)[0]
+    assert {r for r, e in nl.items() if not e.deterministic} == {"C2a", "C2d", "C2f", "C2d-map"}
+    lk = gpc_key("fig4", GPC_LAMBDAS[0])
+    loose = ev._c23("C2", {**det, lk: _c2_frames()[lk]}, J)[0]
+    assert {r for r, e in loose.items() if not e.deterministic} == {"C2b", "C2c"}
+    heavy_key = gpc_key("fig4", 0.1)
+    heavy = ev._c23("C2", {**det, heavy_key: _c2_frames()[heavy_key]}, J)[0]
+    assert {r for r, e in heavy.items() if not e.deterministic} == {"C2c", "C2d"}
 
 
 def test_gpc_sweep_summarises_every_lambda_run() -> None:
@@ -445,53 +688,101 @@ def test_gpc_sweep_summarises_every_lambda_run() -> None:
 
 
 # ---------------------------------------------------------------- C4, C5, C7
-def test_c4_rows() -> None:
-    frames = {RunKey("fig7"): _frame(offset_post=[0.01, 0.02, 0.03, 0.5])}
+def _c4_frames(n: int = N, n_pass: int = 3) -> dict[RunKey, pd.DataFrame]:
+    """NLGPC on model 4 with ``n_pass`` of ``n`` offsets within 0.05; GPC best at λ = 1."""
+    offsets = [0.01] * n_pass + [0.5] * (n - n_pass)
+    frames = {RunKey("fig7"): _frame(n, offset_post=offsets)}
     meds = dict(zip(GPC_LAMBDAS, [9.0, 8.0, 7.0, 6.0, 5.0, 6.0, 7.0], strict=True))
     for lam, m in meds.items():
-        frames[gpc_key("model4_gpc", lam)] = _frame(iae_post=[m] * N)
-    frames[gpc_key("model4_gpc", GPC_LAMBDAS[0])] = _frame(unstable=[1, 1, 1, 0])
-    frames[gpc_key("model4_gpc", 1.0)] = _frame(iae_post=[5.0] * N, unstable=[0, 1, 0, 0])
-    evidence, sweeps = ev._c4(frames)
+        frames[gpc_key("model4_gpc", lam)] = _frame(n, iae_post=[m] * n, lam=[lam] * n)
+    frames[gpc_key("model4_gpc", GPC_LAMBDAS[0])] = _frame(
+        n, unstable=[1] * (n - 1) + [0], lam=[GPC_LAMBDAS[0]] * n
+    )
+    frames[gpc_key("model4_gpc", 1.0)] = _frame(
+        n,
+        iae_post=[5.0] * n,
+        unstable=[0, 1] + [0] * (n - 2),
+        mean_offset_post=[-0.02, 0.5, 0.03] + [-0.01] * (n - 3),
+        lam=[1.0] * n,
+    )
+    return frames
+
+
+def test_c4_rows() -> None:
+    frames = _c4_frames()
+    evidence, sweeps = ev._c4(frames, J)
     rows = _rows(evidence)
     assert rows["C4a"]["n_pass"] == 3 and rows["C4b"]["n_pass"] == 4
     f = evidence["C4a"].facts
     assert (f["n_unstable_gpc"], f["n_gpc"], f["lam_gpc"], f["n_stable_gpc_best"]) == (3, N, 1.0, 3)
     assert f["median_iae_post_gpc_best"] == 5.0
+    # C4c: the sign test of GPC at its best λ (not at Table 1's), stable seeds
+    np.testing.assert_array_equal(evidence["C4c"].values, [-0.02, 0.03, -0.01])
+    assert evidence["C4c"].facts["tuning"] == "lam=1"
+    assert evidence["C4c"].facts["n_positive"] == 1
+    assert (rows["C4c"]["n"], rows["C4c"]["n_pass"]) == (3, 2)
+    assert rows["C4c"]["statement"].endswith("(lam=1)")
     assert sweeps["c4_model4"]["controller"].tolist() == ["nlgpc"] * N + ["gpc"] * N
     assert sweeps["c4_model4"].index.equals(pd.RangeIndex(2 * N))
+    # another window: the sign rows of both controllers read the 5-sample offsets
+    five = {**frames}
+    five[RunKey("fig7")] = frames[RunKey("fig7")].assign(segs=_segs([0.1, 0.2, -0.3, 0.4]))
+    best = gpc_key("model4_gpc", 1.0)
+    five[best] = frames[best].assign(segs=_segs([0.1, 9.0, 0.2, 0.3]))
+    e5 = ev._c4(five, J5)[0]
+    assert e5["C4b"].facts["n_positive"] == 3 and e5["C4c"].facts["n_positive"] == 3
+    np.testing.assert_allclose(e5["C4a"].values, [0.1, 0.2, 0.3, 0.4])
+    assert e5["C4a"].limit == 0.07
 
 
-def test_c5_rows() -> None:
+def _c5_frames() -> dict[RunKey, pd.DataFrame]:
     frames: dict[RunKey, pd.DataFrame] = {}
     for i, case in enumerate(MISMATCH_CASES):
         frames[mismatch_key(case)] = _frame(
             unstable=[0, 0, 0, int(i == 0)],
             offset_post=[0.01, 0.04, 0.06, 0.5],
             x_clips=[0, 2, 4, 6],
+            segs=_segs([0.01, 0.065, 0.08, 0.5]),
         )
         nf = math.inf if i == 1 else 0.001 * (i + 1)
-        frames[mismatch_key(case, noise_free=True)] = _frame(1, offset_post=[nf])
+        frames[mismatch_key(case, noise_free=True)] = _frame(
+            1, offset_post=[nf], segs=_segs([0.002 * (i + 1)]), deterministic=[True]
+        )
     for lam in NLGPC_LAMBDAS:
-        frames[lambda_key(lam)] = _frame(1, offset_post=[lam / 10], lambda_bias_pred=[lam / 9])
+        frames[lambda_key(lam)] = _frame(
+            1,
+            offset_post=[lam / 10],
+            lambda_bias_pred=[lam / 9],
+            segs=_segs([lam / 5]),
+            deterministic=[True],
+        )
     frames[lambda_key(1.0)] = frames[lambda_key(1.0)].assign(unstable=1)
-    evidence, sweeps = ev._c5(frames)
+    return frames
+
+
+def test_c5_rows() -> None:
+    frames = _c5_frames()
+    evidence, sweeps = ev._c5(frames, J, disturbances=False)
+    assert not any(rid.startswith("C5-") for rid in evidence)
     rows = _rows(evidence)
     assert (rows["C5a"]["n"], rows["C5a"]["n_pass"]) == (3, 2)  # the unstable seed left out
     assert (rows["C5b"]["n"], rows["C5b"]["n_pass"]) == (4, 2)
     assert evidence["C5a"].stable.all() and evidence["C5a"].stable.size == 3  # stable seeds
+    assert evidence["C5a"].limit == evidence["C5a"].threshold_value == 0.05
     fa, fb = evidence["C5a"].facts, evidence["C5b"].facts
     assert fa["case_text"] == next(iter(MISMATCH_CASES.values()))[0]
     assert (fa["n_unstable"], fa["n_runs"], fa["median_x_clips"]) == (1, N, 3.0)
     assert fa["noise_free_offset"] == "offset 0.001" and fb["noise_free_offset"] == "unstable"
+    assert not evidence["C5a"].deterministic  # the noisy runs judge the row
     lam_ev = evidence["C5λ"]
-    assert lam_ev.limit == 0.03  # model 1's noise threshold at the paper's noise
+    assert lam_ev.limit == lam_ev.threshold_value == 0.03  # model 1's τ at the paper's noise
     assert rows["C5λ"]["n_pass"] == 4  # 1e-5 … 0.01 below 0.03, 0.1 not
     assert lam_ev.facts["measured"] == "1e-05, 0.0001, 0.001, 0.01, 0.1"
     assert lam_ev.facts["predicted"].startswith("1.11e-05, 0.000111")
     assert lam_ev.facts["monotone"] == "growing"
     assert lam_ev.facts["lambdas"] == list(NLGPC_LAMBDAS)
     assert list(lam_ev.stable) == [True] * 4 + [False]
+    assert lam_ev.deterministic and math.isnan(rows["C5λ"]["ci_low"])
     bias = sweeps["nlgpc_lambda_bias"]
     assert list(bias.columns) == [
         "lam",
@@ -509,7 +800,75 @@ def test_c5_rows() -> None:
     assert sweeps["c5_noise_free"].index.equals(pd.RangeIndex(len(MISMATCH_CASES)))
     assert bias.index.equals(pd.RangeIndex(len(NLGPC_LAMBDAS)))
     frames[lambda_key(NLGPC_LAMBDAS[2])] = _frame(1, offset_post=[1e-4])  # equal to the last
-    assert ev._c5(frames)[0]["C5λ"].facts["monotone"] == "not monotone"
+    c5 = ev._c5(frames, J, disturbances=False)[0]
+    assert c5["C5λ"].facts["monotone"] == "not monotone"
+    assert not c5["C5λ"].deterministic  # one λ's run is noisy
+    det = {k: df.assign(deterministic=True) for k, df in _c5_frames().items()}
+    assert ev._c5(det, J, disturbances=False)[0]["C5a"].deterministic
+
+
+def test_c5_with_another_window_and_threshold() -> None:
+    evidence, _ = ev._c5(_c5_frames(), J5, disturbances=False)
+    rows = _rows(evidence)
+    np.testing.assert_allclose(evidence["C5a"].values, [0.01, 0.065, 0.08])  # stable seeds
+    assert evidence["C5a"].limit == 0.07 and rows["C5a"]["n_pass"] == 2
+    assert evidence["C5b"].facts["noise_free_offset"] == "offset 0.004"  # its 5-sample offset
+    lam_ev = evidence["C5λ"]
+    assert lam_ev.limit == 0.035  # the paper's noise, 5 samples
+    np.testing.assert_allclose(lam_ev.values[:4], np.array(NLGPC_LAMBDAS[:4]) / 5)
+    assert lam_ev.values[4] == math.inf  # the unstable λ
+    closed = ev._c5(_c5_frames(), JC, disturbances=False)[0]
+    assert closed["C5a"].limit == pytest.approx(0.02)
+    assert closed["C5λ"].limit == pytest.approx(0.04 * 0.03 / 0.1)  # τ at the paper's noise
+
+
+def test_c5_without_a_stable_seed_is_not_testable() -> None:
+    frames = _c5_frames()
+    first = mismatch_key(next(iter(MISMATCH_CASES)))
+    frames[first] = frames[first].assign(unstable=1)
+    e = ev._c5(frames, J, disturbances=False)[0]["C5a"]
+    assert e.facts["n_unstable"] == e.facts["n_runs"] == N
+    r = build_row(row("C5a"), e)
+    assert (r["n"], r["verdict"]) == (0, NOT_TESTABLE)
+    assert r["reason"].startswith("Not testable: the claim is about a stable closed loop")
+    assert r["reason"].endswith(
+        f"none of the {N} runs is stable. Noise-free the same mismatch: offset 0.001."
+    )
+
+
+def _disturbance_evidence_stub() -> dict[str, ev.Evidence]:
+    facts = {
+        "after": 150,
+        "beyond_floor": "",
+        "floor_note": "",
+        "n_left_out": 0,
+        "median_raw": 0.01,
+        "other": "GPC",
+        "median_other": 0.02,
+    }
+    rids = [r.id for r in ROWS if r.id.startswith("C5-")]
+    return {rid: ev.Evidence([0.01], [True], 0.05, 0.05, dict(facts)) for rid in rids}
+
+
+def test_c5_adds_the_disturbance_rows_judged_with_the_same_analysis(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    seen: list[tuple[Any, ...]] = []
+    stub = _disturbance_evidence_stub()
+
+    def disturbance_evidence(frames: Any, analysis: Analysis, taus: Taus) -> Any:
+        seen.append((frames, analysis, taus))
+        return stub
+
+    monkeypatch.setattr(disturbance_claims, "disturbance_evidence", disturbance_evidence)
+    frames = _c5_frames()
+    evidence, _ = ev._c5(frames, J5)  # with the disturbance rows by default
+    assert len(seen) == 1 and seen[0][0] is frames
+    assert seen[0][1] is J5.analysis and seen[0][2] is J5.taus
+    assert all(evidence[rid] is e for rid, e in stub.items())
+    assert "C5a" in evidence and "C5λ" in evidence
+    ev._c5(frames, J5, disturbances=False)
+    assert len(seen) == 1  # not asked for
 
 
 def test_a_case_without_a_row_letter_is_an_error(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -520,54 +879,61 @@ def test_a_case_without_a_row_letter_is_an_error(monkeypatch: pytest.MonkeyPatch
     frames.update({mismatch_key(c, noise_free=True): _frame(1) for c in MISMATCH_CASES})
     frames.update({lambda_key(lam): _frame(1) for lam in NLGPC_LAMBDAS})
     with pytest.raises(ValueError, match="zip"):
-        ev._c5(frames)
+        ev._c5(frames, J, disturbances=False)
     plants = {**NEW_PLANTS, "sixth": NEW_PLANTS["high_nB"]}
     monkeypatch.setattr(ev, "NEW_PLANTS", plants)
     with pytest.raises(ValueError, match="zip"):
-        ev._c7({new_plant_key(c): _frame() for c in NEW_PLANTS})
+        ev._c7({new_plant_key(c): _frame() for c in NEW_PLANTS}, J)
 
 
 def test_c7_rows() -> None:
     frames = {new_plant_key(c): _frame(offset_post=[0.01, 0.2, 0.03, 0.04]) for c in NEW_PLANTS}
-    evidence, sweeps = ev._c7(frames)
+    evidence, sweeps = ev._c7(frames, J)
     rows = _rows(evidence)
     assert [rows[f"C7{x}"]["n_pass"] for x in "abcde"] == [3] * 5
     assert evidence["C7c"].facts["case_text"] == list(NEW_PLANTS.values())[2][0]
     assert sweeps["c7_plants"]["case"].tolist() == [c for c in NEW_PLANTS for _ in range(N)]
     assert sweeps["c7_plants"].index.equals(pd.RangeIndex(N * len(NEW_PLANTS)))
+    closed = ev._c7(frames, JC)[0]  # τ = 0.02: 0.01 only
+    assert [_rows(closed)[f"C7{x}"]["n_pass"] for x in "abcde"] == [1] * 5
 
 
 # ---------------------------------------------------------------- C6
 def _c6_frames() -> dict[RunKey, pd.DataFrame]:
-    ok = {"offset_post": [0.1], "tau_offset": [0.5], "max_settling": [10.0]}
-    frames = {RunKey("fig8"): _frame(1, **ok)}
-    frames[cstr_noise_key()] = _frame(
+    band = {f"tau_w{w}": [0.5] for w in WINDOWS}  # the 5 % band, whatever the window
+    band.update(tau_band=[1.0], setpoint_span=[10.0])
+
+    def cstr(n: int = 1, **cols: Any) -> pd.DataFrame:
+        return _frame(n, **{k: v * n for k, v in band.items()}, **cols)
+
+    ok = {"offset_post": [0.1], "max_settling": [10.0], "deterministic": [True]}
+    frames = {RunKey("fig8"): cstr(**ok)}
+    frames[cstr_noise_key()] = cstr(
+        N,
         offset_post=[0.1, 0.2, 0.6, 0.3],  # passes: the first only (settled at 25)
-        tau_offset=[0.5] * N,
         max_settling=[25.0, 26.0, 10.0, 10.0],
         in_bounds=[True, True, True, False],
         sat_frac=[0.1, 0.2, 0.3, 0.4],
         dead_zone_skips=[1, 2, 3, 4],
         skips_at_bound=[0, 1, 1, 2],
     )
-    frames[cstr_noise_key(dead_zone=0.0)] = _frame(offset_post=[0.1] * N, tau_offset=[0.5] * N)
+    frames[cstr_noise_key(dead_zone=0.0)] = cstr(N, offset_post=[0.1] * N)
     for ts in CSTR_TS:
         for dz in CSTR_DEAD_ZONES:
             bad = ts == 4.0 or dz == 1e-2
-            frames[cstr_sweep_key(ts, dz)] = _frame(
-                1,
+            frames[cstr_sweep_key(ts, dz)] = cstr(
                 in_bounds=[not (ts == 4.0 and dz == RLSConfig.dead_zone)],
                 offset_post=[0.9 if bad else 0.1],
-                tau_offset=[0.5],
                 max_settling=[30.0 if (ts, dz) == (0.25, RLSConfig.dead_zone) else 10.0],
                 skips_counted=[10 * (1 + CSTR_DEAD_ZONES.index(dz))],
                 skips_at_bound=[ts],
+                deterministic=[True],
             )
     return frames
 
 
 def test_c6_rows() -> None:
-    evidence, sweeps = ev._c6(_c6_frames())
+    evidence, sweeps = ev._c6(_c6_frames(), J)
     rows = _rows(evidence)
     # C6b: settled within half a segment (25 samples) and in bounds and within 0.5 K
     assert rows["C6a"]["n_pass"] == 1
@@ -590,6 +956,9 @@ def test_c6_rows() -> None:
     assert e["failures"] == "dead_zone=0.01: offset 0.9 K"  # at Ts = 1 min
     assert e["skips_by_dead_zone"] == "δ=0: 1 of 10, δ=0.001: 1 of 20, δ=0.01: 1 of 30"
     assert list(evidence["C6b"].stable) == [True] * N and evidence["C6b"].limit == 0.5
+    # the deterministic runs (the noise-free default and its grids) are marked so
+    det = {rid for rid, x in evidence.items() if x.deterministic}
+    assert det == {"C6a", "C6d", "C6e"}
     sweep = sweeps["cstr_ts_dead_zone"]
     assert list(sweep.columns[:2]) == ["Ts_min", "dead_zone"]
     assert sweep["Ts_min"].is_monotonic_increasing and len(sweep) == 15
@@ -601,10 +970,230 @@ def test_c6_rows() -> None:
     assert CSTRConfig.Ts_min in CSTR_TS
 
 
+def test_c6_keeps_its_band_under_the_closed_loop_threshold() -> None:
+    """The CSTR's τ is a settling band, not noise: X1 does not move it (C6d's failures
+    neither)."""
+    closed, _ = ev._c6(_c6_frames(), JC)
+    default, _ = ev._c6(_c6_frames(), J)
+    for rid in ("C6a", "C6b", "C6c", "C6d", "C6e"):
+        assert closed[rid].limit == 0.5, rid
+        assert closed[rid].facts == default[rid].facts, rid
+        np.testing.assert_array_equal(closed[rid].passed, default[rid].passed)
+
+
+def test_c6_with_another_window() -> None:
+    frames = _c6_frames()
+    key = cstr_noise_key()
+    frames[key] = frames[key].assign(segs=_segs([0.1, -0.4, 0.6, 0.3]))
+    for k in [k for k in frames if k.experiment == "fig8" and k != key]:
+        frames[k] = frames[k].assign(segs=_segs([0.7] * len(frames[k])))
+    evidence, _ = ev._c6(frames, J5)
+    np.testing.assert_allclose(evidence["C6b"].values, [0.1, 0.4, 0.6, 0.3])
+    assert list(evidence["C6b"].passed) == [True, False, False, False]
+    assert evidence["C6d"].facts["failures"].count("offset 0.7 K") == len(CSTR_TS)
+
+
 def test_c6_with_no_failure_says_none() -> None:
     frames = _c6_frames()
     for ts in CSTR_TS:
         for dz in CSTR_DEAD_ZONES:
-            frames[cstr_sweep_key(ts, dz)] = _frame(1, offset_post=[0.1], tau_offset=[0.5])
-    evidence, _ = ev._c6(frames)
+            frames[cstr_sweep_key(ts, dz)] = _frame(
+                1, offset_post=[0.1], tau_w10=[0.5], tau_band=[1.0]
+            )
+    evidence, _ = ev._c6(frames, J)
     assert evidence["C6d"].facts["failures"] == evidence["C6e"].facts["failures"] == "none"
+
+
+# ---------------------------------------------------------------- the whole table from frames
+def _c1_c4_frames(n4: int = N, n4_pass: int = 3) -> dict[RunKey, pd.DataFrame]:
+    ratios, act = [1.25, 0.8, 1.24, 0.81, 1.26, 0.79], [1.01, 1.0, 0.99, 2.0, 3.0, 0.0]
+    return {**_c1_frames(ratios, act), **_c4_frames(n4, n4_pass)}
+
+
+def test_judge_claims_builds_each_claims_rows_and_summary_in_table_order() -> None:
+    frames = _c1_c4_frames()
+    out = ev.judge_claims(frames, ["C4", "C1"], disturbances=False)
+    table = out.table
+    assert list(table.columns) == COLUMNS
+    assert table["claim"].tolist() == ["C1", "C1a", "C1b", "C1c", "C1d", "C4", "C4a", "C4b", "C4c"]
+    by_id = table.set_index("claim")
+    # each row is its evidence function's, built with the default analysis
+    expected = {**_rows(ev._c1(frames, J)[0]), **_rows(ev._c4(frames, J)[0])}
+    for rid, r in expected.items():
+        for col in ("n", "n_pass", "verdict", "threshold", "reason", "deterministic"):
+            assert by_id.loc[rid, col] == r[col], (rid, col)
+    # a summary: n = the runs behind its claim (fig1, fig2 and their noise-free runs; model
+    # 4's NLGPC and GPC sweep), n_pass = its counted sub-claims reproduced
+    assert by_id.loc["C1", "rule"] == by_id.loc["C4", "rule"] == SUMMARY
+    assert by_id.loc["C1", "n"] == 6 + 6 + 1 + 1
+    assert by_id.loc["C4", "n"] == N + N * len(GPC_LAMBDAS)
+    assert by_id.loc["C4", "verdict"] == PARTLY and by_id.loc["C4a", "verdict"] == PARTLY
+    assert out.n_runs == sum(len(df) for df in frames.values()) and out.frames is frames
+    assert set(out.sweeps) == {"c1_model1", "c4_model4", "gpc_lambda", "gpc_tuning_summary"}
+    assert set(out.sweeps["gpc_lambda"]["plant"]) == {"model4"}
+    only = ev.judge_claims(frames, ["C1"], disturbances=False)
+    assert only.table["claim"].tolist() == ["C1", "C1a", "C1b", "C1c", "C1d"]
+    assert set(only.sweeps) == {"c1_model1"}  # no GPC sweep of C1
+    with pytest.raises(ValueError, match=r"^claims: unknown \['C9'\], choose from \['C1'"):
+        ev.judge_claims(frames, ["C1", "C9"])
+
+
+def test_judge_claims_applies_the_analysis_cuts_to_rows_and_summaries() -> None:
+    """X3: 17 of 20 seeds is 'partly' at the default 0.9 cut-off and 'reproduced' at 0.8;
+    its interval (0.64–0.95) holds both, and the summary rests on the one its cuts name."""
+    frames = _c1_c4_frames(20, 17)
+    default = ev.judge_claims(frames, ["C4"], disturbances=False).table.set_index("claim")
+    loose = ev.judge_claims(
+        frames, ["C4"], DEFAULT.with_(cuts=Cuts(0.8, 0.2)), disturbances=False
+    ).table.set_index("claim")
+    assert default.loc["C4a", "verdict"] == default.loc["C4", "verdict"] == PARTLY
+    assert loose.loc["C4a", "verdict"] == loose.loc["C4", "verdict"] == REPRODUCED
+    assert bool(loose.loc["C4a", "borderline"]) and bool(loose.loc["C4", "borderline"])
+    assert loose.loc["C4", "reason"].endswith(" The verdict rests on borderline C4a.")
+    # at 0.9 the same seeds rest on the other cut-off: the summary rests on C4a either way
+    assert default.loc["C4", "reason"].endswith(" The verdict rests on borderline C4a.")
+
+
+def test_judge_claims_takes_the_closed_loop_reference_from_gpc_on_model_1() -> None:
+    """X1 closed_loop: the 99th percentile of fig2's offsets (0.02 on every seed) at fig2's
+    τ (0.05) scales model 4's open-loop τ (0.1) to 0.04."""
+    frames = _c1_c4_frames()
+    frames[RunKey("fig7")] = frames[RunKey("fig7")].assign(
+        tau_w10=0.1, offset_post=[0.03, 0.04, 0.05, 0.5]
+    )
+    frames[RunKey("fig1")] = frames[RunKey("fig1")].assign(offset_post=1.0, tau_w10=1.0)
+    table = ev.judge_claims(frames, ["C4"], CLOSED, disturbances=False).table.set_index("claim")
+    assert table.loc["C4a", "threshold_value"] == pytest.approx(0.04)
+    assert table.loc["C4a", "n_pass"] == 2
+    open_loop = ev.judge_claims(frames, ["C4"], disturbances=False).table.set_index("claim")
+    assert open_loop.loc["C4a", "threshold_value"] == 0.1
+    del frames[RunKey("fig2")]
+    with pytest.raises(ValueError, match="needs the runs of claim C1"):
+        ev.judge_claims(frames, ["C4"], CLOSED, disturbances=False)
+    assert len(ev.judge_claims(frames, ["C4"], disturbances=False).table) == 4  # not needed
+
+
+def test_judge_claims_with_and_without_the_disturbance_rows(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    calls: list[Analysis] = []
+
+    def disturbance_evidence(frames: Any, analysis: Analysis, taus: Taus) -> Any:
+        calls.append(analysis)
+        return _disturbance_evidence_stub()
+
+    monkeypatch.setattr(disturbance_claims, "disturbance_evidence", disturbance_evidence)
+    frames = _c5_frames()
+    dist = [r.id for r in ROWS if r.id.startswith("C5-")]
+    without = ev.judge_claims(frames, ["C5"], disturbances=False).table
+    assert calls == [] and not without["claim"].str.startswith("C5-").any()
+    assert without["claim"].tolist() == ["C5", "C5a", "C5b", "C5c", "C5d", "C5e", "C5λ"]
+    five = Analysis(window=5)
+    table = ev.judge_claims(frames, ["C5"], five).table  # the disturbance rows by default
+    assert calls == [five]
+    assert table["claim"].tolist() == ["C5", "C5a", "C5b", "C5c", "C5d", "C5e", "C5λ", *dist]
+    assert (table.set_index("claim").loc[dist, "n_pass"] == 1).all()
+    # the summary's n: the mismatch runs (5 cases × 4 seeds), their noise-free runs and the
+    # λ runs (5 each); the disturbance runs belong to their own rows, not to C5's n
+    assert table.set_index("claim").loc["C5", "n"] == 5 * N + 5 + 5
+    extra = {RunKey("fig3", (), DISTURBANCE_GROUP): _frame(7)}
+    with_dist = ev.judge_claims({**frames, **extra}, ["C5"], five).table.set_index("claim")
+    assert with_dist.loc["C5", "n"] == 5 * N + 5 + 5
+
+
+# ---------------------------------------------------------------- the runs, by stage
+def _executor(calls: list[tuple[list[RunKey], list[tuple[int, ...]], int]]) -> Any:
+    """A stand-in for plan.execute: records each call; GPC's IAE is lowest at λ = 10."""
+
+    def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
+        calls.append(([t.key for t in tasks], [t.seeds for t in tasks], workers))
+        out = {}
+        for t in tasks:
+            iae = 1.0 if t.key.get("controller.lam") == 10.0 else 5.0
+            out[t.key] = _frame(len(t.seeds), seed=list(t.seeds), iae_post=[iae] * len(t.seeds))
+        return out
+
+    return execute
+
+
+def test_run_claims_runs_stage_2_at_each_claims_best_lambda(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    def no_simulation(*args: Any) -> None:
+        raise AssertionError("plan.execute called instead of execute_fn")
+
+    monkeypatch.setattr(ev, "execute", no_simulation)
+    calls: list[Any] = []
+    frames = ev.run_claims(
+        np.array([3, 1]), workers=1, claims=("C3", "C2"), execute_fn=_executor(calls)
+    )
+    assert len(calls) == 2
+    stage1, stage2 = calls
+    assert stage1[0] == [t.key for t in plan_stage1(("C2", "C3"), (3, 1))]
+    assert stage1[1][0] == (3, 1) and all(type(s) is int for s in stage1[1][0])
+    assert stage1[2] == stage2[2] == 1
+    best = [gpc_key(gp, 10.0, v) for gp in ("fig4", "fig6") for v in GPC_VARIANTS]
+    assert stage2[0] == best
+    assert set(frames) == set(stage1[0]) | set(best)
+
+
+def test_run_claims_defaults_extra_settings_and_bad_input(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(ev, "execute", None)  # never the real runs here
+    calls: list[Any] = []
+    frames = ev.run_claims(claims=["C1"], execute_fn=_executor(calls))
+    (keys, seeds, workers), *rest = calls
+    assert seeds[0] == tuple(range(ev.DEFAULT_SEEDS)) and workers == 2
+    assert keys == [
+        RunKey("fig1"),
+        RunKey("fig2"),
+        *(RunKey(e, (NOISE_FREE,)) for e in ("fig1", "fig2")),
+    ]
+    assert rest == [([], [], 2)]  # stage 2 has nothing to run for C1
+    assert set(frames) == set(keys)
+    # extra settings reach the executor; the records come back under the claims' own keys
+    calls.clear()
+    noisy = ("plant.noise_var", 0.5)
+    frames = ev.run_claims(
+        [0], claims=["C1"], extra=lambda key: (noisy,), execute_fn=_executor(calls)
+    )
+    assert all(noisy in k.settings for k in calls[0][0])
+    assert set(frames) == set(keys)
+    # the disturbance runs with C5 by default, not when left out
+    calls.clear()
+    ev.run_claims([0], claims=["C5"], execute_fn=_executor(calls))
+    assert any(k.group == DISTURBANCE_GROUP for k in calls[0][0])
+    calls.clear()
+    ev.run_claims([0], claims=["C5"], disturbances=False, execute_fn=_executor(calls))
+    assert not any(k.group == DISTURBANCE_GROUP for k in calls[0][0])
+    with pytest.raises(ValueError, match=r"^seeds: must name at least one seed$"):
+        ev.run_claims([], execute_fn=_executor(calls))
+    with pytest.raises(ValueError, match=r"^claims: unknown \['C8'\]"):
+        ev.run_claims([0], claims=["C8"], execute_fn=_executor(calls))
+
+
+def test_claim_ids_keep_the_tables_order() -> None:
+    assert ev._claim_ids(["C7", "C1", "C3"]) == ("C1", "C3", "C7")
+    assert ev._claim_ids(ev.CLAIM_IDS) == ev.CLAIM_IDS
+    with pytest.raises(ValueError, match=r"^claims: unknown \['C0', 'x'\], choose from \["):
+        ev._claim_ids(["C1", "C0", "x"])
+
+
+def test_row_runs_names_the_runs_each_row_is_judged_on() -> None:
+    dist = ev.row_runs("C5-load-model2")
+    assert dist(RunKey("fig3", (), DISTURBANCE_GROUP)) and not dist(
+        mismatch_key("model2_first_order_A")
+    )
+    mapped = ev.row_runs("C3e-map")
+    assert mapped(RunKey("fig5")) and mapped(map_best_key("C3"))
+    assert not mapped(RunKey("fig3")) and not mapped(RunKey("fig5", (), "c5"))
+    assert not mapped(gpc_key("fig6", 1.0))  # the claim's own GPC sweep is not this row's
+    assert ev.row_runs("C2d-map")(RunKey("fig3"))
+    c2 = ev.row_runs("C2a")
+    assert c2(gpc_key("fig4", 1.0)) and c2(RunKey("fig3")) and not c2(map_best_key("C2"))
+    assert ev.row_runs("C5a")(mismatch_key("model2_first_order_A"))
+    assert not ev.row_runs("C5a")(RunKey("fig3", (), DISTURBANCE_GROUP))
+    assert ev.row_runs("C1a")(RunKey("fig1", (NOISE_FREE,))) and not ev.row_runs("C1a")(
+        RunKey("fig3")
+    )
