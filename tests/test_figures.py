@@ -14,7 +14,18 @@ from omegaconf import OmegaConf
 from experiments.app.compose import compose_config
 from experiments.app.io import write_csv, write_text
 from experiments.paper import figures
+from experiments.paper.band_figure import draw_bands
+from experiments.paper.draw import draw, zoom_limits
 from experiments.paper.registry import COMPARISONS, EXPERIMENTS
+from experiments.paper.stored import (
+    band_facts,
+    load_run,
+    output_stem,
+    read_bands,
+    read_config,
+    stop_annotation,
+)
+from experiments.paper.style import save
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 EXPECTED_STEMS = {
@@ -114,8 +125,9 @@ def test_draw_all_writes_every_figure(paper_results, tmp_path):
 
 @pytest.mark.slow
 def test_same_csv_gives_byte_identical_files(paper_results, tmp_path):
-    a = figures.draw_all(paper_results, tmp_path / "a")
-    b = figures.draw_all(paper_results, tmp_path / "b")
+    """Two draws give the same bytes, whether drawn in this process or in two workers."""
+    a = figures.draw_all(paper_results, tmp_path / "a", jobs=1)
+    b = figures.draw_all(paper_results, tmp_path / "b", jobs=2)
     for pa, pb in zip(a, b, strict=True):
         assert pa.name == pb.name
         assert pa.read_bytes() == pb.read_bytes(), f"{pa.name} differs between two draws"
@@ -125,12 +137,12 @@ def test_same_csv_gives_byte_identical_files(paper_results, tmp_path):
 def test_paper_figures_mark_the_stopped_runs(paper_results):
     metrics = pd.read_csv(paper_results / "metrics.csv").set_index("name")
     for name in EXPERIMENTS:
-        run = figures.load_run(name, paper_results)
+        run = load_run(name, paper_results)
         if metrics.loc[name, "unstable"]:
             assert run.stopped_at == metrics.loc[name, "unstable_at"]
-            assert figures.stop_annotation(run).startswith(f"run stopped at t = {run.stopped_at}")
+            assert stop_annotation(run).startswith(f"run stopped at t = {run.stopped_at}")
         else:
-            assert run.stopped_at is None and figures.stop_annotation(run) is None
+            assert run.stopped_at is None and stop_annotation(run) is None
 
 
 def test_one_function_per_figure_draws_from_the_csv(tmp_path):
@@ -152,17 +164,17 @@ def test_one_function_per_figure_draws_from_the_csv(tmp_path):
 @pytest.mark.parametrize("stop", [37, 170, 0])
 def test_a_stopped_run_is_marked_and_keeps_the_full_axis(tmp_path, stop):
     results = synthetic_results(tmp_path, stop=stop)
-    run = figures.load_run("fig4", results)
-    note = figures.stop_annotation(run)
+    run = load_run("fig4", results)
+    note = stop_annotation(run)
     assert note == f"run stopped at t = {stop}: output 217.1 left the envelope [-100, 100]"
-    fig = figures.draw(run)
+    fig = draw(run)
     try:
         ax_y, ax_u = fig.axes
         assert note in [t.get_text() for t in ax_y.texts]
         assert ax_u.get_xlim() == (0.0, 200.0)
         for ax in (ax_y, ax_u):  # a vertical line at the stop
             assert any(np.allclose(line.get_xdata(), stop) for line in ax.get_lines())
-        paths = figures.save(fig, "stopped", tmp_path / "figures")
+        paths = save(fig, "stopped", tmp_path / "figures")
         assert [p.name for p in paths] == ["stopped.png", "stopped.pdf"]
     finally:
         plt.close(fig)
@@ -172,14 +184,14 @@ def test_truncated_csv_without_unstable_flag_is_still_marked(tmp_path):
     results = synthetic_results(tmp_path, stop=None)
     df = pd.read_csv(results / "trajectories" / "fig4.csv").iloc[:60]
     write_csv(df, results / "trajectories" / "fig4.csv")
-    run = figures.load_run("fig4", results)
+    run = load_run("fig4", results)
     assert run.stopped_at == 60
-    assert figures.stop_annotation(run) == "run stopped at t = 60"
+    assert stop_annotation(run) == "run stopped at t = 60"
 
 
 def test_cstr_figure_has_units_and_the_feed_bounds(tmp_path):
     results = synthetic_results(tmp_path, stop=None, plant="cstr")
-    fig = figures.draw(figures.load_run("fig4", results))
+    fig = draw(load_run("fig4", results))
     try:
         ax_y, ax_u = fig.axes
         assert ax_y.get_ylabel().endswith("[K]")
@@ -197,13 +209,13 @@ def test_cstr_figure_has_units_and_the_feed_bounds(tmp_path):
 
 
 def test_output_stems():
-    assert figures.output_stem("fig3", "nlgpc", "model2") == "fig3_nlgpc_model2"
-    assert figures.output_stem("fig8", "nlgpc", "cstr") == "fig8_nlgpc_cstr"
-    assert figures.output_stem("model4_gpc", "gpc", "model4") == "extra_model4_gpc"
+    assert output_stem("fig3", "nlgpc", "model2") == "fig3_nlgpc_model2"
+    assert output_stem("fig8", "nlgpc", "cstr") == "fig8_nlgpc_cstr"
+    assert output_stem("model4_gpc", "gpc", "model4") == "extra_model4_gpc"
 
 
 def test_missing_metrics_is_a_clear_error(tmp_path):
-    with pytest.raises(FileNotFoundError, match=r"experiments\.reproduce"):
+    with pytest.raises(FileNotFoundError, match=r"experiments\.paper\.reproduce"):
         figures.draw_all(tmp_path, tmp_path / "figures")
 
 
@@ -253,7 +265,7 @@ def test_cstr_reads_its_bounds_and_sampling_interval_from_the_stored_config(tmp_
     results = synthetic_results(
         tmp_path, stop=None, plant="cstr", plant__u_bounds=[5000.0, 40000.0], plant__Ts_min=2.0
     )
-    fig = figures.draw(figures.load_run("fig4", results))
+    fig = draw(load_run("fig4", results))
     try:
         _, ax_u = fig.axes
         horizontal = {
@@ -289,13 +301,13 @@ def test_zoom_limits_rule():
     t = np.arange(100.0)
     w = np.where(t < 50, 1.0, 0.0)
     y = w.copy()
-    assert figures.zoom_limits(t, y, w, 50.0) is None
+    assert zoom_limits(t, y, w, 50.0) is None
     y[3] = 3.0 + 1e-9  # 3 setpoint ranges away from a [0, 1] range: just beyond the factor
-    assert figures.zoom_limits(t, y, w, 50.0) == pytest.approx((-0.08, 1.08))
+    assert zoom_limits(t, y, w, 50.0) == pytest.approx((-0.08, 1.08))
     y[3] = 3.0
-    assert figures.zoom_limits(t, y, w, 50.0) is None
+    assert zoom_limits(t, y, w, 50.0) is None
     y[3] = np.inf
-    assert figures.zoom_limits(t, y, w, 50.0) is None
+    assert zoom_limits(t, y, w, 50.0) is None
 
 
 @pytest.mark.slow
@@ -346,12 +358,12 @@ def _band_frame(n: int = 200, seeds: int = 50, stop_at: int | None = 40) -> pd.D
 
 
 def test_band_facts_count_the_seeds_that_left_the_envelope():
-    facts = figures.band_facts(_band_frame())
+    facts = band_facts(_band_frame())
     assert (facts.n_seeds, facts.n_left, facts.first_left) == (50, 3, 40)
     assert facts.sentence().startswith(
         "3 of 50 seeds left the plant's envelope (the first by t = 40)"
     )
-    none = figures.band_facts(_band_frame(stop_at=None))
+    none = band_facts(_band_frame(stop_at=None))
     assert (none.n_left, none.first_left) == (0, None)
     assert none.sentence() == "None of the 50 seeds left the plant's envelope."
 
@@ -359,13 +371,13 @@ def test_band_facts_count_the_seeds_that_left_the_envelope():
 def test_band_figure_is_drawn_from_the_stored_csv(tmp_path):
     results = synthetic_results(tmp_path, stop=None)
     write_csv(_band_frame(), results / "bands" / "fig4.csv")
-    q = figures.read_bands("fig4", results)
-    assert figures.read_bands("fig1", results) is None
-    run = figures.load_run("fig4", results)
-    paths = figures.save(figures.draw_bands(run, q), f"{run.stem}_bands", tmp_path / "figures")
+    q = read_bands("fig4", results)
+    assert read_bands("fig1", results) is None
+    run = load_run("fig4", results)
+    paths = save(draw_bands(run, q), f"{run.stem}_bands", tmp_path / "figures")
     assert [p.name for p in paths] == ["fig4_gpc_model2_bands.png", "fig4_gpc_model2_bands.pdf"]
     assert paths[0].read_bytes().startswith(PNG_SIGNATURE)
-    fig = figures.draw_bands(figures.load_run("fig4", results), _band_frame())
+    fig = draw_bands(load_run("fig4", results), _band_frame())
     try:
         assert _subtitle(fig) == (
             "GPC, N1=2, N2=3, Nu=1, λ=0.0001; noise variance 0.001\n"
@@ -400,10 +412,10 @@ def test_committed_bands_cover_every_run_over_the_claims_seeds():
     seeds = read_claims_seeds(RESULTS)
     assert seeds is not None and len(seeds) >= 200
     for name in EXPERIMENTS:
-        q = figures.read_bands(name, RESULTS)
+        q = read_bands(name, RESULTS)
         assert q is not None, name
-        assert figures.band_facts(q).n_seeds == len(seeds), name
-        assert len(q) == int(figures.read_config(name, RESULTS)["samples"]), name
+        assert band_facts(q).n_seeds == len(seeds), name
+        assert len(q) == int(read_config(name, RESULTS)["samples"]), name
         ok = q["y_q10"].notna()
         assert (q.loc[ok, "y_q10"] <= q.loc[ok, "y_q50"] + 1e-12).all(), name
         assert (q.loc[ok, "y_q50"] <= q.loc[ok, "y_q90"] + 1e-12).all(), name

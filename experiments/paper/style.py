@@ -1,0 +1,54 @@
+"""The one look of every figure, and saving it reproducibly.
+
+Every figure of the replication (the paper's, the comparisons, the bands and the
+studies') is drawn under the style file ``experiments/paper/nlgpc.mplstyle``
+(:data:`STYLE`) and written by :func:`save`: PNG and PDF, atomically, without the
+timestamps and version strings matplotlib would otherwise embed, so that the same
+CSV gives byte-identical files.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
+
+from ..app.io import FIGURES, atomic_write
+
+STYLE = Path(__file__).with_name("nlgpc.mplstyle")
+FORMATS = ("png", "pdf")
+
+# Savefig metadata that would otherwise carry the date or the matplotlib version.
+PNG_METADATA = {"Software": None}
+PDF_METADATA = {"Creator": None, "Producer": None, "CreationDate": None, "ModDate": None}
+
+# y label, u label, output legend label, per kind of plant
+LABELS: dict[str, tuple[str, str, str]] = {
+    "hammerstein": ("output y [–]", "input u [–]", "output y"),
+    "cstr": ("outlet temperature To [K]", "feed flow Fi [kg/h]", "output To"),
+}
+STOP_COLOR = "#b2182b"
+PREVIEW_COLOR = "#1b7837"
+RUN_COLORS = ("C0", "C3", "C2")  # NLGPC, GPC (Table 1), GPC (best λ) on the comparison figures
+
+
+def save(fig: Figure, stem: str, figures_dir: Path = FIGURES) -> list[Path]:
+    """Write ``<stem>.png`` and ``<stem>.pdf`` atomically, with no timestamps; close ``fig``."""
+    paths = []
+    try:
+        for ext in FORMATS:
+            path = Path(figures_dir) / f"{stem}.{ext}"
+            metadata = PNG_METADATA if ext == "png" else PDF_METADATA
+            with plt.style.context(STYLE):
+                atomic_write(
+                    path, lambda p, ext=ext, md=metadata: fig.savefig(p, format=ext, metadata=md)
+                )
+            paths.append(path)
+    finally:
+        plt.close(fig)
+    return paths
