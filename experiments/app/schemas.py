@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
-from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
 
@@ -269,16 +268,33 @@ RUN_ID = f"{os.getpid():x}{secrets.token_hex(2)}"
 """This process's tag in its output directory's name (``${run_id:}``): pid and 16 random bits."""
 
 
+# Hydra's ConfigStore: (group, name) → schema; each YAML option names its schema first in its
+# defaults list (``defaults: [hammerstein_schema, _self_]``). experiments.app.compose reads
+# the same table.
+STORE: dict[tuple[str, str], type] = {
+    ("", "base_config"): Config,
+    ("plant", "hammerstein_schema"): HammersteinConfig,
+    ("plant", "cstr_schema"): CSTRConfig,
+    ("controller", "nlgpc_schema"): NLGPCConfig,
+    ("controller", "gpc_schema"): GPCConfig,
+    ("controller", "nmpc_schema"): NMPCConfig,
+    ("estimator", "rls_schema"): RLSConfig,
+    ("estimator", "fixed_schema"): FixedConfig,
+}
+
+
 def register() -> None:
-    """Register the schemas in Hydra's ConfigStore and the ``run_id`` resolver (idempotent)."""
+    """Register the schemas in Hydra's ConfigStore and the ``run_id`` resolver (once a process)."""
     if not OmegaConf.has_resolver("run_id"):
         OmegaConf.register_new_resolver("run_id", lambda: RUN_ID)
+    from hydra.core.config_store import ConfigStore
+
     cs = ConfigStore.instance()
-    cs.store(name="base_config", node=Config)
-    cs.store(group="plant", name="hammerstein_schema", node=HammersteinConfig)
-    cs.store(group="plant", name="cstr_schema", node=CSTRConfig)
-    cs.store(group="controller", name="nlgpc_schema", node=NLGPCConfig)
-    cs.store(group="controller", name="gpc_schema", node=GPCConfig)
-    cs.store(group="controller", name="nmpc_schema", node=NMPCConfig)
-    cs.store(group="estimator", name="rls_schema", node=RLSConfig)
-    cs.store(group="estimator", name="fixed_schema", node=FixedConfig)
+    if _REGISTERED.get("store") is cs:
+        return
+    for (group, name), node in STORE.items():
+        cs.store(name=name, node=node, group=group or None)
+    _REGISTERED["store"] = cs
+
+
+_REGISTERED: dict[str, object] = {}  # the ConfigStore the schemas are in (a store takes ~10 ms)
