@@ -21,7 +21,26 @@ hydra:
   # no .hydra/ folder: each run writes its resolved config.yaml itself, and a directory that
   # already holds a run's results is refused before anything is written into it
   output_subdir: null
+  help:
+    # Hydra's default template, with the options listed by experiments.app.preflight: the
+    # *_schema entries behind the options are not options
+    template: |
+      ${hydra.help.header}
+      == Configuration groups ==
+      Compose your configuration from those groups (group=option)
+
+      ${nlgpc_groups:}
+
+      == Config ==
+      Override anything in the config (foo.bar=value)
+
+      $CONFIG
+
+      ${hydra.help.footer}
   callbacks:
+    # before Hydra creates anything: options, values, sizes and the run's directory
+    preflight:
+      _target_: experiments.app.preflight.Preflight
     report_failures:
       _target_: experiments.app.failures.ReportFailures
     # completion markers (resume) and summary.csv at the sweep's root; Hydra runs the end

@@ -22,6 +22,7 @@ from nlgpc.loop import Result
 
 from .build import ConfigError, Experiment, build, measure, trajectory_frame
 from .io import write_csv, write_text
+from .prerun import plant_warnings
 
 log = logging.getLogger("nlgpc")
 
@@ -107,7 +108,7 @@ def write_seeds(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     if cfg.n_seeds < 1:
         raise ConfigError(f"n_seeds: must be >= 1, got {cfg.n_seeds}")
     exp = build(cfg)
-    for msg in exp.warnings:
+    for msg in [*exp.warnings, *plant_warnings(cfg, exp)]:
         log.warning("warning: %s", msg)
     res, metrics = measure_batch(exp, config_seeds(cfg))
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -9,7 +9,7 @@ before anything is simulated.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
@@ -39,11 +39,11 @@ from nlgpc.noise import NOISE_K, offset_threshold
 from nlgpc.plants.cstr import steady_state_feed
 from nlgpc.validation import check_bounds, check_choice, check_int
 
+from .errors import ConfigError
+from .limits import check_size
+from .prerun import plant_label
+
 ORDER_SELECTION_STREAM = 15  # A15: the order-selection data use their own seeded stream
-
-
-class ConfigError(ValueError):
-    """A user's configuration error; its message is one line that names the key."""
 
 
 @contextmanager
@@ -435,7 +435,7 @@ def build(cfg: DictConfig) -> Experiment:
             )
     labels = {
         "name": cfg.name,
-        "plant": pc.name,
+        "plant": plant_label(pc),  # "model1 (modified: A)" when a paper plant was changed
         "controller": cc.kind,
         "estimator": ec.kind,
         "seed": int(cfg.seed),
@@ -522,41 +522,6 @@ def run_config(cfg: DictConfig) -> tuple[Result, dict[str, Any]]:
     """Build, run and measure one experiment: ``(result, metrics row)`` (:func:`measure`)."""
     exp = build(cfg)
     return (result := exp.run()), measure(exp, result)
-
-
-BYTES_PER_VALUE = 8  # float64
-TRAJECTORY_FIXED_COLUMNS = 5  # t, w, y, u, x
-
-
-def trajectory_columns(cfg: DictConfig) -> int:
-    """Columns of a run's stored trajectory: t, w, y, u, x, one ŷ per horizon step, θ̂.
-
-    θ̂'s size is read off the plant's config (the controller's model may differ by
-    a few entries; the estimate is for the size limit only).
-    """
-    pc, cc = cfg.plant, cfg.controller
-    n_yhat = max(int(cc.N2) - int(cc.N1) + 1, 1)
-    if pc.kind == "cstr":
-        n_par = int(pc.model_nA) + sum(int(n) + 1 for n in pc.model_nB)
-    else:
-        n_par = len(pc.A) - 1 + sum(len(b) if isinstance(b, Sequence) else 1 for b in pc.B)
-        n_par += len(pc.B_bl) if pc.B_bl is not None else 0
-    return TRAJECTORY_FIXED_COLUMNS + n_yhat + n_par
-
-
-def check_size(cfg: DictConfig) -> None:
-    """Refuse a run whose trajectory would exceed ``max_trajectory_mb``, before allocating it."""
-    cols = trajectory_columns(cfg)
-    seeds = max(int(cfg.n_seeds), 1)
-    mb = int(cfg.samples) * cols * seeds * BYTES_PER_VALUE / 1e6
-    if mb > float(cfg.max_trajectory_mb):
-        times = f" × {seeds} seeds" if seeds > 1 else ""
-        raise ConfigError(
-            f"samples: {cfg.samples} samples × {cols} columns{times} need {mb:,.0f} MB of "
-            "trajectory, "
-            f"above max_trajectory_mb = {cfg.max_trajectory_mb:g}; lower samples or raise "
-            "max_trajectory_mb"
-        )
 
 
 def tuning_warnings(

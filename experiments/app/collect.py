@@ -13,13 +13,15 @@ same values, and kept as ``metrics.<name>`` where it does not (a job's base
 that file has it, ``complete`` where it has none, and ``incomplete`` (metrics
 left empty) for a job whose outputs are not complete: not finished, or written
 by another config; ``failed`` for a job refused by validation, with its reason in
-an ``error`` column.
+an ``error`` column; ``not started`` (no ``job_dir``) for a job of the sweep's job
+list (``.sweep.json``, written when the sweep starts) that has no directory yet.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import re
 import sys
 from collections.abc import Sequence
@@ -34,6 +36,7 @@ from .sweep import (
     FAILED_STATUSES,
     JOB,
     METRICS,
+    SWEEP_JOBS,
     is_complete,
     read_job,
     was_reused,
@@ -41,6 +44,7 @@ from .sweep import (
 
 SUMMARY = "summary.csv"
 TAIL = ("status", "reused", "job_dir")
+NOT_STARTED = "not started"
 
 
 def job_dirs(sweep_dir: Path) -> list[Path]:
@@ -132,16 +136,43 @@ def _same(a: Any, b: Any) -> bool:
         return str(a) == str(b)
 
 
+def planned_jobs(sweep_dir: Path) -> list[dict[str, Any]]:
+    """The sweep's job list, ``[{"num", "overrides"}]`` (empty without ``.sweep.json``)."""
+    try:
+        record = json.loads((Path(sweep_dir) / SWEEP_JOBS).read_text(encoding="utf-8"))
+        return [
+            {"num": int(r["num"]), "overrides": [str(o) for o in r["overrides"]]} for r in record
+        ]
+    except (OSError, ValueError, KeyError, TypeError):
+        return []
+
+
+def not_started(sweep_dir: Path, jobs: Sequence[Path]) -> list[tuple[int, list[str]]]:
+    """``(num, overrides)`` of the planned jobs that no job directory records."""
+    seen = set()
+    for job in jobs:
+        record = read_job(job)
+        if record is not None:
+            seen.add(tuple(record["overrides"]))
+    planned = planned_jobs(sweep_dir)
+    return [(r["num"], r["overrides"]) for r in planned if tuple(r["overrides"]) not in seen]
+
+
 def summarize(sweep_dir: Path) -> pd.DataFrame:
     """The summary table of the sweep at ``sweep_dir`` (empty when it holds no job)."""
     sweep_dir = Path(sweep_dir)
     jobs = job_dirs(sweep_dir)
-    rows = [row for job in jobs for row in job_rows(job, sweep_dir)]
+    keyed = [(_job_num(job), i, job_rows(job, sweep_dir)) for i, job in enumerate(jobs)]
+    missing = not_started(sweep_dir, jobs)
+    for num, overrides in missing:
+        tail = {"status": NOT_STARTED, "reused": False, "job_dir": ""}
+        keyed.append((float(num), len(keyed), [{**parse_overrides(overrides), **tail}]))
+    rows = [row for _, _, job_rows_ in sorted(keyed, key=lambda k: k[:2]) for row in job_rows_]
     override_cols: list[str] = []
     metric_cols: list[str] = []
-    for job in jobs:
-        record = read_job(job)
-        for k in parse_overrides(record["overrides"] if record else []):
+    records = [read_job(job) for job in jobs]
+    for overrides in [r["overrides"] if r else [] for r in records] + [o for _, o in missing]:
+        for k in parse_overrides(overrides):
             if k not in override_cols:
                 override_cols.append(k)
     for row in rows:
@@ -169,10 +200,15 @@ def write_summary(sweep_dir: Path, out: Path | None = None) -> tuple[Path, pd.Da
 
 def describe(df: pd.DataFrame) -> str:
     """One line: rows, jobs, how many reused and how many incomplete."""
-    jobs = df.drop_duplicates("job_dir")
-    n_reused = int(jobs["reused"].sum())
-    n_incomplete = int((jobs["status"] == "incomplete").sum())
-    return f"{len(df)} rows from {len(jobs)} jobs ({n_reused} reused, {n_incomplete} incomplete)"
+    started = df[df["status"] != NOT_STARTED].drop_duplicates("job_dir")
+    n_reused = int(started["reused"].sum())
+    n_incomplete = int((started["status"] == "incomplete").sum())
+    n_missing = int((df["status"] == NOT_STARTED).sum())
+    missing = f", {n_missing} not started" if n_missing else ""
+    return (
+        f"{len(df)} rows from {len(started) + n_missing} jobs ({n_reused} reused, "
+        f"{n_incomplete} incomplete{missing})"
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -183,7 +219,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not args.sweep_dir.is_dir():
         print(f"error: sweep_dir: no directory {args.sweep_dir}", file=sys.stderr)
         return 2
-    if not job_dirs(args.sweep_dir):
+    if not job_dirs(args.sweep_dir) and not planned_jobs(args.sweep_dir):
         print(f"error: sweep_dir: no job directory under {args.sweep_dir}", file=sys.stderr)
         return 2
     path, df = write_summary(args.sweep_dir, args.out)

@@ -24,6 +24,7 @@ Refusals and failures:
 from __future__ import annotations
 
 import logging
+import os
 import sys
 from pathlib import Path
 
@@ -35,6 +36,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from .build import ConfigError, build, measure, trajectory_frame
 from .io import CONFIGS, write_csv, write_text
+from .preflight import Refused, check_choices, check_free, leave_nothing
+from .prerun import plant_warnings
 from .schemas import register
 from .sweep import resume
 
@@ -44,12 +47,6 @@ log = logging.getLogger("nlgpc")
 EXIT_REFUSED = 2  # a configuration error (ours); Hydra's own errors exit with 1
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports Ctrl-C
 ERROR_FILE = "error.txt"  # a refused sweep job leaves its one-line reason here
-RESULT_FILES = ("metrics.csv", "trajectory.csv")  # a directory holding these holds a run's results
-HYDRA_MADE = ("run.log",)  # what Hydra itself may have created in a refused run's directory
-
-
-class Refused(ConfigError):
-    """The run was refused before simulating (bad config, or an occupied directory)."""
 
 
 def run(cfg: DictConfig, out_dir: Path) -> dict:
@@ -64,7 +61,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict:
 
         return write_seeds(cfg, out_dir)
     exp = build(cfg)
-    for msg in exp.warnings:
+    for msg in [*exp.warnings, *plant_warnings(cfg, exp)]:
         log.warning("warning: %s", msg)
     result = exp.run()
     row = measure(exp, result)
@@ -85,7 +82,7 @@ def console_line(row: dict) -> str:
     return (
         f"{row['name']}: {row['plant']} / {row['controller']} / seed {row['seed']}: "
         f"IAE {row['iae']:.4g}, max |offset| {row['max_abs_offset']:.3g} "
-        f"(ok below {row['offset_threshold']:.3g}), status {status}"
+        f"(limit {row['offset_threshold']:.3g}), status {status}"
     )
 
 
@@ -98,28 +95,6 @@ def say_error(msg: str) -> None:
             handler.handle(record)
 
 
-def _check_free(out_dir: Path) -> None:
-    """Refuse to write into a directory that already holds another run's results."""
-    held = [f for f in RESULT_FILES if (out_dir / f).exists()]
-    if held:
-        raise Refused(
-            f"hydra.run.dir: {out_dir} already holds a run's results ({', '.join(held)}); "
-            "choose another directory or remove it"
-        )
-
-
-def _leave_nothing(out_dir: Path) -> None:
-    """Remove what this refused run created: Hydra's log, then the directory if empty."""
-    logging.shutdown()  # close run.log before removing it
-    for name in HYDRA_MADE:
-        (out_dir / name).unlink(missing_ok=True)
-    cwd = Path.cwd().resolve()
-    d = out_dir.resolve()
-    while d != cwd and d.parent != d and d.is_dir() and not any(d.iterdir()):
-        d.rmdir()  # the run's directory and the empty outputs/<name>/ above it
-        d = d.parent
-
-
 @hydra.main(version_base="1.3", config_path=str(CONFIGS), config_name="config")
 def main(cfg: DictConfig) -> float:
     """Hydra entry point; returns the IAE so that sweepers can minimise it."""
@@ -129,8 +104,9 @@ def main(cfg: DictConfig) -> float:
     if (reused := resume(cfg)) is not None:
         return reused  # a sweep run again: this job's outputs are complete for this config
     try:
+        check_choices(hc.runtime.choices)
         if not sweep:
-            _check_free(out_dir)
+            check_free(out_dir)  # again: Preflight checked it before Hydra made the directory
         row = run(cfg, out_dir)
     except ConfigError as exc:
         msg = f"error: {exc}"
@@ -139,8 +115,8 @@ def main(cfg: DictConfig) -> float:
             write_text(msg + "\n", out_dir / ERROR_FILE)
             return float("nan")
         print(msg, file=sys.stderr)
-        if not isinstance(exc, Refused):
-            _leave_nothing(out_dir)
+        # an occupied directory's run.log is another run's: only the folders this process made
+        leave_nothing(None if isinstance(exc, Refused) else out_dir)
         sys.exit(EXIT_REFUSED)
     except KeyboardInterrupt:
         say_error(f"interrupted: the run is incomplete (no metrics.csv in {out_dir})")
@@ -152,12 +128,30 @@ def main(cfg: DictConfig) -> float:
 
 
 def cli() -> None:
-    """Console entry point: :func:`main` with Ctrl-C during composition handled too."""
+    """Console entry point: :func:`main` with Ctrl-C during composition handled too.
+
+    A reader that closes the pipe early (``--help | head``) ends the command with one
+    line and status 2 instead of a ``BrokenPipeError`` traceback.
+    """
     try:
-        main()
+        try:
+            main()
+        finally:
+            sys.stdout.flush()  # a help text still buffered meets a closed pipe here
     except KeyboardInterrupt:
+        leave_nothing()
         print("interrupted", file=sys.stderr)
         sys.exit(EXIT_INTERRUPTED)
+    except BrokenPipeError:
+        _closed_pipe()
+
+
+def _closed_pipe() -> None:
+    """stdout's reader is gone: say so once on stderr; stdout goes nowhere from now on."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())  # the interpreter's last flush must not fail again
+    print("error: stdout: the reader closed the pipe; the output was cut short", file=sys.stderr)
+    sys.exit(EXIT_REFUSED)
 
 
 if __name__ == "__main__":

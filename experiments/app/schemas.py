@@ -287,6 +287,8 @@ def register() -> None:
     """Register the schemas in Hydra's ConfigStore and the ``run_id`` resolver (once a process)."""
     if not OmegaConf.has_resolver("run_id"):
         OmegaConf.register_new_resolver("run_id", lambda: RUN_ID)
+    if not OmegaConf.has_resolver("nlgpc_groups"):  # --help's options (no *_schema entries)
+        OmegaConf.register_new_resolver("nlgpc_groups", _groups_help)
     from hydra.core.config_store import ConfigStore
 
     cs = ConfigStore.instance()
@@ -295,6 +297,12 @@ def register() -> None:
     for (group, name), node in STORE.items():
         cs.store(name=name, node=node, group=group or None)
     _REGISTERED["store"] = cs
+
+
+def _groups_help() -> str:
+    from .preflight import groups_help
+
+    return groups_help()
 
 
 _REGISTERED: dict[str, object] = {}  # the ConfigStore the schemas are in (a store takes ~10 ms)

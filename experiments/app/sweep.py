@@ -30,6 +30,7 @@ from .io import write_text
 MARKER = ".complete.json"  # written last: the job's outputs are complete
 REUSED = ".reused"  # present while the job's outputs are those of an earlier invocation
 JOB = ".job.json"  # written when the job starts: its number and overrides
+SWEEP_JOBS = ".sweep.json"  # at a sweep's root, when it starts: every job's number and overrides
 METRICS = "metrics.csv"
 ERROR = "error.txt"  # a sweep job refused by validation leaves its one-line reason here
 # metrics.csv ``status`` values of a job that ran but failed: redone on resume, never reused

@@ -1,0 +1,93 @@
+"""The outputs a plant can hold in steady state with its input within the bounds.
+
+:func:`reachable` serves the disturbance claims (the floor no controller can remove) and
+the warnings a run gives before it starts (a setpoint beyond reach).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+FLOOR_GRID = 20001  # constant inputs per bound interval of the steady-state map
+
+
+def reachable(exp: Any, t: int) -> tuple[float, float]:
+    """``(lowest, highest)`` steady-state output (plant units) that a constant input within
+    the bounds reaches at sample ``t`` of the built experiment ``exp``, with the
+    disturbance as it is at ``t`` (an output step added, B₂ drifted, the CSTR's new Ti).
+
+    Difference-equation plants: ``y_ss(u) = Σ B_j(1) u^j / (A(1) − B_bl(1) u)`` over a grid
+    of :data:`FLOOR_GRID` inputs, keeping the inputs whose frozen-input dynamics are stable
+    (the bilinear term moves the poles); the CSTR: the stable (lower) steady temperature of
+    :func:`nlgpc.plants.cstr.steady_states` over the feed bounds.
+    """
+    lo, hi = exp.bounds  # plant units
+    if hasattr(exp.plant, "Ti_step"):
+        return _cstr_reachable(exp.plant, lo, hi, t)
+    return _hammerstein_reachable(exp.plant, lo, hi, t)
+
+
+def _hammerstein_reachable(plant: Any, lo: float, hi: float, t: int) -> tuple[float, float]:
+    s = plant.structure
+    A, Bs, Bbl = s.split(plant.theta_at(t))
+    b = [float(np.sum(Bj)) for Bj in Bs]
+    a1 = float(np.sum(A))
+    bl = 0.0 if Bbl is None else float(np.sum(Bbl))
+
+    def y_ss(u: np.ndarray | float) -> np.ndarray | float:
+        num = sum(bj * np.power(u, j) for j, bj in enumerate(b, start=1))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return num / (a1 - bl * u)
+
+    u = np.linspace(lo, hi, FLOOR_GRID)
+    y = np.asarray(y_ss(u), dtype=float)
+    stable = np.isfinite(y)
+    if Bbl is not None:
+        # frozen input u: A(q) y − u q^-ℓ B_bl(q) y = …; the poles of that polynomial
+        n = max(A.size, s.lag + Bbl.size + 1)
+        poly = np.zeros((u.size, n))
+        poly[:, : A.size] = A
+        poly[:, s.lag + 1 : s.lag + 1 + Bbl.size] -= u[:, None] * Bbl[None, :]
+        comp = np.zeros((u.size, n - 1, n - 1))
+        comp[:, 0, :] = -poly[:, 1:]
+        if n > 2:
+            comp[:, 1:, :-1] = np.eye(n - 2)
+        stable &= np.all(np.abs(np.linalg.eigvals(comp)) < 1.0, axis=1)
+    idx = np.flatnonzero(stable)
+    ext = []
+    for pick, sign in ((np.argmin, 1.0), (np.argmax, -1.0)):
+        i = int(idx[pick(y[idx])])
+        a, c = u[max(i - 1, 0)], u[min(i + 1, u.size - 1)]
+        if stable[max(i - 1, 0)] and stable[min(i + 1, u.size - 1)] and c > a:
+            from scipy.optimize import minimize_scalar
+
+            r = minimize_scalar(
+                lambda v, k=sign: k * float(y_ss(v)),
+                bounds=(a, c),
+                method="bounded",
+                options={"xatol": 1e-12},
+            )
+            ext.append(min(float(y[i]) * sign, float(r.fun)) * sign)
+        else:
+            ext.append(float(y[i]))
+    load = plant.load_step
+    shift = load[1] if load is not None and t >= load[0] else 0.0
+    return ext[0] + shift, ext[1] + shift
+
+
+def _cstr_reachable(plant: Any, lo: float, hi: float, t: int) -> tuple[float, float]:
+    from nlgpc.plants.cstr import steady_states
+
+    after = plant.Ti_step is not None and t >= plant.Ti_step[0]
+    p = plant.params_after if after else plant.params
+    temps = []
+    for fi in np.linspace(lo, hi, 401):
+        ss = steady_states(float(fi), p)
+        if ss is not None:
+            temps.append(ss[0])
+    if not temps:
+        return math.inf, -math.inf  # no steady state in bounds: every offset is beyond reach
+    return float(min(temps)), float(max(temps))

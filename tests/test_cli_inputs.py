@@ -1,0 +1,202 @@
+"""Bad input on the command line: one line naming the key, status 2, nothing left behind.
+
+The table :data:`BAD` holds every bad input a user met (issue 18), one case a row. Each
+runs the CLI's own entry point in this process (``experiments.app.run.cli``, what
+``python -m experiments.run`` calls), from a fresh working directory, and checks the
+status, the single stderr line, the absence of a traceback and that no file or folder
+appeared or vanished. Only the closed pipe needs a real process.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from experiments.app import preflight
+from experiments.app.run import cli
+
+ROOT = Path(__file__).resolve().parent.parent
+ROOT_USER = os.geteuid() == 0  # root writes into a folder of mode 0555 all the same
+
+
+def tree(root: Path) -> set[str]:
+    """Every file and folder under ``root`` (relative), ``root`` itself included."""
+    return {"."} | {p.relative_to(root).as_posix() for p in root.rglob("*")}
+
+
+def run_cli(args: list[str], cwd: Path, monkeypatch, capsys) -> tuple[int, str, str]:  # type: ignore[no-untyped-def]
+    """``python -m experiments.run *args`` in this process: ``(status, stdout, stderr)``."""
+    monkeypatch.chdir(cwd)
+    monkeypatch.setattr(sys, "argv", ["experiments.run", *args])
+    with pytest.raises(SystemExit) as stop:
+        cli()
+    out, err = capsys.readouterr()
+    code = stop.value.code
+    return (code if isinstance(code, int) else 1), out, err
+
+
+def _file(tmp: Path) -> str:
+    (tmp / "a_file").write_text("the user's")
+    return str(tmp / "a_file")
+
+
+def _holding(name: str):  # type: ignore[no-untyped-def]
+    def make(tmp: Path) -> str:
+        (tmp / "old").mkdir()
+        (tmp / "old" / name).write_text("an earlier run's")
+        return str(tmp / "old")
+
+    return make
+
+
+def _read_only(tmp: Path) -> str:
+    d = tmp / "locked"
+    d.mkdir()
+    d.chmod(0o555)
+    return str(d)
+
+
+def _empty_user_dirs(tmp: Path) -> str:
+    (tmp / "mine" / "deeper" / "run").mkdir(parents=True)
+    return str(tmp / "mine" / "deeper" / "run")
+
+
+# (arguments, the key the one line names, a set-up function or None); "{dir}" is replaced by
+# the path the row's set-up function made in the working directory
+BAD = [
+    pytest.param(["hydra.run.dir=/proc/x"], "hydra.run.dir", None, id="proc"),
+    pytest.param(["hydra.run.dir=/proc/1"], "hydra.run.dir", None, id="proc-existing"),
+    pytest.param(["hydra.run.dir={dir}"], "hydra.run.dir", _file, id="existing-file"),
+    pytest.param(["hydra.run.dir={dir}/x/y"], "hydra.run.dir", _file, id="under-a-file"),
+    pytest.param(
+        ["hydra.run.dir={dir}"], "hydra.run.dir", _holding("config.yaml"), id="only-config-yaml"
+    ),
+    pytest.param(["hydra.run.dir={dir}"], "hydra.run.dir", _holding("run.log"), id="only-run-log"),
+    pytest.param(
+        ["hydra.run.dir={dir}"], "hydra.run.dir", _holding("metrics.csv"), id="holding-metrics"
+    ),
+    pytest.param(
+        ["hydra.run.dir={dir}"],
+        "hydra.run.dir",
+        _read_only,
+        id="read-only",
+        marks=pytest.mark.skipif(ROOT_USER, reason="root writes into a read-only folder"),
+    ),
+    pytest.param(["controller.N2=100000"], "controller.N2", None, id="huge-horizon"),
+    pytest.param(
+        ["controller=gpc", "controller.N2=60000"], "controller.N2", None, id="huge-horizon-gpc"
+    ),
+    pytest.param(
+        ["controller.T=[1,-0.5]", "controller.memory=2000000000"],
+        "controller.memory",
+        None,
+        id="huge-memory",
+    ),
+    pytest.param(["samples=100000000"], "samples", None, id="huge-trajectory"),
+    pytest.param(
+        ["max_trajectory_mb=-1"], "max_trajectory_mb", None, id="trajectory-limit-negative"
+    ),
+    pytest.param(["max_trajectory_mb=0"], "max_trajectory_mb", None, id="trajectory-limit-zero"),
+    pytest.param(["n_seeds=0"], "n_seeds", None, id="n-seeds-zero"),
+    pytest.param(["plant=hammerstein_schema"], "plant", None, id="plant-schema"),
+    pytest.param(["plant=cstr_schema"], "plant", None, id="cstr-schema"),
+    pytest.param(["controller=gpc_schema"], "controller", None, id="controller-schema"),
+    pytest.param(["estimator=rls_schema"], "estimator", None, id="estimator-schema"),
+    pytest.param(["-m", "seed=range(0)", "hydra.sweep.dir=sweep"], "seed", None, id="empty-sweep"),
+    pytest.param(
+        ["-m", "seed=range(5,5)", "hydra.sweep.dir=sweep"],
+        "seed",
+        None,
+        id="empty-sweep-range",
+    ),
+    pytest.param(["controller.N2=1"], "controller.N2", None, id="short-horizon"),
+    pytest.param(["plant.A=[2,1]"], "plant.A", None, id="not-monic"),
+    pytest.param(["plant.A=[1,1e308]"], "plant.A", None, id="overflowing"),
+    pytest.param(
+        ["controller.N2=1", "hydra.run.dir={dir}"],
+        "controller.N2",
+        _empty_user_dirs,
+        id="into-empty-user-dirs",
+    ),
+]
+
+
+@pytest.mark.parametrize(("args", "key", "setup"), BAD)
+def test_bad_input_is_one_line_status_2_and_leaves_nothing(
+    tmp_path: Path, args: list[str], key: str, setup, monkeypatch, capsys
+) -> None:
+    where = setup(tmp_path) if setup is not None else ""
+    args = [a.replace("{dir}", where) for a in args]
+    before = tree(tmp_path)
+    code, out, err = run_cli(args, tmp_path, monkeypatch, capsys)
+    assert code == 2, (out, err)
+    assert err.count("\n") == 1 and err.startswith(f"error: {key}:"), err
+    assert "Traceback" not in out + err
+    assert tree(tmp_path) == before  # nothing made, nothing removed
+    assert not os.path.lexists("/proc/x")
+    assert preflight.MADE == []
+
+
+@pytest.fixture
+def made_reset():  # type: ignore[no-untyped-def]
+    yield
+    preflight.MADE.clear()
+
+
+def test_only_the_folders_this_process_made_are_removed(tmp_path: Path, made_reset) -> None:
+    """The user's empty folders above the run's directory survive; the run's own do not."""
+    user = tmp_path / "mine" / "empty"
+    user.mkdir(parents=True)
+    run_dir = user / "new" / "run"
+    made = preflight.prepare_run_dir(run_dir)
+    assert made == [user / "new", run_dir] and run_dir.is_dir()
+    preflight.leave_nothing(run_dir)
+    assert user.is_dir() and not (user / "new").exists()
+    # a file that appeared in a folder the run made keeps that folder
+    run_dir = user / "again"
+    preflight.prepare_run_dir(run_dir / "sub")
+    (run_dir / "notes.txt").write_text("the user's")
+    preflight.leave_nothing()
+    assert (run_dir / "notes.txt").is_file() and not (run_dir / "sub").exists()
+
+
+def test_a_refused_run_into_an_empty_folder_keeps_it_and_its_parents(
+    tmp_path: Path, monkeypatch, capsys
+) -> None:
+    run_dir = tmp_path / "a" / "b" / "run"
+    run_dir.mkdir(parents=True)
+    args = ["controller.N2=1", f"hydra.run.dir={run_dir}"]
+    code, _, _ = run_cli(args, tmp_path, monkeypatch, capsys)
+    assert code == 2
+    assert run_dir.is_dir() and not any(run_dir.iterdir())
+
+
+def test_help_offers_options_not_schemas(tmp_path: Path, monkeypatch, capsys) -> None:
+    code, out, _ = run_cli(["--help"], tmp_path, monkeypatch, capsys)
+    assert code == 0
+    assert "plant: cstr, custom, model1, model2, model3, model4" in out
+    assert "controller: gpc, nlgpc, nmpc" in out
+    assert "_schema" not in out
+    assert tree(tmp_path) == {"."}
+
+
+def test_help_into_a_closed_pipe_is_one_line() -> None:
+    """``--help | head``: the reader has gone before the help is written."""
+    p = subprocess.Popen(
+        [sys.executable, "-m", "experiments.run", "--help"],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert p.stdout is not None and p.stderr is not None
+    p.stdout.close()  # the reader is gone before the help is written
+    err = p.stderr.read()
+    p.wait(timeout=120)
+    assert p.returncode == 2, err
+    assert err.count("\n") == 1 and err.startswith("error: stdout:"), err
+    assert "Traceback" not in err and "BrokenPipeError" not in err
