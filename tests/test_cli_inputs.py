@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from experiments.app import preflight
+from experiments.app import limits, preflight
 from experiments.app.run import cli
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -29,11 +29,22 @@ def tree(root: Path) -> set[str]:
 
 
 def run_cli(args: list[str], cwd: Path, monkeypatch, capsys) -> tuple[int, str, str]:  # type: ignore[no-untyped-def]
-    """``python -m experiments.run *args`` in this process: ``(status, stdout, stderr)``."""
+    """``python -m experiments.run *args`` in this process: ``(status, stdout, stderr)``.
+
+    The machine's memory is taken as 8 GiB, so that the size refusals do not depend on
+    the machine the tests run on.
+    """
+    from hydra.core.global_hydra import GlobalHydra
+
+    monkeypatch.setattr(limits, "physical_memory", lambda: 8.0 * 2**30)
     monkeypatch.chdir(cwd)
     monkeypatch.setattr(sys, "argv", ["experiments.run", *args])
-    with pytest.raises(SystemExit) as stop:
-        cli()
+    GlobalHydra.instance().clear()  # hydra.main initialises its own (compose_config may have)
+    try:
+        with pytest.raises(SystemExit) as stop:
+            cli()
+    finally:
+        GlobalHydra.instance().clear()
     out, err = capsys.readouterr()
     code = stop.value.code
     return (code if isinstance(code, int) else 1), out, err
@@ -58,6 +69,12 @@ def _read_only(tmp: Path) -> str:
     d.mkdir()
     d.chmod(0o555)
     return str(d)
+
+
+def _user_folder(tmp: Path) -> str:
+    (tmp / "mine").mkdir()
+    (tmp / "mine" / "notes.txt").write_text("the user's")
+    return str(tmp / "mine")
 
 
 def _empty_user_dirs(tmp: Path) -> str:
@@ -113,6 +130,12 @@ BAD = [
         None,
         id="empty-sweep-range",
     ),
+    pytest.param(
+        ["-m", "seed=0,1", "hydra.sweep.dir=/proc/x"], "hydra.sweep.dir", None, id="sweep-proc"
+    ),
+    pytest.param(
+        ["-m", "seed=0,1", "hydra.sweep.dir={dir}"], "hydra.sweep.dir", _file, id="sweep-file"
+    ),
     pytest.param(["controller.N2=1"], "controller.N2", None, id="short-horizon"),
     pytest.param(["plant.A=[2,1]"], "plant.A", None, id="not-monic"),
     pytest.param(["plant.A=[1,1e308]"], "plant.A", None, id="overflowing"),
@@ -121,6 +144,18 @@ BAD = [
         "controller.N2",
         _empty_user_dirs,
         id="into-empty-user-dirs",
+    ),
+    pytest.param(
+        ["controller.N2=1", "hydra.run.dir={dir}"],
+        "controller.N2",
+        _user_folder,
+        id="into-user-folder",
+    ),
+    pytest.param(
+        ["controller.N2=1", "hydra.run.dir={dir}/new/run"],
+        "controller.N2",
+        _empty_user_dirs,
+        id="below-empty-user-dirs",
     ),
 ]
 

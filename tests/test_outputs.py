@@ -132,23 +132,7 @@ def test_committed_outputs_are_readable_by_others() -> None:
 # --- 3. refused runs leave nothing; the log holds the console -------------------------------
 
 
-@pytest.mark.parametrize(
-    "bad", ["controller.N2=1", "plant.A=[2,1]", "samples=100000000", "plant.A=[1,1e308]"]
-)
-def test_a_refused_run_leaves_nothing_behind(tmp_path: Path, bad: str) -> None:
-    proc = cli(bad, cwd=tmp_path)
-    assert proc.returncode == 2
-    assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("error: ")
-    assert "Traceback" not in proc.stderr + proc.stdout
-    assert not (tmp_path / "outputs").exists()
-
-
-def test_refused_into_an_existing_empty_directory_keeps_it(tmp_path: Path) -> None:
-    out = tmp_path / "mine"
-    out.mkdir()
-    (out / "notes.txt").write_text("the user's")
-    assert cli("controller.N2=1", f"hydra.run.dir={out}").returncode == 2
-    assert sorted(f.name for f in out.iterdir()) == ["notes.txt"]
+# refusals: tests/test_cli_inputs.py holds the table of bad inputs (in-process, one a row)
 
 
 def test_run_log_holds_the_console_and_the_last_line_names_the_directory(tmp_path: Path) -> None:

@@ -113,7 +113,8 @@ def test_interrupted_sweep_resumes_and_leaves_finished_jobs_untouched(tmp_path: 
     assert not (tmp_path / "2" / sweep.MARKER).exists()
     shutil.rmtree(tmp_path / "3", ignore_errors=True)  # the sweep was killed before job 3
     partial = collect.summarize(tmp_path)  # what `python -m experiments.app.collect` shows
-    assert len(partial) == 3
+    assert len(partial) == 4  # job 3 from the sweep's job list (.sweep.json)
+    assert partial["status"].iloc[3] == collect.NOT_STARTED and partial["job_dir"].iloc[3] == ""
     assert partial["status"].iloc[2] in ("incomplete", "failed")
     assert not partial["status"].iloc[:2].isin(["incomplete", "failed"]).any()
     assert np.isnan(partial["iae"].iloc[2])

@@ -70,40 +70,57 @@ def check_free(out_dir: Path) -> None:
         )
 
 
-def prepare_run_dir(out_dir: Path) -> list[Path]:
-    """Create ``out_dir`` if needed and check a file can be written there.
-
-    Returns the folders created (outermost first) and adds them to :data:`MADE`;
-    on any failure removes them again and raises :class:`Refused` naming
-    ``hydra.run.dir``.
-    """
-    out = Path(os.path.abspath(out_dir))
+def _missing(path: Path) -> tuple[list[Path], Path]:
+    """The folders of ``path`` that do not exist (innermost first) and the first that does."""
     missing = []
-    p = out
+    p = path
     while not os.path.lexists(p):
         missing.append(p)
         p = p.parent
-    if not p.is_dir():
-        what = "is an existing file" if p == out else f"lies under {p}, an existing file"
-        raise Refused(f"hydra.run.dir: {out} {what}; choose a directory")
-    if p == out:
-        check_free(out)
+    return missing, p
+
+
+def _make_dirs(missing: list[Path]) -> list[Path]:
+    """Create ``missing`` (innermost first, as :func:`_missing` lists them), recording each."""
     created: list[Path] = []
     try:
         for d in reversed(missing):
             d.mkdir()
             created.append(d)
             MADE.append(d)
+    except BaseException:  # an OSError, or Ctrl-C: leave nothing either
+        _remove_dirs(created)
+        raise
+    return created
+
+
+def prepare_run_dir(out_dir: Path, *, key: str = "hydra.run.dir", free: bool = True) -> list[Path]:
+    """Create ``out_dir`` if needed and check a file can be written there.
+
+    Returns the folders created (outermost first) and adds them to :data:`MADE`;
+    on any failure removes them again and raises :class:`Refused` naming ``key``.
+    ``free``: refuse a directory holding a run's files (:func:`check_free`).
+    """
+    out = Path(os.path.abspath(out_dir))
+    missing, p = _missing(out)
+    if not p.is_dir():
+        what = "is an existing file" if p == out else f"lies under {p}, an existing file"
+        raise Refused(f"{key}: {out} {what}; choose a directory")
+    if p == out and free:
+        check_free(out)
+    created: list[Path] = []
+    try:
+        created = _make_dirs(missing)
         fd, probe = tempfile.mkstemp(dir=out, prefix=".write-test.")
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
         _remove_dirs(created)
         raise Refused(
-            f"hydra.run.dir: cannot create or write into {out} ({exc.strerror or exc}); "
+            f"{key}: cannot create or write into {out} ({exc.strerror or exc}); "
             "choose a writable directory"
         ) from None
-    except BaseException:  # Ctrl-C: leave nothing either
+    except BaseException:
         _remove_dirs(created)
         raise
     return created
@@ -217,12 +234,15 @@ class Preflight(Callback):
             refuse(str(exc))
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        sweep_dir = Path(str(config.hydra.sweep.dir))
         try:
             jobs = sweep_jobs(config)
+            # a sweep run again into its directory resumes (experiments.app.sweep)
+            prepare_run_dir(sweep_dir, key="hydra.sweep.dir", free=False)
         except ConfigError as exc:
             refuse(str(exc))
             return
         if jobs is None:
             return
         record = [{"num": i, "overrides": job} for i, job in enumerate(jobs)]
-        write_text(json.dumps(record, indent=1) + "\n", Path(config.hydra.sweep.dir) / SWEEP_JOBS)
+        write_text(json.dumps(record, indent=1) + "\n", sweep_dir / SWEEP_JOBS)

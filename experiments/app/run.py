@@ -11,14 +11,23 @@ its last line.
 
 Refusals and failures:
 
-- a value out of range exits with status 2 and one line naming the key, before
-  anything is simulated, and leaves no file behind; an unknown key or a wrong
-  type is reported by Hydra itself (status 1);
-- a directory that already holds a run's results is never written into;
+- a value out of range, a schema chosen as an option, a run too large for the
+  memory (:mod:`experiments.app.limits`) or a directory it cannot use exits with
+  status 2 and one line naming the key, before Hydra makes any folder
+  (:class:`experiments.app.preflight.Preflight`), and leaves nothing behind: only
+  folders this process made are ever removed; an unknown key or a wrong type is
+  reported by Hydra itself (status 1);
+- a directory that holds any file of a run (``config.yaml`` or ``run.log`` alone
+  too) is never written into;
+- legal settings that cannot act (a setpoint beyond reach, a zero gain, a load
+  step after the run) are warned about, one line each, before the run
+  (:mod:`experiments.app.prerun`);
 - in a sweep (``-m``) a refused job is recorded (``error.txt`` in its
   directory), the other jobs run, and the sweep ends with one line per failed
   job and status 2;
-- Ctrl-C stops with one line and status 130; files are written whole or not at all.
+- Ctrl-C stops with one line and status 130; files are written whole or not at all,
+  and the interrupted run's directory keeps its ``run.log``;
+- ``--help | head``: a closed pipe is one line on stderr and status 2.
 """
 
 from __future__ import annotations
