@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 
 ONE = np.ones(1, dtype=bool)  # the one member of a batch of one, active
@@ -16,3 +19,30 @@ def attach(ctl, samples: int, S: int = 1) -> tuple[np.ndarray, np.ndarray, int]:
     y, u = np.zeros((L, S)), np.zeros((L, S))
     ctl.start(y, u)
     return y, u, ctl.pad_needed
+
+
+def run_cli(args: list[str], cwd: Path, monkeypatch, capsys) -> tuple[int, str, str]:  # type: ignore[no-untyped-def]
+    """``python -m experiments.run *args`` in this process: ``(status, stdout, stderr)``.
+
+    The CLI's own entry point (``experiments.app.run.cli``) from ``cwd``, without the
+    second or so a new interpreter costs. The machine's memory is taken as 8 GiB, so
+    that the size refusals do not depend on the machine the tests run on.
+    """
+    from hydra.core.global_hydra import GlobalHydra
+
+    from experiments.app import limits
+    from experiments.app.run import cli
+
+    monkeypatch.setattr(limits, "physical_memory", lambda: 8.0 * 2**30)
+    monkeypatch.chdir(cwd)
+    monkeypatch.setattr(sys, "argv", ["experiments.run", *args])
+    GlobalHydra.instance().clear()  # hydra.main initialises its own (compose_config may have)
+    code = 0
+    try:
+        cli()
+    except SystemExit as stop:
+        code = stop.code if isinstance(stop.code, int) else 1
+    finally:
+        GlobalHydra.instance().clear()
+    out, err = capsys.readouterr()
+    return code, out, err

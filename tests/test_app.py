@@ -12,6 +12,7 @@ import pytest
 from experiments.app.build import ConfigError, build, run_config
 from experiments.app.compose import compose_config
 from experiments.paper.registry import EXPERIMENTS
+from tests.helpers import run_cli
 
 ROOT = Path(__file__).resolve().parent.parent
 CUSTOM = [
@@ -146,10 +147,12 @@ def test_bad_values_name_their_key(overrides: list[str], key: str) -> None:
     assert "\n" not in msg
 
 
-def test_cli_writes_the_three_files(tmp_path: Path) -> None:
+def test_cli_writes_the_three_files(tmp_path: Path, monkeypatch, capsys) -> None:
     out = tmp_path / "run"
-    proc = cli("experiment=fig3", f"hydra.run.dir={out}")
-    assert proc.returncode == 0, proc.stderr
+    code, _, err = run_cli(
+        ["experiment=fig3", f"hydra.run.dir={out}"], tmp_path, monkeypatch, capsys
+    )
+    assert code == 0, err
     traj = pd.read_csv(out / "trajectory.csv")
     metrics = pd.read_csv(out / "metrics.csv")
     assert {"t", "w", "y", "u"} <= set(traj.columns) and len(traj) == 200
@@ -159,12 +162,15 @@ def test_cli_writes_the_three_files(tmp_path: Path) -> None:
     assert not list(out.glob(".*.tmp"))  # written whole, then renamed
 
 
-def test_cli_unstable_run_is_recorded_not_crashed(tmp_path: Path) -> None:
-    proc = cli("experiment=fig4", f"hydra.run.dir={tmp_path}")
-    assert proc.returncode == 0, proc.stderr
-    m = pd.read_csv(tmp_path / "metrics.csv").iloc[0]
+def test_cli_unstable_run_is_recorded_not_crashed(tmp_path: Path, monkeypatch, capsys) -> None:
+    out = tmp_path / "run"
+    code, stdout, err = run_cli(
+        ["experiment=fig4", f"hydra.run.dir={out}"], tmp_path, monkeypatch, capsys
+    )
+    assert code == 0, err
+    m = pd.read_csv(out / "metrics.csv").iloc[0]
     assert m["unstable"] == 1.0 and m["iae"] == float("inf")
-    assert "status unstable at t=" in proc.stdout
+    assert "status unstable at t=" in stdout
 
 
 @pytest.mark.parametrize(
@@ -177,19 +183,20 @@ def test_cli_unstable_run_is_recorded_not_crashed(tmp_path: Path) -> None:
     ],
 )
 def test_cli_bad_input_exits_without_traceback(
-    tmp_path: Path, args: list[str], needle: str
+    tmp_path: Path, args: list[str], needle: str, monkeypatch, capsys
 ) -> None:
-    proc = cli(*args, f"hydra.run.dir={tmp_path}")
-    assert proc.returncode != 0
-    assert "Traceback" not in proc.stderr + proc.stdout
-    assert needle in proc.stderr
+    code, out, err = run_cli([*args, f"hydra.run.dir={tmp_path}"], tmp_path, monkeypatch, capsys)
+    assert code != 0
+    assert "Traceback" not in err + out
+    assert needle in err
     assert not (tmp_path / "trajectory.csv").exists()
 
 
-def test_same_config_same_bytes(tmp_path: Path) -> None:
+def test_same_config_same_bytes(tmp_path: Path, monkeypatch, capsys) -> None:
     a, b = tmp_path / "a", tmp_path / "b"
     for d in (a, b):
-        assert cli("experiment=fig7", "seed=5", f"hydra.run.dir={d}").returncode == 0
+        args = ["experiment=fig7", "seed=5", f"hydra.run.dir={d}"]
+        assert run_cli(args, tmp_path, monkeypatch, capsys)[0] == 0
     assert (a / "trajectory.csv").read_bytes() == (b / "trajectory.csv").read_bytes()
     assert (a / "metrics.csv").read_bytes() == (b / "metrics.csv").read_bytes()
 

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import pytest
 
-from experiments.app import limits, preflight
-from experiments.app.run import cli
+from experiments.app import preflight
+from tests.helpers import run_cli
 
 ROOT = Path(__file__).resolve().parent.parent
 ROOT_USER = os.geteuid() == 0  # root writes into a folder of mode 0555 all the same
@@ -26,28 +26,6 @@ ROOT_USER = os.geteuid() == 0  # root writes into a folder of mode 0555 all the 
 def tree(root: Path) -> set[str]:
     """Every file and folder under ``root`` (relative), ``root`` itself included."""
     return {"."} | {p.relative_to(root).as_posix() for p in root.rglob("*")}
-
-
-def run_cli(args: list[str], cwd: Path, monkeypatch, capsys) -> tuple[int, str, str]:  # type: ignore[no-untyped-def]
-    """``python -m experiments.run *args`` in this process: ``(status, stdout, stderr)``.
-
-    The machine's memory is taken as 8 GiB, so that the size refusals do not depend on
-    the machine the tests run on.
-    """
-    from hydra.core.global_hydra import GlobalHydra
-
-    monkeypatch.setattr(limits, "physical_memory", lambda: 8.0 * 2**30)
-    monkeypatch.chdir(cwd)
-    monkeypatch.setattr(sys, "argv", ["experiments.run", *args])
-    GlobalHydra.instance().clear()  # hydra.main initialises its own (compose_config may have)
-    try:
-        with pytest.raises(SystemExit) as stop:
-            cli()
-    finally:
-        GlobalHydra.instance().clear()
-    out, err = capsys.readouterr()
-    code = stop.value.code
-    return (code if isinstance(code, int) else 1), out, err
 
 
 def _file(tmp: Path) -> str:
