@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import subprocess
 import sys
 from pathlib import Path
 
@@ -46,3 +47,31 @@ def run_cli(args: list[str], cwd: Path, monkeypatch, capsys) -> tuple[int, str, 
         GlobalHydra.instance().clear()
     out, err = capsys.readouterr()
     return code, out, err
+
+
+def cli_in_process(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    """:func:`run_cli` without pytest's fixtures, shaped like ``subprocess.run``'s answer."""
+    import contextlib
+    import io
+    import os
+
+    from hydra.core.global_hydra import GlobalHydra
+
+    from experiments.app.run import cli
+
+    out, err = io.StringIO(), io.StringIO()
+    argv, here = sys.argv, Path.cwd()
+    code = 0
+    os.chdir(cwd)
+    sys.argv = ["experiments.run", *args]
+    GlobalHydra.instance().clear()
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            cli()
+    except SystemExit as stop:
+        code = stop.code if isinstance(stop.code, int) else 1
+    finally:
+        GlobalHydra.instance().clear()
+        sys.argv = argv
+        os.chdir(here)
+    return subprocess.CompletedProcess(list(args), code, out.getvalue(), err.getvalue())

@@ -21,11 +21,20 @@ import pytest
 from experiments.app.build import ConfigError, build, run_config
 from experiments.app.compose import compose_config
 from experiments.app.io import write_csv, write_text
+from tests.helpers import cli_in_process
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def cli(*args: str, cwd: Path = ROOT, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+def cli(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
+    """The CLI in this process (its entry point, a new interpreter adds nothing here)."""
+    return cli_in_process(*args, cwd=cwd)
+
+
+def cli_process(
+    *args: str, cwd: Path = ROOT, timeout: float = 120
+) -> subprocess.CompletedProcess[str]:
+    """The CLI as a process of its own (a sweep's workers and exit hooks)."""
     return subprocess.run(
         [sys.executable, "-m", "experiments.run", *args],
         cwd=cwd,
@@ -185,7 +194,7 @@ def test_huge_runs_are_refused_before_allocating() -> None:
 
 @pytest.mark.slow
 def test_a_bad_job_is_reported_at_the_end_and_the_others_run(tmp_path: Path) -> None:
-    proc = cli("-m", "controller.N2=3,-1,4", "samples=40", f"hydra.sweep.dir={tmp_path}")
+    proc = cli_process("-m", "controller.N2=3,-1,4", "samples=40", f"hydra.sweep.dir={tmp_path}")
     assert proc.returncode == 2
     assert sorted(p.parent.name for p in tmp_path.glob("*/metrics.csv")) == ["0", "2"]
     assert (tmp_path / "1" / "error.txt").read_text().startswith("error: controller.N2:")
