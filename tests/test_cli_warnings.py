@@ -60,8 +60,11 @@ def test_the_cstr_warning_names_the_feed_the_setpoint_needs() -> None:
 
 @pytest.mark.parametrize("name", list(EXPERIMENTS))
 def test_the_papers_runs_get_no_warning(name: str) -> None:
-    """No false alarm: every setpoint of the paper's runs is reachable, every event inside."""
+    """No false alarm: every setpoint of the paper's runs is reachable, every event inside,
+    and the paper's plants are labelled as the paper's."""
     assert warnings_of([f"experiment={name}"]) == []
+    pc = compose_config([f"experiment={name}"]).plant
+    assert plant_label(pc) == pc.name
 
 
 def test_reachable_setpoints_and_events_inside_the_run_are_not_warned_about() -> None:
