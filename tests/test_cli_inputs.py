@@ -213,3 +213,22 @@ def test_help_into_a_closed_pipe_is_one_line() -> None:
     assert p.returncode == 2, err
     assert err.count("\n") == 1 and err.startswith("error: stdout:"), err
     assert "Traceback" not in err and "BrokenPipeError" not in err
+
+
+def test_a_run_into_a_closed_pipe_is_one_line_and_its_files_are_whole(tmp_path: Path) -> None:
+    """``python -m experiments.run … | head -0``: no logging traceback; the run's files written."""
+    out = tmp_path / "run"
+    p = subprocess.Popen(
+        [sys.executable, "-m", "experiments.run", "samples=20", f"hydra.run.dir={out}"],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert p.stdout is not None and p.stderr is not None
+    p.stdout.close()
+    err = p.stderr.read()
+    p.wait(timeout=120)
+    assert p.returncode == 2, err
+    assert err.count("\n") == 1 and err.startswith("error: stdout:"), err
+    assert (out / "metrics.csv").is_file() and "output:" in (out / "run.log").read_text()

@@ -33,7 +33,6 @@ Refusals and failures:
 from __future__ import annotations
 
 import logging
-import os
 import sys
 from pathlib import Path
 
@@ -44,6 +43,7 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
 from .build import ConfigError, build, measure, trajectory_frame
+from .console import CLOSED, stdout_to_devnull
 from .io import CONFIGS, write_csv, write_text
 from .preflight import Refused, check_choices, check_free, leave_nothing
 from .prerun import plant_warnings
@@ -142,6 +142,7 @@ def cli() -> None:
     A reader that closes the pipe early (``--help | head``) ends the command with one
     line and status 2 instead of a ``BrokenPipeError`` traceback.
     """
+    CLOSED.clear()
     try:
         try:
             main()
@@ -153,12 +154,13 @@ def cli() -> None:
         sys.exit(EXIT_INTERRUPTED)
     except BrokenPipeError:
         _closed_pipe()
+    if CLOSED:  # the console's handler met the closed pipe (experiments.app.console)
+        _closed_pipe()
 
 
 def _closed_pipe() -> None:
     """stdout's reader is gone: say so once on stderr; stdout goes nowhere from now on."""
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, sys.stdout.fileno())  # the interpreter's last flush must not fail again
+    stdout_to_devnull()  # the interpreter's last flush must not fail again
     print("error: stdout: the reader closed the pipe; the output was cut short", file=sys.stderr)
     sys.exit(EXIT_REFUSED)
 

@@ -8,7 +8,8 @@ formatters:
     format: "[%(asctime)s][%(levelname)s] %(message)s"
 handlers:
   console:
-    class: logging.StreamHandler
+    # a StreamHandler for which a closed pipe (`| head`) is one line at the end, no traceback
+    class: experiments.app.console.ConsoleHandler
     formatter: console
     stream: ext://sys.stdout
   file:
