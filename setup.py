@@ -5,11 +5,29 @@ The Hydra app in ``experiments/`` is installed under the import name
 other distributions also install into site-packages, and two of them overwrite
 each other's files. From the repository root ``python -m experiments.run`` keeps
 working (the current directory comes first on ``sys.path``).
+
+The wheel holds every subpackage of ``experiments/`` (as ``nlgpc_experiments.*``),
+``configs/`` as package data in ``nlgpc_experiments/configs/`` (where
+``experiments.app.io`` finds it when installed), the figure style file, and the
+Hydra sweeper plugin ``hydra_plugins.nlgpc_resume`` (plugins must live in the
+``hydra_plugins`` namespace package for Hydra to find them).
 """
 
-from setuptools import find_packages, setup
+from setuptools import find_namespace_packages, find_packages, setup
+
+APP = "nlgpc_experiments"
+app_packages = [
+    APP + name.removeprefix("experiments")
+    for name in find_packages(include=["experiments", "experiments.*"])
+]
 
 setup(
-    packages=[*find_packages(include=["nlgpc", "nlgpc.*"]), "nlgpc_experiments"],
-    package_dir={"nlgpc_experiments": "experiments"},
+    packages=[
+        *find_packages(include=["nlgpc", "nlgpc.*"]),
+        *app_packages,
+        f"{APP}.configs",
+        *find_namespace_packages(include=["hydra_plugins.*"]),
+    ],
+    package_dir={APP: "experiments", f"{APP}.configs": "configs"},
+    package_data={f"{APP}.paper": ["*.mplstyle"], f"{APP}.configs": ["*.yaml", "**/*.yaml"]},
 )

@@ -7,6 +7,8 @@ defaults:
   - estimator: rls
   - experiment: null
   - override hydra/job_logging: nlgpc
+  # Hydra's basic sweeper that launches only the jobs not yet complete (a rerun resumes)
+  - override hydra/sweeper: nlgpc_resume
 
 hydra:
   run:
@@ -21,10 +23,11 @@ hydra:
   # no .hydra/ folder: each run writes its resolved config.yaml itself, and a directory that
   # already holds a run's results is refused before anything is written into it
   output_subdir: null
+  # ${nlgpc_app:} is the app's package: experiments in a checkout, nlgpc_experiments installed
   callbacks:
     report_failures:
-      _target_: experiments.app.failures.ReportFailures
+      _target_: ${nlgpc_app:}.app.failures.ReportFailures
     # completion markers (resume) and summary.csv at the sweep's root; Hydra runs the end
     # hooks in reverse order, so the summary is written before report_failures exits
     sweep:
-      _target_: experiments.app.callbacks.SweepCallback
+      _target_: ${nlgpc_app:}.app.callbacks.SweepCallback

@@ -139,6 +139,15 @@ def test_interrupted_sweep_resumes_and_leaves_finished_jobs_untouched(tmp_path: 
     assert "job 0 [samples=30 plant.noise_var=0.001]: reused" in out.stdout
     assert "job 1 [samples=30 plant.noise_var=0.0001]: done" in out.stdout
     assert "hydra.output_subdir" not in df.columns
+    # the complete job was filtered out before the launch, the other three launched
+    assert "resume: 1 of 4 jobs complete, not launched; launching 3" in out.stdout
+
+    # run again on the complete sweep: no job is handed to the launcher at all
+    out = multirun(tmp_path, *args, "plant.noise_var=1e-3,1e-4,0,2e-4")
+    assert out.returncode == 0, out.stderr
+    assert "resume: 4 of 4 jobs complete, not launched; launching 0" in out.stdout
+    assert "Launching" not in out.stdout + out.stderr  # Hydra's basic launcher's line
+    assert list(pd.read_csv(tmp_path / "summary.csv")["reused"]) == [True] * 4
 
 
 @pytest.mark.slow

@@ -13,10 +13,27 @@ from pathlib import Path
 
 import pandas as pd
 
-ROOT = Path(__file__).resolve().parents[2]
+PACKAGE = Path(__file__).resolve().parents[1]  # experiments/, or nlgpc_experiments/ installed
+
+
+def _layout() -> tuple[Path, Path]:
+    """``(ROOT, CONFIGS)``: the project folder the commands write into, and the configs.
+
+    In a source checkout (also when installed editable, ``make venv``) both are the
+    checkout's: ``configs/`` and ``results/``, ``figures/``, ``REPORT.md`` beside
+    ``experiments/``. Installed from a wheel, the configs are the package data shipped in
+    ``nlgpc_experiments/configs/`` and the project folder is the current working
+    directory, never site-packages.
+    """
+    shipped = PACKAGE / "configs"
+    if (shipped / "config.yaml").is_file():
+        return Path.cwd(), shipped
+    return PACKAGE.parent, PACKAGE.parent / "configs"
+
+
+ROOT, CONFIGS = _layout()
 RESULTS = ROOT / "results"
 FIGURES = ROOT / "figures"
-CONFIGS = ROOT / "configs"
 
 
 def _file_mode() -> int:

@@ -35,6 +35,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from .build import ConfigError, build, measure, trajectory_frame
 from .io import CONFIGS, write_csv, write_text
+from .resume import register_sweeper
 from .schemas import register
 from .sweep import resume
 
@@ -153,6 +154,7 @@ def main(cfg: DictConfig) -> float:
 
 def cli() -> None:
     """Console entry point: :func:`main` with Ctrl-C during composition handled too."""
+    register_sweeper()
     try:
         main()
     except KeyboardInterrupt:

@@ -266,6 +266,7 @@ SCHEMAS: dict[str, type] = {
 
 RUN_ID = f"{os.getpid():x}{secrets.token_hex(2)}"
 """This process's tag in its output directory's name (``${run_id:}``): pid and 16 random bits."""
+APP_PACKAGE = __name__.split(".")[0]  # experiments, or nlgpc_experiments installed
 
 
 # Hydra's ConfigStore: (group, name) → schema; each YAML option names its schema first in its
@@ -284,9 +285,15 @@ STORE: dict[tuple[str, str], type] = {
 
 
 def register() -> None:
-    """Register the schemas in Hydra's ConfigStore and the ``run_id`` resolver (once a process)."""
+    """Register the schemas in Hydra's ConfigStore, the ``run_id`` and ``nlgpc_app`` resolvers.
+
+    ``${nlgpc_app:}`` is the name this app is imported under (``experiments`` in a
+    checkout, ``nlgpc_experiments`` installed), for the callbacks' ``_target_``.
+    """
     if not OmegaConf.has_resolver("run_id"):
         OmegaConf.register_new_resolver("run_id", lambda: RUN_ID)
+    if not OmegaConf.has_resolver("nlgpc_app"):
+        OmegaConf.register_new_resolver("nlgpc_app", lambda: APP_PACKAGE)
     from hydra.core.config_store import ConfigStore
 
     cs = ConfigStore.instance()

@@ -1,0 +1,140 @@
+"""A complete sweep run again launches nothing: complete jobs are filtered before launch.
+
+Hydra's basic sweeper hands every job to the launcher, and each job then finds its
+complete outputs (:func:`experiments.app.sweep.reuse`) and returns at once; on a Slurm
+cluster that still submits one array task per job, each paying Python's start and the
+scheduler. :class:`SkipComplete` wraps the launcher (the sweeper plugin
+``hydra/sweeper=nlgpc_resume``, the default in ``configs/config.yaml``): before the
+launch it composes each job's config exactly as the launcher will, and a job whose
+directory holds a valid ``.complete.json`` for that config (same config hash, every
+output file with its recorded hash) is reported as reused and not launched. The other
+jobs are launched under their own job numbers (so into their own directories), one
+launch per run of consecutive job numbers. A job directory without a marker costs no
+composition when the sweep's ``subdir`` is the default ``${hydra.job.num}``.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from hydra.core.hydra_config import HydraConfig
+from hydra.core.utils import JobReturn, JobStatus
+from omegaconf import DictConfig, OmegaConf, open_dict
+
+from .callbacks import job_label
+from .io import write_text
+from .sweep import MARKER, METRICS, REUSED, config_hash, is_complete
+
+DEFAULT_SUBDIR = "${hydra.job.num}"
+
+
+def runs(indices: Sequence[int]) -> list[list[int]]:
+    """``[0, 1, 3, 4, 5, 8]`` → ``[[0, 1], [3, 4, 5], [8]]``: runs of consecutive integers."""
+    out: list[list[int]] = []
+    for i in indices:
+        if out and out[-1][-1] == i - 1:
+            out[-1].append(i)
+        else:
+            out.append([i])
+    return out
+
+
+class SkipComplete:
+    """A Hydra launcher that launches, through ``launcher``, only the incomplete jobs."""
+
+    def __init__(self, launcher: Any, config: DictConfig, config_loader: Any) -> None:
+        self.launcher = launcher
+        self.config = config
+        self.config_loader = config_loader
+        subdir = OmegaConf.to_container(config.hydra.sweep, resolve=False).get("subdir")
+        self.default_subdir = subdir == DEFAULT_SUBDIR
+        self.launched = 0  # jobs handed to the launcher, over the whole sweep
+        self.reused = 0
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.launcher, name)
+
+    def launch(
+        self, job_overrides: Sequence[Sequence[str]], initial_job_idx: int
+    ) -> Sequence[JobReturn]:
+        """Launch the incomplete jobs of the batch; return every job's result in order."""
+        results: list[JobReturn | None] = [
+            self.complete(ov, initial_job_idx + i) for i, ov in enumerate(job_overrides)
+        ]
+        todo = [i for i, r in enumerate(results) if r is None]
+        n_reused = len(job_overrides) - len(todo)
+        if n_reused:
+            print(
+                f"resume: {n_reused} of {len(job_overrides)} jobs complete, not launched; "
+                f"launching {len(todo)}",
+                flush=True,
+            )
+        for group in runs(todo):
+            batch = [job_overrides[i] for i in group]
+            for i, r in zip(
+                group, self.launcher.launch(batch, initial_job_idx + group[0]), strict=True
+            ):
+                results[i] = r
+        self.launched += len(todo)
+        self.reused += n_reused
+        return [r for r in results if r is not None]
+
+    def complete(self, overrides: Sequence[str], num: int) -> JobReturn | None:
+        """The job's result if its directory holds its complete outputs, else None."""
+        sweep_dir = Path(str(self.config.hydra.sweep.dir))
+        if self.default_subdir and not (sweep_dir / str(num) / MARKER).is_file():
+            return None  # nothing to reuse: no need to compose
+        sweep_config = self.config_loader.load_sweep_config(self.config, list(overrides))
+        with open_dict(sweep_config.hydra.job):
+            sweep_config.hydra.job.num = num  # as the launchers set them
+            sweep_config.hydra.job.id = f"job_id_for_{num}"
+        hydra_config = HydraConfig.instance()
+        previous = hydra_config.cfg
+        hydra_config.set_config(sweep_config)  # ${hydra:...} resolves as in the job
+        try:
+            job_dir = Path(str(sweep_config.hydra.sweep.dir)) / str(sweep_config.hydra.sweep.subdir)
+            task_cfg = copy.deepcopy(sweep_config)
+            with open_dict(task_cfg):
+                del task_cfg["hydra"]
+            if not is_complete(job_dir, config_hash(task_cfg)):
+                return None
+        finally:
+            hydra_config.cfg = previous
+        write_text("", job_dir / REUSED)
+        metrics = pd.read_csv(job_dir / METRICS)
+        iae = float(metrics["iae"].mean()) if "iae" in metrics.columns else float("nan")
+        result = JobReturn(
+            overrides=list(overrides),
+            cfg=task_cfg,
+            hydra_cfg=sweep_config,
+            working_dir=str(job_dir),
+            task_name=str(sweep_config.hydra.job.name),
+            status=JobStatus.COMPLETED,
+            _return_value=iae,
+        )
+        print(f"{job_label(result)}: reused (not launched), IAE {iae:.4g}", flush=True)
+        return result
+
+
+SWEEPER = "hydra_plugins.nlgpc_resume.resume_sweeper.ResumeSweeper"
+
+
+def register_sweeper() -> None:
+    """Make sure Hydra knows the sweeper plugin, also when nlgpc is installed editable.
+
+    Hydra finds plugins by walking the ``hydra_plugins`` namespace package's folders;
+    an editable install (``make venv``) maps ``hydra_plugins.nlgpc_resume`` through an
+    import hook that such a walk cannot see, so the plugin is registered here by hand
+    when the scan missed it (an installed wheel needs no help).
+    """
+    from hydra.core.plugins import Plugins
+
+    plugins = Plugins.instance()
+    if SWEEPER not in plugins.class_name_to_class:
+        from hydra_plugins.nlgpc_resume.resume_sweeper import ResumeSweeper
+
+        plugins._register(ResumeSweeper)

@@ -1,0 +1,117 @@
+"""The package: every module imports, the wheel ships everything, configs name the app.
+
+The whole installed round trip (a fresh venv, the wheel, runs and a sweep from another
+folder) is ``make package-test`` (``.ci/package_test.sh``), in CI after ``make test``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+from hydra.utils import get_class
+from omegaconf import OmegaConf
+
+import experiments
+from experiments.app import io, resume, schemas
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_every_module_of_experiments_imports() -> None:
+    """Catches an import of a name a module no longer has (seen after a split)."""
+    walk = pkgutil.walk_packages(experiments.__path__, "experiments.")
+    names = [m.name for m in walk if not m.name.endswith(".__main__")]
+    assert {"experiments.app.run", "experiments.report.build", "experiments.checks.compare"} <= set(
+        names
+    )
+    for name in names:
+        importlib.import_module(name)
+
+
+def test_no_absolute_experiments_import_inside_the_package() -> None:
+    """Installed as nlgpc_experiments, an ``import experiments…`` inside it would fail."""
+    bad = []
+    for path in (ROOT / "experiments").rglob("*.py"):
+        for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            code = line.split("#")[0].strip()
+            if code.startswith(("import experiments", "from experiments")):
+                bad.append(f"{path.relative_to(ROOT)}:{n}: {code}")
+    assert not bad, bad
+
+
+def test_checkout_layout_reads_the_checkouts_configs() -> None:
+    assert io.CONFIGS == ROOT / "configs"
+    assert io.ROOT == ROOT
+    assert (io.CONFIGS / "config.yaml").is_file()
+
+
+def test_callback_targets_resolve_to_the_running_package() -> None:
+    """``${nlgpc_app:}``: the callbacks load from ``experiments`` here (installed: ours)."""
+    schemas.register()
+    cfg = OmegaConf.load(ROOT / "configs" / "config.yaml")
+    targets = [str(cb["_target_"]) for cb in cfg.hydra.callbacks.values()]
+    assert targets == [
+        "experiments.app.failures.ReportFailures",
+        "experiments.app.callbacks.SweepCallback",
+    ]
+    for target in targets:
+        get_class(target)
+
+
+def test_the_sweeper_plugin_is_known_to_hydra() -> None:
+    from hydra.core.plugins import Plugins
+
+    resume.register_sweeper()
+    cls = Plugins.instance().class_name_to_class[resume.SWEEPER]
+    assert cls.__name__ == "ResumeSweeper"
+    sweeper = OmegaConf.load(ROOT / "configs" / "hydra" / "sweeper" / "nlgpc_resume.yaml")
+    assert sweeper["_target_"] == resume.SWEEPER
+
+
+def test_runs_groups_consecutive_job_numbers() -> None:
+    assert resume.runs([]) == []
+    assert resume.runs([0, 1, 3, 4, 5, 8]) == [[0, 1], [3, 4, 5], [8]]
+    assert resume.runs([7]) == [[7]]
+
+
+@pytest.mark.slow
+def test_the_wheel_ships_every_module_config_and_the_style(tmp_path: Path) -> None:
+    """Built from a copy of the sources with the locked setuptools (no network)."""
+    src = tmp_path / "src"
+    src.mkdir()
+    for name in ("pyproject.toml", "setup.py", "README.md"):
+        shutil.copy(ROOT / name, src)
+    for name in ("nlgpc", "experiments", "configs", "hydra_plugins"):
+        shutil.copytree(ROOT / name, src / name, ignore=shutil.ignore_patterns("__pycache__"))
+    build = ["pip", "wheel", "--quiet", "--no-deps", "--no-build-isolation"]
+    out = subprocess.run(
+        [sys.executable, "-m", *build, "--wheel-dir", str(tmp_path / "dist"), str(src)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr
+    (wheel,) = (tmp_path / "dist").glob("nlgpc-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    app = ROOT / "experiments"
+    want = {
+        "nlgpc_experiments/" + p.relative_to(app).as_posix()
+        for p in app.rglob("*")
+        if p.suffix in {".py", ".mplstyle"}
+    }
+    want |= {
+        "nlgpc_experiments/configs/" + p.relative_to(ROOT / "configs").as_posix()
+        for p in (ROOT / "configs").rglob("*.yaml")
+    }
+    want.add("hydra_plugins/nlgpc_resume/resume_sweeper.py")
+    assert sorted(want - names) == []
+    for sub in ("app", "paper", "claims", "studies", "report", "checks"):
+        assert f"nlgpc_experiments/{sub}/__init__.py" in names
+    assert not [n for n in names if n.split("/")[0] in {"experiments", "configs", "tests"}]
