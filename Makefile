@@ -8,20 +8,28 @@ LOCK   := requirements.lock
 # `make lock LOCK_ARGS=` keeps the current pins and only adds what a change needs.
 LOCK_ARGS ?= --upgrade
 PIP_TOOLS := pip-tools==7.7.0
+# uv (if on PATH) installs the lock in seconds, hashes checked as with pip; `make venv UV=`
+# forces pip. Measured times are in README.md.
+UV ?= $(shell command -v uv 2>/dev/null)
 
 .DEFAULT_GOAL := help
-.PHONY: help venv lock figures results report test regression lint format bench clean mutation studies multiverse
+.PHONY: help venv lock figures results report test regression lint format bench clean mutation studies multiverse package-test slurm-test
 
 help: ## list the targets
-	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-11s %s\n", $$1, $$2}'
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-13s %s\n", $$1, $$2}'
 
 # Every package at the exact version and hash of requirements.lock, then nlgpc itself
 # (editable, no dependency resolution, built with the locked setuptools).
 $(STAMP): pyproject.toml setup.py $(LOCK)
 	@$(PYTHON) -c 'import sys; v = sys.version_info; sys.exit(0 if (3, 11) <= v[:2] < (3, 14) else "nlgpc needs Python 3.11-3.13, found %d.%d" % v[:2])'
 	$(PYTHON) -m venv $(VENV)
+ifneq ($(UV),)
+	$(UV) pip install --quiet --python $(PY) --require-hashes --no-deps -r $(LOCK)
+	$(UV) pip install --quiet --python $(PY) --no-deps --no-build-isolation -e .
+else
 	$(PY) -m pip install --quiet --require-hashes --no-deps -r $(LOCK)
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+endif
 	$(PY) -m pip check
 	@touch $(STAMP)
 
@@ -53,6 +61,12 @@ test: $(STAMP) ## unit tests, then every committed result re-run and compared wi
 regression: $(STAMP) ## only the comparisons with results/ (FULL=1: the whole multiverse too)
 	$(PY) -m experiments.checks.compare
 	$(PY) -m experiments.checks.results $(if $(FULL),--full)
+
+package-test: $(STAMP) ## build the wheel, install it in a temporary venv, run it from another folder
+	PYTHON=$(PYTHON) LOCK=$(CURDIR)/$(LOCK) UV=$(UV) .ci/package_test.sh
+
+slurm-test: $(STAMP) ## the README's cluster sweep on a real one-node Slurm cluster (root: CI)
+	PY=$(CURDIR)/$(PY) .ci/slurm_test.sh
 
 lint: $(STAMP) ## ruff check and format check
 	$(PY) -m ruff check .

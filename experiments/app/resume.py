@@ -9,8 +9,12 @@ launch it composes each job's config exactly as the launcher will, and a job who
 directory holds a valid ``.complete.json`` for that config (same config hash, every
 output file with its recorded hash) is reported as reused and not launched. The other
 jobs are launched under their own job numbers (so into their own directories), one
-launch per run of consecutive job numbers. A job directory without a marker costs no
-composition when the sweep's ``subdir`` is the default ``${hydra.job.num}``.
+launch per run of consecutive job numbers, one after the other (a launcher returns when
+its jobs are done): a sweep that was stopped, whose missing jobs are its tail, is one
+launch; failures scattered over k runs of job numbers are k launches in turn (a
+limitation: Hydra's launchers number a batch's jobs consecutively). A job directory
+without a marker costs no composition when the sweep's ``subdir`` is the default
+``${hydra.job.num}``.
 """
 
 from __future__ import annotations
