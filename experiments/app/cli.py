@@ -19,4 +19,6 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from .entry import command
+
+    command(main)
