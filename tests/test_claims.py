@@ -11,7 +11,8 @@ import pytest
 from experiments.app.build import run_config
 from experiments.app.compose import compose_config
 from experiments.claims import CLAIMS, COLUMNS, GPC_LAMBDAS, VERDICTS, evaluate_claims
-from experiments.claims.plan import RunKey, Task, run_task
+from experiments.claims.execute import run_task
+from experiments.claims.keys import RunKey, Task
 from experiments.claims.verdict import FINDINGS
 from nlgpc.loop import Result
 from nlgpc.metrics import window_metrics
@@ -205,7 +206,7 @@ def _same_record(batched: dict, single: dict) -> None:
 )
 def test_a_tasks_batched_records_equal_its_single_run_records(key):
     """run_task runs a task's seeds as one batch; each record is the single run's (1e-9)."""
-    from experiments.claims.plan import run_task_single
+    from experiments.claims.execute import run_task_single
 
     task = Task(key, (0, 1, 4, 9))
     batched, single = run_task(task), run_task_single(task)

@@ -6,43 +6,81 @@ import pandas as pd
 import pytest
 
 from experiments.app.io import RESULTS
-from experiments.claims.plan import HAMMERSTEIN_PAIRS, MAP_BEST_GPC, map_best_key
+from experiments.claims.inputs import TUNING_MAP_BEST, MissingProduct, map_best_gpc
+from experiments.claims.plan import (
+    HAMMERSTEIN_PAIRS,
+    MAP_GROUP,
+    map_best_key,
+    map_best_settings,
+    plan_stage1,
+)
 from experiments.claims.table import BEYOND, row
 
-MAP_COLUMNS = {  # results/gpc_best_vs_nlgpc.csv column → the setting it names
-    "gpc_lam": "controller.lam",
-    "gpc_N2": "controller.N2",
-    "gpc_Nu": "controller.Nu",
-    "gpc_T": "controller.T",
-    "gpc_orders": "controller.orders",
-    "gpc_forgetting": "estimator.forgetting",
+# The committed map's best tuning on models 2 and 3, written out by hand from
+# results/gpc_best_vs_nlgpc.csv: an independent reading of the file's columns.
+COMMITTED_BEST = {
+    "controller.lam": 1.0,
+    "controller.N2": 3,
+    "controller.Nu": 1,
+    "controller.T": "[1,-0.8]",
+    "controller.orders": "selected",
+    "estimator.forgetting": 0.98,
 }
 
 
-def _setting(col: str, v: object) -> object:
-    if col == "gpc_T":  # "1 -0.8" in the CSV, "[1,-0.8]" as an override
-        return "[" + ",".join(f"{float(x):g}" for x in str(v).split()) + "]"
-    if col in ("gpc_N2", "gpc_Nu"):
-        return int(v)  # type: ignore[call-overload]
-    return float(v) if col != "gpc_orders" else str(v)  # type: ignore[arg-type]
+@pytest.mark.parametrize("claim", sorted(HAMMERSTEIN_PAIRS))
+def test_map_best_is_read_from_the_tuning_maps_csv(claim: str) -> None:
+    settings = map_best_settings([claim])[claim]
+    assert dict(settings) == COMMITTED_BEST
+    assert [type(v) for _, v in settings] == [float, int, int, str, str, float]
+    # the key's overrides are the ones the hand-copied table used to give
+    assert map_best_key(claim, settings).overrides()[1:] == (
+        "controller.lam=1.0",
+        "controller.N2=3",
+        "controller.Nu=1",
+        "controller.T=[1,-0.8]",
+        "controller.orders=selected",
+        "estimator.forgetting=0.98",
+    )
 
 
-@pytest.mark.parametrize("claim", sorted(MAP_BEST_GPC))
-def test_map_best_is_the_committed_tuning_maps_best(claim: str) -> None:
-    """Fails when `make studies` finds another best tuning: update plan.MAP_BEST_GPC."""
-    best = pd.read_csv(RESULTS / "gpc_best_vs_nlgpc.csv")
-    plant = HAMMERSTEIN_PAIRS[claim][0]
-    (r,) = best[best["model"] == plant].to_dict("records")
-    want = {MAP_COLUMNS[c]: _setting(c, r[c]) for c in MAP_COLUMNS}
-    assert dict(MAP_BEST_GPC[claim]) == want
+def test_map_best_follows_the_csv(tmp_path) -> None:
+    """Another best tuning in the file is another run: nothing is copied."""
+    df = pd.read_csv(RESULTS / TUNING_MAP_BEST, dtype={"gpc_lam": float, "gpc_T": str})
+    df.loc[df["model"] == "model3", ["gpc_lam", "gpc_T"]] = [0.1, "1 -0.5"]
+    df.to_csv(tmp_path / TUNING_MAP_BEST, index=False)
+    best = map_best_settings(["C2", "C3"], tmp_path)
+    assert dict(best["C2"]) == COMMITTED_BEST
+    assert dict(best["C3"])["controller.lam"] == 0.1
+    assert dict(best["C3"])["controller.T"] == "[1,-0.5]"
+    keys = [t.key for t in plan_stage1(["C3"], [0], results_dir=tmp_path)]
+    (key,) = [k for k in keys if k.group == MAP_GROUP]
+    assert key.get("controller.lam") == 0.1
 
 
-@pytest.mark.parametrize("claim", sorted(MAP_BEST_GPC))
+def test_missing_tuning_map_is_a_one_line_error_naming_file_and_target(tmp_path) -> None:
+    with pytest.raises(MissingProduct) as e:
+        plan_stage1(["C2"], [0], results_dir=tmp_path)
+    msg = str(e.value)
+    assert "\n" not in msg and str(tmp_path / TUNING_MAP_BEST) in msg and "make studies" in msg
+    # a claim without -map rows does not need the file
+    assert plan_stage1(["C1"], [0], results_dir=tmp_path)
+
+
+def test_a_model_missing_from_the_csv_is_a_one_line_error(tmp_path) -> None:
+    df = pd.read_csv(RESULTS / TUNING_MAP_BEST)
+    df[df["model"] != "model2"].to_csv(tmp_path / TUNING_MAP_BEST, index=False)
+    with pytest.raises(MissingProduct, match="expected one row for model2, found 0"):
+        map_best_gpc(("model2",), tmp_path)
+
+
+@pytest.mark.parametrize("claim", sorted(HAMMERSTEIN_PAIRS))
 def test_map_rows_are_beyond_the_paper_and_not_counted(claim: str) -> None:
     for suffix in ("d-map", "e-map"):
         r = row(f"{claim}{suffix}")
         assert not r.counted and r.statement.startswith(BEYOND)
-    assert map_best_key(claim).group == "map"  # kept out of C2's run count and λ summary
+    # kept out of C2's run count and λ summary
+    assert map_best_key(claim, map_best_settings([claim])[claim]).group == "map"
 
 
 def test_committed_claims_hold_the_map_and_disturbance_rows() -> None:

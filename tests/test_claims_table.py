@@ -258,7 +258,8 @@ def test_each_row_uses_the_comparison_its_statement_calls_for():
 def test_sign_evidence_counts_stable_seeds_only_and_c5_filters_unstable_ones():
     import pandas as pd
 
-    from experiments.claims import evaluate as ev
+    from experiments.claims.evidence import common as ev
+    from experiments.claims.evidence.model_error import c5
     from experiments.claims.plan import MISMATCH_CASES, NLGPC_LAMBDAS, lambda_key, mismatch_key
 
     df = pd.DataFrame(
@@ -277,9 +278,9 @@ def test_sign_evidence_counts_stable_seeds_only_and_c5_filters_unstable_ones():
 
     df = df.assign(tau_w10=0.1, tau_band=0.0, deterministic=False, seed=range(4), status="ok")
     j = ev.Judge(DEFAULT, Taus.of(DEFAULT, None))
-    e = ev._sign_evidence(df, j)
+    e = ev.sign_evidence(df, j)
     assert list(e.values) == [-0.1, -0.2, 0.3] and e.facts["n_x_clipped"] == 1
-    o = ev._offset_evidence(df, j)
+    o = ev.offset_evidence(df, j)
     assert list(o.stable) == [True, True, False, True] and o.threshold_value == 0.1
     assert o.facts["unstable_note"] == "1 unstable, at samples [7]"
     frames = {}
@@ -300,7 +301,7 @@ def test_sign_evidence_counts_stable_seeds_only_and_c5_filters_unstable_ones():
                 "iae": [1.0],
             }
         )
-    evidence, _ = ev._c5(frames, j, disturbances=False)
+    evidence, _ = c5(frames, j, disturbances=False)
     a = build_row(row("C5a"), evidence["C5a"])
     assert (a["n"], a["n_pass"]) == (3, 2)  # the unstable seed is outside the claim
     assert "1 of 4 unstable" in a["reason"]

@@ -18,7 +18,8 @@ The package is split by job:
 """
 
 from .evaluate import ClaimsOutput, evaluate_claims
-from .plan import GPC_LAMBDAS, RunKey
+from .keys import RunKey
+from .plan import GPC_LAMBDAS
 from .rows import COLUMNS, quantile
 from .table import CLAIM_IDS, ROWS
 from .verdict import FINDINGS, VERDICTS

@@ -1,14 +1,14 @@
 """The disturbance sub-claims (C5 beyond model error) as rows of ``claims.csv``.
 
-:mod:`experiments.studies.disturbances` draws each scenario over a few seeds; the claims
-table judges the same scenarios with its one verdict rule
+:mod:`experiments.studies.disturbances` draws each scenario (:mod:`experiments.claims.scenarios`)
+over a few seeds; the claims table judges the same scenarios with its one verdict rule
 (:mod:`experiments.claims.verdict`, ``rule = fraction``: one pass/fail per seed)
 over the claims' seeds, as part of :func:`experiments.claims.evaluate_claims`
 (its runs are :func:`experiments.claims.plan.disturbance_keys`, so every ledger
 reading of the multiverse reaches them too). Per scenario and model there are
 two rows, the same test for both controllers: NLGPC's (``C5-load-model2``) and
 GPC's (``C5-load-model2-gpc``, GPC at the tuning of
-:mod:`experiments.studies.disturbances`). Neither is counted; the statements start with
+:data:`experiments.claims.scenarios.GPC_SETTINGS`). Neither is counted; the statements start with
 "Beyond the paper:".
 
 A seed passes if its run stays stable with the disturbance and, over the
@@ -32,13 +32,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..studies.disturbances import GPC_OVERRIDES, SCENARIOS, Scenario
+from .scenarios import GPC_SETTINGS, SCENARIOS, Scenario
 
 if TYPE_CHECKING:
     import pandas as pd
 
     from .analysis import Analysis, Taus
-    from .plan import RunKey
+    from .keys import RunKey
     from .rows import Evidence
 
 FLOOR_GRID = 20001  # constant inputs per bound interval of the steady-state map
@@ -59,10 +59,8 @@ def model_label(model: str) -> str:
 
 def gpc_label(model: str) -> str:
     """The GPC tuning of the comparison: ``λ = 1`` or ``Table 1's tuning``."""
-    o = GPC_OVERRIDES[model]
-    return ", ".join(x.replace("controller.lam=", "λ = ").replace(".0", "") for x in o) or (
-        "Table 1's tuning"
-    )
+    names = {"controller.lam": "λ"}
+    return ", ".join(f"{names[k]} = {v:g}" for k, v in GPC_SETTINGS[model]) or "Table 1's tuning"
 
 
 def judge(

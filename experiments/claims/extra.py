@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 
 import pandas as pd
 
-from .plan import RunKey, Task, Value
+from .keys import RunKey, Task, Value
 
 Extra = Callable[[RunKey], tuple[tuple[str, Value], ...]]
 Executor = Callable[[Sequence[Task], int], dict[RunKey, pd.DataFrame]]

@@ -1,97 +1,25 @@
-"""Which runs the claims need, as typed keys, and running them over seeds.
+"""Which runs the claims need, as typed keys (:mod:`experiments.claims.keys`).
 
-A :class:`RunKey` is one configuration: an experiment preset and the typed
-settings on top of it (``controller.lam = 0.01``, ``plant.Ts_min = 2.0`` …).
-Its command-line overrides are derived from it, never parsed back: the claim
-code reads ``key.get("plant.Ts_min")``. One task is a key and the seeds to run
-it with; the worker composes the overrides once and sets ``seed`` on the
-experiment once and runs every seed of the task as one batch of the batched
-engine (:func:`experiments.app.batch.run_experiment_batch`): member ``s`` is the
-single run with ``seed=<s>`` to 1e-9 (tests/test_batch.py; tests/test_claims.py
-checks a task's batched records against its single-run records). Every run is
-seeded, so the numbers do not depend on ``workers``.
-
-**Deterministic runs once** (method §11). A configuration whose outcome cannot
-depend on the seed (:func:`~experiments.claims.records.is_deterministic`: no
-equation noise, no measurement noise; nothing else in a run draws from the
-seed's Generator) is run with the first seed only and counts as one run
-(``n = 1``), whatever seeds its task names: :func:`run_task` applies the rule to
-the configuration it composes, so a ledger reading that adds noise to a
-noise-free run (A18) gets every seed, and one that removes it gets one.
+Every grid and case the claims run (the GPC λ sweeps and the "much tuning" variants,
+C5's mismatch cases and λ sweep, C6's Ts × dead-zone grid, C7's new plants, the
+disturbance scenarios of :mod:`experiments.claims.scenarios`), the key of each run,
+and the two stages: :func:`plan_stage1` (every run before the best GPC λ is known)
+and :func:`plan_stage2` (the variants at the best λ). :mod:`experiments.claims.execute`
+runs them. The ``-map`` runs take the tuning map's best tuning from its CSV
+(:func:`experiments.claims.inputs.map_best_gpc`).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 
-import pandas as pd
-
-from ..app.batch import member_row, run_experiment_batch
-from ..app.build import build, run_config
-from ..app.compose import compose_config
-from ..app.entry import ignore_sigint
-from ..app.progress import progress
+from ..app.io import RESULTS
 from ..app.schemas import CSTRConfig, GPCConfig
-from .records import config_fields, is_deterministic, run_record
-
-if TYPE_CHECKING:
-    from ..studies.disturbances import Scenario
-
-Value = str | int | float | bool
-
-
-@dataclass(frozen=True)
-class RunKey:
-    """One configuration the claims run: ``experiment`` and typed ``settings`` on top.
-
-    ``group`` tells runs with the same settings apart by purpose (``"c5"``,
-    ``"c7"`` …); it is not an override. An empty ``experiment`` composes the
-    primary config with the settings alone (the C7 plants).
-    """
-
-    experiment: str
-    settings: tuple[tuple[str, Value], ...] = ()
-    group: str = ""
-
-    def overrides(self) -> tuple[str, ...]:
-        """The command-line overrides that compose this configuration."""
-        head = (f"experiment={self.experiment}",) if self.experiment else ()
-        return (*head, *(f"{k}={_text(v)}" for k, v in self.settings))
-
-    def get(self, name: str, default: Value | None = None) -> Value | None:
-        """The value of setting ``name`` (``default`` if the key does not set it)."""
-        return next((v for k, v in self.settings if k == name), default)
-
-    def with_(self, *settings: tuple[str, Value]) -> RunKey:
-        """This key with more settings."""
-        return RunKey(self.experiment, (*self.settings, *settings), self.group)
-
-    def __str__(self) -> str:
-        parts = [self.group] if self.group else []
-        parts += [self.experiment] if self.experiment else []
-        parts += [f"{k}={_text(v)}" for k, v in self.settings]
-        return "/".join(parts)
-
-
-def _text(v: Value) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v)
-    return str(v)
-
-
-@dataclass(frozen=True)
-class Task:
-    """One key and the seeds it runs with."""
-
-    key: RunKey
-    seeds: tuple[int, ...]
-
+from .inputs import map_best_gpc
+from .keys import RunKey, Settings, Task, Value
+from .scenarios import SCENARIOS, Scenario, scenario_key
 
 # --- The runs ----------------------------------------------------------------------------------
 # GPC's λ weights Δu²; model 2's static gain dy/du is ≈ 0.7 at y = 1 (u ≈ 2.1), so λ = 100
@@ -101,7 +29,7 @@ GPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0, 100.0)
 # "After much tuning": at the best λ also the lowest forgetting factor of A9 and the other
 # choice of GPC's model orders (A15), alone and together.
 OTHER_ORDERS = "plant" if GPCConfig.orders == "selected" else "selected"
-GPC_VARIANTS: dict[str, tuple[tuple[str, Value], ...]] = {
+GPC_VARIANTS: dict[str, Settings] = {
     "forgetting=0.98": (("estimator.forgetting", 0.98),),
     f"orders={OTHER_ORDERS}": (("controller.orders", OTHER_ORDERS),),
     f"forgetting=0.98,orders={OTHER_ORDERS}": (
@@ -109,20 +37,6 @@ GPC_VARIANTS: dict[str, tuple[tuple[str, Value], ...]] = {
         ("controller.orders", OTHER_ORDERS),
     ),
 }
-# "After much tuning", the wide search: the best GPC tuning of the tuning map
-# (results/gpc_best_vs_nlgpc.csv, :mod:`experiments.studies.tuning_map`: 418 tunings of λ, N2, Nu,
-# T, forgetting and orders, 20 seeds each) per Hammerstein claim. Copied here so the claims
-# do not depend on a study's output; tests/test_claims_map.py fails when the committed map
-# names a different best tuning (then update this table and `make results`).
-_MAP_BEST = (  # the same best tuning on models 2 and 3
-    ("controller.lam", 1.0),
-    ("controller.N2", 3),
-    ("controller.Nu", 1),
-    ("controller.T", "[1,-0.8]"),
-    ("controller.orders", "selected"),
-    ("estimator.forgetting", 0.98),
-)
-MAP_BEST_GPC: dict[str, tuple[tuple[str, Value], ...]] = {"C2": _MAP_BEST, "C3": _MAP_BEST}
 NLGPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0)  # C5λ, NLGPC's weight on x itself (eq. 33)
 CSTR_TS = (0.25, 0.5, 1.0, 2.0, 4.0)  # A11 sweep, min ("0.25–4 min")
 CSTR_DEAD_ZONES = (0.0, 1e-3, 1e-2)  # A8 sweep: off, the default, ten times the default
@@ -171,7 +85,7 @@ MISMATCH_CASES: dict[str, tuple[str, RunKey]] = {
 # Setpoints stay 0 ↔ 1: each plant reaches y = 1 at a moderate input (|u| < 2), well inside
 # the bounds ±100; every static input map is monotone increasing on u >= -1.
 _CUSTOM = (("plant", "custom"),)
-NEW_PLANTS: dict[str, tuple[str, tuple[tuple[str, Value], ...]]] = {
+NEW_PLANTS: dict[str, tuple[str, Settings]] = {
     "third_order_A": (
         "third-order A (roots 0.9, 0.5, -0.3), quadratic input",
         (
@@ -215,9 +129,30 @@ def gpc_key(exp: str, lam: float, variant: str = "") -> RunKey:
     return RunKey(exp, (("controller.lam", float(lam)), *extra))
 
 
-def map_best_key(claim: str) -> RunKey:
-    """GPC of ``claim`` (C2, C3) at the tuning map's best tuning (:data:`MAP_BEST_GPC`)."""
-    return RunKey(HAMMERSTEIN_PAIRS[claim][2], MAP_BEST_GPC[claim], "map")
+MAP_GROUP = "map"  # the runs at the tuning map's best tuning (the -map rows)
+
+
+def map_best_key(claim: str, settings: Settings) -> RunKey:
+    """GPC of ``claim`` (C2, C3) at the tuning map's best tuning ``settings``
+    (:func:`map_best_settings`)."""
+    return RunKey(HAMMERSTEIN_PAIRS[claim][2], settings, MAP_GROUP)
+
+
+def map_best_settings(claims: Sequence[str], results_dir: Path = RESULTS) -> dict[str, Settings]:
+    """Per claim of ``claims`` with ``-map`` rows (C2, C3): the tuning map's best GPC
+    tuning on its plant, read from the map's CSV (refuses with one line without it)."""
+    which = [c for c in HAMMERSTEIN_PAIRS if c in claims]
+    if not which:
+        return {}
+    best = map_best_gpc(tuple(HAMMERSTEIN_PAIRS[c][0] for c in which), results_dir)
+    return {c: best[HAMMERSTEIN_PAIRS[c][0]] for c in which}
+
+
+def map_key_of(keys: Sequence[RunKey] | Mapping[RunKey, object], claim: str) -> RunKey:
+    """The ``-map`` run of ``claim`` among ``keys`` (the one :func:`plan_stage1` planned)."""
+    gp = HAMMERSTEIN_PAIRS[claim][2]
+    (key,) = [k for k in keys if k.group == MAP_GROUP and k.experiment == gp]
+    return key
 
 
 def mismatch_key(case: str, noise_free: bool = False) -> RunKey:
@@ -266,40 +201,18 @@ def new_plant_key(case: str) -> RunKey:
 
 
 DISTURBANCE_GROUP = "dist"
-# The GPC the disturbance rows compare with (the tuning of experiments.studies.disturbances)
-DISTURBANCE_GPC: dict[str, tuple[tuple[str, Value], ...]] = {
-    "model2": (("controller.lam", 1.0),),
-    "model3": (("controller.lam", 1.0),),
-    "model4": (("controller.lam", 1.0),),
-    "cstr": (),
-}
-DISTURBANCE_NLGPC = {"model2": "fig3", "model3": "fig5", "model4": "fig7", "cstr": "fig8"}
 
 
 def disturbance_key(sc: Scenario, model: str, controller: str, disturbed: bool = True) -> RunKey:
-    """A disturbance scenario's run (``disturbed``) or its reference without the disturbance.
-
-    NLGPC: the model's paper preset; GPC: :data:`DISTURBANCE_GPC` (λ = 1 on models 2–4,
-    where Table 1's λ leaves the envelope; Table 1 on the CSTR), as
-    :mod:`experiments.studies.disturbances` runs them.
-    """
-    dist: tuple[tuple[str, Value], ...] = ()
-    if disturbed:
-        dist = tuple((k, v) for k, v in (o.split("=", 1) for o in sc.overrides))
-    length = (("samples", int(sc.samples)),)
-    if controller == "nlgpc":
-        return RunKey(DISTURBANCE_NLGPC[model], (*length, *dist), DISTURBANCE_GROUP)
-    if controller != "gpc":
-        raise ValueError(f"controller: must be 'nlgpc' or 'gpc', got {controller!r}")
-    head = (("plant", model), ("controller", "gpc"), *DISTURBANCE_GPC[model])
-    return RunKey("", (*head, *length, *dist), DISTURBANCE_GROUP)
+    """A disturbance scenario's run (``disturbed``) or its reference without the disturbance
+    (:func:`experiments.claims.scenarios.scenario_key`, filed under the disturbance rows'
+    group)."""
+    return scenario_key(sc, model, controller, disturbed, DISTURBANCE_GROUP)
 
 
 def disturbance_keys() -> list[RunKey]:
     """Every run of the disturbance rows: per scenario, model and controller, with and
     without the disturbance."""
-    from ..studies.disturbances import SCENARIOS
-
     keys = []
     for sc in SCENARIOS:
         for model in sc.models:
@@ -309,13 +222,19 @@ def disturbance_keys() -> list[RunKey]:
 
 
 def plan_stage1(
-    claims: Sequence[str], seeds: Sequence[int], disturbances: bool = True
+    claims: Sequence[str],
+    seeds: Sequence[int],
+    disturbances: bool = True,
+    results_dir: Path = RESULTS,
 ) -> list[Task]:
     """Every run the claims need before the best GPC λ is known.
 
-    Every task names every seed; :func:`execute` runs a deterministic one once.
-    ``disturbances``: with C5, also the disturbance rows' runs.
+    Every task names every seed; :func:`experiments.claims.execute.execute` runs a
+    deterministic one once. ``disturbances``: with C5, also the disturbance rows' runs.
+    The ``-map`` runs read the tuning map's best tuning from ``results_dir``
+    (:func:`map_best_settings`).
     """
+    map_best = map_best_settings(claims, results_dir)
     tasks: dict[RunKey, Task] = {}
 
     def add(key: RunKey) -> None:
@@ -332,7 +251,7 @@ def plan_stage1(
             add(RunKey(nl))
             for lam in GPC_LAMBDAS:
                 add(gpc_key(gp, lam))
-            add(map_best_key(c))
+            add(map_best_key(c, map_best[c]))
     if "C4" in claims:
         add(RunKey("fig7"))
         for lam in GPC_LAMBDAS:
@@ -371,79 +290,3 @@ def plan_stage2(
                 key = gpc_key(gp, best_lam[c], variant)
                 tasks.append(Task(key, tuple(int(s) for s in seeds)))
     return tasks
-
-
-def run_task(task: Task) -> list[dict[str, Any]]:
-    """Worker: build the key's experiment once, run all its seeds as one batch (seed order).
-
-    A deterministic configuration (:func:`experiments.claims.records.is_deterministic`)
-    runs the first seed only: one run stands for every seed.
-    """
-    overrides = list(task.key.overrides())
-    cfg = compose_config(overrides)
-    cfg.seed = int(task.seeds[0])  # the labels' seed; each member's row gets its own
-    exp = build(cfg)
-    seeds = task.seeds[:1] if is_deterministic(cfg) else task.seeds
-    res = run_experiment_batch(exp, seeds)
-    fields = config_fields(cfg, exp)  # the same for every seed
-    out = []
-    for i, s in enumerate(seeds):
-        result = res.member(i)
-        row = member_row(exp, result)
-        row["seed"] = int(s)
-        out.append(_record(task, overrides, cfg, result, row, fields))
-    return out
-
-
-def run_task_single(task: Task) -> list[dict[str, Any]]:
-    """:func:`run_task` one single run per seed (the reference the batch is tested against)."""
-    overrides = list(task.key.overrides())
-    cfg = compose_config(overrides)
-    out = []
-    for s in task.seeds[:1] if is_deterministic(cfg) else task.seeds:
-        cfg.seed = int(s)  # run_config never mutates cfg; a copy per seed would cost ~20 ms
-        result, row = run_config(cfg)
-        out.append(_record(task, overrides, cfg, result, row))
-    return out
-
-
-def _record(
-    task: Task,
-    overrides: Sequence[str],
-    cfg: Any,
-    result: Any,
-    row: dict[str, Any],
-    fields: Any = None,
-) -> dict[str, Any]:
-    rec: dict[str, Any] = {"key": str(task.key), "overrides": " ".join(overrides)}
-    rec.update(run_record(cfg, result, row, fields))
-    return rec
-
-
-def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
-    """Run every task; the records of each key in seed order, whatever ``workers`` is.
-
-    A deterministic task runs its first seed only (:func:`run_task`).
-    """
-    if workers < 1:
-        raise ValueError(f"workers: must be >= 1, got {workers}")
-    if not tasks:
-        return {}
-    # Longest tasks (most seeds) first, so that the workers finish together; the records
-    # go back to the tasks' own order, so nothing downstream sees the schedule.
-    order = sorted(range(len(tasks)), key=lambda i: -len(tasks[i].seeds))
-    if workers == 1:
-        done = [run_task(tasks[i]) for i in order]
-    else:
-        with ProcessPoolExecutor(max_workers=workers, initializer=ignore_sigint) as pool:
-            done = list(
-                progress(
-                    pool.map(run_task, [tasks[i] for i in order]),
-                    total=len(order),
-                    desc="claims: configs run",
-                )
-            )
-    results: list[list[dict[str, Any]]] = [[] for _ in tasks]
-    for i, recs in zip(order, done, strict=True):
-        results[i] = recs
-    return {t.key: pd.DataFrame(recs) for t, recs in zip(tasks, results, strict=True)}

@@ -1,7 +1,8 @@
 """Disturbances beyond model error (claim C5): does NLGPC remove the offset after an
 unmeasured load and recover after a drift of the plant? GPC compared.
 
-Scenarios (:data:`SCENARIOS`), each on the usual setpoint schedule (A2: 1 ↔ 0 every 50
+Scenarios (:data:`experiments.claims.scenarios.SCENARIOS`, one definition with the
+claims'), each on the usual setpoint schedule (A2: 1 ↔ 0 every 50
 samples; the CSTR 473 ↔ 463 K), :data:`N_SEEDS` seeds, the batched engine:
 
 - ``load_step``: an unmeasured output step of +0.2 (20 % of the setpoint span) at
@@ -27,10 +28,10 @@ how many seeds the disturbance made unstable that are stable without it
 and without the disturbance, the floor (``floor_after``: the largest over the
 segments after of the smallest offset any input within the bounds can reach,
 :func:`experiments.claims.disturbance.reachable`) and the run's offset threshold τ
-(:func:`experiments.app.build.run_offset_threshold`). GPC runs at Table 1's tuning where
-that is stable (the CSTR) and at the heavily penalised λ = 1 of the project's presets
-on models 2–4, where Table 1's λ = 1e-4 leaves the envelope within a few samples
-(results/yardsticks.csv).
+(:func:`experiments.app.build.run_offset_threshold`). GPC runs at the tuning of
+:data:`experiments.claims.scenarios.GPC_SETTINGS`: Table 1's where that is stable (the
+CSTR) and the heavily penalised λ = 1 on models 2–4, where Table 1's λ = 1e-4 leaves the
+envelope within a few samples (results/yardsticks.csv).
 
 The figure ``figures/disturbances.{png,pdf}`` (:func:`draw`) shows, per scenario and
 model, the median output over the seeds and its 10–90 % band for NLGPC and GPC with
@@ -65,68 +66,13 @@ from ..app.build import build, run_offset_threshold
 from ..app.compose import compose_config
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median, t_post
+from ..claims.scenarios import CONTROLLERS, SCENARIOS, Scenario, base_key
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 N_SEEDS = 20
-NLGPC_PRESET = {"model2": "fig3", "model3": "fig5", "model4": "fig7", "cstr": "fig8"}
-GPC_OVERRIDES = {  # see the module docstring for why λ = 1 on models 2–4
-    "model2": ["controller.lam=1.0"],
-    "model3": ["controller.lam=1.0"],
-    "model4": ["controller.lam=1.0"],
-    "cstr": [],
-}
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """One disturbance: its config overrides, the run length and where "after" starts."""
-
-    name: str
-    claim: str
-    models: tuple[str, ...]
-    overrides: tuple[str, ...]
-    samples: int
-    after: int
-
-
-DE_MODELS = ("model2", "model3", "model4")
-SCENARIOS = (
-    Scenario(
-        "load_step",
-        "C5-load: NLGPC removes the offset after an unmeasured output step",
-        DE_MODELS,
-        ("plant.load_step=[125,0.2]",),
-        250,
-        150,
-    ),
-    Scenario(
-        "drift_up",
-        "C5-drift: NLGPC recovers (no offset) after B_2 drifts to 1.5x",
-        DE_MODELS,
-        ("plant.drift=[50,200,1.5]",),
-        300,
-        200,
-    ),
-    Scenario(
-        "drift_down",
-        "C5-drift: NLGPC recovers (no offset) after B_2 drifts to 0.5x",
-        DE_MODELS,
-        ("plant.drift=[50,200,0.5]",),
-        300,
-        200,
-    ),
-    Scenario(
-        "Ti_step",
-        "C5-Ti: NLGPC removes the offset after a feed-temperature step (CSTR)",
-        ("cstr",),
-        ("plant.Ti_step=[125,458.0]",),
-        250,
-        150,
-    ),
-)
 
 
 def offsets_after(res: BatchResult, first: int) -> np.ndarray:
@@ -149,9 +95,6 @@ def _run(overrides: list[str], seeds: Sequence[int]) -> tuple[BatchResult, float
     return run_experiment_batch(build(cfg), list(seeds)), run_offset_threshold(cfg)
 
 
-CONTROLLERS = ("nlgpc", "gpc")  # the sub-claim's controller first, then the comparison
-
-
 @dataclass(frozen=True)
 class Runs:
     """One scenario, model and controller: the batch with the disturbance, the same
@@ -164,12 +107,9 @@ class Runs:
 
 
 def base_overrides(model: str, ctl: str, samples: int) -> list[str]:
-    """The undisturbed configuration of ``ctl`` on ``model`` (module docstring)."""
-    if ctl == "nlgpc":
-        base = [f"experiment={NLGPC_PRESET[model]}"]
-    else:
-        base = [f"plant={model}", "controller=gpc", *GPC_OVERRIDES[model]]
-    return [*base, f"samples={samples}"]
+    """The undisturbed configuration of ``ctl`` on ``model``
+    (:func:`experiments.claims.scenarios.base_key`, the claims' own)."""
+    return list(base_key(model, ctl, samples).overrides())
 
 
 def scenario_runs(sc: Scenario, seeds: Sequence[int]) -> dict[tuple[str, str], Runs]:

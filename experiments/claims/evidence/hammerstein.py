@@ -1,0 +1,224 @@
+"""C2 and C3's evidence (models 2 and 3): NLGPC at Table 1; GPC loosely tuned, at the best
+heavy λ, best tuned over the λ sweep and its variants, and at the tuning map's best;
+the GPC tuning sweeps written beside ``claims.csv``."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ...app.schemas import GPCConfig, HammersteinConfig, RLSConfig
+from ..keys import RunKey
+from ..plan import GPC_LAMBDAS, GPC_SWEEPS, GPC_VARIANTS, HAMMERSTEIN_PAIRS, gpc_key, map_key_of
+from ..rows import Evidence, quantile
+from ..thresholds import EXCURSION_RANGES, SIMILAR_FACTOR
+from .common import (
+    Evaluated,
+    Frames,
+    Judge,
+    all_deterministic,
+    cols,
+    constant,
+    g,
+    med,
+    offset_evidence,
+    sign_evidence,
+    stable,
+)
+
+
+def best_key(frames: Frames, keys: Sequence[RunKey]) -> RunKey:
+    """The key with the lowest median post-start-up IAE (unstable = inf); ties: the first."""
+    meds = [med(frames[k]["iae_post"]) for k in keys]
+    return keys[int(np.argmin(meds))]
+
+
+def best_lambda(frames: Frames, gp: str) -> float:
+    """Best λ among the heavily penalised ones (above Table 1's), by median post-start-up IAE."""
+    heavy = [lam for lam in GPC_LAMBDAS if lam > GPC_LAMBDAS[0]]
+    keys = [gpc_key(gp, lam) for lam in heavy]
+    return heavy[keys.index(best_key(frames, keys))]
+
+
+def best_lambda_of_summary(summary: pd.DataFrame, plant: str) -> float:
+    """:func:`best_lambda` read back from ``sweeps/gpc_tuning_summary.csv`` for ``plant``.
+
+    The λ > Table 1's at the default forgetting and orders with the lowest
+    median post-start-up IAE (the first of a tie, in λ order), as the claims chose it.
+    """
+    df = summary[
+        (summary["plant"] == plant)
+        & (summary["forgetting"] == RLSConfig.forgetting)
+        & (summary["orders"] == GPCConfig.orders)
+        & (summary["lam"] > GPC_LAMBDAS[0])
+    ].sort_values("lam")
+    if df.empty:
+        raise KeyError(f"{plant}: no GPC λ sweep in the summary")
+    return float(df["lam"].iloc[int(np.argmin(df["median_iae_post"].to_numpy()))])
+
+
+def tuning_label(key: RunKey) -> str:
+    """``lam=1, forgetting=0.98`` for a GPC key (the settings' last name parts)."""
+    return ", ".join(
+        f"{k.rpartition('.')[2]}={v:g}" if isinstance(v, float) else f"{k.rpartition('.')[2]}={v}"
+        for k, v in key.settings
+    )
+
+
+def map_evidence(claim: str, f: Frames, nl: pd.DataFrame, j: Judge) -> dict[str, Evidence]:
+    """C2d-map, C2e-map (C3 alike): GPC at the tuning map's best tuning against NLGPC."""
+    key = map_key_of(f, claim)
+    gpc = f[key]
+    facts: dict[str, Any] = {
+        "map_tuning": tuning_label(key),
+        "n_unstable_gpc": int((~stable(gpc)).sum()),
+    }
+    return {
+        f"{claim}d-map": worse_evidence(gpc, nl, facts),
+        f"{claim}e-map": gpc_offset_evidence(gpc, nl, j, facts),
+    }
+
+
+def worse_evidence(gpc: pd.DataFrame, nl: pd.DataFrame, facts: dict[str, Any]) -> Evidence:
+    """C2d and alike: GPC's IAE_post over NLGPC's, paired by seed, above the 'similar' band."""
+    return Evidence(
+        gpc["iae_post"].to_numpy() / nl["iae_post"].to_numpy(),
+        np.full(len(nl), True),
+        SIMILAR_FACTOR,
+        SIMILAR_FACTOR,
+        {
+            **facts,
+            "median_iae_post_gpc": med(gpc["iae_post"]),
+            "median_iae_post": med(nl["iae_post"]),
+        },
+        deterministic=all_deterministic(gpc, nl),
+    )
+
+
+def gpc_offset_evidence(
+    gpc: pd.DataFrame, nl: pd.DataFrame, j: Judge, facts: dict[str, Any]
+) -> Evidence:
+    """C2e and alike: GPC's post-start-up offset, stable seeds, beyond the noise threshold
+    (the same threshold and window as NLGPC's offset rows)."""
+    tau = j.tau(gpc)
+    return Evidence(
+        j.offsets(gpc),
+        stable(gpc),
+        tau,
+        tau,
+        {
+            **facts,
+            "median_offset_nlgpc": med(j.offsets(nl)),
+            "median_mean_offset": med(j.means(gpc)),
+        },
+        deterministic=all_deterministic(gpc),
+    )
+
+
+def c23(claim: str, f: Frames, j: Judge) -> Evaluated:
+    plant, nl_exp, gp = HAMMERSTEIN_PAIRS[claim]
+    nl = f[RunKey(nl_exp)]
+    lam0 = GPC_LAMBDAS[0]
+    loose = f[gpc_key(gp, lam0)]
+    lam = best_lambda(f, gp)
+    heavy = f[gpc_key(gp, lam)]
+    grid = [gpc_key(gp, x) for x in GPC_LAMBDAS] + [gpc_key(gp, lam, v) for v in GPC_VARIANTS]
+    best = best_key(f, grid)
+    tuned = f[best]
+    t_unst = loose.loc[~stable(loose), "unstable_at"]
+    larger = ", ".join(
+        f"λ = {x:g}: {g(med(j.offsets(f[gpc_key(gp, x)])))}" for x in GPC_LAMBDAS if x > lam
+    )
+    ev = {
+        f"{claim}a": offset_evidence(nl, j),
+        f"{claim}b": Evidence(
+            loose["excursion_post"].to_numpy(),
+            stable(loose),
+            EXCURSION_RANGES,
+            EXCURSION_RANGES,
+            {
+                "lam_loose": lam0,
+                "orders": constant(loose, "orders"),
+                "n_unstable": int((~stable(loose)).sum()),
+                "median_unstable_at": g(med(t_unst)) if len(t_unst) else "-",
+                "t_post": float(constant(loose, "t_post")),
+                "median_max_abs_u": med(loose["max_abs_u"]),
+                "u_bound": max(abs(b) for b in HammersteinConfig().u_bounds),
+            },
+            deterministic=all_deterministic(loose),
+        ),
+        f"{claim}c": Evidence(
+            heavy["iae_post"].to_numpy(),
+            stable(heavy),
+            loose["iae_post"].to_numpy(),
+            math.nan,
+            {"lam": lam, "lam_loose": lam0, "n_stable": int(stable(heavy).sum())},
+            deterministic=all_deterministic(heavy, loose),
+        ),
+        f"{claim}d": worse_evidence(heavy, nl, {"lam": lam}),
+        f"{claim}e": gpc_offset_evidence(
+            tuned,
+            nl,
+            j,
+            {
+                "best_tuning": tuning_label(best),
+                "n_grid": len(grid),
+                "larger_lambda_offsets": larger or "no larger λ",
+            },
+        ),
+        f"{claim}f": sign_evidence(nl, j),
+        f"{claim}g": sign_evidence(tuned, j, tuning=tuning_label(best)),
+    }
+    ev.update(map_evidence(claim, f, nl, j))
+    per_seed = pd.concat(
+        [
+            cols(nl).assign(controller="nlgpc", tuning="Table 1"),
+            cols(loose).assign(controller="gpc", tuning=f"lam={lam0:g}"),
+            cols(heavy).assign(controller="gpc", tuning=f"lam={lam:g} (best λ)"),
+            cols(tuned).assign(controller="gpc", tuning=f"{tuning_label(best)} (best tuned)"),
+            cols(f[map_key_of(f, claim)]).assign(
+                controller="gpc", tuning=f"{tuning_label(map_key_of(f, claim))} (tuning map)"
+            ),
+        ],
+        ignore_index=True,
+    )
+    return ev, {f"{claim.lower()}_{plant}": per_seed}
+
+
+def gpc_sweep(f: Frames, claims: Sequence[str]) -> dict[str, pd.DataFrame]:
+    """Every GPC tuning run of C2/C3 (per seed) and its summary by grid point."""
+    parts = []
+    for c, (plant, gp) in GPC_SWEEPS.items():
+        if c not in claims:
+            continue
+        for key in [
+            k
+            for k in f
+            if k.experiment == gp and not k.group and k.get("controller.lam") is not None
+        ]:
+            parts.append(cols(f[key], ("lam", "forgetting", "orders")).assign(plant=plant))
+    if not parts:
+        return {}
+    per_seed = pd.concat(parts, ignore_index=True)
+    front = ["plant", "lam", "forgetting", "orders"]
+    per_seed = per_seed[front + [c for c in per_seed.columns if c not in front]]
+    summary = (
+        per_seed.groupby(front)  # sorted by the grid point
+        .agg(
+            n=("seed", "size"),
+            stable_frac=("unstable", lambda s: float((s == 0).mean())),
+            median_unstable_at=("unstable_at", lambda s: med(s[s >= 0]) if (s >= 0).any() else -1),
+            median_iae_post=("iae_post", med),
+            q10_iae_post=("iae_post", lambda s: quantile(list(s), 0.1)),
+            q90_iae_post=("iae_post", lambda s: quantile(list(s), 0.9)),
+            median_offset_post=("offset_post", med),
+            median_excursion_post=("excursion_post", med),
+            median_max_abs_y=("max_abs_y", med),
+        )
+        .reset_index()
+    )
+    return {"gpc_lambda": per_seed, "gpc_tuning_summary": summary}

@@ -1,0 +1,109 @@
+"""Running the claims' tasks over seeds: one batch of the batched engine per task.
+
+One task is a key and the seeds to run it with; the worker composes the overrides
+once and sets ``seed`` on the experiment once and runs every seed of the task as one
+batch (:func:`experiments.app.batch.run_experiment_batch`): member ``s`` is the
+single run with ``seed=<s>`` to 1e-9 (tests/test_batch.py; tests/test_claims.py
+checks a task's batched records against its single-run records). Every run is
+seeded, so the numbers do not depend on ``workers``.
+
+**Deterministic runs once** (method §11). A configuration whose outcome cannot
+depend on the seed (:func:`~experiments.claims.records.is_deterministic`: no
+equation noise, no measurement noise; nothing else in a run draws from the
+seed's Generator) is run with the first seed only and counts as one run
+(``n = 1``), whatever seeds its task names: :func:`run_task` applies the rule to
+the configuration it composes, so a ledger reading that adds noise to a
+noise-free run (A18) gets every seed, and one that removes it gets one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+import pandas as pd
+
+from ..app.batch import member_row, run_experiment_batch
+from ..app.build import build, run_config
+from ..app.compose import compose_config
+from ..app.entry import ignore_sigint
+from ..app.progress import progress
+from .keys import RunKey, Task
+from .records import config_fields, is_deterministic, run_record
+
+
+def run_task(task: Task) -> list[dict[str, Any]]:
+    """Worker: build the key's experiment once, run all its seeds as one batch (seed order).
+
+    A deterministic configuration (:func:`experiments.claims.records.is_deterministic`)
+    runs the first seed only: one run stands for every seed.
+    """
+    overrides = list(task.key.overrides())
+    cfg = compose_config(overrides)
+    cfg.seed = int(task.seeds[0])  # the labels' seed; each member's row gets its own
+    exp = build(cfg)
+    seeds = task.seeds[:1] if is_deterministic(cfg) else task.seeds
+    res = run_experiment_batch(exp, seeds)
+    fields = config_fields(cfg, exp)  # the same for every seed
+    out = []
+    for i, s in enumerate(seeds):
+        result = res.member(i)
+        row = member_row(exp, result)
+        row["seed"] = int(s)
+        out.append(_record(task, overrides, cfg, result, row, fields))
+    return out
+
+
+def run_task_single(task: Task) -> list[dict[str, Any]]:
+    """:func:`run_task` one single run per seed (the reference the batch is tested against)."""
+    overrides = list(task.key.overrides())
+    cfg = compose_config(overrides)
+    out = []
+    for s in task.seeds[:1] if is_deterministic(cfg) else task.seeds:
+        cfg.seed = int(s)  # run_config never mutates cfg; a copy per seed would cost ~20 ms
+        result, row = run_config(cfg)
+        out.append(_record(task, overrides, cfg, result, row))
+    return out
+
+
+def _record(
+    task: Task,
+    overrides: Sequence[str],
+    cfg: Any,
+    result: Any,
+    row: dict[str, Any],
+    fields: Any = None,
+) -> dict[str, Any]:
+    rec: dict[str, Any] = {"key": str(task.key), "overrides": " ".join(overrides)}
+    rec.update(run_record(cfg, result, row, fields))
+    return rec
+
+
+def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
+    """Run every task; the records of each key in seed order, whatever ``workers`` is.
+
+    A deterministic task runs its first seed only (:func:`run_task`).
+    """
+    if workers < 1:
+        raise ValueError(f"workers: must be >= 1, got {workers}")
+    if not tasks:
+        return {}
+    # Longest tasks (most seeds) first, so that the workers finish together; the records
+    # go back to the tasks' own order, so nothing downstream sees the schedule.
+    order = sorted(range(len(tasks)), key=lambda i: -len(tasks[i].seeds))
+    if workers == 1:
+        done = [run_task(tasks[i]) for i in order]
+    else:
+        with ProcessPoolExecutor(max_workers=workers, initializer=ignore_sigint) as pool:
+            done = list(
+                progress(
+                    pool.map(run_task, [tasks[i] for i in order]),
+                    total=len(order),
+                    desc="claims: configs run",
+                )
+            )
+    results: list[list[dict[str, Any]]] = [[] for _ in tasks]
+    for i, recs in zip(order, done, strict=True):
+        results[i] = recs
+    return {t.key: pd.DataFrame(recs) for t, recs in zip(tasks, results, strict=True)}

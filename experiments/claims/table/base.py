@@ -1,0 +1,149 @@
+"""The claims table's building blocks: the row and claim records, the two kinds of row,
+where each threshold's number comes from, and the templates several claim families share."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from nlgpc.noise import NOISE_K
+
+from ..thresholds import (
+    CSTR_SETTLE_FRACTION,
+    EXCURSION_RANGES,
+    MORE_ACTIVE_RATIO,
+    SIMILAR_FACTOR,
+)
+from ..verdict import SIGN_TEST, SIGN_TEST_P
+
+SENSITIVITY = "Sensitivity:"
+BEYOND = "Beyond the paper:"  # statements of uncounted rows that go past what the paper tested
+CLAIM, FINDING, SUMMARY_KIND = "claim", "finding", "summary"
+
+# Where the thresholds come from: a formula with its inputs, or a constant with its reason.
+NOISE_SOURCE = (
+    f"formula: {NOISE_K:g} standard errors of a 10-sample mean of the plant's open-loop output "
+    "noise ξ/A, k·σ·sqrt(Σ h_k²) with h = (impulse response of 1/A) * box(10)/10; inputs: "
+    "the plant's A and noise variance (offset_noise_threshold)"
+)
+SIMILAR_SOURCE = (
+    f"constant {SIMILAR_FACTOR:g}: 'similar' = a ratio within a factor {SIMILAR_FACTOR:g} "
+    "either way (symmetric on a log scale), a difference of less than a quarter"
+)
+ACTIVE_SOURCE = f"constant {MORE_ACTIVE_RATIO:g}: strictly more input movement than GPC"
+EXCURSION_SOURCE = (
+    f"constant {EXCURSION_RANGES:g}: leaving the setpoint range by more than the range itself "
+    "(a 100 % overshoot), or the |y| > 100 envelope"
+)
+PER_SEED_SOURCE = "per seed: the same seed's IAE_post of GPC at Table 1's λ"
+CSTR_SOURCE = (
+    "formula: the 5 % band of the setpoint step (method §13 settling band) × |473 − 463| K; "
+    f"constant {CSTR_SETTLE_FRACTION:g}: settled within that fraction of a setpoint segment"
+)
+SIGN_SOURCE = f"constant {SIGN_TEST_P:g}: the usual two-sided significance level"
+CONCENTRATION_SOURCE = "constant 1: NLGPC's excess over GPC larger near the changes than between"
+
+
+@dataclass(frozen=True)
+class Row:
+    """One row of the claims table (a sub-claim or a finding).
+
+    Attributes
+    ----------
+    id, claim
+        ``C2a`` and the claim it belongs to, ``C2``.
+    kind
+        ``claim`` (a statement of the paper) or ``finding`` (this replication's own).
+    statement
+        What is tested, in one sentence.
+    quote
+        The paper's words behind it ('' for a finding the paper does not state).
+    runs
+        The runs it needs (experiment presets and settings, over which seeds).
+    metric
+        The metric, as the ``metric`` column shows it.
+    criterion
+        The per-run comparison, a key of :data:`~experiments.claims.criteria.CRITERIA`
+        (``"cstr"`` for C6's compound criterion, ``""`` for a sign test).
+    threshold
+        The ``threshold`` column, a template over the evidence (``{threshold_value:.3g}``).
+    source
+        Where the threshold's number comes from.
+    rule
+        The verdict rule (:mod:`experiments.claims.verdict`).
+    counted
+        Whether it counts toward its claim's summary verdict.
+    reason
+        The reason template, over computed fields only.
+    untestable
+        The reason template when no run meets the row's premise (``n = 0``, verdict
+        "not testable"): which premise and why none meets it.
+    """
+
+    id: str
+    claim: str
+    kind: str
+    statement: str
+    quote: str
+    runs: str
+    metric: str
+    criterion: str
+    threshold: str
+    source: str
+    rule: str
+    counted: bool
+    reason: str
+    untestable: str = "Not testable: no run to judge."
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A claim of the paper: id, statement, the paper's words, and a short form for tables."""
+
+    id: str
+    statement: str
+    quote: str
+    short: str = ""
+
+
+SIGN_REASON = (
+    "{n_negative} of {n} stable seeds have y above w on average (sign test p = {p:.2g}); "
+    "{n_x_clipped} of them had x clipped at least once (median {median_x_clips:.3g} x clips)."
+)
+_GPCSIGN_REASON = (
+    "{n_negative} of {n} stable seeds have y above w on average, {n_positive} below (sign test "
+    "p = {p:.2g}); GPC at {tuning}."
+)
+UNTESTABLE_STABLE = (
+    "Not testable: the claim is about a stable closed loop (the paper's argument starts "
+    "“for a stable closed loop”) and none of the {n_runs} runs is stable."
+)
+OFFSET_REASON = (
+    "{n_pass}/{n} seeds stable and within {threshold_value:.3g} ({unstable_note}; median "
+    "IAE_post {median_iae_post:.3g})."
+)
+
+
+def sign_row(rid: str, claim: str, label: str, runs: str, controller: str = "NLGPC") -> Row:
+    """A sign-test finding: the post-start-up offset of ``controller`` has a systematic sign.
+
+    The same test for both controllers (method §11.1): NLGPC at Table 1, GPC at the
+    tuning its claim's offset row judges.
+    """
+    gpc = controller == "GPC"
+    return Row(
+        id=rid,
+        claim=claim,
+        kind=FINDING,
+        statement=f"{label}: {controller}'s post-start-up offset has a systematic sign across "
+        "seeds" + (" ({tuning})" if gpc else ""),
+        quote="",
+        runs=runs,
+        metric="mean signed post-start-up offset w − y per stable seed",
+        criterion="",
+        threshold="sign test p < {threshold_value:g}",
+        source=SIGN_SOURCE,
+        rule=SIGN_TEST,
+        counted=False,
+        reason=_GPCSIGN_REASON if gpc else SIGN_REASON,
+        untestable="Not testable: no stable seed whose offset has a sign.",
+    )

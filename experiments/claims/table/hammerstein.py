@@ -1,0 +1,156 @@
+"""C2 and C3, the Hammerstein models 2 and 3: NLGPC controls well; GPC loosely tuned,
+heavily penalised and after much tuning; the re-reads at the tuning map's best tuning."""
+
+from __future__ import annotations
+
+from ..verdict import FRACTION
+from .base import (
+    BEYOND,
+    CLAIM,
+    EXCURSION_SOURCE,
+    NOISE_SOURCE,
+    OFFSET_REASON,
+    PER_SEED_SOURCE,
+    SIMILAR_SOURCE,
+    Row,
+    sign_row,
+)
+from .statements import Q_GOOD, Q_HEAVY, Q_LOOSE, Q_OFFSET
+
+
+def hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
+    M = m.capitalize()
+    return (
+        Row(
+            f"{claim}a",
+            claim,
+            CLAIM,
+            f"{M}: NLGPC controls well",
+            Q_GOOD[claim],
+            f"{nl} × seeds",
+            "post-start-up max |offset| (inf if unstable)",
+            "stable and <=",
+            "stable and <= {threshold_value:.3g}",
+            NOISE_SOURCE,
+            FRACTION,
+            True,
+            OFFSET_REASON,
+        ),
+        Row(
+            f"{claim}b",
+            claim,
+            CLAIM,
+            f"{M}: loosely tuned GPC (Table 1, λ = {{lam_loose:g}}) gives large outputs or "
+            "instability",
+            Q_LOOSE,
+            f"{gp} at Table 1's λ × seeds",
+            "post-start-up excursion beyond the setpoint range, in ranges (inf if unstable)",
+            "unstable or >",
+            "unstable or > {threshold_value:g}",
+            EXCURSION_SOURCE,
+            FRACTION,
+            True,
+            "{n_pass}/{n} seeds (GPC orders: {orders}, A15): {n_unstable} unstable, leaving "
+            "the envelope at sample {median_unstable_at} (median; the first setpoint change "
+            "is at sample {t_post:g}), after |u| reached {median_max_abs_u:.3g} (median; "
+            "bounds ±{u_bound:g}).",
+        ),
+        Row(
+            f"{claim}c",
+            claim,
+            CLAIM,
+            f"{M}: heavily penalised GPC is better than loosely tuned",
+            Q_HEAVY,
+            f"{gp} over λ ∈ GPC_LAMBDAS × seeds; the best λ > Table 1's",
+            "post-start-up IAE of GPC at the best λ = {lam:g} (inf if unstable)",
+            "stable and <",
+            "stable and < loosely tuned IAE_post (per seed)",
+            PER_SEED_SOURCE,
+            FRACTION,
+            True,
+            "Best λ = the λ > {lam_loose:g} of the sweep with the lowest median IAE_post "
+            "(chosen on the same seeds); {n_pass}/{n} seeds stable and better than at "
+            "λ = {lam_loose:g} ({n_stable} stable).",
+        ),
+        Row(
+            f"{claim}d",
+            claim,
+            CLAIM,
+            f"{M}: but heavily penalised GPC is still unsatisfactory (worse than NLGPC)",
+            Q_HEAVY,
+            f"{gp} at the best λ and {nl}, paired by seed",
+            "post-start-up IAE ratio GPC(λ = {lam:g}) / NLGPC (paired by seed)",
+            ">",
+            "> {threshold_value:g}",
+            SIMILAR_SOURCE + " (a ratio above it is 'worse')",
+            FRACTION,
+            True,
+            "{n_pass}/{n} seeds (median IAE_post GPC {median_iae_post_gpc:.3g}, NLGPC "
+            "{median_iae_post:.3g}).",
+        ),
+        Row(
+            f"{claim}e",
+            claim,
+            CLAIM,
+            f"{M}: a persistent offset remains after much tuning of GPC",
+            Q_OFFSET,
+            f"{gp}: λ sweep, then the GPC_VARIANTS at the best λ; the best of the grid",
+            "post-start-up max |offset| of the best-tuned GPC ({best_tuning})",
+            "stable and >",
+            "stable and > {threshold_value:.3g}",
+            NOISE_SOURCE,
+            FRACTION,
+            True,
+            "Best of {n_grid} tunings by median IAE_post: {best_tuning}; {n_pass}/{n} seeds "
+            "stable with an offset beyond the noise threshold (median {median:.3g} vs NLGPC "
+            "{median_offset_nlgpc:.3g}; mean signed offset {median_mean_offset:.3g}). Median "
+            "offset at the larger λ: {larger_lambda_offsets}.",
+        ),
+        sign_row(f"{claim}f", claim, M, f"{nl} × seeds"),
+        sign_row(f"{claim}g", claim, M, f"{gp}: the best-tuned GPC of {claim}e × seeds", "GPC"),
+        # Beyond the paper: C2d/C3d and C2e/C3e again at the best of the GPC tuning map's
+        # much wider search (read from its CSV, plan.map_best_settings), not counted: the
+        # claims' own grid stays the paper's "much tuning"; these rows say whether a wider
+        # search changes the verdict.
+        Row(
+            f"{claim}d-map",
+            claim,
+            CLAIM,
+            f"{BEYOND} {m}: GPC at the tuning map's best tuning is still unsatisfactory "
+            "(worse than NLGPC)",
+            Q_HEAVY,
+            f"{gp} at the tuning map's best (results/gpc_best_vs_nlgpc.csv) and {nl}, "
+            "paired by seed",
+            "post-start-up IAE ratio GPC({map_tuning}) / NLGPC (paired by seed)",
+            ">",
+            "> {threshold_value:g}",
+            SIMILAR_SOURCE + " (a ratio above it is 'worse')",
+            FRACTION,
+            False,
+            "{n_pass}/{n} seeds (median IAE_post GPC {median_iae_post_gpc:.3g}, NLGPC "
+            "{median_iae_post:.3g}; {n_unstable_gpc} GPC seeds unstable).",
+        ),
+        Row(
+            f"{claim}e-map",
+            claim,
+            CLAIM,
+            f"{BEYOND} {m}: a persistent offset remains at the tuning map's best GPC tuning",
+            Q_OFFSET,
+            f"{gp} at the tuning map's best (results/gpc_best_vs_nlgpc.csv) × seeds",
+            "post-start-up max |offset| of GPC at {map_tuning}",
+            "stable and >",
+            "stable and > {threshold_value:.3g}",
+            NOISE_SOURCE,
+            FRACTION,
+            False,
+            "{n_pass}/{n} seeds stable with an offset beyond the noise threshold (median "
+            "{median:.3g} vs NLGPC {median_offset_nlgpc:.3g}; mean signed offset "
+            "{median_mean_offset:.3g}; {n_unstable_gpc} seeds unstable).",
+        ),
+    )
+
+
+ROWS: tuple[Row, ...] = (
+    *hammerstein_rows("C2", "model 2", "fig3", "fig4"),
+    *hammerstein_rows("C3", "model 3", "fig5", "fig6"),
+)
