@@ -35,11 +35,17 @@ lock: ## refresh requirements.lock on purpose (pip-compile of pyproject.toml, wi
 	    --no-emit-index-url --no-emit-find-links --output-file $(LOCK) pyproject.toml
 	@echo "$(LOCK) refreshed: review \`git diff $(LOCK)\`, run \`make results\`, commit both"
 
-figures: $(STAMP) ## run every paper experiment and the claims: figures/, results/, REPORT.md
+# The claims' -map rows read the tuning map's best GPC tuning: the map (a study) is made
+# before the claims. Committed, so a clone only re-runs it when the file is missing.
+MAP_BEST := results/gpc_best_vs_nlgpc.csv
+$(MAP_BEST): | $(STAMP)
+	$(PY) -m experiments.studies.tuning_map
+
+figures: $(STAMP) $(MAP_BEST) ## run every paper experiment and the claims: figures/, results/, REPORT.md
 	$(PY) -m experiments.paper.reproduce
 	$(PY) -m experiments.report
 
-results: $(STAMP) ## regenerate the committed reference results/ (no figures), on purpose
+results: $(STAMP) $(MAP_BEST) ## regenerate the committed reference results/ (no figures), on purpose
 	$(PY) -m experiments.paper.reproduce --no-figures
 
 report: $(STAMP) ## regenerate REPORT.md tables from results/
@@ -77,6 +83,7 @@ studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc, the lim
 
 multiverse: $(STAMP) ## every claims row under each reading, one at a time (the claims' seeds; SEEDS=N)
 	$(PY) -m experiments.studies.multiverse $(if $(SEEDS),--seeds $(SEEDS))
+	$(PY) -m experiments.claims.assemble
 
 bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
 	$(PY) -m experiments.checks.bench

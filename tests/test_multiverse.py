@@ -11,15 +11,14 @@ from omegaconf import ListConfig, OmegaConf
 
 from experiments.app.compose import compose_config
 from experiments.claims.extra import with_extra
-from experiments.claims.plan import RunKey, Task
+from experiments.claims.keys import RunKey, Task
+from experiments.claims.robust import flips, flips_by_claim
 from experiments.paper.ledger import LEDGER
+from experiments.report.multiverse import multiverse_section
 from experiments.studies.multiverse import (
     DEFAULT,
     SWITCHES,
     applies,
-    flips,
-    flips_by_claim,
-    multiverse_section,
     run_multiverse,
 )
 
@@ -198,7 +197,7 @@ def test_every_switch_and_analysis_choice_is_in_the_committed_multiverse() -> No
 
 
 def test_section_without_the_csv(tmp_path) -> None:
-    assert "Not run" in multiverse_section(tmp_path, tmp_path, tmp_path)
+    assert multiverse_section(tmp_path, tmp_path, tmp_path) == ""  # REPORT.md has no section
 
 
 def test_reusing_runs_only_what_the_cache_lacks(monkeypatch) -> None:

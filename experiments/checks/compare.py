@@ -29,7 +29,8 @@ import numpy as np
 import pandas as pd
 
 from ..app.io import RESULTS
-from ..paper.reproduce import DEFAULT_SEEDS, claims_table, read_claims_seeds, run_paper
+from ..claims.assemble import claims_table
+from ..paper.reproduce import DEFAULT_SEEDS, read_claims_seeds, run_paper
 
 RTOL = 1e-6
 ATOL = 1e-9

@@ -79,3 +79,23 @@ def flips_of(label: str) -> list[tuple[str, str]]:
         reading, _, verdict = part.partition(f" {ARROW} ")
         pairs.append((reading, verdict))
     return pairs
+
+
+def flips(df: pd.DataFrame) -> pd.DataFrame:
+    """The (option, claim row) pairs whose verdict differs from the default reading's.
+
+    Returns the columns ``ledger, option, claim, default_verdict, verdict, n, n_pass``,
+    in the CSV's order.
+    """
+    base = df[df["default"].astype(bool)].set_index("claim")["verdict"]
+    alt = df[~df["default"].astype(bool)].copy()
+    alt["default_verdict"] = alt["claim"].map(base)
+    out = alt[alt["verdict"] != alt["default_verdict"]]
+    return out[["ledger", "option", "claim", "default_verdict", "verdict", "n", "n_pass"]]
+
+
+def flips_by_claim(df: pd.DataFrame) -> dict[str, list[str]]:
+    """For each claims-table row (in the CSV's order), the readings that flip its verdict."""
+    f = flips(df)
+    claims = list(dict.fromkeys(df["claim"]))
+    return {c: [f"{r.ledger} {r.option}" for r in f[f["claim"] == c].itertuples()] for c in claims}

@@ -7,7 +7,8 @@ Writes ``results/metrics.csv`` (one row per experiment), ``results/trajectories/
 figures and the report read the run's bounds, samples and tuning from),
 ``results/gpc_order_selection.csv``, ``results/claims.csv`` (the claims and the
 disturbance sub-claims of :mod:`experiments.claims.disturbance`, each row's
-robustness label from ``results/multiverse.csv``; the sweeps behind it, and
+robustness label from ``results/multiverse.csv``, both written by
+:mod:`experiments.claims.assemble`; the sweeps behind it, and
 ``results/claims_seeds.json``: the seeds it was run with, which
 ``experiments.checks.compare`` re-runs), ``results/bands/<name>.csv`` (each paper run
 over the same seeds as one batch: per sample the median and 10–90 % band of y
@@ -23,7 +24,6 @@ import json
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
@@ -34,9 +34,6 @@ from ..app.compose import compose_config
 from ..app.io import FIGURES, RESULTS, write_csv, write_text
 from ..app.provenance import write_provenance
 from .registry import EXPERIMENTS
-
-if TYPE_CHECKING:
-    from ..claims import ClaimsOutput
 
 ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")
 DEFAULT_SEEDS = 200  # = experiments.claims.evaluate.DEFAULT_SEEDS (tests/test_claims.py)
@@ -158,24 +155,6 @@ def order_selection_table(order_seed: int = 0) -> pd.DataFrame:
     return pd.concat(tables, ignore_index=True)
 
 
-def claims_table(
-    seeds: Sequence[int], workers: int = 2, results_dir: Path = RESULTS
-) -> tuple[pd.DataFrame, ClaimsOutput]:
-    """``claims.csv``: the claims C1–C7 over ``seeds``, with the disturbance sub-claims.
-
-    Returns the table and the :class:`~experiments.claims.ClaimsOutput` (its sweeps).
-    The disturbance rows (:mod:`experiments.claims.disturbance`, not counted) are run
-    over the same seeds, as part of the claims. Each row's ``robust`` label comes from
-    ``results_dir/multiverse.csv`` (:mod:`experiments.claims.robust`);
-    :mod:`experiments.checks.compare` re-evaluates the same function.
-    """
-    from ..claims import evaluate_claims
-    from ..claims.robust import apply_labels, read_multiverse
-
-    out = evaluate_claims(seeds=seeds, workers=workers)
-    return apply_labels(out.table, read_multiverse(results_dir)), out
-
-
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
@@ -208,15 +187,15 @@ def main(argv: Sequence[str] | None = None) -> None:
     )
     if not args.no_claims:
         t1 = time.perf_counter()
-        table, out = claims_table(range(args.seeds), workers=args.workers)
+        from ..claims.assemble import claims_table, write_claims
         from ..claims.robust import NOT_RUN
+
+        table, out = claims_table(range(args.seeds), workers=args.workers)
 
         if (table["robust"] == NOT_RUN).all() or table["robust"].str.startswith("unknown").any():
             print("claims: robustness labels not current; run `make multiverse` to label them")
-        write_csv(table, RESULTS / "claims.csv")
+        write_claims(table, out)
         write_claims_seeds(range(args.seeds))
-        for stem, sweep in out.sweeps.items():
-            write_csv(sweep, RESULTS / "sweeps" / f"{stem}.csv")
         print(
             f"claims C1-C7 and disturbances: {out.n_runs} runs, "
             f"{time.perf_counter() - t1:.2f} s -> "

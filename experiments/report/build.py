@@ -28,6 +28,7 @@ from ..paper.figures import band_facts, output_stem, read_bands, read_metrics
 from ..paper.figures import load_run as load_figure_run
 from ..paper.ledger import LEDGER, Ambiguity
 from ..paper.registry import EXPERIMENTS
+from .multiverse import multiverse_section
 
 REPORT = ROOT / "REPORT.md"
 
@@ -561,15 +562,6 @@ def constraints_section(results_dir: Path, figures_dir: Path, report_dir: Path) 
             rel = Path(os.path.relpath(png, report_dir)).as_posix()
             parts += [f"![{stem}]({rel})", ""]
     return "\n".join(parts)
-
-
-def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
-    """The claims under each ledger reading (``make multiverse``), if it has been run."""
-    if not (Path(results_dir) / "multiverse.csv").exists():
-        return ""
-    from ..studies.multiverse import multiverse_section as section
-
-    return section(results_dir, figures_dir, report_dir)
 
 
 def _figure_lines(figures_dir: Path, report_dir: Path, stem: str, caption: str) -> list[str]:

@@ -1,0 +1,287 @@
+"""The ledger's alternative readings as switches of the multiverse, each with its reason.
+
+A switch is a set of config settings plus the plants and controllers it applies to
+(:data:`SWITCHES`, with a reason per option): the configs refuse unknown keys, and some
+readings only exist for some plants (A11 Ts is a CSTR key, A15 GPC's orders a GPC key,
+A3 is model 1's A). :func:`applies` says whether a switch reaches a run:
+:mod:`experiments.studies.multiverse` runs every switch of :data:`SWITCHES`, so a
+reading added here reaches the CSV, the robustness labels and the report with no other
+edit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cache
+
+from omegaconf import OmegaConf
+
+from ..app.compose import compose_config
+from ..app.schemas import CSTRConfig
+from ..claims.keys import RunKey, Value
+
+DIFF_PLANTS = ("model1", "model2", "model3", "model4", "custom")  # difference-equation plants
+DEFAULT = "default"  # the option name of the ledger's default reading
+
+
+@dataclass(frozen=True)
+class Switch:
+    """One alternative reading of one ledger item, as config settings.
+
+    Attributes
+    ----------
+    ledger
+        The ledger id (A1 … A18).
+    option
+        A short name of the reading (also the figure's column label).
+    settings
+        The config settings that make the reading.
+    plants
+        Plant names (``cfg.plant.name``) it applies to; ``None``: every plant with the keys.
+    controllers
+        Controller kinds it applies to; ``None``: every controller with the keys.
+    reason
+        Why this is the alternative reading and why it applies where it does.
+    """
+
+    ledger: str
+    option: str
+    settings: tuple[tuple[str, Value], ...]
+    plants: tuple[str, ...] | None
+    controllers: tuple[str, ...] | None
+    reason: str
+
+    @property
+    def label(self) -> str:
+        """``A1 noise_var=0.0001``: the ledger id and the option."""
+        return f"{self.ledger} {self.option}"
+
+
+def _cstr_ts(ts: float) -> tuple[tuple[str, Value], ...]:
+    """Ts = ``ts`` min with the RK4 sub-step kept at the default's (as C6d's sweep does)."""
+    h = CSTRConfig.Ts_min / CSTRConfig.n_sub
+    return (("plant.Ts_min", float(ts)), ("plant.n_sub", max(CSTRConfig.n_sub, math.ceil(ts / h))))
+
+
+SWITCHES: tuple[Switch, ...] = (
+    Switch(
+        "A1",
+        "noise_var=1e-4",
+        (("plant.noise_var", 1e-4),),
+        DIFF_PLANTS,
+        None,
+        "The other printed variance (§3.1); the CSTR has no equation noise (A18).",
+    ),
+    Switch(
+        "A2",
+        "period=25",
+        (("period", 25),),
+        None,
+        None,
+        "Half the default period: eight setpoint segments in 200 samples; the paper "
+        "gives no period for models 1–4 and the CSTR's is applied everywhere by default.",
+    ),
+    Switch(
+        "A2",
+        "period=100",
+        (("period", 100),),
+        None,
+        None,
+        "Twice the default period: two segments, more time to settle each step.",
+    ),
+    Switch(
+        "A3",
+        "A=[1,-0.7771]",
+        (("plant.A", "[1.0,-0.7771]"),),
+        ("model1",),
+        None,
+        "Table 1's printed model-1 A read as first order (the two q^-1 terms summed); "
+        "only model 1 is concerned.",
+    ),
+    Switch(
+        "A4",
+        "future_x=zero",
+        (("controller.future_x", "zero"),),
+        None,
+        ("nlgpc",),
+        "The other convention for x beyond Nu; an NLGPC key.",
+    ),
+    Switch(
+        "A5",
+        "bilinear_lag=1",
+        (("plant.bilinear_lag", 1),),
+        ("model4",),
+        None,
+        "Eq. 61 as printed pairs u(t−1) with y(t−2); only model 4 is bilinear (the "
+        "controller's model follows the plant's lag).",
+    ),
+    Switch(
+        "A6",
+        "predictor=parallel",
+        (("controller.predictor", "parallel"),),
+        None,
+        ("nlgpc",),
+        "Eq. 23's parallel-model form under adaptation; an NLGPC key.",
+    ),
+    Switch(
+        "A7",
+        "regressors=incremental",
+        (("estimator.regressors", "incremental"),),
+        None,
+        None,
+        "Δ-differenced regressors, the other usual RLS form; an RLS key (not the fixed estimator).",
+    ),
+    Switch(
+        "A8",
+        "dead_zone=0",
+        (("estimator.dead_zone", 0.0),),
+        None,
+        None,
+        "No dead zone: the adaptation never switches off.",
+    ),
+    Switch(
+        "A8",
+        "dead_zone=0.01",
+        (("estimator.dead_zone", 1e-2),),
+        None,
+        None,
+        "Ten times the default threshold (C6's sweep range).",
+    ),
+    Switch(
+        "A9",
+        "forgetting=0.98",
+        (("estimator.forgetting", 0.98),),
+        None,
+        None,
+        "The low end of the paper's range 0.98–1.",
+    ),
+    Switch(
+        "A10",
+        "b_sign=positive",
+        (("estimator.b_sign", "positive"),),
+        None,
+        None,
+        "Paper-literal b_0j = +1 also for the CSTR (negative gain); models 1–4 have a "
+        "positive gain, so there it changes nothing.",
+    ),
+    Switch(
+        "A10",
+        "theta0_small=1e-6",
+        (("estimator.theta0_small", 1e-6),),
+        None,
+        None,
+        '"Very small numbers" read as 1e-6 instead of 1e-3.',
+    ),
+    Switch(
+        "A11",
+        "Ts=0.5",
+        _cstr_ts(0.5),
+        ("cstr",),
+        None,
+        "Half the default CSTR sampling interval; a CSTR key.",
+    ),
+    Switch(
+        "A11",
+        "Ts=2",
+        _cstr_ts(2.0),
+        ("cstr",),
+        None,
+        "Twice the default CSTR sampling interval (RK4 sub-step kept); a CSTR key.",
+    ),
+    Switch(
+        "A12",
+        "scaling=raw",
+        (("plant.scaling", "raw"),),
+        ("cstr",),
+        None,
+        "Raw units (K, kg/h) with the paper's tuning as printed; a CSTR key.",
+    ),
+    Switch(
+        "A13",
+        "To0=483",
+        (("plant.To0", 483.0),),
+        ("cstr",),
+        None,
+        "A start 10 K (one setpoint step) above the first setpoint; a CSTR key.",
+    ),
+    Switch(
+        "A14",
+        "root_rule=nearest",
+        (("controller.root_rule", "nearest"),),
+        None,
+        ("nlgpc",),
+        "Any real root in bounds closest to u(t−1); an NLGPC key.",
+    ),
+    Switch(
+        "A14",
+        "root_rule=newton",
+        (("controller.root_rule", "newton"),),
+        None,
+        ("nlgpc",),
+        "Paper-literal Newton iteration (eq. 55–57); an NLGPC key.",
+    ),
+    Switch(
+        "A15",
+        "orders=plant",
+        (("controller.orders", "plant"),),
+        None,
+        ("gpc",),
+        "GPC's orders from the plant's linear part instead of the §8 selection; a GPC key.",
+    ),
+    Switch(
+        "A16",
+        "N1=1",
+        (("controller.N1", 1),),
+        (*DIFF_PLANTS[:4], "cstr"),
+        None,
+        "The text's rule N1 = d + 1 = 1; not on C7's plants, whose horizons are set "
+        "for their own dead time.",
+    ),
+    Switch(
+        "A17",
+        "preview=false",
+        (("controller.preview", False),),
+        None,
+        None,
+        "No setpoint preview: w held at its current value over the horizon.",
+    ),
+    Switch(
+        "A18",
+        "noise_std=0.1",
+        (("plant.noise_std", 0.1),),
+        ("cstr",),
+        None,
+        "Measurement noise σ = 0.1 K on the CSTR (C6b's level); a CSTR key.",
+    ),
+    Switch(
+        "A19",
+        "start=identified",
+        (("estimator.start", "identified"),),
+        DIFF_PLANTS,
+        None,
+        "GPC (and NLGPC, for symmetry) started from a least-squares fit of its own model on "
+        'the §8 identification data (§3.1: the best-fitting CARMA models "were used in the '
+        'GPC design routine") instead of b_0j = 1 and 1e-3; an RLS key, difference-equation '
+        "plants only (the CSTR has no identification experiment).",
+    ),
+)
+
+
+@cache
+def _config(key: RunKey):
+    return compose_config(list(key.overrides()))
+
+
+def applies(switch: Switch, key: RunKey) -> bool:
+    """Whether ``switch`` is applied to the run ``key`` (see the module docstring)."""
+    own = {k for k, _ in key.settings}
+    if any(k in own for k, _ in switch.settings):
+        return False
+    cfg = _config(key)
+    if switch.plants is not None and cfg.plant.name not in switch.plants:
+        return False
+    if switch.controllers is not None and cfg.controller.kind not in switch.controllers:
+        return False
+    missing = object()
+    return all(OmegaConf.select(cfg, k, default=missing) is not missing for k, _ in switch.settings)
