@@ -1,7 +1,7 @@
-"""The claims' evidence functions (experiments/claims/evaluate.py) on hand-made per-seed frames.
+"""The claims' evidence functions (experiments/claims/evidence/) on hand-made per-seed frames.
 
 Each claim's function turns per-seed frames into :class:`Evidence`, judged by a
-:class:`~experiments.claims.evaluate.Judge` (the analysis of method §11.1 and its
+:class:`~experiments.claims.evidence.common.Judge` (the analysis of method §11.1 and its
 offset thresholds); here the frames are small tables whose right answer is known
 by hand (which tuning is best, which seeds pass a threshold), so a wrong choice
 (argmax for argmin, a mean for a median, the wrong threshold, window or band, one
@@ -26,6 +26,16 @@ from experiments.app.schemas import CSTRConfig, GPCConfig, RLSConfig
 from experiments.claims import disturbance as disturbance_claims
 from experiments.claims import evaluate as ev
 from experiments.claims.analysis import CLOSED_LOOP, DEFAULT, WINDOWS, Analysis, Taus
+from experiments.claims.evidence import (
+    bilinear,
+    common,
+    cstr,
+    hammerstein,
+    model1,
+    model_error,
+    new_plants,
+)
+from experiments.claims.keys import RunKey, Task
 from experiments.claims.plan import (
     CSTR_DEAD_ZONES,
     CSTR_NOISE_STD,
@@ -37,31 +47,30 @@ from experiments.claims.plan import (
     NEW_PLANTS,
     NLGPC_LAMBDAS,
     NOISE_FREE,
-    RunKey,
-    Task,
     cstr_noise_key,
     cstr_sweep_key,
     gpc_key,
     lambda_key,
     map_best_key,
+    map_best_settings,
     mismatch_key,
     new_plant_key,
     plan_stage1,
 )
-from experiments.claims.rows import COLUMNS, build_row
+from experiments.claims.rows import COLUMNS, Evidence, build_row
 from experiments.claims.table import ROWS, row
 from experiments.claims.thresholds import SIMILAR_FACTOR
 from experiments.claims.verdict import NOT_TESTABLE, PARTLY, REPRODUCED, SUMMARY, Cuts
 
 N = 4  # seeds of a hand-made frame
 # The default analysis: the stored 10-sample offsets, the open-loop threshold tau_w10
-J = ev.Judge(DEFAULT, Taus.of(DEFAULT, None))
+J = common.Judge(DEFAULT, Taus.of(DEFAULT, None))
 # Another window (X2): the 5-sample offsets of the stored segments, tau_w5
-J5 = ev.Judge(Analysis(window=5), Taus.of(Analysis(window=5), None))
+J5 = common.Judge(Analysis(window=5), Taus.of(Analysis(window=5), None))
 # The closed-loop threshold (X1): a reference loop's 0.04 at a reference tau of 0.1, so a
 # configuration whose open-loop tau_w10 is 0.05 gets 0.04 * 0.05 / 0.1 = 0.02
 CLOSED = Analysis(threshold=CLOSED_LOOP)
-JC = ev.Judge(CLOSED, Taus(CLOSED, reference=0.04, reference_tau=0.1))
+JC = common.Judge(CLOSED, Taus(CLOSED, reference=0.04, reference_tau=0.1))
 
 
 def _frame(n: int = N, **cols: Any) -> pd.DataFrame:
@@ -126,7 +135,7 @@ def _segs(w5: Sequence[float], w10: Sequence[float] | None = None) -> list[Any]:
     return out
 
 
-def _rows(evidence: dict[str, ev.Evidence]) -> dict[str, dict[str, Any]]:
+def _rows(evidence: dict[str, Evidence]) -> dict[str, dict[str, Any]]:
     return {rid: build_row(row(rid), e) for rid, e in evidence.items()}
 
 
@@ -139,19 +148,21 @@ def test_best_key_is_the_lowest_median_post_start_up_iae() -> None:
         c: _frame(3, iae_post=[0.5, math.inf, math.inf]),  # unstable seeds count as inf
         d: _frame(3, iae_post=[2.0, 2.0, 2.0]),  # ties with a
     }
-    assert ev.best_key(frames, [a, b, c, d]) == a  # the lowest median, ties to the first
-    assert ev.best_key(frames, [d, a]) == d
-    assert ev.best_key(frames, [c, b]) == b  # an inf median is worse than any finite one
-    assert ev.best_key(frames, [c]) == c
+    assert hammerstein.best_key(frames, [a, b, c, d]) == a  # the lowest median, ties to the first
+    assert hammerstein.best_key(frames, [d, a]) == d
+    assert hammerstein.best_key(frames, [c, b]) == b  # an inf median is worse than any finite one
+    assert hammerstein.best_key(frames, [c]) == c
 
 
 def test_best_lambda_is_chosen_among_the_heavily_penalised_lambdas() -> None:
     medians = dict(zip(GPC_LAMBDAS, [0.1, 5.0, 4.0, 2.0, 2.0, 3.0, 9.0], strict=True))
     frames = {gpc_key("fig4", lam): _frame(3, iae_post=[m] * 3) for lam, m in medians.items()}
     # Table 1's λ (the lowest median here) is not a heavy penalty; 0.1 and 1 tie: the first
-    assert ev.best_lambda(frames, "fig4") == 0.1
+    assert hammerstein.best_lambda(frames, "fig4") == 0.1
     frames[gpc_key("fig4", 1e-3)] = _frame(3, iae_post=[1.0] * 3)
-    assert ev.best_lambda(frames, "fig4") == 1e-3  # the smallest heavy λ is a candidate too
+    assert (
+        hammerstein.best_lambda(frames, "fig4") == 1e-3
+    )  # the smallest heavy λ is a candidate too
 
 
 def test_best_lambda_of_the_summary_is_the_claims_choice() -> None:
@@ -171,63 +182,72 @@ def test_best_lambda_of_the_summary_is_the_claims_choice() -> None:
         rows, columns=["plant", "forgetting", "orders", "lam", "median_iae_post"]
     )
     assert RLSConfig.forgetting == 1.0 and GPCConfig.orders == "selected"
-    assert ev.best_lambda_of_summary(summary, "model2") == 1e-3
-    assert ev.best_lambda_of_summary(summary, "model3") == 0.1
+    assert hammerstein.best_lambda_of_summary(summary, "model2") == 1e-3
+    assert hammerstein.best_lambda_of_summary(summary, "model3") == 0.1
     with pytest.raises(KeyError, match="model4: no GPC λ sweep"):
-        ev.best_lambda_of_summary(summary, "model4")
+        hammerstein.best_lambda_of_summary(summary, "model4")
 
 
 def test_tuning_label_names_each_setting_by_its_last_part() -> None:
     key = RunKey("fig4", (("controller.lam", 1.0), ("controller.orders", "plant"), ("x.N2", 6)))
-    assert ev._tuning_label(key) == "lam=1, orders=plant, N2=6"
+    assert hammerstein.tuning_label(key) == "lam=1, orders=plant, N2=6"
     deep = RunKey("fig4", (("controller.model.nA", 3), ("a.b.c", 0.5)))
-    assert ev._tuning_label(deep) == "nA=3, c=0.5"
-    assert ev._tuning_label(RunKey("fig4", (("estimator.forgetting", 0.98),))) == "forgetting=0.98"
+    assert hammerstein.tuning_label(deep) == "nA=3, c=0.5"
+    assert (
+        hammerstein.tuning_label(RunKey("fig4", (("estimator.forgetting", 0.98),)))
+        == "forgetting=0.98"
+    )
 
 
 # ---------------------------------------------------------------- small pieces
 def test_median_and_the_unstable_note() -> None:
-    assert ev._med([3.0, 1.0, 2.0, 10.0]) == 2.5
-    assert ev._g(0.123456) == "0.123"
+    assert common.med([3.0, 1.0, 2.0, 10.0]) == 2.5
+    assert common.g(0.123456) == "0.123"
     df = _frame(unstable=[0, 1, 0, 1], unstable_at=[-1, 3, -1, 7])
-    assert ev._stable(df).tolist() == [True, False, True, False]
-    assert ev._unstable_note(df) == "2 unstable, at samples [3, 7]"
-    assert ev._unstable_note(_frame()) == "0 unstable"
+    assert common.stable(df).tolist() == [True, False, True, False]
+    assert common.unstable_note(df) == "2 unstable, at samples [3, 7]"
+    assert common.unstable_note(_frame()) == "0 unstable"
 
 
 def test_seeds_locked_on_an_input_bound_are_named() -> None:
     df = _frame(status=["ok", "saturated", "unstable", "saturated"], unstable=[0, 0, 1, 0])
     note = "; 2 saturated (seeds [1, 3]: the input locked on a bound)"
-    assert ev._saturated_note(df) == note
-    assert ev._unstable_note(df) == "1 unstable, at samples [-1]" + note
-    assert ev._saturated_note(_frame()) == ""  # none saturated
-    assert ev._saturated_note(_frame().drop(columns="status")) == ""  # no status recorded
+    assert common.saturated_note(df) == note
+    assert common.unstable_note(df) == "1 unstable, at samples [-1]" + note
+    assert common.saturated_note(_frame()) == ""  # none saturated
+    assert common.saturated_note(_frame().drop(columns="status")) == ""  # no status recorded
 
 
 def test_deterministic_only_when_every_run_behind_a_row_is() -> None:
     det, noisy = _frame(deterministic=[True] * N), _frame()
     mixed = _frame(deterministic=[True, True, False, True])
-    assert ev._det(det) is True and ev._det(det, det) is True
-    assert ev._det(noisy) is False and ev._det(det, noisy) is False and ev._det(mixed) is False
-    assert ev._det(_frame(deterministic=[1, 1, 1, 1])) is True  # stored as 0/1 in a CSV
+    assert common.all_deterministic(det) is True and common.all_deterministic(det, det) is True
+    assert (
+        common.all_deterministic(noisy) is False
+        and common.all_deterministic(det, noisy) is False
+        and common.all_deterministic(mixed) is False
+    )
+    assert (
+        common.all_deterministic(_frame(deterministic=[1, 1, 1, 1])) is True
+    )  # stored as 0/1 in a CSV
 
 
 def test_cols_keeps_the_per_seed_columns_in_order() -> None:
     df = _frame().assign(other=1.0)
-    out = ev._cols(df.iloc[::-1], ("lam",))
-    assert list(out.columns) == [*ev.PER_SEED, "lam"]
-    assert "status" in ev.PER_SEED and "segs" not in out.columns
+    out = common.cols(df.iloc[::-1], ("lam",))
+    assert list(out.columns) == [*common.PER_SEED, "lam"]
+    assert "status" in common.PER_SEED and "segs" not in out.columns
     assert list(out.index) == list(range(N)) and out["seed"].tolist() == [3, 2, 1, 0]
 
 
 def test_a_value_that_differs_within_a_configuration_is_refused() -> None:
-    assert ev._constant(_frame(), "t_post") == 50.0
+    assert common.constant(_frame(), "t_post") == 50.0
     df = _frame(orders=["(2, 1)", "(2, 1)", "(1, 1)", "(2, 1)"])
     with pytest.raises(RuntimeError, match=r"^orders: one value per configuration expected"):
-        ev._constant(df, "orders")
+        common.constant(df, "orders")
     many = _frame(t_post=[50.0, 51.0, 52.0, 53.0])
     with pytest.raises(RuntimeError, match=r"expected, got 50\.0, 51\.0, 52\.0$"):
-        ev._constant(many, "t_post")  # the first three values named
+        common.constant(many, "t_post")  # the first three values named
 
 
 def test_the_judge_reads_its_window_and_threshold() -> None:
@@ -257,7 +277,7 @@ def test_offset_and_sign_evidence() -> None:
         x_clips=[3, 5, 7, 2],
         tau_offset=[0.5] * N,  # the stored run threshold is not what the claims judge with
     )
-    off = ev._offset_evidence(df, J)
+    off = common.offset_evidence(df, J)
     assert off.limit == off.threshold_value == 0.05
     assert off.facts == {
         "unstable_note": "1 unstable, at samples [9]",
@@ -267,7 +287,7 @@ def test_offset_and_sign_evidence() -> None:
     assert off.deterministic is False
     r = build_row(row("C2a"), off)
     assert (r["n"], r["n_pass"]) == (4, 2)  # stable and <= τ: 0.01 and 0.05
-    sign = ev._sign_evidence(df, J)
+    sign = common.sign_evidence(df, J)
     np.testing.assert_array_equal(sign.values, [-0.1, 0.2, 0.0])  # stable seeds only
     assert list(sign.stable) == [True] * 3
     # negative seeds with an x clip: −0.1 (3 clips); +0.2 is positive and 0.0 is neither
@@ -277,18 +297,18 @@ def test_offset_and_sign_evidence() -> None:
     assert (r["n"], r["n_pass"]) == (3, 1)
     # a fact of the caller's (GPC's tuning) is passed through; deterministic runs marked
     det = df.assign(deterministic=True)
-    gpc = ev._sign_evidence(det, J, tuning="lam=1")
+    gpc = common.sign_evidence(det, J, tuning="lam=1")
     assert gpc.facts["tuning"] == "lam=1" and gpc.deterministic is True
-    assert ev._offset_evidence(det, J).deterministic is True
+    assert common.offset_evidence(det, J).deterministic is True
     # another window: the segments' offsets and that window's threshold
     five = df.assign(segs=_segs([0.06, -0.02, 0.0, -0.075]))
-    off5 = ev._offset_evidence(five, J5)
+    off5 = common.offset_evidence(five, J5)
     np.testing.assert_allclose(off5.values, [0.06, 0.02, math.inf, 0.075])
     assert off5.limit == off5.threshold_value == 0.07
-    sign5 = ev._sign_evidence(five, J5)
+    sign5 = common.sign_evidence(five, J5)
     np.testing.assert_allclose(sign5.values, [0.06, -0.02, -0.075])
     assert (sign5.facts["n_positive"], sign5.facts["n_x_clipped"]) == (1, 2)
-    assert ev._offset_evidence(df, JC).limit == pytest.approx(0.02)
+    assert common.offset_evidence(df, JC).limit == pytest.approx(0.02)
 
 
 # ---------------------------------------------------------------- C1
@@ -336,7 +356,7 @@ def test_c1_similar_means_within_a_factor_of_1_25_either_way() -> None:
     assert SIMILAR_FACTOR == 1.25  # the band docs/method.md and REPORT.md state
     ratios = [1.25, 0.8, 1.24, 0.81, 1.26, 0.79]
     act = [1.01, 1.0, 0.99, 2.0, 3.0, 0.0]
-    evidence, sweeps = ev._c1(_c1_frames(ratios, act), J)
+    evidence, sweeps = model1.c1(_c1_frames(ratios, act), J)
     rows = _rows(evidence)
     assert (rows["C1a"]["n"], rows["C1a"]["n_pass"]) == (6, 4)
     assert rows["C1a"]["threshold"] == "in [0.80, 1.25]"
@@ -404,21 +424,21 @@ def test_c1_similar_means_within_a_factor_of_1_25_either_way() -> None:
     # no NLGPC seed saturated: no note
     quiet = _c1_frames(ratios, act)
     quiet[RunKey("fig1")] = quiet[RunKey("fig1")].assign(status="ok")
-    assert ev._c1(quiet, J)[0]["C1a"].facts["saturated_note"] == ""
-    assert "saturated" not in build_row(row("C1a"), ev._c1(quiet, J)[0]["C1a"])["reason"]
+    assert model1.c1(quiet, J)[0]["C1a"].facts["saturated_note"] == ""
+    assert "saturated" not in build_row(row("C1a"), model1.c1(quiet, J)[0]["C1a"])["reason"]
 
 
 def test_c1_rows_are_deterministic_only_when_both_controllers_runs_are() -> None:
     ratios, act = [1.0, 1.1], [2.0, 0.0]
     rows = ("C1a", "C1b", "C1d")
-    noisy = ev._c1(_c1_frames(ratios, act), J)[0]
+    noisy = model1.c1(_c1_frames(ratios, act), J)[0]
     assert not any(noisy[r].deterministic for r in (*rows, "C1c"))
-    det = ev._c1(_c1_frames(ratios, act, (True, True, True, True)), J)[0]
+    det = model1.c1(_c1_frames(ratios, act, (True, True, True, True)), J)[0]
     assert all(det[r].deterministic for r in (*rows, "C1c"))
     # the noisy pair and the noise-free pair are judged apart
-    nf_only = ev._c1(_c1_frames(ratios, act, (False, True, True, True)), J)[0]
+    nf_only = model1.c1(_c1_frames(ratios, act, (False, True, True, True)), J)[0]
     assert not any(nf_only[r].deterministic for r in rows) and nf_only["C1c"].deterministic
-    one_nf = ev._c1(_c1_frames(ratios, act, (True, True, True, False)), J)[0]
+    one_nf = model1.c1(_c1_frames(ratios, act, (True, True, True, False)), J)[0]
     assert all(one_nf[r].deterministic for r in rows) and not one_nf["C1c"].deterministic
     built = _rows(det)
     assert built["C1a"]["deterministic"] and math.isnan(built["C1a"]["ci_low"])
@@ -428,7 +448,7 @@ def test_c1_needs_paired_seeds() -> None:
     frames = _c1_frames([1.0, 1.0], [1.0, 1.0])
     frames[RunKey("fig2")] = _frame(2, seed=[0, 5])
     with pytest.raises(RuntimeError, match=r"^C1: NLGPC and GPC runs are not paired by seed$"):
-        ev._c1(frames, J)
+        model1.c1(frames, J)
 
 
 # ---------------------------------------------------------------- C2 (C3 alike)
@@ -473,7 +493,7 @@ def _c2_frames() -> dict[RunKey, pd.DataFrame]:
                 forgetting=key.get("estimator.forgetting", 1.0),
                 orders=key.get("controller.orders", "selected"),
             )
-    frames[map_best_key("C2")] = _frame(
+    frames[map_best_key("C2", map_best_settings(["C2"])["C2"])] = _frame(
         iae_post=[8.0, 20.0, 7.0, 9.0], unstable=[0, 1, 0, 0], offset_post=[0.04, 0.3, 0.06, 0.07]
     )
     return frames
@@ -481,7 +501,7 @@ def _c2_frames() -> dict[RunKey, pd.DataFrame]:
 
 def test_c2_rows_from_hand_made_runs() -> None:
     frames = _c2_frames()
-    evidence, sweeps = ev._c23("C2", frames, J)
+    evidence, sweeps = hammerstein.c23("C2", frames, J)
     rows = _rows(evidence)
     n_pass = {rid: r["n_pass"] for rid, r in rows.items()}
     assert n_pass == {
@@ -562,11 +582,11 @@ def test_c2_rows_from_hand_made_runs() -> None:
 def test_c2_without_unstable_loose_runs_says_so() -> None:
     frames = _c2_frames()
     frames[gpc_key("fig4", GPC_LAMBDAS[0])] = _frame(excursion_post=[0.5, 2.0, 0.5, 0.5])
-    evidence, _ = ev._c23("C2", frames, J)
+    evidence, _ = hammerstein.c23("C2", frames, J)
     assert evidence["C2b"].facts["median_unstable_at"] == "-"
     assert evidence["C2e"].facts["best_tuning"] == "lam=0.1, forgetting=0.98"
     frames[gpc_key("fig4", 100.0)] = _frame(iae_post=[1.0] * N)  # now the best λ is the largest
-    evidence, _ = ev._c23(
+    evidence, _ = hammerstein.c23(
         "C2", {**frames, **{gpc_key("fig4", 100.0, v): _frame() for v in GPC_VARIANTS}}, J
     )
     assert evidence["C2e"].facts["larger_lambda_offsets"] == "no larger λ"
@@ -581,7 +601,9 @@ def _c2_window5_frames() -> dict[RunKey, pd.DataFrame]:
 
     seg(RunKey("fig3"), [-0.06, 0.02, -0.08, 0.075])
     seg(gpc_key("fig4", 0.1, BEST), [0.09, -0.08, 0.5, 0.075])  # seed 2 unstable
-    seg(map_best_key("C2"), [0.08, 0.5, 0.075, 0.072])  # seed 1 unstable
+    seg(
+        map_best_key("C2", map_best_settings(["C2"])["C2"]), [0.08, 0.5, 0.075, 0.072]
+    )  # seed 1 unstable
     for lam, o in ((1.0, 0.21), (10.0, 0.22), (100.0, 0.23)):
         seg(gpc_key("fig4", lam), [o] * N)
     return frames
@@ -591,9 +613,9 @@ def test_c2_another_window_judges_both_controllers_with_it() -> None:
     """X2: NLGPC's offset and sign rows and GPC's alike read the 5-sample offsets and are
     held to the 5-sample threshold; the IAE rows do not depend on the window."""
     frames = _c2_window5_frames()
-    evidence, _ = ev._c23("C2", frames, J5)
+    evidence, _ = hammerstein.c23("C2", frames, J5)
     rows = _rows(evidence)
-    default = _rows(ev._c23("C2", frames, J)[0])
+    default = _rows(hammerstein.c23("C2", frames, J)[0])
     assert {rid: r["n_pass"] for rid, r in rows.items()} == {
         "C2a": 2,  # |−0.06|, 0.02 <= 0.07; 0.08 and 0.075 not
         "C2b": default["C2b"]["n_pass"],
@@ -619,7 +641,7 @@ def test_c2_another_window_judges_both_controllers_with_it() -> None:
 
 def test_c2_closed_loop_threshold_is_the_same_for_both_controllers() -> None:
     """X1 closed_loop: τ = 0.04 · 0.05 / 0.1 = 0.02 for NLGPC's row and GPC's."""
-    evidence, _ = ev._c23("C2", _c2_frames(), JC)
+    evidence, _ = hammerstein.c23("C2", _c2_frames(), JC)
     rows = _rows(evidence)
     for rid in ("C2a", "C2e", "C2e-map"):
         assert rows[rid]["threshold_value"] == pytest.approx(0.02), rid
@@ -629,25 +651,25 @@ def test_c2_closed_loop_threshold_is_the_same_for_both_controllers() -> None:
 def test_c2_gpc_sign_test_without_a_stable_seed_is_not_testable() -> None:
     frames = _c2_frames()
     frames[gpc_key("fig4", 0.1, BEST)] = frames[gpc_key("fig4", 0.1, BEST)].assign(unstable=1)
-    r = build_row(row("C2g"), ev._c23("C2", frames, J)[0]["C2g"])
+    r = build_row(row("C2g"), hammerstein.c23("C2", frames, J)[0]["C2g"])
     assert (r["n"], r["verdict"]) == (0, NOT_TESTABLE)
     assert r["reason"] == "Not testable: no stable seed whose offset has a sign."
 
 
 def test_c2_rows_are_deterministic_when_their_runs_are() -> None:
     det = {k: df.assign(deterministic=True) for k, df in _c2_frames().items()}
-    evidence = ev._c23("C2", det, J)[0]
+    evidence = hammerstein.c23("C2", det, J)[0]
     assert all(e.deterministic for e in evidence.values())
-    noisy = ev._c23("C2", _c2_frames(), J)[0]
+    noisy = hammerstein.c23("C2", _c2_frames(), J)[0]
     assert not any(e.deterministic for e in noisy.values())
     # a noisy NLGPC: every row that judges NLGPC's runs; a noisy loose GPC: C2b and C2c
-    nl = ev._c23("C2", {**det, RunKey("fig3"): _c2_frames()[RunKey("fig3")]}, J)[0]
+    nl = hammerstein.c23("C2", {**det, RunKey("fig3"): _c2_frames()[RunKey("fig3")]}, J)[0]
     assert {r for r, e in nl.items() if not e.deterministic} == {"C2a", "C2d", "C2f", "C2d-map"}
     lk = gpc_key("fig4", GPC_LAMBDAS[0])
-    loose = ev._c23("C2", {**det, lk: _c2_frames()[lk]}, J)[0]
+    loose = hammerstein.c23("C2", {**det, lk: _c2_frames()[lk]}, J)[0]
     assert {r for r, e in loose.items() if not e.deterministic} == {"C2b", "C2c"}
     heavy_key = gpc_key("fig4", 0.1)
-    heavy = ev._c23("C2", {**det, heavy_key: _c2_frames()[heavy_key]}, J)[0]
+    heavy = hammerstein.c23("C2", {**det, heavy_key: _c2_frames()[heavy_key]}, J)[0]
     assert {r for r, e in heavy.items() if not e.deterministic} == {"C2c", "C2d"}
 
 
@@ -655,7 +677,7 @@ def test_gpc_sweep_summarises_every_lambda_run() -> None:
     frames = dict(reversed(_c2_frames().items()))  # the summary is sorted, whatever the order
     frames[RunKey("fig4", (("controller.lam", 1.0),), "map")] = _frame()  # a group: left out
     frames[RunKey("fig4")] = _frame()  # no λ setting: left out
-    out = ev.gpc_sweep(frames, ["C2"])
+    out = hammerstein.gpc_sweep(frames, ["C2"])
     full = out["gpc_tuning_summary"]
     assert len(full) == len(GPC_LAMBDAS) + len(GPC_VARIANTS) and full["n"].eq(N).all()
     front = ["plant", "lam", "forgetting", "orders"]
@@ -679,10 +701,10 @@ def test_gpc_sweep_summarises_every_lambda_run() -> None:
     assert list(per_seed.columns[:4]) == front
     assert len(per_seed) == N * len(full) and set(per_seed["plant"]) == {"model2"}
     assert per_seed.index.equals(pd.RangeIndex(len(per_seed)))
-    assert ev.gpc_sweep(frames, ["C1"]) == {}
+    assert hammerstein.gpc_sweep(frames, ["C1"]) == {}
     # a later claim alone: the sweep of its plant only
     m4 = {gpc_key("model4_gpc", lam): _frame(lam=lam) for lam in GPC_LAMBDAS}
-    out4 = ev.gpc_sweep({**frames, **m4}, ["C4"])
+    out4 = hammerstein.gpc_sweep({**frames, **m4}, ["C4"])
     assert set(out4["gpc_lambda"]["plant"]) == {"model4"}
     assert len(out4["gpc_tuning_summary"]) == len(GPC_LAMBDAS)
 
@@ -710,7 +732,7 @@ def _c4_frames(n: int = N, n_pass: int = 3) -> dict[RunKey, pd.DataFrame]:
 
 def test_c4_rows() -> None:
     frames = _c4_frames()
-    evidence, sweeps = ev._c4(frames, J)
+    evidence, sweeps = bilinear.c4(frames, J)
     rows = _rows(evidence)
     assert rows["C4a"]["n_pass"] == 3 and rows["C4b"]["n_pass"] == 4
     f = evidence["C4a"].facts
@@ -729,7 +751,7 @@ def test_c4_rows() -> None:
     five[RunKey("fig7")] = frames[RunKey("fig7")].assign(segs=_segs([0.1, 0.2, -0.3, 0.4]))
     best = gpc_key("model4_gpc", 1.0)
     five[best] = frames[best].assign(segs=_segs([0.1, 9.0, 0.2, 0.3]))
-    e5 = ev._c4(five, J5)[0]
+    e5 = bilinear.c4(five, J5)[0]
     assert e5["C4b"].facts["n_positive"] == 3 and e5["C4c"].facts["n_positive"] == 3
     np.testing.assert_allclose(e5["C4a"].values, [0.1, 0.2, 0.3, 0.4])
     assert e5["C4a"].limit == 0.07
@@ -762,7 +784,7 @@ def _c5_frames() -> dict[RunKey, pd.DataFrame]:
 
 def test_c5_rows() -> None:
     frames = _c5_frames()
-    evidence, sweeps = ev._c5(frames, J, disturbances=False)
+    evidence, sweeps = model_error.c5(frames, J, disturbances=False)
     assert not any(rid.startswith("C5-") for rid in evidence)
     rows = _rows(evidence)
     assert (rows["C5a"]["n"], rows["C5a"]["n_pass"]) == (3, 2)  # the unstable seed left out
@@ -800,15 +822,15 @@ def test_c5_rows() -> None:
     assert sweeps["c5_noise_free"].index.equals(pd.RangeIndex(len(MISMATCH_CASES)))
     assert bias.index.equals(pd.RangeIndex(len(NLGPC_LAMBDAS)))
     frames[lambda_key(NLGPC_LAMBDAS[2])] = _frame(1, offset_post=[1e-4])  # equal to the last
-    c5 = ev._c5(frames, J, disturbances=False)[0]
+    c5 = model_error.c5(frames, J, disturbances=False)[0]
     assert c5["C5λ"].facts["monotone"] == "not monotone"
     assert not c5["C5λ"].deterministic  # one λ's run is noisy
     det = {k: df.assign(deterministic=True) for k, df in _c5_frames().items()}
-    assert ev._c5(det, J, disturbances=False)[0]["C5a"].deterministic
+    assert model_error.c5(det, J, disturbances=False)[0]["C5a"].deterministic
 
 
 def test_c5_with_another_window_and_threshold() -> None:
-    evidence, _ = ev._c5(_c5_frames(), J5, disturbances=False)
+    evidence, _ = model_error.c5(_c5_frames(), J5, disturbances=False)
     rows = _rows(evidence)
     np.testing.assert_allclose(evidence["C5a"].values, [0.01, 0.065, 0.08])  # stable seeds
     assert evidence["C5a"].limit == 0.07 and rows["C5a"]["n_pass"] == 2
@@ -817,7 +839,7 @@ def test_c5_with_another_window_and_threshold() -> None:
     assert lam_ev.limit == 0.035  # the paper's noise, 5 samples
     np.testing.assert_allclose(lam_ev.values[:4], np.array(NLGPC_LAMBDAS[:4]) / 5)
     assert lam_ev.values[4] == math.inf  # the unstable λ
-    closed = ev._c5(_c5_frames(), JC, disturbances=False)[0]
+    closed = model_error.c5(_c5_frames(), JC, disturbances=False)[0]
     assert closed["C5a"].limit == pytest.approx(0.02)
     assert closed["C5λ"].limit == pytest.approx(0.04 * 0.03 / 0.1)  # τ at the paper's noise
 
@@ -826,7 +848,7 @@ def test_c5_without_a_stable_seed_is_not_testable() -> None:
     frames = _c5_frames()
     first = mismatch_key(next(iter(MISMATCH_CASES)))
     frames[first] = frames[first].assign(unstable=1)
-    e = ev._c5(frames, J, disturbances=False)[0]["C5a"]
+    e = model_error.c5(frames, J, disturbances=False)[0]["C5a"]
     assert e.facts["n_unstable"] == e.facts["n_runs"] == N
     r = build_row(row("C5a"), e)
     assert (r["n"], r["verdict"]) == (0, NOT_TESTABLE)
@@ -836,7 +858,7 @@ def test_c5_without_a_stable_seed_is_not_testable() -> None:
     )
 
 
-def _disturbance_evidence_stub() -> dict[str, ev.Evidence]:
+def _disturbance_evidence_stub() -> dict[str, Evidence]:
     facts = {
         "after": 150,
         "beyond_floor": "",
@@ -847,7 +869,7 @@ def _disturbance_evidence_stub() -> dict[str, ev.Evidence]:
         "median_other": 0.02,
     }
     rids = [r.id for r in ROWS if r.id.startswith("C5-")]
-    return {rid: ev.Evidence([0.01], [True], 0.05, 0.05, dict(facts)) for rid in rids}
+    return {rid: Evidence([0.01], [True], 0.05, 0.05, dict(facts)) for rid in rids}
 
 
 def test_c5_adds_the_disturbance_rows_judged_with_the_same_analysis(
@@ -862,39 +884,39 @@ def test_c5_adds_the_disturbance_rows_judged_with_the_same_analysis(
 
     monkeypatch.setattr(disturbance_claims, "disturbance_evidence", disturbance_evidence)
     frames = _c5_frames()
-    evidence, _ = ev._c5(frames, J5)  # with the disturbance rows by default
+    evidence, _ = model_error.c5(frames, J5)  # with the disturbance rows by default
     assert len(seen) == 1 and seen[0][0] is frames
     assert seen[0][1] is J5.analysis and seen[0][2] is J5.taus
     assert all(evidence[rid] is e for rid, e in stub.items())
     assert "C5a" in evidence and "C5λ" in evidence
-    ev._c5(frames, J5, disturbances=False)
+    model_error.c5(frames, J5, disturbances=False)
     assert len(seen) == 1  # not asked for
 
 
 def test_a_case_without_a_row_letter_is_an_error(monkeypatch: pytest.MonkeyPatch) -> None:
     """Five rows C5a–e and C7a–e: a sixth case fails loudly instead of being dropped."""
     extra = {**MISMATCH_CASES, "sixth": MISMATCH_CASES["model2_first_order_A"]}
-    monkeypatch.setattr(ev, "MISMATCH_CASES", extra)
+    monkeypatch.setattr(model_error, "MISMATCH_CASES", extra)
     frames = {mismatch_key(c): _frame() for c in MISMATCH_CASES}
     frames.update({mismatch_key(c, noise_free=True): _frame(1) for c in MISMATCH_CASES})
     frames.update({lambda_key(lam): _frame(1) for lam in NLGPC_LAMBDAS})
     with pytest.raises(ValueError, match="zip"):
-        ev._c5(frames, J, disturbances=False)
+        model_error.c5(frames, J, disturbances=False)
     plants = {**NEW_PLANTS, "sixth": NEW_PLANTS["high_nB"]}
-    monkeypatch.setattr(ev, "NEW_PLANTS", plants)
+    monkeypatch.setattr(new_plants, "NEW_PLANTS", plants)
     with pytest.raises(ValueError, match="zip"):
-        ev._c7({new_plant_key(c): _frame() for c in NEW_PLANTS}, J)
+        new_plants.c7({new_plant_key(c): _frame() for c in NEW_PLANTS}, J)
 
 
 def test_c7_rows() -> None:
     frames = {new_plant_key(c): _frame(offset_post=[0.01, 0.2, 0.03, 0.04]) for c in NEW_PLANTS}
-    evidence, sweeps = ev._c7(frames, J)
+    evidence, sweeps = new_plants.c7(frames, J)
     rows = _rows(evidence)
     assert [rows[f"C7{x}"]["n_pass"] for x in "abcde"] == [3] * 5
     assert evidence["C7c"].facts["case_text"] == list(NEW_PLANTS.values())[2][0]
     assert sweeps["c7_plants"]["case"].tolist() == [c for c in NEW_PLANTS for _ in range(N)]
     assert sweeps["c7_plants"].index.equals(pd.RangeIndex(N * len(NEW_PLANTS)))
-    closed = ev._c7(frames, JC)[0]  # τ = 0.02: 0.01 only
+    closed = new_plants.c7(frames, JC)[0]  # τ = 0.02: 0.01 only
     assert [_rows(closed)[f"C7{x}"]["n_pass"] for x in "abcde"] == [1] * 5
 
 
@@ -933,7 +955,7 @@ def _c6_frames() -> dict[RunKey, pd.DataFrame]:
 
 
 def test_c6_rows() -> None:
-    evidence, sweeps = ev._c6(_c6_frames(), J)
+    evidence, sweeps = cstr.c6(_c6_frames(), J)
     rows = _rows(evidence)
     # C6b: settled within half a segment (25 samples) and in bounds and within 0.5 K
     assert rows["C6a"]["n_pass"] == 1
@@ -973,8 +995,8 @@ def test_c6_rows() -> None:
 def test_c6_keeps_its_band_under_the_closed_loop_threshold() -> None:
     """The CSTR's τ is a settling band, not noise: X1 does not move it (C6d's failures
     neither)."""
-    closed, _ = ev._c6(_c6_frames(), JC)
-    default, _ = ev._c6(_c6_frames(), J)
+    closed, _ = cstr.c6(_c6_frames(), JC)
+    default, _ = cstr.c6(_c6_frames(), J)
     for rid in ("C6a", "C6b", "C6c", "C6d", "C6e"):
         assert closed[rid].limit == 0.5, rid
         assert closed[rid].facts == default[rid].facts, rid
@@ -987,7 +1009,7 @@ def test_c6_with_another_window() -> None:
     frames[key] = frames[key].assign(segs=_segs([0.1, -0.4, 0.6, 0.3]))
     for k in [k for k in frames if k.experiment == "fig8" and k != key]:
         frames[k] = frames[k].assign(segs=_segs([0.7] * len(frames[k])))
-    evidence, _ = ev._c6(frames, J5)
+    evidence, _ = cstr.c6(frames, J5)
     np.testing.assert_allclose(evidence["C6b"].values, [0.1, 0.4, 0.6, 0.3])
     assert list(evidence["C6b"].passed) == [True, False, False, False]
     assert evidence["C6d"].facts["failures"].count("offset 0.7 K") == len(CSTR_TS)
@@ -1000,7 +1022,7 @@ def test_c6_with_no_failure_says_none() -> None:
             frames[cstr_sweep_key(ts, dz)] = _frame(
                 1, offset_post=[0.1], tau_w10=[0.5], tau_band=[1.0]
             )
-    evidence, _ = ev._c6(frames, J)
+    evidence, _ = cstr.c6(frames, J)
     assert evidence["C6d"].facts["failures"] == evidence["C6e"].facts["failures"] == "none"
 
 
@@ -1018,7 +1040,7 @@ def test_judge_claims_builds_each_claims_rows_and_summary_in_table_order() -> No
     assert table["claim"].tolist() == ["C1", "C1a", "C1b", "C1c", "C1d", "C4", "C4a", "C4b", "C4c"]
     by_id = table.set_index("claim")
     # each row is its evidence function's, built with the default analysis
-    expected = {**_rows(ev._c1(frames, J)[0]), **_rows(ev._c4(frames, J)[0])}
+    expected = {**_rows(model1.c1(frames, J)[0]), **_rows(bilinear.c4(frames, J)[0])}
     for rid, r in expected.items():
         for col in ("n", "n_pass", "verdict", "threshold", "reason", "deterministic"):
             assert by_id.loc[rid, col] == r[col], (rid, col)
@@ -1186,12 +1208,16 @@ def test_row_runs_names_the_runs_each_row_is_judged_on() -> None:
         mismatch_key("model2_first_order_A")
     )
     mapped = ev.row_runs("C3e-map")
-    assert mapped(RunKey("fig5")) and mapped(map_best_key("C3"))
+    assert mapped(RunKey("fig5")) and mapped(map_best_key("C3", map_best_settings(["C3"])["C3"]))
     assert not mapped(RunKey("fig3")) and not mapped(RunKey("fig5", (), "c5"))
     assert not mapped(gpc_key("fig6", 1.0))  # the claim's own GPC sweep is not this row's
     assert ev.row_runs("C2d-map")(RunKey("fig3"))
     c2 = ev.row_runs("C2a")
-    assert c2(gpc_key("fig4", 1.0)) and c2(RunKey("fig3")) and not c2(map_best_key("C2"))
+    assert (
+        c2(gpc_key("fig4", 1.0))
+        and c2(RunKey("fig3"))
+        and not c2(map_best_key("C2", map_best_settings(["C2"])["C2"]))
+    )
     assert ev.row_runs("C5a")(mismatch_key("model2_first_order_A"))
     assert not ev.row_runs("C5a")(RunKey("fig3", (), DISTURBANCE_GROUP))
     assert ev.row_runs("C1a")(RunKey("fig1", (NOISE_FREE,))) and not ev.row_runs("C1a")(

@@ -24,10 +24,10 @@ import pandas as pd
 
 from ..app.io import FIGURES, RESULTS, ROOT, write_text
 from ..claims import COLUMNS as CLAIMS_TABLE_COLUMNS
-from ..paper.figures import band_facts, output_stem, read_bands, read_metrics
-from ..paper.figures import load_run as load_figure_run
 from ..paper.ledger import LEDGER, Ambiguity
 from ..paper.registry import EXPERIMENTS
+from ..paper.stored import band_facts, output_stem, read_bands, read_metrics
+from ..paper.stored import load_run as load_figure_run
 from .multiverse import multiverse_section
 
 REPORT = ROOT / "REPORT.md"
@@ -150,7 +150,7 @@ def _read_csv(path: Path) -> pd.DataFrame | None:
 
 def setup_table(results_dir: Path = RESULTS, names: Sequence[str] | None = None) -> pd.DataFrame:
     """The stored config of each run (the tuning actually run)."""
-    from ..paper.figures import read_config
+    from ..paper.stored import read_config
 
     rows = []
     for name in EXPERIMENTS if names is None else names:

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..disturbance import disturbance_evidence
+from .. import disturbance
 from ..plan import MISMATCH_CASES, NLGPC_LAMBDAS, lambda_key, mismatch_key
 from ..rows import Evidence
 from .common import Evaluated, Frames, Judge, all_deterministic, cols, g, med, stable
@@ -67,5 +67,5 @@ def c5(f: Frames, j: Judge, disturbances: bool = True) -> Evaluated:
         ].rename(columns={"lambda_bias_pred": "predicted_bias"}),
     }
     if disturbances:
-        ev.update(disturbance_evidence(f, j.analysis, j.taus))
+        ev.update(disturbance.disturbance_evidence(f, j.analysis, j.taus))
     return ev, sweeps
