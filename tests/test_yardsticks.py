@@ -1,5 +1,5 @@
-"""experiments/studies/yardsticks.py: the floors, the limit, the paired ratios and their spread, the
-figures."""
+"""experiments/studies/yardsticks*.py: the floors, the limit, the paired ratios, their spread,
+the figures."""
 
 from __future__ import annotations
 
@@ -16,6 +16,8 @@ from experiments.app.compose import compose_config
 from experiments.app.post import t_post
 from experiments.claims.rows import quantile
 from experiments.studies import yardsticks as ys
+from experiments.studies import yardsticks_figures as yf
+from experiments.studies import yardsticks_limit as yl
 
 
 @pytest.fixture(autouse=True)
@@ -79,16 +81,16 @@ def test_unstable_controller_has_an_infinite_ratio_and_lam1_does_not(short_sweep
 def test_the_limit_row_is_its_replay_through_the_plant() -> None:
     """Model 1's limit (fast: it is deadbeat): the row's numbers come from the plant's own
     steps with the solver's inputs, which agree with the solver's outputs."""
-    runs = {"nlgpc_adaptive": ys._iae(["experiment=fig1", "plant.noise_var=0.0"], [0])}
+    runs = {"nlgpc_adaptive": ys.iae_runs(["experiment=fig1", "plant.noise_var=0.0"], [0])}
     lr = ys.solve_limit("model1", runs["nlgpc_adaptive"].u)
     assert lr.replay_error < 1e-12
-    assert lr.limit.first == 50 and lr.limit.iae < ys.ZERO_IAE
+    assert lr.limit.first == 50 and lr.limit.iae < yl.ZERO_IAE
     assert {r.name for r in lr.limit.runs} == {"nlgpc", "static", "rest"}
     rows = pd.DataFrame(ys.model_rows("model1", False, runs, {ys.LIMIT: lr})).set_index(
         "controller"
     )
     lim = rows.loc[ys.LIMIT]
-    assert lim["median_iae_post"] < ys.ZERO_IAE and lim["lam"] == 0.0
+    assert lim["median_iae_post"] < yl.ZERO_IAE and lim["lam"] == 0.0
     assert math.isnan(lim["median_offset_post"]) and math.isnan(lim["N2"])
     assert lim["ratio_to_optimal"] == 1.0  # 0 over 0 (both below ZERO_IAE)
     assert math.isinf(rows.loc["nlgpc_adaptive", "ratio_to_optimal"])  # x over 0
@@ -157,7 +159,7 @@ def fake(monkeypatch: pytest.MonkeyPatch) -> pd.DataFrame:
         which = _which(list(overrides))
         return _fake_runs(IAE[which][: len(seeds)], 1.0 if which == "gpc_adaptive_lam1" else 1e-4)
 
-    monkeypatch.setattr(ys, "_iae", _iae)
+    monkeypatch.setattr(ys, "iae_runs", _iae)
     monkeypatch.setattr(ys, "HORIZONS", ())
     limit = ys.LimitRun(None, _fake_runs([FAKE_LIMIT], 0.0, (math.nan,) * 3), 0.0)  # type: ignore[arg-type]
     runs = ys.model_runs("model1", True, range(4))
@@ -189,17 +191,17 @@ def test_ratios_are_paired_per_seed_with_their_spread(fake: pd.DataFrame) -> Non
 
 
 def test_figure_data_labels_an_infinite_median_unstable(fake: pd.DataFrame) -> None:
-    data = ys.plot_data(fake.reset_index())
+    data = yf.plot_data(fake.reset_index())
     assert set(data["controller"]) == set(ys.ADAPTIVE)  # the floors are not drawn over themselves
     assert len(data) == len(ys.ADAPTIVE) * len(ys.FLOORS)
     lab = data.set_index(["controller", "floor"])["label"]
-    assert (lab.loc["gpc_adaptive"] == ys.UNSTABLE).all()
+    assert (lab.loc["gpc_adaptive"] == yf.UNSTABLE).all()
     assert (lab.loc[["nlgpc_adaptive", "gpc_adaptive_lam1"]] == "").all()
-    fig = ys.draw(fake.reset_index())
+    fig = yf.draw(fake.reset_index())
     marks = [t for ax in fig.axes for t in ax.texts if t.get_gid() == "unstable"]
     plt.close(fig)
-    assert len(marks) == (data["label"] == ys.UNSTABLE).sum()
-    assert all(t.get_text().startswith(ys.UNSTABLE) and "75%" in t.get_text() for t in marks)
+    assert len(marks) == (data["label"] == yf.UNSTABLE).sum()
+    assert all(t.get_text().startswith(yf.UNSTABLE) and "75%" in t.get_text() for t in marks)
 
 
 @pytest.mark.slow
@@ -232,14 +234,14 @@ def test_figure_of_the_limit_marks_a_zero_limit() -> None:
     from experiments.app.io import RESULTS
 
     y = pd.read_csv(RESULTS / "yardsticks.csv")
-    fig = ys.draw_limit(y)
+    fig = yf.draw_limit(y)
     notes = [t for ax in fig.axes for t in ax.texts if t.get_gid() == "zero"]
     plt.close(fig)
     assert len(notes) == 2  # the noise-free panel and the noisy one of model 1
 
 
 def test_one_blas_thread_sets_and_restores() -> None:
-    from experiments.studies.yardsticks import _openblas_controls
+    from experiments.studies.blas import _openblas_controls
 
     controls = _openblas_controls()
     before = [get() for get, _ in controls]
@@ -296,7 +298,7 @@ def _results(tmp_path):  # type: ignore[no-untyped-def]
 def test_report_states_the_limit_and_the_horizon_from_the_csv(tmp_path) -> None:  # type: ignore[no-untyped-def]
     from experiments.report.build import LIMIT_ZERO, fmt, yardsticks_section
 
-    assert LIMIT_ZERO == ys.ZERO_IAE
+    assert LIMIT_ZERO == yl.ZERO_IAE
     res, y = _results(tmp_path)
     text = yardsticks_section(res, tmp_path, tmp_path)
     free = y[~y["noise"].astype(bool)].set_index(["model", "controller"])

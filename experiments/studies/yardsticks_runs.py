@@ -1,0 +1,84 @@
+"""The yardsticks' measurements: one configuration's per-seed post-start-up numbers and
+the paired ratios of a controller to a floor (:mod:`experiments.studies.yardsticks`)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from nlgpc.batch import BatchResult
+
+from ..app.batch import run_experiment_batch
+from ..app.build import build
+from ..app.compose import compose_config
+from ..app.post import finite_median, post_metrics, t_post
+from ..claims.rows import quantile
+
+PRESETS = {  # model → (adaptive NLGPC, adaptive GPC) overrides, Table 1's tuning
+    "model1": (["experiment=fig1"], ["experiment=fig2"]),
+    "model2": (["experiment=fig3"], ["experiment=fig4"]),
+    "model3": (["experiment=fig5"], ["experiment=fig6"]),
+    "model4": (["experiment=fig7"], ["experiment=model4_gpc"]),
+    "cstr": (["experiment=fig8"], ["plant=cstr", "controller=gpc"]),
+}
+DE_MODELS = ("model1", "model2", "model3", "model4")  # difference equations: floors, noise
+
+
+@dataclass
+class Runs:
+    """The per-seed post-start-up numbers of one configuration, and how it was run."""
+
+    post: pd.DataFrame  # per seed: iae_post, offset_post, unstable, iae_high, _low, _whole
+    lam: float  # controller.lam as run
+    horizon: tuple[float, float, float]  # (N1, N2, Nu) as run (NaN for the limit)
+    u: np.ndarray = field(repr=False)  # the first seed's inputs (plant units)
+
+
+def level_iae(res: BatchResult, first: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per member the post-start-up IAE over the samples at the schedule's highest and at
+    its lowest setpoint level, and the whole run's IAE from the first output an input
+    moves (t ≥ d + 1); ``inf`` for a member stopped early."""
+    w = res.w
+    t = np.arange(w.size)
+    post = t >= first
+    hi_mask, lo_mask = post & (w == w.max()), post & (w == w.min())
+    high, low, whole = (np.full(res.size, np.inf) for _ in range(3))
+    for i in range(res.size):
+        if res.stop[i] < res.samples:
+            continue
+        e = np.abs(w - res.y[:, i])
+        high[i], low[i] = float(e[hi_mask].sum()), float(e[lo_mask].sum())
+        whole[i] = float(e[res.d + 1 :].sum())
+    return high, low, whole
+
+
+def iae_runs(overrides: Sequence[str], seeds: Sequence[int]) -> Runs:
+    """Post-start-up metrics per seed of one configuration (one batch)."""
+    cfg = compose_config(list(overrides))
+    res = run_experiment_batch(build(cfg), seeds)
+    df = post_metrics(res)
+    df["iae_high"], df["iae_low"], df["iae_whole"] = level_iae(res, t_post(res.w))
+    cc = cfg.controller
+    return Runs(
+        df,
+        float(cc.lam),
+        (float(cc.N1), float(cc.N2), float(cc.Nu)),
+        np.asarray(res.u[:, 0], dtype=float).copy(),
+    )
+
+
+def paired_ratio(iae: np.ndarray, floor: np.ndarray) -> np.ndarray:
+    """Per seed ``iae / floor``: inf where the controller was unstable (``iae`` inf),
+    NaN where the floor was (no yardstick on that seed)."""
+    iae, floor = np.asarray(iae, dtype=float), np.asarray(floor, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r = iae / floor
+    return np.where(np.isfinite(floor), r, np.nan)
+
+
+def spread(ratio: np.ndarray) -> tuple[float, float, float]:
+    """Median, q10 and q90 of per-seed ratios (inf kept, NaN left out)."""
+    return finite_median(ratio), quantile(list(ratio), 0.1), quantile(list(ratio), 0.9)
