@@ -1,4 +1,4 @@
-"""Causes as counterfactuals (experiments/studies/causes.py, results/causes.csv): the mechanism
+"""Causes as counterfactuals (experiments/studies/causes*.py, results/causes.csv): the mechanism
 counters against hand-made runs, one cause end to end, and the citations of the docs."""
 
 from __future__ import annotations

@@ -19,28 +19,50 @@ discussion names is cited with this row's numbers). A cause that no run here can
 show is called a conjecture where it is stated.
 
     python -m experiments.studies.causes          # results/causes.csv (make studies)
+
+The study by job: this module (the table of causes, its rows and the command),
+:mod:`~experiments.studies.causes_runs` (the runs and each kind of counterfactual) and
+:mod:`~experiments.studies.causes_events` (the mechanisms' events in a run).
 """
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
-from nlgpc.loop import Result
-from nlgpc.metrics import OffsetWindow, at_bound, segment_offsets, window_metrics
-from nlgpc.noise import OFFSET_FLOOR
-
-from ..app.batch import member_row, run_experiment_batch
-from ..app.build import build
-from ..app.compose import compose_config
 from ..app.io import RESULTS, write_csv
+from .causes_events import decaying_windows, fmt, reversals
+from .causes_runs import (
+    ZERO_FREE_B1,
+    Outcome,
+    Runner,
+    b1_zero,
+    cstr_bound,
+    cstr_ti,
+    gpc_slow,
+    load_step,
+    lockups,
+    vertex_clip,
+    weight_bias,
+)
+
+__all__ = [
+    "CAUSES",
+    "COLUMNS",
+    "NOT_SHOWN",
+    "SHOWN",
+    "Cause",
+    "Runner",
+    "causes",
+    "decaying_windows",
+    "main",
+    "reversals",
+]  # fmt: skip
 
 SHOWN, NOT_SHOWN = "shown", "not shown"
 COLUMNS = [
@@ -61,134 +83,6 @@ COLUMNS = [
 ]
 
 
-@dataclass
-class Runs:
-    """One configuration's batch: the built experiment and every member's Result."""
-
-    exp: Any
-    results: list[Result]
-    rows: list[dict[str, Any]]
-
-
-class Runner:
-    """Runs configurations over the seeds once each (a cause's runs may be another's)."""
-
-    def __init__(self, seeds: Sequence[int]) -> None:
-        self.seeds = [int(s) for s in seeds]
-        self._cache: dict[tuple[str, ...], Runs] = {}
-
-    def __call__(self, *overrides: str) -> Runs:
-        key = tuple(overrides)
-        if key not in self._cache:
-            cfg = compose_config(list(key))
-            exp = build(cfg)
-            noisy = float(cfg.plant.get("noise_var", 0.0) or 0.0) or float(
-                cfg.plant.get("noise_std", 0.0) or 0.0
-            )
-            seeds = self.seeds if noisy else self.seeds[:1]  # deterministic: once
-            res = run_experiment_batch(exp, seeds)
-            results = [res.member(i) for i in range(res.size)]
-            self._cache[key] = Runs(exp, results, [member_row(exp, r) for r in results])
-        return self._cache[key]
-
-
-# --- Mechanism events --------------------------------------------------------------------------
-
-
-def at_vertex(r: Result, exp: Any, first: int) -> int:
-    """Samples from ``first`` on with u at the vertex of the estimated quadratic x(u)
-    (c1 + 2 c2 u = 0, c1 = b̂1_0 + b̂l_0 y(t − ℓ), c2 = b̂2_0): the gain-sign rule's x clip
-    at the bottom of the admissible branch (method §7)."""
-    names = r.param_names
-    if "b2_0" not in names:
-        return 0
-    th = r.theta
-    c1 = th[:, names.index("b1_0")].copy()
-    if "bl_0" in names:
-        lag = exp.controller.structure.lag
-        yc = exp.scaling.y_to(r.y)
-        past = np.concatenate([np.full(lag, yc[0]), yc])[: yc.size] if lag else yc
-        c1 = c1 + th[:, names.index("bl_0")] * past
-    c2 = th[:, names.index("b2_0")]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        uv = -c1 / (2.0 * c2)
-    uc = exp.scaling.u_to(r.u)
-    hit = np.abs(uc - uv) <= 1e-7 * (1.0 + np.abs(uv))
-    return int(np.sum(hit[first:]))
-
-
-def reversals(r: Result, first: int) -> float:
-    """Fraction of the input's moves from ``first`` on that reverse the previous one."""
-    du = np.diff(r.u[first:])
-    du = du[du != 0]
-    if du.size < 2:
-        return math.nan
-    return float(np.mean(np.sign(du[1:]) != np.sign(du[:-1])))
-
-
-def decaying_windows(r: Result, first: int) -> tuple[int, int]:
-    """``(decaying, measured)``: offset windows from ``first`` on in which the error's
-    least-squares trend points toward zero (a transient still decaying; noise alone: half)."""
-    win = OffsetWindow.of(r)
-    e = r.w - r.y
-    n_dec = n = 0
-    from nlgpc.metrics import segments
-
-    for start, end in segments(r.w):
-        if start < first:
-            continue
-        span = win.span(start, end, r.samples)
-        if span is None:
-            continue
-        seg = e[span[0] : span[1]]
-        slope = np.polyfit(np.arange(seg.size), seg, 1)[0]
-        n += 1
-        n_dec += bool(slope * seg.mean() < 0)
-    return n_dec, n
-
-
-def offsets_after(r: Result, first: int, level: float | None = None) -> float:
-    """Largest |offset| of the segments from ``first`` on (only those at ``level`` if
-    given); inf if unstable, NaN if none is measured."""
-    if r.unstable:
-        return math.inf
-    so = segment_offsets(r.w - r.y, r.w, r.samples, OffsetWindow.of(r), first=first)
-    offs = [abs(o) for s, o in so if level is None or r.w[s] == level]
-    return max(offs) if offs else math.nan
-
-
-def _med(x: Sequence[float]) -> float:
-    v = np.asarray([a for a in x if not math.isnan(a)], dtype=float)
-    return float(np.median(v)) if v.size else math.nan
-
-
-def _g(v: float) -> str:
-    if isinstance(v, int | np.integer):
-        return str(int(v))
-    if math.isnan(v):
-        return "n/a"
-    if float(v).is_integer() and abs(v) < 1e6:
-        return str(int(v))
-    return f"{v:.3g}"
-
-
-# --- The causes --------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Outcome:
-    """What a cause's runs give: the effect and the events with and without the cause, the
-    limit that says the effect is gone, and whether the counterfactual got there."""
-
-    seeds: int
-    with_cause: float
-    without_cause: float
-    events_with: float
-    events_without: float
-    limit: float
-    removed: bool
-
-
 @dataclass(frozen=True)
 class Cause:
     """One cause: what it explains, the counterfactual, and ``compute(runner)``."""
@@ -203,158 +97,6 @@ class Cause:
     compute: Callable[[Runner], Outcome]
 
 
-def _tau(*overrides: str) -> float:
-    from ..app.build import run_offset_threshold
-
-    return run_offset_threshold(compose_config(list(overrides)))
-
-
-def _lockups(extra: str) -> Callable[[Runner], Outcome]:
-    def compute(run: Runner) -> Outcome:
-        base, cf = run("experiment=fig1"), run("experiment=fig1", extra)
-        locked = [i for i, row in enumerate(base.rows) if row["status"] == "saturated"]
-        n_cf = sum(row["status"] == "saturated" for row in cf.rows)
-
-        def skips(runs: Runs) -> float:
-            return _med([window_metrics(runs.results[i])["skips_at_bound"] for i in locked])
-
-        w, wo = float(len(locked)), float(n_cf)
-        return Outcome(len(base.rows), w, wo, skips(base), skips(cf), 0.0, wo == 0 < w)
-
-    return compute
-
-
-def _sign_counts(means: Sequence[float], positive: bool) -> tuple[int, int]:
-    v = np.asarray([m for m in means if not math.isnan(m)])
-    return int(np.sum(v > 0 if positive else v < 0)), int(v.size)
-
-
-def _not_systematic(k: int, n: int) -> bool:
-    from ..claims.verdict import SIGN_TEST_P, sign_test_p
-
-    return n > 0 and sign_test_p(k, n) >= SIGN_TEST_P
-
-
-def _vertex(preset: str) -> Callable[[Runner], Outcome]:
-    def compute(run: Runner) -> Outcome:
-        out = []
-        for runs in (run(f"experiment={preset}"), run(f"experiment={preset}", "setpoints=[1,0.5]")):
-            stable = [r for r in runs.results if not r.unstable]
-            k, n = _sign_counts([window_metrics(r)["mean_offset_post"] for r in stable], False)
-            out.append(
-                (k / n if n else math.nan, k, n, _med([at_vertex(r, runs.exp, 50) for r in stable]))
-            )
-        (w, _, _, ew), (wo, k, n, ewo) = out
-        return Outcome(len(run(f"experiment={preset}").results), w, wo, ew, ewo,
-                       math.nan, _not_systematic(k, n))  # fmt: skip
-
-    return compute
-
-
-ZERO_FREE_B1 = "plant.B=[[0.0559]]"  # B₁(1) = 0.0290 + 0.0269: model 1's static gain, no zero
-
-
-def _b1_zero(metric: str) -> Callable[[Runner], Outcome]:
-    from ..claims.thresholds import SIMILAR_FACTOR
-
-    def compute(run: Runner) -> Outcome:
-        vals, evs = [], []
-        for extra in ((), (ZERO_FREE_B1,)):
-            nl, gp = run("experiment=fig1", *extra), run("experiment=fig2", *extra)
-            ratios = []
-            for a, b in zip(nl.results, gp.results, strict=True):
-                ma, mb = window_metrics(a), window_metrics(b)
-                key = "act_between" if metric == "activity" else "iae_post"
-                ratios.append(ma[key] / mb[key])
-            vals.append(_med(ratios))
-            evs.append(_med([reversals(r, 50) for r in nl.results]))
-        removed = vals[1] <= SIMILAR_FACTOR < vals[0]
-        n = len(run("experiment=fig1").results)
-        return Outcome(n, vals[0], vals[1], evs[0], evs[1], SIMILAR_FACTOR, removed)
-
-    return compute
-
-
-def _cstr_ti(run: Runner) -> Outcome:
-    base = ("experiment=fig8", "samples=250", "plant.Ti_step=[125,458.0]")
-    out = []
-    for runs in (run(*base), run(*base, "controller.root_rule=nearest")):
-        r = runs.results[0]
-        low = float(min(runs.exp.w))
-        out.append((offsets_after(r, 150, low), at_vertex(r, runs.exp, 150)))
-    tau = _tau(*base)
-    (w, ew), (wo, ewo) = out
-    return Outcome(len(run(*base).results), w, wo, ew, ewo, tau, wo <= tau < w)
-
-
-def _load(preset: str, extra: str) -> Callable[[Runner], Outcome]:
-    def compute(run: Runner) -> Outcome:
-        from ..claims.disturbance import floor_of, reachable
-
-        base = (f"experiment={preset}", "samples=250", "plant.load_step=[125,0.2]")
-        out = []
-        for runs in (run(*base), run(*base, extra)):
-            stable = [r for r in runs.results if not r.unstable]
-            floor = floor_of(reachable(runs.exp, runs.exp.w.size - 1))(0.0)
-            excess = [offsets_after(r, 150, 0.0) - floor for r in stable]
-            out.append((_med(excess), _med([at_vertex(r, runs.exp, 150) for r in stable])))
-        tau = _tau(*base)
-        (w, ew), (wo, ewo) = out
-        return Outcome(len(run(*base).results), w, wo, ew, ewo, tau, wo <= tau < w)
-
-    return compute
-
-
-def _gpc_slow(
-    lam: float, forgetting: float, period: int, metric: str
-) -> Callable[[Runner], Outcome]:
-    def compute(run: Runner) -> Outcome:
-        base = ("experiment=fig4", f"controller.lam={lam}", f"estimator.forgetting={forgetting}")
-        longer = (*base, f"period={period}", f"samples={4 * period}")
-        out = []
-        for runs in (run(*base), run(*longer)):
-            stable = [r for r in runs.results if not r.unstable]
-            m = [window_metrics(r) for r in stable]
-            k, n = _sign_counts([x["mean_offset_post"] for x in m], True)
-            v = k / n if metric == "sign" else _med([x["offset_post"] for x in m])
-            dec = [decaying_windows(r, int(x["t_post"])) for r, x in zip(stable, m, strict=True)]
-            frac = sum(a for a, _ in dec) / max(1, sum(b for _, b in dec))
-            out.append((v, frac, k, n))
-        (w, ew, _, _), (wo, ewo, k, n) = out
-        if metric == "sign":
-            limit, removed = math.nan, _not_systematic(k, n)
-        else:
-            limit = _tau(*base)
-            removed = wo <= limit < w
-        return Outcome(len(run(*base).results), w, wo, ew, ewo, limit, removed)
-
-    return compute
-
-
-def _lambda_bias(run: Runner) -> Outcome:
-    from nlgpc.noise import lambda_bias
-
-    base = ("experiment=fig1", "estimator=fixed", "plant.noise_var=0")
-    with_, without = run(*base, "controller.lam=1.0"), run(*base, "controller.lam=0.0")
-    cfg = compose_config(list(base))
-    pred = lambda_bias(list(cfg.plant.A), 1.0, cfg.controller.N1, cfg.controller.N2, 0, 1.0)
-    w, wo = (window_metrics(r.results[0])["offset_post"] for r in (with_, without))
-    limit = OFFSET_FLOOR  # offsets below 1 % of the setpoint span are "no offset" (method §13)
-    return Outcome(1, w, wo, pred, lambda_bias(list(cfg.plant.A), 0.0, 2, 3, 0, 1.0), limit,
-                   wo <= limit < w)  # fmt: skip
-
-
-def _cstr_bound(run: Runner) -> Outcome:
-    out = []
-    for runs in (run("experiment=fig8"), run("experiment=fig8", "plant.u_bounds=[5000,50000]")):
-        r = runs.results[0]
-        out.append(
-            (window_metrics(r)["skips_at_bound"], float(at_bound(r.u, runs.exp.bounds).sum()))
-        )
-    (w, ew), (wo, ewo) = out
-    return Outcome(1, w, wo, ew, ewo, 0.0, wo == 0 < w)
-
-
 CAUSES: tuple[Cause, ...] = (
     Cause(
         "lockup_dead_zone",
@@ -366,7 +108,7 @@ CAUSES: tuple[Cause, ...] = (
         "seeds locked on an input bound (status saturated)",
         "0 seeds",
         "dead-zone skips with u on a bound (median over the locked seeds)",
-        _lockups("estimator.dead_zone=0"),
+        lockups("estimator.dead_zone=0"),
     ),
     Cause(
         "lockup_bound",
@@ -377,7 +119,7 @@ CAUSES: tuple[Cause, ...] = (
         "seeds locked on an input bound (status saturated)",
         "0 seeds",
         "dead-zone skips with u on a bound (median over the locked seeds)",
-        _lockups("plant.u_bounds=[-1000,1000]"),
+        lockups("plant.u_bounds=[-1000,1000]"),
     ),
     *(
         Cause(
@@ -390,7 +132,7 @@ CAUSES: tuple[Cause, ...] = (
             "fraction of stable seeds with y above w on average",
             "not systematic (sign test p >= 0.05)",
             "samples after the start-up with u at the estimated vertex (median per seed)",
-            _vertex(preset),
+            vertex_clip(preset),
         )
         for m, preset, cid in (
             ("model2", "fig3", "C2f"),
@@ -407,7 +149,7 @@ CAUSES: tuple[Cause, ...] = (
         "NLGPC/GPC input activity between changes (median ratio)",
         "<= {limit:g} (the 'similar' band)",
         "fraction of NLGPC's post-start-up input moves that reverse (median)",
-        _b1_zero("activity"),
+        b1_zero("activity"),
     ),
     Cause(
         "b1_zero_iae",
@@ -417,7 +159,7 @@ CAUSES: tuple[Cause, ...] = (
         "NLGPC/GPC post-start-up IAE (median ratio)",
         "<= {limit:g} (the 'similar' band)",
         "fraction of NLGPC's post-start-up input moves that reverse (median)",
-        _b1_zero("iae"),
+        b1_zero("iae"),
     ),
     Cause(
         "cstr_ti_root_rule",
@@ -429,7 +171,7 @@ CAUSES: tuple[Cause, ...] = (
         "|offset| at 463 K after the step, K",
         "<= {limit:g} K (the CSTR's τ)",
         "samples after the step with Fi at the estimated vertex",
-        _cstr_ti,
+        cstr_ti,
     ),
     *(
         Cause(
@@ -446,7 +188,7 @@ CAUSES: tuple[Cause, ...] = (
             "median |offset| at w = 0 after the step, beyond the floor",
             "<= {limit:.3g} (τ)",
             "samples after the step with u at the estimated vertex (median per seed)",
-            _load(preset, extra),
+            load_step(preset, extra),
         )
         for m, preset in (("model2", "fig3"), ("model3", "fig5"), ("model4", "fig7"))
         for what, extra in (
@@ -464,7 +206,7 @@ CAUSES: tuple[Cause, ...] = (
         "fraction of stable seeds with y below w on average",
         "not systematic (sign test p >= 0.05)",
         "fraction of offset windows whose error still decays toward zero",
-        _gpc_slow(1.0, 0.98, 100, "sign"),
+        gpc_slow(1.0, 0.98, 100, "sign"),
     ),
     Cause(
         "gpc_heavy_slow_transient",
@@ -475,7 +217,7 @@ CAUSES: tuple[Cause, ...] = (
         "median largest post-start-up |offset|",
         "<= {limit:.3g} (τ)",
         "fraction of offset windows whose error still decays toward zero",
-        _gpc_slow(10.0, 1.0, 200, "size"),
+        gpc_slow(10.0, 1.0, 200, "size"),
     ),
     Cause(
         "lambda_bias",
@@ -486,7 +228,7 @@ CAUSES: tuple[Cause, ...] = (
         "post-start-up |offset|",
         "<= {limit:g} (1 % of the setpoint span: no offset, method §13)",
         "predicted w·κ/(1 + κ) (closed form, nlgpc.noise.lambda_bias)",
-        _lambda_bias,
+        weight_bias,
     ),
     Cause(
         "cstr_fi_bound",
@@ -497,7 +239,7 @@ CAUSES: tuple[Cause, ...] = (
         "dead-zone skips with Fi on a bound",
         "{limit:g}",
         "samples with Fi on a bound",
-        _cstr_bound,
+        cstr_bound,
     ),
 )
 
@@ -508,8 +250,8 @@ def cause_row(c: Cause, run: Runner) -> dict[str, Any]:
     w, wo, ew, ewo = o.with_cause, o.without_cause, o.events_with, o.events_without
     verdict = SHOWN if o.removed else NOT_SHOWN
     citation = (
-        f"{c.effect}: {_g(w)} with the cause, {_g(wo)} with {c.counterfactual.split(' (')[0]} "
-        f"({verdict}); {c.event}: {_g(ew)} → {_g(ewo)}"
+        f"{c.effect}: {fmt(w)} with the cause, {fmt(wo)} with {c.counterfactual.split(' (')[0]} "
+        f"({verdict}); {c.event}: {fmt(ew)} → {fmt(ewo)}"
     )
     return {
         "cause": c.id,
