@@ -1125,7 +1125,7 @@ def test_judge_claims_with_and_without_the_disturbance_rows(
 
 # ---------------------------------------------------------------- the runs, by stage
 def _executor(calls: list[tuple[list[RunKey], list[tuple[int, ...]], int]]) -> Any:
-    """A stand-in for plan.execute: records each call; GPC's IAE is lowest at λ = 10."""
+    """A stand-in for claims.execute.execute: records each call; GPC's IAE is lowest at λ = 10."""
 
     def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
         calls.append(([t.key for t in tasks], [t.seeds for t in tasks], workers))
@@ -1142,7 +1142,7 @@ def test_run_claims_runs_stage_2_at_each_claims_best_lambda(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     def no_simulation(*args: Any) -> None:
-        raise AssertionError("plan.execute called instead of execute_fn")
+        raise AssertionError("execute.execute called instead of execute_fn")
 
     monkeypatch.setattr(ev, "execute", no_simulation)
     calls: list[Any] = []

@@ -1,4 +1,4 @@
-"""The claims table as data (experiments/claims/table.py) and the rows built from it."""
+"""The claims table as data (experiments/claims/table/) and the rows built from it."""
 
 from __future__ import annotations
 

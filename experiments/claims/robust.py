@@ -10,7 +10,8 @@ verdict it gives, in the multiverse's order::
 A row the multiverse has not judged, or whose default verdict there differs from
 the table's own (the multiverse is older than the table), is labelled
 ``unknown: …`` with the reason; ``make multiverse`` writes the labels afresh
-(:func:`experiments.studies.multiverse.main` relabels ``claims.csv`` after it runs).
+(``make multiverse`` relabels ``claims.csv`` after the study runs:
+:func:`experiments.claims.assemble.relabel`).
 """
 
 from __future__ import annotations

@@ -1191,7 +1191,7 @@ def claims_section(results_dir: Path) -> str:
         "`ci_high`: the 95 % Wilson score interval of the pass fraction n_pass / n "
         "(`experiments/claims/verdict.py`; it takes no part in the verdict). The table of "
         "claims as data (statement, the paper's words, metric, comparison, threshold and "
-        "where it comes from, rule) is `experiments/claims/table.py`.",
+        "where it comes from, rule) is `experiments/claims/table/`.",
         "",
         markdown_table(df, cols),
         "",
