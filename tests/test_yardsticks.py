@@ -133,7 +133,7 @@ def _which(overrides: list[str]) -> str:
     return "gpc_adaptive" if "experiment=fig2" in overrides else "nlgpc_adaptive"
 
 
-def _fake_runs(v: list[float], lam: float, horizon=(2.0, 3.0, 1.0)) -> ys.Runs:  # type: ignore[no-untyped-def]
+def _fake_runs(v: list[float], lam: float, horizon=(2.0, 3.0, 1.0)) -> ys.Measured:  # type: ignore[no-untyped-def]
     df = pd.DataFrame(
         {
             "iae_post": v,
@@ -144,7 +144,7 @@ def _fake_runs(v: list[float], lam: float, horizon=(2.0, 3.0, 1.0)) -> ys.Runs: 
             "iae_whole": [2 * x for x in v],
         }
     )
-    return ys.Runs(df, lam, horizon, np.zeros(200))
+    return ys.Measured(df, lam, horizon, np.zeros(200))
 
 
 FAKE_LIMIT = 0.5  # the fake limit's IAE (a quarter of it on the high level)

@@ -1010,7 +1010,7 @@ def _disturbance_floors(results_dir: Path) -> dict[str, float]:
     """Row id → the floor after the disturbance (``disturbances.csv``'s ``floor_after``: the
     plant's steady-state map, the same for every seed)."""
     from ..claims.disturbance import row_id
-    from ..studies.disturbances import SCENARIOS
+    from ..claims.scenarios import SCENARIOS
 
     dist = _read_csv(Path(results_dir) / "disturbances.csv")
     if dist is None or "floor_after" not in dist.columns:

@@ -23,7 +23,7 @@ from .causes_events import at_vertex, decaying_windows, med, offsets_after, reve
 
 
 @dataclass
-class Runs:
+class Members:
     """One configuration's batch: the built experiment and every member's Result."""
 
     exp: Any
@@ -36,9 +36,9 @@ class Runner:
 
     def __init__(self, seeds: Sequence[int]) -> None:
         self.seeds = [int(s) for s in seeds]
-        self._cache: dict[tuple[str, ...], Runs] = {}
+        self._cache: dict[tuple[str, ...], Members] = {}
 
-    def __call__(self, *overrides: str) -> Runs:
+    def __call__(self, *overrides: str) -> Members:
         key = tuple(overrides)
         if key not in self._cache:
             cfg = compose_config(list(key))
@@ -49,7 +49,7 @@ class Runner:
             seeds = self.seeds if noisy else self.seeds[:1]  # deterministic: once
             res = run_experiment_batch(exp, seeds)
             results = [res.member(i) for i in range(res.size)]
-            self._cache[key] = Runs(exp, results, [member_row(exp, r) for r in results])
+            self._cache[key] = Members(exp, results, [member_row(exp, r) for r in results])
         return self._cache[key]
 
 
@@ -81,7 +81,7 @@ def lockups(extra: str) -> Callable[[Runner], Outcome]:
         locked = [i for i, row in enumerate(base.rows) if row["status"] == "saturated"]
         n_cf = sum(row["status"] == "saturated" for row in cf.rows)
 
-        def skips(runs: Runs) -> float:
+        def skips(runs: Members) -> float:
             return med([window_metrics(runs.results[i])["skips_at_bound"] for i in locked])
 
         w, wo = float(len(locked)), float(n_cf)

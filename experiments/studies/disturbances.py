@@ -96,7 +96,7 @@ def _run(overrides: list[str], seeds: Sequence[int]) -> tuple[BatchResult, float
 
 
 @dataclass(frozen=True)
-class Runs:
+class ScenarioRuns:
     """One scenario, model and controller: the batch with the disturbance, the same
     seeds without it, the run's offset threshold τ and the floor after the disturbance."""
 
@@ -112,7 +112,7 @@ def base_overrides(model: str, ctl: str, samples: int) -> list[str]:
     return list(base_key(model, ctl, samples).overrides())
 
 
-def scenario_runs(sc: Scenario, seeds: Sequence[int]) -> dict[tuple[str, str], Runs]:
+def scenario_runs(sc: Scenario, seeds: Sequence[int]) -> dict[tuple[str, str], ScenarioRuns]:
     """Every batch of scenario ``sc``, keyed by ``(model, controller)``, each run once."""
     out = {}
     for model in sc.models:
@@ -120,7 +120,7 @@ def scenario_runs(sc: Scenario, seeds: Sequence[int]) -> dict[tuple[str, str], R
             base = base_overrides(model, ctl, sc.samples)
             dist, tau = _run([*base, *sc.overrides], seeds)
             ref, _ = _run(base, seeds)
-            out[model, ctl] = Runs(dist, ref, tau, floor_after(sc, [*base, *sc.overrides]))
+            out[model, ctl] = ScenarioRuns(dist, ref, tau, floor_after(sc, [*base, *sc.overrides]))
     return out
 
 
@@ -137,7 +137,7 @@ def floor_after(sc: Scenario, overrides: list[str]) -> float:
 
 
 def scenario_rows(
-    sc: Scenario, seeds: Sequence[int], runs: dict[tuple[str, str], Runs] | None = None
+    sc: Scenario, seeds: Sequence[int], runs: dict[tuple[str, str], ScenarioRuns] | None = None
 ) -> list[dict[str, object]]:
     """The rows of one scenario: per model, NLGPC (the sub-claim) and GPC.
 
@@ -185,7 +185,7 @@ def output_bands(res: BatchResult) -> pd.DataFrame:
     )  # fmt: skip
 
 
-def band_frame(sc: Scenario, runs: dict[tuple[str, str], Runs]) -> pd.DataFrame:
+def band_frame(sc: Scenario, runs: dict[tuple[str, str], ScenarioRuns]) -> pd.DataFrame:
     """The figure's data of scenario ``sc``: :func:`output_bands` of every disturbed batch,
     labelled by scenario, model and controller, with the run's τ."""
     parts = []

@@ -77,7 +77,7 @@ from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median
 from .blas import one_blas_thread
 from .yardsticks_limit import LIMIT, LIMITS, LimitRun, limit_ratio, limit_rows, solve_limit
-from .yardsticks_runs import DE_MODELS, PRESETS, Runs, iae_runs, paired_ratio, spread
+from .yardsticks_runs import DE_MODELS, PRESETS, Measured, iae_runs, paired_ratio, spread
 
 N_SEEDS = 20  # noisy runs: seeds 0 … 19
 NOISE_VAR = 1e-3  # A1: the paper's equation-noise variance (the plants' default)
@@ -96,7 +96,7 @@ def sweep_name(N2: int) -> str:
     return f"nmpc_N{N2}"
 
 
-def model_runs(model: str, noise: bool, seeds: Sequence[int]) -> dict[str, Runs]:
+def model_runs(model: str, noise: bool, seeds: Sequence[int]) -> dict[str, Measured]:
     """Every configuration of one model and noise setting (module docstring)."""
     nl, gp = PRESETS[model]
     nv = NOISE_VAR if noise else 0.0
@@ -118,7 +118,7 @@ def model_runs(model: str, noise: bool, seeds: Sequence[int]) -> dict[str, Runs]
 
 
 def model_rows(
-    model: str, noise: bool, runs: dict[str, Runs], limits: dict[str, LimitRun]
+    model: str, noise: bool, runs: dict[str, Measured], limits: dict[str, LimitRun]
 ) -> list[dict[str, object]]:
     """The rows of one model and noise setting: one per configuration of ``runs`` (the
     rows of ``limits`` after them when ``noise`` is off), each with its ratios to both

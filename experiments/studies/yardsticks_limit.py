@@ -17,7 +17,7 @@ from nlgpc.optimal import Limit, dynamics_of, solve, static_start
 from ..app.build import build
 from ..app.compose import compose_config
 from ..app.post import t_post
-from .yardsticks_runs import DE_MODELS, PRESETS, Runs, paired_ratio
+from .yardsticks_runs import DE_MODELS, PRESETS, Measured, paired_ratio
 
 LIMIT = "optimal"  # the issue's limit: the post-start-up IAE minimised
 LIMIT_WHOLE = "optimal_whole"  # the whole run's IAE minimised
@@ -47,7 +47,7 @@ class LimitRun:
     """One limit of one model: the solver's result and its replay through the plant."""
 
     limit: Limit
-    runs: Runs  # the replay, as one "seed"
+    runs: Measured  # the replay, as one "seed"
     replay_error: float  # max |y(replay) − y(solver)|, plant units
 
 
@@ -106,7 +106,7 @@ def solve_limit(
     # samples before a change are no steady window (NaN).
     df = pd.DataFrame([{**row, "offset_post": math.nan, "unstable": stopped}])
     nan = math.nan
-    return LimitRun(lim, Runs(df, 0.0, (nan, nan, nan), lim.u), err)
+    return LimitRun(lim, Measured(df, 0.0, (nan, nan, nan), lim.u), err)
 
 
 def _replay(plant: object, u: np.ndarray) -> np.ndarray:

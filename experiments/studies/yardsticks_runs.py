@@ -28,7 +28,7 @@ DE_MODELS = ("model1", "model2", "model3", "model4")  # difference equations: fl
 
 
 @dataclass
-class Runs:
+class Measured:
     """The per-seed post-start-up numbers of one configuration, and how it was run."""
 
     post: pd.DataFrame  # per seed: iae_post, offset_post, unstable, iae_high, _low, _whole
@@ -55,14 +55,14 @@ def level_iae(res: BatchResult, first: int) -> tuple[np.ndarray, np.ndarray, np.
     return high, low, whole
 
 
-def iae_runs(overrides: Sequence[str], seeds: Sequence[int]) -> Runs:
+def iae_runs(overrides: Sequence[str], seeds: Sequence[int]) -> Measured:
     """Post-start-up metrics per seed of one configuration (one batch)."""
     cfg = compose_config(list(overrides))
     res = run_experiment_batch(build(cfg), seeds)
     df = post_metrics(res)
     df["iae_high"], df["iae_low"], df["iae_whole"] = level_iae(res, t_post(res.w))
     cc = cfg.controller
-    return Runs(
+    return Measured(
         df,
         float(cc.lam),
         (float(cc.N1), float(cc.N2), float(cc.Nu)),
