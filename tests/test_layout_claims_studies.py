@@ -1,6 +1,6 @@
 """The layout rules of experiments/claims/ and experiments/studies/ (issue 17): small
 modules, and data that flows from a study to the claims and the report through
-results/ only."""
+results/ only (the report's own module sizes are not checked here)."""
 
 from __future__ import annotations
 
@@ -45,11 +45,13 @@ def test_no_module_is_over_400_lines(package: str) -> None:
     assert not long, long
 
 
-def test_the_claims_import_no_study() -> None:
-    """The claims read a study's product from results/ (claims/inputs.py), never its code."""
+@pytest.mark.parametrize("package", ["claims", "report"])
+def test_the_claims_and_the_report_import_no_study(package: str) -> None:
+    """They read a study's product from results/ (claims/inputs.py, the report's
+    sections), never its code."""
     bad = {
         str(p.relative_to(ROOT)): sorted(i for i in _imports(p) if "experiments.studies" in i)
-        for p in _modules("claims")
+        for p in _modules(package)
     }
     assert not {k: v for k, v in bad.items() if v}
 

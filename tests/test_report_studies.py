@@ -18,7 +18,13 @@ from experiments.report.build import (
     yardsticks_section,
 )
 
-FILES = ("gpc_best_vs_nlgpc.csv", "yardsticks.csv", "disturbances.csv", "gpc_tuning_map.csv")
+FILES = (
+    "gpc_best_vs_nlgpc.csv",
+    "yardsticks.csv",
+    "disturbances.csv",
+    "gpc_tuning_map.csv",
+    "gpc_tuning_frontier.csv",
+)
 HEADINGS = {
     "gpc_tuning_map": '## GPC tuning map: "after much tuning"',
     "yardsticks": "## Yardsticks: how close to the best achievable",
@@ -156,14 +162,14 @@ def test_disturbance_verdicts_are_the_claims_rows_with_their_counterfactual(
     assert "| C1 |" not in text
 
 
-def test_tuning_map_frontier_follows_the_map(tmp_path: Path) -> None:
+def test_tuning_map_frontier_follows_the_frontier_csv(tmp_path: Path) -> None:
     """The frontier sentence names the lost seeds it takes GPC to reach NLGPC's IAE; when
     no GPC tuning reaches it, the sentence says so instead."""
     res = _copy(tmp_path, FILES)
     text = tuning_map_section(res, tmp_path, tmp_path)
     assert "the smallest unstable fraction at which GPC's median IAE reaches NLGPC's" in text
-    tmap = pd.read_csv(res / "gpc_tuning_map.csv")
-    tmap["median_iae_post"] = tmap["median_iae_post"] + 1000.0  # GPC never reaches NLGPC
-    tmap.to_csv(res / "gpc_tuning_map.csv", index=False)
+    fr = pd.read_csv(res / "gpc_tuning_frontier.csv")
+    fr["median_iae_post"] = fr["median_iae_post"] + 1000.0  # GPC never reaches NLGPC
+    fr.to_csv(res / "gpc_tuning_frontier.csv", index=False)
     text = tuning_map_section(res, tmp_path, tmp_path)
     assert "at no allowed unstable fraction does the best GPC reach NLGPC's median IAE" in text

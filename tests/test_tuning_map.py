@@ -94,3 +94,6 @@ def test_frontier_trades_lost_seeds_for_iae() -> None:
     committed = frontier(pd.read_csv(RESULTS / "gpc_tuning_map.csv"))
     for _, g in committed.groupby("model"):
         assert (g["median_iae_post"].diff().dropna() <= 0).all()
+    # the committed frontier (what the report reads) is the committed map's
+    stored = pd.read_csv(RESULTS / "gpc_tuning_frontier.csv")
+    pd.testing.assert_frame_equal(stored, committed, check_dtype=False, rtol=1e-9)

@@ -497,6 +497,7 @@ PRODUCTS: tuple[Product, ...] = (
         (
             ("gpc_tuning_map.csv", ("model", "N2", "Nu", "T", "orders", "forgetting", "lam")),
             ("gpc_best_vs_nlgpc.csv", ("model",)),
+            ("gpc_tuning_frontier.csv", ("model", "max_unstable_frac")),
         ),
         _write_tuning_map,
         "make studies",

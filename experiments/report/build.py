@@ -654,17 +654,16 @@ def tuning_map_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
         ),
         "",
     ]
-    parts += _frontier_lines(tmap, best)
+    fr = _read_csv(rd / "gpc_tuning_frontier.csv")
+    parts += [] if fr is None else _frontier_lines(fr, best)
     return "\n".join(
         parts + _figure_lines(figures_dir, report_dir, "gpc_tuning_map", TUNING_MAP_CAPTION)
     )
 
 
-def _frontier_lines(tmap: pd.DataFrame, best: pd.DataFrame) -> list[str]:
-    """The price of a lower GPC IAE in lost seeds (``experiments.studies.tuning_map.frontier``)."""
-    from ..studies.tuning_map import frontier
-
-    fr = frontier(tmap)
+def _frontier_lines(fr: pd.DataFrame, best: pd.DataFrame) -> list[str]:
+    """The price of a lower GPC IAE in lost seeds, from the frontier's CSV ``fr``
+    (``results/gpc_tuning_frontier.csv``)."""
     if fr.empty:
         return []
     nl = dict(zip(best["model"], best["nlgpc_median_iae_post"].astype(float), strict=True))
@@ -692,7 +691,7 @@ def _frontier_lines(tmap: pd.DataFrame, best: pd.DataFrame) -> list[str]:
         )
     return [
         "A median over seeds hides up to half of them going unstable. The best tuning per "
-        "allowed unstable fraction (`experiments/studies/tuning_map.py::frontier`) shows what a "
+        "allowed unstable fraction (`results/gpc_tuning_frontier.csv`) shows what a "
         f"lower median costs in lost seeds; {first}:",
         "",
         markdown_table(

@@ -14,7 +14,9 @@ test suite running beside it), about half of it the Nu = 2 sub-grid (:data:`GRID
 
 Writes ``results/gpc_tuning_map.csv`` (one row per model and tuning: the tuning
 columns, ``seeds``, ``unstable_frac``, ``median_iae_post``, ``median_offset_post``),
-``results/gpc_best_vs_nlgpc.csv`` and ``figures/gpc_tuning_map.{png,pdf}``.
+``results/gpc_best_vs_nlgpc.csv``, ``results/gpc_tuning_frontier.csv`` (:func:`frontier`:
+the best tuning per allowed unstable fraction, which the report reads) and
+``figures/gpc_tuning_map.{png,pdf}``.
 Metrics: :mod:`experiments.app.post` (post-start-up window, method §13 offset windows).
 The best tuning is the one with the lowest median post-start-up IAE among the tunings
 that kept every seed stable (:func:`best_tunings`); ties go to the first in grid order.
@@ -363,6 +365,7 @@ def main(
     cmp = best_vs_nlgpc(best_tunings(df), seeds)
     write_csv(df, Path(results) / "gpc_tuning_map.csv")
     write_csv(cmp, Path(results) / "gpc_best_vs_nlgpc.csv")
+    write_csv(frontier(df), Path(results) / "gpc_tuning_frontier.csv")
     save(draw(df), "gpc_tuning_map", Path(figures))
     log.info("tuning map: %d rows in %.1f s", len(df), time.perf_counter() - t0)
     print(f"tuning map: {len(df)} rows in {time.perf_counter() - t0:.1f} s")
