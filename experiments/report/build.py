@@ -28,6 +28,7 @@ from ..paper.ledger import LEDGER, Ambiguity
 from ..paper.registry import EXPERIMENTS
 from ..paper.stored import band_facts, output_stem, read_bands, read_metrics
 from ..paper.stored import load_run as load_figure_run
+from .multiverse import multiverse_section
 
 REPORT = ROOT / "REPORT.md"
 
@@ -563,15 +564,6 @@ def constraints_section(results_dir: Path, figures_dir: Path, report_dir: Path) 
     return "\n".join(parts)
 
 
-def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
-    """The claims under each ledger reading (``make multiverse``), if it has been run."""
-    if not (Path(results_dir) / "multiverse.csv").exists():
-        return ""
-    from ..studies.multiverse import multiverse_section as section
-
-    return section(results_dir, figures_dir, report_dir)
-
-
 def _figure_lines(figures_dir: Path, report_dir: Path, stem: str, caption: str) -> list[str]:
     """The markdown image of ``figures/<stem>.png`` with its caption and PDF link; none if
     the figure has not been drawn."""
@@ -662,17 +654,16 @@ def tuning_map_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
         ),
         "",
     ]
-    parts += _frontier_lines(tmap, best)
+    fr = _read_csv(rd / "gpc_tuning_frontier.csv")
+    parts += [] if fr is None else _frontier_lines(fr, best)
     return "\n".join(
         parts + _figure_lines(figures_dir, report_dir, "gpc_tuning_map", TUNING_MAP_CAPTION)
     )
 
 
-def _frontier_lines(tmap: pd.DataFrame, best: pd.DataFrame) -> list[str]:
-    """The price of a lower GPC IAE in lost seeds (``experiments.studies.tuning_map.frontier``)."""
-    from ..studies.tuning_map import frontier
-
-    fr = frontier(tmap)
+def _frontier_lines(fr: pd.DataFrame, best: pd.DataFrame) -> list[str]:
+    """The price of a lower GPC IAE in lost seeds, from the frontier's CSV ``fr``
+    (``results/gpc_tuning_frontier.csv``)."""
     if fr.empty:
         return []
     nl = dict(zip(best["model"], best["nlgpc_median_iae_post"].astype(float), strict=True))
@@ -700,7 +691,7 @@ def _frontier_lines(tmap: pd.DataFrame, best: pd.DataFrame) -> list[str]:
         )
     return [
         "A median over seeds hides up to half of them going unstable. The best tuning per "
-        "allowed unstable fraction (`experiments/studies/tuning_map.py::frontier`) shows what a "
+        "allowed unstable fraction (`results/gpc_tuning_frontier.csv`) shows what a "
         f"lower median costs in lost seeds; {first}:",
         "",
         markdown_table(
@@ -1018,7 +1009,7 @@ def _disturbance_floors(results_dir: Path) -> dict[str, float]:
     """Row id → the floor after the disturbance (``disturbances.csv``'s ``floor_after``: the
     plant's steady-state map, the same for every seed)."""
     from ..claims.disturbance import row_id
-    from ..studies.disturbances import SCENARIOS
+    from ..claims.scenarios import SCENARIOS
 
     dist = _read_csv(Path(results_dir) / "disturbances.csv")
     if dist is None or "floor_after" not in dist.columns:
@@ -1199,7 +1190,7 @@ def claims_section(results_dir: Path) -> str:
         "`ci_high`: the 95 % Wilson score interval of the pass fraction n_pass / n "
         "(`experiments/claims/verdict.py`; it takes no part in the verdict). The table of "
         "claims as data (statement, the paper's words, metric, comparison, threshold and "
-        "where it comes from, rule) is `experiments/claims/table.py`.",
+        "where it comes from, rule) is `experiments/claims/table/`.",
         "",
         markdown_table(df, cols),
         "",
