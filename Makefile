@@ -59,8 +59,10 @@ results: $(STAMP) $(MAP_BEST) ## regenerate the committed reference results/ (no
 report: $(STAMP) ## regenerate REPORT.md tables from results/
 	$(PY) -m experiments.report
 
+# pytest-xdist: one worker per core (`make test PYTEST_ARGS=` runs in one process)
+PYTEST_ARGS ?= -n auto
 test: $(STAMP) ## unit tests, then every committed result re-run and compared with results/
-	$(PY) -m pytest
+	$(PY) -m pytest $(PYTEST_ARGS)
 	$(PY) -m experiments.checks.compare
 	$(PY) -m experiments.checks.results $(if $(FULL),--full)
 
