@@ -9,7 +9,9 @@ one line on stderr and status 130, the shell's convention for SIGINT, instead of
 traceback; every file the project writes is written whole or not at all
 (:func:`experiments.app.io.atomic_write`), so what is on disk is the files finished before
 the interrupt. Worker processes ignore SIGINT (:func:`ignore_sigint`) so that only
-this one line is printed.
+this one line is printed. A results file that is missing, empty, garbage, truncated or
+lacks a column (:class:`experiments.app.csvfile.BadFile`) is one line on stderr naming the
+file and status 2.
 """
 
 from __future__ import annotations
@@ -24,8 +26,13 @@ INTERRUPTED = "interrupted: every file written before Ctrl-C is complete; nothin
 
 def command(main: Callable[[], object]) -> NoReturn:
     """Run ``main`` as a command: exit with its status, or with 130 and one line on Ctrl-C."""
+    from .csvfile import BAD_FILE_STATUS, BadFile
+
     try:
         status = main()
+    except BadFile as e:
+        print(f"error: {e}", file=sys.stderr)
+        sys.exit(BAD_FILE_STATUS)
     except KeyboardInterrupt:
         print(INTERRUPTED, file=sys.stderr)
         sys.exit(130)

@@ -31,10 +31,10 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-import pandas as pd
 from omegaconf import OmegaConf
 from packaging.requirements import Requirement
 
+from .csvfile import BadFile, read_csv
 from .io import RESULTS, ROOT, write_text
 
 PROVENANCE = RESULTS / "provenance.json"
@@ -129,7 +129,7 @@ def sweep_seeds(folder: Path = RESULTS / "sweeps") -> dict[str, dict[str, Any]]:
     """The seeds and row count of every claim sweep file that has a ``seed`` column."""
     out = {}
     for path in sorted(Path(folder).glob("*.csv")):
-        df = pd.read_csv(path)
+        df = read_csv(path, rows=False)  # a bad file: one line naming it (BadFile)
         if "seed" in df.columns:
             seeds = sorted({int(s) for s in df["seed"].dropna()})
             out[path.name] = {"seeds": _ranges(seeds), "rows": len(df)}
@@ -180,6 +180,17 @@ def differences(old: Any, new: Any, prefix: str = "") -> list[str]:
     return [] if old == new else [f"{prefix.rstrip('.')}: {old} -> {new}"]
 
 
+def read_record(path: Path = PROVENANCE) -> dict[str, Any]:
+    """The committed record at ``path``; :class:`BadFile` if it is not a JSON object."""
+    try:
+        record = json.loads(Path(path).read_text("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise BadFile(path, f"not a JSON record: {e}") from None
+    if not isinstance(record, dict):
+        raise BadFile(path, f"not a JSON record: a {type(record).__name__}, not an object")
+    return record
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -192,7 +203,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not PROVENANCE.is_file():
         print(f"error: no {PROVENANCE.relative_to(ROOT)}: run `make results`", file=sys.stderr)
         return 1
-    diff = differences(json.loads(PROVENANCE.read_text("utf-8")), provenance())
+    diff = differences(read_record(PROVENANCE), provenance())
     for line in diff:
         print(line)
     print(f"provenance: {len(diff)} differences from {PROVENANCE.relative_to(ROOT)}")

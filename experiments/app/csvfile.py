@@ -1,0 +1,125 @@
+"""Reading a results CSV, validated: a bad file is one line naming it and what is wrong.
+
+    df = read_csv(path, columns=("name", "iae"))   # raises BadFile, never a traceback's worth
+
+Every file a command reads from ``results/`` (``experiments.checks``, ``experiments.report``,
+``experiments.app.provenance``) goes through :func:`read_csv`. The project writes every
+CSV whole, header first, one line per row, each ended by a newline
+(:func:`experiments.app.io.write_csv`); a file that is not like that was cut short or is
+not one of ours. Checked, in order: the file exists, is not empty, is UTF-8 text, ends
+with a newline (a file cut mid-line does not), every line has the header's number of
+fields (a cut, a pasted or a garbage line does not), pandas parses it, it has the
+``columns`` asked for, and (``rows=True``) at least one row. A command reports
+:class:`BadFile` as its one line and exits with status 2 (:func:`experiments.app.entry.command`).
+A file cut exactly at a line end passes these checks; a reader that knows which rows a
+file must hold checks that itself (:func:`missing_rows`).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+import pandas as pd
+
+BAD_FILE_STATUS = 2  # the exit status of a command refused by a bad input file
+
+
+class BadFile(ValueError):
+    """A results file that is missing, empty, garbage, truncated or lacks a column.
+
+    ``str(e)`` is one line: the file as given, a colon, what is wrong.
+    """
+
+    def __init__(self, path: Path | str, problem: str) -> None:
+        self.path = Path(path)
+        self.problem = problem
+        super().__init__(f"{path}: {problem}")
+
+
+def first_line(e: BaseException) -> str:
+    """The first line of an exception's message (its type's name if it has none)."""
+    return (str(e).splitlines() or [type(e).__name__])[0]
+
+
+def _structure(text: str) -> str | None:
+    """What is wrong with the CSV text's shape (None: a whole CSV, header and rows)."""
+    if not text.strip():
+        return "empty file (no header, no rows)"
+    if not text.endswith("\n"):
+        return "truncated: the last line ends without a newline (the file was cut short)"
+    if "\x00" in text:
+        return "not a CSV: it holds NUL bytes (a binary file?)"
+    try:
+        lines = list(csv.reader(io.StringIO(text)))
+    except csv.Error as e:
+        return f"not a CSV: {e}"
+    header = lines[0]
+    if any(not c.strip() for c in header):
+        return f"not a CSV header: an empty column name in {','.join(header)[:80]!r}"
+    for i, fields in enumerate(lines[1:], start=2):
+        if fields and len(fields) != len(header):
+            return (
+                f"row {i - 1} (line {i}) has {len(fields)} fields, the header {len(header)} "
+                "(truncated or not one of ours)"
+            )
+    return None
+
+
+def read_csv(
+    path: Path | str,
+    columns: Iterable[str] = (),
+    *,
+    rows: bool = True,
+    usecols: Sequence[str] | None = None,
+    dtype: dict[str, type] | None = None,
+) -> pd.DataFrame:
+    """``path`` as a DataFrame, or :class:`BadFile` saying what is wrong with it.
+
+    Parameters
+    ----------
+    path
+        The file, named in the message as given.
+    columns
+        The columns the reader needs; one missing is an error naming them all.
+    rows
+        Whether a header without rows is an error.
+    usecols, dtype
+        Passed to :func:`pandas.read_csv` (after the checks, which read the whole file).
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise BadFile(path, "missing" if not p.exists() else "not a file")
+    try:
+        text = p.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise BadFile(path, f"not UTF-8 text (garbage?): byte {e.start}") from None
+    except OSError as e:
+        raise BadFile(path, f"cannot be read: {e.strerror}") from None
+    problem = _structure(text)
+    if problem is not None:
+        raise BadFile(path, problem)
+    try:
+        df = pd.read_csv(io.StringIO(text), usecols=usecols, dtype=dtype)
+    except (ValueError, pd.errors.ParserError) as e:  # EmptyDataError is a ValueError
+        raise BadFile(path, f"not a CSV: {first_line(e)}") from None
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        have = ", ".join(map(str, df.columns[:8])) + (" …" if df.shape[1] > 8 else "")
+        raise BadFile(path, f"columns missing: {', '.join(missing)} (it has {have})")
+    if rows and df.empty:
+        raise BadFile(path, "no rows (a header only)")
+    return df
+
+
+def missing_rows(
+    path: Path | str, have: Iterable[object], want: Iterable[object], key: str
+) -> None:
+    """:class:`BadFile` if rows named ``want`` (by column ``key``) are not among ``have``."""
+    got = {str(h) for h in have}
+    gone = [str(w) for w in want if str(w) not in got]
+    if gone:
+        shown = ", ".join(gone[:6]) + (f" … ({len(gone)} in all)" if len(gone) > 6 else "")
+        raise BadFile(path, f"incomplete: no row for {key} {shown} (truncated?)")
