@@ -21,6 +21,11 @@ from experiments.paper.figures import draw_all
 from experiments.paper.ledger import LEDGER
 from experiments.paper.registry import COMPARISONS, EXPERIMENTS
 from experiments.report import build as report
+from experiments.report.claims import CLAIM_COLUMNS
+from experiments.report.figures import METRIC_COLUMNS, band_paragraph
+from experiments.report.format import fmt, table_rows
+from experiments.report.header import HEADER
+from experiments.report.ledger import ledger_table
 
 IDS = [f"A{i}" for i in range(1, 20)]
 _MISSING = object()
@@ -89,11 +94,11 @@ def test_one_metrics_row_per_figure_equals_metrics_csv(results, tmp_path):
     res, figs = _copy(results, tmp_path)
     text = _build(res, figs)
     metrics = pd.read_csv(res / "metrics.csv")
-    header = "| " + " | ".join(report.METRIC_COLUMNS) + " |"
+    header = "| " + " | ".join(METRIC_COLUMNS) + " |"
     tables = [block for block in text.split("\n\n") if block.startswith(header)]
     assert len(tables) == len(metrics)
     for table, (_, row) in zip(tables, metrics.iterrows(), strict=True):
-        assert report.table_rows(table) == [[report.fmt(row[c]) for c in report.METRIC_COLUMNS]]
+        assert table_rows(table) == [[fmt(row[c]) for c in METRIC_COLUMNS]]
 
 
 @pytest.mark.slow
@@ -128,8 +133,8 @@ def test_claims_table_rows_equal_claims_csv(results, tmp_path):
     assert "Claims not evaluated" not in text
     stored = pd.read_csv(res / "claims.csv")
     block = next(b for b in text.split("\n\n") if b.startswith("| claim | kind | statement |"))
-    expected = [[report.fmt(r[c]) for c in report.CLAIM_COLUMNS] for _, r in stored.iterrows()]
-    assert report.table_rows(block) == expected
+    expected = [[fmt(r[c]) for c in CLAIM_COLUMNS] for _, r in stored.iterrows()]
+    assert table_rows(block) == expected
 
 
 @pytest.mark.slow
@@ -162,7 +167,7 @@ def test_order_selection_lists_one_selected_row_per_plant(results, tmp_path):
     table = pd.read_csv(res / "gpc_order_selection.csv")
     section = text.split("## GPC order selection")[1].split("\n## ")[0]
     selected = next(b for b in section.split("\n\n") if b.startswith("| plant | nA | nB |"))
-    rows = report.table_rows(selected)
+    rows = table_rows(selected)
     assert [r[0] for r in rows] == sorted(table["plant"].unique())
     for r in rows:
         sel = table[(table["plant"] == r[0]) & table["selected"]]
@@ -174,7 +179,7 @@ def test_order_selection_lists_one_selected_row_per_plant(results, tmp_path):
 
 def test_ledger_has_a1_to_a19_exactly_once():
     assert [a.id for a in LEDGER] == IDS
-    table = report.ledger_table()
+    table = ledger_table()
     for i in IDS:
         assert sum(line.startswith(f"| {i} |") for line in table.splitlines()) == 1
     for a in LEDGER:
@@ -235,7 +240,7 @@ def _set(claims: pd.DataFrame, claim: str, **values) -> None:
 
 def _glance(text: str) -> list[list[str]]:
     block = next(b for b in text.split("\n\n") if b.startswith("| claim | paper says |"))
-    return report.table_rows(block)
+    return table_rows(block)
 
 
 @pytest.mark.slow
@@ -306,7 +311,7 @@ def test_the_tuning_table_reads_the_stored_config(results, tmp_path):
 
 def test_the_fixed_text_types_no_number():
     """Digits in the report's fixed prose are only ids (C2, A17, method §13) or the year."""
-    fixed = report.HEADER
+    fixed = HEADER
     stripped = re.sub(r"\b[ACF]\d+|§\d+|1996", "", fixed)
     assert not re.search(r"\d", stripped), stripped
 
@@ -315,24 +320,24 @@ def test_band_paragraph_links_the_companion_and_states_the_seeds(tmp_path):
     import numpy as np
 
     res, figs = tmp_path / "results", tmp_path / "figures"
-    assert report.band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path) == []
+    assert band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path) == []
     t = np.arange(100)
     running = np.where(t < 30, 200, 196)
     q = pd.DataFrame(
         {"t": t, "w": 1.0, "n_running": running, "y_q10": 0.9, "y_q50": 1.0, "y_q90": 1.2}
     )
     write_csv(q, res / "bands" / "fig3.csv")
-    assert report.band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path) == []  # no png
+    assert band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path) == []  # no png
     figs.mkdir()
     (figs / "fig3_nlgpc_model2_bands.png").write_bytes(b"")
-    (text, blank) = report.band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path)
+    (text, blank) = band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path)
     assert blank == ""
     assert text.startswith("**Over 200 seeds** ([figure](figures/fig3_nlgpc_model2_bands.png)")
     assert "4 of 200 seeds left the plant's envelope (the first by t = 30)" in text
     assert "median width in the output is 0.3." in text
     write_csv(q.assign(n_running=np.where(t < 10, 200, 1)), res / "bands" / "fig3.csv")
-    (text, _) = report.band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path)
+    (text, _) = band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path)
     assert text.endswith("After sample 20 fewer than two seeds are still running.")
     write_csv(q.assign(y_q10=1.0, y_q90=1.0), res / "bands" / "fig3.csv")
-    (text, _) = report.band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path)
+    (text, _) = band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path)
     assert text.endswith("Every seed gives the same run (the run has no noise).")

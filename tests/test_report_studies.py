@@ -10,13 +10,11 @@ import pandas as pd
 import pytest
 
 from experiments.app.io import RESULTS
-from experiments.report.build import (
-    constraints_section,
-    disturbances_section,
-    studies_section,
-    tuning_map_section,
-    yardsticks_section,
-)
+from experiments.report.build import studies_section
+from experiments.report.constraints import constraints_section
+from experiments.report.disturbances import disturbances_section
+from experiments.report.tuning_map import tuning_map_section
+from experiments.report.yardsticks import yardsticks_section
 
 FILES = ("gpc_best_vs_nlgpc.csv", "yardsticks.csv", "disturbances.csv", "gpc_tuning_map.csv")
 HEADINGS = {
@@ -119,7 +117,7 @@ def test_disturbance_verdicts_are_the_claims_rows_with_their_counterfactual(
 ) -> None:
     """The section's verdicts come from claims.csv only (one verdict per row), beside the
     multiverse's A14 reading of the same row; the study's CSV brings medians, no verdict."""
-    from experiments.report.build import fmt
+    from experiments.report.format import fmt
 
     res = _copy(tmp_path, ("disturbances.csv",))
     text = disturbances_section(res, tmp_path, tmp_path)
@@ -167,3 +165,14 @@ def test_tuning_map_frontier_follows_the_map(tmp_path: Path) -> None:
     tmap.to_csv(res / "gpc_tuning_map.csv", index=False)
     text = tuning_map_section(res, tmp_path, tmp_path)
     assert "at no allowed unstable fraction does the best GPC reach NLGPC's median IAE" in text
+
+
+def test_the_report_frontier_is_the_studys_on_the_committed_map() -> None:
+    """The report computes the frontier from gpc_tuning_map.csv itself (it reads no study
+    internals); while experiments.studies.tuning_map keeps its own copy, both must agree
+    on the committed map (delete this test with that copy)."""
+    from experiments.report.tuning_map import frontier
+    from experiments.studies.tuning_map import frontier as study_frontier
+
+    tmap = pd.read_csv(RESULTS / "gpc_tuning_map.csv")
+    pd.testing.assert_frame_equal(frontier(tmap), study_frontier(tmap))

@@ -294,7 +294,8 @@ def _results(tmp_path):  # type: ignore[no-untyped-def]
 
 
 def test_report_states_the_limit_and_the_horizon_from_the_csv(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from experiments.report.build import LIMIT_ZERO, fmt, yardsticks_section
+    from experiments.report.format import fmt
+    from experiments.report.yardsticks import LIMIT_ZERO, yardsticks_section
 
     assert LIMIT_ZERO == ys.ZERO_IAE
     res, y = _results(tmp_path)
@@ -314,7 +315,7 @@ def test_report_states_the_limit_and_the_horizon_from_the_csv(tmp_path) -> None:
 
 
 def test_report_segment_table_of_the_cstr(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from experiments.report.build import segment_table
+    from experiments.report.yardsticks import segment_table
 
     _, y = _results(tmp_path)
     st = segment_table(y).set_index("controller")
@@ -327,7 +328,7 @@ def test_regression_reruns_each_limit_from_its_best_start_only() -> None:
     """check_results re-runs the study with each limit's committed best start alone (the
     same limit) and compares those rows of yardsticks_limit.csv; --full compares all."""
     from experiments.app.io import RESULTS
-    from experiments.checks import results as cr
+    from experiments.checks import products as cr
 
     starts = ys.best_starts(RESULTS)
     assert set(starts) == {(m, name) for m in ys.PRESETS for name in ys.LIMITS}

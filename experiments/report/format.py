@@ -1,0 +1,90 @@
+"""How the report writes a value, a table, a figure link: formatting shared by every section."""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+
+def fmt(v: Any) -> str:
+    """One table cell: 4 significant digits, integers as integers, ±inf and NaN spelled out."""
+    if v is None:
+        return ""
+    if isinstance(v, bool | np.bool_):
+        return "yes" if v else "no"
+    if isinstance(v, int | np.integer):
+        return str(int(v))
+    if isinstance(v, float | np.floating):
+        f = float(v)
+        if math.isnan(f):
+            return ""
+        if math.isinf(f):
+            return "inf" if f > 0 else "−inf"
+        if f.is_integer() and abs(f) < 1e9:
+            return str(int(f))
+        if 1e3 <= abs(f) < 1e9:
+            return f"{f:.0f}"
+        return f"{f:.4g}"
+    return str(v).replace("\n", " ")
+
+
+def markdown_table(df: pd.DataFrame, columns: Sequence[str] | None = None) -> str:
+    """``df`` as a GitHub markdown table (``columns`` in that order, if given)."""
+    cols = list(df.columns if columns is None else columns)
+    lines = ["| " + " | ".join(cols) + " |", "|" + "|".join("---" for _ in cols) + "|"]
+    for _, row in df.iterrows():
+        lines.append("| " + " | ".join(fmt(row[c]).replace("|", "\\|") for c in cols) + " |")
+    return "\n".join(lines)
+
+
+def table_rows(table: str) -> list[list[str]]:
+    """The body cells of a table written by :func:`markdown_table` (for tests)."""
+    rows = []
+    for line in table.splitlines()[2:]:
+        cells = [c.strip() for c in line.strip()[1:-1].split(" | ")]
+        rows.append([c.replace("\\|", "|") for c in cells])
+    return rows
+
+
+def config_value(v: Any) -> str:
+    """A config value as it would be written on the command line."""
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(config_value(x) for x in v) + "]"
+    return repr(v) if isinstance(v, str) else f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def figure_lines(figures_dir: Path, report_dir: Path, stem: str, caption: str) -> list[str]:
+    """The markdown image of ``figures/<stem>.png`` with its caption and PDF link; none if
+    the figure has not been drawn."""
+    png = Path(figures_dir) / f"{stem}.png"
+    if not png.exists():
+        return []
+    rel = Path(os.path.relpath(png, report_dir)).as_posix()
+    return [f"![{stem}]({rel})", "", f"{caption} ([PDF]({rel[: -len('.png')]}.pdf))", ""]
+
+
+def span(values: Sequence[float]) -> str:
+    """``a–b`` (3 significant digits) of the finite values, ``a`` if they agree."""
+    v = [float(x) for x in values if math.isfinite(float(x))]
+    if not v:
+        return "none finite"
+    lo, hi = f"{min(v):.3g}", f"{max(v):.3g}"
+    return lo if lo == hi else f"{lo}–{hi}"
+
+
+def truthy(col: pd.Series) -> pd.Series:
+    return col.astype(str).str.lower().isin(("true", "1", "1.0"))
+
+
+def is_true(v: Any) -> bool:
+    return str(v).strip().lower() in ("true", "1", "1.0")

@@ -1,0 +1,66 @@
+"""Section "The runs at a glance": ``metrics.csv`` and each run's stored config."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import pandas as pd
+
+from ..app.io import RESULTS
+from ..paper.registry import EXPERIMENTS
+from ..paper.stored import read_config
+from .format import config_value, markdown_table
+
+
+def summary_section(metrics: pd.DataFrame, results_dir: Path = RESULTS) -> str:
+    cols = ["figure", "run", "controller", "plant", "iae", "max_abs_offset", "status"]
+    df = metrics.reset_index().rename(columns={"name": "run"})
+    df = df[df["run"].isin(list(EXPERIMENTS))]
+    df.insert(0, "figure", [EXPERIMENTS[n].figure or "extra" for n in df["run"]])
+    df["reason"] = df["reason"].fillna("")
+    return "\n".join(
+        [
+            "## The runs at a glance",
+            "",
+            "From `results/metrics.csv` (method §13: IAE of w − y over the run, the largest "
+            "steady-state segment offset, the run's status; a stopped run has infinite error "
+            "metrics).",
+            "",
+            markdown_table(df, [*cols, "reason"]),
+            "",
+            "The tuning each run used (its stored config, `results/configs/<run>.yaml`):",
+            "",
+            markdown_table(setup_table(results_dir, list(df["run"]))),
+            "",
+        ]
+    )
+
+
+def setup_table(results_dir: Path = RESULTS, names: Sequence[str] | None = None) -> pd.DataFrame:
+    """The stored config of each run (the tuning actually run)."""
+    rows = []
+    for name in EXPERIMENTS if names is None else names:
+        cfg = read_config(name, results_dir)
+        c, e, p = cfg["controller"], cfg["estimator"], cfg["plant"]
+        rows.append(
+            {
+                "run": name,
+                "plant": p["name"],
+                "controller": c["kind"],
+                "N1": c["N1"],
+                "N2": c["N2"],
+                "Nu": c["Nu"],
+                "λ": c["lam"],
+                "P": config_value(list(c["P"])),
+                "T": config_value(list(c["T"])),
+                "preview": c["preview"],
+                "forgetting": e["forgetting"],
+                "dead zone": e["dead_zone"],
+                "P0": e["P0"],
+                "u bounds": config_value(list(p["u_bounds"])),
+                "samples": cfg["samples"],
+                "seed": cfg["seed"],
+            }
+        )
+    return pd.DataFrame(rows)

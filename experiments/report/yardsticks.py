@@ -1,0 +1,314 @@
+"""Section "Yardsticks": the floors and the limit, from ``yardsticks.csv`` and
+``yardsticks_limit.csv``."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .format import figure_lines, fmt, markdown_table, span, truthy
+from .inputs import read_input
+
+YARDSTICKS_CAPTION = (
+    "Rows = floor, columns = model: the median paired ratio per adaptive controller, with "
+    "noise (filled, whiskers 10–90 % of the seeds) and without (open); a triangle at the "
+    "top marks an unstable entry."
+)
+
+
+LIMIT_CAPTION = (
+    "Top, per model: the noise-free post-start-up IAE of NMPC against its horizon N2 "
+    "(N1 = 1, Nu = N2), the limit (black, dotted: +10 %), the whole-run limit's "
+    "post-start-up IAE (grey dash-dot) and the other controllers as lines (right axis: the "
+    "ratio to the limit); the CSTR by segment. Bottom: with noise, the paired ratio to the "
+    "limit, median and 10–90 % of the seeds."
+)
+
+
+YARDSTICK_FLOORS = {"nmpc": "NMPC on the true model", "nlgpc_fixed": "NLGPC with the true θ"}
+
+
+YARDSTICK_ADAPTIVE = {
+    "nlgpc_adaptive": "adaptive NLGPC",
+    "gpc_adaptive": "adaptive GPC at Table 1's λ = 1e-4",
+    "gpc_adaptive_lam1": "adaptive GPC at λ = 1",
+}
+
+
+def _ratio_cell(r: pd.Series, floor: str) -> str:
+    """``median (q10–q90)`` of a yardstick ratio (the median alone for one seed)."""
+    med = fmt(r[f"ratio_to_{floor}"])
+    q10, q90 = r.get(f"ratio_to_{floor}_q10"), r.get(f"ratio_to_{floor}_q90")
+    if q10 is None or q90 is None or int(r["seeds"]) < 2:
+        return med
+    return f"{med} ({fmt(q10)}–{fmt(q90)})"
+
+
+def yardstick_findings(yard: pd.DataFrame) -> list[str]:
+    """One line per noise setting and adaptive controller: its ratios over the models
+    (the spread of the per-model medians) and the models where it is unstable. Models
+    without the floors (the CSTR) are left out."""
+    lines = []
+    yard = yard[yard["ratio_to_nmpc"].notna()]
+    noise = truthy(yard["noise"])
+    for noisy in (True, False):
+        sub = yard[noise == noisy]
+        if sub.empty:
+            continue
+        if noisy:
+            where = (
+                f"With noise (σ² = {sub['noise_var'].iloc[0]:g}, {int(sub['seeds'].max())} seeds)"
+            )
+        else:
+            where = "Without noise (one run)"
+        for ctl, name in YARDSTICK_ADAPTIVE.items():
+            s = sub[sub["controller"] == ctl]
+            if s.empty:
+                continue
+            inf = s.loc[np.isinf(s["ratio_to_nmpc"].astype(float)), "model"].tolist()
+            fin = s[~s["model"].isin(inf)]
+            text = f"- {where}, {name}: "
+            if not fin.empty:
+                text += (
+                    f"{span(fin['ratio_to_nmpc'])} × the IAE of NMPC on the true model and "
+                    f"{span(fin['ratio_to_nlgpc_fixed'])} × that of NLGPC with the true "
+                    f"parameters ({', '.join(fin['model'])})"
+                )
+            if inf:
+                text += "; " if not fin.empty else ""
+                who = "more than half the seeds unstable" if noisy else "unstable"
+                text += f"{who} on {', '.join(inf)} (ratio inf)"
+            lines.append(text + ".")
+    return lines
+
+
+LIMIT_NAMES = {"optimal": "the limit", "optimal_whole": "the whole-run limit"}
+
+
+LIMIT_MEASURE = {"optimal": "median_iae_post", "optimal_whole": "median_iae_whole"}  # what each
+# limit minimises: the post-start-up IAE, the whole run's from the first output an input moves
+
+
+LIMIT_ZERO = 1e-6  # experiments.studies.yardsticks.ZERO_IAE: a limit below it is zero (deadbeat)
+
+
+def _ratio(v: float, lim: float) -> float:
+    """``v / lim`` with a limit below :data:`LIMIT_ZERO` read as zero (1 for 0/0)."""
+    if not (math.isfinite(lim) and math.isfinite(v)):
+        return math.inf if math.isinf(v) else math.nan
+    if lim < LIMIT_ZERO:
+        return 1.0 if v < LIMIT_ZERO else math.inf
+    return v / lim
+
+
+def _solver_line(sol: pd.DataFrame, model: str, name: str) -> str:
+    """How the solver fared on one limit: its best start, the spread of the starts and
+    the stages' exit statuses (``results/yardsticks_limit.csv``)."""
+    s = sol[(sol["model"] == model) & (sol["controller"] == name)]
+    stages = s[s["stage"] > 0]
+    final = s[s["stage"] == s.groupby("start")["stage"].transform("max")]
+    best = s.loc[s["best"].astype(bool), "start"].iloc[0]
+    vals = final.groupby("start")["iae"].min()
+    lo, hi = float(vals.min()), float(vals.max())
+    gap = 0.0 if hi == lo else ((hi - lo) / lo if lo > 0 else math.inf)
+    codes = stages["status"].astype(int).value_counts()
+    words = {0: "converged", 1: "at the iteration limit", 2: "stopped in the line search"}
+    parts = [f"{int(n)} {words.get(int(c), f'status {int(c)}')}" for c, n in codes.items()]
+    spread = (
+        f"all below {fmt(LIMIT_ZERO)} (zero)"
+        if hi < LIMIT_ZERO
+        else f"within {fmt(gap)} of each other (relative; {fmt(lo)}–{fmt(hi)})"
+    )
+    return (
+        f"best start `{best}`, the {len(vals)} starts' final IAEs {spread}; of the "
+        f"{len(stages)} stages {', '.join(parts)}"
+    )
+
+
+def limit_lines(yard: pd.DataFrame, sol: pd.DataFrame | None) -> list[str]:
+    """The limit paragraph: per model its value, how far the whole-run limit is, the
+    solver's outcome and at which NMPC horizon the sweep comes within 10 %."""
+    free = yard[~truthy(yard["noise"])]
+    lines = []
+    for model in dict.fromkeys(free["model"]):
+        m = free[free["model"] == model].set_index("controller")
+        if "optimal" not in m.index:
+            continue
+        lim = float(m.loc["optimal", "median_iae_post"])
+        text = f"- {model}: the limit's post-start-up IAE is {fmt(lim)}"
+        if lim < LIMIT_ZERO:
+            text += " (zero to the solver's precision: deadbeat; every ratio to it is inf)"
+        if "optimal_whole" in m.index:
+            whole = float(m.loc["optimal_whole", "median_iae_post"])
+            text += f"; the whole-run limit's is {fmt(whole)} ({fmt(_ratio(whole, lim))} ×)"
+            if "median_iae_whole" in m.columns:
+                text += (
+                    f", its whole-run IAE {fmt(float(m.loc['optimal_whole', 'median_iae_whole']))}"
+                    f" (the limit's {fmt(float(m.loc['optimal', 'median_iae_whole']))})"
+                )
+        nl = float(m.loc["nlgpc_adaptive", "median_iae_post"])
+        text += f"; noise-free adaptive NLGPC {fmt(nl)} ({fmt(_ratio(nl, lim))} ×)"
+        sweep = m[m.index.str.startswith("nmpc_N")].sort_values("N2")
+        if not sweep.empty:
+            for name, col in LIMIT_MEASURE.items():
+                if name not in m.index or col not in m.columns:
+                    continue
+                ref = float(m.loc[name, col])
+                r = [_ratio(float(v), ref) for v in sweep[col]]
+                ok = [int(n) for n, x in zip(sweep["N2"], r, strict=True) if x <= 1.1]
+                text += (
+                    f"; NMPC within 10 % of {LIMIT_NAMES[name]} from N2 = {ok[0]}"
+                    if ok
+                    else f"; NMPC within 10 % of {LIMIT_NAMES[name]} at no horizon up to "
+                    f"N2 = {int(sweep['N2'].max())} (best {fmt(min(r))} ×)"
+                )
+        if sol is not None:
+            text += f". Solver: {_solver_line(sol, model, 'optimal')}"
+        lines.append(text + ".")
+    return lines
+
+
+def horizon_table(yard: pd.DataFrame) -> pd.DataFrame:
+    """Per model, NMPC's noise-free post-start-up IAE at each horizon of the sweep over
+    the limit's, and its whole-run IAE over the whole-run limit's."""
+    free = yard[~truthy(yard["noise"])]
+    rows = []
+    for model in dict.fromkeys(free["model"]):
+        m = free[free["model"] == model].set_index("controller")
+        sweep = m[m.index.str.startswith("nmpc_N")].sort_values("N2")
+        if sweep.empty or "optimal" not in m.index:
+            continue
+        lim = float(m.loc["optimal", "median_iae_post"])
+        has_whole = "optimal_whole" in m.index and "median_iae_whole" in m.columns
+        whole = float(m.loc["optimal_whole", "median_iae_whole"]) if has_whole else math.nan
+        for _, r in sweep.iterrows():
+            v = float(r["median_iae_post"])
+            vw = float(r["median_iae_whole"]) if has_whole else math.nan
+            rows.append(
+                {
+                    "model": model,
+                    "N2 = Nu": int(r["N2"]),
+                    "IAE_post": v,
+                    "/ limit": _ratio(v, lim),
+                    "whole-run IAE": vw,
+                    "/ whole-run limit": _ratio(vw, whole),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def segment_table(yard: pd.DataFrame, model: str = "cstr") -> pd.DataFrame:
+    """The CSTR's post-start-up IAE over all, the low (463 K) and the high (473 K)
+    segments per controller, and each as a ratio to the limit's."""
+    m = yard[(yard["model"] == model) & ~truthy(yard["noise"])].set_index("controller")
+    if "optimal" not in m.index:
+        return pd.DataFrame()
+    lim = m.loc["optimal"]
+    rows = []
+    for name, r in m.iterrows():
+        row = {"controller": name}
+        for col, label in (("median_iae_post", "all"), ("median_iae_post_low", "463 K"),
+                           ("median_iae_post_high", "473 K")):  # fmt: skip
+            row[f"IAE {label}"] = float(r[col])
+            row[f"/ limit {label}"] = _ratio(float(r[col]), float(lim[col]))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def yardsticks_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
+    """Adaptive NLGPC and GPC against two floors and the limit (``studies.yardsticks``)."""
+    yard = read_input(Path(results_dir) / "yardsticks.csv")
+    if yard is None:
+        return ""
+    sol = read_input(Path(results_dir) / "yardsticks_limit.csv")
+    table = yard.copy()
+    for floor in YARDSTICK_FLOORS:
+        table[f"IAE / {floor} (10–90 %)"] = [_ratio_cell(r, floor) for _, r in yard.iterrows()]
+    has_limit = "ratio_to_optimal" in yard.columns
+    if has_limit:
+        table["IAE / limit (10–90 %)"] = [_ratio_cell(r, "optimal") for _, r in yard.iterrows()]
+    parts = [
+        "## Yardsticks: how close to the best achievable",
+        "",
+        "Two floors per model, both with the plant's true parameters and Table 1's horizons: "
+        "NLGPC with `estimator=fixed`, and `controller=nmpc`, a nonlinear MPC on the true "
+        "model that optimises u directly (method §10.1, `make studies`; "
+        "`results/yardsticks.csv`). A ratio is the controller's post-start-up IAE over the "
+        "floor's on the same seed; the table gives its median over seeds and the 10–90 % "
+        "range, inf when the controller left the envelope.",
+        "",
+        *yardstick_findings(yard),
+        "",
+    ]
+    if has_limit:
+        parts += [
+            "### The limit: full-horizon optimal control",
+            "",
+            "*The limit* (`optimal`, method §10.2) is the input sequence of the whole run "
+            "that minimises the post-start-up IAE of the known, noise-free plant with the "
+            "whole setpoint schedule known, inside the input bounds: one NLP over every "
+            "input, |e| smoothed to sqrt(e² + ε²) − ε with ε tightened in six decades "
+            "(0.1 … 1e-6 of the setpoint span), bounded L-BFGS-B with the exact adjoint "
+            "gradient, from four starts on models 1–4 and three on the CSTR (the "
+            "noise-free adaptive NLGPC run's inputs, the steady-state inverse of the "
+            "schedule, the rest input and, models 1–4, the noise-free NMPC's at N2 = 50); "
+            "the best exact IAE "
+            "found, an upper bound of the true minimum (`results/yardsticks_limit.csv`). "
+            "Its start-up inputs are free, and on models 1–4 it uses them: the output "
+            "stays at rest through the first segment, so the first post-start-up segment "
+            "(w = 0) costs nothing. *The whole-run limit* (`optimal_whole`) minimises the "
+            "IAE from the first sample an input moves instead, as a controller that "
+            "follows the first setpoint must (its row holds its post-start-up IAE, and "
+            "`median_iae_whole` the whole-run IAE it minimises, to be compared with a "
+            "controller's). Every ratio to the limit is paired with the one noise-free "
+            "limit (`IAE / limit` in the table; with noise, the median and 10–90 % over "
+            "the seeds).",
+            "",
+            *limit_lines(yard, sol),
+            "",
+        ]
+        ht = horizon_table(yard)
+        if not ht.empty:
+            parts += [
+                "How much the horizon is worth: NMPC on the true model without noise, "
+                "N1 = 1, Nu = N2 (`nmpc_N<N2>`).",
+                "",
+                markdown_table(ht),
+                "",
+            ]
+        st = segment_table(yard)
+        if not st.empty:
+            parts += [
+                "The CSTR by segment: on the way up to 473 K the feed rests on its lower "
+                "bound (heating is slow), on the way down to 463 K it does not. A segment's "
+                "ratio is not a limit of that segment alone: the limit trades one segment "
+                "against the other (it starts heating before the change to 473 K, at the "
+                "cost of the 463 K segment).",
+                "",
+                markdown_table(st),
+                "",
+            ]
+    parts += [
+        markdown_table(
+            table,
+            [
+                "model",
+                "noise_var",
+                "controller",
+                "seeds",
+                "unstable_frac",
+                "median_iae_post",
+                *(f"IAE / {floor} (10–90 %)" for floor in YARDSTICK_FLOORS),
+                *(["IAE / limit (10–90 %)"] if has_limit else []),
+            ],
+        ),
+        "",
+    ]
+    return "\n".join(
+        parts
+        + figure_lines(figures_dir, report_dir, "yardsticks", YARDSTICKS_CAPTION)
+        + figure_lines(figures_dir, report_dir, "yardsticks_limit", LIMIT_CAPTION)
+    )
