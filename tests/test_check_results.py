@@ -1,4 +1,4 @@
-"""The regression of every other committed result (experiments/checks/results.py).
+"""The regression of every other committed result (experiments/checks/results.py, products.py).
 
 The real re-runs are slow (that is `make test`'s job); these tests use the one fast
 product (the GPC order selection, about a second) and stand-in products whose
@@ -16,18 +16,12 @@ import pandas as pd
 import pytest
 
 from experiments.app.io import FIGURES, RESULTS
+from experiments.checks import products as pr
 from experiments.checks import results as cr
-from experiments.checks.results import (
-    KEY,
-    MULTIVERSE_SUBSET,
-    PRODUCTS,
-    Context,
-    Product,
-    check,
-    keyed,
-    multiverse_problems,
-    uncovered,
-)
+from experiments.checks.consistency import multiverse_problems
+from experiments.checks.diff import KEY, keyed
+from experiments.checks.products import MULTIVERSE_SUBSET, PRODUCTS, Context, Product
+from experiments.checks.results import check, uncovered
 
 ORDER = "gpc_order_selection.csv"
 
@@ -302,26 +296,26 @@ def test_the_subset_names_readings_that_reach_its_claims(multiverse) -> None:
     from experiments.studies.multiverse import SWITCHES
 
     labels = {s.label for s in (*SWITCHES, *ANALYSIS_SWITCHES)}
-    mine = multiverse["claim"].map(cr._claim_of).isin(cr.MULTIVERSE_CLAIMS)
+    mine = multiverse["claim"].map(pr._claim_of).isin(pr.MULTIVERSE_CLAIMS)
     for label in MULTIVERSE_SUBSET:
         assert label in labels
         led, opt = label.split(" ", 1)
         rows = multiverse[(multiverse.ledger == led) & (multiverse.option == opt) & mine]
-        summaries = rows[rows["claim"].isin(cr.MULTIVERSE_CLAIMS)]
+        summaries = rows[rows["claim"].isin(pr.MULTIVERSE_CLAIMS)]
         assert len(rows) and summaries["applied"].astype(bool).all(), label
 
 
 def test_the_subset_selects_the_default_and_its_readings_rows(multiverse) -> None:
-    sel = cr._multiverse_select(multiverse, Context())
+    sel = pr._multiverse_select(multiverse, Context())
     per = sel.groupby(["ledger", "option"], sort=False).size()
-    mine = multiverse["claim"].map(cr._claim_of).isin(cr.MULTIVERSE_CLAIMS)
+    mine = multiverse["claim"].map(pr._claim_of).isin(pr.MULTIVERSE_CLAIMS)
     n_rows = multiverse[mine].groupby(["ledger", "option"]).size().max()
     assert per[("default", "default")] == n_rows
     assert list(per.index) == [("default", "default")] + [
         tuple(label.split(" ", 1)) for label in MULTIVERSE_SUBSET
     ]
     assert (per == n_rows).all()
-    assert cr._multiverse_select(multiverse, Context(full=True)).equals(multiverse)
+    assert pr._multiverse_select(multiverse, Context(full=True)).equals(multiverse)
 
 
 def test_the_multiverse_check_compares_the_subset_and_reports_consistency(
@@ -334,7 +328,7 @@ def test_the_multiverse_check_compares_the_subset_and_reports_consistency(
     product = _stand_in(
         "multiverse.csv",
         ("ledger", "option", "claim"),
-        select=cr._multiverse_select,
+        select=pr._multiverse_select,
         problems=lambda df, rd: multiverse_problems(df),
     )
     assert check((product,), Context(res), coverage=False) == 0
@@ -377,6 +371,6 @@ def test_multiverse_subset_is_written_like_multiverse_write(
     rows = pd.read_csv(RESULTS / "multiverse.csv").head(5)
     rows["median"] = rows["median"] * (1 + 1e-13)  # digits beyond the written precision
     monkeypatch.setattr(mv, "run_multiverse", lambda *a, **k: rows)
-    cr._write_multiverse(tmp_path, cr.Context(RESULTS, 1, False))
+    pr._write_multiverse(tmp_path, pr.Context(RESULTS, 1, False))
     write_csv(rows, tmp_path / "want.csv")
     assert (tmp_path / "multiverse.csv").read_bytes() == (tmp_path / "want.csv").read_bytes()
