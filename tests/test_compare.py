@@ -125,3 +125,27 @@ def test_reasons_compare_words_exactly_and_printed_numbers_to_their_resolution()
 def test_a_missing_claim_row_is_beyond_tolerance() -> None:
     table = compare_claims(_claims(), _claims().iloc[:2])
     assert table["beyond"].all() and table["name"].tolist() == ["C2f"]
+
+
+def test_keys_of_two_types_are_two_rows_not_an_error() -> None:
+    """A garbage file's keys may not be text: 1 and "1" name different rows (the keyed
+    merge runs on objects), both beyond tolerance, and nothing raises."""
+    a = pd.DataFrame({"name": [1, 2], "iae": [1.0, 2.0]})
+    b = pd.DataFrame({"name": ["1", "2"], "iae": [1.0, 2.0]})
+    table = compare(a, b)
+    assert table["metric"].eq("(row)").all() and len(table) == 4 and table["beyond"].all()
+
+
+def test_the_diff_lists_each_moved_value_once_in_row_then_column_order() -> None:
+    """The vectorised diff keeps the old cell-by-cell order: rows sorted by key, columns
+    by name within a row, a row one side lacks at its key's place."""
+    ref = _reference()
+    new = ref.copy()
+    for name, col in (("fig3", "tv_u"), ("fig1", "iae"), ("fig3", "iae")):
+        i = new.index[new["name"] == name][0]
+        new.loc[i, col] = float(ref.loc[i, col]) + 1.0
+    new = new[new["name"] != "fig2"]
+    table = compare(ref, new)
+    assert table[["name", "metric"]].values.tolist() == [
+        ["fig1", "iae"], ["fig2", "(row)"], ["fig3", "iae"], ["fig3", "tv_u"]
+    ]  # fmt: skip

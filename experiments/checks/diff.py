@@ -99,12 +99,20 @@ def compare(
     """Every (row, column) that differs: columns name, metric, old, new, diff, beyond.
 
     ``key`` names the rows (``name`` for metrics.csv, ``claim`` for claims.csv, the
-    composite key of :func:`experiments.checks.products.keyed` for the others);
+    composite key of :func:`keyed` for the others);
     ``text_columns`` are compared by :func:`text_close`. Sorted by row, then column.
     """
-    names = sorted(set(reference[key]) | set(new[key]))
+    pool = set(reference[key]) | set(new[key])
+    try:
+        names = sorted(pool)
+    except TypeError:  # keys of two types (a garbage file): in the order of their text
+        names = sorted(pool, key=str)
     rank = {n: i for i, n in enumerate(names)}
-    m = reference[[key]].merge(new[[key]], on=key, how="outer", indicator=True)
+    m = (
+        reference[[key]]
+        .astype(object)
+        .merge(new[[key]].astype(object), on=key, how="outer", indicator=True)
+    )  # as objects: keys of two dtypes (1 and "1") are two rows, never a merge error
     parts = []
     one_side = m[m["_merge"] != "both"]
     if len(one_side):
