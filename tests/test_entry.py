@@ -57,7 +57,10 @@ def test_ctrl_c_in_a_study_is_one_line(tmp_path: Path) -> None:
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(6.0)
+    # the child says when its imports are done (a fixed sleep alone raced the imports on
+    # a loaded machine), then the pool gets a few seconds to start its workers
+    assert p.stdout is not None and p.stdout.readline().strip() == "ready"
+    time.sleep(4.0)
     assert p.poll() is None, "the study ended before Ctrl-C"
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=60)
@@ -73,5 +76,6 @@ from pathlib import Path
 from experiments.studies import tuning_map
 from experiments.app.entry import command
 out = Path(sys.argv[1])
+print("ready", flush=True)
 command(lambda: tuning_map.main(results=out, figures=out))
 """
