@@ -41,7 +41,6 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq, minimize_scalar
 
 from nlgpc.plants.base import Plant
 from nlgpc.structure import ModelStructure
@@ -198,6 +197,8 @@ def _branch_end(
     of a quadratic steady-state curve) or ``u_limit`` is reached, the target is
     out of reach: return the vertex or the limit when ``clip``, else raise.
     """
+    from scipy.optimize import brentq, minimize_scalar  # lazily: ~1 s to import
+
     s = float(direction)
     u0, y0 = 0.0, f(0.0)
     if (target - y0) * s <= 0.0:  # already there

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.signal import lfilter
 
 from nlgpc.validation import as_poly
 
@@ -229,16 +228,33 @@ def is_stable(A: ArrayLike) -> bool:
 def impulse_response(A: ArrayLike, n: int) -> Poly:
     """The first ``n`` coefficients ``g_0 = 1, g_1, …`` of ``1/A`` (``A`` monic, stable).
 
-    The same numbers as :func:`series` ``([1], A, n)``, computed by a linear filter
-    so that long responses (thousands of samples) cost microseconds.
+    The same numbers as :func:`series` ``([1], A, n)``. Computed by the transposed
+    direct form II recursion of :func:`scipy.signal.lfilter` (``z_i ← z_{i+1} − a_{i+1}
+    g_k``, ``g_{k+1} = z_0``), operation for operation, so the result is lfilter's bit
+    for bit (tests/test_polynomial.py) without importing scipy.signal (~1.6 s), which
+    every run would otherwise pay for its offset threshold: 5000 samples of a
+    second-order A cost about 3 ms.
     """
     a = as_poly("A", A, monic=True)
     if not is_stable(a):
         raise ValueError(f"A: must be stable (roots inside the unit circle), got {a.tolist()}")
-    imp = np.zeros(n)
-    if n:
-        imp[0] = 1.0
-    return lfilter([1.0], a, imp)
+    g = np.zeros(n)
+    if n == 0:
+        return g
+    g[0] = 1.0
+    coef = [float(c) for c in a[1:]]
+    p = len(coef)
+    if p == 0:
+        return g
+    z = [0.0] * p
+    y = 1.0
+    for k in range(1, n):
+        for i in range(p - 1):
+            z[i] = z[i + 1] - coef[i] * y
+        z[p - 1] = -coef[p - 1] * y
+        y = z[0]
+        g[k] = y
+    return g
 
 
 def step_response(B: ArrayLike, A: ArrayLike, n: int, d: int = 0) -> Poly:
@@ -252,4 +268,6 @@ def step_response(B: ArrayLike, A: ArrayLike, n: int, d: int = 0) -> Poly:
     imp = np.zeros(n)
     if n:
         imp[0] = 1.0
+    from scipy.signal import lfilter
+
     return np.cumsum(lfilter(b, a, imp))

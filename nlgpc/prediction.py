@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.signal import lfilter, lfilter_zi
 
 from nlgpc.polynomial import DELTA, diophantine_G_H, diophantine_series, gpc_G_Gamma, polymul
 from nlgpc.polynomial import series as power_series
@@ -111,6 +110,8 @@ class CarimaPredictor:
         self.memory = None if memory is None else check_int("memory", memory, minimum=1)
         self.plain = self.T.size == 1
         if not self.plain:
+            from scipy.signal import lfilter_zi  # lazily: scipy.signal costs ~1.6 s to import
+
             self._zi = lfilter_zi([1.0], self.T)
         self._model: tuple[Array, ...] | None = None
 
@@ -150,6 +151,8 @@ class CarimaPredictor:
 
     def _filter(self, seg: Array) -> Array:
         """1/T along time, the signal taken constant at ``seg[0]`` before the window."""
+        from scipy.signal import lfilter
+
         zi = self._zi.reshape(-1, *(1,) * (seg.ndim - 1)) * seg[0]
         return lfilter([1.0], self.T, seg, axis=0, zi=zi)[0]
 

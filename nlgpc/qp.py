@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import lsq_linear
 
 Array = NDArray[np.float64]
 
@@ -49,6 +48,8 @@ def box_lsq(G: Array, r: Array, lam: float, lo: Array, hi: Array) -> Array:
     m = int(free.sum())
     A = np.vstack([Gf, np.sqrt(lam) * np.eye(m)]) if lam > 0 else Gf
     b = np.concatenate([rf, np.zeros(m)]) if lam > 0 else rf
+    from scipy.optimize import lsq_linear  # lazily: scipy.optimize costs ~1 s to import
+
     res = lsq_linear(A, b, bounds=(lo[free], hi[free]), method="bvls", tol=1e-14)
     z[free] = np.clip(res.x, lo[free], hi[free])
     assert z.shape == (n,)

@@ -247,3 +247,25 @@ def test_is_stable(A, stable) -> None:
     from nlgpc.polynomial import is_stable
 
     assert is_stable(A) is stable
+
+
+def test_impulse_response_is_lfilters_bit_for_bit() -> None:
+    """The recursion replaces scipy.signal.lfilter (an import of ~1.6 s every run paid for
+    its offset threshold): the same operations in the same order, so the same bits, for
+    random stable A of order 1–6 (real and complex roots) and the paper's A."""
+    from nlgpc.polynomial import impulse_response
+
+    rng = np.random.default_rng(2026)
+    cases = [np.array([1.0, 0.022, -0.7991]), np.array([1.0, -1.5, 0.7]), np.array([1.0])]
+    for _ in range(300):
+        roots: list[complex] = []
+        for _ in range(int(rng.integers(1, 4))):
+            r = rng.uniform(0.05, 0.97) * np.exp(1j * rng.uniform(-np.pi, np.pi))
+            roots += [r.real] if rng.random() < 0.5 else [r, r.conjugate()]
+        cases.append(np.real(np.poly(roots)))
+    for a in cases:
+        assert impulse_response(a, 0).shape == (0,)  # lfilter refuses an empty signal
+        for n in (1, 2, 7, 5000):
+            imp = np.zeros(n)
+            imp[0] = 1.0
+            assert np.array_equal(impulse_response(a, n), lfilter([1.0], a, imp)), a

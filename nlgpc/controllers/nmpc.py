@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize
 
 from nlgpc.controllers.base import StepRecord, Tuning, history_pad, setpoint_window
 from nlgpc.structure import History, ModelStructure
@@ -210,6 +209,8 @@ class NMPC:
         fallback = ""
         with np.errstate(all="ignore"):
             j0 = self.cost(theta, t, z0, wf)[0]
+            from scipy.optimize import minimize  # lazily: ~1 s to import
+
             res = minimize(
                 self._cost_z,
                 z0,

@@ -34,7 +34,6 @@ from typing import TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 from nlgpc.plants.base import NoiseStream, check_generators
 from nlgpc.validation import check_bounds, check_float, check_int
@@ -272,6 +271,8 @@ def steady_states(Fi: float, p: CSTRParams) -> tuple[float, float] | None:
     lo = p.Ti + min(delta, 0.5 * (To_min - p.Ti))
     while g(lo) <= 0.0:  # guards rounding only; the bound above already holds
         lo = p.Ti + 0.5 * (lo - p.Ti)
+    from scipy.optimize import brentq  # lazily: scipy.optimize costs ~1 s to import
+
     lower = brentq(g, lo, To_min, xtol=1e-12, rtol=4 * np.finfo(float).eps)
     upper = brentq(g, To_min, To_max, xtol=1e-12, rtol=4 * np.finfo(float).eps)
     return float(lower), float(upper)
