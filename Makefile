@@ -24,7 +24,7 @@ $(STAMP): pyproject.toml setup.py $(LOCK)
 	@$(PYTHON) -c 'import sys; v = sys.version_info; sys.exit(0 if (3, 11) <= v[:2] < (3, 14) else "nlgpc needs Python 3.11-3.13, found %d.%d" % v[:2])'
 	$(PYTHON) -m venv $(VENV)
 ifneq ($(UV),)
-	$(UV) pip install --quiet --python $(PY) --require-hashes --no-deps -r $(LOCK)
+	$(UV) pip install --quiet --python $(PY) --compile-bytecode --require-hashes --no-deps -r $(LOCK)
 	$(UV) pip install --quiet --python $(PY) --no-deps --no-build-isolation -e .
 else
 	$(PY) -m pip install --quiet --require-hashes --no-deps -r $(LOCK)

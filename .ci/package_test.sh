@@ -23,7 +23,7 @@ step "a fresh venv with the locked dependencies (hashes checked; uv if there, el
 "$PYTHON" -m venv "$TMP/venv"
 VPY=$TMP/venv/bin/python
 if [ -n "$UV" ]; then
-    "$UV" pip install --quiet --python "$VPY" --require-hashes --no-deps -r "$LOCK"
+    "$UV" pip install --quiet --python "$VPY" --compile-bytecode --require-hashes --no-deps -r "$LOCK"
 else
     "$VPY" -m pip install --quiet --require-hashes --no-deps -r "$LOCK"
 fi
