@@ -8,20 +8,28 @@ LOCK   := requirements.lock
 # `make lock LOCK_ARGS=` keeps the current pins and only adds what a change needs.
 LOCK_ARGS ?= --upgrade
 PIP_TOOLS := pip-tools==7.7.0
+# uv (if on PATH) installs the lock in seconds, hashes checked as with pip; `make venv UV=`
+# forces pip. Measured times are in README.md.
+UV ?= $(shell command -v uv 2>/dev/null)
 
 .DEFAULT_GOAL := help
-.PHONY: help venv lock figures results report test regression lint format bench clean mutation studies multiverse
+.PHONY: help venv lock figures results report test regression lint format bench clean mutation studies multiverse package-test slurm-test
 
 help: ## list the targets
-	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-11s %s\n", $$1, $$2}'
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-13s %s\n", $$1, $$2}'
 
 # Every package at the exact version and hash of requirements.lock, then nlgpc itself
 # (editable, no dependency resolution, built with the locked setuptools).
 $(STAMP): pyproject.toml setup.py $(LOCK)
 	@$(PYTHON) -c 'import sys; v = sys.version_info; sys.exit(0 if (3, 11) <= v[:2] < (3, 14) else "nlgpc needs Python 3.11-3.13, found %d.%d" % v[:2])'
 	$(PYTHON) -m venv $(VENV)
+ifneq ($(UV),)
+	$(UV) pip install --quiet --python $(PY) --compile-bytecode --require-hashes --no-deps -r $(LOCK)
+	$(UV) pip install --quiet --python $(PY) --no-deps --no-build-isolation -e .
+else
 	$(PY) -m pip install --quiet --require-hashes --no-deps -r $(LOCK)
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+endif
 	$(PY) -m pip check
 	@touch $(STAMP)
 
@@ -35,24 +43,38 @@ lock: ## refresh requirements.lock on purpose (pip-compile of pyproject.toml, wi
 	    --no-emit-index-url --no-emit-find-links --output-file $(LOCK) pyproject.toml
 	@echo "$(LOCK) refreshed: review \`git diff $(LOCK)\`, run \`make results\`, commit both"
 
-figures: $(STAMP) ## run every paper experiment and the claims: figures/, results/, REPORT.md
+# The claims' -map rows read the tuning map's best GPC tuning: the map (a study) is made
+# before the claims. Committed, so a clone only re-runs it when the file is missing.
+MAP_BEST := results/gpc_best_vs_nlgpc.csv
+$(MAP_BEST): | $(STAMP)
+	$(PY) -m experiments.studies.tuning_map
+
+figures: $(STAMP) $(MAP_BEST) ## run every paper experiment and the claims: figures/, results/, REPORT.md
 	$(PY) -m experiments.paper.reproduce
 	$(PY) -m experiments.report
 
-results: $(STAMP) ## regenerate the committed reference results/ (no figures), on purpose
+results: $(STAMP) $(MAP_BEST) ## regenerate the committed reference results/ (no figures), on purpose
 	$(PY) -m experiments.paper.reproduce --no-figures
 
 report: $(STAMP) ## regenerate REPORT.md tables from results/
 	$(PY) -m experiments.report
 
+# pytest-xdist: one worker per core (`make test PYTEST_ARGS=` runs in one process)
+PYTEST_ARGS ?= -n auto
 test: $(STAMP) ## unit tests, then every committed result re-run and compared with results/
-	$(PY) -m pytest
+	$(PY) -m pytest $(PYTEST_ARGS)
 	$(PY) -m experiments.checks.compare
 	$(PY) -m experiments.checks.results $(if $(FULL),--full)
 
 regression: $(STAMP) ## only the comparisons with results/ (FULL=1: the whole multiverse too)
 	$(PY) -m experiments.checks.compare
 	$(PY) -m experiments.checks.results $(if $(FULL),--full)
+
+package-test: $(STAMP) ## build the wheel, install it in a temporary venv, run it from another folder
+	PYTHON=$(PYTHON) LOCK=$(CURDIR)/$(LOCK) UV=$(UV) .ci/package_test.sh
+
+slurm-test: $(STAMP) ## the README's cluster sweep on a real one-node Slurm cluster (root: CI)
+	PY=$(CURDIR)/$(PY) .ci/slurm_test.sh
 
 lint: $(STAMP) ## ruff check and format check
 	$(PY) -m ruff check .
@@ -77,6 +99,7 @@ studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc, the lim
 
 multiverse: $(STAMP) ## every claims row under each reading, one at a time (the claims' seeds; SEEDS=N)
 	$(PY) -m experiments.studies.multiverse $(if $(SEEDS),--seeds $(SEEDS))
+	$(PY) -m experiments.claims.assemble
 
 bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
 	$(PY) -m experiments.checks.bench

@@ -204,7 +204,7 @@ def sweep_jobs(config: DictConfig) -> list[list[str]] | None:
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     sweeper = config.hydra.get("sweeper")
-    if sweeper is None or sweeper.get("_target_") != BASIC_SWEEPER:
+    if sweeper is None or not _expands_as_basic(str(sweeper.get("_target_"))):
         return None
     params = [f"{k}={v}" for k, v in (sweeper.get("params") or {}).items()]
     args = [*params, *OmegaConf.to_container(config.hydra.overrides.task, resolve=False)]
@@ -217,6 +217,19 @@ def sweep_jobs(config: DictConfig) -> list[list[str]] | None:
             )
     batches = BasicSweeper.split_arguments(overrides, None)
     return [list(job) for batch in batches for job in batch]
+
+
+def _expands_as_basic(target: str) -> bool:
+    """Whether the sweeper ``target`` is Hydra's basic sweeper or a subclass of it (its jobs)."""
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.utils import get_class
+
+    if target == BASIC_SWEEPER:
+        return True
+    try:
+        return issubclass(get_class(target), BasicSweeper)
+    except Exception:  # not importable here: its job list is unknown
+        return False
 
 
 class Preflight(Callback):

@@ -47,6 +47,7 @@ from .console import CLOSED, stdout_to_devnull
 from .io import CONFIGS, write_csv, write_text
 from .preflight import Refused, check_choices, check_free, leave_nothing
 from .prerun import plant_warnings
+from .resume import register_sweeper
 from .schemas import register
 from .sweep import resume
 
@@ -143,6 +144,7 @@ def cli() -> None:
     line and status 2 instead of a ``BrokenPipeError`` traceback.
     """
     CLOSED.clear()
+    register_sweeper()
     try:
         try:
             main()

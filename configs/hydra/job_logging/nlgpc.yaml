@@ -9,7 +9,7 @@ formatters:
 handlers:
   console:
     # a StreamHandler for which a closed pipe (`| head`) is one line at the end, no traceback
-    class: experiments.app.console.ConsoleHandler
+    class: ${nlgpc_app:}.app.console.ConsoleHandler
     formatter: console
     stream: ext://sys.stdout
   file:
