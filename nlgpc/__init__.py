@@ -16,7 +16,7 @@ The pieces compose as in method §9::
     est = RLSEstimator(s.initial_theta())
     res = run_closed_loop(plant, ctl, w, rng=np.random.default_rng(0),
                           bounds=(-100, 100), estimator=est, true_theta=plant.theta)
-    compute_metrics(res)
+    compute_metrics(res)   # method §13 metrics and the run's status (run_status)
 
 Many seeds at once: :func:`run_batch` takes the same objects and one Generator
 per member, and returns a :class:`BatchResult` whose ``member(i)`` is the Result
@@ -24,16 +24,18 @@ of the single run with that Generator. There is one closed loop: a single run is
 the batch of one (:func:`run_closed_loop`).
 """
 
-from nlgpc.controllers import GPC, NLGPC, Decision, Inverter, StepRecord, Tuning
+from nlgpc.controllers import GPC, NLGPC, NMPC, Decision, Inverter, StepRecord, Tuning
 from nlgpc.estimation import RLSEstimator, Update, ud_update
 from nlgpc.loop import BatchResult, Result, Scaling, run_batch, run_closed_loop
-from nlgpc.metrics import compute_metrics
+from nlgpc.metrics import STATUSES, compute_metrics, run_status
 from nlgpc.plants import CSTRParams, CSTRPlant, HammersteinPlant, Plant
 from nlgpc.structure import History, ModelStructure
 
 __all__ = [
     "GPC",
     "NLGPC",
+    "NMPC",
+    "STATUSES",
     "BatchResult",
     "CSTRParams",
     "CSTRPlant",
@@ -52,6 +54,7 @@ __all__ = [
     "compute_metrics",
     "run_batch",
     "run_closed_loop",
+    "run_status",
     "ud_update",
 ]
 __version__ = "0.1.0"

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nlgpc.loop import Result
+from nlgpc.noise import NOISE_K, OFFSET_FLOOR
 
 Array = NDArray[np.float64]
 
@@ -194,9 +195,14 @@ def locked_at_bound(u: Array, bounds: tuple[float, float], schedule: Array) -> b
 
 
 def compute_metrics(
-    result: Result, *, d: int | None = None, preview: bool | None = None
+    result: Result,
+    *,
+    d: int | None = None,
+    preview: bool | None = None,
+    offset_threshold: float | None = None,
+    adaptive: bool | None = None,
 ) -> dict[str, Any]:
-    """Method §13 metrics of one run as a flat dict (one CSV row).
+    """Method §13 metrics of one run as a flat dict (one CSV row), with its status.
 
     Parameters
     ----------
@@ -205,13 +211,22 @@ def compute_metrics(
     d, preview
         Override the run's own controller dead time and setpoint preview (A17),
         which place the offset windows; ``None`` takes them from ``result``.
+    offset_threshold
+        The offset the run may keep and still count as tracking, for its status:
+        :func:`nlgpc.noise.offset_threshold` of the plant's ``A``, noise variance
+        and setpoint span (what the experiments use). ``None`` takes
+        :func:`measured_offset_threshold`, a figure from the run alone.
+    adaptive
+        Whether the run estimated its model (for the ``frozen`` status); ``None``:
+        whether it has an estimator's dead-zone record (``result.dead_zone``).
 
     Returns
     -------
     dict
         Numbers, plus ``offset_note`` (a string: empty, or which segments had no
-        steady window). ``max_abs_offset`` is ``inf`` for an unstable run and NaN
-        when no segment has a steady window.
+        steady window), then ``offset_threshold`` and ``status``
+        (:func:`run_status`, one word of :data:`STATUSES`). ``max_abs_offset`` is
+        ``inf`` for an unstable run and NaN when no segment has a steady window.
     """
     d = result.d if d is None else d
     preview = result.preview if preview is None else preview
@@ -285,7 +300,31 @@ def compute_metrics(
         out["theta_err"] = np.nan
     for key, val in result.counters.items():
         out[key] = float(val)
+    if offset_threshold is None:
+        offset_threshold = measured_offset_threshold(result.schedule, sigma, window.length)
+    out["offset_threshold"] = float(offset_threshold)
+    out["status"] = run_status(
+        out,
+        offset_threshold=float(offset_threshold),
+        adaptive=result.dead_zone is not None if adaptive is None else adaptive,
+        trouble=result.reason.startswith("estimator"),
+    )
     return out
+
+
+def measured_offset_threshold(schedule: Array, sigma: float, window: int = OFFSET_WINDOW) -> float:
+    """An offset threshold from the run alone, when the plant's noise model is not given.
+
+    ``max(NOISE_K · σ̂ / √window, OFFSET_FLOOR · span)``: the white-noise bound of
+    :func:`nlgpc.noise.offset_threshold` (a lower bound of the open-loop figure)
+    with the measured noise σ̂ (:func:`noise_std`), and the floor that keeps a
+    noise-free run from being flagged for round-off (``span``: highest minus
+    lowest setpoint of ``schedule``; for a constant one, ``max(1, |w|)``, as the
+    experiments take it).
+    """
+    w = np.asarray(schedule, dtype=float)
+    span = (float(np.ptp(w)) or max(1.0, abs(float(w[0])))) if w.size else 1.0
+    return max(NOISE_K * sigma / math.sqrt(window), OFFSET_FLOOR * span)
 
 
 STATUSES = ("ok", "unstable", "estimator", "frozen", "saturated", "unsettled", "offset")

@@ -194,3 +194,53 @@ def test_long_horizon_offset_is_steady_state_or_nan(N2: int) -> None:
     else:
         assert rows[True]["offset_segments"] == 4.0
     assert on < tau  # whatever was measured is a steady state, within the noise
+
+
+def test_nlgpc_exports_run_status_and_nmpc() -> None:
+    import nlgpc
+    from nlgpc import metrics
+    from nlgpc.controllers import nmpc
+
+    assert nlgpc.run_status is metrics.run_status and nlgpc.NMPC is nmpc.NMPC
+    assert nlgpc.STATUSES is metrics.STATUSES
+    assert {"run_status", "NMPC", "STATUSES"} <= set(nlgpc.__all__)
+
+
+def test_compute_metrics_carries_the_status() -> None:
+    y = W - 0.2 * W  # a constant 20 % offset on the upper level, none on the lower
+    m = compute_metrics(_result(W, y), offset_threshold=0.1)
+    assert m["status"] == "offset" and m["offset_threshold"] == 0.1
+    assert m["status"] == run_status(m, offset_threshold=0.1, adaptive=False)
+    assert compute_metrics(_result(W, y), offset_threshold=0.3)["status"] == "ok"
+    # without a threshold: the noise-free run is judged by the 1 % floor of the span
+    m = compute_metrics(_result(W, y))
+    assert m["offset_threshold"] == pytest.approx(OFFSET_FLOOR * 1.0) and m["status"] == "offset"
+    assert compute_metrics(_result(W, W.copy()))["status"] == "ok"
+    # adaptive (a dead-zone record) but never updated: frozen, said before the offset
+    res = _result(W, y)
+    res.dead_zone = np.zeros(W.size, dtype=bool)
+    assert compute_metrics(res, offset_threshold=0.3)["status"] == "frozen"
+    assert compute_metrics(res, offset_threshold=0.3, adaptive=False)["status"] == "ok"
+
+
+def test_measured_offset_threshold_uses_the_measured_noise() -> None:
+    from nlgpc.metrics import measured_offset_threshold
+    from nlgpc.noise import NOISE_K
+
+    assert measured_offset_threshold(W, 0.0) == OFFSET_FLOOR
+    assert measured_offset_threshold(W, 0.1) == pytest.approx(NOISE_K * 0.1 / math.sqrt(10))
+    assert measured_offset_threshold(np.full(5, 40.0), 0.0) == pytest.approx(OFFSET_FLOOR * 40)
+
+
+@pytest.mark.parametrize("overrides", [["experiment=fig3"], ["plant=model2", "controller=gpc"]])
+def test_the_experiments_status_is_compute_metrics_status(overrides) -> None:
+    from experiments.app.build import build
+
+    cfg = compose_config([*overrides, "samples=120"])
+    exp = build(cfg)
+    res, row = run_config(cfg)
+    m = compute_metrics(
+        res, offset_threshold=exp.offset_threshold, adaptive=exp.estimator is not None
+    )
+    assert row["status"] == m["status"] and row["offset_threshold"] == exp.offset_threshold
+    assert list(row)[-3:] == ["offset_threshold", "status", "reason"]  # the CSV's column order

@@ -34,7 +34,7 @@ from nlgpc import (
     run_closed_loop,
 )
 from nlgpc.controllers.nmpc import NMPC
-from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND, OffsetWindow, run_status
+from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND, OffsetWindow
 from nlgpc.noise import NOISE_K, offset_threshold
 from nlgpc.plants.cstr import steady_state_feed
 from nlgpc.validation import check_bounds, check_choice, check_int
@@ -506,14 +506,10 @@ def measure(exp: Experiment, result: Result) -> dict[str, Any]:
     (:func:`nlgpc.metrics.run_status`) and ``reason``.
     """
     row: dict[str, Any] = dict(exp.labels)
-    row.update(compute_metrics(result))
-    row["offset_threshold"] = exp.offset_threshold
-    row["status"] = run_status(
-        row,
-        offset_threshold=exp.offset_threshold,
-        adaptive=exp.estimator is not None,
-        trouble=result.reason.startswith("estimator"),
+    metrics = compute_metrics(
+        result, offset_threshold=exp.offset_threshold, adaptive=exp.estimator is not None
     )
+    row.update(metrics)
     row["reason"] = result.reason
     return row
 
