@@ -2,15 +2,24 @@
 
 The temporary file gets the mode an ordinary ``open()`` would give (0666 less the
 umask, so 0644 under the usual umask 022), not ``mkstemp``'s private 0600.
+
+A CSV whose numbers all agree with the file already there within the regression
+tolerance (:data:`RTOL`, :data:`ATOL`) and whose other cells are equal is not
+rewritten (:func:`write_csv`): on another CPU the runs differ from the committed
+results in the tenth digit, and ``make figures`` must leave a clone clean. Rounding
+to fewer digits cannot promise that (a value near a rounding edge flips whatever
+the digits; docs/data.md gives the measurement).
 """
 
 from __future__ import annotations
 
+import io
 import os
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -29,6 +38,8 @@ def _file_mode() -> int:
 FILE_MODE = _file_mode()
 
 FLOAT_FORMAT = "%.10g"  # CSV precision: enough for the regression check, stable in diffs
+RTOL = 1e-6  # the regression tolerance: relative to the committed value ...
+ATOL = 1e-9  # ... plus this absolute part (experiments.checks.compare uses the same)
 
 
 def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
@@ -46,9 +57,56 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
         raise
 
 
-def write_csv(df: pd.DataFrame, path: Path) -> None:
-    """Write ``df`` as CSV atomically, with a fixed float format."""
-    atomic_write(path, lambda p: df.to_csv(p, index=False, float_format=FLOAT_FORMAT))
+def write_csv(df: pd.DataFrame, path: Path) -> bool:
+    """Write ``df`` as CSV atomically, with a fixed float format, unless ``path`` holds it.
+
+    ``path`` is left untouched (bytes and mtime) when it already holds the same
+    table to the regression tolerance (:func:`same_table`). Returns whether the
+    file was written.
+    """
+    text = df.to_csv(index=False, float_format=FLOAT_FORMAT)
+    path = Path(path)
+    if path.is_file() and same_table(path, text):
+        return False
+    atomic_write(path, lambda p: p.write_bytes(text.encode("utf-8")))
+    return True
+
+
+def same_table(path: Path, text: str) -> bool:
+    """Whether the CSV file ``path`` and the CSV ``text`` hold the same table.
+
+    The same bytes, or else the same header and number of rows, every numeric cell
+    within ``ATOL + RTOL·|old|`` of the file's (NaN with NaN, ±inf with itself) and
+    every other cell equal as written. An unreadable file is not the same.
+    """
+    old_bytes = path.read_bytes()
+    new_bytes = text.encode("utf-8")
+    if old_bytes == new_bytes:
+        return True
+    try:
+        old = pd.read_csv(io.BytesIO(old_bytes), dtype=str, keep_default_na=False)
+        new = pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False)
+    except (ValueError, UnicodeDecodeError):  # pandas' parser errors are ValueErrors
+        return False
+    if list(old.columns) != list(new.columns) or old.shape != new.shape:
+        return False
+    return all(_same_cells(old[c].to_numpy(), new[c].to_numpy()) for c in old.columns)
+
+
+def _same_cells(old: np.ndarray, new: np.ndarray) -> bool:
+    """Cells of one column, as written: equal text, or numbers within the tolerance."""
+    differ = old != new
+    if not differ.any():
+        return True
+    try:
+        a = old[differ].astype(float)
+        b = new[differ].astype(float)
+    except ValueError:  # a differing cell that is not a number
+        return False
+    finite = np.isfinite(a) & np.isfinite(b)
+    same_special = ~finite & ((a == b) | (np.isnan(a) & np.isnan(b)))
+    close = finite & (np.abs(b - a) <= ATOL + RTOL * np.abs(a))
+    return bool(np.all(close | same_special))
 
 
 def write_text(text: str, path: Path) -> None:

@@ -28,11 +28,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..app.io import RESULTS
+from ..app.io import ATOL, RESULTS, RTOL  # the tolerance write_csv keeps a file within
 from ..paper.reproduce import DEFAULT_SEEDS, claims_table, read_claims_seeds, run_paper
 
-RTOL = 1e-6
-ATOL = 1e-9
 KEY = "name"
 CLAIMS_KEY = "claim"
 TEXT_COLUMNS = ("statement", "metric", "threshold", "reason")  # claims.csv's free text
