@@ -66,3 +66,7 @@ class SweepCallback(Callback):
         path, df = write_summary(sweep_dir)
         if not df.empty:
             print(f"summary: {describe(df)} -> {path}", flush=True)
+            if config.get("plot"):  # plot=true: the sweep's metric against its swept key too
+                from .plot import draw_after_run
+
+                draw_after_run(sweep_dir, say=lambda line: print(line, flush=True))

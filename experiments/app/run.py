@@ -4,7 +4,8 @@
     python -m experiments.run experiment=fig8
     python -m experiments.run -m controller.lam=1e-4,1e-2,1 seed=0,1,2
 
-Writes ``trajectory.csv``, ``metrics.csv`` and ``config.yaml`` into a directory
+Writes ``trajectory.csv``, ``metrics.csv`` and ``config.yaml`` (with ``plot=true``
+also ``plot.png`` and ``plot.pdf``, :mod:`experiments.app.plot`) into a directory
 of its own (``outputs/<name>/<time>_<id>/``; ``hydra.run.dir=DIR`` places it),
 logs what the console shows into ``run.log`` there, and names the directory in
 its last line.
@@ -147,6 +148,10 @@ def main(cfg: DictConfig) -> float:
         sys.exit(EXIT_INTERRUPTED)
     if cfg.n_seeds == 1:  # a batch logged its own summary line
         log.info("%s", console_line(row))
+    if cfg.plot:
+        from .plot import draw_after_run
+
+        draw_after_run(out_dir)
     log.info("output: %s", out_dir)
     return float(row["iae"])
 

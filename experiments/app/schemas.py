@@ -248,6 +248,7 @@ class Config:
     max_trajectory_mb: float = 512.0  # refuse a run whose stored trajectory would be larger
     n_seeds: int = 1  # > 1: seeds seed … seed+n_seeds−1 as one batch (experiments/app/batch.py)
     all_trajectories: bool = False  # with n_seeds > 1: also every seed's trajectory (long)
+    plot: bool = False  # draw plot.png and plot.pdf into the run's folder at its end (app/plot.py)
 
 
 SCHEMAS: dict[str, type] = {

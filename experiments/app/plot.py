@@ -1,0 +1,385 @@
+"""A plot of any run folder: ``plot.png`` and ``plot.pdf`` beside its CSV files.
+
+    python -m experiments.plot RUN_DIR [--metric iae] [--key controller.lam]
+
+What is drawn depends on what the folder holds:
+
+- a run (``trajectory.csv``, ``metrics.csv``, ``config.yaml``): y and the setpoint
+  w over t; u with its bounds; x when it is not u itself (NLGPC's pseudo-input);
+  the parameter estimates θ̂ where the run estimated them;
+- an ``n_seeds`` run (also ``bands.csv``): the median and 10–90 % band of y and u
+  over the seeds, the first seed drawn over it;
+- a sweep folder (``summary.csv`` at a multirun's root): the summary's metric
+  (``--metric``, default ``iae``) against the swept key (``--key``, default the
+  first swept override other than ``seed``): every job a point, the median over
+  the other keys a line; jobs whose metric is not finite (an unstable run) are
+  counted in the legend and drawn on the top edge.
+
+``plot=true`` on a run's command line draws it at the end of the run. Anything
+else as RUN_DIR is refused with one line and status 2. Figures are drawn under
+the project's style and saved without timestamps (:mod:`experiments.paper.style`),
+so the same folder gives the same files; matplotlib is imported only to draw.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pandas as pd
+
+from .post import finite_median
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+EXIT_REFUSED = 2
+STEM = "plot"  # plot.png, plot.pdf
+RUN_FILES = ("trajectory.csv", "metrics.csv", "config.yaml")
+SUMMARY = "summary.csv"
+BANDS = "bands.csv"
+DEFAULT_METRIC = "iae"
+
+
+class PlotError(ValueError):
+    """RUN_DIR cannot be plotted; the message is one line naming the folder and why."""
+
+
+def kind_of(run_dir: Path) -> str:
+    """``"sweep"``, ``"bands"`` or ``"run"``: what :func:`plot_dir` draws for ``run_dir``."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        what = "does not exist" if not run_dir.exists() else "is not a folder"
+        raise PlotError(f"RUN_DIR: {run_dir} {what}")
+    if (run_dir / SUMMARY).is_file():
+        return "sweep"
+    missing = [f for f in RUN_FILES if not (run_dir / f).is_file()]
+    if missing:
+        raise PlotError(
+            f"RUN_DIR: {run_dir} is neither a complete run ({', '.join(missing)} missing) "
+            f"nor a sweep ({SUMMARY} missing)"
+        )
+    return "bands" if (run_dir / BANDS).is_file() else "run"
+
+
+def _read(path: Path) -> pd.DataFrame:
+    try:
+        df = pd.read_csv(path)
+    except (ValueError, UnicodeDecodeError) as exc:  # pandas' parser errors are ValueErrors
+        raise PlotError(f"{path}: not a readable CSV ({str(exc).splitlines()[0]})") from None
+    if df.empty:
+        raise PlotError(f"{path}: holds no rows")
+    return df
+
+
+def _need(df: pd.DataFrame, columns: Sequence[str], path: Path) -> None:
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise PlotError(f"{path}: column(s) {', '.join(missing)} missing")
+
+
+def _config(run_dir: Path) -> dict[str, Any]:
+    from omegaconf import OmegaConf
+
+    path = run_dir / "config.yaml"
+    try:
+        cfg = OmegaConf.to_container(OmegaConf.load(path))
+    except Exception as exc:  # a YAML or OmegaConf error of any kind: the file is unusable
+        raise PlotError(f"{path}: not a readable config ({type(exc).__name__})") from None
+    if not isinstance(cfg, dict) or not isinstance(cfg.get("plant"), dict):
+        raise PlotError(f"{path}: no plant section")
+    return cfg
+
+
+def plot_dir(run_dir: Path, *, metric: str = DEFAULT_METRIC, key: str | None = None) -> list[Path]:
+    """Draw ``run_dir`` (:func:`kind_of`) into ``run_dir/plot.png`` and ``plot.pdf``.
+
+    Every file is read and checked before anything is drawn; a :class:`PlotError`
+    says what is wrong. Returns the two paths.
+    """
+    run_dir = Path(run_dir)
+    kind = kind_of(run_dir)
+    if kind == "sweep":
+        table = _read(run_dir / SUMMARY)
+        x_key = swept_key(table, run_dir / SUMMARY, metric, key)
+        return _save(lambda: draw_sweep(table, x_key, metric, run_dir.name), run_dir)
+    cfg = _config(run_dir)
+    traj = _read(run_dir / "trajectory.csv")
+    _need(traj, ("t", "w", "y", "u"), run_dir / "trajectory.csv")
+    metrics = _read(run_dir / "metrics.csv")
+    bands = None
+    if kind == "bands":
+        bands = _read(run_dir / BANDS)
+        _need(bands, ("t", "w", "y_q10", "y_q50", "y_q90", "u_q10", "u_q50", "u_q90"), run_dir)
+    return _save(lambda: draw_run(traj, metrics, cfg, bands), run_dir)
+
+
+def _save(draw: Any, run_dir: Path) -> list[Path]:
+    from ..paper.style import save
+
+    return save(draw(), STEM, run_dir)
+
+
+# --- a run, or the seeds of an n_seeds run ------------------------------------------------------
+
+
+def _title(metrics: pd.DataFrame, cfg: dict[str, Any], n_seeds: int) -> str:
+    row = metrics.iloc[0]
+    plant = cfg["plant"].get("name", cfg["plant"].get("kind", "?"))
+    ctl = cfg.get("controller", {}).get("kind", "?")
+    if n_seeds > 1:
+        counts = metrics["status"].value_counts() if "status" in metrics else pd.Series()
+        status = ", ".join(f"{k} {v}" for k, v in counts.items())
+        return f"{row.get('name', 'run')}: {plant} / {ctl} / {n_seeds} seeds: {status}"
+    return (
+        f"{row.get('name', 'run')}: {plant} / {ctl} / seed {row.get('seed', cfg.get('seed', 0))}: "
+        f"IAE {float(row.get('iae', math.nan)):.4g}, status {row.get('status', '?')}"
+    )
+
+
+def draw_run(
+    traj: pd.DataFrame,
+    metrics: pd.DataFrame,
+    cfg: dict[str, Any],
+    bands: pd.DataFrame | None = None,
+) -> Figure:
+    """y and w, u and its bounds, x and θ̂ where the run has them; ``bands``: over the seeds."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..paper.style import LABELS, STYLE
+
+    kind = "cstr" if cfg["plant"].get("kind") == "cstr" else "hammerstein"
+    y_label, u_label, _ = LABELS[kind]
+    x_col = "x_dev" if "x_dev" in traj.columns else "x"
+    has_x = x_col in traj.columns and not np.allclose(
+        traj[x_col].to_numpy(float), traj["u"].to_numpy(float), equal_nan=True
+    )
+    thetas = [c for c in traj.columns if c.startswith("theta_")]
+    panels = ["y", "u"] + (["x"] if has_x else []) + (["theta"] if thetas else [])
+    first_seed = int(metrics["seed"].iloc[0]) if "seed" in metrics else int(cfg.get("seed", 0))
+    with plt.style.context(STYLE):
+        fig, axes = plt.subplots(
+            len(panels), 1, sharex=True, figsize=(7.0, 1.9 * len(panels) + 0.9), squeeze=False
+        )
+        ax = dict(zip(panels, axes[:, 0], strict=True))
+        t = traj["t"].to_numpy(float)
+        w_src = bands if bands is not None else traj
+        ax["y"].step(
+            w_src["t"], w_src["w"], where="post", ls="--", lw=0.9, color="0.35", label="setpoint w"
+        )
+        for name in ("y", "u"):
+            if bands is not None:
+                tb = bands["t"].to_numpy(float)
+                ax[name].fill_between(
+                    tb,
+                    bands[f"{name}_q10"],
+                    bands[f"{name}_q90"],
+                    step="post",
+                    color="C0",
+                    alpha=0.25,
+                    lw=0,
+                    label="10–90 % of the seeds",
+                )
+                ax[name].step(
+                    tb, bands[f"{name}_q50"], where="post", color="C0", lw=1.2, label="median"
+                )
+                ax[name].step(
+                    t, traj[name], where="post", color="C1", lw=0.7, label=f"seed {first_seed}"
+                )
+            else:
+                ax[name].step(t, traj[name], where="post", color="C0", lw=1.1, label=name)
+        _draw_bounds(ax["u"], cfg["plant"].get("u_bounds"), traj["u"], bands)
+        ax["y"].set_ylabel(y_label)
+        ax["u"].set_ylabel(u_label)
+        if has_x:
+            seed = f", seed {first_seed}" if bands is not None else ""
+            ax["x"].step(t, traj[x_col], where="post", color="C2", lw=1.0, label=x_col + seed)
+            ax["x"].set_ylabel("pseudo-input x" + (" (dev.)" if x_col == "x_dev" else ""))
+        if thetas:
+            colors = matplotlib.colormaps["tab10"]
+            for i, c in enumerate(thetas):
+                ax["theta"].step(
+                    t, traj[c], where="post", lw=0.9, color=colors(i % 10), label=c[6:]
+                )
+            ax["theta"].set_ylabel(
+                "estimates θ̂" + (f" (seed {first_seed})" if bands is not None else "")
+            )
+            ax["theta"].legend(ncol=min(len(thetas), 6), fontsize="x-small", loc="best")
+        _mark_stop(ax.values(), metrics, t, bands)
+        for name in ("y", "u", "x"):
+            if name in ax:
+                ax[name].legend(fontsize="x-small", loc="best")
+        n_seeds = len(metrics) if bands is not None else 1
+        label = "t [samples]"
+        if kind == "cstr" and cfg["plant"].get("Ts_min") is not None:
+            label = f"t [samples of {cfg['plant']['Ts_min']:g} min]"
+        axes[-1, 0].set_xlabel(label)
+        fig.suptitle(_title(metrics, cfg, n_seeds), fontsize="small")
+        height = fig.get_figheight()
+        fig.subplots_adjust(top=1 - 0.45 / height, bottom=0.5 / height, hspace=0.15)
+        fig.align_ylabels(axes[:, 0])
+    return fig
+
+
+def _draw_bounds(
+    ax: Axes, bounds: Sequence[float] | None, u: pd.Series, bands: pd.DataFrame | None
+) -> None:
+    """The input bounds as dotted lines; a bound far outside what u did is named, not drawn.
+
+    A bound more than the span of u beyond it would squash u to a line: the view keeps
+    to u and the legend gives the bound's value.
+    """
+    vals = u.to_numpy(float)
+    if bands is not None:
+        vals = np.r_[vals, bands["u_q10"].to_numpy(float), bands["u_q90"].to_numpy(float)]
+    vals = vals[np.isfinite(vals)]
+    if bounds is None or vals.size == 0:
+        return
+    lo_u, hi_u = float(vals.min()), float(vals.max())
+    reach = max(hi_u - lo_u, 1e-12)
+    shown, far = [], []
+    for b in bounds:
+        if b is None or not math.isfinite(float(b)):
+            continue
+        near = lo_u - reach <= float(b) <= hi_u + reach
+        (shown if near else far).append(float(b))
+    for i, b in enumerate(shown):
+        ax.axhline(b, color="0.45", lw=0.8, ls=":", label="input bound" if i == 0 else None)
+    if far:
+        text = ", ".join(f"{b:g}" for b in far)
+        ax.plot([], [], " ", label=f"bound{'s' if len(far) > 1 else ''} {text} (off the view)")
+
+
+def _mark_stop(axes: Any, metrics: pd.DataFrame, t: np.ndarray, bands: pd.DataFrame | None) -> None:
+    """A vertical line where a single run left the envelope (a band shows it by thinning)."""
+    if bands is not None or "unstable" not in metrics or not metrics["unstable"].iloc[0]:
+        return
+    at = float(metrics["unstable_at"].iloc[0]) if "unstable_at" in metrics else float(t[-1])
+    for a in axes:
+        a.axvline(at, color="#b2182b", lw=0.9, ls="-.")
+
+
+# --- a sweep ------------------------------------------------------------------------------------
+
+
+def swept_key(table: pd.DataFrame, path: Path, metric: str, key: str | None = None) -> str:
+    """The key to draw ``metric`` against: ``key``, or the first swept one other than ``seed``.
+
+    A swept key is an override column (before the metrics columns of ``summary.csv``)
+    that takes more than one value; a sweep over ``seed`` alone is drawn against it.
+    """
+    _need(table, (metric,), path)
+    first_metric = "name" if "name" in table.columns else metric
+    overrides = list(table.columns[: list(table.columns).index(first_metric)])
+    swept = [c for c in overrides if table[c].nunique(dropna=False) > 1]
+    if key is not None:
+        if key not in table.columns:
+            raise PlotError(f"--key: {key} is not a column of {path}; swept: {', '.join(swept)}")
+        return key
+    choice = [c for c in swept if c != "seed"] or swept
+    if not choice:
+        raise PlotError(f"{path}: no override takes more than one value, nothing to draw against")
+    return choice[0]
+
+
+def draw_sweep(table: pd.DataFrame, key: str, metric: str, name: str = "sweep") -> Figure:
+    """``metric`` of every job against ``key``; the median over the other keys as a line."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..paper.style import STYLE
+
+    x_num = pd.to_numeric(table[key], errors="coerce")
+    numeric = bool(x_num.notna().all())
+    labels = sorted(table[key].astype(str).unique(), key=lambda s: s)
+    xs = (
+        x_num.to_numpy(float)
+        if numeric
+        else np.array([labels.index(s) for s in table[key].astype(str)], float)
+    )
+    ys = pd.to_numeric(table[metric], errors="coerce").to_numpy(float)
+    finite = np.isfinite(ys)
+    with plt.style.context(STYLE):
+        fig, ax = plt.subplots(figsize=(6.0, 3.8))
+        ax.plot(xs[finite], ys[finite], "o", color="C1", ms=4, alpha=0.6, label="a job")
+        levels = np.unique(xs)
+        med = np.array([finite_median(ys[xs == v]) for v in levels])  # inf counts as the worst
+        ax.plot(
+            levels,
+            med,
+            "-s",
+            ms=3,
+            color="C0",
+            lw=1.2,
+            label="median over the other keys (an unstable job counts as the worst)",
+        )
+        if (~finite).any():
+            top = np.nanmax(ys[finite]) if finite.any() else 1.0
+            ax.plot(
+                xs[~finite],
+                np.full((~finite).sum(), top),
+                "x",
+                color="#b2182b",
+                ms=7,
+                clip_on=False,
+                label=f"{(~finite).sum()} of {len(ys)} not finite ({metric} = inf/NaN)",
+            )
+        if numeric and (xs > 0).all() and xs.max() / xs.min() >= 10:
+            ax.set_xscale("log")
+        if not numeric:
+            ax.set_xticks(range(len(labels)), labels)
+        if finite.any() and (ys[finite] > 0).all() and ys[finite].max() / ys[finite].min() >= 100:
+            ax.set_yscale("log")
+        ax.margins(x=0.05)
+        ax.set_xlabel(key)
+        ax.set_ylabel(metric)
+        fig.subplots_adjust(bottom=0.14)
+        ax.legend(fontsize="x-small", loc="best")
+        ax.set_title(f"{name}: {metric} of {len(table)} rows against {key}", fontsize="small")
+    return fig
+
+
+def draw_after_run(run_dir: Path, say: Callable[[str], None] | None = None) -> list[Path]:
+    """``plot=true``: draw the run that just finished; a failure is a warning, never an error.
+
+    The run's results are written and complete by then; a figure that cannot be drawn
+    (a font, a backend) must not turn a finished run into a failed one. ``say``
+    prints the line (default: the ``nlgpc`` logger, so that it goes into run.log).
+    """
+    if say is None:
+        import logging
+
+        say = logging.getLogger("nlgpc").info
+    try:
+        paths = plot_dir(run_dir)
+    except Exception as exc:  # the run is complete: report, do not fail it
+        say(f"warning: plot not drawn ({type(exc).__name__}: {exc})")
+        return []
+    say(f"plot: {', '.join(str(p) for p in paths)}")
+    return paths
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run_dir", type=Path, help="a run's folder or a sweep's (summary.csv)")
+    parser.add_argument("--metric", default=DEFAULT_METRIC, help="a sweep's metric (iae)")
+    parser.add_argument("--key", default=None, help="a sweep's key to draw against")
+    args = parser.parse_args(argv)
+    try:
+        paths = plot_dir(args.run_dir, metric=args.metric, key=args.key)
+    except PlotError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_REFUSED
+    print(f"plot: {', '.join(str(p) for p in paths)}")
+    return 0
