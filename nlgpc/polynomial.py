@@ -60,6 +60,14 @@ def series(num: ArrayLike, den: ArrayLike, k: int) -> Poly:
     ``den`` must be monic. For ``num = 1`` this is the impulse response of
     ``1 / den``; for ``num = B`` and ``den = ΔA`` it is the step response of
     ``B / A``. Coefficients run along axis 0, trailing axes broadcast.
+
+    Hand-written rather than :func:`scipy.signal.lfilter` (which
+    :func:`impulse_response` uses): the members of a batch each have their own
+    ``den`` along the trailing axes, which lfilter's one-dimensional ``a`` cannot
+    take, and lfilter sums the recurrence in another order, so even for one
+    member its last bits differ (``B = [1, 0.5]``, ``den = ΔA``, ``A = [1, −1.5,
+    0.7]``: from the 12th coefficient on, by 2e-14), while a member of a batch
+    must be its single run bit for bit (tests/test_polynomial.py).
     """
     num = np.asarray(num, dtype=float)
     den = np.asarray(den, dtype=float)

@@ -201,11 +201,18 @@ def test_wilson_interval_against_published_values(k, n, lo, hi):
 
 
 @pytest.mark.parametrize("k, n", [(0, 1), (18, 20), (20, 20), (177, 200), (3, 200), (100, 200)])
-def test_wilson_interval_equals_scipys(k, n):
-    from scipy.stats import binomtest
-
-    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
-    assert v.wilson_interval(k, n) == pytest.approx((ci.low, ci.high), rel=1e-12, abs=1e-15)
+def test_wilson_interval_is_the_closed_form_and_the_score_tests_edge(k, n):
+    """scipy's interval (what wilson_interval returns) against Wilson's closed form, and
+    each end is where the score test |p̂ − p| / √(p(1 − p)/n) reaches z."""
+    z = 1.959963984540054  # the standard normal's 97.5 % quantile
+    p = k / n
+    centre, denom = p + z * z / (2 * n), 1 + z * z / n
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    lo, hi = v.wilson_interval(k, n)
+    assert (lo, hi) == pytest.approx(((centre - half) / denom, (centre + half) / denom), abs=1e-15)
+    for end in (lo, hi):
+        if 0.0 < end < 1.0:
+            assert abs(p - end) / math.sqrt(end * (1 - end) / n) == pytest.approx(z, rel=1e-12)
 
 
 def test_wilson_interval_bounds_and_bad_counts():

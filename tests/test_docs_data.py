@@ -16,132 +16,86 @@ The rule the tests enforce:
 
 from __future__ import annotations
 
-import csv
 import json
 import re
 import subprocess
-from dataclasses import dataclass
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "data.md"
-
-_TICKS = re.compile(r"`([^`]+)`")  # inline code may wrap onto the next line
-_FILE_TOKEN = re.compile(r"^[\w.<>*{},/-]+\.(csv|json|yaml)$")
-
-
-@dataclass(frozen=True)
-class Section:
-    """One level-2 section of the data dictionary."""
-
-    heading: str
-    body: str
-
-    @property
-    def patterns(self) -> list[re.Pattern[str]]:
-        """The ``results/…`` paths and patterns its heading names, as regular expressions."""
-        return [_path_regex(t) for t in _TICKS.findall(self.heading) if t.startswith("results/")]
-
-    def covers(self, path: str) -> bool:
-        """Whether the heading names ``path`` (relative to the repository, posix)."""
-        return any(p.fullmatch(path) for p in self.patterns)
+TICKS = re.compile(r"`([^`]+)`")  # inline code may wrap onto the next line
+FILE = re.compile(r"[\w.<>*{},/-]+\.(csv|json|yaml)")
 
 
-def _path_regex(token: str) -> re.Pattern[str]:
-    """``results/bands/<name>.csv`` → a regex: ``<…>`` and ``*`` are one path part,
-    ``{png,pdf}`` an alternation."""
-    out = []
-    for part in re.split(r"(<[^>]+>|\*|\{[^}]+\})", token):
-        if part.startswith("<") or part == "*":
-            out.append(r"[^/]+")
-        elif part.startswith("{"):
-            out.append("(?:" + "|".join(re.escape(a) for a in part[1:-1].split(",")) + ")")
-        else:
-            out.append(re.escape(part))
-    return re.compile("".join(out))
+def sections(doc: str) -> list[tuple[str, str]]:
+    """``(heading, body)`` of each level-2 section; fenced code blocks are not headings."""
+    parts = re.split(r"^(## .*)$", re.sub(r"^```.*?^```", "", doc, flags=re.M | re.S), flags=re.M)
+    return list(zip(parts[1::2], parts[2::2], strict=True))
 
 
-def sections(text: str) -> list[Section]:
-    """The level-2 sections of a markdown text (fenced code blocks are not headings)."""
-    out: list[Section] = []
-    heading, body, fenced = None, [], False
-    for line in text.splitlines():
-        if line.startswith("```"):
-            fenced = not fenced
-        if not fenced and line.startswith("## "):
-            if heading is not None:
-                out.append(Section(heading, "\n".join(body)))
-            heading, body = line, []
-        elif heading is not None:
-            body.append(line)
-    if heading is not None:
-        out.append(Section(heading, "\n".join(body)))
-    return out
+def path_regex(token: str) -> re.Pattern[str]:
+    """``<…>`` and ``*`` stand for one path part (or a part of one), ``{a,b}`` for either."""
+
+    def alts(m: re.Match[str]) -> str:
+        return "(?:" + "|".join(map(re.escape, m[1].split(","))) + ")"
+
+    rx = re.sub(r"\\\{(.*?)\\\}", alts, re.escape(token))  # {csv,json} escaped as \{csv,json\}
+    return re.compile(re.sub(r"<[^>]*>|\\\*", "[^/]+", rx))
 
 
-def _names_other_files(line: str, path: str) -> bool:
-    """A table row whose first cell names files in backticks, none of them ``path``."""
-    if not line.lstrip().startswith("|"):
-        return False
-    first = line.strip().strip("|").split("|", 1)[0]
-    files = [t for t in _TICKS.findall(first) if _FILE_TOKEN.match(t.strip())]
+def documented(body: str, path: str) -> list[str]:
+    """Every backticked name of ``body``, lists split at commas, without the table rows whose
+    first cell names other files than ``path`` (the per-file rows of the sweep tables)."""
     name = path.rsplit("/", 1)[-1]
-    return bool(files) and not any(
-        _path_regex(f.strip().rsplit("/", 1)[-1]).fullmatch(name) for f in files
-    )
+
+    def other(line: str) -> bool:
+        cell = line.strip().strip("|").split("|", 1)[0] if line.lstrip().startswith("|") else ""
+        files = [
+            t.strip().rsplit("/", 1)[-1] for t in TICKS.findall(cell) if FILE.fullmatch(t.strip())
+        ]
+        return bool(files) and not any(path_regex(f).fullmatch(name) for f in files)
+
+    text = "\n".join(ln for ln in body.splitlines() if not other(ln))
+    return [n.strip() for t in TICKS.findall(text) for n in [t, *t.split(",")] if n.strip()]
 
 
-def documented_names(section: Section, path: str) -> list[str]:
-    """The names the section gives in backticks for the file ``path`` (see the module)."""
-    lines = [ln for ln in section.body.splitlines() if not _names_other_files(ln, path)]
-    names = []
-    for span in _TICKS.findall("\n".join(lines)):
-        names.append(span.strip())
-        names += [p.strip() for p in span.split(",") if p.strip()]
-    return names
-
-
-def _is_documented(column: str, names: list[str]) -> bool:
-    for name in names:
-        if name == column:
-            return True
-        if "<" in name:
-            pattern = re.sub(r"\\<[^>]*\\>|<[^>]*>", r"[A-Za-z0-9_.]+", re.escape(name))
-            if re.fullmatch(pattern, column):
-                return True
-    return False
+def problems(doc: str, files: dict[str, list[str]]) -> list[str]:
+    """What the data dictionary ``doc`` leaves out of ``files`` (path → its columns)."""
+    out = []
+    for path, columns in files.items():
+        found = [
+            (h, b)
+            for h, b in sections(doc)
+            if any(
+                path_regex(t).fullmatch(path) for t in TICKS.findall(h) if t.startswith("results/")
+            )
+        ]
+        if len(found) != 1:
+            heads = "; ".join(h for h, _ in found)
+            out.append(
+                f"{path}: named by {len(found)} section headings ({heads})"
+                if found
+                else f"{path}: no section of docs/data.md names it in its heading"
+            )
+            continue
+        names = documented(found[0][1], path)
+        patterns = [re.sub(r"<[^>]*>", "[A-Za-z0-9_.]+", re.escape(n)) for n in names if "<" in n]
+        missing = [
+            c for c in columns if c not in names and not any(re.fullmatch(p, c) for p in patterns)
+        ]
+        if missing:
+            out.append(f"{path}: columns not in its section {found[0][0]!r}: {missing}")
+    return out
 
 
 def columns_of(path: Path) -> list[str]:
     """The header of a CSV file, or the top-level keys of a JSON file (else none)."""
     if path.suffix == ".csv":
-        with path.open(newline="", encoding="utf-8") as f:
-            return next(csv.reader(f), [])
-    if path.suffix == ".json":
-        return list(json.loads(path.read_text(encoding="utf-8")))
-    return []
-
-
-def problems(doc: str, files: dict[str, list[str]]) -> list[str]:
-    """What the data dictionary ``doc`` leaves out of ``files`` (path → its columns)."""
-    secs = sections(doc)
-    out = []
-    for path, columns in files.items():
-        found = [s for s in secs if s.covers(path)]
-        if not found:
-            out.append(f"{path}: no section of docs/data.md names it in its heading")
-            continue
-        if len(found) > 1:
-            heads = "; ".join(s.heading for s in found)
-            out.append(f"{path}: named by {len(found)} section headings ({heads})")
-            continue
-        names = documented_names(found[0], path)
-        missing = [c for c in columns if not _is_documented(c, names)]
-        if missing:
-            out.append(f"{path}: columns not in its section {found[0].heading!r}: {missing}")
-    return out
+        return list(pd.read_csv(path, nrows=0).columns)
+    return list(json.loads(path.read_text(encoding="utf-8"))) if path.suffix == ".json" else []
 
 
 def committed_results() -> list[str]:
@@ -217,7 +171,12 @@ def test_a_file_named_by_two_headings_is_ambiguous() -> None:
 
 
 def test_path_patterns() -> None:
-    assert _path_regex("results/bands/<name>.csv").fullmatch("results/bands/fig1.csv")
-    assert not _path_regex("results/bands/<name>.csv").fullmatch("results/bands/x/fig1.csv")
-    assert _path_regex("results/*.{csv,json}").fullmatch("results/p.json")
-    assert not _path_regex("results/metrics.csv").fullmatch("results/metricsXcsv")
+    assert path_regex("results/bands/<name>.csv").fullmatch("results/bands/fig1.csv")
+    assert not path_regex("results/bands/<name>.csv").fullmatch("results/bands/x/fig1.csv")
+    assert path_regex("results/*.{csv,json}").fullmatch("results/p.json")
+    assert not path_regex("results/metrics.csv").fullmatch("results/metricsXcsv")
+
+
+def test_a_fenced_heading_is_not_a_section() -> None:
+    doc = TOY + "\n```sh\n## `results/b.csv` (a shell comment)\n```\n"
+    assert problems(doc, {"results/b.csv": []})[0].startswith("results/b.csv: no section")

@@ -318,3 +318,41 @@ def test_unreachable_setpoint_is_clipped_and_counted() -> None:
             for j, Bj in enumerate(Bs, start=1)
         )
         assert res.x[t] == pytest.approx(x_t, abs=1e-12)
+
+
+def _halvings(p: np.ndarray, a: float, b: float) -> float:
+    """The 200-halving bisection that ``_bisect`` replaced (an independent reference)."""
+    fa = npoly.polyval(a, p)
+    lo, hi = a, b
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        fm = npoly.polyval(mid, p)
+        if (fm > 0) == (fa > 0):
+            lo, fa = mid, fm
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def test_hidden_root_by_brentq_is_the_bisection_root() -> None:
+    from nlgpc.controllers.inversion import _bisect
+
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        roots = np.sort(rng.uniform(-3.0, 3.0, 3))
+        if np.min(np.diff(roots)) < 0.3:  # well separated: one root, p monotone on [a, b]
+            continue
+        p = npoly.polyfromroots(roots) * rng.uniform(0.1, 10.0)
+        a, b = float(roots[0] - 0.5), float(0.5 * (roots[0] + roots[1]))
+        got = _bisect(p, a, b)
+        assert got == pytest.approx(_halvings(p, a, b), rel=1e-13, abs=1e-15)
+        assert got == pytest.approx(roots[0], rel=1e-12, abs=1e-13)
+
+
+def test_hidden_root_without_a_sign_change_is_the_better_end() -> None:
+    from nlgpc.controllers.inversion import _bisect
+
+    p = np.array([-1.0, 0.0, 0.0, 1.0])  # u³ − 1: root at 1
+    assert _bisect(p, 1.0 + 1e-12, 2.0) == 1.0 + 1e-12  # both ends positive: the nearer one
+    assert _bisect(p, -1.0, 1.0 - 1e-12) == 1.0 - 1e-12  # both negative: the nearer one
+    assert _bisect(p, 1.0, 3.0) == 1.0 and _bisect(p, 0.0, 1.0) == 1.0  # a zero at an end

@@ -247,3 +247,21 @@ def test_is_stable(A, stable) -> None:
     from nlgpc.polynomial import is_stable
 
     assert is_stable(A) is stable
+
+
+def test_series_stays_hand_written_where_lfilter_does_not_fit() -> None:
+    """Why :func:`series` is not :func:`scipy.signal.lfilter` (its docstring says so)."""
+    B = np.array([1.0, 0.5])
+    dens = np.stack([polymul(DELTA, [1.0, -1.5, 0.7]), polymul(DELTA, [1.0, -1.2, 0.5])], axis=1)
+    imp = np.r_[1.0, np.zeros(19)]
+    # a batch: one denominator per member; lfilter takes one
+    with pytest.raises(ValueError, match="1d"):
+        lfilter(B, dens, imp)
+    both = series(B, dens, 20)
+    for i in range(2):  # each member is its own series, bit for bit
+        assert np.array_equal(both[:, i], series(B, dens[:, i], 20))
+    # one member: the same numbers to round-off, not the same bits
+    one = series(B, dens[:, 0], 20)
+    ref = lfilter(B, dens[:, 0], imp)
+    np.testing.assert_allclose(one, ref, rtol=1e-13, atol=1e-13)
+    assert not np.array_equal(one, ref)

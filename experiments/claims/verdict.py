@@ -65,7 +65,7 @@ RULES = (FRACTION, SUMMARY, SIGN_TEST, ALL_RUNS)
 PASS_REPRODUCED = 0.9
 PASS_NOT_REPRODUCED = 0.1
 SIGN_TEST_P = 0.05  # the sign test's significance level (two-sided)
-WILSON_Z = 1.959963984540054  # the standard normal's 97.5 % quantile: a two-sided 95 % interval
+WILSON_CONFIDENCE = 0.95  # a two-sided 95 % interval
 
 
 @dataclass(frozen=True)
@@ -92,29 +92,27 @@ class Cuts:
 DEFAULT_CUTS = Cuts()
 
 
-def wilson_interval(k: int, n: int, z: float = WILSON_Z) -> tuple[float, float]:
+def wilson_interval(k: int, n: int, confidence: float = WILSON_CONFIDENCE) -> tuple[float, float]:
     """The Wilson score interval of a binomial fraction ``k / n`` (95 % by default).
 
-    With p̂ = k/n, the interval is
+    With p̂ = k/n and z the standard normal's ``(1 + confidence)/2`` quantile, the
+    interval is
 
         (p̂ + z²/2n ± z √(p̂(1 − p̂)/n + z²/4n²)) / (1 + z²/n),
 
     the set of p whose score test ``|p̂ − p| / √(p(1 − p)/n) <= z`` does not
-    reject (Wilson 1927). Unlike p̂ ± z√(p̂(1 − p̂)/n) it stays inside [0, 1] and
-    is not empty at k = 0 or k = n. ``n = 0`` gives ``(nan, nan)``.
+    reject (Wilson 1927), computed by :func:`scipy.stats.binomtest`'s
+    ``proportion_ci(method="wilson")``. Unlike p̂ ± z√(p̂(1 − p̂)/n) it stays inside
+    [0, 1] and is not empty at k = 0 or k = n. ``n = 0`` gives ``(nan, nan)``.
     """
     if k < 0 or k > n:  # (n < 0 implies one of the two)
         raise ValueError(f"n_pass: must be in [0, n = {n}], got {k}")
     if n == 0:
         return math.nan, math.nan
-    p = k / n
-    z2 = z * z
-    centre = p + z2 / (2 * n)
-    half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n))
-    denom = 1 + z2 / n
-    lo = 0.0 if k == 0 else (centre - half) / denom
-    hi = 1.0 if k == n else (centre + half) / denom
-    return lo, hi
+    from scipy.stats import binomtest  # ~0.3 s to import: only where an interval is wanted
+
+    ci = binomtest(k, n).proportion_ci(confidence_level=confidence, method="wilson")
+    return float(ci.low), float(ci.high)
 
 
 def fraction_verdict(n_pass: int, n: int, cuts: Cuts = DEFAULT_CUTS) -> str:

@@ -25,8 +25,8 @@ Every member of a batch is solved at once: the interval and the root in closed
 form for n <= 2, from companion-matrix eigenvalues for n >= 3. A polynomial whose
 leading coefficient vanishes is solved as the polynomial of lower degree it is.
 The two rare cases without a closed form run member by member: the closest-x
-input when there is no admissible interval, and bisection when round-off hides
-the root of a monotone interval.
+input when there is no admissible interval, and Brent's method
+(:func:`scipy.optimize.brentq`) when round-off hides the root of a monotone interval.
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.polynomial import polynomial as npoly
 from numpy.typing import NDArray
+from scipy.optimize import brentq
 
 from nlgpc.controllers.roots import companion_roots, derivative, horner, polish, real_in
 from nlgpc.validation import check_bounds, check_choice, check_float, check_int
@@ -46,6 +47,8 @@ RULES = ("gain_sign", "nearest", "newton")
 FALLBACKS = ("no_root", "newton", "no_branch")
 """Why the x → u rule fell back (fallback code ``1 + index``; 0: it did not)."""
 NO_ROOT, NEWTON, NO_BRANCH = 1, 2, 3
+BRENT_XTOL = 1e-300  # brentq to the float resolution: only the relative part counts ...
+BRENT_RTOL = 4 * np.finfo(float).eps  # ... and this is the smallest brentq accepts
 
 
 class InversionResult(NamedTuple):
@@ -412,17 +415,20 @@ def _horner1(c: Array, u: float) -> float:
 
 
 def _bisect(p: Array, a: float, b: float) -> float:
-    """The root of ``p`` on the monotone interval [a, b] where round-off hid it (200 halvings)."""
-    fa = npoly.polyval(a, p)
-    lo, hi = a, b
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        fm = npoly.polyval(mid, p)
-        if (fm > 0) == (fa > 0):
-            lo, fa = mid, fm
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    """The root of ``p`` on the monotone interval [a, b] where round-off hid it.
+
+    :func:`scipy.optimize.brentq` to the float resolution (``rtol = 4 eps``). Without
+    a sign change on [a, b] (the root lies within round-off of an end) the end where
+    ``|p|`` is smaller; an end where ``p`` is 0 is the root.
+    """
+    fa, fb = float(npoly.polyval(a, p)), float(npoly.polyval(b, p))
+    if fa == 0.0 or fb == 0.0:
+        return a if fa == 0.0 else b
+    if (fa > 0) == (fb > 0):
+        return a if abs(fa) < abs(fb) else b
+    return float(
+        brentq(lambda v: float(npoly.polyval(v, p)), a, b, xtol=BRENT_XTOL, rtol=BRENT_RTOL)
+    )
 
 
 def _closest_x(c: Array, x: float, lo: float, hi: float) -> float:
