@@ -159,3 +159,11 @@ def test_the_command_is_a_module(tmp_path: Path) -> None:
         cwd=Path(__file__).resolve().parents[1],
     )
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and proc.stdout == ""
+
+
+def test_plot_does_not_change_the_config_hash() -> None:
+    """A sweep run again with plot=true reuses its complete jobs: plot is not what runs compute."""
+    from experiments.app.sweep import config_hash
+
+    assert config_hash(compose_config(["plot=true"])) == config_hash(compose_config([]))
+    assert config_hash(compose_config(["seed=1"])) != config_hash(compose_config([]))

@@ -37,11 +37,16 @@ FAILED_STATUSES = frozenset({"failed", "error"})
 
 
 def config_hash(cfg: DictConfig | Mapping[str, Any]) -> str:
-    """SHA-256 of the resolved config as YAML (the ``hydra`` node, if any, left out)."""
+    """SHA-256 of the resolved config as YAML (the ``hydra`` node, if any, left out).
+
+    ``plot`` is left out too: it says how a run is shown, not what it computes, so a
+    sweep run again with ``plot=true`` reuses its complete jobs (and draws the sweep).
+    """
     node = OmegaConf.create(cfg) if not isinstance(cfg, DictConfig) else cfg
     container = OmegaConf.to_container(node, resolve=True)
     assert isinstance(container, dict)
     container.pop("hydra", None)
+    container.pop("plot", None)
     text = OmegaConf.to_yaml(OmegaConf.create(container))
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 

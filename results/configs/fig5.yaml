@@ -76,3 +76,4 @@ setpoints: null
 max_trajectory_mb: 512.0
 n_seeds: 1
 all_trajectories: false
+plot: false
