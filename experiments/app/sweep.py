@@ -39,14 +39,17 @@ FAILED_STATUSES = frozenset({"failed", "error"})
 def config_hash(cfg: DictConfig | Mapping[str, Any]) -> str:
     """SHA-256 of the resolved config as YAML (the ``hydra`` node, if any, left out).
 
-    ``plot`` is left out too: it says how a run is shown, not what it computes, so a
-    sweep run again with ``plot=true`` reuses its complete jobs (and draws the sweep).
+    ``plot`` is hashed as ``false`` whatever its value: it says how a run is shown,
+    not what it computes, so a sweep run again with ``plot=true`` reuses its complete
+    jobs (and draws the sweep). For a run without ``plot=true`` the hash is the
+    SHA-256 of the ``config.yaml`` it writes (tests/test_provenance.py).
     """
     node = OmegaConf.create(cfg) if not isinstance(cfg, DictConfig) else cfg
     container = OmegaConf.to_container(node, resolve=True)
     assert isinstance(container, dict)
     container.pop("hydra", None)
-    container.pop("plot", None)
+    if "plot" in container:
+        container["plot"] = False
     text = OmegaConf.to_yaml(OmegaConf.create(container))
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
