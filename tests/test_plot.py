@@ -167,3 +167,20 @@ def test_plot_does_not_change_the_config_hash() -> None:
 
     assert config_hash(compose_config(["plot=true"])) == config_hash(compose_config([]))
     assert config_hash(compose_config(["seed=1"])) != config_hash(compose_config([]))
+
+
+def test_a_run_whose_columns_are_not_numbers_is_refused(
+    dirs: dict[str, Path], tmp_path: Path
+) -> None:
+    import shutil
+
+    import pandas as pd
+
+    d = tmp_path / "run"
+    shutil.copytree(dirs["run"], d, ignore=shutil.ignore_patterns("plot.*"))
+    traj = pd.read_csv(d / "trajectory.csv").astype({"y": object})
+    traj.loc[3, "y"] = "oops"
+    traj.to_csv(d / "trajectory.csv", index=False)
+    with pytest.raises(PlotError, match=r"trajectory.csv: column\(s\) y do not hold numbers"):
+        plot_dir(d)
+    assert not (d / "plot.png").exists()

@@ -79,9 +79,13 @@ def _read(path: Path) -> pd.DataFrame:
 
 
 def _need(df: pd.DataFrame, columns: Sequence[str], path: Path) -> None:
+    """Refuse ``path`` unless it has every one of ``columns``, each of numbers."""
     missing = [c for c in columns if c not in df.columns]
     if missing:
         raise PlotError(f"{path}: column(s) {', '.join(missing)} missing")
+    text = [c for c in columns if not pd.api.types.is_numeric_dtype(df[c])]
+    if text:
+        raise PlotError(f"{path}: column(s) {', '.join(text)} do not hold numbers")
 
 
 def _config(run_dir: Path) -> dict[str, Any]:
@@ -111,12 +115,15 @@ def plot_dir(run_dir: Path, *, metric: str = DEFAULT_METRIC, key: str | None = N
         return _save(lambda: draw_sweep(table, x_key, metric, run_dir.name), run_dir)
     cfg = _config(run_dir)
     traj = _read(run_dir / "trajectory.csv")
-    _need(traj, ("t", "w", "y", "u"), run_dir / "trajectory.csv")
+    x_cols = [c for c in ("x", "x_dev") if c in traj.columns]
+    thetas = [c for c in traj.columns if c.startswith("theta_")]
+    _need(traj, ("t", "w", "y", "u", *x_cols, *thetas), run_dir / "trajectory.csv")
     metrics = _read(run_dir / "metrics.csv")
     bands = None
     if kind == "bands":
         bands = _read(run_dir / BANDS)
-        _need(bands, ("t", "w", "y_q10", "y_q50", "y_q90", "u_q10", "u_q50", "u_q90"), run_dir)
+        quantiles = [f"{v}_q{q}" for v in ("y", "u") for q in (10, 50, 90)]
+        _need(bands, ("t", "w", *quantiles), run_dir / BANDS)
     return _save(lambda: draw_run(traj, metrics, cfg, bands), run_dir)
 
 
