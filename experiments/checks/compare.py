@@ -29,7 +29,8 @@ import numpy as np
 import pandas as pd
 
 from ..app.io import ATOL, RESULTS, RTOL  # the tolerance write_csv keeps a file within
-from ..paper.reproduce import DEFAULT_SEEDS, claims_table, read_claims_seeds, run_paper
+from ..claims.assemble import claims_table
+from ..paper.reproduce import DEFAULT_SEEDS, read_claims_seeds, run_paper
 
 KEY = "name"
 CLAIMS_KEY = "claim"
