@@ -19,6 +19,7 @@ from nlgpc.polynomial import (
     diophantine_G_H,
     divide,
     gpc_G_Gamma,
+    is_stable,
     polymul,
     series,
 )
@@ -184,7 +185,10 @@ def test_divide_round_trips(num: np.ndarray, den: np.ndarray, k: int) -> None:
 @HYP
 @given(
     A=monic(4),
-    T=monic(3),
+    # the observer T is stable (the config refuses another): T = 1 − q^-1 makes the
+    # predictor's filter state (lfilter_zi) singular; Hypothesis drew it only after other
+    # test files had run (seen after test_provenance.py; why is not known)
+    T=monic(3).filter(is_stable),
     B=poly(3),
     d=st.integers(0, 3),
     extra=st.integers(1, 5),
