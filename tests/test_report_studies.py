@@ -10,13 +10,11 @@ import pandas as pd
 import pytest
 
 from experiments.app.io import RESULTS
-from experiments.report.build import (
-    constraints_section,
-    disturbances_section,
-    studies_section,
-    tuning_map_section,
-    yardsticks_section,
-)
+from experiments.report.build import studies_section
+from experiments.report.constraints import constraints_section
+from experiments.report.disturbances import disturbances_section
+from experiments.report.tuning_map import tuning_map_section
+from experiments.report.yardsticks import yardsticks_section
 
 FILES = (
     "gpc_best_vs_nlgpc.csv",
@@ -125,7 +123,7 @@ def test_disturbance_verdicts_are_the_claims_rows_with_their_counterfactual(
 ) -> None:
     """The section's verdicts come from claims.csv only (one verdict per row), beside the
     multiverse's A14 reading of the same row; the study's CSV brings medians, no verdict."""
-    from experiments.report.build import fmt
+    from experiments.report.format import fmt
 
     res = _copy(tmp_path, ("disturbances.csv",))
     text = disturbances_section(res, tmp_path, tmp_path)

@@ -36,7 +36,6 @@ from typing import NamedTuple
 import numpy as np
 from numpy.polynomial import polynomial as npoly
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 from nlgpc.controllers.roots import companion_roots, derivative, horner, polish, real_in
 from nlgpc.validation import check_bounds, check_choice, check_float, check_int
@@ -426,6 +425,8 @@ def _bisect(p: Array, a: float, b: float) -> float:
         return a if fa == 0.0 else b
     if (fa > 0) == (fb > 0):
         return a if abs(fa) < abs(fb) else b
+    from scipy.optimize import brentq  # imported where used: a run without it is faster
+
     return float(
         brentq(lambda v: float(npoly.polyval(v, p)), a, b, xtol=BRENT_XTOL, rtol=BRENT_RTOL)
     )
