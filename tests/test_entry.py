@@ -63,7 +63,7 @@ def test_ctrl_c_in_a_study_is_one_line(tmp_path: Path) -> None:
     time.sleep(4.0)
     assert p.poll() is None, "the study ended before Ctrl-C"
     p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=60)
+    _, err = p.communicate(timeout=30)  # the pool is terminated, not waited for
     assert p.returncode == 130
     assert "Traceback" not in err, err
     assert err.strip() == INTERRUPTED

@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import signal
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from typing import NoReturn
 
 INTERRUPTED = "interrupted: every file written before Ctrl-C is complete; nothing half-written"
@@ -42,3 +44,26 @@ def command(main: Callable[[], object]) -> NoReturn:
 def ignore_sigint() -> None:
     """Initializer of worker processes: Ctrl-C is the parent's to report (it ends the pool)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@contextmanager
+def worker_pool(jobs: int) -> Iterator[ProcessPoolExecutor]:
+    """A process pool whose workers ignore SIGINT and that Ctrl-C ends at once.
+
+    ``with ProcessPoolExecutor(...)`` alone waits on the way out for every task already
+    running; on an interrupt that is minutes of a study's work (the tuning map's tasks
+    are whole grids) while the user waits. Here an exception leaving the block cancels
+    the queued tasks and terminates the workers, then propagates (to :func:`command`).
+    """
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=ignore_sigint)
+    try:
+        yield pool
+    except BaseException:
+        procs = list((getattr(pool, "_processes", None) or {}).values())  # CPython's pool
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            proc.terminate()
+        for proc in procs:
+            proc.join(timeout=5)
+        raise
+    pool.shutdown(wait=True)

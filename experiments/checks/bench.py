@@ -25,13 +25,13 @@ import platform
 import statistics
 import time
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
 from ..app.batch import run_experiment_batch
 from ..app.build import build
 from ..app.compose import compose_config
+from ..app.entry import worker_pool
 from ..paper.registry import EXPERIMENTS
 
 GROWTH_CASE = "fig3"  # NLGPC on model 2: the growth lines vary S, samples and N2 on it
@@ -110,7 +110,7 @@ def montecarlo(seeds: int, workers: int) -> tuple[float, dict[str, int]]:
     jobs = [(name, seeds) for name in EXPERIMENTS]
     t0 = time.perf_counter()
     if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
+        with worker_pool(workers) as pool:
             out = list(pool.map(_mc_job, jobs))
     else:
         out = [_mc_job(j) for j in jobs]

@@ -19,7 +19,6 @@ noise-free run (A18) gets every seed, and one that removes it gets one.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import pandas as pd
@@ -27,7 +26,7 @@ import pandas as pd
 from ..app.batch import member_row, run_experiment_batch
 from ..app.build import build, run_config
 from ..app.compose import compose_config
-from ..app.entry import ignore_sigint
+from ..app.entry import worker_pool
 from ..app.progress import progress
 from .keys import RunKey, Task
 from .records import config_fields, is_deterministic, run_record
@@ -95,7 +94,7 @@ def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
     if workers == 1:
         done = [run_task(tasks[i]) for i in order]
     else:
-        with ProcessPoolExecutor(max_workers=workers, initializer=ignore_sigint) as pool:
+        with worker_pool(workers) as pool:
             done = list(
                 progress(
                     pool.map(run_task, [tasks[i] for i in order]),

@@ -26,13 +26,12 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pandas as pd
 from matplotlib.figure import Figure
 
-from ..app.entry import ignore_sigint
+from ..app.entry import worker_pool
 from ..app.io import FIGURES, RESULTS
 from .band_figure import draw_bands
 from .comparison import draw_comparison
@@ -107,7 +106,7 @@ def draw_all(
     if jobs <= 1:
         done = [_draw(t) for t in tasks]
     else:
-        with ProcessPoolExecutor(max_workers=jobs, initializer=ignore_sigint) as pool:
+        with worker_pool(jobs) as pool:
             done = list(pool.map(_draw, tasks))
     return [p for paths in done for p in paths]
 

@@ -31,7 +31,6 @@ import logging
 import math
 import time
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -44,7 +43,7 @@ from omegaconf import DictConfig, OmegaConf
 from ..app.batch import run_experiment_batch
 from ..app.build import build
 from ..app.compose import compose_config
-from ..app.entry import ignore_sigint
+from ..app.entry import worker_pool
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median, post_metrics
 
@@ -204,7 +203,7 @@ def tuning_map(seeds: Sequence[int] = range(N_SEEDS), jobs: int = JOBS) -> pd.Da
     if jobs <= 1:
         parts = [_task(t) for t in tasks]
     else:
-        with ProcessPoolExecutor(max_workers=jobs, initializer=ignore_sigint) as pool:
+        with worker_pool(jobs) as pool:
             parts = list(pool.map(_task, tasks))
     return pd.DataFrame([r for p in parts for r in p])
 
