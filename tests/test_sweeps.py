@@ -302,7 +302,9 @@ def test_slurm_config_renders_the_sbatch_script(tmp_path: Path, monkeypatch) -> 
     (fake / "srun").write_text("#!/bin/sh\nexit 0\n")
     (fake / "srun").chmod(stat.S_IRWXU)
     monkeypatch.setenv("PATH", f"{fake}{os.pathsep}{os.environ['PATH']}")
-    compose_config()
+    from experiments.app.compose import hydra_compose
+
+    hydra_compose()  # initialises Hydra on configs/ (compose_config's fast path does not)
     cfg = compose(
         config_name="config",
         overrides=["hydra/launcher=submitit_slurm_nlgpc", "hydra.launcher.partition=cpu"],
