@@ -29,10 +29,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..app.io import RESULTS
+from ..app.io import ATOL, RESULTS, RTOL  # the one tolerance (write_csv keeps a file within it)
 
-RTOL = 1e-6
-ATOL = 1e-9
 TEXT_RTOL = 5e-3  # half a unit of the 3rd significant digit, as the numbers are printed
 DIFF_COLUMNS = ["name", "metric", "old", "new", "diff", "beyond"]
 ROW = "(row)"  # the metric of a row that one side lacks
