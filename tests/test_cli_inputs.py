@@ -101,6 +101,19 @@ BAD = [
     pytest.param(["plant=cstr_schema"], "plant", None, id="cstr-schema"),
     pytest.param(["controller=gpc_schema"], "controller", None, id="controller-schema"),
     pytest.param(["estimator=rls_schema"], "estimator", None, id="estimator-schema"),
+    # Hydra's own refusals, caught first (experiments.app.overrides): one line, status 2
+    pytest.param(["plant.foo=1"], "plant.foo", None, id="unknown-key"),
+    pytest.param(["foo=1"], "foo", None, id="unknown-top-level-key"),
+    pytest.param(["controller.N1=abc"], "controller.N1", None, id="wrong-type"),
+    pytest.param(["plant.A=abc"], "plant.A", None, id="not-a-list"),
+    pytest.param(["plant=nosuch"], "plant", None, id="no-such-option"),
+    pytest.param(["experiment=fig9"], "experiment", None, id="no-such-experiment"),
+    pytest.param(
+        ["-m", "controller.lam=0.1,abc", "hydra.sweep.dir=sweep"],
+        "controller.lam",
+        None,
+        id="bad-value-in-a-sweep",
+    ),
     pytest.param(["-m", "seed=range(0)", "hydra.sweep.dir=sweep"], "seed", None, id="empty-sweep"),
     pytest.param(
         ["-m", "seed=range(5,5)", "hydra.sweep.dir=sweep"],

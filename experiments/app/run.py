@@ -46,6 +46,7 @@ from omegaconf import DictConfig, OmegaConf
 from .build import ConfigError, build, measure, trajectory_frame
 from .console import CLOSED, stdout_to_devnull
 from .io import CONFIGS, write_csv, write_text
+from .overrides import check_overrides
 from .preflight import Refused, check_choices, check_free, leave_nothing
 from .prerun import plant_warnings
 from .resume import register_sweeper
@@ -150,6 +151,11 @@ def cli() -> None:
     """
     CLOSED.clear()
     register_sweeper()
+    try:
+        check_overrides(sys.argv[1:])  # Hydra's own messages for these are many lines, exit 1
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(EXIT_REFUSED)
     try:
         try:
             main()
