@@ -56,6 +56,9 @@ def test_ctrl_c_in_a_study_is_one_line(tmp_path: Path) -> None:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # a shell without job control (make test in the background, CI) starts commands
+        # with SIGINT ignored and the child inherits it: restore the default
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     # the child says when its imports are done (a fixed sleep alone raced the imports on
     # a loaded machine), then the pool gets a few seconds to start its workers

@@ -58,6 +58,7 @@ def test_callback_targets_resolve_to_the_running_package() -> None:
     cfg = OmegaConf.load(ROOT / "configs" / "config.yaml")
     targets = [str(cb["_target_"]) for cb in cfg.hydra.callbacks.values()]
     assert targets == [
+        "experiments.app.preflight.Preflight",
         "experiments.app.failures.ReportFailures",
         "experiments.app.callbacks.SweepCallback",
     ]
