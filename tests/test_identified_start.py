@@ -6,9 +6,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.app.build import ORDER_SELECTION_STREAM, ConfigError, build, order_selection
+from experiments.app.build import ConfigError, build
 from experiments.app.compose import compose_config
 from experiments.app.io import RESULTS
+from experiments.app.models import ORDER_SELECTION_STREAM, order_selection
 from nlgpc.identification import fit_arx, fit_structure, identification_data
 from nlgpc.structure import ModelStructure
 

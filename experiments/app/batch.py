@@ -20,9 +20,10 @@ from omegaconf import DictConfig, OmegaConf
 from nlgpc import BatchResult, run_batch
 from nlgpc.loop import Result
 
-from .build import ConfigError, Experiment, build, measure, trajectory_frame
+from .build import ConfigError, Experiment, build, measure
 from .io import write_csv, write_text
 from .prerun import plant_warnings
+from .trajectory import trajectory_frame
 
 log = logging.getLogger("nlgpc")
 

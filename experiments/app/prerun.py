@@ -22,6 +22,9 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig
 
+from nlgpc.metrics import OffsetWindow
+from nlgpc.structure import ModelStructure
+
 from .steady import reachable
 
 HAMMERSTEIN_PARAMS = ("A", "B", "B_bl", "bilinear_lag", "d")  # what defines a paper model
@@ -137,4 +140,33 @@ def _steady_state_warnings(cfg: DictConfig, exp: Any) -> list[str]:
                     "minimum feed, on the reactor's open-loop unstable branch: the run risks a "
                     f"runaway (the envelope ends at {float(exp.plant.envelope[1]):g} K)"
                 )
+    return out
+
+
+def tuning_warnings(
+    cfg: DictConfig, s: ModelStructure, w: np.ndarray, envelope: tuple[float, float]
+) -> list[str]:
+    """Legal but suspicious settings, said before the run (method §6, §13)."""
+    cc = cfg.controller
+    out = []
+    if s.d + 1 > cc.N1:
+        out.append(
+            f"controller.N1 = {cc.N1} < d + 1 = {s.d + 1}: the first {s.d + 1 - cc.N1} "
+            "predicted output(s) cannot be moved by the input (a constant in the cost)"
+        )
+    window = OffsetWindow.for_loop(cc.N2, s.d, cc.preview)
+    if window.span(0, cfg.period, 2 * cfg.period) is None:
+        need = window.lead + window.settle + window.length
+        out.append(
+            f"controller.N2 = {cc.N2} with period = {cfg.period}: a segment needs {need} samples "
+            "for a steady offset window (settling, window, preview lead), so only the last "
+            "segment's offset is measured and the status cannot be ok"
+        )
+    lo, hi = envelope
+    outside = sorted({float(v) for v in w if not lo <= v <= hi})
+    if outside:
+        out.append(
+            f"setpoints: {outside} lie outside the plant's envelope [{lo:g}, {hi:g}]: "
+            "the output cannot reach them without the run being stopped as unstable"
+        )
     return out

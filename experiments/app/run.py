@@ -43,7 +43,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from .build import ConfigError, build, measure, trajectory_frame
+from .build import ConfigError, build, measure
 from .console import CLOSED, stdout_to_devnull
 from .io import CONFIGS, write_csv, write_text
 from .overrides import check_overrides
@@ -52,6 +52,7 @@ from .prerun import plant_warnings
 from .resume import register_sweeper
 from .schemas import register
 from .sweep import resume
+from .trajectory import trajectory_frame
 
 register()
 log = logging.getLogger("nlgpc")

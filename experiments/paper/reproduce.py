@@ -29,10 +29,12 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from ..app.batch import bands, run_config_batch
-from ..app.build import build, measure, order_selection, trajectory_frame
+from ..app.build import build, measure
 from ..app.compose import compose_config
 from ..app.io import FIGURES, RESULTS, write_csv, write_text
+from ..app.models import order_selection
 from ..app.provenance import write_provenance
+from ..app.trajectory import trajectory_frame
 from .registry import EXPERIMENTS
 
 ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")

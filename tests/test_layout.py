@@ -1,6 +1,6 @@
-"""The layout rules of experiments/claims/ and experiments/studies/ (issue 17): small
-modules, and data that flows from a study to the claims and the report through
-results/ only (the report's own module sizes are not checked here)."""
+"""The layout rules (issue 17): small modules (none over 400 lines in experiments/,
+none over 550 in nlgpc/), and data that flows from a study to the claims and the
+report through results/ only."""
 
 from __future__ import annotations
 
@@ -11,8 +11,9 @@ import pytest
 
 from experiments.app.io import ROOT
 
-PACKAGES = ("claims", "studies")
+PACKAGES = ("app", "paper", "claims", "studies", "report", "checks")
 MAX_LINES = 400
+MAX_LIBRARY_LINES = 550  # nlgpc: a longer module only as one cohesive procedure
 
 
 def _modules(package: str) -> list[Path]:
@@ -41,6 +42,15 @@ def test_no_module_is_over_400_lines(package: str) -> None:
         str(p.relative_to(ROOT)): n
         for p in _modules(package)
         if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_LINES
+    }
+    assert not long, long
+
+
+def test_no_library_module_is_over_550_lines() -> None:
+    long = {
+        str(p.relative_to(ROOT)): n
+        for p in sorted((ROOT / "nlgpc").rglob("*.py"))
+        if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_LIBRARY_LINES
     }
     assert not long, long
 
