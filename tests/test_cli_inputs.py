@@ -245,3 +245,47 @@ def test_a_run_into_a_closed_pipe_is_one_line_and_its_files_are_whole(tmp_path: 
     assert p.returncode == 2, err
     assert err.count("\n") == 1 and err.startswith("error: stdout:"), err
     assert (out / "metrics.csv").is_file() and "output:" in (out / "run.log").read_text()
+
+
+def test_a_directory_claimed_by_another_run_is_refused(tmp_path: Path, made_reset) -> None:
+    """Two runs started at once into one directory both find it empty; the first to
+    create the claim file has it, the other is refused (one line) and leaves it alone."""
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / preflight.CLAIM).touch()  # another process's claim
+    with pytest.raises(preflight.Refused, match="in use by another run"):
+        preflight.prepare_run_dir(run_dir)
+    assert (run_dir / preflight.CLAIM).exists() and preflight.CLAIMED == []
+    # this process's own claim: checked again by the run itself, not refused; released
+    (run_dir / preflight.CLAIM).unlink()
+    preflight.prepare_run_dir(run_dir)
+    preflight.check_free(run_dir)
+    preflight.release_claim()
+    assert sorted(p.name for p in run_dir.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_two_runs_at_once_into_one_directory(tmp_path: Path) -> None:
+    """Exactly one of two simultaneous runs into the same directory runs; the other
+    exits 2 with one line (in use, or already holding the first one's files if that one
+    was quicker); the directory holds one run's files and no claim."""
+    from experiments.app.io import ROOT
+
+    out = tmp_path / "same"
+    cmd = [sys.executable, "-m", "experiments.run", "experiment=fig3", f"hydra.run.dir={out}"]
+    procs = [
+        subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        for _ in range(2)
+    ]
+    results = [(p.wait(timeout=120), p.stderr.read() if p.stderr else "") for p in procs]
+    codes = sorted(code for code, _ in results)
+    assert codes == [0, 2], results
+    err = next(e for code, e in results if code == 2)
+    assert err.count("\n") == 1, err
+    assert "in use by another run" in err or "already holds a run's files" in err, err
+    assert sorted(p.name for p in out.iterdir()) == [
+        "config.yaml",
+        "metrics.csv",
+        "run.log",
+        "trajectory.csv",
+    ]

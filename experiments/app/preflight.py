@@ -44,6 +44,8 @@ SCHEMA_GROUPS = ("plant", "controller", "estimator")
 BASIC_SWEEPER = "hydra._internal.core_plugins.basic_sweeper.BasicSweeper"
 
 MADE: list[Path] = []  # the folders this process created for its run, outermost first
+CLAIM = ".claimed"  # made exclusively in a run's directory while the run uses it
+CLAIMED: list[Path] = []  # this process's claim files
 
 
 class Refused(ConfigError):
@@ -62,6 +64,11 @@ def refuse(msg: str) -> None:
 
 def check_free(out_dir: Path) -> None:
     """Refuse a directory that holds any file a run writes (another run's, whole or not)."""
+    claim = Path(os.path.abspath(out_dir)) / CLAIM
+    if claim.exists() and claim not in CLAIMED:
+        raise Refused(
+            f"hydra.run.dir: {out_dir} is in use by another run ({CLAIM}); choose another directory"
+        )
     held = [f for f in RUN_FILES if (Path(out_dir) / f).exists()]
     if held:
         raise Refused(
@@ -114,6 +121,15 @@ def prepare_run_dir(out_dir: Path, *, key: str = "hydra.run.dir", free: bool = T
         fd, probe = tempfile.mkstemp(dir=out, prefix=".write-test.")
         os.close(fd)
         os.unlink(probe)
+        if free:  # two runs started at once into one directory: the first claims it
+            try:
+                os.close(os.open(out / CLAIM, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+            except FileExistsError:
+                _remove_dirs(created)
+                raise Refused(
+                    f"{key}: {out} is in use by another run ({CLAIM}); choose another directory"
+                ) from None
+            CLAIMED.append(out / CLAIM)
     except OSError as exc:
         _remove_dirs(created)
         raise Refused(
@@ -134,6 +150,13 @@ def _remove_dirs(dirs: Iterable[Path]) -> None:
             MADE.remove(d)
 
 
+def release_claim() -> None:
+    """Remove this process's claim files (the run is done, or refused)."""
+    for claim in CLAIMED:
+        claim.unlink(missing_ok=True)
+    CLAIMED.clear()
+
+
 def leave_nothing(out_dir: Path | None = None) -> None:
     """Remove what this refused run made: its ``run.log``, then the folders it created.
 
@@ -148,6 +171,7 @@ def leave_nothing(out_dir: Path | None = None) -> None:
             if isinstance(handler, logging.FileHandler):
                 handler.close()  # run.log, before removing it
         (Path(out_dir) / "run.log").unlink(missing_ok=True)
+    release_claim()
     _remove_dirs(list(MADE))
 
 

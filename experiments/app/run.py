@@ -47,7 +47,7 @@ from .build import ConfigError, build, measure
 from .console import CLOSED, stdout_to_devnull
 from .io import CONFIGS, write_csv, write_text
 from .overrides import check_overrides
-from .preflight import Refused, check_choices, check_free, leave_nothing
+from .preflight import Refused, check_choices, check_free, leave_nothing, release_claim
 from .prerun import plant_warnings
 from .resume import register_sweeper
 from .schemas import register
@@ -134,6 +134,8 @@ def main(cfg: DictConfig) -> float:
     except KeyboardInterrupt:
         say_error(f"interrupted: the run is incomplete (no metrics.csv in {out_dir})")
         sys.exit(EXIT_INTERRUPTED)
+    finally:
+        release_claim()  # the run's own files (run.log, metrics.csv …) hold the directory now
     if cfg.n_seeds == 1:  # a batch logged its own summary line
         log.info("%s", console_line(row))
     if cfg.plot:
