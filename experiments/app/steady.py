@@ -62,20 +62,37 @@ def _hammerstein_reachable(plant: Any, lo: float, hi: float, t: int) -> tuple[fl
         i = int(idx[pick(y[idx])])
         a, c = u[max(i - 1, 0)], u[min(i + 1, u.size - 1)]
         if stable[max(i - 1, 0)] and stable[min(i + 1, u.size - 1)] and c > a:
-            from scipy.optimize import minimize_scalar
-
-            r = minimize_scalar(
-                lambda v, k=sign: k * float(y_ss(v)),
-                bounds=(a, c),
-                method="bounded",
-                options={"xatol": 1e-12},
-            )
-            ext.append(min(float(y[i]) * sign, float(r.fun)) * sign)
+            f_min = golden_min(lambda v, k=sign: k * float(y_ss(v)), a, c)
+            ext.append(min(float(y[i]) * sign, f_min) * sign)
         else:
             ext.append(float(y[i]))
     load = plant.load_step
     shift = load[1] if load is not None and t >= load[0] else 0.0
     return ext[0] + shift, ext[1] + shift
+
+
+def golden_min(f: Any, a: float, c: float, xatol: float = 1e-12) -> float:
+    """The least value of ``f`` found by golden-section search on ``[a, c]`` to ``xatol``.
+
+    ``f`` is unimodal on the bracket (three grid points around the grid's extremum of a
+    smooth map). Written here rather than :func:`scipy.optimize.minimize_scalar`, whose
+    import (~0.4 s) was a quarter of a single run's wall time.
+    """
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    x1, x2 = c - g * (c - a), a + g * (c - a)
+    f1, f2 = f(x1), f(x2)
+    best = min(f1, f2)
+    while c - a > xatol:
+        if f1 <= f2:
+            c, x2, f2 = x2, x1, f1
+            x1 = c - g * (c - a)
+            f1 = f(x1)
+        else:
+            a, x1, f1 = x1, x2, f2
+            x2 = a + g * (c - a)
+            f2 = f(x2)
+        best = min(best, f1, f2)
+    return best
 
 
 def _cstr_reachable(plant: Any, lo: float, hi: float, t: int) -> tuple[float, float]:
