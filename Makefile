@@ -49,8 +49,12 @@ MAP_BEST := results/gpc_best_vs_nlgpc.csv
 $(MAP_BEST): | $(STAMP)
 	$(PY) -m experiments.studies.tuning_map
 
+# make figures keeps each run in $(CACHE) and gives it again while the code, the configs and
+# the libraries are unchanged (experiments/app/cache.py); `make figures CACHE=` runs all afresh.
+# make results and make test never read it.
+CACHE ?= .cache/runs
 figures: $(STAMP) $(MAP_BEST) ## run every paper experiment and the claims: figures/, results/, REPORT.md
-	$(PY) -m experiments.paper.reproduce
+	$(PY) -m experiments.paper.reproduce $(if $(CACHE),--cache $(CACHE))
 	$(PY) -m experiments.report
 
 results: $(STAMP) $(MAP_BEST) ## regenerate the committed reference results/ (no figures), on purpose
@@ -104,5 +108,5 @@ multiverse: $(STAMP) ## every claims row under each reading, one at a time (the 
 bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
 	$(PY) -m experiments.checks.bench
 
-clean: ## remove the venv, caches and Hydra outputs (not results/ or figures/)
-	rm -rf $(VENV) $(VENV)-lock .pytest_cache .ruff_cache .hypothesis outputs multirun *.egg-info
+clean: ## remove the venv, caches (the run cache too) and Hydra outputs (not results/ or figures/)
+	rm -rf $(VENV) $(VENV)-lock .cache .pytest_cache .ruff_cache .hypothesis outputs multirun *.egg-info

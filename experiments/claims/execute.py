@@ -23,6 +23,7 @@ from typing import Any
 
 import pandas as pd
 
+from ..app import cache
 from ..app.batch import member_row, run_experiment_batch
 from ..app.build import build, run_config
 from ..app.compose import compose_config
@@ -79,6 +80,14 @@ def _record(
     return rec
 
 
+TASK = "claims-task"  # the cache's kind of a task's records
+
+
+def _cache_parts(task: Task) -> list[Any]:
+    """What a task's records depend on besides the code: its key, overrides and seeds."""
+    return [str(task.key), list(task.key.overrides()), [int(s) for s in task.seeds]]
+
+
 def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
     """Run every task; the records of each key in seed order, whatever ``workers`` is.
 
@@ -88,9 +97,13 @@ def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
         raise ValueError(f"workers: must be >= 1, got {workers}")
     if not tasks:
         return {}
+    # A task this code ran before gives its records again when the cache is on (make
+    # figures; experiments.app.cache); the others run.
+    results: list[list[dict[str, Any]]] = [cache.load(TASK, _cache_parts(t)) for t in tasks]
     # Longest tasks (most seeds) first, so that the workers finish together; the records
     # go back to the tasks' own order, so nothing downstream sees the schedule.
-    order = sorted(range(len(tasks)), key=lambda i: -len(tasks[i].seeds))
+    todo = [i for i in range(len(tasks)) if cache.is_missing(results[i])]
+    order = sorted(todo, key=lambda i: -len(tasks[i].seeds))
     if workers == 1:
         done = [run_task(tasks[i]) for i in order]
     else:
@@ -102,7 +115,7 @@ def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
                     desc="claims: configs run",
                 )
             )
-    results: list[list[dict[str, Any]]] = [[] for _ in tasks]
     for i, recs in zip(order, done, strict=True):
         results[i] = recs
+        cache.store(TASK, _cache_parts(tasks[i]), recs)
     return {t.key: pd.DataFrame(recs) for t, recs in zip(tasks, results, strict=True)}

@@ -31,6 +31,7 @@ from pathlib import Path
 import pandas as pd
 from matplotlib.figure import Figure
 
+from ..app import cache
 from ..app.entry import worker_pool
 from ..app.io import FIGURES, RESULTS
 from .band_figure import draw_bands
@@ -103,12 +104,33 @@ def draw_all(
             raise KeyError(f"{name}: no row in {Path(results_dir) / 'metrics.csv'}")
     tasks = [("run", name, Path(results_dir), Path(figures_dir)) for name in EXPERIMENTS]
     tasks += [("compare", plant, Path(results_dir), Path(figures_dir)) for plant in COMPARISONS]
-    if jobs <= 1:
-        done = [_draw(t) for t in tasks]
+    # With the cache on (make figures), a figure whose inputs and code are unchanged is
+    # written from the bytes it had; the others are drawn.
+    inputs = _inputs(results_dir) if cache.active() is not None else ""
+    parts = [[what, which, inputs] for what, which, _, _ in tasks]
+    stored = [cache.load("figure", p) for p in parts]
+    done = [None if cache.is_missing(v) else cache.put_files(v, figures_dir) for v in stored]
+    todo = [i for i, paths in enumerate(done) if paths is None]
+    if jobs <= 1 or len(todo) <= 1:
+        drawn = [_draw(tasks[i]) for i in todo]
     else:
         with worker_pool(jobs) as pool:
-            done = list(pool.map(_draw, tasks))
+            drawn = list(pool.map(_draw, [tasks[i] for i in todo]))
+    for i, paths in zip(todo, drawn, strict=True):
+        done[i] = paths
+        cache.store("figure", parts[i], cache.file_bytes(paths))
     return [p for paths in done for p in paths]
+
+
+FIGURE_INPUTS = ("trajectories", "configs", "bands")  # with metrics.csv: what figures read
+
+
+def _inputs(results_dir: Path) -> str:
+    """sha256 of every results file a figure reads (any change redraws every figure)."""
+    root = Path(results_dir)
+    paths = [root / "metrics.csv"]
+    paths += [p for name in FIGURE_INPUTS for p in sorted((root / name).glob("*")) if p.is_file()]
+    return cache.digest(paths, root)
 
 
 def main(argv: Sequence[str] | None = None) -> None:

@@ -28,6 +28,7 @@ from pathlib import Path
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
+from ..app import cache
 from ..app.batch import bands, run_config_batch
 from ..app.build import build, measure
 from ..app.compose import compose_config
@@ -61,16 +62,22 @@ def write_bands(
     from ..claims.records import is_deterministic
 
     out, statuses = {}, []
+    seeds = [int(s) for s in seeds]
     for name, cfg in configs.items():
-        res, metrics = run_config_batch(cfg, seeds)
-        out[name] = bands(res)
-        write_csv(out[name], Path(results_dir) / "bands" / f"{name}.csv")
-        k = 1 if is_deterministic(cfg) else len(metrics)  # a noise-free run counts once
-        statuses.append(
-            status_counts(name, [int(s) for s in seeds][:k], list(metrics["status"])[:k])
+        out[name], status = cache.cached(
+            "bands", [_resolved(cfg), seeds], lambda c=cfg: _bands(c, seeds)
         )
+        write_csv(out[name], Path(results_dir) / "bands" / f"{name}.csv")
+        k = 1 if is_deterministic(cfg) else len(status)  # a noise-free run counts once
+        statuses.append(status_counts(name, seeds[:k], status[:k]))
     write_csv(pd.concat(statuses, ignore_index=True), Path(results_dir) / RUN_STATUSES)
     return out
+
+
+def _bands(cfg: DictConfig, seeds: Sequence[int]) -> tuple[pd.DataFrame, list[str]]:
+    """The bands of ``cfg`` over ``seeds`` and each seed's run status."""
+    res, metrics = run_config_batch(cfg, seeds)
+    return bands(res), list(metrics["status"])
 
 
 def status_counts(name: str, seeds: Sequence[int], status: Sequence[str]) -> pd.DataFrame:
@@ -115,13 +122,23 @@ def run_paper(
     rows, trajectories = [], {}
     for name in EXPERIMENTS:
         cfg = compose_config([f"experiment={name}", *overrides])
-        exp = build(cfg)
-        result = exp.run()
-        rows.append(measure(exp, result))
-        trajectories[name] = trajectory_frame(result, exp.scaling)  # plant units or *_dev
+        row, trajectories[name] = cache.cached("paper-run", _resolved(cfg), lambda c=cfg: _run(c))
+        rows.append(row)
         if configs is not None:
             configs[name] = cfg
     return pd.DataFrame(rows), trajectories
+
+
+def _run(cfg: DictConfig) -> tuple[dict, pd.DataFrame]:
+    """One paper run: its metrics row and its trajectory (plant units or ``*_dev``)."""
+    exp = build(cfg)
+    result = exp.run()
+    return measure(exp, result), trajectory_frame(result, exp.scaling)
+
+
+def _resolved(cfg: DictConfig) -> str:
+    """The config as text: what a run depends on besides the code (the cache's key)."""
+    return OmegaConf.to_yaml(cfg, resolve=True)
 
 
 def write_runs(
@@ -168,16 +185,33 @@ def main(argv: Sequence[str] | None = None) -> None:
         help="noise seeds 0 … N-1 of the claims and of the bands",
     )
     parser.add_argument("--workers", type=int, default=2, help="processes of the claims")
+    parser.add_argument(
+        "--cache",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="keep each run in DIR and give it again while code and config are unchanged "
+        "(experiments.app.cache; make figures: .cache/runs)",
+    )
     args = parser.parse_args(argv)
     if args.seeds < 1:
         parser.error(f"--seeds: must be >= 1, got {args.seeds}")
+    with cache.enabled(args.cache):
+        reproduce(args)
+
+
+def reproduce(args: argparse.Namespace) -> None:
+    """:func:`main` with its arguments parsed."""
     t0 = time.perf_counter()
     configs: dict[str, DictConfig] = {}
     metrics, trajectories = run_paper(configs=configs)
     write_runs(metrics, trajectories, configs)
     print(f"{len(EXPERIMENTS)} paper runs: {time.perf_counter() - t0:.2f} s -> results/metrics.csv")
     t1 = time.perf_counter()
-    write_csv(order_selection_table(), RESULTS / "gpc_order_selection.csv")
+    write_csv(
+        cache.cached("order-selection", [], order_selection_table),
+        RESULTS / "gpc_order_selection.csv",
+    )
     print(
         f"GPC order selection: {time.perf_counter() - t1:.2f} s -> results/gpc_order_selection.csv"
     )
@@ -218,6 +252,12 @@ def main(argv: Sequence[str] | None = None) -> None:
         paths = draw_all()
         print(f"figures: {time.perf_counter() - t1:.2f} s -> {len(paths)} files in figures/")
     write_provenance()  # results/provenance.json: versions, platform, config hashes, seeds
+    if cache.active() is not None:
+        hit, miss = cache.counts()
+        print(
+            f"cache {cache.active()}: {hit} of {hit + miss} results given again, {miss} made "
+            "(make figures CACHE= makes every one)"
+        )
     print(f"total: {time.perf_counter() - t0:.2f} s")
 
 

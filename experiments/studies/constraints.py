@@ -23,7 +23,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from omegaconf import OmegaConf
 
+from ..app import cache
 from ..app.build import build, measure
 from ..app.compose import compose_config
 from ..app.io import FIGURES, RESULTS, write_csv
@@ -60,8 +62,13 @@ NU_RATE_CASES = [
 
 
 def run_case(preset: str, overrides: Sequence[str]) -> tuple[Any, dict[str, Any]]:
-    """``(result, metrics row)`` of one seed-0 run."""
-    exp = build(compose_config([f"experiment={preset}", *overrides]))
+    """``(result, metrics row)`` of one seed-0 run (kept by the cache when it is on)."""
+    cfg = compose_config([f"experiment={preset}", *overrides])
+    return cache.cached("constraints-case", OmegaConf.to_yaml(cfg, resolve=True), lambda: _run(cfg))
+
+
+def _run(cfg: Any) -> tuple[Any, dict[str, Any]]:
+    exp = build(cfg)
     res = exp.run()
     row = measure(exp, res)
     u0 = exp.u_init
@@ -76,10 +83,11 @@ def constraints_study(
 
     ``figures_dir = None`` writes the table only.
     """
-    rows, runs = [], {}
+    rows, runs, configs = [], {}, []
     for study, label, preset, ov in RATE_CASES + NU_CASES + NU_RATE_CASES:
         res, row = run_case(preset, ov)
         cfg = compose_config([f"experiment={preset}", *ov])
+        configs.append(OmegaConf.to_yaml(cfg, resolve=True))
         du = cfg.controller.get("du_max")
         row = {
             "study": study,
@@ -97,11 +105,19 @@ def constraints_study(
     write_csv(table, Path(results_dir) / "constraints.csv")
     if figures_dir is None:
         return table
-    with plt.style.context(STYLE):
-        save(_rate_figure(runs), "constraints_rate", Path(figures_dir))
-        save(_nu_figure(runs), "constraints_nu", Path(figures_dir))
-    plt.close("all")
+    # the figures follow from the runs, so from their configs (and the code: the cache's key)
+    cache.cached_files(
+        "constraints-figures", configs, Path(figures_dir), lambda: _draw(runs, figures_dir)
+    )
     return table
+
+
+def _draw(runs: dict, figures_dir: Path) -> list[Path]:
+    with plt.style.context(STYLE):
+        paths = save(_rate_figure(runs), "constraints_rate", Path(figures_dir))
+        paths += save(_nu_figure(runs), "constraints_nu", Path(figures_dir))
+    plt.close("all")
+    return paths
 
 
 def _rate_figure(runs: dict) -> plt.Figure:

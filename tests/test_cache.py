@@ -1,0 +1,161 @@
+"""The run cache of ``make figures``: what it gives back is what the code computes."""
+
+from __future__ import annotations
+
+import os
+import pickle
+import shutil
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from experiments.app import cache
+from experiments.claims import evaluate_claims
+from experiments.claims.execute import TASK, _cache_parts, execute
+from experiments.claims.keys import RunKey, Task
+from experiments.paper import figures
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _tasks() -> list[Task]:
+    return [Task(RunKey("fig3"), (0, 1)), Task(RunKey("fig4", (("controller.lam", 0.1),)), (3,))]
+
+
+def test_off_unless_enabled_and_nothing_written(tmp_path: Path) -> None:
+    assert cache.active() is None
+    assert cache.is_missing(cache.load("k", [1]))
+    cache.store("k", [1], "value")  # off: a no-op
+    calls = []
+    assert cache.cached("k", [1], lambda: calls.append(1) or 7) == 7
+    assert cache.cached("k", [1], lambda: calls.append(1) or 7) == 7
+    assert calls == [1, 1]
+    with cache.enabled(tmp_path / "c"):
+        assert cache.active() == tmp_path / "c"
+    assert cache.active() is None
+
+
+def test_a_task_given_again_equals_the_task_run(tmp_path: Path) -> None:
+    fresh = execute(_tasks(), workers=1)
+    with cache.enabled(tmp_path):
+        first = execute(_tasks(), workers=1)
+        assert cache.counts() == (0, 2)
+    with cache.enabled(tmp_path):
+        again = execute(_tasks(), workers=2)
+        assert cache.counts() == (2, 0)
+    for k in fresh:
+        pd.testing.assert_frame_equal(first[k], fresh[k], check_exact=True)
+        pd.testing.assert_frame_equal(again[k], fresh[k], check_exact=True)
+
+
+def test_the_claims_table_from_the_cache_is_the_table(tmp_path: Path) -> None:
+    fresh = evaluate_claims(seeds=range(2), workers=1, claims=("C1",))
+    with cache.enabled(tmp_path):
+        evaluate_claims(seeds=range(2), workers=1, claims=("C1",))
+        again = evaluate_claims(seeds=range(2), workers=1, claims=("C1",))
+        hit, miss = cache.counts()
+    assert hit > 0 and miss == hit  # the second evaluation ran nothing
+    pd.testing.assert_frame_equal(again.table, fresh.table, check_exact=True)
+
+
+def test_other_seeds_or_settings_are_another_entry() -> None:
+    a, b = _tasks()
+    assert cache.key(TASK, _cache_parts(a)) != cache.key(TASK, _cache_parts(b))
+    other_seeds = Task(a.key, (0, 2))
+    assert cache.key(TASK, _cache_parts(a)) != cache.key(TASK, _cache_parts(other_seeds))
+    assert cache.key(TASK, _cache_parts(a)) == cache.key(TASK, _cache_parts(Task(a.key, (0, 1))))
+
+
+def test_the_fingerprint_covers_the_code_the_configs_and_the_style() -> None:
+    files = {p.resolve() for _, paths in cache.sources() for p in paths}
+    for rel in (
+        "nlgpc/loop.py",
+        "nlgpc/controllers/nlgpc.py",
+        "experiments/app/cache.py",
+        "experiments/claims/verdict.py",
+        "configs/config.yaml",
+        "configs/plant/model2.yaml",
+        "experiments/paper/nlgpc.mplstyle",
+    ):
+        assert (ROOT / rel).resolve() in files, rel
+    assert len(cache.fingerprint()) == 64
+
+
+def test_a_changed_byte_or_name_changes_the_digest(tmp_path: Path) -> None:
+    (tmp_path / "a.py").write_text("x = 1\n")
+    (tmp_path / "b.py").write_text("y = 2\n")
+    paths = sorted(tmp_path.glob("*.py"))
+    before = cache.digest(paths, tmp_path)
+    (tmp_path / "a.py").write_text("x = 2\n")
+    assert cache.digest(paths, tmp_path) != before
+    (tmp_path / "a.py").write_text("x = 1\n")
+    assert cache.digest(paths, tmp_path) == before
+    (tmp_path / "a.py").rename(tmp_path / "c.py")
+    assert cache.digest(sorted(tmp_path.glob("*.py")), tmp_path) != before
+
+
+def test_a_damaged_entry_is_run_again_and_rewritten(tmp_path: Path) -> None:
+    with cache.enabled(tmp_path):
+        cache.store("k", [1], {"v": 1})
+        (entry,) = tmp_path.rglob("*.pkl")
+        entry.write_bytes(b"not a pickle")
+        assert cache.cached("k", [1], lambda: {"v": 2}) == {"v": 2}
+        assert pickle.loads(entry.read_bytes()) == {"v": 2}
+        assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_only_the_current_and_two_newest_other_fingerprints_are_kept(tmp_path: Path) -> None:
+    for i, name in enumerate(["old1", "old2", "old3", "old4"]):
+        (tmp_path / name).mkdir()
+        os.utime(tmp_path / name, (1000 + i, 1000 + i))
+    with cache.enabled(tmp_path):
+        pass
+    kept = sorted(p.name for p in tmp_path.iterdir())
+    assert kept == sorted([cache.fingerprint()[:20], "old3", "old4"])
+
+
+def test_figures_from_the_cache_are_the_drawn_bytes_and_a_changed_input_redraws(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    results, figs, store = ROOT / "results", tmp_path / "figures", tmp_path / "cache"
+    monkeypatch.setattr(figures, "EXPERIMENTS", {"fig3": figures.EXPERIMENTS["fig3"]})
+    monkeypatch.setattr(figures, "COMPARISONS", {})
+    with cache.enabled(store):
+        drawn = figures.draw_all(results, figs, jobs=1)
+    first = {p.name: p.read_bytes() for p in drawn}
+    for p in drawn:
+        p.unlink()
+
+    def no_drawing(task: object) -> list[Path]:
+        raise AssertionError(f"drew {task} although its inputs are unchanged")
+
+    monkeypatch.setattr(figures, "_draw", no_drawing)
+    with cache.enabled(store):
+        again = figures.draw_all(results, figs, jobs=1)
+    assert {p.name: p.read_bytes() for p in again} == first
+    # a copy of the results is the same input; one changed trajectory is drawn again
+    copy = tmp_path / "results"
+    copy.mkdir()
+    shutil.copy(results / "metrics.csv", copy)
+    for name in ("trajectories", "configs", "bands"):
+        shutil.copytree(results / name, copy / name)
+    with cache.enabled(store):
+        figures.draw_all(copy, figs, jobs=1)  # the same bytes elsewhere: given again
+    traj = copy / "trajectories" / "fig3.csv"
+    traj.write_text(traj.read_text().replace("\n1,", "\n1.0,", 1))
+    with cache.enabled(store), pytest.raises(AssertionError, match="inputs are unchanged"):
+        figures.draw_all(copy, figs, jobs=1)
+
+
+def test_only_reproduce_turns_the_cache_on() -> None:
+    """The regression (make test) and make results must re-run: only reproduce opens it."""
+    users = sorted(
+        p.relative_to(ROOT).as_posix()
+        for p in (ROOT / "experiments").rglob("*.py")
+        if "cache.enabled(" in p.read_text() and p.name != "cache.py"
+    )
+    assert users == ["experiments/paper/reproduce.py"]
+    makefile = (ROOT / "Makefile").read_text()
+    results_rule = makefile.split("\nresults:")[1].split("\n\n")[0]
+    assert "--cache" not in results_rule and "--cache" not in makefile.split("\ntest:")[1][:300]
