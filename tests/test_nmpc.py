@@ -103,3 +103,36 @@ def test_gradient_matches_finite_differences(model: str) -> None:
         for e in np.eye(3)
     ]
     np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-8)
+
+
+def _reference_predict(ctl: NMPC, theta: np.ndarray, t: int, z: np.ndarray) -> np.ndarray:
+    """ŷ by the model's own regressor, φ(k)ᵀθ sample by sample, on fresh buffers."""
+    h, m, N2 = ctl.h, ctl.structure.max_lag + 1, ctl.tuning.N2
+    k = h.index(t)
+    yb = np.zeros(m + N2 + 1)
+    ub = np.zeros(m + N2 + 1)
+    yb[: m + 1] = h.y[k - m : k + 1]
+    ub[:m] = h.u[k - m : k]
+    ub[m : m + N2] = [z[min(j, z.size - 1)] for j in range(N2)]
+    for i in range(1, N2 + 1):
+        yb[m + i] = ctl.structure.regressor(yb, ub, m + i) @ theta
+    return yb[m + 1 :]
+
+
+@pytest.mark.parametrize(
+    "polys",
+    [
+        {"A": [1, -0.6, 0.08], "B": [[0.5, 0.1], [0.2], [-0.05, 0.02]], "d": 2},
+        {"A": [1, -0.5], "B": [[0.4, 0.1]], "B_bl": [0.1, -0.05], "lag": 2},
+        {"A": [1, -1.2, 0.5, -0.1], "B": [[0.3], [0.1, 0.05]], "B_bl": [0.08], "lag": 0},
+    ],
+)
+def test_predict_is_the_regressor_recursion(polys: dict) -> None:
+    plant = HammersteinPlant(**polys, noise_var=1e-3)
+    ctl = NMPC(plant.structure, Tuning(N1=1, N2=7, Nu=3, lam=0.1), (-2.0, 2.0))
+    _run(plant, ctl, bounds=(-2.0, 2.0))
+    rng = np.random.default_rng(3)
+    for t in (20, 41, 77):
+        z = rng.uniform(-2.0, 2.0, size=3)
+        ref = _reference_predict(ctl, plant.theta, t, z)
+        np.testing.assert_allclose(ctl.predict(plant.theta, t, z), ref, rtol=1e-13, atol=1e-14)

@@ -66,13 +66,17 @@ evaluation) and model 4's sample-by-sample bilinear recursion.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pandas as pd
 
+from ..app.entry import worker_pool
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median
 from .blas import one_blas_thread
@@ -80,6 +84,7 @@ from .yardsticks_limit import LIMIT, LIMITS, LimitRun, limit_ratio, limit_rows, 
 from .yardsticks_runs import DE_MODELS, PRESETS, Measured, iae_runs, paired_ratio, spread
 
 N_SEEDS = 20  # noisy runs: seeds 0 … 19
+WORKERS = 2  # processes of the configurations and the limits (the numbers do not depend)
 NOISE_VAR = 1e-3  # A1: the paper's equation-noise variance (the plants' default)
 GPC_LAM1 = 1.0  # the heavily penalised GPC of the claims' λ sweep (module docstring)
 FLOORS = ("nmpc", "nlgpc_fixed")
@@ -96,25 +101,49 @@ def sweep_name(N2: int) -> str:
     return f"nmpc_N{N2}"
 
 
-def model_runs(model: str, noise: bool, seeds: Sequence[int]) -> dict[str, Measured]:
-    """Every configuration of one model and noise setting (module docstring)."""
+def model_configs(model: str, noise: bool) -> dict[str, list[str]]:
+    """The overrides of every configuration of one model and noise setting (module
+    docstring), by controller name."""
     nl, gp = PRESETS[model]
     nv = NOISE_VAR if noise else 0.0
     noise_ov = [f"plant.noise_var={nv!r}"] if model in DE_MODELS else []
-    runs = {
-        "nlgpc_adaptive": iae_runs([*nl, *noise_ov], seeds),
-        "gpc_adaptive": iae_runs([*gp, *noise_ov], seeds),
-        "gpc_adaptive_lam1": iae_runs([*gp, f"controller.lam={GPC_LAM1!r}", *noise_ov], seeds),
+    configs = {
+        "nlgpc_adaptive": [*nl, *noise_ov],
+        "gpc_adaptive": [*gp, *noise_ov],
+        "gpc_adaptive_lam1": [*gp, f"controller.lam={GPC_LAM1!r}", *noise_ov],
     }
     if model in DE_MODELS:
-        runs["nlgpc_fixed"] = iae_runs([*nl, "estimator=fixed", *noise_ov], seeds)
+        configs["nlgpc_fixed"] = [*nl, "estimator=fixed", *noise_ov]
         nmpc = [f"plant={model}", "controller=nmpc", "estimator=fixed", *noise_ov]
-        runs["nmpc"] = iae_runs(nmpc, seeds)
+        configs["nmpc"] = nmpc
         if not noise:
             for N2 in HORIZONS:
                 sweep = [*nmpc, "controller.N1=1", f"controller.N2={N2}", f"controller.Nu={N2}"]
-                runs[sweep_name(N2)] = iae_runs(sweep, seeds)
-    return runs
+                configs[sweep_name(N2)] = sweep
+    return configs
+
+
+def model_runs(model: str, noise: bool, seeds: Sequence[int]) -> dict[str, Measured]:
+    """Every configuration of :func:`model_configs` run over ``seeds``, in this process."""
+    return {name: iae_runs(ov, seeds) for name, ov in model_configs(model, noise).items()}
+
+
+def _measure(job: tuple[Sequence[str], Sequence[int]]) -> Measured:
+    """Worker: one configuration over its seeds, BLAS on one thread."""
+    with one_blas_thread():
+        return iae_runs(*job)
+
+
+def _limit(job: tuple[str, np.ndarray, str, Sequence[str] | None, np.ndarray | None]) -> LimitRun:
+    """Worker: one limit (:func:`~experiments.studies.yardsticks_limit.solve_limit`)."""
+    model, u, window, starts, nmpc_u = job
+    with one_blas_thread():
+        return solve_limit(model, u, window, starts, nmpc_u=nmpc_u)
+
+
+def _map(fn: Callable[[Any], Any], jobs: list[Any], pool: Any) -> list[Any]:
+    """``fn`` over ``jobs`` in the pool (None: in this process), in the jobs' order."""
+    return [fn(j) for j in jobs] if pool is None else list(pool.map(fn, jobs))
 
 
 def model_rows(
@@ -174,6 +203,7 @@ def yardsticks(
     seeds: Sequence[int] = range(N_SEEDS),
     models: Sequence[str] = tuple(PRESETS),
     starts: dict[tuple[str, str], Sequence[str]] | None = None,
+    workers: int = WORKERS,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Every model of ``models``: the difference equations with noise (``seeds``) and
     without (the first seed), the CSTR without; both limits of each. Returns the
@@ -181,27 +211,54 @@ def yardsticks(
 
     ``starts``: per ``(model, limit)`` the starts to run (default every start; the
     regression runs only the start that gave each committed limit, which gives the
-    same limit).
+    same limit). ``workers`` processes run the configurations, then the limits (which
+    start from the noise-free runs); every unit runs with one BLAS thread, so the
+    numbers do not depend on ``workers``.
     """
     seeds = list(seeds)
-    rows, solver = [], []
-    with one_blas_thread():
-        for model in models:
-            free = model_runs(model, False, seeds[:1])
-            u = free["nlgpc_adaptive"].u
-            longest = sweep_name(max(HORIZONS)) if HORIZONS else ""
-            nmpc_u = free[longest].u if longest in free else None
-            limits = {
-                name: solve_limit(
-                    model, u, window, (starts or {}).get((model, name)), nmpc_u=nmpc_u
+    settings = [(m, False) for m in models] + [(m, True) for m in models if m in DE_MODELS]
+    names = [(m, noise, name) for m, noise in settings for name in model_configs(m, noise)]
+    jobs = [
+        (model_configs(m, noise)[name], seeds if noise else seeds[:1]) for m, noise, name in names
+    ]
+    longest = sweep_name(max(HORIZONS)) if HORIZONS else ""
+    with contextlib.ExitStack() as stack:
+        pool = stack.enter_context(worker_pool(workers)) if workers > 1 else None
+        if pool is None:
+            stack.enter_context(one_blas_thread())
+        # the longest jobs (noisy, then NMPC) first, so that the workers finish together
+        order = sorted(
+            range(len(jobs)), key=lambda i: (-len(jobs[i][1]), "nmpc" not in names[i][2])
+        )
+        done = dict(zip(order, _map(_measure, [jobs[i] for i in order], pool), strict=True))
+        runs: dict[tuple[str, bool], dict[str, Measured]] = {}
+        for i, (m, noise, name) in enumerate(names):
+            runs.setdefault((m, noise), {})[name] = done[i]
+        wanted = [(m, name, window) for m in models for name, window in LIMITS.items()]
+        solved = _map(
+            _limit,
+            [
+                (
+                    m,
+                    runs[m, False]["nlgpc_adaptive"].u,
+                    window,
+                    (starts or {}).get((m, name)),
+                    runs[m, False][longest].u if longest in runs[m, False] else None,
                 )
-                for name, window in LIMITS.items()
-            }
-            if model in DE_MODELS:
-                rows += model_rows(model, True, model_runs(model, True, seeds), limits)
-            rows += model_rows(model, False, free, limits)
-            for name, lr in limits.items():
-                solver += limit_rows(model, name, lr)
+                for m, name, window in wanted
+            ],
+            pool,
+        )
+    limits: dict[str, dict[str, LimitRun]] = {}
+    for (m, name, _), lr in zip(wanted, solved, strict=True):
+        limits.setdefault(m, {})[name] = lr
+    rows, solver = [], []
+    for model in models:
+        if model in DE_MODELS:
+            rows += model_rows(model, True, runs[model, True], limits[model])
+        rows += model_rows(model, False, runs[model, False], limits[model])
+        for name, lr in limits[model].items():
+            solver += limit_rows(model, name, lr)
     return pd.DataFrame(rows), pd.DataFrame(solver)
 
 
