@@ -156,10 +156,15 @@ def test_bad_arguments():
         evaluate_claims(seeds=range(1), workers=0, claims=("C1",))
 
 
-@pytest.mark.slow
 def test_every_claim_has_a_row_and_an_allowed_verdict():
-    out = evaluate_claims(seeds=range(1), workers=2)
-    t = out.table
+    """On the committed table and sweeps: ``make test``'s regression (experiments.checks.
+    compare) re-runs the whole evaluation and fails unless it gives them again, so this is
+    the code's output without a second run of its 102 configurations here."""
+    from experiments.app.io import RESULTS
+    from experiments.claims.assemble import CLAIMS_CSV, SWEEPS
+
+    t = pd.read_csv(RESULTS / CLAIMS_CSV)
+    sweeps = {p.stem: pd.read_csv(p) for p in (RESULTS / SWEEPS).glob("*.csv")}
     assert list(t.columns) == COLUMNS
     assert set(CLAIMS) <= set(t["claim"])
     assert set(t["verdict"]) <= set(VERDICTS) | set(FINDINGS)
@@ -167,10 +172,10 @@ def test_every_claim_has_a_row_and_an_allowed_verdict():
         assert (t["claim"] == c).sum() == 1
         assert t["claim"].str.match(rf"^{c}.$").sum() >= 1
     assert t["reason"].str.len().min() > 20
-    lam = out.sweeps["gpc_lambda"]
+    lam = sweeps["gpc_lambda"]
     for plant in ("model2", "model3"):
         assert set(GPC_LAMBDAS) <= set(lam.loc[lam["plant"] == plant, "lam"])
-    assert {"c1_model1", "cstr_ts_dead_zone", "nlgpc_lambda_bias", "c7_plants"} <= set(out.sweeps)
+    assert {"c1_model1", "cstr_ts_dead_zone", "nlgpc_lambda_bias", "c7_plants"} <= set(sweeps)
 
 
 # --- batched tasks -----------------------------------------------------------------------------

@@ -124,8 +124,13 @@ def test_draw_all_writes_every_figure(paper_results, tmp_path):
 
 
 @pytest.mark.slow
-def test_same_csv_gives_byte_identical_files(paper_results, tmp_path):
-    """Two draws give the same bytes, whether drawn in this process or in two workers."""
+def test_same_csv_gives_byte_identical_files(paper_results, tmp_path, monkeypatch):
+    """Two draws give the same bytes, whether drawn in this process or in two workers: two
+    paper runs, the CSTR's and a comparison (test_draw_all_writes_every_figure draws every
+    figure)."""
+    few = ("fig3", "fig4", "fig8")
+    monkeypatch.setattr(figures, "EXPERIMENTS", {k: EXPERIMENTS[k] for k in few})
+    monkeypatch.setattr(figures, "COMPARISONS", {"model2": figures.COMPARISONS["model2"]})
     a = figures.draw_all(paper_results, tmp_path / "a", jobs=1)
     b = figures.draw_all(paper_results, tmp_path / "b", jobs=2)
     for pa, pb in zip(a, b, strict=True):

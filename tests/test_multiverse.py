@@ -249,12 +249,16 @@ def test_small_multiverse_end_to_end(monkeypatch) -> None:
 def test_written_files_are_deterministic(tmp_path: Path) -> None:
     """The CSV and both figures, written twice from the same rows, are byte-identical
     (the figures once carried a PDF creation date; the CSV now has the fixed float format)."""
-    from experiments.app.io import RESULTS
+    from experiments.app.io import RESULTS, write_csv
     from experiments.studies.multiverse import write
+    from experiments.studies.multiverse_figures import HEADLINE
 
     df = pd.read_csv(RESULTS / "multiverse.csv")
+    # the figures of a few claims rows under every reading: what could make two draws
+    # differ (metadata, the order of the readings) does not depend on how many rows
+    few = df[df["claim"].isin([*HEADLINE, *df["claim"].drop_duplicates().iloc[:4]])]
     for k in ("a", "b"):
-        write(df, tmp_path / k / "results", tmp_path / k / "figures")
+        write(few, tmp_path / k / "results", tmp_path / k / "figures")
     for rel in (
         "results/multiverse.csv",
         "figures/multiverse.png",
@@ -266,6 +270,5 @@ def test_written_files_are_deterministic(tmp_path: Path) -> None:
         assert a == (tmp_path / "b" / rel).read_bytes(), rel
         assert b"CreationDate" not in a, rel
     # the committed CSV is what write() writes of its own rows
-    assert (tmp_path / "a" / "results" / "multiverse.csv").read_bytes() == (
-        RESULTS / "multiverse.csv"
-    ).read_bytes()
+    write_csv(df, tmp_path / "all.csv")
+    assert (tmp_path / "all.csv").read_bytes() == (RESULTS / "multiverse.csv").read_bytes()

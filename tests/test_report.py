@@ -17,7 +17,6 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from experiments.app.compose import compose_config
 from experiments.app.io import write_csv, write_text
-from experiments.paper.figures import draw_all
 from experiments.paper.ledger import LEDGER
 from experiments.paper.registry import COMPARISONS, EXPERIMENTS
 from experiments.report import build as report
@@ -33,19 +32,22 @@ _MISSING = object()
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory) -> Path:
-    """A results folder from every paper run and the order selection, figures drawn."""
-    from experiments.paper.reproduce import order_selection_table, run_paper
+    """A results folder of every paper run and the order selection, and the figures.
+
+    Copied from the committed ones (``make test``'s regression re-runs them and fails
+    unless the code gives them again; the figures are drawn from them by
+    tests/test_figures.py), not run a second time here.
+    """
+    from experiments.app.io import FIGURES, RESULTS
 
     root = tmp_path_factory.mktemp("repo")
     res = root / "results"
-    configs: dict = {}
-    metrics, trajectories = run_paper(configs=configs)
-    write_csv(metrics, res / "metrics.csv")
-    for name, df in trajectories.items():
-        write_csv(df, res / "trajectories" / f"{name}.csv")
-        write_text(OmegaConf.to_yaml(configs[name]), res / "configs" / f"{name}.yaml")
-    write_csv(order_selection_table(), res / "gpc_order_selection.csv")
-    draw_all(res, root / "figures")
+    res.mkdir()
+    for name in ("metrics.csv", "gpc_order_selection.csv"):
+        shutil.copy(RESULTS / name, res / name)
+    for name in ("trajectories", "configs"):
+        shutil.copytree(RESULTS / name, res / name)
+    shutil.copytree(FIGURES, root / "figures")
     return res
 
 

@@ -101,13 +101,21 @@ def _parser() -> Any:
 
 
 @cache
+def _parse(override: str) -> Any:
+    """One override parsed by Hydra's parser (as ``parse_overrides`` parses each of a list);
+    kept, since the project composes the same few hundred strings thousands of times."""
+    (ov,) = _parser().parse_overrides([override])
+    return ov
+
+
+@cache
 def _plan(overrides: tuple[str, ...]) -> tuple[dict[str, str], tuple[tuple[str, Any], ...]] | None:
     """``(group choices, key updates)`` of plain overrides; None for any other kind."""
     from hydra.core.override_parser.types import OverrideType
 
     chosen: dict[str, str] = {}
     updates = []
-    for ov in _parser().parse_overrides(list(overrides)):
+    for ov in map(_parse, overrides):
         if ov.type != OverrideType.CHANGE or ov.package is not None or ov.is_sweep_override():
             return None
         key = ov.key_or_group
