@@ -82,3 +82,49 @@ out = Path(sys.argv[1])
 print("ready", flush=True)
 command(lambda: tuning_map.main(results=out, figures=out))
 """
+
+
+def _pool_in_a_pool(pid_file: str) -> None:
+    """A pool worker that runs a pool of its own and waits on it (as a regression product)."""
+    import os
+
+    from experiments.app.entry import worker_pool
+
+    with worker_pool(1) as inner:
+        pid = inner.submit(os.getpid).result()
+        busy = inner.submit(time.sleep, 60)
+        Path(pid_file).write_text(str(pid))
+        busy.result()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().split()[2]
+    except FileNotFoundError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads /proc")
+def test_ending_a_pool_ends_the_pools_its_workers_run(tmp_path: Path) -> None:
+    """An interrupt ends the workers and their own workers: none runs on as an orphan."""
+    from experiments.app.entry import worker_pool
+
+    pid_file = tmp_path / "pid"
+    with pytest.raises(KeyboardInterrupt), worker_pool(1) as outer:
+        outer.submit(_pool_in_a_pool, str(pid_file))
+        deadline = time.monotonic() + 60
+        while not pid_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        inner_pid = int(pid_file.read_text())
+        assert _alive(inner_pid)
+        raise KeyboardInterrupt
+    deadline = time.monotonic() + 10
+    while _alive(inner_pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    orphan = _alive(inner_pid)
+    if orphan:  # end it here, or this test process waits on it at exit
+        import os
+
+        os.kill(inner_pid, signal.SIGKILL)
+    assert not orphan, "the inner pool's worker outlived the interrupt"

@@ -42,8 +42,23 @@ def command(main: Callable[[], object]) -> NoReturn:
 
 
 def ignore_sigint() -> None:
-    """Initializer of worker processes: Ctrl-C is the parent's to report (it ends the pool)."""
+    """Initializer of worker processes: Ctrl-C is the parent's to report (it ends the pool).
+
+    A worker that runs a pool of its own (the regression re-runs its products side by
+    side, each with its claims' pool) ends that pool's processes when its parent ends it
+    (SIGTERM, :func:`worker_pool`), instead of leaving them to run on as orphans.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _end_with_children)
+
+
+def _end_with_children(signum: int, frame: object) -> None:
+    import multiprocessing
+    import os
+
+    for child in multiprocessing.active_children():
+        child.terminate()
+    os._exit(128 + signum)
 
 
 @contextmanager

@@ -61,10 +61,11 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
+import os
 import sys
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import pandas as pd
@@ -250,17 +251,66 @@ def check(
             names = ", ".join(p.name for p in products)
             print(f"{_label(ctx.results_dir, rel)}: not a file of {names}")
             status = 1
-    times = []
+    jobs = []
     for product in products:
         mine = None if files is None else [f for f in files if product.covers(f)]
-        if mine == []:
-            continue
-        t0 = time.perf_counter()
-        status |= check_product(product, ctx, mine)
-        times.append(f"{product.name} {time.perf_counter() - t0:.0f} s")
+        if mine != []:
+            jobs.append((product, mine))
+    times = []
+    for name, (code, text, seconds) in zip(
+        [p.name for p, _ in jobs], _run_all(jobs, ctx), strict=True
+    ):
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        status |= code
+        times.append(f"{name} {seconds:.0f} s")
     verdict = "every file matches" if status == 0 else "FAILED"
     print(f"checks.results: {verdict} ({', '.join(times) or 'nothing re-run'})")
     return status
+
+
+FIRST = ("yardsticks", "multiverse", "tuning_map")  # the longest re-runs start first
+
+
+def _run_one(job: tuple[str, Context, Sequence[str] | None]) -> tuple[int, str, float]:
+    """Worker: re-run and compare the product named ``job[0]``; (status, its lines, s)."""
+    name, ctx, mine = job
+    os.environ["NLGPC_PROGRESS"] = "off"  # side by side, the products' progress would interleave
+    product = next(p for p in PRODUCTS if p.name == name)
+    return _timed(product, ctx, mine)
+
+
+def _timed(product: Product, ctx: Context, mine: Sequence[str] | None) -> tuple[int, str, float]:
+    out = io.StringIO()
+    t0 = time.perf_counter()
+    with contextlib.redirect_stdout(out):
+        code = check_product(product, ctx, mine)
+    return code, out.getvalue(), time.perf_counter() - t0
+
+
+def _run_all(
+    jobs: list[tuple[Product, Sequence[str] | None]], ctx: Context
+) -> Iterator[tuple[int, str, float]]:
+    """Each product's (status, lines, seconds), in the order of ``jobs``.
+
+    With ``ctx.workers`` > 1 the products re-run side by side in that many processes (the
+    longest, :data:`FIRST`, started first); each one's lines are printed whole, when it
+    and the products before it are done. A product that is not one of :data:`PRODUCTS`
+    (a test's own) runs in this process.
+    """
+    parallel = ctx.workers > 1 and len(jobs) > 1 and all(p in PRODUCTS for p, _ in jobs)
+    if not parallel:
+        for product, mine in jobs:
+            yield _timed(product, ctx, mine)
+        return
+    from ..app.entry import worker_pool
+
+    order = sorted(range(len(jobs)), key=lambda i: FIRST.index(jobs[i][0].name)
+                   if jobs[i][0].name in FIRST else len(FIRST))  # fmt: skip
+    with worker_pool(ctx.workers) as pool:
+        futures = {i: pool.submit(_run_one, (jobs[i][0].name, ctx, jobs[i][1])) for i in order}
+        for i in range(len(jobs)):
+            yield futures[i].result()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
