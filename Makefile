@@ -13,7 +13,7 @@ PIP_TOOLS := pip-tools==7.7.0
 UV ?= $(shell command -v uv 2>/dev/null)
 
 .DEFAULT_GOAL := help
-.PHONY: help venv lock figures results report test regression lint format bench clean mutation studies multiverse package-test slurm-test
+.PHONY: help venv lock figures results report test quick regression lint format bench clean mutation studies multiverse package-test slurm-test
 
 help: ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-13s %s\n", $$1, $$2}'
@@ -69,6 +69,9 @@ test: $(STAMP) ## unit tests, then every committed result re-run and compared wi
 	$(PY) -m pytest $(PYTEST_ARGS)
 	$(PY) -m experiments.checks.compare
 	$(PY) -m experiments.checks.results $(if $(FULL),--full)
+
+quick: $(STAMP) ## for development: the unit tests not marked slow, no regression (not the whole check)
+	$(PY) -m pytest $(PYTEST_ARGS) -m "not slow"
 
 regression: $(STAMP) ## only the comparisons with results/ (FULL=1: the whole multiverse too)
 	$(PY) -m experiments.checks.compare
