@@ -8,9 +8,13 @@ LOCK   := requirements.lock
 # `make lock LOCK_ARGS=` keeps the current pins and only adds what a change needs.
 LOCK_ARGS ?= --upgrade
 PIP_TOOLS := pip-tools==7.7.0
-# uv (if on PATH) installs the lock in seconds, hashes checked as with pip; `make venv UV=`
-# forces pip. Measured times are in README.md.
-UV ?= $(shell command -v uv 2>/dev/null)
+# uv installs the lock in seconds, hashes checked as with pip: the uv on the PATH, else one
+# pip installs into .venv-uv first (pinned; if that fails, pip installs the lock);
+# `make venv UV=` forces pip. Measured times are in README.md.
+UV_VERSION := 0.13.15
+ifeq ($(origin UV),undefined)
+UV := $(or $(shell command -v uv 2>/dev/null),$(abspath $(VENV)-uv)/bin/uv)
+endif
 
 .DEFAULT_GOAL := help
 .PHONY: help venv lock figures results report test quick regression lint format bench clean mutation studies multiverse package-test slurm-test
@@ -23,13 +27,19 @@ help: ## list the targets
 $(STAMP): pyproject.toml setup.py $(LOCK)
 	@$(PYTHON) -c 'import sys; v = sys.version_info; sys.exit(0 if (3, 11) <= v[:2] < (3, 14) else "nlgpc needs Python 3.11-3.13, found %d.%d" % v[:2])'
 	$(PYTHON) -m venv $(VENV)
-ifneq ($(UV),)
-	$(UV) pip install --quiet --python $(PY) --compile-bytecode --require-hashes --no-deps -r $(LOCK)
-	$(UV) pip install --quiet --python $(PY) --no-deps --no-build-isolation -e .
-else
-	$(PY) -m pip install --quiet --require-hashes --no-deps -r $(LOCK)
-	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
-endif
+	@if [ "$(UV)" = "$(abspath $(VENV)-uv)/bin/uv" ] && [ ! -x "$(UV)" ]; then \
+	    echo "installing uv $(UV_VERSION) into $(VENV)-uv (it installs the lock in seconds)"; \
+	    ( $(PYTHON) -m venv $(VENV)-uv && $(VENV)-uv/bin/python -m pip install --quiet uv==$(UV_VERSION) ) \
+	    || echo "uv not installed: pip installs the lock (about 2 minutes)"; fi
+	@if [ -n "$(UV)" ] && [ -x "$(UV)" ]; then \
+	    set -x; \
+	    $(UV) pip install --quiet --python $(PY) --compile-bytecode --require-hashes --no-deps -r $(LOCK) && \
+	    $(UV) pip install --quiet --python $(PY) --no-deps --no-build-isolation -e .; \
+	else \
+	    set -x; \
+	    $(PY) -m pip install --quiet --require-hashes --no-deps -r $(LOCK) && \
+	    $(PY) -m pip install --quiet --no-deps --no-build-isolation -e .; \
+	fi
 	$(PY) -m pip check
 	@touch $(STAMP)
 
@@ -108,8 +118,9 @@ multiverse: $(STAMP) ## every claims row under each reading, one at a time (the 
 	$(PY) -m experiments.studies.multiverse $(if $(SEEDS),--seeds $(SEEDS))
 	$(PY) -m experiments.claims.assemble
 
-bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs
+bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs; then the users' commands
 	$(PY) -m experiments.checks.bench
+	$(PY) -m experiments.checks.bench --commands $(if $(WITH_TEST),--with-test)
 
 clean: ## remove the venv, caches (the run cache too) and Hydra outputs (not results/ or figures/)
-	rm -rf $(VENV) $(VENV)-lock .cache .pytest_cache .ruff_cache .hypothesis outputs multirun *.egg-info
+	rm -rf $(VENV) $(VENV)-lock $(VENV)-uv .cache .pytest_cache .ruff_cache .hypothesis outputs multirun *.egg-info

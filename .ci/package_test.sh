@@ -22,7 +22,7 @@ t0=$SECONDS
 step "a fresh venv with the locked dependencies (hashes checked; uv if there, else pip)"
 "$PYTHON" -m venv "$TMP/venv"
 VPY=$TMP/venv/bin/python
-if [ -n "$UV" ]; then
+if [ -n "$UV" ] && [ -x "$UV" ]; then
     "$UV" pip install --quiet --python "$VPY" --compile-bytecode --require-hashes --no-deps -r "$LOCK"
 else
     "$VPY" -m pip install --quiet --require-hashes --no-deps -r "$LOCK"

@@ -2,6 +2,7 @@
 
     python -m experiments.checks.bench [--repeat 5] [--batch-size 1000] [--seeds 1000] [--json]
     python -m experiments.checks.bench --qp [--repeat 5]    # only the constrained (QP) paths
+    python -m experiments.checks.bench --commands [--with-test]  # the users' commands, wall
 
 
 Per-sample time covers plant, estimator and controller together (a whole run divided
@@ -177,6 +178,78 @@ def print_qp(repeat: int) -> dict[str, dict[str, float]]:
     return table
 
 
+FIG3_GOAL_S = 1.5  # issue 17: `python -m experiments.run experiment=fig3`, wall, import included
+FIGURES_WARM_GOAL_S = 15.0  # issue 17: `make figures` with the venv and the run cache in place
+
+
+def _wall(cmd: Sequence[str], cwd: Path) -> float:
+    """Wall time of one command (its output discarded); it must succeed."""
+    import subprocess
+
+    t0 = time.perf_counter()
+    subprocess.run(list(cmd), cwd=cwd, check=True, capture_output=True)
+    return time.perf_counter() - t0
+
+
+def command_times(repeat: int, with_test: bool = False) -> dict[str, float | list[float]]:
+    """The users' commands as they type them, wall time (the README's Speed table).
+
+    ``fig3``: ``python -m experiments.run experiment=fig3`` into a temporary folder,
+    ``repeat`` times; in a checkout (a ``Makefile`` beside ``experiments/``) also
+    ``make figures`` twice (the second is the warm one: venv and run cache in place;
+    it leaves the tracked files as they were) and, ``with_test``, ``make test``.
+    """
+    import sys
+    import tempfile
+
+    from ..app.io import PACKAGE
+
+    root = PACKAGE.parent
+    out: dict[str, float | list[float]] = {}
+    with tempfile.TemporaryDirectory(prefix="nlgpc-bench-") as tmp:
+        runs = [
+            _wall(
+                [
+                    sys.executable,
+                    "-m",
+                    f"{PACKAGE.name}.run",
+                    "experiment=fig3",
+                    f"hydra.run.dir={tmp}/run{i}",
+                ],
+                Path(tmp),
+            )
+            for i in range(repeat)
+        ]
+    out["fig3_s"] = runs
+    if (root / "Makefile").is_file():
+        out["make_figures_first_s"] = _wall(["make", "figures"], root)
+        out["make_figures_warm_s"] = _wall(["make", "figures"], root)
+        if with_test:
+            out["make_test_s"] = _wall(["make", "test"], root)
+    return out
+
+
+def print_commands(repeat: int, with_test: bool) -> dict[str, Any]:
+    """:func:`command_times`, printed with the machine and the load; the numbers."""
+    load0 = os.getloadavg()[0]
+    t = command_times(repeat, with_test)
+    load1 = os.getloadavg()[0]
+    fig3 = sorted(t["fig3_s"])  # type: ignore[arg-type]
+    print(f"machine: {machine()}; load average (1 min) {load0:.2f} -> {load1:.2f}")
+    print(
+        f"python -m experiments.run experiment=fig3: median {statistics.median(fig3):.2f} s, "
+        f"best {fig3[0]:.2f} s of {len(fig3)} (goal <= {FIG3_GOAL_S} s)"
+    )
+    if "make_figures_warm_s" in t:
+        print(
+            f"make figures: {t['make_figures_first_s']:.1f} s, then warm "
+            f"{t['make_figures_warm_s']:.1f} s (goal <= {FIGURES_WARM_GOAL_S} s)"
+        )
+    if "make_test_s" in t:
+        print(f"make test: {t['make_test_s']:.0f} s (goal <= 180 s)")
+    return {**t, "load_average_start": load0, "load_average_end": load1, "machine": machine()}
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
@@ -185,7 +258,18 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--json", action="store_true", help="end with one JSON line")
     parser.add_argument("--qp", action="store_true", help="only the constrained (QP) paths")
+    parser.add_argument(
+        "--commands",
+        action="store_true",
+        help="only the users' commands, wall time: fig3 from the CLI, make figures (twice)",
+    )
+    parser.add_argument("--with-test", action="store_true", help="--commands: make test too")
     args = parser.parse_args(argv)
+    if args.commands:
+        numbers = print_commands(args.repeat, args.with_test)
+        if args.json:
+            print(json.dumps({"commands": numbers}, sort_keys=True))
+        return
     if args.qp:
         table = print_qp(args.repeat)
         if args.json:

@@ -305,6 +305,11 @@ def _run_all(
         return
     from ..app.entry import worker_pool
 
+    print(
+        f"checks.results: re-running {len(jobs)} products side by side on {ctx.workers} "
+        "processes; each one's lines follow when it and those above it are done",
+        flush=True,
+    )
     order = sorted(range(len(jobs)), key=lambda i: FIRST.index(jobs[i][0].name)
                    if jobs[i][0].name in FIRST else len(FIRST))  # fmt: skip
     with worker_pool(ctx.workers) as pool:
