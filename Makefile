@@ -114,8 +114,8 @@ studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc, the lim
 	$(PY) -m experiments.studies.disturbances
 	$(PY) -m experiments.studies.causes
 
-multiverse: $(STAMP) ## every claims row under each reading, one at a time (the claims' seeds; SEEDS=N)
-	$(PY) -m experiments.studies.multiverse $(if $(SEEDS),--seeds $(SEEDS))
+multiverse: $(STAMP) ## every claims row under each reading (the claims' seeds; SEEDS=N; resumes from the run cache)
+	$(PY) -m experiments.studies.multiverse $(if $(SEEDS),--seeds $(SEEDS)) $(if $(CACHE),--cache $(CACHE))
 	$(PY) -m experiments.claims.assemble
 
 bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs; then the users' commands

@@ -149,13 +149,14 @@ def test_figures_from_the_cache_are_the_drawn_bytes_and_a_changed_input_redraws(
 
 
 def test_only_reproduce_turns_the_cache_on() -> None:
-    """The regression (make test) and make results must re-run: only reproduce opens it."""
+    """The regression (make test) and make results must re-run: only make figures and make
+    multiverse open it."""
     users = sorted(
         p.relative_to(ROOT).as_posix()
         for p in (ROOT / "experiments").rglob("*.py")
         if "cache.enabled(" in p.read_text() and p.name != "cache.py"
     )
-    assert users == ["experiments/paper/reproduce.py"]
+    assert users == ["experiments/paper/reproduce.py", "experiments/studies/multiverse.py"]
     makefile = (ROOT / "Makefile").read_text()
     results_rule = makefile.split("\nresults:")[1].split("\n\n")[0]
     assert "--cache" not in results_rule and "--cache" not in makefile.split("\ntest:")[1][:300]

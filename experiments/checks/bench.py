@@ -194,10 +194,11 @@ def _wall(cmd: Sequence[str], cwd: Path) -> float:
 def command_times(repeat: int, with_test: bool = False) -> dict[str, float | list[float]]:
     """The users' commands as they type them, wall time (the README's Speed table).
 
-    ``fig3``: ``python -m experiments.run experiment=fig3`` into a temporary folder,
-    ``repeat`` times; in a checkout (a ``Makefile`` beside ``experiments/``) also
-    ``make figures`` twice (the second is the warm one: venv and run cache in place;
-    it leaves the tracked files as they were) and, ``with_test``, ``make test``.
+    ``fig3``: ``python -m experiments.run experiment=fig3`` (from the checkout, or from
+    a temporary folder when installed) into a temporary folder, ``repeat`` times; in a
+    checkout (a ``Makefile`` beside ``experiments/``) also ``make figures`` twice (the
+    second is the warm one: venv and run cache in place; it leaves the tracked files as
+    they were) and, ``with_test``, ``make test``.
     """
     import sys
     import tempfile
@@ -216,7 +217,7 @@ def command_times(repeat: int, with_test: bool = False) -> dict[str, float | lis
                     "experiment=fig3",
                     f"hydra.run.dir={tmp}/run{i}",
                 ],
-                Path(tmp),
+                root if (root / "Makefile").is_file() else Path(tmp),  # a checkout: from it
             )
             for i in range(repeat)
         ]

@@ -48,6 +48,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..app import cache
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..claims.analysis import ANALYSIS_SWITCHES, AnalysisSwitch
 from ..claims.evaluate import judge_claims, row_runs, run_claims
@@ -186,7 +187,16 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument("--seeds", type=int, default=None,
                    help="noise seeds per stochastic run (default: the claims')")  # fmt: skip
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--cache", type=Path, default=None, metavar="DIR",
+                   help="keep each claims task's runs in DIR and give them again while code "
+                   "and config are unchanged: an interrupted multiverse resumes "
+                   "(experiments.app.cache; make multiverse: .cache/runs)")  # fmt: skip
     a = p.parse_args(argv)
+    with cache.enabled(a.cache):
+        _main(a)
+
+
+def _main(a: argparse.Namespace) -> None:
     own = claims_seeds()
     if a.seeds is not None and a.seeds < 1:
         raise SystemExit(f"--seeds: must be >= 1, got {a.seeds}")
@@ -199,6 +209,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     df = run_multiverse(seeds, a.workers, default_table=default_table)
     write(df)
     print(flips(df).to_string(index=False))
+    if cache.active() is not None:
+        hit, miss = cache.counts()
+        print(f"cache {cache.active()}: {hit} of {hit + miss} claims tasks given again")
     print(f"multiverse: {time.perf_counter() - t0:.0f} s in all")
 
 
