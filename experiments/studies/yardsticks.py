@@ -58,10 +58,14 @@ BLAS runs on one thread throughout (:func:`~experiments.studies.blas.one_blas_th
 SLSQP and L-BFGS-B call OpenBLAS, whose thread pool made them up to 10x slower on the
 loaded 2-core machine, and whose result can depend on the thread count.
 
-Time: 505 s wall (208 s CPU) on 2 cores at a load average of 6–7 from other work;
-before the limit and the horizon sweep it was 26–31 s at load ~3 (164 s at load 7–8).
-The limits take most of it: the CSTR's sub-stepped RK4 (about 10 ms per objective
-evaluation) and model 4's sample-by-sample bilinear recursion.
+The configurations run first, then the ten limits (which start from the noise-free
+runs), each stage in a pool of :data:`WORKERS` processes, one BLAS thread in each; the
+numbers do not depend on the pool. Time: the regression's re-run (each limit from its
+best start only) 86 s wall on 2 cores at a load average of about 1 (153 s in one
+process); the whole study about 8.5 min at a load average of 6–7 before the pool. The
+NMPC runs (SLSQP at every sample) and the limits take most of it: the CSTR's
+sub-stepped RK4 (about 10 ms per objective evaluation) and model 4's sample-by-sample
+bilinear recursion.
 """
 
 from __future__ import annotations
