@@ -53,7 +53,7 @@ log = logging.getLogger("nlgpc")
 T = TypeVar("T")
 KEEP = 2  # fingerprints kept besides the current one
 # the libraries whose versions are part of the fingerprint (numbers, configs, figure bytes)
-LIBRARIES = ("numpy", "scipy", "pandas", "omegaconf", "matplotlib")
+LIBRARIES = ("numpy", "scipy", "pandas", "omegaconf", "hydra-core", "matplotlib")
 _ACTIVE: ContextVar[Path | None] = ContextVar("nlgpc_cache", default=None)
 _MISSING = object()
 _COUNTS = {"hit": 0, "miss": 0}  # of the block :func:`enabled` opened last
