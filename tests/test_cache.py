@@ -160,3 +160,64 @@ def test_only_reproduce_turns_the_cache_on() -> None:
     makefile = (ROOT / "Makefile").read_text()
     results_rule = makefile.split("\nresults:")[1].split("\n\n")[0]
     assert "--cache" not in results_rule and "--cache" not in makefile.split("\ntest:")[1][:300]
+
+
+def test_a_change_of_code_during_the_block_drops_what_it_stored(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    with cache.enabled(tmp_path):
+        cache.store("k", [1], "before the edit")
+        assert list(tmp_path.rglob("*.pkl"))
+        monkeypatch.setattr(cache, "_fingerprint", lambda: "another version of the code")
+    assert not list(tmp_path.rglob("*.pkl"))
+    monkeypatch.undo()
+    with cache.enabled(tmp_path):  # unchanged code: the entry stays
+        cache.store("k", [1], "kept")
+    assert len(list(tmp_path.rglob("*.pkl"))) == 1
+
+
+def test_an_entry_that_cannot_be_stored_is_skipped_not_fatal(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def gone(*args: object, **kwargs: object) -> None:
+        raise FileNotFoundError("pruned by another run")
+
+    with cache.enabled(tmp_path):
+        monkeypatch.setattr(cache.tempfile, "mkstemp", gone)
+        assert cache.cached("k", [1], lambda: 42) == 42
+
+
+def test_the_fingerprint_names_the_cpu_and_the_libraries_behind_the_bytes() -> None:
+    import platform
+    import zlib
+
+    cpu = cache._cpu()
+    assert cpu[0] == platform.machine() and len(cpu) > 1
+    assert {"pillow", "matplotlib", "numpy", "hydra-core"} <= set(cache.LIBRARIES)
+    assert zlib.ZLIB_RUNTIME_VERSION  # hashed with them
+
+
+def test_a_users_matplotlibrc_changes_no_figure(tmp_path: Path) -> None:
+    """The figures (and so the cached ones) are drawn on matplotlib's defaults under the
+    style file, whatever the user's matplotlibrc sets."""
+    import matplotlib
+
+    from experiments.studies.multiverse_figures import plot_grid
+
+    results = ROOT / "results"
+    mv = pd.read_csv(results / "multiverse.csv")
+    mv = mv[mv["claim"].isin(mv["claim"].drop_duplicates().iloc[:3])]
+
+    def draw(out: Path) -> dict[str, bytes]:
+        paths = figures._draw_run("fig3", results, out)
+        plot_grid(mv, out / "grid.png")
+        paths += [out / "grid.png", out / "grid.pdf"]
+        return {p.name: p.read_bytes() for p in paths}
+
+    plain = draw(tmp_path / "plain")
+    rc = {"axes.edgecolor": "red", "lines.linewidth": 5.0, "font.size": 20.0, "figure.dpi": 50}
+    with matplotlib.rc_context(rc):
+        odd = draw(tmp_path / "odd")
+    assert odd.keys() == plain.keys()
+    for name in plain:
+        assert odd[name] == plain[name], name

@@ -13,8 +13,8 @@ key made of
 * the kind of work and its own inputs (overrides, seeds, the resolved config; for a
   figure, the bytes of the results files the figures read), and
 * :func:`fingerprint`: every source file of ``nlgpc`` and ``experiments`` (with the
-  figures' style file), every YAML of ``configs/``, and the versions of Python and of
-  :data:`LIBRARIES` with the machine's architecture,
+  figures' style file), every YAML of ``configs/``, the versions of Python, zlib and
+  :data:`LIBRARIES`, and the CPU (architecture, model, the features numpy dispatches on),
 
 so any edit of the code, a config or a library version is a new key and a re-run.
 It is off unless a caller turns it on (:func:`enabled`): ``make figures`` does (into
@@ -23,7 +23,11 @@ and every regression check (``make test``) never read it.
 
 Each entry is one pickle, written atomically (a temporary file renamed into place),
 so two runs at once or a Ctrl-C leave whole entries or none; an entry that cannot be
-read is run again and rewritten. The cache keeps the entries of the current
+read is run again and rewritten; the fingerprint is taken again when the block ends, and
+if the code or a config changed while it ran, the entries it stored are dropped (they
+could mix two versions). The figures are drawn on matplotlib's defaults under the
+style file (``after_reset``), so a user's ``matplotlibrc`` changes neither a figure nor
+a cached one. The cache keeps the entries of the current
 fingerprint and of the :data:`KEEP` most recently used others; ``make clean``
 removes it.
 """
@@ -39,6 +43,7 @@ import platform
 import shutil
 import sys
 import tempfile
+import zlib
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
@@ -53,10 +58,11 @@ log = logging.getLogger("nlgpc")
 T = TypeVar("T")
 KEEP = 2  # fingerprints kept besides the current one
 # the libraries whose versions are part of the fingerprint (numbers, configs, figure bytes)
-LIBRARIES = ("numpy", "scipy", "pandas", "omegaconf", "hydra-core", "matplotlib")
+LIBRARIES = ("numpy", "scipy", "pandas", "omegaconf", "hydra-core", "matplotlib", "pillow")
 _ACTIVE: ContextVar[Path | None] = ContextVar("nlgpc_cache", default=None)
 _MISSING = object()
 _COUNTS = {"hit": 0, "miss": 0}  # of the block :func:`enabled` opened last
+_WRITTEN: list[Path] = []  # the entries that block stored
 
 
 @contextmanager
@@ -64,12 +70,23 @@ def enabled(directory: Path | None) -> Iterator[None]:
     """Within the block, :func:`cached` reads and writes ``directory`` (None: off)."""
     token = _ACTIVE.set(None if directory is None else Path(directory))
     _COUNTS.update(hit=0, miss=0)
+    _WRITTEN.clear()
     try:
         if directory is not None:
             _prune(Path(directory))
         yield
     finally:
         _ACTIVE.reset(token)
+        if _WRITTEN and _fingerprint() != fingerprint():
+            # the code or a config changed while it ran: what it stored may mix versions
+            for path in _WRITTEN:
+                path.unlink(missing_ok=True)
+            log.warning(
+                "cache: the code, a config or a library changed during the run; its %d "
+                "entries were dropped",
+                len(_WRITTEN),
+            )
+        _WRITTEN.clear()
 
 
 def counts() -> tuple[int, int]:
@@ -84,15 +101,38 @@ def active() -> Path | None:
 
 @cache
 def fingerprint() -> str:
-    """sha256 of the code and configs a run depends on, and of the library versions."""
+    """sha256 of the code and configs a run depends on, the library versions and the CPU
+    (kept for the process: :func:`enabled` checks at the end that it still holds)."""
+    return _fingerprint()
+
+
+def _fingerprint() -> str:
+    """:func:`fingerprint` computed now (not the one kept for this process)."""
     from importlib.metadata import version
 
     h = hashlib.sha256()
-    versions = [sys.version, platform.machine(), *(version(p) for p in LIBRARIES)]
-    h.update(repr(versions).encode())
+    versions = [sys.version, zlib.ZLIB_RUNTIME_VERSION, *(version(p) for p in LIBRARIES)]
+    h.update(repr([versions, _cpu()]).encode())
     for root, paths in sources():
         h.update(digest(paths, root).encode())
     return h.hexdigest()
+
+
+def _cpu() -> list[str]:
+    """The machine as far as the numbers depend on it: the architecture, the CPU model
+    (OpenBLAS picks its kernels by it) and the CPU features numpy dispatches on."""
+    out = [platform.machine()]
+    try:
+        info = Path("/proc/cpuinfo").read_text(encoding="utf-8", errors="replace")
+        out += sorted({line.split(":", 1)[1].strip() for line in info.splitlines()
+                       if line.startswith("model name")})  # fmt: skip
+    except OSError:
+        out.append(platform.processor())
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__
+    except ImportError:  # another numpy layout: the version and the model name stand
+        return out
+    return out + sorted(k for k, on in __cpu_features__.items() if on)
 
 
 def sources() -> list[tuple[Path, list[Path]]]:
@@ -148,15 +188,24 @@ def store(kind: str, parts: Any, value: Any) -> None:
     if directory is None:
         return
     path = _path(directory, kind, parts)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".tmp")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".tmp")
+    except OSError as exc:  # e.g. another run pruned this fingerprint's folder: keep nothing
+        log.debug("cache: %s not stored (%s)", path, exc)
+        return
     try:
         with os.fdopen(fd, "wb") as f:
             pickle.dump(value, f, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        log.debug("cache: %s not stored (%s)", path, exc)
+        return
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    _WRITTEN.append(path)
 
 
 def cached(kind: str, parts: Any, compute: Callable[[], T]) -> T:

@@ -173,7 +173,7 @@ def draw_run(
     thetas = [c for c in traj.columns if c.startswith("theta_")]
     panels = ["y", "u"] + (["x"] if has_x else []) + (["theta"] if thetas else [])
     first_seed = int(metrics["seed"].iloc[0]) if "seed" in metrics else int(cfg.get("seed", 0))
-    with plt.style.context(STYLE):
+    with plt.style.context(STYLE, after_reset=True):
         fig, axes = plt.subplots(
             len(panels), 1, sharex=True, figsize=(7.0, 1.9 * len(panels) + 0.9), squeeze=False
         )
@@ -317,7 +317,7 @@ def draw_sweep(table: pd.DataFrame, key: str, metric: str, name: str = "sweep") 
     )
     ys = pd.to_numeric(table[metric], errors="coerce").to_numpy(float)
     finite = np.isfinite(ys)
-    with plt.style.context(STYLE):
+    with plt.style.context(STYLE, after_reset=True):
         fig, ax = plt.subplots(figsize=(6.0, 3.8))
         ax.plot(xs[finite], ys[finite], "o", color="C1", ms=4, alpha=0.6, label="a job")
         levels = np.unique(xs)

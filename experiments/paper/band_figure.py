@@ -34,7 +34,7 @@ def draw_bands(run: Run, q: pd.DataFrame) -> Figure:
     t_b = q["t"].to_numpy(dtype=float) * step
     t, _, _ = time_axis(run)
     facts = band_facts(q)
-    with plt.style.context(STYLE):
+    with plt.style.context(STYLE, after_reset=True):
         fig, (ax_y, ax_u) = plt.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": (3, 2)})
         w_t, w_h = held(t_b, q["w"].to_numpy(), step)
         ax_y.step(w_t, w_h, where="post", ls="--", lw=0.9, color="0.35", label="setpoint w")

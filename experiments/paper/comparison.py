@@ -33,7 +33,7 @@ def draw_comparison(plant: str, runs: Sequence[Run]) -> Figure:
         raise ValueError(f"{plant}: no runs to compare")
     first = runs[0]
     y_label, u_label, _ = LABELS[first.kind]
-    with plt.style.context(STYLE):
+    with plt.style.context(STYLE, after_reset=True):
         fig, (ax_y, ax_u) = plt.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": (3, 2)})
         t0, step, x_label = time_axis(first)
         w = first.data["w"].to_numpy()

@@ -143,7 +143,7 @@ def draw(run: Run) -> Figure:
     t_post = first_change(run) * step
     zoom_y = zoom_limits(t, y, w, t_post) if run.stopped_at is None else None
     zoom_u = zoom_limits(t, u_raw, u_raw[t >= t_post], t_post) if zoom_y else None
-    with plt.style.context(STYLE):
+    with plt.style.context(STYLE, after_reset=True):
         if zoom_y is None:
             fig, (ax_y, ax_u) = plt.subplots(
                 2, 1, sharex=True, gridspec_kw={"height_ratios": (3, 2)}

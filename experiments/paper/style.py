@@ -44,7 +44,7 @@ def save(fig: Figure, stem: str, figures_dir: Path = FIGURES) -> list[Path]:
         for ext in FORMATS:
             path = Path(figures_dir) / f"{stem}.{ext}"
             metadata = PNG_METADATA if ext == "png" else PDF_METADATA
-            with plt.style.context(STYLE):
+            with plt.style.context(STYLE, after_reset=True):
                 atomic_write(
                     path, lambda p, ext=ext, md=metadata: fig.savefig(p, format=ext, metadata=md)
                 )

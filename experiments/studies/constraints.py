@@ -113,7 +113,7 @@ def constraints_study(
 
 
 def _draw(runs: dict, figures_dir: Path) -> list[Path]:
-    with plt.style.context(STYLE):
+    with plt.style.context(STYLE, after_reset=True):
         paths = save(_rate_figure(runs), "constraints_rate", Path(figures_dir))
         paths += save(_nu_figure(runs), "constraints_nu", Path(figures_dir))
     plt.close("all")

@@ -284,7 +284,7 @@ def draw(
 
     ncols = max(len(sc.models) for sc in scenarios)
     seeds = int(rows["seeds"].max())
-    with plt.style.context(STYLE):
+    with plt.style.context(STYLE, after_reset=True):
         fig, axes = plt.subplots(len(scenarios), ncols, figsize=(3.3 * ncols, 2.3 * len(scenarios)),
                                  squeeze=False)  # fmt: skip
         spare = []

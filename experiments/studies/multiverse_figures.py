@@ -4,7 +4,10 @@ comparison."""
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -28,6 +31,18 @@ _COLOURS = {
 }
 
 
+def _matplotlib_defaults(fn: Callable[..., None]) -> Callable[..., None]:
+    """Draw with matplotlib's own defaults, whatever matplotlibrc the user has."""
+
+    @functools.wraps(fn)
+    def wrapped(*args: Any, **kwargs: Any) -> None:
+        with plt.style.context("default", after_reset=True):
+            fn(*args, **kwargs)
+
+    return wrapped
+
+
+@_matplotlib_defaults
 def plot_grid(df: pd.DataFrame, path: Path) -> None:
     """Claims × options, colour = verdict; a flipped cell carries a black ×."""
     options = list(dict.fromkeys(zip(df["ledger"], df["option"], strict=True)))
@@ -70,6 +85,7 @@ def plot_grid(df: pd.DataFrame, path: Path) -> None:
     _save(fig, path)
 
 
+@_matplotlib_defaults
 def plot_spec_curve(df: pd.DataFrame, path: Path) -> None:
     """The headline ratio (C2d, C3d) over every specification, sorted, with q10–q90 bars."""
     d = df[df["claim"].isin(list(HEADLINE))].copy()

@@ -312,7 +312,7 @@ def draw(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib Figure
     from ..paper.figures import STYLE
 
     keys = ["N2", "Nu", "T", "orders", "forgetting"]
-    with plt.style.context(STYLE):
+    with plt.style.context(STYLE, after_reset=True):
         fig, axes = plt.subplots(1, len(MODELS), figsize=(11, 9), sharey=True)
         finite = df["median_iae_post"].replace(math.inf, np.nan)
         vmin, vmax = np.log10(finite.min()), np.log10(finite.max())

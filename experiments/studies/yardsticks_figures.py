@@ -67,7 +67,7 @@ def draw(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib Figure
         "gpc_adaptive_lam1": "#e08214",
     }
     titles = {"nmpc": "IAE / IAE(NMPC, true model)", "nlgpc_fixed": "IAE / IAE(NLGPC, true θ)"}
-    with plt.style.context(STYLE):
+    with plt.style.context(STYLE, after_reset=True):
         fig, axes = plt.subplots(
             len(FLOORS), len(models), figsize=(2.6 * len(models) + 0.6, 5.8), sharey=True,
             squeeze=False,
@@ -186,7 +186,7 @@ def draw_limit(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib 
     models = list(dict.fromkeys(df["model"]))
     free = df[~df["noise"].astype(bool)]
     noisy = df[df["noise"].astype(bool)]
-    with plt.style.context(STYLE):
+    with plt.style.context(STYLE, after_reset=True):
         fig, axes = plt.subplots(2, len(models), figsize=(2.7 * len(models) + 0.6, 6.6),
                                  squeeze=False)  # fmt: skip
         for j, model in enumerate(models):
