@@ -221,3 +221,14 @@ def test_a_users_matplotlibrc_changes_no_figure(tmp_path: Path) -> None:
     assert odd.keys() == plain.keys()
     for name in plain:
         assert odd[name] == plain[name], name
+
+
+def test_the_tasks_done_before_an_interrupt_are_kept(tmp_path: Path) -> None:
+    """Each task's records are stored as they arrive, so a Ctrl-C (here: a task that
+    fails) keeps the tasks before it and the next run resumes from them."""
+    good, bad = _tasks()[0], Task(RunKey("fig3", (("controller.N2", 0),)), (0,))
+    with cache.enabled(tmp_path), pytest.raises(Exception, match="N2"):
+        execute([good, bad], workers=1)
+    with cache.enabled(tmp_path):
+        execute([good], workers=1)
+        assert cache.counts() == (1, 0)

@@ -104,18 +104,21 @@ def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
     # go back to the tasks' own order, so nothing downstream sees the schedule.
     todo = [i for i in range(len(tasks)) if cache.is_missing(results[i])]
     order = sorted(todo, key=lambda i: -len(tasks[i].seeds))
+
+    def keep(i: int, recs: list[dict[str, Any]]) -> None:
+        results[i] = recs
+        cache.store(TASK, _cache_parts(tasks[i]), recs)  # as it arrives: Ctrl-C keeps it
+
     if workers == 1:
-        done = [run_task(tasks[i]) for i in order]
+        for i in order:
+            keep(i, run_task(tasks[i]))
     else:
         with worker_pool(workers) as pool:
-            done = list(
-                progress(
-                    pool.map(run_task, [tasks[i] for i in order]),
-                    total=len(order),
-                    desc="claims: configs run",
-                )
+            done = progress(
+                pool.map(run_task, [tasks[i] for i in order]),
+                total=len(order),
+                desc="claims: configs run",
             )
-    for i, recs in zip(order, done, strict=True):
-        results[i] = recs
-        cache.store(TASK, _cache_parts(tasks[i]), recs)
+            for i, recs in zip(order, done, strict=True):
+                keep(i, recs)
     return {t.key: pd.DataFrame(recs) for t, recs in zip(tasks, results, strict=True)}
