@@ -232,3 +232,19 @@ def test_the_tasks_done_before_an_interrupt_are_kept(tmp_path: Path) -> None:
     with cache.enabled(tmp_path):
         execute([good], workers=1)
         assert cache.counts() == (1, 0)
+
+
+@pytest.mark.parametrize(
+    "module", ["experiments.paper.reproduce", "experiments.studies.multiverse"]
+)
+def test_a_file_as_the_cache_is_refused_before_any_run(
+    module: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import importlib
+
+    not_a_dir = tmp_path / "cache.txt"
+    not_a_dir.write_text("")
+    with pytest.raises(SystemExit) as exit_:
+        importlib.import_module(module).main(["--cache", str(not_a_dir)])
+    assert exit_.value.code == 2
+    assert f"--cache: {not_a_dir} is a file" in capsys.readouterr().err

@@ -196,6 +196,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.seeds < 1:
         parser.error(f"--seeds: must be >= 1, got {args.seeds}")
+    if args.cache is not None and args.cache.exists() and not args.cache.is_dir():
+        parser.error(
+            f"--cache: {args.cache} is a file; give a directory (make figures: .cache/runs)"
+        )
     with cache.enabled(args.cache):
         reproduce(args)
 

@@ -192,6 +192,8 @@ def main(argv: Sequence[str] | None = None) -> None:
                    "and config are unchanged: an interrupted multiverse resumes "
                    "(experiments.app.cache; make multiverse: .cache/runs)")  # fmt: skip
     a = p.parse_args(argv)
+    if a.cache is not None and a.cache.exists() and not a.cache.is_dir():
+        p.error(f"--cache: {a.cache} is a file; give a directory (make multiverse: .cache/runs)")
     with cache.enabled(a.cache):
         _main(a)
 
