@@ -81,3 +81,80 @@ def test_the_import_check_sees_relative_imports() -> None:
     assert "experiments.claims.evaluate" in mv and "experiments.studies.readings" in mv
     ev = _imports(ROOT / "experiments" / "claims" / "evidence" / "common.py")
     assert "experiments.claims.analysis" in ev
+
+
+# --- where config keys are read ---------------------------------------------------------------
+
+GROUPS = ("plant", "controller", "estimator")
+# Modules outside experiments/app that still read keys of a composed config (labels and
+# derived numbers), and the top-level keys they read. Known debt of issue 17 ("config keys
+# are read in one layer"): the list may only shrink; a new reader fails here.
+RAW_CONFIG_READERS = {
+    "experiments/claims/execute.py": {"seed"},
+    "experiments/claims/records.py": {"controller", "estimator", "plant", "samples"},
+    "experiments/claims/thresholds.py": {"controller", "plant"},
+    # the figures read each run's stored config (results/configs/<name>.yaml)
+    "experiments/paper/band_figure.py": {"seed"},
+    "experiments/paper/comparison.py": {"controller", "seed"},
+    "experiments/paper/stored.py": {"controller", "plant", "samples", "seed"},
+    "experiments/report/runs.py": {"controller", "estimator", "plant", "samples", "seed"},
+    "experiments/studies/causes_runs.py": {"controller", "plant"},
+    "experiments/studies/constraints.py": {"controller"},
+    "experiments/studies/readings.py": {"controller", "plant"},
+    "experiments/studies/tuning_map.py": {"controller", "estimator"},
+    "experiments/studies/yardsticks_runs.py": {"controller"},
+}
+
+
+def config_reads(tree: ast.AST) -> set[str]:
+    """Top-level config keys a module reads: ``cfg.<key>``, ``cfg["<key>"]``,
+    ``<x>.config["<key>"]`` (a stored run's) and ``<name>.plant|controller|estimator.<key>``
+    on a name that is not a built experiment."""
+    keys: set[str] = set()
+    called = {id(n.func) for n in ast.walk(tree) if isinstance(n, ast.Call)}
+    for node in ast.walk(tree):
+        stored = isinstance(node, ast.Subscript) and isinstance(node.value, ast.Attribute)
+        if stored and node.value.attr == "config" and isinstance(node.slice, ast.Constant):
+            keys.add(str(node.slice.value))  # a stored run's config: run.config["controller"]
+        on_cfg = isinstance(node, ast.Attribute | ast.Subscript) and isinstance(
+            node.value, ast.Name
+        )
+        if on_cfg and node.value.id in ("cfg", "config"):
+            if isinstance(node, ast.Attribute):
+                keys.add(node.attr)
+            elif isinstance(node.slice, ast.Constant):
+                keys.add(str(node.slice.value))
+        if (
+            isinstance(node, ast.Attribute)
+            and isinstance(node.value, ast.Attribute)
+            and node.value.attr in GROUPS
+            and isinstance(node.value.value, ast.Name)
+            and node.value.value.id not in ("exp", "self", "cfg", "config")
+            and id(node) not in called  # run.controller.upper(): a name, not a config
+        ):
+            keys.add(node.value.attr)
+    return keys
+
+
+def test_config_keys_are_read_in_the_app_layer_and_the_known_readers_only() -> None:
+    found = {}
+    for path in sorted((ROOT / "experiments").rglob("*.py")):
+        rel = path.relative_to(ROOT).as_posix()
+        if rel.startswith("experiments/app/"):
+            continue
+        keys = config_reads(ast.parse(path.read_text(encoding="utf-8")))
+        if keys:
+            found[rel] = keys
+    new = {k: v for k, v in found.items() if not v <= RAW_CONFIG_READERS.get(k, set())}
+    assert not new, f"config keys read outside experiments/app (read them in the app): {new}"
+    gone = {k: v - found.get(k, set()) for k, v in RAW_CONFIG_READERS.items()}
+    gone = {k: v for k, v in gone.items() if v}
+    assert not gone, f"no longer read, take them off RAW_CONFIG_READERS: {gone}"
+
+
+def test_the_reader_check_sees_each_way_of_reading_a_key() -> None:
+    src = (
+        "a = cfg.samples\nb = cfg['seed']\nc = run.controller.lam\nd = exp.plant.structure\n"
+        "e = run.config['estimator']\nf = run.controller.upper()\n"
+    )
+    assert config_reads(ast.parse(src)) == {"samples", "seed", "controller", "estimator"}
