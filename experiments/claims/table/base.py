@@ -13,7 +13,7 @@ from ..thresholds import (
     MORE_ACTIVE_RATIO,
     SIMILAR_FACTOR,
 )
-from ..verdict import SIGN_TEST, SIGN_TEST_P
+from ..verdict import FRACTION, SIGN_TEST, SIGN_TEST_P
 
 SENSITIVITY = "Sensitivity:"
 BEYOND = "Beyond the paper:"  # statements of uncounted rows that go past what the paper tested
@@ -121,6 +121,28 @@ OFFSET_REASON = (
     "{n_pass}/{n} seeds stable and within {threshold_value:.3g} ({unstable_note}; median "
     "IAE_post {median_iae_post:.3g})."
 )
+
+
+def offset_row(
+    rid: str, claim: str, statement: str, quote: str, runs: str, reason: str = OFFSET_REASON
+) -> Row:
+    """A "controls well" claim: the fraction of seeds that stay stable with the post-start-up
+    max |offset| within the noise threshold (C2a, C3a, C4a, C7a–e)."""
+    return Row(
+        rid,
+        claim,
+        CLAIM,
+        statement,
+        quote,
+        runs,
+        "post-start-up max |offset| (inf if unstable)",
+        "stable and <=",
+        "stable and <= {threshold_value:.3g}",
+        NOISE_SOURCE,
+        FRACTION,
+        True,
+        reason,
+    )
 
 
 def sign_row(rid: str, claim: str, label: str, runs: str, controller: str = "NLGPC") -> Row:

@@ -2,24 +2,16 @@
 
 from __future__ import annotations
 
-from ..verdict import FRACTION
-from .base import CLAIM, NOISE_SOURCE, OFFSET_REASON, Row, sign_row
+from .base import OFFSET_REASON, Row, offset_row, sign_row
 from .statements import Q_C4
 
 ROWS: tuple[Row, ...] = (
-    Row(
+    offset_row(
         "C4a",
         "C4",
-        CLAIM,
         "Model 4 (bilinear): NLGPC gives good control",
         Q_C4,
         "fig7 × seeds",
-        "post-start-up max |offset| (inf if unstable)",
-        "stable and <=",
-        "stable and <= {threshold_value:.3g}",
-        NOISE_SOURCE,
-        FRACTION,
-        True,
         OFFSET_REASON + " GPC (no figure in the paper, model4_gpc) is unstable in "
         "{n_unstable_gpc}/{n_gpc} seeds at Table 1's λ; at the best λ = {lam_gpc:g} of its "
         "sweep {n_stable_gpc_best}/{n_gpc} are stable, median IAE_post "

@@ -9,10 +9,10 @@ from .base import (
     CLAIM,
     EXCURSION_SOURCE,
     NOISE_SOURCE,
-    OFFSET_REASON,
     PER_SEED_SOURCE,
     SIMILAR_SOURCE,
     Row,
+    offset_row,
     sign_row,
 )
 from .statements import Q_GOOD, Q_HEAVY, Q_LOOSE, Q_OFFSET
@@ -21,21 +21,7 @@ from .statements import Q_GOOD, Q_HEAVY, Q_LOOSE, Q_OFFSET
 def hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
     M = m.capitalize()
     return (
-        Row(
-            f"{claim}a",
-            claim,
-            CLAIM,
-            f"{M}: NLGPC controls well",
-            Q_GOOD[claim],
-            f"{nl} × seeds",
-            "post-start-up max |offset| (inf if unstable)",
-            "stable and <=",
-            "stable and <= {threshold_value:.3g}",
-            NOISE_SOURCE,
-            FRACTION,
-            True,
-            OFFSET_REASON,
-        ),
+        offset_row(f"{claim}a", claim, f"{M}: NLGPC controls well", Q_GOOD[claim], f"{nl} × seeds"),
         Row(
             f"{claim}b",
             claim,
