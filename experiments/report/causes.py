@@ -29,6 +29,9 @@ def _cause_label(r: pd.Series) -> str:
     return "Shown" if r["verdict"] == "shown" else "Not shown (a conjecture)"
 
 
+LONG_PROSE = ("statement", "citation")  # causes.csv's columns the table leaves to the lines below
+
+
 def causes_section(results_dir: Path) -> str:
     """Every cause the report and the discussion name, as a counterfactual (results/causes.csv)."""
     df = read_input(Path(results_dir) / "causes.csv")
@@ -46,23 +49,7 @@ def causes_section(results_dir: Path) -> str:
             f"{shown} of {len(df)} causes are shown (the counterfactual removes the effect); "
             "the others are conjectures, and are called so where they are stated.",
             "",
-            markdown_table(
-                df,
-                [
-                    "cause",
-                    "explains",
-                    "counterfactual",
-                    "seeds",
-                    "effect",
-                    "with_cause",
-                    "without_cause",
-                    "threshold",
-                    "event",
-                    "events_with",
-                    "events_without",
-                    "verdict",
-                ],
-            ),
+            markdown_table(df, [c for c in df.columns if c not in LONG_PROSE]),
             "",
             *cause_lines(results_dir, list(df["cause"])),
         ]
