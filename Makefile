@@ -77,15 +77,13 @@ report: $(STAMP) ## regenerate REPORT.md tables from results/
 PYTEST_ARGS ?= -n auto
 test: $(STAMP) ## unit tests, then every committed result re-run and compared with results/
 	$(PY) -m pytest $(PYTEST_ARGS)
-	$(PY) -m experiments.checks.compare
-	$(PY) -m experiments.checks.results $(if $(FULL),--full)
+	$(PY) -m experiments.checks.regression $(if $(FULL),--full)
 
 quick: $(STAMP) ## for development: the unit tests not marked slow, no regression (not the whole check)
 	$(PY) -m pytest $(PYTEST_ARGS) -m "not slow"
 
 regression: $(STAMP) ## only the comparisons with results/ (FULL=1: the whole multiverse too)
-	$(PY) -m experiments.checks.compare
-	$(PY) -m experiments.checks.results $(if $(FULL),--full)
+	$(PY) -m experiments.checks.regression $(if $(FULL),--full)
 
 package-test: $(STAMP) ## build the wheel, install it in a temporary venv, run it from another folder
 	PYTHON=$(PYTHON) LOCK=$(CURDIR)/$(LOCK) UV=$(UV) .ci/package_test.sh

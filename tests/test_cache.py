@@ -148,18 +148,69 @@ def test_figures_from_the_cache_are_the_drawn_bytes_and_a_changed_input_redraws(
         figures.draw_all(copy, figs, jobs=1)
 
 
-def test_only_reproduce_turns_the_cache_on() -> None:
-    """The regression (make test) and make results must re-run: only make figures and make
-    multiverse open it."""
+def test_only_reproduce_and_the_regressions_own_folder_turn_the_cache_on() -> None:
+    """make results and the regression must re-run: only make figures and make multiverse
+    open .cache/runs; the regression opens a folder of its own (the next tests)."""
     users = sorted(
         p.relative_to(ROOT).as_posix()
         for p in (ROOT / "experiments").rglob("*.py")
         if "cache.enabled(" in p.read_text() and p.name != "cache.py"
     )
-    assert users == ["experiments/paper/reproduce.py", "experiments/studies/multiverse.py"]
+    assert users == [
+        "experiments/checks/regression.py",
+        "experiments/checks/results.py",
+        "experiments/paper/reproduce.py",
+        "experiments/studies/multiverse.py",
+    ]
     makefile = (ROOT / "Makefile").read_text()
     results_rule = makefile.split("\nresults:")[1].split("\n\n")[0]
     assert "--cache" not in results_rule and "--cache" not in makefile.split("\ntest:")[1][:300]
+    assert "experiments.checks.regression" in makefile.split("\ntest:")[1][:300]
+
+
+def test_the_regression_shares_runs_only_in_a_new_empty_folder_it_removes(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from experiments.checks import compare, regression, results
+    from experiments.checks.products import Context
+
+    seen: dict[str, object] = {}
+
+    def fake_compare(argv: list[str]) -> int:
+        here = cache.active()
+        assert here is not None and not list(here.rglob("*.pkl"))  # new: no entry in it
+        assert here.resolve() != (ROOT / ".cache" / "runs").resolve()
+        cache.store("k", [1], "made by the compare step")
+        seen["compare"] = here
+        return 1  # a moved value: the status is kept, the other check still runs
+
+    def fake_check(products: object, ctx: Context) -> int:
+        seen["results"] = ctx.runs
+        with cache.enabled(ctx.runs):
+            seen["shared"] = cache.load("k", [1])
+        return 0
+
+    monkeypatch.setattr(compare, "main", fake_compare)
+    monkeypatch.setattr(results, "check", fake_check)
+    with cache.enabled(tmp_path):  # a cache a caller opened is not the regression's
+        assert regression.main([]) == 1
+    assert seen["results"] == seen["compare"] and seen["shared"] == "made by the compare step"
+    assert not Path(str(seen["compare"])).exists()  # removed at the end
+
+
+def test_results_runs_its_products_with_the_cache_off_unless_given_one(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from experiments.checks import results
+    from experiments.checks.products import PRODUCTS, Context
+
+    seen = []
+    monkeypatch.setattr(results, "check_product", lambda p, c, m: seen.append(cache.active()) or 0)
+    paper = [p for p in PRODUCTS if p.name == "paper"]
+    with cache.enabled(tmp_path / "theirs"):  # e.g. a caller's .cache/runs: never read
+        assert results.check(paper, Context(workers=1), coverage=False) == 0
+        assert results.check(paper, Context(workers=1, runs=tmp_path), coverage=False) == 0
+    assert seen == [None, tmp_path]
 
 
 def test_a_change_of_code_during_the_block_drops_what_it_stored(

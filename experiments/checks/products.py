@@ -29,6 +29,9 @@ class Context:
     results_dir: Path = RESULTS  # the committed results (read only)
     workers: int = 2  # processes of the claims and the tuning map (numbers do not depend on it)
     full: bool = False  # the multiverse: every reading instead of MULTIVERSE_SUBSET
+    # a run cache this regression made empty for itself (experiments.checks.regression):
+    # a unit of work two products need runs once; None: every product runs its own
+    runs: Path | None = None
 
 
 @dataclass(frozen=True)

@@ -70,6 +70,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..app import cache
 from ..app.csvfile import BadFile, read_csv
 from ..app.io import RESULTS
 from .diff import KEY, compare_csv, keyed, n_compared, shown, summary
@@ -257,13 +258,14 @@ def check(
         if mine != []:
             jobs.append((product, mine))
     times = []
-    for name, (code, text, seconds) in zip(
-        [p.name for p, _ in jobs], _run_all(jobs, ctx), strict=True
-    ):
-        sys.stdout.write(text)
-        sys.stdout.flush()
-        status |= code
-        times.append(f"{name} {seconds:.0f} s")
+    with cache.enabled(ctx.runs):  # None (the default): off, whatever a caller opened
+        for name, (code, text, seconds) in zip(
+            [p.name for p, _ in jobs], _run_all(jobs, ctx), strict=True
+        ):
+            sys.stdout.write(text)
+            sys.stdout.flush()
+            status |= code
+            times.append(f"{name} {seconds:.0f} s")
     verdict = "every file matches" if status == 0 else "FAILED"
     print(f"checks.results: {verdict} ({', '.join(times) or 'nothing re-run'})")
     return status
@@ -277,7 +279,8 @@ def _run_one(job: tuple[str, Context, Sequence[str] | None]) -> tuple[int, str, 
     name, ctx, mine = job
     os.environ["NLGPC_PROGRESS"] = "off"  # side by side, the products' progress would interleave
     product = next(p for p in PRODUCTS if p.name == name)
-    return _timed(product, ctx, mine)
+    with cache.enabled(ctx.runs):
+        return _timed(product, ctx, mine)
 
 
 def _timed(product: Product, ctx: Context, mine: Sequence[str] | None) -> tuple[int, str, float]:
