@@ -86,26 +86,6 @@ def test_the_import_check_sees_relative_imports() -> None:
 # --- where config keys are read ---------------------------------------------------------------
 
 GROUPS = ("plant", "controller", "estimator")
-# Modules outside experiments/app that still read keys of a composed config (labels and
-# derived numbers), and the top-level keys they read. Known debt of issue 17 ("config keys
-# are read in one layer"): the list may only shrink; a new reader fails here.
-RAW_CONFIG_READERS = {
-    "experiments/claims/execute.py": {"seed"},
-    "experiments/claims/records.py": {"controller", "estimator", "plant", "samples"},
-    "experiments/claims/thresholds.py": {"controller", "plant"},
-    # the figures read each run's stored config (results/configs/<name>.yaml)
-    "experiments/paper/band_figure.py": {"seed"},
-    "experiments/paper/comparison.py": {"controller", "seed"},
-    "experiments/paper/stored.py": {"controller", "plant", "samples", "seed"},
-    "experiments/report/runs.py": {"controller", "estimator", "plant", "samples", "seed"},
-    "experiments/studies/causes_runs.py": {"controller", "plant"},
-    "experiments/studies/constraints.py": {"controller"},
-    "experiments/studies/readings.py": {"controller", "plant"},
-    "experiments/studies/tuning_map.py": {"controller", "estimator"},
-    "experiments/studies/yardsticks_runs.py": {"controller"},
-}
-
-
 def config_reads(tree: ast.AST) -> set[str]:
     """Top-level config keys a module reads: ``cfg.<key>``, ``cfg["<key>"]``,
     ``<x>.config["<key>"]`` (a stored run's) and ``<name>.plant|controller|estimator.<key>``
@@ -136,20 +116,21 @@ def config_reads(tree: ast.AST) -> set[str]:
     return keys
 
 
-def test_config_keys_are_read_in_the_app_layer_and_the_known_readers_only() -> None:
+def test_config_keys_are_read_in_the_app_layer_only() -> None:
+    """Outside experiments/app a config is read through experiments.app.settings (a
+    typed view) and changed through its with_seed / with_values; never key by key."""
     found = {}
     for path in sorted((ROOT / "experiments").rglob("*.py")):
         rel = path.relative_to(ROOT).as_posix()
         if rel.startswith("experiments/app/"):
             continue
-        keys = config_reads(ast.parse(path.read_text(encoding="utf-8")))
+        source = path.read_text(encoding="utf-8")
+        keys = config_reads(ast.parse(source))
+        if "OmegaConf.select(" in source or "OmegaConf.update(" in source:
+            keys.add("OmegaConf.select/update")
         if keys:
             found[rel] = keys
-    new = {k: v for k, v in found.items() if not v <= RAW_CONFIG_READERS.get(k, set())}
-    assert not new, f"config keys read outside experiments/app (read them in the app): {new}"
-    gone = {k: v - found.get(k, set()) for k, v in RAW_CONFIG_READERS.items()}
-    gone = {k: v for k, v in gone.items() if v}
-    assert not gone, f"no longer read, take them off RAW_CONFIG_READERS: {gone}"
+    assert not found, f"config keys read outside experiments/app (use app.settings): {found}"
 
 
 def test_the_reader_check_sees_each_way_of_reading_a_key() -> None:

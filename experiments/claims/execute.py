@@ -29,6 +29,7 @@ from ..app.build import build, run_config
 from ..app.compose import compose_config
 from ..app.entry import worker_pool
 from ..app.progress import progress
+from ..app.settings import with_seed
 from .keys import RunKey, Task
 from .records import config_fields, is_deterministic, run_record
 
@@ -40,8 +41,7 @@ def run_task(task: Task) -> list[dict[str, Any]]:
     runs the first seed only: one run stands for every seed.
     """
     overrides = list(task.key.overrides())
-    cfg = compose_config(overrides)
-    cfg.seed = int(task.seeds[0])  # the labels' seed; each member's row gets its own
+    cfg = with_seed(compose_config(overrides), task.seeds[0])  # the labels' (rows: their own)
     exp = build(cfg)
     seeds = task.seeds[:1] if is_deterministic(cfg) else task.seeds
     res = run_experiment_batch(exp, seeds)
@@ -61,8 +61,7 @@ def run_task_single(task: Task) -> list[dict[str, Any]]:
     cfg = compose_config(overrides)
     out = []
     for s in task.seeds[:1] if is_deterministic(cfg) else task.seeds:
-        cfg.seed = int(s)  # run_config never mutates cfg; a copy per seed would cost ~20 ms
-        result, row = run_config(cfg)
+        result, row = run_config(with_seed(cfg, s))  # run_config never mutates cfg
         out.append(_record(task, overrides, cfg, result, row))
     return out
 

@@ -11,7 +11,6 @@ is their largest |value|.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -20,6 +19,7 @@ from omegaconf import DictConfig
 from nlgpc.loop import Result
 from nlgpc.metrics import OffsetWindow, segments, window_metrics
 
+from ..app.settings import settings
 from .thresholds import thresholds
 
 Segment = tuple[int, float, tuple[float, ...]]  # start, setpoint level, offset per window
@@ -72,11 +72,9 @@ def segment_table(result: Result) -> tuple[Segment, ...]:
 
 
 def is_deterministic(cfg: DictConfig) -> bool:
-    """Whether a run's outcome cannot depend on its seed: the seed's Generator feeds only
-    the plant's noise (equation noise ``noise_var``, measurement noise ``noise_std``)."""
-    pc = cfg.plant
-    noise = float(pc.get("noise_var", 0.0) or 0.0), float(pc.get("noise_std", 0.0) or 0.0)
-    return noise == (0.0, 0.0)
+    """Whether a run's outcome cannot depend on its seed
+    (:attr:`experiments.app.settings.Settings.deterministic`: no plant noise)."""
+    return settings(cfg).deterministic
 
 
 def config_fields(cfg: DictConfig, exp: Any = None) -> tuple[dict[str, Any], dict[str, float]]:
@@ -85,17 +83,16 @@ def config_fields(cfg: DictConfig, exp: Any = None) -> tuple[dict[str, Any], dic
     thresholds of the run's plant and, for a run with a disturbance (``exp``, the built
     experiment, given), the outputs a constant input can reach after it
     (``reach_lo``, ``reach_hi``: :func:`experiments.claims.disturbance.reachable`)."""
+    s = settings(cfg)
     tuning = {
-        "lam": float(cfg.controller.lam),
-        "forgetting": float(cfg.estimator.get("forgetting", math.nan)),  # nan: fixed model
-        "orders": str(cfg.controller.orders) if cfg.controller.kind == "gpc" else "",
-        "deterministic": is_deterministic(cfg),
+        "lam": s.lam,
+        "forgetting": s.forgetting,  # nan: fixed model
+        "orders": s.orders,
+        "deterministic": s.deterministic,
     }
     limits = thresholds(cfg)
-    pc = cfg.plant
-    disturbed = any(pc.get(k) is not None for k in ("load_step", "drift", "Ti_step"))
-    if exp is not None and disturbed:
+    if exp is not None and s.disturbed:
         from .disturbance import reachable
 
-        limits["reach_lo"], limits["reach_hi"] = reachable(exp, int(cfg.samples) - 1)
+        limits["reach_lo"], limits["reach_hi"] = reachable(exp, s.samples - 1)
     return tuning, limits

@@ -18,6 +18,7 @@ from nlgpc.noise import NOISE_K, lambda_bias, offset_noise_threshold, offset_thr
 
 from ..app.build import run_offset_threshold, setpoint_levels
 from ..app.schemas import HammersteinConfig
+from ..app.settings import settings
 
 # --- Thresholds, each with its reason ----------------------------------------------------
 # "Similar" performance: a ratio within a factor 1.25 either way (symmetric on a log scale),
@@ -47,16 +48,17 @@ def tau_for_window(cfg: DictConfig, window: int, noise_var: float | None = None)
     """
     levels = setpoint_levels(cfg)
     span = (max(levels) - min(levels)) or max(1.0, abs(levels[0]))
-    pc = cfg.plant
-    if pc.kind == "cstr":
-        return max(SETTLE_BAND * span, NOISE_K * float(pc.noise_std) / math.sqrt(window))
-    var = float(pc.noise_var) if noise_var is None else float(noise_var)
-    return offset_threshold(list(pc.A), var, span, window=window)
+    s = settings(cfg)
+    if s.is_cstr:
+        return max(SETTLE_BAND * span, NOISE_K * s.noise_std / math.sqrt(window))
+    assert s.A is not None
+    var = s.noise_var if noise_var is None else float(noise_var)
+    return offset_threshold(list(s.A), var, span, window=window)
 
 
 def thresholds(cfg: DictConfig) -> dict[str, float]:
     """The offset thresholds that belong to this run's plant (and the λ-bias prediction)."""
-    pc, cc = cfg.plant, cfg.controller
+    s = settings(cfg)
     out = {"tau_offset": math.nan, "tau_paper_noise": math.nan, "lambda_bias_pred": math.nan}
     out["b1_zero"] = math.nan
     # The one offset threshold of the project, shared with the run status (method §13):
@@ -68,17 +70,17 @@ def thresholds(cfg: DictConfig) -> dict[str, float]:
         out[f"tau_w{w}"] = tau_for_window(cfg, w) if w != OFFSET_WINDOW else out["tau_offset"]
     levels = setpoint_levels(cfg)
     out["setpoint_span"] = (max(levels) - min(levels)) or max(1.0, abs(levels[0]))
-    out["tau_band"] = float(pc.kind == "cstr")  # the CSTR's τ is a settling band, not noise
-    if pc.kind == "cstr":
+    out["tau_band"] = float(s.is_cstr)  # the CSTR's τ is a settling band, not noise
+    if s.is_cstr or s.A is None or s.B1 is None:
         return out
-    A = [float(a) for a in pc.A]
-    zeros = np.roots(np.asarray(pc.B[0]))  # zeros of B1 (largest modulus kept)
+    A = list(s.A)
+    zeros = np.roots(np.asarray(s.B1))  # zeros of B1 (largest modulus kept)
     if zeros.size:
         out["b1_zero"] = float(np.real(zeros[np.argmax(np.abs(zeros))]))
     out["tau_paper_noise"] = offset_noise_threshold(A, HammersteinConfig.noise_var)
     for w in WINDOWS:  # C5λ's threshold (the paper's noise) at every window length
         out[f"tau_paper_w{w}"] = offset_noise_threshold(A, HammersteinConfig.noise_var, window=w)
-    if cc.kind == "nlgpc" and cc.Nu == 1 and pc.B_bl is None:
+    if s.controller == "nlgpc" and s.Nu == 1 and not s.bilinear:
         w = max(abs(v) for v in setpoint_levels(cfg))
-        out["lambda_bias_pred"] = lambda_bias(A, float(cc.lam), cc.N1, cc.N2, int(pc.d), w)
+        out["lambda_bias_pred"] = lambda_bias(A, s.lam, s.N1, s.N2, s.d, w)
     return out

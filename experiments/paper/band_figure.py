@@ -23,7 +23,7 @@ def band_subtitle(run: Run, q: pd.DataFrame) -> str:
     seeds = f"seeds 0–{facts.n_seeds - 1}" if facts.n_seeds > 1 else "seed 0"
     return (
         f"{run.tuning()}; {run.noise()}\n{seeds}: median and 10–90 % band, "
-        f"seed {run.config['seed']} drawn over it"
+        f"seed {run.settings.seed} drawn over it"
     )
 
 
@@ -68,7 +68,7 @@ def draw_bands(run: Run, q: pd.DataFrame) -> Figure:
                 color="k",
                 lw=0.6,
                 drawstyle="steps-post" if sig == "u" else "default",
-                label=f"seed {run.config['seed']} {own}",
+                label=f"seed {run.settings.seed} {own}",
             )
         if run.kind == "cstr":
             draw_bounds(ax_u, run.u_bounds)

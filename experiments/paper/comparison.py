@@ -20,8 +20,7 @@ from .style import LABELS, RUN_COLORS, STYLE
 
 
 def _run_label(run: Run) -> str:
-    c = run.config["controller"]
-    label = f"{run.controller.upper()} λ = {c['lam']:g} ({run.name})"
+    label = f"{run.controller.upper()} λ = {run.settings.lam:g} ({run.name})"
     if run.stopped_at is not None:
         label += f", stopped at t={run.stopped_at}"
     return label
@@ -85,13 +84,13 @@ def draw_comparison(plant: str, runs: Sequence[Run]) -> Figure:
         )
         number = plant.replace("model", "")
         fig.suptitle(f"Model {number}: NLGPC and GPC on the same axes", x=0.5, y=0.985)
-        seeds = sorted({str(r.config["seed"]) for r in runs})
+        seeds = sorted({str(r.settings.seed) for r in runs})
         noises = sorted({r.noise() for r in runs})
-        c = first.config["controller"]
+        c = first.settings
         fig.text(
             0.5,
             0.945,
-            f"N1={c['N1']}, N2={c['N2']}, Nu={c['Nu']} (λ in the legend); {'; '.join(noises)}; "
+            f"N1={c.N1}, N2={c.N2}, Nu={c.Nu} (λ in the legend); {'; '.join(noises)}; "
             f"seed {', '.join(seeds)}; setpoint preview (A17): {'on' if first.preview else 'off'}",
             ha="center",
             va="top",

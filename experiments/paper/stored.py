@@ -19,6 +19,7 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from ..app.io import RESULTS
+from ..app.settings import Settings, settings
 from .registry import EXPERIMENTS
 
 
@@ -48,44 +49,47 @@ class Run:
         return output_stem(self.name, self.controller, self.plant)
 
     @property
+    def settings(self) -> Settings:
+        """The run's settings, read from its stored config (:mod:`experiments.app.settings`)."""
+        return settings(self.config)
+
+    @property
     def u_bounds(self) -> tuple[float, float]:
         """The input bounds the run used."""
-        lo, hi = self.config["plant"]["u_bounds"]
-        return float(lo), float(hi)
+        return self.settings.u_bounds
 
     @property
     def minutes_per_sample(self) -> float | None:
         """The CSTR's sampling interval in minutes (None for a difference-equation plant)."""
-        return float(self.config["plant"]["Ts_min"]) if self.kind == "cstr" else None
+        return self.settings.Ts_min if self.kind == "cstr" else None
 
     @property
     def preview(self) -> bool:
         """Whether the controller knew the future setpoint over its horizon (A17)."""
-        return bool(self.config["controller"]["preview"])
+        return self.settings.preview
 
     @property
     def horizon(self) -> int:
         """N2, the samples ahead the controller sees the setpoint when previewing."""
-        return int(self.config["controller"]["N2"])
+        return self.settings.N2
 
     def tuning(self) -> str:
         """``GPC, N1=2, N2=3, Nu=1, λ=0.0001`` from the run's config."""
-        c = self.config["controller"]
-        return f"{c['kind'].upper()}, N1={c['N1']}, N2={c['N2']}, Nu={c['Nu']}, λ={c['lam']:g}"
+        s = self.settings
+        return f"{s.controller.upper()}, N1={s.N1}, N2={s.N2}, Nu={s.Nu}, λ={s.lam:g}"
 
     def noise(self) -> str:
         """The noise the run had, from its config."""
-        p = self.config["plant"]
+        s = self.settings
         if self.kind == "cstr":
-            s = float(p["noise_std"])
-            return f"measurement noise σ = {s:g} K" if s > 0 else "no measurement noise"
-        v = float(p["noise_var"])
-        return f"noise variance {v:g}" if v > 0 else "no noise"
+            sd = s.noise_std
+            return f"measurement noise σ = {sd:g} K" if sd > 0 else "no measurement noise"
+        return f"noise variance {s.noise_var:g}" if s.noise_var > 0 else "no noise"
 
     def subtitle(self) -> str:
         """Tuning, noise, seed (and the preview) in one line."""
         preview = ", setpoint preview (A17)" if self.preview else ", no setpoint preview (A17)"
-        return f"{self.tuning()}; {self.noise()}; seed {self.config['seed']}{preview}"
+        return f"{self.tuning()}; {self.noise()}; seed {self.settings.seed}{preview}"
 
 
 def output_stem(name: str, controller: str, plant: str) -> str:
@@ -131,7 +135,7 @@ def read_config(name: str, results_dir: Path = RESULTS) -> dict[str, Any]:
 
 def run_from(name: str, row: pd.Series, data: pd.DataFrame, config: dict[str, Any]) -> Run:
     """The :class:`Run` of ``name`` from its metrics row, trajectory and resolved config."""
-    samples = max(int(config["samples"]), len(data))
+    samples = max(settings(config).samples, len(data))
     unstable_at = int(row.get("unstable_at", -1))
     stopped_at: int | None = None
     if int(row.get("unstable", 0)) or len(data) < samples:

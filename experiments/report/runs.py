@@ -8,6 +8,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..app.io import RESULTS
+from ..app.settings import settings
 from ..paper.registry import EXPERIMENTS
 from ..paper.stored import read_config
 from .format import config_value, markdown_table
@@ -41,26 +42,25 @@ def setup_table(results_dir: Path = RESULTS, names: Sequence[str] | None = None)
     """The stored config of each run (the tuning actually run)."""
     rows = []
     for name in EXPERIMENTS if names is None else names:
-        cfg = read_config(name, results_dir)
-        c, e, p = cfg["controller"], cfg["estimator"], cfg["plant"]
+        s = settings(read_config(name, results_dir))
         rows.append(
             {
                 "run": name,
-                "plant": p["name"],
-                "controller": c["kind"],
-                "N1": c["N1"],
-                "N2": c["N2"],
-                "Nu": c["Nu"],
-                "λ": c["lam"],
-                "P": config_value(list(c["P"])),
-                "T": config_value(list(c["T"])),
-                "preview": c["preview"],
-                "forgetting": e["forgetting"],
-                "dead zone": e["dead_zone"],
-                "P0": e["P0"],
-                "u bounds": config_value(list(p["u_bounds"])),
-                "samples": cfg["samples"],
-                "seed": cfg["seed"],
+                "plant": s.plant,
+                "controller": s.controller,
+                "N1": s.N1,
+                "N2": s.N2,
+                "Nu": s.Nu,
+                "λ": s.lam,
+                "P": config_value(list(s.P)),
+                "T": config_value(list(s.T)),
+                "preview": s.preview,
+                "forgetting": s.forgetting,
+                "dead zone": s.dead_zone,
+                "P0": s.P0,
+                "u bounds": config_value(list(s.u_bounds)),
+                "samples": s.samples,
+                "seed": s.seed,
             }
         )
     return pd.DataFrame(rows)

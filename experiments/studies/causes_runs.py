@@ -19,6 +19,7 @@ from nlgpc.noise import OFFSET_FLOOR
 from ..app.batch import member_row, run_experiment_batch
 from ..app.build import build
 from ..app.compose import compose_config
+from ..app.settings import settings
 from .causes_events import at_vertex, decaying_windows, med, offsets_after, reversals
 
 
@@ -43,10 +44,8 @@ class Runner:
         if key not in self._cache:
             cfg = compose_config(list(key))
             exp = build(cfg)
-            noisy = float(cfg.plant.get("noise_var", 0.0) or 0.0) or float(
-                cfg.plant.get("noise_std", 0.0) or 0.0
-            )
-            seeds = self.seeds if noisy else self.seeds[:1]  # deterministic: once
+            deterministic = settings(cfg).deterministic
+            seeds = self.seeds[:1] if deterministic else self.seeds  # deterministic: once
             res = run_experiment_batch(exp, seeds)
             results = [res.member(i) for i in range(res.size)]
             self._cache[key] = Members(exp, results, [member_row(exp, r) for r in results])
@@ -214,11 +213,12 @@ def weight_bias(run: Runner) -> Outcome:
 
     base = ("experiment=fig1", "estimator=fixed", "plant.noise_var=0")
     with_, without = run(*base, "controller.lam=1.0"), run(*base, "controller.lam=0.0")
-    cfg = compose_config(list(base))
-    pred = lambda_bias(list(cfg.plant.A), 1.0, cfg.controller.N1, cfg.controller.N2, 0, 1.0)
+    s = settings(compose_config(list(base)))
+    assert s.A is not None
+    pred = lambda_bias(list(s.A), 1.0, s.N1, s.N2, 0, 1.0)
     w, wo = (window_metrics(r.results[0])["offset_post"] for r in (with_, without))
     limit = OFFSET_FLOOR  # offsets below 1 % of the setpoint span are "no offset" (method §13)
-    return Outcome(1, w, wo, pred, lambda_bias(list(cfg.plant.A), 0.0, 2, 3, 0, 1.0), limit,
+    return Outcome(1, w, wo, pred, lambda_bias(list(s.A), 0.0, 2, 3, 0, 1.0), limit,
                    wo <= limit < w)  # fmt: skip
 
 

@@ -29,6 +29,7 @@ from ..app import cache
 from ..app.build import build, measure
 from ..app.compose import compose_config
 from ..app.io import FIGURES, RESULTS, write_csv
+from ..app.settings import settings
 from ..paper.figures import STYLE, save
 
 DU_MAX = 0.5  # plant units per sample, model 2
@@ -88,15 +89,15 @@ def constraints_study(
         res, row = run_case(preset, ov)
         cfg = compose_config([f"experiment={preset}", *ov])
         configs.append(OmegaConf.to_yaml(cfg, resolve=True))
-        du = cfg.controller.get("du_max")
+        s = settings(cfg)
         row = {
             "study": study,
             "case": label,
             "preset": preset,
             "overrides": " ".join(ov),
-            "du_max": "" if du is None else du,
-            "Nu": int(cfg.controller.Nu),
-            "N2": int(cfg.controller.N2),
+            "du_max": "" if s.du_max is None else s.du_max,
+            "Nu": s.Nu,
+            "N2": s.N2,
             **row,
         }
         rows.append(row)

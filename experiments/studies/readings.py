@@ -15,10 +15,9 @@ import math
 from dataclasses import dataclass
 from functools import cache
 
-from omegaconf import OmegaConf
-
 from ..app.compose import compose_config
 from ..app.schemas import CSTRConfig
+from ..app.settings import has_keys, settings
 from ..claims.keys import RunKey, Value
 
 DIFF_PLANTS = ("model1", "model2", "model3", "model4", "custom")  # difference-equation plants
@@ -279,9 +278,9 @@ def applies(switch: Switch, key: RunKey) -> bool:
     if any(k in own for k, _ in switch.settings):
         return False
     cfg = _config(key)
-    if switch.plants is not None and cfg.plant.name not in switch.plants:
+    s = settings(cfg)
+    if switch.plants is not None and s.plant not in switch.plants:
         return False
-    if switch.controllers is not None and cfg.controller.kind not in switch.controllers:
+    if switch.controllers is not None and s.controller not in switch.controllers:
         return False
-    missing = object()
-    return all(OmegaConf.select(cfg, k, default=missing) is not missing for k, _ in switch.settings)
+    return has_keys(cfg, (k for k, _ in switch.settings))

@@ -24,7 +24,6 @@ that kept every seed stable (:func:`best_tunings`); ties go to the first in grid
 
 from __future__ import annotations
 
-import copy
 import functools
 import itertools
 import logging
@@ -38,7 +37,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import yaml
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from ..app.batch import run_experiment_batch
 from ..app.build import build
@@ -46,6 +45,7 @@ from ..app.compose import compose_config
 from ..app.entry import worker_pool
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median, post_metrics
+from ..app.settings import with_values
 
 log = logging.getLogger("nlgpc")
 
@@ -83,11 +83,8 @@ class Structural:
 
     def apply(self, base: DictConfig) -> DictConfig:
         """``base`` (a composed GPC config) with this tuning set (a copy; composing is slow)."""
-        cfg = copy.deepcopy(base)
-        for item in self.overrides():
-            k, v = item.split("=", 1)
-            OmegaConf.update(cfg, k, yaml.safe_load(v), merge=False)
-        return cfg
+        pairs = (item.split("=", 1) for item in self.overrides())
+        return with_values(base, {k: yaml.safe_load(v) for k, v in pairs})
 
 
 GRID = {
@@ -158,8 +155,7 @@ def run_tuning(model: str, st: Structural, seeds: Sequence[int]) -> list[dict[st
     else:  # the QP controller: one batch (seed by seed) per λ and λ_f
         parts = []
         for f, v in ff_lam:
-            c = copy.deepcopy(cfg)
-            c.controller.lam, c.estimator.forgetting = float(v), float(f)
+            c = with_values(cfg, {"controller.lam": float(v), "estimator.forgetting": float(f)})
             parts.append(post_metrics(run_experiment_batch(build(c), list(seeds))))
         pm = pd.concat(parts, ignore_index=True)
     rows = []

@@ -15,6 +15,7 @@ from ..app.batch import run_experiment_batch
 from ..app.build import build
 from ..app.compose import compose_config
 from ..app.post import finite_median, post_metrics, t_post
+from ..app.settings import settings
 from ..claims.rows import quantile
 
 PRESETS = {  # model → (adaptive NLGPC, adaptive GPC) overrides, Table 1's tuning
@@ -61,11 +62,11 @@ def iae_runs(overrides: Sequence[str], seeds: Sequence[int]) -> Measured:
     res = run_experiment_batch(build(cfg), seeds)
     df = post_metrics(res)
     df["iae_high"], df["iae_low"], df["iae_whole"] = level_iae(res, t_post(res.w))
-    cc = cfg.controller
+    s = settings(cfg)
     return Measured(
         df,
-        float(cc.lam),
-        (float(cc.N1), float(cc.N2), float(cc.Nu)),
+        s.lam,
+        (float(s.N1), float(s.N2), float(s.Nu)),
         np.asarray(res.u[:, 0], dtype=float).copy(),
     )
 

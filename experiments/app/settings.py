@@ -1,0 +1,178 @@
+"""The settings of one run as typed values: where the rest of the app reads a config.
+
+A composed config (:func:`experiments.app.compose.compose_config`) and a run's stored
+one (``results/configs/<name>.yaml``, read back as plain containers) are trees of
+keys; the claims, the studies, the figures and the report need a few values of them
+(the plant's name and noise, the controller's horizons and weight, the seed…).
+:func:`settings` reads them here, once, into a :class:`Settings`, so that the key
+names and their defaults are known in one layer: a renamed key is one edit here, and
+``tests/test_layout.py`` fails on a module outside ``experiments/app`` that reads a
+key itself. The builders of :mod:`experiments.app.build` read the whole tree.
+
+    s = settings(cfg)            # or settings(run.config) for a stored run
+    s.N2, s.lam, s.deterministic
+
+:func:`with_seed` (in place) and :func:`with_values` (a copy) are the two ways the
+claims and the tuning map change a composed config; :func:`has_keys` tells whether a
+config has some keys (the multiverse's readings apply where it does).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+DISTURBANCES = ("load_step", "drift", "Ti_step")  # the plant keys of a disturbance (null: none)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The values of one run's config that the app reads (units as in the config).
+
+    Attributes
+    ----------
+    seed, samples
+        The run's seed and length (samples).
+    plant, plant_kind
+        The plant's name (``model1`` … ``cstr``, ``custom``) and kind (``hammerstein``,
+        ``cstr``).
+    controller, estimator
+        The controller's kind (``nlgpc``, ``gpc``, ``nmpc``) and the estimator's
+        (``rls``, ``fixed``).
+    N1, N2, Nu, lam, P, T, preview, du_max
+        The controller's horizons, weight λ (on x for NLGPC, on Δu else), cost filter,
+        observer, setpoint preview (A17) and rate limit (None: none).
+    orders
+        GPC's model orders rule (A15); ``""`` for the other controllers.
+    forgetting, dead_zone, P0
+        The estimator's; NaN for a fixed model (no estimator).
+    noise_var, noise_std
+        The plant's equation-noise variance and measurement-noise std (0 when the
+        plant has none).
+    disturbed
+        Whether a load step, drift or feed-temperature step is set (A19-style
+        disturbance runs).
+    u_bounds
+        The input bounds, plant units.
+    Ts_min
+        The CSTR's sampling interval in minutes; None for a difference equation.
+    A, B1
+        The difference equation's A and its first input polynomial B_1; None for the
+        CSTR.
+    bilinear, d
+        Whether the difference equation has a bilinear term, and its dead time d beyond
+        the sample-and-hold delay (False and 0 for the CSTR).
+    """
+
+    seed: int
+    samples: int
+    plant: str
+    plant_kind: str
+    controller: str
+    estimator: str
+    N1: int
+    N2: int
+    Nu: int
+    lam: float
+    P: tuple[float, ...]
+    T: tuple[float, ...]
+    preview: bool
+    du_max: float | None
+    orders: str
+    forgetting: float
+    dead_zone: float
+    P0: float
+    noise_var: float
+    noise_std: float
+    disturbed: bool
+    u_bounds: tuple[float, float]
+    Ts_min: float | None
+    A: tuple[float, ...] | None
+    B1: tuple[float, ...] | None
+    bilinear: bool
+    d: int
+
+    @property
+    def is_cstr(self) -> bool:
+        """Whether the plant is the CSTR (kelvin and kg/h, a settling band for τ)."""
+        return self.plant_kind == "cstr"
+
+    @property
+    def deterministic(self) -> bool:
+        """Whether the run cannot depend on its seed: the seed's Generator feeds only the
+        plant's noise (equation noise ``noise_var``, measurement noise ``noise_std``)."""
+        return self.noise_var == 0.0 and self.noise_std == 0.0
+
+
+def _number(node: Any, key: str, default: float) -> float:
+    value = node.get(key, default)
+    return default if value is None else float(value)
+
+
+def _floats(values: Iterable[Any]) -> tuple[float, ...]:
+    return tuple(float(v) for v in values)
+
+
+def settings(cfg: DictConfig | Mapping[str, Any]) -> Settings:
+    """The :class:`Settings` of a composed config or of a run's stored config (plain
+    containers, :func:`experiments.paper.stored.read_config`)."""
+    p, c, e = cfg["plant"], cfg["controller"], cfg["estimator"]
+    kind = str(p["kind"])
+    cstr = kind == "cstr"
+    du_max = c.get("du_max")
+    fixed = str(e["kind"]) == "fixed"
+    return Settings(
+        seed=int(cfg["seed"]),
+        samples=int(cfg["samples"]),
+        plant=str(p["name"]),
+        plant_kind=kind,
+        controller=str(c["kind"]),
+        estimator=str(e["kind"]),
+        N1=int(c["N1"]),
+        N2=int(c["N2"]),
+        Nu=int(c["Nu"]),
+        lam=float(c["lam"]),
+        P=_floats(c["P"]),
+        T=_floats(c["T"]),
+        preview=bool(c["preview"]),
+        du_max=None if du_max is None else float(du_max),
+        orders=str(c["orders"]) if str(c["kind"]) == "gpc" else "",
+        forgetting=math.nan if fixed else _number(e, "forgetting", math.nan),
+        dead_zone=math.nan if fixed else _number(e, "dead_zone", math.nan),
+        P0=math.nan if fixed else _number(e, "P0", math.nan),
+        noise_var=_number(p, "noise_var", 0.0),
+        noise_std=_number(p, "noise_std", 0.0),
+        disturbed=any(p.get(k) is not None for k in DISTURBANCES),
+        u_bounds=(float(p["u_bounds"][0]), float(p["u_bounds"][1])),
+        Ts_min=float(p["Ts_min"]) if cstr else None,
+        A=None if cstr else _floats(p["A"]),
+        B1=None if cstr else _floats(p["B"][0]),
+        bilinear=not cstr and p.get("B_bl") is not None,
+        d=0 if cstr else int(p["d"]),
+    )
+
+
+def has_keys(cfg: DictConfig, keys: Iterable[str]) -> bool:
+    """Whether every dotted key of ``keys`` (``controller.root_rule``) is in ``cfg``."""
+    missing = object()
+    return all(OmegaConf.select(cfg, k, default=missing) is not missing for k in keys)
+
+
+def with_seed(cfg: DictConfig, seed: int) -> DictConfig:
+    """``cfg`` with ``seed`` in place (the config itself: the claims run one config over
+    many seeds, and a copy per seed would cost ~20 ms)."""
+    cfg["seed"] = int(seed)
+    return cfg
+
+
+def with_values(cfg: DictConfig, values: Mapping[str, Any]) -> DictConfig:
+    """A copy of ``cfg`` with each dotted key of ``values`` set (``controller.lam``)."""
+    out = copy.deepcopy(cfg)
+    for key, value in values.items():
+        OmegaConf.update(out, key, value, merge=False)
+    return out
