@@ -121,6 +121,7 @@ step "the other entry points"
 test -s collected.csv
 "$VPY" -m nlgpc_experiments.report --help > /dev/null
 "$VPY" -m nlgpc_experiments.checks.compare --help > /dev/null
+"$VPY" -m nlgpc_experiments.checks.regression --help > /dev/null
 "$VPY" -m nlgpc_experiments.paper.figures --help > /dev/null
 
 step "nothing written into site-packages; outputs below the working folder"
