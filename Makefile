@@ -82,8 +82,11 @@ test: $(STAMP) ## unit tests, then every committed result re-run and compared wi
 quick: $(STAMP) ## for development: the unit tests not marked slow, no regression (not the whole check)
 	$(PY) -m pytest $(PYTEST_ARGS) -m "not slow"
 
-regression: $(STAMP) ## only the comparisons with results/ (FULL=1: the whole multiverse too)
-	$(PY) -m experiments.checks.regression $(if $(FULL),--full)
+# OTHER_CPU=1: the regression as on another x86-64 CPU (OpenBLAS's Nehalem kernels, numpy
+# without its AVX2 loops), whose last bits differ: what docs/data.md says holds across machines
+OTHER_CPU_ENV := NPY_DISABLE_CPU_FEATURES=X86_V3 OPENBLAS_CORETYPE=Nehalem
+regression: $(STAMP) ## only the comparisons with results/ (FULL=1: the whole multiverse too; OTHER_CPU=1: as on another CPU)
+	$(if $(OTHER_CPU),$(OTHER_CPU_ENV)) $(PY) -m experiments.checks.regression $(if $(FULL),--full)
 
 package-test: $(STAMP) ## build the wheel, install it in a temporary venv, run it from another folder
 	PYTHON=$(PYTHON) LOCK=$(CURDIR)/$(LOCK) UV=$(UV) .ci/package_test.sh

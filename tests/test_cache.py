@@ -238,12 +238,18 @@ def test_an_entry_that_cannot_be_stored_is_skipped_not_fatal(
         assert cache.cached("k", [1], lambda: 42) == 42
 
 
-def test_the_fingerprint_names_the_cpu_and_the_libraries_behind_the_bytes() -> None:
+def test_the_fingerprint_names_the_cpu_and_the_libraries_behind_the_bytes(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     import platform
     import zlib
 
     cpu = cache._cpu()
     assert cpu[0] == platform.machine() and len(cpu) > 1
+    for switch in cache.KERNEL_SWITCHES:  # another kernel, other last bits: another key
+        monkeypatch.setenv(switch, "a-kernel-of-this-test")
+        assert cache._cpu() != cpu
+        monkeypatch.undo()
     assert {"pillow", "matplotlib", "numpy", "hydra-core"} <= set(cache.LIBRARIES)
     assert zlib.ZLIB_RUNTIME_VERSION  # hashed with them
 

@@ -19,7 +19,8 @@ from experiments.app.io import FIGURES, RESULTS
 from experiments.checks import products as pr
 from experiments.checks import results as cr
 from experiments.checks.consistency import multiverse_problems
-from experiments.checks.diff import KEY, keyed
+from experiments.checks.diff import KEY, compare_csv, keyed
+from experiments.checks.path import rejudge, yardsticks_path
 from experiments.checks.products import MULTIVERSE_SUBSET, PRODUCTS, Context, Product
 from experiments.checks.results import check, uncovered
 
@@ -374,3 +375,64 @@ def test_multiverse_subset_is_written_like_multiverse_write(
     pr._write_multiverse(tmp_path, pr.Context(RESULTS, 1, False))
     write_csv(rows, tmp_path / "want.csv")
     assert (tmp_path / "multiverse.csv").read_bytes() == (tmp_path / "want.csv").read_bytes()
+
+
+# --- the limit solver's path (yardsticks): what a local solver pins down, and what not ------
+
+
+def _yardsticks_pair() -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The committed yardsticks.csv and a copy in which each cell below moved."""
+    ref = pd.read_csv(RESULTS / "yardsticks.csv")
+    new = ref.copy()
+    row = {c: (ref["model"] == "model2") & ~ref["noise"] & (ref["controller"] == c)
+           for c in ("nmpc", "optimal", "optimal_whole")}  # fmt: skip
+    for controller, column, rel in [
+        ("optimal", "median_iae_post", 1e-5),  # the IAE it minimises: pinned down
+        ("optimal", "median_iae_post_high", 1e-3),  # its split: the path
+        ("optimal_whole", "median_iae_whole", 1e-5),  # the IAE it minimises
+        ("optimal_whole", "median_iae_post", 1e-3),  # the other window: the path
+        ("nmpc", "ratio_to_optimal", 1e-5),  # a controller against the limit: pinned down
+        ("nmpc", "ratio_to_optimal_high", 1e-3),  # against the limit's split: the path
+        ("nmpc", "ratio_to_optimal_low", 5e-2),  # … beyond even the path's tolerance
+        ("nmpc", "median_iae_post", 1e-5),  # the controller itself
+    ]:
+        new.loc[row[controller], column] *= 1 + rel
+    return ref, new
+
+
+def test_a_limit_is_held_to_what_its_solver_pins_down_and_its_path_loosely() -> None:
+    ref, new = _yardsticks_pair()
+    keys = next(p for p in PRODUCTS if p.name == "yardsticks").keys_of("yardsticks.csv")
+    diff = compare_csv(ref, new, keys)
+    judged = rejudge(diff, yardsticks_path("yardsticks.csv", diff, keyed(ref, keys)))
+    got = {
+        (n.split("controller=")[1], m): (bool(b), bool(p))
+        for n, m, b, p in judged[["name", "metric", "beyond", "path"]].itertuples(index=False)
+    }
+    assert got == {
+        ("optimal", "median_iae_post"): (True, False),
+        ("optimal", "median_iae_post_high"): (False, True),
+        ("optimal_whole", "median_iae_whole"): (True, False),
+        ("optimal_whole", "median_iae_post"): (False, True),
+        ("nmpc", "ratio_to_optimal"): (True, False),
+        ("nmpc", "ratio_to_optimal_high"): (False, True),
+        ("nmpc", "ratio_to_optimal_low"): (True, True),
+        ("nmpc", "median_iae_post"): (True, False),
+    }
+
+
+def test_the_solvers_trail_may_differ_but_not_lose_a_row_or_a_value() -> None:
+    ref = pd.read_csv(RESULTS / "yardsticks_limit.csv")
+    keys = next(p for p in PRODUCTS if p.name == "yardsticks").keys_of("yardsticks_limit.csv")
+    new = ref.copy()
+    i = ref.index[ref["iae"] > 1][:4]  # stages whose IAE is not zero to the solver
+    new.loc[i[0], "nit"] += 7  # another path to the same end
+    new.loc[i[0], "message"] = "ABNORMAL: "
+    new.loc[i[1], "iae"] *= 1 + 1e-3  # a stage's IAE, within the path's tolerance
+    new.loc[i[2], "iae"] *= 1.5  # … and far beyond it
+    new = new.drop(index=i[3])  # a stage the re-run does not have
+    diff = compare_csv(ref, new, keys)
+    judged = rejudge(diff, yardsticks_path("yardsticks_limit.csv", diff, keyed(ref, keys)))
+    beyond = {m: sorted(judged.loc[judged["metric"] == m, "beyond"]) for m in judged["metric"]}
+    assert judged["path"].all()
+    assert beyond == {"nit": [False], "message": [False], "iae": [False, True], "(row)": [True]}

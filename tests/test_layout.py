@@ -86,6 +86,8 @@ def test_the_import_check_sees_relative_imports() -> None:
 # --- where config keys are read ---------------------------------------------------------------
 
 GROUPS = ("plant", "controller", "estimator")
+
+
 def config_reads(tree: ast.AST) -> set[str]:
     """Top-level config keys a module reads: ``cfg.<key>``, ``cfg["<key>"]``,
     ``<x>.config["<key>"]`` (a stored run's) and ``<name>.plant|controller|estimator.<key>``

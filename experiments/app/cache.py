@@ -118,10 +118,16 @@ def _fingerprint() -> str:
     return h.hexdigest()
 
 
+KERNEL_SWITCHES = ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES", "NPY_ENABLE_CPU_FEATURES")
+"""The environment variables that choose OpenBLAS's and numpy's kernels (``make regression
+OTHER_CPU=1`` sets two): another value, other last bits."""
+
+
 def _cpu() -> list[str]:
     """The machine as far as the numbers depend on it: the architecture, the CPU model
-    (OpenBLAS picks its kernels by it) and the CPU features numpy dispatches on."""
-    out = [platform.machine()]
+    (OpenBLAS picks its kernels by it), the CPU features numpy dispatches on and the
+    :data:`KERNEL_SWITCHES` that override both."""
+    out = [platform.machine(), *(f"{k}={os.environ.get(k, '')}" for k in KERNEL_SWITCHES)]
     try:
         info = Path("/proc/cpuinfo").read_text(encoding="utf-8", errors="replace")
         out += sorted({line.split(":", 1)[1].strip() for line in info.splitlines()

@@ -15,11 +15,13 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from ..app.csvfile import BadFile, read_csv
 from ..app.io import RESULTS, write_csv
 from .consistency import multiverse_problems
+from .path import yardsticks_path
 
 
 @dataclass(frozen=True)
@@ -55,6 +57,11 @@ class Product:
     problems
         A whole-file consistency check of the committed CSV (and the committed results
         folder it may be checked against): one line per problem.
+    path
+        ``path(rel, diff, committed)``: which moved cells of a diff of ``rel`` are a
+        local solver's path rather than what it pins down (:func:`rejudge`); ``committed``
+        is the committed file keyed as the diff (:func:`~experiments.checks.diff.keyed`;
+        :mod:`experiments.checks.path`).
     """
 
     name: str
@@ -63,6 +70,7 @@ class Product:
     make: str
     select: Callable[[pd.DataFrame, Context], pd.DataFrame] | None = None
     problems: Callable[[pd.DataFrame, Path], list[str]] | None = None
+    path: Callable[[str, pd.DataFrame, pd.DataFrame], np.ndarray] | None = None
 
     @property
     def patterns(self) -> tuple[str, ...]:
@@ -330,6 +338,7 @@ PRODUCTS: tuple[Product, ...] = (
         _write_yardsticks,
         "make studies",
         select=_yardsticks_select,
+        path=yardsticks_path,
     ),
     Product(
         "disturbances",

@@ -74,6 +74,7 @@ from ..app import cache
 from ..app.csvfile import BadFile, read_csv
 from ..app.io import RESULTS
 from .diff import KEY, compare_csv, keyed, n_compared, shown, summary
+from .path import PATH_ATOL, PATH_RTOL, rejudge
 from .products import PRODUCTS, SWEEP_KEYS, Context, Product
 
 COMPARED_ELSEWHERE = ("metrics.csv", "claims.csv")  # experiments.checks.compare checks these
@@ -109,9 +110,17 @@ def check_file(rel: str, committed: Path, new: Path, product: Product, ctx: Cont
         ref = product.select(ref, ctx)
         what = f" of the {len(ref)} rows re-run"
     table = compare_csv(ref, cur, keys)
+    if product.path is not None and not table.empty:
+        table = rejudge(table, product.path(rel, table, keyed(ref, keys)))
     line = summary(table, where, n_compared(keyed(ref, keys), keyed(cur, keys), KEY), what)
     if not table.empty:
         _print_table(table)
+    if "path" in table and table["path"].any():
+        n = int(table["path"].sum())
+        line += (
+            f"; {n} of the moved values are the limit solver's path, to rtol {PATH_RTOL:g} "
+            f"plus {PATH_ATOL:g} (bit for bit only on one machine: docs/data.md)"
+        )
     print(line)
     return 1 if table["beyond"].any() else 0
 
