@@ -305,3 +305,27 @@ def test_a_file_as_the_cache_is_refused_before_any_run(
         importlib.import_module(module).main(["--cache", str(not_a_dir)])
     assert exit_.value.code == 2
     assert f"--cache: {not_a_dir} is a file" in capsys.readouterr().err
+
+
+def test_a_removed_cache_folder_is_never_made_again(tmp_path: Path) -> None:
+    """The regression's shared folder is removed at its end; a worker still storing
+    then (an interrupt) must not leave it behind."""
+    folder = tmp_path / "runs"
+    with cache.enabled(folder):
+        assert folder.is_dir()  # made when the block opens
+        shutil.rmtree(folder)
+        cache.store("k", [1], "stored after the end")
+    assert not folder.exists()
+
+
+def test_the_products_workers_store_into_the_regressions_folder(tmp_path: Path) -> None:
+    """With ``runs`` given, the products re-run side by side (worker processes) share it:
+    the paper product's runs land there."""
+    from experiments.checks import results
+    from experiments.checks.products import PRODUCTS, Context
+
+    two = [p for p in PRODUCTS if p.name in ("paper", "order_selection")]
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    assert results.check(two, Context(workers=2, runs=runs), coverage=False) == 0
+    assert list(runs.rglob("paper-run/*.pkl"))

@@ -395,6 +395,8 @@ def _yardsticks_pair() -> tuple[pd.DataFrame, pd.DataFrame]:
         ("nmpc", "ratio_to_optimal_high", 1e-3),  # against the limit's split: the path
         ("nmpc", "ratio_to_optimal_low", 5e-2),  # … beyond even the path's tolerance
         ("nmpc", "median_iae_post", 1e-5),  # the controller itself
+        ("optimal", "ratio_to_nlgpc_fixed", 9e-3),  # of the IAE it minimises: pinned down
+        ("optimal_whole", "ratio_to_nlgpc_fixed", 9e-3),  # of the window it leaves free
     ]:
         new.loc[row[controller], column] *= 1 + rel
     return ref, new
@@ -418,6 +420,8 @@ def test_a_limit_is_held_to_what_its_solver_pins_down_and_its_path_loosely() -> 
         ("nmpc", "ratio_to_optimal_high"): (False, True),
         ("nmpc", "ratio_to_optimal_low"): (True, True),
         ("nmpc", "median_iae_post"): (True, False),
+        ("optimal", "ratio_to_nlgpc_fixed"): (True, False),
+        ("optimal_whole", "ratio_to_nlgpc_fixed"): (False, True),
     }
 
 
@@ -425,14 +429,24 @@ def test_the_solvers_trail_may_differ_but_not_lose_a_row_or_a_value() -> None:
     ref = pd.read_csv(RESULTS / "yardsticks_limit.csv")
     keys = next(p for p in PRODUCTS if p.name == "yardsticks").keys_of("yardsticks_limit.csv")
     new = ref.copy()
-    i = ref.index[ref["iae"] > 1][:4]  # stages whose IAE is not zero to the solver
+    i = ref.index[(ref["iae"] > 1) & ref["nit"].notna()][:6]  # stages of a solve
     new.loc[i[0], "nit"] += 7  # another path to the same end
     new.loc[i[0], "message"] = "ABNORMAL: "
     new.loc[i[1], "iae"] *= 1 + 1e-3  # a stage's IAE, within the path's tolerance
     new.loc[i[2], "iae"] *= 1.5  # … and far beyond it
-    new = new.drop(index=i[3])  # a stage the re-run does not have
+    new.loc[i[3], "nfev"] = np.nan  # a count lost
+    new.loc[i[4], "replay_error"] = 1e-6  # the replay of the limit: a check, pinned down
+    new = new.drop(index=i[5])  # a stage the re-run does not have
     diff = compare_csv(ref, new, keys)
     judged = rejudge(diff, yardsticks_path("yardsticks_limit.csv", diff, keyed(ref, keys)))
     beyond = {m: sorted(judged.loc[judged["metric"] == m, "beyond"]) for m in judged["metric"]}
-    assert judged["path"].all()
-    assert beyond == {"nit": [False], "message": [False], "iae": [False, True], "(row)": [True]}
+    assert beyond == {
+        "nit": [False],
+        "message": [False],
+        "iae": [False, True],
+        "nfev": [True],
+        "replay_error": [True],
+        "(row)": [True],
+    }
+    path = dict(zip(judged["metric"], judged["path"], strict=False))
+    assert not path["replay_error"] and not path["(row)"] and path["nit"] and path["iae"]

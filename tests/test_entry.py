@@ -11,16 +11,18 @@ from pathlib import Path
 
 import pytest
 
-from experiments.app.entry import INTERRUPTED, command
+from experiments.app.entry import INTERRUPTED, TERMINATED, command
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize(("ret", "status"), [(None, 0), (0, 0), (2, 2), ("a table", 0)])
 def test_command_exits_with_mains_status(ret: object, status: int) -> None:
+    before = signal.getsignal(signal.SIGTERM)
     with pytest.raises(SystemExit) as e:
         command(lambda: ret)
     assert e.value.code == status
+    assert signal.getsignal(signal.SIGTERM) is before  # its SIGTERM handler is put back
 
 
 def test_command_turns_ctrl_c_into_one_line_and_130(capsys: pytest.CaptureFixture[str]) -> None:
@@ -31,6 +33,35 @@ def test_command_turns_ctrl_c_into_one_line_and_130(capsys: pytest.CaptureFixtur
         command(main)
     assert e.value.code == 130
     assert capsys.readouterr().err == INTERRUPTED + "\n"
+
+
+def test_sigterm_unwinds_the_command_so_its_temporary_folder_goes(tmp_path: Path) -> None:
+    """SIGTERM (a cluster's or a supervisor's stop) ends a command as Ctrl-C does: the
+    ``with`` blocks clean up (the regression's shared run folder), one line, status 143."""
+    script = (
+        "import sys, tempfile, time\n"
+        "from experiments.app.entry import command\n"
+        "def main():\n"
+        "    with tempfile.TemporaryDirectory(dir=sys.argv[1]) as d:\n"
+        "        print(d, flush=True)\n"
+        "        time.sleep(60)\n"
+        "command(main)\n"
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-c", script, str(tmp_path)],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stdout is not None
+    folder = Path(proc.stdout.readline().strip())
+    assert folder.is_dir()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 128 + signal.SIGTERM
+    assert err.strip() == TERMINATED
+    assert not folder.exists()
 
 
 def test_every_command_module_ends_through_command() -> None:

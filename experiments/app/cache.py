@@ -73,6 +73,10 @@ def enabled(directory: Path | None) -> Iterator[None]:
     _WRITTEN.clear()
     try:
         if directory is not None:
+            try:
+                Path(directory).mkdir(parents=True, exist_ok=True)
+            except OSError as exc:  # unwritable: every unit runs, nothing is stored
+                log.warning("cache: %s not usable (%s); running without it", directory, exc)
             _prune(Path(directory))
         yield
     finally:
@@ -194,6 +198,8 @@ def store(kind: str, parts: Any, value: Any) -> None:
     if directory is None:
         return
     path = _path(directory, kind, parts)
+    if not directory.is_dir():  # removed while a worker ran (a regression ending): never
+        return  # made again, so nothing outlives its owner
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".tmp")

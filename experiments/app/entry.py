@@ -26,10 +26,24 @@ from typing import NoReturn
 INTERRUPTED = "interrupted: every file written before Ctrl-C is complete; nothing half-written"
 
 
+TERMINATED = "terminated (SIGTERM)"
+
+
+class Terminated(BaseException):
+    """SIGTERM in a command's process: unwinds like Ctrl-C, so temporary folders and pools
+    are cleaned up on the way out (Python's default would end the process on the spot)."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise Terminated
+
+
 def command(main: Callable[[], object]) -> NoReturn:
-    """Run ``main`` as a command: exit with its status, or with 130 and one line on Ctrl-C."""
+    """Run ``main`` as a command: exit with its status, with 130 and one line on Ctrl-C,
+    with 143 and one line on SIGTERM (both after the cleanup of every ``with`` block)."""
     from .csvfile import BAD_FILE_STATUS, BadFile
 
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         status = main()
     except BadFile as e:
@@ -38,6 +52,11 @@ def command(main: Callable[[], object]) -> NoReturn:
     except KeyboardInterrupt:
         print(INTERRUPTED, file=sys.stderr)
         sys.exit(130)
+    except Terminated:
+        print(TERMINATED, file=sys.stderr)
+        sys.exit(128 + signal.SIGTERM)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     sys.exit(status if isinstance(status, int) else 0)
 
 

@@ -22,7 +22,14 @@ PATH_RTOL = 1e-2
 PATH_ATOL = ZERO_IAE
 """… and absolute: the study's ``ZERO_IAE``, below which an IAE is zero to the solver."""
 TRAIL = ("status", "message", "nit", "nfev")
-"""The solver's own record of how it ended (yardsticks_limit.csv): never beyond tolerance."""
+"""The solver's own record of how a stage ended (yardsticks_limit.csv): another count or
+message is no change of the limit; only a value lost (one side empty) counts."""
+STAGE_VALUES = ("smoothed", "iae")
+"""A stage's objective and exact IAE (yardsticks_limit.csv): the path to the limit."""
+SPLIT = ("median_iae_post_high", "median_iae_post_low")
+"""The post-start-up IAE split between the setpoints' high and low segments."""
+OTHER_WINDOW = {"post": ("median_iae_whole",), "whole": ("median_iae_post",)}
+"""A limit's IAE of the window it does not minimise (by :data:`LIMITS`' window)."""
 
 
 def yardsticks_path(rel: str, diff: pd.DataFrame, committed: pd.DataFrame) -> np.ndarray:
@@ -31,31 +38,49 @@ def yardsticks_path(rel: str, diff: pd.DataFrame, committed: pd.DataFrame) -> np
     Each limit minimises one IAE (``optimal``: the post-start-up IAE, ``optimal_whole``:
     the whole run's) from a start by a local solver; on another CPU or BLAS its iterates
     differ in the last bits and it ends at another point of the same flat valley: the
-    IAE it minimises agrees to the regression's 1e-6, what it leaves free does not (the
-    split of that IAE between the high and low setpoints, the other window's IAE, every
-    ratio to those, the whole solver trail). Those are its *path*: bit for bit on one
-    machine, to :data:`PATH_RTOL` across machines (docs/data.md). Every other cell,
-    among them each controller's ratio to the limit, stays at the regression's
-    tolerance.
+    IAE it minimises agrees to the regression's 1e-6, what it leaves free does not.
+    Those cells are its *path*: bit for bit on one machine, to :data:`PATH_RTOL` across
+    machines (docs/data.md):
+
+    - on a limit's row of yardsticks.csv, the :data:`SPLIT` and the
+      :data:`OTHER_WINDOW`'s IAE; on ``optimal_whole``'s row also every ratio (each is
+      of its post-start-up IAE, which it leaves free);
+    - on every row, the ratio to the split of ``optimal`` (``ratio_to_optimal_high``,
+      ``_low``);
+    - in yardsticks_limit.csv, each stage's :data:`STAGE_VALUES` and :data:`TRAIL`.
+
+    Every other cell stays at the regression's tolerance: the IAE a limit minimises,
+    each controller's ratio to it, a limit's replay error, which start was best, and a
+    row one side lacks.
     """
-    if rel == "yardsticks_limit.csv":  # the stages of each solve: all of it is the path
-        return np.ones(len(diff), dtype=bool)
-    own = {name: f"median_iae_{window}" for name, window in LIMITS.items()}
+    metric = diff["metric"]
+    if rel == "yardsticks_limit.csv":
+        return metric.isin([*STAGE_VALUES, *TRAIL]).to_numpy(dtype=bool)
     controller = diff["name"].map(committed.set_index(KEY)["controller"])
-    free = controller.isin(list(own)) & (diff["metric"] != controller.map(own))
-    split = diff["metric"].isin(["ratio_to_optimal_high", "ratio_to_optimal_low"])
-    return (free | split).to_numpy(dtype=bool)
+    window = controller.map(LIMITS)  # NaN on a controller's row
+    free = metric.isin(SPLIT) & window.notna()
+    for w, columns in OTHER_WINDOW.items():
+        free |= (window == w) & metric.isin(columns)
+    free |= (window == "whole") & metric.str.startswith("ratio_to_")
+    free |= metric.isin(["ratio_to_optimal_high", "ratio_to_optimal_low"])
+    return free.to_numpy(dtype=bool)
+
+
+def _missing(v: object) -> bool:
+    return v is None or (isinstance(v, float) and math.isnan(v)) or str(v).strip() in ("", "nan")
 
 
 def rejudge(diff: pd.DataFrame, path: np.ndarray) -> pd.DataFrame:
     """``diff`` with ``beyond`` judged again on its ``path`` cells: a number beyond
-    :data:`PATH_RTOL` plus :data:`PATH_ATOL`, a :data:`TRAIL` entry never; a ``path``
-    column says which cells were judged so."""
+    :data:`PATH_RTOL` plus :data:`PATH_ATOL`, a :data:`TRAIL` entry only when one side is
+    empty; a ``path`` column says which cells were judged so."""
     out = diff.assign(path=path)
     for i in np.flatnonzero(path):
         old, new = out.at[i, "old"], out.at[i, "new"]
-        if out.at[i, "metric"] in TRAIL or out.at[i, "metric"] == ROW:
-            out.at[i, "beyond"] = out.at[i, "metric"] == ROW  # a missing row still counts
+        if out.at[i, "metric"] == ROW:
+            continue  # a row one side lacks: always beyond
+        if out.at[i, "metric"] in TRAIL:
+            out.at[i, "beyond"] = _missing(old) != _missing(new)
             continue
         try:
             a, b = float(old), float(new)

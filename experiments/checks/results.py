@@ -267,10 +267,11 @@ def check(
         if mine != []:
             jobs.append((product, mine))
     times = []
-    with cache.enabled(ctx.runs):  # None (the default): off, whatever a caller opened
-        for name, (code, text, seconds) in zip(
-            [p.name for p, _ in jobs], _run_all(jobs, ctx), strict=True
-        ):
+    # None (the default): the cache off, whatever a caller opened; closing: an interrupt
+    # while a product's lines are printed ends the pool before the caller's cleanup
+    runs = contextlib.closing(_run_all(jobs, ctx))
+    with cache.enabled(ctx.runs), runs as done:
+        for name, (code, text, seconds) in zip([p.name for p, _ in jobs], done, strict=True):
             sys.stdout.write(text)
             sys.stdout.flush()
             status |= code
