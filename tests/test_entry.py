@@ -8,12 +8,25 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from experiments.app.entry import INTERRUPTED, TERMINATED, command
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def _start(script: str, *args: str, **kwargs: Any) -> subprocess.Popen[str]:
+    """``python -c script args…`` from the checkout, its output piped as text."""
+    return subprocess.Popen(
+        [sys.executable, "-c", script, *args],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        **kwargs,
+    )
 
 
 @pytest.mark.parametrize(("ret", "status"), [(None, 0), (0, 0), (2, 2), ("a table", 0)])
@@ -47,13 +60,7 @@ def test_sigterm_unwinds_the_command_so_its_temporary_folder_goes(tmp_path: Path
         "        time.sleep(60)\n"
         "command(main)\n"
     )
-    proc = subprocess.Popen(
-        [sys.executable, "-c", script, str(tmp_path)],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    proc = _start(script, str(tmp_path))
     assert proc.stdout is not None
     folder = Path(proc.stdout.readline().strip())
     assert folder.is_dir()
@@ -81,12 +88,9 @@ def test_every_command_module_ends_through_command() -> None:
 @pytest.mark.slow
 def test_ctrl_c_in_a_study_is_one_line(tmp_path: Path) -> None:
     """The tuning map runs a process pool: Ctrl-C gives one line, no worker traceback."""
-    p = subprocess.Popen(
-        [sys.executable, "-c", _MAP, str(tmp_path)],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
+    p = _start(
+        _MAP,
+        str(tmp_path),
         # a shell without job control (make test in the background, CI) starts commands
         # with SIGINT ignored and the child inherits it: restore the default
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
