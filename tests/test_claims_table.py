@@ -27,13 +27,16 @@ from experiments.claims.verdict import (
     ALL_RUNS,
     FRACTION,
     NOT_REPRODUCED,
+    NOT_TESTABLE,
     PARTLY,
     REPRODUCED,
     RULES,
     SIGN_TEST,
     SUMMARY,
     SYSTEMATIC,
+    Cuts,
     recompute,
+    wilson_interval,
 )
 
 
@@ -308,3 +311,42 @@ def test_sign_evidence_counts_stable_seeds_only_and_c5_filters_unstable_ones():
     lam_row = build_row(row("C5λ"), evidence["C5λ"])
     assert (lam_row["n"], lam_row["n_pass"]) == (5, 4)  # every λ but 1 is <= 0.1 (0.1 at it)
     assert lam_row["verdict"] == "finding: does not hold"
+
+
+def test_summary_row_names_the_untestable_the_rows_beyond_and_what_it_rests_on():
+    """Every note of a summary's reason, and its flags, from hand-made sub-claim rows."""
+
+    def sub(claim, verdict, counted=True, n=200, n_pass=200, edge=False):
+        return {"claim": claim, "verdict": verdict, "counted": counted, "rule": FRACTION,
+                "n": n, "n_pass": n_pass, "borderline": edge}  # fmt: skip
+
+    subs = [
+        sub("C4a", REPRODUCED),
+        sub("C4b", NOT_TESTABLE, n=0, n_pass=0),
+        sub("C4c", REPRODUCED, n=10, n_pass=10, edge=True),  # partly across 0.9: it decides
+        sub("C4-load-model2", NOT_REPRODUCED, counted=False),  # beyond the paper
+    ]
+    top = summary_row("C4", subs, 410)
+    assert top["reason"] == (
+        "C4a reproduced, C4b not testable, C4c reproduced (1 rows beyond the paper, not "
+        "counted); counted: C4a, C4b, C4c; n = runs behind the claim. 1 of 3 counted "
+        "sub-claims not testable (C4b), left out of the verdict. The verdict rests on "
+        "borderline C4c."
+    )
+    assert (top["verdict"], top["n"], top["n_pass"]) == (REPRODUCED, 410, 2)
+    assert top["borderline"] is True and top["deterministic"] is False
+    plain = summary_row("C4", [sub("C4a", REPRODUCED)], 200)
+    assert plain["reason"] == "C4a reproduced; counted: C4a; n = runs behind the claim."
+    assert plain["borderline"] is False
+
+
+def test_a_rows_interval_and_borderline_follow_the_cuts_it_is_given():
+    out = build_row(ROW, _ev([0.0] * 20))  # 20 of 20: Wilson 0.839–1 holds 0.9
+    assert (out["ci_low"], out["ci_high"]) == wilson_interval(20, 20)
+    assert out["ci_low"] < out["ci_high"] and out["borderline"] is True
+    assert build_row(ROW, _ev([0.0] * 20), Cuts(0.8, 0.1))["borderline"] is False
+    at_the_end = build_row(ROW, _ev([0.0] * 20), Cuts(1.0, 0.1))  # the cut-off is the upper end
+    assert at_the_end["borderline"] is True
+    assert at_the_end["reason"].startswith(
+        "Borderline: 20/20 = 1, interval 0.839–1 holds the cut-off 1. "
+    )

@@ -71,10 +71,10 @@ def thresholds(cfg: DictConfig) -> dict[str, float]:
     levels = setpoint_levels(cfg)
     out["setpoint_span"] = (max(levels) - min(levels)) or max(1.0, abs(levels[0]))
     out["tau_band"] = float(s.is_cstr)  # the CSTR's τ is a settling band, not noise
-    if s.is_cstr or s.A is None or s.B1 is None:
+    if s.is_cstr:
         return out
-    A = list(s.A)
-    zeros = np.roots(np.asarray(s.B1))  # zeros of B1 (largest modulus kept)
+    A = list(s.A or ())  # a difference equation has both (Settings: None on the CSTR only)
+    zeros = np.roots(np.asarray(s.B1 or ()))  # zeros of B1 (largest modulus kept)
     if zeros.size:
         out["b1_zero"] = float(np.real(zeros[np.argmax(np.abs(zeros))]))
     out["tau_paper_noise"] = offset_noise_threshold(A, HammersteinConfig.noise_var)
