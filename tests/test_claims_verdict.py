@@ -327,3 +327,55 @@ def test_a_summary_rests_on_a_borderline_row_only_when_moving_it_moves_the_summa
     assert v.summary_rests_on([sub("C7a", 177, 200), sub("C7e", 175, 200)]) == []
     # an uncounted borderline row does not count
     assert v.summary_rests_on([sub("C6a", 200, 200), sub("C6c", 180, 200, False)]) == []
+
+
+def test_cuts_accept_their_bounds_and_refuse_beyond_them():
+    assert v.Cuts(0.9, 0.0).not_reproduced == 0.0  # the lowest not-reproduced cut-off
+    assert v.Cuts(1.0, 0.1).reproduced == 1.0  # the highest reproduced one
+    for bad in ((0.5, 0.5), (1.5, 0.1), (0.9, -0.1)):
+        with pytest.raises(ValueError) as e:
+            v.Cuts(*bad)
+        assert str(e.value) == (
+            f"cuts: must satisfy 0 <= not_reproduced < reproduced <= 1, got {bad[1]:g}, {bad[0]:g}"
+        )
+
+
+def test_wilson_interval_at_another_confidence_is_its_closed_form():
+    from scipy.stats import norm
+
+    k, n, conf = 7, 10, 0.5
+    z, p = norm.ppf((1 + conf) / 2), k / n
+    centre, half = p + z**2 / (2 * n), z * math.sqrt(p * (1 - p) / n + z**2 / (4 * n**2))
+    lo, hi = ((centre - half) / (1 + z**2 / n), (centre + half) / (1 + z**2 / n))
+    assert v.wilson_interval(k, n, confidence=conf) == pytest.approx((lo, hi), rel=1e-12)
+    assert v.wilson_interval(k, n, confidence=conf)[0] > v.wilson_interval(k, n)[0]
+
+
+def test_a_cut_off_at_an_end_of_the_interval_is_held():
+    # 0 of 20: the interval is [0, 0.161]; a not-reproduced cut-off at 0 is its lower end
+    at_zero = v.Cuts(0.9, 0.0)
+    assert v.wilson_interval(0, 20)[0] == 0.0
+    assert v.borderline(0, 20, at_zero) and v.neighbour(0, 20, at_zero) == v.PARTLY
+    # 20 of 20: [0.839, 1]; a reproduced cut-off at 1 is its upper end
+    at_one = v.Cuts(1.0, 0.1)
+    assert v.borderline(20, 20, at_one) and v.neighbour(20, 20, at_one) == v.PARTLY
+    # one run that passed: [0.21, 1] holds 0.9
+    assert v.borderline(1, 1) and v.neighbour(1, 1) == v.PARTLY
+    # the cuts given, not the default ones: [0.839, 1] holds 0.9 but not 0.8
+    assert v.neighbour(20, 20) == v.PARTLY
+    assert not v.borderline(20, 20, v.Cuts(0.8, 0.1))
+    assert v.neighbour(20, 20, v.Cuts(0.8, 0.1)) is None
+
+
+def test_a_summary_rests_only_on_fraction_rows_and_keeps_the_others_verdicts():
+    def sub(claim, verdict, rule=v.FRACTION, n_pass=200, n=200, edge=False):
+        return {"claim": claim, "rule": rule, "n_pass": n_pass, "n": n,
+                "verdict": verdict, "counted": True, "borderline": edge}  # fmt: skip
+
+    # C4a reproduced, C4c partly at 17/20 (could be reproduced): moving C4c makes the
+    # summary reproduced, because C4a stays reproduced
+    assert v.summary_rests_on([sub("C4a", v.REPRODUCED), sub("C4c", v.PARTLY, n_pass=17, n=20,
+                                                           edge=True)]) == ["C4c"]  # fmt: skip
+    # a sign-test row flagged borderline is no fraction: the summary rests on nothing
+    sign = sub("C4s", v.PARTLY, rule=v.SIGN_TEST, n_pass=17, n=20, edge=True)
+    assert v.summary_rests_on([sub("C4a", v.REPRODUCED), sign]) == []

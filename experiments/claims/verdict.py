@@ -147,14 +147,13 @@ def neighbour(n_pass: int, n: int, cuts: Cuts = DEFAULT_CUTS) -> str | None:
     if not borderline(n_pass, n, cuts):
         return None
     lo, hi = wilson_interval(n_pass, n)
-    here = fraction_verdict(n_pass, n, cuts)
     f = n_pass / n
     for c in (cuts.reproduced, cuts.not_reproduced):
         if lo <= c <= hi:
             if c == cuts.reproduced:
                 return PARTLY if f >= c else REPRODUCED
             return PARTLY if f <= c else NOT_REPRODUCED
-    return here  # pragma: no cover - borderline() found a cut-off
+    raise AssertionError("borderline() found a cut-off")  # pragma: no cover
 
 
 def combine(verdicts: Iterable[str]) -> str:
@@ -216,7 +215,7 @@ def summary_rests_on(subs: Sequence[Mapping[str, object]], cuts: Cuts = DEFAULT_
     here = combine(str(s["verdict"]) for s in counted)
     out = []
     for i, s in enumerate(counted):
-        if str(s["rule"]) != FRACTION or not _true(s.get("borderline", False)):
+        if str(s["rule"]) != FRACTION or not _true(s["borderline"]):
             continue
         other = neighbour(int(s["n_pass"]), int(s["n"]), cuts)  # type: ignore[call-overload]
         moved = [other if j == i else str(t["verdict"]) for j, t in enumerate(counted)]
