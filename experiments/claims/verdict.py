@@ -153,7 +153,7 @@ def neighbour(n_pass: int, n: int, cuts: Cuts = DEFAULT_CUTS) -> str | None:
             if c == cuts.reproduced:
                 return PARTLY if f >= c else REPRODUCED
             return PARTLY if f <= c else NOT_REPRODUCED
-    raise AssertionError("borderline() found a cut-off")  # pragma: no cover
+    raise AssertionError("borderline() found a cut-off")  # pragma: no cover  # pragma: no mutate
 
 
 def combine(verdicts: Iterable[str]) -> str:
