@@ -269,8 +269,8 @@ def check(
     times = []
     # None (the default): the cache off, whatever a caller opened; closing: an interrupt
     # while a product's lines are printed ends the pool before the caller's cleanup
-    runs = contextlib.closing(_run_all(jobs, ctx))
-    with cache.enabled(ctx.runs), runs as done:
+    outcomes = contextlib.closing(_run_all(jobs, ctx))
+    with cache.enabled(ctx.runs), outcomes as done:
         for name, (code, text, seconds) in zip([p.name for p, _ in jobs], done, strict=True):
             sys.stdout.write(text)
             sys.stdout.flush()
