@@ -10,7 +10,9 @@ The wheel holds every subpackage of ``experiments/`` (as ``nlgpc_experiments.*``
 ``configs/`` as package data in ``nlgpc_experiments/configs/`` (where
 ``experiments.app.io`` finds it when installed), the figure style file, and the
 Hydra sweeper plugin ``hydra_plugins.nlgpc_resume`` (plugins must live in the
-``hydra_plugins`` namespace package for Hydra to find them).
+``hydra_plugins`` namespace package for Hydra to find them). The examples of a user's
+own plant (``experiments/examples``) ship too, with their config folder as package
+data (``hydra.searchpath=[pkg://nlgpc_experiments.examples.configs]``).
 """
 
 from setuptools import find_namespace_packages, find_packages, setup
@@ -26,8 +28,13 @@ setup(
         *find_packages(include=["nlgpc", "nlgpc.*"]),
         *app_packages,
         f"{APP}.configs",
+        f"{APP}.examples.configs",
         *find_namespace_packages(include=["hydra_plugins.*"]),
     ],
     package_dir={APP: "experiments", f"{APP}.configs": "configs"},
-    package_data={f"{APP}.paper": ["*.mplstyle"], f"{APP}.configs": ["*.yaml", "**/*.yaml"]},
+    package_data={
+        f"{APP}.paper": ["*.mplstyle"],
+        f"{APP}.configs": ["*.yaml", "**/*.yaml"],
+        f"{APP}.examples.configs": ["**/*.yaml"],  # a user's config folder, the example's
+    },
 )

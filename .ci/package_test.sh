@@ -116,6 +116,21 @@ EOF
 grep -q "resume: 2 of 2 jobs complete, not launched; launching 0" again.txt \
     || fail "the complete sweep was launched again"
 
+step "a user's plant: the example's config folder (pkg://) and a module of one's own"
+"$VPY" -m nlgpc_experiments.run "hydra.searchpath=[pkg://nlgpc_experiments.examples.configs]" \
+    plant=vandevusse samples=80 hydra.run.dir=vdv
+grep -q "status" vdv/metrics.csv || fail "no metrics.csv of the van de Vusse run"
+mkdir -p myconf/plant
+printf '%s\n' "class Tank:" "    envelope = (0.0, 10.0)" "    y_rest, u_rest = 4.0, 1.0" \
+    "    def reset(self, rng):" "        self.h = 4.0" "        return self.h" \
+    "    def step(self, u):" "        self.h = max(self.h + 0.2 * (u - 0.5 * self.h**0.5), 0.0)" \
+    "        return self.h" > myplants.py
+printf '%s\n' "defaults: [user_schema, _self_]" "name: tank" "_target_: myplants.Tank" \
+    "u_bounds: [0, 3]" "setpoints: [5, 3]" "model_nB: [0]" > myconf/plant/tank.yaml
+PYTHONPATH=. "$VPY" -m nlgpc_experiments.run "hydra.searchpath=[file://$PWD/myconf]" plant=tank \
+    samples=80 hydra.run.dir=tank
+grep -q "tank" tank/metrics.csv || fail "no metrics.csv of the user's tank run"
+
 step "the other entry points"
 "$VPY" -m nlgpc_experiments.app.collect sweep --out collected.csv
 test -s collected.csv

@@ -28,6 +28,7 @@ from nlgpc.controllers import GPC, NLGPC, NMPC, Decision, Inverter, StepRecord, 
 from nlgpc.estimation import RLSEstimator, Update, ud_update
 from nlgpc.loop import BatchResult, Result, Scaling, run_batch, run_closed_loop
 from nlgpc.metrics import STATUSES, compute_metrics, run_status
+from nlgpc.online import ControllerStopped, OnlineController
 from nlgpc.plants import CSTRParams, CSTRPlant, HammersteinPlant, Plant
 from nlgpc.structure import History, ModelStructure
 
@@ -39,11 +40,13 @@ __all__ = [
     "BatchResult",
     "CSTRParams",
     "CSTRPlant",
+    "ControllerStopped",
     "Decision",
     "HammersteinPlant",
     "History",
     "Inverter",
     "ModelStructure",
+    "OnlineController",
     "Plant",
     "RLSEstimator",
     "Result",

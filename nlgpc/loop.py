@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 from nlgpc import reasons
 from nlgpc.controllers.base import Decision, StepRecord, Tuning
 from nlgpc.estimation import DEAD_ZONE, Update
+from nlgpc.health import covariance_health, covariance_trace
 from nlgpc.members import EachController, EachEstimator, EachPlant
 from nlgpc.plants.base import Plant, check_generators
 from nlgpc.result import BatchResult, Result
@@ -52,6 +53,7 @@ __all__ = [
     "Controller",
     "Estimator",
     "Law",
+    "LoopCore",
     "Result",
     "Scaling",
     "check_loop_inputs",
@@ -171,6 +173,113 @@ def check_loop_inputs(
     return w, (lo, hi), (b_lo, b_hi)
 
 
+class LoopCore:
+    """The closed loop's one sample after the plant (method §9 steps 2–4), for S members.
+
+    :func:`run_batch` calls :meth:`sample` once per sample with the plant's outputs;
+    :class:`~nlgpc.online.OnlineController` calls it with the output a user measured.
+    There is one copy of the algorithm: both loops are this object.
+
+    Parameters
+    ----------
+    controller
+        NLGPC, GPC (a :class:`Law`) or any one-loop :class:`Controller`.
+    S
+        Number of members.
+    estimator, theta
+        Exactly one: an estimator (adaptive) or fixed parameters θ (``(n_params,)``).
+    forgetting
+        Per-member forgetting factors ``(S,)`` (an :class:`~nlgpc.estimation.RLSEstimator`).
+    """
+
+    def __init__(
+        self,
+        controller: Law | Controller,
+        S: int,
+        *,
+        estimator: Any = None,
+        theta: ArrayLike | None = None,
+        forgetting: Array | None = None,
+    ) -> None:
+        if (estimator is None) == (theta is None):
+            raise ValueError("estimator: give exactly one of estimator (adaptive) or theta (fixed)")
+        s = controller.structure
+        npar = s.n_params
+        self.structure = s
+        self.estimator: Any
+        if estimator is None:
+            self.estimator = None
+            th = np.asarray(theta, dtype=float)
+            if th.shape != (npar,) or not np.all(np.isfinite(th)):
+                raise ValueError(
+                    f"theta: must be {npar} finite numbers for the structure, got {th.tolist()}"
+                )
+            self.theta = np.repeat(th[:, None], S, axis=1)
+        elif hasattr(estimator, "members"):
+            self.estimator = estimator.members(s, S, forgetting)
+        elif forgetting is not None:
+            raise ValueError("forgetting: per-member factors need an RLSEstimator")
+        else:
+            self.estimator = EachEstimator(estimator, s, S)
+        self.controller: Any = (
+            controller if isinstance(controller, Law) else EachController(controller)
+        )
+        self.S = S
+        self.pad = int(self.controller.pad_needed)
+        start = self.theta if self.estimator is None else self.estimator.theta
+        self.theta0 = np.array(start, dtype=float)  # θ̂ before t = 0, ``(n_params, S)``
+        self.has_ud = self.estimator is not None and hasattr(self.estimator, "D")
+
+    def covariance(self, cond: bool = True) -> tuple[Array, Array]:
+        """Trace and condition number of each member's covariance P now (NaN where the
+        estimator has no UD factors; the condition number also when ``cond`` is false,
+        as it costs an SVD per member)."""
+        nan = np.full(self.S, np.nan)
+        if not self.has_ud:
+            return nan, nan
+        est = self.estimator
+        if cond:
+            return covariance_health(est.U, est.D)
+        return covariance_trace(est.U, est.D), nan
+
+    def start(
+        self,
+        samples: int,
+        scaling: Scaling,
+        y_init: float,
+        u_init: float,
+        c_bounds: tuple[float, float],
+        lam: Array | None = None,
+    ) -> None:
+        """Allocate the signal buffers for ``samples`` samples (the plant at rest before
+        t = 0, plant units) and attach the controller; ``c_bounds``: controller units."""
+        S, pad = self.S, self.pad
+        self.scaling = scaling
+        self.b_lo, self.b_hi = c_bounds
+        self.Hy = np.full((pad + samples + 1, S), float(scaling.y_to(y_init)))
+        self.Hu = np.full((pad + samples + 1, S), float(scaling.u_to(u_init)))
+        self.controller.start(self.Hy, self.Hu, lam)
+
+    def sample(
+        self, t: int, y: Array, w_c: Array, active: Mask
+    ) -> tuple[Array, Decision, NDArray[np.int8] | None]:
+        """Sample t after the plant: record y(t) (plant units, ``(S,)``), update θ̂ (the
+        estimator's :class:`~nlgpc.estimation.Update` codes, or None for a fixed model),
+        decide and clip u(t). Returns u(t) in plant units, the decision and the codes;
+        :attr:`theta` is the θ̂ the decision used."""
+        sc = self.scaling
+        k = self.pad + t
+        self.Hy[k] = (y - sc.y_offset) / sc.y_scale
+        status = None
+        if self.estimator is not None:
+            status = self.estimator.observe(self.Hy, self.Hu, k, active)
+            self.theta = self.estimator.theta
+        dec = self.controller.step(t, self.theta, w_c, active)
+        u_c = np.minimum(np.maximum(dec.u, self.b_lo), self.b_hi)
+        self.Hu[k] = u_c
+        return u_c * sc.u_scale + sc.u_offset, dec, status
+
+
 def run_closed_loop(
     plant: Plant,
     controller: Law | Controller,
@@ -184,6 +293,7 @@ def run_closed_loop(
     u_init: float | None = None,
     y_init: float | None = None,
     true_theta: ArrayLike | None = None,
+    health: bool = True,
 ) -> Result:
     """Run the closed loop over the setpoint schedule ``w`` (plant units, one per sample).
 
@@ -214,12 +324,15 @@ def run_closed_loop(
         ``u_rest``/``y_rest`` (0 if it has none; y(0) for ``y_init``).
     true_theta
         The plant's parameters in the controller's structure, for the metrics.
+    health
+        Record the covariance's condition number per sample (an SVD per sample;
+        the trace, the dead zone and ‖Δθ̂‖ are always recorded).
     """
     if not isinstance(rng, np.random.Generator):
         raise ValueError(f"rng: must be a numpy.random.Generator, got {rng!r}")
     return run_batch(
         plant, controller, w, rngs=[rng], bounds=bounds, estimator=estimator, theta=theta,
-        scaling=scaling, u_init=u_init, y_init=y_init, true_theta=true_theta,
+        scaling=scaling, u_init=u_init, y_init=y_init, true_theta=true_theta, health=health,
     ).member(0)  # fmt: skip
 
 
@@ -238,37 +351,24 @@ def run_batch(
     true_theta: ArrayLike | None = None,
     lam: ArrayLike | None = None,
     forgetting: ArrayLike | None = None,
+    health: bool = False,
 ) -> BatchResult:
     """Run ``len(rngs)`` closed loops of one configuration at once.
 
     The arguments are those of :func:`run_closed_loop`, with one Generator per
     member, plus optional per-member numeric tunings: ``lam`` (the controller's
     weight λ, NLGPC and GPC) and ``forgetting`` (the estimator's λ_f), each ``(S,)``.
+    ``health`` is off by default here: the condition numbers cost an SVD per member
+    and sample (NaN when off).
     """
     rngs = check_generators(rngs)
     S = len(rngs)
     lam_m = _per_member("lam", lam, S, low=0.0, low_open=False)
     ff_m = _per_member("forgetting", forgetting, S, low=0.0, low_open=True)
-    if (estimator is None) == (theta is None):
-        raise ValueError("estimator: give exactly one of estimator (adaptive) or theta (fixed)")
     w, (lo, hi), (b_lo, b_hi) = check_loop_inputs(controller, w, bounds, scaling)
-    s = controller.structure
+    core = LoopCore(controller, S, estimator=estimator, theta=theta, forgetting=ff_m)
+    s, ctl, est = core.structure, core.controller, core.estimator
     npar = s.n_params
-    if estimator is None:
-        est = None
-        th = np.asarray(theta, dtype=float)
-        if th.shape != (npar,) or not np.all(np.isfinite(th)):
-            raise ValueError(
-                f"theta: must be {npar} finite numbers for the structure, got {th.tolist()}"
-            )
-        th = np.repeat(th[:, None], S, axis=1)
-    elif hasattr(estimator, "members"):
-        est = estimator.members(s, S, ff_m)
-    elif ff_m is not None:
-        raise ValueError("forgetting: per-member factors need an RLSEstimator")
-    else:
-        est = EachEstimator(estimator, s, S)
-    ctl = controller if isinstance(controller, Law) else EachController(controller)
     n = w.size
     w_c = scaling.y_to(w)
     pl = plant.members(rngs, n) if hasattr(plant, "members") else EachPlant(plant, rngs)
@@ -276,10 +376,8 @@ def run_batch(
         u_init = float(getattr(plant, "u_rest", 0.0))
     if y_init is None:
         y_init = float(getattr(plant, "y_rest", pl.y0[0]))
-    pad = ctl.pad_needed
-    Hy = np.full((pad + n + 1, S), float(scaling.y_to(y_init)))
-    Hu = np.full((pad + n + 1, S), float(scaling.u_to(u_init)))
-    ctl.start(Hy, Hu, lam_m)
+    core.start(n, scaling, y_init, u_init, (b_lo, b_hi), lam_m)
+    pad, Hu = core.pad, core.Hu
 
     tn = ctl.tuning
     Y, U, X = np.empty((n, S)), np.empty((n, S)), np.empty((n, S))
@@ -288,6 +386,7 @@ def run_batch(
     DZ = np.zeros((n, S), dtype=bool)
     CL = np.zeros((n, S), dtype=bool)  # x(t) was clipped
     FB = np.zeros((n, S), dtype=np.int8)  # the x → u rule's fallback code
+    PT, PC = np.full((n, S), np.nan), np.full((n, S), np.nan)  # trace, cond of P
     stop = np.full(S, n, dtype=np.int64)
     reason = [""] * S
     active = np.ones(S, dtype=bool)
@@ -310,17 +409,13 @@ def run_batch(
             halt(t, {int(i): reasons.left_envelope(y[i], envelope) for i in np.flatnonzero(out)})
             if not active.any():
                 break
-            k = pad + t
-            Hy[k] = (y - scaling.y_offset) / scaling.y_scale
-            if est is not None:
-                DZ[t] = est.observe(Hy, Hu, k, active) == DEAD_ZONE
-                th = est.theta
-            dec = ctl.step(t, th, w_c, active)
+            u_phys, dec, status = core.sample(t, y, w_c, active)
             halt(t, dec.stops)
-            u_c = np.minimum(np.maximum(dec.u, b_lo), b_hi)
-            Hu[k] = u_c
-            u_phys = u_c * scaling.u_scale + scaling.u_offset
-            Y[t], U[t], X[t], YH[t], TH[t] = y, u_phys, dec.x, dec.yhat, th
+            if status is not None:
+                DZ[t] = status == DEAD_ZONE
+                if core.has_ud:
+                    PT[t], PC[t] = core.covariance(health)
+            Y[t], U[t], X[t], YH[t], TH[t] = y, u_phys, dec.x, dec.yhat, core.theta
             CL[t], FB[t] = dec.clipped, dec.fallback
     # a member's samples from its stop on are NaN (it was frozen there) and count for nothing
     ran = np.arange(n)[:, None] < stop[None, :]
@@ -329,6 +424,10 @@ def run_batch(
     YH[~np.broadcast_to(ran[:, None], YH.shape)] = np.nan
     TH[~np.broadcast_to(ran[:, None], TH.shape)] = np.nan
     DZ &= ran
+    # ‖θ̂(t) − θ̂(t−1)‖ from θ̂(−1) = the start
+    DTH = np.sqrt((np.diff(TH, axis=0, prepend=core.theta0[None]) ** 2).sum(axis=1))
+    for arr in (PT, PC, DTH):
+        arr[~ran] = np.nan
     u_c = Hu[pad : pad + n]
     counters: dict[str, NDArray[np.int64]] = {
         "x_clips": (CL & ran).sum(axis=0),
@@ -363,6 +462,9 @@ def run_batch(
         preview=tn.preview,
         dead_zone=None if est is None else DZ,
         true_theta=None if true_theta is None else np.asarray(true_theta, dtype=float),
+        p_trace=PT,
+        p_cond=PC,
+        dtheta=DTH,
     )
 
 

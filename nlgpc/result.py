@@ -54,6 +54,12 @@ class Result:
         The plant's parameters in the controller's structure, if they match.
     bounds
         Input bounds, plant units.
+    p_trace, p_cond
+        Per sample: trace and condition number of the estimator's covariance P after
+        the sample's update (method §14; NaN without UD factors, e.g. a fixed model,
+        and ``p_cond`` also when the run did not record it).
+    dtheta
+        Per sample: ‖θ̂(t) − θ̂(t−1)‖₂, θ̂(−1) the estimator's start (0 for a fixed model).
     """
 
     t: Array
@@ -76,18 +82,29 @@ class Result:
     d: int = 0
     preview: bool = True
     dead_zone: NDArray[np.bool_] | None = None
+    p_trace: Array | None = None
+    p_cond: Array | None = None
+    dtheta: Array | None = None
 
     def __post_init__(self) -> None:
         if self.schedule is None:  # a hand-built result that ran to the end
             self.schedule = np.asarray(self.w, dtype=float).copy()
 
     def to_frame(self) -> pd.DataFrame:
-        """One row per sample: ``t, w, y, u, x, yhat_<i>…, <θ names>…``."""
+        """One row per sample: ``t, w, y, u, x, yhat_<i>…, theta_<name>…`` and the estimator's
+        health ``p_trace, p_cond, dead_zone, dtheta`` (method §14)."""
         cols: dict[str, Array] = {"t": self.t, "w": self.w, "y": self.y, "u": self.u, "x": self.x}
         for j, i in enumerate(range(self.horizon[0], self.horizon[1] + 1)):
             cols[f"yhat_{i}"] = self.yhat[:, j]
         for j, name in enumerate(self.param_names):
             cols[f"theta_{name}"] = self.theta[:, j]
+        n = self.t.size
+        nan = np.full(n, np.nan)
+        cols["p_trace"] = nan if self.p_trace is None else self.p_trace
+        cols["p_cond"] = nan if self.p_cond is None else self.p_cond
+        dz = np.zeros(n, dtype=bool) if self.dead_zone is None else self.dead_zone
+        cols["dead_zone"] = dz.astype(np.int64)
+        cols["dtheta"] = nan if self.dtheta is None else self.dtheta
         return pd.DataFrame(cols)
 
 
@@ -115,6 +132,9 @@ class BatchResult:
     preview: bool = True
     dead_zone: NDArray[np.bool_] | None = None  # (samples, S)
     true_theta: Array | None = None
+    p_trace: Array | None = None  # (samples, S)
+    p_cond: Array | None = None  # (samples, S)
+    dtheta: Array | None = None  # (samples, S)
     extra: dict[str, object] = field(default_factory=dict)
 
     @property
@@ -161,6 +181,9 @@ class BatchResult:
             d=self.d,
             preview=self.preview,
             dead_zone=None if self.dead_zone is None else self.dead_zone[:n, i].copy(),
+            p_trace=None if self.p_trace is None else self.p_trace[:n, i].copy(),
+            p_cond=None if self.p_cond is None else self.p_cond[:n, i].copy(),
+            dtheta=None if self.dtheta is None else self.dtheta[:n, i].copy(),
         )
 
     def members(self) -> list[Result]:

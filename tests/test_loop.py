@@ -174,6 +174,7 @@ def test_to_frame_columns_and_rows() -> None:
     df = res.to_frame()
     names = HammersteinPlant.paper("model2").structure.param_names
     expect = ["t", "w", "y", "u", "x", "yhat_2", "yhat_3"] + [f"theta_{n}" for n in names]
+    expect += ["p_trace", "p_cond", "dead_zone", "dtheta"]  # the estimator's health (§14)
     assert list(df.columns) == expect
     assert len(df) == W.size
     np.testing.assert_array_equal(df["t"], np.arange(W.size))

@@ -14,6 +14,7 @@ import sys
 import zipfile
 from pathlib import Path
 
+import pandas as pd
 import pytest
 from hydra.utils import get_class
 from omegaconf import OmegaConf
@@ -83,8 +84,8 @@ def test_runs_groups_consecutive_job_numbers() -> None:
 
 
 @pytest.mark.slow
-def test_the_wheel_ships_every_module_config_and_the_style(tmp_path: Path) -> None:
-    """Built from a copy of the sources with the locked setuptools (no network)."""
+def _wheel(tmp_path: Path) -> Path:
+    """The wheel, built from a copy of the sources with the locked setuptools (no network)."""
     src = tmp_path / "src"
     src.mkdir()
     for name in ("pyproject.toml", "setup.py", "README.md"):
@@ -100,6 +101,12 @@ def test_the_wheel_ships_every_module_config_and_the_style(tmp_path: Path) -> No
     )
     assert out.returncode == 0, out.stderr
     (wheel,) = (tmp_path / "dist").glob("nlgpc-*.whl")
+    return wheel
+
+
+def test_the_wheel_ships_every_module_config_and_the_style(tmp_path: Path) -> None:
+    """Built from a copy of the sources with the locked setuptools (no network)."""
+    wheel = _wheel(tmp_path)
     names = set(zipfile.ZipFile(wheel).namelist())
     app = ROOT / "experiments"
     want = {
@@ -112,7 +119,58 @@ def test_the_wheel_ships_every_module_config_and_the_style(tmp_path: Path) -> No
         for p in (ROOT / "configs").rglob("*.yaml")
     }
     want.add("hydra_plugins/nlgpc_resume/resume_sweeper.py")
+    want.add("nlgpc_experiments/examples/configs/plant/vandevusse.yaml")  # a user's folder
     assert sorted(want - names) == []
     for sub in ("app", "paper", "claims", "studies", "report", "checks"):
         assert f"nlgpc_experiments/{sub}/__init__.py" in names
     assert not [n for n in names if n.split("/")[0] in {"experiments", "configs", "tests"}]
+
+
+USER_MODULE = """
+class Tank:
+    envelope = (0.0, 10.0)
+    y_rest, u_rest = 4.0, 1.0
+
+    def reset(self, rng):
+        self.h = 4.0
+        return self.h
+
+    def step(self, u):
+        self.h = max(self.h + 0.2 * (u - 0.5 * self.h**0.5), 0.0)
+        return self.h
+"""
+
+
+@pytest.mark.slow
+def test_the_installed_package_runs_a_users_plant_and_config_folder(tmp_path: Path) -> None:
+    """Installed (the wheel into a folder of its own, run from another folder): the example's
+    config folder by ``pkg://``, and a user's module and folder by ``plant._target_``."""
+    site = tmp_path / "site"
+    out = subprocess.run(
+        [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target",
+         str(site), str(_wheel(tmp_path))],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    work = tmp_path / "work"
+    (work / "myconf" / "plant").mkdir(parents=True)
+    (work / "myplants.py").write_text(USER_MODULE)
+    (work / "myconf" / "plant" / "tank.yaml").write_text(
+        "defaults:\n  - user_schema\n  - _self_\nname: tank\n_target_: myplants.Tank\n"
+        "u_bounds: [0, 3]\nsetpoints: [5, 3]\nmodel_nB: [0]\n"
+    )
+    env = {**__import__("os").environ, "PYTHONPATH": f"{site}:{work}"}
+    runs = {
+        "vdv": ["hydra.searchpath=[pkg://nlgpc_experiments.examples.configs]", "plant=vandevusse"],
+        "tank": [f"hydra.searchpath=[file://{work / 'myconf'}]", "plant=tank"],
+    }
+    for name, args in runs.items():
+        cmd = [sys.executable, "-m", "nlgpc_experiments.run", *args, "samples=80",
+               f"hydra.run.dir={work / name}"]  # fmt: skip
+        done = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr
+        row = pd.read_csv(work / name / "metrics.csv").iloc[0]
+        assert row["plant"] == {"vdv": "vandevusse", "tank": "tank"}[name]
+        assert "pole_radius" in pd.read_csv(work / name / "trajectory.csv").columns
+    target = "_target_: nlgpc_experiments.examples.vandevusse.VanDeVussePlant"
+    assert target in (work / "vdv" / "config.yaml").read_text()  # the installed app's name

@@ -13,6 +13,7 @@ from experiments.app.plot import (
     draw_after_run,
     draw_run,
     draw_sweep,
+    group_key,
     kind_of,
     main,
     plot_dir,
@@ -73,7 +74,18 @@ def test_a_run_draws_y_u_x_and_the_estimates(dirs: dict[str, Path]) -> None:
     cfg = OmegaConf.to_container(OmegaConf.load(d / "config.yaml"))
     fig = draw_run(traj, metrics, cfg)
     labels = [a.get_ylabel() for a in fig.axes]
-    assert labels == ["output y [–]", "input u [–]", "pseudo-input x", "estimates θ̂"]
+    assert labels == [
+        "output y [–]",
+        "input u [–]",
+        "pseudo-input x",
+        "estimates θ̂",
+        "covariance P",
+        "update size",
+        "frozen loop ρ",
+    ]
+    assert fig.axes[4].get_yscale() == "log"
+    rho = fig.axes[6].get_lines()[0].get_ydata()
+    assert list(rho) == list(traj["pole_radius"])
     # u's bounds (±100) are far beyond u: named in the legend, not drawn to squash u
     legend = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
     assert any("-100, 100" in t for t in legend)
@@ -99,6 +111,19 @@ def test_a_sweep_is_drawn_against_the_swept_key(dirs: dict[str, Path]) -> None:
     plt.close(fig)
     with pytest.raises(PlotError, match="--key: nope"):
         swept_key(table, path, "iae", key="nope")
+    # --by: one colour and one median line per value of the column
+    fig = draw_sweep(table, "controller.lam", "iae", by="seed")
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert labels[:2] == ["seed = 0", "seed = 1"]
+    line = next(ln for ln in fig.axes[0].get_lines() if ln.get_label() == "seed = 1")
+    rows = table[table["seed"] == 1].sort_values("controller.lam")
+    assert list(line.get_ydata()) == list(rows["iae"])
+    plt.close(fig)
+    with pytest.raises(PlotError, match="--by: nope is not a column"):
+        group_key(table, path, "nope", "controller.lam")
+    with pytest.raises(PlotError, match=r"--by: controller\.lam is the key drawn against"):
+        group_key(table, path, "controller.lam", "controller.lam")
+    assert main([str(dirs["sweep"]), "--by", "seed"]) == 0
     with pytest.raises(PlotError, match="column"):
         swept_key(table, path, "no_such_metric")
 

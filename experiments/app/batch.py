@@ -36,11 +36,13 @@ def run_experiment_batch(
     *,
     lam: Sequence[float] | None = None,
     forgetting: Sequence[float] | None = None,
+    health: bool = False,
 ) -> BatchResult:
     """Run a built experiment once per seed, all seeds in one batch.
 
     ``lam`` and ``forgetting`` optionally give each member its own controller weight λ
-    and estimator forgetting factor (one per seed, see :func:`nlgpc.run_batch`).
+    and estimator forgetting factor (one per seed, see :func:`nlgpc.run_batch`);
+    ``health`` records the covariance's condition number per sample.
     """
     return run_batch(
         exp.plant,
@@ -56,6 +58,7 @@ def run_experiment_batch(
         true_theta=exp.true_theta,
         lam=lam,
         forgetting=forgetting,
+        health=health,
     )
 
 
@@ -80,9 +83,11 @@ def config_seeds(cfg: DictConfig, seeds: Sequence[int] | None = None) -> list[in
     return out
 
 
-def measure_batch(exp: Experiment, seeds: Sequence[int]) -> tuple[BatchResult, pd.DataFrame]:
+def measure_batch(
+    exp: Experiment, seeds: Sequence[int], *, health: bool = False
+) -> tuple[BatchResult, pd.DataFrame]:
     """Run a built experiment for every seed; the metrics rows as the single runs' (+ seed)."""
-    res = run_experiment_batch(exp, seeds)
+    res = run_experiment_batch(exp, seeds, health=health)
     rows = []
     for i, seed in enumerate(seeds):
         row = member_row(exp, res.member(i))
@@ -111,9 +116,11 @@ def write_seeds(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     exp = build(cfg)
     for msg in [*exp.warnings, *plant_warnings(cfg, exp)]:
         log.warning("warning: %s", msg)
-    res, metrics = measure_batch(exp, config_seeds(cfg))
+    res, metrics = measure_batch(exp, config_seeds(cfg), health=True)
     out_dir.mkdir(parents=True, exist_ok=True)
-    write_csv(trajectory_frame(res.member(0), exp.scaling), out_dir / "trajectory.csv")
+    write_csv(
+        trajectory_frame(res.member(0), exp.scaling, exp.controller), out_dir / "trajectory.csv"
+    )
     write_csv(bands(res), out_dir / "bands.csv")
     if cfg.all_trajectories:
         write_csv(trajectories(res, list(metrics["seed"])), out_dir / "trajectories.csv")

@@ -22,6 +22,8 @@ from nlgpc import (
     CSTRPlant,
     HammersteinPlant,
     Inverter,
+    OnlineController,
+    Plant,
     Result,
     RLSEstimator,
     Scaling,
@@ -104,10 +106,77 @@ class Experiment:
         )
 
 
+PLANT_MEMBERS = tuple(
+    sorted({n for n in dir(Plant) if not n.startswith("_")} | set(Plant.__annotations__))
+)
+"""What the ``Plant`` protocol (nlgpc.plants.base) asks of a user's plant class."""
+
+
+def check_plant(obj: Any, target: str) -> None:
+    """Refuse, in one line, an object that does not meet the ``Plant`` protocol."""
+    missing = [m for m in PLANT_MEMBERS if not hasattr(obj, m)]
+    missing += [
+        f"{m} (not callable)"
+        for m in ("reset", "step")
+        if hasattr(obj, m) and not callable(getattr(obj, m))
+    ]
+    if missing:
+        raise ConfigError(
+            f"plant._target_: {target} does not meet the Plant protocol of nlgpc.plants.base "
+            f"({', '.join(PLANT_MEMBERS)}): missing {', '.join(missing)}"
+        )
+    try:
+        lo, hi = (float(v) for v in obj.envelope)
+        rest = (float(obj.y_rest), float(obj.u_rest))
+    except (TypeError, ValueError):
+        raise ConfigError(
+            f"plant._target_: {target}'s envelope must be (low, high) and y_rest, u_rest numbers"
+        ) from None
+    if not lo < hi or not all(math.isfinite(v) for v in rest):
+        raise ConfigError(
+            f"plant._target_: {target} needs envelope low < high and finite y_rest, u_rest; "
+            f"got envelope ({lo:g}, {hi:g}), y_rest {rest[0]:g}, u_rest {rest[1]:g}"
+        )
+
+
+def user_plant(pc: DictConfig) -> Any:
+    """``plant=user`` (or a user's YAML of that schema): Hydra's ``instantiate`` of
+    ``plant._target_`` with ``plant.args``, checked against the ``Plant`` protocol; the
+    config's envelope narrows the plant's own."""
+    from hydra.errors import InstantiationException
+    from hydra.utils import instantiate
+
+    for name in ("_target_", "u_bounds", "setpoints"):
+        if OmegaConf.is_missing(pc, name):
+            raise ConfigError(
+                f"plant.{name}: missing; plant=user needs plant._target_ (the class, e.g. "
+                "mymodule.MyPlant), plant.u_bounds and plant.setpoints"
+            )
+    target = str(pc._target_)
+    args = OmegaConf.to_container(pc.args, resolve=True)
+    try:
+        plant = instantiate({"_target_": target, **args}, _convert_="all")  # type: ignore[dict-item]
+    except InstantiationException as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ConfigError(f"plant._target_: cannot build {target}: {first}") from None
+    check_plant(plant, target)
+    lo, hi = (float(v) for v in plant.envelope)
+    c_lo, c_hi = (float(v) for v in pc.envelope)
+    if c_lo > lo or c_hi < hi:
+        plant.envelope = (max(lo, c_lo), min(hi, c_hi))
+    return plant
+
+
 def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float, float | None]:
     kind = pc.kind
     with key("plant"):
-        check_choice("kind", kind, ("hammerstein", "cstr"))
+        check_choice("kind", kind, ("hammerstein", "cstr", "user"))
+    if kind == "user":
+        plant = user_plant(pc)
+        check_gain_sign(pc.gain_sign)
+        with key("plant"):
+            scaling = Scaling(pc.y_offset, pc.y_scale, pc.u_offset, pc.u_scale)
+        return plant, scaling, float(plant.u_rest), float(plant.y_rest)
     if kind == "hammerstein":
         check_magnitudes(pc)
         with key("plant"):
@@ -200,7 +269,15 @@ def build(cfg: DictConfig) -> Experiment:
             )
         elif cc.kind == "nmpc":
             check_nmpc(cfg)
-            controller = NMPC(s, tuning, (b_lo, b_hi), maxiter=cc.maxiter, tol=cc.tol)
+            controller = NMPC(
+                s,
+                tuning,
+                (b_lo, b_hi),
+                maxiter=cc.maxiter,
+                tol=cc.tol,
+                starts=cc.starts,
+                seed=cc.multistart_seed,
+            )
         else:
             controller = GPC(s, tuning, (b_lo, b_hi), memory=cc.memory, du_max=du_max)
     base = getattr(plant, "structure", None)
@@ -254,6 +331,23 @@ def build(cfg: DictConfig) -> Experiment:
     )
 
 
+def online_controller(exp: Experiment) -> OnlineController:
+    """The :class:`~nlgpc.OnlineController` of a built experiment: its controller, estimator
+    (or fixed θ), bounds, scaling, rest and the plant's envelope; driven by the plant's
+    outputs it gives :meth:`Experiment.run`'s numbers bit for bit."""
+    y_init = exp.y_init if exp.y_init is not None else getattr(exp.plant, "y_rest", None)
+    return OnlineController(
+        exp.controller,
+        bounds=exp.bounds,
+        estimator=exp.estimator,
+        theta=exp.theta,
+        scaling=exp.scaling,
+        u_init=exp.u_init,
+        y_init=y_init,
+        envelope=tuple(exp.plant.envelope),
+    )
+
+
 def _du_max(v: Any, scaling: Scaling) -> float | None:
     """controller.du_max (plant units per sample) in controller units, or None."""
     if v is None:
@@ -274,6 +368,8 @@ def run_offset_threshold(cfg: DictConfig) -> float:
     levels = setpoint_levels(cfg)
     span = (max(levels) - min(levels)) or max(1.0, abs(levels[0]))
     pc = cfg.plant
+    if pc.kind == "user":
+        return SETTLE_BAND * span if pc.offset_band is None else float(pc.offset_band)
     if pc.kind == "cstr":
         return max(SETTLE_BAND * span, NOISE_K * float(pc.noise_std) / math.sqrt(OFFSET_WINDOW))
     return offset_threshold(list(pc.A), float(pc.noise_var), span, window=OFFSET_WINDOW)

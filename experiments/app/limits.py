@@ -23,7 +23,7 @@ from omegaconf import DictConfig
 from .errors import ConfigError
 
 BYTES_PER_VALUE = 8  # float64
-TRAJECTORY_FIXED_COLUMNS = 5  # t, w, y, u, x
+TRAJECTORY_FIXED_COLUMNS = 10  # t, w, y, u, x, p_trace, p_cond, dead_zone, dtheta, pole_radius
 # N2 × N2 arrays, as measured with tracemalloc (tests/test_cli_limits.py): per member of a
 # batch the predictor's step-response Toeplitz G (nlgpc.prediction.toeplitz_response) and its
 # Γ_i matrix Gm; once the cost's P-filter matrix Pm (nlgpc.controllers.base), the Γ_i list Gm
@@ -51,7 +51,7 @@ def _n_yhat(cc: DictConfig) -> int:
 
 
 def _n_params(pc: DictConfig) -> int:
-    if pc.kind == "cstr":
+    if pc.kind in ("cstr", "user"):
         return int(pc.model_nA) + sum(int(n) + 1 for n in pc.model_nB)
     n = len(pc.A) - 1 + sum(len(b) if isinstance(b, Sequence) else 1 for b in pc.B)
     return n + (len(pc.B_bl) if pc.B_bl is not None else 0)

@@ -55,6 +55,8 @@ def identified_theta(cfg: DictConfig, plant: Any, s: ModelStructure) -> np.ndarr
 
     from .schemas import GPCConfig
 
+    if cfg.plant.kind == "user":
+        return user_identified_theta(cfg, plant, s)
     if getattr(plant, "structure", None) is None:
         raise ConfigError(
             "estimator.start: 'identified' needs a difference-equation plant (the §8 "
@@ -71,6 +73,48 @@ def identified_theta(cfg: DictConfig, plant: Any, s: ModelStructure) -> np.ndarr
 
 
 _DATA_CACHE: dict[tuple[Any, ...], Any] = {}
+
+USER_ID_SAMPLES = 400  # the open-loop identification run of a user's plant, samples
+
+
+def user_identification(
+    cfg: DictConfig, plant: Any, seed: int | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """A short open-loop identification run of a user's plant, controller units.
+
+    A random-level (staircase) input over ``plant.u_bounds``, levels held 5–20
+    samples (:func:`nlgpc.identification.identification_input`), from the plant at
+    rest, with the seeded stream of the §8 order selection (``controller.order_seed``
+    for GPC, else 0; ``seed`` overrides it, e.g. for a validation run). Returns
+    ``(y, u)`` mapped by the plant's scaling (deviation variables when its offsets
+    are the rest), the data :func:`user_identified_theta` fits.
+    """
+    from nlgpc.identification import identification_input, simulate_open_loop
+
+    from .schemas import GPCConfig
+
+    pc = cfg.plant
+    if seed is None:
+        seed = int(cfg.controller.get("order_seed", GPCConfig.order_seed))
+    rng = np.random.default_rng([int(seed), ORDER_SELECTION_STREAM])
+    lo, hi = (float(v) for v in pc.u_bounds)
+    u = identification_input(rng, USER_ID_SAMPLES, lo, hi)
+    y = simulate_open_loop(plant, u, rng)
+    return (y - pc.y_offset) / pc.y_scale, (u - pc.u_offset) / pc.u_scale
+
+
+def user_identified_theta(cfg: DictConfig, plant: Any, s: ModelStructure) -> np.ndarray:
+    """A19 for a user's plant: the controller's model ``s`` fitted by least squares
+    (:func:`nlgpc.identification.fit_structure`) to :func:`user_identification`'s run."""
+    from nlgpc.identification import fit_structure
+
+    y, u = user_identification(cfg, plant)
+    if not (np.all(np.isfinite(y)) and np.all(np.isfinite(u))):
+        raise ConfigError(
+            "estimator.start: the identification run of the user's plant gave non-finite "
+            "outputs; check plant.u_bounds"
+        )
+    return fit_structure(s, y, u)
 
 
 def model_structure(cfg: DictConfig, plant: Any) -> ModelStructure:

@@ -7,13 +7,15 @@ the same mistakes first, on the config :func:`~experiments.app.compose.compose_c
 builds, and raises a :class:`~experiments.app.errors.ConfigError` whose one line names
 the key and what is allowed (exit status 2, nothing created). Overrides it does not
 model (``+key=``, ``~key``, ``hydra.*``, ``key@pkg=``, range or glob sweeps) are left to
-Hydra. A choice sweep (``controller.lam=0.1,1``) is checked value by value.
+Hydra; ``hydra.searchpath`` adds the options of a user's config folders. A choice
+sweep (``controller.lam=0.1,1``) is checked value by value.
 """
 
 from __future__ import annotations
 
 import copy
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
@@ -24,9 +26,33 @@ from .errors import ConfigError
 from .io import CONFIGS
 
 
-def options(group: str) -> list[str]:
-    """The options of a config group a user may choose (the YAML files, schemas excluded)."""
-    return sorted(p.stem for p in (CONFIGS / group).glob("*.yaml"))
+def options(group: str, searchpath: Sequence[str] = ()) -> list[str]:
+    """The options of a config group a user may choose (the YAML files, schemas excluded),
+    with those of the user's config folders on ``hydra.searchpath`` (``file://`` and
+    ``pkg://`` entries)."""
+    found = {p.stem for p in (CONFIGS / group).glob("*.yaml")}
+    for folder in searchpath_dirs(searchpath):
+        found |= {p.stem for p in (folder / group).glob("*.yaml")}
+    return sorted(found)
+
+
+def searchpath_dirs(searchpath: Sequence[str]) -> list[Path]:
+    """The folders of ``hydra.searchpath`` entries (``file://DIR``, ``pkg://PACKAGE``)."""
+    import importlib.util
+
+    out = []
+    for entry in searchpath:
+        entry = str(entry)
+        if entry.startswith("file://"):
+            out.append(Path(entry.removeprefix("file://")))
+        elif entry.startswith("pkg://"):
+            try:
+                spec = importlib.util.find_spec(entry.removeprefix("pkg://").replace("/", "."))
+            except (ImportError, ValueError):
+                spec = None
+            if spec is not None:  # else Hydra reports the unknown package itself
+                out.extend(Path(p) for p in spec.submodule_search_locations or ())
+    return out
 
 
 def _values(ov: Any) -> list[Any] | None:
@@ -68,8 +94,14 @@ def check_overrides(args: Sequence[str]) -> None:
         raise ConfigError(f"command line: {first}") from None
     choices: list[str] = []
     updates: list[tuple[str, list[Any]]] = []
+    searchpath: list[str] = []
     for ov in parsed:
         key = ov.key_or_group
+        if key == "hydra.searchpath" and ov.type == OverrideType.CHANGE:
+            value = ov.value()
+            searchpath = [str(v) for v in value] if isinstance(value, list) else [str(value)]
+            choices.append(ov.input_line)
+            continue
         if (
             ov.type != OverrideType.CHANGE
             or ov.package is not None
@@ -82,7 +114,7 @@ def check_overrides(args: Sequence[str]) -> None:
         if values is None:
             continue
         if key in GROUPS:
-            allowed = options(key)
+            allowed = options(key, searchpath)
             for v in values:
                 if not isinstance(v, str) or v not in allowed:
                     raise ConfigError(f"{key}: no option {v!r}; allowed: {', '.join(allowed)}")
@@ -91,7 +123,12 @@ def check_overrides(args: Sequence[str]) -> None:
             updates.append((key, values))
     if not updates:
         return
-    base = compose_config(choices)
+    from hydra.core.global_hydra import GlobalHydra
+
+    started = GlobalHydra.instance().is_initialized()
+    base = compose_config(choices)  # with a searchpath: Hydra's compose, which starts Hydra
+    if searchpath and not started:
+        GlobalHydra.instance().clear()  # the app's hydra.main starts its own
     for key, values in updates:
         for v in values:
             cfg = copy.deepcopy(base)

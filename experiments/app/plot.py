@@ -1,19 +1,21 @@
 """A plot of any run folder: ``plot.png`` and ``plot.pdf`` beside its CSV files.
 
-    python -m experiments.plot RUN_DIR [--metric iae] [--key controller.lam]
+    python -m experiments.plot RUN_DIR [--metric iae] [--key controller.lam] [--by controller]
 
 What is drawn depends on what the folder holds:
 
 - a run (``trajectory.csv``, ``metrics.csv``, ``config.yaml``): y and the setpoint
   w over t; u with its bounds; x when it is not u itself (NLGPC's pseudo-input);
-  the parameter estimates θ̂ where the run estimated them;
+  the parameter estimates θ̂ where the run estimated them; the estimator's health
+  and the frozen loop's largest pole modulus (method §14, :mod:`.plot_panels`);
 - an ``n_seeds`` run (also ``bands.csv``): the median and 10–90 % band of y and u
   over the seeds, the first seed drawn over it;
 - a sweep folder (``summary.csv`` at a multirun's root): the summary's metric
   (``--metric``, default ``iae``) against the swept key (``--key``, default the
   first swept override other than ``seed``): every job a point, the median over
   the other keys a line; jobs whose metric is not finite (an unstable run) are
-  counted in the legend and drawn on the top edge.
+  counted in the legend and drawn on the top edge. ``--by KEY`` (any column of the
+  summary, e.g. ``controller``) draws one colour and one median line per value of KEY.
 
 ``plot=true`` on a run's command line draws it at the end of the run. Anything
 else as RUN_DIR is refused with one line and status 2. Figures are drawn under
@@ -33,10 +35,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
+from .plot_panels import HEALTH_PANELS, draw_bounds, draw_health, has_values
 from .post import finite_median
 
 if TYPE_CHECKING:
-    from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 EXIT_REFUSED = 2
@@ -101,7 +103,9 @@ def _config(run_dir: Path) -> dict[str, Any]:
     return cfg
 
 
-def plot_dir(run_dir: Path, *, metric: str = DEFAULT_METRIC, key: str | None = None) -> list[Path]:
+def plot_dir(
+    run_dir: Path, *, metric: str = DEFAULT_METRIC, key: str | None = None, by: str | None = None
+) -> list[Path]:
     """Draw ``run_dir`` (:func:`kind_of`) into ``run_dir/plot.png`` and ``plot.pdf``.
 
     Every file is read and checked before anything is drawn; a :class:`PlotError`
@@ -112,7 +116,8 @@ def plot_dir(run_dir: Path, *, metric: str = DEFAULT_METRIC, key: str | None = N
     if kind == "sweep":
         table = _read(run_dir / SUMMARY)
         x_key = swept_key(table, run_dir / SUMMARY, metric, key)
-        return _save(lambda: draw_sweep(table, x_key, metric, run_dir.name), run_dir)
+        group = group_key(table, run_dir / SUMMARY, by, x_key)
+        return _save(lambda: draw_sweep(table, x_key, metric, run_dir.name, group), run_dir)
     cfg = _config(run_dir)
     traj = _read(run_dir / "trajectory.csv")
     x_cols = [c for c in ("x", "x_dev") if c in traj.columns]
@@ -172,6 +177,7 @@ def draw_run(
     )
     thetas = [c for c in traj.columns if c.startswith("theta_")]
     panels = ["y", "u"] + (["x"] if has_x else []) + (["theta"] if thetas else [])
+    panels += [p for p in HEALTH_PANELS if has_values(traj, HEALTH_PANELS[p])]
     first_seed = int(metrics["seed"].iloc[0]) if "seed" in metrics else int(cfg.get("seed", 0))
     with plt.style.context(STYLE, after_reset=True):
         fig, axes = plt.subplots(
@@ -204,7 +210,7 @@ def draw_run(
                 )
             else:
                 ax[name].step(t, traj[name], where="post", color="C0", lw=1.1, label=name)
-        _draw_bounds(ax["u"], cfg["plant"].get("u_bounds"), traj["u"], bands)
+        draw_bounds(ax["u"], cfg["plant"].get("u_bounds"), traj["u"], bands)
         ax["y"].set_ylabel(y_label)
         ax["u"].set_ylabel(u_label)
         if has_x:
@@ -221,6 +227,7 @@ def draw_run(
                 "estimates θ̂" + (f" (seed {first_seed})" if bands is not None else "")
             )
             ax["theta"].legend(ncol=min(len(thetas), 6), fontsize="x-small", loc="best")
+        draw_health(ax, traj, t)
         _mark_stop(ax.values(), metrics, t, bands)
         for name in ("y", "u", "x"):
             if name in ax:
@@ -235,35 +242,6 @@ def draw_run(
         fig.subplots_adjust(top=1 - 0.45 / height, bottom=0.5 / height, hspace=0.15)
         fig.align_ylabels(axes[:, 0])
     return fig
-
-
-def _draw_bounds(
-    ax: Axes, bounds: Sequence[float] | None, u: pd.Series, bands: pd.DataFrame | None
-) -> None:
-    """The input bounds as dotted lines; a bound far outside what u did is named, not drawn.
-
-    A bound more than the span of u beyond it would squash u to a line: the view keeps
-    to u and the legend gives the bound's value.
-    """
-    vals = u.to_numpy(float)
-    if bands is not None:
-        vals = np.r_[vals, bands["u_q10"].to_numpy(float), bands["u_q90"].to_numpy(float)]
-    vals = vals[np.isfinite(vals)]
-    if bounds is None or vals.size == 0:
-        return
-    lo_u, hi_u = float(vals.min()), float(vals.max())
-    reach = max(hi_u - lo_u, 1e-12)
-    shown, far = [], []
-    for b in bounds:
-        if b is None or not math.isfinite(float(b)):
-            continue
-        near = lo_u - reach <= float(b) <= hi_u + reach
-        (shown if near else far).append(float(b))
-    for i, b in enumerate(shown):
-        ax.axhline(b, color="0.45", lw=0.8, ls=":", label="input bound" if i == 0 else None)
-    if far:
-        text = ", ".join(f"{b:g}" for b in far)
-        ax.plot([], [], " ", label=f"bound{'s' if len(far) > 1 else ''} {text} (off the view)")
 
 
 def _mark_stop(axes: Any, metrics: pd.DataFrame, t: np.ndarray, bands: pd.DataFrame | None) -> None:
@@ -298,8 +276,23 @@ def swept_key(table: pd.DataFrame, path: Path, metric: str, key: str | None = No
     return choice[0]
 
 
-def draw_sweep(table: pd.DataFrame, key: str, metric: str, name: str = "sweep") -> Figure:
-    """``metric`` of every job against ``key``; the median over the other keys as a line."""
+def group_key(table: pd.DataFrame, path: Path, by: str | None, key: str) -> str | None:
+    """``--by``: a column of the summary other than the x key, or None (no grouping)."""
+    if by is None:
+        return None
+    if by not in table.columns:
+        cols = [c for c in table.columns if table[c].nunique(dropna=False) > 1]
+        raise PlotError(f"--by: {by} is not a column of {path}; varying: {', '.join(cols)}")
+    if by == key:
+        raise PlotError(f"--by: {by} is the key drawn against (--key); choose another column")
+    return by
+
+
+def draw_sweep(
+    table: pd.DataFrame, key: str, metric: str, name: str = "sweep", by: str | None = None
+) -> Figure:
+    """``metric`` of every job against ``key``; the median over the other keys as a line
+    (one per value of ``by``, each in its own colour, when ``by`` is given)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -319,18 +312,28 @@ def draw_sweep(table: pd.DataFrame, key: str, metric: str, name: str = "sweep") 
     finite = np.isfinite(ys)
     with plt.style.context(STYLE, after_reset=True):
         fig, ax = plt.subplots(figsize=(6.0, 3.8))
-        ax.plot(xs[finite], ys[finite], "o", color="C1", ms=4, alpha=0.6, label="a job")
-        levels = np.unique(xs)
-        med = np.array([finite_median(ys[xs == v]) for v in levels])  # inf counts as the worst
-        ax.plot(
-            levels,
-            med,
-            "-s",
-            ms=3,
-            color="C0",
-            lw=1.2,
-            label="median over the other keys (an unstable job counts as the worst)",
-        )
+        if by is None:
+            ax.plot(xs[finite], ys[finite], "o", color="C1", ms=4, alpha=0.6, label="a job")
+            levels = np.unique(xs)
+            med = np.array([finite_median(ys[xs == v]) for v in levels])  # inf: the worst
+            ax.plot(
+                levels,
+                med,
+                "-s",
+                ms=3,
+                color="C0",
+                lw=1.2,
+                label="median over the other keys (an unstable job counts as the worst)",
+            )
+        else:
+            groups = table[by].astype(str).to_numpy()
+            for i, g in enumerate(sorted(set(groups))):
+                sel = groups == g
+                color = f"C{i % 10}"
+                ax.plot(xs[sel & finite], ys[sel & finite], "o", color=color, ms=4, alpha=0.5)
+                levels = np.unique(xs[sel])
+                med = np.array([finite_median(ys[sel & (xs == v)]) for v in levels])
+                ax.plot(levels, med, "-s", ms=3, color=color, lw=1.2, label=f"{by} = {g}")
         if (~finite).any():
             top = np.nanmax(ys[finite]) if finite.any() else 1.0
             ax.plot(
@@ -353,7 +356,8 @@ def draw_sweep(table: pd.DataFrame, key: str, metric: str, name: str = "sweep") 
         ax.set_ylabel(metric)
         fig.subplots_adjust(bottom=0.14)
         ax.legend(fontsize="x-small", loc="best")
-        ax.set_title(f"{name}: {metric} of {len(table)} rows against {key}", fontsize="small")
+        per = f", by {by}" if by is not None else ""
+        ax.set_title(f"{name}: {metric} of {len(table)} rows against {key}{per}", fontsize="small")
     return fig
 
 
@@ -382,9 +386,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("run_dir", type=Path, help="a run's folder or a sweep's (summary.csv)")
     parser.add_argument("--metric", default=DEFAULT_METRIC, help="a sweep's metric (iae)")
     parser.add_argument("--key", default=None, help="a sweep's key to draw against")
+    parser.add_argument(
+        "--by", default=None, help="a sweep's column to group by (one line per value)"
+    )
     args = parser.parse_args(argv)
     try:
-        paths = plot_dir(args.run_dir, metric=args.metric, key=args.key)
+        paths = plot_dir(args.run_dir, metric=args.metric, key=args.key, by=args.by)
     except PlotError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_REFUSED

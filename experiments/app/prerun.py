@@ -101,6 +101,8 @@ def _steady_state_warnings(cfg: DictConfig, exp: Any) -> list[str]:
     lo_u, hi_u = exp.bounds
     bounds = f"plant.u_bounds [{lo_u:g}, {hi_u:g}]"
     out = []
+    if pc.kind == "user":
+        return []  # a user's plant: its steady states are not known here
     if pc.kind == "hammerstein":
         s = exp.plant.structure
         A, Bs, Bbl = s.split(exp.plant.theta)

@@ -79,7 +79,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict:
     result = exp.run()
     row = measure(exp, result)
     out_dir.mkdir(parents=True, exist_ok=True)
-    write_csv(trajectory_frame(result, exp.scaling), out_dir / "trajectory.csv")
+    write_csv(trajectory_frame(result, exp.scaling, exp.controller), out_dir / "trajectory.csv")
     write_text(OmegaConf.to_yaml(cfg, resolve=True), out_dir / "config.yaml")
     write_csv(pd.DataFrame([row]), out_dir / "metrics.csv")  # last: it marks the run complete
     return row

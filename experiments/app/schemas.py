@@ -8,6 +8,7 @@ that settles an ambiguity of the paper names its ledger id (method §12).
 
 from __future__ import annotations
 
+import math
 import os
 import secrets
 from dataclasses import dataclass, field
@@ -130,6 +131,32 @@ class CSTRConfig(PlantConfig):
 
 
 @dataclass
+class UserPlantConfig(PlantConfig):
+    """A plant of the user's own: any class with the ``Plant`` protocol of
+    ``nlgpc.plants.base`` (``envelope``, ``y_rest``, ``u_rest``, ``reset(rng)``,
+    ``step(u)``), built by Hydra's ``instantiate`` from ``_target_`` and ``args``
+    (docs/online.md). The controller's model is ``model_nA``/``model_nB`` as for the CSTR."""
+
+    kind: str = "user"
+    name: str = "user"
+    _target_: str = MISSING  # the class, importable: mymodule.MyPlant
+    args: dict[str, Any] = field(default_factory=dict)  # its constructor's keyword arguments
+    u_bounds: list[float] = MISSING  # input bounds, plant units
+    # an output outside stops the run; it narrows the plant object's own envelope
+    envelope: list[float] = field(default_factory=lambda: [-math.inf, math.inf])
+    setpoints: list[float] = MISSING
+    gain_sign: float = 1.0  # sign of the process gain near the setpoints (A14, A10)
+    model_nA: int = 1
+    model_nB: list[int] = field(default_factory=lambda: [0, 0])
+    # controller units c = (value − offset) / scale, as the CSTR's deviation variables (A12)
+    y_offset: float = 0.0
+    y_scale: float = 1.0
+    u_offset: float = 0.0
+    u_scale: float = 1.0
+    offset_band: float | None = None  # offset an ok run may keep; null: 5 % of the setpoint span
+
+
+@dataclass
 class ModelOverride:
     """The controller's model structure; null entries follow the plant's (method §10)."""
 
@@ -182,12 +209,16 @@ class GPCConfig(ControllerConfig):
 @dataclass
 class NMPCConfig(ControllerConfig):
     """Nonlinear MPC on the plant's true model (nlgpc.controllers.nmpc): u optimised
-    directly, bounded; lam weights Δu. A yardstick: needs estimator=fixed and a
+    directly by IPOPT (CasADi), bounded; lam weights Δu. A yardstick: needs estimator=fixed and a
     difference-equation plant; P and T must be [1]."""
 
     kind: str = "nmpc"
-    maxiter: int = 200  # SLSQP iterations per sample
-    tol: float = 1e-16  # SLSQP ftol: stop when the cost changes by less than this (absolute)
+    maxiter: int = 200  # IPOPT iterations per solve (its cap; a capped solve is counted)
+    tol: float = 1e-10  # IPOPT tol (its scaled optimality error), > 0
+    # solves per sample: 1 = local (warm start only); 2 adds u(t-1) held; more adds
+    # starts - 2 random inputs inside the bounds, seeded by multistart_seed
+    starts: int = 1
+    multistart_seed: int = 0  # seed of the random starts (reset with each run), >= 0
 
 
 @dataclass
@@ -255,6 +286,7 @@ SCHEMAS: dict[str, type] = {
     "": Config,
     "plant/hammerstein": HammersteinConfig,
     "plant/cstr": CSTRConfig,
+    "plant/user": UserPlantConfig,
     "controller/nlgpc": NLGPCConfig,
     "controller/gpc": GPCConfig,
     "controller/nmpc": NMPCConfig,
@@ -277,6 +309,7 @@ STORE: dict[tuple[str, str], type] = {
     ("", "base_config"): Config,
     ("plant", "hammerstein_schema"): HammersteinConfig,
     ("plant", "cstr_schema"): CSTRConfig,
+    ("plant", "user_schema"): UserPlantConfig,
     ("controller", "nlgpc_schema"): NLGPCConfig,
     ("controller", "gpc_schema"): GPCConfig,
     ("controller", "nmpc_schema"): NMPCConfig,

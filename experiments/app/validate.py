@@ -138,3 +138,12 @@ def check_nmpc(cfg: DictConfig) -> None:
         )
     if cfg.controller.get("du_max") is not None:
         raise ConfigError("controller.du_max: nmpc has no rate limit; leave it null")
+    for key, low in (("maxiter", 1), ("starts", 1), ("multistart_seed", 0)):
+        if int(cfg.controller[key]) < low:
+            raise ConfigError(
+                f"controller.{key}: must be an integer >= {low}, got {cfg.controller[key]}"
+            )
+    if not float(cfg.controller.tol) > 0.0:
+        raise ConfigError(
+            f"controller.tol: must be > 0 (IPOPT's tolerance), got {cfg.controller.tol}"
+        )
