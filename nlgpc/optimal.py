@@ -146,6 +146,7 @@ class StartRun:
     u: Array = field(repr=False)  # the inputs of the stage with the lowest exact IAE
     y: Array = field(repr=False)
     iae: float = math.inf  # that stage's exact IAE
+    last_v: Array = field(default_factory=lambda: np.zeros(0), repr=False)  # last stage's v
 
 
 @dataclass(frozen=True)
@@ -240,6 +241,8 @@ def solve(
     stages: Sequence[float] = STAGES,
     scale: float | None = None,
     maxiter: int = MAXITER,
+    screened: Sequence[str] = (),
+    keep: int = 3,
 ) -> Limit:
     """The best post-start-up IAE found over ``starts`` (module docstring).
 
@@ -261,6 +264,13 @@ def solve(
         The size ε is measured in; default the setpoint span ``max(w) − min(w)`` (1 if 0).
     maxiter
         L-BFGS-B iterations per stage.
+    screened
+        Starts (names of ``starts``) that are screened: each runs the first stage only,
+        and the ``keep`` best of them by its exact IAE go on through the other stages
+        from there (a two-phase multistart). A start run whole and a screened start
+        kept give the same stages, so a kept start re-run alone reproduces its rows.
+    keep
+        How many screened starts go on (``>= 0``).
 
     Returns
     -------
@@ -285,20 +295,46 @@ def solve(
     scale = (span if span > 0 else 1.0) if scale is None else scale
     scale = check_float("scale", scale, low=0.0, low_open=True)
     maxiter = check_int("maxiter", maxiter, minimum=1)
+    keep = check_int("keep", keep, minimum=0)
+    unknown = sorted(set(screened) - set(starts))
+    if unknown:
+        raise ValueError(f"screened: not names of starts: {unknown}")
     obj = _Objective(model, w, first, (lo, hi))
-    runs = []
+    eps = [e * scale for e in eps_rel]
+    runs: dict[str, StartRun] = {}
     for name, u0 in starts.items():
         u0 = np.asarray(u0, dtype=float)
         if u0.shape != w.shape or not np.all(np.isfinite(u0)):
             raise ValueError(f"starts: {name!r} must be {w.size} finite inputs, got {u0.shape}")
-        runs.append(_run_start(obj, str(name), u0, [e * scale for e in eps_rel], maxiter))
-    best = min(runs, key=lambda r: r.iae)
-    return Limit(best.u, best.y, best.iae, best.name, first, tuple(runs))
+        runs[str(name)] = _run_start(
+            obj, str(name), u0, eps[:1] if name in screened else eps, maxiter
+        )
+    ranked = sorted((n for n in runs if n in screened), key=lambda n: (runs[n].stages[-1].iae, n))
+    for name in ranked[:keep]:  # the best screened starts go on from their first stage
+        runs[name] = _continue(obj, runs[name], eps[1:], maxiter)
+    best = min(runs.values(), key=lambda r: r.iae)
+    return Limit(best.u, best.y, best.iae, best.name, first, tuple(runs.values()))
 
 
-def _run_start(obj: _Objective, name: str, u0: Array, eps: list[float], maxiter: int) -> StartRun:
-    """Every stage of one start (each from the previous stage's solution)."""
-    v = obj.scaled(u0)
+def _continue(obj: _Objective, run: StartRun, eps: list[float], maxiter: int) -> StartRun:
+    """``run`` carried on through the stages ``eps`` from its last stage's solution."""
+    more = _run_start(obj, run.name, run.u, eps, maxiter, v0=run.last_v)
+    stages = run.stages + more.stages
+    best = min((run, more), key=lambda r: r.iae)
+    return StartRun(run.name, run.iae_start, stages, best.u, best.y, best.iae, more.last_v)
+
+
+def _run_start(
+    obj: _Objective,
+    name: str,
+    u0: Array,
+    eps: list[float],
+    maxiter: int,
+    v0: Array | None = None,
+) -> StartRun:
+    """Every stage of one start (each from the previous stage's solution); ``v0``, if
+    given, is the scaled start itself (a run carried on: no round trip through u)."""
+    v = obj.scaled(u0) if v0 is None else v0
     y0, _ = obj.model.forward(obj.inputs(v))
     iae0 = iae_post(obj.w, y0, obj.first)
     stages, best = [], (iae0, obj.inputs(v), y0)
@@ -335,4 +371,4 @@ def _run_start(obj: _Objective, name: str, u0: Array, eps: list[float], maxiter:
         )
         if iae < best[0]:
             best = (iae, u, y)
-    return StartRun(name, iae0, tuple(stages), best[1], best[2], best[0])
+    return StartRun(name, iae0, tuple(stages), best[1], best[2], best[0], v)

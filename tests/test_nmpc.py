@@ -34,13 +34,23 @@ def test_one_step_problem_is_solved_exactly() -> None:
 
 
 def test_one_step_unreachable_target_gives_the_vertex() -> None:
-    """With 0.2 u + 0.1 u² >= −0.1 the step from y = 1 down to 0 is out of reach:
-    the exact minimiser of (0.5 y + 0.2 u + 0.1 u² − w)² is then the vertex u = −1."""
+    """With 0.2 u + 0.1 u² >= −0.1 the step from y = 1 down to 0 is out of reach for two
+    samples: the exact minimiser of (0.5 y + 0.2 u + 0.1 u² − w)² is then the vertex
+    u = −1 (y: 1 → 0.4 → 0.1). From y = 0.1 a root exists (u = −1 ± √0.5) and the
+    multistart NMPC finds it; the local one, warm-started at the vertex, may stay there:
+    J's gradient vanishes at the vertex whatever the sign of the error (a stationary
+    point, a local maximum once the target is reachable), which a local method accepts."""
     plant = HammersteinPlant([1.0, -0.5], [[0.2], [0.1]], noise_var=0.0)
-    ctl = NMPC(plant.structure, Tuning(N1=1, N2=1, Nu=1, lam=0.0), (-100.0, 100.0))
-    res = _run(plant, ctl)
+    tn = Tuning(N1=1, N2=1, Nu=1, lam=0.0)
+    local = _run(plant, NMPC(plant.structure, tn, (-100.0, 100.0)))
+    np.testing.assert_allclose(local.y[1:30], 1.0, atol=1e-6)
+    np.testing.assert_allclose(local.u[29:31], -1.0, atol=1e-5)
+    res = _run(plant, NMPC(plant.structure, tn, (-100.0, 100.0), starts=4))
     np.testing.assert_allclose(res.y[1:30], 1.0, atol=1e-6)
-    np.testing.assert_allclose(res.u[29:40], -1.0, atol=1e-5)
+    np.testing.assert_allclose(res.u[29:31], -1.0, atol=1e-5)
+    np.testing.assert_allclose(res.y[30:32], [0.4, 0.1], atol=1e-6)
+    assert abs(abs(res.u[31] + 1.0) - np.sqrt(0.5)) < 1e-6
+    np.testing.assert_allclose(res.y[32:60], 0.0, atol=1e-6)
 
 
 def test_linear_plant_matches_the_closed_form_gpc() -> None:
@@ -136,3 +146,120 @@ def test_predict_is_the_regressor_recursion(polys: dict) -> None:
         z = rng.uniform(-2.0, 2.0, size=3)
         ref = _reference_predict(ctl, plant.theta, t, z)
         np.testing.assert_allclose(ctl.predict(plant.theta, t, z), ref, rtol=1e-13, atol=1e-14)
+
+
+def _slsqp(ctl: NMPC, theta: np.ndarray, t: int, wf: np.ndarray, z0: np.ndarray) -> np.ndarray:
+    """The scipy SLSQP solve the controller used before IPOPT: J and its adjoint
+    gradient (numpy, independent of CasADi), bounded, from ``z0``."""
+    from scipy.optimize import minimize
+
+    res = minimize(
+        lambda z: ctl.cost(theta, t, z, wf),
+        z0,
+        jac=True,
+        method="SLSQP",
+        bounds=[ctl.bounds] * z0.size,
+        options={"maxiter": 500, "ftol": 1e-16},
+    )
+    return np.clip(res.x, *ctl.bounds)
+
+
+@pytest.mark.parametrize(("model", "N2"), [("model2", 5), ("model3", 10), ("model4", 8)])
+def test_ipopt_optimum_is_slsqps(model: str, N2: int) -> None:
+    """Cross-check by a second solver: from the same start, SLSQP on the numpy cost ends
+    at IPOPT's optimum (inputs within 1e-5, J no lower by more than 1e-9 relative) on
+    steps of a noisy closed loop (steps and transients)."""
+    plant = HammersteinPlant.paper(model, noise_var=1e-3)
+    ctl = NMPC(plant.structure, Tuning(N1=1, N2=N2, Nu=N2, lam=1e-4), (-100.0, 100.0))
+    _run(plant, ctl)
+    for t in (5, 29, 31, 44, 62):
+        wf = np.repeat(W, 1)[np.minimum(np.arange(t + 1, t + N2 + 1), W.size - 1)]
+        u_prev = float(ctl.h.u[ctl.h.index(t) - 1])
+        z0 = np.full(N2, u_prev)
+        k, m = ctl.h.index(t), ctl.structure.max_lag + 1
+        p = np.concatenate((ctl.h.y[k - m : k + 1], ctl.h.u[k - m : k], plant.theta, wf, [1e-4]))
+        z_ip, capped = ctl.solve(z0, p)
+        z_sq = _slsqp(ctl, plant.theta, t, wf, z0)
+        j_ip = ctl.cost(plant.theta, t, z_ip, wf)[0]
+        j_sq = ctl.cost(plant.theta, t, z_sq, wf)[0]
+        assert not capped
+        assert j_ip <= j_sq * (1 + 1e-9) + 1e-14, (t, j_ip, j_sq)
+        np.testing.assert_allclose(z_ip, z_sq, atol=1e-5)
+
+
+@pytest.mark.parametrize("starts", [1, 5])
+def test_closed_loop_is_deterministic(starts: int) -> None:
+    """Same controller settings → the same run bit for bit (the random starts' Generator
+    is reseeded with the loop), twice in one process and on a fresh controller."""
+    plant = HammersteinPlant.paper("model2", noise_var=1e-3)
+    tn = Tuning(N1=1, N2=5, Nu=5, lam=1e-4)
+    ctl = NMPC(plant.structure, tn, (-100.0, 100.0), starts=starts, seed=3)
+    a, b = _run(plant, ctl), _run(plant, ctl)
+    c = _run(plant, NMPC(plant.structure, tn, (-100.0, 100.0), starts=starts, seed=3))
+    assert np.array_equal(a.u, b.u) and np.array_equal(a.u, c.u)
+
+
+def test_multistart_runs_every_start_and_beats_its_warm_start() -> None:
+    """Multistart solves from every start (one fewer at t = 0, where the shifted and the
+    held start coincide) and keeps the best: its J at the last step is not above the
+    local solve's from the warm start alone."""
+    plant = HammersteinPlant.paper("model3", noise_var=0.0)
+    tn = Tuning(N1=1, N2=5, Nu=5, lam=1e-4)
+    ms = NMPC(plant.structure, tn, (-100.0, 100.0), starts=6)
+    _run(plant, ms)
+    assert len(ms.log.iterations) == 6 * W.size - 1
+    assert len(ms.log.step_seconds) == W.size
+    t = W.size - 1
+    k, m = ms.h.index(t), ms.structure.max_lag + 1
+    wf = W[np.minimum(np.arange(t + 1, t + 6), W.size - 1)]
+    p = np.concatenate((ms.h.y[k - m : k + 1], ms.h.u[k - m : k], plant.theta, wf, [1e-4]))
+    z_local, _ = ms.solve(np.full(5, float(ms.h.u[k - 1])), p)
+    assert ms.cost(plant.theta, t, ms._z, wf)[0] <= ms.cost(plant.theta, t, z_local, wf)[0]
+
+
+def test_iteration_cap_is_detected_and_flagged() -> None:
+    """maxiter = 1 cannot converge from a step change: the solves stop at the cap, the log
+    counts them and the loop's counters carry the ``iteration_cap`` fallback."""
+    plant = HammersteinPlant.paper("model2", noise_var=0.0)
+    ctl = NMPC(plant.structure, Tuning(N1=1, N2=5, Nu=5, lam=1e-4), (-100.0, 100.0), maxiter=1)
+    res = _run(plant, ctl)
+    assert sum(ctl.log.capped) > 0
+    assert res.counters.get("fallback_iteration_cap", 0) > 0
+    ok = NMPC(plant.structure, Tuning(N1=1, N2=5, Nu=5, lam=1e-4), (-100.0, 100.0))
+    _run(plant, ok)
+    assert sum(ok.log.capped) == 0 and len(ok.log.step_seconds) == W.size
+
+
+def test_bad_settings_are_refused() -> None:
+    s = HammersteinPlant.paper("model2").structure
+    tn = Tuning(N1=1, N2=3, Nu=1, lam=1e-4)
+    with pytest.raises(ValueError, match="starts"):
+        NMPC(s, tn, (-1.0, 1.0), starts=0)
+    with pytest.raises(ValueError, match="tol"):
+        NMPC(s, tn, (-1.0, 1.0), tol=0.0)
+    base = ["plant=model2", "controller=nmpc", "estimator=fixed"]
+    with pytest.raises(ConfigError, match=r"controller\.starts"):
+        build(compose_config([*base, "controller.starts=0"]))
+    with pytest.raises(ConfigError, match=r"controller\.multistart_seed"):
+        build(compose_config([*base, "controller.multistart_seed=-1"]))
+    assert build(compose_config([*base, "controller.starts=4"])).controller.starts == 4
+
+
+def test_batch_members_share_one_solve_log_and_match_their_single_runs() -> None:
+    """run_batch copies the controller per member; the copies write to the template's
+    log (one entry per member and step), and member i is the single run of seed i."""
+    from nlgpc import run_batch
+
+    plant = HammersteinPlant.paper("model3", noise_var=1e-3)
+    tn = Tuning(N1=1, N2=4, Nu=2, lam=1e-4)
+    ctl = NMPC(plant.structure, tn, (-100.0, 100.0))
+    res = run_batch(
+        plant, ctl, W, rngs=[np.random.default_rng(s) for s in (4, 5)], bounds=(-100, 100),
+        theta=plant.theta,
+    )  # fmt: skip
+    assert len(ctl.log.step_seconds) == 2 * W.size == len(ctl.log.capped)
+    one = run_closed_loop(
+        plant, NMPC(plant.structure, tn, (-100.0, 100.0)), W, rng=np.random.default_rng(5),
+        bounds=(-100.0, 100.0), theta=plant.theta,
+    )  # fmt: skip
+    assert np.array_equal(res.member(1).u, one.u)

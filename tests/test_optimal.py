@@ -295,3 +295,26 @@ def test_committed_limit_is_below_every_controller_on_every_model() -> None:
         assert (m.drop(index=["optimal"])["ratio_to_optimal"].astype(float) >= 1.0).all(), model
     assert float(free.set_index(["model", "controller"]).loc[("model1", "optimal"),
                                                           "median_iae_post"]) < 1e-6  # fmt: skip
+
+
+def test_screened_starts_carried_on_repeat_the_whole_run_bit_for_bit() -> None:
+    """A two-phase multistart: screened starts run the first stage, the ``keep`` best go
+    on; a start carried on has the same stages as the same start run whole (so the
+    regression's re-run of a best start alone reproduces it)."""
+    st = ModelStructure(nA=2, nB=(1, 1))
+    model = DifferenceEquation(st, [0.022, -0.7991, 0.029, 0.0269, 0.021, 0.003])
+    w = np.where((np.arange(40) // 10) % 2 == 0, 1.0, 0.0)
+    starts = {f"s{i}": RNG.uniform(-2, 2, w.size) for i in range(4)}
+    stages = (1e-1, 1e-2, 1e-3)
+    lim = solve(model, w, 10, (-100, 100), starts, stages=stages, screened=list(starts), keep=2)
+    runs = {r.name: r for r in lim.runs}
+    carried = [n for n, r in runs.items() if len(r.stages) == len(stages)]
+    assert len(carried) == 2 and all(len(r.stages) in (1, 3) for r in runs.values())
+    first = sorted(runs, key=lambda n: runs[n].stages[0].iae)
+    assert set(carried) == set(first[:2])  # the best by the first stage's exact IAE
+    for name in carried:
+        alone = solve(model, w, 10, (-100, 100), {name: starts[name]}, stages=stages)
+        assert alone.runs[0].stages == runs[name].stages
+        np.testing.assert_array_equal(alone.runs[0].u, runs[name].u)
+    with pytest.raises(ValueError, match="screened"):
+        solve(model, w, 10, (-100, 100), starts, stages=stages, screened=["nope"])

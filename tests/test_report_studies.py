@@ -97,12 +97,12 @@ def _yard(tmp_path: Path) -> tuple[Path, pd.DataFrame]:
 def test_yardstick_sentences_follow_the_csv(tmp_path: Path) -> None:
     res, yard = _yard(tmp_path)
     nl = (yard["controller"] == "nlgpc_adaptive") & yard["noise"].astype(bool)
-    lo, hi = yard.loc[nl, "ratio_to_nmpc"].min(), yard.loc[nl, "ratio_to_nmpc"].max()
+    lo, hi = yard.loc[nl, "ratio_to_nmpc_local"].min(), yard.loc[nl, "ratio_to_nmpc_local"].max()
     text = yardsticks_section(res, tmp_path, tmp_path)
     assert f"adaptive NLGPC: {lo:.3g}–{hi:.3g} × the IAE of NMPC" in text
     first = yard.index[nl][0]
     model = yard.loc[first, "model"]
-    yard.loc[first, ["ratio_to_nmpc", "ratio_to_nlgpc_fixed"]] = math.inf
+    yard.loc[first, ["ratio_to_nmpc_local", "ratio_to_nlgpc_fixed"]] = math.inf
     yard.to_csv(res / "yardsticks.csv", index=False)
     text = yardsticks_section(res, tmp_path, tmp_path)
     line = next(s for s in text.splitlines() if "With noise" in s and "adaptive NLGPC" in s)
@@ -111,11 +111,34 @@ def test_yardstick_sentences_follow_the_csv(tmp_path: Path) -> None:
 
 def test_yardstick_table_shows_the_spread(tmp_path: Path) -> None:
     res, yard = _yard(tmp_path)
-    yard.loc[0, ["seeds", "ratio_to_nmpc", "ratio_to_nmpc_q10", "ratio_to_nmpc_q90"]] = [
-        20, 1.5, 1.25, 1.75
-    ]  # fmt: skip
+    cols = ["seeds", "ratio_to_nmpc_local", "ratio_to_nmpc_local_q10", "ratio_to_nmpc_local_q90"]
+    yard.loc[0, cols] = [20, 1.5, 1.25, 1.75]
     yard.to_csv(res / "yardsticks.csv", index=False)
     assert "| 1.5 (1.25–1.75) |" in yardsticks_section(res, tmp_path, tmp_path)
+
+
+def test_noise_floor_and_solve_lines_follow_the_csv(tmp_path: Path) -> None:
+    """The noise-floor paragraph quotes each noisy model's floor and ratios, the IPOPT
+    line the solve and cap counts, from the CSV."""
+    from experiments.report.format import fmt
+
+    res, yard = _yard(tmp_path)
+    noisy = yard[yard["noise"].astype(bool) & (yard["model"] == "model2")].set_index("controller")
+    text = yardsticks_section(res, tmp_path, tmp_path)
+    floor = fmt(float(noisy["noise_floor_post"].iloc[0]))
+    nl = fmt(float(noisy.loc["nlgpc_adaptive", "ratio_to_noise_floor"]))
+    assert f"- model2 with noise: floor {floor};" in text and f"nlgpc_adaptive {nl} ×" in text
+    key = yard.set_index(["model", "noise", "controller"])["median_iae_post"]
+    ms = [k for k in key.index if k[2].startswith("nmpc_multistart")]
+    diff = [key[k] - key[(k[0], k[1], k[2].replace("multistart", "local"))] for k in ms]
+    lower, higher = sum(d < 0 for d in diff), sum(d > 0 for d in diff)
+    assert f"lower on {lower} of {len(ms)} rows and higher on {higher}" in text
+    n = int(yard["solves"].sum())
+    assert f"{n} solves over the {int(yard['solves'].notna().sum())} NMPC rows" in text
+    yard.loc[yard["solves"].notna(), "solves_capped"] = 0.0
+    yard.loc[yard["solves"].notna().idxmax(), "solves_capped"] = 7.0
+    yard.to_csv(res / "yardsticks.csv", index=False)
+    assert "7 of them stopped at the iteration cap" in yardsticks_section(res, tmp_path, tmp_path)
 
 
 def test_disturbance_verdicts_are_the_claims_rows_with_their_counterfactual(

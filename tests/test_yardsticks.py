@@ -14,6 +14,7 @@ import pytest
 from experiments.app.build import run_config
 from experiments.app.compose import compose_config
 from experiments.app.post import t_post
+from experiments.checks.path import MACHINE
 from experiments.claims.rows import quantile
 from experiments.studies import yardsticks as ys
 from experiments.studies import yardsticks_figures as yf
@@ -30,15 +31,27 @@ def _one_blas_thread() -> Iterator[None]:
 
 @pytest.fixture
 def short_sweep(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The horizon sweep cut to N2 ∈ {3, 10} (the long horizons take seconds each)."""
+    """The horizon sweep cut to N2 ∈ {3, 10}, the multistart one to N2 = 10 (the long
+    horizons take seconds each)."""
     monkeypatch.setattr(ys, "HORIZONS", (3, 10))
+    monkeypatch.setattr(ys, "MULTISTART_HORIZONS", (10,))
 
 
 def test_rows_and_ratios_noise_free_model1(short_sweep: None) -> None:
     runs = ys.model_runs("model1", False, [0])
     rows = pd.DataFrame(ys.model_rows("model1", False, runs, {})).set_index("controller")
-    assert set(rows.index) == {*ys.ADAPTIVE, *ys.FLOORS, "nmpc_N3", "nmpc_N10"}
-    assert rows.loc["nmpc", "ratio_to_nmpc"] == 1.0
+    sweep = {"nmpc_local_N3", "nmpc_local_N10", "nmpc_multistart_N10"}
+    assert set(rows.index) == {*ys.ADAPTIVE, *ys.FLOORS, "nmpc_multistart", *sweep}
+    # IPOPT's record on the NMPC rows only: one solve per step (local; the multistart
+    # one MULTISTART per step, one fewer at t = 0), none at the cap
+    nm = rows.index.str.startswith("nmpc")
+    assert rows.loc[~nm, list(ys.SOLVE_COLUMNS)].isna().all().all()
+    assert rows.loc["nmpc_local", "solves"] == 200
+    assert rows.loc["nmpc_multistart", "solves"] == ys.MULTISTART * 200 - 1
+    assert (rows.loc[nm, "solves_capped"] == 0).all()
+    assert (rows.loc[nm, "solve_ms_max"] >= rows.loc[nm, "solve_ms_median"]).all()
+    assert rows["noise_floor_post"].isna().all()  # noise-free: no noise floor
+    assert rows.loc["nmpc_local", "ratio_to_nmpc_local"] == 1.0
     assert rows.loc["nlgpc_fixed", "ratio_to_nlgpc_fixed"] == 1.0
     assert rows["ratio_to_optimal"].isna().all()  # no limit given: no ratio to it
     # the floor's IAE is the single run's, computed here from its trajectory
@@ -49,33 +62,37 @@ def test_rows_and_ratios_noise_free_model1(short_sweep: None) -> None:
     )
     e = np.abs(res.w - res.y)[t_post(res.schedule) :]
     iae = float(e.sum())
-    assert rows.loc["nmpc", "median_iae_post"] == pytest.approx(iae, rel=1e-12)
+    assert rows.loc["nmpc_local", "median_iae_post"] == pytest.approx(iae, rel=1e-12)
     w = res.schedule[t_post(res.schedule) :]
-    assert rows.loc["nmpc", "median_iae_post_high"] == pytest.approx(e[w == 1.0].sum(), rel=1e-12)
-    assert rows.loc["nmpc", "median_iae_post_low"] == pytest.approx(e[w == 0.0].sum(), rel=1e-12)
+    assert rows.loc["nmpc_local", "median_iae_post_high"] == pytest.approx(
+        e[w == 1.0].sum(), rel=1e-12
+    )
+    assert rows.loc["nmpc_local", "median_iae_post_low"] == pytest.approx(
+        e[w == 0.0].sum(), rel=1e-12
+    )
     whole = float(np.abs(res.w - res.y)[1:].sum())  # from y(1), the first output u moves
-    assert rows.loc["nmpc", "median_iae_whole"] == pytest.approx(whole, rel=1e-12)
+    assert rows.loc["nmpc_local", "median_iae_whole"] == pytest.approx(whole, rel=1e-12)
     want = rows.loc["nlgpc_adaptive", "median_iae_post"] / iae
-    assert rows.loc["nlgpc_adaptive", "ratio_to_nmpc"] == pytest.approx(want, rel=1e-12)
+    assert rows.loc["nlgpc_adaptive", "ratio_to_nmpc_local"] == pytest.approx(want, rel=1e-12)
     # one seed: the spread is the median itself
     assert (
-        rows.loc["nlgpc_adaptive", "ratio_to_nmpc_q10"]
-        == rows.loc["nlgpc_adaptive", "ratio_to_nmpc"]
+        rows.loc["nlgpc_adaptive", "ratio_to_nmpc_local_q10"]
+        == rows.loc["nlgpc_adaptive", "ratio_to_nmpc_local"]
     )
     # the sweep ran with N1 = 1 and Nu = N2; the floor with Table 1's horizons
-    assert rows.loc["nmpc_N10", ["N1", "N2", "Nu"]].tolist() == [1.0, 10.0, 10.0]
-    assert rows.loc["nmpc", ["N1", "N2", "Nu"]].tolist() == [2.0, 3.0, 1.0]
+    assert rows.loc["nmpc_local_N10", ["N1", "N2", "Nu"]].tolist() == [1.0, 10.0, 10.0]
+    assert rows.loc["nmpc_local", ["N1", "N2", "Nu"]].tolist() == [2.0, 3.0, 1.0]
 
 
 def test_unstable_controller_has_an_infinite_ratio_and_lam1_does_not(short_sweep: None) -> None:
     runs = ys.model_runs("model2", False, [0])
     rows = pd.DataFrame(ys.model_rows("model2", False, runs, {})).set_index("controller")
     assert rows.loc["gpc_adaptive", "unstable_frac"] == 1.0  # Table 1's λ leaves the envelope
-    assert math.isinf(rows.loc["gpc_adaptive", "ratio_to_nmpc"])
+    assert math.isinf(rows.loc["gpc_adaptive", "ratio_to_nmpc_local"])
     assert rows.loc["gpc_adaptive_lam1", "unstable_frac"] == 0.0  # λ = 1 stays inside
     assert rows.loc["gpc_adaptive_lam1", "lam"] == ys.GPC_LAM1
     # λ = 1 is a different run from Table 1's GPC and from NLGPC
-    assert 1.0 < rows.loc["gpc_adaptive_lam1", "ratio_to_nmpc"] < math.inf
+    assert 1.0 < rows.loc["gpc_adaptive_lam1", "ratio_to_nmpc_local"] < math.inf
 
 
 def test_the_limit_row_is_its_replay_through_the_plant() -> None:
@@ -85,7 +102,12 @@ def test_the_limit_row_is_its_replay_through_the_plant() -> None:
     lr = ys.solve_limit("model1", runs["nlgpc_adaptive"].u)
     assert lr.replay_error < 1e-12
     assert lr.limit.first == 50 and lr.limit.iae < yl.ZERO_IAE
-    assert {r.name for r in lr.limit.runs} == {"nlgpc", "static", "rest"}
+    randoms = {f"random{i:02d}" for i in range(yl.N_STARTS - 4)}
+    assert {r.name for r in lr.limit.runs} == {"nlgpc", "static", "rest", "relaxation", *randoms}
+    assert len(lr.limit.runs) >= yl.N_STARTS  # issue 25: at least 30 starts
+    # the random starts are screened: all but the KEEP best stop after the first stage
+    carried = [r for r in lr.limit.runs if r.name in randoms and len(r.stages) > 1]
+    assert len(carried) == yl.KEEP
     rows = pd.DataFrame(ys.model_rows("model1", False, runs, {ys.LIMIT: lr})).set_index(
         "controller"
     )
@@ -144,7 +166,10 @@ def _fake_runs(v: list[float], lam: float, horizon=(2.0, 3.0, 1.0)) -> ys.Measur
             "iae_whole": [2 * x for x in v],
         }
     )
-    return ys.Measured(df, lam, horizon, np.zeros(200))
+    return ys.Measured(df, lam, horizon, np.zeros(200), floor=FAKE_FLOOR)
+
+
+FAKE_FLOOR = (2.0, 8.0)  # the fake noise floor: post-start-up, whole run
 
 
 FAKE_LIMIT = 0.5  # the fake limit's IAE (a quarter of it on the high level)
@@ -174,20 +199,35 @@ def test_ratios_are_paired_per_seed_with_their_spread(fake: pd.DataFrame) -> Non
     assert r["ratio_to_nlgpc_fixed"] == 3.0
     assert r["ratio_to_nlgpc_fixed_q10"] == pytest.approx(quantile([0.5, 4, 2, 4], 0.1))
     assert r["ratio_to_nlgpc_fixed_q90"] == 4.0
-    assert r["ratio_to_nmpc"] == 5.0  # median of 2, 4, 6, 8
-    assert r["ratio_to_nmpc_q10"] == pytest.approx(2 + 0.1 * 3 * 2)
-    assert r["ratio_to_nmpc_q90"] == pytest.approx(2 + 0.9 * 3 * 2)
+    assert r["ratio_to_nmpc_local"] == 5.0  # median of 2, 4, 6, 8
+    assert r["ratio_to_nmpc_local_q10"] == pytest.approx(2 + 0.1 * 3 * 2)
+    assert r["ratio_to_nmpc_local_q90"] == pytest.approx(2 + 0.9 * 3 * 2)
     g = fake.loc["gpc_adaptive"]  # three seeds unstable: median and q90 inf, q10 finite
-    assert math.isinf(g["ratio_to_nmpc"]) and math.isinf(g["ratio_to_nmpc_q90"])
+    assert math.isinf(g["ratio_to_nmpc_local"]) and math.isinf(g["ratio_to_nmpc_local_q90"])
     assert g["unstable_frac"] == 0.75
     lam1 = fake.loc["gpc_adaptive_lam1"]  # one seed of four unstable: the median stays finite
-    assert lam1["ratio_to_nmpc"] == 3.0 and math.isinf(lam1["ratio_to_nmpc_q90"])
+    assert lam1["ratio_to_nmpc_local"] == 3.0 and math.isinf(lam1["ratio_to_nmpc_local_q90"])
     # the one noise-free limit pairs with every seed: the ratios are the IAEs over 0.5
     assert r["ratio_to_optimal"] == 10.0  # median of 4, 8, 12, 16
     assert r["ratio_to_optimal_q10"] == pytest.approx(4 + 0.1 * 3 * 4)
     assert r["ratio_to_optimal_high"] == 10.0 and r["ratio_to_optimal_low"] == 10.0
     assert math.isinf(g["ratio_to_optimal"]) and math.isinf(g["ratio_to_optimal_q10"])
     assert ys.LIMIT not in fake.index  # with noise: the limit has no row of its own
+    # the noise floor pairs with every seed: IAE / 2 post-start-up, whole IAE (2×) / 8
+    assert r["noise_floor_post"] == 2.0 and r["ratio_to_noise_floor"] == 2.5
+    assert r["ratio_to_noise_floor_q90"] == pytest.approx((2 + 0.9 * 3 * 2) / 2)
+    assert r["ratio_to_noise_floor_whole"] == pytest.approx(10.0 / 8.0)
+    assert math.isinf(g["ratio_to_noise_floor"])
+
+
+def test_noise_floor_of_a_noisy_run_is_the_closed_form() -> None:
+    """Model 2 with the paper's noise: d = 0, so the floor is n σ √(2/π) over the
+    post-start-up samples and over the run from t = 1 (computed here by hand)."""
+    r = ys.iae_runs(["experiment=fig3", "estimator=fixed"], [0, 1])
+    n_post = 200 - 50  # the schedule's first change is at t = 50
+    assert r.floor[0] == pytest.approx(n_post * math.sqrt(1e-3 * 2 / math.pi), rel=1e-12)
+    assert r.floor[1] == pytest.approx(199 * math.sqrt(1e-3 * 2 / math.pi), rel=1e-12)
+    assert r.solves == {}  # not an NMPC
 
 
 def test_figure_data_labels_an_infinite_median_unstable(fake: pd.DataFrame) -> None:
@@ -217,12 +257,20 @@ def test_main_writes_the_same_files_twice(tmp_path, short_sweep) -> None:  # typ
             + [fig / f"{stem}.{ext}" for stem in ("yardsticks", "yardsticks_limit")
                for ext in ("png", "pdf")]
         )  # fmt: skip
-    for a, b in zip(*out, strict=True):
+    # every number bit for bit but NMPC's CPU times (the machine's: experiments.checks.path)
+    strip = [pd.read_csv(f[0], dtype=str).drop(columns=list(MACHINE)) for f in out]
+    pd.testing.assert_frame_equal(strip[0], strip[1])
+    first = pd.read_csv(out[0][0])
+    timed = first[list(MACHINE)].notna().all(axis=1)
+    assert timed.equals(first["controller"].str.startswith("nmpc"))  # the NMPC rows, each
+    for a, b in zip(out[0][1:], out[1][1:], strict=True):
         assert a.read_bytes() == b.read_bytes(), f"{a.name} differs between two runs"
     df = pd.read_csv(out[0][0])
-    n_free = len(ys.ADAPTIVE) + len(ys.FLOORS) + 2 + len(ys.LIMITS)  # + N2 ∈ {3, 10}
+    # + nmpc_multistart, the sweep N2 ∈ {3, 10} and its multistart N2 = 10
+    n_free = len(ys.ADAPTIVE) + len(ys.FLOORS) + 1 + 3 + len(ys.LIMITS)
     assert len(df) == len(ys.ADAPTIVE) + len(ys.FLOORS) + n_free
-    assert {"ratio_to_nmpc_q10", "ratio_to_optimal_q90", "ratio_to_optimal_high"} <= set(df)
+    assert {"ratio_to_nmpc_local_q10", "ratio_to_optimal_q90", "ratio_to_optimal_high"} <= set(df)
+    assert {"ratio_whole_to_optimal_whole", "ratio_whole_to_optimal_whole_q90"} <= set(df)
     lim = pd.read_csv(out[0][1])
     assert set(lim["controller"]) == set(ys.LIMITS)
     # per limit one best start: its starting inputs (stage 0) and the six stages
@@ -237,7 +285,7 @@ def test_figure_of_the_limit_marks_a_zero_limit() -> None:
     fig = yf.draw_limit(y)
     notes = [t for ax in fig.axes for t in ax.texts if t.get_gid() == "zero"]
     plt.close(fig)
-    assert len(notes) == 2  # the noise-free panel and the noisy one of model 1
+    assert len(notes) == 1  # model 1's noise-free panel (the noisy one is over the noise floor)
 
 
 def test_one_blas_thread_sets_and_restores() -> None:
@@ -307,7 +355,7 @@ def test_report_states_the_limit_and_the_horizon_from_the_csv(tmp_path) -> None:
     assert f"- model2: the limit's post-start-up IAE is {fmt(lim)}" in text
     assert "model1: the limit's post-start-up IAE is" in text and "deadbeat" in text
     # put NMPC at N2 = 20 within 10 % of model 2's limit: the sentence follows
-    i = y.index[(y["model"] == "model2") & (y["controller"] == "nmpc_N20")][0]
+    i = y.index[(y["model"] == "model2") & (y["controller"] == "nmpc_local_N20")][0]
     y.loc[i, "median_iae_post"] = 1.05 * lim
     y.to_csv(res / "yardsticks.csv", index=False)
     text = yardsticks_section(res, tmp_path, tmp_path)
@@ -334,7 +382,10 @@ def test_regression_reruns_each_limit_from_its_best_start_only() -> None:
 
     starts = ys.best_starts(RESULTS)
     assert set(starts) == {(m, name) for m in ys.PRESETS for name in ys.LIMITS}
-    assert all(len(v) == 1 and v[0] in {"nlgpc", "static", "rest", "nmpc"} for v in starts.values())
+    named = {"nlgpc", "static", "rest", "nmpc", "relaxation", "best_controller"}
+    assert all(
+        len(v) == 1 and (v[0] in named or v[0].startswith("random")) for v in starts.values()
+    )
     lim = pd.read_csv(RESULTS / "yardsticks_limit.csv")
     kept = cr._yardsticks_select(lim, cr.Context())
     assert len(kept) == len(starts) * (1 + 6) and kept["best"].all()

@@ -24,6 +24,16 @@ PATH_ATOL = ZERO_IAE
 TRAIL = ("status", "message", "nit", "nfev")
 """The solver's own record of how a stage ended (yardsticks_limit.csv): another count or
 message is no change of the limit; only a value lost (one side empty) counts."""
+MACHINE = ("solve_ms_median", "solve_ms_max")
+"""NMPC's per-step CPU times (yardsticks.csv): the machine's and its load's, not the
+code's; like the :data:`TRAIL`, only a value lost (one side empty) counts. The solve
+counts (``solves``) keep the regression's tolerance, and so does the cap count of the
+local NMPC (one warm start per step); see :data:`MULTISTART_TRAIL`."""
+MULTISTART_TRAIL = ("solves_capped",)
+"""On a multistart NMPC's rows (``nmpc_multistart*``), how many of its seeded random
+starts stopped at IPOPT's iteration cap: a solver's path like the limit's :data:`TRAIL`
+(as on another x86-64 CPU, OpenBLAS's Nehalem kernels: 2 → 3 of 12 784 solves on
+model 4 at N = 20, every IAE equal to 1e-6); only a value lost counts."""
 STAGE_VALUES = ("smoothed", "iae")
 """A stage's objective and exact IAE (yardsticks_limit.csv): the path to the limit."""
 SPLIT = ("median_iae_post_high", "median_iae_post_low")
@@ -47,7 +57,12 @@ def yardsticks_path(rel: str, diff: pd.DataFrame, committed: pd.DataFrame) -> np
       of its post-start-up IAE, which it leaves free);
     - on every row, the ratio to the split of ``optimal`` (``ratio_to_optimal_high``,
       ``_low``);
-    - in yardsticks_limit.csv, each stage's :data:`STAGE_VALUES` and :data:`TRAIL`.
+    - in yardsticks_limit.csv, each stage's :data:`STAGE_VALUES` and :data:`TRAIL`;
+    - on ``optimal``'s row, its whole-run IAE over the whole-run limit's
+      (``ratio_whole_to_optimal_whole``: of its other window);
+    - on NMPC's rows, the solve times :data:`MACHINE` (not the code's: never compared,
+      only a value lost counts), and on a multistart NMPC's rows the count of random
+      starts stopped at the iteration cap (:data:`MULTISTART_TRAIL`, as the trail).
 
     Every other cell stays at the regression's tolerance: the IAE a limit minimises,
     each controller's ratio to it, a limit's replay error, which start was best, and a
@@ -62,7 +77,11 @@ def yardsticks_path(rel: str, diff: pd.DataFrame, committed: pd.DataFrame) -> np
     for w, columns in OTHER_WINDOW.items():
         free |= (window == w) & metric.isin(columns)
     free |= (window == "whole") & metric.str.startswith("ratio_to_")
+    # optimal's whole-run IAE is its other window: so is its ratio to the whole-run limit
+    free |= (window == "post") & metric.str.startswith("ratio_whole_to_optimal_whole")
     free |= metric.isin(["ratio_to_optimal_high", "ratio_to_optimal_low"])
+    free |= metric.isin(MACHINE)
+    free |= controller.astype(str).str.startswith("nmpc_multistart") & metric.isin(MULTISTART_TRAIL)
     return free.to_numpy(dtype=bool)
 
 
@@ -79,7 +98,7 @@ def rejudge(diff: pd.DataFrame, path: np.ndarray) -> pd.DataFrame:
         old, new = out.at[i, "old"], out.at[i, "new"]
         if out.at[i, "metric"] == ROW:
             continue  # a row one side lacks: always beyond
-        if out.at[i, "metric"] in TRAIL:
+        if out.at[i, "metric"] in (*TRAIL, *MACHINE, *MULTISTART_TRAIL):
             out.at[i, "beyond"] = _missing(old) != _missing(new)
             continue
         try:

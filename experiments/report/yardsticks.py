@@ -11,6 +11,7 @@ import pandas as pd
 
 from .format import figure_lines, fmt, markdown_table, span, truthy
 from .inputs import read_input
+from .yardsticks_nmpc import noise_floor_lines, solve_lines
 
 YARDSTICKS_CAPTION = (
     "Rows = floor, columns = model: the median paired ratio per adaptive controller, with "
@@ -23,12 +24,17 @@ LIMIT_CAPTION = (
     "Top, per model: the noise-free post-start-up IAE of NMPC against its horizon N2 "
     "(N1 = 1, Nu = N2), the limit (black, dotted: +10 %), the whole-run limit's "
     "post-start-up IAE (grey dash-dot) and the other controllers as lines (right axis: the "
-    "ratio to the limit); the CSTR by segment. Bottom: with noise, the paired ratio to the "
-    "limit, median and 10–90 % of the seeds."
+    "ratio to the limit; open squares: the multistart NMPC); the CSTR by segment. Bottom: "
+    "with noise, each controller's post-start-up IAE over the noise floor (the "
+    "minimum-variance bound, the line at 1), median and 10–90 % of the seeds, noisy NMPC "
+    "on the true model beside NLGPC and GPC."
 )
 
 
-YARDSTICK_FLOORS = {"nmpc": "NMPC on the true model", "nlgpc_fixed": "NLGPC with the true θ"}
+YARDSTICK_FLOORS = {
+    "nmpc_local": "NMPC on the true model",
+    "nlgpc_fixed": "NLGPC with the true θ",
+}
 
 
 YARDSTICK_ADAPTIVE = {
@@ -38,10 +44,10 @@ YARDSTICK_ADAPTIVE = {
 }
 
 
-def _ratio_cell(r: pd.Series, floor: str) -> str:
+def _ratio_cell(r: pd.Series, floor: str, prefix: str = "ratio_to_") -> str:
     """``median (q10–q90)`` of a yardstick ratio (the median alone for one seed)."""
-    med = fmt(r[f"ratio_to_{floor}"])
-    q10, q90 = r.get(f"ratio_to_{floor}_q10"), r.get(f"ratio_to_{floor}_q90")
+    med = fmt(r[f"{prefix}{floor}"])
+    q10, q90 = r.get(f"{prefix}{floor}_q10"), r.get(f"{prefix}{floor}_q90")
     if q10 is None or q90 is None or int(r["seeds"]) < 2:
         return med
     return f"{med} ({fmt(q10)}–{fmt(q90)})"
@@ -52,7 +58,7 @@ def yardstick_findings(yard: pd.DataFrame) -> list[str]:
     (the spread of the per-model medians) and the models where it is unstable. Models
     without the floors (the CSTR) are left out."""
     lines = []
-    yard = yard[yard["ratio_to_nmpc"].notna()]
+    yard = yard[yard["ratio_to_nmpc_local"].notna()]
     noise = truthy(yard["noise"])
     for noisy in (True, False):
         sub = yard[noise == noisy]
@@ -68,12 +74,12 @@ def yardstick_findings(yard: pd.DataFrame) -> list[str]:
             s = sub[sub["controller"] == ctl]
             if s.empty:
                 continue
-            inf = s.loc[np.isinf(s["ratio_to_nmpc"].astype(float)), "model"].tolist()
+            inf = s.loc[np.isinf(s["ratio_to_nmpc_local"].astype(float)), "model"].tolist()
             fin = s[~s["model"].isin(inf)]
             text = f"- {where}, {name}: "
             if not fin.empty:
                 text += (
-                    f"{span(fin['ratio_to_nmpc'])} × the IAE of NMPC on the true model and "
+                    f"{span(fin['ratio_to_nmpc_local'])} × the IAE of NMPC on the true model and "
                     f"{span(fin['ratio_to_nlgpc_fixed'])} × that of NLGPC with the true "
                     f"parameters ({', '.join(fin['model'])})"
                 )
@@ -86,6 +92,8 @@ def yardstick_findings(yard: pd.DataFrame) -> list[str]:
 
 
 LIMIT_NAMES = {"optimal": "the limit", "optimal_whole": "the whole-run limit"}
+WHOLE_HEAD = "IAE whole / whole-run limit (10–90 %)"  # the headline ratio: like for like
+POST_HEAD = "IAE post / limit (10–90 %)"  # the post-start-up IAE over the limit
 
 
 LIMIT_MEASURE = {"optimal": "median_iae_post", "optimal_whole": "median_iae_whole"}  # what each
@@ -150,8 +158,17 @@ def limit_lines(yard: pd.DataFrame, sol: pd.DataFrame | None) -> list[str]:
                     f" (the limit's {fmt(float(m.loc['optimal', 'median_iae_whole']))})"
                 )
         nl = float(m.loc["nlgpc_adaptive", "median_iae_post"])
-        text += f"; noise-free adaptive NLGPC {fmt(nl)} ({fmt(_ratio(nl, lim))} ×)"
-        sweep = m[m.index.str.startswith("nmpc_N")].sort_values("N2")
+        if "optimal_whole" in m.index and "median_iae_whole" in m.columns:  # like for like
+            nw = float(m.loc["nlgpc_adaptive", "median_iae_whole"])
+            lw = float(m.loc["optimal_whole", "median_iae_whole"])
+            text += (
+                f"; noise-free adaptive NLGPC's whole-run IAE {fmt(nw)} "
+                f"({fmt(_ratio(nw, lw))} × the whole-run limit's), post-start-up {fmt(nl)} "
+                f"({fmt(_ratio(nl, lim))} × the limit's)"
+            )
+        else:
+            text += f"; noise-free adaptive NLGPC {fmt(nl)} ({fmt(_ratio(nl, lim))} ×)"
+        sweep = m[m.index.str.startswith("nmpc_local_N")].sort_values("N2")
         if not sweep.empty:
             for name, col in LIMIT_MEASURE.items():
                 if name not in m.index or col not in m.columns:
@@ -178,7 +195,7 @@ def horizon_table(yard: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for model in dict.fromkeys(free["model"]):
         m = free[free["model"] == model].set_index("controller")
-        sweep = m[m.index.str.startswith("nmpc_N")].sort_values("N2")
+        sweep = m[m.index.str.startswith("nmpc_local_N")].sort_values("N2")
         if sweep.empty or "optimal" not in m.index:
             continue
         lim = float(m.loc["optimal", "median_iae_post"])
@@ -187,6 +204,8 @@ def horizon_table(yard: pd.DataFrame) -> pd.DataFrame:
         for _, r in sweep.iterrows():
             v = float(r["median_iae_post"])
             vw = float(r["median_iae_whole"]) if has_whole else math.nan
+            multi = f"nmpc_multistart_N{int(r['N2'])}"
+            vm = float(m.loc[multi, "median_iae_post"]) if multi in m.index else math.nan
             rows.append(
                 {
                     "model": model,
@@ -195,6 +214,7 @@ def horizon_table(yard: pd.DataFrame) -> pd.DataFrame:
                     "/ limit": _ratio(v, lim),
                     "whole-run IAE": vw,
                     "/ whole-run limit": _ratio(vw, whole),
+                    "multistart IAE_post": vm,
                 }
             )
     return pd.DataFrame(rows)
@@ -218,6 +238,50 @@ def segment_table(yard: pd.DataFrame, model: str = "cstr") -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+BOUND_STEPS = {
+    "lp": "LP",
+    "cuts": "+ cuts",
+    "obbt": "+ OBBT",
+    "bnb": "+ B&B",
+    "multistart": "multistart",
+}
+
+
+def bounds_lines(bounds: pd.DataFrame | None) -> list[str]:
+    """How tight the limit is (``results/limit_bounds.csv``): per model and window the
+    limit, the best certified lower bound and the gap, and each step's bound."""
+    if bounds is None or bounds.empty:
+        return []
+    rows = []
+    for (model, window), g in bounds.groupby(["model", "window"], sort=False):
+        last = g.iloc[-1]
+        row = {
+            "model": model,
+            "window": window,
+            "limit (upper)": f"{float(last['upper']):.6g}",
+            "starts": int(last["starts"]),
+        }
+        for step, label in BOUND_STEPS.items():
+            if step == "multistart":
+                continue
+            hit = g[g["method"] == step]
+            row[f"lower {label}"] = f"{float(hit['lower'].iloc[0]):.6g}" if len(hit) else ""
+        cert = bool(last["certified"])
+        row["gap"] = fmt(float(last["gap"])) if cert else "uncertified"
+        rows.append(row)
+    return [
+        "How tight the limit is (`results/limit_bounds.csv`, method §10.4): on models 1–3 "
+        "a certified lower bound of the true minimum from a convex relaxation (the input "
+        "squares lifted, tangent cuts and secants, an LP solved by HiGHS, its dual value "
+        "lowered by a rounding margin as the bound), tightened step by step; "
+        "gap = (limit − lower) / lower. Model 4 and the CSTR have no bound: their limit "
+        "is the best of the starts, uncertified.",
+        "",
+        markdown_table(pd.DataFrame(rows)),
+        "",
+    ]
+
+
 def yardsticks_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
     """Adaptive NLGPC and GPC against two floors and the limit (``studies.yardsticks``)."""
     yard = read_input(Path(results_dir) / "yardsticks.csv")
@@ -228,8 +292,13 @@ def yardsticks_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
     for floor in YARDSTICK_FLOORS:
         table[f"IAE / {floor} (10–90 %)"] = [_ratio_cell(r, floor) for _, r in yard.iterrows()]
     has_limit = "ratio_to_optimal" in yard.columns
+    has_whole = "ratio_whole_to_optimal_whole" in yard.columns
+    if has_whole:  # the headline, like for like: the whole run against the whole-run limit
+        table[WHOLE_HEAD] = [
+            _ratio_cell(r, "optimal_whole", "ratio_whole_to_") for _, r in yard.iterrows()
+        ]
     if has_limit:
-        table["IAE / limit (10–90 %)"] = [_ratio_cell(r, "optimal") for _, r in yard.iterrows()]
+        table[POST_HEAD] = [_ratio_cell(r, "optimal") for _, r in yard.iterrows()]
     parts = [
         "## Yardsticks: how close to the best achievable",
         "",
@@ -242,6 +311,8 @@ def yardsticks_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
         "",
         *yardstick_findings(yard),
         "",
+        *noise_floor_lines(yard),
+        *solve_lines(yard),
     ]
     if has_limit:
         parts += [
@@ -252,9 +323,11 @@ def yardsticks_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
             "whole setpoint schedule known, inside the input bounds: one NLP over every "
             "input, |e| smoothed to sqrt(e² + ε²) − ε with ε tightened in six decades "
             "(0.1 … 1e-6 of the setpoint span), bounded L-BFGS-B with the exact adjoint "
-            "gradient, from four starts on models 1–4 and three on the CSTR (the "
+            "gradient, from at least 30 starts (the "
             "noise-free adaptive NLGPC run's inputs, the steady-state inverse of the "
-            "schedule, the rest input and, models 1–4, the noise-free NMPC's at N2 = 50); "
+            "schedule, the rest input, on models 1–4 the noise-free NMPC's at N2 = 50, on "
+            "models 1–3 the convex relaxation's inputs, and random perturbations of the "
+            "first two, screened by their first stage with the best three carried on); "
             "the best exact IAE "
             "found, an upper bound of the true minimum (`results/yardsticks_limit.csv`). "
             "Its start-up inputs are free, and on models 1–4 it uses them: the output "
@@ -264,17 +337,23 @@ def yardsticks_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
             "follows the first setpoint must (its row holds its post-start-up IAE, and "
             "`median_iae_whole` the whole-run IAE it minimises, to be compared with a "
             "controller's). Every ratio to the limit is paired with the one noise-free "
-            "limit (`IAE / limit` in the table; with noise, the median and 10–90 % over "
-            "the seeds).",
+            "limit (with noise, the median and 10–90 % over "
+            "the seeds). The table's headline ratio, `IAE whole / whole-run limit`, is "
+            "like for like: a controller's whole-run IAE over the whole-run limit's; "
+            "`IAE post / limit` is its post-start-up IAE over the limit, which may "
+            "sacrifice the start-up to win afterwards.",
             "",
             *limit_lines(yard, sol),
             "",
+            *bounds_lines(read_input(Path(results_dir) / "limit_bounds.csv")),
         ]
         ht = horizon_table(yard)
         if not ht.empty:
             parts += [
                 "How much the horizon is worth: NMPC on the true model without noise, "
-                "N1 = 1, Nu = N2 (`nmpc_N<N2>`).",
+                "N1 = 1, Nu = N2 (`nmpc_local_N<N2>`, one warm-started IPOPT solve per "
+                "step; `multistart IAE_post`: `nmpc_multistart_N<N2>`, the best of "
+                "several starts per step, blank where not run).",
                 "",
                 markdown_table(ht),
                 "",
@@ -302,7 +381,8 @@ def yardsticks_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
                 "unstable_frac",
                 "median_iae_post",
                 *(f"IAE / {floor} (10–90 %)" for floor in YARDSTICK_FLOORS),
-                *(["IAE / limit (10–90 %)"] if has_limit else []),
+                *([WHOLE_HEAD] if has_whole else []),
+                *([POST_HEAD] if has_limit else []),
             ],
         ),
         "",

@@ -4,8 +4,12 @@ Two floors per difference-equation model (models 1–4), both with the plant's t
 parameters and Table 1's horizons (N1 = 2, N2 = 3, Nu = 1):
 
 - ``nlgpc_fixed``: NLGPC with ``estimator=fixed`` (no estimation error);
-- ``nmpc``: the nonlinear MPC of :mod:`nlgpc.controllers.nmpc` (``controller=nmpc``),
-  which optimises u itself inside the bounds, Δu weight λ = 1e-4 as GPC's.
+- ``nmpc_local``: the nonlinear MPC of :mod:`nlgpc.controllers.nmpc` (``controller=nmpc``),
+  which optimises u itself inside the bounds by IPOPT, one warm-started solve per step,
+  Δu weight λ = 1e-4 as GPC's. Beside it (noise-free) ``nmpc_multistart``, the same
+  with :data:`MULTISTART` starts per step (``controller.starts``: the warm start, u(t−1)
+  held, two seeded random inputs; the best J applied). Every NMPC row carries IPOPT's
+  record (:data:`SOLVE_COLUMNS`: solves, solves at the iteration cap, per-step CPU ms).
 
 And the true limit, ``optimal`` (models 1–4 and the CSTR): the full-horizon optimal
 control of the known, noise-free plant with the whole setpoint schedule known, the
@@ -15,15 +19,24 @@ on the CSTR): the inputs of the noise-free adaptive NLGPC run (``nlgpc``), the
 steady-state inverse of the schedule (``static``, :func:`nlgpc.optimal.static_start`),
 the plant's rest input held (``rest``) and, on models 1–4, the noise-free NMPC's at the
 sweep's longest horizon (``nmpc``: the first three shared a basin that NMPC at shorter
-horizons beat). "The limit is below every controller" is then a test of the solver for
-every controller but that one NMPC. The limit's
+horizons beat), and since issue 25 also ``best_controller`` (the noise-free run with
+the lowest IAE on the window: the limit is then below every controller by
+construction), ``relaxation`` on models 1–3 (the convex relaxation's inputs,
+:mod:`nlgpc.bounds`) and screened random starts up to 30
+(:func:`~experiments.studies.yardsticks_limit.solve_limit`). The limit's
 trajectory is replayed through the plant itself (``plant.step``), which gives the
 numbers of its row. Its stages are written to ``results/yardsticks_limit.csv``
 (:mod:`experiments.studies.yardsticks_limit`).
 
 How much the horizon is worth: NMPC on the true model without noise over the horizon
-sweep :data:`HORIZONS`, ``nmpc_N<N2>`` with N1 = 1 and Nu = N2 (Nu = N2 needs N1 = d + 1
-= 1: with N1 = 2 the config refuses Nu > N2 − 1), the other settings as ``nmpc``.
+sweep :data:`HORIZONS`, ``nmpc_local_N<N2>`` with N1 = 1 and Nu = N2 (Nu = N2 needs
+N1 = d + 1 = 1: with N1 = 2 the config refuses Nu > N2 − 1), the other settings as
+``nmpc_local``; ``nmpc_multistart_N<N2>`` the same for N2 in :data:`MULTISTART_HORIZONS`.
+
+With noise, the noise floor (:mod:`nlgpc.floor`, the minimum-variance bound on the
+expected IAE, ``noise_floor_post`` and ``_whole``) and each noisy row's ratio to it
+(``ratio_to_noise_floor``, per seed, median and 10–90 %); the achievable reference
+beside it is noisy ``nmpc_local`` on the same seeds (``ratio_to_nmpc_local``).
 
 Adaptive NLGPC (Table 1, ``experiment=fig1/3/5/7/8``) and adaptive GPC are run on the
 same seeds: GPC at Table 1's λ = 1e-4 (``fig2/4/6``, ``model4_gpc`` and
@@ -55,17 +68,18 @@ replayed, its solver trail), :mod:`~experiments.studies.yardsticks_figures` (bot
 figures, from the table) and :mod:`~experiments.studies.blas` (one BLAS thread).
 
 BLAS runs on one thread throughout (:func:`~experiments.studies.blas.one_blas_thread`):
-SLSQP and L-BFGS-B call OpenBLAS, whose thread pool made them up to 10x slower on the
-loaded 2-core machine, and whose result can depend on the thread count.
+L-BFGS-B (and the former SLSQP NMPC) call OpenBLAS, whose thread pool made them up to 10x
+slower on the loaded 2-core machine, and whose result can depend on the thread count.
 
 The configurations run first, then the ten limits (which start from the noise-free
 runs), each stage in a pool of :data:`WORKERS` processes, one BLAS thread in each; the
 numbers do not depend on the pool. Time: the regression's re-run (each limit from its
-best start only) 86 s wall on 2 cores at a load average of about 1 (153 s in one
-process); the whole study about 8.5 min at a load average of 6–7 before the pool. The
-NMPC runs (SLSQP at every sample) and the limits take most of it: the CSTR's
-sub-stepped RK4 (about 10 ms per objective evaluation) and model 4's sample-by-sample
-bilinear recursion.
+best start only) 176 s of CPU in one process at a load average of 5–10
+(``python -m experiments.checks.bench_yardsticks``: NMPC 110 s, of it about 60 s the
+multistart rows, the limits 61 s); the whole study 14.7 min wall at a load average of
+9–12 (310 s of CPU). The NMPC runs (IPOPT at every sample, 2–3 ms per solve) and the
+limits take most of it: the CSTR's sub-stepped RK4 (about 10 ms per objective
+evaluation) and model 4's sample-by-sample bilinear recursion.
 """
 
 from __future__ import annotations
@@ -84,15 +98,26 @@ from ..app.entry import worker_pool
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median
 from .blas import one_blas_thread
-from .yardsticks_limit import LIMIT, LIMITS, LimitRun, limit_ratio, limit_rows, solve_limit
+from .yardsticks_limit import (
+    LIMIT,
+    LIMIT_WHOLE,
+    LIMITS,
+    LimitRun,
+    limit_ratio,
+    limit_rows,
+    solve_limit,
+)
 from .yardsticks_runs import DE_MODELS, PRESETS, Measured, iae_runs, paired_ratio, spread
 
 N_SEEDS = 20  # noisy runs: seeds 0 … 19
 WORKERS = 2  # processes of the configurations and the limits (the numbers do not depend)
 NOISE_VAR = 1e-3  # A1: the paper's equation-noise variance (the plants' default)
 GPC_LAM1 = 1.0  # the heavily penalised GPC of the claims' λ sweep (module docstring)
-FLOORS = ("nmpc", "nlgpc_fixed")
+FLOORS = ("nmpc_local", "nlgpc_fixed")
 HORIZONS = (3, 5, 10, 20, 50)  # the NMPC horizon sweep, N2 = Nu, N1 = 1
+MULTISTART = 4  # starts per step of nmpc_multistart: shifted, held, two seeded random
+MULTISTART_HORIZONS = (5, 10, 20)  # the sweep's horizons that also get a multistart row
+SOLVE_COLUMNS = ("solves", "solves_capped", "solve_ms_median", "solve_ms_max")
 ADAPTIVE = {  # the controllers measured against the floors, and their figure labels
     "nlgpc_adaptive": "NLGPC",
     "gpc_adaptive": "GPC λ=1e-4",
@@ -100,9 +125,10 @@ ADAPTIVE = {  # the controllers measured against the floors, and their figure la
 }
 
 
-def sweep_name(N2: int) -> str:
-    """The controller name of the horizon sweep's NMPC at ``N2`` (``nmpc_N<N2>``)."""
-    return f"nmpc_N{N2}"
+def sweep_name(N2: int, kind: str = "local") -> str:
+    """The controller name of the horizon sweep's NMPC at ``N2`` (``nmpc_local_N<N2>``,
+    ``kind = "multistart"``: ``nmpc_multistart_N<N2>``)."""
+    return f"nmpc_{kind}_N{N2}"
 
 
 def model_configs(model: str, noise: bool) -> dict[str, list[str]]:
@@ -119,11 +145,15 @@ def model_configs(model: str, noise: bool) -> dict[str, list[str]]:
     if model in DE_MODELS:
         configs["nlgpc_fixed"] = [*nl, "estimator=fixed", *noise_ov]
         nmpc = [f"plant={model}", "controller=nmpc", "estimator=fixed", *noise_ov]
-        configs["nmpc"] = nmpc
+        multi = [*nmpc, f"controller.starts={MULTISTART}"]
+        configs["nmpc_local"] = nmpc
         if not noise:
+            configs["nmpc_multistart"] = multi
             for N2 in HORIZONS:
-                sweep = [*nmpc, "controller.N1=1", f"controller.N2={N2}", f"controller.Nu={N2}"]
-                configs[sweep_name(N2)] = sweep
+                h = ["controller.N1=1", f"controller.N2={N2}", f"controller.Nu={N2}"]
+                configs[sweep_name(N2)] = [*nmpc, *h]
+                if N2 in MULTISTART_HORIZONS:
+                    configs[sweep_name(N2, "multistart")] = [*multi, *h]
     return configs
 
 
@@ -138,11 +168,26 @@ def _measure(job: tuple[Sequence[str], Sequence[int]]) -> Measured:
         return iae_runs(*job)
 
 
-def _limit(job: tuple[str, np.ndarray, str, Sequence[str] | None, np.ndarray | None]) -> LimitRun:
+def _limit(
+    job: tuple[str, np.ndarray, str, Sequence[str] | None, np.ndarray | None, np.ndarray | None],
+) -> LimitRun:
     """Worker: one limit (:func:`~experiments.studies.yardsticks_limit.solve_limit`)."""
-    model, u, window, starts, nmpc_u = job
+    model, u, window, starts, nmpc_u, best_u = job
     with one_blas_thread():
-        return solve_limit(model, u, window, starts, nmpc_u=nmpc_u)
+        return solve_limit(model, u, window, starts, nmpc_u=nmpc_u, best_u=best_u)
+
+
+def best_controller_u(runs: dict[str, Measured], window: str) -> np.ndarray | None:
+    """The inputs of the noise-free run with the lowest IAE on ``window`` (``post`` or
+    ``whole``; the first by name among ties): the limit's start ``best_controller``, so
+    that the limit is at most every controller's IAE by construction."""
+    col = {"post": "iae_post", "whole": "iae_whole"}[window]
+    scored = [
+        (float(r.post[col].iloc[0]), name)
+        for name, r in runs.items()
+        if r.u is not None and np.isfinite(float(r.post[col].iloc[0]))
+    ]
+    return runs[min(scored)[1]].u if scored else None
 
 
 def _map(fn: Callable[[Any], Any], jobs: list[Any], pool: Any) -> list[Any]:
@@ -155,12 +200,14 @@ def model_rows(
 ) -> list[dict[str, object]]:
     """The rows of one model and noise setting: one per configuration of ``runs`` (the
     rows of ``limits`` after them when ``noise`` is off), each with its ratios to both
-    floors and to the limit :data:`LIMIT` (NaN without it)."""
+    floors and to the limit :data:`LIMIT` (NaN without it), and its whole-run IAE over
+    the whole-run limit's (:data:`LIMIT_WHOLE`: like for like)."""
     nv = NOISE_VAR if noise and model in DE_MODELS else 0.0
     table = dict(runs)
     if not noise:
         table.update({name: lr.runs for name, lr in limits.items()})
     ref = limits[LIMIT].runs.post.iloc[0] if LIMIT in limits else None
+    whole = limits[LIMIT_WHOLE].runs.post.iloc[0] if LIMIT_WHOLE in limits else None
     rows = []
     for name, r in table.items():
         m = r.post
@@ -183,7 +230,16 @@ def model_rows(
             "median_iae_whole": finite_median(m["iae_whole"]),
             "median_offset_post": finite_median(m["offset_post"]),
         }
-        for floor in ("nlgpc_fixed", "nmpc"):
+        for col in SOLVE_COLUMNS:  # NMPC's IPOPT record (NaN for another controller)
+            row[col] = r.solves.get(col, math.nan)
+        floor_post, floor_whole = r.floor
+        row["noise_floor_post"], row["noise_floor_whole"] = floor_post, floor_whole
+        med, q10, q90 = spread(limit_ratio(iae, floor_post))
+        row["ratio_to_noise_floor"] = med
+        row["ratio_to_noise_floor_q10"], row["ratio_to_noise_floor_q90"] = q10, q90
+        iae_whole = m["iae_whole"].to_numpy(dtype=float)
+        row["ratio_to_noise_floor_whole"] = spread(limit_ratio(iae_whole, floor_whole))[0]
+        for floor in ("nlgpc_fixed", "nmpc_local"):
             if floor in runs:
                 med, q10, q90 = spread(
                     paired_ratio(iae, runs[floor].post["iae_post"].to_numpy(dtype=float))
@@ -199,6 +255,12 @@ def model_rows(
             row[f"ratio_to_optimal{suffix}"] = med
             if suffix == "":
                 row["ratio_to_optimal_q10"], row["ratio_to_optimal_q90"] = q10, q90
+        # like for like: the whole-run IAE over the whole-run limit's (the headline)
+        lim = math.nan if whole is None else float(whole["iae_whole"])
+        med, q10, q90 = spread(limit_ratio(iae_whole, lim))
+        row["ratio_whole_to_optimal_whole"] = med
+        row["ratio_whole_to_optimal_whole_q10"] = q10
+        row["ratio_whole_to_optimal_whole_q90"] = q90
         rows.append(row)
     return rows
 
@@ -248,6 +310,7 @@ def yardsticks(
                     window,
                     (starts or {}).get((m, name)),
                     runs[m, False][longest].u if longest in runs[m, False] else None,
+                    best_controller_u(runs[m, False], window),
                 )
                 for m, name, window in wanted
             ],

@@ -1,6 +1,7 @@
 """The yardsticks' figures, from the yardsticks table alone: the paired ratios to the
 floors (``figures/yardsticks``, :func:`draw`) and the horizon sweep against the limit
-(``figures/yardsticks_limit``, :func:`draw_limit`)."""
+with, below it, the noisy runs against the noise floor (``figures/yardsticks_limit``,
+:func:`draw_limit`)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from .yardsticks import ADAPTIVE, FLOORS, HORIZONS, sweep_name
+from .yardsticks import ADAPTIVE, FLOORS, HORIZONS, MULTISTART_HORIZONS, sweep_name
 from .yardsticks_limit import LIMIT, LIMIT_WHOLE, ZERO_IAE
 from .yardsticks_runs import DE_MODELS
 
@@ -66,7 +67,10 @@ def draw(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib Figure
         "gpc_adaptive": "#b2182b",
         "gpc_adaptive_lam1": "#e08214",
     }
-    titles = {"nmpc": "IAE / IAE(NMPC, true model)", "nlgpc_fixed": "IAE / IAE(NLGPC, true θ)"}
+    titles = {
+        "nmpc_local": "IAE / IAE(NMPC, true model)",
+        "nlgpc_fixed": "IAE / IAE(NLGPC, true θ)",
+    }
     with plt.style.context(STYLE, after_reset=True):
         fig, axes = plt.subplots(
             len(FLOORS), len(models), figsize=(2.6 * len(models) + 0.6, 5.8), sharey=True,
@@ -135,14 +139,15 @@ LIMIT_COLORS = {
     "nlgpc_fixed": "#6a9bd8",
     "gpc_adaptive": "#b2182b",
     "gpc_adaptive_lam1": "#e08214",
-    "nmpc": "#1b7837",
+    "nmpc_local": "#1b7837",
 }
+MULTISTART_COLOR = "#762a83"  # the multistart NMPC's sweep
 LIMIT_LABELS = {
     "nlgpc_adaptive": "NLGPC",
     "nlgpc_fixed": "NLGPC, true θ",
     "gpc_adaptive": "GPC λ=1e-4",
     "gpc_adaptive_lam1": "GPC λ=1",
-    "nmpc": "NMPC, Table 1 horizons",
+    "nmpc_local": "NMPC, Table 1 horizons",
 }
 
 
@@ -177,8 +182,10 @@ def draw_limit(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib 
     (adaptive and with the true θ), GPC and NMPC at Table 1's horizons as horizontal
     lines; the right axis reads the same as a ratio to the limit. The CSTR panel has no
     NMPC: the IAE over all post-start-up samples and over the 463 K and 473 K segments.
-    Bottom row: with noise, the paired ratio to the (noise-free) limit, median and
-    10–90 % of the seeds, per controller."""
+    The multistart NMPC's sweep is drawn as open squares. Bottom row: with noise, each
+    controller's post-start-up IAE over the noise floor (:mod:`nlgpc.floor`, the line at
+    1), median and 10–90 % of the seeds; noisy NMPC on the true model is the achievable
+    reference beside it."""
     import matplotlib.pyplot as plt
 
     from ..paper.figures import STYLE
@@ -201,14 +208,18 @@ def draw_limit(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib 
             ax.set_title(model)
             if j == 0:
                 ax.set_ylabel("IAE_post, no noise")
-            _noisy_panel(axes[1, j], noisy[noisy["model"] == model], lim, j == 0)
+            _noisy_panel(axes[1, j], noisy[noisy["model"] == model], j == 0)
         handles = [
             plt.Line2D([], [], color="k", lw=1.6, label="limit (optimal control)"),
             plt.Line2D([], [], color="k", lw=0.8, ls=":", label="limit + 10 %"),
             plt.Line2D([], [], color="0.45", lw=1.4, ls="-.",
                        label="whole-run limit: its post-start-up IAE"),
-            plt.Line2D([], [], color=LIMIT_COLORS["nmpc"], marker="o", ms=4,
-                       label="NMPC, N1 = 1, Nu = N2"),
+            plt.Line2D([], [], color=LIMIT_COLORS["nmpc_local"], marker="o", ms=4,
+                       label="NMPC (local), N1 = 1, Nu = N2"),
+            plt.Line2D([], [], color=MULTISTART_COLOR, marker="s", mfc="none", ms=4, ls="",
+                       label="NMPC (multistart)"),
+            plt.Line2D([], [], color="0.2", lw=1.6, ls="-",
+                       label="bottom: noise floor (min. variance)"),
             *[plt.Line2D([], [], color=c, ls="--", lw=1.0, label=LIMIT_LABELS[k])
               for k, c in LIMIT_COLORS.items()],
         ]  # fmt: skip
@@ -239,7 +250,13 @@ def _horizon_panel(ax, fm: pd.DataFrame, lim: float, whole: float) -> None:  # t
     n2 = fm.loc[sweep, "N2"].to_numpy(dtype=float)
     iae = fm.loc[sweep, "median_iae_post"].to_numpy(dtype=float)
     ax.set_xscale("log")
-    ax.plot(n2, iae, "o-", color=LIMIT_COLORS["nmpc"], ms=4, lw=1.2, zorder=3)
+    ax.plot(n2, iae, "o-", color=LIMIT_COLORS["nmpc_local"], ms=4, lw=1.2, zorder=3)
+    multi = [sweep_name(n, "multistart") for n in MULTISTART_HORIZONS]
+    multi = [m for m in multi if m in fm.index]
+    if multi:
+        ms_iae = fm.loc[multi, "median_iae_post"].to_numpy(dtype=float)
+        ax.plot(fm.loc[multi, "N2"].to_numpy(dtype=float), ms_iae, "s", color=MULTISTART_COLOR,
+                mfc="none", ms=6, zorder=4)  # fmt: skip
     ax.set_xticks(list(HORIZONS))
     ax.set_xticklabels([str(h) for h in HORIZONS])
     ax.minorticks_off()
@@ -301,8 +318,8 @@ def _segment_panel(ax, fm: pd.DataFrame, model: str) -> None:  # type: ignore[no
             ax.plot([i - 0.3, i + 0.3], [WITHIN * v, WITHIN * v], color="k", lw=0.8, ls=":")
 
 
-def _noisy_panel(ax, nm: pd.DataFrame, lim: float, first: bool) -> None:  # type: ignore[no-untyped-def]
-    """With noise: the paired ratio to the limit, median and 10–90 % of the seeds."""
+def _noisy_panel(ax, nm: pd.DataFrame, first: bool) -> None:  # type: ignore[no-untyped-def]
+    """With noise: the paired ratio to the noise floor, median and 10–90 % of the seeds."""
     ax.set_yscale("log")
     names = [n for n in LIMIT_COLORS if n in set(nm["controller"])]
     if nm.empty:
@@ -310,24 +327,14 @@ def _noisy_panel(ax, nm: pd.DataFrame, lim: float, first: bool) -> None:  # type
         ax.text(0.5, 0.5, "no noisy runs\n(the paper's CSTR has no noise)", ha="center",
                 va="center", fontsize=7, transform=ax.transAxes)  # fmt: skip
         return
-    if not (math.isfinite(lim) and lim >= ZERO_IAE):
-        ax.axis("off")
-        ax.text(
-            0.5, 0.5, f"with noise: every ratio is inf\n(the limit {lim:.1e} ≈ 0)",
-            ha="center", va="center", fontsize=7, transform=ax.transAxes, gid="zero",
-        )  # fmt: skip
-        return
     r = nm.set_index("controller")
-    finite = r[["ratio_to_optimal", "ratio_to_optimal_q10", "ratio_to_optimal_q90"]]
-    fv = finite.to_numpy(dtype=float)
+    cols = ["ratio_to_noise_floor", "ratio_to_noise_floor_q10", "ratio_to_noise_floor_q90"]
+    fv = r[cols].to_numpy(dtype=float)
     fv = fv[np.isfinite(fv) & (fv > 0)]
     top = max(2.0, float(fv.max()) * 1.4) if fv.size else 2.0
+    bottom = min(0.9, float(fv.min()) / 1.1) if fv.size else 0.9
     for k, name in enumerate(names):
-        med = float(r.loc[name, "ratio_to_optimal"])
-        q10, q90 = (
-            float(r.loc[name, "ratio_to_optimal_q10"]),
-            float(r.loc[name, "ratio_to_optimal_q90"]),
-        )
+        med, q10, q90 = (float(r.loc[name, c]) for c in cols)
         c = LIMIT_COLORS[name]
         if math.isinf(med):
             ax.plot(k, top, "^", color=c, ms=6, clip_on=False)
@@ -336,13 +343,13 @@ def _noisy_panel(ax, nm: pd.DataFrame, lim: float, first: bool) -> None:  # type
             continue
         ax.plot([k, k], [q10, min(q90, top)], color=c, lw=1.0)
         ax.plot(k, med, "o", color=c, ms=5)
-    ax.axhline(1.0, color="k", lw=1.6)
-    ax.axhline(WITHIN, color="k", lw=0.8, ls=":")
-    ax.set_ylim(0.9, top * 1.25)
+    ax.axhline(1.0, color="0.2", lw=1.6)
+    ax.set_ylim(bottom, top * 1.25)
     ax.set_xticks(range(len(names)))
     ax.set_xticklabels([LIMIT_LABELS[n].replace(", ", "\n") for n in names], fontsize=6,
                        rotation=30)  # fmt: skip
     ax.set_xlim(-0.6, len(names) - 0.4)
     ax.grid(axis="x", visible=False)
     if first:
-        ax.set_ylabel("IAE_post / limit, noise σ²=1e-3\n(median, 10–90 % of seeds)", fontsize=7.5)
+        ax.set_ylabel("IAE_post / noise floor, σ²=1e-3\n(median, 10–90 % of seeds)",
+                      fontsize=7.5)  # fmt: skip

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from nlgpc.optimal import Limit, dynamics_of, solve, static_start
+from nlgpc.bounds import Lifted, Problem, relax
+from nlgpc.optimal import DifferenceEquation, Limit, dynamics_of, solve, static_start
 
 from ..app.build import build
 from ..app.compose import compose_config
@@ -22,6 +23,9 @@ from .yardsticks_runs import DE_MODELS, PRESETS, Measured, paired_ratio
 LIMIT = "optimal"  # the issue's limit: the post-start-up IAE minimised
 LIMIT_WHOLE = "optimal_whole"  # the whole run's IAE minimised
 ZERO_IAE = 1e-6  # a limit below this is zero (deadbeat): ratios to it are inf
+N_STARTS = 30  # starts per limit at least: the named ones, then random ones up to this
+KEEP = 3  # random starts screened by their first stage: the best KEEP go on (optimal.solve)
+RANDOM_SEED = 25  # random start i draws from default_rng([RANDOM_SEED, i])
 LIMITS = {  # the limit's row name → the first sample of the IAE it minimises
     LIMIT: "post",  # the issue's: the post-start-up IAE, the start-up inputs free
     LIMIT_WHOLE: "whole",  # the whole run's IAE, from the first sample an input moves
@@ -60,20 +64,50 @@ def limit_setup(model: str) -> tuple[object, np.ndarray, tuple[float, float]]:
     return exp.plant, exp.w, exp.bounds
 
 
+def random_start(i: int, base: np.ndarray, bounds: tuple[float, float]) -> np.ndarray:
+    """Random start ``i``: ``base`` plus white noise of standard deviation half its range
+    (plus 0.1 % of the bounds' width), clipped into the bounds; reproducible by ``i``
+    alone (:data:`RANDOM_SEED`)."""
+    rng = np.random.default_rng([RANDOM_SEED, i])
+    lo, hi = bounds
+    sigma = 0.5 * float(np.ptp(base)) + 1e-3 * (hi - lo)
+    return np.clip(base + sigma * rng.standard_normal(base.size), lo, hi)
+
+
+def relaxation_start(dyn: object, w: np.ndarray, first: int, bounds: tuple[float, float]):
+    """The inputs of the convex relaxation's LP (:func:`nlgpc.bounds.relax`) over the
+    input bounds, the last one held; ``None`` for a plant the relaxation does not lift
+    (bilinear, the CSTR)."""
+    if not isinstance(dyn, DifferenceEquation) or dyn.c is not None or len(dyn.B) > 2:
+        return None
+    lifted = Lifted.of(dyn, w.size)
+    prob = Problem(lifted, dyn, w, first)
+    lo, hi = np.full(lifted.m, bounds[0]), np.full(lifted.m, bounds[1])
+    u = relax(prob, lo, hi).u
+    return np.concatenate([u, np.full(w.size - u.size, u[-1])])
+
+
 def solve_limit(
     model: str,
     nlgpc_u: np.ndarray,
     window: str = "post",
     starts: Sequence[str] | None = None,
     nmpc_u: np.ndarray | None = None,
+    best_u: np.ndarray | None = None,
 ) -> LimitRun:
     """A limit of ``model`` (module docstring): solve, then replay through the plant.
 
     ``nlgpc_u`` is the noise-free adaptive NLGPC run's input, one of the starts, and
     ``nmpc_u`` (models 1–4) the noise-free NMPC's at the sweep's longest horizon, another;
+    ``best_u`` the noise-free controller's with the lowest IAE on the window
+    (``best_controller``: the limit is then at most every controller's IAE);
     ``window`` is ``"post"`` (:data:`LIMIT`) or ``"whole"`` (:data:`LIMIT_WHOLE`);
-    ``starts`` keeps only the named starts (default all: ``nlgpc``, ``static``, ``rest``
-    and ``nmpc`` when given).
+    ``starts`` keeps only the named starts (default all: ``nlgpc``, ``static``, ``rest``,
+    ``nmpc`` and ``best_controller`` when given, ``relaxation`` on models 1–3
+    (:func:`relaxation_start`), then ``random<i>`` up to :data:`N_STARTS`
+    (:func:`random_start`, around ``static`` for even i and ``nlgpc`` for odd), the
+    random ones screened by their first stage with the best :data:`KEEP` carried on
+    (:func:`nlgpc.optimal.solve`).
     """
     plant, w, bounds = limit_setup(model)
     dyn = dynamics_of(plant)
@@ -86,8 +120,19 @@ def solve_limit(
     }
     if nmpc_u is not None:
         every["nmpc"] = np.asarray(nmpc_u, dtype=float)
+    if best_u is not None and np.shape(best_u) == w.shape:  # a run stopped early: none
+        every["best_controller"] = np.asarray(best_u, dtype=float)
+    if starts is None or "relaxation" in starts:
+        rel = relaxation_start(dyn, w, first, bounds)
+        if rel is not None:
+            every["relaxation"] = rel
+    named = len(every)
+    bases = (every["static"], every["nlgpc"])
+    for i in range(max(N_STARTS - named, 0)):
+        every[f"random{i:02d}"] = random_start(i, bases[i % 2], bounds)
     chosen = {k: v for k, v in every.items() if starts is None or k in starts}
-    lim = solve(dyn, w, first, bounds, chosen)
+    randoms = [k for k in chosen if k.startswith("random")]
+    lim = solve(dyn, w, first, bounds, chosen, screened=randoms, keep=KEEP)
     y = _replay(plant, lim.u)
     stopped = y.size < w.size
     err = math.inf if stopped else float(np.max(np.abs(y - lim.y)))

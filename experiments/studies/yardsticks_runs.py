@@ -1,8 +1,10 @@
-"""The yardsticks' measurements: one configuration's per-seed post-start-up numbers and
-the paired ratios of a controller to a floor (:mod:`experiments.studies.yardsticks`)."""
+"""The yardsticks' measurements: one configuration's per-seed post-start-up numbers, an
+NMPC's solve record, the noise floor of a noisy run, and the paired ratios of a
+controller to a floor (:mod:`experiments.studies.yardsticks`)."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -10,6 +12,7 @@ import numpy as np
 import pandas as pd
 
 from nlgpc.batch import BatchResult
+from nlgpc.floor import iae_floor
 
 from ..app.batch import run_experiment_batch
 from ..app.build import build
@@ -36,6 +39,38 @@ class Measured:
     lam: float  # controller.lam as run
     horizon: tuple[float, float, float]  # (N1, N2, Nu) as run (NaN for the limit)
     u: np.ndarray = field(repr=False)  # the first seed's inputs (plant units)
+    solves: dict[str, float] = field(default_factory=dict)  # NMPC: :func:`solve_record`
+    floor: tuple[float, float] = (math.nan, math.nan)  # noise floor, post and whole (NaN: none)
+
+
+def solve_record(log: object) -> dict[str, float]:
+    """An NMPC's :class:`~nlgpc.controllers.nmpc.SolveLog` over all its seeds: the number
+    of IPOPT solves, how many stopped at the iteration cap, and the median and largest
+    CPU milliseconds of one step (all its starts); empty for another controller."""
+    if log is None:
+        return {}
+    steps = np.asarray(log.step_seconds, dtype=float) * 1e3
+    return {
+        "solves": float(len(log.capped)),
+        "solves_capped": float(sum(log.capped)),
+        "solve_ms_median": float(np.median(steps)) if steps.size else math.nan,
+        "solve_ms_max": float(steps.max()) if steps.size else math.nan,
+    }
+
+
+def noise_floor(plant: object, res: BatchResult, first: int) -> tuple[float, float]:
+    """The expected-IAE noise floor (:func:`nlgpc.floor.iae_floor`) of a noisy
+    difference-equation plant over the post-start-up window (from ``first``) and the
+    whole run (t ≥ d + 1); NaN for a noise-free run or another plant."""
+    structure, nv = getattr(plant, "structure", None), float(getattr(plant, "noise_var", 0.0))
+    if structure is None or not nv > 0.0:
+        return math.nan, math.nan
+    A = [1.0, *np.asarray(plant.theta, dtype=float)[: structure.nA]]  # type: ignore[attr-defined]
+    d = structure.d
+    return (
+        iae_floor(A, d, nv, res.samples - first),
+        iae_floor(A, d, nv, res.samples - d - 1),
+    )
 
 
 def level_iae(res: BatchResult, first: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -59,15 +94,19 @@ def level_iae(res: BatchResult, first: int) -> tuple[np.ndarray, np.ndarray, np.
 def iae_runs(overrides: Sequence[str], seeds: Sequence[int]) -> Measured:
     """Post-start-up metrics per seed of one configuration (one batch)."""
     cfg = compose_config(list(overrides))
-    res = run_experiment_batch(build(cfg), seeds)
+    exp = build(cfg)
+    res = run_experiment_batch(exp, seeds)
     df = post_metrics(res)
-    df["iae_high"], df["iae_low"], df["iae_whole"] = level_iae(res, t_post(res.w))
+    first = t_post(res.w)
+    df["iae_high"], df["iae_low"], df["iae_whole"] = level_iae(res, first)
     s = settings(cfg)
     return Measured(
         df,
         s.lam,
         (float(s.N1), float(s.N2), float(s.Nu)),
         np.asarray(res.u[:, 0], dtype=float).copy(),
+        solve_record(getattr(exp.controller, "log", None)),
+        noise_floor(exp.plant, res, first),
     )
 
 

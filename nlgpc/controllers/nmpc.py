@@ -7,17 +7,42 @@ the receding-horizon form of GPC (method §8) with the same horizons and Δu wei
     J(z) = Σ_{i=N1..N2} (ŷ(t+i) − w(t+i))² + λ Σ_{j=0..Nu−1} (u(t+j) − u(t+j−1))²
 
 where ŷ simulates the model ``y(t+i) = φ(t+i)ᵀθ`` forward from the measured past
-(noise-free; the controller is given the true θ, ``estimator=fixed``). The bounded
-problem is solved with SLSQP (:func:`scipy.optimize.minimize`, exact gradient by a
-reverse (adjoint) pass, :meth:`NMPC.adjoint`), warm-started from the previous solution
-shifted by one sample. The cost is a polynomial in z, so it can have more than one
-local minimum; the warm start keeps the solution on the branch the loop is on. No
-integral action: with the true model and white equation noise the predictions are
+(noise-free; the controller is given the true θ, ``estimator=fixed``).
+
+The bounded problem is solved by IPOPT through CasADi (:func:`casadi.nlpsol`) with
+exact first and second derivatives of the recursion (CasADi's algorithmic
+differentiation). The NLP is built once per structure and horizon, with the measured
+past, θ, the setpoints and λ as its parameters, and reused at every sample (and by every
+copy of the controller in a batch), so a step costs one IPOPT call per start.
+
+Starts (``starts``): the previous solution shifted by one sample (the warm start; at
+t = 0 the input u(t−1) held), then u(t−1) held (not at t = 0, where it is the same),
+then ``starts − 2`` inputs drawn uniformly inside the bounds from a Generator seeded by
+``seed`` (reset with the loop, so a run is deterministic). ``starts = 1`` is the local
+NMPC (``nmpc_local``: it stays on the branch the loop is on); more is the multistart
+NMPC (the best of the starts by J). The cost is a polynomial in z, so it can have more
+than one local minimum.
+
+The chosen solution is kept only if J is no larger than at the warm start (else the
+start is kept, with fallback ``optimizer`` unless the excess is round-off); a chosen
+solve that stopped at IPOPT's iteration cap is flagged (fallback ``iteration_cap``).
+Every solve's CPU time and end are logged in :class:`SolveLog`, one log shared by
+the copies of a batch.
+
+:meth:`NMPC.cost` evaluates J and its gradient in numpy (a reverse, adjoint pass,
+:meth:`NMPC.adjoint`), independently of CasADi: it decides between starts, and with
+scipy's SLSQP it is the cross-check of the IPOPT solution (tests/test_nmpc.py).
+No integral action: with the true model and white equation noise the predictions are
 unbiased.
 """
 
 from __future__ import annotations
 
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi
 import numpy as np
 from numpy.typing import NDArray
 
@@ -27,10 +52,103 @@ from nlgpc.validation import check_bounds, check_float, check_int
 
 Array = NDArray[np.float64]
 
-# SLSQP (bounded, exact gradient). L-BFGS-B solves the same problem but its Fortran core calls
-# BLAS, whose thread pool made it ~20x slower on a loaded machine.
-METHOD = "SLSQP"
 FALLBACK_OPTIMIZER = "optimizer"  # the solver ended worse than its start: the start is kept
+FALLBACK_CAP = "iteration_cap"  # the chosen solve stopped at IPOPT's iteration cap
+# a solution worse than its start by less than this is round-off, not a failure (J of a
+# steady state is ~1e-30): the start is kept without a flag
+ROUND_REL, ROUND_ABS = 1e-9, 1e-20
+CAPPED = "Maximum_Iterations_Exceeded"  # IPOPT's return status at its iteration cap
+
+
+@dataclass
+class SolveLog:
+    """Every IPOPT solve of a controller and of its copies in a batch.
+
+    ``step_seconds``: per step, the CPU seconds of all its solves
+    (:func:`time.process_time`); ``iterations`` and ``capped``: per solve, IPOPT's
+    iteration count and whether it stopped at the cap. Copying a controller shares the
+    log (``__deepcopy__`` returns it), so a batch's members write to one log in the
+    loop's fixed order.
+    """
+
+    step_seconds: list[float] = field(default_factory=list)
+    iterations: list[int] = field(default_factory=list)
+    capped: list[bool] = field(default_factory=list)
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> SolveLog:
+        return self
+
+
+_SOLVERS: dict[tuple[Any, ...], casadi.Function] = {}
+
+
+def _recursion(structure: ModelStructure, yb: list[Any], ub: list[Any], theta: Any, k: int) -> Any:
+    """``φ(k)ᵀθ`` at buffer index ``k`` written out term by term (symbolic or numeric):
+    ``−Σ a_i y(k−i) + Σ_j Σ_r b_{j,r} u^j(k−d−1−r) + Σ_r bl_r u(k−1−r) y(k−1−ℓ−r)``."""
+    s = structure
+    out = 0
+    pos = 0
+    for i in range(1, s.nA + 1):
+        out = out - theta[pos] * yb[k - i]
+        pos += 1
+    k0 = k - s.d - 1
+    for j, deg in enumerate(s.nB, start=1):
+        for r in range(deg + 1):
+            out = out + theta[pos] * ub[k0 - r] ** j
+            pos += 1
+    if s.nBbl is not None:
+        for r in range(s.nBbl + 1):
+            out = out + theta[pos] * ub[k - 1 - r] * yb[k - 1 - s.lag - r]
+            pos += 1
+    return out
+
+
+def build_solver(
+    structure: ModelStructure, N1: int, N2: int, Nu: int, maxiter: int, tol: float
+) -> casadi.Function:
+    """The IPOPT NLP of J (module docstring), built once per key and cached.
+
+    Decision ``z`` (Nu,); parameters, in order: y(t−m) … y(t) (m + 1), u(t−m) … u(t−1)
+    (m), θ, w(t+N1) … w(t+N2) and λ, with ``m = structure.max_lag + 1``.
+    """
+    key = (structure, N1, N2, Nu, maxiter, tol)
+    if key in _SOLVERS:
+        return _SOLVERS[key]
+    m, n = structure.max_lag + 1, structure.n_params
+    z = casadi.SX.sym("z", Nu)
+    yp, up = casadi.SX.sym("y", m + 1), casadi.SX.sym("u", m)
+    th, wf, lam = casadi.SX.sym("theta", n), casadi.SX.sym("w", N2 - N1 + 1), casadi.SX.sym("lam")
+    yb = [yp[i] for i in range(m + 1)]
+    ub = [up[i] for i in range(m)] + [z[min(j, Nu - 1)] for j in range(N2)]
+    for i in range(1, N2 + 1):
+        yb.append(_recursion(structure, yb, ub, th, m + i))
+    J = 0
+    for i in range(N1, N2 + 1):
+        J = J + (yb[m + i] - wf[i - N1]) ** 2
+    prev = up[m - 1]
+    for j in range(Nu):
+        J = J + lam * (z[j] - prev) ** 2
+        prev = z[j]
+    nlp = {"x": z, "p": casadi.vertcat(yp, up, th, wf, lam), "f": J}
+    opts = {
+        "print_time": False,
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "ipopt.max_iter": maxiter,
+        "ipopt.tol": tol,
+        "ipopt.linear_solver": "mumps",
+        # a warm-started receding horizon starts near its optimum: a small barrier and
+        # no push away from the bounds halve the iterations (same solutions, measured)
+        "ipopt.mu_init": 1e-6,
+        "ipopt.warm_start_init_point": "yes",
+        "ipopt.warm_start_bound_push": 1e-9,
+        "ipopt.warm_start_mult_bound_push": 1e-9,
+        "ipopt.bound_push": 1e-9,
+        "ipopt.bound_frac": 1e-9,
+    }
+    solver = casadi.nlpsol("nmpc", "ipopt", nlp, opts)
+    _SOLVERS[key] = solver
+    return solver
 
 
 class NMPC:
@@ -45,10 +163,14 @@ class NMPC:
     bounds
         Input bounds ``(u_min, u_max)``, controller units.
     maxiter
-        SLSQP iterations per step.
+        IPOPT iterations per solve (its cap).
     tol
-        SLSQP's ``ftol``: it stops when J changes by less than this (absolute; near a
-        steady state J is ~1e-10, so it must be far smaller to place u to ~1e-8).
+        IPOPT's convergence tolerance (``tol``, on its scaled optimality error).
+    starts
+        Solves per step: 1 is the local (warm-started) NMPC; more adds u(t−1) held and
+        ``starts − 2`` seeded random inputs (module docstring).
+    seed
+        Seed of the random starts' Generator (reset with the loop).
     """
 
     uses_pseudo_input = False
@@ -60,7 +182,9 @@ class NMPC:
         bounds: tuple[float, float],
         *,
         maxiter: int = 200,
-        tol: float = 1e-16,
+        tol: float = 1e-10,
+        starts: int = 1,
+        seed: int = 0,
     ) -> None:
         tuning.check_delay(structure.d)
         for name in ("P", "T"):
@@ -72,6 +196,10 @@ class NMPC:
         self.lo, self.hi = check_bounds("bounds", bounds)
         self.maxiter = check_int("maxiter", maxiter, minimum=1)
         self.tol = check_float("tol", tol, low=0.0)
+        if not self.tol > 0.0:
+            raise ValueError(f"tol: must be > 0 (IPOPT's tolerance), got {tol!r}")
+        self.starts = check_int("starts", starts, minimum=1)
+        self.seed = check_int("seed", seed, minimum=0)
         self.pad_needed = history_pad(structure, tuning, None)
         self._m = structure.max_lag + 1  # past samples each prediction copies
         n = self._m + tuning.N2 + 1
@@ -79,6 +207,8 @@ class NMPC:
         self._ub = np.empty(n)
         self._phi = np.empty(structure.n_params)
         self._z: Array | None = None
+        self.log = SolveLog()
+        self._rng = np.random.default_rng(self.seed)
 
     @property
     def bounds(self) -> tuple[float, float]:
@@ -86,9 +216,11 @@ class NMPC:
         return self.lo, self.hi
 
     def reset(self, history: History) -> None:
-        """Attach to the loop's signal buffers; forget the warm start."""
+        """Attach to the loop's signal buffers; forget the warm start, reseed the random
+        starts."""
         self.h = history
         self._z = None
+        self._rng = np.random.default_rng(self.seed)
         self.yhat = np.zeros(self.tuning.N2 - self.tuning.N1 + 1)
 
     def predict(self, theta: Array, t: int, z: Array) -> Array:
@@ -195,40 +327,54 @@ class NMPC:
             return np.inf, np.zeros_like(z)
         return j, grad
 
-    def step(self, t: int, theta: Array, w: Array) -> StepRecord:
-        """Minimise J over the box; apply u(t) = z[0]."""
+    def candidates(self, u_prev: float) -> list[Array]:
+        """The starts of one step (module docstring), inside the bounds."""
+        nu = self.tuning.Nu
+        held = np.full(nu, u_prev)
+        first = held if self._z is None else np.concatenate((self._z[1:], self._z[-1:]))
+        out = [first] if self._z is None else [first, held][: self.starts]  # t = 0: same
+        if self.starts > 2:
+            out += list(self._rng.uniform(self.lo, self.hi, size=(self.starts - 2, nu)))
+        return [np.clip(np.asarray(z, dtype=float), self.lo, self.hi) for z in out]
+
+    def solve(self, z0: Array, p: Array) -> tuple[Array, bool]:
+        """One IPOPT solve from ``z0`` with parameters ``p``: ``(z, stopped at the cap)``."""
         tn = self.tuning
-        k = self.h.index(t)
+        solver = build_solver(self.structure, tn.N1, tn.N2, tn.Nu, self.maxiter, self.tol)
+        sol = solver(x0=z0, p=p, lbx=self.lo, ubx=self.hi)
+        stats = solver.stats()
+        capped = stats.get("return_status") == CAPPED
+        self.log.iterations.append(int(stats.get("iter_count", -1)))
+        self.log.capped.append(bool(capped))
+        return np.asarray(sol["x"], dtype=float).ravel(), bool(capped)
+
+    def step(self, t: int, theta: Array, w: Array) -> StepRecord:
+        """Minimise J over the box from every start; apply u(t) = z[0] of the best."""
+        tn, h, m = self.tuning, self.h, self._m
+        k = h.index(t)
         wf = setpoint_window(w, t, tn)
-        u_prev = float(self.h.u[k - 1])
-        if self._z is None:
-            z0 = np.full(tn.Nu, u_prev)
-        else:
-            z0 = np.concatenate((self._z[1:], self._z[-1:]))
-        z0 = np.clip(z0, self.lo, self.hi)
+        u_prev = float(h.u[k - 1])
+        p = np.concatenate((h.y[k - m : k + 1], h.u[k - m : k], theta, wf, [tn.lam]))
+        t0 = time.process_time()
+        starts = self.candidates(u_prev)
         fallback = ""
         with np.errstate(all="ignore"):
-            j0 = self.cost(theta, t, z0, wf)[0]
-            from scipy.optimize import minimize  # lazily: ~1 s to import
-
-            res = minimize(
-                self._cost_z,
-                z0,
-                args=(theta, t, wf),
-                jac=True,
-                method=METHOD,
-                bounds=[(self.lo, self.hi)] * tn.Nu,
-                options={"maxiter": self.maxiter, "ftol": self.tol},
-            )
-            z = np.clip(np.asarray(res.x, dtype=float), self.lo, self.hi)
-            jz = self.cost(theta, t, z, wf)[0]
-            if not (np.all(np.isfinite(z)) and jz <= j0):
-                z, fallback = z0, FALLBACK_OPTIMIZER
-            self.yhat = self.predict(theta, t, z)[tn.N1 - 1 : tn.N2]
-        self._z = z
-        u = float(z[0])
+            j0 = self.cost(theta, t, starts[0], wf)[0]
+            best, jbest, capped = starts[0], np.inf, False
+            for z0 in starts:
+                z, cap = self.solve(z0, p)
+                z = np.clip(z, self.lo, self.hi)
+                jz = self.cost(theta, t, z, wf)[0] if np.all(np.isfinite(z)) else np.inf
+                if jz < jbest:
+                    best, jbest, capped = z, jz, cap
+            if not jbest <= j0:  # the start is kept; flagged unless only round-off
+                if not jbest <= j0 + ROUND_REL * j0 + ROUND_ABS:
+                    fallback = FALLBACK_OPTIMIZER
+                best = starts[0]
+            elif capped:
+                fallback = FALLBACK_CAP
+            self.yhat = self.predict(theta, t, best)[tn.N1 - 1 : tn.N2]
+        self.log.step_seconds.append(time.process_time() - t0)
+        self._z = best
+        u = float(best[0])
         return StepRecord(u, u, self.yhat, fallback=fallback)
-
-    def _cost_z(self, z: Array, theta: Array, t: int, wf: Array) -> tuple[float, Array]:
-        """J with z first, as :func:`scipy.optimize.minimize` calls it."""
-        return self.cost(theta, t, z, wf)
