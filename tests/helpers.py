@@ -7,6 +7,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
+
+from experiments.paper.grades import DEFAULT_VALUE
 
 ONE = np.ones(1, dtype=bool)  # the one member of a batch of one, active
 
@@ -75,3 +78,24 @@ def cli_in_process(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
         sys.argv = argv
         os.chdir(here)
     return subprocess.CompletedProcess(list(args), code, out.getvalue(), err.getvalue())
+
+
+def multiverse_rows(rows: list[tuple[str, str, str, str, bool]], **extra: object) -> pd.DataFrame:
+    """A multiverse table (results/multiverse.csv's columns the headline reads) from
+    ``(ledger, option, claim, verdict, applied)``; ``extra``: more columns, one value each."""
+    return pd.DataFrame(
+        [
+            {
+                "ledger": led,
+                "option": opt,
+                "claim": claim,
+                "kind": "claim",
+                "counted": True,
+                "verdict": verdict,
+                "default": led == DEFAULT_VALUE,
+                "applied": applied,
+                **extra,
+            }
+            for led, opt, claim, verdict, applied in rows
+        ]
+    )

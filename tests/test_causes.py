@@ -15,10 +15,13 @@ from experiments.studies.causes import (
     COLUMNS,
     NOT_SHOWN,
     SHOWN,
+    STATUSES,
     Runner,
     decaying_windows,
     reversals,
+    status,
 )
+from experiments.studies.causes_runs import Outcome, chance_p, fisher_p, wilcoxon_p
 from nlgpc.loop import Result
 
 CITE = re.compile(r"`causes\.csv` `(\w+)`: ")
@@ -31,6 +34,7 @@ STATED_SHOWN = {
     "vertex_lower_setpoint_model2",
     "vertex_lower_setpoint_model4",
     "gpc_sign_slow_transient",
+    "gpc_heavy_slow_transient",
     "b1_zero_activity",
     "b1_zero_iae",
     "cstr_fi_bound",
@@ -79,7 +83,22 @@ def test_committed_causes_and_the_discussions_citations() -> None:
     assert list(df.columns) == COLUMNS
     assert list(df["cause"]) == [c.id for c in CAUSES]
     assert set(df["verdict"]) <= {SHOWN, NOT_SHOWN}
+    assert set(df["status"]) <= set(STATUSES)
+    # every seeded row has a test's p-value; a noise-free one says it needs none
+    seeded = df["seeds"] > 1
+    assert df.loc[seeded, "p_value"].between(0, 1).all()
+    assert df.loc[~seeded, "test"].str.contains("noise-free, one run each").all()
+    np.testing.assert_allclose(df["effect"], df["without_cause"] - df["with_cause"])
     rows = df.set_index("cause")
+    # the four causes issue 24 restates, from what the counterfactuals measured
+    assert rows.loc["cstr_ti_root_rule", "status"] == "partly"  # other settings remove it too
+    assert "plant.To0=483" in rows.loc["cstr_ti_root_rule", "others"]
+    assert "800" in rows.loc["gpc_heavy_slow_transient", "counterfactual"]
+    assert rows.loc["gpc_loose_startup", "verdict"] == NOT_SHOWN  # every seed still leaves
+    assert (
+        rows.loc["gpc_loose_startup", "events_without"]
+        > rows.loc["gpc_loose_startup", "events_with"]
+    )  # later: the identified start delays the exit
     for cid in STATED_SHOWN:
         assert rows.loc[cid, "verdict"] == SHOWN, cid
     text = (ROOT / "docs" / "discussion.md").read_text()
@@ -93,6 +112,36 @@ def test_committed_causes_and_the_discussions_citations() -> None:
         for cid in CITE.findall(bullet):
             if rows.loc[cid, "verdict"] == NOT_SHOWN:
                 assert "conjecture" in bullet, cid
+
+
+def _outcome(removed: bool, p: float, others: tuple = ()) -> Outcome:
+    return Outcome(200, 1.0, 0.0, 1.0, 0.0, 0.5, removed, p, "", others)
+
+
+def test_status_from_removal_significance_and_the_other_settings() -> None:
+    assert status(_outcome(True, 0.01)) == "supported"
+    assert status(_outcome(True, float("nan"))) == "supported"  # noise-free: exact
+    assert status(_outcome(True, 0.2)) == "partly"  # removed, but not significantly
+    assert status(_outcome(True, 0.01, (("period=25", 0.0, True),))) == "partly"  # not alone
+    assert status(_outcome(True, 0.01, (("period=25", 1.0, False),))) == "supported"
+    assert status(_outcome(False, 0.01)) == "partly"  # moved, not removed
+    assert status(_outcome(False, 0.2)) == "refuted"
+    assert status(_outcome(False, float("nan"))) == "refuted"
+    nothing = Outcome(200, float("nan"), float("nan"), 0.0, 0.0, 0.5, False)
+    assert status(nothing) == "open"
+
+
+def test_the_tests_against_their_closed_forms() -> None:
+    from math import comb
+
+    # Fisher, 5 of 200 against 0 of 200: all five in one group, either one (two-sided)
+    assert fisher_p(5, 200, 0, 200) == pytest.approx(2 * comb(200, 5) / comb(400, 5))
+    # Wilcoxon signed-rank, exact: n pairs all one way give 2 / 2^n
+    assert wilcoxon_p([2, 3, 4, 5, 6, 7], [1, 1, 1, 1, 1, 1]) == pytest.approx(2 / 2**6)
+    assert wilcoxon_p([1, 2], [1, 2]) == 1.0 and np.isnan(wilcoxon_p([np.inf], [1.0]))
+    # the sign test against chance: k of n against 1/2
+    assert chance_p(10, 10) == pytest.approx(2 * 0.5**10)
+    assert chance_p(5, 10) == pytest.approx(1.0)
 
 
 def test_the_report_cites_every_cause() -> None:

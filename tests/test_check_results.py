@@ -65,7 +65,7 @@ def _stand_in(pattern: str, keys: tuple[str, ...] | None, **kw) -> Product:  # t
 
 def test_every_committed_csv_is_checked_here_or_by_compare() -> None:
     assert uncovered(RESULTS) == []
-    assert {"metrics.csv", "claims.csv"} == set(cr.COMPARED_ELSEWHERE)
+    assert {"metrics.csv", "claims.csv", "claims_per_seed.csv"} == set(cr.COMPARED_ELSEWHERE)
     for rel in ("bands/fig3.csv", "sweeps/gpc_lambda.csv", "multiverse.csv", "yardsticks.csv"):
         assert sum(p.covers(rel) for p in PRODUCTS) == 1, rel
 
@@ -312,9 +312,14 @@ def test_the_subset_selects_the_default_and_its_readings_rows(multiverse) -> Non
     mine = multiverse["claim"].map(pr._claim_of).isin(pr.MULTIVERSE_CLAIMS)
     n_rows = multiverse[mine].groupby(["ledger", "option"]).size().max()
     assert per[("default", "default")] == n_rows
-    assert list(per.index) == [("default", "default")] + [
+    # the default, the subset's one-at-a-time readings, then its joint readings (P1 …)
+    got = list(per.index)
+    assert got[: 1 + len(MULTIVERSE_SUBSET)] == [("default", "default")] + [
         tuple(label.split(" ", 1)) for label in MULTIVERSE_SUBSET
     ]
+    joint = [opt.partition("[")[0] for led, opt in got[1 + len(MULTIVERSE_SUBSET) :]]
+    assert joint == list(pr.MULTIVERSE_JOINT)
+    assert all(led == "joint" for led, _ in got[1 + len(MULTIVERSE_SUBSET) :])
     assert (per == n_rows).all()
     assert pr._multiverse_select(multiverse, Context(full=True)).equals(multiverse)
 
@@ -334,7 +339,9 @@ def test_the_multiverse_check_compares_the_subset_and_reports_consistency(
     )
     assert check((product,), Context(res), coverage=False) == 0
     out = capsys.readouterr().out
-    n = 1 + len(SWITCHES) + len(ANALYSIS_SWITCHES)
+    from experiments.studies.readings import joint_readings
+
+    n = 1 + len(SWITCHES) + len(ANALYSIS_SWITCHES) + len(joint_readings())
     assert f"results/multiverse.csv: consistent ({n} readings" in out
     assert "rows re-run match" in out
     df = pd.read_csv(res / "multiverse.csv")
@@ -385,20 +392,28 @@ def _yardsticks_pair() -> tuple[pd.DataFrame, pd.DataFrame]:
     ref = pd.read_csv(RESULTS / "yardsticks.csv")
     new = ref.copy()
     row = {c: (ref["model"] == "model2") & ~ref["noise"] & (ref["controller"] == c)
-           for c in ("nmpc", "optimal", "optimal_whole")}  # fmt: skip
+           for c in ("nmpc_local", "nmpc_multistart", "optimal", "optimal_whole")}  # fmt: skip
     for controller, column, rel in [
         ("optimal", "median_iae_post", 1e-5),  # the IAE it minimises: pinned down
         ("optimal", "median_iae_post_high", 1e-3),  # its split: the path
         ("optimal_whole", "median_iae_whole", 1e-5),  # the IAE it minimises
         ("optimal_whole", "median_iae_post", 1e-3),  # the other window: the path
-        ("nmpc", "ratio_to_optimal", 1e-5),  # a controller against the limit: pinned down
-        ("nmpc", "ratio_to_optimal_high", 1e-3),  # against the limit's split: the path
-        ("nmpc", "ratio_to_optimal_low", 5e-2),  # … beyond even the path's tolerance
-        ("nmpc", "median_iae_post", 1e-5),  # the controller itself
+        ("nmpc_local", "ratio_to_optimal", 1e-5),  # a controller against the limit: pinned down
+        ("nmpc_local", "ratio_to_optimal_high", 1e-3),  # against the limit's split: the path
+        ("nmpc_local", "ratio_to_optimal_low", 5e-2),  # … beyond even the path's tolerance
+        ("nmpc_local", "median_iae_post", 1e-5),  # the controller itself
         ("optimal", "ratio_to_nlgpc_fixed", 9e-3),  # of the IAE it minimises: pinned down
         ("optimal_whole", "ratio_to_nlgpc_fixed", 9e-3),  # of the window it leaves free
+        ("nmpc_local", "solve_ms_median", 2.0),  # CPU time: the machine's, never compared
+        ("nmpc_local", "solves", 1e-3),  # … but the number of solves is the code's
+        # optimal's whole-run IAE is its other window: so is its whole-run ratio
+        ("optimal", "ratio_whole_to_optimal_whole", 1e-3),
+        ("nmpc_local", "ratio_whole_to_optimal_whole", 1e-5),  # a controller's: pinned down
     ]:
         new.loc[row[controller], column] *= 1 + rel
+    new.loc[row["nmpc_local"], "solves_capped"] = 3.0  # … and so is a solve at the cap
+    # … but a multistart's random starts that stop at the cap are its path (another CPU)
+    new.loc[row["nmpc_multistart"], "solves_capped"] = 3.0
     return ref, new
 
 
@@ -416,12 +431,18 @@ def test_a_limit_is_held_to_what_its_solver_pins_down_and_its_path_loosely() -> 
         ("optimal", "median_iae_post_high"): (False, True),
         ("optimal_whole", "median_iae_whole"): (True, False),
         ("optimal_whole", "median_iae_post"): (False, True),
-        ("nmpc", "ratio_to_optimal"): (True, False),
-        ("nmpc", "ratio_to_optimal_high"): (False, True),
-        ("nmpc", "ratio_to_optimal_low"): (True, True),
-        ("nmpc", "median_iae_post"): (True, False),
+        ("nmpc_local", "ratio_to_optimal"): (True, False),
+        ("nmpc_local", "ratio_to_optimal_high"): (False, True),
+        ("nmpc_local", "ratio_to_optimal_low"): (True, True),
+        ("nmpc_local", "median_iae_post"): (True, False),
         ("optimal", "ratio_to_nlgpc_fixed"): (True, False),
         ("optimal_whole", "ratio_to_nlgpc_fixed"): (False, True),
+        ("nmpc_local", "solve_ms_median"): (False, True),
+        ("nmpc_local", "solves"): (True, False),
+        ("nmpc_local", "solves_capped"): (True, False),
+        ("optimal", "ratio_whole_to_optimal_whole"): (False, True),
+        ("nmpc_local", "ratio_whole_to_optimal_whole"): (True, False),
+        ("nmpc_multistart", "solves_capped"): (False, True),
     }
 
 

@@ -12,6 +12,7 @@ from experiments.app.build import run_config
 from experiments.app.compose import compose_config
 from experiments.claims import CLAIMS, COLUMNS, GPC_LAMBDAS, VERDICTS, evaluate_claims
 from experiments.claims.execute import run_task
+from experiments.claims.headline import HEADLINE_COLUMNS, HEADLINES
 from experiments.claims.keys import RunKey, Task
 from experiments.claims.verdict import FINDINGS
 from nlgpc.loop import Result
@@ -165,9 +166,10 @@ def test_every_claim_has_a_row_and_an_allowed_verdict():
 
     t = pd.read_csv(RESULTS / CLAIMS_CSV)
     sweeps = {p.stem: pd.read_csv(p) for p in (RESULTS / SWEEPS).glob("*.csv")}
-    assert list(t.columns) == COLUMNS
+    assert list(t.columns) == COLUMNS + HEADLINE_COLUMNS  # the headline after the table's
     assert set(CLAIMS) <= set(t["claim"])
     assert set(t["verdict"]) <= set(VERDICTS) | set(FINDINGS)
+    assert set(t["headline"]) <= set(HEADLINES)  # "depends" is legal only there
     for c in CLAIMS:  # a summary row and at least one sub-claim
         assert (t["claim"] == c).sum() == 1
         assert t["claim"].str.match(rf"^{c}.$").sum() >= 1

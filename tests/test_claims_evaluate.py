@@ -47,16 +47,21 @@ from experiments.claims.plan import (
     NEW_PLANTS,
     NLGPC_LAMBDAS,
     NOISE_FREE,
+    PERSIST_GROUP,
     cstr_noise_key,
     cstr_sweep_key,
     gpc_key,
     lambda_key,
     map_best_key,
     map_best_settings,
+    map_key_of,
     mismatch_key,
     new_plant_key,
+    persist_key,
     plan_stage1,
+    plan_stage3,
 )
+from experiments.claims.power import detectable
 from experiments.claims.rows import COLUMNS, Evidence, build_row
 from experiments.claims.table import ROWS, row
 from experiments.claims.thresholds import SIMILAR_FACTOR
@@ -291,7 +296,13 @@ def test_offset_and_sign_evidence() -> None:
     np.testing.assert_array_equal(sign.values, [-0.1, 0.2, 0.0])  # stable seeds only
     assert list(sign.stable) == [True] * 3
     # negative seeds with an x clip: −0.1 (3 clips); +0.2 is positive and 0.0 is neither
-    assert sign.facts == {"n_x_clipped": 1, "median_x_clips": 3.0, "n_positive": 1}
+    assert sign.facts == {
+        "n_x_clipped": 1,
+        "median_x_clips": 3.0,
+        "n_positive": 1,
+        "n_runs": 4,
+        "n_unstable": 1,
+    }
     assert sign.deterministic is False
     r = build_row(row("C2f"), sign)
     assert (r["n"], r["n_pass"]) == (3, 1)
@@ -493,10 +504,25 @@ def _c2_frames() -> dict[RunKey, pd.DataFrame]:
                 forgetting=key.get("estimator.forgetting", 1.0),
                 orders=key.get("controller.orders", "selected"),
             )
-    frames[map_best_key("C2", map_best_settings(["C2"])["C2"])] = _frame(
+    mkey = map_best_key("C2", map_best_settings(["C2"])["C2"])
+    frames[mkey] = _frame(
         iae_post=[8.0, 20.0, 7.0, 9.0], unstable=[0, 1, 0, 0], offset_post=[0.04, 0.3, 0.06, 0.07]
     )
+    # the persistence runs of the best-tuned GPC and the map's (long segments, noise-free)
+    for key in (gpc_key("fig4", 0.1, BEST), mkey):
+        frames.update(_persist_frames(key))
     return frames
+
+
+def _persist_frames(key: RunKey) -> dict[RunKey, pd.DataFrame]:
+    """GPC run ``key``'s persistence runs: long segments noisy, and noise-free long, short."""
+    return {
+        persist_key(key): _frame(offset_post=[0.06, 0.01, 0.02, 0.03]),
+        persist_key(key, noise_free=True): _frame(n=1, offset_post=[0.002], deterministic=[True]),
+        persist_key(key, noise_free=True, long=False): _frame(
+            n=1, offset_post=[0.04], deterministic=[True]
+        ),
+    }
 
 
 def test_c2_rows_from_hand_made_runs() -> None:
@@ -514,7 +540,15 @@ def test_c2_rows_from_hand_made_runs() -> None:
         "C2g": 1,  # the best-tuned GPC's negative mean offsets, stable seeds: −0.01
         "C2d-map": 3,  # ratios 2, 2 (an unstable seed counts too), 1.29 above 1.25; 0.78 not
         "C2e-map": 2,  # stable seeds with offset > 0.05: 0.06, 0.07
+        "C2e-persists": 1,  # long segments: 0.06 > 0.05; 0.01, 0.02, 0.03 not
+        "C2e-persists-nf": 0,  # noise-free 0.002 below the 1 % floor 0.01
+        "C2e-map-persists": 1,
+        "C2e-map-persists-nf": 0,
     }
+    assert rows["C2e-persists-nf"]["threshold_value"] == pytest.approx(0.01)
+    assert rows["C2e-persists"]["threshold_value"] == 0.05
+    assert "0.04 at 50-sample segments and 0.002 at 400" in rows["C2e-persists"]["reason"]
+    assert rows["C2e-persists-nf"]["detectable"] == pytest.approx(0.01)  # no noise: the floor
     assert rows["C2b"]["threshold"] == "unstable or > 1"
     assert math.isnan(rows["C2c"]["threshold_value"])  # a per-seed limit: no one number
     np.testing.assert_array_equal(evidence["C2c"].limit, [math.inf, 10.0, 10.0, 10.0])
@@ -531,7 +565,16 @@ def test_c2_rows_from_hand_made_runs() -> None:
         "median_max_abs_u": 6.5,
         "u_bound": 100.0,
     }
-    assert facts["C2c"] == {"lam": 0.1, "lam_loose": GPC_LAMBDAS[0], "n_stable": 3}
+    assert facts["C2c"] == {
+        "lam": 0.1,
+        "lam_loose": GPC_LAMBDAS[0],
+        "n_stable": 3,
+        "n_loose_unstable": 1,
+        # where the loose loop is stable (seeds 1-3): λ = 0.1 stable and below 10 in seed 2
+        # only (12 is not below 10, seed 3 unstable)
+        "loose_stable_note": "where it is stable, 1 of 3 seeds are better",
+    }
+    assert "unstable in 1 of 4 seeds" in rows["C2c"]["reason"]
     assert facts["C2d"] == {"lam": 0.1, "median_iae_post_gpc": 8.95, "median_iae_post": 8.0}
     assert evidence["C2d"].stable.all() and evidence["C2d-map"].stable.all()  # paired: all
     assert facts["C2e"] == {
@@ -541,13 +584,21 @@ def test_c2_rows_from_hand_made_runs() -> None:
         "median_offset_nlgpc": 0.025,
         "median_mean_offset": 0.035,
     }
-    assert facts["C2f"] == {"n_x_clipped": 2, "median_x_clips": 1.5, "n_positive": 1}
+    assert facts["C2f"] == {
+        "n_x_clipped": 2,
+        "median_x_clips": 1.5,
+        "n_positive": 1,
+        "n_runs": 4,
+        "n_unstable": 0,
+    }
     # the GPC sign test: the best-tuned GPC's stable seeds (not the loose or best-λ runs)
     np.testing.assert_array_equal(evidence["C2g"].values, [0.05, -0.01, 0.02])
     assert facts["C2g"] == {
         "n_x_clipped": 0,
         "median_x_clips": 0.0,
         "n_positive": 2,
+        "n_runs": 4,
+        "n_unstable": 1,
         "tuning": "lam=0.1, forgetting=0.98",
     }
     assert rows["C2g"]["reason"] == (
@@ -574,9 +625,10 @@ def test_c2_rows_from_hand_made_runs() -> None:
         "lam=0.1 (best λ)": N,
         "lam=0.1, forgetting=0.98 (best tuned)": N,
         f"{map_tuning} (tuning map)": N,
+        "lam=0.1, forgetting=0.98 (best tuned, period=400)": N,
     }
-    assert per_seed["controller"].tolist() == ["nlgpc"] * N + ["gpc"] * 4 * N
-    assert per_seed.index.equals(pd.RangeIndex(5 * N))
+    assert per_seed["controller"].tolist() == ["nlgpc"] * N + ["gpc"] * 5 * N
+    assert per_seed.index.equals(pd.RangeIndex(6 * N))
 
 
 def test_c2_without_unstable_loose_runs_says_so() -> None:
@@ -586,9 +638,9 @@ def test_c2_without_unstable_loose_runs_says_so() -> None:
     assert evidence["C2b"].facts["median_unstable_at"] == "-"
     assert evidence["C2e"].facts["best_tuning"] == "lam=0.1, forgetting=0.98"
     frames[gpc_key("fig4", 100.0)] = _frame(iae_post=[1.0] * N)  # now the best λ is the largest
-    evidence, _ = hammerstein.c23(
-        "C2", {**frames, **{gpc_key("fig4", 100.0, v): _frame() for v in GPC_VARIANTS}}, J
-    )
+    frames.update({gpc_key("fig4", 100.0, v): _frame() for v in GPC_VARIANTS})
+    frames.update(_persist_frames(gpc_key("fig4", 100.0)))
+    evidence, _ = hammerstein.c23("C2", frames, J)
     assert evidence["C2e"].facts["larger_lambda_offsets"] == "no larger λ"
 
 
@@ -626,6 +678,11 @@ def test_c2_another_window_judges_both_controllers_with_it() -> None:
         "C2g": 1,  # the best-tuned GPC's: −0.08 of 0.09, −0.08, 0.075
         "C2d-map": default["C2d-map"]["n_pass"],
         "C2e-map": 3,  # 0.08, 0.075, 0.072 (seed 1 unstable)
+        # the persistence runs have no stored 5-sample segment: inf, above any threshold
+        "C2e-persists": 4,
+        "C2e-persists-nf": 1,
+        "C2e-map-persists": 4,
+        "C2e-map-persists-nf": 1,
     }
     for rid in ("C2a", "C2e", "C2e-map"):
         assert rows[rid]["threshold_value"] == 0.07, rid
@@ -653,15 +710,20 @@ def test_c2_gpc_sign_test_without_a_stable_seed_is_not_testable() -> None:
     frames[gpc_key("fig4", 0.1, BEST)] = frames[gpc_key("fig4", 0.1, BEST)].assign(unstable=1)
     r = build_row(row("C2g"), hammerstein.c23("C2", frames, J)[0]["C2g"])
     assert (r["n"], r["verdict"]) == (0, NOT_TESTABLE)
-    assert r["reason"] == "Not testable: no stable seed whose offset has a sign."
+    assert r["reason"] == (
+        "Not testable: no stable seed whose offset has a sign (4 of 4 runs unstable)."
+    )
 
 
 def test_c2_rows_are_deterministic_when_their_runs_are() -> None:
     det = {k: df.assign(deterministic=True) for k, df in _c2_frames().items()}
     evidence = hammerstein.c23("C2", det, J)[0]
     assert all(e.deterministic for e in evidence.values())
-    noisy = hammerstein.c23("C2", _c2_frames(), J)[0]
-    assert not any(e.deterministic for e in noisy.values())
+    noisy = hammerstein.c23("C2", _c2_frames(), J)[0]  # the -nf rows' runs are noise-free
+    assert {r for r, e in noisy.items() if e.deterministic} == {
+        "C2e-persists-nf",
+        "C2e-map-persists-nf",
+    }
     # a noisy NLGPC: every row that judges NLGPC's runs; a noisy loose GPC: C2b and C2c
     nl = hammerstein.c23("C2", {**det, RunKey("fig3"): _c2_frames()[RunKey("fig3")]}, J)[0]
     assert {r for r, e in nl.items() if not e.deterministic} == {"C2a", "C2d", "C2f", "C2d-map"}
@@ -787,13 +849,14 @@ def test_c5_rows() -> None:
     evidence, sweeps = model_error.c5(frames, J, disturbances=False)
     assert not any(rid.startswith("C5-") for rid in evidence)
     rows = _rows(evidence)
-    assert (rows["C5a"]["n"], rows["C5a"]["n_pass"]) == (3, 2)  # the unstable seed left out
+    assert (rows["C5a"]["n"], rows["C5a"]["n_pass"]) == (4, 2)  # the unstable seed fails
     assert (rows["C5b"]["n"], rows["C5b"]["n_pass"]) == (4, 2)
-    assert evidence["C5a"].stable.all() and evidence["C5a"].stable.size == 3  # stable seeds
+    assert list(evidence["C5a"].stable) == [True, True, True, False]  # every seed, judged
     assert evidence["C5a"].limit == evidence["C5a"].threshold_value == 0.05
     fa, fb = evidence["C5a"].facts, evidence["C5b"].facts
     assert fa["case_text"] == next(iter(MISMATCH_CASES.values()))[0]
-    assert (fa["n_unstable"], fa["n_runs"], fa["median_x_clips"]) == (1, N, 3.0)
+    assert (fa["n_unstable"], fa["n_stable"], fa["median_x_clips"]) == (1, 3, 3.0)
+    assert fa["n_stable_within"] == 2 and fa["premise"] == ""
     assert fa["noise_free_offset"] == "offset 0.001" and fb["noise_free_offset"] == "unstable"
     assert not evidence["C5a"].deterministic  # the noisy runs judge the row
     lam_ev = evidence["C5λ"]
@@ -832,7 +895,7 @@ def test_c5_rows() -> None:
 def test_c5_with_another_window_and_threshold() -> None:
     evidence, _ = model_error.c5(_c5_frames(), J5, disturbances=False)
     rows = _rows(evidence)
-    np.testing.assert_allclose(evidence["C5a"].values, [0.01, 0.065, 0.08])  # stable seeds
+    np.testing.assert_allclose(evidence["C5a"].values, [0.01, 0.065, 0.08, np.inf])  # inf: unstable
     assert evidence["C5a"].limit == 0.07 and rows["C5a"]["n_pass"] == 2
     assert evidence["C5b"].facts["noise_free_offset"] == "offset 0.004"  # its 5-sample offset
     lam_ev = evidence["C5λ"]
@@ -844,18 +907,23 @@ def test_c5_with_another_window_and_threshold() -> None:
     assert closed["C5λ"].limit == pytest.approx(0.04 * 0.03 / 0.1)  # τ at the paper's noise
 
 
-def test_c5_without_a_stable_seed_is_not_testable() -> None:
+def test_c5_without_a_stable_seed_is_a_finding_not_untestable() -> None:
+    """Every run unstable: n counts them, the claim of no steady-state error fails (no run
+    reaches a steady state), and the reason says the premise fails in every run."""
     frames = _c5_frames()
     first = mismatch_key(next(iter(MISMATCH_CASES)))
-    frames[first] = frames[first].assign(unstable=1)
+    frames[first] = frames[first].assign(unstable=1, offset_post=np.inf)
     e = model_error.c5(frames, J, disturbances=False)[0]["C5a"]
-    assert e.facts["n_unstable"] == e.facts["n_runs"] == N
+    assert e.facts["n_unstable"] == N and e.facts["n_stable"] == 0
+    assert e.noise is None  # no stable run: no offset whose size a power could be of
     r = build_row(row("C5a"), e)
-    assert (r["n"], r["verdict"]) == (0, NOT_TESTABLE)
-    assert r["reason"].startswith("Not testable: the claim is about a stable closed loop")
-    assert r["reason"].endswith(
-        f"none of the {N} runs is stable. Noise-free the same mismatch: offset 0.001."
-    )
+    assert (r["n"], r["n_pass"], r["verdict"]) == (N, 0, "not reproduced")
+    assert (
+        f"0/{N} seeds stable and within it ({N} of {N} unstable: the premise of the paper's "
+        "argument, a stable loop, fails in every run"
+    ) in r["reason"]
+    assert r["reason"].endswith("Noise-free the same mismatch: offset 0.001 (median 3 x clips).")
+    assert math.isnan(r["detectable"])
 
 
 def _disturbance_evidence_stub() -> dict[str, Evidence]:
@@ -981,6 +1049,12 @@ def test_c6_rows() -> None:
     # the deterministic runs (the noise-free default and its grids) are marked so
     det = {rid for rid, x in evidence.items() if x.deterministic}
     assert det == {"C6a", "C6d", "C6e"}
+    # the power model of the offset part: noise-free rows see anything beyond 0.5 K; the
+    # noisy ones have the measurement noise's standard error of a 10-sample mean
+    assert rows["C6a"]["detectable"] == 0.5 and rows["C6d"]["detectable"] == 0.5
+    noise = evidence["C6b"].noise
+    assert noise is not None and noise.sigma == pytest.approx(0.1 / np.sqrt(10))
+    assert rows["C6b"]["detectable"] == pytest.approx(detectable(noise, 0.5, 4))
     sweep = sweeps["cstr_ts_dead_zone"]
     assert list(sweep.columns[:2]) == ["Ts_min", "dead_zone"]
     assert sweep["Ts_min"].is_monotonic_increasing and len(sweep) == 15
@@ -1149,14 +1223,21 @@ def test_run_claims_runs_stage_2_at_each_claims_best_lambda(
     frames = ev.run_claims(
         np.array([3, 1]), workers=1, claims=("C3", "C2"), execute_fn=_executor(calls)
     )
-    assert len(calls) == 2
-    stage1, stage2 = calls
+    assert len(calls) == 3
+    stage1, stage2, stage3 = calls
     assert stage1[0] == [t.key for t in plan_stage1(("C2", "C3"), (3, 1))]
     assert stage1[1][0] == (3, 1) and all(type(s) is int for s in stage1[1][0])
     assert stage1[2] == stage2[2] == 1
     best = [gpc_key(gp, 10.0, v) for gp in ("fig4", "fig6") for v in GPC_VARIANTS]
     assert stage2[0] == best
-    assert set(frames) == set(stage1[0]) | set(best)
+    # stage 3: the best-tuned GPC's (here λ = 10 itself) and the map's persistence runs
+    assert stage3[0] == [t.key for t in plan_stage3(("C2", "C3"), (3, 1), {
+        c: k for c, gp in (("C2", "fig4"), ("C3", "fig6"))
+        for c, k in ((c, gpc_key(gp, 10.0)),
+                     (f"{c}-map", map_key_of(stage1[0], c)))
+    })]  # fmt: skip
+    assert all(k.group == PERSIST_GROUP for k in stage3[0]) and len(stage3[0]) == 12
+    assert set(frames) == set(stage1[0]) | set(best) | set(stage3[0])
 
 
 def test_run_claims_defaults_extra_settings_and_bad_input(
@@ -1172,7 +1253,7 @@ def test_run_claims_defaults_extra_settings_and_bad_input(
         RunKey("fig2"),
         *(RunKey(e, (NOISE_FREE,)) for e in ("fig1", "fig2")),
     ]
-    assert rest == [([], [], 2)]  # stage 2 has nothing to run for C1
+    assert rest == [([], [], 2), ([], [], 2)]  # stages 2 and 3 have nothing to run for C1
     assert set(frames) == set(keys)
     # extra settings reach the executor; the records come back under the claims' own keys
     calls.clear()
@@ -1223,3 +1304,23 @@ def test_row_runs_names_the_runs_each_row_is_judged_on() -> None:
     assert ev.row_runs("C1a")(RunKey("fig1", (NOISE_FREE,))) and not ev.row_runs("C1a")(
         RunKey("fig3")
     )
+
+
+def test_a_reading_of_the_period_leaves_the_persistence_runs_long() -> None:
+    """A2's period reaches every run but the persistence runs' long segments; the reading's
+    other settings reach those too, and the runs come back under their own keys."""
+    from experiments.claims.extra import with_extra
+    from experiments.claims.keys import Task
+
+    seen: list[RunKey] = []
+
+    def fake(tasks: Any, workers: int) -> dict[RunKey, pd.DataFrame]:
+        seen.extend(t.key for t in tasks)
+        return {t.key: pd.DataFrame({"k": [str(t.key)]}) for t in tasks}
+
+    long = persist_key(gpc_key("fig4", 1.0))
+    plain = gpc_key("fig4", 1.0)
+    reading = (("period", 25), ("plant.noise_var", 1e-4))
+    out = with_extra(fake, lambda key: reading)([Task(long, (0,)), Task(plain, (0,))], 1)
+    assert seen == [long.with_(("plant.noise_var", 1e-4)), plain.with_(*reading)]
+    assert long.get("period") == 400 and set(out) == {long, plain}

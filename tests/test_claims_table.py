@@ -44,9 +44,9 @@ def test_every_row_is_complete_and_unique():
     ids = [r.id for r in ROWS]
     assert len(ids) == len(set(ids))
     for r in ROWS:
-        # C2a, C5λ; a row beyond the paper re-reads one with a suffix: C2e-map, or is a
-        # disturbance row of C5: C5-load-model2, C5-load-model2-gpc
-        pattern = rf"{r.claim}[a-zλ](-[a-z]+)?|C5-[a-zA-Z]+(-(up|down))?-[a-z0-9]+(-gpc)?"
+        # C2a, C5λ; a row that re-reads one has suffixes: C2e-map, C2e-persists,
+        # C2e-map-persists-nf, or is a disturbance row of C5: C5-load-model2, …-gpc
+        pattern = rf"{r.claim}[a-zλ](-[a-z]+)*|C5-[a-zA-Z]+(-(up|down))?-[a-z0-9]+(-gpc)?"
         assert r.claim in CLAIM_IDS and re.fullmatch(pattern, r.id), r.id
         assert r.kind in (CLAIM, FINDING)
         assert r.rule in RULES and r.rule != SUMMARY
@@ -251,8 +251,8 @@ def test_each_row_uses_the_comparison_its_statement_calls_for():
         c3 = rid.replace("C2", "C3")
         if c3 != rid:
             assert row(c3).criterion == name, c3
-    for letter in "abcde":
-        assert row(f"C5{letter}").criterion == "<="
+    for letter in "abcde":  # C5: an unstable run fails "no steady-state error" (n = all runs)
+        assert row(f"C5{letter}").criterion == "stable and <="
         assert row(f"C7{letter}").criterion == "stable and <="
     for letter in "bcde":
         assert row(f"C6{letter}").criterion == "cstr"
@@ -306,8 +306,19 @@ def test_sign_evidence_counts_stable_seeds_only_and_c5_filters_unstable_ones():
         )
     evidence, _ = c5(frames, j, disturbances=False)
     a = build_row(row("C5a"), evidence["C5a"])
-    assert (a["n"], a["n_pass"]) == (3, 2)  # the unstable seed is outside the claim
-    assert "1 of 4 unstable" in a["reason"]
+    assert (a["n"], a["n_pass"]) == (4, 2)  # the unstable seed fails "no steady-state error"
+    assert "1 of 4 unstable; 2 of the 3 stable seeds within it" in a["reason"]
+    assert "fails in every run" not in a["reason"]
+    # every run unstable: n counts them, the verdict says the claim fails, the reason why
+    gone = {
+        k: v.assign(unstable=1, offset_post=np.inf) if k.group == "c5" else v
+        for k, v in frames.items()
+    }
+    evidence, _ = c5(gone, j, disturbances=False)
+    b = build_row(row("C5b"), evidence["C5b"])
+    assert (b["n"], b["n_pass"], b["verdict"]) == (4, 0, "not reproduced")
+    assert "4 of 4 unstable: the premise" in b["reason"] and "fails in every run" in b["reason"]
+    assert "0 of the 0 stable seeds" in b["reason"]
     lam_row = build_row(row("C5λ"), evidence["C5λ"])
     assert (lam_row["n"], lam_row["n_pass"]) == (5, 4)  # every λ but 1 is <= 0.1 (0.1 at it)
     assert lam_row["verdict"] == "finding: does not hold"

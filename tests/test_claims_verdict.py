@@ -168,9 +168,10 @@ def test_every_committed_verdict_follows_from_its_own_columns():
 
     from experiments.app.io import RESULTS
     from experiments.claims import COLUMNS
+    from experiments.claims.headline import HEADLINE_COLUMNS
 
     df = pd.read_csv(RESULTS / "claims.csv")
-    assert list(df.columns) == COLUMNS
+    assert list(df.columns) == COLUMNS + HEADLINE_COLUMNS
     rows = df.to_dict("records")
     assert v.recompute(rows) == df["verdict"].tolist()
     assert set(df["rule"]) <= set(v.RULES)

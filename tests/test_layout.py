@@ -1,6 +1,6 @@
-"""The layout rules (issue 17): small modules (none over 400 lines in experiments/,
-none over 550 in nlgpc/), and data that flows from a study to the claims and the
-report through results/ only."""
+"""The layout rules: data flows from a study to the claims and the report through
+results/ only. (Modules are split by role, not by length: the line-count rule of
+issue 17 is gone, as the style guide and issue 26 ask.)"""
 
 from __future__ import annotations
 
@@ -12,8 +12,6 @@ import pytest
 from experiments.app.io import ROOT
 
 PACKAGES = ("app", "paper", "claims", "studies", "report", "checks")
-MAX_LINES = 400
-MAX_LIBRARY_LINES = 550  # nlgpc: a longer module only as one cohesive procedure
 
 
 def _modules(package: str) -> list[Path]:
@@ -34,25 +32,6 @@ def _imports(path: Path) -> set[str]:
         elif isinstance(node, ast.Import):
             out.update(a.name for a in node.names)
     return out
-
-
-@pytest.mark.parametrize("package", PACKAGES)
-def test_no_module_is_over_400_lines(package: str) -> None:
-    long = {
-        str(p.relative_to(ROOT)): n
-        for p in _modules(package)
-        if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_LINES
-    }
-    assert not long, long
-
-
-def test_no_library_module_is_over_550_lines() -> None:
-    long = {
-        str(p.relative_to(ROOT)): n
-        for p in sorted((ROOT / "nlgpc").rglob("*.py"))
-        if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_LIBRARY_LINES
-    }
-    assert not long, long
 
 
 @pytest.mark.parametrize("package", ["claims", "report"])

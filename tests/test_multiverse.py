@@ -167,9 +167,10 @@ def test_robustness_labels_name_every_flip() -> None:
 
 def test_committed_labels_reflect_every_flip_of_the_committed_multiverse() -> None:
     """results/claims.csv's ``robust`` column is results/multiverse.csv's flips, row by row:
-    a flip that the label does not name (or a label that names none) fails here."""
+    a flip that the label does not name (or a label that names none) fails here. A
+    summary's label names its own flips and every reading that flips a counted row."""
     from experiments.app.io import RESULTS
-    from experiments.claims.robust import ROBUST, flips_of
+    from experiments.claims.robust import ROBUST, counted_rows, flips_of
 
     mv = pd.read_csv(RESULTS / "multiverse.csv")
     claims = pd.read_csv(RESULTS / "claims.csv").set_index("claim")
@@ -177,8 +178,16 @@ def test_committed_labels_reflect_every_flip_of_the_committed_multiverse() -> No
     for claim, label in claims["robust"].items():
         moved = f[f["claim"] == claim]
         want = [(f"{r.ledger} {r.option}", r.verdict) for r in moved.itertuples()]
-        assert flips_of(label) == want, claim
-        assert (label == ROBUST) == (not want), claim
+        got = flips_of(label)
+        if claims.loc[claim, "kind"] != "summary":
+            assert got == want, claim
+            assert (label == ROBUST) == (not want), claim
+            continue
+        subs = f[f["claim"].isin(counted_rows(mv, str(claim)))]
+        named = {reading for reading, _ in got}
+        assert set(want) <= set(got), claim
+        assert {f"{r.ledger} {r.option}" for r in subs.itertuples()} <= named, claim
+        assert (label == ROBUST) == (not want and subs.empty), claim
     base = mv[mv["default"].astype(bool)].set_index("claim")
     assert (base["verdict"] == claims.loc[base.index, "verdict"]).all()  # one verdict per row
     assert set(base.index) == set(claims.index)
@@ -228,7 +237,12 @@ def test_small_multiverse_end_to_end(monkeypatch) -> None:
     real = mv.execute
     monkeypatch.setattr(mv, "execute", lambda t, w: runs.append(len(t)) or real(t, w))
     df = run_multiverse(
-        [0, 1], workers=1, switches=[a9, a18, new], claims=["C1"], analysis_switches=[x3]
+        [0, 1],
+        workers=1,
+        switches=[a9, a18, new],
+        claims=["C1"],
+        analysis_switches=[x3],
+        joints=[],
     )
     assert set(df["option"]) == {DEFAULT, a9.option, a18.option, new.option, x3.option}
     assert (df["seeds"] == 2).all()

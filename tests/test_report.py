@@ -122,6 +122,7 @@ def test_claims_table_rows_equal_claims_csv(results, tmp_path):
             "borderline": [False, True],
             "threshold": [1.5, 0.05],
             "threshold_value": [1.5, 0.05],
+            "detectable": [1.7, 0.06],
             "rule": ["fraction", "fraction"],
             "counted": [True, True],
             "kind": ["claim", "claim"],
@@ -260,13 +261,16 @@ def test_verdict_table_opens_the_report_and_follows_claims_csv(results, small_cl
     rows = _glance(text)
     top = claims[claims["kind"] == "summary"]
     assert [r[0] for r in rows] == top["claim"].tolist()
+    # the headline falls back to the verdict for a claims.csv without the headline columns
     assert [r[3] for r in rows] == top["verdict"].tolist()
+    assert [r[4] for r in rows] == top["verdict"].tolist()
     assert len(rows) <= 10 and all(len(c) <= 120 for r in rows for c in r)  # one screen
     before = next(r for r in rows if r[0] == "C2")
     assert before[2:] == [
         "4 of 5 testable reproduced; C2e not reproduced (0/2)",
         "partly",
-        before[4],  # the robustness label: claims.csv's, here the evaluation's "unlabelled"
+        "partly",
+        before[5],  # the robustness label: claims.csv's, here the evaluation's "unlabelled"
         "C2e: 0/2 pass",
     ]
     # change a fact in the copy: C2e now passes in both seeds
@@ -277,14 +281,24 @@ def test_verdict_table_opens_the_report_and_follows_claims_csv(results, small_cl
     assert after[2:] == [
         "all 5 testable counted sub-claims reproduced",
         "reproduced",
-        after[4],
+        "reproduced",
+        after[5],
         "C2a: 2/2 pass",
     ]
+    # a headline that depends on the text's split is shown beside the default's verdict
+    claims["headline"] = claims["verdict"]
+    claims["headline_reason"] = ""
+    _set(claims, "C2", headline="depends", headline_reason="the primary readings disagree: x.")
+    write_csv(claims, res / "claims.csv")
+    text = _build(res, figs)
+    split = next(r for r in _glance(text) if r[0] == "C2")
+    assert split[3:5] == ["depends", "reproduced"]
+    assert "- C2 depends: the primary readings disagree: x." in text
     # a borderline summary says what it rests on, beside its verdict
     _set(claims, "C2", borderline=True, reason="…; n = runs. The verdict rests on borderline C2e.")
     write_csv(claims, res / "claims.csv")
     again = next(r for r in _glance(_build(res, figs)) if r[0] == "C2")
-    assert again[3] == "reproduced (borderline: rests on C2e)"
+    assert again[4] == "reproduced (borderline: rests on C2e)"
 
 
 @pytest.mark.slow

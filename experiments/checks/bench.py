@@ -3,6 +3,7 @@
     python -m experiments.checks.bench [--repeat 5] [--batch-size 1000] [--seeds 1000] [--json]
     python -m experiments.checks.bench --qp [--repeat 5]    # only the constrained (QP) paths
     python -m experiments.checks.bench --commands [--with-test]  # the users' commands, wall
+    python -m experiments.checks.bench_yardsticks  # the yardsticks' re-run, CPU seconds
 
 
 Per-sample time covers plant, estimator and controller together (a whole run divided
@@ -13,7 +14,8 @@ average is printed). The Monte Carlo line is wall time: every paper experiment o
 ``--json`` the last line is one JSON object with every number. Speed goals are
 checked here, never by a timed assertion in a test: the line ``goals`` gives issue
 17's two (a single run of any paper experiment within 0.25 s, fig3 at S = 1000
-within 1.5 µs per run-sample) beside the machine and the load.
+within 1.5 µs per run-sample) beside the machine and the load. Issue 25's goal, the
+yardsticks' re-run within 30 s of CPU, is :mod:`experiments.checks.bench_yardsticks`.
 """
 
 from __future__ import annotations

@@ -18,7 +18,9 @@ after ``make results``.
 default 200 without a record) and compared the same way, keyed by ``claim``: numbers to
 the same tolerance; verdicts, counts and the other labels exactly; in the free text
 (reasons, statements, thresholds) the words exactly and each number written
-there to the resolution it was printed with (3 significant digits).
+there to the resolution it was printed with (3 significant digits). The same
+re-evaluation gives each row's statistic per run, compared with
+``results/claims_per_seed.csv`` keyed by ``claim, run``.
 """
 
 from __future__ import annotations
@@ -33,7 +35,19 @@ import pandas as pd
 
 from ..app.csvfile import read_csv
 from ..app.io import FLOAT_FORMAT, RESULTS
-from .diff import ATOL, RTOL, TEXT_RTOL, compare, n_compared, shown, summary, text_close
+from .diff import (
+    ATOL,
+    RTOL,
+    TEXT_RTOL,
+    compare,
+    compare_csv,
+    keyed,
+    n_compared,
+    shown,
+    summary,
+    text_close,
+)
+from .diff import KEY as ROW_KEY
 
 KEY = "name"
 CLAIMS_KEY = "claim"
@@ -65,9 +79,26 @@ def _report(table: pd.DataFrame, what: str, line: str) -> int:
     return 1 if table["beyond"].any() else 0
 
 
+def _compare_per_seed(path: Path, new: pd.DataFrame | None) -> int:
+    """Compare the claims' per-run statistics with the committed ``claims_per_seed.csv``
+    (keyed by ``claim, run``); 1 if it is missing or a value moved beyond tolerance."""
+    if new is None:
+        return 0
+    if not path.exists():
+        print(f"no reference {path}: run `make results` and commit it", file=sys.stderr)
+        return 1
+    ref = read_csv(path, ("claim", "run", "value", "stable"))
+    fresh = _round_trip(new)
+    table = compare_csv(ref, fresh, ("claim", "run"))
+    keys = ("claim", "run")
+    n = n_compared(keyed(ref, keys), keyed(fresh, keys), ROW_KEY)
+    line = summary(table, shown(path), n)
+    return _report(table, "claims per seed", line)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry: 0 if every value matches, 1 if one moved beyond tolerance."""
-    from ..claims.assemble import claims_table
+    from ..claims.assemble import PER_SEED_CSV, claims_table
     from ..paper.reproduce import run_paper
     from .products import claims_seeds
 
@@ -90,10 +121,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         table, "metrics", summary(table, shown(args.reference), n_compared(reference, new, KEY))
     )
     if ref_claims is not None:
-        new_claims = _round_trip(claims_table(seeds)[0])
+        new_table, out = claims_table(seeds)
+        new_claims = _round_trip(new_table)
         table = compare_claims(ref_claims, new_claims)
         n_values = n_compared(ref_claims, new_claims, CLAIMS_KEY)
         status |= _report(table, "claims", summary(table, shown(args.claims), n_values))
+        status |= _compare_per_seed(args.claims.parent / PER_SEED_CSV, out.per_seed)
     return status
 
 

@@ -22,7 +22,7 @@ def multiverse_problems(df: pd.DataFrame, claims: pd.DataFrame | None = None) ->
     from ..claims.table import CLAIM_IDS, ROW_IDS, row
     from ..claims.verdict import DEFAULT_CUTS, SIGN_TEST, SUMMARY, recompute
     from ..paper.ledger import LEDGER
-    from ..studies.multiverse import DEFAULT, SWITCHES
+    from ..studies.multiverse import DEFAULT, JOINT, JOINT_READINGS, SWITCHES
 
     missing = [c for c in MULTIVERSE_COLUMNS if c not in df.columns]
     if missing:
@@ -38,6 +38,10 @@ def multiverse_problems(df: pd.DataFrame, claims: pd.DataFrame | None = None) ->
     cuts = {(s.ledger, s.option): s.analysis.cuts for s in ANALYSIS_SWITCHES}
     expected = [(DEFAULT, DEFAULT)] + [(s.ledger, s.option) for s in SWITCHES]
     expected += [(s.ledger, s.option) for s in ANALYSIS_SWITCHES]
+    # the joint primary readings (method §12.1, the headline): all of them or none (an older
+    # multiverse, the headline then says "joint reading not run"); never a stale one
+    if (df["ledger"] == JOINT).any():
+        expected += [(j.ledger, j.option) for j in JOINT_READINGS]
     present = set(zip(df["ledger"], df["option"], strict=True))
     out += [f"reading {a} {b}: missing" for a, b in expected if (a, b) not in present]
     out += [
@@ -114,6 +118,7 @@ def multiverse_problems(df: pd.DataFrame, claims: pd.DataFrame | None = None) ->
         out += _claims_agree(df[is_default], claims)
         if "robust" in claims.columns:
             out += robust_problems(df, claims)
+            out += headline_problems(df, claims)
     return out
 
 
@@ -144,6 +149,23 @@ def robust_problems(mv: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
     got = claims.set_index("claim")["robust"].fillna("")
     return [
         f"claims.csv {c}: robust = {got[c]!r}, the multiverse gives {want[c]!r}"
+        for c in got.index
+        if got[c] != want[c]
+    ]
+
+
+def headline_problems(mv: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
+    """``claims.csv``'s ``headline`` against the one the multiverse table gives
+    (:func:`experiments.claims.headline.apply_headlines`); none for a claims.csv without
+    the column."""
+    from ..claims.headline import apply_headlines
+
+    if "headline" not in claims.columns:
+        return []
+    want = apply_headlines(claims, mv).set_index("claim")["headline"]
+    got = claims.set_index("claim")["headline"]
+    return [
+        f"claims.csv {c}: headline = {got[c]!r}, the multiverse gives {want[c]!r}"
         for c in got.index
         if got[c] != want[c]
     ]

@@ -143,6 +143,7 @@ def _write_sweeps(out: Path, ctx: Context) -> None:
     res = evaluate_claims(seeds=_claims_seeds(ctx), workers=ctx.workers, disturbances=False)
     for stem, sweep in res.sweeps.items():  # as experiments.paper.reproduce writes them
         write_csv(sweep, out / "sweeps" / f"{stem}.csv")
+    write_csv(res.by_level, out / "claims_by_level.csv")  # no disturbance row: the same rows
 
 
 def _read_claims(results_dir: Path) -> pd.DataFrame | None:
@@ -185,10 +186,45 @@ def _yardsticks_select(df: pd.DataFrame, ctx: Context) -> pd.DataFrame:
     return df[df["best"].astype(bool)].reset_index(drop=True)
 
 
+def _write_limit_bounds(out: Path, ctx: Context) -> None:
+    """The lower bounds from the committed limits; by default only the quick steps
+    (:data:`~experiments.studies.limit_bounds.QUICK`: the LP and its cuts), ``--full``
+    every step (the bound tightening and the branch and bound take minutes)."""
+    from ..studies import limit_bounds
+
+    steps = limit_bounds.STEPS if ctx.full else limit_bounds.QUICK
+    limit_bounds.main(results=out, steps=steps, source=ctx.results_dir)
+
+
+def _limit_bounds_select(df: pd.DataFrame, ctx: Context) -> pd.DataFrame:
+    """The committed rows the default re-run repeats: the quick steps' (``--full``: all)."""
+    from ..studies.limit_bounds import QUICK, UNCERTIFIED
+
+    if ctx.full:
+        return df
+    keep = df["method"].isin(QUICK) | df["model"].isin(UNCERTIFIED)
+    return df[keep].reset_index(drop=True)
+
+
+def _limit_bounds_problems(df: pd.DataFrame, results_dir: Path) -> list[str]:
+    """The limit as a floor (:func:`~experiments.studies.limit_bounds.floor_problems`):
+    every committed noise-free controller at or above the limit, every certified lower
+    bound at most it."""
+    from ..studies.limit_bounds import floor_problems
+
+    return floor_problems(read_csv(Path(results_dir) / "yardsticks.csv"), df)
+
+
 def _write_disturbances(out: Path, ctx: Context) -> None:
     from ..studies import disturbances
 
     disturbances.main(results=out)
+
+
+def _write_ledger(out: Path, ctx: Context) -> None:
+    from ..studies.ledger_csv import write_ledger
+
+    write_ledger(out)
 
 
 # --- The multiverse --------------------------------------------------------------------------
@@ -204,6 +240,9 @@ MULTIVERSE_SUBSET = (
 :data:`MULTIVERSE_CLAIMS`: A14, the reading the disturbance rows' labels name (it runs
 NLGPC again and reuses the default's GPC runs), and one option of each analysis choice
 (no runs: they re-judge the default's records)."""
+MULTIVERSE_JOINT = ("P1",)
+"""The joint primary readings of the subset (by name): P1 runs every primary value that
+is not the default's on NLGPC at once (A4, A6, A14; A5 on model 4), the headline's path."""
 MULTIVERSE_CLAIMS = ("C1", "C5")
 """The claims of the subset: C1 (the closed-loop threshold's reference loop, both
 controllers on model 1) and C5 (the mismatch rows and the disturbance rows of both
@@ -252,6 +291,7 @@ def _write_multiverse(out: Path, ctx: Context) -> None:
         switches=[s for s in picked if s in mv.SWITCHES],
         claims=MULTIVERSE_CLAIMS,
         analysis_switches=[s for s in picked if s in ANALYSIS_SWITCHES],
+        joints=[j for j in mv.JOINT_READINGS if j.name in MULTIVERSE_JOINT],
         default_table=None
         if default_table is None
         else default_table[default_table["claim"].map(_claim_of).isin(MULTIVERSE_CLAIMS)],
@@ -268,12 +308,15 @@ def _multiverse_select(ref: pd.DataFrame, ctx: Context) -> pd.DataFrame:
     """The committed rows that :func:`_write_multiverse` re-runs."""
     if ctx.full:
         return ref
-    from ..studies.multiverse import DEFAULT
+    from ..studies.multiverse import DEFAULT, JOINT
 
     label = ref["ledger"].astype(str) + " " + ref["option"].astype(str)
     default = (ref["ledger"] == DEFAULT) & (ref["option"] == DEFAULT)
+    joint = (ref["ledger"] == JOINT) & ref["option"].astype(str).str.partition("[")[0].isin(
+        MULTIVERSE_JOINT
+    )
     mine = ref["claim"].map(_claim_of).isin(MULTIVERSE_CLAIMS)
-    return ref[(default | label.isin(MULTIVERSE_SUBSET)) & mine]
+    return ref[(default | joint | label.isin(MULTIVERSE_SUBSET)) & mine]
 
 
 # --- The table of products -------------------------------------------------------------------
@@ -312,7 +355,12 @@ PRODUCTS: tuple[Product, ...] = (
         _write_bands,
         "make results",
     ),
-    Product("sweeps", (("sweeps/*.csv", SWEEP_KEYS),), _write_sweeps, "make results"),
+    Product(
+        "sweeps",
+        (("sweeps/*.csv", SWEEP_KEYS), ("claims_by_level.csv", ("claim", "level"))),
+        _write_sweeps,
+        "make results",
+    ),
     Product(
         "constraints",
         (("constraints.csv", ("study", "case", "overrides")),),
@@ -341,6 +389,14 @@ PRODUCTS: tuple[Product, ...] = (
         path=yardsticks_path,
     ),
     Product(
+        "limit_bounds",
+        (("limit_bounds.csv", ("model", "window", "method")),),
+        _write_limit_bounds,
+        "make studies",
+        select=_limit_bounds_select,
+        problems=_limit_bounds_problems,
+    ),
+    Product(
         "disturbances",
         (("disturbances.csv", ("scenario", "model", "controller")),),
         _write_disturbances,
@@ -351,6 +407,12 @@ PRODUCTS: tuple[Product, ...] = (
         (("causes.csv", ("cause",)),),
         _write_causes,
         "make studies",
+    ),
+    Product(
+        "ledger",
+        (("ledger.csv", ("id", "value")),),
+        _write_ledger,
+        "make report",
     ),
     Product(
         "multiverse",

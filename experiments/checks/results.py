@@ -74,10 +74,10 @@ from ..app import cache
 from ..app.csvfile import BadFile, read_csv
 from ..app.io import RESULTS
 from .diff import KEY, compare_csv, keyed, n_compared, shown, summary
-from .path import PATH_ATOL, PATH_RTOL, rejudge
+from .path import MACHINE, PATH_ATOL, PATH_RTOL, rejudge
 from .products import PRODUCTS, SWEEP_KEYS, Context, Product
 
-COMPARED_ELSEWHERE = ("metrics.csv", "claims.csv")  # experiments.checks.compare checks these
+COMPARED_ELSEWHERE = ("metrics.csv", "claims.csv", "claims_per_seed.csv")  # checks.compare
 MAX_ROWS = 40  # rows of a diff table printed per file (the count says how many moved)
 
 
@@ -116,11 +116,15 @@ def check_file(rel: str, committed: Path, new: Path, product: Product, ctx: Cont
     if not table.empty:
         _print_table(table)
     if "path" in table and table["path"].any():
-        n = int(table["path"].sum())
-        line += (
-            f"; {n} of the moved values are the limit solver's path, to rtol {PATH_RTOL:g} "
-            f"plus {PATH_ATOL:g} (bit for bit only on one machine: docs/data.md)"
-        )
+        timed = table["path"] & table["metric"].isin(MACHINE)
+        n = int((table["path"] & ~timed).sum())
+        if n:
+            line += (
+                f"; {n} of the moved values are the limit solver's path, to rtol {PATH_RTOL:g} "
+                f"plus {PATH_ATOL:g} (bit for bit only on one machine: docs/data.md)"
+            )
+        if timed.any():
+            line += f"; {int(timed.sum())} are NMPC's CPU times (not compared)"
     print(line)
     return 1 if table["beyond"].any() else 0
 
@@ -209,6 +213,9 @@ def _consistency(product: Product, results_dir: Path, rel: str) -> int:
     if problems:
         print(f"{_label(results_dir, rel)}: {len(problems)} problems in the committed file")
         return 1
+    if "ledger" not in df.columns:  # not the multiverse: nothing more to say
+        print(f"{_label(results_dir, rel)}: consistent")
+        return 0
     n_read = df[["ledger", "option"]].drop_duplicates().shape[0]
     print(
         f"{_label(results_dir, rel)}: consistent ({n_read} readings x "

@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 from nlgpc.metrics import OFFSET_WINDOW
-from nlgpc.noise import OFFSET_FLOOR, offset_threshold
+from nlgpc.noise import NOISE_K, OFFSET_FLOOR, offset_threshold
 
 from .verdict import DEFAULT_CUTS, Cuts
 
@@ -207,6 +207,68 @@ def max_offsets(
         if offs:
             out[i] = max(offs)
     return out
+
+
+def level_offsets(df: pd.DataFrame, analysis: Analysis) -> dict[float, np.ndarray]:
+    """Per setpoint level: per run, the largest |offset| of the post-start-up segments at
+    that level (the analysis's window); inf for an unstable run, NaN where no segment at
+    the level is measured (``results/claims_by_level.csv``)."""
+    if "segs" not in df.columns:
+        return {}
+    unstable = df["unstable"].astype(bool).to_numpy()
+    starts = df["t_post"].to_numpy()
+    per_run = segment_offsets_of(df, analysis)
+    levels = sorted({lev for segs in per_run for _, lev, _ in segs})
+    out = {}
+    for lev in levels:
+        v = np.full(len(df), np.nan)
+        for i, segs in enumerate(per_run):
+            offs = [
+                abs(o) for s, lv, o in segs if lv == lev and s >= starts[i] and not math.isnan(o)
+            ]
+            v[i] = np.inf if unstable[i] else (max(offs) if offs else np.nan)
+        out[float(lev)] = v
+    return out
+
+
+def level_iae(df: pd.DataFrame) -> dict[float, np.ndarray]:
+    """Per setpoint level: per run, the post-start-up IAE at that level (``iae_levels`` of
+    the records, :func:`experiments.claims.records.level_iae`)."""
+    if "iae_levels" not in df.columns:
+        return {}
+    levels = sorted({lev for pairs in df["iae_levels"] for lev, _ in pairs})
+    return {
+        float(lev): np.array([dict(pairs).get(lev, np.nan) for pairs in df["iae_levels"]])
+        for lev in levels
+    }
+
+
+def measured_windows(
+    df: pd.DataFrame, analysis: Analysis, first: Sequence[int] | int | None = None
+) -> int:
+    """The offset windows a run of ``df`` measures from ``first`` on (its ``t_post`` by
+    default): the median count over the stable runs, at least 1 (the ``K`` of
+    :class:`experiments.claims.power.Noise`); 1 for a frame without segment records."""
+    if "segs" not in df.columns or ("t_post" not in df.columns and first is None):
+        return 1
+    starts = df["t_post"].to_numpy() if first is None else np.broadcast_to(first, len(df))
+    unstable = df["unstable"].astype(bool).to_numpy()
+    counts = [
+        sum(1 for s, _, o in segs if s >= starts[i] and not math.isnan(o))
+        for i, segs in enumerate(segment_offsets_of(df, analysis))
+        if not unstable[i]
+    ]
+    return max(1, int(np.median(counts))) if counts else 1
+
+
+def window_noise(df: pd.DataFrame, analysis: Analysis) -> float:
+    """The standard deviation of one window's offset in the noise model of the threshold
+    (X1 ``open_loop``: τ = NOISE_K standard errors): ``τ_w / NOISE_K`` of the runs' own
+    open-loop threshold; 0 for deterministic runs (no noise). Where the 1 % floor of τ
+    binds it overstates the noise (an upper bound)."""
+    if bool(df["deterministic"].astype(bool).all()):
+        return 0.0
+    return float(df[f"tau_w{analysis.window}"].iloc[0]) / NOISE_K
 
 
 def mean_offsets(df: pd.DataFrame, analysis: Analysis) -> np.ndarray:

@@ -1,5 +1,5 @@
-"""``results/claims.csv``, assembled in one place: the judged table and each row's
-robustness label.
+"""``results/claims.csv``, assembled in one place: the judged table, each row's
+robustness label and its headline verdict (under the text's primary readings).
 
 Two commands write the file, both through this module:
 
@@ -8,7 +8,8 @@ Two commands write the file, both through this module:
   it; each row's ``robust`` label comes from the ``results/multiverse.csv`` there is;
 - ``make multiverse`` runs the multiverse study (which writes only its own CSV and
   figures), then ``python -m experiments.claims.assemble`` (:func:`relabel`) rewrites
-  ``claims.csv``'s ``robust`` column from the new ``multiverse.csv``.
+  ``claims.csv``'s ``robust``, ``headline`` and ``headline_reason`` columns from the new
+  ``multiverse.csv`` (:mod:`experiments.claims.robust`, :mod:`experiments.claims.headline`).
 
 :mod:`experiments.checks.compare` re-evaluates :func:`claims_table`, the same function.
 """
@@ -22,9 +23,12 @@ import pandas as pd
 
 from ..app.io import RESULTS, write_csv
 from .evaluate import ClaimsOutput, evaluate_claims
+from .headline import apply_headlines
 from .robust import apply_labels, read_multiverse
 
 CLAIMS_CSV = "claims.csv"  # results/<this>
+BY_LEVEL_CSV = "claims_by_level.csv"  # results/<this>: each offset/IAE row by setpoint level
+PER_SEED_CSV = "claims_per_seed.csv"  # results/<this>: each row's statistic per run
 SWEEPS = "sweeps"  # results/<this>/<stem>.csv: the per-seed rows and sweeps behind it
 
 
@@ -35,24 +39,36 @@ def claims_table(
     sub-claims, each row's ``robust`` label from ``results_dir/multiverse.csv``
     (:mod:`experiments.claims.robust`); and the :class:`ClaimsOutput` (its sweeps)."""
     out = evaluate_claims(seeds=seeds, workers=workers, results_dir=results_dir)
-    return apply_labels(out.table, read_multiverse(results_dir)), out
+    return label(out.table, read_multiverse(results_dir)), out
+
+
+def label(table: pd.DataFrame, mv: pd.DataFrame | None) -> pd.DataFrame:
+    """``table`` with the columns the multiverse ``mv`` gives: ``robust`` (its flips),
+    ``headline`` and ``headline_reason`` (its verdict under the primary readings)."""
+    return apply_headlines(apply_labels(table, mv), mv)
 
 
 def write_claims(table: pd.DataFrame, out: ClaimsOutput, results_dir: Path = RESULTS) -> None:
-    """Write ``claims.csv`` (``table``) and one CSV per sweep of ``out``, each atomically."""
+    """Write ``claims.csv`` (``table``), ``claims_by_level.csv``, ``claims_per_seed.csv``
+    (each row's statistic per run, what the claim figures draw) and one CSV per sweep of
+    ``out``, each atomically."""
     write_csv(table, Path(results_dir) / CLAIMS_CSV)
+    write_csv(out.by_level, Path(results_dir) / BY_LEVEL_CSV)
+    if out.per_seed is not None:
+        write_csv(out.per_seed, Path(results_dir) / PER_SEED_CSV)
     for stem, sweep in out.sweeps.items():
         write_csv(sweep, Path(results_dir) / SWEEPS / f"{stem}.csv")
 
 
 def relabel(results_dir: Path = RESULTS) -> pd.DataFrame | None:
-    """Rewrite ``claims.csv``'s ``robust`` column from ``results_dir/multiverse.csv``; the
-    relabelled table (None without a ``claims.csv`` or a ``multiverse.csv``)."""
+    """Rewrite ``claims.csv``'s ``robust`` and headline columns from
+    ``results_dir/multiverse.csv``; the relabelled table (None without a ``claims.csv``
+    or a ``multiverse.csv``)."""
     path = Path(results_dir) / CLAIMS_CSV
     mv = read_multiverse(results_dir)
     if not path.exists() or mv is None:
         return None
-    table = apply_labels(pd.read_csv(path), mv)
+    table = label(pd.read_csv(path), mv)
     write_csv(table, path)
     return table
 
@@ -71,7 +87,7 @@ def main(argv: Sequence[str] | None = None) -> None:
             f"{RESULTS / CLAIMS_CSV} or {RESULTS / 'multiverse.csv'}: missing; run make "
             "figures and make multiverse first"
         )
-    print(f"{RESULTS / CLAIMS_CSV}: robust labels from results/multiverse.csv")
+    print(f"{RESULTS / CLAIMS_CSV}: robust labels and headlines from results/multiverse.csv")
 
 
 if __name__ == "__main__":

@@ -106,8 +106,9 @@ def disturbance_evidence(
     frames: dict[RunKey, pd.DataFrame], analysis: Analysis, taus: Taus
 ) -> dict[str, Evidence]:
     """Every disturbance row's :class:`~experiments.claims.rows.Evidence` (NLGPC and GPC)."""
-    from .analysis import FLOOR, max_offsets
+    from .analysis import FLOOR, max_offsets, measured_windows, window_noise
     from .plan import disturbance_key
+    from .power import OFFSET_WITHIN, Noise
     from .rows import Evidence, quantile
 
     out: dict[str, Evidence] = {}
@@ -136,6 +137,11 @@ def disturbance_evidence(
                         + ", the smallest offset any input in bounds reaches)"
                     )
                 det = bool(dist["deterministic"].all())
+                noise = Noise(
+                    OFFSET_WITHIN,
+                    window_noise(dist, analysis),
+                    measured_windows(dist, analysis, first=sc.after),
+                )
                 per_ctl[ctl] = (
                     det,
                     vals[keep],
@@ -149,15 +155,16 @@ def disturbance_evidence(
                         "median_raw": quantile(list(raw[keep]), 0.5),
                         "floor_max": max(fl.values(), default=0.0),
                     },
+                    noise,
                 )
             for ctl, other in (("nlgpc", "gpc"), ("gpc", "nlgpc")):
-                det, vals, stable, tau, facts = per_ctl[ctl]
+                det, vals, stable, tau, facts, noise = per_ctl[ctl]
                 facts = {
                     **facts,
                     "other": f"GPC ({gpc_label(model)})" if other == "gpc" else "NLGPC",
                     "median_other": quantile(list(per_ctl[other][1]), 0.5),
                 }
                 out[row_id(sc, model, ctl)] = Evidence(
-                    vals, stable, tau, tau, facts, deterministic=det
+                    vals, stable, tau, tau, facts, deterministic=det, noise=noise
                 )
     return out

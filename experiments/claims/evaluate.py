@@ -37,8 +37,17 @@ from .evidence.common import Evaluated, Frames, Judge
 from .execute import execute
 from .extra import Extra, with_extra
 from .keys import RunKey
-from .plan import DISTURBANCE_GROUP, HAMMERSTEIN_PAIRS, MAP_GROUP, plan_stage1, plan_stage2
-from .rows import COLUMNS, build_row, summary_row
+from .plan import (
+    DISTURBANCE_GROUP,
+    HAMMERSTEIN_PAIRS,
+    MAP_GROUP,
+    PERSIST_GROUP,
+    map_key_of,
+    plan_stage1,
+    plan_stage2,
+    plan_stage3,
+)
+from .rows import COLUMNS, LEVEL_COLUMNS, build_row, level_rows, summary_row
 from .table import CLAIM_IDS, rows_of
 
 
@@ -56,12 +65,35 @@ class ClaimsOutput:
         Number of closed-loop runs made.
     frames
         The per-seed records of every run, by key (what :func:`judge_claims` judges).
+    by_level
+        Each offset and IAE row's metric by setpoint level (``results/claims_by_level.csv``,
+        columns :data:`~experiments.claims.rows.LEVEL_COLUMNS`; the disturbance rows,
+        judged per level against their floors already, are left out).
+    per_seed
+        Each row's statistic per run, as its criterion judged it (:data:`PER_SEED_COLUMNS`;
+        ``results/claims_per_seed.csv``).
     """
 
     table: pd.DataFrame
     sweeps: dict[str, pd.DataFrame] = field(default_factory=dict)
     n_runs: int = 0
     frames: dict[RunKey, pd.DataFrame] = field(default_factory=dict)
+    by_level: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=LEVEL_COLUMNS))
+    per_seed: pd.DataFrame | None = None
+
+
+PER_SEED_COLUMNS = ["claim", "run", "value", "stable"]
+"""``results/claims_per_seed.csv``: a row id, the run's position among the row's runs (the
+claims' seed order), the row's statistic for it and whether the run stayed stable."""
+
+
+def per_seed_rows(claim: str, values: Sequence[float], stable: Sequence[bool]) -> list[dict]:
+    """One row of :data:`PER_SEED_COLUMNS` per run of a claims row's evidence."""
+    ok = list(stable) if len(stable) == len(values) else [True] * len(values)
+    return [
+        {"claim": claim, "run": i, "value": float(v), "stable": bool(s)}
+        for i, (v, s) in enumerate(zip(values, ok, strict=True))
+    ]
 
 
 Evaluator = Callable[[Frames, Judge], Evaluated]
@@ -77,8 +109,8 @@ EVALUATORS: dict[str, Evaluator] = {
 # The runs behind each claim's summary ``n``: keys of these experiments (and groups).
 _CLAIM_RUNS: dict[str, Callable[[RunKey], bool]] = {
     "C1": lambda k: k.experiment in ("fig1", "fig2") and not k.group,
-    "C2": lambda k: k.experiment in ("fig3", "fig4") and not k.group,
-    "C3": lambda k: k.experiment in ("fig5", "fig6") and not k.group,
+    "C2": lambda k: k.experiment in ("fig3", "fig4") and k.group in ("", PERSIST_GROUP),
+    "C3": lambda k: k.experiment in ("fig5", "fig6") and k.group in ("", PERSIST_GROUP),
     "C4": lambda k: k.experiment in ("fig7", "model4_gpc") and not k.group,
     "C5": lambda k: k.group.startswith("c5"),
     "C6": lambda k: k.experiment == "fig8" and k.group != DISTURBANCE_GROUP,
@@ -92,6 +124,9 @@ def row_runs(row_id: str) -> Callable[[RunKey], bool]:
     claim = row_id[:2]
     if row_id.startswith("C5-"):
         return lambda k: k.group == DISTURBANCE_GROUP
+    if "-persists" in row_id:
+        gp = HAMMERSTEIN_PAIRS[claim][2]
+        return lambda k: k.group == PERSIST_GROUP and k.experiment == gp
     if row_id.endswith("-map"):
         nl = HAMMERSTEIN_PAIRS[claim][1]
         return lambda k: (k.experiment == nl and not k.group) or k.group == MAP_GROUP
@@ -128,6 +163,11 @@ def run_claims(
         if c in claims
     }
     frames.update(run(plan_stage2(claims, seeds, best), workers))
+    tuned: dict[str, RunKey] = {}
+    for c in best:
+        tuned[c] = hammerstein.best_tuned_key(frames, c)
+        tuned[f"{c}-map"] = map_key_of(frames, c)
+    frames.update(run(plan_stage3(claims, seeds, tuned), workers))
     return frames
 
 
@@ -150,6 +190,8 @@ def judge_claims(
     ref = frames.get(RunKey("fig2"))
     j = Judge(analysis, Taus.of(analysis, ref))
     rows: list[dict[str, Any]] = []
+    levels: list[dict[str, Any]] = []
+    per_seed: list[dict[str, Any]] = []
     sweeps: dict[str, pd.DataFrame] = {}
     for c in claims:
         if c == "C5":
@@ -158,6 +200,11 @@ def judge_claims(
             evidence, sw = EVALUATORS[c](frames, j)
         specs = [s for s in rows_of(c) if disturbances or not s.id.startswith("C5-")]
         subs = [build_row(spec, evidence[spec.id], analysis.cuts) for spec in specs]
+        for spec in specs:
+            ev = evidence[spec.id]
+            if not spec.id.startswith("C5-"):
+                levels.extend(level_rows(spec, ev))
+            per_seed.extend(per_seed_rows(spec.id, ev.values, ev.stable))
         n_runs = int(sum(len(df) for k, df in frames.items() if _CLAIM_RUNS[c](k)))
         rows.append(summary_row(c, subs, n_runs, analysis.cuts))
         rows.extend(subs)
@@ -169,6 +216,8 @@ def judge_claims(
         sweeps=sweeps,
         n_runs=sum(len(df) for df in frames.values()),
         frames=frames,
+        by_level=pd.DataFrame(levels, columns=LEVEL_COLUMNS),
+        per_seed=pd.DataFrame(per_seed, columns=PER_SEED_COLUMNS),
     )
 
 

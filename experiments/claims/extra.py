@@ -14,8 +14,21 @@ from collections.abc import Callable, Sequence
 import pandas as pd
 
 from .keys import RunKey, Task, Value
+from .plan import PERSIST_GROUP
 
 Extra = Callable[[RunKey], tuple[tuple[str, Value], ...]]
+# Settings a group's runs keep whatever the reading: the persistence runs (C2e-persists …,
+# experiments.claims.plan.PERSIST_GROUP) test an offset at the end of long segments, so a
+# reading of the schedule (A2's period) does not shorten them.
+KEPT: dict[str, tuple[str, ...]] = {PERSIST_GROUP: ("period", "samples")}
+
+
+def extra_for(key: RunKey, extra: Extra) -> tuple[tuple[str, Value], ...]:
+    """``extra(key)`` without the settings :data:`KEPT` keeps for ``key``'s group."""
+    kept = KEPT.get(key.group, ())
+    return tuple((k, v) for k, v in extra(key) if k not in kept)
+
+
 Executor = Callable[[Sequence[Task], int], dict[RunKey, pd.DataFrame]]
 
 
@@ -25,7 +38,7 @@ def with_extra(execute: Executor, extra: Extra | None) -> Executor:
         return execute
 
     def run(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
-        moved = [Task(t.key.with_(*extra(t.key)), t.seeds) for t in tasks]
+        moved = [Task(t.key.with_(*extra_for(t.key, extra)), t.seeds) for t in tasks]
         # A switch can make two runs one configuration (C6's dead-zone-0 run and the default
         # switched to dead zone 0): run it once. With different seeds, in separate rounds.
         todo, done = list(dict.fromkeys(moved)), {}

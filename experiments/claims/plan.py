@@ -130,6 +130,20 @@ def gpc_key(exp: str, lam: float, variant: str = "") -> RunKey:
 
 
 MAP_GROUP = "map"  # the runs at the tuning map's best tuning (the -map rows)
+# "A persistent offset" (C2e-persists, C3e-persists): the best-tuned GPC again with setpoint
+# segments PERSIST_PERIOD samples long, eight times the paper's 50, for the start-up and four
+# segments (two of each level): an offset still there at their ends is no slow transient.
+PERSIST_GROUP = "persist"
+PERSIST_PERIOD = 400
+PERSIST_SAMPLES = 5 * PERSIST_PERIOD
+
+
+def persist_key(key: RunKey, noise_free: bool = False, long: bool = True) -> RunKey:
+    """GPC run ``key`` in the persistence group: with :data:`PERSIST_PERIOD`-sample segments
+    (``long``) or the paper's, with the paper's noise or without (``noise_free``)."""
+    extra: Settings = (("period", PERSIST_PERIOD), ("samples", PERSIST_SAMPLES)) if long else ()
+    nf: Settings = (NOISE_FREE,) if noise_free else ()
+    return RunKey(key.experiment, (*key.settings, *extra, *nf), PERSIST_GROUP)
 
 
 def map_best_key(claim: str, settings: Settings) -> RunKey:
@@ -275,6 +289,26 @@ def plan_stage1(
     if "C7" in claims:
         for case in NEW_PLANTS:
             add(new_plant_key(case))
+    return list(tasks.values())
+
+
+def plan_stage3(
+    claims: Sequence[str], seeds: Sequence[int], best: Mapping[str, RunKey]
+) -> list[Task]:
+    """The persistence runs (C2e-persists and alike): each claim's best-tuned GPC
+    (``best[claim]``) and, as ``best[claim + "-map"]``, the tuning map's best, with long
+    segments, with and without noise, and noise-free with the paper's segments."""
+    tasks: dict[RunKey, Task] = {}
+    for c in ("C2", "C3"):
+        if c not in claims:
+            continue
+        for key in (best[c], best[f"{c}-map"]):
+            for k in (
+                persist_key(key),
+                persist_key(key, noise_free=True),
+                persist_key(key, noise_free=True, long=False),
+            ):
+                tasks.setdefault(k, Task(k, tuple(int(s) for s in seeds)))
     return list(tasks.values())
 
 

@@ -42,7 +42,19 @@ def run_record(
     rec.update(window_metrics(result))
     rec.update(limits)
     rec["segs"] = segment_table(result)
+    rec["iae_levels"] = level_iae(result, int(rec["t_post"]))
     return rec
+
+
+def level_iae(result: Result, t_post: int) -> tuple[tuple[float, float], ...]:
+    """``(level, IAE)`` per setpoint level: Σ|w − y| over the post-start-up samples whose
+    setpoint is that level (``results/claims_by_level.csv``); inf for an unstable run."""
+    levels = sorted(set(result.schedule.tolist()))
+    if result.unstable:
+        return tuple((float(lev), float("inf")) for lev in levels)
+    e = np.abs(result.w - result.y)[t_post:]
+    w = result.w[t_post:]
+    return tuple((float(lev), float(e[w == lev].sum())) for lev in levels)
 
 
 def segment_table(result: Result) -> tuple[Segment, ...]:

@@ -7,11 +7,17 @@ verdict it gives, in the multiverse's order::
 
     A14 root_rule=nearest → reproduced; X4 floor=zero → partly
 
+A summary row's label is the union of its own flips and its counted rows'
+(:func:`labels`): ``A2 period=100 → partly (via C1a not reproduced)`` names a
+reading that moves C1a though C1 stays ``partly``.
 A row the multiverse has not judged, or whose default verdict there differs from
 the table's own (the multiverse is older than the table), is labelled
 ``unknown: …`` with the reason; ``make multiverse`` writes the labels afresh
 (``make multiverse`` relabels ``claims.csv`` after the study runs:
 :func:`experiments.claims.assemble.relabel`).
+The joint primary readings (``ledger`` :data:`JOINT`: every entry at once, the
+headline's, :mod:`experiments.claims.headline`) are not one reading each: they take no
+part in the label (:func:`one_at_a_time`).
 """
 
 from __future__ import annotations
@@ -25,21 +31,78 @@ ARROW = "→"
 NOT_RUN = "unknown: the multiverse has not been run (make multiverse)"
 
 
+JOINT = "joint"  # multiverse.csv's ``ledger`` of the joint primary readings
+
+
+def one_at_a_time(mv: pd.DataFrame) -> pd.DataFrame:
+    """The multiverse's rows without the joint readings (one reading at a time)."""
+    return mv[mv["ledger"].astype(str) != JOINT]
+
+
 def _true(col: pd.Series) -> pd.Series:
     return col.astype(str).str.strip().str.lower().isin(("true", "1", "1.0"))
 
 
+def counted_rows(mv: pd.DataFrame, summary: str) -> list[str]:
+    """The counted sub-rows of the summary row ``summary`` (``C1`` → ``C1a``, ``C1b``, …),
+    in the table's order: the rows its verdict combines."""
+    rows = mv.drop_duplicates("claim")
+    subs = rows[
+        (rows["kind"] != SUMMARY_KIND)
+        & _true(rows["counted"])
+        & rows["claim"].astype(str).str.startswith(summary)
+        & (rows["claim"].astype(str).str.len() == len(summary) + 1)
+    ]
+    return [str(c) for c in subs["claim"]]
+
+
+SUMMARY_KIND = "summary"  # the ``kind`` of a claim's summary row
+VIA = " (via "  # a summary's label: the counted rows a reading moves, after its verdict
+
+
 def labels(mv: pd.DataFrame) -> dict[str, tuple[str, str]]:
-    """Per claims row of the multiverse table: ``(default verdict, label)``."""
+    """Per claims row of the multiverse table: ``(default verdict, label)``.
+
+    A summary row's label is the union of its own flips and its counted rows' flips: a
+    reading that moves a counted row is named even where the summary's verdict stays,
+    ``A2 period=100 → partly (via C1a not reproduced)``, so a summary is ``robust`` only
+    when none of its counted rows moves.
+    """
+    mv = one_at_a_time(mv)
     is_default = _true(mv["default"])
-    base = mv[is_default].drop_duplicates("claim").set_index("claim")["verdict"]
+    first = mv[is_default].drop_duplicates("claim").set_index("claim")
+    base = first["verdict"]
     alt = mv[~is_default]
     out: dict[str, tuple[str, str]] = {}
     for claim, verdict in base.items():
         moved = alt[(alt["claim"] == claim) & (alt["verdict"] != verdict)]
-        text = "; ".join(f"{r.ledger} {r.option} {ARROW} {r.verdict}" for r in moved.itertuples())
-        out[str(claim)] = (str(verdict), text or ROBUST)
+        parts = {(r.ledger, r.option): f"{r.ledger} {r.option} {ARROW} {r.verdict}"
+                 for r in moved.itertuples()}  # fmt: skip
+        if "kind" in first.columns and first.loc[claim, "kind"] == SUMMARY_KIND:
+            parts = _union(alt[alt["claim"] == claim], base, counted_rows(mv, str(claim)), alt)
+        out[str(claim)] = (str(verdict), "; ".join(parts.values()) or ROBUST)
     return out
+
+
+def _union(own: pd.DataFrame, base: pd.Series, subs: list[str],
+           alt: pd.DataFrame) -> dict[tuple[str, str], str]:  # fmt: skip
+    """A summary's label parts: per reading (in the multiverse's order) that moves the
+    summary or one of its counted rows ``subs``, its verdict and the rows it moves."""
+    moved_subs = alt[alt["claim"].isin(subs)]
+    moved_subs = moved_subs[
+        moved_subs["verdict"].to_numpy() != base[moved_subs["claim"]].to_numpy()
+    ]
+    summary = str(own["claim"].iloc[0]) if len(own) else ""
+    parts: dict[tuple[str, str], str] = {}
+    for r in own.itertuples():
+        via = moved_subs[(moved_subs["ledger"] == r.ledger) & (moved_subs["option"] == r.option)]
+        if r.verdict == base[summary] and via.empty:
+            continue
+        text = f"{r.ledger} {r.option} {ARROW} {r.verdict}"
+        if not via.empty:
+            text += VIA + ", ".join(f"{v.claim} {v.verdict}" for v in via.itertuples()) + ")"
+        parts[(r.ledger, r.option)] = text
+    return parts
 
 
 def apply_labels(table: pd.DataFrame, mv: pd.DataFrame | None) -> pd.DataFrame:
@@ -78,7 +141,7 @@ def flips_of(label: str) -> list[tuple[str, str]]:
     pairs = []
     for part in label.split("; "):
         reading, _, verdict = part.partition(f" {ARROW} ")
-        pairs.append((reading, verdict))
+        pairs.append((reading, verdict.split(VIA, 1)[0]))
     return pairs
 
 
@@ -86,8 +149,9 @@ def flips(df: pd.DataFrame) -> pd.DataFrame:
     """The (option, claim row) pairs whose verdict differs from the default reading's.
 
     Returns the columns ``ledger, option, claim, default_verdict, verdict, n, n_pass``,
-    in the CSV's order.
+    in the CSV's order; the joint readings are left out (:func:`one_at_a_time`).
     """
+    df = one_at_a_time(df)
     base = df[df["default"].astype(bool)].set_index("claim")["verdict"]
     alt = df[~df["default"].astype(bool)].copy()
     alt["default_verdict"] = alt["claim"].map(base)

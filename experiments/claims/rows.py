@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from . import criteria as crit
+from . import power
 from .table import CLAIMS_TABLE, SUMMARY_KIND, Row
 from .verdict import (
     DEFAULT_CUTS,
@@ -50,6 +51,7 @@ COLUMNS = [
     "borderline",
     "threshold",
     "threshold_value",
+    "detectable",
     "rule",
     "counted",
     "verdict",
@@ -80,6 +82,12 @@ class Evidence:
     deterministic
         Every run behind the row is deterministic (one run per configuration, no
         seed to vary): no Wilson interval, never borderline.
+    noise
+        The noise model of the row's test (:mod:`experiments.claims.power`), from which
+        ``detectable`` is computed; None: the row's test has none (``detectable`` NaN).
+    levels
+        The row's metric per setpoint level, one value per run as ``values``
+        (``results/claims_by_level.csv``); None: not broken down.
     """
 
     values: Sequence[float]
@@ -89,6 +97,35 @@ class Evidence:
     facts: dict[str, Any] = field(default_factory=dict)
     passed: Sequence[bool] | None = None
     deterministic: bool = False
+    noise: power.Noise | None = None
+    levels: dict[float, Sequence[float]] | None = None
+
+
+LEVEL_COLUMNS = ["claim", "level", "median", "q10", "q90", "n", "n_pass"]
+
+
+def level_rows(spec: Row, ev: Evidence) -> list[dict[str, Any]]:
+    """``claims_by_level.csv``'s rows of one row: its metric at each setpoint level, judged
+    by the row's own criterion and limit (a run without a measured segment at a level has
+    NaN there, which never passes)."""
+    if spec.rule != FRACTION or not ev.levels:
+        return []
+    out = []
+    for level, values in sorted(ev.levels.items()):
+        vals = np.asarray(values, dtype=float)
+        passed = crit.CRITERIA[spec.criterion](vals, ev.stable, ev.limit)
+        out.append(
+            {
+                "claim": spec.id,
+                "level": float(level),
+                "median": quantile(vals, 0.5),
+                "q10": quantile(vals, 0.1),
+                "q90": quantile(vals, 0.9),
+                "n": int(passed.size),
+                "n_pass": int(passed.sum()),
+            }
+        )
+    return out
 
 
 def quantile(values: Iterable[float], q: float) -> float:
@@ -134,6 +171,7 @@ def build_row(spec: Row, ev: Evidence, cuts: Cuts = DEFAULT_CUTS) -> dict[str, A
         median=quantile(vals, 0.5),
     )
     verdict = row_verdict(spec.rule, n_pass, n, threshold_value, cuts)
+    least = row_detectable(spec, ev, n, threshold_value, cuts)
     ci = (math.nan, math.nan) if ev.deterministic else wilson_interval(n_pass, n)
     edge = spec.rule == FRACTION and not ev.deterministic and borderline(n_pass, n, cuts)
     reason = spec.untestable if verdict == NOT_TESTABLE else spec.reason
@@ -153,12 +191,42 @@ def build_row(spec: Row, ev: Evidence, cuts: Cuts = DEFAULT_CUTS) -> dict[str, A
         "borderline": bool(edge),
         "threshold": spec.threshold.format(**facts),
         "threshold_value": threshold_value,
+        "detectable": least,
         "rule": spec.rule,
         "counted": spec.counted,
         "verdict": verdict,
         "robust": UNLABELLED,
-        "reason": _borderline_note(edge, n_pass, n, ci, cuts) + reason.format(**facts),
+        "reason": _borderline_note(edge, n_pass, n, ci, cuts)
+        + reason.format(**facts)
+        + _power_note(ev.noise, least, threshold_value, n),
     }
+
+
+def row_detectable(spec: Row, ev: Evidence, n: int, cutoff: float, cuts: Cuts) -> float:
+    """``detectable``: the smallest effect the row's test detects with 80 % power
+    (:func:`experiments.claims.power.detectable`); NaN for a row without a noise model."""
+    if spec.rule != FRACTION or ev.noise is None or n == 0:
+        return math.nan
+    return power.detectable(ev.noise, cutoff, n, cuts)
+
+
+_EFFECT = {
+    power.OFFSET_ABOVE: "an offset (in every window)",
+    power.OFFSET_WITHIN: "an offset (in every window)",
+    power.RATIO_ABOVE: "a ratio",
+    power.RATIO_WITHIN: "a ratio",
+}
+
+
+def _power_note(noise: power.Noise | None, least: float, cutoff: float, n: int) -> str:
+    """' Power: …' when the row's ``detectable`` lies beyond its cut-off, else ''."""
+    if noise is None or not (math.isfinite(least) and least > cutoff * (1 + 1e-12)):
+        return ""
+    verdict = "reproduced" if power.detects_reproduced(noise.kind) else "not reproduced"
+    return (
+        f" Power: the test calls {_EFFECT[noise.kind]} {verdict} with 80 % power only from "
+        f"{least:.3g} on (n = {n}), beyond its cut-off {cutoff:.3g}: smaller effects go unseen."
+    )
 
 
 def _borderline_note(edge: bool, n_pass: int, n: int, ci: tuple[float, float], cuts: Cuts) -> str:
@@ -186,7 +254,7 @@ def summary_row(
     verdict = combine(r["verdict"] for r in counted)
     rests = summary_rests_on(counted, cuts)
     untestable = [r["claim"] for r in counted if r["verdict"] == NOT_TESTABLE]
-    own = [r for r in subs if len(str(r["claim"])) == len(claim) + 1]
+    own = [r for r in subs if len(str(r["claim"])) == len(claim) + 1 or r["counted"]]
     beyond = len(subs) - len(own)
     notes = ""
     if untestable:
@@ -212,6 +280,7 @@ def summary_row(
         "borderline": bool(rests),
         "threshold": f"all of {', '.join(r['claim'] for r in counted)} reproduced",
         "threshold_value": math.nan,
+        "detectable": math.nan,
         "rule": SUMMARY,
         "counted": False,
         "verdict": verdict,

@@ -229,18 +229,15 @@ def recompute(rows: Sequence[Mapping[str, object]], cuts: Cuts = DEFAULT_CUTS) -
     and, for a summary, the ``verdict`` and ``counted`` of its own sub-claim rows (``cuts``:
     the fraction rule's cut-offs the table was judged with).
 
-    A summary row's sub-claims are the rows whose ``claim`` starts with its id
-    and is one character longer (``C2`` → ``C2a`` … ``C2f``, ``C5λ``).
+    A summary row's sub-claims are the other rows whose ``claim`` starts with its id
+    (``C2`` → ``C2a`` … ``C2g``, ``C2e-persists``, ``C5λ``, ``C5-load-model2``); its
+    verdict combines the counted ones.
     """
     out = []
     for r in rows:
         if r["rule"] == SUMMARY:
             cid = str(r["claim"])
-            subs = [
-                s
-                for s in rows
-                if str(s["claim"]).startswith(cid) and len(str(s["claim"])) == len(cid) + 1
-            ]
+            subs = [s for s in rows if str(s["claim"]).startswith(cid) and s["rule"] != SUMMARY]
             out.append(combine(str(s["verdict"]) for s in subs if _true(s["counted"])))
         else:
             out.append(

@@ -5,6 +5,12 @@ those keys take in the composed configuration. ``tests/test_report.py``
 composes the config and checks that every key exists and that its value equals
 the default written here, so the ledger cannot drift from ``configs/``.
 REPORT.md prints this table.
+
+Each entry's values — the default and every option the multiverse runs
+(:data:`experiments.studies.readings.SWITCHES`), and the analysis's choices X1–X4
+(:data:`experiments.claims.analysis.ANALYSIS_SWITCHES`) — are graded by the paper's
+text in :mod:`experiments.paper.grades` (method §12.1); ``results/ledger.csv`` is that
+table (:mod:`experiments.report.ledger`).
 """
 
 from __future__ import annotations
@@ -15,6 +21,17 @@ from typing import Any
 CSTR = ("plant=cstr",)  # overrides that compose a config holding the CSTR's keys
 MODEL1 = ("plant=model1",)
 MODEL4 = ("plant=model4",)
+
+
+def config_value(v: Any) -> str:
+    """A config value as it would be written on the command line."""
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(config_value(x) for x in v) + "]"
+    return repr(v) if isinstance(v, str) else f"{v:g}" if isinstance(v, float) else str(v)
 
 
 @dataclass(frozen=True)
@@ -53,8 +70,9 @@ LEDGER: tuple[Ambiguity, ...] = (
         settings=(Setting("plant.noise_var", 1e-3),),
         default="σ² = 1e-3",
         options="any variance ≥ 0; 1e-4 is the other printed value",
-        why='The first statement is the one qualified "for all simulation runs"; 1e-4 '
-        "is kept as an option. The variance only scales the equation noise ξ.",
+        why="Both values are stated and neither sentence is narrower (§12.1: a tie, both "
+        "primary; a claim whose verdict differs between them is `depends`). The default "
+        "is the first; the variance only scales the equation noise ξ.",
     ),
     Ambiguity(
         id="A2",
@@ -91,8 +109,10 @@ LEDGER: tuple[Ambiguity, ...] = (
         settings=(Setting("controller.future_x", "held"),),
         default="held at x(t+Nu−1) (the last column of G sums the remaining g_k)",
         options="`held`, `zero`",
-        why="Clarke's GPC convention (Δu = 0 beyond Nu) carried over to x; `zero` would "
-        "make the predictor expect the net input to vanish after one sample.",
+        why="Clarke's GPC convention (Δu = 0 beyond Nu) carried over to x, a convention: "
+        "the matrix form (eq. 39, 41, 50: G with Nu columns on the positional x) implies "
+        "`zero`, the primary reading (§12.1). NLGPC's positive verdicts rest on `held`; "
+        "REPORT.md gives the verdicts under `zero`.",
     ),
     Ambiguity(
         id="A5",
@@ -169,7 +189,8 @@ LEDGER: tuple[Ambiguity, ...] = (
         default="b_0j = 1 × the process gain sign, every other estimate 1e-3; for the CSTR "
         "the initial b are −1",
         options="`estimator.theta0_b`, `estimator.theta0_small` (any values); "
-        "`estimator.b_sign` `gain` or `positive` (paper literal)",
+        "`estimator.b_sign` `gain` or `positive` (paper literal); the multiverse runs the "
+        "CSTR's small starts `estimator.theta0_b` = ±0.001 (§3.2, the primary readings there)",
         why="For models 1–4 the gain is positive, so this is the paper's setting. The "
         "CSTR's dTo/dFi < 0: an initial model with the wrong gain sign and no excitation "
         "never recovers, so the CSTR's b carry the known sign (a documented departure).",
@@ -291,7 +312,9 @@ LEDGER: tuple[Ambiguity, ...] = (
         "identification data: 1000 samples of a random-level input over the inputs whose "
         "steady states span −0.2 … 1.2, with the plant's noise, from the stream of "
         "`controller.order_seed` (0); for GPC at the selected orders it is the selected "
-        "candidate's estimate; `P0` is unchanged)",
+        "candidate's estimate; `P0` is unchanged; `identified` on NLGPC is contrary to "
+        "the text); the asymmetric start (GPC identified, NLGPC as printed) is the "
+        "multiverse's `start=identified_gpc`",
         why="The text does not say that GPC's estimates started from the fitted CARMA "
         'models: "used in the GPC design routine" names the model GPC was designed with, '
         'which A15 already takes (its orders), and the baseline is "the standard adaptive '

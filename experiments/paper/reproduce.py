@@ -133,7 +133,7 @@ def _run(cfg: DictConfig) -> tuple[dict, pd.DataFrame]:
     """One paper run: its metrics row and its trajectory (plant units or ``*_dev``)."""
     exp = build(cfg)
     result = exp.run()
-    return measure(exp, result), trajectory_frame(result, exp.scaling)
+    return measure(exp, result), trajectory_frame(result, exp.scaling, exp.controller)
 
 
 def _resolved(cfg: DictConfig) -> str:

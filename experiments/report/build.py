@@ -24,6 +24,7 @@ from pathlib import Path
 from ..app.io import FIGURES, RESULTS, ROOT, write_text
 from ..paper.registry import EXPERIMENTS
 from .causes import causes_section
+from .claim_figures import claim_figures_section
 from .claims import claims_section
 from .comparison import comparison_section
 from .constraints import constraints_section
@@ -72,6 +73,7 @@ def build_report(
     sections = [
         header_section(metrics),
         verdict_section(results_dir),
+        claim_figures_section(results_dir, figures_dir, report_dir),
         summary_section(metrics, results_dir),
         "## The figures\n",
     ]
@@ -88,7 +90,7 @@ def build_report(
         findings_section(results_dir),
         sweeps_section(results_dir),
         order_selection_section(results_dir),
-        ledger_section(),
+        ledger_section(results_dir),
         timing_section(results_dir),
     ]
     return "\n".join(s for s in sections if s).rstrip() + "\n"

@@ -24,7 +24,11 @@ def claims_section(results_dir: Path) -> str:
         "Each claim of method §11 is tested on a metric over seeded runs (median and the "
         "10–90 % range over n runs) against a threshold; `results/claims.csv`. `ci_low`, "
         "`ci_high`: the 95 % Wilson score interval of the pass fraction n_pass / n "
-        "(`experiments/claims/verdict.py`; it takes no part in the verdict). The table of "
+        "(`experiments/claims/verdict.py`; it takes no part in the verdict). `detectable`: "
+        "the smallest effect the row's verdict reports with 80 % power at its n and noise "
+        "(`experiments/claims/power.py`, method §11.2); a row whose `detectable` lies beyond "
+        "its cut-off says so in its reason. Each offset and IAE row by setpoint level: "
+        "`results/claims_by_level.csv`. The table of "
         "claims as data (statement, the paper's words, metric, comparison, threshold and "
         "where it comes from, rule) is `experiments/claims/table/`.",
         "",

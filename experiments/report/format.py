@@ -52,17 +52,6 @@ def table_rows(table: str) -> list[list[str]]:
     return rows
 
 
-def config_value(v: Any) -> str:
-    """A config value as it would be written on the command line."""
-    if v is None:
-        return "null"
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, list | tuple):
-        return "[" + ", ".join(config_value(x) for x in v) + "]"
-    return repr(v) if isinstance(v, str) else f"{v:g}" if isinstance(v, float) else str(v)
-
-
 def figure_lines(figures_dir: Path, report_dir: Path, stem: str, caption: str) -> list[str]:
     """The markdown image of ``figures/<stem>.png`` with its caption and PDF link; none if
     the figure has not been drawn."""

@@ -78,7 +78,7 @@ INPUTS: dict[str, tuple[str, ...]] = {
         "seeds",
         "unstable_frac",
         "median_iae_post",
-        "ratio_to_nmpc",
+        "ratio_to_nmpc_local",
         "ratio_to_nlgpc_fixed",
     ),
     "yardsticks_limit.csv": ("model", "controller", "start", "stage", "best", "iae", "status"),

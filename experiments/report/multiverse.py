@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..claims.robust import flips
+from ..claims.robust import JOINT, flips, one_at_a_time
 from ..claims.table import HEADLINE
 
 TITLE = "## The claims under every reading (multiverse)"
@@ -28,7 +28,9 @@ def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
     csv = Path(results_dir) / "multiverse.csv"
     if not csv.exists():
         return ""
-    df = pd.read_csv(csv)
+    everything = pd.read_csv(csv)
+    df = one_at_a_time(everything)  # the joint primary readings are the headline's
+    n_joint = everything.loc[everything["ledger"] == JOINT, "option"].nunique()
     grid = _relpath(Path(figures_dir) / "multiverse.png", Path(report_dir))
     curve = _relpath(Path(figures_dir) / "multiverse_spec_curve.png", Path(report_dir))
     alt = df[~df["default"].astype(bool)]
@@ -53,7 +55,14 @@ def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
         f"{seed_text}. The option table with a reason per reading is "
         "`experiments/studies/readings.py` and `experiments/claims/analysis.py`; data: "
         "`results/multiverse.csv`. Each row's label in `claims.csv` (`robust`) is this "
-        "table's row.",
+        "table's row."
+        + (
+            f" The {n_joint} joint primary readings (every entry at a primary value at once, "
+            "`ledger` `joint`) are not in this section or its figures: they are the claims' "
+            "headline (method §12.1, the verdict table above)."
+            if n_joint
+            else ""
+        ),
         "",
         f"![verdicts under each reading]({grid})",
         "",

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .format import config_value, fmt, markdown_table
+from ..paper.ledger import config_value
+from .format import fmt, markdown_table
 from .inputs import read_input
 
 

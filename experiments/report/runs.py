@@ -9,9 +9,10 @@ import pandas as pd
 
 from ..app.io import RESULTS
 from ..app.settings import settings
+from ..paper.ledger import config_value
 from ..paper.registry import EXPERIMENTS
 from ..paper.stored import read_config
-from .format import config_value, markdown_table
+from .format import markdown_table
 
 
 def summary_section(metrics: pd.DataFrame, results_dir: Path = RESULTS) -> str:

@@ -7,6 +7,9 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..claims.headline import AT, NOT_RUN
+from ..paper.grades import DEFAULT_VALUE, READINGS, primary
+from .findings import reversal_lines
 from .format import fmt, is_true, markdown_table
 from .inputs import read_input
 
@@ -40,6 +43,103 @@ def robust_cell(r: pd.Series) -> str:
     """A row's robustness label (``claims.csv``'s ``robust``), '' when absent."""
     v = r.get("robust", "")
     return "" if not isinstance(v, str) else v
+
+
+def headline_cell(r: pd.Series) -> str:
+    """A row's headline (``claims.csv``'s ``headline``), its verdict where the column is
+    absent (a claims.csv older than the headline)."""
+    v = r.get("headline", "")
+    return v if isinstance(v, str) and v else str(r["verdict"])
+
+
+POSITIVE = ("reproduced", "partly")  # the summary verdicts a claim can lose
+NOT_REPRODUCED = "not reproduced"
+
+
+def joint_lines(df: pd.DataFrame, mv: pd.DataFrame | None = None) -> list[str]:
+    """What the joint primary reading concludes, from ``claims.csv``'s summary rows (their
+    ``verdict`` at the defaults, ``headline`` and ``headline_reason``); with the multiverse
+    ``mv``, which of the replaced defaults removes a lost claim by itself (its entry's
+    primary value switched alone gives ``not reproduced``)."""
+    if "headline_reason" not in df.columns:
+        return []
+    tops = df[df["kind"] == "summary"]
+    why = tops["headline_reason"].map(lambda v: v if isinstance(v, str) else "")
+    if tops.empty:
+        return []
+    if why.str.startswith(NOT_RUN).any():
+        return [
+            "**The joint primary reading has not been run** (`python -m "
+            "experiments.studies.multiverse --readings joint`): the headlines below are "
+            "taken one entry at a time, the others at the default, and can mix entries.",
+            "",
+        ]
+    heads = [headline_cell(r) for _, r in tops.iterrows()]
+    cells = [f"{c} {v} → {h}" for c, v, h in zip(tops["claim"], tops["verdict"], heads,
+             strict=True)]  # fmt: skip
+    lost = [c for c, v, h in zip(tops["claim"], tops["verdict"], heads, strict=True)
+            if v in POSITIVE and h == NOT_REPRODUCED]  # fmt: skip
+    named = list(
+        dict.fromkeys(
+            part.strip()
+            for w, c in zip(why, tops["claim"], strict=True)
+            if c in lost and AT in w
+            for part in w.split(AT, 1)[1].strip().rstrip(".").split(", ")
+        )
+    )
+    lines = [
+        f"**The joint primary reading** (every entry at its primary value at once; default → "
+        f"headline): {'; '.join(cells)}."
+    ]
+    if lost:
+        lines[0] += (
+            f" {len(lost)} of the {len(tops)} claims are positive at the defaults and not "
+            f"reproduced under it ({', '.join(lost)}); their positive verdicts are taken at "
+            f"{', '.join(named)}."
+        )
+        lines[0] += _alone(lost, named, mv)
+    return [*lines, ""]
+
+
+def _alone(lost: list[str], named: list[str], mv: pd.DataFrame | None) -> str:
+    """Per replaced default, the lost claims its entry's primary value removes by itself
+    (one entry at a time, ``mv``'s rows): there the positive verdict rests on that default."""
+    if mv is None:
+        return ""
+    out = []
+    for part in named:
+        entry = part.split(" ", 1)[0]
+        grade = part.split("(", 1)[-1].rstrip(")") if "(" in part else ""
+        (value, *more) = [v for v in primary(READINGS.get(entry, ())) if v != DEFAULT_VALUE] or [""]
+        if not value or more:
+            continue
+        alone = mv[(mv["ledger"] == entry) & (mv["option"] == value)].set_index("claim")["verdict"]
+        gone = [c for c in lost if alone.get(c) == NOT_REPRODUCED]
+        if gone:
+            out.append(
+                f" {entry} `{value}` alone (the others at the default) gives not reproduced "
+                f"for {', '.join(gone)}: those positive verdicts rest on {entry}'s default, "
+                f"a `{grade}`."
+            )
+    return "".join(out)
+
+
+def _headline_lines(df: pd.DataFrame) -> list[str]:
+    """Why each summary's headline is what it is, where a primary reading differs from the
+    project's default (``headline_reason``)."""
+    if "headline_reason" not in df.columns:
+        return []
+    tops = df[
+        (df["kind"] == "summary")
+        & df["headline_reason"].map(lambda v: isinstance(v, str) and bool(v))
+    ]
+    if tops.empty:
+        return []
+    lines = ["Headlines under the primary readings:", ""]
+    lines += [
+        f"- {r['claim']} {headline_cell(r)}: {r['headline_reason']}" for _, r in tops.iterrows()
+    ]
+    return [*lines, ""]
 
 
 def we_find(df: pd.DataFrame, claim: str) -> str:
@@ -104,7 +204,8 @@ def verdict_section(results_dir: Path) -> str:
                 "claim": c.id,
                 "paper says": c.short,
                 "we find": we_find(df, c.id),
-                "verdict": verdict_cell(top.iloc[0], df),
+                "headline (primary readings)": headline_cell(top.iloc[0]),
+                "at the defaults": verdict_cell(top.iloc[0], df),
                 "robustness (multiverse)": robust_cell(top.iloc[0]),
                 "key number": key_number(df, c.id),
             }
@@ -118,10 +219,19 @@ def verdict_section(results_dir: Path) -> str:
         "sub-claims are; a row with no run that meets its premise is not testable). The "
         "robustness column is the multiverse's (`results/multiverse.csv`, the section "
         "below): `robust`, or every reading of the paper or of the analysis that changes "
-        "the verdict and what it gives.",
+        "the verdict and what it gives. The headline is the verdict under the paper's "
+        "joint primary reading: every ledger entry at once at the value its text supports "
+        "best (method §12.1, `results/ledger.csv`), one multiverse reading per combination "
+        "of the values the text leaves tied (`results/multiverse.csv`, `ledger` `joint`); "
+        "`depends` where two tied values of one entry give different verdicts (the reasons "
+        "below). The defaults' column is the verdict rule applied at the project's default "
+        "of every entry.",
         "",
         markdown_table(pd.DataFrame(rows)),
         "",
+        *joint_lines(df, read_input(Path(results_dir) / "multiverse.csv")),
+        *_headline_lines(df),
+        *reversal_lines(Path(results_dir)),
         f"{len(untestable)} rows of `claims.csv` are not testable "
         f"({', '.join(untestable['claim']) or 'none'}); {len(border)} are borderline, their "
         "Wilson interval holding a cut-off "
@@ -178,7 +288,8 @@ def _headline_readings(df: pd.DataFrame) -> list[str]:
     by_reading: dict[str, list[str]] = {}
     for _, r in df[df["kind"] == "summary"].iterrows():
         for reading, verdict in flips_of(robust_cell(r)):
-            by_reading.setdefault(reading, []).append(f"{r['claim']} → {verdict}")
+            if verdict != r["verdict"]:  # a summary's label also names its rows' flips
+                by_reading.setdefault(reading, []).append(f"{r['claim']} → {verdict}")
     if not by_reading:
         return []
     lines = ["Readings that change a claim's verdict:", ""]

@@ -11,7 +11,13 @@ the mechanism and the same configuration with the one setting that removes it
   ``not shown`` otherwise, whatever the direction it moved);
 - the **events** of the mechanism in the window where it is said to act (u at the
   vertex of the estimated polynomial, input moves that reverse, dead-zone skips with
-  the input on a bound …), with and without the cause.
+  the input on a bound …), with and without the cause;
+- the **test**: the counterfactual as overrides, the statistical test of the row
+  (``p_value``: Fisher's exact test of a count with the cause against without, the
+  Wilcoxon signed-rank test of a per-seed value paired by seed, or the exact binomial
+  test of the mechanism's event against chance; none for a noise-free run), and the
+  other settings run in its place (``others``), and the **status**
+  (:func:`status`): ``supported``, ``partly``, ``refuted`` or ``open``.
 
 ``results/causes.csv`` has one row per cause; ``citation`` is the sentence fragment
 that REPORT.md and docs/discussion.md cite (a test checks that each cause the
@@ -27,6 +33,7 @@ The study by job: this module (the table of causes, its rows and the command),
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -45,6 +52,7 @@ from .causes_runs import (
     cstr_bound,
     cstr_ti,
     gpc_slow,
+    gpc_startup,
     load_step,
     lockups,
     vertex_clip,
@@ -62,36 +70,70 @@ __all__ = [
     "decaying_windows",
     "main",
     "reversals",
+    "status",
 ]  # fmt: skip
 
 SHOWN, NOT_SHOWN = "shown", "not shown"
+SUPPORTED, PARTLY, REFUTED, OPEN = "supported", "partly", "refuted", "open"
+STATUSES = (SUPPORTED, PARTLY, REFUTED, OPEN)
+P_LEVEL = 0.05  # the tests' two-sided significance level
 COLUMNS = [
     "cause",
     "explains",
     "statement",
     "counterfactual",
     "seeds",
-    "effect",
+    "measure",
     "with_cause",
     "without_cause",
+    "effect",
     "threshold",
     "event",
     "events_with",
     "events_without",
+    "test",
+    "p_value",
+    "others",
     "verdict",
+    "status",
     "citation",
 ]
 
 
+def status(o: Outcome) -> str:
+    """A cause's status from its outcome (docs/data.md, ``results/causes.csv``).
+
+    - **supported**: the counterfactual removes the effect, the test rejects "no
+      difference" (``p < 0.05``; a noise-free run needs no test), and no other setting run
+      in its place removes it too;
+    - **partly**: the counterfactual removes the effect but the test does not reject (too
+      few events, or the mechanism's event at the rate chance gives), or other settings
+      remove it as well (the cause makes the effect bind, it is not the whole cause), or
+      the counterfactual moves the effect significantly without removing it;
+    - **refuted**: it neither removes the effect nor moves it significantly (a noise-free
+      run: does not remove it);
+    - **open**: nothing was measured (no run gives the effect).
+    """
+    if math.isnan(o.with_cause) or math.isnan(o.without_cause):
+        return OPEN
+    significant = math.isnan(o.p_value) or o.p_value < P_LEVEL
+    if o.removed:
+        return SUPPORTED if significant and not any(r for _, _, r in o.others) else PARTLY
+    if not math.isnan(o.p_value) and o.p_value < P_LEVEL:
+        return PARTLY
+    return REFUTED
+
+
 @dataclass(frozen=True)
 class Cause:
-    """One cause: what it explains, the counterfactual, and ``compute(runner)``."""
+    """One cause: what it explains, the counterfactual, what it measures (``measure``), and
+    ``compute(runner)``."""
 
     id: str
     explains: str
     statement: str
     counterfactual: str
-    effect: str
+    measure: str
     threshold: str  # a template over ``limit``
     event: str
     compute: Callable[[Runner], Outcome]
@@ -166,7 +208,10 @@ CAUSES: tuple[Cause, ...] = (
         "C5-Ti-cstr (NLGPC's offset after the feed-temperature step)",
         "After Ti steps to 458 K the gain-sign rule holds Fi at the vertex of the estimated "
         "quadratic in the 463 K segments (x clipped), while the feed the setpoint needs lies "
-        "beyond it, on the other branch.",
+        "beyond it, on the other branch. The rule makes the offset bind; it is not the whole "
+        "cause: with the rule kept, other segment lengths, incremental regressors, a larger "
+        "dead zone or another start temperature leave estimates whose vertex does not bind "
+        "(``others``).",
         "controller.root_rule=nearest",
         "|offset| at 463 K after the step, K",
         "<= {limit:g} K (the CSTR's τ)",
@@ -200,8 +245,11 @@ CAUSES: tuple[Cause, ...] = (
         "gpc_sign_slow_transient",
         "C2e, C2g (GPC's offset at its best tuning)",
         "GPC's systematic offset at its best tuning (λ = 1, forgetting 0.98) is a slow "
-        "transient of the 50-sample segments, not a steady-state error: its integral action "
-        "removes it given time.",
+        "transient of the 50-sample segments, not a steady-state error: with segments twice "
+        "as long the sign is gone. Its signature in the noisy runs, offset windows still "
+        "decaying, is only just above the rate chance gives (the sign test across seeds of "
+        "`test`); the noise-free run shows the transient directly (claims row "
+        "C2e-persists-nf: the segment-end error at 50 samples is gone at 400).",
         "period=100 (segments twice as long)",
         "fraction of stable seeds with y below w on average",
         "not systematic (sign test p >= 0.05)",
@@ -213,11 +261,25 @@ CAUSES: tuple[Cause, ...] = (
         "C2e's larger-λ offsets (GPC at λ = 10)",
         "Penalised harder (λ = 10) GPC is too slow to reach the setpoint within a segment: "
         "the offset is a slow transient.",
-        "period=200 (segments four times as long)",
+        "period=800 (segments 16 times as long)",
         "median largest post-start-up |offset|",
         "<= {limit:.3g} (τ)",
         "fraction of offset windows whose error still decays toward zero",
-        gpc_slow(10.0, 1.0, 200, "size"),
+        gpc_slow(10.0, 1.0, 800, "size"),
+    ),
+    Cause(
+        "gpc_loose_startup",
+        "C2b (loosely tuned GPC on model 2 leaves the envelope in the start-up, fig 4)",
+        "The conjecture: GPC at Table 1's λ blows up because its estimator starts from b = 1 "
+        "and 1e-3 (A10) with P0 = 1e4. Measured: from the identified start (A19) and with "
+        "P0 = 100 every seed still leaves the envelope, only later; the start decides when "
+        "the loop blows up, not whether (at λ = 1 the same start is stable in every seed, "
+        "C2c).",
+        "estimator.start=identified (the §8 identification's fit, A19)",
+        "seeds that leave the |y| <= 100 envelope",
+        "{limit:g} seeds",
+        "the sample a seed leaves the envelope at (median)",
+        gpc_startup,
     ),
     Cause(
         "lambda_bias",
@@ -249,9 +311,13 @@ def cause_row(c: Cause, run: Runner) -> dict[str, Any]:
     o = c.compute(run)
     w, wo, ew, ewo = o.with_cause, o.without_cause, o.events_with, o.events_without
     verdict = SHOWN if o.removed else NOT_SHOWN
+    st = status(o)
+    others = "; ".join(f"{k}: {fmt(v)} ({SHOWN if r else NOT_SHOWN})" for k, v, r in o.others)
+    p = "" if math.isnan(o.p_value) else f", p = {o.p_value:.2g}"
     citation = (
-        f"{c.effect}: {fmt(w)} with the cause, {fmt(wo)} with {c.counterfactual.split(' (')[0]} "
-        f"({verdict}); {c.event}: {fmt(ew)} → {fmt(ewo)}"
+        f"{c.measure}: {fmt(w)} with the cause, {fmt(wo)} with {c.counterfactual.split(' (')[0]} "
+        f"({verdict}{p}; {st}); {c.event}: {fmt(ew)} → {fmt(ewo)}"
+        + (f"; in place of it {others}" if others else "")
     )
     return {
         "cause": c.id,
@@ -259,14 +325,19 @@ def cause_row(c: Cause, run: Runner) -> dict[str, Any]:
         "statement": c.statement,
         "counterfactual": c.counterfactual,
         "seeds": o.seeds,
-        "effect": c.effect,
+        "measure": c.measure,
         "with_cause": w,
         "without_cause": wo,
+        "effect": wo - w,
         "threshold": c.threshold.format(limit=o.limit),
         "event": c.event,
         "events_with": ew,
         "events_without": ewo,
+        "test": f"{c.counterfactual.split(' (')[0]} against the default; {o.test}",
+        "p_value": o.p_value,
+        "others": others,
         "verdict": verdict,
+        "status": st,
         "citation": citation,
     }
 
@@ -288,7 +359,7 @@ def main(results: Path = RESULTS, seeds: Sequence[int] | None = None) -> pd.Data
     write_csv(df, Path(results) / "causes.csv")
     with pd.option_context("display.width", 200, "display.max_colwidth", 80):
         print(df[["cause", "with_cause", "without_cause", "events_with", "events_without",
-                  "verdict"]].to_string(index=False))  # fmt: skip
+                  "p_value", "verdict", "status"]].to_string(index=False))  # fmt: skip
     print(f"causes: {len(df)} rows in {time.perf_counter() - t0:.1f} s wall")
     return df
 

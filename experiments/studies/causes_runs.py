@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from scipy import stats
 
 from nlgpc.loop import Result
 from nlgpc.metrics import at_bound, window_metrics
@@ -55,7 +56,15 @@ class Runner:
 @dataclass(frozen=True)
 class Outcome:
     """What a cause's runs give: the effect and the events with and without the cause, the
-    limit that says the effect is gone, and whether the counterfactual got there."""
+    limit that says the effect is gone, whether the counterfactual got there, the p-value of
+    the cause's test (:data:`test`: which test), and other counterfactuals' measured effects.
+
+    Attributes
+    ----------
+    others
+        ``(override, value, removed)`` of every further setting run in place of the
+        counterfactual (e.g. the settings under which the effect is gone too).
+    """
 
     seeds: int
     with_cause: float
@@ -64,6 +73,41 @@ class Outcome:
     events_without: float
     limit: float
     removed: bool
+    p_value: float = math.nan
+    test: str = ""
+    others: tuple[tuple[str, float, bool], ...] = ()
+
+
+# --- The tests: each p-value against the rate without the cause, a paired test or chance --
+FISHER = "Fisher's exact test (two-sided) of the effect's count with the cause against without"
+WILCOXON = "Wilcoxon signed-rank test (two-sided) of the effect per seed, paired by seed"
+DETERMINISTIC = "none: noise-free, one run each (the difference is exact)"
+
+
+def fisher_p(k_with: int, n_with: int, k_without: int, n_without: int) -> float:
+    """Fisher's exact test of ``k_with / n_with`` against ``k_without / n_without``."""
+    if min(n_with, n_without) == 0:
+        return math.nan
+    table = [[k_with, n_with - k_with], [k_without, n_without - k_without]]
+    return float(stats.fisher_exact(table).pvalue)
+
+
+def wilcoxon_p(with_cause: Sequence[float], without_cause: Sequence[float]) -> float:
+    """The Wilcoxon signed-rank test of the paired differences (pairs with a non-finite value
+    left out; 1 when every difference is 0, NaN with no pair)."""
+    a, b = np.asarray(with_cause, dtype=float), np.asarray(without_cause, dtype=float)
+    keep = np.isfinite(a) & np.isfinite(b)
+    d = a[keep] - b[keep]
+    if d.size == 0:
+        return math.nan
+    if not np.any(d != 0):
+        return 1.0
+    return float(stats.wilcoxon(a[keep], b[keep]).pvalue)
+
+
+def chance_p(k: int, n: int, p: float = 0.5) -> float:
+    """The exact binomial test of ``k`` events in ``n`` against the rate chance gives ``p``."""
+    return float(stats.binomtest(k, n, p).pvalue) if n else math.nan
 
 
 def _tau(*overrides: str) -> float:
@@ -84,7 +128,9 @@ def lockups(extra: str) -> Callable[[Runner], Outcome]:
             return med([window_metrics(runs.results[i])["skips_at_bound"] for i in locked])
 
         w, wo = float(len(locked)), float(n_cf)
-        return Outcome(len(base.rows), w, wo, skips(base), skips(cf), 0.0, wo == 0 < w)
+        n = len(base.rows)
+        return Outcome(n, w, wo, skips(base), skips(cf), 0.0, wo == 0 < w,
+                       fisher_p(len(locked), n, n_cf, len(cf.rows)), FISHER)  # fmt: skip
 
     return compute
 
@@ -112,9 +158,10 @@ def vertex_clip(preset: str) -> Callable[[Runner], Outcome]:
             out.append(
                 (k / n if n else math.nan, k, n, med([at_vertex(r, runs.exp, 50) for r in stable]))
             )
-        (w, _, _, ew), (wo, k, n, ewo) = out
+        (w, kw, nw, ew), (wo, k, n, ewo) = out
         return Outcome(len(run(f"experiment={preset}").results), w, wo, ew, ewo,
-                       math.nan, _not_systematic(k, n))  # fmt: skip
+                       math.nan, _not_systematic(k, n), fisher_p(kw, nw, k, n),
+                       FISHER)  # fmt: skip
 
     return compute
 
@@ -128,7 +175,7 @@ def b1_zero(metric: str) -> Callable[[Runner], Outcome]:
     from ..claims.thresholds import SIMILAR_FACTOR
 
     def compute(run: Runner) -> Outcome:
-        vals, evs = [], []
+        vals, evs, per_seed = [], [], []
         for extra in ((), (ZERO_FREE_B1,)):
             nl, gp = run("experiment=fig1", *extra), run("experiment=fig2", *extra)
             ratios = []
@@ -137,25 +184,45 @@ def b1_zero(metric: str) -> Callable[[Runner], Outcome]:
                 key = "act_between" if metric == "activity" else "iae_post"
                 ratios.append(ma[key] / mb[key])
             vals.append(med(ratios))
+            per_seed.append(ratios)
             evs.append(med([reversals(r, 50) for r in nl.results]))
         removed = vals[1] <= SIMILAR_FACTOR < vals[0]
         n = len(run("experiment=fig1").results)
-        return Outcome(n, vals[0], vals[1], evs[0], evs[1], SIMILAR_FACTOR, removed)
+        return Outcome(n, vals[0], vals[1], evs[0], evs[1], SIMILAR_FACTOR, removed,
+                       wilcoxon_p(*per_seed), WILCOXON)  # fmt: skip
 
     return compute
 
 
+# Settings other than the root rule under which C5-Ti-cstr passes too (each alone, with the
+# default gain-sign rule): the rule makes the offset bind only together with these defaults.
+# (period=100 runs 450 samples, so that a whole 463 K segment starts after sample 150.)
+CSTR_TI_OTHERS: tuple[tuple[str, ...], ...] = (
+    ("period=25",),
+    ("period=100", "samples=450"),
+    ("estimator.regressors=incremental",),
+    ("estimator.dead_zone=0.01",),
+    ("plant.To0=483",),
+)
+
+
 def cstr_ti(run: Runner) -> Outcome:
-    """The CSTR's offset after the feed-temperature step, and with the nearest root rule."""
+    """The CSTR's offset after the feed-temperature step, with the nearest root rule, and
+    with each of :data:`CSTR_TI_OTHERS` in place of the rule."""
     base = ("experiment=fig8", "samples=250", "plant.Ti_step=[125,458.0]")
-    out = []
-    for runs in (run(*base), run(*base, "controller.root_rule=nearest")):
-        r = runs.results[0]
-        low = float(min(runs.exp.w))
-        out.append((offsets_after(r, 150, low), at_vertex(r, runs.exp, 150)))
     tau = _tau(*base)
-    (w, ew), (wo, ewo) = out
-    return Outcome(len(run(*base).results), w, wo, ew, ewo, tau, wo <= tau < w)
+
+    def measure(*extra: str) -> tuple[float, float]:
+        runs = run(*base, *extra)
+        r = runs.results[0]
+        return offsets_after(r, 150, float(min(runs.exp.w))), float(at_vertex(r, runs.exp, 150))
+
+    (w, ew), (wo, ewo) = measure(), measure("controller.root_rule=nearest")
+    others = tuple(
+        (" ".join(o), v, bool(v <= tau)) for o in CSTR_TI_OTHERS for v in (measure(*o)[0],)
+    )
+    return Outcome(len(run(*base).results), w, wo, ew, ewo, tau, wo <= tau < w,
+                   math.nan, DETERMINISTIC, others)  # fmt: skip
 
 
 def load_step(preset: str, extra: str) -> Callable[[Runner], Outcome]:
@@ -165,46 +232,89 @@ def load_step(preset: str, extra: str) -> Callable[[Runner], Outcome]:
         from ..claims.disturbance import floor_of, reachable
 
         base = (f"experiment={preset}", "samples=250", "plant.load_step=[125,0.2]")
-        out = []
+        out, per_seed = [], []
         for runs in (run(*base), run(*base, extra)):
             stable = [r for r in runs.results if not r.unstable]
             floor = floor_of(reachable(runs.exp, runs.exp.w.size - 1))(0.0)
             excess = [offsets_after(r, 150, 0.0) - floor for r in stable]
             out.append((med(excess), med([at_vertex(r, runs.exp, 150) for r in stable])))
+            per_seed.append([offsets_after(r, 150, 0.0) - floor if not r.unstable else math.nan
+                             for r in runs.results])  # fmt: skip
         tau = _tau(*base)
         (w, ew), (wo, ewo) = out
-        return Outcome(len(run(*base).results), w, wo, ew, ewo, tau, wo <= tau < w)
+        return Outcome(len(run(*base).results), w, wo, ew, ewo, tau, wo <= tau < w,
+                       wilcoxon_p(*per_seed), WILCOXON)  # fmt: skip
 
     return compute
+
+
+CHANCE = (
+    "sign test (exact binomial, two-sided) across seeds of the mechanism's event with the "
+    "cause against chance: seeds with more than half of their offset windows still decaying "
+    "against seeds with fewer, against 1/2 (noise alone tilts a window's trend either way; "
+    "the seed is the unit, its windows share one loop)"
+)
 
 
 def gpc_slow(
     lam: float, forgetting: float, period: int, metric: str
 ) -> Callable[[Runner], Outcome]:
     """GPC's offset on model 2 (``metric``: its sign or its size) at ``lam`` and
-    ``forgetting``, and with setpoint segments ``period`` samples long."""
+    ``forgetting``, and with setpoint segments ``period`` samples long.
+
+    ``sign``: the p-value tests the mechanism's event, the decaying windows with the cause,
+    against chance; ``size``: the per-seed largest offset with and without, paired by seed.
+    """
 
     def compute(run: Runner) -> Outcome:
         base = ("experiment=fig4", f"controller.lam={lam}", f"estimator.forgetting={forgetting}")
         longer = (*base, f"period={period}", f"samples={4 * period}")
-        out = []
+        out, per_seed = [], []
         for runs in (run(*base), run(*longer)):
             stable = [r for r in runs.results if not r.unstable]
             m = [window_metrics(r) for r in stable]
             k, n = _sign_counts([x["mean_offset_post"] for x in m], True)
             v = k / n if metric == "sign" else med([x["offset_post"] for x in m])
             dec = [decaying_windows(r, int(x["t_post"])) for r, x in zip(stable, m, strict=True)]
-            frac = sum(a for a, _ in dec) / max(1, sum(b for _, b in dec))
-            out.append((v, frac, k, n))
-        (w, ew, _, _), (wo, ewo, k, n) = out
+            n_win = sum(b for _, b in dec)
+            more, fewer = sum(2 * a > b for a, b in dec), sum(2 * a < b for a, b in dec)
+            out.append((v, sum(a for a, _ in dec) / max(1, n_win), k, n, more, more + fewer))
+            per_seed.append([window_metrics(r)["offset_post"] for r in runs.results])
+        (w, ew, _, _, more_w, decided_w), (wo, ewo, k, n, _, _) = out
         if metric == "sign":
             limit, removed = math.nan, _not_systematic(k, n)
+            p, test = chance_p(more_w, decided_w), CHANCE
         else:
             limit = _tau(*base)
             removed = wo <= limit < w
-        return Outcome(len(run(*base).results), w, wo, ew, ewo, limit, removed)
+            p, test = wilcoxon_p(*per_seed), WILCOXON
+        return Outcome(len(run(*base).results), w, wo, ew, ewo, limit, removed, p, test)
 
     return compute
+
+
+# GPC at Table 1's λ on model 2 (fig 4) leaves the envelope in the start-up: the start from
+# b = 1 and 1e-3 (A10) with P0 = 1e4 is the conjectured cause. Counterfactual: the identified
+# start (A19); other: a smaller initial covariance.
+STARTUP_OTHERS = ("estimator.P0=100",)
+
+
+def gpc_startup(run: Runner) -> Outcome:
+    """Fig 4's GPC: the seeds that leave the envelope and the median sample they leave it at,
+    from the paper's start, from the identified start, and with :data:`STARTUP_OTHERS`."""
+
+    def measure(*extra: str) -> tuple[float, float, list[float]]:
+        runs = run("experiment=fig4", *extra)
+        at = [float(r.unstable_at) if r.unstable else math.nan for r in runs.results]
+        n_out = float(sum(r.unstable for r in runs.results))
+        return n_out, med(at), at
+
+    (w, ew, at_w), (wo, ewo, at_wo) = measure(), measure("estimator.start=identified")
+    others = tuple((o, v[1], bool(v[0] == 0)) for o in STARTUP_OTHERS for v in (measure(o),))
+    n = len(run("experiment=fig4").results)
+    return Outcome(n, w, wo, ew, ewo, 0.0, wo == 0 < w,
+                   wilcoxon_p(at_w, at_wo), WILCOXON + " (the sample each seed leaves the "
+                   "envelope at)", others)  # fmt: skip
 
 
 def weight_bias(run: Runner) -> Outcome:
@@ -219,7 +329,7 @@ def weight_bias(run: Runner) -> Outcome:
     w, wo = (window_metrics(r.results[0])["offset_post"] for r in (with_, without))
     limit = OFFSET_FLOOR  # offsets below 1 % of the setpoint span are "no offset" (method §13)
     return Outcome(1, w, wo, pred, lambda_bias(list(s.A), 0.0, 2, 3, 0, 1.0), limit,
-                   wo <= limit < w)  # fmt: skip
+                   wo <= limit < w, math.nan, DETERMINISTIC)  # fmt: skip
 
 
 def cstr_bound(run: Runner) -> Outcome:
@@ -231,4 +341,4 @@ def cstr_bound(run: Runner) -> Outcome:
             (window_metrics(r)["skips_at_bound"], float(at_bound(r.u, runs.exp.bounds).sum()))
         )
     (w, ew), (wo, ewo) = out
-    return Outcome(1, w, wo, ew, ewo, 0.0, wo == 0 < w)
+    return Outcome(1, w, wo, ew, ewo, 0.0, wo == 0 < w, math.nan, DETERMINISTIC)

@@ -19,7 +19,7 @@ same seeds: the same numbers), not run again. Every switch of :data:`SWITCHES`
 is run, so a reading added there reaches the CSV, the robustness labels and the
 report with no other edit.
 
-    python -m experiments.studies.multiverse [--seeds N] [--workers 2]
+    python -m experiments.studies.multiverse [--seeds N] [--workers 2] [--readings ID,...]
     # writes results/multiverse.csv, figures/multiverse.{png,pdf},
     #        figures/multiverse_spec_curve.{png,pdf} (experiments.studies.multiverse_figures)
 
@@ -37,6 +37,16 @@ verdicts and :func:`experiments.claims.robust.labels` turns them into
 ``claims.csv``'s ``robust`` column: ``make multiverse`` then relabels
 ``claims.csv`` (:mod:`experiments.claims.assemble`, the one place that assembles
 it); the study itself writes only its CSV and figures.
+
+The joint primary readings (:data:`~experiments.studies.readings.JOINT_READINGS`,
+``ledger`` = ``joint``, ``option`` = ``P1[A1 default; A4 future_x=zero; …]``) come after
+the analysis choices: every entry at a primary value at once, the claims' headline
+(:mod:`experiments.claims.headline`). They are not readings of one entry, so they take no
+part in the ``robust`` label or the figures. A (run, settings) unit two joint readings
+share is run once (a memo across them; the runs a joint reading does not reach are the
+default's). ``--readings P1,P2`` (or ``A1 noise_var=1e-4``, a reading's label) runs only
+those readings and splices their rows into the committed ``results/multiverse.csv`` in
+the study's order (:func:`splice`), every other row as it is.
 """
 
 from __future__ import annotations
@@ -56,9 +66,33 @@ from ..claims.execute import execute
 from ..claims.keys import RunKey, Task, Value
 from ..claims.robust import flips
 from .multiverse_figures import plot_grid, plot_spec_curve
-from .readings import DEFAULT, SWITCHES, Switch, applies
+from .readings import (
+    DEFAULT,
+    JOINT,
+    JOINT_READINGS,
+    SWITCHES,
+    JointReading,
+    Switch,
+    applies,
+    joint_settings,
+)
 
-__all__ = ["DEFAULT", "SWITCHES", "Applier", "Switch", "applies", "run_multiverse", "write"]
+__all__ = [
+    "DEFAULT",
+    "JOINT",
+    "JOINT_READINGS",
+    "SWITCHES",
+    "Applier",
+    "JointApplier",
+    "Switch",
+    "applies",
+    "order",
+    "run_multiverse",
+    "splice",
+    "write",
+]
+
+Reading = Switch | AnalysisSwitch | JointReading
 
 
 class Applier:
@@ -78,7 +112,24 @@ class Applier:
         return self.switch.settings
 
 
-def _rows(table: pd.DataFrame, reading: Switch | AnalysisSwitch | None, seeds: int,
+class JointApplier:
+    """The ``extra`` of one joint reading (:func:`~experiments.studies.readings.joint_settings`).
+
+    Records the keys it gave any setting (``applied``).
+    """
+
+    def __init__(self, joint: JointReading) -> None:
+        self.joint = joint
+        self.applied: set[RunKey] = set()
+
+    def __call__(self, key: RunKey) -> tuple[tuple[str, Value], ...]:
+        out = joint_settings(self.joint, key)
+        if out:
+            self.applied.add(key)
+        return out
+
+
+def _rows(table: pd.DataFrame, reading: Reading | None, seeds: int,
           applied: set[RunKey] | None) -> list[dict[str, object]]:  # fmt: skip
     """The CSV rows of one reading's claims table."""
     out = []
@@ -120,6 +171,81 @@ def reusing(cache: dict[RunKey, pd.DataFrame]):  # type: ignore[no-untyped-def]
     return run
 
 
+def memo(cache: dict[RunKey, pd.DataFrame], done: dict[Task, pd.DataFrame],
+         counts: dict[str, int]):  # type: ignore[no-untyped-def]  # fmt: skip
+    """As :func:`reusing`, and a task run before (``done``, shared by the joint readings:
+    same key, same seeds) is given again; ``counts`` tallies ``run``/``reused``."""
+
+    def run(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
+        todo = [t for t in tasks if t.key not in cache and t not in done]
+        counts["run"] = counts.get("run", 0) + len(todo)
+        counts["reused"] = counts.get("reused", 0) + len(tasks) - len(todo)
+        out = execute(todo, workers) if todo else {}
+        done.update({t: out[t.key] for t in todo})
+        return {t.key: cache[t.key] if t.key in cache else done[t] for t in tasks}
+
+    return run
+
+
+def order(
+    switches: Sequence[Switch] = SWITCHES,
+    analysis_switches: Sequence[AnalysisSwitch] = ANALYSIS_SWITCHES,
+    joints: Sequence[JointReading] = JOINT_READINGS,
+) -> list[tuple[str, str]]:
+    """The readings' ``(ledger, option)`` in the CSV's order: the default, the switches,
+    the analysis choices, the joint readings."""
+    return [
+        (DEFAULT, DEFAULT),
+        *((r.ledger, r.option) for r in (*switches, *analysis_switches, *joints)),
+    ]
+
+
+def select(ids: Sequence[str], switches: Sequence[Switch] = SWITCHES,
+           analysis_switches: Sequence[AnalysisSwitch] = ANALYSIS_SWITCHES,
+           joints: Sequence[JointReading] = JOINT_READINGS) -> list[Reading]:  # fmt: skip
+    """The readings named by ``ids`` (a joint reading's name ``P3``, ``joint`` for all of
+    them, or a reading's label ``A1 noise_var=1e-4``); ``ValueError`` naming an unknown one."""
+    every: list[Reading] = [*switches, *analysis_switches, *joints]
+    out: list[Reading] = []
+    for i in ids:
+        i = i.strip()
+        hit = [r for r in every if r.label == i or (isinstance(r, JointReading)
+               and (r.name == i or i == JOINT))]  # fmt: skip
+        if not hit:
+            names = [j.name for j in joints] + [JOINT] + [r.label for r in (*switches,
+                     *analysis_switches)]  # fmt: skip
+            raise ValueError(f"--readings: unknown {i!r}; choose from {names}")
+        out += [r for r in hit if r not in out]
+    return out
+
+
+def splice(
+    old: pd.DataFrame, new: pd.DataFrame, readings: Sequence[tuple[str, str]]
+) -> pd.DataFrame:
+    """``old`` with the readings of ``new`` put in (replacing ``old``'s rows of them), every
+    reading in the order ``readings`` (:func:`order`); ``old``'s other rows as they are.
+
+    A reading of ``new`` that ``readings`` does not name is a ``ValueError``; a reading of
+    ``old`` not in ``readings`` (one the code no longer has) is dropped.
+    """
+    rank = {r: i for i, r in enumerate(readings)}
+    got = list(dict.fromkeys(zip(new["ledger"], new["option"], strict=True)))
+    bad = [r for r in got if r not in rank]
+    if bad:
+        raise ValueError(f"splice: readings {bad} are not the study's")
+    keys_old = pd.Series(list(zip(old["ledger"], old["option"], strict=True)), index=old.index)
+    kept = old[~keys_old.isin(got) & keys_old.isin(list(rank))]
+    both = pd.concat([kept, new[list(old.columns)]], ignore_index=True)
+    pos = [rank[r] for r in zip(both["ledger"], both["option"], strict=True)]
+    both["_rank"] = pos
+    both["_row"] = range(len(both))
+    return (
+        both.sort_values(["_rank", "_row"], kind="stable")
+        .drop(columns=["_rank", "_row"])
+        .reset_index(drop=True)
+    )
+
+
 def run_multiverse(
     seeds: Sequence[int],
     workers: int = 2,
@@ -127,11 +253,16 @@ def run_multiverse(
     claims: Sequence[str] | None = None,
     analysis_switches: Sequence[AnalysisSwitch] = ANALYSIS_SWITCHES,
     default_table: pd.DataFrame | None = None,
+    joints: Sequence[JointReading] = JOINT_READINGS,
+    with_default: bool = True,
 ) -> pd.DataFrame:
-    """Evaluate the claims at the default and under each switch; the rows of the CSV.
+    """Evaluate the claims at the default, under each switch, each analysis choice and
+    each joint reading; the rows of the CSV.
 
     ``default_table``: the default reading's rows to write instead of this run's own (the
     committed ``claims.csv`` when the other readings run fewer seeds than it has).
+    ``with_default=False`` leaves the default reading's rows out (``--readings``: its
+    runs are still made, the others reuse them).
     """
     kw = {} if claims is None else {"claims": tuple(claims)}
     seeds = list(seeds)
@@ -140,7 +271,7 @@ def run_multiverse(
     base = judge_claims(frames, **kw).table
     shown = base if default_table is None else default_table
     n_default = len(seeds) if default_table is None else int(default_table.attrs.get("seeds", 0))
-    rows = _rows(shown, None, n_default or len(seeds), None)
+    rows = _rows(shown, None, n_default or len(seeds), None) if with_default else []
     print(f"multiverse: default: {time.perf_counter() - t0:.1f} s", flush=True)
     errors: list[str] = []
     for sw in switches:
@@ -159,6 +290,24 @@ def run_multiverse(
     for asw in analysis_switches:
         table = judge_claims(frames, analysis=asw.analysis, **kw).table
         rows += _rows(table, asw, len(seeds), None)
+    done: dict[Task, pd.DataFrame] = {}
+    counts: dict[str, int] = {}
+    for jr in joints:
+        t0 = time.perf_counter()
+        japp = JointApplier(jr)
+        try:
+            f = run_claims(seeds=seeds, workers=workers, extra=japp,
+                           execute_fn=memo(frames, done, counts), **kw)  # fmt: skip
+            table = judge_claims(f, **kw).table
+        except Exception as e:  # recorded, not fatal, as a switch
+            print(f"multiverse: {jr.name}: {type(e).__name__}: {e}", flush=True)
+            errors.append(f"{jr.name}: {type(e).__name__}: {e}")
+            continue
+        rows += _rows(table, jr, len(seeds), japp.applied)
+        print(f"multiverse: {jr.name}: {time.perf_counter() - t0:.1f} s", flush=True)
+    if joints:
+        print(f"multiverse: joint readings: {counts.get('run', 0)} tasks run, "
+              f"{counts.get('reused', 0)} given again", flush=True)  # fmt: skip
     if errors:
         print("multiverse: readings that failed to run:\n  " + "\n  ".join(errors))
     return pd.DataFrame(rows)
@@ -169,8 +318,9 @@ def write(df: pd.DataFrame, results_dir: Path = RESULTS, figures_dir: Path = FIG
     results_dir.mkdir(parents=True, exist_ok=True)
     figures_dir.mkdir(parents=True, exist_ok=True)
     write_csv(df, results_dir / "multiverse.csv")  # atomic, the fixed float format
-    plot_grid(df, figures_dir / "multiverse.png")
-    plot_spec_curve(df, figures_dir / "multiverse_spec_curve.png")
+    one = df[df["ledger"] != JOINT]  # the figures show one entry at a time
+    plot_grid(one, figures_dir / "multiverse.png")
+    plot_spec_curve(one, figures_dir / "multiverse_spec_curve.png")
 
 
 def claims_seeds(results_dir: Path = RESULTS) -> range:
@@ -187,6 +337,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument("--seeds", type=int, default=None,
                    help="noise seeds per stochastic run (default: the claims')")  # fmt: skip
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--readings", default=None, metavar="ID[,ID...]",
+                   help="run only these readings (P1 … of the joint readings, 'joint' for "
+                   "all of them, or a label such as 'A1 noise_var=1e-4') and splice their "
+                   "rows into results/multiverse.csv, the other rows as they are")  # fmt: skip
     p.add_argument("--cache", type=Path, default=None, metavar="DIR",
                    help="keep each claims task's runs in DIR and give them again while code "
                    "and config are unchanged: an interrupted multiverse resumes "
@@ -208,13 +362,40 @@ def _main(a: argparse.Namespace) -> None:
     if len(seeds) != len(own) and (RESULTS / "claims.csv").exists():
         default_table = pd.read_csv(RESULTS / "claims.csv")
         default_table.attrs["seeds"] = len(own)
-    df = run_multiverse(seeds, a.workers, default_table=default_table)
+    if a.readings is None:
+        df = run_multiverse(seeds, a.workers, default_table=default_table)
+    else:
+        df = _run_some(a.readings, seeds, a.workers)
     write(df)
     print(flips(df).to_string(index=False))
     if cache.active() is not None:
         hit, miss = cache.counts()
         print(f"cache {cache.active()}: {hit} of {hit + miss} claims tasks given again")
     print(f"multiverse: {time.perf_counter() - t0:.0f} s in all")
+
+
+def _run_some(ids: str, seeds: Sequence[int], workers: int) -> pd.DataFrame:
+    """``--readings``: the named readings run and spliced into the committed CSV."""
+    try:
+        chosen = select(ids.split(","))
+    except ValueError as e:
+        raise SystemExit(str(e)) from None
+    path = RESULTS / "multiverse.csv"
+    if not path.exists():
+        raise SystemExit(f"--readings: {path} does not exist; run the whole multiverse first")
+    old = pd.read_csv(path)
+    others = set(old.loc[old["ledger"] != DEFAULT, "seeds"].unique())
+    if others and others != {len(seeds)}:
+        raise SystemExit(f"--readings: {path} has {sorted(others)} seeds per reading, this run "
+                         f"{len(seeds)}; give --seeds to match")  # fmt: skip
+    new = run_multiverse(
+        seeds, workers,
+        switches=[r for r in chosen if isinstance(r, Switch)],
+        analysis_switches=[r for r in chosen if isinstance(r, AnalysisSwitch)],
+        joints=[r for r in chosen if isinstance(r, JointReading)],
+        with_default=False,
+    )  # fmt: skip
+    return splice(old, new, order())
 
 
 if __name__ == "__main__":

@@ -7,10 +7,18 @@ A3 is model 1's A). :func:`applies` says whether a switch reaches a run:
 :mod:`experiments.studies.multiverse` runs every switch of :data:`SWITCHES`, so a
 reading added here reaches the CSV, the robustness labels and the report with no other
 edit.
+
+The joint primary readings (:data:`JOINT`, method §12.1) put every ledger entry at a
+primary value of :func:`experiments.paper.grades.primary` at once: one composite per
+combination of the tied entries' primary values (:func:`joint_readings`, derived from
+:data:`~experiments.paper.grades.READINGS` and :data:`SWITCHES`). A run gets only the
+settings of the values whose switch reaches it (:func:`joint_settings`, by
+:func:`applies`).
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from functools import cache
@@ -19,9 +27,11 @@ from ..app.compose import compose_config
 from ..app.schemas import CSTRConfig
 from ..app.settings import has_keys, settings
 from ..claims.keys import RunKey, Value
+from ..claims.robust import JOINT
+from ..paper.grades import DEFAULT_VALUE, READINGS, Reading, primary
 
 DIFF_PLANTS = ("model1", "model2", "model3", "model4", "custom")  # difference-equation plants
-DEFAULT = "default"  # the option name of the ledger's default reading
+DEFAULT = DEFAULT_VALUE  # the option name of the ledger's default reading
 
 
 @dataclass(frozen=True)
@@ -31,7 +41,7 @@ class Switch:
     Attributes
     ----------
     ledger
-        The ledger id (A1 … A18).
+        The ledger id (A1 … A19).
     option
         A short name of the reading (also the figure's column label).
     settings
@@ -173,6 +183,24 @@ SWITCHES: tuple[Switch, ...] = (
         '"Very small numbers" read as 1e-6 instead of 1e-3.',
     ),
     Switch(
+        "A10",
+        "theta0_b=0.001",
+        (("estimator.theta0_b", 1e-3),),
+        ("cstr",),
+        None,
+        '§3.2: the CSTR\'s "a1, b1, and b2 were initialized to small numbers": b = −0.001 '
+        "(the gain's sign, with a1 at the default 1e-3) instead of −1; a CSTR reading.",
+    ),
+    Switch(
+        "A10",
+        "theta0_b=-0.001",
+        (("estimator.theta0_b", -1e-3),),
+        ("cstr",),
+        None,
+        "§3.2's small numbers with the other sign (b = +0.001: the text gives none); a CSTR "
+        "reading.",
+    ),
+    Switch(
         "A11",
         "Ts=0.5",
         _cstr_ts(0.5),
@@ -264,6 +292,16 @@ SWITCHES: tuple[Switch, ...] = (
         'GPC design routine") instead of b_0j = 1 and 1e-3; an RLS key, difference-equation '
         "plants only (the CSTR has no identification experiment).",
     ),
+    Switch(
+        "A19",
+        "start=identified_gpc",
+        (("estimator.start", "identified"),),
+        DIFF_PLANTS,
+        ("gpc",),
+        "GPC alone started from its fitted CARMA model (§3.1: the best-fitting CARMA models "
+        '"were used in the GPC design routine"), NLGPC from b01 = b02 = 1 and very small '
+        "numbers as §3.1 prints: the asymmetric reading; difference-equation plants only.",
+    ),
 )
 
 
@@ -284,3 +322,141 @@ def applies(switch: Switch, key: RunKey) -> bool:
     if switch.controllers is not None and s.controller not in switch.controllers:
         return False
     return has_keys(cfg, (k for k, _ in switch.settings))
+
+
+PLANT_GROUPS: dict[str, tuple[str, ...]] = {"models 1–4": DIFF_PLANTS, "the CSTR": ("cstr",)}
+"""The plants a value competes on (method §12.1): a reading that reaches only some plants
+(A10's small starts: the CSTR) is primary only there, and the rest keep their own."""
+
+
+@dataclass(frozen=True)
+class JointReading:
+    """Every ledger entry at one of its primary values at once (method §12.1).
+
+    Attributes
+    ----------
+    name
+        ``P1``, ``P2`` …, in the order of :func:`joint_readings`.
+    values
+        ``(entry, value, group)`` for every entry whose primary reading is not the
+        default alone, in :data:`~experiments.paper.grades.READINGS`'s order; ``group`` is
+        ``""`` where the entry's primary values are the same on every plant group, else
+        the :data:`PLANT_GROUPS` key the value is chosen for (A10: one value on models 1–4,
+        one on the CSTR). The other entries are at the default.
+    """
+
+    name: str
+    values: tuple[tuple[str, str, str], ...]
+
+    @property
+    def ledger(self) -> str:
+        """:data:`JOINT`: the multiverse's ``ledger`` column."""
+        return JOINT
+
+    @property
+    def option(self) -> str:
+        """``P1[A1 default on models 1–4; A4 future_x=zero; …]``: the multiverse's
+        ``option`` column (:func:`experiments.claims.headline.parse_joint` reads it back)."""
+        parts = [f"{e} {v}" + (f" on {g}" if g else "") for e, v, g in self.values]
+        return f"{self.name}[{'; '.join(parts)}]"
+
+    @property
+    def label(self) -> str:
+        """The option (as :attr:`Switch.label` is the ledger id and option)."""
+        return self.option
+
+
+def switch_of(entry: str, value: str, switches: tuple[Switch, ...] = SWITCHES) -> Switch | None:
+    """The switch of ``entry``'s ``value`` (``None`` for the default); ``ValueError`` if none."""
+    if value == DEFAULT_VALUE:
+        return None
+    for sw in switches:
+        if sw.ledger == entry and sw.option == value:
+            return sw
+    raise ValueError(f"readings {entry}: value {value!r} has no switch in SWITCHES")
+
+
+def reaches_plants(sw: Switch | None, plants: tuple[str, ...]) -> bool:
+    """Whether the switch ``sw`` (``None``: the default) can reach a run on ``plants``."""
+    return sw is None or sw.plants is None or bool(set(sw.plants) & set(plants))
+
+
+def primary_by_group(
+    entry: str,
+    values: tuple[Reading, ...],
+    switches: tuple[Switch, ...] = SWITCHES,
+) -> dict[str, tuple[str, ...]]:
+    """``group → primary value(s)`` of ``entry``: the rule applied per plant group to the
+    values that reach it (:data:`PLANT_GROUPS`)."""
+    return {
+        g: primary(
+            tuple(r for r in values if reaches_plants(switch_of(entry, r.value, switches), p))
+        )
+        for g, p in PLANT_GROUPS.items()
+    }
+
+
+def joint_readings(
+    readings: dict[str, tuple[Reading, ...]] = READINGS,
+    switches: tuple[Switch, ...] = SWITCHES,
+) -> tuple[JointReading, ...]:
+    """The joint primary readings: the product of every ledger entry's primary values.
+
+    Per entry the rule is applied on each plant group (:func:`primary_by_group`); where
+    every group has the same primary values the entry is one factor, else one factor per
+    group whose primary is not the default alone. Only the entries with a switch
+    (A1–A19) take part: an analysis choice (X1–X4) re-judges runs and its primary value
+    must be the default (``ValueError`` otherwise, so a grade that moves one is not
+    silently dropped).
+    """
+    ledgers = {sw.ledger for sw in switches}
+    axes: list[list[tuple[str, str, str]]] = []
+    for entry, values in readings.items():
+        if entry not in ledgers:
+            chosen = primary(values)
+            if chosen != (DEFAULT_VALUE,):
+                raise ValueError(
+                    f"readings {entry}: primary {chosen} is not the default, and the joint "
+                    "reading runs only the ledger's switches"
+                )
+            continue
+        bad = [r.value for r in values if " " in r.value]
+        if bad:
+            raise ValueError(f"readings {entry}: values {bad} hold a space")
+        by = primary_by_group(entry, values, switches)
+        sets = set(by.values())
+        groups = [("", sets.pop())] if len(sets) == 1 else list(by.items())
+        for g, chosen in groups:
+            if chosen != (DEFAULT_VALUE,):
+                axes.append([(entry, v, g) for v in chosen])
+    return tuple(
+        JointReading(f"P{i}", tuple(combo))
+        for i, combo in enumerate(itertools.product(*axes), start=1)
+    )
+
+
+def joint_settings(
+    joint: JointReading,
+    key: RunKey,
+    switches: tuple[Switch, ...] = SWITCHES,
+) -> tuple[tuple[str, Value], ...]:
+    """The settings ``joint`` gives the run ``key``, in :data:`SWITCHES`'s order.
+
+    A value is applied where its switch reaches the run (:func:`applies`) and, if it was
+    chosen for a plant group, the run's plant is in that group. Settings come in
+    :data:`SWITCHES`'s order, so two joint readings that give a run the same values give
+    it the same key (the run is made once).
+    """
+    plant = settings(_config(key)).plant
+    use: set[Switch] = set()
+    for entry, value, group in joint.values:
+        sw = switch_of(entry, value, switches)
+        if sw is None or (group and plant not in PLANT_GROUPS[group]):
+            continue
+        if applies(sw, key):
+            use.add(sw)
+    return tuple(kv for sw in switches if sw in use for kv in sw.settings)
+
+
+JOINT_READINGS: tuple[JointReading, ...] = joint_readings()
+"""The joint primary readings of :data:`~experiments.paper.grades.READINGS` (``P1`` …)."""

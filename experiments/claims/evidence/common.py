@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -11,8 +12,18 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..analysis import Analysis, Taus, max_offsets, mean_offsets
+from ..analysis import (
+    Analysis,
+    Taus,
+    level_iae,
+    level_offsets,
+    max_offsets,
+    mean_offsets,
+    measured_windows,
+    window_noise,
+)
 from ..keys import RunKey
+from ..power import OFFSET_ABOVE, OFFSET_WITHIN, RATIO_ABOVE, RATIO_WITHIN, Noise, log_spread
 from ..rows import Evidence, quantile
 
 Frames = dict[RunKey, pd.DataFrame]
@@ -116,6 +127,22 @@ class Judge:
         """The offset threshold of ``df``'s configuration."""
         return self.taus(df, paper_noise)
 
+    def noise(self, df: pd.DataFrame, above: bool = False) -> Noise:
+        """The noise model of an offset test on ``df`` (:mod:`experiments.claims.power`):
+        ``above`` for "an offset remains", else "within the threshold"."""
+        return Noise(
+            OFFSET_ABOVE if above else OFFSET_WITHIN,
+            window_noise(df, self.analysis),
+            measured_windows(df, self.analysis),
+        )
+
+
+def ratio_noise(ratios: Sequence[float], deterministic: bool, within: bool = False) -> Noise:
+    """The noise model of a ratio test (:mod:`experiments.claims.power`): the spread of the
+    runs' log ratios (0 for deterministic runs)."""
+    s = 0.0 if deterministic else log_spread(ratios)
+    return Noise(RATIO_WITHIN if within else RATIO_ABOVE, s if math.isfinite(s) else 0.0)
+
 
 def offset_evidence(df: pd.DataFrame, j: Judge) -> Evidence:
     tau = j.tau(df)
@@ -130,7 +157,17 @@ def offset_evidence(df: pd.DataFrame, j: Judge) -> Evidence:
             "median_max_abs_u": med(df["max_abs_u"]),
         },
         deterministic=all_deterministic(df),
+        noise=j.noise(df),
+        levels=level_offsets(df, j.analysis),
     )
+
+
+def level_ratios(num: pd.DataFrame, den: pd.DataFrame) -> dict[float, np.ndarray]:
+    """Per setpoint level, per seed: the post-start-up IAE of ``num`` over ``den``'s
+    (paired by seed), for ``claims_by_level.csv``."""
+    a, b = level_iae(num), level_iae(den)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return {lev: a[lev] / b[lev] for lev in a if lev in b}
 
 
 def sign_evidence(df: pd.DataFrame, j: Judge, **facts: Any) -> Evidence:
@@ -145,6 +182,8 @@ def sign_evidence(df: pd.DataFrame, j: Judge, **facts: Any) -> Evidence:
             "n_x_clipped": int(np.sum(clips[neg] > 0)),
             "median_x_clips": med(clips),
             "n_positive": int(np.sum(signed > 0)),
+            "n_runs": len(df),
+            "n_unstable": int((~st).sum()),
             **facts,
         },
         deterministic=all_deterministic(df),

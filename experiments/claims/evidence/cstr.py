@@ -3,6 +3,7 @@ dead zone, and over the Ts × dead-zone grid."""
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -10,14 +11,21 @@ import pandas as pd
 
 from ...app.schemas import Config, CSTRConfig, RLSConfig
 from .. import criteria as crit
+from ..analysis import measured_windows
 from ..keys import RunKey
 from ..plan import CSTR_DEAD_ZONES, CSTR_NOISE_STD, CSTR_TS, cstr_noise_key, cstr_sweep_key
+from ..power import OFFSET_WITHIN, Noise
 from ..rows import Evidence
 from ..thresholds import CSTR_SETTLE_FRACTION
 from .common import Evaluated, Frames, Judge, all_deterministic, cols, med, stable
 
 
-def cstr_evidence(df: pd.DataFrame, settle_max: float, j: Judge, **facts: Any) -> Evidence:
+def cstr_evidence(
+    df: pd.DataFrame, settle_max: float, j: Judge, measured_std: float = 0.0, **facts: Any
+) -> Evidence:
+    """C6's compound criterion on ``df``; ``measured_std``: the measurement noise of its runs (K),
+    whose window mean's standard error is the noise of the power model (the offset part of
+    the criterion only: the settling and the bounds are not modelled)."""
     offsets = j.offsets(df)
     tau = j.tau(df)
     args = (
@@ -46,6 +54,11 @@ def cstr_evidence(df: pd.DataFrame, settle_max: float, j: Judge, **facts: Any) -
         },
         passed=crit.cstr_ok(*args),
         deterministic=all_deterministic(df),
+        noise=Noise(
+            OFFSET_WITHIN,
+            0.0 if all_deterministic(df) else measured_std / math.sqrt(j.analysis.window),
+            measured_windows(df, j.analysis),
+        ),
     )
 
 
@@ -75,8 +88,8 @@ def c6(f: Frames, j: Judge) -> Evaluated:
 
     ev = {
         "C6a": cstr_evidence(det, settle_max, j),
-        "C6b": cstr_evidence(noisy, settle_max, j, noise_std=CSTR_NOISE_STD),
-        "C6c": cstr_evidence(noisy_dz0, settle_max, j),
+        "C6b": cstr_evidence(noisy, settle_max, j, CSTR_NOISE_STD, noise_std=CSTR_NOISE_STD),
+        "C6c": cstr_evidence(noisy_dz0, settle_max, j, CSTR_NOISE_STD),
         "C6d": cstr_evidence(
             ts_rows, settle_max, j, ts_grid=list(CSTR_TS), failures=failures(ts_rows, "Ts_min")
         ),

@@ -11,9 +11,23 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from nlgpc.noise import OFFSET_FLOOR
+
 from ...app.schemas import GPCConfig, HammersteinConfig, RLSConfig
+from ..analysis import level_offsets, window_noise
 from ..keys import RunKey
-from ..plan import GPC_LAMBDAS, GPC_SWEEPS, GPC_VARIANTS, HAMMERSTEIN_PAIRS, gpc_key, map_key_of
+from ..plan import (
+    GPC_LAMBDAS,
+    GPC_SWEEPS,
+    GPC_VARIANTS,
+    HAMMERSTEIN_PAIRS,
+    PERSIST_PERIOD,
+    PERSIST_SAMPLES,
+    gpc_key,
+    map_key_of,
+    persist_key,
+)
+from ..power import OFFSET_ABOVE, Noise
 from ..rows import Evidence, quantile
 from ..thresholds import EXCURSION_RANGES, SIMILAR_FACTOR
 from .common import (
@@ -24,8 +38,10 @@ from .common import (
     cols,
     constant,
     g,
+    level_ratios,
     med,
     offset_evidence,
+    ratio_noise,
     sign_evidence,
     stable,
 )
@@ -61,6 +77,55 @@ def best_lambda_of_summary(summary: pd.DataFrame, plant: str) -> float:
     return float(df["lam"].iloc[int(np.argmin(df["median_iae_post"].to_numpy()))])
 
 
+def tuning_grid(claim: str, frames: Frames) -> list[RunKey]:
+    """The "much tuning" grid of ``claim`` (C2, C3): the λ sweep, then the variants at the
+    best λ."""
+    gp = HAMMERSTEIN_PAIRS[claim][2]
+    lam = best_lambda(frames, gp)
+    return [gpc_key(gp, x) for x in GPC_LAMBDAS] + [gpc_key(gp, lam, v) for v in GPC_VARIANTS]
+
+
+def best_tuned_key(frames: Frames, claim: str) -> RunKey:
+    """The best-tuned GPC of ``claim``'s grid (:func:`tuning_grid`), by median IAE_post."""
+    return best_key(frames, tuning_grid(claim, frames))
+
+
+def persist_evidence(
+    claim: str, f: Frames, key: RunKey, nl: pd.DataFrame, j: Judge, facts: dict[str, Any]
+) -> dict[str, Evidence]:
+    """C2e-persists (noisy) and C2e-persists-nf (noise-free) for GPC run ``key``: its
+    offset at the end of :data:`PERSIST_PERIOD`-sample segments (``-map`` in ``claim``:
+    the tuning map's best)."""
+    long, nf = f[persist_key(key)], f[persist_key(key, noise_free=True)]
+    short_nf = f[persist_key(key, noise_free=True, long=False)]
+    nf_off, short_off = j.offsets(nf), j.offsets(short_nf)
+    span = float(constant(nf, "setpoint_span"))
+    floor = OFFSET_FLOOR * span
+    more = {
+        **facts,
+        "period": PERSIST_PERIOD,
+        "samples": PERSIST_SAMPLES,
+        "nf_long": g(med(nf_off)),
+        "nf_short": g(med(short_off)),
+        "floor": floor,
+    }
+    noisy = gpc_offset_evidence(long, nl, j, more)
+    det = all_deterministic(nf)
+    return {
+        f"{claim}-persists": noisy,
+        f"{claim}-persists-nf": Evidence(
+            nf_off,
+            stable(nf),
+            floor,
+            floor,
+            more,
+            deterministic=det,
+            noise=Noise(OFFSET_ABOVE, 0.0 if det else window_noise(nf, j.analysis)),
+            levels=level_offsets(nf, j.analysis),
+        ),
+    }
+
+
 def tuning_label(key: RunKey) -> str:
     """``lam=1, forgetting=0.98`` for a GPC key (the settings' last name parts)."""
     return ", ".join(
@@ -85,8 +150,10 @@ def map_evidence(claim: str, f: Frames, nl: pd.DataFrame, j: Judge) -> dict[str,
 
 def worse_evidence(gpc: pd.DataFrame, nl: pd.DataFrame, facts: dict[str, Any]) -> Evidence:
     """C2d and alike: GPC's IAE_post over NLGPC's, paired by seed, above the 'similar' band."""
+    ratio = gpc["iae_post"].to_numpy() / nl["iae_post"].to_numpy()
+    det = all_deterministic(gpc, nl)
     return Evidence(
-        gpc["iae_post"].to_numpy() / nl["iae_post"].to_numpy(),
+        ratio,
         np.full(len(nl), True),
         SIMILAR_FACTOR,
         SIMILAR_FACTOR,
@@ -95,7 +162,9 @@ def worse_evidence(gpc: pd.DataFrame, nl: pd.DataFrame, facts: dict[str, Any]) -
             "median_iae_post_gpc": med(gpc["iae_post"]),
             "median_iae_post": med(nl["iae_post"]),
         },
-        deterministic=all_deterministic(gpc, nl),
+        deterministic=det,
+        noise=ratio_noise(ratio, det),
+        levels=level_ratios(gpc, nl),
     )
 
 
@@ -116,7 +185,20 @@ def gpc_offset_evidence(
             "median_mean_offset": med(j.means(gpc)),
         },
         deterministic=all_deterministic(gpc),
+        noise=j.noise(gpc, above=True),
+        levels=level_offsets(gpc, j.analysis),
     )
+
+
+def _loose_stable_note(heavy: pd.DataFrame, loose: pd.DataFrame) -> str:
+    """C2c's test where the loosely tuned loop is stable: 'k of m seeds …', or that none is."""
+    st = stable(loose)
+    if not st.any():
+        return "no seed has a stable loosely tuned loop to compare IAEs with"
+    better = stable(heavy)[st] & (
+        heavy["iae_post"].to_numpy()[st] < loose["iae_post"].to_numpy()[st]
+    )
+    return f"where it is stable, {int(better.sum())} of {int(st.sum())} seeds are better"
 
 
 def c23(claim: str, f: Frames, j: Judge) -> Evaluated:
@@ -126,7 +208,7 @@ def c23(claim: str, f: Frames, j: Judge) -> Evaluated:
     loose = f[gpc_key(gp, lam0)]
     lam = best_lambda(f, gp)
     heavy = f[gpc_key(gp, lam)]
-    grid = [gpc_key(gp, x) for x in GPC_LAMBDAS] + [gpc_key(gp, lam, v) for v in GPC_VARIANTS]
+    grid = tuning_grid(claim, f)
     best = best_key(f, grid)
     tuned = f[best]
     t_unst = loose.loc[~stable(loose), "unstable_at"]
@@ -156,7 +238,13 @@ def c23(claim: str, f: Frames, j: Judge) -> Evaluated:
             stable(heavy),
             loose["iae_post"].to_numpy(),
             math.nan,
-            {"lam": lam, "lam_loose": lam0, "n_stable": int(stable(heavy).sum())},
+            {
+                "lam": lam,
+                "lam_loose": lam0,
+                "n_stable": int(stable(heavy).sum()),
+                "n_loose_unstable": int((~stable(loose)).sum()),
+                "loose_stable_note": _loose_stable_note(heavy, loose),
+            },
             deterministic=all_deterministic(heavy, loose),
         ),
         f"{claim}d": worse_evidence(heavy, nl, {"lam": lam}),
@@ -174,6 +262,11 @@ def c23(claim: str, f: Frames, j: Judge) -> Evaluated:
         f"{claim}g": sign_evidence(tuned, j, tuning=tuning_label(best)),
     }
     ev.update(map_evidence(claim, f, nl, j))
+    visible = {"median_visible": med(j.offsets(tuned)), "best_tuning": tuning_label(best)}
+    ev.update(persist_evidence(f"{claim}e", f, best, nl, j, visible))
+    mkey = map_key_of(f, claim)
+    visible_map = {"median_visible": med(j.offsets(f[mkey])), "map_tuning": tuning_label(mkey)}
+    ev.update(persist_evidence(f"{claim}e-map", f, mkey, nl, j, visible_map))
     per_seed = pd.concat(
         [
             cols(nl).assign(controller="nlgpc", tuning="Table 1"),
@@ -182,6 +275,10 @@ def c23(claim: str, f: Frames, j: Judge) -> Evaluated:
             cols(tuned).assign(controller="gpc", tuning=f"{tuning_label(best)} (best tuned)"),
             cols(f[map_key_of(f, claim)]).assign(
                 controller="gpc", tuning=f"{tuning_label(map_key_of(f, claim))} (tuning map)"
+            ),
+            cols(f[persist_key(best)]).assign(
+                controller="gpc",
+                tuning=f"{tuning_label(best)} (best tuned, period={PERSIST_PERIOD})",
             ),
         ],
         ignore_index=True,

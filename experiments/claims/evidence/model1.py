@@ -9,7 +9,16 @@ from ..keys import RunKey
 from ..plan import NOISE_FREE
 from ..rows import Evidence
 from ..thresholds import MORE_ACTIVE_RATIO, SIMILAR_FACTOR
-from .common import Evaluated, Frames, Judge, all_deterministic, med, saturated_note
+from .common import (
+    Evaluated,
+    Frames,
+    Judge,
+    all_deterministic,
+    level_ratios,
+    med,
+    ratio_noise,
+    saturated_note,
+)
 
 
 def c1(f: Frames, j: Judge) -> Evaluated:
@@ -49,6 +58,8 @@ def c1(f: Frames, j: Judge) -> Evaluated:
                 else "",
             },
             deterministic=det,
+            noise=ratio_noise(ratio, det, within=True),
+            levels=level_ratios(nl, gp),
         ),
         "C1b": Evidence(
             act,
@@ -61,6 +72,7 @@ def c1(f: Frames, j: Judge) -> Evaluated:
                 "b1_zero": med(nl["b1_zero"]),
             },
             deterministic=det,
+            noise=ratio_noise(act, det),
         ),
         "C1c": Evidence(
             nf_ratio,
@@ -69,6 +81,8 @@ def c1(f: Frames, j: Judge) -> Evaluated:
             SIMILAR_FACTOR,
             {**band, "median_ratio_noisy": med(ratio)},
             deterministic=det_nf,
+            noise=ratio_noise(nf_ratio, det_nf, within=True),
+            levels=level_ratios(f[RunKey("fig1", (NOISE_FREE,))], f[RunKey("fig2", (NOISE_FREE,))]),
         ),
         "C1d": Evidence(
             concentration,
@@ -77,6 +91,7 @@ def c1(f: Frames, j: Judge) -> Evaluated:
             1.0,
             {"median_act_change": med(act), "median_act_between": med(act_far)},
             deterministic=det,
+            noise=ratio_noise(concentration, det),
         ),
     }
     sweep = pd.DataFrame(

@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 
 from .. import disturbance
+from ..analysis import level_offsets
 from ..plan import MISMATCH_CASES, NLGPC_LAMBDAS, lambda_key, mismatch_key
 from ..rows import Evidence
 from .common import Evaluated, Frames, Judge, all_deterministic, cols, g, med, stable
@@ -23,19 +24,29 @@ def c5(f: Frames, j: Judge, disturbances: bool = True) -> Evaluated:
         tau = j.tau(df)
         st = stable(df)
         nf_off = float(j.offsets(nf)[0])
+        offs = j.offsets(df)
         ev[f"C5{letter}"] = Evidence(
-            j.offsets(df)[st],
-            np.ones(int(st.sum()), dtype=bool),
+            offs,
+            st,
             tau,
             tau,
             {
                 "case_text": text,
                 "n_unstable": int((~st).sum()),
-                "n_runs": len(df),
+                "n_stable": int(st.sum()),
+                "n_stable_within": int(np.sum(offs[st] <= tau)),
+                "premise": (
+                    ": the premise of the paper's argument, a stable loop, fails in every "
+                    "run, so no run reaches the steady state the claim is about"
+                    if not st.any()
+                    else ""
+                ),
                 "noise_free_offset": f"offset {g(nf_off)}" if math.isfinite(nf_off) else "unstable",
                 "median_x_clips": med(df["x_clips"]),
             },
             deterministic=all_deterministic(df),
+            noise=j.noise(df) if st.any() else None,  # no stable run: no offset to see
+            levels=level_offsets(df, j.analysis),
         )
         parts.append(cols(df).assign(case=case))
         nf_parts.append(cols(nf).assign(case=case))

@@ -113,10 +113,6 @@ _GPCSIGN_REASON = (
     "{n_negative} of {n} stable seeds have y above w on average, {n_positive} below (sign test "
     "p = {p:.2g}); GPC at {tuning}."
 )
-UNTESTABLE_STABLE = (
-    "Not testable: the claim is about a stable closed loop (the paper's argument starts "
-    "“for a stable closed loop”) and none of the {n_runs} runs is stable."
-)
 OFFSET_REASON = (
     "{n_pass}/{n} seeds stable and within {threshold_value:.3g} ({unstable_note}; median "
     "IAE_post {median_iae_post:.3g})."
@@ -167,5 +163,6 @@ def sign_row(rid: str, claim: str, label: str, runs: str, controller: str = "NLG
         rule=SIGN_TEST,
         counted=False,
         reason=_GPCSIGN_REASON if gpc else SIGN_REASON,
-        untestable="Not testable: no stable seed whose offset has a sign.",
+        untestable="Not testable: no stable seed whose offset has a sign ({n_unstable} of "
+        "{n_runs} runs unstable).",
     )

@@ -7,7 +7,7 @@ from __future__ import annotations
 from ..disturbance import gpc_label, model_label, row_id
 from ..scenarios import SCENARIOS
 from ..verdict import ALL_RUNS, FRACTION
-from .base import BEYOND, CLAIM, FINDING, NOISE_SOURCE, UNTESTABLE_STABLE, Row
+from .base import BEYOND, CLAIM, FINDING, NOISE_SOURCE, Row
 from .statements import Q_C5
 
 
@@ -57,17 +57,16 @@ ROWS: tuple[Row, ...] = (
             "No steady-state error whatever the modelling error: {case_text}",
             Q_C5,
             "the mismatch case × seeds; noise-free, first seed",
-            "post-start-up max |offset|, stable runs only",
-            "<=",
-            "<= {threshold_value:.3g}",
-            NOISE_SOURCE + "; the paper's argument assumes a stable loop, so n counts "
-            "the stable seeds",
+            "post-start-up max |offset| (inf if unstable)",
+            "stable and <=",
+            "stable and <= {threshold_value:.3g}",
+            NOISE_SOURCE + "; n counts every run: an unstable run has no steady state, so it "
+            "fails the claim of no steady-state error (the reason gives the stable runs)",
             FRACTION,
             True,
-            "{n_pass}/{n} stable seeds within it ({n_unstable} of {n_runs} unstable). "
-            "Noise-free the same mismatch: {noise_free_offset} (median {median_x_clips:.3g} "
-            "x clips).",
-            UNTESTABLE_STABLE + " Noise-free the same mismatch: {noise_free_offset}.",
+            "{n_pass}/{n} seeds stable and within it ({n_unstable} of {n} unstable{premise}; "
+            "{n_stable_within} of the {n_stable} stable seeds within it). Noise-free the same "
+            "mismatch: {noise_free_offset} (median {median_x_clips:.3g} x clips).",
         )
         for letter in "abcde"
     ),

@@ -1,0 +1,138 @@
+"""``results/ledger.csv``: the ledger A1–A19 and the analysis's choices X1–X4, every value
+graded by its text (:data:`experiments.paper.grades.READINGS`, method §12.1).
+
+    python -m experiments.studies.ledger_csv [--results results]   # make report runs it
+
+One row per entry and value — the default and every option the multiverse runs
+(:data:`experiments.studies.readings.SWITCHES`,
+:data:`~experiments.claims.analysis.ANALYSIS_SWITCHES`)
+— with the quote it rests on, its support grade, whether it is primary and on which
+plants, and the override(s) that select it. REPORT.md's ledger section reads the file.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from pathlib import Path
+
+import pandas as pd
+
+from ..app.io import RESULTS, write_csv
+from ..claims.analysis import ANALYSIS_SWITCHES
+from ..paper.grades import DEFAULT_VALUE, READINGS, Reading, primary
+from ..paper.ledger import LEDGER, config_value
+from .readings import PLANT_GROUPS, SWITCHES, Switch
+
+LEDGER_CSV = "ledger.csv"  # results/<this>
+LEDGER_COLUMNS = (
+    "id",
+    "value",
+    "overrides",
+    "quote",
+    "support",
+    "specific",
+    "primary",
+    "primary_on",
+)
+
+
+def _overrides(entry: str, value: str) -> str:
+    """The command-line overrides that select ``value`` of ``entry`` (the default's keys at
+    their defaults; an analysis choice: its option, which has no config key)."""
+    if entry.startswith("X"):
+        return f"analysis {entry} {value} (no config key)"
+    if value == DEFAULT_VALUE:
+        (a,) = [a for a in LEDGER if a.id == entry]
+        return " ".join(f"{s.key}={config_value(s.default)}" for s in a.settings)
+    sw = _switch(entry, value)
+    where = [f"plants {', '.join(sw.plants)}"] if sw.plants is not None else []
+    where += [f"{', '.join(sw.controllers)} only"] if sw.controllers is not None else []
+    text = " ".join(f"{k}={config_value(v)}" for k, v in sw.settings)
+    return text + (f" ({'; '.join(where)})" if where else "")
+
+
+def _switch(entry: str, value: str) -> Switch:
+    (sw,) = [s for s in SWITCHES if s.ledger == entry and s.option == value]
+    return sw
+
+
+def _reaches(entry: str, value: str, plants: tuple[str, ...]) -> bool:
+    """Whether ``value`` of ``entry`` can reach a run on one of ``plants``."""
+    if value == DEFAULT_VALUE or entry.startswith("X"):
+        return True
+    sw = _switch(entry, value)
+    return sw.plants is None or bool(set(sw.plants) & set(plants))
+
+
+def primary_on(entry: str, values: tuple[Reading, ...]) -> dict[str, list[str]]:
+    """``value → the plant groups it is primary on`` (:data:`PLANT_GROUPS`): the rule of
+    method §12.1 applied per group to the values that reach it."""
+    out: dict[str, list[str]] = {r.value: [] for r in values}
+    for group, plants in PLANT_GROUPS.items():
+        here = tuple(r for r in values if _reaches(entry, r.value, plants))
+        for v in primary(here):
+            out[v].append(group)
+    return out
+
+
+def ledger_frame(readings: dict[str, tuple[Reading, ...]] = READINGS) -> pd.DataFrame:
+    """``results/ledger.csv``'s rows, in the ledger's order (A1–A19, then X1–X4)."""
+    rows = []
+    for entry, values in readings.items():
+        on = primary_on(entry, values)
+        for r in values:
+            rows.append(
+                {
+                    "id": entry,
+                    "value": r.value,
+                    "overrides": _overrides(entry, r.value),
+                    "quote": r.quote,
+                    "support": r.support,
+                    "specific": r.specific,
+                    "primary": bool(on[r.value]),
+                    "primary_on": " and ".join(on[r.value]),
+                }
+            )
+    return pd.DataFrame(rows, columns=list(LEDGER_COLUMNS))
+
+
+def missing_readings() -> list[str]:
+    """Every entry or multiverse option without a graded reading, and every graded value
+    the multiverse does not run (empty: the two agree)."""
+    graded = {(e, r.value) for e, values in READINGS.items() for r in values}
+    run = {(s.ledger, s.option) for s in (*SWITCHES, *ANALYSIS_SWITCHES)}
+    ids = [a.id for a in LEDGER] + sorted({s.ledger for s in ANALYSIS_SWITCHES})
+    out = [f"{i}: no graded readings" for i in ids if i not in READINGS]
+    out += [
+        f"{i}: no {DEFAULT_VALUE!r} reading" for i in READINGS if (i, DEFAULT_VALUE) not in graded
+    ]
+    out += [f"{e} {v}: run by the multiverse, not graded" for e, v in sorted(run - graded)]
+    out += [
+        f"{e} {v}: graded, not run by the multiverse"
+        for e, v in sorted(graded - run)
+        if v != DEFAULT_VALUE
+    ]
+    return out
+
+
+def write_ledger(results_dir: Path) -> Path:
+    """Write ``results_dir/ledger.csv`` (atomically, unchanged when equal); its path."""
+    path = Path(results_dir) / LEDGER_CSV
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_csv(ledger_frame(), path)
+    return path
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """``python -m experiments.studies.ledger_csv``: write ``results/ledger.csv``."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--results", type=Path, default=RESULTS)
+    a = p.parse_args(argv)
+    print(f"ledger -> {write_ledger(a.results)}")
+
+
+if __name__ == "__main__":
+    from ..app.entry import command
+
+    command(main)
