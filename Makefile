@@ -70,7 +70,9 @@ figures: $(STAMP) $(MAP_BEST) ## run every paper experiment and the claims: figu
 results: $(STAMP) $(MAP_BEST) ## regenerate the committed reference results/ (no figures), on purpose
 	$(PY) -m experiments.paper.reproduce --no-figures
 
-report: $(STAMP) ## regenerate REPORT.md tables from results/
+report: $(STAMP) ## regenerate results/ledger.csv, figures/claims/ (one per claims row) and REPORT.md from results/
+	$(PY) -m experiments.studies.ledger_csv
+	$(PY) -m experiments.studies.claim_figures
 	$(PY) -m experiments.report
 
 # pytest-xdist: one worker per core (`make test PYTEST_ARGS=` runs in one process)
@@ -109,19 +111,22 @@ mutation: $(STAMP) ## mutation score of the claims' decision modules (mutmut, ~1
 	$(PY) -m mutmut results
 	$(PY) -c 'import json, sys; s = json.load(open("mutants/mutmut-cicd-stats.json")); k, t = s["killed"], s["total"]; print(f"mutation score: {k}/{t} killed = {100 * k / t:.1f} % (needs >= 90 %)"); sys.exit(k < 0.9 * t)'
 
-studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc, the limit), disturbances, causes
+studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc, the limit, its lower bounds), disturbances, causes
 	$(PY) -m experiments.studies.tuning_map
 	$(PY) -m experiments.studies.yardsticks
+	$(PY) -m experiments.studies.limit_bounds
 	$(PY) -m experiments.studies.disturbances
 	$(PY) -m experiments.studies.causes
 
-multiverse: $(STAMP) ## every claims row under each reading (the claims' seeds; SEEDS=N; resumes from the run cache)
-	$(PY) -m experiments.studies.multiverse $(if $(SEEDS),--seeds $(SEEDS)) $(if $(CACHE),--cache $(CACHE))
+multiverse: $(STAMP) ## every claims row under each reading (the claims' seeds; SEEDS=N; READINGS=joint splices only those in; resumes from the run cache)
+	$(PY) -m experiments.studies.multiverse $(if $(SEEDS),--seeds $(SEEDS)) $(if $(CACHE),--cache $(CACHE)) $(if $(READINGS),--readings '$(READINGS)')
 	$(PY) -m experiments.claims.assemble
+	$(PY) -m experiments.studies.claim_figures
 
 bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs; then the users' commands
 	$(PY) -m experiments.checks.bench
 	$(PY) -m experiments.checks.bench --commands $(if $(WITH_TEST),--with-test)
+	$(PY) -m experiments.checks.bench_yardsticks
 
 clean: ## remove the venv, caches (the run cache too) and Hydra outputs (not results/ or figures/)
 	rm -rf $(VENV) $(VENV)-lock $(VENV)-uv .cache .pytest_cache .ruff_cache .hypothesis outputs multirun *.egg-info
