@@ -8,7 +8,7 @@ the two plant families: :class:`DifferenceEquation` (the difference equation of
 (the CSTR sampled as :class:`~nlgpc.plants.cstr.CSTRPlant` samples it: ``n_sub`` steps
 of :func:`nlgpc.plants.cstr.rk4_step` per sample, with :func:`rk4_tangent` the exact
 derivative of one step). Each is checked against central finite differences and
-against the plant itself, bit for bit (tests/test_optimal.py).
+against the plant itself, bit for bit (tests/nlgpc/test_optimal.py).
 """
 
 from __future__ import annotations

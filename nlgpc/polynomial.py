@@ -66,7 +66,7 @@ def series(num: ArrayLike, den: ArrayLike, k: int) -> Poly:
     take, and lfilter sums the recurrence in another order, so even for one
     member its last bits differ (``B = [1, 0.5]``, ``den = ΔA``, ``A = [1, −1.5,
     0.7]``: from the 12th coefficient on, by 2e-14), while a member of a batch
-    must be its single run bit for bit (tests/test_polynomial.py).
+    must be its single run bit for bit (tests/nlgpc/test_polynomial.py).
     """
     num = np.asarray(num, dtype=float)
     den = np.asarray(den, dtype=float)
@@ -239,7 +239,7 @@ def impulse_response(A: ArrayLike, n: int) -> Poly:
     The same numbers as :func:`series` ``([1], A, n)``. Computed by the transposed
     direct form II recursion of :func:`scipy.signal.lfilter` (``z_i ← z_{i+1} − a_{i+1}
     g_k``, ``g_{k+1} = z_0``), operation for operation, so the result is lfilter's bit
-    for bit (tests/test_polynomial.py) without importing scipy.signal (~1.6 s), which
+    for bit (tests/nlgpc/test_polynomial.py) without importing scipy.signal (~1.6 s), which
     every run would otherwise pay for its offset threshold: 5000 samples of a
     second-order A cost about 3 ms.
     """

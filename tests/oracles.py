@@ -12,8 +12,8 @@ over the members of a batch. Each is an independent statement of it:
 - :func:`gain_sign_oracle`: the default x → u rule (A14) by brute force on a grid.
 
 Other oracles live beside their tests: the CARIMA model simulated forward
-(``tests/test_controllers.py``), exhaustive active sets and a grid for the QPs
-(``tests/test_constraints.py``), scipy's DOP853 for RK4 (``tests/test_cstr.py``).
+(``tests/nlgpc/test_controllers.py``), exhaustive active sets and a grid for the QPs
+(``tests/nlgpc/test_constraints.py``), scipy's DOP853 for RK4 (``tests/nlgpc/test_cstr.py``).
 """
 
 from __future__ import annotations

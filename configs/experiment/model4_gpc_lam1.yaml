@@ -1,6 +1,6 @@
 # @package _global_
 # GPC on model4 heavily penalised (lambda = 1, the best post-start-up IAE of the GPC lambda sweep
-# behind claim C4, results/sweeps/gpc_tuning_summary.csv; tests/test_paper.py checks the two
+# behind claim C4, results/sweeps/gpc_tuning_summary.csv; tests/experiments/test_paper.py checks the two
 # agree). Not a figure of the paper: model4_gpc with Table 1's lambda = 1e-4 leaves the
 # |y| <= 100 envelope within a few samples.
 defaults:

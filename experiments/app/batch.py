@@ -3,7 +3,7 @@
     results, metrics = run_config_batch(cfg, seeds=range(1000))
     q = bands(results)   # per-sample 10/50/90 % quantiles of y and u across seeds
 
-Member with seed s is the single run with ``seed=s`` (tests/test_batch.py).
+Member with seed s is the single run with ``seed=s`` (tests/experiments/test_batch.py).
 """
 
 from __future__ import annotations

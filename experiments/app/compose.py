@@ -22,7 +22,7 @@ Anything the fast path does not know (``+key=``, ``~key``, ``hydra.*``, sweeps,
 ``@package`` overrides, an option that is not a YAML file of ``configs/``, a
 defaults list of another shape) and any error goes to :func:`hydra_compose`, so
 errors are Hydra's own and the fast path never accepts what Hydra refuses.
-tests/test_compose.py checks that both give the same config (values, node types,
+tests/experiments/test_compose.py checks that both give the same config (values, node types,
 flags) for every override pattern the project uses.
 """
 

@@ -6,7 +6,7 @@ keys; the claims, the studies, the figures and the report need a few values of t
 (the plant's name and noise, the controller's horizons and weight, the seed…).
 :func:`settings` reads them here, once, into a :class:`Settings`, so that the key
 names and their defaults are known in one layer: a renamed key is one edit here, and
-``tests/test_layout.py`` fails on a module outside ``experiments/app`` that reads a
+``tests/experiments/test_layout.py`` fails on a module outside ``experiments/app`` that reads a
 key itself. The builders of :mod:`experiments.app.build` read the whole tree.
 
     s = settings(cfg)            # or settings(run.config) for a stored run

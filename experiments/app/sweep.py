@@ -43,7 +43,7 @@ def config_hash(cfg: DictConfig | Mapping[str, Any]) -> str:
     ``plot`` is hashed as ``false`` whatever its value: it says how a run is shown,
     not what it computes, so a sweep run again with ``plot=true`` reuses its complete
     jobs (and draws the sweep). For a run without ``plot=true`` the hash is the
-    SHA-256 of the ``config.yaml`` it writes (tests/test_provenance.py).
+    SHA-256 of the ``config.yaml`` it writes (tests/experiments/test_provenance.py).
     """
     node = OmegaConf.create(cfg) if not isinstance(cfg, DictConfig) else cfg
     container = OmegaConf.to_container(node, resolve=True)

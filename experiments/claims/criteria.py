@@ -3,7 +3,7 @@
 Each function takes the metric of every run (``values``), whether each run
 stayed stable (``stable``) and the threshold, and returns one bool per run.
 :data:`CRITERIA` names them; the claims table (:mod:`experiments.claims.table`)
-refers to them by name, and ``tests/test_claims_criteria.py`` checks each at,
+refers to them by name, and ``tests/experiments/test_claims_criteria.py`` checks each at,
 just below and just above its threshold, with stable and unstable runs.
 
 NaN (or a missing value, None) never passes a comparison (an undefined metric

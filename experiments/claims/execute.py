@@ -3,9 +3,9 @@
 One task is a key and the seeds to run it with; the worker composes the overrides
 once and sets ``seed`` on the experiment once and runs every seed of the task as one
 batch (:func:`experiments.app.batch.run_experiment_batch`): member ``s`` is the
-single run with ``seed=<s>`` to 1e-9 (tests/test_batch.py; tests/test_claims.py
-checks a task's batched records against its single-run records). Every run is
-seeded, so the numbers do not depend on ``workers``.
+single run with ``seed=<s>`` to 1e-9 (tests/experiments/test_batch.py;
+tests/experiments/test_claims.py checks a task's batched records against its
+single-run records). Every run is seeded, so the numbers do not depend on ``workers``.
 
 **Deterministic runs once** (method §11). A configuration whose outcome cannot
 depend on the seed (:func:`~experiments.claims.records.is_deterministic`: no

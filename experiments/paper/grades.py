@@ -4,7 +4,7 @@
 and each analysis choice X1–X4 (:data:`experiments.claims.analysis.ANALYSIS_SWITCHES`),
 every value — the default and each option the multiverse runs
 (:data:`experiments.studies.readings.SWITCHES`) — with the sentence(s) it rests on
-(section and exact words; ``tests/test_ledger_grades.py`` checks them against the
+(section and exact words; ``tests/experiments/test_ledger_grades.py`` checks them against the
 paper's text) and a support grade (:data:`GRADES`). :func:`primary` is the rule that
 picks an entry's primary reading(s).
 """

@@ -1,7 +1,7 @@
 """The ambiguity ledger A1–A19 (method §12) as data: what the paper says, the switch, the default.
 
 Each entry names the exact Hydra key(s) that settle it and the default value
-those keys take in the composed configuration. ``tests/test_report.py``
+those keys take in the composed configuration. ``tests/experiments/test_report.py``
 composes the config and checks that every key exists and that its value equals
 the default written here, so the ledger cannot drift from ``configs/``.
 REPORT.md prints this table.

@@ -33,7 +33,7 @@ class Experiment:
         The plant preset and the controller kind the preset composes.
     role
         ``nlgpc``, ``gpc`` (Table 1's tuning) or ``gpc at the best λ`` (heavily
-        penalised, the best λ of the claims' sweep: tests/test_paper.py ties it).
+        penalised, the best λ of the claims' sweep: tests/experiments/test_paper.py ties it).
     """
 
     name: str

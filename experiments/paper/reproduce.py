@@ -39,7 +39,8 @@ from ..app.trajectory import trajectory_frame
 from .registry import EXPERIMENTS
 
 ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")
-DEFAULT_SEEDS = 200  # = experiments.claims.evaluate.DEFAULT_SEEDS (tests/test_claims.py)
+# = experiments.claims.evaluate.DEFAULT_SEEDS (tests/experiments/test_claims.py)
+DEFAULT_SEEDS = 200
 CLAIMS_SEEDS = "claims_seeds.json"  # results/<this>: the seeds of claims.csv
 
 

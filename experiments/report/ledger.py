@@ -124,7 +124,7 @@ def ledger_section(results_dir: Path | None = None) -> str:
             "",
             "Every place where the paper is silent or contradicts itself is a config switch. "
             "The key and its default below are checked against the composed config by "
-            "`tests/test_report.py`; set any of them on the command line, e.g. "
+            "`tests/experiments/test_report.py`; set any of them on the command line, e.g. "
             "`python -m experiments.run experiment=fig3 estimator.dead_zone=0`.",
             "",
             ledger_table(),

@@ -31,7 +31,7 @@ the copies of a batch.
 
 :meth:`NMPC.cost` evaluates J and its gradient in numpy (a reverse, adjoint pass,
 :meth:`NMPC.adjoint`), independently of CasADi: it decides between starts, and with
-scipy's SLSQP it is the cross-check of the IPOPT solution (tests/test_nmpc.py).
+scipy's SLSQP it is the cross-check of the IPOPT solution (tests/nlgpc/test_nmpc.py).
 No integral action: with the true model and white equation noise the predictions are
 unbiased.
 """

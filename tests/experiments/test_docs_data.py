@@ -24,7 +24,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 DOC = ROOT / "docs" / "data.md"
 TICKS = re.compile(r"`([^`]+)`")  # inline code may wrap onto the next line
 FILE = re.compile(r"[\w.<>*{},/-]+\.(csv|json|yaml)")

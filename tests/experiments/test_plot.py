@@ -181,7 +181,7 @@ def test_the_command_is_a_module(tmp_path: Path) -> None:
         [sys.executable, "-m", "experiments.plot", str(tmp_path / "none")],
         capture_output=True,
         text=True,
-        cwd=Path(__file__).resolve().parents[1],
+        cwd=Path(__file__).resolve().parents[2],
     )
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and proc.stdout == ""
 

@@ -14,7 +14,7 @@ import pytest
 
 from experiments.app.entry import INTERRUPTED, TERMINATED, command
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _start(script: str, *args: str, **kwargs: Any) -> subprocess.Popen[str]:

@@ -112,7 +112,7 @@ def test_quotes_are_the_papers_words():
     paper's text (whitespace normalised), where the paper's text is at hand."""
     from pathlib import Path
 
-    paper = Path(__file__).resolve().parents[2] / "shared" / "paper" / "katende-jutan-1996.txt"
+    paper = Path(__file__).resolve().parents[3] / "shared" / "paper" / "katende-jutan-1996.txt"
     if not paper.exists():
         pytest.skip("the paper's text is not beside the repository")
     import re

@@ -23,7 +23,7 @@ from experiments.app.compose import compose_config
 from experiments.app.io import write_csv, write_text
 from tests.helpers import cli_in_process
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def cli(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
@@ -141,7 +141,7 @@ def test_committed_outputs_are_readable_by_others() -> None:
 # --- 3. refused runs leave nothing; the log holds the console -------------------------------
 
 
-# refusals: tests/test_cli_inputs.py holds the table of bad inputs (in-process, one a row)
+# refusals: tests/experiments/test_cli_inputs.py holds the table of bad inputs (one a row)
 
 
 def test_run_log_holds_the_console_and_the_last_line_names_the_directory(tmp_path: Path) -> None:

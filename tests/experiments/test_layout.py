@@ -120,3 +120,17 @@ def test_the_reader_check_sees_each_way_of_reading_a_key() -> None:
         "e = run.config['estimator']\nf = run.controller.upper()\n"
     )
     assert config_reads(ast.parse(src)) == {"samples", "seed", "controller", "estimator"}
+
+
+def test_tests_are_arranged_by_layer() -> None:
+    """Every test module lives under the layer it tests: ``tests/nlgpc`` (the library) or
+    ``tests/experiments`` (the runners, claims, studies, report and checks); the whole
+    regression is ``python -m experiments.checks.regression``, not a test module."""
+    tests = ROOT / "tests"
+    loose = sorted(p.name for p in tests.glob("test_*.py"))
+    assert not loose, f"test modules outside a layer folder: {loose}"
+    layers = {p.parent.name for p in tests.rglob("test_*.py")}
+    assert layers == {"nlgpc", "experiments"}, layers
+    # basenames stay unique: pytest imports both folders' modules by basename
+    names = [p.name for p in tests.rglob("test_*.py")]
+    assert len(names) == len(set(names))

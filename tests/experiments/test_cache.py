@@ -16,7 +16,7 @@ from experiments.claims.execute import TASK, _cache_parts, execute
 from experiments.claims.keys import RunKey, Task
 from experiments.paper import figures
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _tasks() -> list[Task]:

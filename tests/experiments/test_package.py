@@ -22,7 +22,7 @@ from omegaconf import OmegaConf
 import experiments
 from experiments.app import io, resume, schemas
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_every_module_of_experiments_imports() -> None:

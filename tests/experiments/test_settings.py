@@ -13,7 +13,7 @@ from experiments.app.settings import has_keys, settings, with_seed, with_values
 from experiments.paper.registry import EXPERIMENTS
 from experiments.paper.stored import read_config
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CASES = [
     *([f"experiment={name}"] for name in EXPERIMENTS),
     ["plant=model1", "controller=nmpc", "estimator=fixed", "plant.noise_var=0"],

@@ -19,7 +19,7 @@ import pytest
 from experiments.app import preflight
 from tests.helpers import run_cli
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 ROOT_USER = os.geteuid() == 0  # root writes into a folder of mode 0555 all the same
 
 

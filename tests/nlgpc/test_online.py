@@ -234,7 +234,7 @@ def test_the_online_example_runs_and_holds_its_setpoints(capsys):
     import runpy
     from pathlib import Path
 
-    path = Path(__file__).resolve().parent.parent / "examples" / "online_loop.py"
+    path = Path(__file__).resolve().parents[2] / "examples" / "online_loop.py"
     out = runpy.run_path(str(path), run_name="example")["main"]()
     assert out["max_offset"] < 0.02 and out["updates"] > 200
     assert "saved and restored at t = 150: 150 samples" in capsys.readouterr().out

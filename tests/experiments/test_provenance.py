@@ -14,7 +14,7 @@ from experiments.app import provenance as prov
 from experiments.app.compose import compose_config
 from experiments.app.run import run
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def locked() -> dict[str, str]:

@@ -21,7 +21,7 @@ from experiments.app.build import run_config
 from experiments.app.compose import compose_config
 from experiments.app.progress import mode, progress
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 GRID = ["samples=30", "controller.lam=1e-4,1e-2", "seed=0,1"]
 
 

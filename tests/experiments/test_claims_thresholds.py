@@ -2,7 +2,7 @@
 
 Part of ``make mutation``'s test selection (pyproject's ``[tool.mutmut]``). The
 module's constants are not mutated by mutmut 3 (module level); their meaning is
-pinned where they decide a row, in ``tests/test_claims_evaluate.py`` (the 1.25
+pinned where they decide a row, in ``tests/experiments/test_claims_evaluate.py`` (the 1.25
 band of "similar", the excursion of one setpoint range, the 25-sample settling),
 and their values here. The open-loop threshold of every offset window (X2 of
 method §11.1) is checked against a second formulation of the noise in a window

@@ -36,7 +36,7 @@ def results(tmp_path_factory) -> Path:
 
     Copied from the committed ones (``make test``'s regression re-runs them and fails
     unless the code gives them again; the figures are drawn from them by
-    tests/test_figures.py), not run a second time here.
+    tests/experiments/test_figures.py), not run a second time here.
     """
     from experiments.app.io import FIGURES, RESULTS
 

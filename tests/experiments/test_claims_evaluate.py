@@ -8,7 +8,7 @@ by hand (which tuning is best, which seeds pass a threshold), so a wrong choice
 controller judged differently from the other) fails a test in milliseconds
 instead of only in the 90-second regression. The rows are built with the claims
 table's own :func:`build_row`, so every field a row's text needs is exercised
-too. With ``tests/test_claims_thresholds.py`` these tests are the test selection
+too. With ``tests/experiments/test_claims_thresholds.py`` these tests are the test selection
 of ``make mutation`` for ``evaluate.py`` (pyproject's ``[tool.mutmut]``).
 """
 

@@ -18,7 +18,7 @@ from nlgpc.identification import fit_structure
 from nlgpc.structure import ModelStructure
 from tests.helpers import run_cli
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "experiments" / "examples" / "configs"
 SEARCH = f"hydra.searchpath=[file://{EXAMPLE}]"
 

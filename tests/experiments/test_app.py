@@ -14,7 +14,7 @@ from experiments.app.compose import compose_config
 from experiments.paper.registry import EXPERIMENTS
 from tests.helpers import run_cli
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 CUSTOM = [
     "plant=custom",
     "plant.A=[1,-1.2,0.35]",
