@@ -26,8 +26,9 @@ BYTES_PER_VALUE = 8  # float64
 TRAJECTORY_FIXED_COLUMNS = 10  # t, w, y, u, x, p_trace, p_cond, dead_zone, dtheta, pole_radius
 # N2 × N2 arrays, as measured with tracemalloc (tests/experiments/test_cli_warnings.py):
 # per member of a batch the predictor's step-response Toeplitz G
-# (nlgpc.prediction.toeplitz_response) and its Γ_i matrix Gm; once the cost's P-filter matrix Pm (nlgpc.controllers.base), the Γ_i list Gm
-# is stacked from and the temporaries of the Diophantine recursion
+# (nlgpc.prediction.toeplitz_response) and its Γ_i matrix Gm; once the cost's P-filter
+# matrix Pm (nlgpc.controllers.base), the Γ_i list Gm is stacked from and the temporaries
+# of the Diophantine recursion
 HORIZON_SQUARES_PER_MEMBER = 2
 HORIZON_SQUARES_SHARED = 5
 LOOP_RECORDS = 3  # y, u, x per sample and member (nlgpc.loop)
