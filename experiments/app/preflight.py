@@ -27,7 +27,9 @@ from omegaconf import DictConfig, OmegaConf
 
 from .errors import ConfigError
 from .io import write_text
-from .sweep import SWEEP_JOBS
+from .locks import OVERWRITE_ENV, held_elsewhere, hold, overwrite, release
+from .resume import finished_elsewhere
+from .sweep import MARKER, SWEEP_JOBS, config_hash
 
 EXIT_REFUSED = 2
 # what a run writes into its directory: a directory holding any of these is another run's
@@ -44,8 +46,9 @@ SCHEMA_GROUPS = ("plant", "controller", "estimator")
 BASIC_SWEEPER = "hydra._internal.core_plugins.basic_sweeper.BasicSweeper"
 
 MADE: list[Path] = []  # the folders this process created for its run, outermost first
-CLAIM = ".claimed"  # made exclusively in a run's directory while the run uses it
-CLAIMED: list[Path] = []  # this process's claim files
+SWEEP_FILES = (SWEEP_JOBS, "summary.csv")  # at a sweep's root
+# a single run's directory that holds a finished run of this very config: not run again
+REUSE: list[Path] = []
 
 
 class Refused(ConfigError):
@@ -62,19 +65,66 @@ def refuse(msg: str) -> None:
 # --- the run's directory ----------------------------------------------------------------------
 
 
-def check_free(out_dir: Path) -> None:
-    """Refuse a directory that holds any file a run writes (another run's, whole or not)."""
-    claim = Path(os.path.abspath(out_dir)) / CLAIM
-    if claim.exists() and claim not in CLAIMED:
+def _finished_config(out_dir: Path) -> str | None:
+    """The config hash of the finished run in ``out_dir`` (its ``config.yaml``), else None."""
+    try:
+        return config_hash(OmegaConf.load(Path(out_dir) / "config.yaml"))
+    except Exception:  # missing, unreadable or not YAML: the finished run's config is unknown
+        return None
+
+
+def check_free(out_dir: Path, cfg_hash: str | None = None, *, key: str = "hydra.run.dir") -> bool:
+    """Whether ``out_dir`` may take this run; True when it holds this very run, finished.
+
+    A directory that holds a finished run (``metrics.csv``, written last) of the config
+    whose hash is ``cfg_hash`` is reused: the run is not run again. One that holds a
+    finished run of another (or an unknown) config, or an interrupted run (some of a
+    run's files, no ``metrics.csv``), is refused unless ``NLGPC_OVERWRITE=1``
+    (:func:`experiments.app.locks.overwrite`); a sweep's root is always refused.
+    """
+    out = Path(out_dir)
+    swept = [f for f in SWEEP_FILES if (out / f).exists()]
+    if swept:
         raise Refused(
-            f"hydra.run.dir: {out_dir} is in use by another run ({CLAIM}); choose another directory"
+            f"{key}: {out_dir} already holds a sweep ({', '.join(swept)}); choose another directory"
         )
-    held = [f for f in RUN_FILES if (Path(out_dir) / f).exists()]
-    if held:
+    held = [f for f in RUN_FILES if (out / f).exists()]
+    if not held:
+        return False
+    if "metrics.csv" in held:
+        if cfg_hash is not None and _finished_config(out) == cfg_hash:
+            return True
+        if overwrite():
+            return False
         raise Refused(
-            f"hydra.run.dir: {out_dir} already holds a run's files ({', '.join(held)}); "
-            "choose another directory or remove them"
+            f"{key}: {out_dir} already holds a finished run of another config "
+            f"({', '.join(held)}); set {OVERWRITE_ENV}=1 to replace it, "
+            "or choose another directory"
         )
+    if overwrite():
+        return False
+    raise Refused(
+        f"{key}: {out_dir} already holds an interrupted run ({', '.join(held)}; no metrics.csv, "
+        f"so it never finished); set {OVERWRITE_ENV}=1 to run it again there, "
+        "or remove the folder"
+    )
+
+
+def _clear(out_dir: Path) -> None:
+    """Remove an earlier run's files (the user set ``NLGPC_OVERWRITE=1``)."""
+    for name in (*RUN_FILES, MARKER, "plot.png", "plot.pdf"):
+        (Path(out_dir) / name).unlink(missing_ok=True)
+
+
+def check_enclosing(out: Path, key: str) -> None:
+    """Refuse a directory inside a folder that another process's sweep or run holds."""
+    for parent in out.parents:
+        who = held_elsewhere(parent)
+        if who is not None:
+            raise Refused(
+                f"{key}: {out} lies inside {parent}, in use by {who}; "
+                "wait for it to end, or choose another directory"
+            )
 
 
 def _missing(path: Path) -> tuple[list[Path], Path]:
@@ -101,42 +151,56 @@ def _make_dirs(missing: list[Path]) -> list[Path]:
     return created
 
 
-def prepare_run_dir(out_dir: Path, *, key: str = "hydra.run.dir", free: bool = True) -> list[Path]:
-    """Create ``out_dir`` if needed and check a file can be written there.
+def check_dir_value(value: Any, key: str) -> None:
+    """Refuse an empty or null directory (``hydra.run.dir=``): it would be the current folder."""
+    if value is None or not str(value).strip():
+        raise Refused(
+            f"{key}: is empty; give a directory ({key}=outputs/mine), or leave it out for a new one"
+        )
+
+
+def prepare_run_dir(
+    out_dir: Path, *, key: str = "hydra.run.dir", free: bool = True, cfg_hash: str | None = None
+) -> list[Path]:
+    """Create ``out_dir`` if needed, check a file can be written there and lock it.
 
     Returns the folders created (outermost first) and adds them to :data:`MADE`;
     on any failure removes them again and raises :class:`Refused` naming ``key``.
-    ``free``: refuse a directory holding a run's files (:func:`check_free`).
+    The folder's OS lock (:func:`experiments.app.locks.hold`) is this process's from
+    here on; a folder another process holds is refused, naming the holder.
+    ``free``: refuse a directory holding a run's files (:func:`check_free`, under the
+    lock), or record in :data:`REUSE` one that holds this very run (``cfg_hash``), finished.
     """
     out = Path(os.path.abspath(out_dir))
     missing, p = _missing(out)
     if not p.is_dir():
         what = "is an existing file" if p == out else f"lies under {p}, an existing file"
         raise Refused(f"{key}: {out} {what}; choose a directory")
-    if p == out and free:
-        check_free(out)
+    check_enclosing(out, key)
     created: list[Path] = []
     try:
         created = _make_dirs(missing)
         fd, probe = tempfile.mkstemp(dir=out, prefix=".write-test.")
         os.close(fd)
         os.unlink(probe)
-        if free:  # two runs started at once into one directory: the first claims it
-            try:
-                os.close(os.open(out / CLAIM, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
-            except FileExistsError:
-                _remove_dirs(created)
-                raise Refused(
-                    f"{key}: {out} is in use by another run ({CLAIM}); choose another directory"
-                ) from None
-            CLAIMED.append(out / CLAIM)
+        who = hold(out)
+        if who is not None:
+            raise Refused(
+                f"{key}: {out} is in use by {who}; wait for it to end, or choose another directory"
+            )
+        if free and check_free(out, cfg_hash, key=key):
+            REUSE.append(out)
+        elif free and overwrite():
+            _clear(out)
     except OSError as exc:
+        release(remove_created=True)
         _remove_dirs(created)
         raise Refused(
             f"{key}: cannot create or write into {out} ({exc.strerror or exc}); "
             "choose a writable directory"
         ) from None
     except BaseException:
+        release(remove_created=True)
         _remove_dirs(created)
         raise
     return created
@@ -150,15 +214,8 @@ def _remove_dirs(dirs: Iterable[Path]) -> None:
             MADE.remove(d)
 
 
-def release_claim() -> None:
-    """Remove this process's claim files (the run is done, or refused)."""
-    for claim in CLAIMED:
-        claim.unlink(missing_ok=True)
-    CLAIMED.clear()
-
-
 def leave_nothing(out_dir: Path | None = None) -> None:
-    """Remove what this refused run made: its ``run.log``, then the folders it created.
+    """Remove what this refused run made: its ``run.log``, its lock files, its folders.
 
     ``run.log`` is this process's (:func:`check_free` refuses a directory that
     holds one); a folder is removed only if this process created it and it is
@@ -171,7 +228,7 @@ def leave_nothing(out_dir: Path | None = None) -> None:
             if isinstance(handler, logging.FileHandler):
                 handler.close()  # run.log, before removing it
         (Path(out_dir) / "run.log").unlink(missing_ok=True)
-    release_claim()
+    release(remove_created=True)
     _remove_dirs(list(MADE))
 
 
@@ -262,20 +319,26 @@ class Preflight(Callback):
     def on_run_start(self, config: DictConfig, **kwargs: Any) -> None:
         from .build import build
 
+        REUSE.clear()
         try:
+            check_dir_value(config.hydra.run.get("dir"), "hydra.run.dir")
             check_choices(config.hydra.runtime.choices)
             task = OmegaConf.masked_copy(config, [k for k in config if k != "hydra"])
             build(task)
-            prepare_run_dir(Path(str(config.hydra.run.dir)))
+            prepare_run_dir(Path(str(config.hydra.run.dir)), cfg_hash=config_hash(task))
         except ConfigError as exc:
             refuse(str(exc))
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
-        sweep_dir = Path(str(config.hydra.sweep.dir))
         try:
+            check_dir_value(config.hydra.sweep.get("dir"), "hydra.sweep.dir")
+            sweep_dir = Path(str(config.hydra.sweep.dir))
             jobs = sweep_jobs(config)
-            # a sweep run again into its directory resumes (experiments.app.sweep)
+            # a sweep run again into its directory resumes (experiments.app.resume); the lock
+            # keeps a second sweep (or a single run) out while this one lives
             prepare_run_dir(sweep_dir, key="hydra.sweep.dir", free=False)
+            if jobs is not None and not overwrite():
+                _refuse_other_config(config, sweep_dir, jobs)
         except ConfigError as exc:
             refuse(str(exc))
             return
@@ -283,3 +346,19 @@ class Preflight(Callback):
             return
         record = [{"num": i, "overrides": job} for i, job in enumerate(jobs)]
         write_text(json.dumps(record, indent=1) + "\n", sweep_dir / SWEEP_JOBS)
+
+
+def _refuse_other_config(config: DictConfig, sweep_dir: Path, jobs: list[list[str]]) -> None:
+    """Refuse a sweep one of whose jobs' folders holds a finished job of another config."""
+    from hydra.core.global_hydra import GlobalHydra
+
+    loader = GlobalHydra.instance().config_loader()
+    others = finished_elsewhere(config, loader, jobs)
+    if others:
+        num, job_dir = others[0]
+        more = f" (and {len(others) - 1} more)" if len(others) > 1 else ""
+        raise Refused(
+            f"hydra.sweep.dir: job {num}'s folder {job_dir} already holds a finished job of "
+            f"another config{more}; set {OVERWRITE_ENV}=1 to replace them, or choose another "
+            "hydra.sweep.dir"
+        )

@@ -31,7 +31,7 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 
 from .callbacks import job_label
 from .io import write_text
-from .sweep import MARKER, METRICS, REUSED, config_hash, is_complete
+from .sweep import MARKER, METRICS, REUSED, config_hash, is_complete, read_marker
 
 DEFAULT_SUBDIR = "${hydra.job.num}"
 
@@ -92,22 +92,11 @@ class SkipComplete:
         sweep_dir = Path(str(self.config.hydra.sweep.dir))
         if self.default_subdir and not (sweep_dir / str(num) / MARKER).is_file():
             return None  # nothing to reuse: no need to compose
-        sweep_config = self.config_loader.load_sweep_config(self.config, list(overrides))
-        with open_dict(sweep_config.hydra.job):
-            sweep_config.hydra.job.num = num  # as the launchers set them
-            sweep_config.hydra.job.id = f"job_id_for_{num}"
-        hydra_config = HydraConfig.instance()
-        previous = hydra_config.cfg
-        hydra_config.set_config(sweep_config)  # ${hydra:...} resolves as in the job
-        try:
-            job_dir = Path(str(sweep_config.hydra.sweep.dir)) / str(sweep_config.hydra.sweep.subdir)
-            task_cfg = copy.deepcopy(sweep_config)
-            with open_dict(task_cfg):
-                del task_cfg["hydra"]
-            if not is_complete(job_dir, config_hash(task_cfg)):
-                return None
-        finally:
-            hydra_config.cfg = previous
+        job_dir, task_cfg, sweep_config = job_config(
+            self.config, self.config_loader, overrides, num
+        )
+        if not is_complete(job_dir, config_hash(task_cfg)):
+            return None
         write_text("", job_dir / REUSED)
         metrics = pd.read_csv(job_dir / METRICS)
         iae = float(metrics["iae"].mean()) if "iae" in metrics.columns else float("nan")
@@ -122,6 +111,49 @@ class SkipComplete:
         )
         print(f"{job_label(result)}: reused (not launched), IAE {iae:.4g}", flush=True)
         return result
+
+
+def job_config(
+    config: DictConfig, config_loader: Any, overrides: Sequence[str], num: int
+) -> tuple[Path, DictConfig, DictConfig]:
+    """Job ``num``'s directory, task config and whole config, composed as the launcher will."""
+    sweep_config = config_loader.load_sweep_config(config, list(overrides))
+    with open_dict(sweep_config.hydra.job):
+        sweep_config.hydra.job.num = num  # as the launchers set them
+        sweep_config.hydra.job.id = f"job_id_for_{num}"
+    hydra_config = HydraConfig.instance()
+    previous = hydra_config.cfg
+    hydra_config.set_config(sweep_config)  # ${hydra:...} resolves as in the job
+    try:
+        job_dir = Path(str(sweep_config.hydra.sweep.dir)) / str(sweep_config.hydra.sweep.subdir)
+        task_cfg = copy.deepcopy(sweep_config)
+        with open_dict(task_cfg):
+            del task_cfg["hydra"]
+        OmegaConf.resolve(task_cfg)  # while ${hydra:...} resolves as in the job
+    finally:
+        hydra_config.cfg = previous
+    return job_dir, task_cfg, sweep_config
+
+
+def finished_elsewhere(
+    config: DictConfig, config_loader: Any, jobs: Sequence[Sequence[str]]
+) -> list[tuple[int, Path]]:
+    """``(num, job_dir)`` of the jobs whose folder holds a finished job of another config.
+
+    Finished: a valid ``.complete.json`` (:func:`experiments.app.sweep.read_marker`). The
+    sweep would otherwise run those jobs again and replace their results.
+    """
+    subdir = OmegaConf.to_container(config.hydra.sweep, resolve=False).get("subdir")
+    sweep_dir = Path(str(config.hydra.sweep.dir))
+    out = []
+    for num, overrides in enumerate(jobs):
+        if subdir == DEFAULT_SUBDIR and not (sweep_dir / str(num) / MARKER).is_file():
+            continue
+        job_dir, task_cfg, _ = job_config(config, config_loader, overrides, num)
+        marker = read_marker(job_dir)
+        if marker is not None and marker["config_sha256"] != config_hash(task_cfg):
+            out.append((num, job_dir))
+    return out
 
 
 SWEEPER = "hydra_plugins.nlgpc_resume.resume_sweeper.ResumeSweeper"

@@ -18,8 +18,11 @@ Refusals and failures:
   (:class:`experiments.app.preflight.Preflight`), and leaves nothing behind: only
   folders this process made are ever removed; an unknown key or a wrong type is
   reported by Hydra itself (status 1);
-- a directory that holds any file of a run (``config.yaml`` or ``run.log`` alone
-  too) is never written into;
+- a directory that another process's run or sweep holds (an OS lock,
+  :mod:`experiments.app.locks`) is refused naming the holder; one that holds a
+  finished run of another config, or an interrupted run, is refused unless
+  ``NLGPC_OVERWRITE=1``; one that holds this very run, finished, is not run again;
+  ``hydra.run.dir=`` (empty) is refused;
 - legal settings that cannot act (a setpoint beyond reach, a zero gain, a load
   step after the run) are warned about, one line each, before the run
   (:mod:`experiments.app.prerun`);
@@ -34,6 +37,7 @@ Refusals and failures:
 from __future__ import annotations
 
 import logging
+import os
 import sys
 from pathlib import Path
 
@@ -46,8 +50,9 @@ from omegaconf import DictConfig, OmegaConf
 from .build import ConfigError, build, measure
 from .console import CLOSED, stdout_to_devnull
 from .io import CONFIGS, write_csv, write_text
+from .locks import release
 from .overrides import check_overrides
-from .preflight import Refused, check_choices, check_free, leave_nothing, release_claim
+from .preflight import REUSE, Refused, check_choices, check_dir_value, leave_nothing
 from .prerun import plant_warnings
 from .resume import register_sweeper
 from .schemas import register
@@ -116,10 +121,10 @@ def main(cfg: DictConfig) -> float:
     sweep = hc.mode == RunMode.MULTIRUN
     if (reused := resume(cfg)) is not None:
         return reused  # a sweep run again: this job's outputs are complete for this config
+    if not sweep and Path(os.path.abspath(out_dir)) in REUSE:
+        return reused_run(out_dir)  # Preflight found this very run there, finished
     try:
         check_choices(hc.runtime.choices)
-        if not sweep:
-            check_free(out_dir)  # again: Preflight checked it before Hydra made the directory
         row = run(cfg, out_dir)
     except ConfigError as exc:
         msg = f"error: {exc}"
@@ -134,8 +139,6 @@ def main(cfg: DictConfig) -> float:
     except KeyboardInterrupt:
         say_error(f"interrupted: the run is incomplete (no metrics.csv in {out_dir})")
         sys.exit(EXIT_INTERRUPTED)
-    finally:
-        release_claim()  # the run's own files (run.log, metrics.csv …) hold the directory now
     if cfg.n_seeds == 1:  # a batch logged its own summary line
         log.info("%s", console_line(row))
     if cfg.plot:
@@ -144,6 +147,30 @@ def main(cfg: DictConfig) -> float:
         draw_after_run(out_dir)
     log.info("output: %s", out_dir)
     return float(row["iae"])
+
+
+DIR_KEYS = ("hydra.run.dir", "hydra.sweep.dir")
+
+
+def check_dirs(args: list[str]) -> None:
+    """Refuse ``hydra.run.dir=`` or ``=null`` on the command line, before Hydra composes.
+
+    Empty, the run would write into the current folder; null, Hydra's own refusal is
+    many lines. The value Hydra composed is checked again by the Preflight callback.
+    """
+    for arg in args:
+        key, eq, value = arg.lstrip("+").partition("=")
+        if eq and key in DIR_KEYS and value.strip() in ("", "null", "''", '""'):
+            check_dir_value(None, key)
+
+
+def reused_run(out_dir: Path) -> float:
+    """A single run whose directory holds this very run, finished: say so, return its IAE."""
+    metrics = pd.read_csv(out_dir / "metrics.csv")
+    iae = float(metrics["iae"].mean()) if "iae" in metrics.columns else float("nan")
+    log.info("finished earlier with this config, not run again (IAE %.4g)", iae)
+    log.info("output: %s", out_dir)
+    return iae
 
 
 def cli() -> None:
@@ -155,6 +182,7 @@ def cli() -> None:
     CLOSED.clear()
     register_sweeper()
     try:
+        check_dirs(sys.argv[1:])
         check_overrides(sys.argv[1:])  # Hydra's own messages for these are many lines, exit 1
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -170,6 +198,8 @@ def cli() -> None:
         sys.exit(EXIT_INTERRUPTED)
     except BrokenPipeError:
         _closed_pipe()
+    finally:
+        release()  # the folder's OS lock (the kernel would release it at exit anyway)
     if CLOSED:  # the console's handler met the closed pipe (experiments.app.console)
         _closed_pipe()
 
