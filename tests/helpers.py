@@ -99,3 +99,23 @@ def multiverse_rows(rows: list[tuple[str, str, str, str, bool]], **extra: object
             for led, opt, claim, verdict, applied in rows
         ]
     )
+
+
+HOLD = (
+    "import sys; from experiments.app.locks import hold; "
+    "assert hold(sys.argv[1]) is None; print('held', flush=True); sys.stdin.read()"
+)
+
+
+def hold_in_child(folder: Path) -> subprocess.Popen[str]:
+    """Another process holding ``folder``'s OS lock (as a run or a sweep does) until killed."""
+    root = Path(__file__).resolve().parents[1]
+    child = subprocess.Popen(
+        [sys.executable, "-c", HOLD, str(folder)],
+        cwd=root,
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    assert child.stdout is not None and child.stdout.readline().strip() == "held"
+    return child

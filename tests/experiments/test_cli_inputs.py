@@ -9,6 +9,7 @@ appeared or vanished. Only the closed pipe needs a real process.
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -16,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from experiments.app import preflight
-from tests.helpers import run_cli
+from experiments.app import locks, preflight
+from tests.helpers import hold_in_child, run_cli
 
 ROOT = Path(__file__).resolve().parents[2]
 ROOT_USER = os.geteuid() == 0  # root writes into a folder of mode 0555 all the same
@@ -247,28 +248,31 @@ def test_a_run_into_a_closed_pipe_is_one_line_and_its_files_are_whole(tmp_path: 
     assert (out / "metrics.csv").is_file() and "output:" in (out / "run.log").read_text()
 
 
-def test_a_directory_claimed_by_another_run_is_refused(tmp_path: Path, made_reset) -> None:
-    """Two runs started at once into one directory both find it empty; the first to
-    create the claim file has it, the other is refused (one line) and leaves it alone."""
+def test_a_directory_locked_by_another_process_is_refused(tmp_path: Path, made_reset) -> None:
+    """A folder whose OS lock another process holds is refused naming the holder; once that
+    process is gone the lock file left on disk blocks nothing."""
     run_dir = tmp_path / "run"
     run_dir.mkdir()
-    (run_dir / preflight.CLAIM).touch()  # another process's claim
-    with pytest.raises(preflight.Refused, match="in use by another run"):
-        preflight.prepare_run_dir(run_dir)
-    assert (run_dir / preflight.CLAIM).exists() and preflight.CLAIMED == []
-    # this process's own claim: checked again by the run itself, not refused; released
-    (run_dir / preflight.CLAIM).unlink()
+    holder = hold_in_child(run_dir)
+    try:
+        with pytest.raises(preflight.Refused, match=f"in use by pid {holder.pid} on host"):
+            preflight.prepare_run_dir(run_dir)
+        assert locks.HELD == {}
+    finally:
+        holder.kill()
+        holder.wait()
+    assert (run_dir / locks.LOCK).is_file()  # left by the killed holder, but not held
     preflight.prepare_run_dir(run_dir)
-    preflight.check_free(run_dir)
-    preflight.release_claim()
-    assert sorted(p.name for p in run_dir.iterdir()) == []
+    assert locks.HELD and json.loads((run_dir / locks.LOCK).read_text())["pid"] == os.getpid()
+    locks.release()
+    assert sorted(p.name for p in run_dir.iterdir()) == [locks.LOCK]
 
 
 @pytest.mark.slow
 def test_two_runs_at_once_into_one_directory(tmp_path: Path) -> None:
     """Exactly one of two simultaneous runs into the same directory runs; the other
-    exits 2 with one line (in use, or already holding the first one's files if that one
-    was quicker); the directory holds one run's files and no claim."""
+    exits 2 with one line naming the lock's holder (or, if the first one had finished,
+    finds it done and does not run again); the directory holds one run's files."""
     from experiments.app.io import ROOT
 
     out = tmp_path / "same"
@@ -277,13 +281,16 @@ def test_two_runs_at_once_into_one_directory(tmp_path: Path) -> None:
         subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         for _ in range(2)
     ]
-    results = [(p.wait(timeout=120), p.stderr.read() if p.stderr else "") for p in procs]
-    codes = sorted(code for code, _ in results)
-    assert codes == [0, 2], results
-    err = next(e for code, e in results if code == 2)
-    assert err.count("\n") == 1, err
-    assert "in use by another run" in err or "already holds a run's files" in err, err
+    outs = [p.communicate(timeout=120) for p in procs]  # (stdout, stderr)
+    results = [(p.returncode, err, out) for p, (out, err) in zip(procs, outs, strict=True)]
+    codes = sorted(code for code, _, _ in results)
+    err = next((e for code, e, _ in results if code == 2), "")
+    # the second is refused (in use), or, if the first had finished, finds it done (status 0)
+    assert codes == [0, 2] or (codes == [0, 0] and "not run again" in str(results)), results
+    if err:
+        assert err.count("\n") == 1 and "is in use by pid" in err, err
     assert sorted(p.name for p in out.iterdir()) == [
+        ".nlgpc.lock",
         "config.yaml",
         "metrics.csv",
         "run.log",

@@ -95,11 +95,13 @@ def test_two_concurrent_sweeps_get_two_sweep_directories(tmp_path: Path) -> None
 def test_a_directory_holding_results_is_never_written_into(tmp_path: Path) -> None:
     out = tmp_path / "run"
     assert cli("samples=30", f"hydra.run.dir={out}").returncode == 0
-    before = {f.name: f.read_bytes() for f in out.iterdir()}
+    files = lambda: {f.name: f.read_bytes() for f in out.iterdir() if f.name != ".nlgpc.lock"}  # noqa: E731
+    before = files()
     proc = cli("samples=40", "seed=3", f"hydra.run.dir={out}")
     assert proc.returncode == 2
     assert proc.stderr.startswith("error: hydra.run.dir:") and "already holds" in proc.stderr
-    assert {f.name: f.read_bytes() for f in out.iterdir()} == before  # run.log included
+    assert "NLGPC_OVERWRITE=1" in proc.stderr
+    assert files() == before  # run.log included; the lock file names its last holder
 
 
 # --- 2. the usual file mode -------------------------------------------------------------------
