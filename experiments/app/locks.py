@@ -17,6 +17,7 @@ interrupted run's folder; without it those folders are refused.
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import socket
@@ -27,6 +28,7 @@ from filelock import FileLock, Timeout
 
 LOCK = ".nlgpc.lock"  # in a run's or a sweep's folder: the OS lock's file (stays on disk)
 OVERWRITE_ENV = "NLGPC_OVERWRITE"
+NO_FLOCK = (errno.ENOSYS, errno.ENOLCK, errno.EOPNOTSUPP)  # the filesystem has no flock
 HELD: dict[Path, FileLock] = {}  # this process's locks, by folder
 CREATED: list[Path] = []  # lock files this process created (removed again if it is refused)
 
@@ -69,6 +71,10 @@ def hold(folder: Path) -> str | None:
         lock.acquire()
     except Timeout:
         return holder(folder)
+    except OSError as exc:
+        if exc.errno not in NO_FLOCK:
+            raise
+        return None  # a filesystem without flock (some cluster mounts): the folder is unlocked
     HELD[folder] = lock
     if not existed:
         CREATED.append(path)

@@ -4,11 +4,14 @@
 single run, ``on_run_start`` (before Hydra makes the run's directory) refuses a schema
 chosen as an option (``plant=hammerstein_schema``), builds the experiment (so every
 value, horizon and size is checked) and prepares the run's directory
-(:func:`prepare_run_dir`: not a file, not another run's, writable), recording every
-folder this process creates; a refusal is one line on stderr, status 2, and removes
-exactly those folders. For a sweep, ``on_multirun_start`` refuses a sweep of no job
-(``seed=range(0)``) and records the sweep's job list (``.sweep.json``, read by
-:mod:`experiments.app.collect` to list jobs that never started).
+(:func:`prepare_run_dir`: not empty, not a file, writable, held by this process's OS
+lock (:mod:`experiments.app.locks`), holding no finished run of another config and no
+interrupted run unless ``NLGPC_OVERWRITE=1``), recording every folder this process
+creates; a refusal is one line on stderr, status 2, and removes exactly those folders.
+For a sweep, ``on_multirun_start`` refuses a sweep of no job (``seed=range(0)``), locks
+the sweep's folder, refuses a sweep whose job folders hold finished jobs of another
+config (unless ``NLGPC_OVERWRITE=1``) and records the sweep's job list (``.sweep.json``,
+read by :mod:`experiments.app.collect` to list jobs that never started).
 """
 
 from __future__ import annotations

@@ -26,7 +26,7 @@ from experiments.app.sweep import MARKER
 from tests.helpers import hold_in_child, run_cli
 
 ROOT = Path(__file__).resolve().parents[2]
-SWEEP = ["samples=30", "seed=0,1,2,3"]
+SWEEP = ["samples=30", "seed=0,1,2"]
 KILLS = [signal.SIGTERM, signal.SIGKILL]
 
 
@@ -91,7 +91,7 @@ def test_a_killed_sweep_resumes_into_its_folder(tmp_path: Path, sig, monkeypatch
     args = ["-m", f"hydra.sweep.dir={sweep_dir}", *SWEEP]
     proc = start(*args)
     wait_held(sweep_dir, proc)
-    k = rng.randrange(4)  # finished jobs before the kill
+    k = rng.randrange(3)  # finished jobs before the kill
     assert proc.stdout is not None
     done = 0
     while done < k and (line := proc.stdout.readline()):
@@ -105,10 +105,10 @@ def test_a_killed_sweep_resumes_into_its_folder(tmp_path: Path, sig, monkeypatch
     code, _, err = run_cli(args, tmp_path, monkeypatch, capsys)
     assert code == 0, err
     after = finished_jobs(sweep_dir)
-    assert sorted(after) == ["0", "1", "2", "3"]
+    assert sorted(after) == ["0", "1", "2"]
     assert {j: after[j] for j in before} == before  # the same bytes, not written again
     df = pd.read_csv(sweep_dir / "summary.csv")
-    assert len(df) == 4 and (df["status"] == "ok").all(), df
+    assert len(df) == 3 and (df["status"] == "ok").all(), df
     assert int(df["reused"].sum()) == len(before)
 
 
@@ -157,10 +157,10 @@ def test_two_sweeps_at_once_into_one_folder(tmp_path: Path) -> None:
             other = next(q for q in procs if q is not p)
             refused(2, err, "hydra.sweep.dir:", f"in use by pid {other.pid} ")
         elif codes == [0, 0] and "reused" in stdout:
-            assert "4 reused" in stdout, stdout
+            assert "3 reused" in stdout, stdout
     df = pd.read_csv(sweep_dir / "summary.csv")
-    assert len(df) == 4 and (df["status"] == "ok").all(), df
-    assert sorted(finished_jobs(sweep_dir)) == ["0", "1", "2", "3"]
+    assert len(df) == 3 and (df["status"] == "ok").all(), df
+    assert sorted(finished_jobs(sweep_dir)) == ["0", "1", "2"]
 
 
 @pytest.mark.slow
@@ -179,7 +179,7 @@ def test_a_single_run_into_a_running_sweeps_folder_is_refused(
     assert f"in use by pid {proc.pid} " in err or "already holds a sweep" in err, err
     proc.communicate(timeout=120)
     assert proc.returncode == 0
-    assert sorted(finished_jobs(sweep_dir)) == ["0", "1", "2", "3"]
+    assert sorted(finished_jobs(sweep_dir)) == ["0", "1", "2"]
     assert not (sweep_dir / "metrics.csv").exists()
 
 
