@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -26,6 +27,7 @@ import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from .io import write_text
+from .locks import OVERWRITE_ENV, overwrite
 
 MARKER = ".complete.json"  # written last: the job's outputs are complete
 REUSED = ".reused"  # present while the job's outputs are those of an earlier invocation
@@ -115,6 +117,9 @@ def mark_complete(job_dir: Path, cfg: DictConfig) -> bool:
     job_dir = Path(job_dir)
     if _failed(job_dir):
         return False
+    earlier = read_marker(job_dir)
+    if earlier is not None and earlier["config_sha256"] != config_hash(cfg):
+        return False  # another config's finished job, left alone (:func:`reuse`)
     marker = {
         "config_sha256": config_hash(cfg),
         "files": {p.name: file_hash(p) for p in output_files(job_dir)},
@@ -152,11 +157,22 @@ def reuse(cfg: DictConfig, job_dir: Path) -> float | None:
     """The hook at the start of a job: its earlier result if complete for ``cfg``, else None.
 
     Returns the IAE stored in the job's ``metrics.csv`` (the mean over its rows) and
-    flags the job as reused. Otherwise removes any stale marker, flag and error
-    file, so that the job about to run is complete only once it has finished.
+    flags the job as reused. A finished job of another config is left as it is (one
+    line on stderr, NaN) unless ``NLGPC_OVERWRITE=1``. Otherwise removes any stale
+    marker, flag and error file, so that the job about to run is complete only once it
+    has finished.
     """
     job_dir = Path(job_dir)
-    if is_complete(job_dir, config_hash(cfg)):
+    marker = read_marker(job_dir)
+    if marker is not None and marker["config_sha256"] != config_hash(cfg) and not overwrite():
+        # a sweeper other than the basic one (whose sweeps are refused before the launch)
+        print(
+            f"error: hydra.sweep.dir: {job_dir} already holds a finished job of another "
+            f"config, left as it is; set {OVERWRITE_ENV}=1 to replace it",
+            file=sys.stderr,
+        )
+        return float("nan")
+    if marker is not None and marker["config_sha256"] == config_hash(cfg):
         write_text("", job_dir / REUSED)
         metrics = pd.read_csv(job_dir / METRICS)
         return float(metrics["iae"].mean()) if "iae" in metrics.columns else float("nan")

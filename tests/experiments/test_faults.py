@@ -18,10 +18,12 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.app import locks
+from experiments.app import locks, sweep
+from experiments.app.compose import compose_config
 from experiments.app.sweep import MARKER
 from tests.helpers import hold_in_child, run_cli
 
@@ -286,3 +288,23 @@ def test_an_empty_output_directory_is_refused(
     key = args[-1].partition("=")[0]
     refused(code, err, f"{key}: is empty")
     assert tree(tmp_path) == set()
+
+
+def test_a_job_of_another_sweeper_leaves_a_finished_job_of_another_config(
+    tmp_path: Path, monkeypatch, capsys
+) -> None:
+    """Behind a sweeper whose sweeps are not checked before the launch, the job itself
+    leaves another config's finished job as it is (one line), unless the switch is set."""
+    job = tmp_path / "0"
+    job.mkdir()
+    pd.DataFrame({"iae": [1.0], "status": ["ok"]}).to_csv(job / "metrics.csv", index=False)
+    assert sweep.mark_complete(job, compose_config(["samples=30"]))
+    before = finished_jobs(tmp_path)
+    other = compose_config(["samples=40"])
+    assert np.isnan(sweep.reuse(other, job))
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "another config" in err and "NLGPC_OVERWRITE=1" in err
+    assert not sweep.mark_complete(job, other)  # nor is its marker replaced
+    assert finished_jobs(tmp_path) == before
+    monkeypatch.setenv(locks.OVERWRITE_ENV, "1")
+    assert sweep.reuse(other, job) is None and not (job / MARKER).exists()
