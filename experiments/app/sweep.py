@@ -6,11 +6,12 @@ SHA-256 of the job's resolved config and of every output file. Rerunning a sweep
 into the same ``hydra.sweep.dir`` calls :func:`reuse` at the start of each job
 (:func:`resume` is the hook in ``experiments.run``), which skips the job when the
 marker is there, its config hash is the one of the job about to run and every
-output file still has the recorded hash; otherwise it deletes the stale marker
-and the job runs again. So an interrupted job (no
-marker), a failed one (no marker), a changed one (another hash) and a half-written
-or edited output (another file hash) are all redone, and nothing half-written is
-mistaken for complete.
+output file still has the recorded hash; a valid marker of another config is a
+finished job that is left as it is unless ``NLGPC_OVERWRITE=1`` (a sweep of the basic
+sweeper is refused before its launch: :mod:`experiments.app.preflight`); otherwise it
+deletes the stale marker and the job runs again. So an interrupted job (no marker), a
+failed one (no marker) and a half-written or edited output (another file hash) are
+all redone, and nothing half-written is mistaken for complete.
 """
 
 from __future__ import annotations
