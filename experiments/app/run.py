@@ -150,17 +150,18 @@ def main(cfg: DictConfig) -> float:
 
 
 DIR_KEYS = ("hydra.run.dir", "hydra.sweep.dir")
+EMPTY = ("", "null", "''", '""')  # as typed on the command line
 
 
 def check_dirs(args: list[str]) -> None:
-    """Refuse ``hydra.run.dir=`` or ``=null`` on the command line, before Hydra composes.
+    """Refuse ``hydra.run.dir=``, ``=null`` or ``~hydra.run.dir``, before Hydra composes.
 
     Empty, the run would write into the current folder; null, Hydra's own refusal is
     many lines. The value Hydra composed is checked again by the Preflight callback.
     """
     for arg in args:
-        key, eq, value = arg.lstrip("+").partition("=")
-        if eq and key in DIR_KEYS and value.strip() in ("", "null", "''", '""'):
+        key, eq, value = arg.lstrip("+~").partition("=")
+        if key in DIR_KEYS and (arg.startswith("~") or (eq and value.strip() in EMPTY)):
             check_dir_value(None, key)
 
 

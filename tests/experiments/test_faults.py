@@ -277,6 +277,7 @@ def test_a_sweep_of_another_config_into_finished_jobs_is_refused_unless_overwrit
         pytest.param(["hydra.run.dir="], id="run-dir-empty"),
         pytest.param(["hydra.run.dir=null"], id="run-dir-null"),
         pytest.param(["hydra.run.dir=''"], id="run-dir-quoted-empty"),
+        pytest.param(["~hydra.run.dir"], id="run-dir-deleted"),
         pytest.param(["-m", "seed=0,1", "hydra.sweep.dir="], id="sweep-dir-empty"),
         pytest.param(["-m", "seed=0,1", "hydra.sweep.dir=null"], id="sweep-dir-null"),
     ],
@@ -285,7 +286,7 @@ def test_an_empty_output_directory_is_refused(
     tmp_path: Path, args: list[str], monkeypatch, capsys
 ) -> None:
     code, _, err = run_cli(["samples=30", *args], tmp_path, monkeypatch, capsys)
-    key = args[-1].partition("=")[0]
+    key = args[-1].lstrip("~").partition("=")[0]
     refused(code, err, f"{key}: is empty")
     assert tree(tmp_path) == set()
 
