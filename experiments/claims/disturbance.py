@@ -32,33 +32,16 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..app.steady import FLOOR_GRID, reachable  # noqa: F401 (the claims' names for them)
-from .scenarios import GPC_SETTINGS, SCENARIOS, Scenario
+from .analysis import FLOOR, Analysis, Taus, max_offsets, measured_windows, window_noise
+from .plan import disturbance_key
+from .power import OFFSET_WITHIN, Noise
+from .rows import Evidence, quantile
+from .scenarios import SCENARIOS, gpc_label, row_id
 
 if TYPE_CHECKING:
     import pandas as pd
 
-    from .analysis import Analysis, Taus
     from .keys import RunKey
-    from .rows import Evidence
-
-
-def row_id(sc: Scenario, model: str, controller: str = "nlgpc") -> str:
-    """``C5-load-model2`` (NLGPC), ``C5-load-model2-gpc``: the scenario's tag and the model."""
-    tag = sc.claim.split(":", 1)[0]
-    if sc.name.startswith("drift_"):
-        tag += "-" + sc.name.removeprefix("drift_")
-    return f"{tag}-{model}" + ("" if controller == "nlgpc" else f"-{controller}")
-
-
-def model_label(model: str) -> str:
-    """``model2`` → ``model 2`` (as the claims table writes it), ``cstr`` → ``CSTR``."""
-    return "CSTR" if model == "cstr" else model.replace("model", "model ")
-
-
-def gpc_label(model: str) -> str:
-    """The GPC tuning of the comparison: ``λ = 1`` or ``Table 1's tuning``."""
-    names = {"controller.lam": "λ"}
-    return ", ".join(f"{names[k]} = {v:g}" for k, v in GPC_SETTINGS[model]) or "Table 1's tuning"
 
 
 def judge(
@@ -106,11 +89,6 @@ def disturbance_evidence(
     frames: dict[RunKey, pd.DataFrame], analysis: Analysis, taus: Taus
 ) -> dict[str, Evidence]:
     """Every disturbance row's :class:`~experiments.claims.rows.Evidence` (NLGPC and GPC)."""
-    from .analysis import FLOOR, max_offsets, measured_windows, window_noise
-    from .plan import disturbance_key
-    from .power import OFFSET_WITHIN, Noise
-    from .rows import Evidence, quantile
-
     out: dict[str, Evidence] = {}
     for sc in SCENARIOS:
         for model in sc.models:

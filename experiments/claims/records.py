@@ -20,6 +20,8 @@ from nlgpc.loop import Result
 from nlgpc.metrics import OffsetWindow, segments, window_metrics
 
 from ..app.settings import settings
+from ..app.steady import reachable
+from .analysis import WINDOWS
 from .thresholds import thresholds
 
 Segment = tuple[int, float, tuple[float, ...]]  # start, setpoint level, offset per window
@@ -66,8 +68,6 @@ def segment_table(result: Result) -> tuple[Segment, ...]:
     steady window of that length. An unstable run has none (its offsets are inf).
     The claims re-judge these without new runs.
     """
-    from .analysis import WINDOWS
-
     if result.unstable:
         return ()
     base = OffsetWindow.of(result)
@@ -94,7 +94,7 @@ def config_fields(cfg: DictConfig, exp: Any = None) -> tuple[dict[str, Any], dic
     (``lam``, ``forgetting``, ``orders``), whether the run is deterministic, the
     thresholds of the run's plant and, for a run with a disturbance (``exp``, the built
     experiment, given), the outputs a constant input can reach after it
-    (``reach_lo``, ``reach_hi``: :func:`experiments.claims.disturbance.reachable`)."""
+    (``reach_lo``, ``reach_hi``: :func:`experiments.app.steady.reachable`)."""
     s = settings(cfg)
     tuning = {
         "lam": s.lam,
@@ -104,7 +104,5 @@ def config_fields(cfg: DictConfig, exp: Any = None) -> tuple[dict[str, Any], dic
     }
     limits = thresholds(cfg)
     if exp is not None and s.disturbed:
-        from .disturbance import reachable
-
         limits["reach_lo"], limits["reach_hi"] = reachable(exp, s.samples - 1)
     return tuning, limits

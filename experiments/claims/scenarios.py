@@ -77,6 +77,28 @@ SCENARIOS = (
 )
 
 
+# --- The rows' names (one per scenario, model and controller) ------------------------------
+
+
+def row_id(sc: Scenario, model: str, controller: str = "nlgpc") -> str:
+    """``C5-load-model2`` (NLGPC), ``C5-load-model2-gpc``: the scenario's tag and the model."""
+    tag = sc.claim.split(":", 1)[0]
+    if sc.name.startswith("drift_"):
+        tag += "-" + sc.name.removeprefix("drift_")
+    return f"{tag}-{model}" + ("" if controller == "nlgpc" else f"-{controller}")
+
+
+def model_label(model: str) -> str:
+    """``model2`` → ``model 2`` (as the claims table writes it), ``cstr`` → ``CSTR``."""
+    return "CSTR" if model == "cstr" else model.replace("model", "model ")
+
+
+def gpc_label(model: str) -> str:
+    """The GPC tuning of the comparison: ``λ = 1`` or ``Table 1's tuning``."""
+    names = {"controller.lam": "λ"}
+    return ", ".join(f"{names[k]} = {v:g}" for k, v in GPC_SETTINGS[model]) or "Table 1's tuning"
+
+
 def base_key(model: str, controller: str, samples: int, group: str = "") -> RunKey:
     """The undisturbed configuration of ``controller`` on ``model``, ``samples`` long."""
     length = (("samples", int(samples)),)

@@ -19,6 +19,7 @@ from nlgpc.noise import NOISE_K, lambda_bias, offset_noise_threshold, offset_thr
 from ..app.build import run_offset_threshold, setpoint_levels
 from ..app.schemas import HammersteinConfig
 from ..app.settings import settings
+from .analysis import WINDOWS
 
 # --- Thresholds, each with its reason ----------------------------------------------------
 # "Similar" performance: a ratio within a factor 1.25 either way (symmetric on a log scale),
@@ -64,8 +65,6 @@ def thresholds(cfg: DictConfig) -> dict[str, float]:
     # The one offset threshold of the project, shared with the run status (method §13):
     # the noise part, at least 1 % of the setpoint span; the CSTR's 5 % band.
     out["tau_offset"] = run_offset_threshold(cfg)
-    from .analysis import WINDOWS
-
     for w in WINDOWS:  # X2: the open-loop threshold of every window length
         out[f"tau_w{w}"] = tau_for_window(cfg, w) if w != OFFSET_WINDOW else out["tau_offset"]
     levels = setpoint_levels(cfg)

@@ -4,8 +4,7 @@ and controller, :mod:`experiments.claims.disturbance`)."""
 
 from __future__ import annotations
 
-from ..disturbance import gpc_label, model_label, row_id
-from ..scenarios import SCENARIOS
+from ..scenarios import SCENARIOS, gpc_label, model_label, row_id
 from ..verdict import ALL_RUNS, FRACTION
 from .base import BEYOND, CLAIM, FINDING, NOISE_SOURCE, Row
 from .statements import Q_C5
