@@ -28,14 +28,22 @@ from pathlib import Path
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
+from nlgpc.metrics import STATUSES
+
 from ..app import cache
 from ..app.batch import bands, run_config_batch
 from ..app.build import build, measure
 from ..app.compose import compose_config
+from ..app.entry import command
 from ..app.io import FIGURES, RESULTS, write_csv, write_text
 from ..app.models import order_selection
 from ..app.provenance import write_provenance
 from ..app.trajectory import trajectory_frame
+from ..claims.assemble import claims_table, write_claims
+from ..claims.records import is_deterministic
+from ..claims.robust import NOT_RUN
+from ..studies.constraints import constraints_study
+from .figures import draw_all
 from .registry import EXPERIMENTS
 
 ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")
@@ -60,8 +68,6 @@ def write_bands(
     input bound (``saturated``) is counted, not only one that left the envelope; a
     noise-free run (every seed the same) counts once.
     """
-    from ..claims.records import is_deterministic
-
     out, statuses = {}, []
     seeds = [int(s) for s in seeds]
     for name, cfg in configs.items():
@@ -84,8 +90,6 @@ def _bands(cfg: DictConfig, seeds: Sequence[int]) -> tuple[pd.DataFrame, list[st
 def status_counts(name: str, seeds: Sequence[int], status: Sequence[str]) -> pd.DataFrame:
     """One row per status of run ``name`` over ``seeds``: ``run, status, seeds, which``
     (``which``: the seeds, space-separated, when at most 20 have that status)."""
-    from nlgpc.metrics import STATUSES
-
     rows = []
     for st in STATUSES:
         which = [s for s, x in zip(seeds, status, strict=True) if x == st]
@@ -228,9 +232,6 @@ def reproduce(args: argparse.Namespace) -> None:
     )
     if not args.no_claims:
         t1 = time.perf_counter()
-        from ..claims.assemble import claims_table, write_claims
-        from ..claims.robust import NOT_RUN
-
         table, out = claims_table(range(args.seeds), workers=args.workers)
 
         if (table["robust"] == NOT_RUN).all() or table["robust"].str.startswith("unknown").any():
@@ -243,16 +244,12 @@ def reproduce(args: argparse.Namespace) -> None:
             f"results/claims.csv, {len(out.sweeps)} files in results/sweeps/"
         )
         print(table[["claim", "verdict"]].to_string(index=False))
-    from ..studies.constraints import constraints_study
-
     t1 = time.perf_counter()
     constraints_study(RESULTS, None if args.no_figures else FIGURES)
     print(
         f"constraints beyond the paper: {time.perf_counter() - t1:.2f} s -> results/constraints.csv"
     )
     if not args.no_figures:
-        from .figures import draw_all
-
         t1 = time.perf_counter()
         paths = draw_all()
         print(f"figures: {time.perf_counter() - t1:.2f} s -> {len(paths)} files in figures/")
@@ -267,6 +264,4 @@ def reproduce(args: argparse.Namespace) -> None:
 
 
 if __name__ == "__main__":
-    from ..app.entry import command
-
     command(main)

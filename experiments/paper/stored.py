@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import OmegaConf
 
+from ..app.compose import compose_config
 from ..app.io import RESULTS
 from ..app.settings import Settings, settings
 from .registry import EXPERIMENTS
@@ -122,12 +123,7 @@ def read_config(name: str, results_dir: Path = RESULTS) -> dict[str, Any]:
     composed preset (what ``reproduce`` runs without overrides).
     """
     path = Path(results_dir) / "configs" / f"{name}.yaml"
-    if path.exists():
-        cfg = OmegaConf.load(path)
-    else:
-        from ..app.compose import compose_config
-
-        cfg = compose_config([f"experiment={name}"])
+    cfg = OmegaConf.load(path) if path.exists() else compose_config([f"experiment={name}"])
     out = OmegaConf.to_container(cfg, resolve=True)
     assert isinstance(out, dict)
     return out  # type: ignore[return-value]

@@ -94,10 +94,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..app.entry import worker_pool
+from ..app.entry import command, worker_pool
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median
+from ..paper.figures import save
 from .blas import one_blas_thread
+from .yardsticks_figures import draw, draw_limit
 from .yardsticks_limit import (
     LIMIT,
     LIMIT_WHOLE,
@@ -107,28 +109,24 @@ from .yardsticks_limit import (
     limit_rows,
     solve_limit,
 )
-from .yardsticks_runs import DE_MODELS, PRESETS, Measured, iae_runs, paired_ratio, spread
+from .yardsticks_runs import (
+    DE_MODELS,
+    HORIZONS,
+    MULTISTART_HORIZONS,
+    PRESETS,
+    Measured,
+    iae_runs,
+    paired_ratio,
+    spread,
+    sweep_name,
+)
 
 N_SEEDS = 20  # noisy runs: seeds 0 … 19
 WORKERS = 2  # processes of the configurations and the limits (the numbers do not depend)
 NOISE_VAR = 1e-3  # A1: the paper's equation-noise variance (the plants' default)
 GPC_LAM1 = 1.0  # the heavily penalised GPC of the claims' λ sweep (module docstring)
-FLOORS = ("nmpc_local", "nlgpc_fixed")
-HORIZONS = (3, 5, 10, 20, 50)  # the NMPC horizon sweep, N2 = Nu, N1 = 1
 MULTISTART = 4  # starts per step of nmpc_multistart: shifted, held, two seeded random
-MULTISTART_HORIZONS = (5, 10, 20)  # the sweep's horizons that also get a multistart row
 SOLVE_COLUMNS = ("solves", "solves_capped", "solve_ms_median", "solve_ms_max")
-ADAPTIVE = {  # the controllers measured against the floors, and their figure labels
-    "nlgpc_adaptive": "NLGPC",
-    "gpc_adaptive": "GPC λ=1e-4",
-    "gpc_adaptive_lam1": "GPC λ=1",
-}
-
-
-def sweep_name(N2: int, kind: str = "local") -> str:
-    """The controller name of the horizon sweep's NMPC at ``N2`` (``nmpc_local_N<N2>``,
-    ``kind = "multistart"``: ``nmpc_multistart_N<N2>``)."""
-    return f"nmpc_{kind}_N{N2}"
 
 
 def model_configs(model: str, noise: bool) -> dict[str, list[str]]:
@@ -349,9 +347,6 @@ def main(
 
     ``starts`` as :func:`yardsticks` (the regression's: only each limit's best start).
     """
-    from ..paper.figures import save
-    from .yardsticks_figures import draw, draw_limit
-
     t0 = time.perf_counter()
     df, solver = yardsticks(seeds, models, starts)
     write_csv(df, Path(results) / "yardsticks.csv")
@@ -366,6 +361,4 @@ def main(
 
 
 if __name__ == "__main__":
-    from ..app.entry import command
-
     command(main)

@@ -10,9 +10,9 @@ import math
 import numpy as np
 import pandas as pd
 
-from .yardsticks import ADAPTIVE, FLOORS, HORIZONS, MULTISTART_HORIZONS, sweep_name
+from ..paper.style import STYLE
 from .yardsticks_limit import LIMIT, LIMIT_WHOLE, ZERO_IAE
-from .yardsticks_runs import DE_MODELS
+from .yardsticks_runs import ADAPTIVE, DE_MODELS, FLOORS, HORIZONS, MULTISTART_HORIZONS, sweep_name
 
 UNSTABLE = "unstable"  # the figure's label of an entry whose median ratio is inf
 WITHIN = 1.1  # "within 10 % of the limit"
@@ -51,8 +51,6 @@ def draw(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib Figure
     (open); log y, a line at 1. An inf median is drawn at the top edge as a triangle and
     labelled "unstable" with its unstable fraction; an inf q90 whisker runs to the top."""
     import matplotlib.pyplot as plt
-
-    from ..paper.figures import STYLE
 
     data = plot_data(df)
     models = list(dict.fromkeys(data["model"]))
@@ -187,8 +185,6 @@ def draw_limit(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib 
     1), median and 10–90 % of the seeds; noisy NMPC on the true model is the achievable
     reference beside it."""
     import matplotlib.pyplot as plt
-
-    from ..paper.figures import STYLE
 
     models = list(dict.fromkeys(df["model"]))
     free = df[~df["noise"].astype(bool)]

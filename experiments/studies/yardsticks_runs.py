@@ -29,6 +29,20 @@ PRESETS = {  # model → (adaptive NLGPC, adaptive GPC) overrides, Table 1's tun
     "cstr": (["experiment=fig8"], ["plant=cstr", "controller=gpc"]),
 }
 DE_MODELS = ("model1", "model2", "model3", "model4")  # difference equations: floors, noise
+FLOORS = ("nmpc_local", "nlgpc_fixed")
+HORIZONS = (3, 5, 10, 20, 50)  # the NMPC horizon sweep, N2 = Nu, N1 = 1
+MULTISTART_HORIZONS = (5, 10, 20)  # the sweep's horizons that also get a multistart row
+ADAPTIVE = {  # the controllers measured against the floors, and their figure labels
+    "nlgpc_adaptive": "NLGPC",
+    "gpc_adaptive": "GPC λ=1e-4",
+    "gpc_adaptive_lam1": "GPC λ=1",
+}
+
+
+def sweep_name(N2: int, kind: str = "local") -> str:
+    """The controller name of the horizon sweep's NMPC at ``N2`` (``nmpc_local_N<N2>``,
+    ``kind = "multistart"``: ``nmpc_multistart_N<N2>``)."""
+    return f"nmpc_{kind}_N{N2}"
 
 
 @dataclass

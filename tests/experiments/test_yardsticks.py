@@ -19,6 +19,7 @@ from experiments.claims.rows import quantile
 from experiments.studies import yardsticks as ys
 from experiments.studies import yardsticks_figures as yf
 from experiments.studies import yardsticks_limit as yl
+from experiments.studies import yardsticks_runs as yr
 
 
 @pytest.fixture(autouse=True)
@@ -41,7 +42,7 @@ def test_rows_and_ratios_noise_free_model1(short_sweep: None) -> None:
     runs = ys.model_runs("model1", False, [0])
     rows = pd.DataFrame(ys.model_rows("model1", False, runs, {})).set_index("controller")
     sweep = {"nmpc_local_N3", "nmpc_local_N10", "nmpc_multistart_N10"}
-    assert set(rows.index) == {*ys.ADAPTIVE, *ys.FLOORS, "nmpc_multistart", *sweep}
+    assert set(rows.index) == {*yr.ADAPTIVE, *yr.FLOORS, "nmpc_multistart", *sweep}
     # IPOPT's record on the NMPC rows only: one solve per step (local; the multistart
     # one MULTISTART per step, one fewer at t = 0), none at the cap
     nm = rows.index.str.startswith("nmpc")
@@ -232,8 +233,8 @@ def test_noise_floor_of_a_noisy_run_is_the_closed_form() -> None:
 
 def test_figure_data_labels_an_infinite_median_unstable(fake: pd.DataFrame) -> None:
     data = yf.plot_data(fake.reset_index())
-    assert set(data["controller"]) == set(ys.ADAPTIVE)  # the floors are not drawn over themselves
-    assert len(data) == len(ys.ADAPTIVE) * len(ys.FLOORS)
+    assert set(data["controller"]) == set(yr.ADAPTIVE)  # the floors are not drawn over themselves
+    assert len(data) == len(yr.ADAPTIVE) * len(yr.FLOORS)
     lab = data.set_index(["controller", "floor"])["label"]
     assert (lab.loc["gpc_adaptive"] == yf.UNSTABLE).all()
     assert (lab.loc[["nlgpc_adaptive", "gpc_adaptive_lam1"]] == "").all()
@@ -267,8 +268,8 @@ def test_main_writes_the_same_files_twice(tmp_path, short_sweep) -> None:  # typ
         assert a.read_bytes() == b.read_bytes(), f"{a.name} differs between two runs"
     df = pd.read_csv(out[0][0])
     # + nmpc_multistart, the sweep N2 ∈ {3, 10} and its multistart N2 = 10
-    n_free = len(ys.ADAPTIVE) + len(ys.FLOORS) + 1 + 3 + len(ys.LIMITS)
-    assert len(df) == len(ys.ADAPTIVE) + len(ys.FLOORS) + n_free
+    n_free = len(yr.ADAPTIVE) + len(yr.FLOORS) + 1 + 3 + len(ys.LIMITS)
+    assert len(df) == len(yr.ADAPTIVE) + len(yr.FLOORS) + n_free
     assert {"ratio_to_nmpc_local_q10", "ratio_to_optimal_q90", "ratio_to_optimal_high"} <= set(df)
     assert {"ratio_whole_to_optimal_whole", "ratio_whole_to_optimal_whole_q90"} <= set(df)
     lim = pd.read_csv(out[0][1])
@@ -369,7 +370,7 @@ def test_report_segment_table_of_the_cstr(tmp_path) -> None:  # type: ignore[no-
 
     _, y = _results(tmp_path)
     st = segment_table(y).set_index("controller")
-    assert set(st.index) == {*ys.ADAPTIVE, *ys.LIMITS}
+    assert set(st.index) == {*yr.ADAPTIVE, *ys.LIMITS}
     assert (st.loc[ys.LIMIT, ["/ limit all", "/ limit 463 K", "/ limit 473 K"]] == 1.0).all()
     np.testing.assert_allclose(st["IAE all"], st["IAE 463 K"] + st["IAE 473 K"], rtol=1e-9)
 
