@@ -16,12 +16,13 @@ Two commands write the file, both through this module:
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from pathlib import Path
 
 import pandas as pd
 
-from ..app.io import RESULTS, write_csv
+from ..app.io import RESULTS, write_csv, write_text
 from .evaluate import ClaimsOutput, evaluate_claims
 from .headline import apply_headlines
 from .robust import apply_labels, read_multiverse
@@ -29,7 +30,26 @@ from .robust import apply_labels, read_multiverse
 CLAIMS_CSV = "claims.csv"  # results/<this>
 BY_LEVEL_CSV = "claims_by_level.csv"  # results/<this>: each offset/IAE row by setpoint level
 PER_SEED_CSV = "claims_per_seed.csv"  # results/<this>: each row's statistic per run
+CLAIMS_SEEDS = "claims_seeds.json"  # results/<this>: the seeds of claims.csv
 SWEEPS = "sweeps"  # results/<this>/<stem>.csv: the per-seed rows and sweeps behind it
+
+
+def write_claims_seeds(seeds: Sequence[int], results_dir: Path = RESULTS) -> None:
+    """``results/claims_seeds.json``: the seeds ``claims.csv`` was evaluated over."""
+    s = [int(v) for v in seeds]
+    if not s or s != list(range(s[0], s[0] + len(s))):
+        raise ValueError(f"seeds: must be one or more consecutive integers, got {s[:5]}")
+    text = json.dumps({"first": s[0], "n_seeds": len(s)}, indent=2) + "\n"
+    write_text(text, Path(results_dir) / CLAIMS_SEEDS)
+
+
+def read_claims_seeds(results_dir: Path = RESULTS) -> range | None:
+    """The seeds recorded by :func:`write_claims_seeds`, None if there is no record."""
+    path = Path(results_dir) / CLAIMS_SEEDS
+    if not path.exists():
+        return None
+    d = json.loads(path.read_text())
+    return range(int(d["first"]), int(d["first"]) + int(d["n_seeds"]))
 
 
 def claims_table(

@@ -20,7 +20,6 @@ file is written whole or not at all.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -39,7 +38,13 @@ from ..app.io import FIGURES, RESULTS, write_csv, write_text
 from ..app.models import order_selection
 from ..app.provenance import write_provenance
 from ..app.trajectory import trajectory_frame
-from ..claims.assemble import claims_table, write_claims
+from ..claims.assemble import (  # noqa: F401 (CLAIMS_SEEDS, read_claims_seeds: for checks)
+    CLAIMS_SEEDS,
+    claims_table,
+    read_claims_seeds,
+    write_claims,
+    write_claims_seeds,
+)
 from ..claims.records import is_deterministic
 from ..claims.robust import NOT_RUN
 from ..studies.constraints import constraints_study
@@ -49,7 +54,6 @@ from .registry import EXPERIMENTS
 ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")
 # = experiments.claims.evaluate.DEFAULT_SEEDS (tests/experiments/test_claims.py)
 DEFAULT_SEEDS = 200
-CLAIMS_SEEDS = "claims_seeds.json"  # results/<this>: the seeds of claims.csv
 
 
 RUN_STATUSES = "run_statuses.csv"  # results/<this>: the status of each seed of the bands
@@ -97,24 +101,6 @@ def status_counts(name: str, seeds: Sequence[int], status: Sequence[str]) -> pd.
             listed = " ".join(str(s) for s in which) if len(which) <= 20 else ""
             rows.append({"run": name, "status": st, "seeds": len(which), "which": listed})
     return pd.DataFrame(rows, columns=["run", "status", "seeds", "which"])
-
-
-def write_claims_seeds(seeds: Sequence[int], results_dir: Path = RESULTS) -> None:
-    """``results/claims_seeds.json``: the seeds ``claims.csv`` was evaluated over."""
-    s = [int(v) for v in seeds]
-    if not s or s != list(range(s[0], s[0] + len(s))):
-        raise ValueError(f"seeds: must be one or more consecutive integers, got {s[:5]}")
-    text = json.dumps({"first": s[0], "n_seeds": len(s)}, indent=2) + "\n"
-    write_text(text, Path(results_dir) / CLAIMS_SEEDS)
-
-
-def read_claims_seeds(results_dir: Path = RESULTS) -> range | None:
-    """The seeds recorded by :func:`write_claims_seeds`, None if there is no record."""
-    path = Path(results_dir) / CLAIMS_SEEDS
-    if not path.exists():
-        return None
-    d = json.loads(path.read_text())
-    return range(int(d["first"]), int(d["first"]) + int(d["n_seeds"]))
 
 
 def run_paper(

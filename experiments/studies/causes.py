@@ -42,7 +42,10 @@ from typing import Any
 
 import pandas as pd
 
+from ..app.entry import command
 from ..app.io import RESULTS, write_csv
+from ..claims.assemble import read_claims_seeds
+from ..claims.evaluate import DEFAULT_SEEDS
 from .causes_events import decaying_windows, fmt, reversals
 from .causes_runs import (
     ZERO_FREE_B1,
@@ -350,8 +353,6 @@ def causes(seeds: Sequence[int], which: Sequence[Cause] = CAUSES) -> pd.DataFram
 
 def main(results: Path = RESULTS, seeds: Sequence[int] | None = None) -> pd.DataFrame:
     """Write ``results/causes.csv`` over the claims' seeds; return it."""
-    from ..paper.reproduce import DEFAULT_SEEDS, read_claims_seeds
-
     t0 = time.perf_counter()
     if seeds is None:
         seeds = read_claims_seeds(results) or range(DEFAULT_SEEDS)
@@ -365,6 +366,4 @@ def main(results: Path = RESULTS, seeds: Sequence[int] | None = None) -> pd.Data
 
 
 if __name__ == "__main__":
-    from ..app.entry import command
-
     command(main)

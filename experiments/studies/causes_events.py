@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from nlgpc.loop import Result
-from nlgpc.metrics import OffsetWindow, segment_offsets
+from nlgpc.metrics import OffsetWindow, segment_offsets, segments
 
 
 def at_vertex(r: Result, exp: Any, first: int) -> int:
@@ -51,8 +51,6 @@ def decaying_windows(r: Result, first: int) -> tuple[int, int]:
     win = OffsetWindow.of(r)
     e = r.w - r.y
     n_dec = n = 0
-    from nlgpc.metrics import segments
-
     for start, end in segments(r.w):
         if start < first:
             continue

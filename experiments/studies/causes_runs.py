@@ -15,12 +15,16 @@ from scipy import stats
 
 from nlgpc.loop import Result
 from nlgpc.metrics import at_bound, window_metrics
-from nlgpc.noise import OFFSET_FLOOR
+from nlgpc.noise import OFFSET_FLOOR, lambda_bias
 
 from ..app.batch import member_row, run_experiment_batch
-from ..app.build import build
+from ..app.build import build, run_offset_threshold
 from ..app.compose import compose_config
 from ..app.settings import settings
+from ..app.steady import reachable
+from ..claims.disturbance import floor_of
+from ..claims.thresholds import SIMILAR_FACTOR
+from ..claims.verdict import SIGN_TEST_P, sign_test_p
 from .causes_events import at_vertex, decaying_windows, med, offsets_after, reversals
 
 
@@ -111,8 +115,6 @@ def chance_p(k: int, n: int, p: float = 0.5) -> float:
 
 
 def _tau(*overrides: str) -> float:
-    from ..app.build import run_offset_threshold
-
     return run_offset_threshold(compose_config(list(overrides)))
 
 
@@ -141,8 +143,6 @@ def _sign_counts(means: Sequence[float], positive: bool) -> tuple[int, int]:
 
 
 def _not_systematic(k: int, n: int) -> bool:
-    from ..claims.verdict import SIGN_TEST_P, sign_test_p
-
     return n > 0 and sign_test_p(k, n) >= SIGN_TEST_P
 
 
@@ -172,7 +172,6 @@ ZERO_FREE_B1 = "plant.B=[[0.0559]]"  # B₁(1) = 0.0290 + 0.0269: model 1's stat
 def b1_zero(metric: str) -> Callable[[Runner], Outcome]:
     """NLGPC/GPC on model 1 (``metric``: input activity or IAE), and with B₁ without its
     zero (:data:`ZERO_FREE_B1`)."""
-    from ..claims.thresholds import SIMILAR_FACTOR
 
     def compute(run: Runner) -> Outcome:
         vals, evs, per_seed = [], [], []
@@ -229,8 +228,6 @@ def load_step(preset: str, extra: str) -> Callable[[Runner], Outcome]:
     """``preset``'s offset beyond the floor after the output step, and with ``extra``."""
 
     def compute(run: Runner) -> Outcome:
-        from ..claims.disturbance import floor_of, reachable
-
         base = (f"experiment={preset}", "samples=250", "plant.load_step=[125,0.2]")
         out, per_seed = [], []
         for runs in (run(*base), run(*base, extra)):
@@ -319,8 +316,6 @@ def gpc_startup(run: Runner) -> Outcome:
 
 def weight_bias(run: Runner) -> Outcome:
     """NLGPC's steady-state error with a perfect model at λ = 1, and at λ = 0 (eq. 33)."""
-    from nlgpc.noise import lambda_bias
-
     base = ("experiment=fig1", "estimator=fixed", "plant.noise_var=0")
     with_, without = run(*base, "controller.lam=1.0"), run(*base, "controller.lam=0.0")
     s = settings(compose_config(list(base)))

@@ -64,9 +64,13 @@ from nlgpc.metrics import OffsetWindow, segment_offsets
 from ..app.batch import run_experiment_batch
 from ..app.build import build, run_offset_threshold
 from ..app.compose import compose_config
+from ..app.entry import command
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median, t_post
+from ..app.steady import reachable
+from ..claims.disturbance import floor_of
 from ..claims.scenarios import CONTROLLERS, SCENARIOS, Scenario, base_key
+from ..paper.style import STYLE, save
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -127,8 +131,6 @@ def scenario_runs(sc: Scenario, seeds: Sequence[int]) -> dict[tuple[str, str], S
 def floor_after(sc: Scenario, overrides: list[str]) -> float:
     """The largest, over the setpoint levels of the segments after the disturbance, of the
     smallest offset any constant input within the bounds reaches (the claims' floor)."""
-    from ..claims.disturbance import floor_of, reachable
-
     cfg = compose_config(overrides)
     exp = build(cfg)
     floor = floor_of(reachable(exp, sc.samples - 1))
@@ -280,8 +282,6 @@ def draw(
     """Rows = scenario, columns = model (:func:`_panel` each); empty cells hold the legend."""
     import matplotlib.pyplot as plt
 
-    from ..paper.figures import STYLE
-
     ncols = max(len(sc.models) for sc in scenarios)
     seeds = int(rows["seeds"].max())
     with plt.style.context(STYLE, after_reset=True):
@@ -329,8 +329,6 @@ def main(
     scenarios: Sequence[Scenario] = SCENARIOS,
 ) -> pd.DataFrame:
     """Write ``results/disturbances.csv`` and ``figures/disturbances.{png,pdf}``; return it."""
-    from ..paper.figures import save
-
     t0 = time.perf_counter()
     df, bands = run_all(seeds, scenarios)
     write_csv(df, Path(results) / "disturbances.csv")
@@ -341,6 +339,4 @@ def main(
 
 
 if __name__ == "__main__":
-    from ..app.entry import command
-
     command(main)

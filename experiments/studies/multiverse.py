@@ -59,9 +59,11 @@ from pathlib import Path
 import pandas as pd
 
 from ..app import cache
+from ..app.entry import command
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..claims.analysis import ANALYSIS_SWITCHES, AnalysisSwitch
-from ..claims.evaluate import judge_claims, row_runs, run_claims
+from ..claims.assemble import read_claims_seeds
+from ..claims.evaluate import DEFAULT_SEEDS, judge_claims, row_runs, run_claims
 from ..claims.execute import execute
 from ..claims.keys import RunKey, Task, Value
 from ..claims.robust import flips
@@ -325,9 +327,6 @@ def write(df: pd.DataFrame, results_dir: Path = RESULTS, figures_dir: Path = FIG
 
 def claims_seeds(results_dir: Path = RESULTS) -> range:
     """The seeds of ``results_dir/claims.csv`` (its record), the claims' default without one."""
-    from ..claims.evaluate import DEFAULT_SEEDS
-    from ..paper.reproduce import read_claims_seeds
-
     return read_claims_seeds(results_dir) or range(DEFAULT_SEEDS)
 
 
@@ -399,6 +398,4 @@ def _run_some(ids: str, seeds: Sequence[int], workers: int) -> pd.DataFrame:
 
 
 if __name__ == "__main__":
-    from ..app.entry import command
-
     command(main)

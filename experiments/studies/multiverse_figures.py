@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ..claims.table import HEADLINE
+from ..paper.style import save
 from .readings import DEFAULT
 
 _COLOURS = {
@@ -124,6 +125,4 @@ def plot_spec_curve(df: pd.DataFrame, path: Path) -> None:
 
 def _save(fig: plt.Figure, path: Path) -> None:
     """``path``'s stem as PNG and PDF, atomically and without timestamps (deterministic)."""
-    from ..paper.figures import save
-
     save(fig, path.stem, path.parent)

@@ -42,10 +42,11 @@ from omegaconf import DictConfig
 from ..app.batch import run_experiment_batch
 from ..app.build import build
 from ..app.compose import compose_config
-from ..app.entry import worker_pool
+from ..app.entry import command, worker_pool
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median, post_metrics
 from ..app.settings import with_values
+from ..paper.style import STYLE, save
 
 log = logging.getLogger("nlgpc")
 
@@ -305,8 +306,6 @@ def draw(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib Figure
     """
     import matplotlib.pyplot as plt
 
-    from ..paper.figures import STYLE
-
     keys = ["N2", "Nu", "T", "orders", "forgetting"]
     with plt.style.context(STYLE, after_reset=True):
         fig, axes = plt.subplots(1, len(MODELS), figsize=(11, 9), sharey=True)
@@ -353,8 +352,6 @@ def main(
     jobs: int = JOBS,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Run the map, write its CSVs and figure; return ``(map, best vs NLGPC)``."""
-    from ..paper.figures import save
-
     t0 = time.perf_counter()
     df = tuning_map(seeds, jobs)
     cmp = best_vs_nlgpc(best_tunings(df), seeds)
@@ -369,6 +366,4 @@ def main(
 
 
 if __name__ == "__main__":
-    from ..app.entry import command
-
     command(main)

@@ -97,7 +97,7 @@ import pandas as pd
 from ..app.entry import command, worker_pool
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median
-from ..paper.figures import save
+from ..paper.style import save
 from .blas import one_blas_thread
 from .yardsticks_figures import draw, draw_limit
 from .yardsticks_limit import (

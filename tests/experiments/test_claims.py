@@ -232,7 +232,7 @@ def test_default_seeds_are_200_in_the_claims_and_in_reproduce():
 
 
 def test_claims_seeds_round_trip(tmp_path):
-    from experiments.paper.reproduce import read_claims_seeds, write_claims_seeds
+    from experiments.claims.assemble import read_claims_seeds, write_claims_seeds
 
     assert read_claims_seeds(tmp_path) is None
     write_claims_seeds(range(0, 200), tmp_path)

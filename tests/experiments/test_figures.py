@@ -412,7 +412,7 @@ def test_draw_all_draws_a_band_companion_where_bands_are_stored(paper_results, t
 def test_committed_bands_cover_every_run_over_the_claims_seeds():
     """results/bands/<name>.csv: every paper run, over the seeds of claims.csv, 10 ≤ 50 ≤ 90 %."""
     from experiments.app.io import RESULTS
-    from experiments.paper.reproduce import read_claims_seeds
+    from experiments.claims.assemble import read_claims_seeds
 
     seeds = read_claims_seeds(RESULTS)
     assert seeds is not None and len(seeds) >= 200
