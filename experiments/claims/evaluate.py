@@ -32,7 +32,7 @@ import pandas as pd
 from ..app.io import RESULTS
 from .analysis import DEFAULT as DEFAULT_ANALYSIS
 from .analysis import Analysis, Taus
-from .evidence import bilinear, cstr, hammerstein, model1, model_error, new_plants
+from .evidence import good_control, hammerstein, model1, model_error
 from .evidence.common import Evaluated, Frames, Judge
 from .execute import execute
 from .extra import Extra, with_extra
@@ -101,10 +101,10 @@ EVALUATORS: dict[str, Evaluator] = {
     "C1": model1.c1,
     "C2": lambda f, j: hammerstein.c23("C2", f, j),
     "C3": lambda f, j: hammerstein.c23("C3", f, j),
-    "C4": bilinear.c4,
+    "C4": good_control.c4,
     "C5": model_error.c5,
-    "C6": cstr.c6,
-    "C7": new_plants.c7,
+    "C6": good_control.c6,
+    "C7": good_control.c7,
 }
 # The runs behind each claim's summary ``n``: keys of these experiments (and groups).
 _CLAIM_RUNS: dict[str, Callable[[RunKey], bool]] = {

@@ -11,10 +11,9 @@ evidence of :mod:`experiments.claims.evidence`); a test formats every template
 with the evidence of a small evaluation, so a field that is not computed fails.
 
 One module per claim family holds its rows (:mod:`.model1` C1, :mod:`.hammerstein`
-C2/C3, :mod:`.bilinear` C4, :mod:`.model_error` C5, :mod:`.cstr` C6,
-:mod:`.new_plants` C7); :mod:`.statements` the claims and the paper's words,
-:mod:`.base` the records and what the families share. The table is their rows in
-claim order.
+C2/C3, :mod:`.model_error` C5, :mod:`.good_control` C4, C6 and C7: NLGPC controls a
+plant well); :mod:`.statements` the claims and the paper's words, :mod:`.base` the
+records and what the families share. The table is their rows in claim order.
 
 Two kinds of row:
 
@@ -30,17 +29,17 @@ Two kinds of row:
 
 from __future__ import annotations
 
-from . import bilinear, cstr, hammerstein, model1, model_error, new_plants
+from . import good_control, hammerstein, model1, model_error
 from .base import BEYOND, CLAIM, FINDING, SENSITIVITY, SUMMARY_KIND, Claim, Row
 from .statements import CLAIM_IDS, CLAIMS_TABLE
 
 ROWS: tuple[Row, ...] = (
     *model1.ROWS,
     *hammerstein.ROWS,
-    *bilinear.ROWS,
+    *good_control.C4_ROWS,
     *model_error.ROWS,
-    *cstr.ROWS,
-    *new_plants.ROWS,
+    *good_control.C6_ROWS,
+    *good_control.C7_ROWS,
 )
 ROW_IDS = tuple(r.id for r in ROWS)
 # The headline comparison: GPC at the best heavy λ against NLGPC, post-start-up IAE ratio

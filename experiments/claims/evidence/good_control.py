@@ -1,5 +1,7 @@
-"""C6's evidence (the CSTR): the compound criterion on the default, with noise, without the
-dead zone, and over the Ts × dead-zone grid."""
+"""The evidence of C4, C6 and C7, NLGPC controls a plant well: on model 4 (bilinear)
+NLGPC's offset, and GPC at Table 1's and the best λ; on the CSTR the compound criterion on
+the default, with noise, without the dead zone, and over the Ts × dead-zone grid; on each
+plant that is not in the paper NLGPC's offset."""
 
 from __future__ import annotations
 
@@ -13,11 +15,56 @@ from ...app.schemas import Config, CSTRConfig, RLSConfig
 from .. import criteria as crit
 from ..analysis import measured_windows
 from ..keys import RunKey
-from ..plan import CSTR_DEAD_ZONES, CSTR_NOISE_STD, CSTR_TS, cstr_noise_key, cstr_sweep_key
+from ..plan import (
+    CSTR_DEAD_ZONES,
+    CSTR_NOISE_STD,
+    CSTR_TS,
+    GPC_LAMBDAS,
+    NEW_PLANTS,
+    cstr_noise_key,
+    cstr_sweep_key,
+    gpc_key,
+    new_plant_key,
+)
 from ..power import OFFSET_WITHIN, Noise
 from ..rows import Evidence
 from ..thresholds import CSTR_SETTLE_FRACTION
-from .common import Evaluated, Frames, Judge, all_deterministic, cols, med, stable
+from .common import (
+    Evaluated,
+    Frames,
+    Judge,
+    all_deterministic,
+    cols,
+    med,
+    offset_evidence,
+    sign_evidence,
+    stable,
+)
+from .hammerstein import best_lambda
+
+
+def c4(f: Frames, j: Judge) -> Evaluated:
+    nl, gp = f[RunKey("fig7")], f[gpc_key("model4_gpc", GPC_LAMBDAS[0])]
+    lam = best_lambda(f, "model4_gpc")
+    best = f[gpc_key("model4_gpc", lam)]
+    a = offset_evidence(nl, j)
+    a.facts.update(
+        n_unstable_gpc=int((~stable(gp)).sum()),
+        n_gpc=len(gp),
+        lam_gpc=lam,
+        n_stable_gpc_best=int(stable(best).sum()),
+        median_iae_post_gpc_best=med(best["iae_post"]),
+    )
+    per_seed = pd.concat(
+        [cols(nl).assign(controller="nlgpc"), cols(gp).assign(controller="gpc")],
+        ignore_index=True,
+    )
+    ev = {
+        "C4a": a,
+        "C4b": sign_evidence(nl, j),
+        "C4c": sign_evidence(best, j, tuning=f"lam={lam:g}"),
+    }
+    return ev, {"c4_model4": per_seed}
 
 
 def cstr_evidence(
@@ -118,3 +165,14 @@ def c6(f: Frames, j: Judge) -> Evaluated:
         ignore_index=True,
     )
     return ev, {"c6_cstr": per_seed, "cstr_ts_dead_zone": sweep}
+
+
+def c7(f: Frames, j: Judge) -> Evaluated:
+    ev, parts = {}, []
+    for letter, (case, (text, _)) in zip("abcde", NEW_PLANTS.items(), strict=True):
+        df = f[new_plant_key(case)]
+        e = offset_evidence(df, j)
+        e.facts["case_text"] = text
+        ev[f"C7{letter}"] = e
+        parts.append(cols(df).assign(case=case))
+    return ev, {"c7_plants": pd.concat(parts, ignore_index=True)}

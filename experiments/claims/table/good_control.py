@@ -1,13 +1,31 @@
-"""C6, the exothermic CSTR: NLGPC controls To well with Fi within its bounds; with noise, without
-the dead zone, over Ts and over the dead zone."""
+"""C4, C6 and C7, NLGPC controls a plant well: the bilinear model 4 (judged by its offset,
+with the sign of each controller's offset); the exothermic CSTR (To controlled well with Fi
+within its bounds; with noise, without the dead zone, over Ts and over the dead zone); the
+plants that are not in the paper (not restricted to an order of dynamics or nonlinearity,
+judged by NLGPC's offset)."""
 
 from __future__ import annotations
 
 from ..verdict import FRACTION
-from .base import CLAIM, CSTR_SOURCE, SENSITIVITY, Row
-from .statements import Q_C6
+from .base import CLAIM, CSTR_SOURCE, OFFSET_REASON, SENSITIVITY, Row, offset_row, sign_row
+from .statements import Q_C4, Q_C6, Q_C7
 
-ROWS: tuple[Row, ...] = (
+C4_ROWS: tuple[Row, ...] = (
+    offset_row(
+        "C4a",
+        "C4",
+        "Model 4 (bilinear): NLGPC gives good control",
+        Q_C4,
+        "fig7 × seeds",
+        OFFSET_REASON + " GPC (no figure in the paper, model4_gpc) is unstable in "
+        "{n_unstable_gpc}/{n_gpc} seeds at Table 1's λ; at the best λ = {lam_gpc:g} of its "
+        "sweep {n_stable_gpc_best}/{n_gpc} are stable, median IAE_post "
+        "{median_iae_post_gpc_best:.3g}.",
+    ),
+    sign_row("C4b", "C4", "Model 4", "fig7 × seeds"),
+    sign_row("C4c", "C4", "Model 4", "model4_gpc at the best λ of its sweep × seeds", "GPC"),
+)
+C6_ROWS: tuple[Row, ...] = (
     *(
         Row(
             rid,
@@ -72,5 +90,18 @@ ROWS: tuple[Row, ...] = (
                 "{skips_by_dead_zone}.",
             ),
         )
+    ),
+)
+C7_ROWS: tuple[Row, ...] = (
+    *(
+        offset_row(
+            f"C7{letter}",
+            "C7",
+            "Not restricted to an order or nonlinearity: {case_text}",
+            Q_C7,
+            "the new plant × seeds (controller structure = the plant's)",
+            OFFSET_REASON[:-2] + ", max |u| {median_max_abs_u:.3g}).",
+        )
+        for letter in "abcde"
     ),
 )
