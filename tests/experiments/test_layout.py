@@ -62,6 +62,45 @@ def test_the_import_check_sees_relative_imports() -> None:
     assert "experiments.claims.analysis" in ev
 
 
+def _function_level_imports(path: Path) -> list[str]:
+    """The project modules (``experiments``, ``nlgpc``, relative) ``path`` imports inside a
+    function body, as ``line: module``."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    out = []
+    for fn in ast.walk(tree):
+        if not isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
+            continue
+        for node in ast.walk(fn):
+            if isinstance(node, ast.ImportFrom):
+                names = ["." * node.level + (node.module or "")]
+            elif isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            else:
+                continue
+            out += [
+                f"{node.lineno}: {n}" for n in names if n.startswith((".", "experiments", "nlgpc"))
+            ]
+    return out
+
+
+@pytest.mark.parametrize("package", ["claims", "studies", "paper"])
+def test_project_modules_are_imported_at_module_level(package: str) -> None:
+    """An import inside a function hides a cycle from the import graph (issue 26): the
+    claims, the studies and the paper import every project module at the top."""
+    found = {
+        str(p.relative_to(ROOT)): _function_level_imports(p)
+        for p in _modules(package)
+        if _function_level_imports(p)
+    }
+    assert not found, found
+
+
+def test_the_function_level_check_sees_a_local_import(tmp_path: Path) -> None:
+    src = tmp_path / "m.py"
+    src.write_text("import numpy\n\ndef f():\n    import math\n    from ..app import io\n")
+    assert _function_level_imports(src) == ["5: ..app"]
+
+
 # --- where config keys are read ---------------------------------------------------------------
 
 GROUPS = ("plant", "controller", "estimator")
