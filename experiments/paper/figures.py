@@ -39,9 +39,9 @@ from .comparison import draw_comparison
 from .draw import draw
 from .registry import COMPARISONS, EXPERIMENTS
 from .stored import load_run, read_bands, read_metrics
-from .style import STYLE, save
+from .style import save
 
-__all__ = ["JOBS", "STYLE", "compare", "draw_all", "save"]  # STYLE, save: for the studies
+__all__ = ["JOBS", "compare", "draw_all"]
 
 JOBS = 2  # worker processes of draw_all (the machine's cores); the files do not depend on it
 

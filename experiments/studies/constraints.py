@@ -30,7 +30,7 @@ from ..app.build import build, measure
 from ..app.compose import compose_config
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.settings import settings
-from ..paper.figures import STYLE, save
+from ..paper.style import STYLE, save
 
 DU_MAX = 0.5  # plant units per sample, model 2
 NU_N2 = 5  # N2 of the Nu comparison (Nu = 3 needs N2 − N1 + 1 >= 3)
