@@ -30,10 +30,15 @@ from typing import Any
 import pandas as pd
 
 from ..app.io import RESULTS
+from . import (
+    gpc_fails_on_hammerstein,
+    nlgpc_controls_well,
+    no_steady_state_error,
+    similar_on_linear,
+)
 from .analysis import DEFAULT as DEFAULT_ANALYSIS
 from .analysis import Analysis, Taus
-from .evidence import good_control, hammerstein, model1, model_error
-from .evidence.common import Evaluated, Frames, Judge
+from .evidence import Evaluated, Frames, Judge
 from .execute import execute
 from .extra import Extra, with_extra
 from .keys import RunKey
@@ -98,13 +103,13 @@ def per_seed_rows(claim: str, values: Sequence[float], stable: Sequence[bool]) -
 
 Evaluator = Callable[[Frames, Judge], Evaluated]
 EVALUATORS: dict[str, Evaluator] = {
-    "C1": model1.c1,
-    "C2": lambda f, j: hammerstein.c23("C2", f, j),
-    "C3": lambda f, j: hammerstein.c23("C3", f, j),
-    "C4": good_control.c4,
-    "C5": model_error.c5,
-    "C6": good_control.c6,
-    "C7": good_control.c7,
+    "C1": similar_on_linear.c1,
+    "C2": lambda f, j: gpc_fails_on_hammerstein.c23("C2", f, j),
+    "C3": lambda f, j: gpc_fails_on_hammerstein.c23("C3", f, j),
+    "C4": nlgpc_controls_well.c4,
+    "C5": no_steady_state_error.c5,
+    "C6": nlgpc_controls_well.c6,
+    "C7": nlgpc_controls_well.c7,
 }
 # The runs behind each claim's summary ``n``: keys of these experiments (and groups).
 _CLAIM_RUNS: dict[str, Callable[[RunKey], bool]] = {
@@ -158,14 +163,14 @@ def run_claims(
     run = with_extra(execute if execute_fn is None else execute_fn, extra)
     frames = run(plan_stage1(claims, seeds, disturbances, results_dir), workers)
     best = {
-        c: hammerstein.best_lambda(frames, HAMMERSTEIN_PAIRS[c][2])
+        c: gpc_fails_on_hammerstein.best_lambda(frames, HAMMERSTEIN_PAIRS[c][2])
         for c in HAMMERSTEIN_PAIRS
         if c in claims
     }
     frames.update(run(plan_stage2(claims, seeds, best), workers))
     tuned: dict[str, RunKey] = {}
     for c in best:
-        tuned[c] = hammerstein.best_tuned_key(frames, c)
+        tuned[c] = gpc_fails_on_hammerstein.best_tuned_key(frames, c)
         tuned[f"{c}-map"] = map_key_of(frames, c)
     frames.update(run(plan_stage3(claims, seeds, tuned), workers))
     return frames
@@ -195,7 +200,7 @@ def judge_claims(
     sweeps: dict[str, pd.DataFrame] = {}
     for c in claims:
         if c == "C5":
-            evidence, sw = model_error.c5(frames, j, disturbances)
+            evidence, sw = no_steady_state_error.c5(frames, j, disturbances)
         else:
             evidence, sw = EVALUATORS[c](frames, j)
         specs = [s for s in rows_of(c) if disturbances or not s.id.startswith("C5-")]
@@ -209,7 +214,7 @@ def judge_claims(
         rows.append(summary_row(c, subs, n_runs, analysis.cuts))
         rows.extend(subs)
         sweeps.update(sw)
-    sweeps.update(hammerstein.gpc_sweep(frames, claims))
+    sweeps.update(gpc_fails_on_hammerstein.gpc_sweep(frames, claims))
     table = pd.DataFrame(rows, columns=COLUMNS)
     return ClaimsOutput(
         table=table,

@@ -18,7 +18,8 @@ import numpy as np
 
 from . import criteria as crit
 from . import power
-from .table import CLAIMS_TABLE, SUMMARY_KIND, Row
+from .spec import SUMMARY_KIND, Row
+from .statements import CLAIMS_TABLE
 from .verdict import (
     DEFAULT_CUTS,
     FRACTION,

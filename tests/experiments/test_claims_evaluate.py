@@ -1,7 +1,8 @@
-"""The claims' evidence functions (experiments/claims/evidence/) on hand-made per-seed frames.
+"""The claims' evidence functions (each claim's module in experiments/claims/) on hand-made
+per-seed frames.
 
 Each claim's function turns per-seed frames into :class:`Evidence`, judged by a
-:class:`~experiments.claims.evidence.common.Judge` (the analysis of method §11.1 and its
+:class:`~experiments.claims.evidence.Judge` (the analysis of method §11.1 and its
 offset thresholds); here the frames are small tables whose right answer is known
 by hand (which tuning is best, which seeds pass a threshold), so a wrong choice
 (argmax for argmin, a mean for a median, the wrong threshold, window or band, one
@@ -25,8 +26,14 @@ import pytest
 from experiments.app.schemas import CSTRConfig, GPCConfig, RLSConfig
 from experiments.claims import disturbance as disturbance_claims
 from experiments.claims import evaluate as ev
+from experiments.claims import evidence as common
+from experiments.claims import (
+    gpc_fails_on_hammerstein,
+    nlgpc_controls_well,
+    no_steady_state_error,
+    similar_on_linear,
+)
 from experiments.claims.analysis import CLOSED_LOOP, DEFAULT, WINDOWS, Analysis, Taus
-from experiments.claims.evidence import common, good_control, hammerstein, model1, model_error
 from experiments.claims.keys import RunKey, Task
 from experiments.claims.plan import (
     CSTR_DEAD_ZONES,
@@ -145,20 +152,24 @@ def test_best_key_is_the_lowest_median_post_start_up_iae() -> None:
         c: _frame(3, iae_post=[0.5, math.inf, math.inf]),  # unstable seeds count as inf
         d: _frame(3, iae_post=[2.0, 2.0, 2.0]),  # ties with a
     }
-    assert hammerstein.best_key(frames, [a, b, c, d]) == a  # the lowest median, ties to the first
-    assert hammerstein.best_key(frames, [d, a]) == d
-    assert hammerstein.best_key(frames, [c, b]) == b  # an inf median is worse than any finite one
-    assert hammerstein.best_key(frames, [c]) == c
+    assert (
+        gpc_fails_on_hammerstein.best_key(frames, [a, b, c, d]) == a
+    )  # the lowest median, ties to the first
+    assert gpc_fails_on_hammerstein.best_key(frames, [d, a]) == d
+    assert (
+        gpc_fails_on_hammerstein.best_key(frames, [c, b]) == b
+    )  # an inf median is worse than any finite one
+    assert gpc_fails_on_hammerstein.best_key(frames, [c]) == c
 
 
 def test_best_lambda_is_chosen_among_the_heavily_penalised_lambdas() -> None:
     medians = dict(zip(GPC_LAMBDAS, [0.1, 5.0, 4.0, 2.0, 2.0, 3.0, 9.0], strict=True))
     frames = {gpc_key("fig4", lam): _frame(3, iae_post=[m] * 3) for lam, m in medians.items()}
     # Table 1's λ (the lowest median here) is not a heavy penalty; 0.1 and 1 tie: the first
-    assert hammerstein.best_lambda(frames, "fig4") == 0.1
+    assert gpc_fails_on_hammerstein.best_lambda(frames, "fig4") == 0.1
     frames[gpc_key("fig4", 1e-3)] = _frame(3, iae_post=[1.0] * 3)
     assert (
-        hammerstein.best_lambda(frames, "fig4") == 1e-3
+        gpc_fails_on_hammerstein.best_lambda(frames, "fig4") == 1e-3
     )  # the smallest heavy λ is a candidate too
 
 
@@ -179,19 +190,19 @@ def test_best_lambda_of_the_summary_is_the_claims_choice() -> None:
         rows, columns=["plant", "forgetting", "orders", "lam", "median_iae_post"]
     )
     assert RLSConfig.forgetting == 1.0 and GPCConfig.orders == "selected"
-    assert hammerstein.best_lambda_of_summary(summary, "model2") == 1e-3
-    assert hammerstein.best_lambda_of_summary(summary, "model3") == 0.1
+    assert gpc_fails_on_hammerstein.best_lambda_of_summary(summary, "model2") == 1e-3
+    assert gpc_fails_on_hammerstein.best_lambda_of_summary(summary, "model3") == 0.1
     with pytest.raises(KeyError, match="model4: no GPC λ sweep"):
-        hammerstein.best_lambda_of_summary(summary, "model4")
+        gpc_fails_on_hammerstein.best_lambda_of_summary(summary, "model4")
 
 
 def test_tuning_label_names_each_setting_by_its_last_part() -> None:
     key = RunKey("fig4", (("controller.lam", 1.0), ("controller.orders", "plant"), ("x.N2", 6)))
-    assert hammerstein.tuning_label(key) == "lam=1, orders=plant, N2=6"
+    assert gpc_fails_on_hammerstein.tuning_label(key) == "lam=1, orders=plant, N2=6"
     deep = RunKey("fig4", (("controller.model.nA", 3), ("a.b.c", 0.5)))
-    assert hammerstein.tuning_label(deep) == "nA=3, c=0.5"
+    assert gpc_fails_on_hammerstein.tuning_label(deep) == "nA=3, c=0.5"
     assert (
-        hammerstein.tuning_label(RunKey("fig4", (("estimator.forgetting", 0.98),)))
+        gpc_fails_on_hammerstein.tuning_label(RunKey("fig4", (("estimator.forgetting", 0.98),)))
         == "forgetting=0.98"
     )
 
@@ -359,7 +370,7 @@ def test_c1_similar_means_within_a_factor_of_1_25_either_way() -> None:
     assert SIMILAR_FACTOR == 1.25  # the band docs/method.md and REPORT.md state
     ratios = [1.25, 0.8, 1.24, 0.81, 1.26, 0.79]
     act = [1.01, 1.0, 0.99, 2.0, 3.0, 0.0]
-    evidence, sweeps = model1.c1(_c1_frames(ratios, act), J)
+    evidence, sweeps = similar_on_linear.c1(_c1_frames(ratios, act), J)
     rows = _rows(evidence)
     assert (rows["C1a"]["n"], rows["C1a"]["n_pass"]) == (6, 4)
     assert rows["C1a"]["threshold"] == "in [0.80, 1.25]"
@@ -427,21 +438,23 @@ def test_c1_similar_means_within_a_factor_of_1_25_either_way() -> None:
     # no NLGPC seed saturated: no note
     quiet = _c1_frames(ratios, act)
     quiet[RunKey("fig1")] = quiet[RunKey("fig1")].assign(status="ok")
-    assert model1.c1(quiet, J)[0]["C1a"].facts["saturated_note"] == ""
-    assert "saturated" not in build_row(row("C1a"), model1.c1(quiet, J)[0]["C1a"])["reason"]
+    assert similar_on_linear.c1(quiet, J)[0]["C1a"].facts["saturated_note"] == ""
+    assert (
+        "saturated" not in build_row(row("C1a"), similar_on_linear.c1(quiet, J)[0]["C1a"])["reason"]
+    )
 
 
 def test_c1_rows_are_deterministic_only_when_both_controllers_runs_are() -> None:
     ratios, act = [1.0, 1.1], [2.0, 0.0]
     rows = ("C1a", "C1b", "C1d")
-    noisy = model1.c1(_c1_frames(ratios, act), J)[0]
+    noisy = similar_on_linear.c1(_c1_frames(ratios, act), J)[0]
     assert not any(noisy[r].deterministic for r in (*rows, "C1c"))
-    det = model1.c1(_c1_frames(ratios, act, (True, True, True, True)), J)[0]
+    det = similar_on_linear.c1(_c1_frames(ratios, act, (True, True, True, True)), J)[0]
     assert all(det[r].deterministic for r in (*rows, "C1c"))
     # the noisy pair and the noise-free pair are judged apart
-    nf_only = model1.c1(_c1_frames(ratios, act, (False, True, True, True)), J)[0]
+    nf_only = similar_on_linear.c1(_c1_frames(ratios, act, (False, True, True, True)), J)[0]
     assert not any(nf_only[r].deterministic for r in rows) and nf_only["C1c"].deterministic
-    one_nf = model1.c1(_c1_frames(ratios, act, (True, True, True, False)), J)[0]
+    one_nf = similar_on_linear.c1(_c1_frames(ratios, act, (True, True, True, False)), J)[0]
     assert all(one_nf[r].deterministic for r in rows) and not one_nf["C1c"].deterministic
     built = _rows(det)
     assert built["C1a"]["deterministic"] and math.isnan(built["C1a"]["ci_low"])
@@ -451,7 +464,7 @@ def test_c1_needs_paired_seeds() -> None:
     frames = _c1_frames([1.0, 1.0], [1.0, 1.0])
     frames[RunKey("fig2")] = _frame(2, seed=[0, 5])
     with pytest.raises(RuntimeError, match=r"^C1: NLGPC and GPC runs are not paired by seed$"):
-        model1.c1(frames, J)
+        similar_on_linear.c1(frames, J)
 
 
 # ---------------------------------------------------------------- C2 (C3 alike)
@@ -519,7 +532,7 @@ def _persist_frames(key: RunKey) -> dict[RunKey, pd.DataFrame]:
 
 def test_c2_rows_from_hand_made_runs() -> None:
     frames = _c2_frames()
-    evidence, sweeps = hammerstein.c23("C2", frames, J)
+    evidence, sweeps = gpc_fails_on_hammerstein.c23("C2", frames, J)
     rows = _rows(evidence)
     n_pass = {rid: r["n_pass"] for rid, r in rows.items()}
     assert n_pass == {
@@ -626,13 +639,13 @@ def test_c2_rows_from_hand_made_runs() -> None:
 def test_c2_without_unstable_loose_runs_says_so() -> None:
     frames = _c2_frames()
     frames[gpc_key("fig4", GPC_LAMBDAS[0])] = _frame(excursion_post=[0.5, 2.0, 0.5, 0.5])
-    evidence, _ = hammerstein.c23("C2", frames, J)
+    evidence, _ = gpc_fails_on_hammerstein.c23("C2", frames, J)
     assert evidence["C2b"].facts["median_unstable_at"] == "-"
     assert evidence["C2e"].facts["best_tuning"] == "lam=0.1, forgetting=0.98"
     frames[gpc_key("fig4", 100.0)] = _frame(iae_post=[1.0] * N)  # now the best λ is the largest
     frames.update({gpc_key("fig4", 100.0, v): _frame() for v in GPC_VARIANTS})
     frames.update(_persist_frames(gpc_key("fig4", 100.0)))
-    evidence, _ = hammerstein.c23("C2", frames, J)
+    evidence, _ = gpc_fails_on_hammerstein.c23("C2", frames, J)
     assert evidence["C2e"].facts["larger_lambda_offsets"] == "no larger λ"
 
 
@@ -657,9 +670,9 @@ def test_c2_another_window_judges_both_controllers_with_it() -> None:
     """X2: NLGPC's offset and sign rows and GPC's alike read the 5-sample offsets and are
     held to the 5-sample threshold; the IAE rows do not depend on the window."""
     frames = _c2_window5_frames()
-    evidence, _ = hammerstein.c23("C2", frames, J5)
+    evidence, _ = gpc_fails_on_hammerstein.c23("C2", frames, J5)
     rows = _rows(evidence)
-    default = _rows(hammerstein.c23("C2", frames, J)[0])
+    default = _rows(gpc_fails_on_hammerstein.c23("C2", frames, J)[0])
     assert {rid: r["n_pass"] for rid, r in rows.items()} == {
         "C2a": 2,  # |−0.06|, 0.02 <= 0.07; 0.08 and 0.075 not
         "C2b": default["C2b"]["n_pass"],
@@ -690,7 +703,7 @@ def test_c2_another_window_judges_both_controllers_with_it() -> None:
 
 def test_c2_closed_loop_threshold_is_the_same_for_both_controllers() -> None:
     """X1 closed_loop: τ = 0.04 · 0.05 / 0.1 = 0.02 for NLGPC's row and GPC's."""
-    evidence, _ = hammerstein.c23("C2", _c2_frames(), JC)
+    evidence, _ = gpc_fails_on_hammerstein.c23("C2", _c2_frames(), JC)
     rows = _rows(evidence)
     for rid in ("C2a", "C2e", "C2e-map"):
         assert rows[rid]["threshold_value"] == pytest.approx(0.02), rid
@@ -700,7 +713,7 @@ def test_c2_closed_loop_threshold_is_the_same_for_both_controllers() -> None:
 def test_c2_gpc_sign_test_without_a_stable_seed_is_not_testable() -> None:
     frames = _c2_frames()
     frames[gpc_key("fig4", 0.1, BEST)] = frames[gpc_key("fig4", 0.1, BEST)].assign(unstable=1)
-    r = build_row(row("C2g"), hammerstein.c23("C2", frames, J)[0]["C2g"])
+    r = build_row(row("C2g"), gpc_fails_on_hammerstein.c23("C2", frames, J)[0]["C2g"])
     assert (r["n"], r["verdict"]) == (0, NOT_TESTABLE)
     assert r["reason"] == (
         "Not testable: no stable seed whose offset has a sign (4 of 4 runs unstable)."
@@ -709,21 +722,25 @@ def test_c2_gpc_sign_test_without_a_stable_seed_is_not_testable() -> None:
 
 def test_c2_rows_are_deterministic_when_their_runs_are() -> None:
     det = {k: df.assign(deterministic=True) for k, df in _c2_frames().items()}
-    evidence = hammerstein.c23("C2", det, J)[0]
+    evidence = gpc_fails_on_hammerstein.c23("C2", det, J)[0]
     assert all(e.deterministic for e in evidence.values())
-    noisy = hammerstein.c23("C2", _c2_frames(), J)[0]  # the -nf rows' runs are noise-free
+    noisy = gpc_fails_on_hammerstein.c23("C2", _c2_frames(), J)[
+        0
+    ]  # the -nf rows' runs are noise-free
     assert {r for r, e in noisy.items() if e.deterministic} == {
         "C2e-persists-nf",
         "C2e-map-persists-nf",
     }
     # a noisy NLGPC: every row that judges NLGPC's runs; a noisy loose GPC: C2b and C2c
-    nl = hammerstein.c23("C2", {**det, RunKey("fig3"): _c2_frames()[RunKey("fig3")]}, J)[0]
+    nl = gpc_fails_on_hammerstein.c23(
+        "C2", {**det, RunKey("fig3"): _c2_frames()[RunKey("fig3")]}, J
+    )[0]
     assert {r for r, e in nl.items() if not e.deterministic} == {"C2a", "C2d", "C2f", "C2d-map"}
     lk = gpc_key("fig4", GPC_LAMBDAS[0])
-    loose = hammerstein.c23("C2", {**det, lk: _c2_frames()[lk]}, J)[0]
+    loose = gpc_fails_on_hammerstein.c23("C2", {**det, lk: _c2_frames()[lk]}, J)[0]
     assert {r for r, e in loose.items() if not e.deterministic} == {"C2b", "C2c"}
     heavy_key = gpc_key("fig4", 0.1)
-    heavy = hammerstein.c23("C2", {**det, heavy_key: _c2_frames()[heavy_key]}, J)[0]
+    heavy = gpc_fails_on_hammerstein.c23("C2", {**det, heavy_key: _c2_frames()[heavy_key]}, J)[0]
     assert {r for r, e in heavy.items() if not e.deterministic} == {"C2c", "C2d"}
 
 
@@ -731,7 +748,7 @@ def test_gpc_sweep_summarises_every_lambda_run() -> None:
     frames = dict(reversed(_c2_frames().items()))  # the summary is sorted, whatever the order
     frames[RunKey("fig4", (("controller.lam", 1.0),), "map")] = _frame()  # a group: left out
     frames[RunKey("fig4")] = _frame()  # no λ setting: left out
-    out = hammerstein.gpc_sweep(frames, ["C2"])
+    out = gpc_fails_on_hammerstein.gpc_sweep(frames, ["C2"])
     full = out["gpc_tuning_summary"]
     assert len(full) == len(GPC_LAMBDAS) + len(GPC_VARIANTS) and full["n"].eq(N).all()
     front = ["plant", "lam", "forgetting", "orders"]
@@ -755,10 +772,10 @@ def test_gpc_sweep_summarises_every_lambda_run() -> None:
     assert list(per_seed.columns[:4]) == front
     assert len(per_seed) == N * len(full) and set(per_seed["plant"]) == {"model2"}
     assert per_seed.index.equals(pd.RangeIndex(len(per_seed)))
-    assert hammerstein.gpc_sweep(frames, ["C1"]) == {}
+    assert gpc_fails_on_hammerstein.gpc_sweep(frames, ["C1"]) == {}
     # a later claim alone: the sweep of its plant only
     m4 = {gpc_key("model4_gpc", lam): _frame(lam=lam) for lam in GPC_LAMBDAS}
-    out4 = hammerstein.gpc_sweep({**frames, **m4}, ["C4"])
+    out4 = gpc_fails_on_hammerstein.gpc_sweep({**frames, **m4}, ["C4"])
     assert set(out4["gpc_lambda"]["plant"]) == {"model4"}
     assert len(out4["gpc_tuning_summary"]) == len(GPC_LAMBDAS)
 
@@ -786,7 +803,7 @@ def _c4_frames(n: int = N, n_pass: int = 3) -> dict[RunKey, pd.DataFrame]:
 
 def test_c4_rows() -> None:
     frames = _c4_frames()
-    evidence, sweeps = good_control.c4(frames, J)
+    evidence, sweeps = nlgpc_controls_well.c4(frames, J)
     rows = _rows(evidence)
     assert rows["C4a"]["n_pass"] == 3 and rows["C4b"]["n_pass"] == 4
     f = evidence["C4a"].facts
@@ -805,7 +822,7 @@ def test_c4_rows() -> None:
     five[RunKey("fig7")] = frames[RunKey("fig7")].assign(segs=_segs([0.1, 0.2, -0.3, 0.4]))
     best = gpc_key("model4_gpc", 1.0)
     five[best] = frames[best].assign(segs=_segs([0.1, 9.0, 0.2, 0.3]))
-    e5 = good_control.c4(five, J5)[0]
+    e5 = nlgpc_controls_well.c4(five, J5)[0]
     assert e5["C4b"].facts["n_positive"] == 3 and e5["C4c"].facts["n_positive"] == 3
     np.testing.assert_allclose(e5["C4a"].values, [0.1, 0.2, 0.3, 0.4])
     assert e5["C4a"].limit == 0.07
@@ -838,7 +855,7 @@ def _c5_frames() -> dict[RunKey, pd.DataFrame]:
 
 def test_c5_rows() -> None:
     frames = _c5_frames()
-    evidence, sweeps = model_error.c5(frames, J, disturbances=False)
+    evidence, sweeps = no_steady_state_error.c5(frames, J, disturbances=False)
     assert not any(rid.startswith("C5-") for rid in evidence)
     rows = _rows(evidence)
     assert (rows["C5a"]["n"], rows["C5a"]["n_pass"]) == (4, 2)  # the unstable seed fails
@@ -877,15 +894,15 @@ def test_c5_rows() -> None:
     assert sweeps["c5_noise_free"].index.equals(pd.RangeIndex(len(MISMATCH_CASES)))
     assert bias.index.equals(pd.RangeIndex(len(NLGPC_LAMBDAS)))
     frames[lambda_key(NLGPC_LAMBDAS[2])] = _frame(1, offset_post=[1e-4])  # equal to the last
-    c5 = model_error.c5(frames, J, disturbances=False)[0]
+    c5 = no_steady_state_error.c5(frames, J, disturbances=False)[0]
     assert c5["C5λ"].facts["monotone"] == "not monotone"
     assert not c5["C5λ"].deterministic  # one λ's run is noisy
     det = {k: df.assign(deterministic=True) for k, df in _c5_frames().items()}
-    assert model_error.c5(det, J, disturbances=False)[0]["C5a"].deterministic
+    assert no_steady_state_error.c5(det, J, disturbances=False)[0]["C5a"].deterministic
 
 
 def test_c5_with_another_window_and_threshold() -> None:
-    evidence, _ = model_error.c5(_c5_frames(), J5, disturbances=False)
+    evidence, _ = no_steady_state_error.c5(_c5_frames(), J5, disturbances=False)
     rows = _rows(evidence)
     np.testing.assert_allclose(evidence["C5a"].values, [0.01, 0.065, 0.08, np.inf])  # inf: unstable
     assert evidence["C5a"].limit == 0.07 and rows["C5a"]["n_pass"] == 2
@@ -894,7 +911,7 @@ def test_c5_with_another_window_and_threshold() -> None:
     assert lam_ev.limit == 0.035  # the paper's noise, 5 samples
     np.testing.assert_allclose(lam_ev.values[:4], np.array(NLGPC_LAMBDAS[:4]) / 5)
     assert lam_ev.values[4] == math.inf  # the unstable λ
-    closed = model_error.c5(_c5_frames(), JC, disturbances=False)[0]
+    closed = no_steady_state_error.c5(_c5_frames(), JC, disturbances=False)[0]
     assert closed["C5a"].limit == pytest.approx(0.02)
     assert closed["C5λ"].limit == pytest.approx(0.04 * 0.03 / 0.1)  # τ at the paper's noise
 
@@ -905,7 +922,7 @@ def test_c5_without_a_stable_seed_is_a_finding_not_untestable() -> None:
     frames = _c5_frames()
     first = mismatch_key(next(iter(MISMATCH_CASES)))
     frames[first] = frames[first].assign(unstable=1, offset_post=np.inf)
-    e = model_error.c5(frames, J, disturbances=False)[0]["C5a"]
+    e = no_steady_state_error.c5(frames, J, disturbances=False)[0]["C5a"]
     assert e.facts["n_unstable"] == N and e.facts["n_stable"] == 0
     assert e.noise is None  # no stable run: no offset whose size a power could be of
     r = build_row(row("C5a"), e)
@@ -944,39 +961,39 @@ def test_c5_adds_the_disturbance_rows_judged_with_the_same_analysis(
 
     monkeypatch.setattr(disturbance_claims, "disturbance_evidence", disturbance_evidence)
     frames = _c5_frames()
-    evidence, _ = model_error.c5(frames, J5)  # with the disturbance rows by default
+    evidence, _ = no_steady_state_error.c5(frames, J5)  # with the disturbance rows by default
     assert len(seen) == 1 and seen[0][0] is frames
     assert seen[0][1] is J5.analysis and seen[0][2] is J5.taus
     assert all(evidence[rid] is e for rid, e in stub.items())
     assert "C5a" in evidence and "C5λ" in evidence
-    model_error.c5(frames, J5, disturbances=False)
+    no_steady_state_error.c5(frames, J5, disturbances=False)
     assert len(seen) == 1  # not asked for
 
 
 def test_a_case_without_a_row_letter_is_an_error(monkeypatch: pytest.MonkeyPatch) -> None:
     """Five rows C5a–e and C7a–e: a sixth case fails loudly instead of being dropped."""
     extra = {**MISMATCH_CASES, "sixth": MISMATCH_CASES["model2_first_order_A"]}
-    monkeypatch.setattr(model_error, "MISMATCH_CASES", extra)
+    monkeypatch.setattr(no_steady_state_error, "MISMATCH_CASES", extra)
     frames = {mismatch_key(c): _frame() for c in MISMATCH_CASES}
     frames.update({mismatch_key(c, noise_free=True): _frame(1) for c in MISMATCH_CASES})
     frames.update({lambda_key(lam): _frame(1) for lam in NLGPC_LAMBDAS})
     with pytest.raises(ValueError, match="zip"):
-        model_error.c5(frames, J, disturbances=False)
+        no_steady_state_error.c5(frames, J, disturbances=False)
     plants = {**NEW_PLANTS, "sixth": NEW_PLANTS["high_nB"]}
-    monkeypatch.setattr(good_control, "NEW_PLANTS", plants)
+    monkeypatch.setattr(nlgpc_controls_well, "NEW_PLANTS", plants)
     with pytest.raises(ValueError, match="zip"):
-        good_control.c7({new_plant_key(c): _frame() for c in NEW_PLANTS}, J)
+        nlgpc_controls_well.c7({new_plant_key(c): _frame() for c in NEW_PLANTS}, J)
 
 
 def test_c7_rows() -> None:
     frames = {new_plant_key(c): _frame(offset_post=[0.01, 0.2, 0.03, 0.04]) for c in NEW_PLANTS}
-    evidence, sweeps = good_control.c7(frames, J)
+    evidence, sweeps = nlgpc_controls_well.c7(frames, J)
     rows = _rows(evidence)
     assert [rows[f"C7{x}"]["n_pass"] for x in "abcde"] == [3] * 5
     assert evidence["C7c"].facts["case_text"] == list(NEW_PLANTS.values())[2][0]
     assert sweeps["c7_plants"]["case"].tolist() == [c for c in NEW_PLANTS for _ in range(N)]
     assert sweeps["c7_plants"].index.equals(pd.RangeIndex(N * len(NEW_PLANTS)))
-    closed = good_control.c7(frames, JC)[0]  # τ = 0.02: 0.01 only
+    closed = nlgpc_controls_well.c7(frames, JC)[0]  # τ = 0.02: 0.01 only
     assert [_rows(closed)[f"C7{x}"]["n_pass"] for x in "abcde"] == [1] * 5
 
 
@@ -1015,7 +1032,7 @@ def _c6_frames() -> dict[RunKey, pd.DataFrame]:
 
 
 def test_c6_rows() -> None:
-    evidence, sweeps = good_control.c6(_c6_frames(), J)
+    evidence, sweeps = nlgpc_controls_well.c6(_c6_frames(), J)
     rows = _rows(evidence)
     # C6b: settled within half a segment (25 samples) and in bounds and within 0.5 K
     assert rows["C6a"]["n_pass"] == 1
@@ -1061,8 +1078,8 @@ def test_c6_rows() -> None:
 def test_c6_keeps_its_band_under_the_closed_loop_threshold() -> None:
     """The CSTR's τ is a settling band, not noise: X1 does not move it (C6d's failures
     neither)."""
-    closed, _ = good_control.c6(_c6_frames(), JC)
-    default, _ = good_control.c6(_c6_frames(), J)
+    closed, _ = nlgpc_controls_well.c6(_c6_frames(), JC)
+    default, _ = nlgpc_controls_well.c6(_c6_frames(), J)
     for rid in ("C6a", "C6b", "C6c", "C6d", "C6e"):
         assert closed[rid].limit == 0.5, rid
         assert closed[rid].facts == default[rid].facts, rid
@@ -1075,7 +1092,7 @@ def test_c6_with_another_window() -> None:
     frames[key] = frames[key].assign(segs=_segs([0.1, -0.4, 0.6, 0.3]))
     for k in [k for k in frames if k.experiment == "fig8" and k != key]:
         frames[k] = frames[k].assign(segs=_segs([0.7] * len(frames[k])))
-    evidence, _ = good_control.c6(frames, J5)
+    evidence, _ = nlgpc_controls_well.c6(frames, J5)
     np.testing.assert_allclose(evidence["C6b"].values, [0.1, 0.4, 0.6, 0.3])
     assert list(evidence["C6b"].passed) == [True, False, False, False]
     assert evidence["C6d"].facts["failures"].count("offset 0.7 K") == len(CSTR_TS)
@@ -1088,7 +1105,7 @@ def test_c6_with_no_failure_says_none() -> None:
             frames[cstr_sweep_key(ts, dz)] = _frame(
                 1, offset_post=[0.1], tau_w10=[0.5], tau_band=[1.0]
             )
-    evidence, _ = good_control.c6(frames, J)
+    evidence, _ = nlgpc_controls_well.c6(frames, J)
     assert evidence["C6d"].facts["failures"] == evidence["C6e"].facts["failures"] == "none"
 
 
@@ -1106,7 +1123,10 @@ def test_judge_claims_builds_each_claims_rows_and_summary_in_table_order() -> No
     assert table["claim"].tolist() == ["C1", "C1a", "C1b", "C1c", "C1d", "C4", "C4a", "C4b", "C4c"]
     by_id = table.set_index("claim")
     # each row is its evidence function's, built with the default analysis
-    expected = {**_rows(model1.c1(frames, J)[0]), **_rows(good_control.c4(frames, J)[0])}
+    expected = {
+        **_rows(similar_on_linear.c1(frames, J)[0]),
+        **_rows(nlgpc_controls_well.c4(frames, J)[0]),
+    }
     for rid, r in expected.items():
         for col in ("n", "n_pass", "verdict", "threshold", "reason", "deterministic"):
             assert by_id.loc[rid, col] == r[col], (rid, col)

@@ -1,4 +1,5 @@
-"""The claims table as data (experiments/claims/table/) and the rows built from it."""
+"""The claims table as data (experiments/claims/table.py and each claim's module) and the
+rows built from it."""
 
 from __future__ import annotations
 
@@ -261,8 +262,8 @@ def test_each_row_uses_the_comparison_its_statement_calls_for():
 def test_sign_evidence_counts_stable_seeds_only_and_c5_filters_unstable_ones():
     import pandas as pd
 
-    from experiments.claims.evidence import common as ev
-    from experiments.claims.evidence.model_error import c5
+    from experiments.claims import evidence as ev
+    from experiments.claims.no_steady_state_error import c5
     from experiments.claims.plan import MISMATCH_CASES, NLGPC_LAMBDAS, lambda_key, mismatch_key
 
     df = pd.DataFrame(

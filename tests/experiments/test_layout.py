@@ -58,7 +58,7 @@ def test_the_import_check_sees_relative_imports() -> None:
     """The checks above would pass vacuously if relative imports were not resolved."""
     mv = _imports(ROOT / "experiments" / "studies" / "multiverse.py")
     assert "experiments.claims.evaluate" in mv and "experiments.studies.readings" in mv
-    ev = _imports(ROOT / "experiments" / "claims" / "evidence" / "common.py")
+    ev = _imports(ROOT / "experiments" / "claims" / "evidence.py")
     assert "experiments.claims.analysis" in ev
 
 

@@ -7,7 +7,7 @@ import pytest
 
 from experiments.app.compose import compose_config
 from experiments.app.io import CONFIGS, RESULTS
-from experiments.claims.evidence.hammerstein import best_lambda_of_summary
+from experiments.claims.gpc_fails_on_hammerstein import best_lambda_of_summary
 from experiments.paper.registry import (
     BEST_LAMBDA_CLAIM,
     COMPARISONS,

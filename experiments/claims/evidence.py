@@ -1,4 +1,4 @@
-"""What every claim family's evidence uses: the per-seed columns written beside
+"""What every claim's evidence uses: the per-seed columns written beside
 ``claims.csv``, the small reductions of a configuration's per-seed frame, and
 :class:`Judge`, the analysis (method §11.1) with its offset thresholds."""
 
@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..analysis import (
+from .analysis import (
     Analysis,
     Taus,
     level_iae,
@@ -22,9 +22,9 @@ from ..analysis import (
     measured_windows,
     window_noise,
 )
-from ..keys import RunKey
-from ..power import OFFSET_ABOVE, OFFSET_WITHIN, RATIO_ABOVE, RATIO_WITHIN, Noise, log_spread
-from ..rows import Evidence, quantile
+from .keys import RunKey
+from .power import OFFSET_ABOVE, OFFSET_WITHIN, RATIO_ABOVE, RATIO_WITHIN, Noise, log_spread
+from .rows import Evidence, quantile
 
 Frames = dict[RunKey, pd.DataFrame]
 Evaluated = tuple[dict[str, Evidence], dict[str, pd.DataFrame]]  # evidence by row, sweeps

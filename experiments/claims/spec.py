@@ -7,13 +7,13 @@ from dataclasses import dataclass
 
 from nlgpc.noise import NOISE_K
 
-from ..thresholds import (
+from .thresholds import (
     CSTR_SETTLE_FRACTION,
     EXCURSION_RANGES,
     MORE_ACTIVE_RATIO,
     SIMILAR_FACTOR,
 )
-from ..verdict import FRACTION, SIGN_TEST, SIGN_TEST_P
+from .verdict import FRACTION, SIGN_TEST, SIGN_TEST_P
 
 SENSITIVITY = "Sensitivity:"
 BEYOND = "Beyond the paper:"  # statements of uncounted rows that go past what the paper tested

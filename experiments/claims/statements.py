@@ -3,7 +3,7 @@ for tables; the quotes the rows of each claim family cite."""
 
 from __future__ import annotations
 
-from .base import Claim
+from .spec import Claim
 
 Q_C1 = (
     "for a linear process model, the general form of NLGPC produces a response similar to "

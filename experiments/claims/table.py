@@ -7,13 +7,15 @@ runs it needs, the metric, the comparison (a name in
 from, the verdict rule (:mod:`experiments.claims.verdict`), whether it counts
 toward the claim's summary, and a reason template. The templates use only
 fields computed from the runs (``{n_pass}``, ``{median_iae_post:.3g}`` …: the
-evidence of :mod:`experiments.claims.evidence`); a test formats every template
+evidence of each claim's module); a test formats every template
 with the evidence of a small evaluation, so a field that is not computed fails.
 
-One module per claim family holds its rows (:mod:`.model1` C1, :mod:`.hammerstein`
-C2/C3, :mod:`.model_error` C5, :mod:`.good_control` C4, C6 and C7: NLGPC controls a
-plant well); :mod:`.statements` the claims and the paper's words, :mod:`.base` the
-records and what the families share. The table is their rows in claim order.
+One module per claim, named after what it claims, holds its rows and its evidence
+(:mod:`.similar_on_linear` C1, :mod:`.gpc_fails_on_hammerstein` C2 and C3 ("as C2"),
+:mod:`.nlgpc_controls_well` C4, C6 and C7, :mod:`.no_steady_state_error` C5, with the
+disturbance rows of :mod:`.disturbance`); :mod:`.statements` holds the claims and the
+paper's words, :mod:`.spec` the records and what the claims share, and
+:mod:`.evidence` what their evidence shares. The table is their rows in claim order.
 
 Two kinds of row:
 
@@ -29,17 +31,22 @@ Two kinds of row:
 
 from __future__ import annotations
 
-from . import good_control, hammerstein, model1, model_error
-from .base import BEYOND, CLAIM, FINDING, SENSITIVITY, SUMMARY_KIND, Claim, Row
+from . import (
+    gpc_fails_on_hammerstein,
+    nlgpc_controls_well,
+    no_steady_state_error,
+    similar_on_linear,
+)
+from .spec import BEYOND, CLAIM, FINDING, SENSITIVITY, SUMMARY_KIND, Claim, Row
 from .statements import CLAIM_IDS, CLAIMS_TABLE
 
 ROWS: tuple[Row, ...] = (
-    *model1.ROWS,
-    *hammerstein.ROWS,
-    *good_control.C4_ROWS,
-    *model_error.ROWS,
-    *good_control.C6_ROWS,
-    *good_control.C7_ROWS,
+    *similar_on_linear.ROWS,
+    *gpc_fails_on_hammerstein.ROWS,
+    *nlgpc_controls_well.C4_ROWS,
+    *no_steady_state_error.ROWS,
+    *nlgpc_controls_well.C6_ROWS,
+    *nlgpc_controls_well.C7_ROWS,
 )
 ROW_IDS = tuple(r.id for r in ROWS)
 # The headline comparison: GPC at the best heavy λ against NLGPC, post-start-up IAE ratio
