@@ -31,9 +31,11 @@ import pandas as pd
 
 from ..app.io import RESULTS
 from . import (
+    good_on_bilinear,
+    good_on_cstr,
     gpc_fails_on_hammerstein,
-    nlgpc_controls_well,
     no_steady_state_error,
+    not_restricted,
     similar_on_linear,
 )
 from .analysis import DEFAULT as DEFAULT_ANALYSIS
@@ -106,10 +108,10 @@ EVALUATORS: dict[str, Evaluator] = {
     "C1": similar_on_linear.c1,
     "C2": lambda f, j: gpc_fails_on_hammerstein.c23("C2", f, j),
     "C3": lambda f, j: gpc_fails_on_hammerstein.c23("C3", f, j),
-    "C4": nlgpc_controls_well.c4,
+    "C4": good_on_bilinear.c4,
     "C5": no_steady_state_error.c5,
-    "C6": nlgpc_controls_well.c6,
-    "C7": nlgpc_controls_well.c7,
+    "C6": good_on_cstr.c6,
+    "C7": not_restricted.c7,
 }
 # The runs behind each claim's summary ``n``: keys of these experiments (and groups).
 _CLAIM_RUNS: dict[str, Callable[[RunKey], bool]] = {

@@ -12,10 +12,11 @@ with the evidence of a small evaluation, so a field that is not computed fails.
 
 One module per claim, named after what it claims, holds its rows and its evidence
 (:mod:`.similar_on_linear` C1, :mod:`.gpc_fails_on_hammerstein` C2 and C3 ("as C2"),
-:mod:`.nlgpc_controls_well` C4, C6 and C7, :mod:`.no_steady_state_error` C5, with the
-disturbance rows of :mod:`.disturbance`); :mod:`.statements` holds the claims and the
-paper's words, :mod:`.spec` the records and what the claims share, and
-:mod:`.evidence` what their evidence shares. The table is their rows in claim order.
+:mod:`.good_on_bilinear` C4, :mod:`.no_steady_state_error` C5 with the disturbance rows
+of :mod:`.disturbance`, :mod:`.good_on_cstr` C6, :mod:`.not_restricted` C7);
+:mod:`.statements` holds the claims and the paper's words, :mod:`.spec` the records and
+what the claims share, and :mod:`.evidence` what their evidence shares. The table is
+their rows in claim order.
 
 Two kinds of row:
 
@@ -32,9 +33,11 @@ Two kinds of row:
 from __future__ import annotations
 
 from . import (
+    good_on_bilinear,
+    good_on_cstr,
     gpc_fails_on_hammerstein,
-    nlgpc_controls_well,
     no_steady_state_error,
+    not_restricted,
     similar_on_linear,
 )
 from .spec import BEYOND, CLAIM, FINDING, SENSITIVITY, SUMMARY_KIND, Claim, Row
@@ -43,10 +46,10 @@ from .statements import CLAIM_IDS, CLAIMS_TABLE
 ROWS: tuple[Row, ...] = (
     *similar_on_linear.ROWS,
     *gpc_fails_on_hammerstein.ROWS,
-    *nlgpc_controls_well.C4_ROWS,
+    *good_on_bilinear.ROWS,
     *no_steady_state_error.ROWS,
-    *nlgpc_controls_well.C6_ROWS,
-    *nlgpc_controls_well.C7_ROWS,
+    *good_on_cstr.ROWS,
+    *not_restricted.ROWS,
 )
 ROW_IDS = tuple(r.id for r in ROWS)
 # The headline comparison: GPC at the best heavy λ against NLGPC, post-start-up IAE ratio

@@ -28,9 +28,11 @@ from experiments.claims import disturbance as disturbance_claims
 from experiments.claims import evaluate as ev
 from experiments.claims import evidence as common
 from experiments.claims import (
+    good_on_bilinear,
+    good_on_cstr,
     gpc_fails_on_hammerstein,
-    nlgpc_controls_well,
     no_steady_state_error,
+    not_restricted,
     similar_on_linear,
 )
 from experiments.claims.analysis import CLOSED_LOOP, DEFAULT, WINDOWS, Analysis, Taus
@@ -803,7 +805,7 @@ def _c4_frames(n: int = N, n_pass: int = 3) -> dict[RunKey, pd.DataFrame]:
 
 def test_c4_rows() -> None:
     frames = _c4_frames()
-    evidence, sweeps = nlgpc_controls_well.c4(frames, J)
+    evidence, sweeps = good_on_bilinear.c4(frames, J)
     rows = _rows(evidence)
     assert rows["C4a"]["n_pass"] == 3 and rows["C4b"]["n_pass"] == 4
     f = evidence["C4a"].facts
@@ -822,7 +824,7 @@ def test_c4_rows() -> None:
     five[RunKey("fig7")] = frames[RunKey("fig7")].assign(segs=_segs([0.1, 0.2, -0.3, 0.4]))
     best = gpc_key("model4_gpc", 1.0)
     five[best] = frames[best].assign(segs=_segs([0.1, 9.0, 0.2, 0.3]))
-    e5 = nlgpc_controls_well.c4(five, J5)[0]
+    e5 = good_on_bilinear.c4(five, J5)[0]
     assert e5["C4b"].facts["n_positive"] == 3 and e5["C4c"].facts["n_positive"] == 3
     np.testing.assert_allclose(e5["C4a"].values, [0.1, 0.2, 0.3, 0.4])
     assert e5["C4a"].limit == 0.07
@@ -980,20 +982,20 @@ def test_a_case_without_a_row_letter_is_an_error(monkeypatch: pytest.MonkeyPatch
     with pytest.raises(ValueError, match="zip"):
         no_steady_state_error.c5(frames, J, disturbances=False)
     plants = {**NEW_PLANTS, "sixth": NEW_PLANTS["high_nB"]}
-    monkeypatch.setattr(nlgpc_controls_well, "NEW_PLANTS", plants)
+    monkeypatch.setattr(not_restricted, "NEW_PLANTS", plants)
     with pytest.raises(ValueError, match="zip"):
-        nlgpc_controls_well.c7({new_plant_key(c): _frame() for c in NEW_PLANTS}, J)
+        not_restricted.c7({new_plant_key(c): _frame() for c in NEW_PLANTS}, J)
 
 
 def test_c7_rows() -> None:
     frames = {new_plant_key(c): _frame(offset_post=[0.01, 0.2, 0.03, 0.04]) for c in NEW_PLANTS}
-    evidence, sweeps = nlgpc_controls_well.c7(frames, J)
+    evidence, sweeps = not_restricted.c7(frames, J)
     rows = _rows(evidence)
     assert [rows[f"C7{x}"]["n_pass"] for x in "abcde"] == [3] * 5
     assert evidence["C7c"].facts["case_text"] == list(NEW_PLANTS.values())[2][0]
     assert sweeps["c7_plants"]["case"].tolist() == [c for c in NEW_PLANTS for _ in range(N)]
     assert sweeps["c7_plants"].index.equals(pd.RangeIndex(N * len(NEW_PLANTS)))
-    closed = nlgpc_controls_well.c7(frames, JC)[0]  # τ = 0.02: 0.01 only
+    closed = not_restricted.c7(frames, JC)[0]  # τ = 0.02: 0.01 only
     assert [_rows(closed)[f"C7{x}"]["n_pass"] for x in "abcde"] == [1] * 5
 
 
@@ -1032,7 +1034,7 @@ def _c6_frames() -> dict[RunKey, pd.DataFrame]:
 
 
 def test_c6_rows() -> None:
-    evidence, sweeps = nlgpc_controls_well.c6(_c6_frames(), J)
+    evidence, sweeps = good_on_cstr.c6(_c6_frames(), J)
     rows = _rows(evidence)
     # C6b: settled within half a segment (25 samples) and in bounds and within 0.5 K
     assert rows["C6a"]["n_pass"] == 1
@@ -1078,8 +1080,8 @@ def test_c6_rows() -> None:
 def test_c6_keeps_its_band_under_the_closed_loop_threshold() -> None:
     """The CSTR's τ is a settling band, not noise: X1 does not move it (C6d's failures
     neither)."""
-    closed, _ = nlgpc_controls_well.c6(_c6_frames(), JC)
-    default, _ = nlgpc_controls_well.c6(_c6_frames(), J)
+    closed, _ = good_on_cstr.c6(_c6_frames(), JC)
+    default, _ = good_on_cstr.c6(_c6_frames(), J)
     for rid in ("C6a", "C6b", "C6c", "C6d", "C6e"):
         assert closed[rid].limit == 0.5, rid
         assert closed[rid].facts == default[rid].facts, rid
@@ -1092,7 +1094,7 @@ def test_c6_with_another_window() -> None:
     frames[key] = frames[key].assign(segs=_segs([0.1, -0.4, 0.6, 0.3]))
     for k in [k for k in frames if k.experiment == "fig8" and k != key]:
         frames[k] = frames[k].assign(segs=_segs([0.7] * len(frames[k])))
-    evidence, _ = nlgpc_controls_well.c6(frames, J5)
+    evidence, _ = good_on_cstr.c6(frames, J5)
     np.testing.assert_allclose(evidence["C6b"].values, [0.1, 0.4, 0.6, 0.3])
     assert list(evidence["C6b"].passed) == [True, False, False, False]
     assert evidence["C6d"].facts["failures"].count("offset 0.7 K") == len(CSTR_TS)
@@ -1105,7 +1107,7 @@ def test_c6_with_no_failure_says_none() -> None:
             frames[cstr_sweep_key(ts, dz)] = _frame(
                 1, offset_post=[0.1], tau_w10=[0.5], tau_band=[1.0]
             )
-    evidence, _ = nlgpc_controls_well.c6(frames, J)
+    evidence, _ = good_on_cstr.c6(frames, J)
     assert evidence["C6d"].facts["failures"] == evidence["C6e"].facts["failures"] == "none"
 
 
@@ -1125,7 +1127,7 @@ def test_judge_claims_builds_each_claims_rows_and_summary_in_table_order() -> No
     # each row is its evidence function's, built with the default analysis
     expected = {
         **_rows(similar_on_linear.c1(frames, J)[0]),
-        **_rows(nlgpc_controls_well.c4(frames, J)[0]),
+        **_rows(good_on_bilinear.c4(frames, J)[0]),
     }
     for rid, r in expected.items():
         for col in ("n", "n_pass", "verdict", "threshold", "reason", "deterministic"):

@@ -1,8 +1,7 @@
-"""C4, C6 and C7, NLGPC controls a plant well: the bilinear model 4 (judged by its offset,
-with the sign of each controller's offset); the exothermic CSTR (To controlled well with Fi
-within its bounds; with noise, without the dead zone, over Ts and over the dead zone); the
-plants that are not in the paper (not restricted to an order of dynamics or nonlinearity,
-judged by NLGPC's offset). Their rows, and their evidence."""
+"""C6, the exothermic CSTR: NLGPC controls To well with a simple Hammerstein model, Fi within
+its bounds; with noise, without the dead zone, over Ts and over the dead zone. Its rows, and
+their evidence: the compound criterion on the default, with noise, without the dead zone,
+and over the Ts × dead-zone grid."""
 
 from __future__ import annotations
 
@@ -15,53 +14,17 @@ import pandas as pd
 from ..app.schemas import Config, CSTRConfig, RLSConfig
 from . import criteria as crit
 from .analysis import measured_windows
-from .evidence import (
-    Evaluated,
-    Frames,
-    Judge,
-    all_deterministic,
-    cols,
-    med,
-    offset_evidence,
-    sign_evidence,
-    stable,
-)
-from .gpc_fails_on_hammerstein import best_lambda
+from .evidence import Evaluated, Frames, Judge, all_deterministic, cols, med, stable
 from .keys import RunKey
-from .plan import (
-    CSTR_DEAD_ZONES,
-    CSTR_NOISE_STD,
-    CSTR_TS,
-    GPC_LAMBDAS,
-    NEW_PLANTS,
-    cstr_noise_key,
-    cstr_sweep_key,
-    gpc_key,
-    new_plant_key,
-)
+from .plan import CSTR_DEAD_ZONES, CSTR_NOISE_STD, CSTR_TS, cstr_noise_key, cstr_sweep_key
 from .power import OFFSET_WITHIN, Noise
 from .rows import Evidence
-from .spec import CLAIM, CSTR_SOURCE, OFFSET_REASON, SENSITIVITY, Row, offset_row, sign_row
-from .statements import Q_C4, Q_C6, Q_C7
+from .spec import CLAIM, CSTR_SOURCE, SENSITIVITY, Row
+from .statements import Q_C6
 from .thresholds import CSTR_SETTLE_FRACTION
 from .verdict import FRACTION
 
-C4_ROWS: tuple[Row, ...] = (
-    offset_row(
-        "C4a",
-        "C4",
-        "Model 4 (bilinear): NLGPC gives good control",
-        Q_C4,
-        "fig7 × seeds",
-        OFFSET_REASON + " GPC (no figure in the paper, model4_gpc) is unstable in "
-        "{n_unstable_gpc}/{n_gpc} seeds at Table 1's λ; at the best λ = {lam_gpc:g} of its "
-        "sweep {n_stable_gpc_best}/{n_gpc} are stable, median IAE_post "
-        "{median_iae_post_gpc_best:.3g}.",
-    ),
-    sign_row("C4b", "C4", "Model 4", "fig7 × seeds"),
-    sign_row("C4c", "C4", "Model 4", "model4_gpc at the best λ of its sweep × seeds", "GPC"),
-)
-C6_ROWS: tuple[Row, ...] = (
+ROWS: tuple[Row, ...] = (
     *(
         Row(
             rid,
@@ -128,43 +91,6 @@ C6_ROWS: tuple[Row, ...] = (
         )
     ),
 )
-C7_ROWS: tuple[Row, ...] = (
-    *(
-        offset_row(
-            f"C7{letter}",
-            "C7",
-            "Not restricted to an order or nonlinearity: {case_text}",
-            Q_C7,
-            "the new plant × seeds (controller structure = the plant's)",
-            OFFSET_REASON[:-2] + ", max |u| {median_max_abs_u:.3g}).",
-        )
-        for letter in "abcde"
-    ),
-)
-
-
-def c4(f: Frames, j: Judge) -> Evaluated:
-    nl, gp = f[RunKey("fig7")], f[gpc_key("model4_gpc", GPC_LAMBDAS[0])]
-    lam = best_lambda(f, "model4_gpc")
-    best = f[gpc_key("model4_gpc", lam)]
-    a = offset_evidence(nl, j)
-    a.facts.update(
-        n_unstable_gpc=int((~stable(gp)).sum()),
-        n_gpc=len(gp),
-        lam_gpc=lam,
-        n_stable_gpc_best=int(stable(best).sum()),
-        median_iae_post_gpc_best=med(best["iae_post"]),
-    )
-    per_seed = pd.concat(
-        [cols(nl).assign(controller="nlgpc"), cols(gp).assign(controller="gpc")],
-        ignore_index=True,
-    )
-    ev = {
-        "C4a": a,
-        "C4b": sign_evidence(nl, j),
-        "C4c": sign_evidence(best, j, tuning=f"lam={lam:g}"),
-    }
-    return ev, {"c4_model4": per_seed}
 
 
 def cstr_evidence(
@@ -265,14 +191,3 @@ def c6(f: Frames, j: Judge) -> Evaluated:
         ignore_index=True,
     )
     return ev, {"c6_cstr": per_seed, "cstr_ts_dead_zone": sweep}
-
-
-def c7(f: Frames, j: Judge) -> Evaluated:
-    ev, parts = {}, []
-    for letter, (case, (text, _)) in zip("abcde", NEW_PLANTS.items(), strict=True):
-        df = f[new_plant_key(case)]
-        e = offset_evidence(df, j)
-        e.facts["case_text"] = text
-        ev[f"C7{letter}"] = e
-        parts.append(cols(df).assign(case=case))
-    return ev, {"c7_plants": pd.concat(parts, ignore_index=True)}
