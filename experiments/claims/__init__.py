@@ -2,9 +2,16 @@
 
 The package is split by job:
 
-- :mod:`~experiments.claims.table` — the claims table as data: statements, the
-  paper's words, metric, comparison, threshold and its source, rule, counted,
-  reason templates;
+- one module per claim, named after what it claims, with its rows and its evidence
+  (:mod:`~experiments.claims.similar_on_linear` C1,
+  :mod:`~experiments.claims.gpc_fails_on_hammerstein` C2/C3,
+  :mod:`~experiments.claims.good_on_bilinear` C4,
+  :mod:`~experiments.claims.no_steady_state_error` C5,
+  :mod:`~experiments.claims.good_on_cstr` C6, :mod:`~experiments.claims.not_restricted`
+  C7);
+- :mod:`~experiments.claims.table` — the claims table as data, gathered from them:
+  statements, the paper's words, metric, comparison, threshold and its source, rule,
+  counted, reason templates;
 - :mod:`~experiments.claims.criteria` — the per-run pass/fail comparisons;
 - :mod:`~experiments.claims.verdict` — the one verdict rule, and
   :func:`~experiments.claims.verdict.recompute` of every verdict from
