@@ -20,7 +20,6 @@ file is written whole or not at all.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -28,20 +27,33 @@ from pathlib import Path
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
+from nlgpc.metrics import STATUSES
+
 from ..app import cache
 from ..app.batch import bands, run_config_batch
 from ..app.build import build, measure
 from ..app.compose import compose_config
+from ..app.entry import command
 from ..app.io import FIGURES, RESULTS, write_csv, write_text
 from ..app.models import order_selection
 from ..app.provenance import write_provenance
 from ..app.trajectory import trajectory_frame
+from ..claims.assemble import (  # noqa: F401 (CLAIMS_SEEDS, read_claims_seeds: for checks)
+    CLAIMS_SEEDS,
+    claims_table,
+    read_claims_seeds,
+    write_claims,
+    write_claims_seeds,
+)
+from ..claims.records import is_deterministic
+from ..claims.robust import NOT_RUN
+from ..studies.constraints import constraints_study
+from .figures import draw_all
 from .registry import EXPERIMENTS
 
 ORDER_SELECTION_PLANTS = ("model1", "model2", "model3", "model4")
 # = experiments.claims.evaluate.DEFAULT_SEEDS (tests/experiments/test_claims.py)
 DEFAULT_SEEDS = 200
-CLAIMS_SEEDS = "claims_seeds.json"  # results/<this>: the seeds of claims.csv
 
 
 RUN_STATUSES = "run_statuses.csv"  # results/<this>: the status of each seed of the bands
@@ -60,8 +72,6 @@ def write_bands(
     input bound (``saturated``) is counted, not only one that left the envelope; a
     noise-free run (every seed the same) counts once.
     """
-    from ..claims.records import is_deterministic
-
     out, statuses = {}, []
     seeds = [int(s) for s in seeds]
     for name, cfg in configs.items():
@@ -84,8 +94,6 @@ def _bands(cfg: DictConfig, seeds: Sequence[int]) -> tuple[pd.DataFrame, list[st
 def status_counts(name: str, seeds: Sequence[int], status: Sequence[str]) -> pd.DataFrame:
     """One row per status of run ``name`` over ``seeds``: ``run, status, seeds, which``
     (``which``: the seeds, space-separated, when at most 20 have that status)."""
-    from nlgpc.metrics import STATUSES
-
     rows = []
     for st in STATUSES:
         which = [s for s, x in zip(seeds, status, strict=True) if x == st]
@@ -93,24 +101,6 @@ def status_counts(name: str, seeds: Sequence[int], status: Sequence[str]) -> pd.
             listed = " ".join(str(s) for s in which) if len(which) <= 20 else ""
             rows.append({"run": name, "status": st, "seeds": len(which), "which": listed})
     return pd.DataFrame(rows, columns=["run", "status", "seeds", "which"])
-
-
-def write_claims_seeds(seeds: Sequence[int], results_dir: Path = RESULTS) -> None:
-    """``results/claims_seeds.json``: the seeds ``claims.csv`` was evaluated over."""
-    s = [int(v) for v in seeds]
-    if not s or s != list(range(s[0], s[0] + len(s))):
-        raise ValueError(f"seeds: must be one or more consecutive integers, got {s[:5]}")
-    text = json.dumps({"first": s[0], "n_seeds": len(s)}, indent=2) + "\n"
-    write_text(text, Path(results_dir) / CLAIMS_SEEDS)
-
-
-def read_claims_seeds(results_dir: Path = RESULTS) -> range | None:
-    """The seeds recorded by :func:`write_claims_seeds`, None if there is no record."""
-    path = Path(results_dir) / CLAIMS_SEEDS
-    if not path.exists():
-        return None
-    d = json.loads(path.read_text())
-    return range(int(d["first"]), int(d["first"]) + int(d["n_seeds"]))
 
 
 def run_paper(
@@ -228,9 +218,6 @@ def reproduce(args: argparse.Namespace) -> None:
     )
     if not args.no_claims:
         t1 = time.perf_counter()
-        from ..claims.assemble import claims_table, write_claims
-        from ..claims.robust import NOT_RUN
-
         table, out = claims_table(range(args.seeds), workers=args.workers)
 
         if (table["robust"] == NOT_RUN).all() or table["robust"].str.startswith("unknown").any():
@@ -243,16 +230,12 @@ def reproduce(args: argparse.Namespace) -> None:
             f"results/claims.csv, {len(out.sweeps)} files in results/sweeps/"
         )
         print(table[["claim", "verdict"]].to_string(index=False))
-    from ..studies.constraints import constraints_study
-
     t1 = time.perf_counter()
     constraints_study(RESULTS, None if args.no_figures else FIGURES)
     print(
         f"constraints beyond the paper: {time.perf_counter() - t1:.2f} s -> results/constraints.csv"
     )
     if not args.no_figures:
-        from .figures import draw_all
-
         t1 = time.perf_counter()
         paths = draw_all()
         print(f"figures: {time.perf_counter() - t1:.2f} s -> {len(paths)} files in figures/")
@@ -267,6 +250,4 @@ def reproduce(args: argparse.Namespace) -> None:
 
 
 if __name__ == "__main__":
-    from ..app.entry import command
-
     command(main)

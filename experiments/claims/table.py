@@ -7,14 +7,16 @@ runs it needs, the metric, the comparison (a name in
 from, the verdict rule (:mod:`experiments.claims.verdict`), whether it counts
 toward the claim's summary, and a reason template. The templates use only
 fields computed from the runs (``{n_pass}``, ``{median_iae_post:.3g}`` …: the
-evidence of :mod:`experiments.claims.evidence`); a test formats every template
+evidence of each claim's module); a test formats every template
 with the evidence of a small evaluation, so a field that is not computed fails.
 
-One module per claim family holds its rows (:mod:`.model1` C1, :mod:`.hammerstein`
-C2/C3, :mod:`.bilinear` C4, :mod:`.model_error` C5, :mod:`.cstr` C6,
-:mod:`.new_plants` C7); :mod:`.statements` the claims and the paper's words,
-:mod:`.base` the records and what the families share. The table is their rows in
-claim order.
+One module per claim, named after what it claims, holds its rows and its evidence
+(:mod:`.similar_on_linear` C1, :mod:`.gpc_fails_on_hammerstein` C2 and C3 ("as C2"),
+:mod:`.good_on_bilinear` C4, :mod:`.no_steady_state_error` C5 with the disturbance rows
+of :mod:`.disturbance`, :mod:`.good_on_cstr` C6, :mod:`.not_restricted` C7);
+:mod:`.statements` holds the claims and the paper's words, :mod:`.spec` the records and
+what the claims share, and :mod:`.evidence` what their evidence shares. The table is
+their rows in claim order.
 
 Two kinds of row:
 
@@ -30,17 +32,24 @@ Two kinds of row:
 
 from __future__ import annotations
 
-from . import bilinear, cstr, hammerstein, model1, model_error, new_plants
-from .base import BEYOND, CLAIM, FINDING, SENSITIVITY, SUMMARY_KIND, Claim, Row
+from . import (
+    good_on_bilinear,
+    good_on_cstr,
+    gpc_fails_on_hammerstein,
+    no_steady_state_error,
+    not_restricted,
+    similar_on_linear,
+)
+from .spec import BEYOND, CLAIM, FINDING, SENSITIVITY, SUMMARY_KIND, Claim, Row
 from .statements import CLAIM_IDS, CLAIMS_TABLE
 
 ROWS: tuple[Row, ...] = (
-    *model1.ROWS,
-    *hammerstein.ROWS,
-    *bilinear.ROWS,
-    *model_error.ROWS,
-    *cstr.ROWS,
-    *new_plants.ROWS,
+    *similar_on_linear.ROWS,
+    *gpc_fails_on_hammerstein.ROWS,
+    *good_on_bilinear.ROWS,
+    *no_steady_state_error.ROWS,
+    *good_on_cstr.ROWS,
+    *not_restricted.ROWS,
 )
 ROW_IDS = tuple(r.id for r in ROWS)
 # The headline comparison: GPC at the best heavy λ against NLGPC, post-start-up IAE ratio
