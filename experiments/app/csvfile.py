@@ -9,7 +9,9 @@ CSV whole, header first, one line per row, each ended by a newline
 not one of ours. Checked, in order: the file exists, is not empty, is UTF-8 text, ends
 with a newline (a file cut mid-line does not), every line has the header's number of
 fields (a cut, a pasted or a garbage line does not), pandas parses it, it has the
-``columns`` asked for, and (``rows=True``) at least one row. A command reports
+``columns`` asked for, (``rows=True``) at least one row, and it meets its file's schema
+(:mod:`.tables`: types, allowed values, non-null columns, ``n_pass <= n``), the first
+failing cell named by row and column. A command reports
 :class:`BadFile` as its one line and exits with status 2 (:func:`experiments.app.entry.command`).
 A file cut exactly at a line end passes these checks; a reader that knows which rows a
 file must hold checks that itself (:func:`missing_rows`).
@@ -23,6 +25,8 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import pandas as pd
+
+from .tables import schema_problem
 
 BAD_FILE_STATUS = 2  # the exit status of a command refused by a bad input file
 
@@ -75,6 +79,7 @@ def read_csv(
     rows: bool = True,
     usecols: Sequence[str] | None = None,
     dtype: dict[str, type] | None = None,
+    keep_default_na: bool = True,
 ) -> pd.DataFrame:
     """``path`` as a DataFrame, or :class:`BadFile` saying what is wrong with it.
 
@@ -86,7 +91,7 @@ def read_csv(
         The columns the reader needs; one missing is an error naming them all.
     rows
         Whether a header without rows is an error.
-    usecols, dtype
+    usecols, dtype, keep_default_na
         Passed to :func:`pandas.read_csv` (after the checks, which read the whole file).
     """
     p = Path(path)
@@ -102,7 +107,9 @@ def read_csv(
     if problem is not None:
         raise BadFile(path, problem)
     try:
-        df = pd.read_csv(io.StringIO(text), usecols=usecols, dtype=dtype)
+        df = pd.read_csv(
+            io.StringIO(text), usecols=usecols, dtype=dtype, keep_default_na=keep_default_na
+        )
     except (ValueError, pd.errors.ParserError) as e:  # EmptyDataError is a ValueError
         raise BadFile(path, f"not a CSV: {first_line(e)}") from None
     missing = [c for c in columns if c not in df.columns]
@@ -111,6 +118,9 @@ def read_csv(
         raise BadFile(path, f"columns missing: {', '.join(missing)} (it has {have})")
     if rows and df.empty:
         raise BadFile(path, "no rows (a header only)")
+    problem = schema_problem(p, df) if usecols is None else None
+    if problem is not None:
+        raise BadFile(path, problem)
     return df
 
 

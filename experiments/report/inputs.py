@@ -7,7 +7,8 @@ column it asks for raises :class:`~experiments.app.csvfile.BadFile`. :func:`chec
 is what the command runs before it writes REPORT.md: every input of :data:`INPUTS` must be there
 (:data:`OPTIONAL` aside) and valid, ``metrics.csv`` must hold every registered run and
 ``claims.csv`` every row of the claims table, and each run's trajectory, bands and config
-must read; otherwise REPORT.md is not written.
+must read, each trajectory as long as its run and the claims' counts must agree with
+their rows (:mod:`experiments.app.rules`); otherwise REPORT.md is not written.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from ..app.csvfile import BadFile, first_line, missing_rows, read_csv
+from ..app.rules import check_claims, check_trajectory_length
 from ..paper.registry import EXPERIMENTS
 from ..paper.stored import metrics_frame
 
@@ -99,9 +101,11 @@ INPUTS: dict[str, tuple[str, ...]] = {
     "sweeps/nlgpc_lambda_bias.csv": ("lam", "offset_post", "predicted_bias"),
     "sweeps/gpc_lambda.csv": (),
     "timing.csv": (),
+    "claims_per_seed.csv": ("claim", "run", "value", "stable"),
+    "ledger.csv": ("id", "value", "support", "primary"),
 }
 """Every CSV of ``results/`` a section reads (relative path) → the columns it needs."""
-OPTIONAL = ("timing.csv",)
+OPTIONAL = ("timing.csv", "claims_per_seed.csv", "ledger.csv")
 """The inputs a complete report may lack (their section is left out)."""
 TRAJECTORY_COLUMNS = ("t", "y", "u")
 BAND_COLUMNS = ("t", "n_running", "y_q10", "y_q90")
@@ -131,9 +135,14 @@ def read_bands_input(name: str, results_dir: Path) -> pd.DataFrame | None:
     return read_csv(path, BAND_COLUMNS) if path.exists() else None
 
 
-def check_trajectory(name: str, results_dir: Path) -> None:
-    """:class:`BadFile` unless the run's ``trajectories/<name>.csv`` reads."""
-    read_csv(Path(results_dir) / "trajectories" / f"{name}.csv", TRAJECTORY_COLUMNS, rows=False)
+def check_trajectory(name: str, results_dir: Path, metrics: pd.DataFrame | None = None) -> None:
+    """:class:`BadFile` unless the run's ``trajectories/<name>.csv`` reads and, given the
+    results' ``metrics`` (indexed by name), is as long as the run (its stored config)."""
+    rd = Path(results_dir)
+    path = rd / "trajectories" / f"{name}.csv"
+    traj = read_csv(path, TRAJECTORY_COLUMNS, rows=False)
+    if metrics is not None:
+        check_trajectory_length(path, len(traj), rd / "configs" / f"{name}.yaml", metrics.loc[name])
 
 
 def check_inputs(results_dir: Path) -> None:
@@ -151,10 +160,11 @@ def check_inputs(results_dir: Path) -> None:
     missing_rows(rd / "metrics.csv", metrics.index, EXPERIMENTS, "name")
     claims = read_csv(rd / "claims.csv", INPUTS["claims.csv"])
     missing_rows(rd / "claims.csv", claims["claim"], [*CLAIM_IDS, *(r.id for r in ROWS)], "claim")
+    check_claims(rd / "claims.csv", rd / "claims_per_seed.csv")
     for name in metrics.index.intersection(list(EXPERIMENTS)):
-        check_trajectory(name, rd)
-        read_bands_input(name, rd)
         _check_config(rd / "configs" / f"{name}.yaml")
+        check_trajectory(name, rd, metrics)
+        read_bands_input(name, rd)
 
 
 def _check_config(path: Path) -> None:

@@ -1,0 +1,130 @@
+"""The rules between results files: counts that must agree, lengths that must match.
+
+    check_claims(Path("results/claims.csv"), Path("results/claims_per_seed.csv"))
+    check_trajectory_length(traj_path, len(traj), config_path, metrics_row)
+
+Each rule raises :class:`~experiments.app.csvfile.BadFile` naming the file, the row and
+the column that disagree (what a schema cannot see: one file against another):
+
+- ``claims.csv``, a summary row: ``n_pass`` is the number of its counted sub-claims
+  (the rows whose id starts with its own) that are reproduced;
+- ``claims.csv``, a row with per-run values: ``n`` is the number of its rows in
+  ``claims_per_seed.csv``, and where its threshold is a plain comparison (``> 1``,
+  ``in [0.80, 1.25]``, ``stable and <= 0.0887``, ``unstable or > 1``) ``n_pass`` is
+  the number of those rows that meet it (the other thresholds need more than the
+  per-run value);
+- a trajectory: its rows are the run's ``samples_run`` (``metrics.csv``), which is the
+  config's ``samples`` unless the run stopped (``unstable_at >= 0``).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from omegaconf import OmegaConf
+
+from .csvfile import BadFile, first_line, read_csv
+
+SUMMARY = "counted sub-claims"  # the rule of a claim's summary row
+REPRODUCED = "reproduced"
+_OPS = {">": np.greater, ">=": np.greater_equal, "<": np.less, "<=": np.less_equal}
+_RANGE = re.compile(r"in \[([-\d.eE+]+), ([-\d.eE+]+)\]")
+_COMPARE = re.compile(r"(stable and |unstable or )?(>=|<=|>|<) [-\d.eE+]+")
+
+
+def _where(i: int, column: str) -> str:
+    return f"row {i + 1} (line {i + 2}), column {column}"
+
+
+def _true(v: object) -> bool:
+    return str(v).strip().lower() in ("true", "1")
+
+
+def passes(threshold: str, value: float, values: np.ndarray, stable: np.ndarray) -> int | None:
+    """How many per-run ``values`` meet ``threshold`` (None: not a plain comparison)."""
+    m = _RANGE.fullmatch(threshold)
+    if m:
+        return int(((values >= float(m[1])) & (values <= float(m[2]))).sum())
+    m = _COMPARE.fullmatch(threshold)
+    if m is None:
+        return None
+    base = _OPS[m[2]](values, value)
+    if m[1] == "stable and ":
+        base = stable & base
+    elif m[1] == "unstable or ":
+        base = ~stable | base
+    return int(base.sum())
+
+
+def check_claims(claims_path: Path, per_seed_path: Path | None = None) -> None:
+    """:class:`BadFile` unless ``claims.csv``'s counts agree with its rows and per-run rows."""
+    claims = read_csv(claims_path, ("claim", "rule", "n", "n_pass", "verdict", "counted"))
+    ids = claims["claim"].astype(str)
+    for i, r in enumerate(claims.itertuples(index=False)):
+        if r.rule != SUMMARY:
+            continue
+        subs = claims[ids.str.startswith(str(r.claim)) & (claims["rule"] != SUMMARY)]
+        want = sum(_true(c) and v == REPRODUCED for c, v in zip(subs.counted, subs.verdict))
+        if int(r.n_pass) != want:
+            raise BadFile(
+                claims_path,
+                f"{_where(i, 'n_pass')}: {r.n_pass}, but {want} of {r.claim}'s counted "
+                "sub-claims are reproduced",
+            )
+    if per_seed_path is None or not Path(per_seed_path).exists():
+        return
+    per = read_csv(per_seed_path, ("claim", "run", "value", "stable"), rows=False)
+    groups = {str(k): g for k, g in per.groupby("claim", sort=False)}
+    for i, r in enumerate(claims.itertuples(index=False)):
+        g = groups.get(str(r.claim))
+        if g is None or r.rule == SUMMARY:
+            continue
+        if int(r.n) != len(g):
+            raise BadFile(
+                claims_path,
+                f"{_where(i, 'n')}: {r.n}, but {per_seed_path} has {len(g)} rows of {r.claim}",
+            )
+        if r.rule != "fraction" or "threshold" not in claims.columns:
+            continue
+        stable = g["stable"].map(_true).to_numpy(bool)
+        got = passes(str(r.threshold), float(r.threshold_value), g["value"].to_numpy(float), stable)
+        if got is not None and got != int(r.n_pass):
+            raise BadFile(
+                claims_path,
+                f"{_where(i, 'n_pass')}: {r.n_pass}, but {got} of {r.claim}'s {len(g)} rows "
+                f"in {per_seed_path} meet {r.threshold}",
+            )
+
+
+def config_samples(path: Path) -> int:
+    """A stored run config's ``samples`` (:class:`BadFile` if it has none)."""
+    try:
+        cfg = OmegaConf.load(path)
+        samples = cfg.get("samples") if OmegaConf.is_dict(cfg) else None
+    except Exception as e:  # any parse error is the file's: one line
+        raise BadFile(path, f"not a YAML config: {first_line(e)}") from None
+    if not isinstance(samples, int) or isinstance(samples, bool):
+        raise BadFile(path, f"samples: {samples!r} is not a whole number of samples")
+    return samples
+
+
+def check_trajectory_length(
+    path: Path, rows: int, config_path: Path, metrics: Mapping[str, object] | pd.Series
+) -> None:
+    """:class:`BadFile` unless a trajectory of ``rows`` rows is its whole run.
+
+    ``metrics`` is the run's row of ``metrics.csv`` (the first seed's for an
+    ``n_seeds`` run, whose trajectory is the first seed's).
+    """
+    samples = config_samples(config_path)
+    stopped = int(float(metrics.get("unstable_at", -1))) >= 0  # type: ignore[arg-type]
+    run = metrics.get("samples_run")
+    want = int(float(run)) if run is not None and stopped else samples  # type: ignore[arg-type]
+    if rows != want:
+        why = f"the run stopped at {want}" if stopped else f"{config_path} has samples = {samples}"
+        cut = " (truncated: the file was cut short?)" if rows < want else ""
+        raise BadFile(path, f"{rows} rows, but {why}{cut}")
