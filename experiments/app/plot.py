@@ -35,8 +35,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
+from .csvfile import BadFile, read_csv
 from .plot_panels import HEALTH_PANELS, draw_bounds, draw_health, has_values
 from .post import finite_median
+from .rules import check_trajectory_length
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -71,10 +73,11 @@ def kind_of(run_dir: Path) -> str:
 
 
 def _read(path: Path) -> pd.DataFrame:
+    """``path`` read and checked by its schema (:mod:`.tables`); a bad one is a PlotError."""
     try:
-        df = pd.read_csv(path)
-    except (ValueError, UnicodeDecodeError) as exc:  # pandas' parser errors are ValueErrors
-        raise PlotError(f"{path}: not a readable CSV ({str(exc).splitlines()[0]})") from None
+        df = read_csv(path, rows=False)
+    except BadFile as exc:
+        raise PlotError(str(exc)) from None
     if df.empty:
         raise PlotError(f"{path}: holds no rows")
     return df
@@ -124,6 +127,16 @@ def plot_dir(
     thetas = [c for c in traj.columns if c.startswith("theta_")]
     _need(traj, ("t", "w", "y", "u", *x_cols, *thetas), run_dir / "trajectory.csv")
     metrics = _read(run_dir / "metrics.csv")
+    try:  # a trajectory cut short is not plotted as if it were the whole run
+        check_trajectory_length(
+            run_dir / "trajectory.csv",
+            len(traj),
+            cfg.get("samples"),
+            run_dir / "config.yaml",
+            metrics.iloc[0],
+        )
+    except BadFile as exc:
+        raise PlotError(str(exc)) from None
     bands = None
     if kind == "bands":
         bands = _read(run_dir / BANDS)

@@ -1,7 +1,7 @@
 """The rules between results files: counts that must agree, lengths that must match.
 
     check_claims(Path("results/claims.csv"), Path("results/claims_per_seed.csv"))
-    check_trajectory_length(traj_path, len(traj), config_path, metrics_row)
+    check_trajectory_length(traj_path, len(traj), cfg["samples"], config_path, metrics_row)
 
 Each rule raises :class:`~experiments.app.csvfile.BadFile` naming the file, the row and
 the column that disagree (what a schema cannot see: one file against another):
@@ -24,10 +24,8 @@ from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
-from omegaconf import OmegaConf
 
-from .csvfile import BadFile, first_line, read_csv
+from .csvfile import BadFile, read_csv
 
 SUMMARY = "counted sub-claims"  # the rule of a claim's summary row
 REPRODUCED = "reproduced"
@@ -68,7 +66,9 @@ def check_claims(claims_path: Path, per_seed_path: Path | None = None) -> None:
         if r.rule != SUMMARY:
             continue
         subs = claims[ids.str.startswith(str(r.claim)) & (claims["rule"] != SUMMARY)]
-        want = sum(_true(c) and v == REPRODUCED for c, v in zip(subs.counted, subs.verdict))
+        want = sum(
+            _true(c) and v == REPRODUCED for c, v in zip(subs.counted, subs.verdict, strict=True)
+        )
         if int(r.n_pass) != want:
             raise BadFile(
                 claims_path,
@@ -100,27 +100,17 @@ def check_claims(claims_path: Path, per_seed_path: Path | None = None) -> None:
             )
 
 
-def config_samples(path: Path) -> int:
-    """A stored run config's ``samples`` (:class:`BadFile` if it has none)."""
-    try:
-        cfg = OmegaConf.load(path)
-        samples = cfg.get("samples") if OmegaConf.is_dict(cfg) else None
-    except Exception as e:  # any parse error is the file's: one line
-        raise BadFile(path, f"not a YAML config: {first_line(e)}") from None
-    if not isinstance(samples, int) or isinstance(samples, bool):
-        raise BadFile(path, f"samples: {samples!r} is not a whole number of samples")
-    return samples
-
-
 def check_trajectory_length(
-    path: Path, rows: int, config_path: Path, metrics: Mapping[str, object] | pd.Series
+    path: Path, rows: int, samples: object, config_path: Path, metrics: Mapping[str, object]
 ) -> None:
     """:class:`BadFile` unless a trajectory of ``rows`` rows is its whole run.
 
-    ``metrics`` is the run's row of ``metrics.csv`` (the first seed's for an
-    ``n_seeds`` run, whose trajectory is the first seed's).
+    ``samples`` is the run's config's (read from ``config_path``), ``metrics`` the run's
+    row of ``metrics.csv`` (the first seed's for an ``n_seeds`` run, whose trajectory
+    is the first seed's).
     """
-    samples = config_samples(config_path)
+    if not isinstance(samples, int) or isinstance(samples, bool):
+        raise BadFile(config_path, f"samples: {samples!r} is not a whole number of samples")
     stopped = int(float(metrics.get("unstable_at", -1))) >= 0  # type: ignore[arg-type]
     run = metrics.get("samples_run")
     want = int(float(run)) if run is not None and stopped else samples  # type: ignore[arg-type]

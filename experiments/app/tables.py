@@ -10,7 +10,9 @@ one line naming the row and the column. The schema is picked by the file's name
 (:func:`schema_for`): ``claims.csv``, ``metrics.csv``, …, and by folder for the families
 ``sweeps/*.csv``, ``trajectories/*.csv``, ``bands/*.csv``; a run folder's
 ``trajectory.csv`` and ``bands.csv`` are a trajectory and bands. A file of no known name
-is not checked beyond :mod:`.csvfile`'s shape checks.
+is not checked beyond :mod:`.csvfile`'s shape checks. A schema checks the columns a file
+has; which columns must be there is the reader's to say (``read_csv(path, columns)``;
+the report asks for every column it shows, :data:`experiments.report.inputs.INPUTS`).
 
 The schemas are :mod:`pandera` ``DataFrameSchema`` objects built on first use:
 ``import pandera`` costs about 0.35 s, which a command that reads no results file
@@ -66,7 +68,6 @@ class Col:
     kind: str  # "str", "float" (NaN and ±inf allowed when nullable), "int", "bool"
     nullable: bool = False
     isin: tuple[Any, ...] | None = None
-    required: bool = True
     ge: float | None = None
 
 
@@ -119,7 +120,13 @@ SPECS: dict[str, dict[str, Col]] = {
         "reason": S0,
     },
     "run_statuses.csv": {"run": S, "status": _one_of(RUN_STATUSES), "seeds": N, "which": S0},
-    "constraints.csv": {"study": S, "case": S, "seed": I, "iae": F0, "status": _one_of(RUN_STATUSES)},
+    "constraints.csv": {
+        "study": S,
+        "case": S,
+        "seed": I,
+        "iae": F0,
+        "status": _one_of(RUN_STATUSES),
+    },
     "causes.csv": {
         "cause": S,
         "explains": S,
@@ -183,31 +190,39 @@ SPECS: dict[str, dict[str, Col]] = {
         "status": F0,
     },
     "limit_bounds.csv": {"model": S, "window": S, "method": S, "upper": F0, "certified": B},
+    "summary.csv": {  # a sweep's (experiments.app.collect): a job not run yet has a status
+        "status": _one_of((*RUN_STATUSES, "incomplete", "not started")),
+        "iae": F0,
+    },
     "trajectory": {"t": N, "y": F0, "u": F0},
     "bands": {"t": N, "n_running": N, "y_q10": F0, "y_q90": F0},
     "sweep": {
-        "seed": Col("int", required=False),
-        "status": Col("str", isin=RUN_STATUSES, required=False),
-        "status_nlgpc": Col("str", isin=RUN_STATUSES, required=False),
-        "status_gpc": Col("str", isin=RUN_STATUSES, required=False),
+        "seed": I,
+        "status": _one_of(RUN_STATUSES),
+        "status_nlgpc": _one_of(RUN_STATUSES),
+        "status_gpc": _one_of(RUN_STATUSES),
     },
 }
 """The schema of each results file (by name, or family: ``trajectory``, ``bands``,
-``sweep``): the columns every reader may rely on. Other columns are not checked."""
+``sweep``): the columns, where present, that readers rely on. Other columns are not
+checked."""
 FAMILIES = {"sweeps": "sweep", "trajectories": "trajectory", "bands": "bands"}
 """A folder of ``results/`` whose every CSV has one schema."""
-RUN_FILES = {"trajectory.csv": "trajectory", "bands.csv": "bands"}
+RUN_FILES = {"trajectory.csv": "trajectory", "bands.csv": "bands", "summary.csv": "summary.csv"}
 """A run folder's files (``metrics.csv`` is the results' ``metrics.csv``)."""
 
 
 def schema_for(path: Path | str) -> str | None:
-    """The name of ``path``'s schema in :data:`SPECS`, or None (a file of no known name)."""
+    """The name of ``path``'s schema in :data:`SPECS`, or None (a file of no known name).
+
+    A run folder's file by its name first (a run folder may be called ``bands``), then a
+    results file by its name, then a family by its folder."""
     p = Path(path)
-    if p.parent.name in FAMILIES:
-        return FAMILIES[p.parent.name]
     if p.name in RUN_FILES:
         return RUN_FILES[p.name]
-    return p.name if p.name in SPECS else None
+    if p.name in SPECS:
+        return p.name
+    return FAMILIES.get(p.parent.name)
 
 
 def schema_problem(path: Path | str, df: pd.DataFrame) -> str | None:
@@ -220,16 +235,13 @@ def schema_problem(path: Path | str, df: pd.DataFrame) -> str | None:
     if name is None:
         return None
     spec = SPECS[name]
-    missing = [c for c, col in spec.items() if col.required and c not in df.columns]
-    if missing:
-        return f"column {missing[0]} missing (a {Path(path).name} has {', '.join(spec)})"
     import pandera.errors  # here, not at the top: 0.35 s a command that reads no CSV saves
 
     try:
         _schema(name).validate(df, lazy=True)
     except pandera.errors.SchemaErrors as e:
         return _first_failure(e.failure_cases, spec)
-    return _count_problem(df) if {"n", "n_pass"} <= set(spec) else None
+    return _count_problem(df) if {"n", "n_pass"} <= set(df.columns) else None
 
 
 def _count_problem(df: pd.DataFrame) -> str | None:
@@ -260,9 +272,7 @@ def _schema(name: str) -> Any:
             checks.append(pa.Check(_is_integral, error="int"))
         if col.ge is not None:
             checks.append(pa.Check(lambda s, lo=col.ge: _numbers(s).fillna(lo) >= lo, error="ge"))
-        columns[c] = pa.Column(
-            nullable=col.nullable, checks=checks, required=col.required, coerce=False
-        )
+        columns[c] = pa.Column(nullable=col.nullable, checks=checks, required=False, coerce=False)
     return pa.DataFrameSchema(columns)
 
 

@@ -35,6 +35,7 @@ import pandas as pd
 
 from ..app.csvfile import read_csv
 from ..app.io import FLOAT_FORMAT, RESULTS
+from ..app.rules import check_claims
 from .diff import (
     ATOL,
     RTOL,
@@ -114,6 +115,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 1
     reference = read_csv(args.reference, METRICS_COLUMNS)  # both before any re-run
     ref_claims = None if args.no_claims else read_csv(args.claims, CLAIMS_COLUMNS)
+    if not args.no_claims:  # its counts against its rows, before any re-run
+        check_claims(args.claims, args.claims.parent / PER_SEED_CSV)
     seeds = None if args.no_claims else claims_seeds(args.claims.parent)
     new = _round_trip(run_paper()[0])
     table = compare(reference, new)

@@ -18,7 +18,9 @@ import numpy as np
 import pandas as pd
 from omegaconf import OmegaConf
 
+from ..app.csvfile import read_csv
 from ..app.io import RESULTS
+from ..app.rules import check_trajectory_length
 from ..app.settings import Settings, settings
 from .registry import EXPERIMENTS
 
@@ -105,7 +107,7 @@ def read_metrics(results_dir: Path = RESULTS) -> pd.DataFrame:
         raise FileNotFoundError(
             f"{path} not found: run `python -m experiments.paper.reproduce` first"
         )
-    return metrics_frame(pd.read_csv(path, dtype={"reason": str}))
+    return metrics_frame(read_csv(path, dtype={"reason": str}))
 
 
 def metrics_frame(df: pd.DataFrame) -> pd.DataFrame:
@@ -161,8 +163,13 @@ def load_run(name: str, results_dir: Path = RESULTS, metrics: pd.DataFrame | Non
     metrics = read_metrics(results_dir) if metrics is None else metrics
     if name not in metrics.index:
         raise KeyError(f"{name}: no row in {results_dir / 'metrics.csv'}")
-    data = pd.read_csv(results_dir / "trajectories" / f"{name}.csv")
-    return run_from(name, metrics.loc[name], data, read_config(name, results_dir))
+    path = results_dir / "trajectories" / f"{name}.csv"
+    data = read_csv(path, ("t", "y", "u"), rows=False)
+    config = read_config(name, results_dir)
+    row = metrics.loc[name]
+    stored = results_dir / "configs" / f"{name}.yaml"
+    check_trajectory_length(path, len(data), config.get("samples"), stored, row)  # a whole run
+    return run_from(name, row, data, config)
 
 
 def stop_annotation(run: Run) -> str | None:
@@ -176,7 +183,7 @@ def stop_annotation(run: Run) -> str | None:
 def read_bands(name: str, results_dir: Path = RESULTS) -> pd.DataFrame | None:
     """``results/bands/<name>.csv`` (None if the results folder has no bands)."""
     path = Path(results_dir) / "bands" / f"{name}.csv"
-    return pd.read_csv(path) if path.exists() else None
+    return read_csv(path) if path.exists() else None
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import pandas as pd
+from ..app.csvfile import read_csv
 
 CLAIMS_DIR = "claims"  # figures/<this>/<claim>.png, as experiments.studies.claim_figures draws
 
@@ -21,7 +21,7 @@ def claim_figures_section(results_dir: Path, figures_dir: Path, report_dir: Path
     path = Path(results_dir) / "claims.csv"
     if not path.exists():
         return ""
-    claims = pd.read_csv(path)
+    claims = read_csv(path)
     by_claim: dict[str, list[str]] = {}
     for c in claims["claim"].astype(str):
         fig = figure_path(figures_dir, c)

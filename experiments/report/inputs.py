@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import pandas as pd
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 from ..app.csvfile import BadFile, first_line, missing_rows, read_csv
 from ..app.rules import check_claims, check_trajectory_length
@@ -103,9 +103,10 @@ INPUTS: dict[str, tuple[str, ...]] = {
     "timing.csv": (),
     "claims_per_seed.csv": ("claim", "run", "value", "stable"),
     "ledger.csv": ("id", "value", "support", "primary"),
+    "claims_by_level.csv": ("claim", "level", "n", "n_pass"),
 }
 """Every CSV of ``results/`` a section reads (relative path) → the columns it needs."""
-OPTIONAL = ("timing.csv", "claims_per_seed.csv", "ledger.csv")
+OPTIONAL = ("timing.csv", "claims_per_seed.csv", "ledger.csv", "claims_by_level.csv")
 """The inputs a complete report may lack (their section is left out)."""
 TRAJECTORY_COLUMNS = ("t", "y", "u")
 BAND_COLUMNS = ("t", "n_running", "y_q10", "y_q90")
@@ -142,7 +143,9 @@ def check_trajectory(name: str, results_dir: Path, metrics: pd.DataFrame | None 
     path = rd / "trajectories" / f"{name}.csv"
     traj = read_csv(path, TRAJECTORY_COLUMNS, rows=False)
     if metrics is not None:
-        check_trajectory_length(path, len(traj), rd / "configs" / f"{name}.yaml", metrics.loc[name])
+        config = rd / "configs" / f"{name}.yaml"
+        samples = _check_config(config).get("samples")
+        check_trajectory_length(path, len(traj), samples, config, metrics.loc[name])
 
 
 def check_inputs(results_dir: Path) -> None:
@@ -162,13 +165,12 @@ def check_inputs(results_dir: Path) -> None:
     missing_rows(rd / "claims.csv", claims["claim"], [*CLAIM_IDS, *(r.id for r in ROWS)], "claim")
     check_claims(rd / "claims.csv", rd / "claims_per_seed.csv")
     for name in metrics.index.intersection(list(EXPERIMENTS)):
-        _check_config(rd / "configs" / f"{name}.yaml")
-        check_trajectory(name, rd, metrics)
+        check_trajectory(name, rd, metrics)  # and its config
         read_bands_input(name, rd)
 
 
-def _check_config(path: Path) -> None:
-    """:class:`BadFile` unless ``path`` is a YAML mapping (a run's stored config)."""
+def _check_config(path: Path) -> DictConfig:
+    """``path``, a run's stored config; :class:`BadFile` unless it is a YAML mapping."""
     if not path.is_file():
         raise BadFile(path, "missing")
     try:
@@ -177,3 +179,4 @@ def _check_config(path: Path) -> None:
         raise BadFile(path, f"not a YAML config: {first_line(e)}") from None
     if not OmegaConf.is_dict(cfg) or "plant" not in cfg or "controller" not in cfg:
         raise BadFile(path, "not a run's config (no plant or controller)")
+    return cfg

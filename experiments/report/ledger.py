@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..app.csvfile import read_csv
 from ..paper.grades import DEFAULT_VALUE, READINGS
 from ..paper.ledger import LEDGER, Ambiguity, config_value
 from .format import markdown_table
@@ -22,7 +23,7 @@ PLANT_GROUPS = ("models 1–4", "the CSTR")  # the groups of ledger.csv's primar
 def read_ledger(results_dir: Path) -> pd.DataFrame | None:
     """``results_dir/ledger.csv`` (empty cells as ''), or None."""
     path = Path(results_dir) / LEDGER_CSV
-    return pd.read_csv(path, keep_default_na=False) if path.exists() else None
+    return read_csv(path, keep_default_na=False) if path.exists() else None
 
 
 def _true(v: object) -> bool:
@@ -95,7 +96,7 @@ def literal_lines(results_dir: Path, entry: str = "A4", value: str = "future_x=z
     path = Path(results_dir) / "multiverse.csv"
     if not path.exists():
         return []
-    mv = pd.read_csv(path)
+    mv = read_csv(path)
     is_default = mv["default"].astype(str).str.lower().isin(("true", "1"))
     summ = mv[mv["kind"] == "summary"]
     base = summ[is_default[summ.index]].set_index("claim")["verdict"]

@@ -10,8 +10,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import pandas as pd
-
+from ..app.csvfile import read_csv
 from ..claims.robust import JOINT, flips, one_at_a_time
 from ..claims.table import HEADLINE
 
@@ -28,7 +27,7 @@ def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
     csv = Path(results_dir) / "multiverse.csv"
     if not csv.exists():
         return ""
-    everything = pd.read_csv(csv)
+    everything = read_csv(csv)
     df = one_at_a_time(everything)  # the joint primary readings are the headline's
     n_joint = everything.loc[everything["ledger"] == JOINT, "option"].nunique()
     grid = _relpath(Path(figures_dir) / "multiverse.png", Path(report_dir))

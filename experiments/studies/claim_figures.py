@@ -27,6 +27,9 @@ from pathlib import Path
 
 import matplotlib
 
+from ..app.csvfile import read_csv
+from ..app.rules import check_claims
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
@@ -149,11 +152,12 @@ def plot_claim(
 
 def draw_all(results_dir: Path = RESULTS, figures_dir: Path = FIGURES) -> list[Path]:
     """Every claims row's figure from ``results_dir``'s CSVs; the paths written."""
-    claims = pd.read_csv(Path(results_dir) / "claims.csv")
+    claims = read_csv(Path(results_dir) / "claims.csv")
+    check_claims(Path(results_dir) / "claims.csv", Path(results_dir) / "claims_per_seed.csv")
     per = Path(results_dir) / "claims_per_seed.csv"
-    per_seed = pd.read_csv(per) if per.exists() else pd.DataFrame(columns=["claim", "value"])
+    per_seed = read_csv(per) if per.exists() else pd.DataFrame(columns=["claim", "value"])
     mvp = Path(results_dir) / "multiverse.csv"
-    mv = pd.read_csv(mvp) if mvp.exists() else None
+    mv = read_csv(mvp) if mvp.exists() else None
     primary = _primary_labels()
     out = []
     for _, row in claims.iterrows():

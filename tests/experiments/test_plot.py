@@ -206,6 +206,8 @@ def test_a_run_whose_columns_are_not_numbers_is_refused(
     traj = pd.read_csv(d / "trajectory.csv").astype({"y": object})
     traj.loc[3, "y"] = "oops"
     traj.to_csv(d / "trajectory.csv", index=False)
-    with pytest.raises(PlotError, match=r"trajectory.csv: column\(s\) y do not hold numbers"):
+    with pytest.raises(
+        PlotError, match=r"trajectory.csv: row 4 \(line 5\), column y: .oops. is not a number"
+    ):
         plot_dir(d)
     assert not (d / "plot.png").exists()

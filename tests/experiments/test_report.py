@@ -126,7 +126,7 @@ def test_claims_table_rows_equal_claims_csv(results, tmp_path):
             "rule": ["fraction", "fraction"],
             "counted": [True, True],
             "kind": ["claim", "claim"],
-            "verdict": ["supported", "supported"],
+            "verdict": ["reproduced", "partly"],
             "robust": ["robust", "A1 noise_var=1e-4 → partly"],
             "reason": ["", "3 of 20 runs unstable"],
         }
