@@ -208,5 +208,36 @@ def test_the_claim_figures_refuse_a_tampered_input(
 
 def test_the_case_count_is_the_one_docs_data_gives() -> None:
     n = len(CASES) + len(PLOT_CASES) + len(CLAIM_FIGURE_CASES)
-    text = (Path(__file__).parents[2] / "docs" / "data.md").read_text(encoding="utf-8")
+    text = " ".join((Path(__file__).parents[2] / "docs" / "data.md").read_text("utf-8").split())
     assert f"{n} tampered inputs" in text, n
+
+
+def test_the_schemas_allowed_values_are_the_projects() -> None:
+    """:mod:`experiments.app.tables` repeats the constants as literals (it imports nothing
+    of the project): they must stay the project's."""
+    from experiments.app import tables
+    from experiments.app.sweep import FAILED_STATUSES
+    from experiments.claims.verdict import FINDINGS, RULES, VERDICTS
+    from experiments.paper.grades import GRADES
+    from experiments.studies.causes import NOT_SHOWN, SHOWN, STATUSES
+    from nlgpc.metrics import STATUSES as RUN_STATUSES
+
+    assert (*VERDICTS, *FINDINGS) == tables.VERDICTS
+    assert set(tables.RULES) == set(RULES)
+    assert set(tables.RUN_STATUSES) == {*RUN_STATUSES, *FAILED_STATUSES}
+    assert tables.GRADES == GRADES
+    assert tables.CAUSE_STATUSES == STATUSES and tables.CAUSE_VERDICTS == (SHOWN, NOT_SHOWN)
+
+
+def test_the_committed_results_meet_every_schema_and_rule() -> None:
+    """No committed file is refused: every CSV of results/ meets its schema, the claims'
+    counts agree, every trajectory is whole (the report's input check passes)."""
+    from experiments.app.csvfile import read_csv
+    from experiments.app.tables import schema_for
+    from experiments.report.inputs import check_inputs
+
+    files = [f for f in sorted(RESULTS.rglob("*.csv")) if schema_for(f) is not None]
+    assert len(files) == len(list(RESULTS.rglob("*.csv")))  # every CSV has a schema
+    for f in files:
+        read_csv(f, rows=False)
+    check_inputs(RESULTS)
