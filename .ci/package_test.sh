@@ -6,8 +6,9 @@
 # installs it with the locked dependencies (--no-deps, hashes checked) into a temporary
 # venv, and from a temporary folder runs `nlgpc-run experiment=fig3`,
 # `python -m nlgpc_experiments.run plant=model2`, a two-job sweep (run twice: the second
-# launches nothing) and the other entry points; checks their outputs, and that nothing was
-# written into site-packages. Removes its temporary folders, also on failure.
+# launches nothing) and the other entry points; `nlgpc-report` from an empty folder (one line
+# naming the installed commands); checks their outputs, and that nothing was written into
+# site-packages. Removes its temporary folders, also on failure.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 PYTHON=${PYTHON:-python3}         # the interpreter of the fresh venv
@@ -80,6 +81,18 @@ assert (CONFIGS / "config.yaml").is_file() and "site-packages" in str(CONFIGS), 
 assert ROOT == Path.cwd(), (ROOT, Path.cwd())
 print(f"{len(mods)} modules import; configs {CONFIGS}; outputs below {ROOT}")
 EOF
+
+step "from an empty folder: nlgpc-report says what to run, by the installed names"
+mkdir "$TMP/empty"
+( cd "$TMP/empty" && "$TMP/venv/bin/nlgpc-report" ) > "$TMP/empty.out" 2> "$TMP/empty.err" \
+    && fail "nlgpc-report built a report from an empty folder"
+[ "$(wc -l < "$TMP/empty.err")" -eq 1 ] || fail "not one line: $(cat "$TMP/empty.err")"
+grep -q "python -m nlgpc_experiments.paper.reproduce" "$TMP/empty.err" \
+    && grep -q "nlgpc-report --results DIR" "$TMP/empty.err" \
+    || fail "the empty folder's message names no installed command: $(cat "$TMP/empty.err")"
+grep -qE "make |experiments/" "$TMP/empty.err" && fail "it names the checkout: $(cat "$TMP/empty.err")"
+[ -z "$(ls -A "$TMP/empty")" ] || fail "nlgpc-report wrote into the empty folder"
+cat "$TMP/empty.err"
 
 step "nlgpc-run --help, nlgpc-run experiment=fig3"
 "$TMP/venv/bin/nlgpc-run" --help > help.txt

@@ -21,6 +21,7 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
+from ..app.entry import command
 from ..app.io import FIGURES, RESULTS, ROOT, write_text
 from ..paper.registry import EXPERIMENTS
 from .causes import causes_section
@@ -123,7 +124,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     print(f"report -> {path}")
 
 
-if __name__ == "__main__":
-    from ..app.entry import command
-
+def cli() -> None:
+    """Console entry point ``nlgpc-report``: :func:`main`, a bad input one line and status 2."""
     command(main)
+
+
+if __name__ == "__main__":
+    cli()

@@ -20,6 +20,7 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from ..app.csvfile import BadFile, first_line, missing_rows, read_csv
+from ..app.io import PACKAGE
 from ..app.rules import check_claims, check_trajectory_length
 from ..paper.registry import EXPERIMENTS
 from ..paper.stored import metrics_frame
@@ -112,6 +113,45 @@ TRAJECTORY_COLUMNS = ("t", "y", "u")
 BAND_COLUMNS = ("t", "n_running", "y_q10", "y_q90")
 
 
+PRODUCERS = {
+    "multiverse.csv": "studies.multiverse",
+    "ledger.csv": "studies.ledger_csv",
+    "gpc_tuning_map.csv": "studies.tuning_map",
+    "gpc_tuning_frontier.csv": "studies.tuning_map",
+    "gpc_best_vs_nlgpc.csv": "studies.tuning_map",
+    "yardsticks.csv": "studies.yardsticks",
+    "yardsticks_limit.csv": "studies.yardsticks",
+    "disturbances.csv": "studies.disturbances",
+    "causes.csv": "studies.causes",
+}
+"""The module (below the package) that writes each input; the others are the paper's
+(``paper.reproduce``)."""
+
+
+def report_command() -> str:
+    """How the user runs the report: the installed command, or the checkout's module."""
+    return "nlgpc-report" if PACKAGE.name != "experiments" else "python -m experiments.report"
+
+
+def what_writes(rel: str) -> str:
+    """The command (as the user types it, installed or not) that writes input ``rel``."""
+    return f"python -m {PACKAGE.name}.{PRODUCERS.get(rel, 'paper.reproduce --no-figures')}"
+
+
+def _present(rd: Path, rel: str) -> None:
+    """:class:`BadFile` naming the command that writes ``rel`` if it is not in ``rd``."""
+    if (rd / rel).exists():
+        return
+    if not (rd / "metrics.csv").exists():  # an empty folder: no results at all
+        raise BadFile(
+            rd / "metrics.csv",
+            f"missing: no results here; build them with `{what_writes('metrics.csv')}` "
+            f"(the paper's runs and claims) and the studies, or give the report a results "
+            f"folder: `{report_command()} --results DIR`",
+        )
+    raise BadFile(rd / rel, f"missing; `{what_writes(rel)}` writes it")
+
+
 def read_input(path: Path, columns: Sequence[str] = ()) -> pd.DataFrame | None:
     """The input CSV at ``path``, validated (whole, and with ``columns``); None if absent.
 
@@ -156,6 +196,7 @@ def check_inputs(results_dir: Path) -> None:
     for rel, columns in INPUTS.items():
         if rel in OPTIONAL and not (rd / rel).exists():
             continue
+        _present(rd, rel)
         read_csv(rd / rel, columns)
     for f in sorted((rd / "sweeps").glob("*.csv")):
         read_csv(f)

@@ -124,6 +124,29 @@ def test_the_wheel_ships_every_module_config_and_the_style(tmp_path: Path) -> No
     for sub in ("app", "paper", "claims", "studies", "report", "checks"):
         assert f"nlgpc_experiments/{sub}/__init__.py" in names
     assert not [n for n in names if n.split("/")[0] in {"experiments", "configs", "tests"}]
+    (entry,) = [n for n in names if n.endswith(".dist-info/entry_points.txt")]
+    scripts = zipfile.ZipFile(wheel).read(entry).decode()
+    assert "nlgpc-run = nlgpc_experiments.app.cli:main" in scripts
+    assert "nlgpc-report = nlgpc_experiments.report.build:cli" in scripts
+
+
+def test_the_report_from_an_empty_folder_names_the_installed_commands(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Installed (the package is ``nlgpc_experiments``), the report from an empty folder
+    says what to run by the names the user has, never ``make`` or a checkout module."""
+    from experiments.app.csvfile import BadFile
+    from experiments.report import inputs
+
+    monkeypatch.setattr(inputs, "PACKAGE", tmp_path / "site-packages" / "nlgpc_experiments")
+    with pytest.raises(BadFile) as e:
+        inputs.check_inputs(tmp_path / "results")
+    line = str(e.value)
+    assert len(line.splitlines()) == 1
+    assert "`python -m nlgpc_experiments.paper.reproduce --no-figures`" in line
+    assert "`nlgpc-report --results DIR`" in line
+    assert "make " not in line and "experiments." not in line.replace("nlgpc_experiments.", "")
+    assert not (tmp_path / "results").exists()
 
 
 USER_MODULE = """
