@@ -12,6 +12,7 @@ from matplotlib.figure import Figure
 from omegaconf import OmegaConf
 
 from experiments.app.compose import compose_config
+from experiments.app.csvfile import BadFile
 from experiments.app.io import write_csv, write_text
 from experiments.paper import figures
 from experiments.paper.band_figure import draw_bands
@@ -185,13 +186,14 @@ def test_a_stopped_run_is_marked_and_keeps_the_full_axis(tmp_path, stop):
         plt.close(fig)
 
 
-def test_truncated_csv_without_unstable_flag_is_still_marked(tmp_path):
+def test_a_truncated_trajectory_of_a_run_that_did_not_stop_is_refused(tmp_path):
+    """Issue 27: a trajectory cut short (its run ran to the end) is not drawn as a run that
+    stopped at its last row; it is refused, naming the file and the config's samples."""
     results = synthetic_results(tmp_path, stop=None)
     df = pd.read_csv(results / "trajectories" / "fig4.csv").iloc[:60]
     write_csv(df, results / "trajectories" / "fig4.csv")
-    run = load_run("fig4", results)
-    assert run.stopped_at == 60
-    assert stop_annotation(run) == "run stopped at t = 60"
+    with pytest.raises(BadFile, match=r"fig4.csv: 60 rows, but .*fig4.yaml has samples = "):
+        load_run("fig4", results)
 
 
 def test_cstr_figure_has_units_and_the_feed_bounds(tmp_path):
