@@ -194,8 +194,13 @@ SPECS: dict[str, dict[str, Col]] = {
         "status": _one_of((*RUN_STATUSES, "incomplete", "not started")),
         "iae": F0,
     },
-    "trajectory": {"t": N, "y": F0, "u": F0},
-    "bands": {"t": N, "n_running": N, "y_q10": F0, "y_q90": F0},
+    "trajectory": {"t": N, "w": F0, "y": F0, "u": F0, "x": F0, "x_dev": F0},
+    "bands": {
+        "t": N,
+        "w": F0,
+        "n_running": N,
+        **{f"{v}_q{q}": F0 for v in ("y", "u") for q in (10, 50, 90)},
+    },
     "sweep": {
         "seed": I,
         "status": _one_of(RUN_STATUSES),
