@@ -168,7 +168,7 @@ def load_run(name: str, results_dir: Path = RESULTS, metrics: pd.DataFrame | Non
     config = read_config(name, results_dir)
     row = metrics.loc[name]
     stored = results_dir / "configs" / f"{name}.yaml"
-    check_trajectory_length(path, len(data), config.get("samples"), stored, row)  # a whole run
+    check_trajectory_length(path, len(data), settings(config).samples, stored, row)  # whole
     return run_from(name, row, data, config)
 
 
