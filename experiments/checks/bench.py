@@ -26,15 +26,22 @@ import json
 import os
 import platform
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+import tracemalloc
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+from nlgpc.controllers import gpc, nlgpc
 
 from ..app.batch import run_experiment_batch
 from ..app.build import build
 from ..app.compose import compose_config
 from ..app.entry import worker_pool
+from ..app.io import PACKAGE
 from ..paper.registry import EXPERIMENTS
 
 GROWTH_CASE = "fig3"  # NLGPC on model 2: the growth lines vary S, samples and N2 on it
@@ -91,8 +98,6 @@ def batch_us(name: str, S: int, repeat: int, overrides: Sequence[str] = ()) -> f
 
 def peak_mb(name: str, S: int) -> float:
     """Peak memory (MB, tracemalloc) of one batch of S seeds of ``name``, build excluded."""
-    import tracemalloc
-
     exp = build(compose_config([f"experiment={name}"]))
     tracemalloc.start()
     run_experiment_batch(exp, range(S))
@@ -146,8 +151,6 @@ def qp_path(repeat: int) -> dict[str, dict[str, float]]:
     The solves are counted by wrapping the solvers the controllers call; a sample whose
     unconstrained optimum is feasible needs no solve.
     """
-    from nlgpc.controllers import gpc, nlgpc
-
     calls = [0]
 
     def counted(fn):  # type: ignore[no-untyped-def]
@@ -186,8 +189,6 @@ FIGURES_WARM_GOAL_S = 15.0  # issue 17: `make figures` with the venv and the run
 
 def _wall(cmd: Sequence[str], cwd: Path) -> float:
     """Wall time of one command (its output discarded); it must succeed."""
-    import subprocess
-
     t0 = time.perf_counter()
     subprocess.run(list(cmd), cwd=cwd, check=True, capture_output=True)
     return time.perf_counter() - t0
@@ -202,11 +203,6 @@ def command_times(repeat: int, with_test: bool = False) -> dict[str, float | lis
     second is the warm one: venv and run cache in place; it leaves the tracked files as
     they were) and, ``with_test``, ``make test``.
     """
-    import sys
-    import tempfile
-
-    from ..app.io import PACKAGE
-
     root = PACKAGE.parent
     out: dict[str, float | list[float]] = {}
     with tempfile.TemporaryDirectory(prefix="nlgpc-bench-") as tmp:

@@ -35,6 +35,8 @@ import pandas as pd
 
 from ..app.csvfile import read_csv
 from ..app.io import FLOAT_FORMAT, RESULTS
+from ..claims.assemble import PER_SEED_CSV, claims_table
+from ..paper.reproduce import run_paper
 from .diff import (
     ATOL,
     RTOL,
@@ -48,6 +50,7 @@ from .diff import (
     text_close,
 )
 from .diff import KEY as ROW_KEY
+from .products import claims_seeds
 
 KEY = "name"
 CLAIMS_KEY = "claim"
@@ -98,10 +101,6 @@ def _compare_per_seed(path: Path, new: pd.DataFrame | None) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry: 0 if every value matches, 1 if one moved beyond tolerance."""
-    from ..claims.assemble import PER_SEED_CSV, claims_table
-    from ..paper.reproduce import run_paper
-    from .products import claims_seeds
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reference", type=Path, default=RESULTS / "metrics.csv")
     parser.add_argument("--claims", type=Path, default=RESULTS / "claims.csv")

@@ -8,6 +8,14 @@ from collections import Counter
 
 import pandas as pd
 
+from ..claims.analysis import ANALYSIS_IDS, ANALYSIS_SWITCHES
+from ..claims.headline import apply_headlines
+from ..claims.robust import apply_labels
+from ..claims.table import CLAIM_IDS, ROW_IDS, row
+from ..claims.verdict import DEFAULT_CUTS, SIGN_TEST, SUMMARY, recompute
+from ..paper.ledger import LEDGER
+from ..studies.multiverse import DEFAULT, JOINT, JOINT_READINGS, SWITCHES
+
 MULTIVERSE_COLUMNS = ("ledger", "option", "claim", "kind", "counted", "verdict", "n", "n_pass")
 MULTIVERSE_COLUMNS += ("median", "q10", "q90", "default", "applied", "seeds")
 _SAME_AS_DEFAULT = ("verdict", "n", "n_pass", "median", "q10", "q90")
@@ -18,12 +26,6 @@ def multiverse_problems(df: pd.DataFrame, claims: pd.DataFrame | None = None) ->
 
     ``claims``: the committed ``claims.csv``, whose verdicts and labels the file must give.
     """
-    from ..claims.analysis import ANALYSIS_IDS, ANALYSIS_SWITCHES
-    from ..claims.table import CLAIM_IDS, ROW_IDS, row
-    from ..claims.verdict import DEFAULT_CUTS, SIGN_TEST, SUMMARY, recompute
-    from ..paper.ledger import LEDGER
-    from ..studies.multiverse import DEFAULT, JOINT, JOINT_READINGS, SWITCHES
-
     missing = [c for c in MULTIVERSE_COLUMNS if c not in df.columns]
     if missing:
         return [f"columns missing: {', '.join(missing)}"]
@@ -143,8 +145,6 @@ def _claims_agree(default: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
 
 def robust_problems(mv: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
     """``claims.csv``'s ``robust`` labels against the ones the multiverse table gives."""
-    from ..claims.robust import apply_labels
-
     want = apply_labels(claims, mv).set_index("claim")["robust"]
     got = claims.set_index("claim")["robust"].fillna("")
     return [
@@ -158,8 +158,6 @@ def headline_problems(mv: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
     """``claims.csv``'s ``headline`` against the one the multiverse table gives
     (:func:`experiments.claims.headline.apply_headlines`); none for a claims.csv without
     the column."""
-    from ..claims.headline import apply_headlines
-
     if "headline" not in claims.columns:
         return []
     want = apply_headlines(claims, mv).set_index("claim")["headline"]

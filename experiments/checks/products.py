@@ -18,8 +18,25 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..app.compose import compose_config
 from ..app.csvfile import BadFile, read_csv
 from ..app.io import RESULTS, write_csv
+from ..claims import evaluate_claims
+from ..claims.analysis import ANALYSIS_SWITCHES
+from ..paper.registry import EXPERIMENTS
+from ..paper.reproduce import (
+    CLAIMS_SEEDS,
+    DEFAULT_SEEDS,
+    order_selection_table,
+    read_claims_seeds,
+    run_paper,
+    write_bands,
+    write_runs,
+)
+from ..studies import causes, disturbances, limit_bounds, tuning_map, yardsticks
+from ..studies import multiverse as mv
+from ..studies.constraints import constraints_study
+from ..studies.ledger_csv import write_ledger
 from .consistency import multiverse_problems
 from .path import yardsticks_path
 
@@ -95,8 +112,6 @@ class Product:
 def claims_seeds(results_dir: Path) -> range:
     """The seeds of ``results_dir/claims.csv`` (its ``claims_seeds.json``; the claims'
     default without one); :class:`~experiments.app.csvfile.BadFile` if the record is bad."""
-    from ..paper.reproduce import CLAIMS_SEEDS, DEFAULT_SEEDS, read_claims_seeds
-
     try:
         return read_claims_seeds(results_dir) or range(DEFAULT_SEEDS)
     except (ValueError, KeyError, TypeError) as e:  # JSONDecodeError is a ValueError
@@ -108,37 +123,24 @@ def _claims_seeds(ctx: Context) -> range:
 
 
 def _paper_configs() -> dict:  # type: ignore[type-arg]
-    from ..app.compose import compose_config
-    from ..paper.registry import EXPERIMENTS
-
     return {name: compose_config([f"experiment={name}"]) for name in EXPERIMENTS}
 
 
 def _write_paper(out: Path, ctx: Context) -> None:
-    from ..paper.reproduce import run_paper, write_runs
-
     configs: dict = {}  # type: ignore[type-arg]
     metrics, trajectories = run_paper(configs=configs)
     write_runs(metrics, trajectories, configs, out)
 
 
 def _write_order_selection(out: Path, ctx: Context) -> None:
-    from ..app.io import write_csv
-    from ..paper.reproduce import order_selection_table
-
     write_csv(order_selection_table(), out / "gpc_order_selection.csv")
 
 
 def _write_bands(out: Path, ctx: Context) -> None:
-    from ..paper.reproduce import write_bands
-
     write_bands(_paper_configs(), _claims_seeds(ctx), out)
 
 
 def _write_sweeps(out: Path, ctx: Context) -> None:
-    from ..app.io import write_csv
-    from ..claims import evaluate_claims
-
     # the sweeps hold no disturbance run: leave those out
     res = evaluate_claims(seeds=_claims_seeds(ctx), workers=ctx.workers, disturbances=False)
     for stem, sweep in res.sweeps.items():  # as experiments.paper.reproduce writes them
@@ -152,28 +154,20 @@ def _read_claims(results_dir: Path) -> pd.DataFrame | None:
 
 
 def _write_causes(out: Path, ctx: Context) -> None:
-    from ..studies import causes
-
     causes.main(results=out, seeds=_claims_seeds(ctx))
 
 
 def _write_constraints(out: Path, ctx: Context) -> None:
-    from ..studies.constraints import constraints_study
-
     constraints_study(out, None)
 
 
 def _write_tuning_map(out: Path, ctx: Context) -> None:
-    from ..studies import tuning_map
-
     tuning_map.main(results=out, figures=out / "figures", jobs=ctx.workers)
 
 
 def _write_yardsticks(out: Path, ctx: Context) -> None:
     """The whole study; each limit from the committed best start only, unless ``--full``
     (the best start alone gives the same limit, so yardsticks.csv is re-run whole)."""
-    from ..studies import yardsticks
-
     starts = None if ctx.full else yardsticks.best_starts(ctx.results_dir)
     yardsticks.main(results=out, figures=out / "figures", starts=starts)
 
@@ -190,19 +184,15 @@ def _write_limit_bounds(out: Path, ctx: Context) -> None:
     """The lower bounds from the committed limits; by default only the quick steps
     (:data:`~experiments.studies.limit_bounds.QUICK`: the LP and its cuts), ``--full``
     every step (the bound tightening and the branch and bound take minutes)."""
-    from ..studies import limit_bounds
-
     steps = limit_bounds.STEPS if ctx.full else limit_bounds.QUICK
     limit_bounds.main(results=out, steps=steps, source=ctx.results_dir)
 
 
 def _limit_bounds_select(df: pd.DataFrame, ctx: Context) -> pd.DataFrame:
     """The committed rows the default re-run repeats: the quick steps' (``--full``: all)."""
-    from ..studies.limit_bounds import QUICK, UNCERTIFIED
-
     if ctx.full:
         return df
-    keep = df["method"].isin(QUICK) | df["model"].isin(UNCERTIFIED)
+    keep = df["method"].isin(limit_bounds.QUICK) | df["model"].isin(limit_bounds.UNCERTIFIED)
     return df[keep].reset_index(drop=True)
 
 
@@ -210,20 +200,14 @@ def _limit_bounds_problems(df: pd.DataFrame, results_dir: Path) -> list[str]:
     """The limit as a floor (:func:`~experiments.studies.limit_bounds.floor_problems`):
     every committed noise-free controller at or above the limit, every certified lower
     bound at most it."""
-    from ..studies.limit_bounds import floor_problems
-
-    return floor_problems(read_csv(Path(results_dir) / "yardsticks.csv"), df)
+    return limit_bounds.floor_problems(read_csv(Path(results_dir) / "yardsticks.csv"), df)
 
 
 def _write_disturbances(out: Path, ctx: Context) -> None:
-    from ..studies import disturbances
-
     disturbances.main(results=out)
 
 
 def _write_ledger(out: Path, ctx: Context) -> None:
-    from ..studies.ledger_csv import write_ledger
-
     write_ledger(out)
 
 
@@ -251,30 +235,22 @@ code paths."""
 
 
 def _switch(label: str):  # type: ignore[no-untyped-def]
-    from ..claims.analysis import ANALYSIS_SWITCHES
-    from ..studies.multiverse import SWITCHES
-
-    for sw in (*SWITCHES, *ANALYSIS_SWITCHES):
+    for sw in (*mv.SWITCHES, *ANALYSIS_SWITCHES):
         if sw.label == label:
             return sw
     raise KeyError(f"MULTIVERSE_SUBSET: {label!r} is not a reading of the multiverse")
 
 
 def _multiverse_seeds(ctx: Context) -> range:
-    from ..studies.multiverse import DEFAULT
-
     df = read_csv(
         ctx.results_dir / "multiverse.csv", ("ledger", "seeds"), usecols=["ledger", "seeds"]
     )
-    others = df.loc[df["ledger"] != DEFAULT, "seeds"]
+    others = df.loc[df["ledger"] != mv.DEFAULT, "seeds"]
     first = _claims_seeds(ctx).start
     return range(first, first + int((others if len(others) else df["seeds"]).iloc[0]))
 
 
 def _write_multiverse(out: Path, ctx: Context) -> None:
-    from ..claims.analysis import ANALYSIS_SWITCHES
-    from ..studies import multiverse as mv
-
     seeds = _multiverse_seeds(ctx)
     default_table = None
     if len(seeds) != len(_claims_seeds(ctx)):  # as multiverse.main: claims.csv's own rows
@@ -308,11 +284,9 @@ def _multiverse_select(ref: pd.DataFrame, ctx: Context) -> pd.DataFrame:
     """The committed rows that :func:`_write_multiverse` re-runs."""
     if ctx.full:
         return ref
-    from ..studies.multiverse import DEFAULT, JOINT
-
     label = ref["ledger"].astype(str) + " " + ref["option"].astype(str)
-    default = (ref["ledger"] == DEFAULT) & (ref["option"] == DEFAULT)
-    joint = (ref["ledger"] == JOINT) & ref["option"].astype(str).str.partition("[")[0].isin(
+    default = (ref["ledger"] == mv.DEFAULT) & (ref["option"] == mv.DEFAULT)
+    joint = (ref["ledger"] == mv.JOINT) & ref["option"].astype(str).str.partition("[")[0].isin(
         MULTIVERSE_JOINT
     )
     mine = ref["claim"].map(_claim_of).isin(MULTIVERSE_CLAIMS)

@@ -60,6 +60,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import difflib
 import io
 import os
 import sys
@@ -72,6 +73,7 @@ import pandas as pd
 
 from ..app import cache
 from ..app.csvfile import BadFile, read_csv
+from ..app.entry import worker_pool
 from ..app.io import RESULTS
 from .diff import KEY, compare_csv, keyed, n_compared, shown, summary
 from .path import MACHINE, PATH_ATOL, PATH_RTOL, rejudge
@@ -98,8 +100,6 @@ def check_file(rel: str, committed: Path, new: Path, product: Product, ctx: Cont
         if a == b:
             print(f"{where}: identical ({len(a.splitlines())} lines)")
             return 0
-        import difflib
-
         diff = list(difflib.unified_diff(a.splitlines(), b.splitlines(), "committed", "re-run"))
         print("\n".join(diff[:MAX_ROWS]))
         print(f"{where}: differs from the re-run ({product.make} writes it)")
@@ -323,8 +323,6 @@ def _run_all(
         for product, mine in jobs:
             yield _timed(product, ctx, mine)
         return
-    from ..app.entry import worker_pool
-
     print(
         f"checks.results: re-running {len(jobs)} products side by side on {ctx.workers} "
         "processes; each one's lines follow when it and those above it are done",
