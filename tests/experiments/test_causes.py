@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 from experiments.app.io import RESULTS, ROOT
+from experiments.paper.registry import EXPERIMENTS
 from experiments.studies.causes import (
     CAUSES,
     COLUMNS,
@@ -148,3 +149,32 @@ def test_the_report_cites_every_cause() -> None:
     report = (ROOT / "REPORT.md").read_text()
     for c in pd.read_csv(RESULTS / "causes.csv").itertuples():
         assert f"**{c.cause}**" in report and c.citation in report, c.cause
+
+
+class _Asked(Exception):
+    """Raised by :func:`_first_run`'s runner: the cause asked for its first run."""
+
+
+def _first_run(cause_id: str) -> tuple[str, ...]:
+    """The overrides of the first run the cause ``cause_id`` asks for (none is run)."""
+
+    def runner(*overrides: str) -> None:
+        raise _Asked(overrides)
+
+    c = next(x for x in CAUSES if x.id == cause_id)
+    with pytest.raises(_Asked) as asked:
+        c.compute(runner)  # type: ignore[arg-type]
+    return asked.value.args[0]
+
+
+@pytest.mark.parametrize(
+    ("model", "claim"), [("model2", "C2f"), ("model3", "C3f"), ("model4", "C4b")]
+)
+def test_each_vertex_cause_runs_its_models_nlgpc_figure(model: str, claim: str) -> None:
+    """The vertex cause of a model runs the paper's NLGPC figure of that model."""
+    cause = next(x for x in CAUSES if x.id == f"vertex_lower_setpoint_{model}")
+    assert cause.explains.startswith(f"{claim} ")
+    (override,) = _first_run(cause.id)
+    name = override.removeprefix("experiment=")
+    assert (EXPERIMENTS[name].plant, EXPERIMENTS[name].controller) == (model, "nlgpc")
+    assert EXPERIMENTS[name].figure is not None
