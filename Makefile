@@ -77,9 +77,11 @@ report: $(STAMP) ## regenerate results/ledger.csv, figures/claims/ (one per clai
 
 # pytest-xdist: one worker per core (`make test PYTEST_ARGS=` runs in one process)
 PYTEST_ARGS ?= -n auto
+# e.g. REGRESSION_ARGS="--times t.json": the regression's wall and CPU seconds per part (make bench)
+REGRESSION_ARGS ?=
 test: $(STAMP) ## unit tests, then every committed result re-run and compared with results/
 	$(PY) -m pytest $(PYTEST_ARGS)
-	$(PY) -m experiments.checks.regression $(if $(FULL),--full)
+	$(PY) -m experiments.checks.regression $(if $(FULL),--full) $(REGRESSION_ARGS)
 
 quick: $(STAMP) ## for development: the unit tests not marked slow, no regression (not the whole check)
 	$(PY) -m pytest $(PYTEST_ARGS) -m "not slow"

@@ -2,7 +2,7 @@
 
     python -m experiments.checks.bench [--repeat 5] [--batch-size 1000] [--seeds 1000] [--json]
     python -m experiments.checks.bench --qp [--repeat 5]    # only the constrained (QP) paths
-    python -m experiments.checks.bench --commands [--with-test]  # the users' commands, wall
+    python -m experiments.checks.bench --commands [--with-test]  # users' commands; make test's CPU
     python -m experiments.checks.bench_yardsticks  # the yardsticks' re-run, CPU seconds
 
 
@@ -25,6 +25,7 @@ import contextlib
 import json
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -189,9 +190,41 @@ FIGURES_WARM_GOAL_S = 15.0  # issue 17: `make figures` with the venv and the run
 
 def _wall(cmd: Sequence[str], cwd: Path) -> float:
     """Wall time of one command (its output discarded); it must succeed."""
-    t0 = time.perf_counter()
+    return _measured(cmd, cwd)[0]
+
+
+def _measured(cmd: Sequence[str], cwd: Path) -> tuple[float, float]:
+    """Wall and CPU seconds of one command, its children included (output discarded);
+    it must succeed."""
+    t0, c0 = time.perf_counter(), _children_cpu()
     subprocess.run(list(cmd), cwd=cwd, check=True, capture_output=True)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, _children_cpu() - c0
+
+
+def _children_cpu() -> float:
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return kids.ru_utime + kids.ru_stime
+
+
+def make_test_times(root: Path) -> dict[str, float]:
+    """``make test`` once: its wall and CPU seconds, and the CPU seconds of its parts.
+
+    CPU is every process's user + system time (pytest's workers and the regression's
+    pools included). The regression writes its own parts (``--times``: the metrics and
+    claims, the other results, each product); pytest's is the rest of make test's
+    (make itself is a few milliseconds).
+    """
+    with tempfile.TemporaryDirectory(prefix="nlgpc-bench-") as tmp:
+        json_path = Path(tmp) / "times.json"
+        wall, cpu = _measured(["make", "test", f"REGRESSION_ARGS=--times {json_path}"], root)
+        parts = json.loads(json_path.read_text(encoding="utf-8"))
+    regression = sum(parts[k]["cpu_s"] for k in ("start_up", "compare", "results"))
+    out = {"make_test_s": wall, "make_test_cpu_s": cpu, "pytest_cpu_s": cpu - regression}
+    out["regression_cpu_s"] = regression
+    out["regression_compare_cpu_s"] = parts["compare"]["cpu_s"]
+    for name, t in parts["products"].items():
+        out[f"regression_{name}_cpu_s"] = t["cpu_s"]
+    return out
 
 
 def command_times(repeat: int, with_test: bool = False) -> dict[str, float | list[float]]:
@@ -224,7 +257,7 @@ def command_times(repeat: int, with_test: bool = False) -> dict[str, float | lis
         out["make_figures_first_s"] = _wall(["make", "figures"], root)
         out["make_figures_warm_s"] = _wall(["make", "figures"], root)
         if with_test:
-            out["make_test_s"] = _wall(["make", "test"], root)
+            out.update(make_test_times(root))
     return out
 
 
@@ -245,7 +278,14 @@ def print_commands(repeat: int, with_test: bool) -> dict[str, Any]:
             f"{t['make_figures_warm_s']:.1f} s (goal <= {FIGURES_WARM_GOAL_S} s)"
         )
     if "make_test_s" in t:
-        print(f"make test: {t['make_test_s']:.0f} s (goal <= 180 s)")
+        print(
+            f"make test: {t['make_test_s']:.0f} s (goal <= 180 s), CPU "
+            f"{t['make_test_cpu_s']:.0f} s (goal <= 330 s): pytest {t['pytest_cpu_s']:.0f} s, "
+            f"regression {t['regression_cpu_s']:.0f} s"
+        )
+        parts = {k[len("regression_") : -len("_cpu_s")]: v for k, v in t.items()
+                 if k.startswith("regression_") and k != "regression_cpu_s"}  # fmt: skip
+        print("  regression CPU s: " + ", ".join(f"{k} {v:.0f}" for k, v in parts.items()))
     return {**t, "load_average_start": load0, "load_average_end": load1, "machine": machine()}
 
 
@@ -262,7 +302,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         action="store_true",
         help="only the users' commands, wall time: fig3 from the CLI, make figures (twice)",
     )
-    parser.add_argument("--with-test", action="store_true", help="--commands: make test too")
+    parser.add_argument(
+        "--with-test", action="store_true", help="--commands: make test too, wall and CPU"
+    )
     args = parser.parse_args(argv)
     if args.commands:
         numbers = print_commands(args.repeat, args.with_test)

@@ -63,6 +63,7 @@ import contextlib
 import difflib
 import io
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -247,11 +248,14 @@ def check(
     ctx: Context | None = None,
     files: Sequence[str] | None = None,
     coverage: bool = True,
+    timings: dict[str, dict[str, float]] | None = None,
 ) -> int:
     """Check ``products`` (only the ``files`` among them, if given); 0 if everything matches.
 
     ``files`` are relative to ``results/``. ``coverage``: also fail on a committed CSV
-    that no product (and not :mod:`experiments.checks.compare`) checks.
+    that no product (and not :mod:`experiments.checks.compare`) checks. ``timings``, if
+    given, receives each product's wall and CPU seconds (``{name: {"wall_s", "cpu_s"}}``;
+    CPU: the product's process and the pools it ran, :func:`cpu_seconds`).
     """
     ctx = Context() if ctx is None else ctx
     validate(products, ctx.results_dir, files)
@@ -274,15 +278,17 @@ def check(
         if mine != []:
             jobs.append((product, mine))
     times = []
+    timings = {} if timings is None else timings
     # None (the default): the cache off, whatever a caller opened; closing: an interrupt
     # while a product's lines are printed ends the pool before the caller's cleanup
     outcomes = contextlib.closing(_run_all(jobs, ctx))
     with cache.enabled(ctx.runs), outcomes as done:
-        for name, (code, text, seconds) in zip([p.name for p, _ in jobs], done, strict=True):
+        for name, (code, text, seconds, cpu) in zip([p.name for p, _ in jobs], done, strict=True):
             sys.stdout.write(text)
             sys.stdout.flush()
             status |= code
-            times.append(f"{name} {seconds:.0f} s")
+            times.append(f"{name} {seconds:.0f} s, CPU {cpu:.0f} s")
+            timings[name] = {"wall_s": seconds, "cpu_s": cpu}
     verdict = "every file matches" if status == 0 else "FAILED"
     print(f"checks.results: {verdict} ({', '.join(times) or 'nothing re-run'})")
     return status
@@ -291,8 +297,8 @@ def check(
 FIRST = ("yardsticks", "multiverse", "tuning_map")  # the longest re-runs start first
 
 
-def _run_one(job: tuple[str, Context, Sequence[str] | None]) -> tuple[int, str, float]:
-    """Worker: re-run and compare the product named ``job[0]``; (status, its lines, s)."""
+def _run_one(job: tuple[str, Context, Sequence[str] | None]) -> tuple[int, str, float, float]:
+    """Worker: re-run and compare the product named ``job[0]``; :func:`_timed`'s tuple."""
     name, ctx, mine = job
     os.environ["NLGPC_PROGRESS"] = "off"  # side by side, the products' progress would interleave
     product = next(p for p in PRODUCTS if p.name == name)
@@ -300,18 +306,29 @@ def _run_one(job: tuple[str, Context, Sequence[str] | None]) -> tuple[int, str, 
         return _timed(product, ctx, mine)
 
 
-def _timed(product: Product, ctx: Context, mine: Sequence[str] | None) -> tuple[int, str, float]:
+def cpu_seconds() -> float:
+    """CPU seconds (user + system) of this process and of every child it has waited for
+    (a pool's workers count once the pool is shut down)."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def _timed(
+    product: Product, ctx: Context, mine: Sequence[str] | None
+) -> tuple[int, str, float, float]:
+    """Re-run and compare ``product``: (status, its lines, wall seconds, CPU seconds)."""
     out = io.StringIO()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), cpu_seconds()
     with contextlib.redirect_stdout(out):
         code = check_product(product, ctx, mine)
-    return code, out.getvalue(), time.perf_counter() - t0
+    return code, out.getvalue(), time.perf_counter() - t0, cpu_seconds() - c0
 
 
 def _run_all(
     jobs: list[tuple[Product, Sequence[str] | None]], ctx: Context
-) -> Iterator[tuple[int, str, float]]:
-    """Each product's (status, lines, seconds), in the order of ``jobs``.
+) -> Iterator[tuple[int, str, float, float]]:
+    """Each product's (status, lines, wall and CPU seconds), in the order of ``jobs``.
 
     With ``ctx.workers`` > 1 the products re-run side by side in that many processes (the
     longest, :data:`FIRST`, started first); each one's lines are printed whole, when it

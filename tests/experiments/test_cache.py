@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import pickle
 import shutil
@@ -184,18 +185,25 @@ def test_the_regression_shares_runs_only_in_a_new_empty_folder_it_removes(
         seen["compare"] = here
         return 1  # a moved value: the status is kept, the other check still runs
 
-    def fake_check(products: object, ctx: Context) -> int:
+    def fake_check(products: object, ctx: Context, timings: dict | None = None) -> int:  # type: ignore[type-arg]
         seen["results"] = ctx.runs
         with cache.enabled(ctx.runs):
             seen["shared"] = cache.load("k", [1])
+        assert timings is not None
+        timings["paper"] = {"wall_s": 1.0, "cpu_s": 2.0}
         return 0
 
     monkeypatch.setattr(compare, "main", fake_compare)
     monkeypatch.setattr(results, "check", fake_check)
+    times = tmp_path / "times.json"
     with cache.enabled(tmp_path):  # a cache a caller opened is not the regression's
-        assert regression.main([]) == 1
+        assert regression.main(["--times", str(times)]) == 1
     assert seen["results"] == seen["compare"] and seen["shared"] == "made by the compare step"
     assert not Path(str(seen["compare"])).exists()  # removed at the end
+    parts = json.loads(times.read_text())  # the parts' seconds, for make bench WITH_TEST=1
+    assert parts["products"] == {"paper": {"wall_s": 1.0, "cpu_s": 2.0}}
+    assert parts["start_up"]["cpu_s"] > 0  # this process's CPU before main: the imports
+    assert all(parts[k]["cpu_s"] >= 0 and parts[k]["wall_s"] >= 0 for k in ("compare", "results"))
 
 
 def test_results_runs_its_products_with_the_cache_off_unless_given_one(
