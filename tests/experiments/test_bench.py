@@ -4,7 +4,6 @@ of its parts (pytest, the regression and its products), and the CPU it counts.""
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -40,10 +39,10 @@ def test_make_test_times_splits_the_cpu_into_pytest_and_the_regressions_parts(
 
 
 def test_the_cpu_of_a_command_counts_its_children() -> None:
-    spin = "import time\nt = time.process_time()\nwhile time.process_time() - t < 0.3: pass"
-    code = f"import subprocess, sys; subprocess.run([sys.executable, '-c', {spin!r}])"
-    wall, cpu = bench._measured([sys.executable, "-c", code], Path.cwd())
-    assert cpu >= 0.3 and wall > 0  # the grandchild's 0.3 s of CPU is in
+    spin = "import time\nt = time.process_time()\nwhile time.process_time() - t < 0.1: pass"
+    quick = [sys.executable, "-I", "-S"]  # no site: the interpreter alone
+    code = f"import subprocess; subprocess.run({[*quick, '-c', spin]!r})"
     before = results.cpu_seconds()
-    subprocess.run([sys.executable, "-c", spin], check=True)
-    assert results.cpu_seconds() - before >= 0.3  # a waited-for child counts
+    wall, cpu = bench._measured([*quick, "-c", code], Path.cwd())
+    assert cpu >= 0.1 and wall > 0  # the grandchild's 0.1 s of CPU is in
+    assert results.cpu_seconds() - before >= 0.1  # and in this process's, a waited-for child
