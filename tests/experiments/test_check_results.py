@@ -230,19 +230,20 @@ def multiverse() -> pd.DataFrame:
     return pd.read_csv(RESULTS / "multiverse.csv")
 
 
-def test_the_committed_multiverse_is_consistent(multiverse: pd.DataFrame) -> None:
-    claims = pd.read_csv(RESULTS / "claims.csv")
-    assert multiverse_problems(multiverse, claims) == []
+# That the committed multiverse is consistent (no problem at all) is the regression's
+# whole-file check (experiments.checks.results, `problems`), not repeated here.
 
 
 def test_a_stale_label_or_a_second_default_verdict_is_named(multiverse) -> None:
     claims = pd.read_csv(RESULTS / "claims.csv")
     stale = claims.copy()
     stale.loc[stale["claim"] == "C6b", "robust"] = "robust-looking but wrong"
-    assert any(
-        p.startswith("claims.csv C6b: robust") for p in multiverse_problems(multiverse, stale)
-    )
-    other = claims.copy()
+    stale.loc[stale["claim"] == "C1b", "headline"] = "refuted"
+    problems = multiverse_problems(multiverse, stale)
+    assert sum(p.startswith("claims.csv C6b: robust") for p in problems) == 1, problems
+    assert sum(p.startswith("claims.csv C1b: headline") for p in problems) == 1, problems
+    assert all(p.startswith(("claims.csv C6b", "claims.csv C1b")) for p in problems), problems
+    other = claims.drop(columns="headline")  # the headlines are not what this part is about
     i = int(other.index[other["claim"] == "C2e"][0])
     other.loc[i, "n_pass"] = int(other.loc[i, "n_pass"]) + 1
     assert any(p.startswith("default C2e: n_pass") for p in multiverse_problems(multiverse, other))
