@@ -38,10 +38,8 @@ from ..app.io import FIGURES, RESULTS, write_csv, write_text
 from ..app.models import order_selection
 from ..app.provenance import write_provenance
 from ..app.trajectory import trajectory_frame
-from ..claims.assemble import (  # noqa: F401 (CLAIMS_SEEDS, read_claims_seeds: for checks)
-    CLAIMS_SEEDS,
+from ..claims.assemble import (
     claims_table,
-    read_claims_seeds,
     write_claims,
     write_claims_seeds,
 )
