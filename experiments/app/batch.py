@@ -21,6 +21,7 @@ from nlgpc import BatchResult, run_batch
 from nlgpc.loop import Result
 
 from .build import ConfigError, Experiment, build, measure
+from .console import IAE_WHOLE
 from .io import write_csv, write_text
 from .prerun import plant_warnings
 from .trajectory import trajectory_frame
@@ -130,12 +131,13 @@ def write_seeds(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     counts = metrics["status"].value_counts()
     status = ", ".join(f"{k} {v}" for k, v in counts.items())
     log.info(
-        "%s: %s / %s / %d seeds from %d: median IAE %.4g, status %s",
+        "%s: %s / %s / %d seeds from %d: median %s %.4g, status %s",
         row["name"],
         row["plant"],
         row["controller"],
         len(metrics),
         row["seed"],
+        IAE_WHOLE,
         metrics["iae"].median(),
         status,
     )

@@ -5,6 +5,9 @@ When stdout's reader has gone, the handler sends stdout to ``/dev/null`` and rec
 (:data:`CLOSED`) instead of printing logging's traceback; the command then ends with one
 line and status 2 (:func:`experiments.app.run.cli`). Everything the run writes into its
 directory, ``run.log`` included, is written all the same.
+
+The labels of the two IAEs a user reads (:data:`IAE_WHOLE`, :data:`IAE_POST`) live here
+too, so that the job lines, the sweep's summary and the plots say the same words.
 """
 
 from __future__ import annotations
@@ -12,6 +15,14 @@ from __future__ import annotations
 import logging
 import os
 import sys
+
+IAE_WHOLE = "IAE whole"
+"""The label of ``metrics.csv``'s ``iae``: Σ |w − y| over the whole run, start-up included."""
+IAE_POST = "IAE post-start-up"
+"""The label of ``iae_post``: Σ |w − y| from the first setpoint change on
+(:mod:`experiments.app.post`)."""
+METRIC_LABELS = {"iae": IAE_WHOLE, "iae_post": IAE_POST}
+"""What a user reads for a metrics column: one name per number, in every line and plot."""
 
 CLOSED: list[bool] = []  # non-empty once stdout's reader has closed the pipe
 

@@ -74,6 +74,55 @@ def _allowed(cfg: DictConfig, key: str) -> str:
     return f"{parent} holds no keys"
 
 
+# Hydra's flags that each choose what the command does: at most one of them
+_MODES = {
+    "--run": "--run",
+    "-r": "--run",
+    "--multirun": "--multirun",
+    "-m": "--multirun",
+    "--cfg": "--cfg",
+    "-c": "--cfg",
+    "--info": "--info",
+    "-i": "--info",
+    "--shell-completion": "--shell-completion",
+    "-sc": "--shell-completion",
+}
+
+
+def override_words(args: Sequence[str]) -> list[str]:
+    """The overrides among a command line's arguments: Hydra's flags and their values
+    (``--cfg job``, ``-p controller``, ``--info defaults``, ``-cn NAME``) left out.
+
+    Two of the flags that choose what the command does (``-m --cfg job``) are a
+    :class:`ConfigError` here (Hydra's own refusal is a traceback).
+    """
+    from hydra._internal.utils import get_args_parser
+
+    takes: dict[str, str | int | None] = {}
+    for action in get_args_parser()._actions:
+        for flag in action.option_strings:
+            takes[flag] = action.nargs
+    modes = sorted({_MODES[a.partition("=")[0]] for a in args if a.partition("=")[0] in _MODES})
+    if len(modes) > 1:
+        raise ConfigError(
+            f"command line: {' and '.join(modes)} together; give one of --run, --multirun, "
+            "--cfg, --info, --shell-completion"
+        )
+    words, skip = [], False
+    for i, arg in enumerate(args):
+        if skip:
+            skip = False
+            continue
+        if arg.startswith("-"):
+            nargs = takes.get(arg, 0)  # "--cfg=job" is one word
+            following = args[i + 1] if i + 1 < len(args) else None
+            if nargs is None or (nargs == "?" and following and "=" not in following):
+                skip = following is not None and not following.startswith("-")
+            continue
+        words.append(arg)
+    return words
+
+
 def check_overrides(args: Sequence[str]) -> None:
     """Raise :class:`ConfigError` (one line) for the first override Hydra would refuse.
 
@@ -84,7 +133,7 @@ def check_overrides(args: Sequence[str]) -> None:
     from hydra.core.override_parser.types import OverrideType
     from hydra.errors import HydraException
 
-    words = [a for a in args if not a.startswith("-")]
+    words = override_words(args)
     if not words:
         return
     try:

@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
+from .console import IAE_WHOLE, METRIC_LABELS
 from .plot_panels import HEALTH_PANELS, draw_bounds, draw_health, has_values
 from .post import finite_median
 
@@ -151,7 +152,7 @@ def _title(metrics: pd.DataFrame, cfg: dict[str, Any], n_seeds: int) -> str:
         return f"{row.get('name', 'run')}: {plant} / {ctl} / {n_seeds} seeds: {status}"
     return (
         f"{row.get('name', 'run')}: {plant} / {ctl} / seed {row.get('seed', cfg.get('seed', 0))}: "
-        f"IAE {float(row.get('iae', math.nan)):.4g}, status {row.get('status', '?')}"
+        f"{IAE_WHOLE} {float(row.get('iae', math.nan)):.4g}, status {row.get('status', '?')}"
     )
 
 
@@ -353,11 +354,14 @@ def draw_sweep(
             ax.set_yscale("log")
         ax.margins(x=0.05)
         ax.set_xlabel(key)
-        ax.set_ylabel(metric)
+        ax.set_ylabel(METRIC_LABELS.get(metric, metric))
         fig.subplots_adjust(bottom=0.14)
         ax.legend(fontsize="x-small", loc="best")
         per = f", by {by}" if by is not None else ""
-        ax.set_title(f"{name}: {metric} of {len(table)} rows against {key}{per}", fontsize="small")
+        ax.set_title(
+            f"{name}: {METRIC_LABELS.get(metric, metric)} of {len(table)} rows against {key}{per}",
+            fontsize="small",
+        )
     return fig
 
 

@@ -107,6 +107,7 @@ BAD = [
     pytest.param(["controller.N1=abc"], "controller.N1", None, id="wrong-type"),
     pytest.param(["plant.A=abc"], "plant.A", None, id="not-a-list"),
     pytest.param(["plant=nosuch"], "plant", None, id="no-such-option"),
+    pytest.param(["-m", "seed=0,1", "--cfg", "job"], "command line", None, id="two-modes"),
     pytest.param(["experiment=fig9"], "experiment", None, id="no-such-experiment"),
     pytest.param(
         ["-m", "controller.lam=0.1,abc", "hydra.sweep.dir=sweep"],
@@ -165,6 +166,31 @@ def test_bad_input_is_one_line_status_2_and_leaves_nothing(
     assert tree(tmp_path) == before  # nothing made, nothing removed
     assert not os.path.lexists("/proc/x")
     assert preflight.MADE == []
+
+
+@pytest.mark.parametrize(
+    ("flags", "first"),
+    [
+        (["--cfg", "job"], "plant:"),
+        (["--cfg", "hydra"], "hydra:"),
+        (["--cfg=all"], "hydra:"),
+        (["--info"], "Hydra "),
+        (["--info", "defaults"], ""),
+    ],
+    ids=["cfg-job", "cfg-hydra", "cfg-all", "info", "info-defaults"],
+)
+def test_cfg_and_info_print_and_run_nothing(
+    tmp_path: Path, flags: list[str], first: str, monkeypatch, capsys
+) -> None:
+    """``--cfg job`` prints the composed config (``experiment=fig3``'s own values) and exits
+    0; no run, no folder, nothing on stderr."""
+    args = ["experiment=fig3", "controller.lam=0.5", f"hydra.run.dir={tmp_path}/run", *flags]
+    code, out, err = run_cli(args, tmp_path, monkeypatch, capsys)
+    assert code == 0 and err == "", err
+    assert out.lstrip().startswith(first), out[:200]
+    if flags[0] == "--cfg":
+        assert "name: fig3" in out or "lam: 0.5" in out or "hydra:" in out
+    assert tree(tmp_path) == {"."}
 
 
 @pytest.fixture
