@@ -51,6 +51,8 @@ from functools import cache
 from pathlib import Path
 from typing import Any, TypeVar
 
+import nlgpc
+
 from .io import CONFIGS, PACKAGE, atomic_write
 
 log = logging.getLogger("nlgpc")
@@ -148,8 +150,6 @@ def _cpu() -> list[str]:
 def sources() -> list[tuple[Path, list[Path]]]:
     """The files of :func:`fingerprint`, by root: ``nlgpc``'s and ``experiments``' sources
     (and the figures' style file) and ``configs/``'s YAML."""
-    import nlgpc
-
     roots = [(Path(nlgpc.__file__).parent, "*.py"), (CONFIGS, "*.yaml")]
     roots += [(PACKAGE, pattern) for pattern in ("*.py", "*.mplstyle")]
     return [(root, sorted(root.rglob(pattern))) for root, pattern in roots]

@@ -23,6 +23,8 @@ from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from typing import NoReturn
 
+from .csvfile import BAD_FILE_STATUS, BadFile
+
 INTERRUPTED = "interrupted: every file written before Ctrl-C is complete; nothing half-written"
 
 
@@ -41,8 +43,6 @@ def _terminate(signum: int, frame: object) -> None:
 def command(main: Callable[[], object]) -> NoReturn:
     """Run ``main`` as a command: exit with its status, with 130 and one line on Ctrl-C,
     with 143 and one line on SIGTERM (both after the cleanup of every ``with`` block)."""
-    from .csvfile import BAD_FILE_STATUS, BadFile
-
     previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         status = main()

@@ -13,8 +13,16 @@ from nlgpc import (
     HammersteinPlant,
     ModelStructure,
 )
+from nlgpc.identification import (
+    fit_structure,
+    identification_data,
+    identification_input,
+    select_orders,
+    simulate_open_loop,
+)
 
 from .errors import ConfigError
+from .schemas import GPCConfig
 from .validate import key
 
 ORDER_SELECTION_STREAM = 15  # A15: the order-selection data use their own seeded stream
@@ -29,8 +37,6 @@ def order_selection(plant: HammersteinPlant, order_seed: int) -> tuple[tuple[int
     """
     key_ = (plant.structure, plant.theta.tobytes(), plant.noise_var, int(order_seed))
     if key_ not in _ORDER_CACHE:
-        from nlgpc.identification import select_orders
-
         rng = np.random.default_rng([int(order_seed), ORDER_SELECTION_STREAM])
         _ORDER_CACHE[key_] = select_orders(plant, rng)
     return _ORDER_CACHE[key_]
@@ -51,10 +57,6 @@ def identified_theta(cfg: DictConfig, plant: Any, s: ModelStructure) -> np.ndarr
     starts from the selected candidate's estimate, and NLGPC from its own structure
     fitted to the same data.
     """
-    from nlgpc.identification import fit_structure, identification_data
-
-    from .schemas import GPCConfig
-
     if cfg.plant.kind == "user":
         return user_identified_theta(cfg, plant, s)
     if getattr(plant, "structure", None) is None:
@@ -89,10 +91,6 @@ def user_identification(
     ``(y, u)`` mapped by the plant's scaling (deviation variables when its offsets
     are the rest), the data :func:`user_identified_theta` fits.
     """
-    from nlgpc.identification import identification_input, simulate_open_loop
-
-    from .schemas import GPCConfig
-
     pc = cfg.plant
     if seed is None:
         seed = int(cfg.controller.get("order_seed", GPCConfig.order_seed))
@@ -106,8 +104,6 @@ def user_identification(
 def user_identified_theta(cfg: DictConfig, plant: Any, s: ModelStructure) -> np.ndarray:
     """A19 for a user's plant: the controller's model ``s`` fitted by least squares
     (:func:`nlgpc.identification.fit_structure`) to :func:`user_identification`'s run."""
-    from nlgpc.identification import fit_structure
-
     y, u = user_identification(cfg, plant)
     if not (np.all(np.isfinite(y)) and np.all(np.isfinite(u))):
         raise ConfigError(

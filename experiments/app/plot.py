@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
+from ..paper.style import LABELS, STYLE, save
 from .console import IAE_WHOLE, METRIC_LABELS
 from .plot_panels import HEALTH_PANELS, draw_bounds, draw_health, has_values
 from .post import finite_median
@@ -134,8 +135,6 @@ def plot_dir(
 
 
 def _save(draw: Any, run_dir: Path) -> list[Path]:
-    from ..paper.style import save
-
     return save(draw(), STEM, run_dir)
 
 
@@ -167,8 +166,6 @@ def draw_run(
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from ..paper.style import LABELS, STYLE
 
     kind = "cstr" if cfg["plant"].get("kind") == "cstr" else "hammerstein"
     y_label, u_label, _ = LABELS[kind]
@@ -298,8 +295,6 @@ def draw_sweep(
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from ..paper.style import STYLE
 
     x_num = pd.to_numeric(table[key], errors="coerce")
     numeric = bool(x_num.notna().all())

@@ -25,8 +25,10 @@ from typing import Any
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
+from .build import build
 from .errors import ConfigError
 from .io import write_text
+from .schemas import group_options, schema_names
 from .sweep import SWEEP_JOBS
 
 EXIT_REFUSED = 2
@@ -178,35 +180,6 @@ def leave_nothing(out_dir: Path | None = None) -> None:
 # --- options: schemas are not options ---------------------------------------------------------
 
 
-def schema_names(group: str) -> set[str]:
-    """The ConfigStore schemas of ``group`` (``hammerstein_schema`` …): never an option."""
-    from .schemas import STORE
-
-    return {name for (g, name) in STORE if g == group}
-
-
-def group_options(group: str) -> list[str]:
-    """The options of ``group`` as Hydra finds them, without the schemas."""
-    from hydra.core.global_hydra import GlobalHydra
-
-    gh = GlobalHydra.instance()
-    if not gh.is_initialized():
-        return []
-    names = gh.config_loader().get_group_options(group)
-    return sorted(set(names) - schema_names(group))
-
-
-def groups_help() -> str:
-    """``--help``'s list of groups and options (Hydra's ``$APP_CONFIG_GROUPS`` less schemas)."""
-    from hydra.core.global_hydra import GlobalHydra
-
-    gh = GlobalHydra.instance()
-    if not gh.is_initialized() or gh.hydra is None:
-        return ""
-    groups = [g for g in gh.hydra.list_all_config_groups() if not g.startswith("hydra")]
-    return "\n".join(f"{g}: {', '.join(group_options(g))}" for g in sorted(groups))
-
-
 def check_choices(choices: Any) -> None:
     """Refuse a schema chosen as a group option (``controller=gpc_schema``)."""
     for group in SCHEMA_GROUPS:
@@ -260,8 +233,6 @@ class Preflight(Callback):
     """Checks before Hydra creates anything (see the module's docstring)."""
 
     def on_run_start(self, config: DictConfig, **kwargs: Any) -> None:
-        from .build import build
-
         try:
             check_choices(config.hydra.runtime.choices)
             task = OmegaConf.masked_copy(config, [k for k in config if k != "hydra"])

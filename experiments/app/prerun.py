@@ -23,8 +23,11 @@ import numpy as np
 from omegaconf import DictConfig
 
 from nlgpc.metrics import OffsetWindow
+from nlgpc.plants import PAPER_MODELS
+from nlgpc.plants.cstr import feed_minimum
 from nlgpc.structure import ModelStructure
 
+from .schemas import CSTRConfig
 from .steady import reachable
 
 HAMMERSTEIN_PARAMS = ("A", "B", "B_bl", "bilinear_lag", "d")  # what defines a paper model
@@ -42,13 +45,9 @@ def _floats(v: Any) -> Any:
 
 def modified_params(pc: DictConfig) -> list[str]:
     """The defining parameters of a paper plant (``plant.name``) that differ from the paper's."""
-    from .schemas import CSTRConfig
-
     if pc.kind == "cstr":
         default = CSTRConfig()
         return [k for k in CSTR_PARAMS if float(pc[k]) != float(getattr(default, k))]
-    from nlgpc.plants import PAPER_MODELS
-
     paper = PAPER_MODELS.get(str(pc.name))
     if paper is None:
         return []
@@ -132,8 +131,6 @@ def _steady_state_warnings(cfg: DictConfig, exp: Any) -> list[str]:
             f"there holds the output within [{lo:.4g}, {hi:.4g}]{need}"
         )
     if pc.kind == "cstr":
-        from nlgpc.plants.cstr import feed_minimum
-
         To_min, _ = feed_minimum(exp.plant.params)
         for v in levels:
             if v > To_min and math.isfinite(v):

@@ -34,8 +34,11 @@ from typing import Any
 from omegaconf import OmegaConf
 from packaging.requirements import Requirement
 
+from ..paper.registry import EXPERIMENTS
+from .compose import compose_config
 from .csvfile import BadFile, read_csv
 from .io import RESULTS, ROOT, write_text
+from .sweep import config_hash
 
 PROVENANCE = RESULTS / "provenance.json"
 DISTRIBUTION = "nlgpc"
@@ -96,10 +99,6 @@ def environment() -> dict[str, Any]:
 
 def paper_runs() -> dict[str, dict[str, Any]]:
     """Each paper run (``paper.registry.EXPERIMENTS``): overrides, config hash, seeds."""
-    from ..paper.registry import EXPERIMENTS
-    from .compose import compose_config
-    from .sweep import config_hash
-
     runs = {}
     for name in EXPERIMENTS:
         overrides = [f"experiment={name}"]

@@ -327,7 +327,7 @@ def register() -> None:
     if not OmegaConf.has_resolver("run_id"):
         OmegaConf.register_new_resolver("run_id", lambda: RUN_ID)
     if not OmegaConf.has_resolver("nlgpc_groups"):  # --help's options (no *_schema entries)
-        OmegaConf.register_new_resolver("nlgpc_groups", _groups_help)
+        OmegaConf.register_new_resolver("nlgpc_groups", groups_help)
     if not OmegaConf.has_resolver("nlgpc_app"):
         OmegaConf.register_new_resolver("nlgpc_app", lambda: APP_PACKAGE)
     from hydra.core.config_store import ConfigStore
@@ -340,10 +340,34 @@ def register() -> None:
     _REGISTERED["store"] = cs
 
 
-def _groups_help() -> str:
-    from .preflight import groups_help
-
-    return groups_help()
-
-
 _REGISTERED: dict[str, object] = {}  # the ConfigStore the schemas are in (a store takes ~10 ms)
+
+
+# --- options: schemas are not options (what --help lists, what preflight refuses) ---------
+
+
+def schema_names(group: str) -> set[str]:
+    """The ConfigStore schemas of ``group`` (``hammerstein_schema`` …): never an option."""
+    return {name for (g, name) in STORE if g == group}
+
+
+def group_options(group: str) -> list[str]:
+    """The options of ``group`` as Hydra finds them, without the schemas."""
+    from hydra.core.global_hydra import GlobalHydra
+
+    gh = GlobalHydra.instance()
+    if not gh.is_initialized():
+        return []
+    names = gh.config_loader().get_group_options(group)
+    return sorted(set(names) - schema_names(group))
+
+
+def groups_help() -> str:
+    """``--help``'s list of groups and options (Hydra's ``$APP_CONFIG_GROUPS`` less schemas)."""
+    from hydra.core.global_hydra import GlobalHydra
+
+    gh = GlobalHydra.instance()
+    if not gh.is_initialized() or gh.hydra is None:
+        return ""
+    groups = [g for g in gh.hydra.list_all_config_groups() if not g.startswith("hydra")]
+    return "\n".join(f"{g}: {', '.join(group_options(g))}" for g in sorted(groups))

@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from nlgpc.plants.cstr import steady_states
+
 FLOOR_GRID = 20001  # constant inputs per bound interval of the steady-state map
 
 
@@ -96,8 +98,6 @@ def golden_min(f: Any, a: float, c: float, xatol: float = 1e-12) -> float:
 
 
 def _cstr_reachable(plant: Any, lo: float, hi: float, t: int) -> tuple[float, float]:
-    from nlgpc.plants.cstr import steady_states
-
     after = plant.Ti_step is not None and t >= plant.Ti_step[0]
     p = plant.params_after if after else plant.params
     temps = []

@@ -13,6 +13,7 @@ from contextlib import contextmanager
 from omegaconf import DictConfig, OmegaConf
 
 from .errors import ConfigError
+from .schemas import SCHEMAS
 
 
 @contextmanager
@@ -57,8 +58,6 @@ def check_known_keys(cfg: DictConfig) -> None:
     controller.root_rule=newton``) is refused too, naming the option it belongs to.
     """
     from dataclasses import fields
-
-    from .schemas import SCHEMAS
 
     check_kinds(cfg)
     nodes = {
