@@ -481,5 +481,8 @@ def _per_member(
         bad = bool(np.any(a <= low if low_open else a < low) or np.any(a > high))
     if bad:
         where = f"({low:g}, 1]" if name == "forgetting" else f"[{low:g}, inf)"
-        raise ValueError(f"{name}: must be {S} finite numbers in {where}, one per member")
+        hint = "; λ = inf is refused: 0 for no weight, a large finite value to penalise" * (
+            name == "lam"
+        )
+        raise ValueError(f"{name}: must be {S} finite numbers in {where}, one per member{hint}")
     return a

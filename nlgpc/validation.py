@@ -70,12 +70,24 @@ def check_float(
     lo_bad = low is not None and (v <= low if low_open else v < low)
     hi_bad = high is not None and (v >= high if high_open else v > high)
     if lo_bad or hi_bad:
-        lb = "(" if low_open else "["
-        hb = ")" if high_open else "]"
+        lb = "(" if low_open or low is None else "["  # an open end: the value must be finite
+        hb = ")" if high_open or high is None else "]"
         lo = "-inf" if low is None else f"{low:g}"
         hi = "inf" if high is None else f"{high:g}"
         raise ValueError(f"{name}: must be in {lb}{lo}, {hi}{hb}, got {v:g}")
     return v
+
+
+def check_lam(value: object, name: str = "lam") -> float:
+    """Return the control weight λ as a finite float ≥ 0; λ = ∞ is refused everywhere
+    (the config, the Python API, a batch's per-member weights) with what to use instead."""
+    try:
+        return check_float(name, value, low=0.0)
+    except ValueError as exc:
+        raise ValueError(
+            f"{exc}; λ is a finite weight >= 0: 0 for none, a large finite value "
+            "(e.g. 1e6) to penalise heavily"
+        ) from None
 
 
 def check_bounds(name: str, bounds: Sequence[float]) -> tuple[float, float]:

@@ -77,10 +77,14 @@ def config_seeds(cfg: DictConfig, seeds: Sequence[int] | None = None) -> list[in
     """``seeds`` as a list, or ``cfg.seed … cfg.seed + cfg.n_seeds − 1``."""
     if seeds is None:
         n = int(cfg.get("n_seeds", 1))
+        if n < 1:
+            raise ConfigError(f"n_seeds: must be >= 1, got {n}")
+        if int(cfg.seed) < 0:
+            raise ConfigError(f"seed: must be >= 0, got {cfg.seed}")
         seeds = range(int(cfg.seed), int(cfg.seed) + n)
     out = [int(s) for s in seeds]
-    if not out or min(out) < 0:
-        raise ConfigError("n_seeds: the seeds must be one or more integers >= 0")
+    if not out or min(out) < 0:  # a caller's list (a study's seeds), not a config key
+        raise ConfigError(f"seeds: must be one or more integers >= 0, got {out[:5]}")
     return out
 
 

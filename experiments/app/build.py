@@ -47,6 +47,7 @@ from .validate import (
     check_magnitudes,
     check_nmpc,
     key,
+    setpoints_key,
 )
 
 
@@ -56,16 +57,19 @@ def setpoint_levels(cfg: DictConfig) -> list[float]:
     return [float(v) for v in levels]
 
 
-def setpoint_schedule(levels: list[float], period: int, samples: int) -> np.ndarray:
-    """Setpoint cycling through ``levels``, each held ``period`` samples (A2)."""
+def setpoint_schedule(
+    levels: list[float], period: int, samples: int, name: str = "setpoints"
+) -> np.ndarray:
+    """Setpoint cycling through ``levels``, each held ``period`` samples (A2); ``name`` is
+    the key the levels came from (:func:`~experiments.app.validate.setpoints_key`)."""
     if len(levels) < 1:
-        raise ConfigError("setpoints: must list at least one level, got []")
+        raise ConfigError(f"{name}: must list at least one level, got []")
     with key(""):
         check_int("period", period, minimum=1)
         check_int("samples", samples, minimum=1)
     lv = np.asarray(levels, dtype=float)
     if not np.all(np.isfinite(lv)):
-        raise ConfigError(f"setpoints: must be finite, got {levels}")
+        raise ConfigError(f"{name}: must be finite, got {levels}")
     return lv[(np.arange(samples) // period) % lv.size]
 
 
@@ -229,7 +233,7 @@ def build(cfg: DictConfig) -> Experiment:
         check_int("seed", cfg.seed, minimum=0)
     check_size(cfg)
     pc = cfg.plant
-    w = setpoint_schedule(setpoint_levels(cfg), cfg.period, cfg.samples)
+    w = setpoint_schedule(setpoint_levels(cfg), cfg.period, cfg.samples, setpoints_key(cfg))
     plant, scaling, u_init, y_init = _plant(pc, cfg.samples, float(w[0]))
     with key("plant"):
         bounds = check_bounds("u_bounds", list(pc.u_bounds))

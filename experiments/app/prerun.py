@@ -29,6 +29,7 @@ from nlgpc.structure import ModelStructure
 
 from .schemas import CSTRConfig
 from .steady import reachable
+from .validate import setpoints_key
 
 HAMMERSTEIN_PARAMS = ("A", "B", "B_bl", "bilinear_lag", "d")  # what defines a paper model
 CSTR_PARAMS = ("Ti",)  # the CSTR's configurable constant of Table 2 (the others are fixed)
@@ -127,17 +128,17 @@ def _steady_state_warnings(cfg: DictConfig, exp: Any) -> list[str]:
             fi = exp.plant.steady_state_input(v)
             need = f" (holding {v:g} K needs Fi = {fi:,.0f} kg/h)"
         out.append(
-            f"setpoints: {v:g} cannot be held in steady state with {bounds}: a constant input "
-            f"there holds the output within [{lo:.4g}, {hi:.4g}]{need}"
+            f"{setpoints_key(cfg)}: {v:g} cannot be held in steady state with {bounds}: "
+            f"a constant input there holds the output within [{lo:.4g}, {hi:.4g}]{need}"
         )
     if pc.kind == "cstr":
         To_min, _ = feed_minimum(exp.plant.params)
         for v in levels:
             if v > To_min and math.isfinite(v):
                 out.append(
-                    f"setpoints: {v:g} K lies above {To_min:.1f} K, the temperature of the "
-                    "minimum feed, on the reactor's open-loop unstable branch: the run risks a "
-                    f"runaway (the envelope ends at {float(exp.plant.envelope[1]):g} K)"
+                    f"{setpoints_key(cfg)}: {v:g} K lies above {To_min:.1f} K, the temperature "
+                    "of the minimum feed, on the reactor's open-loop unstable branch: the run "
+                    f"risks a runaway (the envelope ends at {float(exp.plant.envelope[1]):g} K)"
                 )
     return out
 
@@ -165,7 +166,7 @@ def tuning_warnings(
     outside = sorted({float(v) for v in w if not lo <= v <= hi})
     if outside:
         out.append(
-            f"setpoints: {outside} lie outside the plant's envelope [{lo:g}, {hi:g}]: "
+            f"{setpoints_key(cfg)}: {outside} lie outside the plant's envelope [{lo:g}, {hi:g}]: "
             "the output cannot reach them without the run being stopped as unstable"
         )
     return out

@@ -8,6 +8,10 @@ clears itself when done. Elsewhere (CI, a pipe, a log file) it prints a line at
 every tenth of the work, and one at the end, e.g. ``claims: 394/788 (50%), 6.1 s``.
 ``NLGPC_PROGRESS=bar|log|off`` forces one of the three. Progress goes to stderr,
 so that stdout keeps only the results.
+
+A step that is one call, not a loop (a figure drawn, a report built, an LP solved), is
+:func:`stage`: a line when it starts and one when it ends, with its time, e.g.
+``report: drawing the figures …`` then ``report: drawing the figures, 4.2 s``.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import os
 import sys
 import time
 from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from typing import TextIO, TypeVar
 
 T = TypeVar("T")
@@ -82,3 +87,20 @@ def _line(stream: TextIO, desc: str, done: int, total: int | None, t0: float) ->
     share = f" ({100 * done // total}%)" if total else ""
     of = f"/{total}" if total else ""
     print(f"{desc}: {done}{of}{share}, {time.perf_counter() - t0:.1f} s", file=stream, flush=True)
+
+
+@contextmanager
+def stage(desc: str, stream: TextIO | None = None) -> Iterator[None]:
+    """Say that the step ``desc`` starts and, when the block ends, how long it took.
+
+    Both lines go to ``stream`` (default ``sys.stderr``) unless ``NLGPC_PROGRESS=off``;
+    a step that fails says nothing more (its error is the command's last line).
+    """
+    stream = sys.stderr if stream is None else stream
+    quiet = mode(stream) == "off"
+    if not quiet:
+        print(f"{desc} …", file=stream, flush=True)
+    t0 = time.perf_counter()
+    yield
+    if not quiet:
+        print(f"{desc}, {time.perf_counter() - t0:.1f} s", file=stream, flush=True)

@@ -28,6 +28,12 @@ def key(prefix: str) -> Iterator[None]:
         raise ConfigError(f"{prefix}.{msg}" if prefix else msg) from None
 
 
+def setpoints_key(cfg: DictConfig) -> str:
+    """The key the setpoint levels come from, as the user types it: the top-level
+    ``setpoints`` when set, else ``plant.setpoints`` (A2)."""
+    return "setpoints" if cfg.get("setpoints") is not None else "plant.setpoints"
+
+
 MAX_COEFFICIENT = 1e12  # |plant coefficient| above this: a typo, and float64 overflows in a sample
 
 

@@ -45,6 +45,7 @@ from ..app.compose import compose_config
 from ..app.entry import worker_pool
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median, post_metrics
+from ..app.progress import progress, stage
 from ..app.settings import with_values
 
 log = logging.getLogger("nlgpc")
@@ -196,11 +197,12 @@ def tuning_map(seeds: Sequence[int] = range(N_SEEDS), jobs: int = JOBS) -> pd.Da
     Each model's numbers depend only on its seeds, so the map is the same for any ``jobs``.
     """
     tasks = [(m, st, list(seeds)) for m in MODELS for st in structurals()]
+    desc = "tuning map: tunings"
     if jobs <= 1:
-        parts = [_task(t) for t in tasks]
+        parts = [_task(t) for t in progress(tasks, desc=desc)]
     else:
         with worker_pool(jobs) as pool:
-            parts = list(pool.map(_task, tasks))
+            parts = list(progress(pool.map(_task, tasks), total=len(tasks), desc=desc))
     return pd.DataFrame([r for p in parts for r in p])
 
 
@@ -266,7 +268,7 @@ def frontier(df: pd.DataFrame, caps: Sequence[float] = UNSTABLE_CAPS) -> pd.Data
 def best_vs_nlgpc(best: pd.DataFrame, seeds: Sequence[int] = range(N_SEEDS)) -> pd.DataFrame:
     """The best GPC tuning per model against NLGPC at Table 1's tuning, same seeds."""
     rows = []
-    for _, b in best.iterrows():
+    for _, b in progress(list(best.iterrows()), desc="tuning map: best GPC against NLGPC"):
         model = b["model"]
         st = Structural(int(b["N2"]), int(b["Nu"]), tuple(float(c) for c in b["T"].split()),
                         str(b["orders"]))  # fmt: skip
@@ -361,7 +363,8 @@ def main(
     write_csv(df, Path(results) / "gpc_tuning_map.csv")
     write_csv(cmp, Path(results) / "gpc_best_vs_nlgpc.csv")
     write_csv(frontier(df), Path(results) / "gpc_tuning_frontier.csv")
-    save(draw(df), "gpc_tuning_map", Path(figures))
+    with stage("tuning map: drawing the figure"):
+        save(draw(df), "gpc_tuning_map", Path(figures))
     log.info("tuning map: %d rows in %.1f s", len(df), time.perf_counter() - t0)
     print(f"tuning map: {len(df)} rows in {time.perf_counter() - t0:.1f} s")
     print(cmp.to_string(index=False))

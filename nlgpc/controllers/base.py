@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from nlgpc import reasons
 from nlgpc.polynomial import is_stable
 from nlgpc.structure import ModelStructure
-from nlgpc.validation import as_poly, check_choice, check_float, check_int
+from nlgpc.validation import as_poly, check_choice, check_float, check_int, check_lam
 
 Array = NDArray[np.float64]
 
@@ -128,7 +128,7 @@ class Tuning:
         if self.N2 < self.N1:
             raise ValueError(f"N2: must be >= N1 = {self.N1}, got {self.N2}")
         check_int("Nu", self.Nu, minimum=1)
-        check_float("lam", self.lam, low=0.0)
+        check_lam(self.lam)
         # P shapes the closed loop's response (its zeros become closed-loop poles as
         # λ → 0), T filters the data (1/T): both must be stable.
         for name in ("P", "T"):

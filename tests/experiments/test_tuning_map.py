@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pandas as pd
@@ -11,6 +12,7 @@ import pytest
 from experiments.app.build import run_config
 from experiments.app.compose import compose_config
 from experiments.app.post import finite_median, t_post
+from experiments.app.progress import stage
 from experiments.studies import tuning_map as tm
 
 
@@ -97,3 +99,31 @@ def test_frontier_trades_lost_seeds_for_iae() -> None:
     # the committed frontier (what the report reads) is the committed map's
     stored = pd.read_csv(RESULTS / "gpc_tuning_frontier.csv")
     pd.testing.assert_frame_equal(stored, committed, check_dtype=False, rtol=1e-9)
+
+
+def test_the_map_shows_its_progress(monkeypatch, capsys) -> None:
+    """``python -m experiments.studies.tuning_map`` is minutes of work: it says how far it
+    has come on stderr (issue 27), a line per tenth of the tunings, and stdout stays clean."""
+    monkeypatch.setenv("NLGPC_PROGRESS", "log")
+    monkeypatch.setattr(tm, "_task", lambda task: [{"model": task[0]}])
+    df = tm.tuning_map(seeds=[0], jobs=1)
+    out, err = capsys.readouterr()
+    n = len(tm.MODELS) * len(tm.structurals())
+    assert len(df) == n and out == ""
+    lines = err.splitlines()
+    assert lines[-1].startswith(f"tuning map: tunings: {n}/{n} (100%), ")
+    assert 10 <= len(lines) <= 11
+
+
+def test_a_stage_says_when_it_starts_and_how_long_it_took(monkeypatch, capsys) -> None:
+    monkeypatch.setenv("NLGPC_PROGRESS", "log")
+    with stage("report: drawing"):
+        print("inside")
+    out, err = capsys.readouterr()
+    assert out == "inside\n"
+    first, last = err.splitlines()
+    assert first == "report: drawing …" and re.fullmatch(r"report: drawing, \d+\.\d s", last)
+    monkeypatch.setenv("NLGPC_PROGRESS", "off")
+    with stage("quiet"):
+        pass
+    assert capsys.readouterr().err == ""

@@ -22,8 +22,10 @@ from nlgpc import (
     Tuning,
     run_closed_loop,
 )
+from nlgpc.loop import _per_member
 from nlgpc.metrics import compute_metrics
 from nlgpc.polynomial import DELTA, polymul, series
+from nlgpc.validation import check_lam
 from tests.helpers import attach as _attach
 
 BOUNDS = (-100.0, 100.0)
@@ -365,3 +367,16 @@ def test_step_returns_its_decision() -> None:
     _attach(g, 20)
     dg = g.step(0, np.array([[0.02], [-0.8], [0.03], [0.03]]), np.ones(20), np.ones(1, dtype=bool))
     assert dg.x[0] == dg.u[0] and not dg.clipped[0]
+
+
+@pytest.mark.parametrize("lam", [np.inf, -1.0, np.nan])
+def test_lam_is_finite_and_not_negative_in_every_layer(lam: float) -> None:
+    """λ = ∞ has one meaning everywhere: refused, with what to use instead (issue 27);
+    the Tuning (config, NMPC, online API) and a batch's per-member weights agree."""
+    with pytest.raises(ValueError, match=r"^lam: .*a large finite value"):
+        Tuning(lam=lam)
+    with pytest.raises(ValueError, match=r"^lam: .*a large finite value"):
+        check_lam(lam)
+    with pytest.raises(ValueError, match=r"^lam: must be 2 finite numbers in \[0, inf\).*refused"):
+        _per_member("lam", [1.0, lam], 2, low=0.0, low_open=False)
+    assert Tuning(lam=0.0).lam == 0.0 and check_lam(1e6) == 1e6
