@@ -39,6 +39,7 @@ from ..paper.style import LABELS, STYLE, save
 from .console import IAE_WHOLE, METRIC_LABELS
 from .plot_panels import HEALTH_PANELS, draw_bounds, draw_health, has_values
 from .post import finite_median
+from .progress import stage
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -119,7 +120,8 @@ def plot_dir(
         table = _read(run_dir / SUMMARY)
         x_key = swept_key(table, run_dir / SUMMARY, metric, key)
         group = group_key(table, run_dir / SUMMARY, by, x_key)
-        return _save(lambda: draw_sweep(table, x_key, metric, run_dir.name, group), run_dir)
+        with stage(f"plot: drawing the sweep {run_dir}"):  # every file checked: no refusal now
+            return _save(lambda: draw_sweep(table, x_key, metric, run_dir.name, group), run_dir)
     cfg = _config(run_dir)
     traj = _read(run_dir / "trajectory.csv")
     x_cols = [c for c in ("x", "x_dev") if c in traj.columns]

@@ -34,6 +34,7 @@ from matplotlib.figure import Figure
 from ..app import cache
 from ..app.entry import worker_pool
 from ..app.io import FIGURES, RESULTS
+from ..app.progress import progress
 from .band_figure import draw_bands
 from .comparison import draw_comparison
 from .draw import draw
@@ -112,10 +113,11 @@ def draw_all(
     done = [None if cache.is_missing(v) else cache.put_files(v, figures_dir) for v in stored]
     todo = [i for i, paths in enumerate(done) if paths is None]
     if jobs <= 1 or len(todo) <= 1:
-        drawn = [_draw(tasks[i]) for i in todo]
+        drawn = [_draw(tasks[i]) for i in progress(todo, desc="figures")]
     else:
         with worker_pool(jobs) as pool:
-            drawn = list(pool.map(_draw, [tasks[i] for i in todo]))
+            drawing = pool.map(_draw, [tasks[i] for i in todo])
+            drawn = list(progress(drawing, total=len(todo), desc="figures"))
     for i, paths in zip(todo, drawn, strict=True):
         done[i] = paths
         cache.store("figure", parts[i], cache.file_bytes(paths))

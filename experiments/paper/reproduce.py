@@ -34,6 +34,7 @@ from ..app.build import build, measure
 from ..app.compose import compose_config
 from ..app.io import FIGURES, RESULTS, write_csv, write_text
 from ..app.models import order_selection
+from ..app.progress import progress
 from ..app.provenance import write_provenance
 from ..app.trajectory import trajectory_frame
 from .registry import EXPERIMENTS
@@ -121,7 +122,7 @@ def run_paper(
     ``configs``, if given, receives each run's composed config by name.
     """
     rows, trajectories = [], {}
-    for name in EXPERIMENTS:
+    for name in progress(list(EXPERIMENTS), desc="paper runs"):
         cfg = compose_config([f"experiment={name}", *overrides])
         row, trajectories[name] = cache.cached("paper-run", _resolved(cfg), lambda c=cfg: _run(c))
         rows.append(row)

@@ -22,6 +22,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..app.io import FIGURES, RESULTS, ROOT, write_text
+from ..app.progress import stage
 from ..paper.registry import EXPERIMENTS
 from .causes import causes_section
 from .claim_figures import claim_figures_section
@@ -119,7 +120,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--figures", type=Path, default=FIGURES, help="figures folder to link")
     parser.add_argument("--out", type=Path, default=REPORT, help="report file to write")
     args = parser.parse_args(argv)
-    path = write_report(args.results, args.figures, args.out, complete=True)
+    check_inputs(args.results)  # a refusal first, its one line alone on stderr
+    with stage(f"report: building {args.out}"):
+        path = write_report(args.results, args.figures, args.out)
     print(f"report -> {path}")
 
 

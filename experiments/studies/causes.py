@@ -43,6 +43,7 @@ from typing import Any
 import pandas as pd
 
 from ..app.io import RESULTS, write_csv
+from ..app.progress import progress
 from .causes_events import decaying_windows, fmt, reversals
 from .causes_runs import (
     ZERO_FREE_B1,
@@ -345,7 +346,8 @@ def cause_row(c: Cause, run: Runner) -> dict[str, Any]:
 def causes(seeds: Sequence[int], which: Sequence[Cause] = CAUSES) -> pd.DataFrame:
     """Every cause of ``which`` over ``seeds`` (the claims'), one row each."""
     run = Runner(seeds)
-    return pd.DataFrame([cause_row(c, run) for c in which], columns=COLUMNS)
+    rows = [cause_row(c, run) for c in progress(which, desc="causes")]
+    return pd.DataFrame(rows, columns=COLUMNS)
 
 
 def main(results: Path = RESULTS, seeds: Sequence[int] | None = None) -> pd.DataFrame:

@@ -33,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 from ..app.io import FIGURES, RESULTS
+from ..app.progress import progress
 from ..paper.grades import DEFAULT_VALUE
 from .ledger_csv import ledger_frame
 from .multiverse_figures import _COLOURS, _matplotlib_defaults
@@ -156,7 +157,7 @@ def draw_all(results_dir: Path = RESULTS, figures_dir: Path = FIGURES) -> list[P
     mv = pd.read_csv(mvp) if mvp.exists() else None
     primary = _primary_labels()
     out = []
-    for _, row in claims.iterrows():
+    for _, row in progress(list(claims.iterrows()), desc="claim figures"):
         path = figure_path(figures_dir, str(row["claim"]))
         plot_claim(row, per_seed[per_seed["claim"] == row["claim"]], mv, path, primary)
         out.append(path)

@@ -29,6 +29,7 @@ from ..app import cache
 from ..app.build import build, measure
 from ..app.compose import compose_config
 from ..app.io import FIGURES, RESULTS, write_csv
+from ..app.progress import progress
 from ..app.settings import settings
 from ..paper.figures import STYLE, save
 
@@ -85,7 +86,8 @@ def constraints_study(
     ``figures_dir = None`` writes the table only.
     """
     rows, runs, configs = [], {}, []
-    for study, label, preset, ov in RATE_CASES + NU_CASES + NU_RATE_CASES:
+    cases = RATE_CASES + NU_CASES + NU_RATE_CASES
+    for study, label, preset, ov in progress(cases, desc="constraints: cases"):
         res, row = run_case(preset, ov)
         cfg = compose_config([f"experiment={preset}", *ov])
         configs.append(OmegaConf.to_yaml(cfg, resolve=True))

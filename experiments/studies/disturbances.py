@@ -66,6 +66,7 @@ from ..app.build import build, run_offset_threshold
 from ..app.compose import compose_config
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median, t_post
+from ..app.progress import progress
 from ..claims.scenarios import CONTROLLERS, SCENARIOS, Scenario, base_key
 
 if TYPE_CHECKING:
@@ -217,7 +218,7 @@ def run_all(
     """``(rows, bands)``: the table and the figure's data, from one run of each batch."""
     seeds = list(seeds)
     rows, bands = [], []
-    for sc in scenarios:
+    for sc in progress(scenarios, desc="disturbances: scenarios"):
         runs = scenario_runs(sc, seeds)
         rows += scenario_rows(sc, seeds, runs)
         bands.append(band_frame(sc, runs))

@@ -19,6 +19,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..app.io import RESULTS, write_csv
+from ..app.progress import stage
 from ..claims.analysis import ANALYSIS_SWITCHES
 from ..paper.grades import DEFAULT_VALUE, READINGS, Reading, primary
 from ..paper.ledger import LEDGER, config_value
@@ -129,7 +130,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--results", type=Path, default=RESULTS)
     a = p.parse_args(argv)
-    print(f"ledger -> {write_ledger(a.results)}")
+    with stage("ledger: grading the paper's sentences"):
+        path = write_ledger(a.results)
+    print(f"ledger -> {path}")
 
 
 if __name__ == "__main__":

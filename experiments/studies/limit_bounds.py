@@ -42,6 +42,7 @@ from nlgpc.optimal import dynamics_of
 
 from ..app.io import RESULTS, write_csv
 from ..app.post import t_post
+from ..app.progress import progress
 from .blas import one_blas_thread
 from .yardsticks_limit import LIMIT, LIMIT_WHOLE, ZERO_IAE, limit_setup
 
@@ -157,7 +158,7 @@ def limit_bounds(
     limits = limits_of(yard)
     rows: list[dict[str, object]] = []
     with one_blas_thread():
-        for model in (*CERTIFIED, *UNCERTIFIED):
+        for model in progress((*CERTIFIED, *UNCERTIFIED), desc="limit bounds: models"):
             for window in WINDOWS:
                 if (model, window) not in limits:
                     continue

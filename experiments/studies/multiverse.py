@@ -60,6 +60,7 @@ import pandas as pd
 
 from ..app import cache
 from ..app.io import FIGURES, RESULTS, write_csv
+from ..app.progress import progress
 from ..claims.analysis import ANALYSIS_SWITCHES, AnalysisSwitch
 from ..claims.evaluate import judge_claims, row_runs, run_claims
 from ..claims.execute import execute
@@ -274,7 +275,7 @@ def run_multiverse(
     rows = _rows(shown, None, n_default or len(seeds), None) if with_default else []
     print(f"multiverse: default: {time.perf_counter() - t0:.1f} s", flush=True)
     errors: list[str] = []
-    for sw in switches:
+    for sw in progress(list(switches), desc="multiverse: readings"):
         t0 = time.perf_counter()
         applier = Applier(sw)
         try:

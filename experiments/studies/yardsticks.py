@@ -97,6 +97,7 @@ import pandas as pd
 from ..app.entry import worker_pool
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median
+from ..app.progress import progress
 from .blas import one_blas_thread
 from .yardsticks_limit import (
     LIMIT,
@@ -190,9 +191,11 @@ def best_controller_u(runs: dict[str, Measured], window: str) -> np.ndarray | No
     return runs[min(scored)[1]].u if scored else None
 
 
-def _map(fn: Callable[[Any], Any], jobs: list[Any], pool: Any) -> list[Any]:
-    """``fn`` over ``jobs`` in the pool (None: in this process), in the jobs' order."""
-    return [fn(j) for j in jobs] if pool is None else list(pool.map(fn, jobs))
+def _map(fn: Callable[[Any], Any], jobs: list[Any], pool: Any, desc: str = "") -> list[Any]:
+    """``fn`` over ``jobs`` in the pool (None: in this process), in the jobs' order, with
+    its progress on stderr (``desc``)."""
+    done = map(fn, jobs) if pool is None else pool.map(fn, jobs)
+    return list(progress(done, total=len(jobs), desc=desc))
 
 
 def model_rows(
@@ -296,7 +299,13 @@ def yardsticks(
         order = sorted(
             range(len(jobs)), key=lambda i: (-len(jobs[i][1]), "nmpc" not in names[i][2])
         )
-        done = dict(zip(order, _map(_measure, [jobs[i] for i in order], pool), strict=True))
+        done = dict(
+            zip(
+                order,
+                _map(_measure, [jobs[i] for i in order], pool, "yardsticks: runs"),
+                strict=True,
+            )
+        )
         runs: dict[tuple[str, bool], dict[str, Measured]] = {}
         for i, (m, noise, name) in enumerate(names):
             runs.setdefault((m, noise), {})[name] = done[i]
@@ -315,6 +324,7 @@ def yardsticks(
                 for m, name, window in wanted
             ],
             pool,
+            "yardsticks: limits",
         )
     limits: dict[str, dict[str, LimitRun]] = {}
     for (m, name, _), lr in zip(wanted, solved, strict=True):
