@@ -11,7 +11,8 @@ traceback; every file the project writes is written whole or not at all
 the interrupt. Worker processes ignore SIGINT (:func:`ignore_sigint`) so that only
 this one line is printed. A results file that is missing, empty, garbage, truncated or
 lacks a column (:class:`experiments.app.csvfile.BadFile`) is one line on stderr naming the
-file and status 2.
+file and status 2; so is a bad option (:class:`experiments.app.errors.ConfigError`, whose
+message starts with the option as typed, ``--seeds: must be >= 1, got 0``).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from contextlib import contextmanager
 from typing import NoReturn
 
 from .csvfile import BAD_FILE_STATUS, BadFile
+from .errors import ConfigError
 
 INTERRUPTED = "interrupted: every file written before Ctrl-C is complete; nothing half-written"
 
@@ -46,7 +48,7 @@ def command(main: Callable[[], object]) -> NoReturn:
     previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         status = main()
-    except BadFile as e:
+    except (BadFile, ConfigError) as e:  # a bad file or a bad option: one line, status 2
         print(f"error: {e}", file=sys.stderr)
         sys.exit(BAD_FILE_STATUS)
     except KeyboardInterrupt:

@@ -25,6 +25,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..app import cache
+from ..app.errors import ConfigError
 from ..app.io import RESULTS
 from . import compare, results
 from .products import PRODUCTS, Context
@@ -37,7 +38,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2, help="processes (numbers do not depend)")
     a = ap.parse_args(argv)
     if a.workers < 1:
-        ap.error(f"--workers: must be >= 1, got {a.workers}")
+        raise ConfigError(f"--workers: must be >= 1, got {a.workers}")
     with tempfile.TemporaryDirectory(prefix="nlgpc-regression-") as tmp:
         runs = Path(tmp)
         with cache.enabled(runs):

@@ -72,6 +72,7 @@ import pandas as pd
 
 from ..app import cache
 from ..app.csvfile import BadFile, read_csv
+from ..app.errors import ConfigError
 from ..app.io import RESULTS
 from .diff import KEY, compare_csv, keyed, n_compared, shown, summary
 from .path import MACHINE, PATH_ATOL, PATH_RTOL, rejudge
@@ -349,7 +350,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--list", action="store_true", help="list the products and their files")
     a = ap.parse_args(argv)
     if a.workers < 1:
-        ap.error(f"--workers: must be >= 1, got {a.workers}")
+        raise ConfigError(f"--workers: must be >= 1, got {a.workers}")
     if not a.results.is_dir():
         print(f"--results: {a.results} is not a directory", file=sys.stderr)
         return 1

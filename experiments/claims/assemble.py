@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..app.errors import ConfigError
 from ..app.io import RESULTS, write_csv
 from .evaluate import ClaimsOutput, evaluate_claims
 from .headline import apply_headlines
@@ -83,7 +84,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.parse_args(argv)
     table = relabel()
     if table is None:
-        raise SystemExit(
+        raise ConfigError(
             f"{RESULTS / CLAIMS_CSV} or {RESULTS / 'multiverse.csv'}: missing; run make "
             "figures and make multiverse first"
         )

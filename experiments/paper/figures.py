@@ -33,6 +33,7 @@ from matplotlib.figure import Figure
 
 from ..app import cache
 from ..app.entry import worker_pool
+from ..app.errors import ConfigError
 from ..app.io import FIGURES, RESULTS
 from ..app.progress import progress
 from .band_figure import draw_bands
@@ -142,7 +143,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--jobs", type=int, default=JOBS, help="figures drawn at a time")
     args = parser.parse_args(argv)
     if args.jobs < 1:
-        parser.error(f"--jobs: must be >= 1, got {args.jobs}")
+        raise ConfigError(f"--jobs: must be >= 1, got {args.jobs}")
     try:
         paths = draw_all(args.results, args.figures, args.jobs)
     except (KeyError, FileNotFoundError, pd.errors.EmptyDataError) as exc:

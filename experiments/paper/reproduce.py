@@ -32,6 +32,7 @@ from ..app import cache
 from ..app.batch import bands, run_config_batch
 from ..app.build import build, measure
 from ..app.compose import compose_config
+from ..app.errors import ConfigError
 from ..app.io import FIGURES, RESULTS, write_csv, write_text
 from ..app.models import order_selection
 from ..app.progress import progress
@@ -197,9 +198,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     )
     args = parser.parse_args(argv)
     if args.seeds < 1:
-        parser.error(f"--seeds: must be >= 1, got {args.seeds}")
+        raise ConfigError(f"--seeds: must be >= 1, got {args.seeds}")
     if args.cache is not None and args.cache.exists() and not args.cache.is_dir():
-        parser.error(
+        raise ConfigError(
             f"--cache: {args.cache} is a file; give a directory (make figures: .cache/runs)"
         )
     with cache.enabled(args.cache):

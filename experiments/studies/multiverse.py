@@ -59,6 +59,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..app import cache
+from ..app.errors import ConfigError
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.progress import progress
 from ..claims.analysis import ANALYSIS_SWITCHES, AnalysisSwitch
@@ -348,7 +349,9 @@ def main(argv: Sequence[str] | None = None) -> None:
                    "(experiments.app.cache; make multiverse: .cache/runs)")  # fmt: skip
     a = p.parse_args(argv)
     if a.cache is not None and a.cache.exists() and not a.cache.is_dir():
-        p.error(f"--cache: {a.cache} is a file; give a directory (make multiverse: .cache/runs)")
+        raise ConfigError(
+            f"--cache: {a.cache} is a file; give a directory (make multiverse: .cache/runs)"
+        )
     with cache.enabled(a.cache):
         _main(a)
 
@@ -356,7 +359,7 @@ def main(argv: Sequence[str] | None = None) -> None:
 def _main(a: argparse.Namespace) -> None:
     own = claims_seeds()
     if a.seeds is not None and a.seeds < 1:
-        raise SystemExit(f"--seeds: must be >= 1, got {a.seeds}")
+        raise ConfigError(f"--seeds: must be >= 1, got {a.seeds}")
     seeds = own if a.seeds is None else range(own.start, own.start + a.seeds)
     t0 = time.perf_counter()
     default_table = None
@@ -380,14 +383,14 @@ def _run_some(ids: str, seeds: Sequence[int], workers: int) -> pd.DataFrame:
     try:
         chosen = select(ids.split(","))
     except ValueError as e:
-        raise SystemExit(str(e)) from None
+        raise ConfigError(str(e)) from None
     path = RESULTS / "multiverse.csv"
     if not path.exists():
-        raise SystemExit(f"--readings: {path} does not exist; run the whole multiverse first")
+        raise ConfigError(f"--readings: {path} does not exist; run the whole multiverse first")
     old = pd.read_csv(path)
     others = set(old.loc[old["ledger"] != DEFAULT, "seeds"].unique())
     if others and others != {len(seeds)}:
-        raise SystemExit(f"--readings: {path} has {sorted(others)} seeds per reading, this run "
+        raise ConfigError(f"--readings: {path} has {sorted(others)} seeds per reading, this run "
                          f"{len(seeds)}; give --seeds to match")  # fmt: skip
     new = run_multiverse(
         seeds, workers,

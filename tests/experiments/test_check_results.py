@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from experiments.app.errors import ConfigError
 from experiments.app.io import FIGURES, RESULTS
 from experiments.checks import products as pr
 from experiments.checks import results as cr
@@ -361,7 +362,7 @@ def test_the_command_line_lists_checks_and_refuses_bad_input(tmp_path: Path, cap
     out = capsys.readouterr().out
     assert "multiverse" in out and "sweeps/*.csv" in out
     assert cr.main(["--results", str(tmp_path / "nowhere")]) == 1
-    with pytest.raises(SystemExit):
+    with pytest.raises(ConfigError, match=r"^--workers: must be >= 1"):
         cr.main(["--workers", "0"])
     res = _copy(tmp_path, ORDER)
     assert cr.main(["--only", "order_selection", "--results", str(res)]) == 0

@@ -24,6 +24,7 @@ from experiments.paper.grades import (
     primary,
 )
 from experiments.studies.readings import (
+from experiments.app.errors import ConfigError
     JOINT_READINGS,
     PLANT_GROUPS,
     SWITCHES,
@@ -411,7 +412,7 @@ def test_the_command_splices_only_the_named_readings(monkeypatch, tmp_path):
     out = pd.read_csv(tmp_path / "multiverse.csv")
     assert out[out["ledger"] == JOINT]["option"].tolist() == [JOINT_READINGS[1].option]
     assert len(out) == len(old) + 1 and out.iloc[: len(old)].equals(old)
-    with pytest.raises(SystemExit, match="seeds"):
+    with pytest.raises(ConfigError, match="^--readings: .*seeds"):
         mv.main(["--readings", "P2", "--seeds", "4"])
 
 
