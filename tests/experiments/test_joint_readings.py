@@ -9,6 +9,7 @@ import itertools
 import pandas as pd
 import pytest
 
+from experiments.app.errors import ConfigError
 from experiments.claims.headline import AT, DEPENDS, NOT_RUN, headlines, parse_joint
 from experiments.claims.keys import RunKey, Task
 from experiments.claims.robust import JOINT, flips, labels
@@ -24,7 +25,6 @@ from experiments.paper.grades import (
     primary,
 )
 from experiments.studies.readings import (
-from experiments.app.errors import ConfigError
     JOINT_READINGS,
     PLANT_GROUPS,
     SWITCHES,
@@ -412,7 +412,7 @@ def test_the_command_splices_only_the_named_readings(monkeypatch, tmp_path):
     out = pd.read_csv(tmp_path / "multiverse.csv")
     assert out[out["ledger"] == JOINT]["option"].tolist() == [JOINT_READINGS[1].option]
     assert len(out) == len(old) + 1 and out.iloc[: len(old)].equals(old)
-    with pytest.raises(ConfigError, match="^--readings: .*seeds"):
+    with pytest.raises(ConfigError, match=r"^--readings: .*seeds"):
         mv.main(["--readings", "P2", "--seeds", "4"])
 
 
