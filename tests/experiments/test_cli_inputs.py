@@ -105,7 +105,7 @@ BAD = [
     pytest.param(["plant.setpoints=[]"], "plant.setpoints", None, id="plant-setpoints-empty"),
     pytest.param(["setpoints=[]"], "setpoints", None, id="setpoints-empty"),
     pytest.param(["n_seeds=2", "seed=-1"], "seed", None, id="batch-negative-seed"),
-    pytest.param(["plant.setpoints=[1,.inf]"], "plant.setpoints", None, id="setpoint-not-a-number"),
+    pytest.param(["plant.setpoints=[1,.inf]"], "plant.setpoints[1]", None, id="setpoint-nan"),
     pytest.param(["plant=hammerstein_schema"], "plant", None, id="plant-schema"),
     pytest.param(["plant=cstr_schema"], "plant", None, id="cstr-schema"),
     pytest.param(["controller=gpc_schema"], "controller", None, id="controller-schema"),
