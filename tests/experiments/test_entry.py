@@ -13,6 +13,7 @@ from typing import Any
 import pytest
 
 from experiments.app.entry import INTERRUPTED, TERMINATED, command
+from experiments.app.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -163,3 +164,16 @@ def test_ending_a_pool_ends_the_pools_its_workers_run(tmp_path: Path) -> None:
 
         os.kill(inner_pid, signal.SIGKILL)
     assert not orphan, "the inner pool's worker outlived the interrupt"
+
+
+def test_a_bad_option_of_a_command_is_one_line_and_status_2(capsys) -> None:
+    """The studies', claims' and checks' CLIs raise ConfigError for a bad option (issue 27):
+    one line naming the option as typed, status 2, like a bad results file."""
+
+    def main() -> None:
+        raise ConfigError("--seeds: must be >= 1, got 0")
+
+    with pytest.raises(SystemExit) as stop:
+        command(main)
+    assert stop.value.code == 2
+    assert capsys.readouterr().err == "error: --seeds: must be >= 1, got 0\n"
