@@ -21,9 +21,15 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from nlgpc.validation import check_lam
+
 from .compose import GROUPS, compose_config
 from .errors import ConfigError
 from .io import CONFIGS
+
+VALUE_CHECKS = {"controller.lam": check_lam}
+"""Keys whose value is checked on the command line too, with the library's own rule (the
+same one line as the run's): ``-m controller.lam=1,inf`` is refused before job 0 runs."""
 
 
 def options(group: str, searchpath: Sequence[str] = ()) -> list[str]:
@@ -189,3 +195,9 @@ def check_overrides(args: Sequence[str]) -> None:
                 if "not in" in msg or "Key '" in msg:
                     raise ConfigError(f"{key}: {_allowed(base, key)}") from None
                 raise ConfigError(f"{full}: {msg}") from None
+            if key in VALUE_CHECKS:  # a sweep's bad value refused before any job runs
+                try:
+                    VALUE_CHECKS[key](OmegaConf.select(cfg, key))
+                except ValueError as e:
+                    parent = key.rpartition(".")[0]  # the library names the last part
+                    raise ConfigError(f"{parent}.{e}") from None

@@ -100,6 +100,12 @@ BAD = [
     pytest.param(["n_seeds=0"], "n_seeds", None, id="n-seeds-zero"),
     pytest.param(["controller.lam=inf"], "controller.lam", None, id="lam-inf"),
     pytest.param(
+        ["-m", "controller.lam=1,inf", "hydra.sweep.dir=sweep"],
+        "controller.lam",
+        None,
+        id="lam-inf-in-a-sweep",
+    ),
+    pytest.param(
         ["controller=gpc", "controller.lam=inf"], "controller.lam", None, id="gpc-lam-inf"
     ),
     pytest.param(["plant.setpoints=[]"], "plant.setpoints", None, id="plant-setpoints-empty"),
