@@ -21,9 +21,15 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from nlgpc.validation import check_lam
+
 from .compose import GROUPS, compose_config
 from .errors import ConfigError
 from .io import CONFIGS
+
+VALUE_CHECKS = {"controller.lam": check_lam}
+"""Keys whose value is checked on the command line too, with the library's own rule (the
+same one line as the run's): ``-m controller.lam=1,inf`` is refused before job 0 runs."""
 
 
 def options(group: str, searchpath: Sequence[str] = ()) -> list[str]:
@@ -74,6 +80,55 @@ def _allowed(cfg: DictConfig, key: str) -> str:
     return f"{parent} holds no keys"
 
 
+# Hydra's flags that each choose what the command does: at most one of them
+_MODES = {
+    "--run": "--run",
+    "-r": "--run",
+    "--multirun": "--multirun",
+    "-m": "--multirun",
+    "--cfg": "--cfg",
+    "-c": "--cfg",
+    "--info": "--info",
+    "-i": "--info",
+    "--shell-completion": "--shell-completion",
+    "-sc": "--shell-completion",
+}
+
+
+def override_words(args: Sequence[str]) -> list[str]:
+    """The overrides among a command line's arguments: Hydra's flags and their values
+    (``--cfg job``, ``-p controller``, ``--info defaults``, ``-cn NAME``) left out.
+
+    Two of the flags that choose what the command does (``-m --cfg job``) are a
+    :class:`ConfigError` here (Hydra's own refusal is a traceback).
+    """
+    from hydra._internal.utils import get_args_parser
+
+    takes: dict[str, str | int | None] = {}
+    for action in get_args_parser()._actions:
+        for flag in action.option_strings:
+            takes[flag] = action.nargs
+    modes = sorted({_MODES[a.partition("=")[0]] for a in args if a.partition("=")[0] in _MODES})
+    if len(modes) > 1:
+        raise ConfigError(
+            f"command line: {' and '.join(modes)} together; give one of --run, --multirun, "
+            "--cfg, --info, --shell-completion"
+        )
+    words, skip = [], False
+    for i, arg in enumerate(args):
+        if skip:
+            skip = False
+            continue
+        if arg.startswith("-"):
+            nargs = takes.get(arg, 0)  # "--cfg=job" is one word
+            following = args[i + 1] if i + 1 < len(args) else None
+            if nargs is None or (nargs == "?" and following and "=" not in following):
+                skip = following is not None and not following.startswith("-")
+            continue
+        words.append(arg)
+    return words
+
+
 def check_overrides(args: Sequence[str]) -> None:
     """Raise :class:`ConfigError` (one line) for the first override Hydra would refuse.
 
@@ -84,7 +139,7 @@ def check_overrides(args: Sequence[str]) -> None:
     from hydra.core.override_parser.types import OverrideType
     from hydra.errors import HydraException
 
-    words = [a for a in args if not a.startswith("-")]
+    words = override_words(args)
     if not words:
         return
     try:
@@ -140,3 +195,9 @@ def check_overrides(args: Sequence[str]) -> None:
                 if "not in" in msg or "Key '" in msg:
                     raise ConfigError(f"{key}: {_allowed(base, key)}") from None
                 raise ConfigError(f"{full}: {msg}") from None
+            if key in VALUE_CHECKS:  # a sweep's bad value refused before any job runs
+                try:
+                    VALUE_CHECKS[key](OmegaConf.select(cfg, key))
+                except ValueError as e:
+                    parent = key.rpartition(".")[0]  # the library names the last part
+                    raise ConfigError(f"{parent}.{e}") from None

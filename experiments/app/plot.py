@@ -35,9 +35,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
+from ..paper.style import LABELS, STYLE, save
+from .console import IAE_WHOLE, METRIC_LABELS
 from .csvfile import BadFile, read_csv
 from .plot_panels import HEALTH_PANELS, draw_bounds, draw_health, has_values
 from .post import finite_median
+from .progress import stage
 from .rules import check_trajectory_length
 
 if TYPE_CHECKING:
@@ -120,7 +123,8 @@ def plot_dir(
         table = _read(run_dir / SUMMARY)
         x_key = swept_key(table, run_dir / SUMMARY, metric, key)
         group = group_key(table, run_dir / SUMMARY, by, x_key)
-        return _save(lambda: draw_sweep(table, x_key, metric, run_dir.name, group), run_dir)
+        with stage(f"plot: drawing the sweep {run_dir}"):  # every file checked: no refusal now
+            return _save(lambda: draw_sweep(table, x_key, metric, run_dir.name, group), run_dir)
     cfg = _config(run_dir)
     traj = _read(run_dir / "trajectory.csv")
     x_cols = [c for c in ("x", "x_dev") if c in traj.columns]
@@ -146,8 +150,6 @@ def plot_dir(
 
 
 def _save(draw: Any, run_dir: Path) -> list[Path]:
-    from ..paper.style import save
-
     return save(draw(), STEM, run_dir)
 
 
@@ -164,7 +166,7 @@ def _title(metrics: pd.DataFrame, cfg: dict[str, Any], n_seeds: int) -> str:
         return f"{row.get('name', 'run')}: {plant} / {ctl} / {n_seeds} seeds: {status}"
     return (
         f"{row.get('name', 'run')}: {plant} / {ctl} / seed {row.get('seed', cfg.get('seed', 0))}: "
-        f"IAE {float(row.get('iae', math.nan)):.4g}, status {row.get('status', '?')}"
+        f"{IAE_WHOLE} {float(row.get('iae', math.nan)):.4g}, status {row.get('status', '?')}"
     )
 
 
@@ -179,8 +181,6 @@ def draw_run(
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from ..paper.style import LABELS, STYLE
 
     kind = "cstr" if cfg["plant"].get("kind") == "cstr" else "hammerstein"
     y_label, u_label, _ = LABELS[kind]
@@ -311,8 +311,6 @@ def draw_sweep(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..paper.style import STYLE
-
     x_num = pd.to_numeric(table[key], errors="coerce")
     numeric = bool(x_num.notna().all())
     labels = sorted(table[key].astype(str).unique(), key=lambda s: s)
@@ -366,11 +364,14 @@ def draw_sweep(
             ax.set_yscale("log")
         ax.margins(x=0.05)
         ax.set_xlabel(key)
-        ax.set_ylabel(metric)
+        ax.set_ylabel(METRIC_LABELS.get(metric, metric))
         fig.subplots_adjust(bottom=0.14)
         ax.legend(fontsize="x-small", loc="best")
         per = f", by {by}" if by is not None else ""
-        ax.set_title(f"{name}: {metric} of {len(table)} rows against {key}{per}", fontsize="small")
+        ax.set_title(
+            f"{name}: {METRIC_LABELS.get(metric, metric)} of {len(table)} rows against {key}{per}",
+            fontsize="small",
+        )
     return fig
 
 

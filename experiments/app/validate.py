@@ -13,6 +13,7 @@ from contextlib import contextmanager
 from omegaconf import DictConfig, OmegaConf
 
 from .errors import ConfigError
+from .schemas import SCHEMAS
 
 
 @contextmanager
@@ -25,6 +26,12 @@ def key(prefix: str) -> Iterator[None]:
     except ValueError as exc:
         msg = str(exc).splitlines()[0] if str(exc) else "invalid value"
         raise ConfigError(f"{prefix}.{msg}" if prefix else msg) from None
+
+
+def setpoints_key(cfg: DictConfig) -> str:
+    """The key the setpoint levels come from, as the user types it: the top-level
+    ``setpoints`` when set, else ``plant.setpoints`` (A2)."""
+    return "setpoints" if cfg.get("setpoints") is not None else "plant.setpoints"
 
 
 MAX_COEFFICIENT = 1e12  # |plant coefficient| above this: a typo, and float64 overflows in a sample
@@ -57,8 +64,6 @@ def check_known_keys(cfg: DictConfig) -> None:
     controller.root_rule=newton``) is refused too, naming the option it belongs to.
     """
     from dataclasses import fields
-
-    from .schemas import SCHEMAS
 
     check_kinds(cfg)
     nodes = {

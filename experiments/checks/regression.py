@@ -31,6 +31,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..app import cache
+from ..app.errors import ConfigError
 from ..app.io import RESULTS, write_text
 from . import compare, results
 from .products import PRODUCTS, Context
@@ -46,7 +47,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     a = ap.parse_args(argv)
     if a.workers < 1:
-        ap.error(f"--workers: must be >= 1, got {a.workers}")
+        raise ConfigError(f"--workers: must be >= 1, got {a.workers}")
     t0, c0 = time.perf_counter(), results.cpu_seconds()
     with tempfile.TemporaryDirectory(prefix="nlgpc-regression-") as tmp:
         runs = Path(tmp)

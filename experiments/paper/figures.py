@@ -33,7 +33,9 @@ from matplotlib.figure import Figure
 
 from ..app import cache
 from ..app.entry import worker_pool
+from ..app.errors import ConfigError
 from ..app.io import FIGURES, RESULTS
+from ..app.progress import progress
 from .band_figure import draw_bands
 from .comparison import draw_comparison
 from .draw import draw
@@ -112,10 +114,11 @@ def draw_all(
     done = [None if cache.is_missing(v) else cache.put_files(v, figures_dir) for v in stored]
     todo = [i for i, paths in enumerate(done) if paths is None]
     if jobs <= 1 or len(todo) <= 1:
-        drawn = [_draw(tasks[i]) for i in todo]
+        drawn = [_draw(tasks[i]) for i in progress(todo, desc="figures")]
     else:
         with worker_pool(jobs) as pool:
-            drawn = list(pool.map(_draw, [tasks[i] for i in todo]))
+            drawing = pool.map(_draw, [tasks[i] for i in todo])
+            drawn = list(progress(drawing, total=len(todo), desc="figures"))
     for i, paths in zip(todo, drawn, strict=True):
         done[i] = paths
         cache.store("figure", parts[i], cache.file_bytes(paths))
@@ -140,7 +143,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--jobs", type=int, default=JOBS, help="figures drawn at a time")
     args = parser.parse_args(argv)
     if args.jobs < 1:
-        parser.error(f"--jobs: must be >= 1, got {args.jobs}")
+        raise ConfigError(f"--jobs: must be >= 1, got {args.jobs}")
     try:
         paths = draw_all(args.results, args.figures, args.jobs)
     except (KeyError, FileNotFoundError, pd.errors.EmptyDataError) as exc:

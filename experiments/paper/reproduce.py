@@ -34,8 +34,10 @@ from ..app.batch import bands, run_config_batch
 from ..app.build import build, measure
 from ..app.compose import compose_config
 from ..app.entry import command
+from ..app.errors import ConfigError
 from ..app.io import FIGURES, RESULTS, write_csv, write_text
 from ..app.models import order_selection
+from ..app.progress import progress
 from ..app.provenance import write_provenance
 from ..app.trajectory import trajectory_frame
 from ..claims.assemble import (
@@ -109,7 +111,7 @@ def run_paper(
     ``configs``, if given, receives each run's composed config by name.
     """
     rows, trajectories = [], {}
-    for name in EXPERIMENTS:
+    for name in progress(list(EXPERIMENTS), desc="paper runs"):
         cfg = compose_config([f"experiment={name}", *overrides])
         row, trajectories[name] = cache.cached("paper-run", _resolved(cfg), lambda c=cfg: _run(c))
         rows.append(row)
@@ -184,9 +186,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     )
     args = parser.parse_args(argv)
     if args.seeds < 1:
-        parser.error(f"--seeds: must be >= 1, got {args.seeds}")
+        raise ConfigError(f"--seeds: must be >= 1, got {args.seeds}")
     if args.cache is not None and args.cache.exists() and not args.cache.is_dir():
-        parser.error(
+        raise ConfigError(
             f"--cache: {args.cache} is a file; give a directory (make figures: .cache/runs)"
         )
     with cache.enabled(args.cache):

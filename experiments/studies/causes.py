@@ -44,6 +44,7 @@ import pandas as pd
 
 from ..app.entry import command
 from ..app.io import RESULTS, write_csv
+from ..app.progress import progress
 from ..claims.assemble import read_claims_seeds
 from ..claims.evaluate import DEFAULT_SEEDS
 from .causes_events import decaying_windows, fmt, reversals
@@ -348,7 +349,8 @@ def cause_row(c: Cause, run: Runner) -> dict[str, Any]:
 def causes(seeds: Sequence[int], which: Sequence[Cause] = CAUSES) -> pd.DataFrame:
     """Every cause of ``which`` over ``seeds`` (the claims'), one row each."""
     run = Runner(seeds)
-    return pd.DataFrame([cause_row(c, run) for c in which], columns=COLUMNS)
+    rows = [cause_row(c, run) for c in progress(which, desc="causes")]
+    return pd.DataFrame(rows, columns=COLUMNS)
 
 
 def main(results: Path = RESULTS, seeds: Sequence[int] | None = None) -> pd.DataFrame:

@@ -67,6 +67,7 @@ from ..app.compose import compose_config
 from ..app.entry import command
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median, t_post
+from ..app.progress import progress
 from ..app.steady import reachable
 from ..claims.disturbance import floor_of
 from ..claims.scenarios import CONTROLLERS, SCENARIOS, Scenario, base_key
@@ -219,7 +220,7 @@ def run_all(
     """``(rows, bands)``: the table and the figure's data, from one run of each batch."""
     seeds = list(seeds)
     rows, bands = [], []
-    for sc in scenarios:
+    for sc in progress(scenarios, desc="disturbances: scenarios"):
         runs = scenario_runs(sc, seeds)
         rows += scenario_rows(sc, seeds, runs)
         bands.append(band_frame(sc, runs))

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -98,6 +99,20 @@ BAD = [
     ),
     pytest.param(["max_trajectory_mb=0"], "max_trajectory_mb", None, id="trajectory-limit-zero"),
     pytest.param(["n_seeds=0"], "n_seeds", None, id="n-seeds-zero"),
+    pytest.param(["controller.lam=inf"], "controller.lam", None, id="lam-inf"),
+    pytest.param(
+        ["-m", "controller.lam=1,inf", "hydra.sweep.dir=sweep"],
+        "controller.lam",
+        None,
+        id="lam-inf-in-a-sweep",
+    ),
+    pytest.param(
+        ["controller=gpc", "controller.lam=inf"], "controller.lam", None, id="gpc-lam-inf"
+    ),
+    pytest.param(["plant.setpoints=[]"], "plant.setpoints", None, id="plant-setpoints-empty"),
+    pytest.param(["setpoints=[]"], "setpoints", None, id="setpoints-empty"),
+    pytest.param(["n_seeds=2", "seed=-1"], "seed", None, id="batch-negative-seed"),
+    pytest.param(["plant.setpoints=[1,.inf]"], "plant.setpoints[1]", None, id="setpoint-nan"),
     pytest.param(["plant=hammerstein_schema"], "plant", None, id="plant-schema"),
     pytest.param(["plant=cstr_schema"], "plant", None, id="cstr-schema"),
     pytest.param(["controller=gpc_schema"], "controller", None, id="controller-schema"),
@@ -108,6 +123,7 @@ BAD = [
     pytest.param(["controller.N1=abc"], "controller.N1", None, id="wrong-type"),
     pytest.param(["plant.A=abc"], "plant.A", None, id="not-a-list"),
     pytest.param(["plant=nosuch"], "plant", None, id="no-such-option"),
+    pytest.param(["-m", "seed=0,1", "--cfg", "job"], "command line", None, id="two-modes"),
     pytest.param(["experiment=fig9"], "experiment", None, id="no-such-experiment"),
     pytest.param(
         ["-m", "controller.lam=0.1,abc", "hydra.sweep.dir=sweep"],
@@ -166,6 +182,31 @@ def test_bad_input_is_one_line_status_2_and_leaves_nothing(
     assert tree(tmp_path) == before  # nothing made, nothing removed
     assert not os.path.lexists("/proc/x")
     assert preflight.MADE == []
+
+
+@pytest.mark.parametrize(
+    ("flags", "first"),
+    [
+        (["--cfg", "job"], "plant:"),
+        (["--cfg", "hydra"], "hydra:"),
+        (["--cfg=all"], "hydra:"),
+        (["--info"], "Hydra "),
+        (["--info", "defaults"], ""),
+    ],
+    ids=["cfg-job", "cfg-hydra", "cfg-all", "info", "info-defaults"],
+)
+def test_cfg_and_info_print_and_run_nothing(
+    tmp_path: Path, flags: list[str], first: str, monkeypatch, capsys
+) -> None:
+    """``--cfg job`` prints the composed config (``experiment=fig3``'s own values) and exits
+    0; no run, no folder, nothing on stderr."""
+    args = ["experiment=fig3", "controller.lam=0.5", f"hydra.run.dir={tmp_path}/run", *flags]
+    code, out, err = run_cli(args, tmp_path, monkeypatch, capsys)
+    assert code == 0 and "error:" not in err, err  # (a stale handler may complain)
+    assert out.lstrip().startswith(first), out[:200]
+    if flags[0] == "--cfg":
+        assert "name: fig3" in out or "lam: 0.5" in out or "hydra:" in out
+    assert tree(tmp_path) == {"."}
 
 
 @pytest.fixture
@@ -296,3 +337,25 @@ def test_two_runs_at_once_into_one_directory(tmp_path: Path) -> None:
         "run.log",
         "trajectory.csv",
     ]
+
+
+def _readme_statuses() -> dict[int, str]:
+    """The README's table of exit statuses: ``{status: when}``."""
+    text = (ROOT / "README.md").read_text()
+    table = text.split("The exit statuses of `python -m experiments.run`", 1)[1]
+    rows = re.findall(r"^\| (\d+) \| (.+) \|$", table.split("\n\n", 2)[1], re.M)
+    return {int(code): when for code, when in rows}
+
+
+def test_the_readme_states_the_status_of_a_refusal(tmp_path: Path, monkeypatch, capsys) -> None:
+    """The README's error section and the CLI agree (issue 27): a refusal's status is the
+    table's "refusal" row, and each example refusal prints the README's line."""
+    statuses = _readme_statuses()
+    refusal = [code for code, when in statuses.items() if "a refusal" in when]
+    assert refusal == [2] and {0, 2, 130, 143} <= set(statuses), statuses
+    text = (ROOT / "README.md").read_text().split("**Errors.**", 1)[1]
+    examples = re.findall(r"^\$ python -m experiments\.run (.+)\n(error: .+)$", text, re.M)
+    assert examples, "the README's error section lost its examples"
+    for args, line in examples:
+        code, _, err = run_cli(args.split(), tmp_path, monkeypatch, capsys)
+        assert (code, err.strip()) == (refusal[0], line)
