@@ -114,7 +114,8 @@ def write_seeds(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     ``metrics.csv`` holds one row per seed (a ``seed`` column), ``bands.csv`` the
     per-sample quantiles (:func:`bands`), ``trajectory.csv`` the first seed, and
     ``trajectories.csv`` every seed in long format when ``all_trajectories``.
-    Returns the first seed's row.
+    Returns the first seed's row with ``iae`` replaced by the seeds' median, the one
+    number the summary line shows and a sweeper minimises.
     """
     if cfg.n_seeds < 1:
         raise ConfigError(f"n_seeds: must be >= 1, got {cfg.n_seeds}")
@@ -145,7 +146,7 @@ def write_seeds(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         metrics["iae"].median(),
         status,
     )
-    return row
+    return {**row, "iae": float(metrics["iae"].median())}
 
 
 def bands(res: BatchResult, quantiles: Sequence[float] = QUANTILES) -> pd.DataFrame:

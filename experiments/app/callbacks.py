@@ -50,7 +50,9 @@ class SweepCallback(Callback):
             return
         done = mark_complete(job_dir, job_return.cfg)
         value = job_return.return_value
-        iae = f"IAE {value:.4g}" if isinstance(value, float) and math.isfinite(value) else ""
+        iae = (
+            f"{IAE_WHOLE} {value:.4g}" if isinstance(value, float) and math.isfinite(value) else ""
+        )
         if was_reused(job_dir):
             how = "reused"
         elif done:

@@ -99,7 +99,7 @@ class SkipComplete:
             return None
         write_text("", job_dir / REUSED)
         metrics = pd.read_csv(job_dir / METRICS)
-        iae = float(metrics["iae"].mean()) if "iae" in metrics.columns else float("nan")
+        iae = float(metrics["iae"].median()) if "iae" in metrics.columns else float("nan")
         result = JobReturn(
             overrides=list(overrides),
             cfg=task_cfg,
@@ -109,7 +109,7 @@ class SkipComplete:
             status=JobStatus.COMPLETED,
             _return_value=iae,
         )
-        print(f"{job_label(result)}: reused (not launched), IAE {iae:.4g}", flush=True)
+        print(f"{job_label(result)}: reused (not launched), {IAE_WHOLE} {iae:.4g}", flush=True)
         return result
 
 

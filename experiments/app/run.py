@@ -47,8 +47,9 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
+from .batch import write_seeds
 from .build import ConfigError, build, measure
-from .console import CLOSED, stdout_to_devnull
+from .console import CLOSED, IAE_WHOLE, stdout_to_devnull
 from .io import CONFIGS, write_csv, write_text
 from .locks import release
 from .overrides import check_overrides
@@ -75,8 +76,6 @@ def run(cfg: DictConfig, out_dir: Path) -> dict:
     (:func:`experiments.app.batch.write_seeds`).
     """
     if cfg.n_seeds != 1:
-        from .batch import write_seeds
-
         return write_seeds(cfg, out_dir)
     exp = build(cfg)
     for msg in [*exp.warnings, *plant_warnings(cfg, exp)]:
@@ -99,7 +98,7 @@ def console_line(row: dict) -> str:
         status = f"{status} ({row['reason']})"
     return (
         f"{row['name']}: {row['plant']} / {row['controller']} / seed {row['seed']}: "
-        f"IAE {row['iae']:.4g}, max |offset| {row['max_abs_offset']:.3g} "
+        f"{IAE_WHOLE} {row['iae']:.4g}, max |offset| {row['max_abs_offset']:.3g} "
         f"(limit {row['offset_threshold']:.3g}), status {status}"
     )
 
@@ -168,8 +167,8 @@ def check_dirs(args: list[str]) -> None:
 def reused_run(out_dir: Path) -> float:
     """A single run whose directory holds this very run, finished: say so, return its IAE."""
     metrics = pd.read_csv(out_dir / "metrics.csv")
-    iae = float(metrics["iae"].mean()) if "iae" in metrics.columns else float("nan")
-    log.info("finished earlier with this config, not run again (IAE %.4g)", iae)
+    iae = float(metrics["iae"].median()) if "iae" in metrics.columns else float("nan")
+    log.info("finished earlier with this config, not run again (%s %.4g)", IAE_WHOLE, iae)
     log.info("output: %s", out_dir)
     return iae
 
