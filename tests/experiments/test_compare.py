@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from experiments.app.io import RESULTS
 from experiments.checks.compare import ATOL, RTOL, compare
@@ -149,3 +150,33 @@ def test_the_diff_lists_each_moved_value_once_in_row_then_column_order() -> None
     assert table[["name", "metric"]].values.tolist() == [
         ["fig1", "iae"], ["fig2", "(row)"], ["fig3", "iae"], ["fig3", "tv_u"]
     ]  # fmt: skip
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_beyond_tolerance_agrees_with_pandas_testing_on_the_metrics(seed: int) -> None:
+    """pandas' own tolerance comparison as an oracle: a metrics table with a few numbers
+    moved far beyond or well within (rtol, atol) fails :func:`pandas.testing.
+    assert_frame_equal` exactly when the diff has a row beyond tolerance, and the diff
+    names every moved value (pandas names only the first column that differs)."""
+    rng = np.random.default_rng(seed)
+    ref = _reference()
+    new = ref.copy()
+    cols = [c for c in ref.columns if pd.api.types.is_float_dtype(ref[c])]
+    cells = []
+    for _ in range(3):
+        i, c = int(rng.integers(len(ref))), str(rng.choice(cols))
+        if not np.isfinite(ref.loc[i, c]) or (i, c) in cells:
+            continue
+        far = bool(rng.integers(2)) or seed == 0
+        step = 1e-2 * ref.loc[i, c] + 1e-3 if far else RTOL / 100 * ref.loc[i, c]
+        new.loc[i, c] = ref.loc[i, c] + step
+        cells.append((i, c))
+    table = compare(ref, new)
+    try:
+        pd.testing.assert_frame_equal(ref, new, check_exact=False, rtol=RTOL, atol=ATOL)
+        pandas_fails = False
+    except AssertionError:
+        pandas_fails = True
+    assert pandas_fails == bool(table["beyond"].any())
+    moved = {(ref.loc[i, "name"], c) for i, c in cells if new.loc[i, c] != ref.loc[i, c]}
+    assert set(zip(table["name"], table["metric"], strict=True)) == moved
