@@ -34,6 +34,7 @@ from .findings import findings_section
 from .header import header_section
 from .inputs import check_inputs, read_input, read_metrics_input
 from .ledger import ledger_section
+from .multiverse import multiverse_section as _multiverse_section
 from .order_selection import order_selection_section
 from .runs import summary_section
 from .sweeps import sweeps_section
@@ -58,9 +59,7 @@ def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
     alone, validated here first."""
     if read_input(Path(results_dir) / "multiverse.csv") is None:
         return ""
-    from .multiverse import multiverse_section as section
-
-    return section(results_dir, figures_dir, report_dir)
+    return _multiverse_section(results_dir, figures_dir, report_dir)
 
 
 def build_report(

@@ -5,11 +5,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from ..paper.registry import COMPARISONS
+
 
 def comparison_section(figures_dir: Path, report_dir: Path) -> str:
     """The comparison figures, NLGPC and GPC on the same axes, model by model."""
-    from ..paper.registry import COMPARISONS
-
     parts = ["## NLGPC and GPC on the same axes", ""]
     for plant, runs in COMPARISONS.items():
         png = Path(figures_dir) / f"compare_{plant}.png"

@@ -8,6 +8,9 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..claims.disturbance import row_id
+from ..claims.scenarios import SCENARIOS
+from ..claims.table import BEYOND
 from .causes import cause_lines
 from .format import figure_lines, markdown_table
 from .inputs import read_input
@@ -37,9 +40,6 @@ ROOT_RULE_READING = "A14 root_rule=nearest"
 def _disturbance_floors(results_dir: Path) -> dict[str, float]:
     """Row id → the floor after the disturbance (``disturbances.csv``'s ``floor_after``: the
     plant's steady-state map, the same for every seed)."""
-    from ..claims.disturbance import row_id
-    from ..claims.scenarios import SCENARIOS
-
     dist = read_input(Path(results_dir) / "disturbances.csv")
     if dist is None or "floor_after" not in dist.columns:
         return {}
@@ -54,8 +54,6 @@ def _disturbance_floors(results_dir: Path) -> dict[str, float]:
 def disturbance_claims_table(results_dir: Path) -> pd.DataFrame | None:
     """The disturbance rows of claims.csv, both controllers, with their root-rule
     counterfactual (the multiverse's A14 reading) and floor."""
-    from ..claims.table import BEYOND
-
     claims = read_input(Path(results_dir) / "claims.csv")
     if claims is None:
         return None

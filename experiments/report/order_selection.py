@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..app.compose import compose_config
 from ..paper.ledger import config_value
 from .format import fmt, markdown_table
 from .inputs import read_input
@@ -11,8 +12,6 @@ from .inputs import read_input
 
 def _plant_linear_orders(plant: str) -> tuple[int, int] | None:
     """The plant's own linear orders (nA, degree of B_1), or None for the CSTR."""
-    from ..app.compose import compose_config
-
     p = compose_config([f"plant={plant}"]).plant
     if p.kind != "hammerstein":
         return None

@@ -8,6 +8,9 @@ from pathlib import Path
 import pandas as pd
 
 from ..claims.headline import AT, NOT_RUN
+from ..claims.robust import flips_of
+from ..claims.table import BEYOND, CLAIMS_TABLE
+from ..claims.verdict import NOT_TESTABLE, PASS_REPRODUCED
 from ..paper.grades import DEFAULT_VALUE, READINGS, primary
 from .findings import reversal_lines
 from .format import fmt, is_true, markdown_table
@@ -144,8 +147,6 @@ def _headline_lines(df: pd.DataFrame) -> list[str]:
 
 def we_find(df: pd.DataFrame, claim: str) -> str:
     """The verdict table's short "we find" cell of ``claim``, from claims.csv."""
-    from ..claims.verdict import NOT_TESTABLE
-
     subs = _counted(df, claim)
     if subs.empty:
         return "no counted sub-claim"
@@ -187,9 +188,6 @@ def key_number(df: pd.DataFrame, claim: str) -> str:
 
 def verdict_section(results_dir: Path) -> str:
     """The one-screen verdict table (one line per claim), then the findings' lines."""
-    from ..claims.table import BEYOND, CLAIMS_TABLE
-    from ..claims.verdict import NOT_TESTABLE, PASS_REPRODUCED
-
     df = read_input(Path(results_dir) / "claims.csv")
     parts = ["## Verdicts at a glance", ""]
     if df is None or "counted" not in df.columns:
@@ -283,8 +281,6 @@ def verdict_section(results_dir: Path) -> str:
 def _headline_readings(df: pd.DataFrame) -> list[str]:
     """One line per reading that changes a claim's summary verdict (from the labels of the
     ``summary`` rows)."""
-    from ..claims.robust import flips_of
-
     by_reading: dict[str, list[str]] = {}
     for _, r in df[df["kind"] == "summary"].iterrows():
         for reading, verdict in flips_of(robust_cell(r)):
