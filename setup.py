@@ -8,9 +8,9 @@ working (the current directory comes first on ``sys.path``).
 
 The wheel holds every subpackage of ``experiments/`` (as ``nlgpc_experiments.*``),
 ``configs/`` as package data in ``nlgpc_experiments/configs/`` (where
-``experiments.app.io`` finds it when installed), the figure style file, and the
-Hydra sweeper plugin ``hydra_plugins.nlgpc_resume`` (plugins must live in the
-``hydra_plugins`` namespace package for Hydra to find them). The examples of a user's
+``experiments.app.io`` finds it when installed), the figure style file, the report's
+templates, and the Hydra sweeper plugin ``hydra_plugins.nlgpc_resume`` (plugins must live
+in the ``hydra_plugins`` namespace package for Hydra to find them). The examples of a user's
 own plant (``experiments/examples``) ship too, with their config folder as package
 data (``hydra.searchpath=[pkg://nlgpc_experiments.examples.configs]``).
 """
@@ -34,6 +34,7 @@ setup(
     package_dir={APP: "experiments", f"{APP}.configs": "configs"},
     package_data={
         f"{APP}.paper": ["*.mplstyle"],
+        f"{APP}.report": ["templates/*.j2"],  # REPORT.md's section templates
         f"{APP}.configs": ["*.yaml", "**/*.yaml"],
         f"{APP}.examples.configs": ["**/*.yaml"],  # a user's config folder, the example's
     },

@@ -1,15 +1,24 @@
-"""How the report writes a value, a table, a figure link: formatting shared by every section."""
+"""How the report writes a value, a table, a figure link: formatting shared by every section.
+
+The sections' text is written in Jinja2 templates (``experiments/report/templates/``,
+one per section, rendered by :func:`render`); the cells and tables inside them by
+:func:`fmt` and :func:`markdown_table` (the filters ``fmt`` and ``table``).
+"""
 
 from __future__ import annotations
 
 import math
 import os
 from collections.abc import Sequence
+from functools import cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
+from jinja2 import Environment, FileSystemLoader, StrictUndefined
+
+TEMPLATES = Path(__file__).parent / "templates"  # one Jinja2 template per section
 
 
 def fmt(v: Any) -> str:
@@ -77,3 +86,24 @@ def truthy(col: pd.Series) -> pd.Series:
 
 def is_true(v: Any) -> bool:
     return str(v).strip().lower() in ("true", "1", "1.0")
+
+
+@cache
+def _environment() -> Environment:
+    """The templates' environment: plain text (no HTML escaping), an unknown name an
+    error, a block tag's own line and indent dropped, the file's last newline kept."""
+    env = Environment(
+        loader=FileSystemLoader(TEMPLATES),
+        autoescape=False,
+        undefined=StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+    )
+    env.filters.update(fmt=fmt, table=markdown_table)
+    return env
+
+
+def render(template: str, **context: Any) -> str:
+    """The text of ``templates/<template>`` with ``context``'s names."""
+    return _environment().get_template(template).render(**context)
