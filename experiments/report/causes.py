@@ -1,4 +1,5 @@
-"""Section "Causes, computed": ``results/causes.csv``, and its bullets other sections cite."""
+"""Section "Causes, computed": ``results/causes.csv``, and its bullets other sections cite
+(``templates/causes.md.j2``)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from .format import markdown_table
+from .format import render
 from .inputs import read_input
 
 
@@ -52,28 +53,13 @@ def causes_section(results_dir: Path) -> str:
     by_status = ", ".join(
         f"{int(counts.get(k, 0))} {k}" for k in ("supported", "partly", "refuted", "open")
     )
-    return "\n".join(
-        [
-            "## Causes, computed",
-            "",
-            "Each sentence of this report or of `docs/discussion.md` that names a cause is a "
-            "row here (`experiments/studies/causes.py`, `make studies`; `results/causes.csv`): the "
-            "same seeds run with the mechanism and with the one setting that removes it, the "
-            "effect with and without, and the mechanism's events in the window where it acts. "
-            f"{shown} of {len(df)} causes are shown (the counterfactual removes the effect); "
-            "the others are conjectures, and are called so where they are stated. Each row's "
-            "`test` names the counterfactual's overrides and the statistical test of its "
-            "`p_value` (Fisher's exact test of a count against the count without the cause, "
-            "the Wilcoxon signed-rank test paired by seed, or a sign test of the mechanism's "
-            "event against chance), `others` the settings run in the counterfactual's place; "
-            f"`status`: {by_status} (supported: removed, significant, and no other setting "
-            "removes it too; partly: removed but not significant or not alone, or moved "
-            "significantly without being removed; refuted: neither).",
-            "",
-            markdown_table(df, [c for c in df.columns if c not in LONG_PROSE]),
-            "",
-            *cause_lines(results_dir, list(df["cause"])),
-            *[f"- **{r['cause']}** test: {r['test']}." for _, r in df.iterrows()],
-            "",
-        ]
+    return render(
+        "causes.md.j2",
+        shown=shown,
+        causes=len(df),
+        by_status=by_status,
+        df=df,
+        columns=[c for c in df.columns if c not in LONG_PROSE],
+        lines=cause_lines(results_dir, list(df["cause"])),
+        tests=list(zip(df["cause"], df["test"], strict=True)),
     )

@@ -1,5 +1,6 @@
 """REPORT.md's links to each claims row's evidence figure, ``figures/claims/<claim>.png``
-(drawn by :mod:`experiments.studies.claim_figures` under ``make report``)."""
+(drawn by :mod:`experiments.studies.claim_figures` under ``make report``;
+``templates/claim_figures.md.j2``)."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ import os
 from pathlib import Path
 
 import pandas as pd
+
+from .format import render
 
 CLAIMS_DIR = "claims"  # figures/<this>/<claim>.png, as experiments.studies.claim_figures draws
 
@@ -30,16 +33,4 @@ def claim_figures_section(results_dir: Path, figures_dir: Path, report_dir: Path
             by_claim.setdefault(c[:2], []).append(f"[{c}]({rel})")
     if not by_claim:
         return ""
-    lines = [
-        "## Each claim's evidence (one figure per row)",
-        "",
-        "Per row of `claims.csv`: the ECDF over its runs of the statistic it is judged on "
-        "(`results/claims_per_seed.csv`), the cut-off, the median and, where the row has "
-        "it, the smallest detectable effect; below, the row's verdict under every reading "
-        "of the multiverse (`*`: a primary reading of the text on some plant, "
-        "`results/ledger.csv`'s `primary_on` says where). "
-        "`python -m experiments.studies.claim_figures` draws them (`make report`).",
-        "",
-    ]
-    lines += [f"- {c}: " + " · ".join(links) for c, links in by_claim.items()]
-    return "\n".join([*lines, ""])
+    return render("claim_figures.md.j2", by_claim=by_claim)

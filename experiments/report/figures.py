@@ -1,5 +1,6 @@
 """Section "The figures": per run the paper's words, our figure, its metrics row and the
-facts read off its stored trajectory, bands and ``run_statuses.csv``."""
+facts read off its stored trajectory, bands and ``run_statuses.csv``
+(``templates/figure.md.j2``, once per run)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import pandas as pd
 from ..paper.registry import EXPERIMENTS
 from ..paper.stored import band_facts, output_stem
 from ..paper.stored import load_run as load_figure_run
-from .format import fmt, markdown_table
+from .format import fmt, render
 from .inputs import check_trajectory, read_bands_input, read_input
 
 METRIC_COLUMNS = (
@@ -174,15 +175,15 @@ def figure_section(
     heading = EXPERIMENTS[name].heading
     png = Path(figures_dir) / f"{stem}.png"
     rel = Path(os.path.relpath(png, report_dir)).as_posix()
-    parts = [f"### {heading}", "", f"**The paper.** {EXPERIMENTS[name].quote}", ""]
-    if png.exists():
-        pdf = rel[: -len(".png")] + ".pdf"
-        parts += [f"**Ours** (`{name}`, [PDF]({pdf})):", "", f"![{heading}]({rel})", ""]
-    else:
-        parts += [f"**Ours** (`{name}`): figure `{rel}` not drawn yet (run `make figures`).", ""]
-    parts += band_paragraph(name, stem, results_dir, figures_dir, report_dir)
-    cols = [c for c in METRIC_COLUMNS if c in metrics.columns]
-    parts += [markdown_table(metrics.loc[[name]], cols), ""]
-    notes = figure_notes(name, results_dir, metrics)
-    parts += [f"- {n}" for n in notes] + [""]
-    return "\n".join(parts)
+    return render(
+        "figure.md.j2",
+        heading=heading,
+        quote=EXPERIMENTS[name].quote,
+        name=name,
+        png=rel,
+        pdf=rel[: -len(".png")] + ".pdf" if png.exists() else None,
+        band=band_paragraph(name, stem, results_dir, figures_dir, report_dir),
+        metrics=metrics.loc[[name]],
+        columns=[c for c in METRIC_COLUMNS if c in metrics.columns],
+        notes=figure_notes(name, results_dir, metrics),
+    )

@@ -13,7 +13,7 @@ import pandas as pd
 
 from ..paper.grades import DEFAULT_VALUE, READINGS
 from ..paper.ledger import LEDGER, Ambiguity, config_value
-from .format import markdown_table
+from .format import markdown_table, render
 
 LEDGER_CSV = "ledger.csv"  # results/<this>
 PLANT_GROUPS = ("models 1–4", "the CSTR")  # the groups of ledger.csv's primary_on
@@ -116,42 +116,10 @@ def ledger_section(results_dir: Path | None = None) -> str:
     """The ledger table, then (with ``results_dir/ledger.csv``) every value graded and
     (with ``multiverse.csv``) A4's literal-reading verdicts."""
     df = read_ledger(results_dir) if results_dir is not None else None
-    graded = [] if df is None else _graded_lines(df)
-    extra = literal_lines(results_dir) if results_dir is not None else []
-    return "\n".join(
-        [
-            "## Ambiguity ledger (method §12)",
-            "",
-            "Every place where the paper is silent or contradicts itself is a config switch. "
-            "The key and its default below are checked against the composed config by "
-            "`tests/experiments/test_report.py`; set any of them on the command line, e.g. "
-            "`python -m experiments.run experiment=fig3 estimator.dead_zone=0`.",
-            "",
-            ledger_table(),
-            "",
-            *graded,
-            *extra,
-        ]
+    return render(
+        "ledger.md.j2",
+        ledger=ledger_table(),
+        grades=None if df is None else grades_table(df),
+        not_primary=[] if df is None else not_primary_defaults(df),
+        literal=literal_lines(results_dir) if results_dir is not None else [],
     )
-
-
-def _graded_lines(df: pd.DataFrame) -> list[str]:
-    return [
-        "### Every reading graded by its text (method §12.1)",
-        "",
-        "Each value of each entry (the default and every option the multiverse runs) "
-        "with the words it rests on and its grade: `stated`, `implied` (an equation or "
-        "table), `figure`, `convention` (the text silent), `contrary` (the text says "
-        "otherwise). The primary value(s) — the highest grade, a statement about the "
-        "thing reproduced breaking a tie, never a contrary one — are in bold; the "
-        "headline verdicts are taken under them. Data: `results/ledger.csv`.",
-        "",
-        grades_table(df),
-        "",
-        "Entries whose default is not their primary reading: "
-        + "; ".join(not_primary_defaults(df))
-        + ". The defaults are kept (method §12.1 says why); the headline verdicts are "
-        "taken under the joint primary reading (every entry at a primary value at once) "
-        "from the multiverse.",
-        "",
-    ]

@@ -3,6 +3,7 @@
 Written from ``results/multiverse.csv`` alone (:mod:`experiments.studies.multiverse`
 writes it); which readings move which verdicts is
 :func:`experiments.claims.robust.flips`, the same function that labels ``claims.csv``.
+The text is ``templates/multiverse.md.j2``.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import pandas as pd
 
 from ..claims.robust import JOINT, flips, one_at_a_time
 from ..claims.table import HEADLINE
+from .format import render
 
 TITLE = "## The claims under every reading (multiverse)"
 
@@ -45,53 +47,38 @@ def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
         else f"the default reading is `claims.csv`'s ({seeds_default} seeds), the other "
         f"readings had {', '.join(map(str, seeds_alt))} seeds per stochastic run"
     )
-    lines = [
-        TITLE,
-        "",
-        f"Every row of the claims table re-evaluated with one reading switched at a time: "
-        f"{len(ledger)} readings of {ledger['ledger'].nunique()} ledger items (runs again; "
-        f"a run a switch does not reach is the default's) and {len(analysis)} options of "
-        f"the analysis's own choices X1–X4 (method §11.1: re-judging the default's runs); "
-        f"{seed_text}. The option table with a reason per reading is "
-        "`experiments/studies/readings.py` and `experiments/claims/analysis.py`; data: "
-        "`results/multiverse.csv`. Each row's label in `claims.csv` (`robust`) is this "
-        "table's row."
-        + (
-            f" The {n_joint} joint primary readings (every entry at a primary value at once, "
-            "`ledger` `joint`) are not in this section or its figures: they are the claims' "
-            "headline (method §12.1, the verdict table above)."
-            if n_joint
-            else ""
-        ),
-        "",
-        f"![verdicts under each reading]({grid})",
-        "",
-        f"![specification curve of the headline comparison]({curve})",
-        "",
-        "| row | default verdict | readings that change it (→ the verdict they give) |",
-        "|---|---|---|",
-    ]
     base = df[df["default"].astype(bool)].set_index("claim")["verdict"]
     f = flips(df)
+    rows = []
     for claim in dict.fromkeys(df["claim"]):
         moved = f[f["claim"] == claim]
-        cells = [f"{r.ledger} {r.option} → {r.verdict}" for r in moved.itertuples()]
-        lines.append(f"| {claim} | {base[claim]} | {'; '.join(cells) or '—'} |")
-    by_choice = [
-        f"{led}: {len(f[f['ledger'] == led])} verdicts move"
-        for led in sorted(analysis["ledger"].unique())
-    ]
-    if by_choice:
-        lines += [
-            "",
-            "Verdicts that move with the analysis's choices: " + "; ".join(by_choice) + ".",
-        ]
+        rows.append(
+            (
+                claim,
+                base[claim],
+                [f"{r.ledger} {r.option} → {r.verdict}" for r in moved.itertuples()],
+            )
+        )
     h = df[df["claim"].isin(list(HEADLINE))]
-    if len(h):
-        lo, hi = h["median"].astype(float).min(), h["median"].astype(float).max()
-        lines += [
-            "",
-            f"Headline ratio GPC(best λ)/NLGPC of post-start-up IAE (C2d, C3d): median "
-            f"between {lo:.3g} and {hi:.3g} over all specifications.",
-        ]
-    return "\n".join(lines) + "\n"
+    headline = (
+        [f"{v:.3g}" for v in (h["median"].astype(float).min(), h["median"].astype(float).max())]
+        if len(h)
+        else []
+    )
+    return render(
+        "multiverse.md.j2",
+        title=TITLE,
+        n_ledger=len(ledger),
+        n_items=ledger["ledger"].nunique(),
+        n_analysis=len(analysis),
+        seed_text=seed_text,
+        n_joint=n_joint,
+        grid=grid,
+        curve=curve,
+        rows=rows,
+        by_choice=[
+            f"{led}: {len(f[f['ledger'] == led])} verdicts move"
+            for led in sorted(analysis["ledger"].unique())
+        ],
+        headline=headline,
+    )

@@ -1,4 +1,5 @@
-"""Section "The runs at a glance": ``metrics.csv`` and each run's stored config."""
+"""Section "The runs at a glance": ``metrics.csv`` and each run's stored config
+(``templates/runs.md.j2``)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from ..app.settings import settings
 from ..paper.ledger import config_value
 from ..paper.registry import EXPERIMENTS
 from ..paper.stored import read_config
-from .format import markdown_table
+from .format import render
 
 
 def summary_section(metrics: pd.DataFrame, results_dir: Path = RESULTS) -> str:
@@ -21,21 +22,11 @@ def summary_section(metrics: pd.DataFrame, results_dir: Path = RESULTS) -> str:
     df = df[df["run"].isin(list(EXPERIMENTS))]
     df.insert(0, "figure", [EXPERIMENTS[n].figure or "extra" for n in df["run"]])
     df["reason"] = df["reason"].fillna("")
-    return "\n".join(
-        [
-            "## The runs at a glance",
-            "",
-            "From `results/metrics.csv` (method §13: IAE of w − y over the run, the largest "
-            "steady-state segment offset, the run's status; a stopped run has infinite error "
-            "metrics).",
-            "",
-            markdown_table(df, [*cols, "reason"]),
-            "",
-            "The tuning each run used (its stored config, `results/configs/<run>.yaml`):",
-            "",
-            markdown_table(setup_table(results_dir, list(df["run"]))),
-            "",
-        ]
+    return render(
+        "runs.md.j2",
+        runs=df,
+        columns=[*cols, "reason"],
+        setup=setup_table(results_dir, list(df["run"])),
     )
 
 

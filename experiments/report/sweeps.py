@@ -1,4 +1,5 @@
-"""Section "Sweeps": the files of ``results/sweeps/`` and the GPC λ sweep summarised."""
+"""Section "Sweeps": the files of ``results/sweeps/`` and the GPC λ sweep summarised
+(``templates/sweeps.md.j2``)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from .format import markdown_table
+from .format import markdown_table, render
 from .inputs import read_input
 
 SWEEP_KEYS = ("plant", "controller", "forgetting", "orders")  # grouped beside the λ column
@@ -40,9 +41,8 @@ def sweeps_section(results_dir: Path) -> str:
     """The sweep files that exist, their sizes, and the GPC λ sweep summarised."""
     folder = Path(results_dir) / "sweeps"
     files = sorted(folder.glob("*.csv")) if folder.is_dir() else []
-    parts = ["## Sweeps", ""]
     if not files:
-        return "\n".join([*parts, "No sweeps in `results/sweeps/` (run `make figures`).", ""])
+        return render("sweeps.md.j2", listing=None)
     listing = pd.DataFrame(
         [
             {"file": f"`sweeps/{f.name}`", "rows": len(d), "columns": ", ".join(d.columns)}
@@ -50,13 +50,6 @@ def sweeps_section(results_dir: Path) -> str:
             for d in [read_input(f)]
         ]
     )
-    parts += [markdown_table(listing), ""]
     lam = folder / "gpc_lambda.csv"
-    if lam.exists():
-        parts += [
-            "GPC λ sweep (`sweeps/gpc_lambda.csv`):",
-            "",
-            _sweep_summary(read_input(lam)),
-            "",
-        ]
-    return "\n".join(parts)
+    summary = _sweep_summary(read_input(lam)) if lam.exists() else None
+    return render("sweeps.md.j2", listing=listing, summary=summary)

@@ -1,5 +1,6 @@
 """Section "GPC tuning map": ``gpc_tuning_map.csv``, ``gpc_best_vs_nlgpc.csv`` and the
-frontier of lost seeds against IAE (``gpc_tuning_frontier.csv``, written by the map)."""
+frontier of lost seeds against IAE (``gpc_tuning_frontier.csv``, written by the map);
+the text is ``templates/tuning_map.md.j2``."""
 
 from __future__ import annotations
 
@@ -8,9 +9,33 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .format import figure_lines, markdown_table, span
+from .format import figure_lines, render, span
 from .inputs import read_input
 
+BEST_COLUMNS = (
+    "model",
+    "gpc_lam",
+    "gpc_N2",
+    "gpc_Nu",
+    "gpc_T",
+    "gpc_orders",
+    "gpc_forgetting",
+    "seeds",
+    "gpc_median_iae_post",
+    "gpc_median_offset_post",
+    "nlgpc_median_iae_post",
+    "median_iae_ratio_nlgpc_gpc",
+)  # gpc_best_vs_nlgpc.csv's columns shown
+FRONTIER_COLUMNS = (
+    "model",
+    "max_unstable_frac",
+    "tuning",
+    "unstable_frac",
+    "median_iae_post",
+    "nlgpc_median_iae_post",
+    "nlgpc_unstable_frac",
+    "n_tunings",
+)  # gpc_tuning_frontier.csv's, with NLGPC beside
 TUNING_MAP_CAPTION = (
     "Per model, rows = structural tuning × forgetting, columns = λ; colour: median "
     "post-start-up IAE; black: more than half the seeds unstable."
@@ -29,50 +54,29 @@ def tuning_map_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
     counts = ", ".join(f"{m}: {int(stable.get(m, 0))} of {int(n)}" for m, n in per_model.items())
     ratio = best["median_iae_ratio_nlgpc_gpc"].astype(float)
     below = best.loc[ratio < 1, "model"].tolist()
-    parts = [
-        '## GPC tuning map: "after much tuning"',
-        "",
-        "The paper: “Even after much tuning of the GPC a persistent offset (due to the "
-        "second-order input nonlinearity) was experienced”. Adaptive GPC over a grid of "
-        "tunings (λ, N2, Nu, the T filter, forgetting, the model orders) on models 2–4 "
-        "(method §10.1, `make studies`; `results/gpc_tuning_map.csv`). Tunings with every "
-        f"seed stable, per model: {counts}. The best of them (lowest median post-start-up "
-        "IAE) against NLGPC at Table 1's tuning on the same seeds "
-        "(`results/gpc_best_vs_nlgpc.csv`): NLGPC's median IAE over the best GPC's is "
-        f"{span(ratio)} (below 1, NLGPC better, on {len(below)} of {len(best)} models"
-        f"{': ' + ', '.join(below) if below else ''}).",
-        "",
-        markdown_table(
-            best,
-            [
-                "model",
-                "gpc_lam",
-                "gpc_N2",
-                "gpc_Nu",
-                "gpc_T",
-                "gpc_orders",
-                "gpc_forgetting",
-                "seeds",
-                "gpc_median_iae_post",
-                "gpc_median_offset_post",
-                "nlgpc_median_iae_post",
-                "median_iae_ratio_nlgpc_gpc",
-            ],
-        ),
-        "",
-    ]
     fr = read_input(rd / "gpc_tuning_frontier.csv")
-    parts += [] if fr is None else _frontier_lines(fr, best)
-    return "\n".join(
-        parts + figure_lines(figures_dir, report_dir, "gpc_tuning_map", TUNING_MAP_CAPTION)
+    frontier = None if fr is None else _frontier(fr, best)
+    return render(
+        "tuning_map.md.j2",
+        counts=counts,
+        ratio=span(ratio),
+        below=below,
+        models=len(best),
+        best=best,
+        best_columns=BEST_COLUMNS,
+        frontier=None if frontier is None else frontier[0],
+        first=None if frontier is None else frontier[1],
+        frontier_columns=FRONTIER_COLUMNS,
+        figure=figure_lines(figures_dir, report_dir, "gpc_tuning_map", TUNING_MAP_CAPTION),
     )
 
 
-def _frontier_lines(fr: pd.DataFrame, best: pd.DataFrame) -> list[str]:
+def _frontier(fr: pd.DataFrame, best: pd.DataFrame) -> tuple[pd.DataFrame, str] | None:
     """The price of a lower GPC IAE in lost seeds, from the frontier's CSV ``fr``
-    (``results/gpc_tuning_frontier.csv``, written by the tuning map)."""
+    (``results/gpc_tuning_frontier.csv``, written by the tuning map): the frontier with
+    NLGPC beside it, and where GPC first reaches NLGPC (None: an empty frontier)."""
     if fr.empty:
-        return []
+        return None
     nl = dict(zip(best["model"], best["nlgpc_median_iae_post"].astype(float), strict=True))
     nl_unst = dict(zip(best["model"], best["nlgpc_unstable_frac"].astype(float), strict=True))
     fr = fr.assign(
@@ -96,23 +100,4 @@ def _frontier_lines(fr: pd.DataFrame, best: pd.DataFrame) -> list[str]:
                 for m, u in at.items()
             )
         )
-    return [
-        "A median over seeds hides up to half of them going unstable. The best tuning per "
-        "allowed unstable fraction (`results/gpc_tuning_frontier.csv`) shows what a "
-        f"lower median costs in lost seeds; {first}:",
-        "",
-        markdown_table(
-            fr,
-            [
-                "model",
-                "max_unstable_frac",
-                "tuning",
-                "unstable_frac",
-                "median_iae_post",
-                "nlgpc_median_iae_post",
-                "nlgpc_unstable_frac",
-                "n_tunings",
-            ],
-        ),
-        "",
-    ]
+    return fr, first
