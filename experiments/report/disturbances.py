@@ -1,5 +1,6 @@
 """Section "Disturbances": the C5 rows of ``claims.csv``, their root-rule reading in
-``multiverse.csv``, the floors and medians of ``disturbances.csv``."""
+``multiverse.csv``, the floors and medians of ``disturbances.csv``
+(``templates/disturbances.md.j2``)."""
 
 from __future__ import annotations
 
@@ -12,10 +13,24 @@ from ..claims.disturbance import row_id
 from ..claims.scenarios import SCENARIOS
 from ..claims.table import BEYOND
 from .causes import cause_lines
-from .format import figure_lines, markdown_table
+from .format import figure_lines, render
 from .inputs import read_input
 from .verdicts import passes, robust_cell, verdict_cell
 
+DIST_COLUMNS = (
+    "scenario",
+    "model",
+    "controller",
+    "disturbance",
+    "after",
+    "seeds",
+    "new_unstable",
+    "median_offset_after",
+    "median_offset_after_undisturbed",
+    "floor_after",
+    "threshold",
+)  # disturbances.csv's columns shown
+DISTURBANCE_CAUSES = ("cstr_ti_root_rule", "load_root_rule_model2", "load_estimates_model2")
 DISTURBANCES_CAPTION = (
     "Rows = scenario, columns = model: median output over the seeds and its 10–90 % band "
     "with the disturbance, NLGPC and GPC; the step (dash-dot line) or the drift's ramp "
@@ -87,51 +102,12 @@ def disturbances_section(results_dir: Path, figures_dir: Path, report_dir: Path)
     table = disturbance_claims_table(results_dir)
     if dist is None and table is None:
         return ""
-    parts = [
-        "## Disturbances (C5 beyond model error)",
-        "",
-        "An unmeasured output step, a slow drift of the nonlinear gain B₂ up and down, and "
-        "a feed-temperature step on the CSTR (method §10.1). The verdicts are the claims "
-        "table's (`results/claims.csv`, over the claims' seeds, one run for the noise-free "
-        "CSTR): per seed, stable with the disturbance and the largest |offset| of the "
-        "segments after it, beyond the *floor*, within τ. The floor is the smallest offset "
-        "any constant input within the bounds can reach after the disturbance, from the "
-        "plant's steady-state map (X4 of method §11.1; the multiverse also judges against "
-        "zero). NLGPC and GPC get the same test; the column `root rule nearest (A14)` is the "
-        "same row under the multiverse's A14 reading.",
-        "",
-    ]
-    if table is not None:
-        parts += [markdown_table(table), ""]
-    parts += cause_lines(results_dir, ("cstr_ti_root_rule", "load_root_rule_model2",
-                                        "load_estimates_model2"))  # fmt: skip
-    if dist is not None:
-        parts += [
-            f"The study's own runs ({int(dist['seeds'].max())} seeds; `results/disturbances.csv`, "
-            "`make studies`) draw the figure; its medians, without a verdict:",
-            "",
-            markdown_table(
-                dist,
-                [
-                    c
-                    for c in (
-                        "scenario",
-                        "model",
-                        "controller",
-                        "disturbance",
-                        "after",
-                        "seeds",
-                        "new_unstable",
-                        "median_offset_after",
-                        "median_offset_after_undisturbed",
-                        "floor_after",
-                        "threshold",
-                    )
-                    if c in dist.columns
-                ],
-            ),
-            "",
-        ]
-    return "\n".join(
-        parts + figure_lines(figures_dir, report_dir, "disturbances", DISTURBANCES_CAPTION)
+    return render(
+        "disturbances.md.j2",
+        table=table,
+        causes=cause_lines(results_dir, DISTURBANCE_CAUSES),
+        dist=dist,
+        seeds=None if dist is None else int(dist["seeds"].max()),
+        columns=None if dist is None else [c for c in DIST_COLUMNS if c in dist.columns],
+        figure=figure_lines(figures_dir, report_dir, "disturbances", DISTURBANCES_CAPTION),
     )
