@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..claims.robust import one_at_a_time
-from .format import fmt, markdown_table
+from .format import fmt, render
 from .inputs import read_input
 
 
@@ -18,20 +18,7 @@ def findings_section(results_dir: Path) -> str:
         return ""
     cols = [c for c in ("lam", "offset_post", "predicted_bias", "iae") if c in df.columns]
     rel = (df["offset_post"] - df["predicted_bias"]).abs() / df["predicted_bias"].abs()
-    return "\n".join(
-        [
-            "## NLGPC's weight on x: measured and predicted steady-state error",
-            "",
-            f"Model 1 with its true parameters (fixed estimator), no noise, λ from "
-            f"{fmt(df['lam'].min())} to {fmt(df['lam'].max())} "
-            "(`sweeps/nlgpc_lambda_bias.csv`; predicted = w·κ/(1 + κ), "
-            "`nlgpc.noise.lambda_bias`): the measured offset differs from the prediction by "
-            f"at most {fmt(100 * float(rel.max()))} % of it.",
-            "",
-            markdown_table(df, cols),
-            "",
-        ]
-    )
+    return render("findings.md.j2", df=df, columns=cols, worst=100 * float(rel.max()))
 
 
 # --- Reversals: a reading under which the other controller wins ---------------------------
