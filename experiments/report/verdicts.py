@@ -13,7 +13,7 @@ from ..claims.table import BEYOND, CLAIMS_TABLE
 from ..claims.verdict import NOT_TESTABLE, PASS_REPRODUCED
 from ..paper.grades import DEFAULT_VALUE, READINGS, primary
 from .findings import reversal_lines
-from .format import fmt, is_true, markdown_table
+from .format import fmt, is_true, render
 from .inputs import read_input
 
 
@@ -189,9 +189,8 @@ def key_number(df: pd.DataFrame, claim: str) -> str:
 def verdict_section(results_dir: Path) -> str:
     """The one-screen verdict table (one line per claim), then the findings' lines."""
     df = read_input(Path(results_dir) / "claims.csv")
-    parts = ["## Verdicts at a glance", ""]
     if df is None or "counted" not in df.columns:
-        return "\n".join([*parts, "Claims not evaluated (run `make figures`).", ""])
+        return render("verdicts.md.j2", rows=None)
     rows = []
     for c in CLAIMS_TABLE:
         top = df[df["claim"] == c.id]
@@ -211,71 +210,42 @@ def verdict_section(results_dir: Path) -> str:
     findings = df[df["kind"] == "finding"]
     untestable = df[(df["verdict"] == NOT_TESTABLE) & (df["rule"] != "counted sub-claims")]
     border = df[df["borderline"].map(is_true)] if "borderline" in df.columns else df.iloc[:0]
-    parts += [
-        f"The paper's claims (verdict rule in the README: a sub-claim is reproduced when at "
-        f"least {PASS_REPRODUCED:.0%} of its runs pass, a claim when all its testable counted "
-        "sub-claims are; a row with no run that meets its premise is not testable). The "
-        "robustness column is the multiverse's (`results/multiverse.csv`, the section "
-        "below): `robust`, or every reading of the paper or of the analysis that changes "
-        "the verdict and what it gives. The headline is the verdict under the paper's "
-        "joint primary reading: every ledger entry at once at the value its text supports "
-        "best (method §12.1, `results/ledger.csv`), one multiverse reading per combination "
-        "of the values the text leaves tied (`results/multiverse.csv`, `ledger` `joint`); "
-        "`depends` where two tied values of one entry give different verdicts (the reasons "
-        "below). The defaults' column is the verdict rule applied at the project's default "
-        "of every entry.",
-        "",
-        markdown_table(pd.DataFrame(rows)),
-        "",
-        *joint_lines(df, read_input(Path(results_dir) / "multiverse.csv")),
-        *_headline_lines(df),
-        *reversal_lines(Path(results_dir)),
-        f"{len(untestable)} rows of `claims.csv` are not testable "
-        f"({', '.join(untestable['claim']) or 'none'}); {len(border)} are borderline, their "
-        "Wilson interval holding a cut-off "
-        f"({', '.join(border['claim']) or 'none'}).",
-        "",
+    frows = [
+        {
+            "id": r["claim"],
+            "finding": r["statement"],
+            "we find": r["verdict"],
+            "robustness": robust_cell(r),
+            "numbers": f"{passes(r)}, threshold {fmt(r['threshold_value'])}",
+        }
+        for _, r in findings.iterrows()
     ]
-    parts += _headline_readings(df)
-    if not findings.empty:
-        frows = [
-            {
-                "id": r["claim"],
-                "finding": r["statement"],
-                "we find": r["verdict"],
-                "robustness": robust_cell(r),
-                "numbers": f"{passes(r)}, threshold {fmt(r['threshold_value'])}",
-            }
-            for _, r in findings.iterrows()
-        ]
-        parts += [
-            "Findings of this replication (not claims of the paper; not counted; the sign "
-            "test is applied to both controllers' offsets):",
-            "",
-            markdown_table(pd.DataFrame(frows)),
-            "",
-        ]
     beyond = df[df["statement"].astype(str).str.startswith(BEYOND)]
-    if not beyond.empty:
-        brows = [
-            {
-                "id": r["claim"],
-                "tests": r["statement"].removeprefix(BEYOND).strip(),
-                "verdict": verdict_cell(r),
-                "robustness": robust_cell(r),
-                "numbers": f"{passes(r)} pass, median {fmt(r['median'])}, threshold "
-                f"{r['threshold']}",
-            }
-            for _, r in beyond.iterrows()
-        ]
-        parts += [
-            "The claims beyond what the paper tested (the GPC tuning map's best tuning, "
-            "disturbances for both controllers; not counted, same verdict rule):",
-            "",
-            markdown_table(pd.DataFrame(brows)),
-            "",
-        ]
-    return "\n".join(parts)
+    brows = [
+        {
+            "id": r["claim"],
+            "tests": r["statement"].removeprefix(BEYOND).strip(),
+            "verdict": verdict_cell(r),
+            "robustness": robust_cell(r),
+            "numbers": f"{passes(r)} pass, median {fmt(r['median'])}, threshold {r['threshold']}",
+        }
+        for _, r in beyond.iterrows()
+    ]
+    return render(
+        "verdicts.md.j2",
+        reproduced=f"{PASS_REPRODUCED:.0%}",
+        rows=pd.DataFrame(rows),
+        lines=[
+            *joint_lines(df, read_input(Path(results_dir) / "multiverse.csv")),
+            *_headline_lines(df),
+            *reversal_lines(Path(results_dir)),
+        ],
+        untestable=list(untestable["claim"]),
+        border=list(border["claim"]),
+        readings=_headline_readings(df),
+        findings=pd.DataFrame(frows) if frows else None,
+        beyond=pd.DataFrame(brows) if brows else None,
+    )
 
 
 def _headline_readings(df: pd.DataFrame) -> list[str]:
