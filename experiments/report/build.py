@@ -24,21 +24,23 @@ from pathlib import Path
 from ..app.io import FIGURES, RESULTS, ROOT, write_text
 from ..paper.registry import EXPERIMENTS
 from .causes import causes_section
-from .claim_figures import claim_figures_section
-from .claims import claims_section
-from .comparison import comparison_section
-from .constraints import constraints_section
 from .disturbances import disturbances_section
 from .figures import figure_section
 from .findings import findings_section
-from .header import header_section
 from .inputs import check_inputs, read_input, read_metrics_input
 from .ledger import ledger_section
 from .multiverse import multiverse_section as _multiverse_section
 from .order_selection import order_selection_section
 from .runs import summary_section
+from .sections import (
+    claim_figures_section,
+    claims_section,
+    comparison_section,
+    constraints_section,
+    header_section,
+    timing_section,
+)
 from .sweeps import sweeps_section
-from .timing import timing_section
 from .tuning_map import tuning_map_section
 from .verdicts import verdict_section
 from .yardsticks import yardsticks_section

@@ -14,7 +14,7 @@ One figure per row of ``results/claims.csv``:
   reading of the text (``results/ledger.csv``'s rule, method §12.1) marked ``*``.
 
 A summary row has no per-run statistic of its own: its figure is the strip alone.
-REPORT.md links each (:mod:`experiments.report.claim_figures`).
+REPORT.md links each (:mod:`experiments.report.sections`).
 """
 
 from __future__ import annotations

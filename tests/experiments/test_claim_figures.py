@@ -11,7 +11,7 @@ import pytest
 
 from experiments.app.io import RESULTS
 from experiments.claims.rows import quantile
-from experiments.report.claim_figures import claim_figures_section, figure_path
+from experiments.report.sections import claim_figures_section, figure_path
 from experiments.studies.claim_figures import ecdf, plot_claim
 
 

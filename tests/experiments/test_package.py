@@ -104,7 +104,7 @@ def _wheel(tmp_path: Path) -> Path:
     return wheel
 
 
-def test_the_wheel_ships_every_module_config_and_the_style(tmp_path: Path) -> None:
+def test_the_wheel_ships_every_module_config_the_style_and_the_templates(tmp_path: Path) -> None:
     """Built from a copy of the sources with the locked setuptools (no network)."""
     wheel = _wheel(tmp_path)
     names = set(zipfile.ZipFile(wheel).namelist())
@@ -112,7 +112,7 @@ def test_the_wheel_ships_every_module_config_and_the_style(tmp_path: Path) -> No
     want = {
         "nlgpc_experiments/" + p.relative_to(app).as_posix()
         for p in app.rglob("*")
-        if p.suffix in {".py", ".mplstyle"}
+        if p.suffix in {".py", ".mplstyle", ".j2"}  # the report's templates too
     }
     want |= {
         "nlgpc_experiments/configs/" + p.relative_to(ROOT / "configs").as_posix()

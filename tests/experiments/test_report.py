@@ -20,11 +20,10 @@ from experiments.app.io import write_csv, write_text
 from experiments.paper.ledger import LEDGER
 from experiments.paper.registry import COMPARISONS, EXPERIMENTS
 from experiments.report import build as report
-from experiments.report.claims import CLAIM_COLUMNS
 from experiments.report.figures import METRIC_COLUMNS, band_paragraph
 from experiments.report.format import fmt, table_rows
-from experiments.report.header import HEADER
 from experiments.report.ledger import ledger_table
+from experiments.report.sections import CLAIM_COLUMNS, HEADER
 
 IDS = [f"A{i}" for i in range(1, 20)]
 _MISSING = object()

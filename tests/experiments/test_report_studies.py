@@ -11,8 +11,8 @@ import pytest
 
 from experiments.app.io import RESULTS
 from experiments.report.build import studies_section
-from experiments.report.constraints import constraints_section
 from experiments.report.disturbances import disturbances_section
+from experiments.report.sections import constraints_section
 from experiments.report.tuning_map import tuning_map_section
 from experiments.report.yardsticks import yardsticks_section
 
