@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from jinja2 import UndefinedError
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from experiments.app.compose import compose_config
@@ -21,7 +22,7 @@ from experiments.paper.ledger import LEDGER
 from experiments.paper.registry import COMPARISONS, EXPERIMENTS
 from experiments.report import build as report
 from experiments.report.figures import METRIC_COLUMNS, band_paragraph
-from experiments.report.format import fmt, table_rows
+from experiments.report.format import TEMPLATES, fmt, render, table_rows
 from experiments.report.ledger import ledger_table
 from experiments.report.sections import CLAIM_COLUMNS, HEADER
 
@@ -356,3 +357,16 @@ def test_band_paragraph_links_the_companion_and_states_the_seeds(tmp_path):
     write_csv(q.assign(y_q10=1.0, y_q90=1.0), res / "bands" / "fig3.csv")
     (text, _) = band_paragraph("fig3", "fig3_nlgpc_model2", res, figs, tmp_path)
     assert text.endswith("Every seed gives the same run (the run has no noise).")
+
+
+def test_every_template_is_rendered_by_a_section_and_a_missing_name_is_an_error() -> None:
+    """The templates (``experiments/report/templates``) are the report's text: each is
+    named by the module that fills it, none lies unused, and a name the module forgot to
+    pass raises instead of printing nothing (``StrictUndefined``)."""
+    code = "".join(p.read_text(encoding="utf-8") for p in TEMPLATES.parent.glob("*.py"))
+    templates = sorted(p.name for p in TEMPLATES.glob("*.j2"))
+    assert len(templates) >= 15
+    assert [t for t in templates if f'"{t}"' not in code] == []
+    with pytest.raises(UndefinedError):
+        render("timing.md.j2")
+    assert render("comparison.md.j2", figures=[]) == ""
