@@ -1,5 +1,5 @@
 """Section "Yardsticks": the floors and the limit, from ``yardsticks.csv`` and
-``yardsticks_limit.csv``."""
+``yardsticks_limit.csv`` (``templates/yardsticks.md.j2``)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .format import figure_lines, fmt, markdown_table, span, truthy
+from .format import figure_lines, fmt, markdown_table, render, span, truthy
 from .inputs import read_input
 from .yardsticks_nmpc import noise_floor_lines, solve_lines
 
@@ -299,96 +299,32 @@ def yardsticks_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
         ]
     if has_limit:
         table[POST_HEAD] = [_ratio_cell(r, "optimal") for _, r in yard.iterrows()]
-    parts = [
-        "## Yardsticks: how close to the best achievable",
-        "",
-        "Two floors per model, both with the plant's true parameters and Table 1's horizons: "
-        "NLGPC with `estimator=fixed`, and `controller=nmpc`, a nonlinear MPC on the true "
-        "model that optimises u directly (method §10.1, `make studies`; "
-        "`results/yardsticks.csv`). A ratio is the controller's post-start-up IAE over the "
-        "floor's on the same seed; the table gives its median over seeds and the 10–90 % "
-        "range, inf when the controller left the envelope.",
-        "",
-        *yardstick_findings(yard),
-        "",
-        *noise_floor_lines(yard),
-        *solve_lines(yard),
-    ]
-    if has_limit:
-        parts += [
-            "### The limit: full-horizon optimal control",
-            "",
-            "*The limit* (`optimal`, method §10.2) is the input sequence of the whole run "
-            "that minimises the post-start-up IAE of the known, noise-free plant with the "
-            "whole setpoint schedule known, inside the input bounds: one NLP over every "
-            "input, |e| smoothed to sqrt(e² + ε²) − ε with ε tightened in six decades "
-            "(0.1 … 1e-6 of the setpoint span), bounded L-BFGS-B with the exact adjoint "
-            "gradient, from at least 30 starts (the "
-            "noise-free adaptive NLGPC run's inputs, the steady-state inverse of the "
-            "schedule, the rest input, on models 1–4 the noise-free NMPC's at N2 = 50, on "
-            "models 1–3 the convex relaxation's inputs, and random perturbations of the "
-            "first two, screened by their first stage with the best three carried on); "
-            "the best exact IAE "
-            "found, an upper bound of the true minimum (`results/yardsticks_limit.csv`). "
-            "Its start-up inputs are free, and on models 1–4 it uses them: the output "
-            "stays at rest through the first segment, so the first post-start-up segment "
-            "(w = 0) costs nothing. *The whole-run limit* (`optimal_whole`) minimises the "
-            "IAE from the first sample an input moves instead, as a controller that "
-            "follows the first setpoint must (its row holds its post-start-up IAE, and "
-            "`median_iae_whole` the whole-run IAE it minimises, to be compared with a "
-            "controller's). Every ratio to the limit is paired with the one noise-free "
-            "limit (with noise, the median and 10–90 % over "
-            "the seeds). The table's headline ratio, `IAE whole / whole-run limit`, is "
-            "like for like: a controller's whole-run IAE over the whole-run limit's; "
-            "`IAE post / limit` is its post-start-up IAE over the limit, which may "
-            "sacrifice the start-up to win afterwards.",
-            "",
-            *limit_lines(yard, sol),
-            "",
-            *bounds_lines(read_input(Path(results_dir) / "limit_bounds.csv")),
-        ]
-        ht = horizon_table(yard)
-        if not ht.empty:
-            parts += [
-                "How much the horizon is worth: NMPC on the true model without noise, "
-                "N1 = 1, Nu = N2 (`nmpc_local_N<N2>`, one warm-started IPOPT solve per "
-                "step; `multistart IAE_post`: `nmpc_multistart_N<N2>`, the best of "
-                "several starts per step, blank where not run).",
-                "",
-                markdown_table(ht),
-                "",
-            ]
-        st = segment_table(yard)
-        if not st.empty:
-            parts += [
-                "The CSTR by segment: on the way up to 473 K the feed rests on its lower "
-                "bound (heating is slow), on the way down to 463 K it does not. A segment's "
-                "ratio is not a limit of that segment alone: the limit trades one segment "
-                "against the other (it starts heating before the change to 473 K, at the "
-                "cost of the 463 K segment).",
-                "",
-                markdown_table(st),
-                "",
-            ]
-    parts += [
-        markdown_table(
-            table,
-            [
-                "model",
-                "noise_var",
-                "controller",
-                "seeds",
-                "unstable_frac",
-                "median_iae_post",
-                *(f"IAE / {floor} (10–90 %)" for floor in YARDSTICK_FLOORS),
-                *([WHOLE_HEAD] if has_whole else []),
-                *([POST_HEAD] if has_limit else []),
-            ],
-        ),
-        "",
-    ]
-    return "\n".join(
-        parts
-        + figure_lines(figures_dir, report_dir, "yardsticks", YARDSTICKS_CAPTION)
-        + figure_lines(figures_dir, report_dir, "yardsticks_limit", LIMIT_CAPTION)
+    ht = horizon_table(yard) if has_limit else pd.DataFrame()
+    st = segment_table(yard) if has_limit else pd.DataFrame()
+    return render(
+        "yardsticks.md.j2",
+        findings=yardstick_findings(yard),
+        nmpc=[*noise_floor_lines(yard), *solve_lines(yard)],
+        limit=limit_lines(yard, sol) if has_limit else None,
+        bounds=bounds_lines(read_input(Path(results_dir) / "limit_bounds.csv"))
+        if has_limit
+        else [],
+        horizon=None if ht.empty else ht,
+        segments=None if st.empty else st,
+        table=table,
+        columns=[
+            "model",
+            "noise_var",
+            "controller",
+            "seeds",
+            "unstable_frac",
+            "median_iae_post",
+            *(f"IAE / {floor} (10–90 %)" for floor in YARDSTICK_FLOORS),
+            *([WHOLE_HEAD] if has_whole else []),
+            *([POST_HEAD] if has_limit else []),
+        ],
+        figures=[
+            figure_lines(figures_dir, report_dir, "yardsticks", YARDSTICKS_CAPTION),
+            figure_lines(figures_dir, report_dir, "yardsticks_limit", LIMIT_CAPTION),
+        ],
     )
