@@ -29,7 +29,8 @@ could mix two versions). The figures are drawn on matplotlib's defaults under th
 style file (``after_reset``), so a user's ``matplotlibrc`` changes neither a figure nor
 a cached one. The cache keeps the entries of the current
 fingerprint and of the :data:`KEEP` most recently used others; ``make clean``
-removes it.
+removes it. Why this and not ``joblib.Memory`` (measured): docs/replication.md,
+"Libraries used, and what stays hand-written".
 """
 
 from __future__ import annotations

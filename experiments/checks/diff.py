@@ -17,7 +17,9 @@ matched rows (``np.isclose``), never cell by cell. The tolerances:
 
 :func:`summary` is the one line under the table: how many values were compared, how many
 moved and how many of those beyond tolerance, the rows only one side has, and the file
-as the user named it.
+as the user named it. ``pandas.testing.assert_frame_equal`` stops at the first column
+that differs and names rows by position; it is the tests' oracle of the tolerance
+(tests/experiments/test_compare.py), not the listing.
 """
 
 from __future__ import annotations
