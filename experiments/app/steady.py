@@ -76,9 +76,9 @@ def golden_min(f: Any, a: float, c: float, xatol: float = 1e-12) -> float:
 
     ``f`` is unimodal on the bracket (three grid points around the grid's extremum of a
     smooth map). Written here rather than :func:`scipy.optimize.minimize_scalar`, whose
-    import (0.6–1.0 s) no fig3 run pays otherwise, and whose bounded Brent gives other
-    last digits (up to 5.6e-8 relative on the disturbances' floors; docs/replication.md,
-    "Libraries used").
+    import (0.6–1.0 s) no fig3 run pays otherwise; its bounded Brent also finds other
+    last digits of the extremes (up to 5.6e-8 relative; docs/replication.md, "Libraries
+    used").
     """
     g = (math.sqrt(5.0) - 1.0) / 2.0
     x1, x2 = c - g * (c - a), a + g * (c - a)
