@@ -21,6 +21,7 @@ from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from .collect import describe, write_summary
+from .console import IAE_WHOLE
 from .sweep import ERROR, mark_complete, was_reused, write_job
 
 

@@ -30,6 +30,7 @@ from hydra.core.utils import JobReturn, JobStatus
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from .callbacks import job_label
+from .console import IAE_WHOLE
 from .io import write_text
 from .sweep import MARKER, METRICS, REUSED, config_hash, is_complete, read_marker
 
