@@ -22,6 +22,7 @@ from omegaconf import DictConfig, OmegaConf
 from ..app.csvfile import BadFile, first_line, missing_rows, read_csv
 from ..app.io import PACKAGE
 from ..app.rules import check_claims, check_trajectory_length
+from ..claims.table import CLAIM_IDS, ROWS
 from ..paper.registry import EXPERIMENTS
 from ..paper.stored import metrics_frame
 
@@ -190,8 +191,6 @@ def check_trajectory(name: str, results_dir: Path, metrics: pd.DataFrame | None 
 
 def check_inputs(results_dir: Path) -> None:
     """:class:`BadFile` for the first input that is missing, invalid or incomplete."""
-    from ..claims import CLAIM_IDS, ROWS
-
     rd = Path(results_dir)
     for rel, columns in INPUTS.items():
         if rel in OPTIONAL and not (rd / rel).exists():

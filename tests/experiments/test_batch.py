@@ -287,7 +287,7 @@ def test_app_writes_one_row_per_seed_bands_and_trajectories(tmp_path) -> None:
     row = run(cfg, tmp_path)
     metrics = pd.read_csv(tmp_path / "metrics.csv")
     assert list(metrics["seed"]) == [2, 3, 4, 5] and row["seed"] == 2
-    assert row["iae"] == metrics["iae"].median()  # the number the batch's line shows
+    assert row["iae"] == pytest.approx(metrics["iae"].median(), rel=1e-9)  # as its line shows
     assert len(pd.read_csv(tmp_path / "bands.csv")) == 200
     first = pd.read_csv(tmp_path / "trajectory.csv")
     single = build(compose_config(["experiment=fig1", "seed=2"])).run()

@@ -22,13 +22,12 @@ ROOT = Path(__file__).resolve().parents[2]
 PACKAGES = ("nlgpc", "experiments")
 """The project's packages: every module of them is a node of the graph."""
 
-NO_LOCAL_IMPORTS = ("nlgpc", "experiments.app")
+NO_LOCAL_IMPORTS = ("nlgpc", "experiments")
 """Packages (dotted prefixes) whose modules import project modules at module level only."""
 
 KEPT_LAZY: dict[tuple[str, str], str] = {
     ("experiments.app.run", "experiments.app.plot"): "matplotlib (~0.5 s) only with plot=true",
     ("experiments.app.callbacks", "experiments.app.plot"): "matplotlib only with plot=true",
-    ("experiments.app.run", "experiments.app.batch"): "run.py is H1's (issue 27): to move up",
 }
 """Function-level project imports allowed in :data:`NO_LOCAL_IMPORTS`, with why."""
 
@@ -142,19 +141,11 @@ def graph_edges() -> list[Edge]:
     return edges(modules())
 
 
-# The cycles other engineers are breaking (issue 26); the lead empties this at merge.
-KNOWN_CYCLES = (
-    "experiments.claims.disturbance",
-    "experiments.studies.yardsticks",
-)
-
-
 def test_no_import_cycle(graph_edges: list[Edge]) -> None:
     graph: dict[str, set[str]] = {m: set() for m in modules()}
     for e in graph_edges:
         graph[e.source].add(e.target)
-    found = [c for c in cycles(graph) if not any(k in c for k in KNOWN_CYCLES)]
-    assert found == [], found
+    assert cycles(graph) == []
 
 
 def test_no_function_level_project_import(graph_edges: list[Edge]) -> None:
