@@ -8,6 +8,8 @@ from collections import Counter
 
 import pandas as pd
 
+from ..claims.verdict import true_cells
+
 MULTIVERSE_COLUMNS = ("ledger", "option", "claim", "kind", "counted", "verdict", "n", "n_pass")
 MULTIVERSE_COLUMNS += ("median", "q10", "q90", "default", "applied", "seeds")
 _SAME_AS_DEFAULT = ("verdict", "n", "n_pass", "median", "q10", "q90")
@@ -55,11 +57,11 @@ def multiverse_problems(df: pd.DataFrame, claims: pd.DataFrame | None = None) ->
         f"ledger {x}: switched but not in experiments.paper.ledger" for x in sorted(switched - ids)
     ]
     is_default = (df["ledger"] == DEFAULT) & (df["option"] == DEFAULT)
-    for r in df[df["default"].astype(bool) != is_default].itertuples():
+    for r in df[true_cells(df["default"]) != is_default].itertuples():
         out.append(
             f"{r.ledger} {r.option} {r.claim}: default = {r.default}, should be {not r.default}"
         )
-    for r in df[is_default & df["applied"].astype(bool)].itertuples():
+    for r in df[is_default & true_cells(df["applied"])].itertuples():
         out.append(f"{r.ledger} {r.option} {r.claim}: applied = True on the default reading")
     table_ids = list(CLAIM_IDS) + list(ROW_IDS)
     spec = {c: (SUMMARY, "summary", False) for c in CLAIM_IDS}
@@ -105,7 +107,7 @@ def multiverse_problems(df: pd.DataFrame, claims: pd.DataFrame | None = None) ->
                     f"{where} {rec['claim']}: verdict {rec['verdict']!r}, but n = {rec['n']}, "
                     f"n_pass = {rec['n_pass']} give {v!r} ({rec['rule']})"
                 )
-        for r in g[~g["applied"].astype(bool) & ~g["default"].astype(bool)].itertuples():
+        for r in g[~true_cells(g["applied"]) & ~true_cells(g["default"])].itertuples():
             if r.claim not in base.index:
                 continue
             moved = [c for c in _SAME_AS_DEFAULT if not _equal(getattr(r, c), base.at[r.claim, c])]

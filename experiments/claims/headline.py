@@ -32,16 +32,12 @@ import pandas as pd
 
 from ..paper.grades import DEFAULT_VALUE, READINGS, Reading, primary
 from .robust import JOINT, one_at_a_time
-from .verdict import FINDINGS, VERDICTS
+from .verdict import FINDINGS, VERDICTS, true_cells
 
 DEPENDS = "depends"
 HEADLINE_COLUMNS = ["headline", "headline_reason"]  # claims.csv's columns after COLUMNS
 HEADLINES = (*VERDICTS, *FINDINGS, DEPENDS)
 """Every legal headline: the verdict rule's verdicts, the findings' and ``depends``."""
-
-
-def _true(col: pd.Series) -> pd.Series:
-    return col.astype(str).str.strip().str.lower().isin(("true", "1", "1.0"))
 
 
 NOT_RUN = "joint reading not run (make multiverse)"
@@ -97,11 +93,11 @@ def joint_headline(
     the reason names only values that reach the row. A factor is an entry, or an entry on
     one plant group (``A10 on the CSTR``).
     """
-    is_default = _true(one["default"])
+    is_default = true_cells(one["default"])
     v0 = str(one.loc[is_default, "verdict"].iloc[0]) if is_default.any() else ""
     reached = {
         (str(r.ledger), str(r.option)): bool(a)
-        for r, a in zip(one.itertuples(), _true(one["applied"]), strict=True)
+        for r, a in zip(one.itertuples(), true_cells(one["applied"]), strict=True)
     }
 
     def reaches(entry: str, value: str) -> bool:
@@ -174,10 +170,10 @@ def one_at_a_time_headlines(
     ``reason`` is empty where the headline is the default reading's verdict and no
     entry's primary reading differs from the default for the row.
     """
-    is_default = _true(mv["default"])
+    is_default = true_cells(mv["default"])
     base = mv[is_default].drop_duplicates("claim").set_index("claim")["verdict"]
     alt = mv[~is_default]
-    applied = _true(alt["applied"]).to_numpy()
+    applied = true_cells(alt["applied"]).to_numpy()
     reached = alt[applied]
     out: dict[str, tuple[str, str]] = {}
     for claim, v0 in base.items():

@@ -26,6 +26,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from .verdict import true_cells
+
 ROBUST = "robust"
 ARROW = "→"
 NOT_RUN = "unknown: the multiverse has not been run (make multiverse)"
@@ -39,17 +41,13 @@ def one_at_a_time(mv: pd.DataFrame) -> pd.DataFrame:
     return mv[mv["ledger"].astype(str) != JOINT]
 
 
-def _true(col: pd.Series) -> pd.Series:
-    return col.astype(str).str.strip().str.lower().isin(("true", "1", "1.0"))
-
-
 def counted_rows(mv: pd.DataFrame, summary: str) -> list[str]:
     """The counted sub-rows of the summary row ``summary`` (``C1`` → ``C1a``, ``C1b``, …),
     in the table's order: the rows its verdict combines."""
     rows = mv.drop_duplicates("claim")
     subs = rows[
         (rows["kind"] != SUMMARY_KIND)
-        & _true(rows["counted"])
+        & true_cells(rows["counted"])
         & rows["claim"].astype(str).str.startswith(summary)
         & (rows["claim"].astype(str).str.len() == len(summary) + 1)
     ]
@@ -69,7 +67,7 @@ def labels(mv: pd.DataFrame) -> dict[str, tuple[str, str]]:
     when none of its counted rows moves.
     """
     mv = one_at_a_time(mv)
-    is_default = _true(mv["default"])
+    is_default = true_cells(mv["default"])
     first = mv[is_default].drop_duplicates("claim").set_index("claim")
     base = first["verdict"]
     alt = mv[~is_default]

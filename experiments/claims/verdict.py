@@ -45,6 +45,8 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
+import pandas as pd
+
 REPRODUCED = "reproduced"
 PARTLY = "partly"
 NOT_REPRODUCED = "not reproduced"
@@ -211,11 +213,11 @@ def summary_rests_on(subs: Sequence[Mapping[str, object]], cuts: Cuts = DEFAULT_
     """The counted, borderline sub-claims whose move across their cut-off would change the
     summary's verdict (``subs``: rows with ``claim``, ``verdict``, ``counted``, ``rule``,
     ``n``, ``n_pass`` and ``borderline``)."""
-    counted = [s for s in subs if _true(s["counted"])]
+    counted = [s for s in subs if is_true(s["counted"])]
     here = combine(str(s["verdict"]) for s in counted)
     out = []
     for i, s in enumerate(counted):
-        if str(s["rule"]) != FRACTION or not _true(s["borderline"]):
+        if str(s["rule"]) != FRACTION or not is_true(s["borderline"]):
             continue
         other = neighbour(int(s["n_pass"]), int(s["n"]), cuts)  # type: ignore[call-overload]
         moved = [other if j == i else str(t["verdict"]) for j, t in enumerate(counted)]
@@ -238,7 +240,7 @@ def recompute(rows: Sequence[Mapping[str, object]], cuts: Cuts = DEFAULT_CUTS) -
         if r["rule"] == SUMMARY:
             cid = str(r["claim"])
             subs = [s for s in rows if str(s["claim"]).startswith(cid) and s["rule"] != SUMMARY]
-            out.append(combine(str(s["verdict"]) for s in subs if _true(s["counted"])))
+            out.append(combine(str(s["verdict"]) for s in subs if is_true(s["counted"])))
         else:
             out.append(
                 row_verdict(
@@ -252,8 +254,20 @@ def recompute(rows: Sequence[Mapping[str, object]], cuts: Cuts = DEFAULT_CUTS) -
     return out
 
 
-def _true(v: object) -> bool:
-    """``counted`` as read from a CSV (bool, 0/1 or the strings True/False)."""
-    if isinstance(v, str):
-        return v.strip().lower() in ("true", "1", "yes")
-    return bool(v)
+TRUE_TEXT = ("true", "1", "1.0", "yes")
+"""How a true flag reads in a CSV cell, stripped and lower-cased (``True``, ``1``, ``1.0``)."""
+
+
+def is_true(v: object) -> bool:
+    """A flag cell as a CSV gives it back: True for ``True``, ``1``, ``1.0``, ``"True"``,
+    ``"yes"`` (any case); False for ``False``, ``0``, ``"False"``, NaN and an empty cell.
+
+    Not ``bool(v)`` nor ``Series.astype(bool)``: they read the string ``"False"`` and
+    NaN as true.
+    """
+    return str(v).strip().lower() in TRUE_TEXT
+
+
+def true_cells(col: pd.Series) -> pd.Series:
+    """:func:`is_true` of every cell of a flag column (a boolean Series)."""
+    return col.astype(str).str.strip().str.lower().isin(TRUE_TEXT)

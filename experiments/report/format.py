@@ -69,11 +69,3 @@ def span(values: Sequence[float]) -> str:
         return "none finite"
     lo, hi = f"{min(v):.3g}", f"{max(v):.3g}"
     return lo if lo == hi else f"{lo}–{hi}"
-
-
-def truthy(col: pd.Series) -> pd.Series:
-    return col.astype(str).str.lower().isin(("true", "1", "1.0"))
-
-
-def is_true(v: Any) -> bool:
-    return str(v).strip().lower() in ("true", "1", "1.0")

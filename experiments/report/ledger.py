@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..claims.verdict import is_true
 from ..paper.grades import DEFAULT_VALUE, READINGS
 from ..paper.ledger import LEDGER, Ambiguity, config_value
 from .format import markdown_table
@@ -23,10 +24,6 @@ def read_ledger(results_dir: Path) -> pd.DataFrame | None:
     """``results_dir/ledger.csv`` (empty cells as ''), or None."""
     path = Path(results_dir) / LEDGER_CSV
     return pd.read_csv(path, keep_default_na=False) if path.exists() else None
-
-
-def _true(v: object) -> bool:
-    return str(v).strip().lower() in ("true", "1", "1.0")
 
 
 def ledger_table(ledger: Sequence[Ambiguity] = LEDGER) -> str:
@@ -57,8 +54,10 @@ def grades_table(df: pd.DataFrame) -> str:
     rows = [
         {
             "id": r.id,
-            "value": f"**{r.value}** (primary{_on(r.primary_on)})" if _true(r.primary) else r.value,
-            "support": r.support + (", specific" if _true(r.specific) else ""),
+            "value": f"**{r.value}** (primary{_on(r.primary_on)})"
+            if is_true(r.primary)
+            else r.value,
+            "support": r.support + (", specific" if is_true(r.specific) else ""),
             "rests on": r.quote,
         }
         for r in df.itertuples()
@@ -82,7 +81,7 @@ def not_primary_defaults(df: pd.DataFrame) -> list[str]:
         if not groups:
             continue
         on = pd.Series([any(g in str(t) for g in groups) for t in rows["primary_on"]], rows.index)
-        prim = rows[on & (rows["value"] != DEFAULT_VALUE) & rows["primary"].map(_true)]
+        prim = rows[on & (rows["value"] != DEFAULT_VALUE) & rows["primary"].map(is_true)]
         shown = ", ".join(f"`{v}`" for v in prim["value"])
         where = "" if len(groups) == len(PLANT_GROUPS) else f" on {' and '.join(groups)}"
         out.append(f"{entry}{where} (default `{default['support']}`; primary: {shown})")

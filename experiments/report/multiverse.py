@@ -14,6 +14,7 @@ import pandas as pd
 
 from ..claims.robust import JOINT, flips, one_at_a_time
 from ..claims.table import HEADLINE
+from ..claims.verdict import true_cells
 
 TITLE = "## The claims under every reading (multiverse)"
 
@@ -33,7 +34,7 @@ def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -
     n_joint = everything.loc[everything["ledger"] == JOINT, "option"].nunique()
     grid = _relpath(Path(figures_dir) / "multiverse.png", Path(report_dir))
     curve = _relpath(Path(figures_dir) / "multiverse_spec_curve.png", Path(report_dir))
-    alt = df[~df["default"].astype(bool)]
+    alt = df[~true_cells(df["default"])]
     readings = alt[["ledger", "option"]].drop_duplicates()
     analysis = readings[readings["ledger"].astype(str).str.startswith("X")]
     ledger = readings[~readings["ledger"].astype(str).str.startswith("X")]

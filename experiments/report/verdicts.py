@@ -8,9 +8,10 @@ from pathlib import Path
 import pandas as pd
 
 from ..claims.headline import AT, NOT_RUN
+from ..claims.verdict import is_true
 from ..paper.grades import DEFAULT_VALUE, READINGS, primary
 from .findings import reversal_lines
-from .format import fmt, is_true, markdown_table
+from .format import fmt, markdown_table
 from .inputs import read_input
 
 

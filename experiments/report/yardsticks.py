@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .format import figure_lines, fmt, markdown_table, span, truthy
+from ..claims.verdict import true_cells
+from .format import figure_lines, fmt, markdown_table, span
 from .inputs import read_input
 from .yardsticks_nmpc import noise_floor_lines, solve_lines
 
@@ -59,7 +60,7 @@ def yardstick_findings(yard: pd.DataFrame) -> list[str]:
     without the floors (the CSTR) are left out."""
     lines = []
     yard = yard[yard["ratio_to_nmpc_local"].notna()]
-    noise = truthy(yard["noise"])
+    noise = true_cells(yard["noise"])
     for noisy in (True, False):
         sub = yard[noise == noisy]
         if sub.empty:
@@ -139,7 +140,7 @@ def _solver_line(sol: pd.DataFrame, model: str, name: str) -> str:
 def limit_lines(yard: pd.DataFrame, sol: pd.DataFrame | None) -> list[str]:
     """The limit paragraph: per model its value, how far the whole-run limit is, the
     solver's outcome and at which NMPC horizon the sweep comes within 10 %."""
-    free = yard[~truthy(yard["noise"])]
+    free = yard[~true_cells(yard["noise"])]
     lines = []
     for model in dict.fromkeys(free["model"]):
         m = free[free["model"] == model].set_index("controller")
@@ -191,7 +192,7 @@ def limit_lines(yard: pd.DataFrame, sol: pd.DataFrame | None) -> list[str]:
 def horizon_table(yard: pd.DataFrame) -> pd.DataFrame:
     """Per model, NMPC's noise-free post-start-up IAE at each horizon of the sweep over
     the limit's, and its whole-run IAE over the whole-run limit's."""
-    free = yard[~truthy(yard["noise"])]
+    free = yard[~true_cells(yard["noise"])]
     rows = []
     for model in dict.fromkeys(free["model"]):
         m = free[free["model"] == model].set_index("controller")
@@ -223,7 +224,7 @@ def horizon_table(yard: pd.DataFrame) -> pd.DataFrame:
 def segment_table(yard: pd.DataFrame, model: str = "cstr") -> pd.DataFrame:
     """The CSTR's post-start-up IAE over all, the low (463 K) and the high (473 K)
     segments per controller, and each as a ratio to the limit's."""
-    m = yard[(yard["model"] == model) & ~truthy(yard["noise"])].set_index("controller")
+    m = yard[(yard["model"] == model) & ~true_cells(yard["noise"])].set_index("controller")
     if "optimal" not in m.index:
         return pd.DataFrame()
     lim = m.loc["optimal"]

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import pandas as pd
 
-from .format import fmt, truthy
+from ..claims.verdict import true_cells
+from .format import fmt
 
 NOISY_ROWS = ("nmpc_local", "nlgpc_fixed", "nlgpc_adaptive", "gpc_adaptive", "gpc_adaptive_lam1")
 """The noisy rows quoted against the noise floor, in this order."""
@@ -17,7 +18,7 @@ def noise_floor_lines(yard: pd.DataFrame) -> list[str]:
     and each noisy controller's median ratio to it (``ratio_to_noise_floor``)."""
     if "noise_floor_post" not in yard.columns:
         return []
-    noisy = yard[truthy(yard["noise"]) & yard["noise_floor_post"].notna()]
+    noisy = yard[true_cells(yard["noise"]) & yard["noise_floor_post"].notna()]
     if noisy.empty:
         return []
     lines = [

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import io
 import math
 
+import pandas as pd
 import pytest
 
 from experiments.claims import verdict as v
@@ -380,3 +382,23 @@ def test_a_summary_rests_only_on_fraction_rows_and_keeps_the_others_verdicts():
     # a sign-test row flagged borderline is no fraction: the summary rests on nothing
     sign = sub("C4s", v.PARTLY, rule=v.SIGN_TEST, n_pass=17, n=20, edge=True)
     assert v.summary_rests_on([sub("C4a", v.REPRODUCED), sign]) == []
+
+
+@pytest.mark.parametrize(
+    ("cell", "want"),
+    [
+        (True, True), (False, False), (1, True), (0, False), (1.0, True), (0.0, False),
+        ("True", True), ("False", False), (" true ", True), ("FALSE", False), ("1", True),
+        ("0", False), ("yes", True), ("", False), (float("nan"), False), (None, False),
+    ],
+)  # fmt: skip
+def test_a_flag_cell_reads_the_string_false_and_nan_as_false(cell: object, want: bool) -> None:
+    assert v.is_true(cell) is want
+    assert v.true_cells(pd.Series([cell], dtype=object)).tolist() == [want]
+
+
+def test_true_cells_of_a_csv_read_as_text_differs_from_astype_bool() -> None:
+    col = pd.read_csv(io.StringIO("counted\nTrue\nFalse\n\n"), dtype=str, skip_blank_lines=False)
+    flags = col["counted"]
+    assert flags.astype(bool).tolist() == [True, True, True]  # the bug it replaces
+    assert v.true_cells(flags).tolist() == [True, False, False]
