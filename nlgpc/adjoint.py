@@ -20,7 +20,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import lfilter, lfiltic
 
-from nlgpc.plants.cstr import MIN_PER_HOUR, CSTRParams, CSTRPlant, rk4_step, steady_state_feed
+from nlgpc import rk4
+from nlgpc.plants.cstr import MIN_PER_HOUR, CSTRParams, CSTRPlant, held_rhs, steady_state_feed
 from nlgpc.plants.hammerstein import HammersteinPlant
 from nlgpc.structure import ModelStructure
 from nlgpc.validation import check_float, check_int
@@ -297,11 +298,7 @@ class SampledReactor:
         T = self.To0
         y[0] = T
         for t in range(n - 1):
-            Fi = float(u[t])
-            row = sub[t]
-            for s in range(m):
-                row[s] = T
-                T = rk4_step(T, Fi, h, p)
+            T = rk4.substeps(held_rhs(float(u[t]), p), T, h, m, tape=sub[t])
             y[t + 1] = T
         return y, sub
 

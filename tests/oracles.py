@@ -9,7 +9,9 @@ over the members of a batch. Each is an independent statement of it:
   estimate with matrix products (Bierman 1977, ch. V);
 - :class:`ScalarRLS`: the estimator of method §4 written loop by loop (dead zone,
   incremental regressors, rejection of troubled updates) around it;
-- :func:`gain_sign_oracle`: the default x → u rule (A14) by brute force on a grid.
+- :func:`gain_sign_oracle`: the default x → u rule (A14) by brute force on a grid;
+- :func:`dop853`: an ODE solved by scipy's DOP853 at a tight tolerance, for the RK4
+  integrator (``nlgpc/rk4.py``) and the CSTR it samples.
 
 Other oracles live beside their tests: the CARIMA model simulated forward
 (``tests/nlgpc/test_controllers.py``), exhaustive active sets and a grid for the QPs
@@ -18,8 +20,11 @@ Other oracles live beside their tests: the CARIMA model simulated forward
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
+from scipy.integrate import solve_ivp
 
 Array = NDArray[np.float64]
 
@@ -161,3 +166,19 @@ def gain_sign_oracle(
         else:
             hi_u = mid
     return a, b, 0.5 * (lo_u + hi_u), not (min(fa, fb) <= x <= max(fa, fb))
+
+
+def dop853(f: Callable[[Array], ArrayLike], x0: ArrayLike, t: float, tol: float = 1e-12) -> Array:
+    """``x(t)`` of ``dx/dt = f(x)`` from ``x(0) = x0`` by scipy's DOP853 (an embedded
+    8th-order Runge–Kutta pair) with ``rtol = atol = tol``: a second formulation of what
+    :mod:`nlgpc.rk4` integrates, far more accurate than its sub-steps."""
+    sol = solve_ivp(
+        lambda _t, x: np.atleast_1d(f(x)),
+        (0.0, t),
+        np.atleast_1d(np.asarray(x0, dtype=float)),
+        method="DOP853",
+        rtol=tol,
+        atol=tol,
+    )
+    assert sol.success
+    return sol.y[:, -1]

@@ -19,6 +19,8 @@ import math
 
 import numpy as np
 
+from nlgpc import rk4
+
 K1, K2, K3, CAF = 50.0, 100.0, 10.0, 10.0  # 1/h, 1/h, L/(mol h), mol/L
 
 
@@ -80,15 +82,7 @@ class VanDeVussePlant:
         """Hold the dilution rate ``u`` (1/h, >= 0) over one sample; the measured c_B."""
         if not (math.isfinite(u) and u >= 0.0):
             raise ValueError(f"u: the dilution rate must be >= 0 1/h, got {u!r}")
-        h = self.Ts / self.n_sub
-        x = self.x
-        for _ in range(self.n_sub):
-            k1 = self._rhs(x, u)
-            k2 = self._rhs(x + 0.5 * h * k1, u)
-            k3 = self._rhs(x + 0.5 * h * k2, u)
-            k4 = self._rhs(x + h * k3, u)
-            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        self.x = x
+        self.x = rk4.substeps(lambda x: self._rhs(x, u), self.x, self.Ts / self.n_sub, self.n_sub)
         return self._measure()
 
     @staticmethod

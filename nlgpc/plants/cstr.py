@@ -12,8 +12,8 @@ no steady state exists and the reactor runs away.
 
 The module has a pure core (:func:`rhs`, :func:`rk4_step`,
 :func:`rk4_sample`, and the steady-state functions), the reactor's members
-(:class:`CSTRMembers`: S copies advanced at once with :func:`rk4_step`, which
-detect a runaway) and :class:`CSTRPlant`, which holds the settings and
+(:class:`CSTRMembers`: S copies advanced at once by :func:`nlgpc.rk4.substeps`,
+which detect a runaway) and :class:`CSTRPlant`, which holds the settings and
 implements the :class:`~nlgpc.plants.base.Plant` protocol as a member of one.
 
 Numerical note: RK4 is explicit. Linearised about a steady state the
@@ -28,14 +28,16 @@ when sweeping ``Ts_min`` (ambiguity A11).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields, replace
 from typing import TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
+from nlgpc import rk4
 from nlgpc.plants.base import NoiseStream, check_generators
+from nlgpc.rk4 import Guard
 from nlgpc.validation import check_bounds, check_float, check_int
 
 Array = NDArray[np.float64]
@@ -103,10 +105,8 @@ def rhs(To: Temperature, Fi: Temperature, p: CSTRParams) -> Temperature:
 
 
 def rk4_step(To: Temperature, Fi: Temperature, h_hours: float, p: CSTRParams) -> Temperature:
-    """One classical fourth-order Runge–Kutta step of eq. 75, Fi held constant.
-
-    The one integrator of the package: the plant advances every member of a batch
-    with it (arrays), and :func:`rk4_sample` a single temperature.
+    """One classical fourth-order Runge–Kutta step of eq. 75, Fi held constant
+    (:func:`nlgpc.rk4.step`, the package's one integrator).
 
     Parameters
     ----------
@@ -124,12 +124,13 @@ def rk4_step(To: Temperature, Fi: Temperature, h_hours: float, p: CSTRParams) ->
     float or ndarray
         Temperature at the end of the step, K.
     """
-    k1 = rhs(To, Fi, p)
-    k2 = rhs(To + 0.5 * h_hours * k1, Fi, p)
-    k3 = rhs(To + 0.5 * h_hours * k2, Fi, p)
-    k4 = rhs(To + h_hours * k3, Fi, p)
-    # To + h/6 (k1 + 2 k2 + 2 k3 + k4)
-    return To + h_hours / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return rk4.step(held_rhs(Fi, p), To, h_hours)
+
+
+def held_rhs(Fi: Temperature, p: CSTRParams) -> Callable[[Temperature], Temperature]:
+    """:func:`rhs` as a function of ``To`` alone, the feed ``Fi`` held (what
+    :mod:`nlgpc.rk4` integrates)."""
+    return lambda To: rhs(To, Fi, p)
 
 
 def rk4_sample(To: float, Fi: float, Ts_hours: float, n_sub: int, p: CSTRParams) -> float:
@@ -159,11 +160,7 @@ def rk4_sample(To: float, Fi: float, Ts_hours: float, n_sub: int, p: CSTRParams)
     """
     Ts_hours = check_float("Ts_hours", Ts_hours, low=0.0, low_open=True)
     n_sub = check_int("n_sub", n_sub, minimum=1)
-    h = Ts_hours / n_sub
-    T = float(To)
-    for _ in range(n_sub):
-        T = float(rk4_step(T, Fi, h, p))
-    return T
+    return float(rk4.substeps(held_rhs(Fi, p), float(To), Ts_hours / n_sub, n_sub))
 
 
 def _log_feed(To: float, p: CSTRParams) -> float:
@@ -470,35 +467,48 @@ class CSTRMembers:
         self.t += 1
         lo, hi = plant.envelope
         with np.errstate(all="ignore"):
-            if self.To.size == 1:
-                self._step_one(Fi, p, lo, hi)
+            if self.To.size == 1:  # one member: the same sub-steps on a number (faster)
+                if not self.runaway[0]:
+                    guard = self._guard_one(lo, hi)
+                    self.To[0] = rk4.substeps(
+                        held_rhs(Fi[0], p), self.To[0], self.h, plant.n_sub, guard=guard
+                    )
             else:
-                T = self.To.copy()
-                out = np.zeros(T.shape, dtype=bool)  # left the envelope during this sample
-                live = ~self.runaway
-                for _ in range(plant.n_sub):
-                    run = live & ~out  # the members still integrating
-                    Tn = rk4_step(T, Fi, self.h, p)
-                    Tn[~np.isfinite(Tn)] = np.inf
-                    out |= run & ~((Tn >= lo) & (Tn <= hi))
-                    T = np.where(run, Tn, T)  # one that left stays where it left
-                self.To = T
+                out = np.zeros(self.To.shape, dtype=bool)  # left the envelope this sample
+                guard = self._guard(~self.runaway, out, lo, hi)
+                self.To = rk4.substeps(
+                    held_rhs(Fi, p), self.To.copy(), self.h, plant.n_sub, guard=guard
+                )
                 self.runaway |= out
         return np.where(self.runaway, self.To, self._measure()), rejected
 
-    def _step_one(self, Fi: Array, p: CSTRParams, lo: float, hi: float) -> None:
-        """:meth:`step` for one member: the same sub-steps on a number (a fast path)."""
-        if self.runaway[0]:
-            return
-        T, F = self.To[0], Fi[0]
-        for _ in range(self.plant.n_sub):
-            T = rk4_step(T, F, self.h, p)
+    @staticmethod
+    def _guard(live: NDArray[np.bool_], out: NDArray[np.bool_], lo: float, hi: float) -> Guard:
+        """The runaway check after each sub-step of the members ``live``: a member that
+        leaves ``[lo, hi]`` (non-finite: ``inf``) is marked in ``out`` and stays where it
+        left; the others go on."""
+
+        def guard(T: Array, Tn: Array) -> tuple[Array, bool]:
+            run = live & ~out  # the members still integrating
+            Tn[~np.isfinite(Tn)] = np.inf
+            np.logical_or(out, run & ~((Tn >= lo) & (Tn <= hi)), out=out)
+            return np.where(run, Tn, T), True  # one that left stays where it left
+
+        return guard
+
+    def _guard_one(self, lo: float, hi: float) -> Guard:
+        """:meth:`_guard` for the one member of a batch of one, on a number: it stops
+        integrating where it leaves ``[lo, hi]``."""
+
+        def guard(_: float, T: float) -> tuple[float, bool]:
             if not np.isfinite(T):
                 T = np.inf
             if not lo <= T <= hi:
                 self.runaway[0] = True
-                break
-        self.To[0] = T
+                return T, False
+            return T, True
+
+        return guard
 
     def _measure(self) -> Array:
         if self.noise is not None:

@@ -7,7 +7,6 @@ import warnings
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from nlgpc.plants.base import Plant
 from nlgpc.plants.cstr import (
@@ -20,6 +19,7 @@ from nlgpc.plants.cstr import (
     steady_state_feed,
     steady_states,
 )
+from tests.oracles import dop853
 
 P = CSTRParams()
 MIN = 1.0 / 60.0  # one minute in hours
@@ -27,16 +27,7 @@ MIN = 1.0 / 60.0  # one minute in hours
 
 def reference(To: float, Fi: float, t_hours: float, tol: float = 1e-12) -> float:
     """Tight DOP853 solution of eq. 75 from ``To`` over ``t_hours`` with Fi constant."""
-    sol = solve_ivp(
-        lambda _t, y: [rhs(y[0], Fi, P)],
-        (0.0, t_hours),
-        [To],
-        method="DOP853",
-        rtol=tol,
-        atol=tol,
-    )
-    assert sol.success
-    return float(sol.y[0, -1])
+    return float(dop853(lambda x: rhs(x[0], Fi, P), [To], t_hours, tol)[0])
 
 
 # ---------------------------------------------------------------- closed forms
