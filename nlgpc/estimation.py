@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from nlgpc.polynomial import dot
 from nlgpc.validation import as_poly, check_float
 
 if TYPE_CHECKING:
@@ -117,16 +118,8 @@ def ud_update(
         U_new[:j, j] = col - b[:j] * r[j]
         b[:j] += col * v[j]
     # theta' = theta + K e,  K = P phi / (λ_f + phi^T P phi)
-    e = y - _dot(phi, theta)
+    e = y - dot(phi, theta)
     return U_new, D_new, theta + b * (e / alpha[n])
-
-
-def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
-    """``Σ_j a_j b_j`` along axis 0, in ascending j (per member)."""
-    acc = a[0] * b[0]
-    for j in range(1, a.shape[0]):
-        acc = acc + a[j] * b[j]
-    return acc
 
 
 class RLSMembers:

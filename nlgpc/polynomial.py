@@ -6,7 +6,9 @@ Every identity here is solved by polynomial long division in ascending powers,
 which is the recursion of Clarke et al. (1987): the quotient's first k
 coefficients are the first k coefficients of the power series of ``N / D``.
 
-Coefficients run along axis 0; any trailing axes are the members of a batch
+The evaluation helpers :func:`dot`, :func:`horner` and :func:`derivative` (the one copy
+of each, used by the estimator, the predictor, the controllers and the x → u step) come
+first. Coefficients run along axis 0; any trailing axes are the members of a batch
 (method §9: S closed loops at once), so one call solves an identity for every
 member. Sums run in a fixed order, so a member's numbers do not depend on the
 others.
@@ -24,6 +26,33 @@ Poly = NDArray[np.float64]
 DELTA: Poly = np.array([1.0, -1.0])
 """The difference operator Δ = 1 − q^-1."""
 _ONE: Poly = np.ones(1)
+
+
+def dot(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``Σ_j a_j b_j`` along axis 0, summed in ascending j (per member: trailing axes
+    broadcast), so a member's number does not depend on the other members."""
+    acc = a[0] * b[0]
+    for j in range(1, a.shape[0]):
+        acc = acc + a[j] * b[j]
+    return acc
+
+
+def horner(c: NDArray[np.float64], u: ArrayLike) -> NDArray[np.float64]:
+    """``Σ_j c_j u^j`` by Horner's scheme, ``c_n`` first (as ``numpy.polynomial.polyval``).
+
+    ``c`` holds the ascending coefficients along axis 0 (a polynomial in u, not in q^-1),
+    one column per member; ``u`` a number or an array that broadcasts against ``c[j]``.
+    """
+    acc = np.zeros_like(u)
+    for j in range(c.shape[0] - 1, -1, -1):
+        acc = acc * u + c[j]
+    return acc
+
+
+def derivative(c: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Coefficients ``j c_j`` of dc/du per member of ``c`` ``(n + 1, S)`` (``polyder``):
+    ``(n, S)``."""
+    return c[1:] * np.arange(1, c.shape[0])[:, None]
 
 
 def polymul(a: ArrayLike, b: ArrayLike) -> Poly:

@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from nlgpc.polynomial import DELTA, diophantine_G_H, diophantine_series, gpc_G_Gamma, polymul
+from nlgpc.polynomial import DELTA, diophantine_G_H, diophantine_series, dot, gpc_G_Gamma, polymul
 from nlgpc.polynomial import series as power_series
 from nlgpc.validation import as_poly, check_int
 
@@ -66,14 +66,6 @@ def matvec(M: Array, v: Array) -> Array:
 def _same(old: tuple[Array, ...], new: tuple[Array, ...]) -> bool:
     """The arrays are equal, shape and every entry."""
     return all(a.shape == b.shape and bool((a == b).all()) for a, b in zip(old, new, strict=True))
-
-
-def _dot(a: Array, b: Array) -> Array:
-    """``Σ_j a_j b_j`` along axis 0, ascending j."""
-    acc = a[0] * b[0]
-    for j in range(1, a.shape[0]):
-        acc = acc + a[j] * b[j]
-    return acc
 
 
 class CarimaPredictor:
@@ -252,13 +244,13 @@ class ParallelModelPredictor:
         A, T = self.A, self.T
         nA = A.shape[0] - 1
         xb = self.xbar
-        new = x_prev - _dot(A[1:], xb[:nA]) if nA else np.array(x_prev, dtype=float)
+        new = x_prev - dot(A[1:], xb[:nA]) if nA else np.array(x_prev, dtype=float)
         xb[1:] = xb[:-1].copy()
         xb[0] = new  # x̄(t−1)
         ym = xb[self.d]  # ŷ_m(t) = x̄(t−d−1)
         c = self.c
         nT = T.size - 1
-        c_new = (y_now - ym) - (_dot(T[1:], c[:nT]) if nT else 0.0)
+        c_new = (y_now - ym) - (dot(T[1:], c[:nT]) if nT else 0.0)
         c[1:] = c[:-1].copy()
         c[0] = c_new
 
@@ -271,5 +263,5 @@ class ParallelModelPredictor:
         nH, nF = self.Hm.shape[1], self.Fm.shape[1]
         f = matvec(self.Hm, self.xbar[:nH]) + matvec(self.Fm, self.c[:nF])
         for i in range(1, min(self.d, self.N2) + 1):
-            f[i - 1] = self.xbar[self.d - i] + _dot(self.Fm[i - 1], self.c[:nF])
+            f[i - 1] = self.xbar[self.d - i] + dot(self.Fm[i - 1], self.c[:nF])
         return f

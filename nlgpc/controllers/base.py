@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nlgpc import reasons
-from nlgpc.polynomial import is_stable
+from nlgpc.polynomial import dot, is_stable
 from nlgpc.structure import ModelStructure
 from nlgpc.validation import as_poly, check_choice, check_float, check_int
 
@@ -268,9 +268,9 @@ class RecedingHorizonCost:
         Nu = Gs.shape[1]
         if Nu == 1:
             g = Gs[:, 0]
-            den = _dot(g, g) + self.lam
+            den = dot(g, g) + self.lam
             with np.errstate(all="ignore"):
-                z = np.where(den > 0, _dot(g, r) / np.where(den > 0, den, 1.0), 0.0)
+                z = np.where(den > 0, dot(g, r) / np.where(den > 0, den, 1.0), 0.0)
             return z[None]
         S = r.shape[1]
         lam = np.broadcast_to(np.asarray(self.lam, dtype=float), (S,))
@@ -290,14 +290,6 @@ class RecedingHorizonCost:
             for i in np.flatnonzero(ok):
                 z[i] = np.linalg.lstsq(Mt[i], bt[i], rcond=None)[0]
         return z.T
-
-
-def _dot(a: Array, b: Array) -> Array:
-    """``Σ_j a_j b_j`` along axis 0, ascending j."""
-    acc = a[0] * b[0]
-    for j in range(1, a.shape[0]):
-        acc = acc + a[j] * b[j]
-    return acc
 
 
 def left_matmul(G: Array, M: Array) -> Array:

@@ -37,7 +37,8 @@ import numpy as np
 from numpy.polynomial import polynomial as npoly
 from numpy.typing import NDArray
 
-from nlgpc.controllers.roots import companion_roots, derivative, horner, polish, real_in
+from nlgpc.controllers.roots import companion_roots, polish, real_in
+from nlgpc.polynomial import derivative, horner
 from nlgpc.validation import check_bounds, check_choice, check_float, check_int
 
 Array = NDArray[np.float64]
@@ -212,7 +213,7 @@ class Inverter:
             except (np.linalg.LinAlgError, ZeroDivisionError, ValueError):
                 out.u[i] = np.nan  # the loop stops the member
                 continue
-            out.u[i], out.x[i], out.clipped[i] = ui, _horner1(c[:, j], ui), False
+            out.u[i], out.x[i], out.clipped[i] = ui, float(horner(c[:, j], ui)), False
             out.fallback[i] = NO_BRANCH
 
     # ------------------------------------------------------------ intervals
@@ -353,9 +354,7 @@ class Inverter:
         rr = r.real
         real = real_in(r, lo, hi, 1e-9)
         dc = derivative(c[:, idx])
-        slope = np.zeros_like(rr)
-        for i in range(dc.shape[0] - 1, -1, -1):  # dφ/du at every root
-            slope = dc[i][:, None] + slope * rr
+        slope = horner(dc[:, :, None], rr)  # dφ/du at every root
         right = self.sign * slope > 0
         key = np.where(real, np.abs(rr - u_prev[idx][:, None]) - 1e-12 * right, np.inf)
         has = real.any(axis=1)
@@ -405,14 +404,6 @@ def _quadratic_root(p: Array, a: Array, b: Array) -> Array:
     return polish(p, u, a, b)
 
 
-def _horner1(c: Array, u: float) -> float:
-    """Σ c_j u^j for one member's coefficients and a number (as :func:`horner`)."""
-    acc = 0.0
-    for cj in c[::-1].tolist():
-        acc = acc * u + cj
-    return acc
-
-
 def _bisect(p: Array, a: float, b: float) -> float:
     """The root of ``p`` on the monotone interval [a, b] where round-off hid it.
 
@@ -420,16 +411,14 @@ def _bisect(p: Array, a: float, b: float) -> float:
     a sign change on [a, b] (the root lies within round-off of an end) the end where
     ``|p|`` is smaller; an end where ``p`` is 0 is the root.
     """
-    fa, fb = float(npoly.polyval(a, p)), float(npoly.polyval(b, p))
+    fa, fb = float(horner(p, a)), float(horner(p, b))
     if fa == 0.0 or fb == 0.0:
         return a if fa == 0.0 else b
     if (fa > 0) == (fb > 0):
         return a if abs(fa) < abs(fb) else b
     from scipy.optimize import brentq  # imported where used: a run without it is faster
 
-    return float(
-        brentq(lambda v: float(npoly.polyval(v, p)), a, b, xtol=BRENT_XTOL, rtol=BRENT_RTOL)
-    )
+    return float(brentq(lambda v: float(horner(p, v)), a, b, xtol=BRENT_XTOL, rtol=BRENT_RTOL))
 
 
 def _closest_x(c: Array, x: float, lo: float, hi: float) -> float:
@@ -444,5 +433,5 @@ def _closest_x(c: Array, x: float, lo: float, hi: float) -> float:
             if t.size > 1:
                 r = npoly.polyroots(t)
                 cand += [v.real for v in r if abs(v.imag) < 1e-9 and lo < v.real < hi]
-    vals = [abs(npoly.polyval(v, c) - x) for v in cand]
+    vals = [abs(horner(c, v) - x) for v in cand]
     return float(cand[int(np.argmin(vals))])

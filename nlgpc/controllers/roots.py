@@ -11,20 +11,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from nlgpc.polynomial import derivative, horner
+
 Array = NDArray[np.float64]
-
-
-def horner(c: Array, u: Array) -> Array:
-    """``Σ_j c_j u^j`` per member (Horner's scheme, as ``numpy.polynomial.polyval``)."""
-    acc = np.zeros_like(u)
-    for j in range(c.shape[0] - 1, -1, -1):
-        acc = acc * u + c[j]
-    return acc
-
-
-def derivative(c: Array) -> Array:
-    """Coefficients of dc/du per member (``polyder``): ``(n, S)``."""
-    return c[1:] * np.arange(1, c.shape[0])[:, None]
 
 
 def companion_roots(c: Array) -> Array:

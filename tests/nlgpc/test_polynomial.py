@@ -11,14 +11,18 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numpy.polynomial import polynomial as npoly
 from scipy.signal import lfilter
 
 from nlgpc.polynomial import (
     DELTA,
+    derivative,
     diophantine_E_F,
     diophantine_G_H,
     divide,
+    dot,
     gpc_G_Gamma,
+    horner,
     is_stable,
     polymul,
     series,
@@ -291,3 +295,33 @@ def test_impulse_response_is_lfilters_bit_for_bit() -> None:
             imp = np.zeros(n)
             imp[0] = 1.0
             assert np.array_equal(impulse_response(a, n), lfilter([1.0], a, imp)), a
+
+
+# ------------------------------------------------ evaluation helpers: numpy's own forms
+
+
+def test_dot_is_numpys_inner_product_per_member() -> None:
+    rng = np.random.default_rng(5)
+    a, b = rng.normal(size=(6, 4)), rng.normal(size=(6, 4))
+    assert dot(a, b) == pytest.approx(np.einsum("js,js->s", a, b), rel=1e-13)
+    assert float(dot(a[:, 0], b[:, 0])) == pytest.approx(float(np.dot(a[:, 0], b[:, 0])))
+    # ascending j, one member at a time: a member's number is its own single sum
+    assert dot(a, b)[2] == dot(a[:, 2], b[:, 2])
+
+
+def test_horner_is_polyval_per_member_and_on_numbers() -> None:
+    rng = np.random.default_rng(6)
+    c, u = rng.normal(size=(4, 5)), rng.normal(size=5)
+    want = [npoly.polyval(u[s], c[:, s]) for s in range(5)]
+    assert np.array_equal(horner(c, u), want)  # the same scheme: the same floats
+    assert float(horner(c[:, 1], 0.3)) == npoly.polyval(0.3, c[:, 1])
+    grid = rng.normal(size=(5, 3))  # several points per member: c[j] broadcast as (S, 1)
+    want_grid = [[npoly.polyval(grid[s, k], c[:, s]) for k in range(3)] for s in range(5)]
+    assert np.array_equal(horner(c[:, :, None], grid), want_grid)
+
+
+def test_derivative_is_polyder_per_member() -> None:
+    c = np.array([[1.0, 2.0], [3.0, -1.0], [0.5, 4.0], [2.0, 0.0]])
+    got = derivative(c)
+    for s in range(2):
+        assert np.array_equal(got[:, s], npoly.polyder(c[:, s]))
