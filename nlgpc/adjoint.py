@@ -13,7 +13,6 @@ against the plant itself, bit for bit (tests/nlgpc/test_optimal.py).
 
 from __future__ import annotations
 
-import math
 from typing import Protocol
 
 import numpy as np
@@ -87,6 +86,7 @@ class DifferenceEquation:
             raise ValueError(f"structure: must be a ModelStructure, got {structure!r}")
         A, Bs, Bbl = structure.split(theta)
         self.structure = structure
+        self.theta = np.array(theta, dtype=float)
         self.a = A[1:].copy()
         self.B = [b.copy() for b in Bs]
         self.c = None if Bbl is None else Bbl.copy()
@@ -191,9 +191,7 @@ class DifferenceEquation:
 
     def steady_output(self, u: float) -> float:
         """Steady-state output for a constant input ``u`` (inf where there is none)."""
-        num = sum(float(Bj.sum()) * u**j for j, Bj in enumerate(self.B, start=1))
-        den = 1.0 + float(self.a.sum()) - (0.0 if self.c is None else float(self.c.sum()) * u)
-        return num / den if den != 0.0 else math.inf
+        return float(self.structure.steady_output(self.theta, u))
 
     def steady_input(self, level: float, bounds: tuple[float, float]) -> float:
         """The input in ``bounds`` nearest ``u_rest`` whose steady output is ``level``.

@@ -131,6 +131,38 @@ class ModelStructure:
         Bbl = None if self.nBbl is None else theta[pos : pos + self.nBbl + 1]
         return A, Bs, Bbl
 
+    def steady_output(self, theta: ArrayLike, u: float | Array) -> float | Array:
+        """The steady-state map: the output a constant input ``u`` holds (method §2.1).
+
+        At rest ``A(1) y = Σ_j B_j(1) u^j + B_bl(1) u y``, so
+        ``y_ss(u) = Σ_j B_j(1) u^j / (A(1) − B_bl(1) u)``, whether or not the frozen-input
+        dynamics are stable; ``±inf`` (or NaN) where the denominator is 0. The one copy
+        of the map: the plant's :meth:`~nlgpc.plants.hammerstein.HammersteinPlant.
+        steady_state_output`, the limit's difference equation and the reachable outputs
+        of a run use it.
+
+        Parameters
+        ----------
+        theta
+            The model's parameters ``(n_params,)``.
+        u
+            A number (powers by Python's ``**``), or an array of inputs (powers by
+            :func:`numpy.power`, elementwise; a 0-d array too). The two round ``u^j``
+            differently in the last bit for ``j >= 2``, so each caller keeps its own.
+
+        Returns
+        -------
+        float or ndarray
+            ``y_ss(u)``, shaped like ``u``.
+        """
+        A, Bs, Bbl = self.split(theta)
+        power = np.power if isinstance(u, np.ndarray) else pow
+        num = sum(Bj.sum() * power(u, j) for j, Bj in enumerate(Bs, start=1))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if Bbl is None:
+                return num / A.sum()
+            return num / (A.sum() - Bbl.sum() * u)
+
     def pack(self, A: ArrayLike, B: Sequence[ArrayLike], B_bl: ArrayLike | None = None) -> Array:
         """``(A, [B_j], B_bl)`` → θ, checking the polynomials against the structure."""
         A = as_poly("A", A, monic=True)

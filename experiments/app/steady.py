@@ -19,7 +19,8 @@ def reachable(exp: Any, t: int) -> tuple[float, float]:
     the bounds reaches at sample ``t`` of the built experiment ``exp``, with the
     disturbance as it is at ``t`` (an output step added, B₂ drifted, the CSTR's new Ti).
 
-    Difference-equation plants: ``y_ss(u) = Σ B_j(1) u^j / (A(1) − B_bl(1) u)`` over a grid
+    Difference-equation plants: the steady-state map
+    :meth:`~nlgpc.structure.ModelStructure.steady_output` over a grid
     of :data:`FLOOR_GRID` inputs, keeping the inputs whose frozen-input dynamics are stable
     (the bilinear term moves the poles); the CSTR: the stable (lower) steady temperature of
     :func:`nlgpc.plants.cstr.steady_states` over the feed bounds.
@@ -32,15 +33,11 @@ def reachable(exp: Any, t: int) -> tuple[float, float]:
 
 def _hammerstein_reachable(plant: Any, lo: float, hi: float, t: int) -> tuple[float, float]:
     s = plant.structure
-    A, Bs, Bbl = s.split(plant.theta_at(t))
-    b = [float(np.sum(Bj)) for Bj in Bs]
-    a1 = float(np.sum(A))
-    bl = 0.0 if Bbl is None else float(np.sum(Bbl))
+    theta = plant.theta_at(t)
+    A, _, Bbl = s.split(theta)
 
     def y_ss(u: np.ndarray | float) -> np.ndarray | float:
-        num = sum(bj * np.power(u, j) for j, bj in enumerate(b, start=1))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return num / (a1 - bl * u)
+        return s.steady_output(theta, np.asarray(u))  # as arrays: numpy's powers
 
     u = np.linspace(lo, hi, FLOOR_GRID)
     y = np.asarray(y_ss(u), dtype=float)

@@ -210,14 +210,9 @@ class HammersteinPlant:
         )  # fmt: skip
 
     def steady_state_output(self, u: float) -> float:
-        """Noise-free steady-state output for a constant input ``u``."""
-        A, Bs, Bbl = self.structure.split(self.theta)
-        num = sum(Bj.sum() * u**j for j, Bj in enumerate(Bs, start=1))
-        a1 = A.sum()
-        if Bbl is None:
-            return float(num / a1)
-        # A(1) y = Σ B_j(1) u^j + B_bl(1) u y  →  y = num / (A(1) − B_bl(1) u)
-        return float(num / (a1 - Bbl.sum() * u))
+        """Noise-free steady-state output for a constant input ``u``
+        (:meth:`~nlgpc.structure.ModelStructure.steady_output` of the plant's θ)."""
+        return float(self.structure.steady_output(self.theta, u))
 
 
 class HammersteinMembers:

@@ -216,3 +216,31 @@ def test_paper_facts_of_spec_2_1() -> None:
     roots = np.sort(np.roots(A))  # z² + a1 z + a2
     np.testing.assert_allclose(roots, [-0.905, 0.883], atol=1e-3)
     assert np.all(np.abs(roots) < 1)
+
+
+@pytest.mark.parametrize("name", ["model1", "model2", "model3", "model4"])
+@pytest.mark.parametrize("u", [-0.8, 0.3, 1.1])
+def test_steady_output_is_where_the_difference_equation_settles(name: str, u: float) -> None:
+    # second formulation: run the noise-free difference equation with u held until it rests
+    plant = HammersteinPlant.paper(name)
+    s, theta = plant.structure, plant.theta
+    A, Bs, Bbl = s.split(theta)
+    y = np.zeros(4000)
+    for t in range(10, y.size):
+        y[t] = -sum(A[i] * y[t - i] for i in range(1, A.size))
+        y[t] += sum(Bj[r] * u**j for j, Bj in enumerate(Bs, start=1) for r in range(Bj.size))
+        if Bbl is not None:
+            y[t] += sum(Bbl[r] * u * y[t - 1 - s.lag - r] for r in range(Bbl.size))
+    want = float(s.steady_output(theta, u))
+    if abs(y[-1] - y[-2]) > 1e-12:  # unstable with u frozen here: the map is still the fixed point
+        pytest.skip("frozen-input dynamics not stable at this u")
+    assert y[-1] == pytest.approx(want, rel=1e-9, abs=1e-12)
+    assert plant.steady_state_output(u) == want
+
+
+def test_steady_output_of_an_array_is_elementwise_within_an_ulp() -> None:
+    s, theta = HammersteinPlant.paper("model2").structure, HammersteinPlant.paper("model2").theta
+    u = np.linspace(-2.0, 2.0, 41)
+    by_one = np.array([s.steady_output(theta, float(v)) for v in u])
+    assert s.steady_output(theta, u) == pytest.approx(by_one, rel=4e-16, abs=1e-300)
+    assert s.steady_output(theta, u).shape == u.shape
