@@ -41,9 +41,10 @@ class Update(IntEnum):
     DEAD_ZONE = 1  # skipped: |Δu| below the dead zone (A8)
     WARM_UP = 2  # skipped: the incremental regressors' first sample (A7)
     REJECTED = 3  # not applied: non-finite data or result, or a troubled covariance
+    INACTIVE = 4  # not offered: the member is frozen (its loop has stopped); not counted
 
 
-APPLIED, DEAD_ZONE, WARM_UP, REJECTED = (int(v) for v in Update)
+APPLIED, DEAD_ZONE, WARM_UP, REJECTED, INACTIVE = (int(v) for v in Update)
 
 
 def ud_update(
@@ -185,7 +186,7 @@ class RLSMembers:
         """Take ``(φ(t), y(t))`` and the dead zone's Δu for the active members.
 
         Returns each member's :class:`Update` code. Inactive (frozen) members keep
-        their state and get ``REJECTED`` without being counted. A troubled update
+        their state and get ``INACTIVE`` without being counted. A troubled update
         (non-finite data or result, ``D`` above ``d_max`` or not positive) is not
         applied; it is counted and the member's first one described in :attr:`trouble`.
         """
@@ -196,7 +197,7 @@ class RLSMembers:
                 self.prev = (phi.copy(), y.copy())  # every call: consecutive samples
                 if prev is None:
                     self.n_warmup += active
-                    return np.full(self.S, WARM_UP, dtype=np.int8)
+                    return np.where(active, WARM_UP, INACTIVE).astype(np.int8)
                 phi = phi - prev[0]
                 y = y - prev[1]
             finite = np.isfinite(phi).all(axis=0) & np.isfinite(y) & np.isfinite(du)
@@ -208,7 +209,7 @@ class RLSMembers:
         d_lo = D.min(axis=0)
         apply = active & finite & ~dz & ok & (d_hi <= self.d_max) & (d_lo > 0.0)
         rejected = active & ~apply & ~dz
-        status = np.full(self.S, REJECTED, dtype=np.int8)
+        status = np.where(active, REJECTED, INACTIVE).astype(np.int8)
         status[dz] = DEAD_ZONE
         status[apply] = APPLIED
         self.n_dead_zone += dz

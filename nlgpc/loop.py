@@ -415,7 +415,7 @@ def run_batch(
                 DZ[t] = status == DEAD_ZONE
                 if core.has_ud:
                     PT[t], PC[t] = core.covariance(health)
-            Y[t], U[t], X[t], YH[t], TH[t] = y, u_phys, dec.x, dec.yhat, core.theta
+            Y[t], U[t], X[t], YH[t], TH[t] = y, u_phys, dec.model_input, dec.yhat, core.theta
             CL[t], FB[t] = dec.clipped, dec.fallback
     # a member's samples from its stop on are NaN (it was frozen there) and count for nothing
     ran = np.arange(n)[:, None] < stop[None, :]

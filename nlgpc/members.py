@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from nlgpc import reasons
 from nlgpc.controllers.base import Decision
-from nlgpc.estimation import APPLIED, DEAD_ZONE, REJECTED, Update
+from nlgpc.estimation import APPLIED, DEAD_ZONE, INACTIVE, REJECTED, Update
 from nlgpc.structure import History, ModelStructure
 
 Array = NDArray[np.float64]
@@ -122,7 +122,7 @@ class EachEstimator:
 
     def observe(self, y: Array, u: Array, k: int, active: Mask) -> NDArray:
         """Each active member's copy takes sample t; returns the :class:`Update` codes."""
-        status = np.full(self.theta.shape[1], REJECTED, dtype=np.int8)
+        status = np.full(self.theta.shape[1], INACTIVE, dtype=np.int8)
         for i in np.flatnonzero(active):
             done = Update(self.estimators[i].observe(y[:, i], u[:, i], k))
             status[i] = done

@@ -260,7 +260,7 @@ class OnlineController:
             u, dec, status = core.sample(t, np.array([y]), self._w, _ONE)
         self.u = float(u[0])
         self.last = {
-            "x": float(dec.x[0]),
+            "x": float(dec.model_input[0]),
             "yhat": dec.yhat[:, 0].copy(),
             "clipped": bool(dec.clipped[0]),
             "fallback": int(dec.fallback[0]),

@@ -56,8 +56,10 @@ class Decision(NamedTuple):
     ----------
     u
         ``(S,)`` inputs u(t), inside the controller's bounds (NaN for a member in trouble).
-    x
-        ``(S,)`` realised signal driving the linear model (NLGPC: the pseudo-input; GPC: u).
+    model_input
+        ``(S,)`` the realised signal driving the controller's linear model, the
+        paper's x(t) of eq. 8 for NLGPC (the pseudo-input ``Σ_j B_j u^j …`` that u(t)
+        realises), u(t) itself for GPC; stored as :attr:`~nlgpc.result.Result.x`.
     yhat
         ``(N2 − N1 + 1, S)`` predictions ŷ(t+N1) … ŷ(t+N2) made with the decision.
     clipped
@@ -70,7 +72,7 @@ class Decision(NamedTuple):
     """
 
     u: Array
-    x: Array
+    model_input: Array
     yhat: Array
     clipped: NDArray[np.bool_]
     fallback: NDArray[np.int8]

@@ -2,17 +2,19 @@
 
 Given ``x(t)``, u(t) solves the degree-n polynomial (eq. 54)
 
-    φ(u) = c_n u^n + … + c_1 u + c_0 − x(t) = 0,
+    g(u) = c_n u^n + … + c_1 u + c_0 − x(t) = 0,
 
+(``g`` is the inversion residual, not the estimator's regressor φ(t));
 ``c`` from :meth:`nlgpc.structure.ModelStructure.input_polynomial`. The default
 rule (ambiguity A14, ``gain_sign``):
 
-1. admissible set: the inputs in ``[u_min, u_max]`` where dφ/du has the sign
+1. admissible set: the inputs in ``[u_min, u_max]`` where dg/du has the sign
    of the known process gain — the monotone interval holding u(t−1), else the
    nearest one;
 2. feasible x: the image of that interval; x(t) is clipped into it (counted);
 3. u(t) is the unique root on the interval;
-4. the realised x(t) = φ(u(t)) + x(t) is returned for the model history.
+4. the realised pseudo-input Σ_j c_j u(t)^j = g(u(t)) + x(t) is returned for the model
+   history.
 
 Options: ``nearest`` (any real root in bounds closest to u(t−1), ties to the
 right-sign branch) and ``newton`` (the paper-literal iteration, eq. 55–57, from
@@ -60,7 +62,7 @@ class InversionResult(NamedTuple):
         Input to apply (inside the bounds); NaN where the coefficients or the
         target are not finite.
     x
-        Realised pseudo-input φ(u) + x_target, i.e. ``Σ c_j u^j``.
+        Realised pseudo-input g(u) + x_target, i.e. ``Σ c_j u^j``.
     clipped
         The target x was outside the feasible interval and was clipped.
     fallback
@@ -87,7 +89,7 @@ class Inverter:
     rule
         ``"gain_sign"`` (default, A14), ``"nearest"`` or ``"newton"``.
     newton_tol, newton_maxiter
-        Convergence tolerance on |φ(u)| and iteration cap of the Newton rule.
+        Convergence tolerance on |g(u)| and iteration cap of the Newton rule.
     """
 
     def __init__(
@@ -222,7 +224,7 @@ class Inverter:
     ) -> tuple[Mask, Array, Array]:
         """Per member: is there an admissible interval in ``[lo, hi]``, and its ends ``(a, b)``.
 
-        The monotone interval where dφ/du has the gain's sign holding u(t−1), else the
+        The monotone interval where dg/du has the gain's sign holding u(t−1), else the
         nearest one (step 1 of the module's rule).
         """
         n = c.shape[0] - 1
@@ -251,9 +253,9 @@ class Inverter:
         if n == 0:
             return np.zeros(lo.shape, dtype=bool), lo.copy(), hi.copy()
         c1 = c[1]
-        if n == 1:  # dφ/du = c1
+        if n == 1:  # dg/du = c1
             return sign * c1 > 0, lo.copy(), hi.copy()
-        if n == 2:  # dφ/du = c1 + 2 c2 u changes sign at v = −c1/(2 c2)
+        if n == 2:  # dg/du = c1 + 2 c2 u changes sign at v = −c1/(2 c2)
             c2 = c[2]
             v = -c1 / (2.0 * c2)
             right = sign * c2 > 0  # the right sign for u > v (else for u < v)
@@ -269,7 +271,7 @@ class Inverter:
     def _interval_high(
         self, c: Array, u_prev: Array, lo: Array, hi: Array
     ) -> tuple[Mask, Array, Array]:
-        """n >= 3: cut the limits at the real roots of dφ/du, keep the right-sign pieces
+        """n >= 3: cut the limits at the real roots of dg/du, keep the right-sign pieces
         (merging two that meet at an inflection), take the one holding or nearest u(t−1)."""
         sign, m = self.sign, c.shape[1]
         dc = derivative(c)
@@ -306,7 +308,7 @@ class Inverter:
 
     # ---------------------------------------------------------------- roots
     def _root(self, c: Array, x: Array, a: Array, b: Array, mask: Mask) -> Array:
-        """The root of ``φ = c − x`` on each member's monotone interval ``[a, b]`` (in ``mask``)."""
+        """The root of ``g = c − x`` on each member's monotone interval ``[a, b]`` (in ``mask``)."""
         n = c.shape[0] - 1
         p0 = c[0] - x
         if n == 1:
@@ -331,7 +333,7 @@ class Inverter:
         root = np.minimum(np.maximum(rr[np.arange(rr.shape[0]), pick], a), b)
         root = polish(p, root, a, b)
         for j in np.flatnonzero(mask & ~(ins.any(axis=1) & np.isfinite(root))):
-            root[j] = _bisect(p[:, j], float(a[j]), float(b[j]))  # round-off hid the root
+            root[j] = _brent_root(p[:, j], float(a[j]), float(b[j]))  # round-off hid the root
         return root
 
     def _nearest(self, c: Array, x: Array, u_prev: Array, live: Mask) -> tuple[Mask, Array]:
@@ -354,7 +356,7 @@ class Inverter:
         rr = r.real
         real = real_in(r, lo, hi, 1e-9)
         dc = derivative(c[:, idx])
-        slope = horner(dc[:, :, None], rr)  # dφ/du at every root
+        slope = horner(dc[:, :, None], rr)  # dg/du at every root
         right = self.sign * slope > 0
         key = np.where(real, np.abs(rr - u_prev[idx][:, None]) - 1e-12 * right, np.inf)
         has = real.any(axis=1)
@@ -365,7 +367,7 @@ class Inverter:
         return found, u
 
     def _newton(self, c: Array, x: Array, u_prev: Array, live: Mask) -> tuple[Mask, Array]:
-        """Eq. 55–57: u ← u − φ(u)/φ'(u) from u(t−1); found where it converges admissibly."""
+        """Eq. 55–57: u ← u − g(u)/g'(u) from u(t−1); found where it converges admissibly."""
         dc = derivative(c)
         u = u_prev.copy()
         live = live.copy()
@@ -374,14 +376,14 @@ class Inverter:
         for _ in range(self.maxiter):
             if not live.any():
                 break
-            phi = horner(c, u) - x
-            conv = live & (np.abs(phi) <= self.tol * (1.0 + np.abs(x)))
+            g = horner(c, u) - x
+            conv = live & (np.abs(g) <= self.tol * (1.0 + np.abs(x)))
             ok = (self.lo <= u) & (u <= self.hi) & (self.sign * horner(dc, u) > 0)
             found |= conv & ok
             live &= ~conv
-            dphi = horner(dc, u)
-            live &= (dphi != 0) & np.isfinite(dphi)
-            u = np.where(live, u - phi / dphi, u)
+            dg = horner(dc, u)
+            live &= (dg != 0) & np.isfinite(dg)
+            u = np.where(live, u - g / dg, u)
             live &= np.isfinite(u) & (np.abs(u) <= cap)
         return found, u
 
@@ -404,7 +406,7 @@ def _quadratic_root(p: Array, a: Array, b: Array) -> Array:
     return polish(p, u, a, b)
 
 
-def _bisect(p: Array, a: float, b: float) -> float:
+def _brent_root(p: Array, a: float, b: float) -> float:
     """The root of ``p`` on the monotone interval [a, b] where round-off hid it.
 
     :func:`scipy.optimize.brentq` to the float resolution (``rtol = 4 eps``). Without

@@ -141,7 +141,9 @@ def test_a_controller_and_an_estimator_of_ones_own_run_one_copy_per_member() -> 
 
         def step(self, t, theta, w) -> StepRecord:
             d = self.inner.step(t, theta[:, None], w, np.ones(1, dtype=bool))
-            return StepRecord(float(d.u[0]), float(d.x[0]), d.yhat[:, 0], bool(d.clipped[0]))
+            return StepRecord(
+                float(d.u[0]), float(d.model_input[0]), d.yhat[:, 0], bool(d.clipped[0])
+            )
 
     class OwnEstimator:  # the RLS estimator behind the one-loop protocol
         def __init__(self, inner) -> None:

@@ -194,7 +194,7 @@ def test_nlgpc_nu2_equals_brute_force_in_x() -> None:
     y2[k] = -0.2
     dec = ctl2.step(0, theta, w, ONE)
     assert abs(dec.u[0]) <= 0.1 + 1e-15 and dec.clipped[0]
-    assert dec.x[0] == pytest.approx(z[0], abs=1e-12)
+    assert dec.model_input[0] == pytest.approx(z[0], abs=1e-12)
     res = _lbfgs(lambda v: lsq_cost(Gs, r, tn.lam, v), lo, hi)
     np.testing.assert_allclose(z, res.x, atol=1e-6)
 
@@ -262,7 +262,7 @@ def test_nlgpc_with_inactive_bounds_is_the_unconstrained_closed_form() -> None:
     )
     dec = started().step(0, theta, w, ONE)
     assert not dec.clipped[0]
-    assert dec.x[0] == pytest.approx(z[0, 0], rel=1e-12)
+    assert dec.model_input[0] == pytest.approx(z[0, 0], rel=1e-12)
 
 
 def test_the_blocked_first_move_reaches_row_n1_directly() -> None:

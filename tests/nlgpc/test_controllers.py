@@ -359,9 +359,11 @@ def test_step_returns_its_decision() -> None:
     assert dec.clipped.all() and not dec.fallback.any() and not dec.stops
     np.testing.assert_allclose(dec.u, 0.01)
     c = s.input_polynomial(*s.split(plant.theta)[1:], y[:, 0], u[:, 0], pad)
-    assert dec.x[0] == pytest.approx(c[0] + c[1] * dec.u[0] + c[2] * dec.u[0] ** 2, rel=1e-12)
+    assert dec.model_input[0] == pytest.approx(
+        c[0] + c[1] * dec.u[0] + c[2] * dec.u[0] ** 2, rel=1e-12
+    )
     assert dec.yhat.shape == (tn.N2 - tn.N1 + 1, 2)
     g = GPC(ModelStructure(nA=2, nB=(1,)), tn, (-100.0, 100.0))
     _attach(g, 20)
     dg = g.step(0, np.array([[0.02], [-0.8], [0.03], [0.03]]), np.ones(20), np.ones(1, dtype=bool))
-    assert dg.x[0] == dg.u[0] and not dg.clipped[0]
+    assert dg.model_input[0] == dg.u[0] and not dg.clipped[0]

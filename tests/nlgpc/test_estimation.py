@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nlgpc.estimation import RLSEstimator, ud_update
+from nlgpc.estimation import RLSEstimator, Update, ud_update
 from tests.oracles import bierman_update, covariance_update
 
 # Paper model parameters (method §2.1, Table 1): A = 1 + 0.0220 q^-1 - 0.7991 q^-2.
@@ -155,7 +155,10 @@ def test_inactive_members_keep_their_state_uncounted() -> None:
     m = RLSMembers(est, None, 3)
     active = np.array([True, False, True])
     status = m.update(np.ones((2, 3)), np.ones(3), np.ones(3), active)
-    assert list(status) == [0, 3, 0]
+    assert list(status) == [Update.APPLIED, Update.INACTIVE, Update.APPLIED]  # not REJECTED
+    inc = RLSMembers(RLSEstimator(np.zeros(2), incremental=True), None, 2)
+    first = inc.update(np.ones((2, 2)), np.ones(2), np.ones(2), np.array([True, False]))
+    assert list(first) == [Update.WARM_UP, Update.INACTIVE]
     np.testing.assert_array_equal(m.theta[:, 1], [0.0, 0.0])
     assert list(m.n_updates) == [1, 0, 1] and list(m.n_rejected) == [0, 0, 0]
 

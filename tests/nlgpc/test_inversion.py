@@ -321,7 +321,7 @@ def test_unreachable_setpoint_is_clipped_and_counted() -> None:
 
 
 def _halvings(p: np.ndarray, a: float, b: float) -> float:
-    """The 200-halving bisection that ``_bisect`` replaced (an independent reference)."""
+    """The 200-halving bisection that ``_brent_root`` replaced (an independent reference)."""
     fa = npoly.polyval(a, p)
     lo, hi = a, b
     for _ in range(200):
@@ -334,8 +334,8 @@ def _halvings(p: np.ndarray, a: float, b: float) -> float:
     return 0.5 * (lo + hi)
 
 
-def test_hidden_root_by_brentq_is_the_bisection_root() -> None:
-    from nlgpc.controllers.inversion import _bisect
+def test_hidden_root_by_brentq_is_the_brent_root() -> None:
+    from nlgpc.controllers.inversion import _brent_root
 
     rng = np.random.default_rng(7)
     for _ in range(300):
@@ -344,15 +344,15 @@ def test_hidden_root_by_brentq_is_the_bisection_root() -> None:
             continue
         p = npoly.polyfromroots(roots) * rng.uniform(0.1, 10.0)
         a, b = float(roots[0] - 0.5), float(0.5 * (roots[0] + roots[1]))
-        got = _bisect(p, a, b)
+        got = _brent_root(p, a, b)
         assert got == pytest.approx(_halvings(p, a, b), rel=1e-13, abs=1e-15)
         assert got == pytest.approx(roots[0], rel=1e-12, abs=1e-13)
 
 
 def test_hidden_root_without_a_sign_change_is_the_better_end() -> None:
-    from nlgpc.controllers.inversion import _bisect
+    from nlgpc.controllers.inversion import _brent_root
 
     p = np.array([-1.0, 0.0, 0.0, 1.0])  # u³ − 1: root at 1
-    assert _bisect(p, 1.0 + 1e-12, 2.0) == 1.0 + 1e-12  # both ends positive: the nearer one
-    assert _bisect(p, -1.0, 1.0 - 1e-12) == 1.0 - 1e-12  # both negative: the nearer one
-    assert _bisect(p, 1.0, 3.0) == 1.0 and _bisect(p, 0.0, 1.0) == 1.0  # a zero at an end
+    assert _brent_root(p, 1.0 + 1e-12, 2.0) == 1.0 + 1e-12  # both ends positive: the nearer one
+    assert _brent_root(p, -1.0, 1.0 - 1e-12) == 1.0 - 1e-12  # both negative: the nearer one
+    assert _brent_root(p, 1.0, 3.0) == 1.0 and _brent_root(p, 0.0, 1.0) == 1.0  # a zero at an end

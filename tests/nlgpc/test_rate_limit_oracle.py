@@ -94,7 +94,10 @@ def _step(ctl: NLGPC, w: np.ndarray) -> SimpleNamespace:
     dec = ctl.step(0, THETA[:, None], w, np.ones(1, dtype=bool))
     assert not dec.stops
     return SimpleNamespace(
-        u=float(dec.u[0]), x=float(dec.x[0]), yhat=dec.yhat[:, 0], clipped=bool(dec.clipped[0])
+        u=float(dec.u[0]),
+        x=float(dec.model_input[0]),
+        yhat=dec.yhat[:, 0],
+        clipped=bool(dec.clipped[0]),
     )
 
 
