@@ -104,8 +104,8 @@ def main() -> dict[str, float]:
     offsets = [abs(float(np.mean(ys[i * 50 + 40 : i * 50 + 50])) - v) for i, v in enumerate(levels)]
     out = {
         "max_offset": max(offsets),
-        "trace_P": float(np.trace(ctl.P)),
-        "cond_P": float(np.linalg.cond(ctl.P)),
+        "trace_P": float(np.trace(ctl.covariance)),
+        "cond_P": float(np.linalg.cond(ctl.covariance)),
         "updates": ctl.counters["updates"],
     }
     print(

@@ -133,7 +133,7 @@ class RLSMembers:
     Parameters
     ----------
     est
-        The settings (θ0, P0, forgetting, dead zone, incremental, d_max).
+        The settings (θ0, P0, forgetting, dead zone, incremental, D_max).
     structure
         The model structure whose regressor :meth:`observe` builds, or None
         (then only :meth:`update` can be used).
@@ -156,7 +156,7 @@ class RLSMembers:
         self.forgetting: FloatArray | float = est.forgetting if forgetting is None else forgetting
         self.dead_zone = est.dead_zone
         self.incremental = est.incremental
-        self.d_max = est.d_max
+        self.D_max = est.D_max
         self.theta = np.repeat(est._theta0[:, None], S, axis=1)
         self.U = np.repeat(np.eye(n)[:, :, None], S, axis=2)
         self.D = np.full((n, S), est.P0)
@@ -187,7 +187,7 @@ class RLSMembers:
 
         Returns each member's :class:`Update` code. Inactive (frozen) members keep
         their state and get ``INACTIVE`` without being counted. A troubled update
-        (non-finite data or result, ``D`` above ``d_max`` or not positive) is not
+        (non-finite data or result, ``D`` above ``D_max`` or not positive) is not
         applied; it is counted and the member's first one described in :attr:`trouble`.
         """
         self.n_calls += active
@@ -207,7 +207,7 @@ class RLSMembers:
             ok &= np.isfinite(theta).all(axis=0)
         d_hi = D.max(axis=0)
         d_lo = D.min(axis=0)
-        apply = active & finite & ~dz & ok & (d_hi <= self.d_max) & (d_lo > 0.0)
+        apply = active & finite & ~dz & ok & (d_hi <= self.D_max) & (d_lo > 0.0)
         rejected = active & ~apply & ~dz
         status = np.where(active, REJECTED, INACTIVE).astype(np.int8)
         status[dz] = DEAD_ZONE
@@ -234,8 +234,8 @@ class RLSMembers:
             reason = "non-finite data (phi, y or du)"
         elif not ok:
             reason = "non-finite result"
-        elif d_hi > self.d_max:
-            reason = f"covariance blow-up: max D = {d_hi:.3g} > d_max = {self.d_max:g}"
+        elif d_hi > self.D_max:
+            reason = f"covariance blow-up: max D = {d_hi:.3g} > D_max = {self.D_max:g}"
         else:
             reason = f"covariance lost positive definiteness: min D = {d_lo:.3g}"
         self.trouble[i] = f"update call {int(self.n_calls[i])}: {reason}"
@@ -267,14 +267,15 @@ class RLSEstimator:
     incremental
         Regress ``phi(t) - phi(t-1)`` on ``y(t) - y(t-1)`` instead of the
         positional signals (A7). The first call only stores the sample.
-    d_max
-        An update that would make any element of ``D`` exceed this (covariance
-        blow-up) is rejected.
+    D_max
+        Bound on the diagonal ``D`` of the covariance's factors ``P = U diag(D) Uᵀ``
+        (not a delay): an update that would make any element of ``D`` exceed it
+        (covariance blow-up) is rejected.
 
     Notes
     -----
     A troubled update (non-finite data, non-finite result, ``D`` above
-    ``d_max`` or not positive) is never applied: the previous state is kept,
+    ``D_max`` or not positive) is never applied: the previous state is kept,
     :attr:`n_rejected` counts it and :attr:`trouble` describes the first one.
     """
 
@@ -286,7 +287,7 @@ class RLSEstimator:
         forgetting: float = 1.0,
         dead_zone: float = 1e-3,
         incremental: bool = False,
-        d_max: float = 1e12,
+        D_max: float = 1e12,
     ) -> None:
         self._theta0 = as_poly("theta0", theta0)
         if np.ndim(theta0) != 1:
@@ -297,7 +298,7 @@ class RLSEstimator:
         if not isinstance(incremental, bool | np.bool_):
             raise ValueError(f"incremental: must be True or False, got {incremental!r}")
         self.incremental = bool(incremental)
-        self.d_max = check_float("d_max", d_max, low=0, low_open=True)
+        self.D_max = check_float("D_max", D_max, low=0, low_open=True)
         self._structure: ModelStructure | None = None
         self.reset()
 
@@ -385,8 +386,9 @@ class RLSEstimator:
         return self._m.D[:, 0].copy()
 
     @property
-    def P(self) -> FloatArray:
-        """Covariance ``P = U diag(D) U^T``."""
+    def covariance(self) -> FloatArray:
+        """The parameter covariance ``P = U diag(D) U^T`` (not the controller's output
+        filter ``P(q^-1)``, :attr:`nlgpc.controllers.Tuning.P`)."""
         U = self.U
         return (U * self.D) @ U.T
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -160,7 +161,19 @@ class OnlineController:
 
     @property
     def P(self) -> Array | None:
-        """The estimator's covariance ``P = U diag(D) Uᵀ`` (None if it has no UD factors)."""
+        """Deprecated alias of :attr:`covariance` (``P`` is also the controller's output
+        filter); it warns and will go."""
+        warnings.warn(
+            "OnlineController.P is deprecated: use OnlineController.covariance",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return self.covariance
+
+    @property
+    def covariance(self) -> Array | None:
+        """The estimator's parameter covariance ``P = U diag(D) Uᵀ`` (None if it has no UD
+        factors)."""
         est = self._core.estimator
         if est is None or not hasattr(est, "D"):
             return None

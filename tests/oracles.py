@@ -87,11 +87,11 @@ class ScalarRLS:
         forgetting: float = 1.0,
         dead_zone: float = 1e-3,
         incremental: bool = False,
-        d_max: float = 1e12,
+        D_max: float = 1e12,
     ) -> None:
         n = len(theta0)
         self.theta, self.U, self.D = np.array(theta0, dtype=float), np.eye(n), np.full(n, P0)
-        self.forgetting, self.dead_zone, self.d_max = forgetting, dead_zone, d_max
+        self.forgetting, self.dead_zone, self.D_max = forgetting, dead_zone, D_max
         self.incremental, self.prev = incremental, None
         self.calls = self.updates = self.skips = self.rejected = 0
         self.trouble: str | None = None
@@ -120,8 +120,8 @@ class ScalarRLS:
             U, D, theta = bierman_update(self.U, self.D, self.theta, phi, y, self.forgetting)
         if not (np.all(np.isfinite(U)) and np.all(np.isfinite(D)) and np.all(np.isfinite(theta))):
             return self._reject("non-finite result")
-        if D.max() > self.d_max:
-            why = f"covariance blow-up: max D = {D.max():.3g} > d_max = {self.d_max:g}"
+        if D.max() > self.D_max:
+            why = f"covariance blow-up: max D = {D.max():.3g} > D_max = {self.D_max:g}"
             return self._reject(why)
         if D.min() <= 0.0:
             return self._reject(f"covariance lost positive definiteness: min D = {D.min():.3g}")

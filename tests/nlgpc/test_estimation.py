@@ -125,9 +125,9 @@ def test_members_follow_the_scalar_estimator_including_rejections(incremental: b
 
     rng = np.random.default_rng(4)
     n, S, T = 3, 6, 60
-    est = RLSEstimator(np.zeros(n), dead_zone=0.2, d_max=1e6, incremental=incremental)
+    est = RLSEstimator(np.zeros(n), dead_zone=0.2, D_max=1e6, incremental=incremental)
     members = RLSMembers(est, None, S)
-    oracles = [ScalarRLS(np.zeros(n), dead_zone=0.2, d_max=1e6, incremental=incremental)
+    oracles = [ScalarRLS(np.zeros(n), dead_zone=0.2, D_max=1e6, incremental=incremental)
                for _ in range(S)]  # fmt: skip
     for t in range(T):
         phi = rng.standard_normal((n, S)) * np.where(t % 17 == 5, 1e5, 1.0)
@@ -175,7 +175,7 @@ def test_estimator_equals_pure_function() -> None:
         U, D, theta = ud_update(U, D, theta, phi, y, 0.99)
     assert np.array_equal(est.theta, theta)
     assert np.array_equal(est.U, U) and np.array_equal(est.D, D)
-    assert np.array_equal(est.P, _ud_to_p(U, D))
+    assert np.array_equal(est.covariance, _ud_to_p(U, D))
     assert est.n_updates == 100 and est.n_rejected == 0 and est.trouble is None
 
 
@@ -196,7 +196,7 @@ def test_rls_equals_regularised_batch_least_squares() -> None:
     theta_batch = np.linalg.solve(info, Phi.T @ y + theta0 / P0)
     assert np.abs(est.theta - theta_batch).max() < 1e-8
     # and its covariance is the inverse information matrix
-    assert np.allclose(est.P, np.linalg.inv(info), rtol=1e-8, atol=1e-12)
+    assert np.allclose(est.covariance, np.linalg.inv(info), rtol=1e-8, atol=1e-12)
     # with a diffuse prior the plain least-squares solution is within the prior's pull
     theta_ls = np.linalg.lstsq(Phi, y, rcond=None)[0]
     assert np.abs(est.theta - theta_ls).max() < 1e-4
@@ -306,7 +306,7 @@ def test_covariance_blow_up_sets_trouble() -> None:
     assert est.n_rejected == 300 - n_ok
     assert est.trouble is not None and "blow-up" in est.trouble
     assert f"call {n_ok + 1}" in est.trouble
-    assert est.D.max() <= est.d_max and np.all(np.isfinite(est.P))
+    assert est.D.max() <= est.D_max and np.all(np.isfinite(est.covariance))
     assert est.theta[0] == pytest.approx(2.0)
     # trouble keeps the first event only
     first = est.trouble
@@ -406,7 +406,7 @@ def test_forgetting_tracks_parameter_jump() -> None:
         ({"forgetting": 0.0}, "forgetting"),
         ({"forgetting": 1.5}, "forgetting"),
         ({"dead_zone": -1e-3}, "dead_zone"),
-        ({"d_max": 0.0}, "d_max"),
+        ({"D_max": 0.0}, "D_max"),
         ({"incremental": "yes"}, "incremental"),
         ({"theta0": []}, "theta0"),
         ({"theta0": [1.0, np.nan]}, "theta0"),
@@ -436,7 +436,7 @@ def test_reset_restores_initial_state() -> None:
     assert est.n_updates > 0 and est.n_skipped_dead_zone > 0 and est.n_rejected > 0
     est.reset()
     assert np.array_equal(est.theta, theta0)
-    assert np.array_equal(est.P, 1e4 * np.eye(3))
+    assert np.array_equal(est.covariance, 1e4 * np.eye(3))
     assert (est.n_updates, est.n_skipped_dead_zone, est.n_skipped_warmup, est.n_rejected) == (
         0,
         0,

@@ -135,8 +135,8 @@ def test_the_loop_records_the_estimators_health():
         if t:
             y = plant.step(on.u)
         on.step(y, w[t], w[np.minimum(np.arange(t + 1, t + 4), w.size - 1)])
-    assert df["p_trace"][59] == pytest.approx(np.trace(on.P), rel=1e-12)
-    assert df["p_cond"][59] == pytest.approx(np.linalg.cond(on.P), rel=1e-6)
+    assert df["p_trace"][59] == pytest.approx(np.trace(on.covariance), rel=1e-12)
+    assert df["p_cond"][59] == pytest.approx(np.linalg.cond(on.covariance), rel=1e-6)
     # a batch records the condition numbers only when asked (an SVD per member and sample)
     assert np.isfinite(res.p_cond).all()
 

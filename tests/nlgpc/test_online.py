@@ -137,7 +137,9 @@ def test_state_round_trips_through_json_and_goes_on_identically(tmp_path):
     assert saved["t"] == 60 and saved["counters"] == ctl.counters
     np.testing.assert_array_equal(saved["theta"], ctl.theta)
     P = np.array(saved["U"]) * np.array(saved["D"]) @ np.array(saved["U"]).T
-    np.testing.assert_allclose(P, ctl.P, rtol=1e-12)
+    np.testing.assert_allclose(P, ctl.covariance, rtol=1e-12)
+    with pytest.warns(DeprecationWarning, match="use OnlineController.covariance"):
+        assert np.array_equal(ctl.P, ctl.covariance)  # the documented old name still works
     back = OnlineController.load(path, exp.controller, **_kwargs(exp))
     assert back.t == 60 and back.counters == ctl.counters
     np.testing.assert_array_equal(back.theta, ctl.theta)
