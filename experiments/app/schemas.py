@@ -18,8 +18,9 @@ from typing import Any
 from omegaconf import MISSING, OmegaConf
 
 
-class Scaling(StrEnum):
-    """A12: the CSTR controller's units."""
+class ControllerUnits(StrEnum):
+    """A12: the units the CSTR's controller works in (the key ``plant.scaling``); the
+    affine map they choose is :class:`nlgpc.loop.Scaling`."""
 
     deviation = "deviation"  # y = To − 473 K, u = (Fi − 1e4)/1e4
     raw = "raw"  # K and kg/h
@@ -123,7 +124,7 @@ class CSTRConfig(PlantConfig):
     # y + a1 y(t-1) = b1 u(t-1) + b2 u²(t-1) (§3.2); GPC takes its linear part
     model_nA: int = 1
     model_nB: list[int] = field(default_factory=lambda: [0, 0])
-    scaling: Scaling = Scaling.deviation  # A12: deviation variables or raw units
+    scaling: ControllerUnits = ControllerUnits.deviation  # A12: deviation variables or raw units
     y_offset: float = 473.0  # deviation variables of method §10, K
     y_scale: float = 1.0  # K per controller unit
     u_offset: float = 10000.0  # kg/h
