@@ -13,14 +13,14 @@ against the plant itself, bit for bit (tests/nlgpc/test_optimal.py).
 
 from __future__ import annotations
 
-import math
 from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import lfilter, lfiltic
 
-from nlgpc.plants.cstr import MIN_PER_HOUR, CSTRParams, CSTRPlant, rk4_step, steady_state_feed
+from nlgpc import rk4
+from nlgpc.plants.cstr import MIN_PER_HOUR, CSTRParams, CSTRPlant, held_rhs, steady_state_feed
 from nlgpc.plants.hammerstein import HammersteinPlant
 from nlgpc.structure import ModelStructure
 from nlgpc.validation import check_float, check_int
@@ -86,6 +86,7 @@ class DifferenceEquation:
             raise ValueError(f"structure: must be a ModelStructure, got {structure!r}")
         A, Bs, Bbl = structure.split(theta)
         self.structure = structure
+        self.theta = np.array(theta, dtype=float)
         self.a = A[1:].copy()
         self.B = [b.copy() for b in Bs]
         self.c = None if Bbl is None else Bbl.copy()
@@ -190,9 +191,7 @@ class DifferenceEquation:
 
     def steady_output(self, u: float) -> float:
         """Steady-state output for a constant input ``u`` (inf where there is none)."""
-        num = sum(float(Bj.sum()) * u**j for j, Bj in enumerate(self.B, start=1))
-        den = 1.0 + float(self.a.sum()) - (0.0 if self.c is None else float(self.c.sum()) * u)
-        return num / den if den != 0.0 else math.inf
+        return float(self.structure.steady_output(self.theta, u))
 
     def steady_input(self, level: float, bounds: tuple[float, float]) -> float:
         """The input in ``bounds`` nearest ``u_rest`` whose steady output is ``level``.
@@ -297,11 +296,7 @@ class SampledReactor:
         T = self.To0
         y[0] = T
         for t in range(n - 1):
-            Fi = float(u[t])
-            row = sub[t]
-            for s in range(m):
-                row[s] = T
-                T = rk4_step(T, Fi, h, p)
+            T = rk4.substeps(held_rhs(float(u[t]), p), T, h, m, tape=sub[t])
             y[t + 1] = T
         return y, sub
 

@@ -80,14 +80,6 @@ def span(values: Sequence[float]) -> str:
     return lo if lo == hi else f"{lo}–{hi}"
 
 
-def truthy(col: pd.Series) -> pd.Series:
-    return col.astype(str).str.lower().isin(("true", "1", "1.0"))
-
-
-def is_true(v: Any) -> bool:
-    return str(v).strip().lower() in ("true", "1", "1.0")
-
-
 @cache
 def _environment() -> Environment:
     """The templates' environment: plain text (no HTML escaping), an unknown name an

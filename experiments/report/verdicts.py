@@ -10,10 +10,10 @@ import pandas as pd
 from ..claims.headline import AT, NOT_RUN
 from ..claims.robust import flips_of
 from ..claims.table import BEYOND, CLAIMS_TABLE
-from ..claims.verdict import NOT_TESTABLE, PASS_REPRODUCED
+from ..claims.verdict import NOT_TESTABLE, PASS_REPRODUCED, is_true
 from ..paper.grades import DEFAULT_VALUE, READINGS, primary
 from .findings import reversal_lines
-from .format import fmt, is_true, render
+from .format import fmt, render
 from .inputs import read_input
 
 
