@@ -134,4 +134,4 @@ def cli() -> None:
 
 
 if __name__ == "__main__":
-    cli()
+    command(main)

@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 
 from experiments.app import cache
+from experiments.app.entry import command
 from experiments.claims import evaluate_claims
 from experiments.claims.execute import TASK, _cache_parts, execute
 from experiments.claims.keys import RunKey, Task
@@ -309,10 +310,12 @@ def test_a_file_as_the_cache_is_refused_before_any_run(
 
     not_a_dir = tmp_path / "cache.txt"
     not_a_dir.write_text("")
+    main = importlib.import_module(module).main
     with pytest.raises(SystemExit) as exit_:
-        importlib.import_module(module).main(["--cache", str(not_a_dir)])
+        command(lambda: main(["--cache", str(not_a_dir)]))  # as python -m ends
     assert exit_.value.code == 2
-    assert f"--cache: {not_a_dir} is a file" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: --cache: {not_a_dir} is a file") and err.count("\n") == 1
 
 
 def test_a_removed_cache_folder_is_never_made_again(tmp_path: Path) -> None:

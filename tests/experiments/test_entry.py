@@ -105,7 +105,9 @@ def test_ctrl_c_in_a_study_is_one_line(tmp_path: Path) -> None:
     _, err = p.communicate(timeout=30)  # the pool is terminated, not waited for
     assert p.returncode == 130
     assert "Traceback" not in err, err
-    assert err.strip() == INTERRUPTED
+    *progress, last = err.strip().splitlines()
+    assert last == INTERRUPTED  # after the progress lines, the one line of the end
+    assert all(line.startswith("tuning map: ") for line in progress), progress
     assert not list(tmp_path.iterdir())  # nothing written, not even half
 
 
