@@ -15,7 +15,7 @@ Signals go through an affine :class:`Scaling` between the plant's units and the
 controller's (A12: the CSTR's deviation variables); the result holds both. A member
 whose output leaves the plant's envelope, whose plant refuses its input, or whose
 numbers stop being finite is stopped and flagged there (method §13, the reasons of
-:mod:`nlgpc.reasons`); the others go on, and nothing escapes to the caller.
+:mod:`nlgpc.result`); the others go on, and nothing escapes to the caller.
 
 The package's plants, estimator and controllers (NLGPC, GPC) are vectorised over
 the members; NMPC and a user's own plant, controller or estimator run as one copy
@@ -35,13 +35,12 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from nlgpc import reasons
 from nlgpc.controllers.base import Decision, StepRecord, Tuning
 from nlgpc.estimation import DEAD_ZONE, Update
 from nlgpc.health import covariance_health, covariance_trace
 from nlgpc.members import EachController, EachEstimator, EachPlant
 from nlgpc.plants.base import Plant, check_generators
-from nlgpc.result import BatchResult, Result
+from nlgpc.result import BatchResult, Result, estimator_trouble, left_envelope, plant_rejected
 from nlgpc.structure import History, ModelStructure
 from nlgpc.validation import check_bounds, check_float
 
@@ -404,9 +403,9 @@ def run_batch(
         for t in range(n):
             if t:
                 y, refused = pl.step(u_phys, active)
-                halt(t, {i: reasons.plant_rejected(u_phys[i], m) for i, m in refused.items()})
+                halt(t, {i: plant_rejected(u_phys[i], m) for i, m in refused.items()})
             out = active & ~(np.isfinite(y) & (y >= envelope[0]) & (y <= envelope[1]))
-            halt(t, {int(i): reasons.left_envelope(y[i], envelope) for i in np.flatnonzero(out)})
+            halt(t, {int(i): left_envelope(y[i], envelope) for i in np.flatnonzero(out)})
             if not active.any():
                 break
             u_phys, dec, status = core.sample(t, y, w_c, active)
@@ -444,7 +443,7 @@ def run_batch(
         )
         for i, trouble in enumerate(est.trouble):
             if trouble and not reason[i]:
-                reason[i] = reasons.estimator_trouble(trouble)
+                reason[i] = estimator_trouble(trouble)
     return BatchResult(
         w=w.copy(),
         y=Y,

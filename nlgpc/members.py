@@ -17,9 +17,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nlgpc import reasons
 from nlgpc.controllers.base import Decision
 from nlgpc.estimation import APPLIED, DEAD_ZONE, INACTIVE, REJECTED, Update
+from nlgpc.result import NON_FINITE_INPUT, controller_trouble
 from nlgpc.structure import History, ModelStructure
 
 Array = NDArray[np.float64]
@@ -90,11 +90,11 @@ class EachController:
                 with np.errstate(over="raise", invalid="raise", divide="raise"):
                     rec = self.controllers[i].step(t, theta[:, i].copy(), w)
             except (FloatingPointError, np.linalg.LinAlgError, ZeroDivisionError) as exc:
-                halt[int(i)] = reasons.controller_trouble(str(exc))
+                halt[int(i)] = controller_trouble(str(exc))
                 continue
             u[i], x[i], yhat[:, i], clipped[i] = rec.u, rec.x, rec.yhat, rec.clipped
             if not np.isfinite(rec.u):
-                halt[int(i)] = reasons.NON_FINITE_INPUT
+                halt[int(i)] = NON_FINITE_INPUT
             if rec.fallback:
                 if rec.fallback not in self.fallbacks:
                     self.fallbacks.append(rec.fallback)

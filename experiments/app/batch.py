@@ -23,8 +23,8 @@ from nlgpc.loop import Result
 from .build import ConfigError, Experiment, build, measure
 from .console import IAE_WHOLE
 from .io import write_csv, write_text
+from .post import trajectory_frame
 from .prerun import plant_warnings
-from .trajectory import trajectory_frame
 
 log = logging.getLogger("nlgpc")
 

@@ -37,7 +37,7 @@ from nlgpc.noise import NOISE_K, offset_threshold
 from nlgpc.plants.cstr import steady_state_feed
 from nlgpc.validation import check_bounds, check_choice, check_int
 
-from .errors import ConfigError
+from .entry import ConfigError
 from .limits import check_size
 from .models import STARTS, identified_theta, model_structure
 from .prerun import plant_label, tuning_warnings

@@ -11,7 +11,7 @@ traceback; every file the project writes is written whole or not at all
 the interrupt. Worker processes ignore SIGINT (:func:`ignore_sigint`) so that only
 this one line is printed. A results file that is missing, empty, garbage, truncated or
 lacks a column (:class:`experiments.app.csvfile.BadFile`) is one line on stderr naming the
-file and status 2; so is a bad option (:class:`experiments.app.errors.ConfigError`, whose
+file and status 2; so is a bad option (:class:`ConfigError`, defined here, whose
 message starts with the option as typed, ``--seeds: must be >= 1, got 0``).
 """
 
@@ -25,7 +25,11 @@ from contextlib import contextmanager
 from typing import NoReturn
 
 from .csvfile import BAD_FILE_STATUS, BadFile
-from .errors import ConfigError
+
+
+class ConfigError(ValueError):
+    """A user's configuration error; its message is one line that names the key."""
+
 
 INTERRUPTED = "interrupted: every file written before Ctrl-C is complete; nothing half-written"
 

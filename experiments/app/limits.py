@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 from omegaconf import DictConfig
 
-from .errors import ConfigError
+from .entry import ConfigError
 
 BYTES_PER_VALUE = 8  # float64
 TRAJECTORY_FIXED_COLUMNS = 10  # t, w, y, u, x, p_trace, p_cond, dead_zone, dtheta, pole_radius

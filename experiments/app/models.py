@@ -21,7 +21,7 @@ from nlgpc.identification import (
     simulate_open_loop,
 )
 
-from .errors import ConfigError
+from .entry import ConfigError
 from .schemas import GPCConfig
 from .validate import key
 

@@ -4,7 +4,7 @@ Hydra reports an unknown key (``plant.foo=1``), a value of the wrong type
 (``controller.N1=abc``) or a missing option (``plant=nosuch``) in several lines and
 exit status 1, and lists the schemas among the options. :func:`check_overrides` finds
 the same mistakes first, on the config :func:`~experiments.app.compose.compose_config`
-builds, and raises a :class:`~experiments.app.errors.ConfigError` whose one line names
+builds, and raises a :class:`~experiments.app.entry.ConfigError` whose one line names
 the key and what is allowed (exit status 2, nothing created). Overrides it does not
 model (``+key=``, ``~key``, ``hydra.*``, ``key@pkg=``, range or glob sweeps) are left to
 Hydra; ``hydra.searchpath`` adds the options of a user's config folders. A choice
@@ -24,7 +24,7 @@ from omegaconf.errors import OmegaConfBaseException
 from nlgpc.validation import check_lam
 
 from .compose import GROUPS, compose_config
-from .errors import ConfigError
+from .entry import ConfigError
 from .io import CONFIGS
 
 VALUE_CHECKS = {"controller.lam": check_lam}

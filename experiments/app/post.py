@@ -1,4 +1,5 @@
-"""Post-start-up metrics of every member of a batch (method §13 windows).
+"""What a finished run gives: post-start-up metrics of every member of a batch (method §13
+windows) and the trajectory written to ``trajectory.csv`` (:func:`trajectory_frame`).
 
 The *post-start-up* window is every sample from the first setpoint change on (the
 start-up transient from rest is the same for any tuning and says little about
@@ -15,11 +16,13 @@ control quality). Per member:
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from nlgpc import BatchResult
+from nlgpc import BatchResult, Result, Scaling
+from nlgpc.health import pole_radius_series
 from nlgpc.metrics import OffsetWindow, segment_offsets, segments
 
 
@@ -59,3 +62,26 @@ def finite_median(x: pd.Series | np.ndarray) -> float:
     a = np.asarray(x, dtype=float)
     a = a[~np.isnan(a)]
     return float(np.median(a)) if a.size else math.nan
+
+
+def trajectory_frame(result: Result, scaling: Scaling, controller: Any = None) -> pd.DataFrame:
+    """``result.to_frame()`` with every signal column in plant units or named ``*_dev``,
+    and ``pole_radius``: the largest closed-loop pole modulus of the loop with the frozen
+    estimates θ̂(t) of ``controller`` (method §14; NaN without a controller or for NMPC).
+
+    ``t, w, y, u`` are in plant units already; the predictions ``yhat_<i>`` are
+    mapped back to plant units; ``x`` (the pseudo-input, which has no plant unit)
+    becomes ``x_dev`` when the controller works in scaled units (the CSTR's
+    deviation variables, A12). θ̂ columns are the parameters of the controller's
+    model (in its units, see docs/data.md).
+    """
+    df = result.to_frame()
+    if controller is None:
+        df["pole_radius"] = float("nan")
+    else:
+        df["pole_radius"] = pole_radius_series(controller, result.theta)
+    if scaling == Scaling():
+        return df
+    yhat = [c for c in df.columns if c.startswith("yhat_")]
+    df[yhat] = df[yhat] * scaling.y_scale + scaling.y_offset
+    return df.rename(columns={"x": "x_dev"})

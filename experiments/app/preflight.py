@@ -29,7 +29,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
 from .build import build
-from .errors import ConfigError
+from .entry import ConfigError
 from .io import write_text
 from .locks import OVERWRITE_ENV, held_elsewhere, hold, overwrite, release
 from .resume import finished_elsewhere

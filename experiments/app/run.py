@@ -53,12 +53,12 @@ from .console import CLOSED, IAE_WHOLE, stdout_to_devnull
 from .io import CONFIGS, write_csv, write_text
 from .locks import release
 from .overrides import check_overrides
+from .post import trajectory_frame
 from .preflight import REUSE, Refused, check_choices, check_dir_value, leave_nothing
 from .prerun import plant_warnings
 from .resume import register_sweeper
 from .schemas import register
 from .sweep import resume
-from .trajectory import trajectory_frame
 
 register()
 log = logging.getLogger("nlgpc")

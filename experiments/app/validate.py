@@ -12,7 +12,7 @@ from contextlib import contextmanager
 
 from omegaconf import DictConfig, OmegaConf
 
-from .errors import ConfigError
+from .entry import ConfigError
 from .schemas import SCHEMAS
 
 

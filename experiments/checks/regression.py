@@ -31,7 +31,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..app import cache
-from ..app.errors import ConfigError
+from ..app.entry import ConfigError
 from ..app.io import RESULTS, write_text
 from . import compare, results
 from .products import PRODUCTS, Context

@@ -74,8 +74,7 @@ import pandas as pd
 
 from ..app import cache
 from ..app.csvfile import BadFile, read_csv
-from ..app.entry import worker_pool
-from ..app.errors import ConfigError
+from ..app.entry import ConfigError, worker_pool
 from ..app.io import RESULTS
 from .diff import KEY, compare_csv, keyed, n_compared, shown, summary
 from .path import MACHINE, PATH_ATOL, PATH_RTOL, rejudge

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..app.errors import ConfigError
+from ..app.entry import ConfigError
 from ..app.io import RESULTS, write_csv, write_text
 from .evaluate import ClaimsOutput, evaluate_claims
 from .headline import apply_headlines

@@ -32,8 +32,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from ..app import cache
-from ..app.entry import worker_pool
-from ..app.errors import ConfigError
+from ..app.entry import ConfigError, worker_pool
 from ..app.io import FIGURES, RESULTS
 from ..app.progress import progress
 from .band_figure import draw_bands

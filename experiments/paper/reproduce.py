@@ -33,13 +33,12 @@ from ..app import cache
 from ..app.batch import bands, run_config_batch
 from ..app.build import build, measure
 from ..app.compose import compose_config
-from ..app.entry import command
-from ..app.errors import ConfigError
+from ..app.entry import ConfigError, command
 from ..app.io import FIGURES, RESULTS, write_csv, write_text
 from ..app.models import order_selection
+from ..app.post import trajectory_frame
 from ..app.progress import progress
 from ..app.provenance import write_provenance
-from ..app.trajectory import trajectory_frame
 from ..claims.assemble import (
     claims_table,
     write_claims,

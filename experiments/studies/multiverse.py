@@ -59,8 +59,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..app import cache
-from ..app.entry import command
-from ..app.errors import ConfigError
+from ..app.entry import ConfigError, command
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.progress import progress
 from ..claims.analysis import ANALYSIS_SWITCHES, AnalysisSwitch

@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from nlgpc.batch import BatchResult
 from nlgpc.floor import iae_floor
+from nlgpc.loop import BatchResult
 
 from ..app.batch import run_experiment_batch
 from ..app.build import build

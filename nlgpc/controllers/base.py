@@ -16,8 +16,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from nlgpc import reasons
 from nlgpc.polynomial import dot, is_stable
+from nlgpc.result import NON_FINITE_COST, NON_FINITE_INPUT, NON_FINITE_PREDICTIONS
 from nlgpc.structure import ModelStructure
 from nlgpc.validation import as_poly, check_choice, check_float, check_int, check_lam
 
@@ -68,7 +68,7 @@ class Decision(NamedTuple):
         ``(S,)`` codes: 0, or ``1 + i`` when the x → u rule fell back for the reason
         ``FALLBACKS[i]`` of the controller.
     stops
-        Member → why it must stop (a sentence of :mod:`nlgpc.reasons`).
+        Member → why it must stop (a sentence of :mod:`nlgpc.result`).
     """
 
     u: Array
@@ -88,11 +88,11 @@ def stops(
     out: dict[int, str] = {}
     for i in np.flatnonzero(active & (bad_cost | bad_u | bad_y)):
         if bad_cost[i]:
-            out[int(i)] = reasons.NON_FINITE_COST
+            out[int(i)] = NON_FINITE_COST
         elif bad_u[i]:
-            out[int(i)] = reasons.NON_FINITE_INPUT
+            out[int(i)] = NON_FINITE_INPUT
         else:
-            out[int(i)] = reasons.NON_FINITE_PREDICTIONS
+            out[int(i)] = NON_FINITE_PREDICTIONS
     return out
 
 

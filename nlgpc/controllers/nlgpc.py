@@ -10,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from nlgpc import reasons
 from nlgpc.controllers.base import (
     FUTURE_MODES,
     Decision,
@@ -27,6 +26,7 @@ from nlgpc.controllers.base import (
 from nlgpc.controllers.inversion import FALLBACKS, Inverter
 from nlgpc.prediction import CarimaPredictor, ParallelModelPredictor, matvec
 from nlgpc.qp import box_lsq
+from nlgpc.result import controller_trouble
 from nlgpc.structure import ModelStructure
 from nlgpc.validation import check_choice, check_int
 
@@ -246,7 +246,7 @@ class NLGPC:
                 Gi, ri, li, hi_ = (np.ascontiguousarray(v[..., i]) for v in (Gs, r, lo, hi))
                 zb = box_lsq(Gi, ri, float(lam[i]), li, hi_)
             except (ValueError, np.linalg.LinAlgError) as exc:
-                halt[int(i)] = reasons.controller_trouble(str(exc))
+                halt[int(i)] = controller_trouble(str(exc))
                 continue
             clipped[i] = not (lo[0, i] <= z[0, i] <= hi[0, i])
             z[:, i] = zb

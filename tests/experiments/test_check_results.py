@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.app.errors import ConfigError
+from experiments.app.entry import ConfigError
 from experiments.app.io import FIGURES, RESULTS
 from experiments.checks import products as pr
 from experiments.checks import results as cr

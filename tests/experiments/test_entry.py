@@ -12,8 +12,7 @@ from typing import Any
 
 import pytest
 
-from experiments.app.entry import INTERRUPTED, TERMINATED, command
-from experiments.app.errors import ConfigError
+from experiments.app.entry import INTERRUPTED, TERMINATED, ConfigError, command
 
 ROOT = Path(__file__).resolve().parents[2]
 

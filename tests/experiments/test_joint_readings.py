@@ -9,7 +9,7 @@ import itertools
 import pandas as pd
 import pytest
 
-from experiments.app.errors import ConfigError
+from experiments.app.entry import ConfigError
 from experiments.claims.headline import AT, DEPENDS, NOT_RUN, headlines, parse_joint
 from experiments.claims.keys import RunKey, Task
 from experiments.claims.robust import JOINT, flips, labels

@@ -173,3 +173,21 @@ def test_tests_are_arranged_by_layer() -> None:
     # basenames stay unique: pytest imports both folders' modules by basename
     names = [p.name for p in tests.rglob("test_*.py")]
     assert len(names) == len(set(names))
+
+
+# entry points: a console script's or `python -m`'s shim, whose one job is to call the app
+ENTRY_POINTS = ("experiments/run.py", "experiments/plot.py", "experiments/app/cli.py")
+SMALLEST = 40  # lines: a module shorter than this is a piece of some other module's role
+
+
+def test_no_module_under_40_lines_but_entry_points() -> None:
+    small = [
+        str(p.relative_to(ROOT))
+        for package in ("nlgpc", "experiments")
+        for p in sorted((ROOT / package).rglob("*.py"))
+        if p.name not in ("__init__.py", "__main__.py")
+        and str(p.relative_to(ROOT)) not in ENTRY_POINTS
+        and len(p.read_text(encoding="utf-8").splitlines()) < SMALLEST
+    ]
+    assert small == [], f"modules under {SMALLEST} lines (merge each into its role's module)"
+    assert all((ROOT / e).exists() for e in ENTRY_POINTS)  # the exceptions are real files

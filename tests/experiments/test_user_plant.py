@@ -11,7 +11,7 @@ import pytest
 
 from experiments.app.build import build, run_config
 from experiments.app.compose import compose_config
-from experiments.app.errors import ConfigError
+from experiments.app.entry import ConfigError
 from experiments.app.models import user_identification
 from experiments.examples.vandevusse import VanDeVussePlant, steady_state
 from nlgpc.identification import fit_structure
