@@ -20,7 +20,13 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.signal import lfilter, lfiltic
 
 from nlgpc import rk4
-from nlgpc.plants.cstr import MIN_PER_HOUR, CSTRParams, CSTRPlant, held_rhs, steady_state_feed
+from nlgpc.plants.cstr import (
+    MIN_PER_HOUR,
+    CSTRParams,
+    CSTRPlant,
+    scalar_held_rhs,
+    steady_state_feed,
+)
 from nlgpc.plants.hammerstein import HammersteinPlant
 from nlgpc.structure import ModelStructure
 from nlgpc.validation import check_float, check_int
@@ -296,7 +302,7 @@ class SampledReactor:
         T = self.To0
         y[0] = T
         for t in range(n - 1):
-            T = rk4.substeps(held_rhs(float(u[t]), p), T, h, m, tape=sub[t])
+            T = rk4.substeps(scalar_held_rhs(float(u[t]), p), T, h, m, tape=sub[t])
             y[t + 1] = T
         return y, sub
 

@@ -133,6 +133,22 @@ def held_rhs(Fi: Temperature, p: CSTRParams) -> Callable[[Temperature], Temperat
     return lambda To: rhs(To, Fi, p)
 
 
+def scalar_held_rhs(Fi: float, p: CSTRParams) -> Callable[[float], float]:
+    """:func:`held_rhs` for one temperature, in Python floats: the same floats as
+    :func:`rhs` (the same operations in the same order, the constant products taken
+    once, the exponential still :func:`numpy.exp`), about five times faster on the
+    hot path of the limit's forward pass (:class:`nlgpc.adjoint.SampledReactor`)."""
+    c_q = p.k0 * p.V * p.minus_dH  # k0 V (−ΔH), multiplied left to right as in rhs
+    m_dE, R, Ti, mc = -p.dE, p.R, p.Ti, p.M * p.Cp
+    fc = float(Fi) * p.Cp
+    exp = np.exp
+
+    def f(To: float) -> float:
+        return (fc * (Ti - To) + c_q * float(exp(m_dE / (R * To)))) / mc
+
+    return f
+
+
 def rk4_sample(To: float, Fi: float, Ts_hours: float, n_sub: int, p: CSTRParams) -> float:
     """Integrate eq. 75 over one sample with ``n_sub`` RK4 steps (zero-order hold).
 

@@ -28,7 +28,7 @@ from nlgpc.optimal import (
     static_start,
 )
 from nlgpc.plants import CSTRParams, CSTRPlant, HammersteinPlant
-from nlgpc.plants.cstr import rhs, rk4_step
+from nlgpc.plants.cstr import rhs, rk4_step, scalar_held_rhs
 from nlgpc.structure import ModelStructure
 
 MODELS = ("model1", "model2", "model3", "model4")
@@ -135,6 +135,16 @@ def test_rk4_tangent_matches_finite_differences_of_the_plants_rk4_step() -> None
         fd_F = (rk4_step(a, b + 1.0, h, p) - rk4_step(a, b - 1.0, h, p)) / 2.0
         assert dT[i] == pytest.approx(fd_T, rel=1e-8)
         assert dF[i] == pytest.approx(fd_F, rel=1e-6)
+
+
+def test_scalar_rhs_is_rhs_bit_for_bit() -> None:
+    """The forward pass's float right-hand side gives rhs's floats, numbers or arrays."""
+    p = CSTRParams()
+    To = RNG.uniform(300.0, 900.0, 2000)
+    Fi = RNG.uniform(1e4, 5e4, 2000)
+    fast = [scalar_held_rhs(float(f), p)(float(t)) for t, f in zip(To, Fi, strict=True)]
+    np.testing.assert_array_equal(fast, rhs(To, Fi, p))
+    assert scalar_held_rhs(np.float64(2e4), p)(450.0) == rhs(450.0, 2e4, p)
 
 
 def test_reactor_adjoint_matches_finite_differences() -> None:
