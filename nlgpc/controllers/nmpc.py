@@ -348,6 +348,20 @@ class NMPC:
         self.log.capped.append(bool(capped))
         return np.asarray(sol["x"], dtype=float).ravel(), bool(capped)
 
+    def repeat(self, starts: list[Array], i: int) -> None:
+        """Log start ``i`` of this step as the solve of its first equal start.
+
+        IPOPT from the same start with the same parameters and bounds runs the same
+        iterates (it keeps nothing between calls), so a start equal to an earlier one
+        (the warm start of ``Nu = 1`` is u(t−1) held; at a steady state so is every
+        shifted plan) is not solved again: its J equals its twin's, which can never
+        beat itself. The log still counts it, with its twin's iterations and cap.
+        """
+        twin = next(j for j in range(i) if np.array_equal(starts[i], starts[j]))
+        k = len(self.log.iterations) - i + twin  # every start of the step logs one entry
+        self.log.iterations.append(self.log.iterations[k])
+        self.log.capped.append(self.log.capped[k])
+
     def step(self, t: int, theta: Array, w: Array) -> StepRecord:
         """Minimise J over the box from every start; apply u(t) = z[0] of the best."""
         tn, h, m = self.tuning, self.h, self._m
@@ -361,7 +375,10 @@ class NMPC:
         with np.errstate(all="ignore"):
             j0 = self.cost(theta, t, starts[0], wf)[0]
             best, jbest, capped = starts[0], np.inf, False
-            for z0 in starts:
+            for i, z0 in enumerate(starts):
+                if any(np.array_equal(z0, s0) for s0 in starts[:i]):
+                    self.repeat(starts, i)  # its twin's solve, J and record: nothing new
+                    continue
                 z, cap = self.solve(z0, p)
                 z = np.clip(z, self.lo, self.hi)
                 jz = self.cost(theta, t, z, wf)[0] if np.all(np.isfinite(z)) else np.inf

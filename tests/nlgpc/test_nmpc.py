@@ -217,6 +217,23 @@ def test_multistart_runs_every_start_and_beats_its_warm_start() -> None:
     assert ms.cost(plant.theta, t, ms._z, wf)[0] <= ms.cost(plant.theta, t, z_local, wf)[0]
 
 
+def test_a_repeated_start_is_not_solved_again_and_changes_nothing() -> None:
+    """Nu = 1: the held start is the warm start at every step, so two starts solve once
+    a step, log twice (the twin's record) and run the local NMPC's loop bit for bit."""
+    plant = HammersteinPlant.paper("model2", noise_var=1e-3)
+    tn = Tuning(N1=2, N2=3, Nu=1, lam=1e-4)
+    local = NMPC(plant.structure, tn, (-100.0, 100.0))
+    twice = NMPC(plant.structure, tn, (-100.0, 100.0), starts=2)
+    calls = []
+    solve = twice.solve
+    twice.solve = lambda z0, p: calls.append(1) or solve(z0, p)  # type: ignore[method-assign]
+    a, b = _run(plant, local), _run(plant, twice)
+    assert np.array_equal(a.u, b.u) and np.array_equal(a.y, b.y)
+    assert len(calls) == W.size == len(local.log.iterations)
+    assert len(twice.log.iterations) == len(twice.log.capped) == 2 * W.size - 1
+    assert twice.log.iterations[1:3] == [local.log.iterations[1]] * 2
+
+
 def test_iteration_cap_is_detected_and_flagged() -> None:
     """maxiter = 1 cannot converge from a step change: the solves stop at the cap, the log
     counts them and the loop's counters carry the ``iteration_cap`` fallback."""
