@@ -139,9 +139,9 @@ def test_rk4_tangent_matches_finite_differences_of_the_plants_rk4_step() -> None
 
 def test_scalar_rhs_is_rhs_bit_for_bit() -> None:
     """The forward pass's float right-hand side gives rhs's floats, numbers or arrays."""
-    p = CSTRParams()
-    To = RNG.uniform(300.0, 900.0, 2000)
-    Fi = RNG.uniform(1e4, 5e4, 2000)
+    p, rng = CSTRParams(), np.random.default_rng(7)  # its own: the others' RNG draws stay
+    To = rng.uniform(300.0, 900.0, 2000)
+    Fi = rng.uniform(1e4, 5e4, 2000)
     fast = [scalar_held_rhs(float(f), p)(float(t)) for t, f in zip(To, Fi, strict=True)]
     np.testing.assert_array_equal(fast, rhs(To, Fi, p))
     assert scalar_held_rhs(np.float64(2e4), p)(450.0) == rhs(450.0, 2e4, p)
