@@ -22,7 +22,13 @@ from nlgpc.bounds import Lifted, Problem, branch_and_bound, dual_bound, obbt, re
 from nlgpc.optimal import DifferenceEquation
 from nlgpc.structure import ModelStructure
 
-RNG = np.random.default_rng(25)
+SEED = 25  # every test draws from a generator of its own, seeded alike
+
+
+def fresh_rng() -> np.random.Generator:
+    return np.random.default_rng(SEED)
+
+
 # models 2 and 3 of Table 1 (eq. 59, 60), written out: A, B_1, B_2
 MODEL2 = ([0.022, -0.7991], [0.029, 0.0269], [0.021, 0.003])
 MODEL3 = ([0.022, -0.7991], [0.029, 0.0269, 0.0156], [0.021, 0.003, 0.0023])
@@ -43,10 +49,11 @@ def _box(m: int, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
 def test_lifted_outputs_are_the_plants_recursion(coeffs, d) -> None:  # type: ignore[no-untyped-def]
     """y = y_0 + H_1 u + H_2 u² equals DifferenceEquation.forward, and the LP's
     equalities hold at (u, u², y) of the recursion."""
+    rng = fresh_rng()  # its own draws, whatever ran before it
     model = _model(*coeffs, d=d)
     n = 60
     L = Lifted.of(model, n)
-    u = RNG.uniform(-3, 3, n)
+    u = rng.uniform(-3, 3, n)
     u[L.m :] = u[L.m - 1]
     y, _ = model.forward(u)
     np.testing.assert_allclose(L.outputs(u[: L.m]), y, rtol=0, atol=1e-12)
@@ -161,6 +168,7 @@ def test_lp_agrees_with_a_second_formulation() -> None:
 def test_dual_bound_holds_at_any_multipliers() -> None:
     """Weak duality: the Lagrangian value at random λ ≥ 0, μ is below the LP's optimum
     (and the certified bound at HiGHS's multipliers is the best of them)."""
+    rng = fresh_rng()  # its own draws, whatever ran before it
     model = _model(*MODEL2)
     L = Lifted.of(model, 30)
     w = np.where(np.arange(30) >= 10, 1.0, 0.0)
@@ -170,8 +178,8 @@ def test_dual_bound_holds_at_any_multipliers() -> None:
     lp = prob.build(lo, hi, tg, None)
     rel = relax(prob, lo, hi, tg, rounds=1)
     for _ in range(20):
-        lam = RNG.exponential(0.1, lp.A.shape[0])
-        mu = RNG.normal(0.0, 0.5, lp.E.shape[0])
+        lam = rng.exponential(0.1, lp.A.shape[0])
+        mu = rng.normal(0.0, 0.5, lp.E.shape[0])
         val, err = dual_bound(lp, lam, mu)
         assert val <= rel.objective and err >= 0
         assert val <= rel.bound + 1e-9

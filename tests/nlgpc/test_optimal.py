@@ -33,7 +33,11 @@ from nlgpc.structure import ModelStructure
 
 MODELS = ("model1", "model2", "model3", "model4")
 W = np.where((np.arange(200) // 50) % 2 == 0, 1.0, 0.0)  # the paper's schedule, 1 ↔ 0
-RNG = np.random.default_rng(20240616)
+SEED = 20240616  # every test draws from a generator of its own, seeded alike
+
+
+def fresh_rng() -> np.random.Generator:
+    return np.random.default_rng(SEED)
 
 
 def _plant_outputs(plant, u: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
@@ -45,16 +49,18 @@ def _plant_outputs(plant, u: np.ndarray) -> np.ndarray:  # type: ignore[no-untyp
 
 @pytest.mark.parametrize("model", MODELS)
 def test_difference_equation_is_the_plant(model: str) -> None:
+    rng = fresh_rng()  # its own draws, whatever ran before it
     plant = HammersteinPlant.paper(model, noise_var=0.0)
-    u = RNG.uniform(-3.0, 3.0, 120)
+    u = rng.uniform(-3.0, 3.0, 120)
     y, _ = DifferenceEquation.of(plant).forward(u)
     np.testing.assert_allclose(y, _plant_outputs(plant, u), rtol=0, atol=1e-13)
 
 
 def test_reactor_is_the_plant_bit_for_bit() -> None:
     """The same rk4_step calls with the same sub-step: the same floats as CSTRPlant."""
+    rng = fresh_rng()  # its own draws, whatever ran before it
     plant = CSTRPlant(n_sub=7, Ts_min=0.5)
-    u = RNG.uniform(1e4, 5e4, 60)
+    u = rng.uniform(1e4, 5e4, 60)
     y, sub = SampledReactor.of(plant).forward(u)
     np.testing.assert_array_equal(y, _plant_outputs(plant, u))
     assert sub.shape == (59, 7)
@@ -67,8 +73,9 @@ def _directional_fd(model, u: np.ndarray, q: np.ndarray, v: np.ndarray, h: float
 
 @pytest.mark.parametrize("model", MODELS)
 def test_difference_equation_adjoint_matches_finite_differences(model: str) -> None:
+    rng = fresh_rng()  # its own draws, whatever ran before it
     dyn = DifferenceEquation.of(HammersteinPlant.paper(model, noise_var=0.0))
-    u, q = RNG.uniform(-2.0, 4.0, 80), RNG.standard_normal(80)
+    u, q = rng.uniform(-2.0, 4.0, 80), rng.standard_normal(80)
     _, tape = dyn.forward(u)
     g = dyn.adjoint(u, tape, q)
     for k in (0, 1, 17, 40, 77, 78, 79):  # single inputs, the last ones too (no effect)
@@ -76,23 +83,24 @@ def test_difference_equation_adjoint_matches_finite_differences(model: str) -> N
         e[k] = 1.0
         assert g[k] == pytest.approx(_directional_fd(dyn, u, q, e, 1e-6), rel=1e-6, abs=1e-10)
     for _ in range(3):  # random directions: every input at once
-        v = RNG.standard_normal(80)
+        v = rng.standard_normal(80)
         assert g @ v == pytest.approx(_directional_fd(dyn, u, q, v, 1e-6), rel=1e-6)
     assert g[-1] == 0.0  # u(n−1) moves no output of the run
 
 
 def test_difference_equation_adjoint_with_lag_dead_time_and_rest() -> None:
     """A structure the paper's models do not have: bilinear lag 1, nonzero rest values."""
+    rng = fresh_rng()  # its own draws, whatever ran before it
     s, th = ModelStructure.from_polynomials([1.0, -0.6, 0.1], [[0.3, 0.2], [0.05]], [0.02, 0.01],
                                             lag=1)  # fmt: skip
     dyn = DifferenceEquation(s, th, y_rest=0.4, u_rest=-0.3)
     s_d, th_d = ModelStructure.from_polynomials([1.0, -0.5], [[0.4, 0.1], [0.1]], d=2)
     dyn_d = DifferenceEquation(s_d, th_d)
     for m in (dyn, dyn_d):
-        u, q = RNG.uniform(-1.0, 1.0, 40), RNG.standard_normal(40)
+        u, q = rng.uniform(-1.0, 1.0, 40), rng.standard_normal(40)
         _, tape = m.forward(u)
         g = m.adjoint(u, tape, q)
-        v = RNG.standard_normal(40)
+        v = rng.standard_normal(40)
         assert g @ v == pytest.approx(_directional_fd(m, u, q, v, 1e-6), rel=1e-6)
     assert dyn_d.delay == 3
 
@@ -101,12 +109,13 @@ def test_linear_filter_and_sample_by_sample_recursions_agree() -> None:
     """Without a bilinear term the recursions run as the filter 1/A (lfilter); a zero
     bilinear term takes the sample-by-sample path: the same outputs and gradient, from
     rest values that are not zero."""
+    rng = fresh_rng()  # its own draws, whatever ran before it
     A, B = [1.0, -0.9, 0.2], [[0.3, 0.2], [0.05, 0.01]]
     s_f, th_f = ModelStructure.from_polynomials(A, B)
     s_l, th_l = ModelStructure.from_polynomials(A, B, [0.0, 0.0])
     filt = DifferenceEquation(s_f, th_f, y_rest=0.7, u_rest=0.2)
     loop = DifferenceEquation(s_l, th_l, y_rest=0.7, u_rest=0.2)
-    u, q = RNG.uniform(-1.0, 2.0, 60), RNG.standard_normal(60)
+    u, q = rng.uniform(-1.0, 2.0, 60), rng.standard_normal(60)
     (yf, tf), (yl, tl) = filt.forward(u), loop.forward(u)
     np.testing.assert_allclose(yf, yl, rtol=1e-13, atol=1e-13)
     assert yf[0] == pytest.approx(0.7 * 0.9 - 0.7 * 0.2 + 0.5 * 0.2 + 0.06 * 0.04)
@@ -139,7 +148,7 @@ def test_rk4_tangent_matches_finite_differences_of_the_plants_rk4_step() -> None
 
 def test_scalar_rhs_is_rhs_bit_for_bit() -> None:
     """The forward pass's float right-hand side gives rhs's floats, numbers or arrays."""
-    p, rng = CSTRParams(), np.random.default_rng(7)  # its own: the others' RNG draws stay
+    p, rng = CSTRParams(), np.random.default_rng(7)  # its own: the others' rng draws stay
     To = rng.uniform(300.0, 900.0, 2000)
     Fi = rng.uniform(1e4, 5e4, 2000)
     fast = [scalar_held_rhs(float(f), p)(float(t)) for t, f in zip(To, Fi, strict=True)]
@@ -148,24 +157,26 @@ def test_scalar_rhs_is_rhs_bit_for_bit() -> None:
 
 
 def test_reactor_adjoint_matches_finite_differences() -> None:
+    rng = fresh_rng()  # its own draws, whatever ran before it
     plant = CSTRPlant()
     dyn = SampledReactor.of(plant)
     n = 40
-    u = RNG.uniform(1.2e4, 3e4, n)
-    q = RNG.standard_normal(n)
+    u = rng.uniform(1.2e4, 3e4, n)
+    q = rng.standard_normal(n)
     _, tape = dyn.forward(u)
     g = dyn.adjoint(u, tape, q)
     for k in (0, 5, 20, 38):
         e = np.zeros(n)
         e[k] = 1.0
         assert g[k] == pytest.approx(_directional_fd(dyn, u, q, e, 1.0), rel=1e-6)
-    v = RNG.standard_normal(n) * 1e3
+    v = rng.standard_normal(n) * 1e3
     assert g @ v == pytest.approx(_directional_fd(dyn, u, q, v, 1e-3), rel=1e-6)
     assert g[-1] == 0.0
 
 
 def test_smoothed_abs_is_bracketed_and_tightens_to_the_iae() -> None:
-    e = np.concatenate([RNG.standard_normal(500) * 10.0 ** RNG.uniform(-8, 1, 500), [0.0]])
+    rng = fresh_rng()  # its own draws, whatever ran before it
+    e = np.concatenate([rng.standard_normal(500) * 10.0 ** rng.uniform(-8, 1, 500), [0.0]])
     iae = float(np.abs(e).sum())
     gaps = []
     for eps in (1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6):
@@ -311,10 +322,11 @@ def test_screened_starts_carried_on_repeat_the_whole_run_bit_for_bit() -> None:
     """A two-phase multistart: screened starts run the first stage, the ``keep`` best go
     on; a start carried on has the same stages as the same start run whole (so the
     regression's re-run of a best start alone reproduces it)."""
+    rng = fresh_rng()  # its own draws, whatever ran before it
     st = ModelStructure(nA=2, nB=(1, 1))
     model = DifferenceEquation(st, [0.022, -0.7991, 0.029, 0.0269, 0.021, 0.003])
     w = np.where((np.arange(40) // 10) % 2 == 0, 1.0, 0.0)
-    starts = {f"s{i}": RNG.uniform(-2, 2, w.size) for i in range(4)}
+    starts = {f"s{i}": rng.uniform(-2, 2, w.size) for i in range(4)}
     stages = (1e-1, 1e-2, 1e-3)
     lim = solve(model, w, 10, (-100, 100), starts, stages=stages, screened=list(starts), keep=2)
     runs = {r.name: r for r in lim.runs}
