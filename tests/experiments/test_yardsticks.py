@@ -3,6 +3,7 @@ the figures."""
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 
@@ -85,8 +86,14 @@ def test_rows_and_ratios_noise_free_model1(short_sweep: None) -> None:
     assert rows.loc["nmpc_local", ["N1", "N2", "Nu"]].tolist() == [2.0, 3.0, 1.0]
 
 
-def test_unstable_controller_has_an_infinite_ratio_and_lam1_does_not(short_sweep: None) -> None:
-    runs = ys.model_runs("model2", False, [0])
+def test_unstable_controller_has_an_infinite_ratio_and_lam1_does_not() -> None:
+    """Model 2 noise-free: only the rows asserted on and their floor are run (each row of
+    model_rows depends on its own runs and the floors'; every configuration is run in
+    :func:`test_rows_and_ratios_noise_free_model1`)."""
+    wanted = {"gpc_adaptive", "gpc_adaptive_lam1", "nmpc_local"}
+    configs = ys.model_configs("model2", False)
+    assert wanted <= set(configs)
+    runs = {name: ys.iae_runs(ov, [0]) for name, ov in configs.items() if name in wanted}
     rows = pd.DataFrame(ys.model_rows("model2", False, runs, {})).set_index("controller")
     assert rows.loc["gpc_adaptive", "unstable_frac"] == 1.0  # Table 1's λ leaves the envelope
     assert math.isinf(rows.loc["gpc_adaptive", "ratio_to_nmpc_local"])
@@ -246,18 +253,37 @@ def test_figure_data_labels_an_infinite_median_unstable(fake: pd.DataFrame) -> N
 
 
 @pytest.mark.slow
-def test_main_writes_the_same_files_twice(tmp_path, short_sweep) -> None:  # type: ignore[no-untyped-def]
+def test_main_writes_the_same_files_twice(tmp_path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Two runs of main() on model 1, the first with the study's worker pool, the second in
+    this process (the numbers must not depend on the workers), write the same files.
+
+    Sizes: one seed, the sweep cut to N2 = 3 (its multistart rows are built as in
+    :func:`test_rows_and_ratios_noise_free_model1`; nmpc_multistart's random starts are
+    here), and each limit from its committed best start alone (as the regression runs it;
+    every start is run by :func:`test_the_limit_row_is_its_replay_through_the_plant`):
+    every kind of row, file and figure is written, and sameness does not depend on how
+    many there are.
+    """
+    monkeypatch.setattr(ys, "HORIZONS", (3,))
+    monkeypatch.setattr(ys, "MULTISTART_HORIZONS", ())
+    from experiments.app.io import RESULTS
+
+    starts = {k: v for k, v in ys.best_starts(RESULTS).items() if k[0] == "model1"}
+    assert set(starts) == {("model1", name) for name in ys.LIMITS}
+    pooled = ys.yardsticks
     out = []
-    for k in ("a", "b"):
+    for k, workers in (("a", ys.WORKERS), ("b", 1)):
+        monkeypatch.setattr(ys, "yardsticks", functools.partial(pooled, workers=workers))
         res, fig = tmp_path / k / "results", tmp_path / k / "figures"
         res.mkdir(parents=True)
         fig.mkdir()
-        ys.main(seeds=[0, 1], results=res, figures=fig, models=("model1",))
+        ys.main(seeds=[0], results=res, figures=fig, models=("model1",), starts=starts)
         out.append(
             [res / "yardsticks.csv", res / "yardsticks_limit.csv"]
             + [fig / f"{stem}.{ext}" for stem in ("yardsticks", "yardsticks_limit")
                for ext in ("png", "pdf")]
         )  # fmt: skip
+    assert ys.WORKERS > 1  # the first run did use the pool
     # every number bit for bit but NMPC's CPU times (the machine's: experiments.checks.path)
     strip = [pd.read_csv(f[0], dtype=str).drop(columns=list(MACHINE)) for f in out]
     pd.testing.assert_frame_equal(strip[0], strip[1])
@@ -267,9 +293,10 @@ def test_main_writes_the_same_files_twice(tmp_path, short_sweep) -> None:  # typ
     for a, b in zip(out[0][1:], out[1][1:], strict=True):
         assert a.read_bytes() == b.read_bytes(), f"{a.name} differs between two runs"
     df = pd.read_csv(out[0][0])
-    # + nmpc_multistart, the sweep N2 ∈ {3, 10} and its multistart N2 = 10
-    n_free = len(yr.ADAPTIVE) + len(yr.FLOORS) + 1 + 3 + len(ys.LIMITS)
+    # + nmpc_multistart and the sweep N2 = 3
+    n_free = len(yr.ADAPTIVE) + len(yr.FLOORS) + 1 + 1 + len(ys.LIMITS)
     assert len(df) == len(yr.ADAPTIVE) + len(yr.FLOORS) + n_free
+    assert {"nmpc_multistart", "nmpc_local_N3"} <= set(df["controller"])
     assert {"ratio_to_nmpc_local_q10", "ratio_to_optimal_q90", "ratio_to_optimal_high"} <= set(df)
     assert {"ratio_whole_to_optimal_whole", "ratio_whole_to_optimal_whole_q90"} <= set(df)
     lim = pd.read_csv(out[0][1])
