@@ -54,14 +54,18 @@ def test_without_dead_time_the_floor_is_the_white_noise() -> None:
 
 
 def test_noisy_true_model_nmpc_does_not_beat_the_floor() -> None:
-    """The floor bounds every causal controller: the mean IAE of 12 seeds of NMPC on the
+    """The floor bounds every causal controller: the mean IAE of 4 seeds of NMPC on the
     true model (post-start-up window) is above it (and within a factor 2: the bound is
-    not loose on a model NMPC controls well)."""
+    not loose on a model NMPC controls well).
+
+    4 seeds suffice: each seed's IAE alone lies between 1.7 and 2.0 floors (seeds 0-11),
+    so the mean's margin to either bound does not rest on averaging many seeds.
+    """
     plant = HammersteinPlant.paper("model2", noise_var=1e-3)
     w = np.repeat([0.0, 1.0, 0.0, 1.0], 50)
     ctl = NMPC(plant.structure, Tuning(N1=1, N2=5, Nu=5, lam=1e-4), (-100.0, 100.0))
     res = run_batch(
-        plant, ctl, w, rngs=[np.random.default_rng(s) for s in range(12)], bounds=(-100, 100),
+        plant, ctl, w, rngs=[np.random.default_rng(s) for s in range(4)], bounds=(-100, 100),
         theta=plant.theta,
     )  # fmt: skip
     e = np.abs(w[50:, None] - res.y[50:])
