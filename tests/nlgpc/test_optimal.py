@@ -300,21 +300,31 @@ def test_committed_limit_is_below_every_controller_on_every_model() -> None:
 def test_screened_starts_carried_on_repeat_the_whole_run_bit_for_bit() -> None:
     """A two-phase multistart: screened starts run the first stage, the ``keep`` best go
     on; a start carried on has the same stages as the same start run whole (so the
-    regression's re-run of a best start alone reproduces it)."""
+    regression's re-run of a best start alone reproduces it).
+
+    The inputs are bounded by ±2 (not ±100): the limit is then far from deadbeat, the four
+    starts end the first stage at distinct IAEs, and each solve takes a fraction of a
+    second (within ±100 the random starts wander for tens of seconds); the bit-for-bit
+    claim does not depend on the bounds. The starts come from a generator of their own, so
+    they do not depend on the order the tests run in.
+    """
     st = ModelStructure(nA=2, nB=(1, 1))
     model = DifferenceEquation(st, [0.022, -0.7991, 0.029, 0.0269, 0.021, 0.003])
     w = np.where((np.arange(40) // 10) % 2 == 0, 1.0, 0.0)
-    starts = {f"s{i}": RNG.uniform(-2, 2, w.size) for i in range(4)}
+    rng = np.random.default_rng(20240616)
+    starts = {f"s{i}": rng.uniform(-2, 2, w.size) for i in range(4)}
     stages = (1e-1, 1e-2, 1e-3)
-    lim = solve(model, w, 10, (-100, 100), starts, stages=stages, screened=list(starts), keep=2)
+    bounds = (-2.0, 2.0)
+    lim = solve(model, w, 10, bounds, starts, stages=stages, screened=list(starts), keep=2)
     runs = {r.name: r for r in lim.runs}
     carried = [n for n, r in runs.items() if len(r.stages) == len(stages)]
     assert len(carried) == 2 and all(len(r.stages) in (1, 3) for r in runs.values())
     first = sorted(runs, key=lambda n: runs[n].stages[0].iae)
     assert set(carried) == set(first[:2])  # the best by the first stage's exact IAE
+    assert runs[first[1]].stages[0].iae < runs[first[2]].stages[0].iae  # no tie at the cut
     for name in carried:
-        alone = solve(model, w, 10, (-100, 100), {name: starts[name]}, stages=stages)
+        alone = solve(model, w, 10, bounds, {name: starts[name]}, stages=stages)
         assert alone.runs[0].stages == runs[name].stages
         np.testing.assert_array_equal(alone.runs[0].u, runs[name].u)
     with pytest.raises(ValueError, match="screened"):
-        solve(model, w, 10, (-100, 100), starts, stages=stages, screened=["nope"])
+        solve(model, w, 10, bounds, starts, stages=stages, screened=["nope"])
