@@ -271,20 +271,23 @@ def test_a_verdict_that_does_not_follow_from_n_and_n_pass_is_named(multiverse) -
 
 
 def test_missing_rows_readings_and_wrong_flags_are_named(multiverse) -> None:
-    gone_row = multiverse.drop(index=_first(multiverse, ledger="A7", claim="C4a"))
+    """Five independent faults in one table, each named: a claims-table row gone, a
+    reading gone, a wrong default flag, a second seed count, a duplicated row. One
+    check of the whole file (it collects every problem, it stops at none), where five
+    copies of the table were once checked one fault each."""
+    df = multiverse.drop(index=_first(multiverse, ledger="A7", claim="C4a"))
+    df = df[df["option"] != "To0=483"].copy()
+    df.loc[_first(df, ledger="A2", claim="C1"), "default"] = True
+    df.loc[7, "seeds"] = 10  # the default reading's C2b
+    df = pd.concat([df, multiverse.loc[[3]]], ignore_index=True)  # the default's C1c again
+    problems = multiverse_problems(df)
     assert any("A7 regressors=incremental: claims-table rows missing: C4a" in p
-               for p in multiverse_problems(gone_row))  # fmt: skip
-    gone_reading = multiverse[multiverse["option"] != "To0=483"]
-    assert "reading A13 To0=483: missing" in multiverse_problems(gone_reading)
-    assert "ledger A13: no reading of it" in multiverse_problems(gone_reading)
-    flag = multiverse.copy()
-    flag.loc[_first(flag, ledger="A2", claim="C1"), "default"] = True
-    assert any("A2 period=25 C1: default = True" in p for p in multiverse_problems(flag))
-    seeds = multiverse.copy()
-    seeds.loc[7, "seeds"] = 10
-    assert any("one positive seed count expected" in p for p in multiverse_problems(seeds))
-    dup = pd.concat([multiverse, multiverse.iloc[[3]]], ignore_index=True)
-    assert any("2 rows, one expected" in p for p in multiverse_problems(dup))
+               for p in problems)  # fmt: skip
+    assert "reading A13 To0=483: missing" in problems
+    assert "ledger A13: no reading of it" in problems
+    assert any("A2 period=25 C1: default = True" in p for p in problems)
+    assert any("one positive seed count expected" in p for p in problems)
+    assert any("default default C1c: 2 rows, one expected" in p for p in problems), problems
 
 
 def test_a_row_its_switch_did_not_reach_repeats_the_default(multiverse) -> None:
