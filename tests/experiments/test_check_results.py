@@ -236,18 +236,20 @@ def multiverse() -> pd.DataFrame:
 
 
 def test_a_stale_label_or_a_second_default_verdict_is_named(multiverse) -> None:
+    """Three faults of claims.csv in one check with it (the check of the claims is most of
+    its cost): a stale robustness label, a stale headline, and a default count that the
+    multiverse's default reading does not give; each named once, nothing else."""
     claims = pd.read_csv(RESULTS / "claims.csv")
     stale = claims.copy()
     stale.loc[stale["claim"] == "C6b", "robust"] = "robust-looking but wrong"
     stale.loc[stale["claim"] == "C1b", "headline"] = "refuted"
+    i = int(stale.index[stale["claim"] == "C2e"][0])
+    stale.loc[i, "n_pass"] = int(stale.loc[i, "n_pass"]) + 1
     problems = multiverse_problems(multiverse, stale)
     assert sum(p.startswith("claims.csv C6b: robust") for p in problems) == 1, problems
     assert sum(p.startswith("claims.csv C1b: headline") for p in problems) == 1, problems
-    assert all(p.startswith(("claims.csv C6b", "claims.csv C1b")) for p in problems), problems
-    other = claims.drop(columns="headline")  # the headlines are not what this part is about
-    i = int(other.index[other["claim"] == "C2e"][0])
-    other.loc[i, "n_pass"] = int(other.loc[i, "n_pass"]) + 1
-    assert any(p.startswith("default C2e: n_pass") for p in multiverse_problems(multiverse, other))
+    assert sum(p.startswith("default C2e: n_pass") for p in problems) == 1, problems
+    assert len(problems) == 3, problems
 
 
 def _first(df: pd.DataFrame, **where) -> int:  # type: ignore[no-untyped-def]
