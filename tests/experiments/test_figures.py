@@ -400,15 +400,22 @@ def test_band_figure_is_drawn_from_the_stored_csv(tmp_path):
 
 
 @pytest.mark.slow
-def test_draw_all_draws_a_band_companion_where_bands_are_stored(paper_results, tmp_path):
+def test_draw_all_draws_a_band_companion_where_bands_are_stored(
+    paper_results, tmp_path, monkeypatch
+):
+    """fig3 with stored bands beside fig4 without: a companion for fig3 only (every figure
+    is drawn by test_draw_all_writes_every_figure; two runs show where a companion goes)."""
     import shutil
 
+    few = ("fig3", "fig4")
+    monkeypatch.setattr(figures, "EXPERIMENTS", {k: EXPERIMENTS[k] for k in few})
+    monkeypatch.setattr(figures, "COMPARISONS", {})
     res = tmp_path / "results"
     shutil.copytree(paper_results, res)
     write_csv(_band_frame(), res / "bands" / "fig3.csv")
     names = {p.name for p in figures.draw_all(res, tmp_path / "figures")}
-    extra = names - {f"{stem}.{ext}" for stem in EXPECTED_STEMS for ext in ("png", "pdf")}
-    assert extra == {"fig3_nlgpc_model2_bands.png", "fig3_nlgpc_model2_bands.pdf"}
+    stems = ("fig3_nlgpc_model2", "fig4_gpc_model2", "fig3_nlgpc_model2_bands")
+    assert names == {f"{stem}.{ext}" for stem in stems for ext in ("png", "pdf")}
 
 
 def test_committed_bands_cover_every_run_over_the_claims_seeds():
