@@ -13,9 +13,9 @@ from nlgpc.controllers import NMPC
 W = np.repeat([1.0, 0.0, 0.5], 30)
 
 
-def _run(plant: HammersteinPlant, ctl, bounds=(-100.0, 100.0)):  # type: ignore[no-untyped-def]
+def _run(plant: HammersteinPlant, ctl, bounds=(-100.0, 100.0), w=W):  # type: ignore[no-untyped-def]
     return run_closed_loop(
-        plant, ctl, W, rng=np.random.default_rng(0), bounds=bounds, theta=plant.theta
+        plant, ctl, w, rng=np.random.default_rng(0), bounds=bounds, theta=plant.theta
     )
 
 
@@ -190,12 +190,18 @@ def test_ipopt_optimum_is_slsqps(model: str, N2: int) -> None:
 @pytest.mark.parametrize("starts", [1, 5])
 def test_closed_loop_is_deterministic(starts: int) -> None:
     """Same controller settings → the same run bit for bit (the random starts' Generator
-    is reseeded with the loop), twice in one process and on a fresh controller."""
+    is reseeded with the loop), twice in one process and on a fresh controller.
+
+    The first 40 samples of the schedule (its change at t = 30 included): the random
+    starts are drawn at every step, so 40 steps show the reseeding as 90 do.
+    """
     plant = HammersteinPlant.paper("model2", noise_var=1e-3)
     tn = Tuning(N1=1, N2=5, Nu=5, lam=1e-4)
     ctl = NMPC(plant.structure, tn, (-100.0, 100.0), starts=starts, seed=3)
-    a, b = _run(plant, ctl), _run(plant, ctl)
-    c = _run(plant, NMPC(plant.structure, tn, (-100.0, 100.0), starts=starts, seed=3))
+    w = W[:40]
+    a, b = _run(plant, ctl, w=w), _run(plant, ctl, w=w)
+    c = _run(plant, NMPC(plant.structure, tn, (-100.0, 100.0), starts=starts, seed=3), w=w)
+    assert a.u.size == w.size
     assert np.array_equal(a.u, b.u) and np.array_equal(a.u, c.u)
 
 
