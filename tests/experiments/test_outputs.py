@@ -216,7 +216,9 @@ def test_a_bad_job_is_reported_at_the_end_and_the_others_run(tmp_path: Path) -> 
         (["estimator.dead_zone=1000"], "frozen"),  # 0 updates, every one in the dead zone
         (["plant=model3", "controller.Nu=2"], "offset"),  # no longer frozen (method §6.1)
         (["setpoints=[500,0]"], "offset"),  # the input saturates far below 500
-        (["controller.N2=500"], "unsettled"),  # no steady window but the last segment's
+        # no steady window but the last segment's (N2 = 100 > the period 50, as N2 = 500
+        # once was: a segment needs N2 + 20 samples, and N2 = 100 costs a fifth of 500)
+        (["controller.N2=100"], "unsettled"),
         (["controller=gpc", "controller.lam=0.1", "estimator=fixed"], "ok"),
         (["estimator=fixed", "controller.lam=10"], "offset"),  # NLGPC's λ bias (method §6)
     ],
