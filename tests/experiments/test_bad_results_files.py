@@ -142,6 +142,30 @@ def _no_rerun(*args: object, **kwargs: object) -> None:
     raise AssertionError("a bad input must be refused before any re-run")
 
 
+def refused_line(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    cmd: str,
+    rel: str,
+    damage: Callable[[Path], None],
+) -> tuple[Path, str]:
+    """Damage ``rel`` in a copy of results/, run ``cmd`` on it: status 2, exactly one line
+    on stderr, no traceback, the report not written. Returns the copy and that line."""
+    res = _results_copy(tmp_path)
+    out = tmp_path / "REPORT.md"
+    out.write_text("the report before\n", encoding="utf-8")
+    damage(res / rel)
+    capsys.readouterr()
+    assert _run(cmd, res, out, monkeypatch) == 2
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    assert out.read_text(encoding="utf-8") == "the report before\n"  # REPORT.md untouched
+    return res, lines[0]
+
+
 @pytest.mark.parametrize(
     ("cmd", "rel", "damage", "word"),
     CASES,
@@ -156,18 +180,8 @@ def test_a_bad_results_file_is_one_line_and_exit_2(
     damage: Callable[[Path], None],
     word: str,
 ) -> None:
-    res = _results_copy(tmp_path)
-    out = tmp_path / "REPORT.md"
-    out.write_text("the report before\n", encoding="utf-8")
-    damage(res / rel)
-    capsys.readouterr()
-    assert _run(cmd, res, out, monkeypatch) == 2
-    err = capsys.readouterr().err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert str(res / rel) in lines[0] and word in lines[0], lines[0]
-    assert "Traceback" not in err
-    assert out.read_text(encoding="utf-8") == "the report before\n"  # REPORT.md untouched
+    res, line = refused_line(tmp_path, capsys, monkeypatch, cmd, rel, damage)
+    assert str(res / rel) in line and word in line, line
 
 
 def test_the_committed_results_pass_every_validation() -> None:

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from test_bad_results_files import _results_copy, _run
+from test_bad_results_files import _results_copy, refused_line
 
 from experiments.app.io import RESULTS
 from experiments.app.plot import PlotError, plot_dir
@@ -114,17 +114,8 @@ def test_a_tampered_results_file_is_refused_in_one_line_naming_row_and_column(
     tamper: Callable[[Path], None],
     words: str,
 ) -> None:
-    res = _results_copy(tmp_path)
-    out = tmp_path / "REPORT.md"
-    out.write_text("the report before\n", encoding="utf-8")
-    tamper(res / rel)
-    capsys.readouterr()
-    assert _run(cmd, res, out, monkeypatch) == 2
-    err = capsys.readouterr().err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith(f"error: {res / rel}: ") and words in lines[0], lines[0]
-    assert out.read_text(encoding="utf-8") == "the report before\n"  # nothing written
+    res, line = refused_line(tmp_path, capsys, monkeypatch, cmd, rel, tamper)
+    assert line.startswith(f"error: {res / rel}: ") and words in line, line
 
 
 def _run_folder(tmp: Path, name: str = "fig1") -> Path:
