@@ -33,7 +33,8 @@ input when there is no admissible interval, and Brent's method
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.polynomial import polynomial as npoly
@@ -49,6 +50,7 @@ RULES = ("gain_sign", "nearest", "newton")
 FALLBACKS = ("no_root", "newton", "no_branch")
 """Why the x → u rule fell back (fallback code ``1 + index``; 0: it did not)."""
 NO_ROOT, NEWTON, NO_BRANCH = 1, 2, 3
+CLOSED_FORM_N = 2  # up to n = 2 the closed forms handle a vanishing c_n themselves
 BRENT_XTOL = 1e-300  # brentq to the float resolution: only the relative part counts ...
 BRENT_RTOL = 4 * np.finfo(float).eps  # ... and this is the smallest brentq accepts
 
@@ -178,20 +180,21 @@ class Inverter:
         """The default rule (A14) for the members ``idx`` of ``out`` (arrays: those members)."""
         if idx.size == 0:
             return
-        if c.shape[0] > 3 and (c[-1] == 0.0).any():  # a lower degree in disguise: solve it so
-            low = c[-1] == 0.0
-            self._gain_sign(c[:-1, low], x[low], u_prev[low], lo[low], hi[low], idx[low], out)
-            keep = ~low
-            c, x, u_prev, lo, hi, idx = (
-                c[:, keep],
-                x[keep],
-                u_prev[keep],
-                lo[keep],
-                hi[keep],
-                idx[keep],
-            )
-            if idx.size == 0:
-                return
+        by_degree(
+            c, (x, u_prev, lo, hi, idx), lambda *args: self._gain_sign_at(*args, out), CLOSED_FORM_N
+        )
+
+    def _gain_sign_at(
+        self,
+        c: Array,
+        x: Array,
+        u_prev: Array,
+        lo: Array,
+        hi: Array,
+        idx: NDArray,
+        out: InversionResult,
+    ) -> None:
+        """:meth:`_gain_sign` for polynomials of full degree (or n <= 2)."""
         ok, a, b = self._interval(c, u_prev, lo, hi)
         xa, xb = horner(c, np.stack([a, b]))  # the ends' images
         x_lo, x_hi = np.minimum(xa, xb), np.maximum(xa, xb)
@@ -227,17 +230,8 @@ class Inverter:
         The monotone interval where dg/du has the gain's sign holding u(t−1), else the
         nearest one (step 1 of the module's rule).
         """
-        n = c.shape[0] - 1
-        if n >= 3 and (c[-1] == 0.0).any():
-            low = c[-1] == 0.0
-            ok, a, b = np.zeros(low.shape, dtype=bool), np.zeros(low.shape), np.zeros(low.shape)
-            ok[low], a[low], b[low] = self.admissible(c[:-1, low], u_prev[low], lo[low], hi[low])
-            ok[~low], a[~low], b[~low] = self._interval(
-                c[:, ~low], u_prev[~low], lo[~low], hi[~low]
-            )
-            return ok, a, b
         with np.errstate(all="ignore"):
-            return self._interval(c, u_prev, lo, hi)
+            return by_degree(c, (u_prev, lo, hi), self._interval, CLOSED_FORM_N)
 
     def feasible_x(
         self, c: Array, u_prev: Array, lo: Array, hi: Array
@@ -338,16 +332,16 @@ class Inverter:
 
     def _nearest(self, c: Array, x: Array, u_prev: Array, live: Mask) -> tuple[Mask, Array]:
         """The real root in bounds closest to u(t−1) (ties to the right-sign branch)."""
+        return by_degree(c, (x, u_prev, live), self._nearest_at, 0)
+
+    def _nearest_at(self, c: Array, x: Array, u_prev: Array, live: Mask) -> tuple[Mask, Array]:
+        """:meth:`_nearest` for polynomials of full degree."""
         lo, hi = self.lo, self.hi
-        n = c.shape[0] - 1
         u = np.zeros(x.shape)
         found = np.zeros(x.shape, dtype=bool)
-        if n == 0:
+        if c.shape[0] == 1:
             return found, u
-        low = live & (c[-1] == 0.0)  # a lower degree in disguise: solve it as such
-        if low.any():
-            found[low], u[low] = self._nearest(c[:-1, low], x[low], u_prev[low], live[low])
-        idx = np.flatnonzero(live & ~low)
+        idx = np.flatnonzero(live)
         if idx.size == 0:
             return found, u
         pp = c[:, idx].copy()
@@ -386,6 +380,32 @@ class Inverter:
             u = np.where(live, u - g / dg, u)
             live &= np.isfinite(u) & (np.abs(u) <= cap)
         return found, u
+
+
+def by_degree(c: Array, members: tuple[Array, ...], solve: Callable[..., Any], n_keep: int) -> Any:
+    """``solve(c, *members)``, each member at the degree its polynomial really has (eq. 54).
+
+    Where the leading coefficient c_n of g(u) vanishes, eq. 54 is the polynomial of
+    degree n − 1 it is: those members are solved on ``c[:-1]`` (split again, until
+    the leading coefficient is nonzero or the degree is ``n_keep``, which ``solve``
+    takes as it is), the others on ``c``. ``members`` are per-member arrays ``(S,)``;
+    ``solve`` returns a tuple of per-member arrays, merged here in member order, or
+    None (it wrote its results).
+    """
+    low = c[-1] == 0.0
+    if c.shape[0] - 1 <= n_keep or not low.any():
+        return solve(c, *members)
+    lower = by_degree(c[:-1, low], tuple(m[low] for m in members), solve, n_keep)
+    full = ~low
+    if not full.any():
+        return lower
+    rest = solve(c[:, full], *(m[full] for m in members))
+    if rest is None:
+        return None
+    merged = tuple(np.zeros(low.shape, dtype=r.dtype) for r in rest)
+    for m, r, lo_r in zip(merged, rest, lower, strict=True):
+        m[full], m[low] = r, lo_r
+    return merged
 
 
 def _quadratic_root(p: Array, a: Array, b: Array) -> Array:
