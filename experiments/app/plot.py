@@ -7,7 +7,8 @@ What is drawn depends on what the folder holds:
 - a run (``trajectory.csv``, ``metrics.csv``, ``config.yaml``): y and the setpoint
   w over t; u with its bounds; x when it is not u itself (NLGPC's pseudo-input);
   the parameter estimates θ̂ where the run estimated them; the estimator's health
-  and the frozen loop's largest pole modulus (method §14, :mod:`.plot_panels`);
+  and the frozen loop's largest pole modulus (method §14); drawn by the one run
+  plotter of every run figure (:func:`experiments.paper.draw.draw_run`);
 - an ``n_seeds`` run (also ``bands.csv``): the median and 10–90 % band of y and u
   over the seeds, the first seed drawn over it;
 - a sweep folder (``summary.csv`` at a multirun's root): the summary's metric
@@ -20,7 +21,7 @@ What is drawn depends on what the folder holds:
 ``plot=true`` on a run's command line draws it at the end of the run. Anything
 else as RUN_DIR is refused with one line and status 2. Figures are drawn under
 the project's style and saved without timestamps (:mod:`experiments.paper.style`),
-so the same folder gives the same files; matplotlib is imported only to draw.
+so the same folder gives the same files.
 """
 
 from __future__ import annotations
@@ -30,21 +31,21 @@ import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
 
+from ..paper.draw import ABOVE, SMALL_LEGEND, Trace, run_panels, time_axis
+from ..paper.draw import draw_run as draw_plot
 from ..paper.style import LABELS, STYLE, save
 from .console import IAE_WHOLE, METRIC_LABELS
 from .csvfile import BadFile, read_csv
-from .plot_panels import HEALTH_PANELS, draw_bounds, draw_health, has_values
 from .post import finite_median
 from .progress import stage
 from .rules import check_trajectory_length
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
 
 EXIT_REFUSED = 2
 STEM = "plot"  # plot.png, plot.pdf
@@ -156,17 +157,18 @@ def _save(draw: Any, run_dir: Path) -> list[Path]:
 # --- a run, or the seeds of an n_seeds run ------------------------------------------------------
 
 
-def _title(metrics: pd.DataFrame, cfg: dict[str, Any], n_seeds: int) -> str:
+def _titles(metrics: pd.DataFrame, cfg: dict[str, Any], n_seeds: int) -> tuple[str, str]:
+    """The title (run, plant, controller) and the subtitle (seed, IAE, status)."""
     row = metrics.iloc[0]
     plant = cfg["plant"].get("name", cfg["plant"].get("kind", "?"))
     ctl = cfg.get("controller", {}).get("kind", "?")
+    head = f"{row.get('name', 'run')}: {plant} / {ctl}"
     if n_seeds > 1:
         counts = metrics["status"].value_counts() if "status" in metrics else pd.Series()
-        status = ", ".join(f"{k} {v}" for k, v in counts.items())
-        return f"{row.get('name', 'run')}: {plant} / {ctl} / {n_seeds} seeds: {status}"
-    return (
-        f"{row.get('name', 'run')}: {plant} / {ctl} / seed {row.get('seed', cfg.get('seed', 0))}: "
-        f"{IAE_WHOLE} {float(row.get('iae', math.nan)):.4g}, status {row.get('status', '?')}"
+        return head, f"{n_seeds} seeds: " + ", ".join(f"{k} {v}" for k, v in counts.items())
+    return head, (
+        f"seed {row.get('seed', cfg.get('seed', 0))}: {IAE_WHOLE} "
+        f"{float(row.get('iae', math.nan)):.4g}, status {row.get('status', '?')}"
     )
 
 
@@ -176,94 +178,46 @@ def draw_run(
     cfg: dict[str, Any],
     bands: pd.DataFrame | None = None,
 ) -> Figure:
-    """y and w, u and its bounds, x and θ̂ where the run has them; ``bands``: over the seeds."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    kind = "cstr" if cfg["plant"].get("kind") == "cstr" else "hammerstein"
-    y_label, u_label, _ = LABELS[kind]
-    x_col = "x_dev" if "x_dev" in traj.columns else "x"
-    has_x = x_col in traj.columns and not np.allclose(
-        traj[x_col].to_numpy(float), traj["u"].to_numpy(float), equal_nan=True
-    )
-    thetas = [c for c in traj.columns if c.startswith("theta_")]
-    panels = ["y", "u"] + (["x"] if has_x else []) + (["theta"] if thetas else [])
-    panels += [p for p in HEALTH_PANELS if has_values(traj, HEALTH_PANELS[p])]
+    """y and w, u and its bounds, x, θ̂ and the estimator's health where the run has them,
+    by the one run plotter (:func:`experiments.paper.draw.draw_run`); ``bands``: the
+    median and band over the seeds, the first seed drawn over it."""
+    plant, ctl = cfg["plant"], cfg.get("controller", {})
+    kind = "cstr" if plant.get("kind") == "cstr" else "hammerstein"
+    minutes = plant.get("Ts_min") if kind == "cstr" else None
+    t, step, x_label = time_axis(traj["t"].to_numpy(float), minutes)
     first_seed = int(metrics["seed"].iloc[0]) if "seed" in metrics else int(cfg.get("seed", 0))
-    with plt.style.context(STYLE, after_reset=True):
-        fig, axes = plt.subplots(
-            len(panels), 1, sharex=True, figsize=(7.0, 1.9 * len(panels) + 0.9), squeeze=False
-        )
-        ax = dict(zip(panels, axes[:, 0], strict=True))
-        t = traj["t"].to_numpy(float)
-        w_src = bands if bands is not None else traj
-        ax["y"].step(
-            w_src["t"], w_src["w"], where="post", ls="--", lw=0.9, color="0.35", label="setpoint w"
-        )
-        for name in ("y", "u"):
-            if bands is not None:
-                tb = bands["t"].to_numpy(float)
-                ax[name].fill_between(
-                    tb,
-                    bands[f"{name}_q10"],
-                    bands[f"{name}_q90"],
-                    step="post",
-                    color="C0",
-                    alpha=0.25,
-                    lw=0,
-                    label="10–90 % of the seeds",
-                )
-                ax[name].step(
-                    tb, bands[f"{name}_q50"], where="post", color="C0", lw=1.2, label="median"
-                )
-                ax[name].step(
-                    t, traj[name], where="post", color="C1", lw=0.7, label=f"seed {first_seed}"
-                )
-            else:
-                ax[name].step(t, traj[name], where="post", color="C0", lw=1.1, label=name)
-        draw_bounds(ax["u"], cfg["plant"].get("u_bounds"), traj["u"], bands)
-        ax["y"].set_ylabel(y_label)
-        ax["u"].set_ylabel(u_label)
-        if has_x:
-            seed = f", seed {first_seed}" if bands is not None else ""
-            ax["x"].step(t, traj[x_col], where="post", color="C2", lw=1.0, label=x_col + seed)
-            ax["x"].set_ylabel("pseudo-input x" + (" (dev.)" if x_col == "x_dev" else ""))
-        if thetas:
-            colors = matplotlib.colormaps["tab10"]
-            for i, c in enumerate(thetas):
-                ax["theta"].step(
-                    t, traj[c], where="post", lw=0.9, color=colors(i % 10), label=c[6:]
-                )
-            ax["theta"].set_ylabel(
-                "estimates θ̂" + (f" (seed {first_seed})" if bands is not None else "")
-            )
-            ax["theta"].legend(ncol=min(len(thetas), 6), fontsize="x-small", loc="best")
-        draw_health(ax, traj, t)
-        _mark_stop(ax.values(), metrics, t, bands)
-        for name in ("y", "u", "x"):
-            if name in ax:
-                ax[name].legend(fontsize="x-small", loc="best")
-        n_seeds = len(metrics) if bands is not None else 1
-        label = "t [samples]"
-        if kind == "cstr" and cfg["plant"].get("Ts_min") is not None:
-            label = f"t [samples of {cfg['plant']['Ts_min']:g} min]"
-        axes[-1, 0].set_xlabel(label)
-        fig.suptitle(_title(metrics, cfg, n_seeds), fontsize="small")
-        height = fig.get_figheight()
-        fig.subplots_adjust(top=1 - 0.45 / height, bottom=0.5 / height, hspace=0.15)
-        fig.align_ylabels(axes[:, 0])
-    return fig
-
-
-def _mark_stop(axes: Any, metrics: pd.DataFrame, t: np.ndarray, bands: pd.DataFrame | None) -> None:
-    """A vertical line where a single run left the envelope (a band shows it by thinning)."""
-    if bands is not None or "unstable" not in metrics or not metrics["unstable"].iloc[0]:
-        return
-    at = float(metrics["unstable_at"].iloc[0]) if "unstable_at" in metrics else float(t[-1])
-    for a in axes:
-        a.axvline(at, color="#b2182b", lw=0.9, ls="-.")
+    seed = f"seed {first_seed} " if bands is not None else ""
+    u = traj["u"].to_numpy(float)
+    u_all = u if bands is None else np.r_[u, bands["u_q10"], bands["u_q90"]].astype(float)
+    stop = None  # a band shows the seeds that stopped by thinning
+    if bands is None and "unstable" in metrics and metrics["unstable"].iloc[0]:
+        stop = float(metrics["unstable_at"].iloc[0] if "unstable_at" in metrics else t.size - 1)
+    y_label = seed + LABELS[kind][2]
+    at = None if stop is None else stop * step
+    trace = Trace(t, traj["y"].to_numpy(float), u, y_label, u_label=seed + "input u", stop=at)
+    w_src = bands if bands is not None else traj
+    title, subtitle = _titles(metrics, cfg, len(metrics) if bands is not None else 1)
+    panels = run_panels(traj, t, seed.strip())
+    height = 0.65 * (5 + 2 * len(panels)) + 1.3
+    return draw_plot(
+        [trace],
+        (w_src["t"].to_numpy(float) * step, w_src["w"].to_numpy(float)),
+        kind=kind,
+        step=step,
+        x_label=x_label,
+        x_max=max(float(cfg.get("samples") or t.size), float(t.size)) * step,
+        title=title,
+        subtitle=subtitle,
+        legend={**ABOVE, "ncols": 3, "fontsize": 7},
+        bands=bands,
+        panels=panels,
+        preview=int(ctl["N2"]) if ctl.get("preview") and "N2" in ctl else None,
+        bounds=None if plant.get("u_bounds") is None else (plant["u_bounds"], "input", u_all),
+        stop_note=None if stop is None else f"run stopped at t = {stop:g}",
+        u_legend=SMALL_LEGEND,
+        figsize=(7.0, height),
+        top=1 - 1.2 / height,
+    )
 
 
 # --- a sweep ------------------------------------------------------------------------------------
@@ -306,11 +260,6 @@ def draw_sweep(
 ) -> Figure:
     """``metric`` of every job against ``key``; the median over the other keys as a line
     (one per value of ``by``, each in its own colour, when ``by`` is given)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     x_num = pd.to_numeric(table[key], errors="coerce")
     numeric = bool(x_num.notna().all())
     labels = sorted(table[key].astype(str).unique(), key=lambda s: s)
@@ -366,7 +315,7 @@ def draw_sweep(
         ax.set_xlabel(key)
         ax.set_ylabel(METRIC_LABELS.get(metric, metric))
         fig.subplots_adjust(bottom=0.14)
-        ax.legend(fontsize="x-small", loc="best")
+        ax.legend(**SMALL_LEGEND)
         per = f", by {by}" if by is not None else ""
         ax.set_title(
             f"{name}: {METRIC_LABELS.get(metric, metric)} of {len(table)} rows against {key}{per}",
