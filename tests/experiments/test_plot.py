@@ -98,6 +98,38 @@ def test_a_run_draws_y_u_x_and_the_estimates(dirs: dict[str, Path]) -> None:
     plt.close(fig)
 
 
+def test_a_stopped_run_is_marked_on_every_panel_by_the_one_run_plotter(
+    dirs: dict[str, Path], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The CLI plot is drawn by the paper's run plotter (experiments.paper.draw.draw_run);
+    a run that left the envelope gets the stop line on every panel and the reason."""
+    import matplotlib.pyplot as plt
+    import pandas as pd
+    from omegaconf import OmegaConf
+
+    import experiments.app.plot as app_plot
+    from experiments.paper import draw
+
+    calls: list[int] = []
+
+    def counted(*args, **kwargs):
+        calls.append(len(kwargs["panels"]))
+        return draw.draw_run(*args, **kwargs)
+
+    monkeypatch.setattr(app_plot, "draw_plot", counted)
+    d = dirs["run"]
+    traj, metrics = pd.read_csv(d / "trajectory.csv"), pd.read_csv(d / "metrics.csv")
+    metrics[["unstable", "unstable_at"]] = [1, 60]
+    fig = draw_run(traj, metrics, OmegaConf.to_container(OmegaConf.load(d / "config.yaml")))
+    try:
+        assert calls == [len(fig.axes) - 2]  # y, u and the panels below
+        for ax in fig.axes:
+            assert any(list(line.get_xdata()) == [60.0, 60.0] for line in ax.get_lines())
+        assert [t.get_text() for t in fig.axes[0].texts] == ["run stopped at t = 60"]
+    finally:
+        plt.close(fig)
+
+
 def test_a_sweep_is_drawn_against_the_swept_key(dirs: dict[str, Path]) -> None:
     import matplotlib.pyplot as plt
     import pandas as pd

@@ -9,7 +9,7 @@ import pytest
 from numpy.polynomial import polynomial as npoly
 
 from nlgpc import NLGPC, HammersteinPlant, Inverter, Tuning, run_closed_loop
-from nlgpc.controllers.inversion import FALLBACKS
+from nlgpc.controllers.inversion import FALLBACKS, by_degree
 from tests.oracles import gain_sign_oracle
 
 BOUNDS = (-100.0, 100.0)
@@ -288,6 +288,32 @@ def test_a_vanishing_leading_coefficient_is_the_lower_degree() -> None:
         assert r3.u[0] == pytest.approx(r2.u[0], abs=1e-12)
         assert r3.u[0] == pytest.approx(ROOT_RIGHT, abs=1e-10)
         assert r3.fallback[0] == r2.fallback[0]
+
+
+def test_by_degree_solves_each_member_at_its_true_degree_in_member_order() -> None:
+    """A batch of quartics, some with c4 = 0 and some with c4 = c3 = 0: every member's
+    result is bitwise that of its own polynomial trimmed to its degree, in member order."""
+    rng = np.random.default_rng(3)
+    c = rng.normal(size=(5, 9))
+    c[4, [1, 4, 5, 8]] = 0.0
+    c[3, [4, 8]] = 0.0
+    seen: list[int] = []
+
+    def solve(cc: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        seen.append(cc.shape[0] - 1)
+        return k * 1.0, cc.sum(axis=0)
+
+    deg, total = by_degree(c, (np.arange(9),), solve, 2)
+    assert list(deg) == list(range(9)) and sorted(seen) == [2, 3, 4]
+    assert list(total) == [float(c[:, i].sum()) for i in range(9)]
+    for rule in ("gain_sign", "nearest"):
+        inv = Inverter(BOUNDS, rule=rule)
+        x, up = rng.normal(size=9), rng.normal(size=9) * 0.1
+        batch = inv.solve(c, x, up)
+        for i in range(9):
+            n = 2 if i in (4, 8) else 3 if i in (1, 5) else 4
+            one = inv.solve(c[: n + 1, i : i + 1], x[i : i + 1], up[i : i + 1])
+            assert (batch.u[i], batch.fallback[i]) == (one.u[0], one.fallback[0]), (rule, i)
 
 
 # --- inside the controller -----------------------------------------------------------------
