@@ -125,7 +125,7 @@ def plot_dir(
         x_key = swept_key(table, run_dir / SUMMARY, metric, key)
         group = group_key(table, run_dir / SUMMARY, by, x_key)
         with stage(f"plot: drawing the sweep {run_dir}"):  # every file checked: no refusal now
-            return _save(lambda: draw_sweep(table, x_key, metric, run_dir.name, group), run_dir)
+            return save(draw_sweep(table, x_key, metric, run_dir.name, group), STEM, run_dir)
     cfg = _config(run_dir)
     traj = _read(run_dir / "trajectory.csv")
     x_cols = [c for c in ("x", "x_dev") if c in traj.columns]
@@ -147,11 +147,7 @@ def plot_dir(
         bands = _read(run_dir / BANDS)
         quantiles = [f"{v}_q{q}" for v in ("y", "u") for q in (10, 50, 90)]
         _need(bands, ("t", "w", *quantiles), run_dir / BANDS)
-    return _save(lambda: draw_run(traj, metrics, cfg, bands), run_dir)
-
-
-def _save(draw: Any, run_dir: Path) -> list[Path]:
-    return save(draw(), STEM, run_dir)
+    return save(draw_run(traj, metrics, cfg, bands), STEM, run_dir)
 
 
 # --- a run, or the seeds of an n_seeds run ------------------------------------------------------
