@@ -13,7 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
-from .draw import ABOVE, Trace, draw_run, setpoint_changes, time_axis, zoom_limits
+from .draw import ABOVE, Trace, draw_run, first_change, time_axis, zoom_limits
 from .stored import Run
 from .style import RUN_COLORS
 
@@ -41,7 +41,7 @@ def draw_comparison(plant: str, runs: Sequence[Run]) -> Figure:
     limits, notes = {}, []
     finished = [tr for tr in traces if tr.stop is None]
     if finished:  # the axes show the runs that finished; a blow-up would squash them
-        t_post = float(next(iter(setpoint_changes(w)), 0)) * step
+        t_post = first_change(w) * step
         ts = np.concatenate([tr.t for tr in finished])
         for name, ref in (("y", w), ("u", None)):
             v = np.concatenate([getattr(tr, name) for tr in finished])

@@ -93,6 +93,12 @@ def setpoint_changes(w: np.ndarray) -> list[int]:
     return (np.flatnonzero(np.diff(w) != 0) + 1).tolist()
 
 
+def first_change(w: np.ndarray) -> float:
+    """The first sample at which the setpoint changes (0 if it never does): the tracking's
+    start, after the start-up."""
+    return float(next(iter(setpoint_changes(w)), 0))
+
+
 def mark_preview(ax: Axes, w: np.ndarray, horizon: int, scale: float) -> None:
     """Shade the N2 samples before each change, where the controller already sees it (A17)."""
     for i, c in enumerate(setpoint_changes(w)):
@@ -301,7 +307,7 @@ def draw(run: Run) -> Figure:
     """
     t, step, x_label = time_axis(run)
     w, y, u = (run.data[c].to_numpy() for c in ("w", "y", "u"))
-    t_post = float(next(iter(setpoint_changes(w)), 0)) * step
+    t_post = first_change(w) * step
     zoom_y = zoom_limits(t, y, w, t_post) if run.stopped_at is None else None
     zoom_u = zoom_limits(t, u, u[t >= t_post], t_post) if zoom_y else None
     limits, notes = {}, []

@@ -25,7 +25,8 @@ closest to the target is used and counted as a fallback (``no_branch``).
 
 Every member of a batch is solved at once: the interval and the root in closed
 form for n <= 2, from companion-matrix eigenvalues for n >= 3. A polynomial whose
-leading coefficient vanishes is solved as the polynomial of lower degree it is.
+leading coefficient vanishes is solved as the polynomial of lower degree it is
+(:func:`by_degree`).
 The two rare cases without a closed form run member by member: the closest-x
 input when there is no admissible interval, and Brent's method
 (:func:`scipy.optimize.brentq`) when round-off hides the root of a monotone interval.
