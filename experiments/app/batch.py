@@ -18,7 +18,6 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from nlgpc import BatchResult, run_batch
-from nlgpc.loop import Result
 
 from .build import ConfigError, Experiment, build, measure
 from .console import IAE_WHOLE
@@ -74,14 +73,10 @@ def run_config_batch(
 
 
 def config_seeds(cfg: DictConfig, seeds: Sequence[int] | None = None) -> list[int]:
-    """``seeds`` as a list, or ``cfg.seed … cfg.seed + cfg.n_seeds − 1``."""
+    """``seeds`` as a list, or ``cfg.seed … cfg.seed + cfg.n_seeds − 1`` (checked by
+    :func:`~experiments.app.build.build`)."""
     if seeds is None:
-        n = int(cfg.get("n_seeds", 1))
-        if n < 1:
-            raise ConfigError(f"n_seeds: must be >= 1, got {n}")
-        if int(cfg.seed) < 0:
-            raise ConfigError(f"seed: must be >= 0, got {cfg.seed}")
-        seeds = range(int(cfg.seed), int(cfg.seed) + n)
+        seeds = range(int(cfg.seed), int(cfg.seed) + int(cfg.get("n_seeds", 1)))
     out = [int(s) for s in seeds]
     if not out or min(out) < 0:  # a caller's list (a study's seeds), not a config key
         raise ConfigError(f"seeds: must be one or more integers >= 0, got {out[:5]}")
@@ -95,46 +90,53 @@ def measure_batch(
     res = run_experiment_batch(exp, seeds, health=health)
     rows = []
     for i, seed in enumerate(seeds):
-        row = member_row(exp, res.member(i))
+        row = measure(exp, res.member(i))
         row["seed"] = seed
         rows.append(row)
     res.extra["seeds"] = list(seeds)
     return res, pd.DataFrame(rows)
 
 
-def member_row(exp: Experiment, result: Result) -> dict[str, Any]:
-    """The metrics row of one member: what :func:`experiments.app.build.run_config` gives the
-    single run (labels, method §13 metrics, offset threshold, status, reason)."""
-    return measure(exp, result)
+member_row = measure
+"""The metrics row of one member: the single run's (:func:`experiments.app.build.measure`)."""
 
 
-def write_seeds(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
-    """``n_seeds`` > 1: run the seeds as one batch and write the run's files into ``out_dir``.
+def write_run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
+    """Build, warn, simulate and measure ``cfg``; write its files into ``out_dir``.
 
-    ``metrics.csv`` holds one row per seed (a ``seed`` column), ``bands.csv`` the
-    per-sample quantiles (:func:`bands`), ``trajectory.csv`` the first seed, and
-    ``trajectories.csv`` every seed in long format when ``all_trajectories``.
-    Returns the first seed's row with ``iae`` replaced by the seeds' median, the one
-    number the summary line shows and a sweeper minimises.
+    Everything is built (and so validated) before anything is simulated or written.
+    ``metrics.csv`` (written last: it marks the run complete) holds the run's row, or with
+    ``n_seeds > 1`` one row per seed (a ``seed`` column) of one batch; then ``bands.csv``
+    holds the per-sample quantiles (:func:`bands`), ``trajectory.csv`` the first seed and
+    ``trajectories.csv`` every seed in long format when ``all_trajectories``. Returns the
+    run's row; for a batch the first seed's with ``iae`` the seeds' median, the one number
+    the summary line shows and a sweeper minimises.
     """
-    if cfg.n_seeds < 1:
-        raise ConfigError(f"n_seeds: must be >= 1, got {cfg.n_seeds}")
     exp = build(cfg)
     for msg in [*exp.warnings, *plant_warnings(cfg, exp)]:
         log.warning("warning: %s", msg)
-    res, metrics = measure_batch(exp, config_seeds(cfg), health=True)
+    if cfg.n_seeds == 1:
+        result = exp.run()
+        row = measure(exp, result)
+        metrics = pd.DataFrame([row])
+        files = {"trajectory.csv": trajectory_frame(result, exp.scaling, exp.controller)}
+    else:
+        res, metrics = measure_batch(exp, config_seeds(cfg), health=True)
+        files = {
+            "trajectory.csv": trajectory_frame(res.member(0), exp.scaling, exp.controller),
+            "bands.csv": bands(res),
+        }
+        if cfg.all_trajectories:
+            files["trajectories.csv"] = trajectories(res, list(metrics["seed"]))
     out_dir.mkdir(parents=True, exist_ok=True)
-    write_csv(
-        trajectory_frame(res.member(0), exp.scaling, exp.controller), out_dir / "trajectory.csv"
-    )
-    write_csv(bands(res), out_dir / "bands.csv")
-    if cfg.all_trajectories:
-        write_csv(trajectories(res, list(metrics["seed"])), out_dir / "trajectories.csv")
+    for name, frame in files.items():
+        write_csv(frame, out_dir / name)
     write_text(OmegaConf.to_yaml(cfg, resolve=True), out_dir / "config.yaml")
     write_csv(metrics, out_dir / "metrics.csv")  # last: it marks the run complete
+    if cfg.n_seeds == 1:
+        return row
     row = metrics.iloc[0].to_dict()
-    counts = metrics["status"].value_counts()
-    status = ", ".join(f"{k} {v}" for k, v in counts.items())
+    status = ", ".join(f"{k} {v}" for k, v in metrics["status"].value_counts().items())
     log.info(
         "%s: %s / %s / %d seeds from %d: median %s %.4g, status %s",
         row["name"],

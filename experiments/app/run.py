@@ -45,17 +45,15 @@ import hydra
 import pandas as pd
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
-from .batch import write_seeds
-from .build import ConfigError, build, measure
+from .batch import write_run as run  # one run of cfg into out_dir
+from .build import ConfigError
 from .console import CLOSED, IAE_WHOLE, stdout_to_devnull
-from .io import CONFIGS, write_csv, write_text
+from .io import CONFIGS, write_text
 from .locks import release
 from .overrides import check_overrides
-from .post import trajectory_frame
 from .preflight import REUSE, Refused, check_choices, check_dir_value, leave_nothing
-from .prerun import plant_warnings
 from .resume import register_sweeper
 from .schemas import register
 from .sweep import resume
@@ -66,27 +64,6 @@ log = logging.getLogger("nlgpc")
 EXIT_REFUSED = 2  # a configuration error (ours); Hydra's own errors exit with 1
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports Ctrl-C
 ERROR_FILE = "error.txt"  # a refused sweep job leaves its one-line reason here
-
-
-def run(cfg: DictConfig, out_dir: Path) -> dict:
-    """Build, warn, simulate, measure ``cfg``; write its files into ``out_dir``; return the row.
-
-    Everything is built (and so validated) before anything is simulated or written.
-    With ``n_seeds > 1`` the seeds ``seed … seed+n_seeds−1`` run as one batch
-    (:func:`experiments.app.batch.write_seeds`).
-    """
-    if cfg.n_seeds != 1:
-        return write_seeds(cfg, out_dir)
-    exp = build(cfg)
-    for msg in [*exp.warnings, *plant_warnings(cfg, exp)]:
-        log.warning("warning: %s", msg)
-    result = exp.run()
-    row = measure(exp, result)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    write_csv(trajectory_frame(result, exp.scaling, exp.controller), out_dir / "trajectory.csv")
-    write_text(OmegaConf.to_yaml(cfg, resolve=True), out_dir / "config.yaml")
-    write_csv(pd.DataFrame([row]), out_dir / "metrics.csv")  # last: it marks the run complete
-    return row
 
 
 def console_line(row: dict) -> str:
