@@ -93,21 +93,18 @@ class Experiment:
     offset_threshold: float = math.nan
     warnings: list[str] = field(default_factory=list)
 
+    def loop_args(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`nlgpc.run_closed_loop` and :func:`nlgpc.run_batch`
+        after the plant, controller, setpoints and seeds."""
+        return {k: getattr(self, k) for k in LOOP_ARGS}
+
     def run(self) -> Result:
         """Simulate; the same experiment gives the same numbers bit for bit."""
-        return run_closed_loop(
-            self.plant,
-            self.controller,
-            self.w,
-            rng=np.random.default_rng(self.seed),
-            bounds=self.bounds,
-            estimator=self.estimator,
-            theta=self.theta,
-            scaling=self.scaling,
-            u_init=self.u_init,
-            y_init=self.y_init,
-            true_theta=self.true_theta,
-        )
+        rng = np.random.default_rng(self.seed)
+        return run_closed_loop(self.plant, self.controller, self.w, rng=rng, **self.loop_args())
+
+
+LOOP_ARGS = ("bounds", "estimator", "theta", "scaling", "u_init", "y_init", "true_theta")
 
 
 PLANT_MEMBERS = tuple(

@@ -3,34 +3,16 @@
     with cache.enabled(Path(".cache/runs")):
         records = cache.cached("claims-task", [overrides, seeds], lambda: run(...))
 
-A run of this project is a pure function of its configuration, its seeds and the
-code: the same three give the same numbers bit for bit on one machine (tests/
-test_app.py). ``make figures`` re-runs ~15 000 closed loops whose inputs rarely
-change between two calls, so it keeps each unit of work (a claims task, a paper
-run, a batch of bands, a constraints case, the order table, a figure's files) under a
-key made of
-
-* the kind of work and its own inputs (overrides, seeds, the resolved config; for a
-  figure, the bytes of the results files the figures read), and
-* :func:`fingerprint`: every source file of ``nlgpc`` and ``experiments`` (with the
-  figures' style file), every YAML of ``configs/``, the versions of Python, zlib and
-  :data:`LIBRARIES`, and the CPU (architecture, model, the features numpy dispatches on),
-
-so any edit of the code, a config or a library version is a new key and a re-run.
-It is off unless a caller turns it on (:func:`enabled`): ``make figures`` does (into
-``.cache/runs``; ``make figures CACHE=`` runs everything afresh), ``make results``
-and every regression check (``make test``) never read it.
-
-Each entry is one pickle, written atomically (a temporary file renamed into place),
-so two runs at once or a Ctrl-C leave whole entries or none; an entry that cannot be
-read is run again and rewritten; the fingerprint is taken again when the block ends, and
-if the code or a config changed while it ran, the entries it stored are dropped (they
-could mix two versions). The figures are drawn on matplotlib's defaults under the
-style file (``after_reset``), so a user's ``matplotlibrc`` changes neither a figure nor
-a cached one. The cache keeps the entries of the current
-fingerprint and of the :data:`KEEP` most recently used others; ``make clean``
-removes it. Why this and not ``joblib.Memory`` (measured): docs/replication.md,
-"Libraries used, and what stays hand-written".
+A run is a pure function of its configuration, its seeds and the code, so ``make figures``
+keeps each unit of work (a claims task, a paper run, a batch of bands, a figure's files)
+under a key of its kind, its inputs and :func:`fingerprint` (the sources of ``nlgpc`` and
+``experiments``, the YAML of ``configs/``, the versions of Python, zlib and
+:data:`LIBRARIES`, the CPU): any edit or upgrade is a new key. It is off unless a caller
+turns it on (:func:`enabled`: ``make figures`` does; ``make results`` and the regression
+checks never read it). Each entry is one pickle written atomically; an unreadable one is
+run again; entries stored while the code or a config changed are dropped at the block's
+end. The current fingerprint and the :data:`KEEP` newest others are kept. Why not
+``joblib.Memory``: docs/replication.md, "Libraries used, and what stays hand-written".
 """
 
 from __future__ import annotations

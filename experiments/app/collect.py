@@ -2,19 +2,14 @@
 
     python -m experiments.app.collect DIR [--out PATH]
 
-Builds the table that the sweep callback writes when a multirun ends, for a
-sweep that was interrupted or run elsewhere. Its columns: the job's overrides,
-named as on the command line (``controller.lam``, ``seed``, ``plant`` …), then
-every column of the job's ``metrics.csv`` (one row per row there, so per seed
-where a job ran several), then ``status``, ``reused`` and ``job_dir`` (relative
-to DIR). A metrics column named like an override is left out where it holds the
-same values, and kept as ``metrics.<name>`` where it does not (a job's base
-``seed`` beside the seeds it ran). ``status`` is the one of ``metrics.csv`` where
-that file has it, ``complete`` where it has none, and ``incomplete`` (metrics
-left empty) for a job whose outputs are not complete: not finished, or written
-by another config; ``failed`` for a job refused by validation, with its reason in
-an ``error`` column; ``not started`` (no ``job_dir``) for a job of the sweep's job
-list (``.sweep.json``, written when the sweep starts) that has no directory yet.
+The table the sweep callback writes when a multirun ends, for a sweep interrupted or run
+elsewhere. Columns: the job's overrides as typed (``controller.lam``, ``seed`` …), every
+column of its ``metrics.csv`` (one row per row there; a column named like an override is
+dropped where equal, else kept as ``metrics.<name>``), then ``status``, ``reused``,
+``job_dir``. ``status`` is ``metrics.csv``'s (``complete`` if it has none),
+``incomplete`` for outputs not complete (unfinished, or another config's), ``failed`` for
+a refused job (its reason in ``error``), ``not started`` for a job of ``.sweep.json``
+without a folder.
 """
 
 from __future__ import annotations

@@ -2,28 +2,16 @@
 
     cfg = compose_config(["experiment=fig3", "controller.lam=0.01"])
 
-Hydra's compose API (:func:`hydra_compose`) is the reference, but each call costs
-about 0.4 s (it rebuilds the defaults list, Hydra's own config and the plugin
-search), and reproduce, the claims and the studies compose hundreds of configs.
-:func:`compose_config` builds the same config from the same files with OmegaConf:
-
-1. the overrides are parsed by Hydra's own override parser (the same values);
-2. the group choices (``plant=``, ``controller=``, ``estimator=``, ``experiment=``)
-   are resolved as Hydra resolves them: the primary config's defaults, then an
-   ``experiment=`` preset's ``override /group: option`` lines, then the command
-   line's group overrides, which win;
-3. the config is merged in Hydra's order (``base_config``, the primary config's own
-   keys, each group option's schema then its YAML, the preset's keys at the root)
-   once per combination of choices, put into struct mode and cached;
-4. each ``key=value`` override is applied to a copy as Hydra applies it
-   (``OmegaConf.update(cfg, key, value, merge=True)``, in command-line order).
-
-Anything the fast path does not know (``+key=``, ``~key``, ``hydra.*``, sweeps,
-``@package`` overrides, an option that is not a YAML file of ``configs/``, a
-defaults list of another shape) and any error goes to :func:`hydra_compose`, so
-errors are Hydra's own and the fast path never accepts what Hydra refuses.
-tests/experiments/test_compose.py checks that both give the same config (values, node types,
-flags) for every override pattern the project uses.
+Hydra's compose API (:func:`hydra_compose`) is the reference but costs about 0.4 s a call,
+and the claims and studies compose hundreds of configs. :func:`compose_config` builds the
+same config from the same files with OmegaConf: overrides parsed by Hydra's parser; group
+choices resolved as Hydra does (the primary defaults, a preset's ``override /group:``
+lines, then the command line's); the merge in Hydra's order (``base_config``, the primary
+config, each option's schema then YAML, the preset's keys), cached per choice; then each
+``key=value`` applied as Hydra applies it. Anything else (``+key=``, ``~key``,
+``hydra.*``, sweeps, ``@package``, an option not a YAML file) and any error goes to
+:func:`hydra_compose`, so the fast path never accepts what Hydra refuses
+(tests/experiments/test_compose.py compares both).
 """
 
 from __future__ import annotations

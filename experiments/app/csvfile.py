@@ -2,19 +2,13 @@
 
     df = read_csv(path, columns=("name", "iae"))   # raises BadFile, never a traceback's worth
 
-Every file a command reads from ``results/`` (``experiments.checks``, ``experiments.report``,
-``experiments.app.provenance``) goes through :func:`read_csv`. The project writes every
-CSV whole, header first, one line per row, each ended by a newline
-(:func:`experiments.app.io.write_csv`); a file that is not like that was cut short or is
-not one of ours. Checked, in order: the file exists, is not empty, is UTF-8 text, ends
-with a newline (a file cut mid-line does not), every line has the header's number of
-fields (a cut, a pasted or a garbage line does not), pandas parses it, it has the
-``columns`` asked for, (``rows=True``) at least one row, and it meets its file's schema
-(:mod:`.tables`: types, allowed values, non-null columns, ``n_pass <= n``), the first
-failing cell named by row and column. A command reports
-:class:`BadFile` as its one line and exits with status 2 (:func:`experiments.app.entry.command`).
-A file cut exactly at a line end passes these checks; a reader that knows which rows a
-file must hold checks that itself (:func:`missing_rows`).
+Every results file a command reads goes through :func:`read_csv`. The project writes every
+CSV whole, one line per row, each ended by a newline (:func:`experiments.app.io.write_csv`).
+Checked in order: it exists, is not empty, is UTF-8, ends with a newline, every line has
+the header's field count, pandas parses it, it has the ``columns`` asked for, (``rows``)
+a row, and it meets its schema (:mod:`.tables`), the first failing cell named. A file cut
+exactly at a line end passes; a reader that knows its rows checks them
+(:func:`missing_rows`). A command reports :class:`BadFile` as one line, status 2.
 """
 
 from __future__ import annotations

@@ -3,16 +3,12 @@
     if __name__ == "__main__":
         command(main)
 
-A module's ``main()`` may return its exit status; any other return value (``None``, the
-table a study returns to its Python callers) is status 0. Ctrl-C stops it with
-one line on stderr and status 130, the shell's convention for SIGINT, instead of a
-traceback; every file the project writes is written whole or not at all
-(:func:`experiments.app.io.atomic_write`), so what is on disk is the files finished before
-the interrupt. Worker processes ignore SIGINT (:func:`ignore_sigint`) so that only
-this one line is printed. A results file that is missing, empty, garbage, truncated or
-lacks a column (:class:`experiments.app.csvfile.BadFile`) is one line on stderr naming the
-file and status 2; so is a bad option (:class:`ConfigError`, defined here, whose
-message starts with the option as typed, ``--seeds: must be >= 1, got 0``).
+``main()`` may return its exit status (anything else is 0). Ctrl-C is one line on stderr
+and status 130, SIGTERM status 143, after the cleanup of every ``with`` block; every file
+is written whole or not at all (:func:`experiments.app.io.atomic_write`); worker processes
+ignore SIGINT (:func:`ignore_sigint`). A bad results file
+(:class:`experiments.app.csvfile.BadFile`) or a bad option (:class:`ConfigError`, whose
+message starts with the option as typed) is one line on stderr and status 2.
 """
 
 from __future__ import annotations

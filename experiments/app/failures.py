@@ -15,14 +15,15 @@ from typing import Any
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
-ERROR_FILE = "error.txt"
+from .sweep import ERROR
+
 EXIT_FAILED = 2
 
 
 def failed_jobs(sweep_dir: Path) -> list[tuple[str, str]]:
     """``(job directory name, one-line reason)`` of each failed job under ``sweep_dir``."""
     out = []
-    for err in sorted(Path(sweep_dir).glob(f"*/{ERROR_FILE}"), key=lambda p: _job_key(p.parent)):
+    for err in sorted(Path(sweep_dir).glob(f"*/{ERROR}"), key=lambda p: _job_key(p.parent)):
         out.append((err.parent.name, err.read_text(encoding="utf-8").strip()))
     return out
 

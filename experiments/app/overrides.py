@@ -81,18 +81,8 @@ def _allowed(cfg: DictConfig, key: str) -> str:
 
 
 # Hydra's flags that each choose what the command does: at most one of them
-_MODES = {
-    "--run": "--run",
-    "-r": "--run",
-    "--multirun": "--multirun",
-    "-m": "--multirun",
-    "--cfg": "--cfg",
-    "-c": "--cfg",
-    "--info": "--info",
-    "-i": "--info",
-    "--shell-completion": "--shell-completion",
-    "-sc": "--shell-completion",
-}
+_MODE_FLAGS = ("--run -r", "--multirun -m", "--cfg -c", "--info -i", "--shell-completion -sc")
+_MODES = {flag: pair.split()[0] for pair in _MODE_FLAGS for flag in pair.split()}
 
 
 def override_words(args: Sequence[str]) -> list[str]:

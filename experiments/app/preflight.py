@@ -1,17 +1,13 @@
 """What a run checks before Hydra creates anything: its options, its config, its directory.
 
-:class:`Preflight` is the first of ``hydra.callbacks`` (``configs/config.yaml``). For a
-single run, ``on_run_start`` (before Hydra makes the run's directory) refuses a schema
-chosen as an option (``plant=hammerstein_schema``), builds the experiment (so every
-value, horizon and size is checked) and prepares the run's directory
-(:func:`prepare_run_dir`: not empty, not a file, writable, held by this process's OS
-lock (:mod:`experiments.app.locks`), holding no finished run of another config and no
-interrupted run unless ``NLGPC_OVERWRITE=1``), recording every folder this process
-creates; a refusal is one line on stderr, status 2, and removes exactly those folders.
-For a sweep, ``on_multirun_start`` refuses a sweep of no job (``seed=range(0)``), locks
-the sweep's folder, refuses a sweep whose job folders hold finished jobs of another
-config (unless ``NLGPC_OVERWRITE=1``) and records the sweep's job list (``.sweep.json``,
-read by :mod:`experiments.app.collect` to list jobs that never started).
+:class:`Preflight`, the first of ``hydra.callbacks``: for a single run, ``on_run_start``
+refuses a schema chosen as an option, builds the experiment (every value checked) and
+prepares the run's directory (:func:`prepare_run_dir`: writable, locked by this process
+(:mod:`experiments.app.locks`), no finished run of another config and no interrupted run
+unless ``NLGPC_OVERWRITE=1``). For a sweep, ``on_multirun_start`` refuses a sweep of no
+job, locks its folder, refuses job folders holding finished jobs of another config and
+records the job list (``.sweep.json``, read by :mod:`experiments.app.collect`). A refusal
+is one line on stderr, status 2, and removes exactly the folders this process made.
 """
 
 from __future__ import annotations
@@ -36,7 +32,7 @@ from .resume import finished_elsewhere
 from .schemas import group_options, schema_names
 from .sweep import MARKER, SWEEP_JOBS, config_hash
 
-EXIT_REFUSED = 2
+EXIT_REFUSED = 2  # a configuration error (ours); Hydra's own errors exit with 1
 # what a run writes into its directory: a directory holding any of these is another run's
 RUN_FILES = (
     "metrics.csv",
@@ -142,20 +138,6 @@ def _missing(path: Path) -> tuple[list[Path], Path]:
     return missing, p
 
 
-def _make_dirs(missing: list[Path]) -> list[Path]:
-    """Create ``missing`` (innermost first, as :func:`_missing` lists them), recording each."""
-    created: list[Path] = []
-    try:
-        for d in reversed(missing):
-            d.mkdir()
-            created.append(d)
-            MADE.append(d)
-    except BaseException:  # an OSError, or Ctrl-C: leave nothing either
-        _remove_dirs(created)
-        raise
-    return created
-
-
 def check_dir_value(value: Any, key: str) -> None:
     """Refuse an empty or null directory (``hydra.run.dir=``): it would be the current folder."""
     if value is None or not str(value).strip():
@@ -184,7 +166,10 @@ def prepare_run_dir(
     check_enclosing(out, key)
     created: list[Path] = []
     try:
-        created = _make_dirs(missing)
+        for d in reversed(missing):  # outermost first, each recorded as it is made
+            d.mkdir()
+            created.append(d)
+            MADE.append(d)
         fd, probe = tempfile.mkstemp(dir=out, prefix=".write-test.")
         os.close(fd)
         os.unlink(probe)
@@ -204,7 +189,7 @@ def prepare_run_dir(
             f"{key}: cannot create or write into {out} ({exc.strerror or exc}); "
             "choose a writable directory"
         ) from None
-    except BaseException:
+    except BaseException:  # Ctrl-C: leave nothing either
         release(remove_created=True)
         _remove_dirs(created)
         raise

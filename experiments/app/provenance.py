@@ -2,21 +2,12 @@
 
     python -m experiments.app.provenance [--check]
 
-Records the Python version and implementation, the platform (system and
-machine, not the kernel release or host name), the installed version of every
-package that nlgpc needs at run time (its dependencies, followed recursively),
-the SHA-256 of ``requirements.lock``, and for each paper run its overrides, the
-SHA-256 of its resolved config (the hash a sweep's completion marker holds) and
-its seed; for each claim sweep in ``results/sweeps/`` the seeds it holds.
-
-Nothing in it depends on the time or the commit, so a fresh clone's ``make
-figures`` rewrites it byte for byte on the same platform with the locked
-packages. The commit is not written into the file: the results are committed in
-a commit that does not exist yet when they are written, and a clone of that
-commit would record another id and leave ``git status`` dirty. Git records it:
-``git log -1 -- results/provenance.json`` is the commit of these results.
-``--check`` recomputes the record and lists what differs from the committed one
-(another Python, platform or package version than the results were made with).
+Records Python (version, implementation), the platform (system, machine), the installed
+version of every run-time dependency of nlgpc (recursively), the SHA-256 of
+``requirements.lock``, each paper run's overrides, config hash and seeds, and the seeds of
+each claim sweep in ``results/sweeps/``. Nothing depends on the time or the commit, so
+``make figures`` rewrites it byte for byte; the commit is ``git log -1 --
+results/provenance.json``. ``--check`` lists what differs from the committed record.
 """
 
 from __future__ import annotations

@@ -1,20 +1,12 @@
 """A complete sweep run again launches nothing: complete jobs are filtered before launch.
 
-Hydra's basic sweeper hands every job to the launcher, and each job then finds its
-complete outputs (:func:`experiments.app.sweep.reuse`) and returns at once; on a Slurm
-cluster that still submits one array task per job, each paying Python's start and the
-scheduler. :class:`SkipComplete` wraps the launcher (the sweeper plugin
-``hydra/sweeper=nlgpc_resume``, the default in ``configs/config.yaml``): before the
-launch it composes each job's config exactly as the launcher will, and a job whose
-directory holds a valid ``.complete.json`` for that config (same config hash, every
-output file with its recorded hash) is reported as reused and not launched. The other
-jobs are launched under their own job numbers (so into their own directories), one
-launch per run of consecutive job numbers, one after the other (a launcher returns when
-its jobs are done): a sweep that was stopped, whose missing jobs are its tail, is one
-launch; failures scattered over k runs of job numbers are k launches in turn (a
-limitation: Hydra's launchers number a batch's jobs consecutively). A job directory
-without a marker costs no composition when the sweep's ``subdir`` is the default
-``${hydra.job.num}``.
+:class:`SkipComplete` wraps the launcher (the sweeper plugin ``hydra/sweeper=nlgpc_resume``,
+the default): before the launch it composes each job's config as the launcher will, and a
+job whose directory holds a valid ``.complete.json`` for that config
+(:mod:`experiments.app.sweep`) is reported as reused and not launched (on a cluster, no
+task submitted). The other jobs keep their job numbers, one launch per run of consecutive
+numbers, one after the other (Hydra's launchers number a batch's jobs consecutively). A
+job folder without a marker costs no composition under the default ``subdir``.
 """
 
 from __future__ import annotations

@@ -1,37 +1,16 @@
 """Run one closed-loop experiment composed from ``configs/``.
 
     python -m experiments.run plant=model2 controller=gpc controller.lam=0.1 seed=3
-    python -m experiments.run experiment=fig8
     python -m experiments.run -m controller.lam=1e-4,1e-2,1 seed=0,1,2
 
-Writes ``trajectory.csv``, ``metrics.csv`` and ``config.yaml`` (with ``plot=true``
-also ``plot.png`` and ``plot.pdf``, :mod:`experiments.app.plot`) into a directory
-of its own (``outputs/<name>/<time>_<id>/``; ``hydra.run.dir=DIR`` places it),
-logs what the console shows into ``run.log`` there, and names the directory in
-its last line.
-
-Refusals and failures:
-
-- a value out of range, a schema chosen as an option, a run too large for the
-  memory (:mod:`experiments.app.limits`) or a directory it cannot use exits with
-  status 2 and one line naming the key, before Hydra makes any folder
-  (:class:`experiments.app.preflight.Preflight`), and leaves nothing behind: only
-  folders this process made are ever removed; an unknown key or a wrong type is
-  reported by Hydra itself (status 1);
-- a directory that another process's run or sweep holds (an OS lock,
-  :mod:`experiments.app.locks`) is refused naming the holder; one that holds a
-  finished run of another config, or an interrupted run, is refused unless
-  ``NLGPC_OVERWRITE=1``; one that holds this very run, finished, is not run again;
-  ``hydra.run.dir=`` (empty) is refused;
-- legal settings that cannot act (a setpoint beyond reach, a zero gain, a load
-  step after the run) are warned about, one line each, before the run
-  (:mod:`experiments.app.prerun`);
-- in a sweep (``-m``) a refused job is recorded (``error.txt`` in its
-  directory), the other jobs run, and the sweep ends with one line per failed
-  job and status 2;
-- Ctrl-C stops with one line and status 130; files are written whole or not at all,
-  and the interrupted run's directory keeps its ``run.log``;
-- ``--help | head``: a closed pipe is one line on stderr and status 2.
+Writes ``trajectory.csv``, ``config.yaml`` and, last, ``metrics.csv`` (``plot=true``: also
+``plot.png``, ``plot.pdf``) into a directory of its own, logs the console into ``run.log``
+there and names it in its last line (README, "Where the output goes"). A bad value, a
+schema chosen as an option, a run too large or a directory it cannot use is one line and
+status 2 before any folder is made (:mod:`experiments.app.preflight`); legal settings that
+cannot act are warned about first (:mod:`experiments.app.prerun`); a sweep's refused job
+leaves ``error.txt`` and the sweep ends with status 2; Ctrl-C is one line and status 130;
+``--help | head`` (a closed pipe) is one line and status 2.
 """
 
 from __future__ import annotations
@@ -53,17 +32,15 @@ from .console import CLOSED, IAE_WHOLE, stdout_to_devnull
 from .io import CONFIGS, write_text
 from .locks import release
 from .overrides import check_overrides
-from .preflight import REUSE, Refused, check_choices, check_dir_value, leave_nothing
+from .preflight import EXIT_REFUSED, REUSE, Refused, check_choices, check_dir_value, leave_nothing
 from .resume import register_sweeper
 from .schemas import register
-from .sweep import resume
+from .sweep import ERROR, resume
 
 register()
 log = logging.getLogger("nlgpc")
 
-EXIT_REFUSED = 2  # a configuration error (ours); Hydra's own errors exit with 1
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports Ctrl-C
-ERROR_FILE = "error.txt"  # a refused sweep job leaves its one-line reason here
 
 
 def console_line(row: dict) -> str:
@@ -106,7 +83,7 @@ def main(cfg: DictConfig) -> float:
         msg = f"error: {exc}"
         if sweep:  # record it, let the other jobs run; the sweep's end reports it
             say_error(msg)
-            write_text(msg + "\n", out_dir / ERROR_FILE)
+            write_text(msg + "\n", out_dir / ERROR)
             return float("nan")
         print(msg, file=sys.stderr)
         # an occupied directory's run.log is another run's: only the folders this process made

@@ -283,21 +283,6 @@ class Config:
     plot: bool = False  # draw plot.png and plot.pdf into the run's folder at its end (app/plot.py)
 
 
-SCHEMAS: dict[str, type] = {
-    "": Config,
-    "plant/hammerstein": HammersteinConfig,
-    "plant/cstr": CSTRConfig,
-    "plant/user": UserPlantConfig,
-    "controller/nlgpc": NLGPCConfig,
-    "controller/gpc": GPCConfig,
-    "controller/nmpc": NMPCConfig,
-    "controller.model": ModelOverride,
-    "estimator/rls": RLSConfig,
-    "estimator/fixed": FixedConfig,
-    "preset": Preset,
-}
-
-
 RUN_ID = f"{os.getpid():x}{secrets.token_hex(2)}"
 """This process's tag in its output directory's name (``${run_id:}``): pid and 16 random bits."""
 APP_PACKAGE = __name__.split(".")[0]  # experiments, or nlgpc_experiments installed
@@ -317,6 +302,15 @@ STORE: dict[tuple[str, str], type] = {
     ("estimator", "rls_schema"): RLSConfig,
     ("estimator", "fixed_schema"): FixedConfig,
 }
+
+
+SCHEMAS: dict[str, type] = {
+    "": Config,
+    "controller.model": ModelOverride,
+    "preset": Preset,
+    **{f"{g}/{n.removesuffix('_schema')}": node for (g, n), node in STORE.items() if g},
+}
+"""The schema of each node a config may hold, by ``group/option`` or dotted path."""
 
 
 def register() -> None:

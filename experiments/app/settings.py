@@ -1,20 +1,10 @@
 """The settings of one run as typed values: where the rest of the app reads a config.
 
-A composed config (:func:`experiments.app.compose.compose_config`) and a run's stored
-one (``results/configs/<name>.yaml``, read back as plain containers) are trees of
-keys; the claims, the studies, the figures and the report need a few values of them
-(the plant's name and noise, the controller's horizons and weight, the seed…).
-:func:`settings` reads them here, once, into a :class:`Settings`, so that the key
-names and their defaults are known in one layer: a renamed key is one edit here, and
-``tests/experiments/test_layout.py`` fails on a module outside ``experiments/app`` that reads a
-key itself. The builders of :mod:`experiments.app.build` read the whole tree.
-
-    s = settings(cfg)            # or settings(run.config) for a stored run
-    s.N2, s.lam, s.deterministic
-
-:func:`with_seed` (in place) and :func:`with_values` (a copy) are the two ways the
-claims and the tuning map change a composed config; :func:`has_keys` tells whether a
-config has some keys (the multiverse's readings apply where it does).
+:func:`settings` reads a composed config or a run's stored one (plain containers) into a
+:class:`Settings`, so that key names and defaults are known in this layer only
+(tests/experiments/test_layout.py fails on a module outside ``experiments/app`` that reads
+a key itself). :func:`with_seed` (in place) and :func:`with_values` (a copy) change a
+composed config; :func:`has_keys` tells whether a config has some keys.
 """
 
 from __future__ import annotations
@@ -36,37 +26,19 @@ class Settings:
 
     Attributes
     ----------
-    seed, samples
-        The run's seed and length (samples).
-    plant, plant_kind
-        The plant's name (``model1`` … ``cstr``, ``custom``) and kind (``hammerstein``,
-        ``cstr``).
-    controller, estimator
-        The controller's kind (``nlgpc``, ``gpc``, ``nmpc``) and the estimator's
-        (``rls``, ``fixed``).
-    N1, N2, Nu, lam, P, T, preview, du_max
-        The controller's horizons, weight λ (on x for NLGPC, on Δu else), cost filter,
-        observer, setpoint preview (A17) and rate limit (None: none).
-    orders
-        GPC's model orders rule (A15); ``""`` for the other controllers.
+    seed, samples, plant, plant_kind, controller, estimator
+        The run's seed, length, plant name (``model1`` … ``cstr``) and kind, controller
+        and estimator kinds.
+    N1, N2, Nu, lam, P, T, preview, du_max, orders
+        The controller's tuning (du_max None: no rate limit); orders is GPC's rule (A15),
+        ``""`` for the others.
     forgetting, dead_zone, P0
-        The estimator's; NaN for a fixed model (no estimator).
-    noise_var, noise_std
-        The plant's equation-noise variance and measurement-noise std (0 when the
-        plant has none).
-    disturbed
-        Whether a load step, drift or feed-temperature step is set (A19-style
-        disturbance runs).
-    u_bounds
-        The input bounds, plant units.
-    Ts_min
-        The CSTR's sampling interval in minutes; None for a difference equation.
-    A, B1
-        The difference equation's A and its first input polynomial B_1; None for the
-        CSTR.
-    bilinear, d
-        Whether the difference equation has a bilinear term, and its dead time d beyond
-        the sample-and-hold delay (False and 0 for the CSTR).
+        The estimator's; NaN for a fixed model.
+    noise_var, noise_std, disturbed, u_bounds
+        The plant's noises (0: none), whether a disturbance is set, the input bounds.
+    Ts_min, A, B1, bilinear, d
+        The CSTR's sampling interval (None otherwise); the difference equation's A, B_1,
+        bilinear term and dead time (None, None, False, 0 for the CSTR).
     """
 
     seed: int

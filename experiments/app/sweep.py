@@ -1,17 +1,11 @@
 """Resumable sweeps: a job directory is complete only when its marker says so.
 
-A job's marker, ``.complete.json``, is written last and atomically (temporary
-file, then rename) by the sweep callback once the job returned: it holds the
-SHA-256 of the job's resolved config and of every output file. Rerunning a sweep
-into the same ``hydra.sweep.dir`` calls :func:`reuse` at the start of each job
-(:func:`resume` is the hook in ``experiments.run``), which skips the job when the
-marker is there, its config hash is the one of the job about to run and every
-output file still has the recorded hash; a valid marker of another config is a
-finished job that is left as it is unless ``NLGPC_OVERWRITE=1`` (a sweep of the basic
-sweeper is refused before its launch: :mod:`experiments.app.preflight`); otherwise it
-deletes the stale marker and the job runs again. So an interrupted job (no marker), a
-failed one (no marker) and a half-written or edited output (another file hash) are
-all redone, and nothing half-written is mistaken for complete.
+A job's marker, ``.complete.json``, written last and atomically by the sweep callback,
+holds the SHA-256 of the job's resolved config and of every output file. A sweep run again
+into its ``hydra.sweep.dir`` skips a job (:func:`reuse`) whose marker has this config's
+hash and whose files still have theirs; a valid marker of another config is left alone
+unless ``NLGPC_OVERWRITE=1``; otherwise the stale marker goes and the job runs again. So an
+interrupted, failed or edited job is redone, and nothing half-written counts as complete.
 """
 
 from __future__ import annotations

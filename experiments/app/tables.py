@@ -4,22 +4,12 @@
     # "row 12 (line 13), column verdict: 'banana' is not one of reproduced, partly, ..."
 
 :func:`experiments.app.csvfile.read_csv` calls :func:`schema_problem` on every file it
-reads, so every reader of ``results/`` (the report, the plots, the checks, the claim
-figures) and of a run's or a sweep's folder refuses a file that breaks its schema, in
-one line naming the row and the column. The schema is picked by the file's name
-(:func:`schema_for`): ``claims.csv``, ``metrics.csv``, …, and by folder for the families
-``sweeps/*.csv``, ``trajectories/*.csv``, ``bands/*.csv``; a run folder's
-``trajectory.csv`` and ``bands.csv`` are a trajectory and bands. A file of no known name
-is not checked beyond :mod:`.csvfile`'s shape checks. A schema checks the columns a file
-has; which columns must be there is the reader's to say (``read_csv(path, columns)``;
-the report asks for every column it shows, :data:`experiments.report.inputs.INPUTS`).
-
-The schemas are :mod:`pandera` ``DataFrameSchema`` objects built on first use:
-``import pandera`` costs about 0.35 s, which a command that reads no results file
-(``--help``, a run) does not pay. Validation only checks: the reader gets the frame
-pandas read, unchanged (so numbers written from it stay byte-identical). The allowed
-values repeat the project's constants (verdicts, statuses, support grades) as literals,
-so that this module imports nothing of the project; a test keeps them equal.
+reads. The schema is picked by the file's name (:func:`schema_for`), or its folder for
+``sweeps/``, ``trajectories/``, ``bands/``; a file of no known name is not checked. A
+schema checks the columns a file has; which must be there is the reader's to say. The
+:mod:`pandera` schemas are built on first use (``import pandera`` costs ~0.35 s) and only
+check: the frame is returned unchanged. The allowed values repeat the project's constants
+as literals so this module imports nothing of the project; a test keeps them equal.
 """
 
 from __future__ import annotations
