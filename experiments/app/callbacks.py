@@ -1,12 +1,9 @@
 """The sweep callback (``hydra.callbacks`` in ``configs/config.yaml``).
 
-In each job of a multirun: when it starts, records its number and overrides
-(``.job.json``); after the app returned, writes its completion marker
-(:mod:`experiments.app.sweep`) and prints one line naming its overrides. When the
-multirun ends: writes ``summary.csv`` at the sweep's root
-(:mod:`experiments.app.collect`). Jobs run by joblib or submitit call the job hooks
-in their own process, the multirun hook runs where the sweep was launched. A
-single run (no ``-m``) is left alone.
+In each job of a multirun: records its number and overrides at the start (``.job.json``);
+at the end writes its completion marker (:mod:`experiments.app.sweep`) and one line
+naming its overrides. At the multirun's end: ``summary.csv`` at the sweep's root
+(:mod:`experiments.app.collect`). A single run is left alone.
 """
 
 from __future__ import annotations

@@ -1,13 +1,9 @@
 """The console's log handler: a reader that closes the pipe (``| head``) is no logging error.
 
-``configs/hydra/job_logging/nlgpc.yaml`` names :class:`ConsoleHandler` for the console.
-When stdout's reader has gone, the handler sends stdout to ``/dev/null`` and records it
-(:data:`CLOSED`) instead of printing logging's traceback; the command then ends with one
-line and status 2 (:func:`experiments.app.run.cli`). Everything the run writes into its
-directory, ``run.log`` included, is written all the same.
-
-The labels of the two IAEs a user reads (:data:`IAE_WHOLE`, :data:`IAE_POST`) live here
-too, so that the job lines, the sweep's summary and the plots say the same words.
+:class:`ConsoleHandler` (``configs/hydra/job_logging/nlgpc.yaml``) sends stdout to
+``/dev/null`` once its reader has gone and records it (:data:`CLOSED`); the command then
+ends with one line and status 2 (:func:`experiments.app.run.cli`). The labels of the two
+IAEs live here too, so that lines, summaries and plots say the same words.
 """
 
 from __future__ import annotations

@@ -28,8 +28,6 @@ class ConfigError(ValueError):
 
 
 INTERRUPTED = "interrupted: every file written before Ctrl-C is complete; nothing half-written"
-
-
 TERMINATED = "terminated (SIGTERM)"
 
 
@@ -63,12 +61,8 @@ def command(main: Callable[[], object]) -> NoReturn:
 
 
 def ignore_sigint() -> None:
-    """Initializer of worker processes: Ctrl-C is the parent's to report (it ends the pool).
-
-    A worker that runs a pool of its own (the regression re-runs its products side by
-    side, each with its claims' pool) ends that pool's processes when its parent ends it
-    (SIGTERM, :func:`worker_pool`), instead of leaving them to run on as orphans.
-    """
+    """Initializer of worker processes: Ctrl-C is the parent's to report (it ends the pool);
+    SIGTERM (:func:`worker_pool`) also ends a worker's own pool, leaving no orphans."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _end_with_children)
 
@@ -86,10 +80,9 @@ def _end_with_children(signum: int, frame: object) -> None:
 def worker_pool(jobs: int) -> Iterator[ProcessPoolExecutor]:
     """A process pool whose workers ignore SIGINT and that Ctrl-C ends at once.
 
-    ``with ProcessPoolExecutor(...)`` alone waits on the way out for every task already
-    running; on an interrupt that is minutes of a study's work (the tuning map's tasks
-    are whole grids) while the user waits. Here an exception leaving the block cancels
-    the queued tasks and terminates the workers, then propagates (to :func:`command`).
+    ``ProcessPoolExecutor`` alone waits for every running task on the way out (minutes of
+    a study); here an exception leaving the block cancels the queued tasks and
+    terminates the workers, then propagates (to :func:`command`).
     """
     pool = ProcessPoolExecutor(max_workers=jobs, initializer=ignore_sigint)
     try:

@@ -1,14 +1,9 @@
 """Writing results: whole files or nothing (write to a temporary file, then rename).
 
-The temporary file gets the mode an ordinary ``open()`` would give (0666 less the
-umask, so 0644 under the usual umask 022), not ``mkstemp``'s private 0600.
-
-A CSV whose numbers all agree with the file already there within the regression
-tolerance (:data:`RTOL`, :data:`ATOL`) and whose other cells are equal is not
-rewritten (:func:`write_csv`): on another CPU the runs differ from the committed
-results in the tenth digit, and ``make figures`` must leave a clone clean. Rounding
-to fewer digits cannot promise that (a value near a rounding edge flips whatever
-the digits; docs/data.md gives the measurement).
+The temporary file gets an ordinary ``open()``'s mode (0666 less the umask). A CSV whose
+numbers all agree with the file already there within :data:`RTOL`, :data:`ATOL` and whose
+other cells are equal is not rewritten (:func:`write_csv`), so that ``make figures`` on
+another CPU leaves a clone clean (rounding cannot promise it: docs/data.md).
 """
 
 from __future__ import annotations
@@ -26,14 +21,9 @@ PACKAGE = Path(__file__).resolve().parents[1]  # experiments/, or nlgpc_experime
 
 
 def _layout() -> tuple[Path, Path]:
-    """``(ROOT, CONFIGS)``: the project folder the commands write into, and the configs.
-
-    In a source checkout (also when installed editable, ``make venv``) both are the
-    checkout's: ``configs/`` and ``results/``, ``figures/``, ``REPORT.md`` beside
-    ``experiments/``. Installed from a wheel, the configs are the package data shipped in
-    ``nlgpc_experiments/configs/`` and the project folder is the current working
-    directory, never site-packages.
-    """
+    """``(ROOT, CONFIGS)``: the project folder the commands write into, and the configs:
+    a checkout's (also installed editable), or from a wheel the shipped
+    ``nlgpc_experiments/configs/`` and the working directory, never site-packages."""
     shipped = PACKAGE / "configs"
     if (shipped / "config.yaml").is_file():
         return Path.cwd(), shipped

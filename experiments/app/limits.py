@@ -1,14 +1,10 @@
 """Size limits checked before a run allocates anything: its trajectory and all its arrays.
 
-Two checks, both before :func:`experiments.app.build.build` builds a controller:
-
-- the stored trajectory (what ``trajectory.csv`` holds, times the seeds of a batch)
-  against ``max_trajectory_mb``;
-- an estimate of every float64 array the run allocates (:func:`memory_estimate`: the
-  loop's history buffers and records, the controller's horizon matrices, the
-  trajectory frame) against this machine's physical memory, naming the key whose
-  term dominates (``controller.N2 = 100000`` needs four ``N2 × N2`` matrices of
-  75 GiB each, whatever the run's length).
+Before :func:`experiments.app.build.build` builds a controller: the stored trajectory
+(times the seeds of a batch) against ``max_trajectory_mb``, and an estimate of every
+float64 array the run allocates (:func:`memory_estimate`) against the physical memory,
+naming the key whose term dominates (``controller.N2 = 100000``: four ``N2 × N2``
+matrices of 75 GiB each).
 """
 
 from __future__ import annotations
@@ -81,14 +77,10 @@ class MemoryEstimate:
 def memory_estimate(cfg: DictConfig) -> MemoryEstimate:
     """An upper estimate of the float64 arrays one run of ``cfg`` allocates (bytes).
 
-    Per member of a batch (``n_seeds``): the loop's records (y, u, x, ŷ per horizon
-    step, θ̂ per parameter, per sample), its two history buffers of
-    ``pad + samples + 1`` rows (the pad is the horizon, the filter memory and the
-    model's lags, :func:`nlgpc.controllers.base.history_pad`) and the predictor's
-    ``N2 × N2`` matrices; once: the cost's ``N2 × N2`` filter matrix and the stored
-    trajectory frame (every seed's with ``all_trajectories``) and the CSV writer's buffer.
-    The counts are measured (``tracemalloc``), and the test keeps the estimate above the
-    measured peak.
+    Per member of a batch: the loop's per-sample records, its two history buffers (the pad
+    is :func:`nlgpc.controllers.base.history_pad`) and the predictor's ``N2 × N2``
+    matrices; once: the cost's ``N2 × N2`` filter matrix, the trajectory frame(s) and the
+    CSV writer's buffer. A test keeps it above the peak ``tracemalloc`` measures.
     """
     cc = cfg.controller
     S = max(int(cfg.n_seeds), 1)

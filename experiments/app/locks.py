@@ -1,17 +1,11 @@
 """OS locks on run and sweep folders, and the switch that lets a run replace a finished one.
 
-A single run holds its ``hydra.run.dir``, a sweep its ``hydra.sweep.dir``, by an OS lock
-(``flock`` through the ``filelock`` package) on the folder's lock file :data:`LOCK`, from
-before anything is written there until the process ends. The kernel releases the lock
-when the process dies however it dies (SIGTERM, SIGKILL, a lost node), so a killed run
-leaves nothing that blocks the next one: the lock file stays on disk, but nobody holds it.
-A second process asking for a held folder is refused at once (no waiting), and the
-refusal names the holder, which the holder writes into the lock file once it has it
-(pid, host, start time in UTC).
-
-``NLGPC_OVERWRITE=1`` in the environment (:func:`overwrite`) is the user's explicit
-permission to replace a finished result of another config, or to run again into an
-interrupted run's folder; without it those folders are refused.
+A run holds its ``hydra.run.dir``, a sweep its ``hydra.sweep.dir``, by an OS lock
+(``flock`` via ``filelock``) on the folder's :data:`LOCK` file, from before anything is
+written until the process ends; the kernel releases it however the process dies. A
+second process is refused at once, naming the holder (pid, host, start, written into the
+lock file). ``NLGPC_OVERWRITE=1`` (:func:`overwrite`) lets a run replace a finished result
+of another config or an interrupted run.
 """
 
 from __future__ import annotations

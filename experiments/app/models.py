@@ -82,14 +82,11 @@ USER_ID_SAMPLES = 400  # the open-loop identification run of a user's plant, sam
 def user_identification(
     cfg: DictConfig, plant: Any, seed: int | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """A short open-loop identification run of a user's plant, controller units.
+    """A short open-loop identification run of a user's plant: ``(y, u)``, controller units.
 
-    A random-level (staircase) input over ``plant.u_bounds``, levels held 5–20
-    samples (:func:`nlgpc.identification.identification_input`), from the plant at
-    rest, with the seeded stream of the §8 order selection (``controller.order_seed``
-    for GPC, else 0; ``seed`` overrides it, e.g. for a validation run). Returns
-    ``(y, u)`` mapped by the plant's scaling (deviation variables when its offsets
-    are the rest), the data :func:`user_identified_theta` fits.
+    A staircase input over ``plant.u_bounds`` (:func:`nlgpc.identification.identification_input`)
+    from rest, on the §8 order selection's seeded stream (``controller.order_seed`` for
+    GPC, else 0; ``seed`` overrides it): the data :func:`user_identified_theta` fits.
     """
     pc = cfg.plant
     if seed is None:

@@ -1,14 +1,12 @@
 """The command line's overrides checked before Hydra sees them: one line per mistake.
 
-Hydra reports an unknown key (``plant.foo=1``), a value of the wrong type
-(``controller.N1=abc``) or a missing option (``plant=nosuch``) in several lines and
-exit status 1, and lists the schemas among the options. :func:`check_overrides` finds
-the same mistakes first, on the config :func:`~experiments.app.compose.compose_config`
-builds, and raises a :class:`~experiments.app.entry.ConfigError` whose one line names
-the key and what is allowed (exit status 2, nothing created). Overrides it does not
-model (``+key=``, ``~key``, ``hydra.*``, ``key@pkg=``, range or glob sweeps) are left to
-Hydra; ``hydra.searchpath`` adds the options of a user's config folders. A choice
-sweep (``controller.lam=0.1,1``) is checked value by value.
+Hydra reports an unknown key, a wrong type or a missing option in several lines and
+status 1, listing the schemas among the options. :func:`check_overrides` finds them first
+on the config :func:`~experiments.app.compose.compose_config` builds and raises a one-line
+:class:`~experiments.app.entry.ConfigError` (status 2, nothing created). Overrides it does
+not model (``+key=``, ``~key``, ``hydra.*``, ``key@pkg=``, range or glob sweeps) are left
+to Hydra; ``hydra.searchpath`` adds a user's options; a choice sweep is checked value by
+value.
 """
 
 from __future__ import annotations

@@ -1,16 +1,10 @@
-"""What a finished run gives: post-start-up metrics of every member of a batch (method §13
-windows) and the trajectory written to ``trajectory.csv`` (:func:`trajectory_frame`).
+"""What a finished run gives: post-start-up metrics of each member of a batch (method §13)
+and the trajectory written to ``trajectory.csv`` (:func:`trajectory_frame`).
 
-The *post-start-up* window is every sample from the first setpoint change on (the
-start-up transient from rest is the same for any tuning and says little about
-control quality). Per member:
-
-- ``iae_post``: Σ |w − y| over that window; ``inf`` for a member stopped early;
-- ``offset_post``: the largest |steady-state offset| of the segments that start in
-  the window, each the mean error over its steady window
-  (:func:`nlgpc.metrics.segment_offsets` with the loop's :class:`OffsetWindow`);
-  ``inf`` for a member stopped early, NaN when no segment has a steady window;
-- ``unstable``: the member was stopped before the end.
+The post-start-up window is every sample from the first setpoint change on. Per member:
+``iae_post`` (Σ |w − y| there), ``offset_post`` (the largest |steady-state offset| of the
+segments starting there, :func:`nlgpc.metrics.segment_offsets`; NaN when none has a
+steady window), both ``inf`` for a member stopped early, which is ``unstable``.
 """
 
 from __future__ import annotations
@@ -65,15 +59,12 @@ def finite_median(x: pd.Series | np.ndarray) -> float:
 
 
 def trajectory_frame(result: Result, scaling: Scaling, controller: Any = None) -> pd.DataFrame:
-    """``result.to_frame()`` with every signal column in plant units or named ``*_dev``,
-    and ``pole_radius``: the largest closed-loop pole modulus of the loop with the frozen
-    estimates θ̂(t) of ``controller`` (method §14; NaN without a controller or for NMPC).
+    """``result.to_frame()`` with its signals in plant units, and ``pole_radius``.
 
-    ``t, w, y, u`` are in plant units already; the predictions ``yhat_<i>`` are
-    mapped back to plant units; ``x`` (the pseudo-input, which has no plant unit)
-    becomes ``x_dev`` when the controller works in scaled units (the CSTR's
-    deviation variables, A12). θ̂ columns are the parameters of the controller's
-    model (in its units, see docs/data.md).
+    ``pole_radius`` is the largest closed-loop pole modulus with the frozen θ̂(t) of
+    ``controller`` (method §14; NaN without one or for NMPC). ``yhat_<i>`` are mapped back
+    to plant units; ``x`` becomes ``x_dev`` in scaled units (A12); θ̂ stays in the
+    controller's units (docs/data.md).
     """
     df = result.to_frame()
     if controller is None:

@@ -77,11 +77,9 @@ def _finished_config(out_dir: Path) -> str | None:
 def check_free(out_dir: Path, cfg_hash: str | None = None, *, key: str = "hydra.run.dir") -> bool:
     """Whether ``out_dir`` may take this run; True when it holds this very run, finished.
 
-    A directory that holds a finished run (``metrics.csv``, written last) of the config
-    whose hash is ``cfg_hash`` is reused: the run is not run again. One that holds a
-    finished run of another (or an unknown) config, or an interrupted run (some of a
-    run's files, no ``metrics.csv``), is refused unless ``NLGPC_OVERWRITE=1``
-    (:func:`experiments.app.locks.overwrite`); a sweep's root is always refused.
+    A finished run (``metrics.csv``) of the config hashed ``cfg_hash`` is reused; one of
+    another or an unknown config, or an interrupted run (a run's files, no
+    ``metrics.csv``), is refused unless ``NLGPC_OVERWRITE=1``; a sweep's root always is.
     """
     out = Path(out_dir)
     swept = [f for f in SWEEP_FILES if (out / f).exists()]
@@ -151,12 +149,10 @@ def prepare_run_dir(
 ) -> list[Path]:
     """Create ``out_dir`` if needed, check a file can be written there and lock it.
 
-    Returns the folders created (outermost first) and adds them to :data:`MADE`;
-    on any failure removes them again and raises :class:`Refused` naming ``key``.
-    The folder's OS lock (:func:`experiments.app.locks.hold`) is this process's from
-    here on; a folder another process holds is refused, naming the holder.
-    ``free``: refuse a directory holding a run's files (:func:`check_free`, under the
-    lock), or record in :data:`REUSE` one that holds this very run (``cfg_hash``), finished.
+    Returns the folders created (outermost first, also added to :data:`MADE`); on any
+    failure removes them and raises :class:`Refused` naming ``key`` (a folder another
+    process holds: naming the holder). ``free``: :func:`check_free` under the lock, a
+    folder holding this very run (``cfg_hash``), finished, recorded in :data:`REUSE`.
     """
     out = Path(os.path.abspath(out_dir))
     missing, p = _missing(out)
@@ -207,9 +203,7 @@ def _remove_dirs(dirs: Iterable[Path]) -> None:
 def leave_nothing(out_dir: Path | None = None) -> None:
     """Remove what this refused run made: its ``run.log``, its lock files, its folders.
 
-    ``run.log`` is this process's (:func:`check_free` refuses a directory that
-    holds one); a folder is removed only if this process created it and it is
-    empty. Folders that were there before, the user's own, are never removed.
+    Only empty folders this process created go; the user's own are never removed.
     """
     import logging
 

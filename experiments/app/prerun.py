@@ -1,17 +1,11 @@
 """What a run says before it starts: legal settings that cannot do what they seem to ask.
 
-One line each, and the run goes on (:func:`plant_warnings`):
-
-- a setpoint no constant input within ``plant.u_bounds`` holds in steady state (the
-  plant's steady-state map, :func:`experiments.app.steady.reachable`); for the CSTR
-  the feed that setpoint needs, and a setpoint on the reactor's open-loop unstable
-  branch (above the temperature of the minimum feed, where it can run away);
-- a zero steady-state gain (every ``B_j(1) = 0``: the input cannot move the output's
-  steady state);
-- a load step, a drift or a Ti step that starts after the run's last sample.
-
-:func:`plant_label` names a paper plant whose defining parameters were changed on the
-command line ``model1 (modified: A)``, so that no row calls it the paper's.
+One line each, and the run goes on (:func:`plant_warnings`, :func:`tuning_warnings`): a
+setpoint no constant input within ``plant.u_bounds`` holds in steady state
+(:func:`experiments.app.steady.reachable`; for the CSTR the feed it needs, and a setpoint
+on the open-loop unstable branch), a zero steady-state gain, a disturbance that starts
+after the last sample. :func:`plant_label` names a paper plant whose defining parameters
+were changed, ``model1 (modified: A)``, so that no row calls it the paper's.
 """
 
 from __future__ import annotations

@@ -3,15 +3,10 @@
     for rec in progress(pool.map(run, tasks), total=len(tasks), desc="claims"):
         ...
 
-On a terminal (the stream is a TTY and ``CI`` is unset) this is a tqdm bar that
-clears itself when done. Elsewhere (CI, a pipe, a log file) it prints a line at
-every tenth of the work, and one at the end, e.g. ``claims: 394/788 (50%), 6.1 s``.
-``NLGPC_PROGRESS=bar|log|off`` forces one of the three. Progress goes to stderr,
-so that stdout keeps only the results.
-
-A step that is one call, not a loop (a figure drawn, a report built, an LP solved), is
-:func:`stage`: a line when it starts and one when it ends, with its time, e.g.
-``report: drawing the figures …`` then ``report: drawing the figures, 4.2 s``.
+On a terminal (a TTY, ``CI`` unset) a tqdm bar that clears itself; elsewhere a line at
+every tenth of the work and one at the end (``claims: 394/788 (50%), 6.1 s``).
+``NLGPC_PROGRESS=bar|log|off`` forces one. A step that is one call is :func:`stage`: a
+line when it starts and one with its time when it ends. All on stderr.
 """
 
 from __future__ import annotations

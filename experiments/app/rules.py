@@ -1,20 +1,12 @@
 """The rules between results files: counts that must agree, lengths that must match.
 
-    check_claims(Path("results/claims.csv"), Path("results/claims_per_seed.csv"))
-    check_trajectory_length(traj_path, len(traj), cfg["samples"], config_path, metrics_row)
-
-Each rule raises :class:`~experiments.app.csvfile.BadFile` naming the file, the row and
-the column that disagree (what a schema cannot see: one file against another):
-
-- ``claims.csv``, a summary row: ``n_pass`` is the number of its counted sub-claims
-  (the rows whose id starts with its own) that are reproduced;
-- ``claims.csv``, a row with per-run values: ``n`` is the number of its rows in
-  ``claims_per_seed.csv``, and where its threshold is a plain comparison (``> 1``,
-  ``in [0.80, 1.25]``, ``stable and <= 0.0887``, ``unstable or > 1``) ``n_pass`` is
-  the number of those rows that meet it (the other thresholds need more than the
-  per-run value);
-- a trajectory: its rows are the run's ``samples_run`` (``metrics.csv``), which is the
-  config's ``samples`` unless the run stopped (``unstable_at >= 0``).
+Each raises :class:`~experiments.app.csvfile.BadFile` naming the file, row and column that
+disagree (what a schema cannot see): a summary row of ``claims.csv`` has as ``n_pass`` its
+counted sub-claims that are reproduced; a row with per-run values has as ``n`` its rows in
+``claims_per_seed.csv`` and, for a plain comparison threshold (``> 1``, ``in [0.80,
+1.25]``, ``stable and <= 0.0887``, ``unstable or > 1``), as ``n_pass`` those that meet it;
+a trajectory has the run's ``samples_run`` rows (the config's ``samples`` unless it
+stopped).
 """
 
 from __future__ import annotations
