@@ -17,56 +17,20 @@ from typing import Any
 
 from omegaconf import MISSING, OmegaConf
 
-
-class ControllerUnits(StrEnum):
-    """A12: the units the CSTR's controller works in (the key ``plant.scaling``); the
-    affine map they choose is :class:`nlgpc.loop.Scaling`."""
-
-    deviation = "deviation"  # y = To − 473 K, u = (Fi − 1e4)/1e4
-    raw = "raw"  # K and kg/h
-
-
-class Predictor(StrEnum):
-    """A6: the NLGPC predictor's form."""
-
-    finite_memory = "finite_memory"  # eq. 12–22 with the measured past
-    parallel = "parallel"  # eq. 23, the parallel model x̄
-
-
-class FutureX(StrEnum):
-    """A4: x beyond the control horizon."""
-
-    held = "held"
-    zero = "zero"
-
-
-class RootRule(StrEnum):
-    """A14: which root of x = φ(u) becomes u."""
-
-    gain_sign = "gain_sign"  # §7: the branch where dx/du has the process gain's sign
-    nearest = "nearest"  # the real root nearest the previous input
-    newton = "newton"  # Newton from the previous input
-
-
-class Orders(StrEnum):
-    """A15: GPC's model orders."""
-
-    selected = "selected"  # §8: the best-fitting linear ARX orders
-    plant = "plant"  # the plant's own linear part
-
-
-class Regressors(StrEnum):
-    """A7: the estimator's regressor form."""
-
-    positional = "positional"
-    incremental = "incremental"  # Δ-differenced
-
-
-class BSign(StrEnum):
-    """A10: the sign of the initial b estimates."""
-
-    gain = "gain"  # the process gain's sign
-    positive = "positive"  # the paper, literally
+# A12: the CSTR controller's units (plant.scaling; the map is nlgpc.loop.Scaling): deviation
+# (y = To − 473 K, u = (Fi − 1e4)/1e4) or raw (K and kg/h)
+ControllerUnits = StrEnum("ControllerUnits", ["deviation", "raw"])
+# A6: the NLGPC predictor: eq. 12–22 with the measured past, or eq. 23's parallel model x̄
+Predictor = StrEnum("Predictor", ["finite_memory", "parallel"])
+FutureX = StrEnum("FutureX", ["held", "zero"])  # A4: x beyond the control horizon
+# A14: the root of x = φ(u) that becomes u: §7's branch where dx/du has the process gain's
+# sign, the real root nearest the previous input, or Newton from the previous input
+RootRule = StrEnum("RootRule", ["gain_sign", "nearest", "newton"])
+# A15: GPC's orders: §8's best-fitting linear ARX orders, or the plant's own linear part
+Orders = StrEnum("Orders", ["selected", "plant"])
+Regressors = StrEnum("Regressors", ["positional", "incremental"])  # A7: incremental: Δ-differenced
+# A10: the sign of the initial b estimates: the process gain's, or positive (the paper, literally)
+BSign = StrEnum("BSign", ["gain", "positive"])
 
 
 @dataclass

@@ -112,21 +112,13 @@ def check_kinds(cfg: DictConfig) -> None:
 
 def check_preset(cfg: DictConfig) -> None:
     """An ``experiment=`` preset names what it fixes; a contradicting group override is refused."""
-    pr = cfg.preset
-    ran = {
-        "plant": cfg.plant.name,
-        "controller": cfg.controller.kind,
-        "estimator": cfg.estimator.kind,
-    }
-    for group, want in (
-        ("plant", pr.plant),
-        ("controller", pr.controller),
-        ("estimator", pr.estimator),
-    ):
-        if want is not None and ran[group] != want:
+    ran = (cfg.plant.name, cfg.controller.kind, cfg.estimator.kind)
+    for group, got in zip(("plant", "controller", "estimator"), ran, strict=True):
+        want = cfg.preset[group]
+        if want is not None and got != want:
             raise ConfigError(
-                f"{group}: experiment={cfg.name} fixes {group}={want}, got {group}={ran[group]}; "
-                f"drop experiment= to run {group}={ran[group]} under another name"
+                f"{group}: experiment={cfg.name} fixes {group}={want}, got {group}={got}; "
+                f"drop experiment= to run {group}={got} under another name"
             )
 
 
