@@ -25,7 +25,6 @@ import pickle
 import platform
 import shutil
 import sys
-import tempfile
 import zlib
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
@@ -183,23 +182,12 @@ def store(kind: str, parts: Any, value: Any) -> None:
     path = _path(directory, kind, parts)
     if not directory.is_dir():  # removed while a worker ran (a regression ending): never
         return  # made again, so nothing outlives its owner
+    data = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".tmp")
+        atomic_write(path, lambda p: p.write_bytes(data))
     except OSError as exc:  # e.g. another run pruned this fingerprint's folder: keep nothing
         log.debug("cache: %s not stored (%s)", path, exc)
         return
-    try:
-        with os.fdopen(fd, "wb") as f:
-            pickle.dump(value, f, protocol=pickle.HIGHEST_PROTOCOL)
-        os.replace(tmp, path)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        log.debug("cache: %s not stored (%s)", path, exc)
-        return
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     _WRITTEN.append(path)
 
 

@@ -6,6 +6,7 @@ import json
 import os
 import pickle
 import shutil
+import tempfile
 from pathlib import Path
 
 import pandas as pd
@@ -243,7 +244,7 @@ def test_an_entry_that_cannot_be_stored_is_skipped_not_fatal(
         raise FileNotFoundError("pruned by another run")
 
     with cache.enabled(tmp_path):
-        monkeypatch.setattr(cache.tempfile, "mkstemp", gone)
+        monkeypatch.setattr(tempfile, "mkstemp", gone)  # what atomic_write makes its file with
         assert cache.cached("k", [1], lambda: 42) == 42
 
 
