@@ -163,17 +163,12 @@ def summarize(sweep_dir: Path) -> pd.DataFrame:
         tail = {"status": NOT_STARTED, "reused": False, "job_dir": ""}
         keyed.append((float(num), len(keyed), [{**parse_overrides(overrides), **tail}]))
     rows = [row for _, _, job_rows_ in sorted(keyed, key=lambda k: k[:2]) for row in job_rows_]
-    override_cols: list[str] = []
-    metric_cols: list[str] = []
     records = [read_job(job) for job in jobs]
-    for overrides in [r["overrides"] if r else [] for r in records] + [o for _, o in missing]:
-        for k in parse_overrides(overrides):
-            if k not in override_cols:
-                override_cols.append(k)
-    for row in rows:
-        for k in row:
-            if k not in override_cols and k not in TAIL and k not in metric_cols:
-                metric_cols.append(k)
+    typed = [r["overrides"] if r else [] for r in records] + [o for _, o in missing]
+    override_cols = list(dict.fromkeys(k for ov in typed for k in parse_overrides(ov)))
+    metric_cols = list(
+        dict.fromkeys(k for row in rows for k in row if k not in override_cols and k not in TAIL)
+    )
     df = pd.DataFrame(rows, columns=[*override_cols, *metric_cols, *TAIL])
     for col in [c for c in metric_cols if c.startswith("metrics.")]:
         name = col.removeprefix("metrics.")

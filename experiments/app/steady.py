@@ -17,15 +17,12 @@ FLOOR_GRID = 20001  # constant inputs per bound interval of the steady-state map
 
 
 def reachable(exp: Any, t: int) -> tuple[float, float]:
-    """``(lowest, highest)`` steady-state output (plant units) that a constant input within
-    the bounds reaches at sample ``t`` of the built experiment ``exp``, with the
-    disturbance as it is at ``t`` (an output step added, B₂ drifted, the CSTR's new Ti).
+    """``(lowest, highest)`` steady-state output (plant units) a constant input within the
+    bounds reaches at sample ``t`` of the built ``exp``, with the disturbance as at ``t``.
 
-    Difference-equation plants: the steady-state map
-    :meth:`~nlgpc.structure.ModelStructure.steady_output` over a grid
-    of :data:`FLOOR_GRID` inputs, keeping the inputs whose frozen-input dynamics are stable
-    (the bilinear term moves the poles); the CSTR: the stable (lower) steady temperature of
-    :func:`nlgpc.plants.cstr.steady_states` over the feed bounds.
+    Difference-equation plants: :meth:`~nlgpc.structure.ModelStructure.steady_output` over
+    :data:`FLOOR_GRID` inputs whose frozen-input dynamics are stable; the CSTR: the stable
+    (lower) steady temperature of :func:`nlgpc.plants.cstr.steady_states` over the feeds.
     """
     lo, hi = exp.bounds  # plant units
     if hasattr(exp.plant, "Ti_step"):

@@ -306,16 +306,13 @@ def _first_failure(cases: pd.DataFrame, spec: dict[str, Col]) -> str:
     row = int(first["_row"]) + 1
     where = f"row {row} (line {row + 1}), column {column}"
     col = spec.get(column)
+    plain = {"bool": "True or False", "float": "a number", "int": "an integer"}
     if check == "not_nullable":
         return f"{where}: empty; a value is required"
     if check == "isin" and col is not None and col.isin is not None:
         return f"{where}: {value!r} is not one of {', '.join(map(str, col.isin))}"
-    if check == "bool":
-        return f"{where}: {value!r} is not True or False"
-    if check == "float":
-        return f"{where}: {value!r} is not a number"
-    if check == "int":
-        return f"{where}: {value!r} is not an integer"
+    if check in plain:
+        return f"{where}: {value!r} is not {plain[check]}"
     if check == "ge" and col is not None:
         return f"{where}: {value!r} is below {col.ge:g} (a count)"
     return f"{where}: {value!r} fails {check}"
