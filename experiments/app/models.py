@@ -35,14 +35,18 @@ def order_selection(plant: HammersteinPlant, order_seed: int) -> tuple[tuple[int
     its data come from their own stream, seeded by ``order_seed``, not by the run's seed,
     so every GPC run on a plant uses the same orders.
     """
-    key_ = (plant.structure, plant.theta.tobytes(), plant.noise_var, int(order_seed))
-    if key_ not in _ORDER_CACHE:
-        rng = np.random.default_rng([int(order_seed), ORDER_SELECTION_STREAM])
-        _ORDER_CACHE[key_] = select_orders(plant, rng)
-    return _ORDER_CACHE[key_]
+    return _once(select_orders, plant, order_seed)
 
 
-_ORDER_CACHE: dict[tuple[Any, ...], tuple[tuple[int, int], Any]] = {}
+_CACHE: dict[tuple[Any, ...], Any] = {}  # by function, plant and seed: computed once
+
+
+def _once(fn: Any, plant: HammersteinPlant, seed: int) -> Any:
+    """``fn(plant, rng)`` on the order selection's stream seeded ``seed``, computed once."""
+    key_ = (fn, plant.structure, plant.theta.tobytes(), plant.noise_var, int(seed))
+    if key_ not in _CACHE:
+        _CACHE[key_] = fn(plant, np.random.default_rng([int(seed), ORDER_SELECTION_STREAM]))
+    return _CACHE[key_]
 
 
 STARTS = ("paper", "identified")  # A19: estimator.start
@@ -66,15 +70,9 @@ def identified_theta(cfg: DictConfig, plant: Any, s: ModelStructure) -> np.ndarr
         )
     base = plant.undisturbed()
     seed = int(cfg.controller.get("order_seed", GPCConfig.order_seed))
-    key_ = (base.structure, base.theta.tobytes(), base.noise_var, seed)
-    if key_ not in _DATA_CACHE:
-        rng = np.random.default_rng([seed, ORDER_SELECTION_STREAM])
-        _DATA_CACHE[key_] = identification_data(base, rng)
-    data = _DATA_CACHE[key_]
+    data = _once(identification_data, base, seed)
     return fit_structure(s, data.y_id, data.u_id)
 
-
-_DATA_CACHE: dict[tuple[Any, ...], Any] = {}
 
 USER_ID_SAMPLES = 400  # the open-loop identification run of a user's plant, samples
 
