@@ -3,16 +3,12 @@
     if __name__ == "__main__":
         command(main)
 
-A module's ``main()`` may return its exit status; any other return value (``None``, the
-table a study returns to its Python callers) is status 0. Ctrl-C stops it with
-one line on stderr and status 130, the shell's convention for SIGINT, instead of a
-traceback; every file the project writes is written whole or not at all
-(:func:`experiments.app.io.atomic_write`), so what is on disk is the files finished before
-the interrupt. Worker processes ignore SIGINT (:func:`ignore_sigint`) so that only
-this one line is printed. A results file that is missing, empty, garbage, truncated or
-lacks a column (:class:`experiments.app.csvfile.BadFile`) is one line on stderr naming the
-file and status 2; so is a bad option (:class:`ConfigError`, defined here, whose
-message starts with the option as typed, ``--seeds: must be >= 1, got 0``).
+``main()`` may return its exit status (anything else is 0). Ctrl-C is one line on stderr
+and status 130, SIGTERM status 143, after the cleanup of every ``with`` block; every file
+is written whole or not at all (:func:`experiments.app.io.atomic_write`); worker processes
+ignore SIGINT (:func:`ignore_sigint`). A bad results file
+(:class:`experiments.app.csvfile.BadFile`) or a bad option (:class:`ConfigError`, whose
+message starts with the option as typed) is one line on stderr and status 2.
 """
 
 from __future__ import annotations
@@ -32,8 +28,6 @@ class ConfigError(ValueError):
 
 
 INTERRUPTED = "interrupted: every file written before Ctrl-C is complete; nothing half-written"
-
-
 TERMINATED = "terminated (SIGTERM)"
 
 
@@ -67,12 +61,8 @@ def command(main: Callable[[], object]) -> NoReturn:
 
 
 def ignore_sigint() -> None:
-    """Initializer of worker processes: Ctrl-C is the parent's to report (it ends the pool).
-
-    A worker that runs a pool of its own (the regression re-runs its products side by
-    side, each with its claims' pool) ends that pool's processes when its parent ends it
-    (SIGTERM, :func:`worker_pool`), instead of leaving them to run on as orphans.
-    """
+    """Initializer of worker processes: Ctrl-C is the parent's to report (it ends the pool);
+    SIGTERM (:func:`worker_pool`) also ends a worker's own pool, leaving no orphans."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _end_with_children)
 
@@ -90,10 +80,9 @@ def _end_with_children(signum: int, frame: object) -> None:
 def worker_pool(jobs: int) -> Iterator[ProcessPoolExecutor]:
     """A process pool whose workers ignore SIGINT and that Ctrl-C ends at once.
 
-    ``with ProcessPoolExecutor(...)`` alone waits on the way out for every task already
-    running; on an interrupt that is minutes of a study's work (the tuning map's tasks
-    are whole grids) while the user waits. Here an exception leaving the block cancels
-    the queued tasks and terminates the workers, then propagates (to :func:`command`).
+    ``ProcessPoolExecutor`` alone waits for every running task on the way out (minutes of
+    a study); here an exception leaving the block cancels the queued tasks and
+    terminates the workers, then propagates (to :func:`command`).
     """
     pool = ProcessPoolExecutor(max_workers=jobs, initializer=ignore_sigint)
     try:

@@ -1,17 +1,13 @@
 """What a run checks before Hydra creates anything: its options, its config, its directory.
 
-:class:`Preflight` is the first of ``hydra.callbacks`` (``configs/config.yaml``). For a
-single run, ``on_run_start`` (before Hydra makes the run's directory) refuses a schema
-chosen as an option (``plant=hammerstein_schema``), builds the experiment (so every
-value, horizon and size is checked) and prepares the run's directory
-(:func:`prepare_run_dir`: not empty, not a file, writable, held by this process's OS
-lock (:mod:`experiments.app.locks`), holding no finished run of another config and no
-interrupted run unless ``NLGPC_OVERWRITE=1``), recording every folder this process
-creates; a refusal is one line on stderr, status 2, and removes exactly those folders.
-For a sweep, ``on_multirun_start`` refuses a sweep of no job (``seed=range(0)``), locks
-the sweep's folder, refuses a sweep whose job folders hold finished jobs of another
-config (unless ``NLGPC_OVERWRITE=1``) and records the sweep's job list (``.sweep.json``,
-read by :mod:`experiments.app.collect` to list jobs that never started).
+:class:`Preflight`, the first of ``hydra.callbacks``: for a single run, ``on_run_start``
+refuses a schema chosen as an option, builds the experiment (every value checked) and
+prepares the run's directory (:func:`prepare_run_dir`: writable, locked by this process
+(:mod:`experiments.app.locks`), no finished run of another config and no interrupted run
+unless ``NLGPC_OVERWRITE=1``). For a sweep, ``on_multirun_start`` refuses a sweep of no
+job, locks its folder, refuses job folders holding finished jobs of another config and
+records the job list (``.sweep.json``, read by :mod:`experiments.app.collect`). A refusal
+is one line on stderr, status 2, and removes exactly the folders this process made.
 """
 
 from __future__ import annotations
@@ -36,7 +32,7 @@ from .resume import finished_elsewhere
 from .schemas import group_options, schema_names
 from .sweep import MARKER, SWEEP_JOBS, config_hash
 
-EXIT_REFUSED = 2
+EXIT_REFUSED = 2  # a configuration error (ours); Hydra's own errors exit with 1
 # what a run writes into its directory: a directory holding any of these is another run's
 RUN_FILES = (
     "metrics.csv",
@@ -81,11 +77,9 @@ def _finished_config(out_dir: Path) -> str | None:
 def check_free(out_dir: Path, cfg_hash: str | None = None, *, key: str = "hydra.run.dir") -> bool:
     """Whether ``out_dir`` may take this run; True when it holds this very run, finished.
 
-    A directory that holds a finished run (``metrics.csv``, written last) of the config
-    whose hash is ``cfg_hash`` is reused: the run is not run again. One that holds a
-    finished run of another (or an unknown) config, or an interrupted run (some of a
-    run's files, no ``metrics.csv``), is refused unless ``NLGPC_OVERWRITE=1``
-    (:func:`experiments.app.locks.overwrite`); a sweep's root is always refused.
+    A finished run (``metrics.csv``) of the config hashed ``cfg_hash`` is reused; one of
+    another or an unknown config, or an interrupted run (a run's files, no
+    ``metrics.csv``), is refused unless ``NLGPC_OVERWRITE=1``; a sweep's root always is.
     """
     out = Path(out_dir)
     swept = [f for f in SWEEP_FILES if (out / f).exists()]
@@ -142,20 +136,6 @@ def _missing(path: Path) -> tuple[list[Path], Path]:
     return missing, p
 
 
-def _make_dirs(missing: list[Path]) -> list[Path]:
-    """Create ``missing`` (innermost first, as :func:`_missing` lists them), recording each."""
-    created: list[Path] = []
-    try:
-        for d in reversed(missing):
-            d.mkdir()
-            created.append(d)
-            MADE.append(d)
-    except BaseException:  # an OSError, or Ctrl-C: leave nothing either
-        _remove_dirs(created)
-        raise
-    return created
-
-
 def check_dir_value(value: Any, key: str) -> None:
     """Refuse an empty or null directory (``hydra.run.dir=``): it would be the current folder."""
     if value is None or not str(value).strip():
@@ -169,12 +149,10 @@ def prepare_run_dir(
 ) -> list[Path]:
     """Create ``out_dir`` if needed, check a file can be written there and lock it.
 
-    Returns the folders created (outermost first) and adds them to :data:`MADE`;
-    on any failure removes them again and raises :class:`Refused` naming ``key``.
-    The folder's OS lock (:func:`experiments.app.locks.hold`) is this process's from
-    here on; a folder another process holds is refused, naming the holder.
-    ``free``: refuse a directory holding a run's files (:func:`check_free`, under the
-    lock), or record in :data:`REUSE` one that holds this very run (``cfg_hash``), finished.
+    Returns the folders created (outermost first, also added to :data:`MADE`); on any
+    failure removes them and raises :class:`Refused` naming ``key`` (a folder another
+    process holds: naming the holder). ``free``: :func:`check_free` under the lock, a
+    folder holding this very run (``cfg_hash``), finished, recorded in :data:`REUSE`.
     """
     out = Path(os.path.abspath(out_dir))
     missing, p = _missing(out)
@@ -184,7 +162,10 @@ def prepare_run_dir(
     check_enclosing(out, key)
     created: list[Path] = []
     try:
-        created = _make_dirs(missing)
+        for d in reversed(missing):  # outermost first, each recorded as it is made
+            d.mkdir()
+            created.append(d)
+            MADE.append(d)
         fd, probe = tempfile.mkstemp(dir=out, prefix=".write-test.")
         os.close(fd)
         os.unlink(probe)
@@ -204,7 +185,7 @@ def prepare_run_dir(
             f"{key}: cannot create or write into {out} ({exc.strerror or exc}); "
             "choose a writable directory"
         ) from None
-    except BaseException:
+    except BaseException:  # Ctrl-C: leave nothing either
         release(remove_created=True)
         _remove_dirs(created)
         raise
@@ -222,9 +203,7 @@ def _remove_dirs(dirs: Iterable[Path]) -> None:
 def leave_nothing(out_dir: Path | None = None) -> None:
     """Remove what this refused run made: its ``run.log``, its lock files, its folders.
 
-    ``run.log`` is this process's (:func:`check_free` refuses a directory that
-    holds one); a folder is removed only if this process created it and it is
-    empty. Folders that were there before, the user's own, are never removed.
+    Only empty folders this process created go; the user's own are never removed.
     """
     import logging
 
