@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 from nlgpc.metrics import OFFSET_WINDOW
-from nlgpc.noise import NOISE_K, OFFSET_FLOOR, offset_threshold
+from nlgpc.noise import NOISE_K, OFFSET_FLOOR
 
 from .verdict import DEFAULT_CUTS, Cuts
 
@@ -140,11 +140,6 @@ ANALYSIS_SWITCHES: tuple[AnalysisSwitch, ...] = (
 ANALYSIS_IDS = ("X1", "X2", "X3", "X4")
 
 
-def open_loop_tau(A: list[float], noise_var: float, span: float, window: int) -> float:
-    """X1 ``open_loop``: :func:`nlgpc.noise.offset_threshold` for a ``window``-sample mean."""
-    return offset_threshold(A, noise_var, span, window=window)
-
-
 def closed_loop_reference(offsets: np.ndarray) -> float:
     """X1 ``closed_loop``: the :data:`CLOSED_LOOP_QUANTILE` of the largest post-start-up
     |offset| over the seeds of the reference loop (finite values only; NaN if none)."""
@@ -169,16 +164,12 @@ def closed_loop_tau(
 # --- Judging stored per-seed metrics ---------------------------------------------------------
 
 
-def _window_index(window: int) -> int:
-    return WINDOWS.index(window)
-
-
 def segment_offsets_of(
     df: pd.DataFrame, analysis: Analysis
 ) -> list[list[tuple[int, float, float]]]:
     """Per run of a per-seed frame: ``(start, level, signed offset)`` of every segment, for
     the analysis's window (NaN where the segment has no steady window of that length)."""
-    k = _window_index(analysis.window)
+    k = WINDOWS.index(analysis.window)
     return [[(s, lev, offs[k]) for s, lev, offs in segs] for segs in df["segs"]]
 
 

@@ -1,6 +1,6 @@
 """The per-run pass/fail criteria of the claims table, as pure functions on arrays.
 
-Each function takes the metric of every run (``values``), whether each run
+Each criterion takes the metric of every run (``values``), whether each run
 stayed stable (``stable``) and the threshold, and returns one bool per run.
 :data:`CRITERIA` names them; the claims table (:mod:`experiments.claims.table`)
 refers to them by name, and ``tests/experiments/test_claims_criteria.py`` checks each at,
@@ -14,6 +14,7 @@ compares as the largest value. ``stable`` may come as bools or 0/1 numbers.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -28,59 +29,40 @@ def _arrays(values: object, stable: object) -> tuple[Array, Array]:
     return v, s
 
 
-def stable_at_most(values: object, stable: object, limit: object) -> Array:
-    """Stable and ``values <= limit`` ("controls well": an offset within the noise)."""
-    v, s = _arrays(values, stable)
-    return s & (v <= limit)
+Criterion = Callable[[object, object, object], Array]
 
 
-def at_most(values: object, stable: object, limit: object) -> Array:
-    """``values <= limit`` whatever the stability (the caller passes stable runs only)."""
-    v, _ = _arrays(values, stable)
-    return v <= limit
+def _criterion(test: Callable[[Array, Array, Any], Array]) -> Criterion:
+    """``test(values, stable, limit)`` on the arrays of :func:`_arrays`."""
+
+    def judge(values: object, stable: object, limit: object) -> Array:
+        return test(*_arrays(values, stable), limit)
+
+    return judge
 
 
-def stable_above(values: object, stable: object, limit: object) -> Array:
-    """Stable and ``values > limit`` ("a persistent offset" beyond the noise)."""
-    v, s = _arrays(values, stable)
-    return s & (v > limit)
-
-
-def stable_below(values: object, stable: object, limit: object) -> Array:
-    """Stable and ``values < limit`` ("better than": a lower IAE, per run)."""
-    v, s = _arrays(values, stable)
-    return s & (v < limit)
-
-
-def unstable_or_above(values: object, stable: object, limit: object) -> Array:
-    """Unstable, or ``values > limit`` ("large outputs or instability")."""
-    v, s = _arrays(values, stable)
-    return ~s | (v > limit)
-
-
-def above(values: object, stable: object, limit: object) -> Array:
-    """``values > limit`` (a ratio: "more active", "worse than")."""
-    v, _ = _arrays(values, stable)
-    return v > limit
-
-
-def within_factor(values: object, stable: object, factor: object) -> Array:
-    """``1/factor <= values <= factor`` ("similar": a ratio within a factor either way)."""
-    v, _ = _arrays(values, stable)
-    f = float(factor)  # type: ignore[arg-type]
+def _within_factor(v: Array, _s: Array, factor: Any) -> Array:
+    f = float(factor)
     if not f >= 1.0:
         raise ValueError(f"factor: must be >= 1, got {f}")
     return (v >= 1.0 / f) & (v <= f)
 
 
-CRITERIA: dict[str, Callable[[object, object, object], Array]] = {
-    "stable and <=": stable_at_most,
-    "<=": at_most,
-    "stable and >": stable_above,
-    "stable and <": stable_below,
-    "unstable or >": unstable_or_above,
-    ">": above,
-    "within a factor": within_factor,
+CRITERIA: dict[str, Criterion] = {
+    # stable and within ("controls well": an offset within the noise)
+    "stable and <=": _criterion(lambda v, s, lim: s & (v <= lim)),
+    # within whatever the stability (the caller passes stable runs only)
+    "<=": _criterion(lambda v, s, lim: v <= lim),
+    # stable and beyond ("a persistent offset" beyond the noise)
+    "stable and >": _criterion(lambda v, s, lim: s & (v > lim)),
+    # stable and below ("better than": a lower IAE, per run)
+    "stable and <": _criterion(lambda v, s, lim: s & (v < lim)),
+    # unstable, or beyond ("large outputs or instability")
+    "unstable or >": _criterion(lambda v, s, lim: ~s | (v > lim)),
+    # a ratio above ("more active", "worse than")
+    ">": _criterion(lambda v, s, lim: v > lim),
+    # a ratio within the factor either way, 1/factor <= v <= factor ("similar")
+    "within a factor": _criterion(_within_factor),
 }
 
 

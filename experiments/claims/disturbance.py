@@ -31,7 +31,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..app.steady import FLOOR_GRID, reachable  # noqa: F401 (the claims' names for them)
 from .analysis import FLOOR, Analysis, Taus, max_offsets, measured_windows, window_noise
 from .plan import disturbance_key
 from .power import OFFSET_WITHIN, Noise
@@ -44,18 +43,8 @@ if TYPE_CHECKING:
     from .keys import RunKey
 
 
-def judge(
-    off: np.ndarray, unstable: np.ndarray, unstable_ref: np.ndarray, tau: float
-) -> np.ndarray:
-    """Per counted seed: passed (stable, offset after ≤ ``tau``); seeds unstable without
-    the disturbance are left out."""
-    keep = ~unstable_ref
-    ok = ~unstable & np.isfinite(off) & (off <= tau)
-    return ok[keep]
-
-
 # --- The floor: what no input within the bounds can remove ---------------------------------
-# reachable() lives in the app, whose runs warn of a setpoint beyond reach before they start
+# (experiments.app.steady.reachable, whose runs warn of a setpoint beyond reach before they start)
 
 
 def floor_of(reach: tuple[float, float]) -> Callable[[float], float]:
@@ -78,11 +67,10 @@ def floors(runs: pd.DataFrame) -> Callable[[float], float]:
 # --- Evidence ---------------------------------------------------------------------------------
 
 
-def _aligned(dist: pd.DataFrame, ref: pd.DataFrame) -> tuple[pd.DataFrame, np.ndarray]:
-    """``dist``'s rows and, per row, whether the same seed was unstable without it."""
+def _unstable_ref(dist: pd.DataFrame, ref: pd.DataFrame) -> np.ndarray:
+    """Per row of ``dist``: whether the same seed was unstable without the disturbance."""
     ref_unst = dict(zip(ref["seed"], ref["unstable"].astype(bool), strict=True))
-    unst = np.array([ref_unst.get(s, ref_unst[next(iter(ref_unst))]) for s in dist["seed"]])
-    return dist, unst
+    return np.array([ref_unst.get(s, ref_unst[next(iter(ref_unst))]) for s in dist["seed"]])
 
 
 def disturbance_evidence(
@@ -95,9 +83,8 @@ def disturbance_evidence(
             per_ctl = {}
             for ctl in ("nlgpc", "gpc"):
                 key = disturbance_key(sc, model, ctl)
-                dist, ref_unst = _aligned(
-                    frames[key], frames[disturbance_key(sc, model, ctl, False)]
-                )
+                dist = frames[key]
+                ref_unst = _unstable_ref(dist, frames[disturbance_key(sc, model, ctl, False)])
                 floor = floors(frames[key])
                 use = floor if analysis.floor == FLOOR else None
                 vals = max_offsets(dist, analysis, first=sc.after, floor=use)

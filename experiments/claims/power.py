@@ -54,14 +54,6 @@ POWER = 0.8  # the usual power of a test that is said to detect an effect
 OFFSET_ABOVE, OFFSET_WITHIN = "offset_above", "offset_within"
 RATIO_ABOVE, RATIO_WITHIN = "ratio_above", "ratio_within"
 KINDS = (OFFSET_ABOVE, OFFSET_WITHIN, RATIO_ABOVE, RATIO_WITHIN)
-# the per-run criteria of experiments.claims.criteria each kind models
-KIND_OF_CRITERION = {
-    "stable and >": OFFSET_ABOVE,
-    "stable and <=": OFFSET_WITHIN,
-    "<=": OFFSET_WITHIN,
-    ">": RATIO_ABOVE,
-    "within a factor": RATIO_WITHIN,
-}
 IQR_TO_SD = 1.349  # the interquartile range of a standard normal (2 × 0.6745)
 
 

@@ -40,8 +40,8 @@ from . import (
     not_restricted,
     similar_on_linear,
 )
-from .spec import BEYOND, CLAIM, FINDING, SENSITIVITY, SUMMARY_KIND, Claim, Row
-from .statements import CLAIM_IDS, CLAIMS_TABLE
+from .spec import BEYOND, CLAIM, FINDING, SENSITIVITY, SUMMARY_KIND, Claim, Row  # noqa: F401
+from .statements import CLAIM_IDS, CLAIMS_TABLE  # noqa: F401 (the table's names, one place)
 
 ROWS: tuple[Row, ...] = (
     *similar_on_linear.ROWS,
@@ -67,21 +67,3 @@ def row(rid: str) -> Row:
         if r.id == rid:
             return r
     raise KeyError(f"{rid}: not a row of the claims table")
-
-
-__all__ = [
-    "BEYOND",
-    "CLAIM",
-    "CLAIMS_TABLE",
-    "CLAIM_IDS",
-    "FINDING",
-    "HEADLINE",
-    "ROWS",
-    "ROW_IDS",
-    "SENSITIVITY",
-    "SUMMARY_KIND",
-    "Claim",
-    "Row",
-    "row",
-    "rows_of",
-]

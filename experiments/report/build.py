@@ -29,20 +29,20 @@ from .causes import causes_section
 from .disturbances import disturbances_section
 from .figures import figure_section
 from .findings import findings_section
-from .inputs import check_inputs, read_input, read_metrics_input
+from .inputs import check_inputs, read_metrics_input
 from .ledger import ledger_section
-from .multiverse import multiverse_section as _multiverse_section
-from .order_selection import order_selection_section
-from .runs import summary_section
+from .multiverse import multiverse_section
 from .sections import (
     claim_figures_section,
     claims_section,
     comparison_section,
     constraints_section,
     header_section,
+    order_selection_section,
+    summary_section,
+    sweeps_section,
     timing_section,
 )
-from .sweeps import sweeps_section
 from .tuning_map import tuning_map_section
 from .verdicts import verdict_section
 from .yardsticks import yardsticks_section
@@ -55,15 +55,6 @@ def studies_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> s
     present only when its CSV is."""
     sections = (tuning_map_section, yardsticks_section, disturbances_section)
     return "\n".join(s for f in sections if (s := f(results_dir, figures_dir, report_dir)))
-
-
-def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
-    """The claims under each ledger reading (``make multiverse``), if it has been run:
-    :func:`experiments.report.multiverse.multiverse_section`, from ``multiverse.csv``
-    alone, validated here first."""
-    if read_input(Path(results_dir) / "multiverse.csv") is None:
-        return ""
-    return _multiverse_section(results_dir, figures_dir, report_dir)
 
 
 def build_report(

@@ -4,7 +4,6 @@ facts read off its stored trajectory, bands and ``run_statuses.csv``
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +12,7 @@ import pandas as pd
 from ..paper.registry import EXPERIMENTS
 from ..paper.stored import band_facts, output_stem
 from ..paper.stored import load_run as load_figure_run
-from .format import fmt, render
+from .format import fmt, link, render
 from .inputs import check_trajectory, read_bands_input, read_input
 
 METRIC_COLUMNS = (
@@ -119,7 +118,7 @@ def band_paragraph(
     if q is None or not png.exists():
         return []
     facts = band_facts(q)
-    rel = Path(os.path.relpath(png, report_dir)).as_posix()
+    rel = link(png, report_dir)
     pdf = rel[: -len(".png")] + ".pdf"
     spread = q["y_q90"] - q["y_q10"]
     post = spread[(q["t"] >= STARTUP) & (q["n_running"] > 1)].dropna()
@@ -174,7 +173,7 @@ def figure_section(
     stem = output_stem(name, row["controller"], row["plant"])
     heading = EXPERIMENTS[name].heading
     png = Path(figures_dir) / f"{stem}.png"
-    rel = Path(os.path.relpath(png, report_dir)).as_posix()
+    rel = link(png, report_dir)
     return render(
         "figure.md.j2",
         heading=heading,

@@ -7,6 +7,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..claims.robust import one_at_a_time
+from ..claims.verdict import true_cells
 from .format import fmt, render
 from .inputs import read_input
 
@@ -55,7 +56,7 @@ def reversals(claims: pd.DataFrame, mv: pd.DataFrame) -> pd.DataFrame:
         for r in claims.itertuples()
         if (o := ratio_orientation(str(r.metric))) is not None
     }
-    is_default = mv["default"].astype(str).str.lower().isin(("true", "1"))
+    is_default = true_cells(mv["default"])
     base = mv[is_default].drop_duplicates("claim").set_index("claim")["median"].astype(float)
     rows = []
     order = [c for c in HEADLINE_FIRST if c in orient] + [
@@ -120,7 +121,7 @@ def pair_reversals(mv: pd.DataFrame) -> pd.DataFrame:
     ``gpc`` as ``k/n``), in the multiverse's order; one reading at a time.
     """
     mv = one_at_a_time(mv)
-    is_default = mv["default"].astype(str).str.lower().isin(("true", "1"))
+    is_default = true_cells(mv["default"])
     claims = list(dict.fromkeys(mv["claim"].astype(str)))
     pairs = [c for c in claims if f"{c}{GPC_SUFFIX}" in claims]
     cell = mv.set_index(["ledger", "option", "claim"])

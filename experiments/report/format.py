@@ -61,13 +61,18 @@ def table_rows(table: str) -> list[list[str]]:
     return rows
 
 
+def link(path: Path, report_dir: Path) -> str:
+    """``path`` relative to ``report_dir``: how REPORT.md links a figure."""
+    return Path(os.path.relpath(Path(path).resolve(), Path(report_dir).resolve())).as_posix()
+
+
 def figure_lines(figures_dir: Path, report_dir: Path, stem: str, caption: str) -> list[str]:
     """The markdown image of ``figures/<stem>.png`` with its caption and PDF link; none if
     the figure has not been drawn."""
     png = Path(figures_dir) / f"{stem}.png"
     if not png.exists():
         return []
-    rel = Path(os.path.relpath(png, report_dir)).as_posix()
+    rel = link(png, report_dir)
     return [f"![{stem}]({rel})", "", f"{caption} ([PDF]({rel[: -len('.png')]}.pdf))", ""]
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..app.csvfile import read_csv
-from ..claims.verdict import is_true
+from ..claims.verdict import is_true, true_cells
 from ..paper.grades import DEFAULT_VALUE, READINGS
 from ..paper.ledger import LEDGER, Ambiguity, config_value
 from .format import markdown_table, render
@@ -96,7 +96,7 @@ def literal_lines(results_dir: Path, entry: str = "A4", value: str = "future_x=z
     if not path.exists():
         return []
     mv = read_csv(path)
-    is_default = mv["default"].astype(str).str.lower().isin(("true", "1"))
+    is_default = true_cells(mv["default"])
     summ = mv[mv["kind"] == "summary"]
     base = summ[is_default[summ.index]].set_index("claim")["verdict"]
     lit = summ[(summ["ledger"] == entry) & (summ["option"] == value)].set_index("claim")

@@ -8,33 +8,27 @@ The text is ``templates/multiverse.md.j2``.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
-from ..app.csvfile import read_csv
 from ..claims.robust import JOINT, flips, one_at_a_time
 from ..claims.table import HEADLINE
 from ..claims.verdict import true_cells
-from .format import render
+from .format import link, render
+from .inputs import read_input
 
 TITLE = "## The claims under every reading (multiverse)"
-
-
-def _relpath(target: Path, start: Path) -> str:
-    return os.path.relpath(target.resolve(), start.resolve())
 
 
 def multiverse_section(results_dir: Path, figures_dir: Path, report_dir: Path) -> str:
     """The section from ``results_dir/multiverse.csv``; empty if the multiverse has not
     been run. Figure links are relative to ``report_dir``."""
-    csv = Path(results_dir) / "multiverse.csv"
-    if not csv.exists():
+    everything = read_input(Path(results_dir) / "multiverse.csv")
+    if everything is None:
         return ""
-    everything = read_csv(csv)
     df = one_at_a_time(everything)  # the joint primary readings are the headline's
     n_joint = everything.loc[everything["ledger"] == JOINT, "option"].nunique()
-    grid = _relpath(Path(figures_dir) / "multiverse.png", Path(report_dir))
-    curve = _relpath(Path(figures_dir) / "multiverse_spec_curve.png", Path(report_dir))
+    grid = link(Path(figures_dir) / "multiverse.png", report_dir)
+    curve = link(Path(figures_dir) / "multiverse_spec_curve.png", report_dir)
     alt = df[~true_cells(df["default"])]
     readings = alt[["ledger", "option"]].drop_duplicates()
     analysis = readings[readings["ledger"].astype(str).str.startswith("X")]

@@ -10,7 +10,7 @@ import pandas as pd
 from ..claims.headline import AT, NOT_RUN
 from ..claims.robust import flips_of
 from ..claims.table import BEYOND, CLAIMS_TABLE
-from ..claims.verdict import NOT_TESTABLE, PASS_REPRODUCED, is_true
+from ..claims.verdict import NOT_TESTABLE, PASS_REPRODUCED, is_true, true_cells
 from ..paper.grades import DEFAULT_VALUE, READINGS, primary
 from .findings import reversal_lines
 from .format import fmt, render
@@ -20,7 +20,7 @@ from .inputs import read_input
 def _counted(df: pd.DataFrame, claim: str) -> pd.DataFrame:
     """The counted sub-claim rows of ``claim``."""
     subs = df[df["claim"].str.startswith(claim) & (df["claim"].str.len() == len(claim) + 1)]
-    return subs[subs["counted"].astype(str).str.lower().isin(("true", "1"))]
+    return subs[true_cells(subs["counted"])]
 
 
 def passes(r: pd.Series) -> str:

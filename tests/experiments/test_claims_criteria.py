@@ -44,28 +44,30 @@ def test_criterion_at_and_around_its_threshold(name, expected):
 def test_within_factor_is_closed_at_both_ends_of_the_band():
     f = 1.25
     v = np.array([1 / f - EPS, 1 / f, 1.0, f, f + EPS, math.nan, math.inf, 0.0])
-    got = c.within_factor(v, np.ones(v.size, dtype=bool), f).tolist()
+    got = c.CRITERIA["within a factor"](v, np.ones(v.size, dtype=bool), f).tolist()
     assert got == [False, True, True, True, False, False, False, False]
     # stability does not enter a ratio test
-    assert c.within_factor(v, np.zeros(v.size, dtype=bool), f).tolist() == got
+    assert c.CRITERIA["within a factor"](v, np.zeros(v.size, dtype=bool), f).tolist() == got
 
 
 def test_within_factor_rejects_a_factor_below_one():
     with pytest.raises(ValueError, match="factor"):
-        c.within_factor([1.0], [True], 0.8)
-    assert c.within_factor([1.0], [True], 1.0).tolist() == [True]
+        c.CRITERIA["within a factor"]([1.0], [True], 0.8)
+    assert c.CRITERIA["within a factor"]([1.0], [True], 1.0).tolist() == [True]
 
 
 def test_a_per_run_limit_is_compared_run_by_run():
     v = np.array([1.0, 2.0, 3.0])
     lim = np.array([2.0, 2.0, 2.0])
-    assert c.stable_below(v, [True] * 3, lim).tolist() == [True, False, False]
-    assert c.stable_below(v, [True] * 3, v).tolist() == [False] * 3  # equal is not better
+    assert c.CRITERIA["stable and <"](v, [True] * 3, lim).tolist() == [True, False, False]
+    assert (
+        c.CRITERIA["stable and <"](v, [True] * 3, v).tolist() == [False] * 3
+    )  # equal is not better
 
 
 def test_shapes_must_agree():
     with pytest.raises(ValueError, match="shapes"):
-        c.stable_at_most([1.0, 2.0], [True], 1.0)
+        c.CRITERIA["stable and <="]([1.0, 2.0], [True], 1.0)
 
 
 def _cstr(**change):
@@ -108,14 +110,14 @@ def test_stability_given_as_numbers_and_missing_values():
     """0/1 stability flags (as read from a CSV) act as bools; a missing value never passes."""
     v = [0.1, 0.1, None]
     s01 = [1, 0, 1]
-    assert c.stable_at_most(v, s01, T).tolist() == [True, False, False]
-    assert c.unstable_or_above(v, s01, T).tolist() == [False, True, False]
-    assert c.stable_above([0.9, 0.9, None], s01, T).tolist() == [True, False, False]
-    assert c.stable_below(v, s01, T).tolist() == [True, False, False]
-    assert c.at_most(v, s01, T).tolist() == [True, True, False]
-    assert c.above([0.9, 0.1, None], s01, T).tolist() == [True, False, False]
-    assert c.within_factor([1.0, None], [1, 0], 1.25).tolist() == [True, False]
-    assert c.within_factor([1.0], [1], 2).tolist() == [True]  # an int factor
+    assert c.CRITERIA["stable and <="](v, s01, T).tolist() == [True, False, False]
+    assert c.CRITERIA["unstable or >"](v, s01, T).tolist() == [False, True, False]
+    assert c.CRITERIA["stable and >"]([0.9, 0.9, None], s01, T).tolist() == [True, False, False]
+    assert c.CRITERIA["stable and <"](v, s01, T).tolist() == [True, False, False]
+    assert c.CRITERIA["<="](v, s01, T).tolist() == [True, True, False]
+    assert c.CRITERIA[">"]([0.9, 0.1, None], s01, T).tolist() == [True, False, False]
+    assert c.CRITERIA["within a factor"]([1.0, None], [1, 0], 1.25).tolist() == [True, False]
+    assert c.CRITERIA["within a factor"]([1.0], [1], 2).tolist() == [True]  # an int factor
 
 
 def test_cstr_criterion_reads_csv_columns():

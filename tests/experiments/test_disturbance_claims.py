@@ -1,4 +1,4 @@
-"""The disturbance sub-claims: the per-seed judgement, the floor each offset is judged
+"""The disturbance sub-claims: the rows' ids, the floor each offset is judged
 against (checked against closed forms and a simulation), and the rows of one evaluation."""
 
 from __future__ import annotations
@@ -8,16 +8,10 @@ import pytest
 
 from experiments.app.build import build
 from experiments.app.compose import compose_config
-from experiments.claims.disturbance import floor_of, judge, reachable, row_id
+from experiments.app.steady import reachable
+from experiments.claims.disturbance import floor_of, row_id
 from experiments.studies.disturbances import SCENARIOS
 from nlgpc.plants.cstr import CSTRParams, steady_state_feed
-
-
-def test_judge_counts_stable_seeds_within_tau_and_drops_reference_failures() -> None:
-    off = np.array([0.01, 0.2, np.inf, np.nan, 0.05])
-    unstable = np.array([False, False, True, False, False])
-    ref_unstable = np.array([False, False, False, False, True])
-    assert judge(off, unstable, ref_unstable, 0.1).tolist() == [True, False, False, False]
 
 
 def test_row_ids_are_unique_and_tagged_for_both_controllers() -> None:
