@@ -16,13 +16,50 @@ from . import criteria as crit
 from .analysis import measured_windows
 from .evidence import Evaluated, Frames, Judge, all_deterministic, cols, med, stable
 from .keys import RunKey
-from .plan import CSTR_DEAD_ZONES, CSTR_NOISE_STD, CSTR_TS, cstr_noise_key, cstr_sweep_key
 from .power import OFFSET_WITHIN, Noise
 from .rows import Evidence
 from .spec import CLAIM, CSTR_SOURCE, SENSITIVITY, Row
 from .statements import Q_C6
 from .thresholds import CSTR_SETTLE_FRACTION
 from .verdict import FRACTION
+
+# --- The runs ----------------------------------------------------------------------------------
+CSTR_TS = (0.25, 0.5, 1.0, 2.0, 4.0)  # A11 sweep, min ("0.25–4 min")
+CSTR_DEAD_ZONES = (0.0, 1e-3, 1e-2)  # A8 sweep: off, the default, ten times the default
+# CSTR with measurement noise (A18 switch): σ = 0.1 K, 1 % of the 10 K step, a thermocouple's
+# typical resolution; its 10-sample mean has a standard error of 0.03 K, far below 0.5 K.
+CSTR_NOISE_STD = 0.1
+
+
+def cstr_noise_key(dead_zone: float | None = None) -> RunKey:
+    """C6b/C6c: the CSTR with measurement noise, with the default dead zone or ``dead_zone``."""
+    key = RunKey("fig8", (("plant.noise_std", CSTR_NOISE_STD),))
+    return key if dead_zone is None else key.with_(("estimator.dead_zone", float(dead_zone)))
+
+
+def cstr_sweep_key(ts: float, dead_zone: float) -> RunKey:
+    """C6d/C6e: the noise-free CSTR at sampling interval ``ts`` and dead zone ``dead_zone``.
+
+    The RK4 sub-step stays at the default's (or finer): ``n_sub`` grows with ``ts``.
+    """
+    h = CSTRConfig.Ts_min / CSTRConfig.n_sub
+    n_sub = max(CSTRConfig.n_sub, math.ceil(ts / h - 1e-9))
+    return RunKey(
+        "fig8",
+        (
+            ("plant.Ts_min", float(ts)),
+            ("plant.n_sub", n_sub),
+            ("estimator.dead_zone", float(dead_zone)),
+        ),
+    )
+
+
+def keys() -> list[RunKey]:
+    """Every run of C6: the noise-free default (A18: one run stands for every seed), with
+    measurement noise (and without the dead zone), and the Ts × dead-zone grid."""
+    grid = [cstr_sweep_key(ts, dz) for ts in CSTR_TS for dz in CSTR_DEAD_ZONES]
+    return [RunKey("fig8"), cstr_noise_key(), cstr_noise_key(dead_zone=0.0), *grid]
+
 
 ROWS: tuple[Row, ...] = (
     *(

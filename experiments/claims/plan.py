@@ -1,9 +1,9 @@
 """Which runs the claims need, as typed keys (:mod:`experiments.claims.keys`).
 
 Every grid and case the claims run (the GPC λ sweeps and the "much tuning" variants,
-C5's mismatch cases and λ sweep, C6's Ts × dead-zone grid, C7's new plants, the
-disturbance scenarios of :mod:`experiments.claims.scenarios`), the key of each run,
-and the two stages: :func:`plan_stage1` (every run before the best GPC λ is known)
+C5's mismatch cases and λ sweep, the disturbance scenarios of
+:mod:`experiments.claims.scenarios`; C6's and C7's runs are their modules' ``keys()``), the
+key of each run, and the two stages: :func:`plan_stage1` (every run before the best GPC λ is known)
 and :func:`plan_stage2` (the variants at the best λ). :mod:`experiments.claims.execute`
 runs them. The ``-map`` runs take the tuning map's best tuning from its CSV
 (:func:`experiments.claims.inputs.map_best_gpc`).
@@ -11,12 +11,12 @@ runs them. The ``-map`` runs take the tuning map's best tuning from its CSV
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from ..app.io import RESULTS
-from ..app.schemas import CSTRConfig, GPCConfig
+from ..app.schemas import GPCConfig
+from . import good_on_cstr, not_restricted
 from .inputs import map_best_gpc
 from .keys import RunKey, Settings, Task, Value
 from .scenarios import SCENARIOS, Scenario, scenario_key
@@ -38,11 +38,6 @@ GPC_VARIANTS: dict[str, Settings] = {
     ),
 }
 NLGPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0)  # C5λ, NLGPC's weight on x itself (eq. 33)
-CSTR_TS = (0.25, 0.5, 1.0, 2.0, 4.0)  # A11 sweep, min ("0.25–4 min")
-CSTR_DEAD_ZONES = (0.0, 1e-3, 1e-2)  # A8 sweep: off, the default, ten times the default
-# CSTR with measurement noise (A18 switch): σ = 0.1 K, 1 % of the 10 K step, a thermocouple's
-# typical resolution; its 10-sample mean has a standard error of 0.03 K, far below 0.5 K.
-CSTR_NOISE_STD = 0.1
 
 # claim → (plant, NLGPC experiment, GPC experiment)
 HAMMERSTEIN_PAIRS = {"C2": ("model2", "fig3", "fig4"), "C3": ("model3", "fig5", "fig6")}
@@ -75,47 +70,6 @@ MISMATCH_CASES: dict[str, tuple[str, RunKey]] = {
         "model 4 plant, linear controller nB = [1], no bilinear term",
         RunKey(
             "fig7", (("controller.model.nB", "[1]"), ("controller.model.bilinear", False)), "c5"
-        ),
-    ),
-}
-
-# C7: plants that are not in the paper. With dead time d the horizons of Table 1 are shifted
-# by d (N1 = d + 2, N2 = d + 3), so the cost looks at the same part of the response as
-# Table 1 does for d = 0 (the text's rule N1 = d + 1, A16, shifted like Table 1's N1 = 2).
-# Setpoints stay 0 ↔ 1: each plant reaches y = 1 at a moderate input (|u| < 2), well inside
-# the bounds ±100; every static input map is monotone increasing on u >= -1.
-_CUSTOM = (("plant", "custom"),)
-NEW_PLANTS: dict[str, tuple[str, Settings]] = {
-    "third_order_A": (
-        "third-order A (roots 0.9, 0.5, -0.3), quadratic input",
-        (
-            *_CUSTOM,
-            ("plant.A", "[1.0,-1.1,0.03,0.135]"),
-            ("plant.B", "[[0.02,0.01],[0.01,0.005]]"),
-        ),
-    ),
-    "cubic_input": (
-        "cubic input nonlinearity (n = 3, monotone: b02² < 3 b01 b03)",
-        (
-            *_CUSTOM,
-            ("plant.A", "[1.0,-1.2,0.35]"),
-            ("plant.B", "[[0.05,0.02],[0.02,0.01],[0.01,0.004]]"),
-        ),
-    ),
-    "model2_d1": (
-        "model 2 with dead time d = 1 (N1 = 3, N2 = 4)",
-        (("plant", "model2"), ("plant.d", 1), ("controller.N1", 3), ("controller.N2", 4)),
-    ),
-    "model3_d2": (
-        "model 3 with dead time d = 2 (N1 = 4, N2 = 5)",
-        (("plant", "model3"), ("plant.d", 2), ("controller.N1", 4), ("controller.N2", 5)),
-    ),
-    "high_nB": (
-        "nB = 3 on both input powers",
-        (
-            *_CUSTOM,
-            ("plant.A", "[1.0,-1.2,0.35]"),
-            ("plant.B", "[[0.03,0.02,0.01,0.005],[0.01,0.005,0.003,0.002]]"),
         ),
     ),
 }
@@ -186,34 +140,6 @@ def lambda_key(lam: float) -> RunKey:
     )
 
 
-def cstr_noise_key(dead_zone: float | None = None) -> RunKey:
-    """C6b/C6c: the CSTR with measurement noise, with the default dead zone or ``dead_zone``."""
-    key = RunKey("fig8", (("plant.noise_std", CSTR_NOISE_STD),))
-    return key if dead_zone is None else key.with_(("estimator.dead_zone", float(dead_zone)))
-
-
-def cstr_sweep_key(ts: float, dead_zone: float) -> RunKey:
-    """C6d/C6e: the noise-free CSTR at sampling interval ``ts`` and dead zone ``dead_zone``.
-
-    The RK4 sub-step stays at the default's (or finer): ``n_sub`` grows with ``ts``.
-    """
-    h = CSTRConfig.Ts_min / CSTRConfig.n_sub
-    n_sub = max(CSTRConfig.n_sub, math.ceil(ts / h - 1e-9))
-    return RunKey(
-        "fig8",
-        (
-            ("plant.Ts_min", float(ts)),
-            ("plant.n_sub", n_sub),
-            ("estimator.dead_zone", float(dead_zone)),
-        ),
-    )
-
-
-def new_plant_key(case: str) -> RunKey:
-    """C7 case ``case`` (of :data:`NEW_PLANTS`)."""
-    return RunKey("", (*NEW_PLANTS[case][1], ("name", f"c7_{case}")), "c7")
-
-
 DISTURBANCE_GROUP = "dist"
 
 
@@ -279,16 +205,10 @@ def plan_stage1(
         if disturbances:
             for key in disturbance_keys():
                 add(key)
-    if "C6" in claims:
-        add(RunKey("fig8"))  # noise-free (A18): one run stands for every seed
-        add(cstr_noise_key())
-        add(cstr_noise_key(dead_zone=0.0))
-        for ts in CSTR_TS:
-            for dz in CSTR_DEAD_ZONES:
-                add(cstr_sweep_key(ts, dz))
-    if "C7" in claims:
-        for case in NEW_PLANTS:
-            add(new_plant_key(case))
+    for key in good_on_cstr.keys() if "C6" in claims else ():
+        add(key)
+    for key in not_restricted.keys() if "C7" in claims else ():
+        add(key)
     return list(tasks.values())
 
 

@@ -36,28 +36,29 @@ from experiments.claims import (
     similar_on_linear,
 )
 from experiments.claims.analysis import CLOSED_LOOP, DEFAULT, WINDOWS, Analysis, Taus
-from experiments.claims.keys import RunKey, Task
-from experiments.claims.plan import (
+from experiments.claims.good_on_cstr import (
     CSTR_DEAD_ZONES,
     CSTR_NOISE_STD,
     CSTR_TS,
+    cstr_noise_key,
+    cstr_sweep_key,
+)
+from experiments.claims.keys import RunKey, Task
+from experiments.claims.not_restricted import NEW_PLANTS, new_plant_key
+from experiments.claims.plan import (
     DISTURBANCE_GROUP,
     GPC_LAMBDAS,
     GPC_VARIANTS,
     MISMATCH_CASES,
-    NEW_PLANTS,
     NLGPC_LAMBDAS,
     NOISE_FREE,
     PERSIST_GROUP,
-    cstr_noise_key,
-    cstr_sweep_key,
     gpc_key,
     lambda_key,
     map_best_key,
     map_best_settings,
     map_key_of,
     mismatch_key,
-    new_plant_key,
     persist_key,
     plan_stage1,
     plan_stage3,
