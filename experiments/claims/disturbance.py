@@ -4,7 +4,7 @@
 over a few seeds; the claims table judges the same scenarios with its one verdict rule
 (:mod:`experiments.claims.verdict`, ``rule = fraction``: one pass/fail per seed)
 over the claims' seeds, as part of :func:`experiments.claims.evaluate_claims`
-(its runs are :func:`experiments.claims.plan.disturbance_keys`, so every ledger
+(its runs are :func:`disturbance_keys`, so every ledger
 reading of the multiverse reaches them too). Per scenario and model there are
 two rows, the same test for both controllers: NLGPC's (``C5-load-model2``) and
 GPC's (``C5-load-model2-gpc``, GPC at the tuning of
@@ -32,15 +32,35 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .analysis import FLOOR, Analysis, Taus, max_offsets, measured_windows, window_noise
-from .plan import disturbance_key
+from .keys import RunKey
 from .power import OFFSET_WITHIN, Noise
 from .rows import Evidence, quantile
-from .scenarios import SCENARIOS, gpc_label, row_id
+from .scenarios import SCENARIOS, Scenario, gpc_label, row_id, scenario_key
 
 if TYPE_CHECKING:
     import pandas as pd
 
-    from .keys import RunKey
+
+# --- The runs -------------------------------------------------------------------------------
+DISTURBANCE_GROUP = "dist"
+
+
+def disturbance_key(sc: Scenario, model: str, controller: str, disturbed: bool = True) -> RunKey:
+    """A disturbance scenario's run (``disturbed``) or its reference without the disturbance
+    (:func:`experiments.claims.scenarios.scenario_key`, filed under the disturbance rows'
+    group)."""
+    return scenario_key(sc, model, controller, disturbed, DISTURBANCE_GROUP)
+
+
+def disturbance_keys() -> list[RunKey]:
+    """Every run of the disturbance rows: per scenario, model and controller, with and
+    without the disturbance."""
+    keys = []
+    for sc in SCENARIOS:
+        for model in sc.models:
+            for ctl in ("nlgpc", "gpc"):
+                keys += [disturbance_key(sc, model, ctl, d) for d in (True, False)]
+    return list(dict.fromkeys(keys))
 
 
 # --- The floor: what no input within the bounds can remove ---------------------------------

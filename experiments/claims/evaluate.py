@@ -40,12 +40,11 @@ from . import (
 )
 from .analysis import DEFAULT as DEFAULT_ANALYSIS
 from .analysis import Analysis, Taus
+from .disturbance import DISTURBANCE_GROUP
 from .evidence import Evaluated, Frames, Judge
-from .execute import execute
-from .extra import Extra, with_extra
+from .execute import Extra, execute, with_extra
 from .keys import RunKey
 from .plan import (
-    DISTURBANCE_GROUP,
     HAMMERSTEIN_PAIRS,
     MAP_GROUP,
     PERSIST_GROUP,

@@ -14,23 +14,30 @@ seed's Generator) is run with the first seed only and counts as one run
 (``n = 1``), whatever seeds its task names: :func:`run_task` applies the rule to
 the configuration it composes, so a ledger reading that adds noise to a
 noise-free run (A18) gets every seed, and one that removes it gets one.
+
+**Extra settings** (:func:`with_extra`). The multiverse (:mod:`experiments.studies.multiverse`)
+re-evaluates every claim with one ledger reading switched. The claim code finds its runs by
+:class:`RunKey` (``frames[RunKey("fig1")]``), so the switched runs must come back under the
+unswitched keys: :func:`with_extra` wraps the executor to do that. A configuration that two
+keys share after the switch is run once and filed under both.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import pandas as pd
 
 from ..app import cache
 from ..app.batch import member_row, run_experiment_batch
-from ..app.build import build, run_config
+from ..app.build import build
 from ..app.compose import compose_config
 from ..app.entry import worker_pool
 from ..app.progress import progress
 from ..app.settings import with_seed
-from .keys import RunKey, Task
+from .keys import RunKey, Task, Value
+from .plan import PERSIST_GROUP
 from .records import config_fields, is_deterministic, run_record
 
 
@@ -52,17 +59,6 @@ def run_task(task: Task) -> list[dict[str, Any]]:
         row = member_row(exp, result)
         row["seed"] = int(s)
         out.append(_record(task, overrides, cfg, result, row, fields))
-    return out
-
-
-def run_task_single(task: Task) -> list[dict[str, Any]]:
-    """:func:`run_task` one single run per seed (the reference the batch is tested against)."""
-    overrides = list(task.key.overrides())
-    cfg = compose_config(overrides)
-    out = []
-    for s in task.seeds[:1] if is_deterministic(cfg) else task.seeds:
-        result, row = run_config(with_seed(cfg, s))  # run_config never mutates cfg
-        out.append(_record(task, overrides, cfg, result, row))
     return out
 
 
@@ -121,3 +117,42 @@ def execute(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
             for i, recs in zip(order, done, strict=True):
                 keep(i, recs)
     return {t.key: pd.DataFrame(recs) for t, recs in zip(tasks, results, strict=True)}
+
+
+# --- Extra settings (the multiverse's readings), filed under the tasks' own keys ---------------
+
+Extra = Callable[[RunKey], tuple[tuple[str, Value], ...]]
+# Settings a group's runs keep whatever the reading: the persistence runs (C2e-persists …,
+# experiments.claims.plan.PERSIST_GROUP) test an offset at the end of long segments, so a
+# reading of the schedule (A2's period) does not shorten them.
+KEPT: dict[str, tuple[str, ...]] = {PERSIST_GROUP: ("period", "samples")}
+
+
+def extra_for(key: RunKey, extra: Extra) -> tuple[tuple[str, Value], ...]:
+    """``extra(key)`` without the settings :data:`KEPT` keeps for ``key``'s group."""
+    kept = KEPT.get(key.group, ())
+    return tuple((k, v) for k, v in extra(key) if k not in kept)
+
+
+Executor = Callable[[Sequence[Task], int], dict[RunKey, pd.DataFrame]]
+
+
+def with_extra(execute: Executor, extra: Extra | None) -> Executor:
+    """``execute`` with ``extra(key)``'s settings added to every task's key (``None``: as is)."""
+    if extra is None:
+        return execute
+
+    def run(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
+        moved = [Task(t.key.with_(*extra_for(t.key, extra)), t.seeds) for t in tasks]
+        # A switch can make two runs one configuration (C6's dead-zone-0 run and the default
+        # switched to dead zone 0): run it once. With different seeds, in separate rounds.
+        todo, done = list(dict.fromkeys(moved)), {}
+        while todo:
+            keys: set[RunKey] = set()
+            now = [t for t in todo if t.key not in keys and not keys.add(t.key)]
+            out = execute(now, workers)
+            done.update({t: out[t.key] for t in now})
+            todo = [t for t in todo if t not in done]
+        return {t.key: done[m] for t, m in zip(tasks, moved, strict=True)}
+
+    return run

@@ -18,10 +18,9 @@ from .evidence import Evaluated, Frames, Judge, all_deterministic, cols, med, st
 from .keys import RunKey
 from .power import OFFSET_WITHIN, Noise
 from .rows import Evidence
-from .spec import CLAIM, CSTR_SOURCE, SENSITIVITY, Row
+from .spec import CSTR_SOURCE, SENSITIVITY, Row
 from .statements import Q_C6
 from .thresholds import CSTR_SETTLE_FRACTION
-from .verdict import FRACTION
 
 # --- The runs ----------------------------------------------------------------------------------
 CSTR_TS = (0.25, 0.5, 1.0, 2.0, 4.0)  # A11 sweep, min ("0.25–4 min")
@@ -66,7 +65,6 @@ ROWS: tuple[Row, ...] = (
         Row(
             rid,
             "C6",
-            CLAIM,
             statement,
             Q_C6,
             runs,
@@ -74,9 +72,8 @@ ROWS: tuple[Row, ...] = (
             "cstr",
             "stable, Fi in bounds, <= {threshold_value:.3g} K, settling <= {settle_max:g} samples",
             CSTR_SOURCE,
-            FRACTION,
-            counted,
             reason,
+            counted=counted,
         )
         for rid, statement, runs, counted, reason in (
             (

@@ -46,7 +46,6 @@ from .power import OFFSET_ABOVE, Noise
 from .rows import Evidence, quantile
 from .spec import (
     BEYOND,
-    CLAIM,
     EXCURSION_SOURCE,
     NOISE_SOURCE,
     PER_SEED_SOURCE,
@@ -58,7 +57,6 @@ from .spec import (
 )
 from .statements import Q_GOOD, Q_HEAVY, Q_LOOSE, Q_OFFSET
 from .thresholds import EXCURSION_RANGES, SIMILAR_FACTOR
-from .verdict import FRACTION
 
 PERSIST_SOURCE = NOISE_SOURCE + " (the same τ as the 50-sample rows)"
 FLOOR_SOURCE = (
@@ -78,7 +76,6 @@ def persist_rows(
         Row(
             f"{rid}-persists",
             claim,
-            CLAIM,
             f"{lead}{M}: the offset of GPC at {where} persists: still beyond the noise "
             f"threshold at the end of {PERSIST_PERIOD}-sample segments",
             Q_OFFSET,
@@ -87,17 +84,15 @@ def persist_rows(
             "stable and >",
             "stable and > {threshold_value:.3g}",
             PERSIST_SOURCE,
-            FRACTION,
-            counted,
             "{n_pass}/{n} seeds stable with an offset beyond the noise threshold at the end of "
             "{period}-sample segments (median {median:.3g}; with the paper's 50-sample segments "
             "{median_visible:.3g}; mean signed offset {median_mean_offset:.3g}). Noise-free the "
             "largest offset is {nf_short} at 50-sample segments and {nf_long} at {period}.",
+            counted=counted,
         ),
         Row(
             f"{rid}-persists-nf",
             claim,
-            CLAIM,
             f"{SENSITIVITY} {rid}-persists without noise (plant.noise_var=0): an offset beyond "
             f"1 % of the setpoint span at the end of {PERSIST_PERIOD}-sample segments",
             Q_OFFSET,
@@ -106,10 +101,9 @@ def persist_rows(
             "stable and >",
             "stable and > {threshold_value:.3g}",
             FLOOR_SOURCE,
-            FRACTION,
-            False,
             "Noise-free largest offset {nf_long} at {period}-sample segments against "
             "{floor:.3g} (at the paper's 50-sample segments {nf_short}): {n_pass}/{n}.",
+            counted=False,
         ),
     )
 
@@ -121,7 +115,6 @@ def hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
         Row(
             f"{claim}b",
             claim,
-            CLAIM,
             f"{M}: loosely tuned GPC (Table 1, λ = {{lam_loose:g}}) gives large outputs or "
             "instability",
             Q_LOOSE,
@@ -130,8 +123,6 @@ def hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
             "unstable or >",
             "unstable or > {threshold_value:g}",
             EXCURSION_SOURCE,
-            FRACTION,
-            True,
             "{n_pass}/{n} seeds (GPC orders: {orders}, A15): {n_unstable} unstable, leaving "
             "the envelope at sample {median_unstable_at} (median; the first setpoint change "
             "is at sample {t_post:g}), after |u| reached {median_max_abs_u:.3g} (median; "
@@ -140,7 +131,6 @@ def hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
         Row(
             f"{claim}c",
             claim,
-            CLAIM,
             f"{M}: heavily penalised GPC is better than loosely tuned",
             Q_HEAVY,
             f"{gp} over λ ∈ GPC_LAMBDAS × seeds; the best λ > Table 1's",
@@ -148,8 +138,6 @@ def hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
             "stable and <",
             "stable and < loosely tuned IAE_post (per seed)",
             PER_SEED_SOURCE,
-            FRACTION,
-            True,
             "Best λ = the λ > {lam_loose:g} of the sweep with the lowest median IAE_post "
             "(chosen on the same seeds); {n_pass}/{n} seeds stable and better than at "
             "λ = {lam_loose:g} ({n_stable} stable). The row rests on the loosely tuned loop's "
@@ -159,7 +147,6 @@ def hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
         Row(
             f"{claim}d",
             claim,
-            CLAIM,
             f"{M}: but heavily penalised GPC is still unsatisfactory (worse than NLGPC)",
             Q_HEAVY,
             f"{gp} at the best λ and {nl}, paired by seed",
@@ -167,15 +154,12 @@ def hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
             ">",
             "> {threshold_value:g}",
             SIMILAR_SOURCE + " (a ratio above it is 'worse')",
-            FRACTION,
-            True,
             "{n_pass}/{n} seeds (median IAE_post GPC {median_iae_post_gpc:.3g}, NLGPC "
             "{median_iae_post:.3g}).",
         ),
         Row(
             f"{claim}e",
             claim,
-            CLAIM,
             f"{M}: after much tuning of GPC an offset remains, visible at the end of the "
             "paper's 50-sample segments",
             Q_OFFSET,
@@ -184,8 +168,6 @@ def hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
             "stable and >",
             "stable and > {threshold_value:.3g}",
             NOISE_SOURCE,
-            FRACTION,
-            True,
             "Best of {n_grid} tunings by median IAE_post: {best_tuning}; {n_pass}/{n} seeds "
             "stable with an offset beyond the noise threshold (median {median:.3g} vs NLGPC "
             "{median_offset_nlgpc:.3g}; mean signed offset {median_mean_offset:.3g}). Median "
@@ -201,7 +183,6 @@ def hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
         Row(
             f"{claim}d-map",
             claim,
-            CLAIM,
             f"{BEYOND} {m}: GPC at the tuning map's best tuning is still unsatisfactory "
             "(worse than NLGPC)",
             Q_HEAVY,
@@ -211,15 +192,13 @@ def hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
             ">",
             "> {threshold_value:g}",
             SIMILAR_SOURCE + " (a ratio above it is 'worse')",
-            FRACTION,
-            False,
             "{n_pass}/{n} seeds (median IAE_post GPC {median_iae_post_gpc:.3g}, NLGPC "
             "{median_iae_post:.3g}; {n_unstable_gpc} GPC seeds unstable).",
+            counted=False,
         ),
         Row(
             f"{claim}e-map",
             claim,
-            CLAIM,
             f"{BEYOND} {m}: an offset remains at the tuning map's best GPC tuning, visible at "
             "the end of the paper's 50-sample segments",
             Q_OFFSET,
@@ -228,11 +207,10 @@ def hammerstein_rows(claim: str, m: str, nl: str, gp: str) -> tuple[Row, ...]:
             "stable and >",
             "stable and > {threshold_value:.3g}",
             NOISE_SOURCE,
-            FRACTION,
-            False,
             "{n_pass}/{n} seeds stable with an offset beyond the noise threshold (median "
             "{median:.3g} vs NLGPC {median_offset_nlgpc:.3g}; mean signed offset "
             "{median_mean_offset:.3g}; {n_unstable_gpc} seeds unstable).",
+            counted=False,
         ),
         *persist_rows(f"{claim}e-map", claim, m, gp, False, "the tuning map's best"),
     )
@@ -326,7 +304,7 @@ def persist_evidence(
 def tuning_label(key: RunKey) -> str:
     """``lam=1, forgetting=0.98`` for a GPC key (the settings' last name parts)."""
     return ", ".join(
-        f"{k.rpartition('.')[2]}={v:g}" if isinstance(v, float) else f"{k.rpartition('.')[2]}={v}"
+        f"{k.rpartition('.')[2]}={format(v, 'g') if isinstance(v, float) else v}"
         for k, v in key.settings
     )
 
@@ -470,9 +448,7 @@ def c23(claim: str, f: Frames, j: Judge) -> Evaluated:
             cols(loose).assign(controller="gpc", tuning=f"lam={lam0:g}"),
             cols(heavy).assign(controller="gpc", tuning=f"lam={lam:g} (best λ)"),
             cols(tuned).assign(controller="gpc", tuning=f"{tuning_label(best)} (best tuned)"),
-            cols(f[map_key_of(f, claim)]).assign(
-                controller="gpc", tuning=f"{tuning_label(map_key_of(f, claim))} (tuning map)"
-            ),
+            cols(f[mkey]).assign(controller="gpc", tuning=f"{tuning_label(mkey)} (tuning map)"),
             cols(f[persist_key(best)]).assign(
                 controller="gpc",
                 tuning=f"{tuning_label(best)} (best tuned, period={PERSIST_PERIOD})",

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 Value = str | int | float | bool
 Settings = tuple[tuple[str, Value], ...]
+NOISE_FREE: tuple[str, Value] = ("plant.noise_var", 0)  # a run without the plant's noise
 
 
 @dataclass(frozen=True)

@@ -13,12 +13,65 @@ import pandas as pd
 from . import disturbance
 from .analysis import level_offsets
 from .evidence import Evaluated, Frames, Judge, all_deterministic, cols, g, med, stable
-from .plan import MISMATCH_CASES, NLGPC_LAMBDAS, lambda_key, mismatch_key
+from .keys import NOISE_FREE, RunKey
 from .rows import Evidence
 from .scenarios import SCENARIOS, gpc_label, model_label, row_id
-from .spec import BEYOND, CLAIM, FINDING, NOISE_SOURCE, Row
+from .spec import BEYOND, FINDING, NOISE_SOURCE, Row
 from .statements import Q_C5
-from .verdict import ALL_RUNS, FRACTION
+from .verdict import ALL_RUNS
+
+# --- The runs ----------------------------------------------------------------------------------
+NLGPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0)  # C5λ, NLGPC's weight on x itself (eq. 33)
+# C5: NLGPC with deliberately wrong model structures (adaptive, the paper's noise).
+MISMATCH_CASES: dict[str, tuple[str, RunKey]] = {
+    "model3_with_model2_structure": (
+        "model 3 plant, nB = [1, 1] (model 2's structure: B_j one degree short)",
+        RunKey("fig5", (("controller.model.nB", "[1,1]"),), "c5"),
+    ),
+    "model2_linear_controller": (
+        "model 2 plant, linear controller nB = [1] (no u² term)",
+        RunKey("fig3", (("controller.model.nB", "[1]"),), "c5"),
+    ),
+    "model4_no_bilinear": (
+        "model 4 plant, controller without the bilinear term",
+        RunKey("fig7", (("controller.model.bilinear", False),), "c5"),
+    ),
+    "model2_first_order_A": (
+        "model 2 plant, nA = 1 (A one order short)",
+        RunKey("fig3", (("controller.model.nA", 1),), "c5"),
+    ),
+    "model4_linear_controller": (
+        "model 4 plant, linear controller nB = [1], no bilinear term",
+        RunKey(
+            "fig7", (("controller.model.nB", "[1]"), ("controller.model.bilinear", False)), "c5"
+        ),
+    ),
+}
+
+
+def mismatch_key(case: str, noise_free: bool = False) -> RunKey:
+    """C5 case ``case`` (of :data:`MISMATCH_CASES`), with the paper's noise or without."""
+    key = MISMATCH_CASES[case][1]
+    return (
+        RunKey(key.experiment, (*key.settings, NOISE_FREE), "c5_noise_free") if noise_free else key
+    )
+
+
+def lambda_key(lam: float) -> RunKey:
+    """C5λ: NLGPC with the true model (fixed estimator), noise-free, model 1, weight ``lam``."""
+    return RunKey(
+        "fig1",
+        (("estimator", "fixed"), NOISE_FREE, ("controller.lam", float(lam))),
+        "c5_lambda",
+    )
+
+
+def keys(disturbances: bool = True) -> list[RunKey]:
+    """Every run of C5: each mismatch case with the paper's noise and without, the λ sweep
+    and (``disturbances``) the disturbance rows' runs."""
+    cases = [mismatch_key(c, noise_free) for c in MISMATCH_CASES for noise_free in (False, True)]
+    lams = [lambda_key(lam) for lam in NLGPC_LAMBDAS]
+    return [*cases, *lams, *(disturbance.disturbance_keys() if disturbances else ())]
 
 
 def disturbance_rows() -> tuple[Row, ...]:
@@ -35,7 +88,6 @@ def disturbance_rows() -> tuple[Row, ...]:
                     Row(
                         row_id(sc, model, ctl),
                         "C5",
-                        CLAIM,
                         f"{BEYOND} {model_label(model)}: {who} {what}",
                         Q_C5,
                         f"{' '.join(sc.overrides)} and without it, {sc.samples} samples × seeds",
@@ -45,14 +97,13 @@ def disturbance_rows() -> tuple[Row, ...]:
                         "stable and <= {threshold_value:.3g}",
                         NOISE_SOURCE + "; the floor: the plant's steady-state map after the "
                         "disturbance over the inputs in bounds (X4, method §11.1)",
-                        FRACTION,
-                        False,
                         "{n_pass}/{n} runs stable and within {threshold_value:.3g}{floor_note} "
                         "after the disturbance ({n_left_out} seed(s) unstable without it left "
                         "out; median |offset| {median_raw:.3g}); {other} median "
                         "{median_other:.3g}.",
-                        "Not testable: every seed is unstable without the disturbance, so none "
-                        "says anything about it.",
+                        counted=False,
+                        untestable="Not testable: every seed is unstable without the "
+                        "disturbance, so none says anything about it.",
                     )
                 )
     return tuple(out)
@@ -63,7 +114,6 @@ ROWS: tuple[Row, ...] = (
         Row(
             f"C5{letter}",
             "C5",
-            CLAIM,
             "No steady-state error whatever the modelling error: {case_text}",
             Q_C5,
             "the mismatch case × seeds; noise-free, first seed",
@@ -72,8 +122,6 @@ ROWS: tuple[Row, ...] = (
             "stable and <= {threshold_value:.3g}",
             NOISE_SOURCE + "; n counts every run: an unstable run has no steady state, so it "
             "fails the claim of no steady-state error (the reason gives the stable runs)",
-            FRACTION,
-            True,
             "{n_pass}/{n} seeds stable and within it ({n_unstable} of {n} unstable{premise}; "
             "{n_stable_within} of the {n_stable} stable seeds within it). Noise-free the same "
             "mismatch: {noise_free_offset} (median {median_x_clips:.3g} x clips).",
@@ -83,7 +131,6 @@ ROWS: tuple[Row, ...] = (
     Row(
         "C5λ",
         "C5",
-        FINDING,
         "With a perfect model, NLGPC's steady-state error from its weight on x stays below "
         "the paper's noise for every λ swept (model 1, true parameters, noise-free)",
         "",
@@ -92,10 +139,11 @@ ROWS: tuple[Row, ...] = (
         "<=",
         "<= {threshold_value:.3g} (model 1's noise threshold at the paper's noise)",
         NOISE_SOURCE + " at the paper's noise variance",
-        ALL_RUNS,
-        False,
         "Measured {measured} vs predicted w·κ/(1+κ), κ = λA(1)/Σ_i s_i: {predicted} "
         "({monotone} with λ); {n_pass}/{n} λ values below {threshold_value:.3g}.",
+        counted=False,
+        kind=FINDING,
+        rule=ALL_RUNS,
     ),
     *disturbance_rows(),
 )

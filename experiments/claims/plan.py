@@ -1,12 +1,11 @@
 """Which runs the claims need, as typed keys (:mod:`experiments.claims.keys`).
 
-Every grid and case the claims run (the GPC λ sweeps and the "much tuning" variants,
-C5's mismatch cases and λ sweep, the disturbance scenarios of
-:mod:`experiments.claims.scenarios`; C6's and C7's runs are their modules' ``keys()``), the
-key of each run, and the two stages: :func:`plan_stage1` (every run before the best GPC λ is known)
-and :func:`plan_stage2` (the variants at the best λ). :mod:`experiments.claims.execute`
-runs them. The ``-map`` runs take the tuning map's best tuning from its CSV
-(:func:`experiments.claims.inputs.map_best_gpc`).
+The grids and cases of C1–C4 (the GPC λ sweeps and the "much tuning" variants) and the key
+of each run; C5's, C6's and C7's runs are their modules' ``keys()``. The stages:
+:func:`plan_stage1` (every run before the best GPC λ is known), :func:`plan_stage2` (the
+variants at the best λ) and :func:`plan_stage3` (the persistence runs);
+:mod:`experiments.claims.execute` runs them. The ``-map`` runs take the tuning map's best
+tuning from its CSV (:func:`experiments.claims.inputs.map_best_gpc`).
 """
 
 from __future__ import annotations
@@ -16,10 +15,9 @@ from pathlib import Path
 
 from ..app.io import RESULTS
 from ..app.schemas import GPCConfig
-from . import good_on_cstr, not_restricted
+from . import good_on_cstr, no_steady_state_error, not_restricted
 from .inputs import map_best_gpc
-from .keys import RunKey, Settings, Task, Value
-from .scenarios import SCENARIOS, Scenario, scenario_key
+from .keys import NOISE_FREE, RunKey, Settings, Task
 
 # --- The runs ----------------------------------------------------------------------------------
 # GPC's λ weights Δu²; model 2's static gain dy/du is ≈ 0.7 at y = 1 (u ≈ 2.1), so λ = 100
@@ -37,7 +35,6 @@ GPC_VARIANTS: dict[str, Settings] = {
         ("controller.orders", OTHER_ORDERS),
     ),
 }
-NLGPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0)  # C5λ, NLGPC's weight on x itself (eq. 33)
 
 # claim → (plant, NLGPC experiment, GPC experiment)
 HAMMERSTEIN_PAIRS = {"C2": ("model2", "fig3", "fig4"), "C3": ("model3", "fig5", "fig6")}
@@ -47,34 +44,6 @@ GPC_SWEEPS = {
     "C3": ("model3", "fig6"),
     "C4": ("model4", "model4_gpc"),
 }
-
-# C5: NLGPC with deliberately wrong model structures (adaptive, the paper's noise).
-MISMATCH_CASES: dict[str, tuple[str, RunKey]] = {
-    "model3_with_model2_structure": (
-        "model 3 plant, nB = [1, 1] (model 2's structure: B_j one degree short)",
-        RunKey("fig5", (("controller.model.nB", "[1,1]"),), "c5"),
-    ),
-    "model2_linear_controller": (
-        "model 2 plant, linear controller nB = [1] (no u² term)",
-        RunKey("fig3", (("controller.model.nB", "[1]"),), "c5"),
-    ),
-    "model4_no_bilinear": (
-        "model 4 plant, controller without the bilinear term",
-        RunKey("fig7", (("controller.model.bilinear", False),), "c5"),
-    ),
-    "model2_first_order_A": (
-        "model 2 plant, nA = 1 (A one order short)",
-        RunKey("fig3", (("controller.model.nA", 1),), "c5"),
-    ),
-    "model4_linear_controller": (
-        "model 4 plant, linear controller nB = [1], no bilinear term",
-        RunKey(
-            "fig7", (("controller.model.nB", "[1]"), ("controller.model.bilinear", False)), "c5"
-        ),
-    ),
-}
-
-NOISE_FREE: tuple[str, Value] = ("plant.noise_var", 0)
 
 
 def gpc_key(exp: str, lam: float, variant: str = "") -> RunKey:
@@ -123,44 +92,6 @@ def map_key_of(keys: Sequence[RunKey] | Mapping[RunKey, object], claim: str) -> 
     return key
 
 
-def mismatch_key(case: str, noise_free: bool = False) -> RunKey:
-    """C5 case ``case`` (of :data:`MISMATCH_CASES`), with the paper's noise or without."""
-    key = MISMATCH_CASES[case][1]
-    return (
-        RunKey(key.experiment, (*key.settings, NOISE_FREE), "c5_noise_free") if noise_free else key
-    )
-
-
-def lambda_key(lam: float) -> RunKey:
-    """C5λ: NLGPC with the true model (fixed estimator), noise-free, model 1, weight ``lam``."""
-    return RunKey(
-        "fig1",
-        (("estimator", "fixed"), NOISE_FREE, ("controller.lam", float(lam))),
-        "c5_lambda",
-    )
-
-
-DISTURBANCE_GROUP = "dist"
-
-
-def disturbance_key(sc: Scenario, model: str, controller: str, disturbed: bool = True) -> RunKey:
-    """A disturbance scenario's run (``disturbed``) or its reference without the disturbance
-    (:func:`experiments.claims.scenarios.scenario_key`, filed under the disturbance rows'
-    group)."""
-    return scenario_key(sc, model, controller, disturbed, DISTURBANCE_GROUP)
-
-
-def disturbance_keys() -> list[RunKey]:
-    """Every run of the disturbance rows: per scenario, model and controller, with and
-    without the disturbance."""
-    keys = []
-    for sc in SCENARIOS:
-        for model in sc.models:
-            for ctl in ("nlgpc", "gpc"):
-                keys += [disturbance_key(sc, model, ctl, d) for d in (True, False)]
-    return list(dict.fromkeys(keys))
-
-
 def plan_stage1(
     claims: Sequence[str],
     seeds: Sequence[int],
@@ -196,19 +127,14 @@ def plan_stage1(
         add(RunKey("fig7"))
         for lam in GPC_LAMBDAS:
             add(gpc_key("model4_gpc", lam))
-    if "C5" in claims:
-        for case in MISMATCH_CASES:
-            add(mismatch_key(case))
-            add(mismatch_key(case, noise_free=True))
-        for lam in NLGPC_LAMBDAS:
-            add(lambda_key(lam))
-        if disturbances:
-            for key in disturbance_keys():
-                add(key)
-    for key in good_on_cstr.keys() if "C6" in claims else ():
-        add(key)
-    for key in not_restricted.keys() if "C7" in claims else ():
-        add(key)
+    others = {
+        "C5": lambda: no_steady_state_error.keys(disturbances),
+        "C6": good_on_cstr.keys,
+        "C7": not_restricted.keys,
+    }
+    for c, keys in others.items():
+        for key in keys() if c in claims else ():
+            add(key)
     return list(tasks.values())
 
 

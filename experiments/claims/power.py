@@ -103,14 +103,6 @@ def most_not_reproduced(n: int, cuts: Cuts = DEFAULT_CUTS) -> int:
     )
 
 
-def verdict_power(p: float, n: int, kind: str, cuts: Cuts = DEFAULT_CUTS) -> float:
-    """The probability that ``n`` runs, each passing with probability ``p``, give the verdict
-    that detects ``kind``'s effect (exact binomial)."""
-    if detects_reproduced(kind):
-        return float(stats.binom.sf(fewest_reproduced(n, cuts) - 1, n, p))
-    return float(stats.binom.cdf(most_not_reproduced(n, cuts), n, p))
-
-
 def critical_pass_probability(n: int, kind: str, cuts: Cuts = DEFAULT_CUTS) -> float:
     """The run pass probability at which the verdict detects ``kind``'s effect with
     :data:`POWER`: the beta quantile of the module's docstring (closed form)."""
@@ -128,18 +120,6 @@ def critical_pass_probability(n: int, kind: str, cuts: Cuts = DEFAULT_CUTS) -> f
 def window_within(delta: float, tau: float, sigma: float) -> float:
     """``g(δ)``: the probability that one window's |δ + noise| is within τ."""
     return float(stats.norm.cdf((tau - delta) / sigma) - stats.norm.cdf((-tau - delta) / sigma))
-
-
-def pass_probability(effect: float, noise: Noise, cutoff: float) -> float:
-    """The probability that one run passes its criterion at ``effect`` (δ, or the ratio)."""
-    s = noise.sigma
-    if noise.kind in (OFFSET_ABOVE, OFFSET_WITHIN):
-        g = window_within(effect, cutoff, s) ** noise.windows
-        return 1.0 - g if noise.kind == OFFSET_ABOVE else g
-    theta, c = math.log(effect), math.log(cutoff)
-    if noise.kind == RATIO_ABOVE:
-        return float(stats.norm.cdf((theta - c) / s))
-    return float(stats.norm.cdf((c - theta) / s) - stats.norm.cdf((-c - theta) / s))
 
 
 def detectable(noise: Noise, cutoff: float, n: int, cuts: Cuts = DEFAULT_CUTS) -> float:
@@ -194,29 +174,3 @@ def log_spread(values: object) -> float:
         return math.nan
     q75, q25 = np.percentile(np.log(v), [75, 25])
     return float((q75 - q25) / IQR_TO_SD)
-
-
-def simulate_power(
-    effect: float,
-    noise: Noise,
-    cutoff: float,
-    n: int,
-    reps: int,
-    rng: np.random.Generator,
-    cuts: Cuts = DEFAULT_CUTS,
-) -> float:
-    """The power at ``effect`` by simulation: ``reps`` rows of ``n`` runs drawn from the
-    noise model, each run judged by its criterion, each row by the fraction rule (the
-    independent check of :func:`detectable` in the tests)."""
-    s = noise.sigma
-    if noise.kind in (OFFSET_ABOVE, OFFSET_WITHIN):
-        e = effect + s * rng.standard_normal((reps, n, noise.windows))
-        worst = np.max(np.abs(e), axis=2)
-        passed = worst > cutoff if noise.kind == OFFSET_ABOVE else worst <= cutoff
-    else:
-        lr = math.log(effect) + s * rng.standard_normal((reps, n))
-        c = math.log(cutoff)
-        passed = lr > c if noise.kind == RATIO_ABOVE else np.abs(lr) <= c
-    want = REPRODUCED if detects_reproduced(noise.kind) else NOT_REPRODUCED
-    k = passed.sum(axis=1)
-    return float(np.mean([fraction_verdict(int(x), n, cuts) == want for x in k]))

@@ -115,16 +115,9 @@ def level_rows(spec: Row, ev: Evidence) -> list[dict[str, Any]]:
     for level, values in sorted(ev.levels.items()):
         vals = np.asarray(values, dtype=float)
         passed = crit.CRITERIA[spec.criterion](vals, ev.stable, ev.limit)
+        n, n_pass = int(passed.size), int(passed.sum())
         out.append(
-            {
-                "claim": spec.id,
-                "level": float(level),
-                "median": quantile(vals, 0.5),
-                "q10": quantile(vals, 0.1),
-                "q90": quantile(vals, 0.9),
-                "n": int(passed.size),
-                "n_pass": int(passed.sum()),
-            }
+            {"claim": spec.id, "level": float(level), **_spread(vals), "n": n, "n_pass": n_pass}
         )
     return out
 
@@ -146,6 +139,11 @@ def quantile(values: Iterable[float], q: float) -> float:
     if math.isinf(b) or math.isinf(a):
         return b if math.isinf(b) else a
     return a + (b - a) * (pos - lo)
+
+
+def _spread(vals: np.ndarray) -> dict[str, float]:
+    """The ``median``, ``q10`` and ``q90`` columns of a row's values."""
+    return {"median": quantile(vals, 0.5), "q10": quantile(vals, 0.1), "q90": quantile(vals, 0.9)}
 
 
 def build_row(spec: Row, ev: Evidence, cuts: Cuts = DEFAULT_CUTS) -> dict[str, Any]:
@@ -181,9 +179,7 @@ def build_row(spec: Row, ev: Evidence, cuts: Cuts = DEFAULT_CUTS) -> dict[str, A
         "kind": spec.kind,
         "statement": spec.statement.format(**facts),
         "metric": spec.metric.format(**facts),
-        "median": quantile(vals, 0.5),
-        "q10": quantile(vals, 0.1),
-        "q90": quantile(vals, 0.9),
+        **_spread(vals),
         "n": n,
         "n_pass": n_pass,
         "ci_low": ci[0],

@@ -17,19 +17,16 @@ from .evidence import (
     ratio_noise,
     saturated_note,
 )
-from .keys import RunKey
-from .plan import NOISE_FREE
+from .keys import NOISE_FREE, RunKey
 from .rows import Evidence
-from .spec import ACTIVE_SOURCE, CLAIM, CONCENTRATION_SOURCE, SENSITIVITY, SIMILAR_SOURCE, Row
+from .spec import ACTIVE_SOURCE, CONCENTRATION_SOURCE, SENSITIVITY, SIMILAR_SOURCE, Row
 from .statements import Q_C1
 from .thresholds import MORE_ACTIVE_RATIO, SIMILAR_FACTOR
-from .verdict import FRACTION
 
 ROWS: tuple[Row, ...] = (
     Row(
         "C1a",
         "C1",
-        CLAIM,
         "Model 1: NLGPC (fig 1) and GPC (fig 2) give similar responses",
         Q_C1,
         "fig1, fig2 × seeds, paired by seed",
@@ -37,8 +34,6 @@ ROWS: tuple[Row, ...] = (
         "within a factor",
         "in [{band_lo:.2f}, {band_hi:.2f}]",
         SIMILAR_SOURCE,
-        FRACTION,
-        True,
         "{n_pass}/{n} seeds within the band (median IAE_post NLGPC {median_iae_post:.3g}, "
         "GPC {median_iae_post_gpc:.3g}; whole-run IAE ratio {median_iae_ratio:.3g}"
         "{saturated_note}).",
@@ -46,7 +41,6 @@ ROWS: tuple[Row, ...] = (
     Row(
         "C1b",
         "C1",
-        CLAIM,
         "Model 1: NLGPC is more active at setpoint changes",
         Q_C1,
         "fig1, fig2 × seeds, paired by seed",
@@ -54,15 +48,12 @@ ROWS: tuple[Row, ...] = (
         ">",
         "> {threshold_value:g}",
         ACTIVE_SOURCE,
-        FRACTION,
-        True,
         "{n_pass}/{n} seeds. Away from the changes the ratio is {median_act_between:.3g} "
         "(whole-run Σ|Δu| ratio {median_tv_ratio:.3g}); B1's zero at {b1_zero:.3g}.",
     ),
     Row(
         "C1c",
         "C1",
-        CLAIM,
         f"{SENSITIVITY} C1a without noise (plant.noise_var=0)",
         Q_C1,
         "fig1, fig2 noise-free, first seed",
@@ -70,15 +61,13 @@ ROWS: tuple[Row, ...] = (
         "within a factor",
         "in [{band_lo:.2f}, {band_hi:.2f}]",
         SIMILAR_SOURCE,
-        FRACTION,
-        False,
         "Noise-free ratio {median:.3g} ({n_pass}/{n} within the band), against C1a's median "
         "{median_ratio_noisy:.3g} with the paper's noise.",
+        counted=False,
     ),
     Row(
         "C1d",
         "C1",
-        CLAIM,
         "Model 1: NLGPC's extra activity is concentrated at the setpoint changes",
         Q_C1,
         "fig1, fig2 × seeds, paired by seed",
@@ -86,8 +75,6 @@ ROWS: tuple[Row, ...] = (
         ">",
         "> {threshold_value:g}",
         CONCENTRATION_SOURCE,
-        FRACTION,
-        True,
         "{n_pass}/{n} seeds (median ratio near changes {median_act_change:.3g}, between "
         "{median_act_between:.3g}).",
     ),

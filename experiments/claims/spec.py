@@ -51,8 +51,6 @@ class Row:
     ----------
     id, claim
         ``C2a`` and the claim it belongs to, ``C2``.
-    kind
-        ``claim`` (a statement of the paper) or ``finding`` (this replication's own).
     statement
         What is tested, in one sentence.
     quote
@@ -68,12 +66,14 @@ class Row:
         The ``threshold`` column, a template over the evidence (``{threshold_value:.3g}``).
     source
         Where the threshold's number comes from.
-    rule
-        The verdict rule (:mod:`experiments.claims.verdict`).
-    counted
-        Whether it counts toward its claim's summary verdict.
     reason
         The reason template, over computed fields only.
+    counted
+        Whether it counts toward its claim's summary verdict.
+    kind
+        ``claim`` (a statement of the paper) or ``finding`` (this replication's own).
+    rule
+        The verdict rule (:mod:`experiments.claims.verdict`).
     untestable
         The reason template when no run meets the row's premise (``n = 0``, verdict
         "not testable"): which premise and why none meets it.
@@ -81,7 +81,6 @@ class Row:
 
     id: str
     claim: str
-    kind: str
     statement: str
     quote: str
     runs: str
@@ -89,9 +88,10 @@ class Row:
     criterion: str
     threshold: str
     source: str
-    rule: str
-    counted: bool
     reason: str
+    counted: bool = True
+    kind: str = CLAIM
+    rule: str = FRACTION
     untestable: str = "Not testable: no run to judge."
 
 
@@ -127,7 +127,6 @@ def offset_row(
     return Row(
         rid,
         claim,
-        CLAIM,
         statement,
         quote,
         runs,
@@ -135,8 +134,6 @@ def offset_row(
         "stable and <=",
         "stable and <= {threshold_value:.3g}",
         NOISE_SOURCE,
-        FRACTION,
-        True,
         reason,
     )
 

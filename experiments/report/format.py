@@ -52,15 +52,6 @@ def markdown_table(df: pd.DataFrame, columns: Sequence[str] | None = None) -> st
     return "\n".join(lines)
 
 
-def table_rows(table: str) -> list[list[str]]:
-    """The body cells of a table written by :func:`markdown_table` (for tests)."""
-    rows = []
-    for line in table.splitlines()[2:]:
-        cells = [c.strip() for c in line.strip()[1:-1].split(" | ")]
-        rows.append([c.replace("\\|", "|") for c in cells])
-    return rows
-
-
 def link(path: Path, report_dir: Path) -> str:
     """``path`` relative to ``report_dir``: how REPORT.md links a figure."""
     return Path(os.path.relpath(Path(path).resolve(), Path(report_dir).resolve())).as_posix()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -10,10 +11,12 @@ import pytest
 
 from experiments.app.build import run_config
 from experiments.app.compose import compose_config
-from experiments.claims import CLAIMS, COLUMNS, GPC_LAMBDAS, VERDICTS, evaluate_claims
+from experiments.app.settings import with_seed
+from experiments.claims import CLAIMS, COLUMNS, GPC_LAMBDAS, VERDICTS, evaluate_claims, execute
 from experiments.claims.execute import run_task
 from experiments.claims.headline import HEADLINE_COLUMNS, HEADLINES
 from experiments.claims.keys import RunKey, Task
+from experiments.claims.records import is_deterministic
 from experiments.claims.verdict import FINDINGS
 from nlgpc.loop import Result
 from nlgpc.metrics import window_metrics
@@ -201,6 +204,17 @@ def _same_record(batched: dict, single: dict) -> None:
             assert b == s, k
 
 
+def run_task_single(task: Task) -> list[dict[str, Any]]:
+    """run_task's records from one single run per seed (the batch's reference)."""
+    overrides = list(task.key.overrides())
+    cfg = compose_config(overrides)
+    out = []
+    for s in task.seeds[:1] if is_deterministic(cfg) else task.seeds:
+        result, row = run_config(with_seed(cfg, s))  # run_config never mutates cfg
+        out.append(execute._record(task, overrides, cfg, result, row))
+    return out
+
+
 @pytest.mark.parametrize(
     "key",
     [
@@ -213,8 +227,6 @@ def _same_record(batched: dict, single: dict) -> None:
 )
 def test_a_tasks_batched_records_equal_its_single_run_records(key):
     """run_task runs a task's seeds as one batch; each record is the single run's (1e-9)."""
-    from experiments.claims.execute import run_task_single
-
     task = Task(key, (0, 1, 4, 9))
     batched, single = run_task(task), run_task_single(task)
     assert [r["seed"] for r in batched] == [0, 1, 4, 9]

@@ -36,6 +36,7 @@ from experiments.claims import (
     similar_on_linear,
 )
 from experiments.claims.analysis import CLOSED_LOOP, DEFAULT, WINDOWS, Analysis, Taus
+from experiments.claims.disturbance import DISTURBANCE_GROUP
 from experiments.claims.good_on_cstr import (
     CSTR_DEAD_ZONES,
     CSTR_NOISE_STD,
@@ -43,22 +44,22 @@ from experiments.claims.good_on_cstr import (
     cstr_noise_key,
     cstr_sweep_key,
 )
-from experiments.claims.keys import RunKey, Task
-from experiments.claims.not_restricted import NEW_PLANTS, new_plant_key
-from experiments.claims.plan import (
-    DISTURBANCE_GROUP,
-    GPC_LAMBDAS,
-    GPC_VARIANTS,
+from experiments.claims.keys import NOISE_FREE, RunKey, Task
+from experiments.claims.no_steady_state_error import (
     MISMATCH_CASES,
     NLGPC_LAMBDAS,
-    NOISE_FREE,
+    lambda_key,
+    mismatch_key,
+)
+from experiments.claims.not_restricted import NEW_PLANTS, new_plant_key
+from experiments.claims.plan import (
+    GPC_LAMBDAS,
+    GPC_VARIANTS,
     PERSIST_GROUP,
     gpc_key,
-    lambda_key,
     map_best_key,
     map_best_settings,
     map_key_of,
-    mismatch_key,
     persist_key,
     plan_stage1,
     plan_stage3,
@@ -1324,7 +1325,7 @@ def test_row_runs_names_the_runs_each_row_is_judged_on() -> None:
 def test_a_reading_of_the_period_leaves_the_persistence_runs_long() -> None:
     """A2's period reaches every run but the persistence runs' long segments; the reading's
     other settings reach those too, and the runs come back under their own keys."""
-    from experiments.claims.extra import with_extra
+    from experiments.claims.execute import with_extra
     from experiments.claims.keys import Task
 
     seen: list[RunKey] = []

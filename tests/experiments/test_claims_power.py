@@ -10,7 +10,13 @@ import pytest
 from scipy import stats
 
 from experiments.claims import power as pw
-from experiments.claims.verdict import Cuts, fraction_verdict
+from experiments.claims.verdict import (
+    DEFAULT_CUTS,
+    NOT_REPRODUCED,
+    REPRODUCED,
+    Cuts,
+    fraction_verdict,
+)
 
 TAU = 0.0887  # model 2's offset threshold at the paper's noise
 SIGMA = TAU / 3.0  # its noise model: 3 standard errors of a window mean
@@ -21,6 +27,55 @@ MODELS = [
     pw.Noise(pw.RATIO_WITHIN, 0.15),
 ]
 CUTOFF = {pw.OFFSET_ABOVE: TAU, pw.OFFSET_WITHIN: TAU, pw.RATIO_ABOVE: 1.25, pw.RATIO_WITHIN: 1.25}
+
+
+# --- The binomial sum, one run's pass probability and a simulation: the closed forms' checks
+
+
+def verdict_power(p: float, n: int, kind: str, cuts: Cuts = DEFAULT_CUTS) -> float:
+    """The probability that ``n`` runs, each passing with probability ``p``, give the verdict
+    that detects ``kind``'s effect (exact binomial)."""
+    if pw.detects_reproduced(kind):
+        return float(stats.binom.sf(pw.fewest_reproduced(n, cuts) - 1, n, p))
+    return float(stats.binom.cdf(pw.most_not_reproduced(n, cuts), n, p))
+
+
+def pass_probability(effect: float, noise: pw.Noise, cutoff: float) -> float:
+    """The probability that one run passes its criterion at ``effect`` (δ, or the ratio)."""
+    s = noise.sigma
+    if noise.kind in (pw.OFFSET_ABOVE, pw.OFFSET_WITHIN):
+        g = pw.window_within(effect, cutoff, s) ** noise.windows
+        return 1.0 - g if noise.kind == pw.OFFSET_ABOVE else g
+    theta, c = math.log(effect), math.log(cutoff)
+    if noise.kind == pw.RATIO_ABOVE:
+        return float(stats.norm.cdf((theta - c) / s))
+    return float(stats.norm.cdf((c - theta) / s) - stats.norm.cdf((-c - theta) / s))
+
+
+def simulate_power(
+    effect: float,
+    noise: pw.Noise,
+    cutoff: float,
+    n: int,
+    reps: int,
+    rng: np.random.Generator,
+    cuts: Cuts = DEFAULT_CUTS,
+) -> float:
+    """The power at ``effect`` by simulation: ``reps`` rows of ``n`` runs drawn from the
+    noise model, each run judged by its criterion, each row by the fraction rule (the
+    independent check of :func:`detectable` in the tests)."""
+    s = noise.sigma
+    if noise.kind in (pw.OFFSET_ABOVE, pw.OFFSET_WITHIN):
+        e = effect + s * rng.standard_normal((reps, n, noise.windows))
+        worst = np.max(np.abs(e), axis=2)
+        passed = worst > cutoff if noise.kind == pw.OFFSET_ABOVE else worst <= cutoff
+    else:
+        lr = math.log(effect) + s * rng.standard_normal((reps, n))
+        c = math.log(cutoff)
+        passed = lr > c if noise.kind == pw.RATIO_ABOVE else np.abs(lr) <= c
+    want = REPRODUCED if pw.detects_reproduced(noise.kind) else NOT_REPRODUCED
+    k = passed.sum(axis=1)
+    return float(np.mean([fraction_verdict(int(x), n, cuts) == want for x in k]))
 
 
 @pytest.mark.parametrize("n", [1, 7, 10, 30, 200])
@@ -40,10 +95,10 @@ def test_the_counts_that_decide_are_the_fraction_rules(n, cuts):
 def test_the_beta_quantile_gives_the_power_the_binomial_sum_gives(kind, n):
     """p* in closed form (the incomplete beta function) against scipy's binomial sum."""
     p = pw.critical_pass_probability(n, kind)
-    assert pw.verdict_power(p, n, kind) == pytest.approx(pw.POWER, abs=1e-9)
+    assert verdict_power(p, n, kind) == pytest.approx(pw.POWER, abs=1e-9)
     # and power grows toward the effect: a pass probability beyond p* has more power
     further = min(1.0, p + 0.02) if pw.detects_reproduced(kind) else max(0.0, p - 0.02)
-    assert pw.verdict_power(further, n, kind) > pw.POWER
+    assert verdict_power(further, n, kind) > pw.POWER
 
 
 def test_one_run_ratio_row_in_closed_form():
@@ -72,9 +127,9 @@ def test_power_at_detectable_is_80_percent_in_a_simulation(noise):
     c, n = CUTOFF[noise.kind], 200
     d = pw.detectable(noise, c, n)
     rng = np.random.default_rng(20261225)
-    assert pw.simulate_power(d, noise, c, n, 4000, rng) == pytest.approx(0.8, abs=0.019)
+    assert simulate_power(d, noise, c, n, 4000, rng) == pytest.approx(0.8, abs=0.019)
     smaller = d - 0.25 * noise.sigma if noise.kind.startswith("offset") else d**0.9
-    assert pw.simulate_power(smaller, noise, c, n, 2000, rng) < 0.7
+    assert simulate_power(smaller, noise, c, n, 2000, rng) < 0.7
 
 
 def test_more_runs_detect_smaller_effects_and_no_noise_detects_anything_beyond_the_cutoff():
@@ -91,8 +146,8 @@ def test_the_issue_case_the_paper_segments_offset_test():
     probability below 1 %."""
     noise = pw.Noise(pw.OFFSET_ABOVE, SIGMA, 7)
     assert pw.detectable(noise, TAU, 200) == pytest.approx(0.0728, abs=5e-4)
-    p = pw.pass_probability(0.03, noise, TAU)
-    assert pw.verdict_power(p, 200, noise.kind) < 0.01
+    p = pass_probability(0.03, noise, TAU)
+    assert verdict_power(p, 200, noise.kind) < 0.01
 
 
 def test_log_spread_is_a_robust_standard_deviation():

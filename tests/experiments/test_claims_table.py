@@ -263,8 +263,13 @@ def test_sign_evidence_counts_stable_seeds_only_and_c5_filters_unstable_ones():
     import pandas as pd
 
     from experiments.claims import evidence as ev
-    from experiments.claims.no_steady_state_error import c5
-    from experiments.claims.plan import MISMATCH_CASES, NLGPC_LAMBDAS, lambda_key, mismatch_key
+    from experiments.claims.no_steady_state_error import (
+        MISMATCH_CASES,
+        NLGPC_LAMBDAS,
+        c5,
+        lambda_key,
+        mismatch_key,
+    )
 
     df = pd.DataFrame(
         {

@@ -10,7 +10,7 @@ import pytest
 from omegaconf import ListConfig, OmegaConf
 
 from experiments.app.compose import compose_config
-from experiments.claims.extra import with_extra
+from experiments.claims.execute import with_extra
 from experiments.claims.keys import RunKey, Task
 from experiments.claims.robust import flips, flips_by_claim
 from experiments.paper.ledger import LEDGER

@@ -22,9 +22,19 @@ from experiments.paper.ledger import LEDGER
 from experiments.paper.registry import COMPARISONS, EXPERIMENTS
 from experiments.report import build as report
 from experiments.report.figures import METRIC_COLUMNS, band_paragraph
-from experiments.report.format import TEMPLATES, fmt, render, table_rows
+from experiments.report.format import TEMPLATES, fmt, render
 from experiments.report.ledger import ledger_table
 from experiments.report.sections import CLAIM_COLUMNS, HEADER
+
+
+def table_rows(table: str) -> list[list[str]]:
+    """The body cells of a table written by ``markdown_table``, read back."""
+    rows = []
+    for line in table.splitlines()[2:]:
+        cells = [c.strip() for c in line.strip()[1:-1].split(" | ")]
+        rows.append([c.replace("\\|", "|") for c in cells])
+    return rows
+
 
 IDS = [f"A{i}" for i in range(1, 20)]
 _MISSING = object()
