@@ -2,7 +2,8 @@
 
 The package is split by job:
 
-- one module per claim, named after what it claims, with its rows and its evidence
+- one module per claim, named after what it claims, with its rows and its evidence (and,
+  for C5–C7, its runs: ``keys()``)
   (:mod:`~experiments.claims.similar_on_linear` C1,
   :mod:`~experiments.claims.gpc_fails_on_hammerstein` C2/C3,
   :mod:`~experiments.claims.good_on_bilinear` C4,
@@ -16,8 +17,8 @@ The package is split by job:
 - :mod:`~experiments.claims.verdict` — the one verdict rule, and
   :func:`~experiments.claims.verdict.recompute` of every verdict from
   ``claims.csv``'s own columns;
-- :mod:`~experiments.claims.plan` — the runs, as typed :class:`RunKey` s, and
-  running them over seeds;
+- :mod:`~experiments.claims.plan` — the runs of C1–C4 as typed :class:`RunKey` s and the
+  stages that gather every claim's; :mod:`~experiments.claims.execute` runs them over seeds;
 - :mod:`~experiments.claims.thresholds` — the constants of the thresholds and
   the noise-threshold theory's use per run;
 - :mod:`~experiments.claims.records` — one run's windowed metrics;
