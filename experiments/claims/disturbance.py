@@ -4,7 +4,7 @@
 over a few seeds; the claims table judges the same scenarios with its one verdict rule
 (:mod:`experiments.claims.verdict`, ``rule = fraction``: one pass/fail per seed)
 over the claims' seeds, as part of :func:`experiments.claims.evaluate_claims`
-(its runs are :func:`experiments.claims.plan.disturbance_keys`, so every ledger
+(its runs are :func:`disturbance_keys`, so every ledger
 reading of the multiverse reaches them too). Per scenario and model there are
 two rows, the same test for both controllers: NLGPC's (``C5-load-model2``) and
 GPC's (``C5-load-model2-gpc``, GPC at the tuning of
@@ -31,31 +31,40 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..app.steady import FLOOR_GRID, reachable  # noqa: F401 (the claims' names for them)
 from .analysis import FLOOR, Analysis, Taus, max_offsets, measured_windows, window_noise
-from .plan import disturbance_key
+from .keys import RunKey
 from .power import OFFSET_WITHIN, Noise
 from .rows import Evidence, quantile
-from .scenarios import SCENARIOS, gpc_label, row_id
+from .scenarios import SCENARIOS, Scenario, gpc_label, row_id, scenario_key
 
 if TYPE_CHECKING:
     import pandas as pd
 
-    from .keys import RunKey
+
+# --- The runs -------------------------------------------------------------------------------
+DISTURBANCE_GROUP = "dist"
 
 
-def judge(
-    off: np.ndarray, unstable: np.ndarray, unstable_ref: np.ndarray, tau: float
-) -> np.ndarray:
-    """Per counted seed: passed (stable, offset after ≤ ``tau``); seeds unstable without
-    the disturbance are left out."""
-    keep = ~unstable_ref
-    ok = ~unstable & np.isfinite(off) & (off <= tau)
-    return ok[keep]
+def disturbance_key(sc: Scenario, model: str, controller: str, disturbed: bool = True) -> RunKey:
+    """A disturbance scenario's run (``disturbed``) or its reference without the disturbance
+    (:func:`experiments.claims.scenarios.scenario_key`, filed under the disturbance rows'
+    group)."""
+    return scenario_key(sc, model, controller, disturbed, DISTURBANCE_GROUP)
+
+
+def disturbance_keys() -> list[RunKey]:
+    """Every run of the disturbance rows: per scenario, model and controller, with and
+    without the disturbance."""
+    keys = []
+    for sc in SCENARIOS:
+        for model in sc.models:
+            for ctl in ("nlgpc", "gpc"):
+                keys += [disturbance_key(sc, model, ctl, d) for d in (True, False)]
+    return list(dict.fromkeys(keys))
 
 
 # --- The floor: what no input within the bounds can remove ---------------------------------
-# reachable() lives in the app, whose runs warn of a setpoint beyond reach before they start
+# (experiments.app.steady.reachable, whose runs warn of a setpoint beyond reach before they start)
 
 
 def floor_of(reach: tuple[float, float]) -> Callable[[float], float]:
@@ -78,11 +87,10 @@ def floors(runs: pd.DataFrame) -> Callable[[float], float]:
 # --- Evidence ---------------------------------------------------------------------------------
 
 
-def _aligned(dist: pd.DataFrame, ref: pd.DataFrame) -> tuple[pd.DataFrame, np.ndarray]:
-    """``dist``'s rows and, per row, whether the same seed was unstable without it."""
+def _unstable_ref(dist: pd.DataFrame, ref: pd.DataFrame) -> np.ndarray:
+    """Per row of ``dist``: whether the same seed was unstable without the disturbance."""
     ref_unst = dict(zip(ref["seed"], ref["unstable"].astype(bool), strict=True))
-    unst = np.array([ref_unst.get(s, ref_unst[next(iter(ref_unst))]) for s in dist["seed"]])
-    return dist, unst
+    return np.array([ref_unst.get(s, ref_unst[next(iter(ref_unst))]) for s in dist["seed"]])
 
 
 def disturbance_evidence(
@@ -95,9 +103,8 @@ def disturbance_evidence(
             per_ctl = {}
             for ctl in ("nlgpc", "gpc"):
                 key = disturbance_key(sc, model, ctl)
-                dist, ref_unst = _aligned(
-                    frames[key], frames[disturbance_key(sc, model, ctl, False)]
-                )
+                dist = frames[key]
+                ref_unst = _unstable_ref(dist, frames[disturbance_key(sc, model, ctl, False)])
                 floor = floors(frames[key])
                 use = floor if analysis.floor == FLOOR else None
                 vals = max_offsets(dist, analysis, first=sc.after, floor=use)

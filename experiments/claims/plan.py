@@ -1,25 +1,23 @@
 """Which runs the claims need, as typed keys (:mod:`experiments.claims.keys`).
 
-Every grid and case the claims run (the GPC λ sweeps and the "much tuning" variants,
-C5's mismatch cases and λ sweep, C6's Ts × dead-zone grid, C7's new plants, the
-disturbance scenarios of :mod:`experiments.claims.scenarios`), the key of each run,
-and the two stages: :func:`plan_stage1` (every run before the best GPC λ is known)
-and :func:`plan_stage2` (the variants at the best λ). :mod:`experiments.claims.execute`
-runs them. The ``-map`` runs take the tuning map's best tuning from its CSV
-(:func:`experiments.claims.inputs.map_best_gpc`).
+The grids and cases of C1–C4 (the GPC λ sweeps and the "much tuning" variants) and the key
+of each run; C5's, C6's and C7's runs are their modules' ``keys()``. The stages:
+:func:`plan_stage1` (every run before the best GPC λ is known), :func:`plan_stage2` (the
+variants at the best λ) and :func:`plan_stage3` (the persistence runs);
+:mod:`experiments.claims.execute` runs them. The ``-map`` runs take the tuning map's best
+tuning from its CSV (:func:`experiments.claims.inputs.map_best_gpc`).
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from ..app.io import RESULTS
-from ..app.schemas import CSTRConfig, GPCConfig
+from ..app.schemas import GPCConfig
+from . import good_on_cstr, no_steady_state_error, not_restricted
 from .inputs import map_best_gpc
-from .keys import RunKey, Settings, Task, Value
-from .scenarios import SCENARIOS, Scenario, scenario_key
+from .keys import NOISE_FREE, RunKey, Settings, Task
 
 # --- The runs ----------------------------------------------------------------------------------
 # GPC's λ weights Δu²; model 2's static gain dy/du is ≈ 0.7 at y = 1 (u ≈ 2.1), so λ = 100
@@ -37,12 +35,6 @@ GPC_VARIANTS: dict[str, Settings] = {
         ("controller.orders", OTHER_ORDERS),
     ),
 }
-NLGPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0)  # C5λ, NLGPC's weight on x itself (eq. 33)
-CSTR_TS = (0.25, 0.5, 1.0, 2.0, 4.0)  # A11 sweep, min ("0.25–4 min")
-CSTR_DEAD_ZONES = (0.0, 1e-3, 1e-2)  # A8 sweep: off, the default, ten times the default
-# CSTR with measurement noise (A18 switch): σ = 0.1 K, 1 % of the 10 K step, a thermocouple's
-# typical resolution; its 10-sample mean has a standard error of 0.03 K, far below 0.5 K.
-CSTR_NOISE_STD = 0.1
 
 # claim → (plant, NLGPC experiment, GPC experiment)
 HAMMERSTEIN_PAIRS = {"C2": ("model2", "fig3", "fig4"), "C3": ("model3", "fig5", "fig6")}
@@ -52,75 +44,6 @@ GPC_SWEEPS = {
     "C3": ("model3", "fig6"),
     "C4": ("model4", "model4_gpc"),
 }
-
-# C5: NLGPC with deliberately wrong model structures (adaptive, the paper's noise).
-MISMATCH_CASES: dict[str, tuple[str, RunKey]] = {
-    "model3_with_model2_structure": (
-        "model 3 plant, nB = [1, 1] (model 2's structure: B_j one degree short)",
-        RunKey("fig5", (("controller.model.nB", "[1,1]"),), "c5"),
-    ),
-    "model2_linear_controller": (
-        "model 2 plant, linear controller nB = [1] (no u² term)",
-        RunKey("fig3", (("controller.model.nB", "[1]"),), "c5"),
-    ),
-    "model4_no_bilinear": (
-        "model 4 plant, controller without the bilinear term",
-        RunKey("fig7", (("controller.model.bilinear", False),), "c5"),
-    ),
-    "model2_first_order_A": (
-        "model 2 plant, nA = 1 (A one order short)",
-        RunKey("fig3", (("controller.model.nA", 1),), "c5"),
-    ),
-    "model4_linear_controller": (
-        "model 4 plant, linear controller nB = [1], no bilinear term",
-        RunKey(
-            "fig7", (("controller.model.nB", "[1]"), ("controller.model.bilinear", False)), "c5"
-        ),
-    ),
-}
-
-# C7: plants that are not in the paper. With dead time d the horizons of Table 1 are shifted
-# by d (N1 = d + 2, N2 = d + 3), so the cost looks at the same part of the response as
-# Table 1 does for d = 0 (the text's rule N1 = d + 1, A16, shifted like Table 1's N1 = 2).
-# Setpoints stay 0 ↔ 1: each plant reaches y = 1 at a moderate input (|u| < 2), well inside
-# the bounds ±100; every static input map is monotone increasing on u >= -1.
-_CUSTOM = (("plant", "custom"),)
-NEW_PLANTS: dict[str, tuple[str, Settings]] = {
-    "third_order_A": (
-        "third-order A (roots 0.9, 0.5, -0.3), quadratic input",
-        (
-            *_CUSTOM,
-            ("plant.A", "[1.0,-1.1,0.03,0.135]"),
-            ("plant.B", "[[0.02,0.01],[0.01,0.005]]"),
-        ),
-    ),
-    "cubic_input": (
-        "cubic input nonlinearity (n = 3, monotone: b02² < 3 b01 b03)",
-        (
-            *_CUSTOM,
-            ("plant.A", "[1.0,-1.2,0.35]"),
-            ("plant.B", "[[0.05,0.02],[0.02,0.01],[0.01,0.004]]"),
-        ),
-    ),
-    "model2_d1": (
-        "model 2 with dead time d = 1 (N1 = 3, N2 = 4)",
-        (("plant", "model2"), ("plant.d", 1), ("controller.N1", 3), ("controller.N2", 4)),
-    ),
-    "model3_d2": (
-        "model 3 with dead time d = 2 (N1 = 4, N2 = 5)",
-        (("plant", "model3"), ("plant.d", 2), ("controller.N1", 4), ("controller.N2", 5)),
-    ),
-    "high_nB": (
-        "nB = 3 on both input powers",
-        (
-            *_CUSTOM,
-            ("plant.A", "[1.0,-1.2,0.35]"),
-            ("plant.B", "[[0.03,0.02,0.01,0.005],[0.01,0.005,0.003,0.002]]"),
-        ),
-    ),
-}
-
-NOISE_FREE: tuple[str, Value] = ("plant.noise_var", 0)
 
 
 def gpc_key(exp: str, lam: float, variant: str = "") -> RunKey:
@@ -169,72 +92,6 @@ def map_key_of(keys: Sequence[RunKey] | Mapping[RunKey, object], claim: str) -> 
     return key
 
 
-def mismatch_key(case: str, noise_free: bool = False) -> RunKey:
-    """C5 case ``case`` (of :data:`MISMATCH_CASES`), with the paper's noise or without."""
-    key = MISMATCH_CASES[case][1]
-    return (
-        RunKey(key.experiment, (*key.settings, NOISE_FREE), "c5_noise_free") if noise_free else key
-    )
-
-
-def lambda_key(lam: float) -> RunKey:
-    """C5λ: NLGPC with the true model (fixed estimator), noise-free, model 1, weight ``lam``."""
-    return RunKey(
-        "fig1",
-        (("estimator", "fixed"), NOISE_FREE, ("controller.lam", float(lam))),
-        "c5_lambda",
-    )
-
-
-def cstr_noise_key(dead_zone: float | None = None) -> RunKey:
-    """C6b/C6c: the CSTR with measurement noise, with the default dead zone or ``dead_zone``."""
-    key = RunKey("fig8", (("plant.noise_std", CSTR_NOISE_STD),))
-    return key if dead_zone is None else key.with_(("estimator.dead_zone", float(dead_zone)))
-
-
-def cstr_sweep_key(ts: float, dead_zone: float) -> RunKey:
-    """C6d/C6e: the noise-free CSTR at sampling interval ``ts`` and dead zone ``dead_zone``.
-
-    The RK4 sub-step stays at the default's (or finer): ``n_sub`` grows with ``ts``.
-    """
-    h = CSTRConfig.Ts_min / CSTRConfig.n_sub
-    n_sub = max(CSTRConfig.n_sub, math.ceil(ts / h - 1e-9))
-    return RunKey(
-        "fig8",
-        (
-            ("plant.Ts_min", float(ts)),
-            ("plant.n_sub", n_sub),
-            ("estimator.dead_zone", float(dead_zone)),
-        ),
-    )
-
-
-def new_plant_key(case: str) -> RunKey:
-    """C7 case ``case`` (of :data:`NEW_PLANTS`)."""
-    return RunKey("", (*NEW_PLANTS[case][1], ("name", f"c7_{case}")), "c7")
-
-
-DISTURBANCE_GROUP = "dist"
-
-
-def disturbance_key(sc: Scenario, model: str, controller: str, disturbed: bool = True) -> RunKey:
-    """A disturbance scenario's run (``disturbed``) or its reference without the disturbance
-    (:func:`experiments.claims.scenarios.scenario_key`, filed under the disturbance rows'
-    group)."""
-    return scenario_key(sc, model, controller, disturbed, DISTURBANCE_GROUP)
-
-
-def disturbance_keys() -> list[RunKey]:
-    """Every run of the disturbance rows: per scenario, model and controller, with and
-    without the disturbance."""
-    keys = []
-    for sc in SCENARIOS:
-        for model in sc.models:
-            for ctl in ("nlgpc", "gpc"):
-                keys += [disturbance_key(sc, model, ctl, d) for d in (True, False)]
-    return list(dict.fromkeys(keys))
-
-
 def plan_stage1(
     claims: Sequence[str],
     seeds: Sequence[int],
@@ -270,25 +127,14 @@ def plan_stage1(
         add(RunKey("fig7"))
         for lam in GPC_LAMBDAS:
             add(gpc_key("model4_gpc", lam))
-    if "C5" in claims:
-        for case in MISMATCH_CASES:
-            add(mismatch_key(case))
-            add(mismatch_key(case, noise_free=True))
-        for lam in NLGPC_LAMBDAS:
-            add(lambda_key(lam))
-        if disturbances:
-            for key in disturbance_keys():
-                add(key)
-    if "C6" in claims:
-        add(RunKey("fig8"))  # noise-free (A18): one run stands for every seed
-        add(cstr_noise_key())
-        add(cstr_noise_key(dead_zone=0.0))
-        for ts in CSTR_TS:
-            for dz in CSTR_DEAD_ZONES:
-                add(cstr_sweep_key(ts, dz))
-    if "C7" in claims:
-        for case in NEW_PLANTS:
-            add(new_plant_key(case))
+    others = {
+        "C5": lambda: no_steady_state_error.keys(disturbances),
+        "C6": good_on_cstr.keys,
+        "C7": not_restricted.keys,
+    }
+    for c, keys in others.items():
+        for key in keys() if c in claims else ():
+            add(key)
     return list(tasks.values())
 
 

@@ -52,13 +52,9 @@ def markdown_table(df: pd.DataFrame, columns: Sequence[str] | None = None) -> st
     return "\n".join(lines)
 
 
-def table_rows(table: str) -> list[list[str]]:
-    """The body cells of a table written by :func:`markdown_table` (for tests)."""
-    rows = []
-    for line in table.splitlines()[2:]:
-        cells = [c.strip() for c in line.strip()[1:-1].split(" | ")]
-        rows.append([c.replace("\\|", "|") for c in cells])
-    return rows
+def link(path: Path, report_dir: Path) -> str:
+    """``path`` relative to ``report_dir``: how REPORT.md links a figure."""
+    return Path(os.path.relpath(Path(path).resolve(), Path(report_dir).resolve())).as_posix()
 
 
 def figure_lines(figures_dir: Path, report_dir: Path, stem: str, caption: str) -> list[str]:
@@ -67,7 +63,7 @@ def figure_lines(figures_dir: Path, report_dir: Path, stem: str, caption: str) -
     png = Path(figures_dir) / f"{stem}.png"
     if not png.exists():
         return []
-    rel = Path(os.path.relpath(png, report_dir)).as_posix()
+    rel = link(png, report_dir)
     return [f"![{stem}]({rel})", "", f"{caption} ([PDF]({rel[: -len('.png')]}.pdf))", ""]
 
 
