@@ -52,9 +52,11 @@ the study's order (:func:`splice`), every other row as it is.
 from __future__ import annotations
 
 import argparse
+import functools
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
@@ -80,56 +82,29 @@ from .readings import (
     joint_settings,
 )
 
-__all__ = [
-    "DEFAULT",
-    "JOINT",
-    "JOINT_READINGS",
-    "SWITCHES",
-    "Applier",
-    "JointApplier",
-    "Switch",
-    "applies",
-    "order",
-    "run_multiverse",
-    "splice",
-    "write",
-]
-
 Reading = Switch | AnalysisSwitch | JointReading
 
 
 class Applier:
-    """The ``extra`` of :func:`~experiments.claims.evaluate.evaluate_claims` for one switch.
+    """The ``extra`` of :func:`~experiments.claims.evaluate.evaluate_claims` for one reading:
+    ``settings(key)`` (a switch's where it applies, a joint reading's
+    :func:`~experiments.studies.readings.joint_settings`); records the keys it gave any
+    setting (``applied``)."""
 
-    Records the keys it applied the switch to (``applied``).
-    """
-
-    def __init__(self, switch: Switch) -> None:
-        self.switch = switch
+    def __init__(self, settings: Callable[[RunKey], tuple[tuple[str, Value], ...]]) -> None:
+        self.settings = settings
         self.applied: set[RunKey] = set()
 
     def __call__(self, key: RunKey) -> tuple[tuple[str, Value], ...]:
-        if not applies(self.switch, key):
-            return ()
-        self.applied.add(key)
-        return self.switch.settings
-
-
-class JointApplier:
-    """The ``extra`` of one joint reading (:func:`~experiments.studies.readings.joint_settings`).
-
-    Records the keys it gave any setting (``applied``).
-    """
-
-    def __init__(self, joint: JointReading) -> None:
-        self.joint = joint
-        self.applied: set[RunKey] = set()
-
-    def __call__(self, key: RunKey) -> tuple[tuple[str, Value], ...]:
-        out = joint_settings(self.joint, key)
+        out = self.settings(key)
         if out:
             self.applied.add(key)
         return out
+
+
+def _switched(sw: Switch, key: RunKey) -> tuple[tuple[str, Value], ...]:
+    """A switch's settings for the run ``key``: all of them where it applies, else none."""
+    return sw.settings if applies(sw, key) else ()
 
 
 def _rows(table: pd.DataFrame, reading: Reading | None, seeds: int,
@@ -162,22 +137,12 @@ def _rows(table: pd.DataFrame, reading: Reading | None, seeds: int,
     return out
 
 
-def reusing(cache: dict[RunKey, pd.DataFrame]):  # type: ignore[no-untyped-def]
-    """An executor that takes a task's records from ``cache`` (the default reading's, same
-    seeds) when its key is there, and runs the others."""
-
-    def run(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
-        todo = [t for t in tasks if t.key not in cache]
-        out = execute(todo, workers) if todo else {}
-        return {t.key: cache[t.key] if t.key in cache else out[t.key] for t in tasks}
-
-    return run
-
-
 def memo(cache: dict[RunKey, pd.DataFrame], done: dict[Task, pd.DataFrame],
          counts: dict[str, int]):  # type: ignore[no-untyped-def]  # fmt: skip
-    """As :func:`reusing`, and a task run before (``done``, shared by the joint readings:
-    same key, same seeds) is given again; ``counts`` tallies ``run``/``reused``."""
+    """An executor that takes a task's records from ``cache`` (the default reading's, same
+    seeds) when its key is there, or from ``done`` when run before (shared by the joint
+    readings: same key, same seeds), and runs the others; ``counts`` tallies
+    ``run``/``reused``."""
 
     def run(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
         todo = [t for t in tasks if t.key not in cache and t not in done]
@@ -277,37 +242,30 @@ def run_multiverse(
     rows = _rows(shown, None, n_default or len(seeds), None) if with_default else []
     print(f"multiverse: default: {time.perf_counter() - t0:.1f} s", flush=True)
     errors: list[str] = []
-    for sw in progress(list(switches), desc="multiverse: readings"):
+    done: dict[Task, pd.DataFrame] = {}
+    counts: dict[str, int] = {}
+
+    def reading_rows(r: Switch | JointReading, name: str, settings: Any, run: Any) -> None:
+        """One switch's or joint reading's rows, its runs made by the executor ``run``."""
         t0 = time.perf_counter()
-        applier = Applier(sw)
+        applier = Applier(settings)
         try:
-            f = run_claims(seeds=seeds, workers=workers, extra=applier,
-                           execute_fn=reusing(frames), **kw)  # fmt: skip
+            f = run_claims(seeds=seeds, workers=workers, extra=applier, execute_fn=run, **kw)
             table = judge_claims(f, **kw).table
         except Exception as e:  # a reading that cannot be run is recorded, not fatal
-            print(f"multiverse: {sw.label}: {type(e).__name__}: {e}", flush=True)
-            errors.append(f"{sw.label}: {type(e).__name__}: {e}")
-            continue
-        rows += _rows(table, sw, len(seeds), applier.applied)
-        print(f"multiverse: {sw.label}: {time.perf_counter() - t0:.1f} s", flush=True)
+            print(f"multiverse: {name}: {type(e).__name__}: {e}", flush=True)
+            errors.append(f"{name}: {type(e).__name__}: {e}")
+            return
+        rows.extend(_rows(table, r, len(seeds), applier.applied))
+        print(f"multiverse: {name}: {time.perf_counter() - t0:.1f} s", flush=True)
+
+    for sw in progress(list(switches), desc="multiverse: readings"):
+        reading_rows(sw, sw.label, functools.partial(_switched, sw), memo(frames, {}, {}))
     for asw in analysis_switches:
         table = judge_claims(frames, analysis=asw.analysis, **kw).table
         rows += _rows(table, asw, len(seeds), None)
-    done: dict[Task, pd.DataFrame] = {}
-    counts: dict[str, int] = {}
     for jr in joints:
-        t0 = time.perf_counter()
-        japp = JointApplier(jr)
-        try:
-            f = run_claims(seeds=seeds, workers=workers, extra=japp,
-                           execute_fn=memo(frames, done, counts), **kw)  # fmt: skip
-            table = judge_claims(f, **kw).table
-        except Exception as e:  # recorded, not fatal, as a switch
-            print(f"multiverse: {jr.name}: {type(e).__name__}: {e}", flush=True)
-            errors.append(f"{jr.name}: {type(e).__name__}: {e}")
-            continue
-        rows += _rows(table, jr, len(seeds), japp.applied)
-        print(f"multiverse: {jr.name}: {time.perf_counter() - t0:.1f} s", flush=True)
+        reading_rows(jr, jr.name, functools.partial(joint_settings, jr), memo(frames, done, counts))
     if joints:
         print(f"multiverse: joint readings: {counts.get('run', 0)} tasks run, "
               f"{counts.get('reused', 0)} given again", flush=True)  # fmt: skip

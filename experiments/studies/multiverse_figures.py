@@ -83,7 +83,7 @@ def plot_grid(df: pd.DataFrame, path: Path) -> None:
         bbox_to_anchor=(1.0, 1.0),
     )
     fig.tight_layout()
-    _save(fig, path)
+    save(fig, path.stem, path.parent)  # PNG and PDF, deterministic
 
 
 @_matplotlib_defaults
@@ -120,9 +120,4 @@ def plot_spec_curve(df: pd.DataFrame, path: Path) -> None:
     )
     ax.legend(fontsize=7)
     fig.tight_layout()
-    _save(fig, path)
-
-
-def _save(fig: plt.Figure, path: Path) -> None:
-    """``path``'s stem as PNG and PDF, atomically and without timestamps (deterministic)."""
-    save(fig, path.stem, path.parent)
+    save(fig, path.stem, path.parent)  # PNG and PDF, deterministic

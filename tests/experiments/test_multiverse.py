@@ -220,7 +220,7 @@ def test_reusing_runs_only_what_the_cache_lacks(monkeypatch) -> None:
     )  # fmt: skip
     a, b = RunKey("fig1"), RunKey("fig2")
     cache = {a: pd.DataFrame({"k": ["cached"]})}
-    out = mv.reusing(cache)([Task(a, (0,)), Task(b, (0,))], 1)
+    out = mv.memo(cache, {}, {})([Task(a, (0,)), Task(b, (0,))], 1)
     assert ran == [b] and out[a]["k"].iloc[0] == "cached" and out[b]["k"].iloc[0] == "fig2"
 
 
