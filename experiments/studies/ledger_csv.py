@@ -21,9 +21,9 @@ import pandas as pd
 from ..app.io import RESULTS, write_csv
 from ..app.progress import stage
 from ..claims.analysis import ANALYSIS_SWITCHES
-from ..paper.grades import DEFAULT_VALUE, READINGS, Reading, primary
+from ..paper.grades import DEFAULT_VALUE, READINGS, Reading
 from ..paper.ledger import LEDGER, config_value
-from .readings import PLANT_GROUPS, SWITCHES, Switch
+from .readings import SWITCHES, primary_by_group, switch_of
 
 LEDGER_CSV = "ledger.csv"  # results/<this>
 LEDGER_COLUMNS = (
@@ -46,35 +46,19 @@ def _overrides(entry: str, value: str) -> str:
     if value == DEFAULT_VALUE:
         (a,) = [a for a in LEDGER if a.id == entry]
         return " ".join(f"{s.key}={config_value(s.default)}" for s in a.settings)
-    sw = _switch(entry, value)
+    sw = switch_of(entry, value)
+    assert sw is not None
     where = [f"plants {', '.join(sw.plants)}"] if sw.plants is not None else []
     where += [f"{', '.join(sw.controllers)} only"] if sw.controllers is not None else []
     text = " ".join(f"{k}={config_value(v)}" for k, v in sw.settings)
     return text + (f" ({'; '.join(where)})" if where else "")
 
 
-def _switch(entry: str, value: str) -> Switch:
-    (sw,) = [s for s in SWITCHES if s.ledger == entry and s.option == value]
-    return sw
-
-
-def _reaches(entry: str, value: str, plants: tuple[str, ...]) -> bool:
-    """Whether ``value`` of ``entry`` can reach a run on one of ``plants``."""
-    if value == DEFAULT_VALUE or entry.startswith("X"):
-        return True
-    sw = _switch(entry, value)
-    return sw.plants is None or bool(set(sw.plants) & set(plants))
-
-
 def primary_on(entry: str, values: tuple[Reading, ...]) -> dict[str, list[str]]:
-    """``value → the plant groups it is primary on`` (:data:`PLANT_GROUPS`): the rule of
-    method §12.1 applied per group to the values that reach it."""
-    out: dict[str, list[str]] = {r.value: [] for r in values}
-    for group, plants in PLANT_GROUPS.items():
-        here = tuple(r for r in values if _reaches(entry, r.value, plants))
-        for v in primary(here):
-            out[v].append(group)
-    return out
+    """``value → the plant groups it is primary on``
+    (:func:`~experiments.studies.readings.primary_by_group`)."""
+    by = primary_by_group(entry, values)
+    return {r.value: [g for g, chosen in by.items() if r.value in chosen] for r in values}
 
 
 def ledger_frame(readings: dict[str, tuple[Reading, ...]] = READINGS) -> pd.DataFrame:

@@ -376,8 +376,11 @@ def switch_of(entry: str, value: str, switches: tuple[Switch, ...] = SWITCHES) -
     raise ValueError(f"readings {entry}: value {value!r} has no switch in SWITCHES")
 
 
-def reaches_plants(sw: Switch | None, plants: tuple[str, ...]) -> bool:
-    """Whether the switch ``sw`` (``None``: the default) can reach a run on ``plants``."""
+def reaches(entry: str, value: str, plants: tuple[str, ...],
+            switches: tuple[Switch, ...] = SWITCHES) -> bool:  # fmt: skip
+    """Whether ``value`` of ``entry`` can reach a run on one of ``plants`` (the default and
+    an analysis choice, X1–X4, reach every run)."""
+    sw = None if entry.startswith("X") else switch_of(entry, value, switches)
     return sw is None or sw.plants is None or bool(set(sw.plants) & set(plants))
 
 
@@ -389,9 +392,7 @@ def primary_by_group(
     """``group → primary value(s)`` of ``entry``: the rule applied per plant group to the
     values that reach it (:data:`PLANT_GROUPS`)."""
     return {
-        g: primary(
-            tuple(r for r in values if reaches_plants(switch_of(entry, r.value, switches), p))
-        )
+        g: primary(tuple(r for r in values if reaches(entry, r.value, p, switches)))
         for g, p in PLANT_GROUPS.items()
     }
 
