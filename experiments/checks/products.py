@@ -117,31 +117,22 @@ def claims_seeds(results_dir: Path) -> range:
         raise BadFile(Path(results_dir) / CLAIMS_SEEDS, f"not a seeds record: {e}") from None
 
 
-def _claims_seeds(ctx: Context) -> range:
-    return claims_seeds(ctx.results_dir)
-
-
-def _paper_configs() -> dict:  # type: ignore[type-arg]
-    return {name: compose_config([f"experiment={name}"]) for name in EXPERIMENTS}
-
-
 def _write_paper(out: Path, ctx: Context) -> None:
     configs: dict = {}  # type: ignore[type-arg]
     metrics, trajectories = run_paper(configs=configs)
     write_runs(metrics, trajectories, configs, out)
 
 
-def _write_order_selection(out: Path, ctx: Context) -> None:
-    write_csv(order_selection_table(), out / "gpc_order_selection.csv")
-
-
 def _write_bands(out: Path, ctx: Context) -> None:
-    write_bands(_paper_configs(), _claims_seeds(ctx), out)
+    configs = {name: compose_config([f"experiment={name}"]) for name in EXPERIMENTS}
+    write_bands(configs, claims_seeds(ctx.results_dir), out)
 
 
 def _write_sweeps(out: Path, ctx: Context) -> None:
     # the sweeps hold no disturbance run: leave those out
-    res = evaluate_claims(seeds=_claims_seeds(ctx), workers=ctx.workers, disturbances=False)
+    res = evaluate_claims(
+        seeds=claims_seeds(ctx.results_dir), workers=ctx.workers, disturbances=False
+    )
     for stem, sweep in res.sweeps.items():  # as experiments.paper.reproduce writes them
         write_csv(sweep, out / "sweeps" / f"{stem}.csv")
     write_csv(res.by_level, out / "claims_by_level.csv")  # no disturbance row: the same rows
@@ -150,18 +141,6 @@ def _write_sweeps(out: Path, ctx: Context) -> None:
 def _read_claims(results_dir: Path) -> pd.DataFrame | None:
     path = Path(results_dir) / "claims.csv"
     return read_csv(path, ("claim", "verdict", "n", "n_pass")) if path.exists() else None
-
-
-def _write_causes(out: Path, ctx: Context) -> None:
-    causes.main(results=out, seeds=_claims_seeds(ctx))
-
-
-def _write_constraints(out: Path, ctx: Context) -> None:
-    constraints_study(out, None)
-
-
-def _write_tuning_map(out: Path, ctx: Context) -> None:
-    tuning_map.main(results=out, figures=out / "figures", jobs=ctx.workers)
 
 
 def _write_yardsticks(out: Path, ctx: Context) -> None:
@@ -202,14 +181,6 @@ def _limit_bounds_problems(df: pd.DataFrame, results_dir: Path) -> list[str]:
     return limit_bounds.floor_problems(read_csv(Path(results_dir) / "yardsticks.csv"), df)
 
 
-def _write_disturbances(out: Path, ctx: Context) -> None:
-    disturbances.main(results=out)
-
-
-def _write_ledger(out: Path, ctx: Context) -> None:
-    write_ledger(out)
-
-
 # --- The multiverse --------------------------------------------------------------------------
 
 MULTIVERSE_SUBSET = (
@@ -245,16 +216,18 @@ def _multiverse_seeds(ctx: Context) -> range:
         ctx.results_dir / "multiverse.csv", ("ledger", "seeds"), usecols=["ledger", "seeds"]
     )
     others = df.loc[df["ledger"] != mv.DEFAULT, "seeds"]
-    first = _claims_seeds(ctx).start
+    first = claims_seeds(ctx.results_dir).start
     return range(first, first + int((others if len(others) else df["seeds"]).iloc[0]))
 
 
 def _write_multiverse(out: Path, ctx: Context) -> None:
     seeds = _multiverse_seeds(ctx)
     default_table = None
-    if len(seeds) != len(_claims_seeds(ctx)):  # as multiverse.main: claims.csv's own rows
+    if len(seeds) != len(
+        claims_seeds(ctx.results_dir)
+    ):  # as multiverse.main: claims.csv's own rows
         default_table = read_csv(ctx.results_dir / "claims.csv", ("claim",))
-        default_table.attrs["seeds"] = len(_claims_seeds(ctx))
+        default_table.attrs["seeds"] = len(claims_seeds(ctx.results_dir))
     if ctx.full:
         df = mv.run_multiverse(seeds, ctx.workers, default_table=default_table)
         mv.write(df, out, out / "figures")
@@ -319,7 +292,7 @@ PRODUCTS: tuple[Product, ...] = (
     Product(
         "order_selection",
         (("gpc_order_selection.csv", ("plant", "nA", "nB")),),
-        _write_order_selection,
+        lambda out, ctx: write_csv(order_selection_table(), out / "gpc_order_selection.csv"),
         "make results",
     ),
     Product(
@@ -337,7 +310,7 @@ PRODUCTS: tuple[Product, ...] = (
     Product(
         "constraints",
         (("constraints.csv", ("study", "case", "overrides")),),
-        _write_constraints,
+        lambda out, ctx: constraints_study(out, None),
         "make results",
     ),
     Product(
@@ -347,7 +320,7 @@ PRODUCTS: tuple[Product, ...] = (
             ("gpc_best_vs_nlgpc.csv", ("model",)),
             ("gpc_tuning_frontier.csv", ("model", "max_unstable_frac")),
         ),
-        _write_tuning_map,
+        lambda out, ctx: tuning_map.main(results=out, figures=out / "figures", jobs=ctx.workers),
         "make studies",
     ),
     Product(
@@ -372,19 +345,19 @@ PRODUCTS: tuple[Product, ...] = (
     Product(
         "disturbances",
         (("disturbances.csv", ("scenario", "model", "controller")),),
-        _write_disturbances,
+        lambda out, ctx: disturbances.main(results=out),
         "make studies",
     ),
     Product(
         "causes",
         (("causes.csv", ("cause",)),),
-        _write_causes,
+        lambda out, ctx: causes.main(results=out, seeds=claims_seeds(ctx.results_dir)),
         "make studies",
     ),
     Product(
         "ledger",
         (("ledger.csv", ("id", "value")),),
-        _write_ledger,
+        lambda out, ctx: write_ledger(out),
         "make report",
     ),
     Product(

@@ -13,14 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-STATED, IMPLIED, FIGURE, CONVENTION, CONTRARY = (
-    "stated",
-    "implied",
-    "figure",
-    "convention",
-    "contrary",
-)
-GRADES = (STATED, IMPLIED, FIGURE, CONVENTION, CONTRARY)
+GRADES = STATED, IMPLIED, FIGURE, CONVENTION, CONTRARY = (
+    "stated", "implied", "figure", "convention", "contrary")  # fmt: skip
 """The support grades, strongest first: the text says the value (``stated``); an equation
 or table implies it (``implied``); it is read off a figure (``figure``); the field's usual
 choice where the text is silent (``convention``); the text says otherwise (``contrary``)."""
@@ -365,8 +359,3 @@ READINGS: dict[str, tuple[Reading, ...]] = {
     ),
 }
 """Every value of every entry A1–A19 and analysis choice X1–X4, graded (method §12.1)."""
-
-
-def primary_values() -> dict[str, tuple[str, ...]]:
-    """Each entry's primary value(s) by :func:`primary`: ``id → values``."""
-    return {k: primary(v) for k, v in READINGS.items()}

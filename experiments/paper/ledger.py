@@ -42,11 +42,6 @@ class Setting:
     default: Any  # its value in the composed config (plain Python: lists, None, ...)
     overrides: tuple[str, ...] = ()  # the config groups under which the key exists / is checked
 
-    @property
-    def override_example(self) -> str:
-        """How to set it on the command line (``python -m experiments.run <this>``)."""
-        return " ".join([*self.overrides, f"{self.key}=..."])
-
 
 @dataclass(frozen=True)
 class Ambiguity:
@@ -325,8 +320,3 @@ LEDGER: tuple[Ambiguity, ...] = (
         "too (its own structure on the same data), so the comparison stays symmetric.",
     ),
 )
-
-
-def by_id() -> dict[str, Ambiguity]:
-    """The ledger as a mapping ``id → entry``."""
-    return {a.id: a for a in LEDGER}

@@ -47,7 +47,7 @@ from ..app.io import RESULTS, write_csv
 from ..app.progress import progress
 from ..claims.assemble import read_claims_seeds
 from ..claims.evaluate import DEFAULT_SEEDS
-from .causes_events import decaying_windows, fmt, reversals
+from .causes_events import fmt
 from .causes_runs import (
     ZERO_FREE_B1,
     Outcome,
@@ -62,20 +62,6 @@ from .causes_runs import (
     vertex_clip,
     weight_bias,
 )
-
-__all__ = [
-    "CAUSES",
-    "COLUMNS",
-    "NOT_SHOWN",
-    "SHOWN",
-    "Cause",
-    "Runner",
-    "causes",
-    "decaying_windows",
-    "main",
-    "reversals",
-    "status",
-]  # fmt: skip
 
 SHOWN, NOT_SHOWN = "shown", "not shown"
 SUPPORTED, PARTLY, REFUTED, OPEN = "supported", "partly", "refuted", "open"

@@ -21,24 +21,15 @@ largest |steady-state offset| of those segments (method §13 windows,
 the reference.
 
 This study gives no verdict: each (scenario, model, controller) is judged once, by the
-claims table, over the claims' seeds (``C5-load-model2``, ``C5-load-model2-gpc`` …,
-:mod:`experiments.claims.disturbance`). Its rows are the medians behind the figure:
-how many seeds the disturbance made unstable that are stable without it
-(``new_unstable``), the median offset after (an unstable seed counting ``inf``) with
-and without the disturbance, the floor (``floor_after``: the largest over the
-segments after of the smallest offset any input within the bounds can reach,
-:func:`experiments.claims.disturbance.reachable`) and the run's offset threshold τ
-(:func:`experiments.app.build.run_offset_threshold`). GPC runs at the tuning of
+claims table, over the claims' seeds (``C5-load-model2`` …,
+:mod:`experiments.claims.disturbance`). Its rows (:func:`scenario_rows`) are the medians
+behind the figure. GPC runs at the tuning of
 :data:`experiments.claims.scenarios.GPC_SETTINGS`: Table 1's where that is stable (the
 CSTR) and the heavily penalised λ = 1 on models 2–4, where Table 1's λ = 1e-4 leaves the
 envelope within a few samples (results/yardsticks.csv).
 
-The figure ``figures/disturbances.{png,pdf}`` (:func:`draw`) shows, per scenario and
-model, the median output over the seeds and its 10–90 % band for NLGPC and GPC with
-the disturbance, the setpoint, when the disturbance acts and the ±τ band of the "after"
-region. It is drawn from the same batches as the table (:func:`run_all`: each
-configuration is run once; the rows and the per-sample bands, :func:`band_frame`, are
-both computed from those batches).
+The figure ``figures/disturbances.{png,pdf}`` (:func:`draw`) is drawn from the same
+batches as the table (:func:`run_all`: each configuration is run once).
 
     python -m experiments.studies.disturbances  # results/disturbances.csv, figures/disturbances.*
 
@@ -144,6 +135,10 @@ def scenario_rows(
 ) -> list[dict[str, object]]:
     """The rows of one scenario: per model, NLGPC (the sub-claim) and GPC.
 
+    How many seeds the disturbance made unstable that are stable without it
+    (``new_unstable``), the median offset after (an unstable seed counting ``inf``) with
+    and without the disturbance, the floor (``floor_after``, :func:`floor_after`) and the
+    run's offset threshold τ (:func:`experiments.app.build.run_offset_threshold`).
     ``runs`` are the batches of :func:`scenario_runs` (run here when not given).
     """
     runs = scenario_runs(sc, seeds) if runs is None else runs
@@ -225,11 +220,6 @@ def run_all(
         rows += scenario_rows(sc, seeds, runs)
         bands.append(band_frame(sc, runs))
     return pd.DataFrame(rows), pd.concat(bands, ignore_index=True)
-
-
-def disturbances(seeds: Sequence[int] = range(N_SEEDS)) -> pd.DataFrame:
-    """Every scenario of :data:`SCENARIOS` (the table only)."""
-    return run_all(seeds)[0]
 
 
 COLORS = {"nlgpc": "#1f4e9c", "gpc": "#b2182b"}

@@ -187,13 +187,8 @@ def _task(args: tuple[str, Structural, list[int]]) -> list[dict[str, Any]]:
     return run_tuning(*args)
 
 
-def run_model(model: str, seeds: Sequence[int]) -> pd.DataFrame:
-    """The map's rows of one model: every tuning of :data:`GRID` over ``seeds``."""
-    return pd.DataFrame([r for st in structurals() for r in run_tuning(model, st, list(seeds))])
-
-
 def tuning_map(seeds: Sequence[int] = range(N_SEEDS), jobs: int = JOBS) -> pd.DataFrame:
-    """The whole map: :func:`run_model` for each of :data:`MODELS`, ``jobs`` processes.
+    """The whole map: :func:`run_tuning` for each of :data:`MODELS` and tuning, ``jobs`` processes.
 
     Each model's numbers depend only on its seeds, so the map is the same for any ``jobs``.
     """

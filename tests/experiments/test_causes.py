@@ -17,12 +17,10 @@ from experiments.studies.causes import (
     NOT_SHOWN,
     SHOWN,
     STATUSES,
-    Runner,
-    decaying_windows,
-    reversals,
     status,
 )
-from experiments.studies.causes_runs import Outcome, chance_p, fisher_p, wilcoxon_p
+from experiments.studies.causes_events import decaying_windows, reversals
+from experiments.studies.causes_runs import Outcome, Runner, chance_p, fisher_p, wilcoxon_p
 from nlgpc.loop import Result
 
 CITE = re.compile(r"`causes\.csv` `(\w+)`: ")
