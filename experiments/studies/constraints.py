@@ -35,14 +35,12 @@ from ..paper.style import STYLE, save
 
 DU_MAX = 0.5  # plant units per sample, model 2
 NU_N2 = 5  # N2 of the Nu comparison (Nu = 3 needs N2 − N1 + 1 >= 3)
-# (study, label, preset, overrides)
+RATE = f"controller.du_max={DU_MAX}"
+# (study, label, preset, overrides); fig4: Table 1's λ, unstable without the limit
 RATE_CASES = [
-    ("rate", "NLGPC", "fig3", []),
-    ("rate", "NLGPC", "fig3", [f"controller.du_max={DU_MAX}"]),
-    ("rate", "GPC λ=1", "model2_gpc_lam1", []),
-    ("rate", "GPC λ=1", "model2_gpc_lam1", [f"controller.du_max={DU_MAX}"]),
-    ("rate", "GPC λ=1e-4", "fig4", []),  # Table 1's λ: unstable without the limit
-    ("rate", "GPC λ=1e-4", "fig4", [f"controller.du_max={DU_MAX}"]),
+    ("rate", label, preset, extra)
+    for label, preset in (("NLGPC", "fig3"), ("GPC λ=1", "model2_gpc_lam1"), ("GPC λ=1e-4", "fig4"))
+    for extra in ([], [RATE])
 ]
 NU_CASES = [
     ("nu", label, preset, [f"controller.N2={NU_N2}", f"controller.Nu={nu}"])
@@ -54,7 +52,6 @@ NU_CASES = [
     )
     for nu in (1, 2, 3)
 ]
-RATE = f"controller.du_max={DU_MAX}"
 # Nu > 1 together with the rate limit: the accumulated limit of the later moves (method §6.1)
 NU_RATE_CASES = [
     ("nu_rate", label, preset, [f"controller.N2={NU_N2}", f"controller.Nu={nu}", RATE])
@@ -63,13 +60,8 @@ NU_RATE_CASES = [
 ]
 
 
-def run_case(preset: str, overrides: Sequence[str]) -> tuple[Any, dict[str, Any]]:
-    """``(result, metrics row)`` of one seed-0 run (kept by the cache when it is on)."""
-    cfg = compose_config([f"experiment={preset}", *overrides])
-    return cache.cached("constraints-case", OmegaConf.to_yaml(cfg, resolve=True), lambda: _run(cfg))
-
-
 def _run(cfg: Any) -> tuple[Any, dict[str, Any]]:
+    """``(result, metrics row)`` of one seed-0 run."""
     exp = build(cfg)
     res = exp.run()
     row = measure(exp, res)
@@ -88,9 +80,9 @@ def constraints_study(
     rows, runs, configs = [], {}, []
     cases = RATE_CASES + NU_CASES + NU_RATE_CASES
     for study, label, preset, ov in progress(cases, desc="constraints: cases"):
-        res, row = run_case(preset, ov)
         cfg = compose_config([f"experiment={preset}", *ov])
-        configs.append(OmegaConf.to_yaml(cfg, resolve=True))
+        configs.append(OmegaConf.to_yaml(cfg, resolve=True))  # kept by the cache when it is on
+        res, row = cache.cached("constraints-case", configs[-1], lambda c=cfg: _run(c))
         s = settings(cfg)
         row = {
             "study": study,

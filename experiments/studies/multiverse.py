@@ -8,16 +8,11 @@ offset threshold, the offset window, the verdict rule's cut-offs, the disturbanc
 floor; :data:`experiments.claims.analysis.ANALYSIS_SWITCHES`) are switches too:
 they re-judge the default reading's stored per-seed records, with no new runs.
 
-A switch is a set of config settings plus the plants and controllers it applies
-to (:data:`experiments.studies.readings.SWITCHES`, with a reason per option). A run
-gets a switch's settings only if its composed config holds every key, its plant
-and controller are among the switch's, and the run does not set one of the keys
-itself (a claim that sweeps a key, e.g. C6's Ts × dead-zone grid, keeps its
-sweep). The run is then filed under its own key, so the claim code is the same;
-a run the switch does not reach is the default reading's run, reused (same key,
-same seeds: the same numbers), not run again. Every switch of :data:`SWITCHES`
-is run, so a reading added there reaches the CSV, the robustness labels and the
-report with no other edit.
+The switches are :data:`experiments.studies.readings.SWITCHES`. A run gets a switch's
+settings only where :func:`~experiments.studies.readings.applies` (a claim that sweeps a
+key, e.g. C6's Ts × dead-zone grid, keeps its sweep) and is then filed under its own key,
+so the claim code is the same; a run the switch does not reach is the default reading's
+run, reused (same key, same seeds: the same numbers), not run again.
 
     python -m experiments.studies.multiverse [--seeds N] [--workers 2] [--readings ID,...]
     # writes results/multiverse.csv, figures/multiverse.{png,pdf},

@@ -3,7 +3,9 @@
 A switch is a set of config settings plus the plants and controllers it applies to
 (:data:`SWITCHES`, with a reason per option): the configs refuse unknown keys, and some
 readings only exist for some plants (A11 Ts is a CSTR key, A15 GPC's orders a GPC key,
-A3 is model 1's A). :func:`applies` says whether a switch reaches a run:
+A3 is model 1's A). :func:`applies` says whether a switch reaches a run (its composed
+config holds every key, its plant and controller are the switch's, and the run does not
+set one of the keys itself):
 :mod:`experiments.studies.multiverse` runs every switch of :data:`SWITCHES`, so a
 reading added here reaches the CSV, the robustness labels and the report with no other
 edit.
