@@ -69,11 +69,6 @@ def single_times(name: str, repeat: int, overrides: Sequence[str] = ()) -> tuple
     return statistics.median(per_sample) * 1e6, statistics.median(whole)
 
 
-def single_us(name: str, repeat: int, overrides: Sequence[str] = ()) -> float:
-    """Median µs per sample of one single run of ``name``."""
-    return single_times(name, repeat, overrides)[0]
-
-
 def machine() -> str:
     """The CPU model and the number of cores, for the line beside the numbers."""
     model = platform.processor() or platform.machine()
@@ -166,7 +161,7 @@ def qp_path(repeat: int) -> dict[str, dict[str, float]]:
     try:
         nlgpc.box_lsq, gpc.ineq_qp = counted(orig[0]), counted(orig[1])
         for label, (name, ov) in QP_CASES.items():
-            us = single_us(name, repeat, ov)
+            us = single_times(name, repeat, ov)[0]
             calls[0] = 0
             res = build(compose_config([f"experiment={name}", *ov])).run()
             out[label] = {"us_per_sample": us, "solves_per_sample": calls[0] / res.y.size}
@@ -186,11 +181,6 @@ def print_qp(repeat: int) -> dict[str, dict[str, float]]:
 
 FIG3_GOAL_S = 1.5  # issue 17: `python -m experiments.run experiment=fig3`, wall, import included
 FIGURES_WARM_GOAL_S = 15.0  # issue 17: `make figures` with the venv and the run cache in place
-
-
-def _wall(cmd: Sequence[str], cwd: Path) -> float:
-    """Wall time of one command (its output discarded); it must succeed."""
-    return _measured(cmd, cwd)[0]
 
 
 def _measured(cmd: Sequence[str], cwd: Path) -> tuple[float, float]:
@@ -239,23 +229,14 @@ def command_times(repeat: int, with_test: bool = False) -> dict[str, float | lis
     root = PACKAGE.parent
     out: dict[str, float | list[float]] = {}
     with tempfile.TemporaryDirectory(prefix="nlgpc-bench-") as tmp:
-        runs = [
-            _wall(
-                [
-                    sys.executable,
-                    "-m",
-                    f"{PACKAGE.name}.run",
-                    "experiment=fig3",
-                    f"hydra.run.dir={tmp}/run{i}",
-                ],
-                root if (root / "Makefile").is_file() else Path(tmp),  # a checkout: from it
-            )
-            for i in range(repeat)
+        cwd = root if (root / "Makefile").is_file() else Path(tmp)  # a checkout: from it
+        run = [sys.executable, "-m", f"{PACKAGE.name}.run", "experiment=fig3"]
+        out["fig3_s"] = [
+            _measured([*run, f"hydra.run.dir={tmp}/run{i}"], cwd)[0] for i in range(repeat)
         ]
-    out["fig3_s"] = runs
     if (root / "Makefile").is_file():
-        out["make_figures_first_s"] = _wall(["make", "figures"], root)
-        out["make_figures_warm_s"] = _wall(["make", "figures"], root)
+        out["make_figures_first_s"] = _measured(["make", "figures"], root)[0]
+        out["make_figures_warm_s"] = _measured(["make", "figures"], root)[0]
         if with_test:
             out.update(make_test_times(root))
     return out
@@ -297,14 +278,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--json", action="store_true", help="end with one JSON line")
     parser.add_argument("--qp", action="store_true", help="only the constrained (QP) paths")
-    parser.add_argument(
-        "--commands",
-        action="store_true",
-        help="only the users' commands, wall time: fig3 from the CLI, make figures (twice)",
-    )
-    parser.add_argument(
-        "--with-test", action="store_true", help="--commands: make test too, wall and CPU"
-    )
+    parser.add_argument("--commands", action="store_true",
+                        help="only the users' commands, wall time: fig3 from the CLI, make "
+                        "figures (twice)")  # fmt: skip
+    parser.add_argument("--with-test", action="store_true",
+                        help="--commands: make test too, wall and CPU")  # fmt: skip
     args = parser.parse_args(argv)
     if args.commands:
         numbers = print_commands(args.repeat, args.with_test)
@@ -340,23 +318,19 @@ def main(argv: Sequence[str] | None = None) -> None:
         f"{fig3:.3f} us per run-sample (<= {BATCH_GOAL_US} at S = 1000)"
     )
     print(f"\ngrowth, {GROWTH_CASE} batched (us per run-sample):")
-    by_s = {s: batch_us(GROWTH_CASE, s, max(1, rep // 2)) for s in S_GRID}
-    print("  S       " + "  ".join(f"{s:>8d}" for s in by_s))
-    print("  us      " + "  ".join(f"{v:8.3f}" for v in by_s.values()))
-    by_n = {
-        n: batch_us(GROWTH_CASE, S, 1, [f"samples={n}"]) for n in SAMPLES_GRID
-    }  # per run-sample: flat when the cost per sample does not grow with the run
-    print("  samples " + "  ".join(f"{n:>8d}" for n in by_n))
-    print("  us      " + "  ".join(f"{v:8.3f}" for v in by_n.values()))
-    by_h = {h: batch_us(GROWTH_CASE, S, 1, [f"controller.N2={h}"]) for h in N2_GRID}
-    print("  N2      " + "  ".join(f"{h:>8d}" for h in by_h))
-    print("  us      " + "  ".join(f"{v:8.3f}" for v in by_h.values()))
-    out["growth"] = {
-        "case": GROWTH_CASE,
-        "by_batch_size": by_s,
-        "by_samples": by_n,
-        "by_N2": by_h,
-    }
+    out["growth"] = {"case": GROWTH_CASE}
+    # per run-sample: flat along samples when the cost per sample does not grow with the run
+    growth = (("S", S_GRID, "by_batch_size"), ("samples", SAMPLES_GRID, "by_samples"),
+              ("controller.N2", N2_GRID, "by_N2"))  # fmt: skip
+    for key, grid, name in growth:
+        by = out["growth"][name] = {
+            v: batch_us(GROWTH_CASE, v, max(1, rep // 2))
+            if key == "S"
+            else batch_us(GROWTH_CASE, S, 1, [f"{key}={v}"])
+            for v in grid
+        }
+        print(f"  {key.rpartition('.')[2]:8s}" + "  ".join(f"{v:>8d}" for v in by))
+        print("  us      " + "  ".join(f"{v:8.3f}" for v in by.values()))
     mem = peak_mb(GROWTH_CASE, S)
     print(f"  peak memory of one batch, {GROWTH_CASE} at S = {S}: {mem:.1f} MB")
     out["batch_peak_mb"] = mem
@@ -366,12 +340,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         f"{args.workers} processes: {wall:.2f} s"
     )
     print("  unstable members: " + ", ".join(f"{k} {v}" for k, v in unstable.items()))
-    out.update(
-        montecarlo_seeds=args.seeds,
-        montecarlo_s=wall,
-        montecarlo_workers=args.workers,
-        montecarlo_unstable=unstable,
-    )
+    out.update(montecarlo_seeds=args.seeds, montecarlo_s=wall, montecarlo_workers=args.workers,
+               montecarlo_unstable=unstable)  # fmt: skip
     out["load_average_end"] = os.getloadavg()[0]
     print(f"load average (1 min) at the end: {out['load_average_end']:.2f}")
     if args.json:
