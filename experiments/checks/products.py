@@ -221,13 +221,11 @@ def _multiverse_seeds(ctx: Context) -> range:
 
 
 def _write_multiverse(out: Path, ctx: Context) -> None:
-    seeds = _multiverse_seeds(ctx)
+    seeds, own = _multiverse_seeds(ctx), claims_seeds(ctx.results_dir)
     default_table = None
-    if len(seeds) != len(
-        claims_seeds(ctx.results_dir)
-    ):  # as multiverse.main: claims.csv's own rows
+    if len(seeds) != len(own):  # as multiverse.main: claims.csv's own rows
         default_table = read_csv(ctx.results_dir / "claims.csv", ("claim",))
-        default_table.attrs["seeds"] = len(claims_seeds(ctx.results_dir))
+        default_table.attrs["seeds"] = len(own)
     if ctx.full:
         df = mv.run_multiverse(seeds, ctx.workers, default_table=default_table)
         mv.write(df, out, out / "figures")

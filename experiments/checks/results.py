@@ -3,31 +3,23 @@
     python -m experiments.checks.results [--only NAME ...] [--full] [--workers 2]
                                         [--results results] [--list]
 
-:mod:`experiments.checks.compare` re-runs the paper runs and the claims and compares them
-with ``results/metrics.csv`` and ``results/claims.csv``. This module does the same
-for every other file in ``results/`` (the table
-:data:`experiments.checks.products.PRODUCTS`: each entry is one
-computation, the files it writes and the columns that name a row of each). Each
-computation is re-run into a temporary directory, through the same writer as
-``make results`` / ``make studies`` / ``make multiverse`` (never into ``results/`` or
-``figures/``), and each file it writes is compared with the committed one by
-:func:`experiments.checks.diff.compare`, the comparison of ``compare`` too: numbers to
-rtol 1e-6 plus atol 1e-9, labels and verdicts exactly, a missing or extra row always
-beyond tolerance. A CSV's rows
-are keyed by its identifying columns (a composite key, ``plant=model2 lam=0.0001 …``,
-with ``#k`` added to the k-th repeat of a key); a YAML file must be identical. Every
-committed CSV is validated before anything is re-run (:func:`validate`): an empty,
-garbage, truncated or key-less file is one line naming it and exit status 2. Files are
-named as ``--results`` gives them (``results/…`` for the default).
+:mod:`experiments.checks.compare` checks ``metrics.csv`` and ``claims.csv``; this module
+every other file in ``results/`` (:data:`experiments.checks.products.PRODUCTS`). Each
+computation is re-run into a temporary directory through the writer of ``make results`` /
+``make studies`` / ``make multiverse`` (never into ``results/`` or ``figures/``) and each
+file compared with the committed one by :func:`experiments.checks.diff.compare` (numbers to
+rtol 1e-6 plus atol 1e-9, labels exactly, a missing or extra row always beyond tolerance),
+a CSV's rows keyed by its identifying columns (:func:`~experiments.checks.diff.keyed`), a
+YAML file identical. Every committed CSV is validated before anything is re-run
+(:func:`validate`): an empty, garbage, truncated or key-less file is one line naming it and
+exit status 2. Files are named as ``--results`` gives them.
 
-One line per file, ``N values match`` or the table of the values that moved, and
-exit status 1 if a value moved beyond tolerance, a committed file is missing, the
-re-run writes a file that is not committed, a re-run fails (one line, the others
-still run), or a committed CSV is checked neither here nor by
-:mod:`experiments.checks.compare` (so a new result cannot go unchecked).
+One line per file, ``N values match`` or the table of the values that moved, and exit
+status 1 if a value moved beyond tolerance, a committed file is missing, the re-run writes
+a file that is not committed, a re-run fails (one line, the others still run), or a
+committed CSV is checked neither here nor by :mod:`experiments.checks.compare`.
 
-The multiverse (``results/multiverse.csv``: every reading of the ledger and of the
-analysis's choices, over the claims' seeds) is too slow to re-run whole on every
+The multiverse (``results/multiverse.csv``) is too slow to re-run whole on every
 ``make test``. By default it gets
 
 1. a check of the whole file

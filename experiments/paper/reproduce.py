@@ -39,11 +39,7 @@ from ..app.models import order_selection
 from ..app.post import trajectory_frame
 from ..app.progress import progress
 from ..app.provenance import write_provenance
-from ..claims.assemble import (
-    claims_table,
-    write_claims,
-    write_claims_seeds,
-)
+from ..claims.assemble import claims_table, write_claims, write_claims_seeds
 from ..claims.records import is_deterministic
 from ..claims.robust import NOT_RUN
 from ..studies.constraints import constraints_study
@@ -143,22 +139,15 @@ def write_runs(
     write_csv(metrics, results_dir / "metrics.csv")
     for name, df in trajectories.items():
         write_csv(df, results_dir / "trajectories" / f"{name}.csv")
-        write_text(
-            OmegaConf.to_yaml(configs[name], resolve=True), results_dir / "configs" / f"{name}.yaml"
-        )
+        write_text(_resolved(configs[name]), results_dir / "configs" / f"{name}.yaml")
 
 
 def order_selection_table(order_seed: int = 0) -> pd.DataFrame:
     """method §8 / A15: the "best-fitting CARMA" order table for each paper model."""
     tables = []
     for plant_name in ORDER_SELECTION_PLANTS:
-        exp = build(
-            compose_config(
-                [f"plant={plant_name}", "controller=gpc", f"controller.order_seed={order_seed}"]
-            )
-        )
-        _, table = order_selection(exp.plant, order_seed)
-        table = table.copy()
+        over = [f"plant={plant_name}", "controller=gpc", f"controller.order_seed={order_seed}"]
+        table = order_selection(build(compose_config(over)).plant, order_seed)[1].copy()
         table.insert(0, "plant", plant_name)
         tables.append(table)
     return pd.concat(tables, ignore_index=True)
@@ -168,21 +157,12 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     parser.add_argument("--no-claims", action="store_true", help="skip the claim verdicts")
-    parser.add_argument(
-        "--seeds",
-        type=int,
-        default=DEFAULT_SEEDS,
-        help="noise seeds 0 … N-1 of the claims and of the bands",
-    )
+    parser.add_argument("--seeds", type=int, default=DEFAULT_SEEDS,
+                        help="noise seeds 0 … N-1 of the claims and of the bands")  # fmt: skip
     parser.add_argument("--workers", type=int, default=2, help="processes of the claims")
-    parser.add_argument(
-        "--cache",
-        type=Path,
-        default=None,
-        metavar="DIR",
-        help="keep each run in DIR and give it again while code and config are unchanged "
-        "(experiments.app.cache; make figures: .cache/runs)",
-    )
+    parser.add_argument("--cache", type=Path, default=None, metavar="DIR",
+                        help="keep each run in DIR and give it again while code and config are "
+                        "unchanged (experiments.app.cache; make figures: .cache/runs)")  # fmt: skip
     args = parser.parse_args(argv)
     if args.seeds < 1:
         raise ConfigError(f"--seeds: must be >= 1, got {args.seeds}")
@@ -218,7 +198,6 @@ def reproduce(args: argparse.Namespace) -> None:
     if not args.no_claims:
         t1 = time.perf_counter()
         table, out = claims_table(range(args.seeds), workers=args.workers)
-
         if (table["robust"] == NOT_RUN).all() or table["robust"].str.startswith("unknown").any():
             print("claims: robustness labels not current; run `make multiverse` to label them")
         write_claims(table, out)

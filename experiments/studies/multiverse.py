@@ -279,11 +279,6 @@ def write(df: pd.DataFrame, results_dir: Path = RESULTS, figures_dir: Path = FIG
     plot_spec_curve(one, figures_dir / "multiverse_spec_curve.png")
 
 
-def claims_seeds(results_dir: Path = RESULTS) -> range:
-    """The seeds of ``results_dir/claims.csv`` (its record), the claims' default without one."""
-    return read_claims_seeds(results_dir) or range(DEFAULT_SEEDS)
-
-
 def main(argv: Sequence[str] | None = None) -> None:
     """``python -m experiments.studies.multiverse [--seeds N] [--workers W]``."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -308,7 +303,7 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 def _main(a: argparse.Namespace) -> None:
-    own = claims_seeds()
+    own = read_claims_seeds(RESULTS) or range(DEFAULT_SEEDS)  # the claims' seeds
     if a.seeds is not None and a.seeds < 1:
         raise ConfigError(f"--seeds: must be >= 1, got {a.seeds}")
     seeds = own if a.seeds is None else range(own.start, own.start + a.seeds)

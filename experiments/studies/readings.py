@@ -48,20 +48,20 @@ class Switch:
         A short name of the reading (also the figure's column label).
     settings
         The config settings that make the reading.
+    reason
+        Why this is the alternative reading and why it applies where it does.
     plants
         Plant names (``cfg.plant.name``) it applies to; ``None``: every plant with the keys.
     controllers
         Controller kinds it applies to; ``None``: every controller with the keys.
-    reason
-        Why this is the alternative reading and why it applies where it does.
     """
 
     ledger: str
     option: str
     settings: tuple[tuple[str, Value], ...]
-    plants: tuple[str, ...] | None
-    controllers: tuple[str, ...] | None
     reason: str
+    plants: tuple[str, ...] | None = None
+    controllers: tuple[str, ...] | None = None
 
     @property
     def label(self) -> str:
@@ -80,16 +80,13 @@ SWITCHES: tuple[Switch, ...] = (
         "A1",
         "noise_var=1e-4",
         (("plant.noise_var", 1e-4),),
-        DIFF_PLANTS,
-        None,
         "The other printed variance (§3.1); the CSTR has no equation noise (A18).",
+        plants=DIFF_PLANTS,
     ),
     Switch(
         "A2",
         "period=25",
         (("period", 25),),
-        None,
-        None,
         "Half the default period: eight setpoint segments in 200 samples; the paper "
         "gives no period for models 1–4 and the CSTR's is applied everywhere by default.",
     ),
@@ -97,82 +94,66 @@ SWITCHES: tuple[Switch, ...] = (
         "A2",
         "period=100",
         (("period", 100),),
-        None,
-        None,
         "Twice the default period: two segments, more time to settle each step.",
     ),
     Switch(
         "A3",
         "A=[1,-0.7771]",
         (("plant.A", "[1.0,-0.7771]"),),
-        ("model1",),
-        None,
         "Table 1's printed model-1 A read as first order (the two q^-1 terms summed); "
         "only model 1 is concerned.",
+        plants=("model1",),
     ),
     Switch(
         "A4",
         "future_x=zero",
         (("controller.future_x", "zero"),),
-        None,
-        ("nlgpc",),
         "The other convention for x beyond Nu; an NLGPC key.",
+        controllers=("nlgpc",),
     ),
     Switch(
         "A5",
         "bilinear_lag=1",
         (("plant.bilinear_lag", 1),),
-        ("model4",),
-        None,
         "Eq. 61 as printed pairs u(t−1) with y(t−2); only model 4 is bilinear (the "
         "controller's model follows the plant's lag).",
+        plants=("model4",),
     ),
     Switch(
         "A6",
         "predictor=parallel",
         (("controller.predictor", "parallel"),),
-        None,
-        ("nlgpc",),
         "Eq. 23's parallel-model form under adaptation; an NLGPC key.",
+        controllers=("nlgpc",),
     ),
     Switch(
         "A7",
         "regressors=incremental",
         (("estimator.regressors", "incremental"),),
-        None,
-        None,
         "Δ-differenced regressors, the other usual RLS form; an RLS key (not the fixed estimator).",
     ),
     Switch(
         "A8",
         "dead_zone=0",
         (("estimator.dead_zone", 0.0),),
-        None,
-        None,
         "No dead zone: the adaptation never switches off.",
     ),
     Switch(
         "A8",
         "dead_zone=0.01",
         (("estimator.dead_zone", 1e-2),),
-        None,
-        None,
         "Ten times the default threshold (C6's sweep range).",
     ),
     Switch(
         "A9",
         "forgetting=0.98",
         (("estimator.forgetting", 0.98),),
-        None,
-        None,
         "The low end of the paper's range 0.98–1.",
     ),
     Switch(
         "A10",
         "b_sign=positive",
         (("estimator.b_sign", "positive"),),
-        None,
-        None,
         "Paper-literal b_0j = +1 also for the CSTR (negative gain); models 1–4 have a "
         "positive gain, so there it changes nothing.",
     ),
@@ -180,129 +161,113 @@ SWITCHES: tuple[Switch, ...] = (
         "A10",
         "theta0_small=1e-6",
         (("estimator.theta0_small", 1e-6),),
-        None,
-        None,
         '"Very small numbers" read as 1e-6 instead of 1e-3.',
     ),
     Switch(
         "A10",
         "theta0_b=0.001",
         (("estimator.theta0_b", 1e-3),),
-        ("cstr",),
-        None,
         '§3.2: the CSTR\'s "a1, b1, and b2 were initialized to small numbers": b = −0.001 '
         "(the gain's sign, with a1 at the default 1e-3) instead of −1; a CSTR reading.",
+        plants=("cstr",),
     ),
     Switch(
         "A10",
         "theta0_b=-0.001",
         (("estimator.theta0_b", -1e-3),),
-        ("cstr",),
-        None,
         "§3.2's small numbers with the other sign (b = +0.001: the text gives none); a CSTR "
         "reading.",
+        plants=("cstr",),
     ),
     Switch(
         "A11",
         "Ts=0.5",
         _cstr_ts(0.5),
-        ("cstr",),
-        None,
         "Half the default CSTR sampling interval; a CSTR key.",
+        plants=("cstr",),
     ),
     Switch(
         "A11",
         "Ts=2",
         _cstr_ts(2.0),
-        ("cstr",),
-        None,
         "Twice the default CSTR sampling interval (RK4 sub-step kept); a CSTR key.",
+        plants=("cstr",),
     ),
     Switch(
         "A12",
         "scaling=raw",
         (("plant.scaling", "raw"),),
-        ("cstr",),
-        None,
         "Raw units (K, kg/h) with the paper's tuning as printed; a CSTR key.",
+        plants=("cstr",),
     ),
     Switch(
         "A13",
         "To0=483",
         (("plant.To0", 483.0),),
-        ("cstr",),
-        None,
         "A start 10 K (one setpoint step) above the first setpoint; a CSTR key.",
+        plants=("cstr",),
     ),
     Switch(
         "A14",
         "root_rule=nearest",
         (("controller.root_rule", "nearest"),),
-        None,
-        ("nlgpc",),
         "Any real root in bounds closest to u(t−1); an NLGPC key.",
+        controllers=("nlgpc",),
     ),
     Switch(
         "A14",
         "root_rule=newton",
         (("controller.root_rule", "newton"),),
-        None,
-        ("nlgpc",),
         "Paper-literal Newton iteration (eq. 55–57); an NLGPC key.",
+        controllers=("nlgpc",),
     ),
     Switch(
         "A15",
         "orders=plant",
         (("controller.orders", "plant"),),
-        None,
-        ("gpc",),
         "GPC's orders from the plant's linear part instead of the §8 selection; a GPC key.",
+        controllers=("gpc",),
     ),
     Switch(
         "A16",
         "N1=1",
         (("controller.N1", 1),),
-        (*DIFF_PLANTS[:4], "cstr"),
-        None,
         "The text's rule N1 = d + 1 = 1; not on C7's plants, whose horizons are set "
         "for their own dead time.",
+        plants=(*DIFF_PLANTS[:4], "cstr"),
     ),
     Switch(
         "A17",
         "preview=false",
         (("controller.preview", False),),
-        None,
-        None,
         "No setpoint preview: w held at its current value over the horizon.",
     ),
     Switch(
         "A18",
         "noise_std=0.1",
         (("plant.noise_std", 0.1),),
-        ("cstr",),
-        None,
         "Measurement noise σ = 0.1 K on the CSTR (C6b's level); a CSTR key.",
+        plants=("cstr",),
     ),
     Switch(
         "A19",
         "start=identified",
         (("estimator.start", "identified"),),
-        DIFF_PLANTS,
-        None,
         "GPC (and NLGPC, for symmetry) started from a least-squares fit of its own model on "
         'the §8 identification data (§3.1: the best-fitting CARMA models "were used in the '
         'GPC design routine") instead of b_0j = 1 and 1e-3; an RLS key, difference-equation '
         "plants only (the CSTR has no identification experiment).",
+        plants=DIFF_PLANTS,
     ),
     Switch(
         "A19",
         "start=identified_gpc",
         (("estimator.start", "identified"),),
-        DIFF_PLANTS,
-        ("gpc",),
         "GPC alone started from its fitted CARMA model (§3.1: the best-fitting CARMA models "
         '"were used in the GPC design routine"), NLGPC from b01 = b02 = 1 and very small '
         "numbers as §3.1 prints: the asymmetric reading; difference-equation plants only.",
+        plants=DIFF_PLANTS,
+        controllers=("gpc",),
     ),
 )
 

@@ -88,10 +88,10 @@ def test_the_joint_readings_are_the_product_of_the_committed_primary_values():
 
 def test_ties_multiply_a_sole_primary_is_in_every_composite_and_analysis_must_be_default():
     sw = (
-        Switch("A1", "n=1", (("plant.noise_var", 1e-4),), None, None, "r"),
-        Switch("A4", "z", (("controller.future_x", "zero"),), None, ("nlgpc",), "r"),
-        Switch("A9", "f", (("estimator.forgetting", 0.98),), None, None, "r"),
-        Switch("A10", "c", (("estimator.theta0_b", 1e-3),), ("cstr",), None, "r"),
+        Switch("A1", "n=1", (("plant.noise_var", 1e-4),), "r"),
+        Switch("A4", "z", (("controller.future_x", "zero"),), "r", controllers=("nlgpc",)),
+        Switch("A9", "f", (("estimator.forgetting", 0.98),), "r"),
+        Switch("A10", "c", (("estimator.theta0_b", 1e-3),), "r", plants=("cstr",)),
     )
     graded = {
         "A1": (r(D, STATED), r("n=1", STATED)),

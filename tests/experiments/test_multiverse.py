@@ -231,7 +231,9 @@ def test_small_multiverse_end_to_end(monkeypatch) -> None:
 
     a9 = next(s for s in SWITCHES if s.label == "A9 forgetting=0.98")
     a18 = next(s for s in SWITCHES if s.ledger == "A18")
-    new = mv.Switch("A99", "period=30", (("period", 30),), None, ("nlgpc",), "a reading added")
+    new = mv.Switch(
+        "A99", "period=30", (("period", 30),), "a reading added", controllers=("nlgpc",)
+    )
     x3 = next(s for s in ANALYSIS_SWITCHES if s.ledger == "X3")
     runs: list[int] = []
     real = mv.execute
