@@ -193,8 +193,6 @@ REGISTRY: tuple[Experiment, ...] = (
     ),
 )
 EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in REGISTRY}
-# claim → the plant whose GPC λ sweep decides the best λ of its GPC_BEST run
-BEST_LAMBDA_CLAIM = {"model2": "C2", "model3": "C3", "model4": "C4"}
 
 
 def comparison(plant: str) -> tuple[Experiment, ...]:

@@ -20,10 +20,9 @@ import pandas as pd
 
 from ..app.io import RESULTS, write_csv
 from ..app.progress import stage
-from ..claims.analysis import ANALYSIS_SWITCHES
 from ..paper.grades import DEFAULT_VALUE, READINGS, Reading
 from ..paper.ledger import LEDGER, config_value
-from .readings import SWITCHES, primary_by_group, switch_of
+from .readings import primary_by_group, switch_of
 
 LEDGER_CSV = "ledger.csv"  # results/<this>
 LEDGER_COLUMNS = (
@@ -80,25 +79,6 @@ def ledger_frame(readings: dict[str, tuple[Reading, ...]] = READINGS) -> pd.Data
                 }
             )
     return pd.DataFrame(rows, columns=list(LEDGER_COLUMNS))
-
-
-def missing_readings() -> list[str]:
-    """Every entry or multiverse option without a graded reading, and every graded value
-    the multiverse does not run (empty: the two agree)."""
-    graded = {(e, r.value) for e, values in READINGS.items() for r in values}
-    run = {(s.ledger, s.option) for s in (*SWITCHES, *ANALYSIS_SWITCHES)}
-    ids = [a.id for a in LEDGER] + sorted({s.ledger for s in ANALYSIS_SWITCHES})
-    out = [f"{i}: no graded readings" for i in ids if i not in READINGS]
-    out += [
-        f"{i}: no {DEFAULT_VALUE!r} reading" for i in READINGS if (i, DEFAULT_VALUE) not in graded
-    ]
-    out += [f"{e} {v}: run by the multiverse, not graded" for e, v in sorted(run - graded)]
-    out += [
-        f"{e} {v}: graded, not run by the multiverse"
-        for e, v in sorted(graded - run)
-        if v != DEFAULT_VALUE
-    ]
-    return out
 
 
 def write_ledger(results_dir: Path) -> Path:

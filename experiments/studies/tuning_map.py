@@ -112,18 +112,13 @@ QP each sample (method §6.1), which the batched engine runs seed by seed (~0.03
 run), so this axis is sampled more coarsely to keep the map near a minute."""
 
 
-def _grid_structurals(grid: dict[str, tuple]) -> list[Structural]:  # type: ignore[type-arg]
-    return [
-        Structural(N2, Nu, T, orders)
-        for N2, Nu, T, orders in itertools.product(
-            grid["N2"], grid["Nu"], grid["T"], grid["orders"]
-        )
-    ]
-
-
 def structurals() -> list[Structural]:
     """Every structural tuning, in grid order (:data:`GRID`, then :data:`GRID_NU2`)."""
-    return _grid_structurals(GRID) + _grid_structurals(GRID_NU2)
+    return [
+        Structural(*t)
+        for g in (GRID, GRID_NU2)
+        for t in itertools.product(g["N2"], g["Nu"], g["T"], g["orders"])
+    ]
 
 
 def grid_of(st: Structural) -> dict[str, tuple]:  # type: ignore[type-arg]

@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 
 from experiments.app.io import RESULTS
+from experiments.claims.analysis import ANALYSIS_SWITCHES
 from experiments.claims.headline import (
     DEPENDS,
     HEADLINES,
@@ -28,13 +29,14 @@ from experiments.paper.grades import (
     Reading,
     primary,
 )
+from experiments.paper.ledger import LEDGER
 from experiments.report.ledger import grades_table
 from experiments.studies.ledger_csv import (
     LEDGER_COLUMNS,
     ledger_frame,
-    missing_readings,
     primary_on,
 )
+from experiments.studies.readings import SWITCHES
 from tests.helpers import multiverse_rows
 
 D = DEFAULT_VALUE
@@ -88,7 +90,15 @@ def test_reading_refuses_an_unknown_grade_and_an_empty_quote():
 
 
 def test_every_entry_and_every_multiverse_option_is_graded():
-    assert missing_readings() == []
+    """Every entry and multiverse option has a graded reading, and every graded value is
+    run by the multiverse."""
+    graded = {(e, r.value) for e, values in READINGS.items() for r in values}
+    run = {(s.ledger, s.option) for s in (*SWITCHES, *ANALYSIS_SWITCHES)}
+    ids = [a.id for a in LEDGER] + sorted({s.ledger for s in ANALYSIS_SWITCHES})
+    assert [i for i in ids if i not in READINGS] == []
+    assert [i for i in READINGS if (i, D) not in graded] == []
+    assert sorted(run - graded) == []
+    assert [(e, v) for e, v in sorted(graded - run) if v != D] == []
 
 
 def test_the_ledger_applies_the_rule_as_method_12_1_decides():

@@ -9,7 +9,6 @@ from experiments.app.compose import compose_config
 from experiments.app.io import CONFIGS, RESULTS
 from experiments.claims.gpc_fails_on_hammerstein import best_lambda_of_summary
 from experiments.paper.registry import (
-    BEST_LAMBDA_CLAIM,
     COMPARISONS,
     EXPERIMENTS,
     GPC,
@@ -49,7 +48,7 @@ def test_comparisons_hold_one_nlgpc_and_the_gpc_runs_of_each_model():
         assert [r.plant for r in runs] == [plant] * len(runs)
         assert runs[0].role == NLGPC and runs[1].role == GPC
         assert all(r.role == GPC_BEST for r in runs[2:])
-    assert set(BEST_LAMBDA_CLAIM) == {e.plant for e in REGISTRY if e.role == GPC_BEST}
+    assert {e.plant for e in REGISTRY if e.role == GPC_BEST} == {"model2", "model3", "model4"}
 
 
 def test_best_lambda_presets_agree_with_the_sweep():
