@@ -118,6 +118,12 @@ _WRONG_SIGN = (
 _CARMA = '§3.1: "These best-fitting CARMA models were used in the GPC design routine."'
 _CSTR_SILENT = "— (§3.2 gives no {what} for the CSTR)"
 
+
+def _alike(quote: str, *values: str, support: str = CONVENTION) -> tuple[Reading, ...]:
+    """The default and ``values``, each resting on the same ``quote`` with one grade."""
+    return tuple(Reading(v, quote, support) for v in (DEFAULT_VALUE, *values))
+
+
 READINGS: dict[str, tuple[Reading, ...]] = {
     "A1": (
         Reading(DEFAULT_VALUE, _A1_GENERAL, STATED),
@@ -222,19 +228,11 @@ READINGS: dict[str, tuple[Reading, ...]] = {
             CONVENTION,
         ),
     ),
-    "A9": (
-        Reading(
-            DEFAULT_VALUE,
-            '§3.1: "An exponential forgetting factor was adopted with values ranging from '
-            '0.98 to unity (no forgetting)."',
-            STATED,
-        ),
-        Reading(
-            "forgetting=0.98",
-            '§3.1: "An exponential forgetting factor was adopted with values ranging from '
-            '0.98 to unity (no forgetting)."',
-            STATED,
-        ),
+    "A9": _alike(
+        '§3.1: "An exponential forgetting factor was adopted with values ranging from '
+        '0.98 to unity (no forgetting)."',
+        "forgetting=0.98",
+        support=STATED,
     ),
     "A10": (
         Reading(
@@ -266,19 +264,9 @@ READINGS: dict[str, tuple[Reading, ...]] = {
             True,
         ),
     ),
-    "A11": (
-        Reading(DEFAULT_VALUE, _CSTR_SILENT.format(what="sampling interval"), CONVENTION),
-        Reading("Ts=0.5", _CSTR_SILENT.format(what="sampling interval"), CONVENTION),
-        Reading("Ts=2", _CSTR_SILENT.format(what="sampling interval"), CONVENTION),
-    ),
-    "A12": (
-        Reading(DEFAULT_VALUE, _CSTR_SILENT.format(what="scaling"), CONVENTION),
-        Reading("scaling=raw", _CSTR_SILENT.format(what="scaling"), CONVENTION),
-    ),
-    "A13": (
-        Reading(DEFAULT_VALUE, _CSTR_SILENT.format(what="initial state"), CONVENTION),
-        Reading("To0=483", _CSTR_SILENT.format(what="initial state"), CONVENTION),
-    ),
+    "A11": _alike(_CSTR_SILENT.format(what="sampling interval"), "Ts=0.5", "Ts=2"),
+    "A12": _alike(_CSTR_SILENT.format(what="scaling"), "scaling=raw"),
+    "A13": _alike(_CSTR_SILENT.format(what="initial state"), "To0=483"),
     "A14": (
         Reading(DEFAULT_VALUE, _WRONG_SIGN, IMPLIED),
         Reading("root_rule=nearest", _WRONG_SIGN + " (no rule names the nearest root)", CONVENTION),
@@ -317,10 +305,7 @@ READINGS: dict[str, tuple[Reading, ...]] = {
         ),
         Reading("preview=false", SILENT, CONVENTION),
     ),
-    "A18": (
-        Reading(DEFAULT_VALUE, _CSTR_SILENT.format(what="measurement noise"), CONVENTION),
-        Reading("noise_std=0.1", _CSTR_SILENT.format(what="measurement noise"), CONVENTION),
-    ),
+    "A18": _alike(_CSTR_SILENT.format(what="measurement noise"), "noise_std=0.1"),
     "A19": (
         Reading(
             DEFAULT_VALUE,
@@ -339,23 +324,9 @@ READINGS: dict[str, tuple[Reading, ...]] = {
             IMPLIED,
         ),
     ),
-    "X1": (
-        Reading(DEFAULT_VALUE, "— (the paper has no offset test)", CONVENTION),
-        Reading("threshold=closed_loop", "— (the paper has no offset test)", CONVENTION),
-    ),
-    "X2": (
-        Reading(DEFAULT_VALUE, "— (the paper has no offset window)", CONVENTION),
-        Reading("window=5", "— (the paper has no offset window)", CONVENTION),
-        Reading("window=20", "— (the paper has no offset window)", CONVENTION),
-    ),
-    "X3": (
-        Reading(DEFAULT_VALUE, "— (the paper shows one run per figure)", CONVENTION),
-        Reading("cuts=0.8/0.2", "— (the paper shows one run per figure)", CONVENTION),
-        Reading("cuts=0.95/0.05", "— (the paper shows one run per figure)", CONVENTION),
-    ),
-    "X4": (
-        Reading(DEFAULT_VALUE, "— (the paper has no disturbance run)", CONVENTION),
-        Reading("floor=zero", "— (the paper has no disturbance run)", CONVENTION),
-    ),
+    "X1": _alike("— (the paper has no offset test)", "threshold=closed_loop"),
+    "X2": _alike("— (the paper has no offset window)", "window=5", "window=20"),
+    "X3": _alike("— (the paper shows one run per figure)", "cuts=0.8/0.2", "cuts=0.95/0.05"),
+    "X4": _alike("— (the paper has no disturbance run)", "floor=zero"),
 }
 """Every value of every entry A1–A19 and analysis choice X1–X4, graded (method §12.1)."""
