@@ -1,28 +1,14 @@
 """Causes as counterfactuals: every cause the report or the discussion names, computed.
 
-A sentence that says *why* a result looks the way it does names a mechanism. For
-each (:data:`CAUSES`) this study runs, on the claims' seeds, the configuration with
-the mechanism and the same configuration with the one setting that removes it
-(the counterfactual), and measures
-
-- the **effect** (the result the cause is said to explain) with and without the
-  cause, and whether the counterfactual removes it (``verdict``: ``shown`` when the
-  effect is gone without the cause, i.e. on the far side of the row's ``threshold``,
-  ``not shown`` otherwise, whatever the direction it moved);
-- the **events** of the mechanism in the window where it is said to act (u at the
-  vertex of the estimated polynomial, input moves that reverse, dead-zone skips with
-  the input on a bound …), with and without the cause;
-- the **test**: the counterfactual as overrides, the statistical test of the row
-  (``p_value``: Fisher's exact test of a count with the cause against without, the
-  Wilcoxon signed-rank test of a per-seed value paired by seed, or the exact binomial
-  test of the mechanism's event against chance; none for a noise-free run), and the
-  other settings run in its place (``others``), and the **status**
-  (:func:`status`): ``supported``, ``partly``, ``refuted`` or ``open``.
-
-``results/causes.csv`` has one row per cause; ``citation`` is the sentence fragment
-that REPORT.md and docs/discussion.md cite (a test checks that each cause the
-discussion names is cited with this row's numbers). A cause that no run here can
-show is called a conjecture where it is stated.
+For each cause (:data:`CAUSES`) this study runs, on the claims' seeds, the configuration
+with the mechanism and the same configuration with the one setting that removes it (the
+counterfactual), and measures the **effect** the cause is said to explain and the
+**events** of the mechanism, with and without the cause; the row's statistical test
+(``p_value``), the other settings run in its place (``others``), its ``verdict`` (the
+effect gone without the cause) and :func:`status` follow. ``results/causes.csv`` has one
+row per cause (its columns: docs/data.md, section (r)); ``citation`` is the fragment that
+REPORT.md and docs/discussion.md cite (a test checks the discussion cites this row's
+numbers). A cause that no run here can show is called a conjecture where it is stated.
 
     python -m experiments.studies.causes          # results/causes.csv (make studies)
 

@@ -1,24 +1,13 @@
 """Disturbances beyond model error (claim C5): does NLGPC remove the offset after an
 unmeasured load and recover after a drift of the plant? GPC compared.
 
-Scenarios (:data:`experiments.claims.scenarios.SCENARIOS`, one definition with the
-claims'), each on the usual setpoint schedule (A2: 1 ↔ 0 every 50
-samples; the CSTR 473 ↔ 463 K), :data:`N_SEEDS` seeds, the batched engine:
-
-- ``load_step``: an unmeasured output step of +0.2 (20 % of the setpoint span) at
-  t = 125, mid-segment (``plant.load_step``), models 2, 3, 4;
-- ``drift_up`` / ``drift_down``: the nonlinear gain B_2 ramps from nominal to 1.5× /
-  0.5× between t = 50 and t = 200 (``plant.drift``), models 2, 3, 4;
-- ``Ti_step``: the CSTR's feed temperature steps from 456 to 458 K at t = 125
-  (``plant.Ti_step``; a step down to 451 K would put the 473 K setpoint's steady feed
-  below the 1e4 kg/h bound, i.e. out of any controller's reach).
-
-"After" is every setpoint segment that starts at or after the first setpoint change
-once the disturbance has reached its final value (t >= 150 for the steps at t = 125,
-t >= 200 for the drifts that end at t = 200). Per run the *offset after* is the
-largest |steady-state offset| of those segments (method §13 windows,
-:func:`nlgpc.metrics.segment_offsets`); the same run without the disturbance gives
-the reference.
+The scenarios (:data:`experiments.claims.scenarios.SCENARIOS`, one definition with the
+claims': an output step, a drift of the nonlinear gain B_2 up and down on models 2–4, a
+feed-temperature step on the CSTR), each on the usual setpoint schedule, :data:`N_SEEDS`
+seeds, the batched engine. Per run the *offset after* is the largest |steady-state offset|
+of the setpoint segments that start once the disturbance has reached its final value
+(method §13 windows, :func:`offsets_after`); the same run without the disturbance gives
+the reference. ``results/disturbances.csv``: docs/data.md, section (o).
 
 This study gives no verdict: each (scenario, model, controller) is judged once, by the
 claims table, over the claims' seeds (``C5-load-model2`` …,
