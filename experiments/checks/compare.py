@@ -6,19 +6,15 @@
 Prints a table of every value that moved (old, new, difference) and exits 1 when
 one moved beyond tolerance. Both files are validated before anything is re-run
 (:func:`experiments.app.csvfile.read_csv`): an empty, garbage, truncated or
-column-missing file is one line naming it and exit status 2. The comparison is
-:func:`experiments.checks.diff.compare`, the one of every regression check. The runs
-are deterministic (seeded Generators), so the tolerance only absorbs floating-point
-differences between machines and library builds: relative 1e-6 plus absolute 1e-9. A
-change larger than that is a change of behaviour and is reviewed as a diff of results/
-after ``make results``.
+column-missing file is one line naming it and exit status 2. The comparison and its
+tolerances are :func:`experiments.checks.diff.compare`'s, the one of every regression
+check: the runs are seeded, so a change beyond them is a change of behaviour, reviewed as
+a diff of results/ after ``make results``.
 
 ``claims.csv`` is re-evaluated over the seeds recorded beside it
 (``results/claims_seeds.json``, written by ``experiments.paper.reproduce``; the
-default 200 without a record) and compared the same way, keyed by ``claim``: numbers to
-the same tolerance; verdicts, counts and the other labels exactly; in the free text
-(reasons, statements, thresholds) the words exactly and each number written
-there to the resolution it was printed with (3 significant digits). The same
+default 200 without a record) and compared keyed by ``claim``, its free text
+(:data:`TEXT_COLUMNS`) by :func:`~experiments.checks.diff.text_close`. The same
 re-evaluation gives each row's statistic per run, compared with
 ``results/claims_per_seed.csv`` keyed by ``claim, run``.
 """
@@ -91,13 +87,11 @@ def _compare_per_seed(path: Path, new: pd.DataFrame | None) -> int:
     if not path.exists():
         print(f"no reference {path}: run `make results` and commit it", file=sys.stderr)
         return 1
-    ref = read_csv(path, ("claim", "run", "value", "stable"))
-    fresh = _round_trip(new)
-    table = compare_csv(ref, fresh, ("claim", "run"))
     keys = ("claim", "run")
+    ref, fresh = read_csv(path, (*keys, "value", "stable")), _round_trip(new)
+    table = compare_csv(ref, fresh, keys)
     n = n_compared(keyed(ref, keys), keyed(fresh, keys), ROW_KEY)
-    line = summary(table, shown(path), n)
-    return _report(table, "claims per seed", line)
+    return _report(table, "claims per seed", summary(table, shown(path), n))
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -22,16 +22,11 @@ The seeds are the claims' (``results/claims_seeds.json``) unless ``--seeds`` say
 otherwise; with fewer, the default reading's rows are taken from ``claims.csv`` (one
 verdict per row) and the other readings' ``seeds`` column says how many they had.
 
-``results/multiverse.csv``: one row per (reading, claims-table row) with the
-verdict, ``n``, ``n_pass``, the median and q10/q90 of the row's metric,
-``default`` (true for the default reading), ``applied`` (whether the switch
-reached any run of that row; if not, the row repeats the default's; an analysis
-choice re-judges every row) and ``seeds`` (noise seeds per stochastic run).
-:func:`experiments.claims.robust.flips` says which readings change which
-verdicts and :func:`experiments.claims.robust.labels` turns them into
-``claims.csv``'s ``robust`` column: ``make multiverse`` then relabels
-``claims.csv`` (:mod:`experiments.claims.assemble`, the one place that assembles
-it); the study itself writes only its CSV and figures.
+``results/multiverse.csv`` (its columns: docs/data.md, section (p)) has one row per
+(reading, claims-table row). :func:`experiments.claims.robust.flips` says which readings
+change which verdicts and :func:`experiments.claims.robust.labels` turns them into
+``claims.csv``'s ``robust`` column: ``make multiverse`` then relabels ``claims.csv``
+(:mod:`experiments.claims.assemble`); the study itself writes only its CSV and figures.
 
 The joint primary readings (:data:`~experiments.studies.readings.JOINT_READINGS`,
 ``ledger`` = ``joint``, ``option`` = ``P1[A1 default; A4 future_x=zero; …]``) come after

@@ -12,12 +12,9 @@ best tuning per model with NLGPC at Table 1's tuning on the same seeds.
 Time: 418 tunings × 20 seeds per model; measured 52 s wall on 2 cores at load ~3 (the
 test suite running beside it), about half of it the Nu = 2 sub-grid (:data:`GRID_NU2`).
 
-Writes ``results/gpc_tuning_map.csv`` (one row per model and tuning: the tuning
-columns, ``seeds``, ``unstable_frac``, ``median_iae_post``, ``median_offset_post``),
-``results/gpc_best_vs_nlgpc.csv``, ``results/gpc_tuning_frontier.csv`` (:func:`frontier`:
-the best tuning per allowed unstable fraction, which the report reads) and
+Writes ``results/gpc_tuning_map.csv``, ``results/gpc_best_vs_nlgpc.csv``,
+``results/gpc_tuning_frontier.csv`` (:func:`frontier`; their columns: docs/data.md) and
 ``figures/gpc_tuning_map.{png,pdf}``.
-Metrics: :mod:`experiments.app.post` (post-start-up window, method §13 offset windows).
 The best tuning is the one with the lowest median post-start-up IAE among the tunings
 that kept every seed stable (:func:`best_tunings`); ties go to the first in grid order.
 """
