@@ -90,6 +90,11 @@ def _compare_column(a: pd.Series, b: pd.Series, text: bool) -> tuple[np.ndarray,
     return ~same, ~same & ~close
 
 
+def _part(*values: object) -> pd.DataFrame:
+    """The diff rows of one column (or of the one-sided rows): :data:`DIFF_COLUMNS`, ``_col``."""
+    return pd.DataFrame(dict(zip([*DIFF_COLUMNS, "_col"], values, strict=True)))
+
+
 def compare(
     reference: pd.DataFrame,
     new: pd.DataFrame,
@@ -117,19 +122,8 @@ def compare(
     one_side = m[m["_merge"] != "both"]
     if len(one_side):
         left = (one_side["_merge"] == "left_only").to_numpy()
-        parts.append(
-            pd.DataFrame(
-                {
-                    "name": one_side[key].to_numpy(),
-                    "metric": ROW,
-                    "old": np.where(left, "present", "-"),
-                    "new": np.where(left, "-", "present"),
-                    "diff": "",
-                    "beyond": True,
-                    "_col": -1,
-                }
-            )
-        )
+        old, new_ = np.where(left, "present", "-"), np.where(left, "-", "present")
+        parts.append(_part(one_side[key].to_numpy(), ROW, old, new_, "", True, -1))
     both = m[m["_merge"] == "both"]
     ref = reference.set_index(key).loc[both[key]]
     cur = new.set_index(key).loc[both[key]]
@@ -146,19 +140,8 @@ def compare(
             with np.errstate(invalid="ignore"):
                 fa, fb = (pd.to_numeric(c[num]).to_numpy(dtype=float) for c in (a, b))
                 diff[num] = fb - fa
-        parts.append(
-            pd.DataFrame(
-                {
-                    "name": both[key].to_numpy()[moved],
-                    "metric": col,
-                    "old": a.to_numpy(dtype=object),
-                    "new": b.to_numpy(dtype=object),
-                    "diff": diff,
-                    "beyond": beyond[moved],
-                    "_col": j,
-                }
-            )
-        )
+        old, new_ = a.to_numpy(dtype=object), b.to_numpy(dtype=object)
+        parts.append(_part(both[key].to_numpy()[moved], col, old, new_, diff, beyond[moved], j))
     if not parts:
         return pd.DataFrame(columns=DIFF_COLUMNS)
     out = pd.concat(parts, ignore_index=True)
