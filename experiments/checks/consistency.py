@@ -119,8 +119,9 @@ def multiverse_problems(df: pd.DataFrame, claims: pd.DataFrame | None = None) ->
     if claims is not None:
         out += _claims_agree(df[is_default], claims)
         if "robust" in claims.columns:
-            out += robust_problems(df, claims)
-            out += headline_problems(df, claims)
+            out += _label_problems("robust", apply_labels(claims, df), claims)
+            if "headline" in claims.columns:  # (apply_headlines, experiments.claims.headline)
+                out += _label_problems("headline", apply_headlines(claims, df), claims)
     return out
 
 
@@ -143,29 +144,15 @@ def _claims_agree(default: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
     return out
 
 
-def robust_problems(mv: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
-    """``claims.csv``'s ``robust`` labels against the ones the multiverse table gives."""
-    want = apply_labels(claims, mv).set_index("claim")["robust"]
-    got = claims.set_index("claim")["robust"].fillna("")
+def _label_problems(col: str, want: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
+    """``claims.csv``'s column ``col`` against ``want``'s (the labels the multiverse gives)."""
+    wanted = want.set_index("claim")[col]
+    got = claims.set_index("claim")[col]
+    got = got.fillna("") if col == "robust" else got
     return [
-        f"claims.csv {c}: robust = {got[c]!r}, the multiverse gives {want[c]!r}"
+        f"claims.csv {c}: {col} = {got[c]!r}, the multiverse gives {wanted[c]!r}"
         for c in got.index
-        if got[c] != want[c]
-    ]
-
-
-def headline_problems(mv: pd.DataFrame, claims: pd.DataFrame) -> list[str]:
-    """``claims.csv``'s ``headline`` against the one the multiverse table gives
-    (:func:`experiments.claims.headline.apply_headlines`); none for a claims.csv without
-    the column."""
-    if "headline" not in claims.columns:
-        return []
-    want = apply_headlines(claims, mv).set_index("claim")["headline"]
-    got = claims.set_index("claim")["headline"]
-    return [
-        f"claims.csv {c}: headline = {got[c]!r}, the multiverse gives {want[c]!r}"
-        for c in got.index
-        if got[c] != want[c]
+        if got[c] != wanted[c]
     ]
 
 
