@@ -284,19 +284,17 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--with-test", action="store_true",
                         help="--commands: make test too, wall and CPU")  # fmt: skip
     args = parser.parse_args(argv)
-    if args.commands:
-        numbers = print_commands(args.repeat, args.with_test)
+    if args.commands or args.qp:
+        what, numbers = (
+            ("commands", print_commands(args.repeat, args.with_test))
+            if args.commands
+            else ("qp_path", print_qp(args.repeat))
+        )
         if args.json:
-            print(json.dumps({"commands": numbers}, sort_keys=True))
-        return
-    if args.qp:
-        table = print_qp(args.repeat)
-        if args.json:
-            print(json.dumps({"qp_path": table}, sort_keys=True))
+            print(json.dumps({what: numbers}, sort_keys=True))
         return
     S, rep = args.batch_size, args.repeat
-    out: dict[str, Any] = {"batch_size": S, "cpu_count": os.cpu_count()}
-    out["machine"] = machine()
+    out: dict[str, Any] = {"batch_size": S, "cpu_count": os.cpu_count(), "machine": machine()}
     out["load_average_start"] = os.getloadavg()[0]
     print(f"machine: {out['machine']}")
     print(f"load average (1 min) at the start: {out['load_average_start']:.2f}")
@@ -307,9 +305,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         single[name], single_s[name] = single_times(name, rep)
         batch[name] = batch_us(name, S, max(1, rep // 2))
         print(f"{name:18s} {single[name]:17.1f} {single_s[name]:13.3f} {batch[name]:26.3f}")
-    out["single_us_per_sample"] = single
-    out["single_run_s"] = single_s
-    out["batch_us_per_run_sample"] = batch
+    out.update(single_us_per_sample=single, single_run_s=single_s, batch_us_per_run_sample=batch)
     worst = max(single_s, key=single_s.__getitem__)
     fig3 = batch.get(GROWTH_CASE, float("nan"))
     print(
