@@ -265,19 +265,8 @@ def _multiverse_select(ref: pd.DataFrame, ctx: Context) -> pd.DataFrame:
 
 # --- The table of products -------------------------------------------------------------------
 
-SWEEP_KEYS = (
-    "plant",
-    "case",
-    "controller",
-    "tuning",
-    "Ts_min",
-    "noise_std",
-    "dead_zone",
-    "lam",
-    "forgetting",
-    "orders",
-    "seed",
-)
+SWEEP_KEYS = ("plant", "case", "controller", "tuning", "Ts_min", "noise_std", "dead_zone")
+SWEEP_KEYS += ("lam", "forgetting", "orders", "seed")
 """The columns that name a row of a claims sweep (each sweep has some of them)."""
 
 PRODUCTS: tuple[Product, ...] = (

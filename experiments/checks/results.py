@@ -177,17 +177,12 @@ def check_product(product: Product, ctx: Context, only: Sequence[str] | None = N
         for rel in sorted(set(only or ()) | committed | generated):
             if not wanted(rel):
                 continue
+            where = _label(results_dir, rel)
             if rel not in committed:
-                print(
-                    f"{_label(results_dir, rel)}: committed file missing (the re-run writes "
-                    f"it: {product.make})"
-                )
+                print(f"{where}: committed file missing (the re-run writes it: {product.make})")
                 status = 1
             elif rel not in generated:
-                print(
-                    f"{_label(results_dir, rel)}: committed, but the re-run does not write "
-                    "it any more"
-                )
+                print(f"{where}: committed, but the re-run does not write it any more")
                 status = 1
             else:
                 status |= check_file(rel, results_dir / rel, out / rel, product, ctx)
@@ -197,21 +192,21 @@ def check_product(product: Product, ctx: Context, only: Sequence[str] | None = N
 def _consistency(product: Product, results_dir: Path, rel: str) -> int:
     """Print the whole-file consistency problems of ``rel`` (or one line: consistent)."""
     assert product.problems is not None
-    df = read_csv(results_dir / rel)
+    df, where = read_csv(results_dir / rel), _label(results_dir, rel)
     problems = product.problems(df, results_dir)
     for line in problems[:MAX_ROWS]:
-        print(f"{_label(results_dir, rel)}: {line}")
+        print(f"{where}: {line}")
     if len(problems) > MAX_ROWS:
-        print(f"{_label(results_dir, rel)}: … and {len(problems) - MAX_ROWS} more problems")
+        print(f"{where}: … and {len(problems) - MAX_ROWS} more problems")
     if problems:
-        print(f"{_label(results_dir, rel)}: {len(problems)} problems in the committed file")
+        print(f"{where}: {len(problems)} problems in the committed file")
         return 1
     if "ledger" not in df.columns:  # not the multiverse: nothing more to say
-        print(f"{_label(results_dir, rel)}: consistent")
+        print(f"{where}: consistent")
         return 0
     n_read = df[["ledger", "option"]].drop_duplicates().shape[0]
     print(
-        f"{_label(results_dir, rel)}: consistent ({n_read} readings x "
+        f"{where}: consistent ({n_read} readings x "
         f"{df['claim'].nunique()} claims-table rows, {int(df['seeds'].iloc[0])} seeds; every "
         "verdict follows from its n and n_pass)"
     )

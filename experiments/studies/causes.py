@@ -53,27 +53,9 @@ SHOWN, NOT_SHOWN = "shown", "not shown"
 SUPPORTED, PARTLY, REFUTED, OPEN = "supported", "partly", "refuted", "open"
 STATUSES = (SUPPORTED, PARTLY, REFUTED, OPEN)
 P_LEVEL = 0.05  # the tests' two-sided significance level
-COLUMNS = [
-    "cause",
-    "explains",
-    "statement",
-    "counterfactual",
-    "seeds",
-    "measure",
-    "with_cause",
-    "without_cause",
-    "effect",
-    "threshold",
-    "event",
-    "events_with",
-    "events_without",
-    "test",
-    "p_value",
-    "others",
-    "verdict",
-    "status",
-    "citation",
-]
+COLUMNS = ["cause", "explains", "statement", "counterfactual", "seeds", "measure"]
+COLUMNS += ["with_cause", "without_cause", "effect", "threshold", "event", "events_with"]
+COLUMNS += ["events_without", "test", "p_value", "others", "verdict", "status", "citation"]
 
 
 def status(o: Outcome) -> str:

@@ -25,16 +25,8 @@ from ..paper.ledger import LEDGER, config_value
 from .readings import primary_by_group, switch_of
 
 LEDGER_CSV = "ledger.csv"  # results/<this>
-LEDGER_COLUMNS = (
-    "id",
-    "value",
-    "overrides",
-    "quote",
-    "support",
-    "specific",
-    "primary",
-    "primary_on",
-)
+LEDGER_COLUMNS = ("id", "value", "overrides", "quote", "support", "specific", "primary")
+LEDGER_COLUMNS += ("primary_on",)
 
 
 def _overrides(entry: str, value: str) -> str:
