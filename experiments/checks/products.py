@@ -183,13 +183,8 @@ def _limit_bounds_problems(df: pd.DataFrame, results_dir: Path) -> list[str]:
 
 # --- The multiverse --------------------------------------------------------------------------
 
-MULTIVERSE_SUBSET = (
-    "A14 root_rule=nearest",
-    "X1 threshold=closed_loop",
-    "X2 window=20",
-    "X3 cuts=0.8/0.2",
-    "X4 floor=zero",
-)
+MULTIVERSE_SUBSET = ("A14 root_rule=nearest", "X1 threshold=closed_loop", "X2 window=20",
+                     "X3 cuts=0.8/0.2", "X4 floor=zero")  # fmt: skip
 """The readings that ``make test`` re-runs, with the default reading, on the claims of
 :data:`MULTIVERSE_CLAIMS`: A14, the reading the disturbance rows' labels name (it runs
 NLGPC again and reuses the default's GPC runs), and one option of each analysis choice

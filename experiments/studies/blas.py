@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import itertools
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -36,12 +37,8 @@ def _openblas_controls() -> list[tuple[ctypes._CFuncPtr, ctypes._CFuncPtr]]:
             lib = ctypes.CDLL(path)
         except OSError:
             continue
-        for name in (
-            "scipy_openblas_{}_num_threads64_",
-            "scipy_openblas_{}_num_threads",
-            "openblas_{}_num_threads64_",
-            "openblas_{}_num_threads",
-        ):
+        for prefix, suffix in itertools.product(("scipy_openblas", "openblas"), ("64_", "")):
+            name = f"{prefix}_{{}}_num_threads{suffix}"
             get = getattr(lib, name.format("get"), None)
             put = getattr(lib, name.format("set"), None)
             if get is not None and put is not None:
