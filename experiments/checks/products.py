@@ -1,11 +1,6 @@
-"""What ``experiments.checks.results`` re-runs: the table of products, each a computation
-and the committed files it writes, with the columns that name a row of each.
-
-Each entry's ``write`` re-runs the computation into a temporary folder through the same
-writer as ``make results`` / ``make studies`` / ``make multiverse``; ``select`` picks the
-committed rows a partial re-run repeats (the multiverse subset, the yardsticks' best
-starts); ``problems`` is a whole-file consistency check
-(:func:`experiments.checks.consistency.multiverse_problems`).
+"""What ``experiments.checks.results`` re-runs: the table of products (:class:`Product`),
+each a computation and the committed files it writes, with the columns that name a row of
+each, through the same writer as ``make results`` / ``make studies`` / ``make multiverse``.
 """
 
 from __future__ import annotations
