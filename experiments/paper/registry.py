@@ -164,32 +164,17 @@ REGISTRY: tuple[Experiment, ...] = (
         "nlgpc",
         NLGPC,
     ),
-    Experiment(
-        "model2_gpc_lam1",
-        None,
-        "Adaptive GPC on model 2, heavily penalised (the best λ of the sweep)",
-        _BEST.format(claim="C2"),
-        "model2",
-        "gpc",
-        GPC_BEST,
-    ),
-    Experiment(
-        "model3_gpc_lam1",
-        None,
-        "Adaptive GPC on model 3, heavily penalised (the best λ of the sweep)",
-        _BEST.format(claim="C3"),
-        "model3",
-        "gpc",
-        GPC_BEST,
-    ),
-    Experiment(
-        "model4_gpc_lam1",
-        None,
-        "Adaptive GPC on model 4, heavily penalised (the best λ of the sweep)",
-        _BEST.format(claim="C4"),
-        "model4",
-        "gpc",
-        GPC_BEST,
+    *(
+        Experiment(
+            f"model{k}_gpc_lam1",
+            None,
+            f"Adaptive GPC on model {k}, heavily penalised (the best λ of the sweep)",
+            _BEST.format(claim=f"C{k}"),
+            f"model{k}",
+            "gpc",
+            GPC_BEST,
+        )
+        for k in (2, 3, 4)
     ),
 )
 EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in REGISTRY}
