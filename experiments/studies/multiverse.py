@@ -293,11 +293,6 @@ def main(argv: Sequence[str] | None = None) -> None:
         raise ConfigError(
             f"--cache: {a.cache} is a file; give a directory (make multiverse: .cache/runs)"
         )
-    with cache.enabled(a.cache):
-        _main(a)
-
-
-def _main(a: argparse.Namespace) -> None:
     own = read_claims_seeds(RESULTS) or range(DEFAULT_SEEDS)  # the claims' seeds
     if a.seeds is not None and a.seeds < 1:
         raise ConfigError(f"--seeds: must be >= 1, got {a.seeds}")
@@ -307,15 +302,16 @@ def _main(a: argparse.Namespace) -> None:
     if len(seeds) != len(own) and (RESULTS / "claims.csv").exists():
         default_table = pd.read_csv(RESULTS / "claims.csv")
         default_table.attrs["seeds"] = len(own)
-    if a.readings is None:
-        df = run_multiverse(seeds, a.workers, default_table=default_table)
-    else:
-        df = _run_some(a.readings, seeds, a.workers)
-    write(df)
-    print(flips(df).to_string(index=False))
-    if cache.active() is not None:
-        hit, miss = cache.counts()
-        print(f"cache {cache.active()}: {hit} of {hit + miss} claims tasks given again")
+    with cache.enabled(a.cache):
+        if a.readings is None:
+            df = run_multiverse(seeds, a.workers, default_table=default_table)
+        else:
+            df = _run_some(a.readings, seeds, a.workers)
+        write(df)
+        print(flips(df).to_string(index=False))
+        if cache.active() is not None:
+            hit, miss = cache.counts()
+            print(f"cache {cache.active()}: {hit} of {hit + miss} claims tasks given again")
     print(f"multiverse: {time.perf_counter() - t0:.0f} s in all")
 
 
