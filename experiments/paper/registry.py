@@ -164,37 +164,20 @@ REGISTRY: tuple[Experiment, ...] = (
         "nlgpc",
         NLGPC,
     ),
-    Experiment(
-        "model2_gpc_lam1",
-        None,
-        "Adaptive GPC on model 2, heavily penalised (the best λ of the sweep)",
-        _BEST.format(claim="C2"),
-        "model2",
-        "gpc",
-        GPC_BEST,
-    ),
-    Experiment(
-        "model3_gpc_lam1",
-        None,
-        "Adaptive GPC on model 3, heavily penalised (the best λ of the sweep)",
-        _BEST.format(claim="C3"),
-        "model3",
-        "gpc",
-        GPC_BEST,
-    ),
-    Experiment(
-        "model4_gpc_lam1",
-        None,
-        "Adaptive GPC on model 4, heavily penalised (the best λ of the sweep)",
-        _BEST.format(claim="C4"),
-        "model4",
-        "gpc",
-        GPC_BEST,
+    *(
+        Experiment(
+            f"model{k}_gpc_lam1",
+            None,
+            f"Adaptive GPC on model {k}, heavily penalised (the best λ of the sweep)",
+            _BEST.format(claim=f"C{k}"),
+            f"model{k}",
+            "gpc",
+            GPC_BEST,
+        )
+        for k in (2, 3, 4)
     ),
 )
 EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in REGISTRY}
-# claim → the plant whose GPC λ sweep decides the best λ of its GPC_BEST run
-BEST_LAMBDA_CLAIM = {"model2": "C2", "model3": "C3", "model4": "C4"}
 
 
 def comparison(plant: str) -> tuple[Experiment, ...]:

@@ -1,44 +1,24 @@
 """Disturbances beyond model error (claim C5): does NLGPC remove the offset after an
 unmeasured load and recover after a drift of the plant? GPC compared.
 
-Scenarios (:data:`experiments.claims.scenarios.SCENARIOS`, one definition with the
-claims'), each on the usual setpoint schedule (A2: 1 ↔ 0 every 50
-samples; the CSTR 473 ↔ 463 K), :data:`N_SEEDS` seeds, the batched engine:
-
-- ``load_step``: an unmeasured output step of +0.2 (20 % of the setpoint span) at
-  t = 125, mid-segment (``plant.load_step``), models 2, 3, 4;
-- ``drift_up`` / ``drift_down``: the nonlinear gain B_2 ramps from nominal to 1.5× /
-  0.5× between t = 50 and t = 200 (``plant.drift``), models 2, 3, 4;
-- ``Ti_step``: the CSTR's feed temperature steps from 456 to 458 K at t = 125
-  (``plant.Ti_step``; a step down to 451 K would put the 473 K setpoint's steady feed
-  below the 1e4 kg/h bound, i.e. out of any controller's reach).
-
-"After" is every setpoint segment that starts at or after the first setpoint change
-once the disturbance has reached its final value (t >= 150 for the steps at t = 125,
-t >= 200 for the drifts that end at t = 200). Per run the *offset after* is the
-largest |steady-state offset| of those segments (method §13 windows,
-:func:`nlgpc.metrics.segment_offsets`); the same run without the disturbance gives
-the reference.
+The scenarios (:data:`experiments.claims.scenarios.SCENARIOS`, one definition with the
+claims': an output step, a drift of the nonlinear gain B_2 up and down on models 2–4, a
+feed-temperature step on the CSTR), each on the usual setpoint schedule, :data:`N_SEEDS`
+seeds, the batched engine. Per run the *offset after* is the largest |steady-state offset|
+of the setpoint segments that start once the disturbance has reached its final value
+(method §13 windows, :func:`offsets_after`); the same run without the disturbance gives
+the reference. ``results/disturbances.csv``: docs/data.md, section (o).
 
 This study gives no verdict: each (scenario, model, controller) is judged once, by the
-claims table, over the claims' seeds (``C5-load-model2``, ``C5-load-model2-gpc`` …,
-:mod:`experiments.claims.disturbance`). Its rows are the medians behind the figure:
-how many seeds the disturbance made unstable that are stable without it
-(``new_unstable``), the median offset after (an unstable seed counting ``inf``) with
-and without the disturbance, the floor (``floor_after``: the largest over the
-segments after of the smallest offset any input within the bounds can reach,
-:func:`experiments.claims.disturbance.reachable`) and the run's offset threshold τ
-(:func:`experiments.app.build.run_offset_threshold`). GPC runs at the tuning of
+claims table, over the claims' seeds (``C5-load-model2`` …,
+:mod:`experiments.claims.disturbance`). Its rows (:func:`scenario_rows`) are the medians
+behind the figure. GPC runs at the tuning of
 :data:`experiments.claims.scenarios.GPC_SETTINGS`: Table 1's where that is stable (the
 CSTR) and the heavily penalised λ = 1 on models 2–4, where Table 1's λ = 1e-4 leaves the
 envelope within a few samples (results/yardsticks.csv).
 
-The figure ``figures/disturbances.{png,pdf}`` (:func:`draw`) shows, per scenario and
-model, the median output over the seeds and its 10–90 % band for NLGPC and GPC with
-the disturbance, the setpoint, when the disturbance acts and the ±τ band of the "after"
-region. It is drawn from the same batches as the table (:func:`run_all`: each
-configuration is run once; the rows and the per-sample bands, :func:`band_frame`, are
-both computed from those batches).
+The figure ``figures/disturbances.{png,pdf}`` (:func:`draw`) is drawn from the same
+batches as the table (:func:`run_all`: each configuration is run once).
 
     python -m experiments.studies.disturbances  # results/disturbances.csv, figures/disturbances.*
 
@@ -144,6 +124,10 @@ def scenario_rows(
 ) -> list[dict[str, object]]:
     """The rows of one scenario: per model, NLGPC (the sub-claim) and GPC.
 
+    How many seeds the disturbance made unstable that are stable without it
+    (``new_unstable``), the median offset after (an unstable seed counting ``inf``) with
+    and without the disturbance, the floor (``floor_after``, :func:`floor_after`) and the
+    run's offset threshold τ (:func:`experiments.app.build.run_offset_threshold`).
     ``runs`` are the batches of :func:`scenario_runs` (run here when not given).
     """
     runs = scenario_runs(sc, seeds) if runs is None else runs
@@ -225,11 +209,6 @@ def run_all(
         rows += scenario_rows(sc, seeds, runs)
         bands.append(band_frame(sc, runs))
     return pd.DataFrame(rows), pd.concat(bands, ignore_index=True)
-
-
-def disturbances(seeds: Sequence[int] = range(N_SEEDS)) -> pd.DataFrame:
-    """Every scenario of :data:`SCENARIOS` (the table only)."""
-    return run_all(seeds)[0]
 
 
 COLORS = {"nlgpc": "#1f4e9c", "gpc": "#b2182b"}

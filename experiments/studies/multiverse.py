@@ -8,16 +8,11 @@ offset threshold, the offset window, the verdict rule's cut-offs, the disturbanc
 floor; :data:`experiments.claims.analysis.ANALYSIS_SWITCHES`) are switches too:
 they re-judge the default reading's stored per-seed records, with no new runs.
 
-A switch is a set of config settings plus the plants and controllers it applies
-to (:data:`experiments.studies.readings.SWITCHES`, with a reason per option). A run
-gets a switch's settings only if its composed config holds every key, its plant
-and controller are among the switch's, and the run does not set one of the keys
-itself (a claim that sweeps a key, e.g. C6's Ts × dead-zone grid, keeps its
-sweep). The run is then filed under its own key, so the claim code is the same;
-a run the switch does not reach is the default reading's run, reused (same key,
-same seeds: the same numbers), not run again. Every switch of :data:`SWITCHES`
-is run, so a reading added there reaches the CSV, the robustness labels and the
-report with no other edit.
+The switches are :data:`experiments.studies.readings.SWITCHES`. A run gets a switch's
+settings only where :func:`~experiments.studies.readings.applies` (a claim that sweeps a
+key, e.g. C6's Ts × dead-zone grid, keeps its sweep) and is then filed under its own key,
+so the claim code is the same; a run the switch does not reach is the default reading's
+run, reused (same key, same seeds: the same numbers), not run again.
 
     python -m experiments.studies.multiverse [--seeds N] [--workers 2] [--readings ID,...]
     # writes results/multiverse.csv, figures/multiverse.{png,pdf},
@@ -27,16 +22,11 @@ The seeds are the claims' (``results/claims_seeds.json``) unless ``--seeds`` say
 otherwise; with fewer, the default reading's rows are taken from ``claims.csv`` (one
 verdict per row) and the other readings' ``seeds`` column says how many they had.
 
-``results/multiverse.csv``: one row per (reading, claims-table row) with the
-verdict, ``n``, ``n_pass``, the median and q10/q90 of the row's metric,
-``default`` (true for the default reading), ``applied`` (whether the switch
-reached any run of that row; if not, the row repeats the default's; an analysis
-choice re-judges every row) and ``seeds`` (noise seeds per stochastic run).
-:func:`experiments.claims.robust.flips` says which readings change which
-verdicts and :func:`experiments.claims.robust.labels` turns them into
-``claims.csv``'s ``robust`` column: ``make multiverse`` then relabels
-``claims.csv`` (:mod:`experiments.claims.assemble`, the one place that assembles
-it); the study itself writes only its CSV and figures.
+``results/multiverse.csv`` (its columns: docs/data.md, section (p)) has one row per
+(reading, claims-table row). :func:`experiments.claims.robust.flips` says which readings
+change which verdicts and :func:`experiments.claims.robust.labels` turns them into
+``claims.csv``'s ``robust`` column: ``make multiverse`` then relabels ``claims.csv``
+(:mod:`experiments.claims.assemble`); the study itself writes only its CSV and figures.
 
 The joint primary readings (:data:`~experiments.studies.readings.JOINT_READINGS`,
 ``ledger`` = ``joint``, ``option`` = ``P1[A1 default; A4 future_x=zero; …]``) come after
@@ -52,9 +42,11 @@ the study's order (:func:`splice`), every other row as it is.
 from __future__ import annotations
 
 import argparse
+import functools
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
@@ -80,56 +72,29 @@ from .readings import (
     joint_settings,
 )
 
-__all__ = [
-    "DEFAULT",
-    "JOINT",
-    "JOINT_READINGS",
-    "SWITCHES",
-    "Applier",
-    "JointApplier",
-    "Switch",
-    "applies",
-    "order",
-    "run_multiverse",
-    "splice",
-    "write",
-]
-
 Reading = Switch | AnalysisSwitch | JointReading
 
 
 class Applier:
-    """The ``extra`` of :func:`~experiments.claims.evaluate.evaluate_claims` for one switch.
+    """The ``extra`` of :func:`~experiments.claims.evaluate.evaluate_claims` for one reading:
+    ``settings(key)`` (a switch's where it applies, a joint reading's
+    :func:`~experiments.studies.readings.joint_settings`); records the keys it gave any
+    setting (``applied``)."""
 
-    Records the keys it applied the switch to (``applied``).
-    """
-
-    def __init__(self, switch: Switch) -> None:
-        self.switch = switch
+    def __init__(self, settings: Callable[[RunKey], tuple[tuple[str, Value], ...]]) -> None:
+        self.settings = settings
         self.applied: set[RunKey] = set()
 
     def __call__(self, key: RunKey) -> tuple[tuple[str, Value], ...]:
-        if not applies(self.switch, key):
-            return ()
-        self.applied.add(key)
-        return self.switch.settings
-
-
-class JointApplier:
-    """The ``extra`` of one joint reading (:func:`~experiments.studies.readings.joint_settings`).
-
-    Records the keys it gave any setting (``applied``).
-    """
-
-    def __init__(self, joint: JointReading) -> None:
-        self.joint = joint
-        self.applied: set[RunKey] = set()
-
-    def __call__(self, key: RunKey) -> tuple[tuple[str, Value], ...]:
-        out = joint_settings(self.joint, key)
+        out = self.settings(key)
         if out:
             self.applied.add(key)
         return out
+
+
+def _switched(sw: Switch, key: RunKey) -> tuple[tuple[str, Value], ...]:
+    """A switch's settings for the run ``key``: all of them where it applies, else none."""
+    return sw.settings if applies(sw, key) else ()
 
 
 def _rows(table: pd.DataFrame, reading: Reading | None, seeds: int,
@@ -162,22 +127,12 @@ def _rows(table: pd.DataFrame, reading: Reading | None, seeds: int,
     return out
 
 
-def reusing(cache: dict[RunKey, pd.DataFrame]):  # type: ignore[no-untyped-def]
-    """An executor that takes a task's records from ``cache`` (the default reading's, same
-    seeds) when its key is there, and runs the others."""
-
-    def run(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
-        todo = [t for t in tasks if t.key not in cache]
-        out = execute(todo, workers) if todo else {}
-        return {t.key: cache[t.key] if t.key in cache else out[t.key] for t in tasks}
-
-    return run
-
-
 def memo(cache: dict[RunKey, pd.DataFrame], done: dict[Task, pd.DataFrame],
          counts: dict[str, int]):  # type: ignore[no-untyped-def]  # fmt: skip
-    """As :func:`reusing`, and a task run before (``done``, shared by the joint readings:
-    same key, same seeds) is given again; ``counts`` tallies ``run``/``reused``."""
+    """An executor that takes a task's records from ``cache`` (the default reading's, same
+    seeds) when its key is there, or from ``done`` when run before (shared by the joint
+    readings: same key, same seeds), and runs the others; ``counts`` tallies
+    ``run``/``reused``."""
 
     def run(tasks: Sequence[Task], workers: int) -> dict[RunKey, pd.DataFrame]:
         todo = [t for t in tasks if t.key not in cache and t not in done]
@@ -277,37 +232,30 @@ def run_multiverse(
     rows = _rows(shown, None, n_default or len(seeds), None) if with_default else []
     print(f"multiverse: default: {time.perf_counter() - t0:.1f} s", flush=True)
     errors: list[str] = []
-    for sw in progress(list(switches), desc="multiverse: readings"):
+    done: dict[Task, pd.DataFrame] = {}
+    counts: dict[str, int] = {}
+
+    def reading_rows(r: Switch | JointReading, name: str, settings: Any, run: Any) -> None:
+        """One switch's or joint reading's rows, its runs made by the executor ``run``."""
         t0 = time.perf_counter()
-        applier = Applier(sw)
+        applier = Applier(settings)
         try:
-            f = run_claims(seeds=seeds, workers=workers, extra=applier,
-                           execute_fn=reusing(frames), **kw)  # fmt: skip
+            f = run_claims(seeds=seeds, workers=workers, extra=applier, execute_fn=run, **kw)
             table = judge_claims(f, **kw).table
         except Exception as e:  # a reading that cannot be run is recorded, not fatal
-            print(f"multiverse: {sw.label}: {type(e).__name__}: {e}", flush=True)
-            errors.append(f"{sw.label}: {type(e).__name__}: {e}")
-            continue
-        rows += _rows(table, sw, len(seeds), applier.applied)
-        print(f"multiverse: {sw.label}: {time.perf_counter() - t0:.1f} s", flush=True)
+            print(f"multiverse: {name}: {type(e).__name__}: {e}", flush=True)
+            errors.append(f"{name}: {type(e).__name__}: {e}")
+            return
+        rows.extend(_rows(table, r, len(seeds), applier.applied))
+        print(f"multiverse: {name}: {time.perf_counter() - t0:.1f} s", flush=True)
+
+    for sw in progress(list(switches), desc="multiverse: readings"):
+        reading_rows(sw, sw.label, functools.partial(_switched, sw), memo(frames, {}, {}))
     for asw in analysis_switches:
         table = judge_claims(frames, analysis=asw.analysis, **kw).table
         rows += _rows(table, asw, len(seeds), None)
-    done: dict[Task, pd.DataFrame] = {}
-    counts: dict[str, int] = {}
     for jr in joints:
-        t0 = time.perf_counter()
-        japp = JointApplier(jr)
-        try:
-            f = run_claims(seeds=seeds, workers=workers, extra=japp,
-                           execute_fn=memo(frames, done, counts), **kw)  # fmt: skip
-            table = judge_claims(f, **kw).table
-        except Exception as e:  # recorded, not fatal, as a switch
-            print(f"multiverse: {jr.name}: {type(e).__name__}: {e}", flush=True)
-            errors.append(f"{jr.name}: {type(e).__name__}: {e}")
-            continue
-        rows += _rows(table, jr, len(seeds), japp.applied)
-        print(f"multiverse: {jr.name}: {time.perf_counter() - t0:.1f} s", flush=True)
+        reading_rows(jr, jr.name, functools.partial(joint_settings, jr), memo(frames, done, counts))
     if joints:
         print(f"multiverse: joint readings: {counts.get('run', 0)} tasks run, "
               f"{counts.get('reused', 0)} given again", flush=True)  # fmt: skip
@@ -324,11 +272,6 @@ def write(df: pd.DataFrame, results_dir: Path = RESULTS, figures_dir: Path = FIG
     one = df[df["ledger"] != JOINT]  # the figures show one entry at a time
     plot_grid(one, figures_dir / "multiverse.png")
     plot_spec_curve(one, figures_dir / "multiverse_spec_curve.png")
-
-
-def claims_seeds(results_dir: Path = RESULTS) -> range:
-    """The seeds of ``results_dir/claims.csv`` (its record), the claims' default without one."""
-    return read_claims_seeds(results_dir) or range(DEFAULT_SEEDS)
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -350,12 +293,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         raise ConfigError(
             f"--cache: {a.cache} is a file; give a directory (make multiverse: .cache/runs)"
         )
-    with cache.enabled(a.cache):
-        _main(a)
-
-
-def _main(a: argparse.Namespace) -> None:
-    own = claims_seeds()
+    own = read_claims_seeds(RESULTS) or range(DEFAULT_SEEDS)  # the claims' seeds
     if a.seeds is not None and a.seeds < 1:
         raise ConfigError(f"--seeds: must be >= 1, got {a.seeds}")
     seeds = own if a.seeds is None else range(own.start, own.start + a.seeds)
@@ -364,15 +302,16 @@ def _main(a: argparse.Namespace) -> None:
     if len(seeds) != len(own) and (RESULTS / "claims.csv").exists():
         default_table = pd.read_csv(RESULTS / "claims.csv")
         default_table.attrs["seeds"] = len(own)
-    if a.readings is None:
-        df = run_multiverse(seeds, a.workers, default_table=default_table)
-    else:
-        df = _run_some(a.readings, seeds, a.workers)
-    write(df)
-    print(flips(df).to_string(index=False))
-    if cache.active() is not None:
-        hit, miss = cache.counts()
-        print(f"cache {cache.active()}: {hit} of {hit + miss} claims tasks given again")
+    with cache.enabled(a.cache):
+        if a.readings is None:
+            df = run_multiverse(seeds, a.workers, default_table=default_table)
+        else:
+            df = _run_some(a.readings, seeds, a.workers)
+        write(df)
+        print(flips(df).to_string(index=False))
+        if cache.active() is not None:
+            hit, miss = cache.counts()
+            print(f"cache {cache.active()}: {hit} of {hit + miss} claims tasks given again")
     print(f"multiverse: {time.perf_counter() - t0:.0f} s in all")
 
 

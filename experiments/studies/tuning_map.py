@@ -12,12 +12,9 @@ best tuning per model with NLGPC at Table 1's tuning on the same seeds.
 Time: 418 tunings × 20 seeds per model; measured 52 s wall on 2 cores at load ~3 (the
 test suite running beside it), about half of it the Nu = 2 sub-grid (:data:`GRID_NU2`).
 
-Writes ``results/gpc_tuning_map.csv`` (one row per model and tuning: the tuning
-columns, ``seeds``, ``unstable_frac``, ``median_iae_post``, ``median_offset_post``),
-``results/gpc_best_vs_nlgpc.csv``, ``results/gpc_tuning_frontier.csv`` (:func:`frontier`:
-the best tuning per allowed unstable fraction, which the report reads) and
+Writes ``results/gpc_tuning_map.csv``, ``results/gpc_best_vs_nlgpc.csv``,
+``results/gpc_tuning_frontier.csv`` (:func:`frontier`; their columns: docs/data.md) and
 ``figures/gpc_tuning_map.{png,pdf}``.
-Metrics: :mod:`experiments.app.post` (post-start-up window, method §13 offset windows).
 The best tuning is the one with the lowest median post-start-up IAE among the tunings
 that kept every seed stable (:func:`best_tunings`); ties go to the first in grid order.
 """
@@ -112,18 +109,13 @@ QP each sample (method §6.1), which the batched engine runs seed by seed (~0.03
 run), so this axis is sampled more coarsely to keep the map near a minute."""
 
 
-def _grid_structurals(grid: dict[str, tuple]) -> list[Structural]:  # type: ignore[type-arg]
-    return [
-        Structural(N2, Nu, T, orders)
-        for N2, Nu, T, orders in itertools.product(
-            grid["N2"], grid["Nu"], grid["T"], grid["orders"]
-        )
-    ]
-
-
 def structurals() -> list[Structural]:
     """Every structural tuning, in grid order (:data:`GRID`, then :data:`GRID_NU2`)."""
-    return _grid_structurals(GRID) + _grid_structurals(GRID_NU2)
+    return [
+        Structural(*t)
+        for g in (GRID, GRID_NU2)
+        for t in itertools.product(g["N2"], g["Nu"], g["T"], g["orders"])
+    ]
 
 
 def grid_of(st: Structural) -> dict[str, tuple]:  # type: ignore[type-arg]
@@ -187,13 +179,8 @@ def _task(args: tuple[str, Structural, list[int]]) -> list[dict[str, Any]]:
     return run_tuning(*args)
 
 
-def run_model(model: str, seeds: Sequence[int]) -> pd.DataFrame:
-    """The map's rows of one model: every tuning of :data:`GRID` over ``seeds``."""
-    return pd.DataFrame([r for st in structurals() for r in run_tuning(model, st, list(seeds))])
-
-
 def tuning_map(seeds: Sequence[int] = range(N_SEEDS), jobs: int = JOBS) -> pd.DataFrame:
-    """The whole map: :func:`run_model` for each of :data:`MODELS`, ``jobs`` processes.
+    """The whole map: :func:`run_tuning` for each of :data:`MODELS` and tuning, ``jobs`` processes.
 
     Each model's numbers depend only on its seeds, so the map is the same for any ``jobs``.
     """
