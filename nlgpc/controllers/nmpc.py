@@ -132,6 +132,9 @@ def build_solver(
     nlp = {"x": z, "p": casadi.vertcat(yp, up, th, wf, lam), "f": J}
     opts = {
         "print_time": False,
+        # the parameters' multipliers are never read: not computing them after each
+        # solve removes work and changes no iterate
+        "calc_lam_p": False,
         "ipopt.print_level": 0,
         "ipopt.sb": "yes",
         "ipopt.max_iter": maxiter,
@@ -313,12 +316,26 @@ class NMPC:
             out[min(j, nz - 1)] += gj
         return out
 
+    def _terms(
+        self, theta: Array, t: int, z: Array, wf: Array
+    ) -> tuple[float, Array, Array, Array]:
+        """J(z), the predictions ŷ(t+N1) … ŷ(t+N2), their errors ŷ − w and the moves Δu."""
+        tn = self.tuning
+        yhat = self.predict(theta, t, z)[tn.N1 - 1 : tn.N2]
+        e = yhat - wf
+        du = np.diff(np.concatenate(([self.h.u[self.h.index(t) - 1]], z)))
+        return float(e @ e + tn.lam * (du @ du)), yhat, e, du
+
+    def value(self, theta: Array, t: int, z: Array, wf: Array) -> tuple[float, Array]:
+        """J(z) as :meth:`cost` gives it, without the gradient (what :meth:`step` ranks the
+        starts by; inf where it is not finite), and ŷ(t+N1) … ŷ(t+N2) for ``z``."""
+        j, yhat, _, _ = self._terms(theta, t, z, wf)
+        return (j if np.isfinite(j) else np.inf), yhat
+
     def cost(self, theta: Array, t: int, z: Array, wf: Array) -> tuple[float, Array]:
         """J(z) of the module docstring and its gradient (``wf`` = w(t+N1) … w(t+N2))."""
         tn = self.tuning
-        e = self.predict(theta, t, z)[tn.N1 - 1 : tn.N2] - wf
-        du = np.diff(np.concatenate(([self.h.u[self.h.index(t) - 1]], z)))
-        j = float(e @ e + tn.lam * (du @ du))
+        j, _, e, du = self._terms(theta, t, z, wf)
         # ∂Σ Δu²/∂z_l = 2 Δu_l − 2 Δu_{l+1}
         gdu = 2.0 * du
         gdu[:-1] -= 2.0 * du[1:]
@@ -373,24 +390,25 @@ class NMPC:
         starts = self.candidates(u_prev)
         fallback = ""
         with np.errstate(all="ignore"):
-            j0 = self.cost(theta, t, starts[0], wf)[0]
-            best, jbest, capped = starts[0], np.inf, False
+            j0, yhat0 = self.value(theta, t, starts[0], wf)
+            best, jbest, capped, yhat = starts[0], np.inf, False, yhat0
             for i, z0 in enumerate(starts):
                 if any(np.array_equal(z0, s0) for s0 in starts[:i]):
                     self.repeat(starts, i)  # its twin's solve, J and record: nothing new
                     continue
                 z, cap = self.solve(z0, p)
                 z = np.clip(z, self.lo, self.hi)
-                jz = self.cost(theta, t, z, wf)[0] if np.all(np.isfinite(z)) else np.inf
-                if jz < jbest:
-                    best, jbest, capped = z, jz, cap
+                if np.all(np.isfinite(z)):
+                    jz, yz = self.value(theta, t, z, wf)
+                    if jz < jbest:
+                        best, jbest, capped, yhat = z, jz, cap, yz
             if not jbest <= j0:  # the start is kept; flagged unless only round-off
                 if not jbest <= j0 + ROUND_REL * j0 + ROUND_ABS:
                     fallback = FALLBACK_OPTIMIZER
-                best = starts[0]
+                best, yhat = starts[0], yhat0
             elif capped:
                 fallback = FALLBACK_CAP
-            self.yhat = self.predict(theta, t, best)[tn.N1 - 1 : tn.N2]
+            self.yhat = yhat  # the predictions of the input applied, made when J was
         self.log.step_seconds.append(time.process_time() - t0)
         self._z = best
         u = float(best[0])

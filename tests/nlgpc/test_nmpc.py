@@ -115,6 +115,24 @@ def test_gradient_matches_finite_differences(model: str) -> None:
     np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-8)
 
 
+def test_value_is_costs_j_and_the_predictions_bit_for_bit() -> None:
+    """What the step ranks its starts by (no gradient) is the J of :meth:`NMPC.cost`,
+    and the predictions it returns are :meth:`NMPC.predict`'s on the cost horizon, the
+    same floats (the step keeps them as the applied input's ŷ); a J that is not finite
+    is inf."""
+    plant = HammersteinPlant.paper("model4", noise_var=1e-3)
+    ctl = NMPC(plant.structure, Tuning(N1=2, N2=5, Nu=3, lam=0.1), (-100.0, 100.0))
+    _run(plant, ctl)
+    rng = np.random.default_rng(2)
+    wf, t = np.array([1.0, 1.0, 0.0, 0.0]), 40
+    for z in rng.normal(size=(4, 3)):
+        j, yhat = ctl.value(plant.theta, t, z, wf)
+        assert j == ctl.cost(plant.theta, t, z, wf)[0]
+        assert np.array_equal(yhat, ctl.predict(plant.theta, t, z)[1:5])
+    with np.errstate(all="ignore"):
+        assert ctl.value(plant.theta, t, np.array([np.nan, 0.0, 0.0]), wf)[0] == np.inf
+
+
 def _reference_predict(ctl: NMPC, theta: np.ndarray, t: int, z: np.ndarray) -> np.ndarray:
     """ŷ by the model's own regressor, φ(k)ᵀθ sample by sample, on fresh buffers."""
     h, m, N2 = ctl.h, ctl.structure.max_lag + 1, ctl.tuning.N2
