@@ -19,12 +19,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import lfilter, lfiltic
 
-from nlgpc import rk4
 from nlgpc.plants.cstr import (
     MIN_PER_HOUR,
     CSTRParams,
     CSTRPlant,
-    scalar_held_rhs,
     steady_state_feed,
 )
 from nlgpc.plants.hammerstein import HammersteinPlant
@@ -297,14 +295,31 @@ class SampledReactor:
         ``(n−1, n_sub)`` sub-step start states."""
         u = np.asarray(u, dtype=float)
         n, m, h, p = u.size, self.n_sub, self.h, self.params
-        sub = np.empty((max(n - 1, 0), m))
-        y = np.empty(n)
+        # rk4.substeps of scalar_held_rhs written out in one loop: the same operations in
+        # the same order (the same floats, tests/nlgpc/test_optimal.py), without the
+        # Python calls per stage and sub-step (the limit's hot path on the CSTR)
+        c_q = p.k0 * p.V * p.minus_dH  # as scalar_held_rhs takes them
+        m_dE, R, Ti, mc, Cp = -p.dE, p.R, p.Ti, p.M * p.Cp, p.Cp
+        exp = np.exp
+        h2, h6 = 0.5 * h, h / 6.0  # rk4.step's 0.5 * h * k and h / 6.0 * (…)
+        tape: list[float] = []
         T = self.To0
-        y[0] = T
-        for t in range(n - 1):
-            T = rk4.substeps(scalar_held_rhs(float(u[t]), p), T, h, m, tape=sub[t])
-            y[t + 1] = T
-        return y, sub
+        y = [T]
+        for Fi in u[: max(n - 1, 0)].tolist():
+            fc = Fi * Cp
+            for _ in range(m):
+                tape.append(T)
+                k1 = (fc * (Ti - T) + c_q * float(exp(m_dE / (R * T)))) / mc
+                x = T + h2 * k1
+                k2 = (fc * (Ti - x) + c_q * float(exp(m_dE / (R * x)))) / mc
+                x = T + h2 * k2
+                k3 = (fc * (Ti - x) + c_q * float(exp(m_dE / (R * x)))) / mc
+                x = T + h * k3
+                k4 = (fc * (Ti - x) + c_q * float(exp(m_dE / (R * x)))) / mc
+                T = T + h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            y.append(T)
+        sub = np.asarray(tape, dtype=float).reshape(max(n - 1, 0), m)
+        return np.asarray(y[:n], dtype=float), sub
 
     def adjoint(self, u: Array, tape: object, q: Array) -> Array:
         """``Σ_t q(t) ∂To(t)/∂u(s)`` for s = 0 … n−1 (class docstring)."""

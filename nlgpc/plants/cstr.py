@@ -136,8 +136,9 @@ def held_rhs(Fi: Temperature, p: CSTRParams) -> Callable[[Temperature], Temperat
 def scalar_held_rhs(Fi: float, p: CSTRParams) -> Callable[[float], float]:
     """:func:`held_rhs` for one temperature, in Python floats: the same floats as
     :func:`rhs` (the same operations in the same order, the constant products taken
-    once, the exponential still :func:`numpy.exp`), about five times faster on the
-    hot path of the limit's forward pass (:class:`nlgpc.adjoint.SampledReactor`)."""
+    once, the exponential still :func:`numpy.exp`), about five times faster; the limit's
+    forward pass (:meth:`nlgpc.adjoint.SampledReactor.forward`) writes the same
+    operations out inline."""
     c_q = p.k0 * p.V * p.minus_dH  # k0 V (−ΔH), multiplied left to right as in rhs
     m_dE, R, Ti, mc = -p.dE, p.R, p.Ti, p.M * p.Cp
     fc = float(Fi) * p.Cp

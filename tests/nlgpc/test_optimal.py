@@ -16,6 +16,7 @@ import pytest
 from scipy.optimize import linprog
 
 from experiments.app.io import RESULTS
+from nlgpc import rk4
 from nlgpc.optimal import (
     DifferenceEquation,
     SampledReactor,
@@ -64,6 +65,24 @@ def test_reactor_is_the_plant_bit_for_bit() -> None:
     y, sub = SampledReactor.of(plant).forward(u)
     np.testing.assert_array_equal(y, _plant_outputs(plant, u))
     assert sub.shape == (59, 7)
+
+
+def test_reactor_tape_is_rk4_substeps_of_the_scalar_rhs_bit_for_bit() -> None:
+    """The forward pass writes :func:`nlgpc.rk4.substeps` of
+    :func:`~nlgpc.plants.cstr.scalar_held_rhs` out inline: the same outputs and the same
+    sub-step start states on the tape, float for float."""
+    rng = fresh_rng()
+    plant = CSTRPlant(n_sub=5, Ts_min=0.5)
+    dyn = SampledReactor.of(plant)
+    u = rng.uniform(1e4, 5e4, 30)
+    y, sub = dyn.forward(u)
+    ref_sub = np.empty((u.size - 1, 5))
+    T, ref_y = dyn.To0, [dyn.To0]
+    for t in range(u.size - 1):
+        T = rk4.substeps(scalar_held_rhs(float(u[t]), plant.params), T, dyn.h, 5, tape=ref_sub[t])
+        ref_y.append(T)
+    assert np.array_equal(y, ref_y) and np.array_equal(sub, ref_sub)
+    assert dyn.forward(u[:1])[1].shape == (0, 5)
 
 
 def _directional_fd(model, u: np.ndarray, q: np.ndarray, v: np.ndarray, h: float) -> float:  # type: ignore[no-untyped-def]
