@@ -115,13 +115,17 @@ def test_the_console_never_says_ok_beside_a_failed_status() -> None:
 # --- the memory estimate --------------------------------------------------------------------
 
 
+# The runs are as short as the property allows (tracemalloc makes each ~4 times dearer): the
+# N2 × N2 terms do not grow with samples, so 30 samples hold the same matrices as 50; the
+# per-sample case is long enough (1 000 samples) for its records and the CSV writer's cells
+# to set the peak, which keeps the estimate within 10 times the peak (about 7.5 here).
 @pytest.mark.parametrize(
     "overrides",
     [
-        ["samples=50", "controller.N2=300"],
-        ["samples=50", "controller=gpc", "controller.orders=plant", "controller.N2=300"],
+        ["samples=30", "controller.N2=300"],
+        ["samples=30", "controller=gpc", "controller.orders=plant", "controller.N2=300"],
         ["samples=50", "controller.N2=150", "n_seeds=4"],
-        ["samples=3000"],
+        ["samples=1000"],
         ["samples=60", "plant=cstr", "controller.N2=200"],
     ],
 )
