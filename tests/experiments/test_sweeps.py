@@ -20,6 +20,7 @@ from experiments.app import collect, sweep
 from experiments.app.build import run_config
 from experiments.app.compose import compose_config
 from experiments.app.progress import mode, progress
+from tests.helpers import cli_in_process
 
 ROOT = Path(__file__).resolve().parents[2]
 GRID = ["samples=30", "controller.lam=1e-4,1e-2", "seed=0,1"]
@@ -33,6 +34,12 @@ def multirun(sweep_dir: Path, *args: str, timeout: float = 180) -> subprocess.Co
         text=True,
         timeout=timeout,
     )
+
+
+def multirun_here(sweep_dir: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    """:func:`multirun` in this process (Hydra's basic launcher runs its jobs in-process too):
+    for sweeps that need no interpreter of their own (no kill, no launcher subprocess)."""
+    return cli_in_process("-m", f"hydra.sweep.dir={sweep_dir}", *args, cwd=ROOT)
 
 
 def expected_iae(overrides: list[str]) -> float:
@@ -106,7 +113,7 @@ def _snapshot(job_dir: Path) -> dict[str, tuple[int, bytes]]:
 def test_interrupted_sweep_resumes_and_leaves_finished_jobs_untouched(tmp_path: Path) -> None:
     # without .hydra/ (the job record of the callback is enough); job 2 is refused
     args = ["hydra.output_subdir=null", "samples=30"]
-    out = multirun(tmp_path, *args, "plant.noise_var=1e-3,1e-4,-1,2e-4")
+    out = multirun_here(tmp_path, *args, "plant.noise_var=1e-3,1e-4,-1,2e-4")
     assert out.returncode == 2
     assert not (tmp_path / "0" / ".hydra").exists()
     assert sweep.is_complete(tmp_path / "0") and sweep.is_complete(tmp_path / "1")
@@ -125,7 +132,7 @@ def test_interrupted_sweep_resumes_and_leaves_finished_jobs_untouched(tmp_path: 
 
     # the same sweep with the value fixed: job 0 is reused untouched, job 1 (half-written)
     # and job 2 (changed) are redone, job 3 runs
-    out = multirun(tmp_path, *args, "plant.noise_var=1e-3,1e-4,0,2e-4")
+    out = multirun_here(tmp_path, *args, "plant.noise_var=1e-3,1e-4,0,2e-4")
     assert out.returncode == 0, out.stderr
     assert _snapshot(tmp_path / "0") == before
     assert len(traj.read_bytes()) > 100
@@ -144,7 +151,7 @@ def test_interrupted_sweep_resumes_and_leaves_finished_jobs_untouched(tmp_path: 
     assert "resume: 1 of 4 jobs complete, not launched; launching 3" in out.stdout
 
     # run again on the complete sweep: no job is handed to the launcher at all
-    out = multirun(tmp_path, *args, "plant.noise_var=1e-3,1e-4,0,2e-4")
+    out = multirun_here(tmp_path, *args, "plant.noise_var=1e-3,1e-4,0,2e-4")
     assert out.returncode == 0, out.stderr
     assert "resume: 4 of 4 jobs complete, not launched; launching 0" in out.stdout
     assert "Launching" not in out.stdout + out.stderr  # Hydra's basic launcher's line
