@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd
@@ -12,7 +10,7 @@ import pytest
 from experiments.app.build import ConfigError, build, run_config
 from experiments.app.compose import compose_config
 from experiments.paper.registry import EXPERIMENTS
-from tests.helpers import run_cli
+from tests.helpers import cli_in_process, run_cli
 
 ROOT = Path(__file__).resolve().parents[2]
 CUSTOM = [
@@ -22,16 +20,6 @@ CUSTOM = [
     "plant.d=1",
     "plant.noise_var=1e-4",
 ]
-
-
-def cli(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "experiments.run", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
 
 
 def test_defaults_are_table_1() -> None:
@@ -203,12 +191,14 @@ def test_same_config_same_bytes(tmp_path: Path, monkeypatch, capsys) -> None:
 
 @pytest.mark.slow
 def test_multirun_sweep(tmp_path: Path) -> None:
-    proc = cli(
+    # in this process: Hydra's basic launcher runs the jobs in-process anyway
+    proc = cli_in_process(
         "-m",
         "controller=gpc",
         "controller.lam=1e-2,1",
         "seed=0,1",
         f"hydra.sweep.dir={tmp_path}",
+        cwd=ROOT,
     )
     assert proc.returncode == 0, proc.stderr
     rows = pd.concat(pd.read_csv(p) for p in sorted(tmp_path.glob("*/metrics.csv")))

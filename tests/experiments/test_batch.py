@@ -66,7 +66,8 @@ INDEPENDENCE = [
     ["experiment=fig5", "controller.root_rule=nearest"],
     ["plant=custom", "plant.A=[1,0.022,-0.7991]",
      "plant.B=[[0.029,0.0269],[0.021,0.003],[0.004,0.001]]"],  # n = 3: eigenvalue roots
-    ["plant=model2", "controller=nmpc", "estimator=fixed"],  # one copy per member
+    # one copy per member; 100 samples (two setpoint periods, not four): NMPC is the dearest
+    ["plant=model2", "controller=nmpc", "estimator=fixed", "samples=100"],
 ]  # fmt: skip
 
 
