@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -13,7 +14,7 @@ from omegaconf import OmegaConf
 
 from experiments.app.compose import compose_config
 from experiments.app.csvfile import BadFile
-from experiments.app.io import write_csv, write_text
+from experiments.app.io import RESULTS, write_csv, write_text
 from experiments.paper import figures
 from experiments.paper.band_figure import draw_bands
 from experiments.paper.draw import draw, zoom_limits
@@ -66,12 +67,18 @@ def write_results(
 
 @pytest.fixture(scope="module")
 def paper_results(tmp_path_factory) -> Path:
-    """Every paper run, simulated now and written to a temporary results folder."""
-    from experiments.paper.reproduce import run_paper
+    """Every paper run: metrics.csv, trajectories/ and configs/ in a temporary results folder.
 
-    configs: dict = {}
-    metrics, trajectories = run_paper(configs=configs)
-    return write_results(metrics, trajectories, tmp_path_factory.mktemp("results"), configs)
+    Copied from the committed ones (``make test``'s regression re-runs the paper runs and
+    fails unless the code gives them again), not simulated here (that cost ~5 s of CPU on
+    every pytest-xdist worker running a test of this module). No bands/: a band companion
+    is drawn where a test writes bands.
+    """
+    folder = tmp_path_factory.mktemp("results")
+    shutil.copy(RESULTS / "metrics.csv", folder / "metrics.csv")
+    for name in ("trajectories", "configs"):
+        shutil.copytree(RESULTS / name, folder / name)
+    return folder
 
 
 def synthetic_results(
@@ -405,8 +412,6 @@ def test_draw_all_draws_a_band_companion_where_bands_are_stored(
 ):
     """fig3 with stored bands beside fig4 without: a companion for fig3 only (every figure
     is drawn by test_draw_all_writes_every_figure; two runs show where a companion goes)."""
-    import shutil
-
     few = ("fig3", "fig4")
     monkeypatch.setattr(figures, "EXPERIMENTS", {k: EXPERIMENTS[k] for k in few})
     monkeypatch.setattr(figures, "COMPARISONS", {})
@@ -420,7 +425,6 @@ def test_draw_all_draws_a_band_companion_where_bands_are_stored(
 
 def test_committed_bands_cover_every_run_over_the_claims_seeds():
     """results/bands/<name>.csv: every paper run, over the seeds of claims.csv, 10 ≤ 50 ≤ 90 %."""
-    from experiments.app.io import RESULTS
     from experiments.claims.assemble import read_claims_seeds
 
     seeds = read_claims_seeds(RESULTS)
