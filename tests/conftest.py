@@ -14,6 +14,12 @@ from pathlib import Path
 
 import pytest
 
+# One BLAS thread per process, this one and every subprocess a test starts (set before numpy
+# is imported): pytest-xdist already runs a worker per core, and OpenBLAS's own threads on
+# top of them spin for work (about a quarter more CPU in the optimisation tests, none
+# faster). A user's setting is kept.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 ROOT = Path(__file__).resolve().parent.parent
 _paths = [str(ROOT), *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))]
 os.environ["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(_paths))
