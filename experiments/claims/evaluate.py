@@ -30,31 +30,24 @@ from typing import Any
 import pandas as pd
 
 from ..app.io import RESULTS
-from . import (
-    good_on_bilinear,
-    good_on_cstr,
-    gpc_fails_on_hammerstein,
-    no_steady_state_error,
-    not_restricted,
-    similar_on_linear,
-)
+from . import gpc_fails_on_hammerstein
 from .analysis import DEFAULT as DEFAULT_ANALYSIS
 from .analysis import Analysis, Taus
 from .disturbance import DISTURBANCE_GROUP
-from .evidence import Evaluated, Frames, Judge
+from .evidence import Frames, Judge
 from .execute import Extra, execute, with_extra
-from .keys import RunKey
+from .keys import RunKey, Task
 from .plan import (
     HAMMERSTEIN_PAIRS,
     MAP_GROUP,
     PERSIST_GROUP,
     map_key_of,
-    plan_stage1,
     plan_stage2,
     plan_stage3,
 )
 from .rows import COLUMNS, LEVEL_COLUMNS, build_row, level_rows, summary_row
-from .table import CLAIM_IDS, rows_of
+from .spec import Scope
+from .table import CLAIM_IDS, CLAIMS_TABLE, claim_of, rows_of
 
 
 @dataclass
@@ -102,28 +95,6 @@ def per_seed_rows(claim: str, values: Sequence[float], stable: Sequence[bool]) -
     ]
 
 
-Evaluator = Callable[[Frames, Judge], Evaluated]
-EVALUATORS: dict[str, Evaluator] = {
-    "C1": similar_on_linear.c1,
-    "C2": lambda f, j: gpc_fails_on_hammerstein.c23("C2", f, j),
-    "C3": lambda f, j: gpc_fails_on_hammerstein.c23("C3", f, j),
-    "C4": good_on_bilinear.c4,
-    "C5": no_steady_state_error.c5,
-    "C6": good_on_cstr.c6,
-    "C7": not_restricted.c7,
-}
-# The runs behind each claim's summary ``n``: keys of these experiments (and groups).
-_CLAIM_RUNS: dict[str, Callable[[RunKey], bool]] = {
-    "C1": lambda k: k.experiment in ("fig1", "fig2") and not k.group,
-    "C2": lambda k: k.experiment in ("fig3", "fig4") and k.group in ("", PERSIST_GROUP),
-    "C3": lambda k: k.experiment in ("fig5", "fig6") and k.group in ("", PERSIST_GROUP),
-    "C4": lambda k: k.experiment in ("fig7", "model4_gpc") and not k.group,
-    "C5": lambda k: k.group.startswith("c5"),
-    "C6": lambda k: k.experiment == "fig8" and k.group != DISTURBANCE_GROUP,
-    "C7": lambda k: k.group == "c7",
-}
-
-
 def row_runs(row_id: str) -> Callable[[RunKey], bool]:
     """The runs a claims-table row is judged on (for the multiverse's ``applied``): the
     disturbance rows' own runs, a ``-map`` row's NLGPC and map-tuned GPC, else the claim's."""
@@ -136,10 +107,32 @@ def row_runs(row_id: str) -> Callable[[RunKey], bool]:
     if row_id.endswith("-map"):
         nl = HAMMERSTEIN_PAIRS[claim][1]
         return lambda k: (k.experiment == nl and not k.group) or k.group == MAP_GROUP
-    return _CLAIM_RUNS[claim]
+    return claim_of(claim).runs
 
 
 DEFAULT_SEEDS = 200  # noise seeds 0 … 199 of every stochastic configuration
+
+
+def plan_stage1(
+    claims: Sequence[str],
+    seeds: Sequence[int],
+    disturbances: bool = True,
+    results_dir: Path = RESULTS,
+) -> list[Task]:
+    """Every run the claims need before the best GPC λ is known: each claim's ``keys``
+    (:class:`~experiments.claims.spec.Claim`), in claim order, each key once.
+
+    Every task names every seed; :func:`experiments.claims.execute.execute` runs a
+    deterministic one once. ``disturbances``: with C5, also the disturbance rows' runs.
+    The ``-map`` runs read the tuning map's best tuning from ``results_dir``
+    (:func:`experiments.claims.plan.map_best_settings`).
+    """
+    scope = Scope(disturbances, results_dir)
+    tasks: dict[RunKey, Task] = {}
+    for c in CLAIMS_TABLE:
+        for key in c.keys(scope) if c.id in claims else ():
+            tasks.setdefault(key, Task(key, tuple(int(s) for s in seeds)))
+    return list(tasks.values())
 
 
 def run_claims(
@@ -199,11 +192,10 @@ def judge_claims(
     levels: list[dict[str, Any]] = []
     per_seed: list[dict[str, Any]] = []
     sweeps: dict[str, pd.DataFrame] = {}
+    scope = Scope(disturbances)
     for c in claims:
-        if c == "C5":
-            evidence, sw = no_steady_state_error.c5(frames, j, disturbances)
-        else:
-            evidence, sw = EVALUATORS[c](frames, j)
+        claim = claim_of(c)
+        evidence, sw = claim.evaluate(frames, j, scope)
         specs = [s for s in rows_of(c) if disturbances or not s.id.startswith("C5-")]
         subs = [build_row(spec, evidence[spec.id], analysis.cuts) for spec in specs]
         for spec in specs:
@@ -211,8 +203,8 @@ def judge_claims(
             if not spec.id.startswith("C5-"):
                 levels.extend(level_rows(spec, ev))
             per_seed.extend(per_seed_rows(spec.id, ev.values, ev.stable))
-        n_runs = int(sum(len(df) for k, df in frames.items() if _CLAIM_RUNS[c](k)))
-        rows.append(summary_row(c, subs, n_runs, analysis.cuts))
+        n_runs = int(sum(len(df) for k, df in frames.items() if claim.runs(k)))
+        rows.append(summary_row(claim, subs, n_runs, analysis.cuts))
         rows.extend(subs)
         sweeps.update(sw)
     sweeps.update(gpc_fails_on_hammerstein.gpc_sweep(frames, claims))

@@ -10,8 +10,12 @@ from .evidence import Evaluated, Frames, Judge, cols, med, offset_evidence, sign
 from .gpc_fails_on_hammerstein import best_lambda
 from .keys import RunKey
 from .plan import GPC_LAMBDAS, gpc_key
-from .spec import OFFSET_REASON, Row, offset_row, sign_row
-from .statements import Q_C4
+from .spec import OFFSET_REASON, Claim, Row, Scope, offset_row, sign_row
+
+Q_C4 = (
+    "It can be observed that good control was obtained, thus showing the extended ability of "
+    "the NLGPC algorithm to control bilinear systems as well."
+)
 
 ROWS: tuple[Row, ...] = (
     offset_row(
@@ -52,3 +56,20 @@ def c4(f: Frames, j: Judge) -> Evaluated:
         "C4c": sign_evidence(best, j, tuning=f"lam={lam:g}"),
     }
     return ev, {"c4_model4": per_seed}
+
+
+def keys(scope: Scope) -> list[RunKey]:
+    """Every run of C4: NLGPC (fig 7) and GPC on model 4 over :data:`GPC_LAMBDAS`."""
+    return [RunKey("fig7"), *(gpc_key("model4_gpc", lam) for lam in GPC_LAMBDAS)]
+
+
+CLAIM = Claim(
+    id="C4",
+    statement="Model 4 (bilinear): NLGPC gives good control",
+    quote=Q_C4,
+    short="model 4 (bilinear): NLGPC good",
+    rows=ROWS,
+    keys=keys,
+    evaluate=lambda f, j, scope: c4(f, j),
+    runs=lambda k: k.experiment in ("fig7", "model4_gpc") and not k.group,
+)

@@ -14,13 +14,18 @@ import pandas as pd
 from ..app.schemas import Config, CSTRConfig, RLSConfig
 from . import criteria as crit
 from .analysis import measured_windows
+from .disturbance import DISTURBANCE_GROUP
 from .evidence import Evaluated, Frames, Judge, all_deterministic, cols, med, stable
 from .keys import RunKey
 from .power import OFFSET_WITHIN, Noise
 from .rows import Evidence
-from .spec import CSTR_SOURCE, SENSITIVITY, Row
-from .statements import Q_C6
+from .spec import CSTR_SOURCE, SENSITIVITY, Claim, Row
 from .thresholds import CSTR_SETTLE_FRACTION
+
+Q_C6 = (
+    "From Figure 8 it can be seen that the NLGPC controls the CSTR temperature very well, "
+    "while using a simple Hammerstein model for parameter estimation."
+)
 
 # --- The runs ----------------------------------------------------------------------------------
 CSTR_TS = (0.25, 0.5, 1.0, 2.0, 4.0)  # A11 sweep, min ("0.25–4 min")
@@ -225,3 +230,15 @@ def c6(f: Frames, j: Judge) -> Evaluated:
         ignore_index=True,
     )
     return ev, {"c6_cstr": per_seed, "cstr_ts_dead_zone": sweep}
+
+
+CLAIM = Claim(
+    id="C6",
+    statement="CSTR: NLGPC controls To well with a simple Hammerstein model, Fi within its bounds",
+    quote=Q_C6,
+    short="CSTR: To well controlled, Fi in bounds",
+    rows=ROWS,
+    keys=lambda scope: keys(),
+    evaluate=lambda f, j, scope: c6(f, j),
+    runs=lambda k: k.experiment == "fig8" and k.group != DISTURBANCE_GROUP,
+)

@@ -5,7 +5,7 @@ rows, and the evidence (with the GPC λ sweep and its best λ, which C4 uses too
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -36,9 +36,12 @@ from .plan import (
     GPC_SWEEPS,
     GPC_VARIANTS,
     HAMMERSTEIN_PAIRS,
+    PERSIST_GROUP,
     PERSIST_PERIOD,
     PERSIST_SAMPLES,
     gpc_key,
+    map_best_key,
+    map_best_settings,
     map_key_of,
     persist_key,
 )
@@ -51,12 +54,31 @@ from .spec import (
     PER_SEED_SOURCE,
     SENSITIVITY,
     SIMILAR_SOURCE,
+    Claim,
     Row,
+    Scope,
     offset_row,
     sign_row,
 )
-from .statements import Q_GOOD, Q_HEAVY, Q_LOOSE, Q_OFFSET
 from .thresholds import EXCURSION_RANGES, SIMILAR_FACTOR
+
+Q_GOOD = {
+    "C2": "The NLGPC algorithm controls the nonlinear process model 2 very well as shown in "
+    "Figure 3.",
+    "C3": "the NLGPC showed good performance with both linear and nonlinear models.",
+}
+Q_LOOSE = (
+    "Unacceptably, large process output occurs or sometimes the closed-loop system went "
+    "unstable when the GPC was loosely tuned."
+)
+Q_HEAVY = (
+    "Better, though still unsatisfactory, results were obtained when the GPC was heavily penalized."
+)
+Q_OFFSET = (
+    "Even after much tuning of the GPC a persistent offset (due to the second-order input "
+    "nonlinearity) was experienced which could not be properly eliminated by the integral "
+    "action."
+)
 
 PERSIST_SOURCE = NOISE_SOURCE + " (the same τ as the 50-sample rows)"
 FLOOR_SOURCE = (
@@ -492,3 +514,44 @@ def gpc_sweep(f: Frames, claims: Sequence[str]) -> dict[str, pd.DataFrame]:
         .reset_index()
     )
     return {"gpc_lambda": per_seed, "gpc_tuning_summary": summary}
+
+
+def keys_of(claim: str, scope: Scope) -> list[RunKey]:
+    """Every run of ``claim`` (C2, C3) before its best GPC λ is known: NLGPC, GPC over
+    :data:`GPC_LAMBDAS` and GPC at the tuning map's best tuning (read from
+    ``scope.results_dir``, :func:`~experiments.claims.plan.map_best_settings`)."""
+    _, nl, gp = HAMMERSTEIN_PAIRS[claim]
+    map_best = map_best_settings((claim,), scope.results_dir)[claim]
+    return [RunKey(nl), *(gpc_key(gp, lam) for lam in GPC_LAMBDAS), map_best_key(claim, map_best)]
+
+
+def runs_of(claim: str) -> Callable[[RunKey], bool]:
+    """The runs behind ``claim``'s summary ``n``: its two figures' and the persistence runs."""
+    figs = HAMMERSTEIN_PAIRS[claim][1:]
+    return lambda k: k.experiment in figs and k.group in ("", PERSIST_GROUP)
+
+
+C2 = Claim(
+    id="C2",
+    statement="Model 2: NLGPC controls well; GPC does not (large outputs or instability loosely "
+    "tuned, better but unsatisfactory heavily penalised, a persistent offset after much "
+    "tuning)",
+    quote=f"{Q_GOOD['C2']} … {Q_LOOSE} {Q_HEAVY} {Q_OFFSET}",
+    short="model 2: NLGPC good; GPC large/unstable, then an offset",
+    rows=tuple(r for r in ROWS if r.claim == "C2"),
+    keys=lambda scope: keys_of("C2", scope),
+    evaluate=lambda f, j, scope: c23("C2", f, j),
+    runs=runs_of("C2"),
+)
+C3 = Claim(
+    id="C3",
+    statement="Model 3: as C2",
+    quote="It is clear that GPC was unable to control the nonlinear processes well (models 2 "
+    "and 3), whereas the NLGPC showed good performance with both linear and nonlinear "
+    "models.",
+    short="model 3: as C2",
+    rows=tuple(r for r in ROWS if r.claim == "C3"),
+    keys=lambda scope: keys_of("C3", scope),
+    evaluate=lambda f, j, scope: c23("C3", f, j),
+    runs=runs_of("C3"),
+)

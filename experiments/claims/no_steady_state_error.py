@@ -16,9 +16,13 @@ from .evidence import Evaluated, Frames, Judge, all_deterministic, cols, g, med,
 from .keys import NOISE_FREE, RunKey
 from .rows import Evidence
 from .scenarios import SCENARIOS, gpc_label, model_label, row_id
-from .spec import BEYOND, FINDING, NOISE_SOURCE, Row
-from .statements import Q_C5
+from .spec import BEYOND, FINDING, NOISE_SOURCE, Claim, Row
 from .verdict import ALL_RUNS
+
+Q_C5 = (
+    "hence confirming that the NLGPC has no steady-state errors irrespective of any presence "
+    "of modeling errors."
+)
 
 # --- The runs ----------------------------------------------------------------------------------
 NLGPC_LAMBDAS = (1e-4, 1e-3, 1e-2, 0.1, 1.0)  # C5λ, NLGPC's weight on x itself (eq. 33)
@@ -214,3 +218,15 @@ def c5(f: Frames, j: Judge, disturbances: bool = True) -> Evaluated:
     if disturbances:
         ev.update(disturbance.disturbance_evidence(f, j.analysis, j.taus))
     return ev, sweeps
+
+
+CLAIM = Claim(
+    id="C5",
+    statement="NLGPC has no steady-state error whatever the modelling error (§3.1.2)",
+    quote=Q_C5,
+    short="no steady-state error whatever the model error",
+    rows=ROWS,
+    keys=lambda scope: keys(scope.disturbances),
+    evaluate=lambda f, j, scope: c5(f, j, scope.disturbances),
+    runs=lambda k: k.group.startswith("c5"),
+)

@@ -14,8 +14,12 @@ import pandas as pd
 
 from .evidence import Evaluated, Frames, Judge, cols, offset_evidence
 from .keys import RunKey, Settings
-from .spec import OFFSET_REASON, Row, offset_row
-from .statements import Q_C7
+from .spec import OFFSET_REASON, Claim, Row, offset_row
+
+Q_C7 = (
+    "In developing this algorithm, the process dynamics are not restricted to a particular "
+    "order, as is the case with the current nonlinear adaptive algorithms."
+)
 
 # C7: plants that are not in the paper. With dead time d the horizons of Table 1 are shifted
 # by d (N1 = d + 2, N2 = d + 3), so the cost looks at the same part of the response as
@@ -93,3 +97,15 @@ def c7(f: Frames, j: Judge) -> Evaluated:
         ev[f"C7{letter}"] = e
         parts.append(cols(df).assign(case=case))
     return ev, {"c7_plants": pd.concat(parts, ignore_index=True)}
+
+
+CLAIM = Claim(
+    id="C7",
+    statement="The algorithm is not restricted to a particular order of dynamics or nonlinearity",
+    quote=Q_C7,
+    short="any order of dynamics or nonlinearity",
+    rows=ROWS,
+    keys=lambda scope: keys(),
+    evaluate=lambda f, j, scope: c7(f, j),
+    runs=lambda k: k.group == "c7",
+)

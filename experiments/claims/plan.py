@@ -1,9 +1,10 @@
-"""Which runs the claims need, as typed keys (:mod:`experiments.claims.keys`).
+"""The GPC runs the claims share, as typed keys (:mod:`experiments.claims.keys`).
 
-The grids and cases of C1–C4 (the GPC λ sweeps and the "much tuning" variants) and the key
-of each run; C5's, C6's and C7's runs are their modules' ``keys()``. The stages:
-:func:`plan_stage1` (every run before the best GPC λ is known), :func:`plan_stage2` (the
-variants at the best λ) and :func:`plan_stage3` (the persistence runs);
+The grids and cases of the GPC λ sweeps (C2–C4) and the "much tuning" variants, the key of
+each run, and the two later stages of C2 and C3: :func:`plan_stage2` (the variants at the
+best λ) and :func:`plan_stage3` (the persistence runs). Stage 1, every run before the best
+GPC λ is known, is each claim's ``keys`` (:class:`~experiments.claims.spec.Claim`,
+gathered by :func:`experiments.claims.evaluate.plan_stage1`);
 :mod:`experiments.claims.execute` runs them. The ``-map`` runs take the tuning map's best
 tuning from its CSV (:func:`experiments.claims.inputs.map_best_gpc`).
 """
@@ -15,7 +16,6 @@ from pathlib import Path
 
 from ..app.io import RESULTS
 from ..app.schemas import GPCConfig
-from . import good_on_cstr, no_steady_state_error, not_restricted
 from .inputs import map_best_gpc
 from .keys import NOISE_FREE, RunKey, Settings, Task
 
@@ -86,56 +86,10 @@ def map_best_settings(claims: Sequence[str], results_dir: Path = RESULTS) -> dic
 
 
 def map_key_of(keys: Sequence[RunKey] | Mapping[RunKey, object], claim: str) -> RunKey:
-    """The ``-map`` run of ``claim`` among ``keys`` (the one :func:`plan_stage1` planned)."""
+    """The ``-map`` run of ``claim`` among ``keys`` (the one its stage 1 planned)."""
     gp = HAMMERSTEIN_PAIRS[claim][2]
     (key,) = [k for k in keys if k.group == MAP_GROUP and k.experiment == gp]
     return key
-
-
-def plan_stage1(
-    claims: Sequence[str],
-    seeds: Sequence[int],
-    disturbances: bool = True,
-    results_dir: Path = RESULTS,
-) -> list[Task]:
-    """Every run the claims need before the best GPC λ is known.
-
-    Every task names every seed; :func:`experiments.claims.execute.execute` runs a
-    deterministic one once. ``disturbances``: with C5, also the disturbance rows' runs.
-    The ``-map`` runs read the tuning map's best tuning from ``results_dir``
-    (:func:`map_best_settings`).
-    """
-    map_best = map_best_settings(claims, results_dir)
-    tasks: dict[RunKey, Task] = {}
-
-    def add(key: RunKey) -> None:
-        tasks.setdefault(key, Task(key, tuple(int(s) for s in seeds)))
-
-    if "C1" in claims:
-        add(RunKey("fig1"))
-        add(RunKey("fig2"))
-        add(RunKey("fig1", (NOISE_FREE,)))
-        add(RunKey("fig2", (NOISE_FREE,)))
-    for c in ("C2", "C3"):
-        if c in claims:
-            _, nl, gp = HAMMERSTEIN_PAIRS[c]
-            add(RunKey(nl))
-            for lam in GPC_LAMBDAS:
-                add(gpc_key(gp, lam))
-            add(map_best_key(c, map_best[c]))
-    if "C4" in claims:
-        add(RunKey("fig7"))
-        for lam in GPC_LAMBDAS:
-            add(gpc_key("model4_gpc", lam))
-    others = {
-        "C5": lambda: no_steady_state_error.keys(disturbances),
-        "C6": good_on_cstr.keys,
-        "C7": not_restricted.keys,
-    }
-    for c, keys in others.items():
-        for key in keys() if c in claims else ():
-            add(key)
-    return list(tasks.values())
 
 
 def plan_stage3(

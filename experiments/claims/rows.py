@@ -18,8 +18,7 @@ import numpy as np
 
 from . import criteria as crit
 from . import power
-from .spec import SUMMARY_KIND, Row
-from .statements import CLAIMS_TABLE
+from .spec import SUMMARY_KIND, Claim, Row
 from .verdict import (
     DEFAULT_CUTS,
     FRACTION,
@@ -238,7 +237,7 @@ def _borderline_note(edge: bool, n_pass: int, n: int, ci: tuple[float, float], c
 
 
 def summary_row(
-    claim: str, subs: Sequence[dict[str, Any]], n_runs: int, cuts: Cuts = DEFAULT_CUTS
+    spec: Claim, subs: Sequence[dict[str, Any]], n_runs: int, cuts: Cuts = DEFAULT_CUTS
 ) -> dict[str, Any]:
     """A claim's summary row: :func:`~experiments.claims.verdict.combine` of its counted rows.
 
@@ -246,7 +245,7 @@ def summary_row(
     beyond the paper are counted, not listed), says which counted rows are not testable,
     and which borderline rows the verdict rests on (then the row is ``borderline``).
     """
-    spec = next(c for c in CLAIMS_TABLE if c.id == claim)
+    claim = spec.id
     counted = [r for r in subs if r["counted"]]
     verdict = combine(r["verdict"] for r in counted)
     rests = summary_rests_on(counted, cuts)

@@ -19,9 +19,22 @@ from .evidence import (
 )
 from .keys import NOISE_FREE, RunKey
 from .rows import Evidence
-from .spec import ACTIVE_SOURCE, CONCENTRATION_SOURCE, SENSITIVITY, SIMILAR_SOURCE, Row
-from .statements import Q_C1
+from .spec import (
+    ACTIVE_SOURCE,
+    CONCENTRATION_SOURCE,
+    SENSITIVITY,
+    SIMILAR_SOURCE,
+    Claim,
+    Row,
+    Scope,
+)
 from .thresholds import MORE_ACTIVE_RATIO, SIMILAR_FACTOR
+
+Q_C1 = (
+    "for a linear process model, the general form of NLGPC produces a response similar to "
+    "that of the GPC. However, the NLGPC seems to be more active at the instant of setpoint "
+    "change."
+)
 
 ROWS: tuple[Row, ...] = (
     Row(
@@ -174,3 +187,26 @@ def c1(f: Frames, j: Judge) -> Evaluated:
         }
     )
     return ev, {"c1_model1": sweep}
+
+
+def keys(scope: Scope) -> list[RunKey]:
+    """Every run of C1: NLGPC (fig 1) and GPC (fig 2) on model 1, with noise and without."""
+    return [
+        RunKey("fig1"),
+        RunKey("fig2"),
+        RunKey("fig1", (NOISE_FREE,)),
+        RunKey("fig2", (NOISE_FREE,)),
+    ]
+
+
+CLAIM = Claim(
+    id="C1",
+    statement="Model 1 (linear): NLGPC and GPC give similar responses; NLGPC more active at "
+    "setpoint changes",
+    quote=Q_C1,
+    short="NLGPC ≈ GPC on a linear plant; NLGPC more active at changes",
+    rows=ROWS,
+    keys=keys,
+    evaluate=lambda f, j, scope: c1(f, j),
+    runs=lambda k: k.experiment in ("fig1", "fig2") and not k.group,
+)

@@ -3,10 +3,15 @@ where each threshold's number comes from, and the templates several claim famili
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from nlgpc.noise import NOISE_K
 
+from ..app.io import RESULTS
+from .keys import RunKey
 from .thresholds import (
     CSTR_SETTLE_FRACTION,
     EXCURSION_RANGES,
@@ -14,6 +19,9 @@ from .thresholds import (
     SIMILAR_FACTOR,
 )
 from .verdict import FRACTION, SIGN_TEST, SIGN_TEST_P
+
+if TYPE_CHECKING:  # the evidence's types only: evidence.py builds on this module's rows
+    from .evidence import Evaluated, Frames, Judge
 
 SENSITIVITY = "Sensitivity:"
 BEYOND = "Beyond the paper:"  # statements of uncounted rows that go past what the paper tested
@@ -96,13 +104,51 @@ class Row:
 
 
 @dataclass(frozen=True)
+class Scope:
+    """What a claim's runs and evidence depend on besides the seeds.
+
+    Attributes
+    ----------
+    disturbances
+        With C5, also the disturbance rows (:mod:`experiments.claims.disturbance`).
+    results_dir
+        Where the tuning map's CSV is (C2, C3's ``-map`` runs).
+    """
+
+    disturbances: bool = True
+    results_dir: Path = RESULTS
+
+
+@dataclass(frozen=True, kw_only=True)
 class Claim:
-    """A claim of the paper: id, statement, the paper's words, and a short form for tables."""
+    """A claim of the paper, whole: what it says, its rows, its runs and its evidence.
+
+    Each claim's module exports one (C2 and C3 share a module, so it exports two);
+    :mod:`experiments.claims.table` lists them in claim order.
+
+    Attributes
+    ----------
+    id, statement, quote, short
+        ``C4``, what is claimed, the paper's words behind it and a short form for tables.
+    rows
+        Its rows of the claims table, in table order.
+    keys
+        The runs it needs before any best GPC λ is known (stage 1 of
+        :mod:`experiments.claims.plan`), for a :class:`Scope`.
+    evaluate
+        Its rows' evidence (by row id) and the sweeps behind them, from every run's records.
+    runs
+        Whether a run counts toward its summary row's ``n`` (the runs behind the claim).
+    """
 
     id: str
     statement: str
     quote: str
     short: str = ""
+    rows: tuple[Row, ...] = ()
+    keys: Callable[[Scope], Sequence[RunKey]]
+    evaluate: Callable[[Frames, Judge, Scope], Evaluated]
+    runs: Callable[[RunKey], bool]
 
 
 SIGN_REASON = (

@@ -14,9 +14,10 @@ One module per claim, named after what it claims, holds its rows and its evidenc
 (:mod:`.similar_on_linear` C1, :mod:`.gpc_fails_on_hammerstein` C2 and C3 ("as C2"),
 :mod:`.good_on_bilinear` C4, :mod:`.no_steady_state_error` C5 with the disturbance rows
 of :mod:`.disturbance`, :mod:`.good_on_cstr` C6, :mod:`.not_restricted` C7);
-:mod:`.statements` holds the claims and the paper's words, :mod:`.spec` the records and
-what the claims share, and :mod:`.evidence` what their evidence shares. The table is
-their rows in claim order.
+each exports its :class:`~experiments.claims.spec.Claim` (statement, the paper's words,
+rows, runs and evidence), which :data:`CLAIMS_TABLE` lists in claim order; :mod:`.spec`
+holds the records and what the claims share, and :mod:`.evidence` what their evidence
+shares. The table is their rows in claim order.
 
 Two kinds of row:
 
@@ -41,16 +42,19 @@ from . import (
     similar_on_linear,
 )
 from .spec import BEYOND, CLAIM, FINDING, SENSITIVITY, SUMMARY_KIND, Claim, Row  # noqa: F401
-from .statements import CLAIM_IDS, CLAIMS_TABLE  # noqa: F401 (the table's names, one place)
 
-ROWS: tuple[Row, ...] = (
-    *similar_on_linear.ROWS,
-    *gpc_fails_on_hammerstein.ROWS,
-    *good_on_bilinear.ROWS,
-    *no_steady_state_error.ROWS,
-    *good_on_cstr.ROWS,
-    *not_restricted.ROWS,
+# The claims C1–C7 in the table's order: each claim's module exports its claim.
+CLAIMS_TABLE: tuple[Claim, ...] = (
+    similar_on_linear.CLAIM,
+    gpc_fails_on_hammerstein.C2,
+    gpc_fails_on_hammerstein.C3,
+    good_on_bilinear.CLAIM,
+    no_steady_state_error.CLAIM,
+    good_on_cstr.CLAIM,
+    not_restricted.CLAIM,
 )
+CLAIM_IDS = tuple(c.id for c in CLAIMS_TABLE)
+ROWS: tuple[Row, ...] = tuple(r for c in CLAIMS_TABLE for r in c.rows)
 ROW_IDS = tuple(r.id for r in ROWS)
 # The headline comparison: GPC at the best heavy λ against NLGPC, post-start-up IAE ratio
 HEADLINE = {"C2d": "model 2", "C3d": "model 3"}
@@ -59,6 +63,14 @@ HEADLINE = {"C2d": "model 2", "C3d": "model 3"}
 def rows_of(claim: str) -> tuple[Row, ...]:
     """The rows of claim ``claim``, in table order."""
     return tuple(r for r in ROWS if r.claim == claim)
+
+
+def claim_of(claim: str) -> Claim:
+    """The claim with id ``claim`` (``C4``)."""
+    for c in CLAIMS_TABLE:
+        if c.id == claim:
+            return c
+    raise KeyError(f"{claim}: not a claim of the claims table, choose from {list(CLAIM_IDS)}")
 
 
 def row(rid: str) -> Row:

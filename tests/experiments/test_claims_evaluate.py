@@ -37,6 +37,7 @@ from experiments.claims import (
 )
 from experiments.claims.analysis import CLOSED_LOOP, DEFAULT, WINDOWS, Analysis, Taus
 from experiments.claims.disturbance import DISTURBANCE_GROUP
+from experiments.claims.evaluate import plan_stage1
 from experiments.claims.good_on_cstr import (
     CSTR_DEAD_ZONES,
     CSTR_NOISE_STD,
@@ -61,7 +62,6 @@ from experiments.claims.plan import (
     map_best_settings,
     map_key_of,
     persist_key,
-    plan_stage1,
     plan_stage3,
 )
 from experiments.claims.power import detectable

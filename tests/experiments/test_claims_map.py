@@ -6,13 +6,13 @@ import pandas as pd
 import pytest
 
 from experiments.app.io import RESULTS
+from experiments.claims.evaluate import plan_stage1
 from experiments.claims.inputs import TUNING_MAP_BEST, MissingProduct, map_best_gpc
 from experiments.claims.plan import (
     HAMMERSTEIN_PAIRS,
     MAP_GROUP,
     map_best_key,
     map_best_settings,
-    plan_stage1,
 )
 from experiments.claims.table import BEYOND, row
 

@@ -21,6 +21,7 @@ from experiments.claims.table import (
     ROWS,
     SENSITIVITY,
     Row,
+    claim_of,
     row,
     rows_of,
 )
@@ -83,6 +84,21 @@ def test_row_lookup():
     with pytest.raises(KeyError, match="C9z"):
         row("C9z")
     assert [r.id for r in rows_of("C4")] == ["C4a", "C4b", "C4c"]
+
+
+def test_each_claim_is_whole_in_its_module_and_the_table_lists_them_in_order():
+    """One Claim per claim (C2 and C3 from one module): its rows are the table's rows of
+    that claim, in order, and the table is their rows claim after claim."""
+    assert CLAIM_IDS == ("C1", "C2", "C3", "C4", "C5", "C6", "C7")
+    assert [c.id for c in CLAIMS_TABLE] == list(CLAIM_IDS)
+    assert ROWS == tuple(r for c in CLAIMS_TABLE for r in c.rows)
+    for c in CLAIMS_TABLE:
+        assert c.rows and {r.claim for r in c.rows} == {c.id}
+        assert c.statement and c.quote and c.short
+        assert claim_of(c.id) is c
+    assert claim_of("C3").quote.startswith("It is clear that GPC")
+    with pytest.raises(KeyError, match="C9: not a claim"):
+        claim_of("C9")
 
 
 ROW = Row(
@@ -159,7 +175,7 @@ def test_summary_row_combines_counted_rows_only_and_recomputes():
     ]
     for s in subs:
         s["claim"] = s["claim"].replace("X1", "C4")
-    top = summary_row("C4", subs, 20)
+    top = summary_row(claim_of("C4"), subs, 20)
     assert list(top) == COLUMNS
     assert top["statement"] == next(c.statement for c in CLAIMS_TABLE if c.id == "C4")
     assert top["verdict"] == REPRODUCED and top["n"] == 20 and top["n_pass"] == 2
@@ -177,7 +193,7 @@ def test_summary_row_combines_counted_rows_only_and_recomputes():
     assert subs[1]["verdict"] == NOT_REPRODUCED
     assert recompute([top, *subs]) == [top["verdict"]] + [s["verdict"] for s in subs]
     subs[1]["counted"] = True
-    assert summary_row("C4", subs, 20)["verdict"] == PARTLY
+    assert summary_row(claim_of("C4"), subs, 20)["verdict"] == PARTLY
 
 
 def test_quantile_keeps_inf_and_matches_numpy_on_finite_data():
@@ -343,7 +359,7 @@ def test_summary_row_names_the_untestable_the_rows_beyond_and_what_it_rests_on()
         sub("C4c", REPRODUCED, n=10, n_pass=10, edge=True),  # partly across 0.9: it decides
         sub("C4-load-model2", NOT_REPRODUCED, counted=False),  # beyond the paper
     ]
-    top = summary_row("C4", subs, 410)
+    top = summary_row(claim_of("C4"), subs, 410)
     assert top["reason"] == (
         "C4a reproduced, C4b not testable, C4c reproduced (1 rows beyond the paper, not "
         "counted); counted: C4a, C4b, C4c; n = runs behind the claim. 1 of 3 counted "
@@ -352,7 +368,7 @@ def test_summary_row_names_the_untestable_the_rows_beyond_and_what_it_rests_on()
     )
     assert (top["verdict"], top["n"], top["n_pass"]) == (REPRODUCED, 410, 2)
     assert top["borderline"] is True and top["deterministic"] is False
-    plain = summary_row("C4", [sub("C4a", REPRODUCED)], 200)
+    plain = summary_row(claim_of("C4"), [sub("C4a", REPRODUCED)], 200)
     assert plain["reason"] == "C4a reproduced; counted: C4a; n = runs behind the claim."
     assert plain["borderline"] is False
 

@@ -59,7 +59,8 @@ def _project_patterns() -> Iterator[tuple[str, ...]]:
     for ov in HAND:
         yield tuple(ov)
     from experiments.claims import CLAIMS
-    from experiments.claims.plan import plan_stage1, plan_stage2
+    from experiments.claims.evaluate import plan_stage1
+    from experiments.claims.plan import plan_stage2
 
     keys = [t.key for t in plan_stage1(CLAIMS, (0,))]
     keys += [t.key for t in plan_stage2(CLAIMS, (0,), {"C2": 1.0, "C3": 1.0})]
