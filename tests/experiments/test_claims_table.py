@@ -91,7 +91,7 @@ def test_each_claim_is_whole_in_its_module_and_the_table_lists_them_in_order():
     that claim, in order, and the table is their rows claim after claim."""
     assert CLAIM_IDS == ("C1", "C2", "C3", "C4", "C5", "C6", "C7")
     assert [c.id for c in CLAIMS_TABLE] == list(CLAIM_IDS)
-    assert ROWS == tuple(r for c in CLAIMS_TABLE for r in c.rows)
+    assert tuple(r for c in CLAIMS_TABLE for r in c.rows) == ROWS
     for c in CLAIMS_TABLE:
         assert c.rows and {r.claim for r in c.rows} == {c.id}
         assert c.statement and c.quote and c.short
