@@ -25,19 +25,16 @@ import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
-
-from ..app.csvfile import read_csv
-from ..app.rules import check_claims
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from ..app.csvfile import read_csv
 from ..app.io import FIGURES, RESULTS
 from ..app.progress import progress
+from ..app.rules import check_claims
 from ..paper.grades import DEFAULT_VALUE
+from ..paper.style import save
 from .ledger_csv import ledger_frame
 from .multiverse_figures import _COLOURS, _matplotlib_defaults
 
@@ -146,9 +143,7 @@ def plot_claim(
         strip_ax.text(0.5, 0.5, "multiverse not run (make multiverse)", ha="center")
     # h_pad: room between the ECDF's axis label and the strip's legend above the strip
     fig.tight_layout(rect=(0, 0, 1, 1 if has_values else 0.9), h_pad=2.5)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI, metadata={"Software": None})
-    plt.close(fig)
+    save(fig, path.stem, path.parent, formats=("png",), dpi=DPI, style=False)
 
 
 def draw_all(results_dir: Path = RESULTS, figures_dir: Path = FIGURES) -> list[Path]:

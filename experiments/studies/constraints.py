@@ -17,9 +17,6 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
@@ -31,7 +28,7 @@ from ..app.compose import compose_config
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.progress import progress
 from ..app.settings import settings
-from ..paper.style import STYLE, save
+from ..paper.style import save, styled
 
 DU_MAX = 0.5  # plant units per sample, model 2
 NU_N2 = 5  # N2 of the Nu comparison (Nu = 3 needs N2 − N1 + 1 >= 3)
@@ -108,7 +105,7 @@ def constraints_study(
 
 
 def _draw(runs: dict, figures_dir: Path) -> list[Path]:
-    with plt.style.context(STYLE, after_reset=True):
+    with styled():
         paths = save(_rate_figure(runs), "constraints_rate", Path(figures_dir))
         paths += save(_nu_figure(runs), "constraints_nu", Path(figures_dir))
     plt.close("all")

@@ -51,7 +51,7 @@ from ..app.progress import progress
 from ..app.steady import reachable
 from ..claims.disturbance import floor_of
 from ..claims.scenarios import CONTROLLERS, SCENARIOS, Scenario, base_key
-from ..paper.style import STYLE, save
+from ..paper.style import bottom_legend, save, styled
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -264,7 +264,7 @@ def draw(
 
     ncols = max(len(sc.models) for sc in scenarios)
     seeds = int(rows["seeds"].max())
-    with plt.style.context(STYLE, after_reset=True):
+    with styled():
         fig, axes = plt.subplots(len(scenarios), ncols, figsize=(3.3 * ncols, 2.3 * len(scenarios)),
                                  squeeze=False)  # fmt: skip
         spare = []
@@ -296,7 +296,7 @@ def draw(
             spare[-1].text(0.0, 0.5, note, wrap=True, fontsize=7, va="center",
                            transform=spare[-1].transAxes)  # fmt: skip
         else:
-            fig.legend(handles, labels, loc="lower center", ncols=4, fontsize=7)
+            bottom_legend(fig, handles, labels)
         fig.suptitle("Unmeasured disturbances: output with the disturbance (C5 beyond model error)")
         fig.subplots_adjust(left=0.07, right=0.985, top=0.92, bottom=0.06, hspace=0.75, wspace=0.18)
     return fig

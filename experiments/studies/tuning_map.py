@@ -44,7 +44,7 @@ from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.post import finite_median, post_metrics
 from ..app.progress import progress, stage
 from ..app.settings import with_values
-from ..paper.style import STYLE, save
+from ..paper.style import save, styled
 
 log = logging.getLogger("nlgpc")
 
@@ -296,7 +296,7 @@ def draw(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib Figure
     import matplotlib.pyplot as plt
 
     keys = ["N2", "Nu", "T", "orders", "forgetting"]
-    with plt.style.context(STYLE, after_reset=True):
+    with styled():
         fig, axes = plt.subplots(1, len(MODELS), figsize=(11, 9), sharey=True)
         finite = df["median_iae_post"].replace(math.inf, np.nan)
         vmin, vmax = np.log10(finite.min()), np.log10(finite.max())

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..paper.style import STYLE
+from ..paper.style import bottom_legend, styled
 from .yardsticks_limit import LIMIT, LIMIT_WHOLE, ZERO_IAE
 from .yardsticks_runs import ADAPTIVE, DE_MODELS, FLOORS, HORIZONS, MULTISTART_HORIZONS, sweep_name
 
@@ -69,7 +69,7 @@ def draw(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib Figure
         "nmpc_local": "IAE / IAE(NMPC, true model)",
         "nlgpc_fixed": "IAE / IAE(NLGPC, true θ)",
     }
-    with plt.style.context(STYLE, after_reset=True):
+    with styled():
         fig, axes = plt.subplots(
             len(FLOORS), len(models), figsize=(2.6 * len(models) + 0.6, 5.8), sharey=True,
             squeeze=False,
@@ -122,7 +122,7 @@ def draw(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib Figure
             plt.Line2D([], [], marker="^", label="unstable: median inf (% of seeds)", **grey),
             plt.Line2D([], [], ls="--", color="0.3", label="ratio 1: as good as the floor"),
         ]
-        fig.legend(handles=handles, loc="lower center", ncols=4, fontsize=7)
+        bottom_legend(fig, handles)
         n = int(data.loc[data["noise"], "seeds"].max()) if data["noise"].any() else 1
         fig.suptitle(
             "Yardsticks: adaptive controllers' post-start-up IAE over a floor "
@@ -189,7 +189,7 @@ def draw_limit(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib 
     models = list(dict.fromkeys(df["model"]))
     free = df[~df["noise"].astype(bool)]
     noisy = df[df["noise"].astype(bool)]
-    with plt.style.context(STYLE, after_reset=True):
+    with styled():
         fig, axes = plt.subplots(2, len(models), figsize=(2.7 * len(models) + 0.6, 6.6),
                                  squeeze=False)  # fmt: skip
         for j, model in enumerate(models):
@@ -219,7 +219,7 @@ def draw_limit(df: pd.DataFrame):  # type: ignore[no-untyped-def]  # matplotlib 
             *[plt.Line2D([], [], color=c, ls="--", lw=1.0, label=LIMIT_LABELS[k])
               for k, c in LIMIT_COLORS.items()],
         ]  # fmt: skip
-        fig.legend(handles=handles, loc="lower center", ncols=4, fontsize=7)
+        bottom_legend(fig, handles)
         fig.suptitle("The limit: full-horizon optimal control of the known plant, and how "
                      "far each controller is from it")  # fmt: skip
         fig.subplots_adjust(left=0.07, right=0.96, top=0.9, bottom=0.16, wspace=0.55,
