@@ -13,14 +13,17 @@ message starts with the option as typed) is one line on stderr and status 2.
 
 from __future__ import annotations
 
+import argparse
 import signal
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
+from pathlib import Path
 from typing import NoReturn
 
 from .csvfile import BAD_FILE_STATUS, BadFile
+from .io import FIGURES, RESULTS
 
 
 class ConfigError(ValueError):
@@ -96,3 +99,50 @@ def worker_pool(jobs: int) -> Iterator[ProcessPoolExecutor]:
             proc.join(timeout=5)
         raise
     pool.shutdown(wait=True)
+
+
+def parse_command(
+    doc: str,
+    argv: Sequence[str] | None,
+    *,
+    results: str | None = None,
+    figures: bool = False,
+    workers: int | None = None,
+    cache: str | None = None,
+    json: bool = False,
+    options: Callable[[argparse.ArgumentParser], object] | None = None,
+) -> argparse.Namespace:
+    """A study's or check's command line: the options they share, its own, parsed and checked.
+
+    The description is ``doc``'s first line; ``options`` adds the command's own options
+    first. Then ``results`` (its help) adds ``--results DIR`` (default ``results/``),
+    ``figures`` ``--figures DIR`` (``figures/``), ``workers`` (the default) ``--workers N``,
+    ``cache`` (its help) ``--cache DIR`` and ``json`` ``--json``.
+
+    Raises
+    ------
+    ConfigError
+        ``--workers`` below 1, or ``--cache`` naming a file (one line, status 2 under
+        :func:`command`).
+    """
+    p = argparse.ArgumentParser(description=doc.splitlines()[0])
+    if options is not None:
+        options(p)
+    if results is not None:
+        p.add_argument("--results", type=Path, default=RESULTS, help=results or None)
+    if figures:
+        p.add_argument("--figures", type=Path, default=FIGURES)
+    if workers is not None:
+        p.add_argument(
+            "--workers", type=int, default=workers, help="processes (numbers do not depend)"
+        )
+    if cache is not None:
+        p.add_argument("--cache", type=Path, default=None, metavar="DIR", help=cache)
+    if json:
+        p.add_argument("--json", action="store_true", help="end with one JSON line")
+    a = p.parse_args(argv)
+    if workers is not None and a.workers < 1:
+        raise ConfigError(f"--workers: must be >= 1, got {a.workers}")
+    if cache is not None and a.cache is not None and a.cache.exists() and not a.cache.is_dir():
+        raise ConfigError(f"--cache: {a.cache} is a file; give a directory")
+    return a

@@ -41,7 +41,7 @@ from nlgpc.controllers import gpc, nlgpc
 from ..app.batch import run_experiment_batch
 from ..app.build import build
 from ..app.compose import compose_config
-from ..app.entry import worker_pool
+from ..app.entry import parse_command, worker_pool
 from ..app.io import PACKAGE
 from ..paper.registry import EXPERIMENTS
 
@@ -270,20 +270,20 @@ def print_commands(repeat: int, with_test: bool) -> dict[str, Any]:
     return {**t, "load_average_start": load0, "load_average_end": load1, "machine": machine()}
 
 
+def _options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--repeat", type=int, default=5)
+    p.add_argument("--batch-size", type=int, default=1000)
+    p.add_argument("--seeds", type=int, default=1000, help="Monte Carlo seeds")
+    p.add_argument("--qp", action="store_true", help="only the constrained (QP) paths")
+    p.add_argument("--commands", action="store_true",
+                   help="only the users' commands, wall time: fig3 from the CLI, make "
+                   "figures (twice)")  # fmt: skip
+    p.add_argument("--with-test", action="store_true",
+                   help="--commands: make test too, wall and CPU")  # fmt: skip
+
+
 def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=5)
-    parser.add_argument("--batch-size", type=int, default=1000)
-    parser.add_argument("--seeds", type=int, default=1000, help="Monte Carlo seeds")
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    parser.add_argument("--json", action="store_true", help="end with one JSON line")
-    parser.add_argument("--qp", action="store_true", help="only the constrained (QP) paths")
-    parser.add_argument("--commands", action="store_true",
-                        help="only the users' commands, wall time: fig3 from the CLI, make "
-                        "figures (twice)")  # fmt: skip
-    parser.add_argument("--with-test", action="store_true",
-                        help="--commands: make test too, wall and CPU")  # fmt: skip
-    args = parser.parse_args(argv)
+    args = parse_command(__doc__, argv, workers=os.cpu_count() or 1, json=True, options=_options)
     if args.commands or args.qp:
         what, numbers = (
             ("commands", print_commands(args.repeat, args.with_test))

@@ -9,13 +9,13 @@ configurations, the others and the limits; the goal is all within 30 s.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import time
 from collections.abc import Sequence
 from typing import Any
 
+from ..app.entry import parse_command
 from ..studies import yardsticks as ys
 from ..studies.blas import one_blas_thread
 from .bench import machine
@@ -70,9 +70,7 @@ def print_yardsticks() -> dict[str, Any]:
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", action="store_true", help="end with one JSON line")
-    args = parser.parse_args(argv)
+    args = parse_command(__doc__, argv, json=True)
     numbers = print_yardsticks()
     if args.json:
         print(json.dumps({"yardsticks": numbers}, sort_keys=True))

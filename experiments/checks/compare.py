@@ -30,6 +30,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..app.csvfile import read_csv
+from ..app.entry import parse_command
 from ..app.io import FLOAT_FORMAT, RESULTS
 from ..app.rules import check_claims
 from ..claims.assemble import PER_SEED_CSV, claims_table
@@ -94,13 +95,15 @@ def _compare_per_seed(path: Path, new: pd.DataFrame | None) -> int:
     return _report(table, "claims per seed", summary(table, shown(path), n))
 
 
+def _options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--reference", type=Path, default=RESULTS / "metrics.csv")
+    p.add_argument("--claims", type=Path, default=RESULTS / "claims.csv")
+    p.add_argument("--no-claims", action="store_true", help="compare the metrics only")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry: 0 if every value matches, 1 if one moved beyond tolerance."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--reference", type=Path, default=RESULTS / "metrics.csv")
-    parser.add_argument("--claims", type=Path, default=RESULTS / "claims.csv")
-    parser.add_argument("--no-claims", action="store_true", help="compare the metrics only")
-    args = parser.parse_args(argv)
+    args = parse_command(__doc__, argv, options=_options)
     refs = [args.reference] + ([] if args.no_claims else [args.claims])
     for ref in refs:
         if not ref.exists():

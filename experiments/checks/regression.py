@@ -31,23 +31,20 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..app import cache
-from ..app.entry import ConfigError
+from ..app.entry import parse_command
 from ..app.io import RESULTS, write_text
 from . import compare, results
 from .products import PRODUCTS, Context
 
 
+def _options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--full", action="store_true", help="re-run the whole multiverse")
+    p.add_argument("--times", type=Path, help="write each part's wall and CPU seconds there (JSON)")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry: 0 if both checks pass, else the worse of their statuses."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--full", action="store_true", help="re-run the whole multiverse")
-    ap.add_argument("--workers", type=int, default=2, help="processes (numbers do not depend)")
-    ap.add_argument(
-        "--times", type=Path, help="write each part's wall and CPU seconds there (JSON)"
-    )
-    a = ap.parse_args(argv)
-    if a.workers < 1:
-        raise ConfigError(f"--workers: must be >= 1, got {a.workers}")
+    a = parse_command(__doc__, argv, workers=2, options=_options)
     t0, c0 = time.perf_counter(), results.cpu_seconds()
     with tempfile.TemporaryDirectory(prefix="nlgpc-regression-") as tmp:
         runs = Path(tmp)

@@ -66,7 +66,7 @@ import pandas as pd
 
 from ..app import cache
 from ..app.csvfile import BadFile, read_csv
-from ..app.entry import ConfigError, worker_pool
+from ..app.entry import parse_command, worker_pool
 from ..app.io import RESULTS
 from .diff import KEY, compare_csv, keyed, n_compared, shown, summary
 from .path import MACHINE, PATH_ATOL, PATH_RTOL, rejudge
@@ -340,18 +340,16 @@ def _run_all(
             yield futures[i].result()
 
 
+def _options(p: argparse.ArgumentParser) -> None:
+    names = [p.name for p in PRODUCTS]
+    p.add_argument("--only", nargs="+", choices=names, metavar="NAME", help=", ".join(names))
+    p.add_argument("--full", action="store_true", help="re-run the whole multiverse (~5 min)")
+    p.add_argument("--list", action="store_true", help="list the products and their files")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry; the exit status of :func:`check`."""
-    names = [p.name for p in PRODUCTS]
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--only", nargs="+", choices=names, metavar="NAME", help=", ".join(names))
-    ap.add_argument("--full", action="store_true", help="re-run the whole multiverse (~5 min)")
-    ap.add_argument("--workers", type=int, default=2, help="processes (numbers do not depend)")
-    ap.add_argument("--results", type=Path, default=RESULTS, help="the committed results")
-    ap.add_argument("--list", action="store_true", help="list the products and their files")
-    a = ap.parse_args(argv)
-    if a.workers < 1:
-        raise ConfigError(f"--workers: must be >= 1, got {a.workers}")
+    a = parse_command(__doc__, argv, workers=2, results="the committed results", options=_options)
     if not a.results.is_dir():
         print(f"--results: {a.results} is not a directory", file=sys.stderr)
         return 1

@@ -19,7 +19,6 @@ REPORT.md links each (:mod:`experiments.report.sections`).
 
 from __future__ import annotations
 
-import argparse
 import math
 import textwrap
 from collections.abc import Sequence
@@ -30,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from ..app.csvfile import read_csv
+from ..app.entry import parse_command
 from ..app.io import FIGURES, RESULTS
 from ..app.progress import progress
 from ..app.rules import check_claims
@@ -164,10 +164,7 @@ def draw_all(results_dir: Path = RESULTS, figures_dir: Path = FIGURES) -> list[P
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--results", type=Path, default=RESULTS)
-    p.add_argument("--figures", type=Path, default=FIGURES)
-    a = p.parse_args(argv)
+    a = parse_command(__doc__, argv, results="", figures=True)
     paths = draw_all(a.results, a.figures)
     print(f"claim figures: {len(paths)} -> {Path(a.figures) / CLAIMS_DIR}")
 

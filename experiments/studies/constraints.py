@@ -12,7 +12,6 @@ rerun from the CLI (its ``overrides`` column).
 
 from __future__ import annotations
 
-import argparse
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -25,6 +24,7 @@ from omegaconf import OmegaConf
 from ..app import cache
 from ..app.build import build, measure
 from ..app.compose import compose_config
+from ..app.entry import parse_command
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.progress import progress
 from ..app.settings import settings
@@ -160,10 +160,7 @@ def _nu_figure(runs: dict) -> plt.Figure:
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Command-line entry: run the study and print the table's key columns."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--results", type=Path, default=RESULTS)
-    ap.add_argument("--figures", type=Path, default=FIGURES)
-    a = ap.parse_args(argv)
+    a = parse_command(__doc__, argv, results="", figures=True)
     table = constraints_study(a.results, a.figures)
     cols = [c for c in ("case", "du_max", "Nu", "iae", "status", "max_move") if c in table]
     print(table[cols].to_string(index=False))

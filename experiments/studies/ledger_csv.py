@@ -12,13 +12,13 @@ plants, and the override(s) that select it. REPORT.md's ledger section reads the
 
 from __future__ import annotations
 
-import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
 import pandas as pd
 
-from ..app.io import RESULTS, write_csv
+from ..app.entry import parse_command
+from ..app.io import write_csv
 from ..app.progress import stage
 from ..paper.grades import DEFAULT_VALUE, READINGS, Reading
 from ..paper.ledger import LEDGER, config_value
@@ -83,9 +83,7 @@ def write_ledger(results_dir: Path) -> Path:
 
 def main(argv: Sequence[str] | None = None) -> None:
     """``python -m experiments.studies.ledger_csv``: write ``results/ledger.csv``."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--results", type=Path, default=RESULTS)
-    a = p.parse_args(argv)
+    a = parse_command(__doc__, argv, results="")
     with stage("ledger: grading the paper's sentences"):
         path = write_ledger(a.results)
     print(f"ledger -> {path}")

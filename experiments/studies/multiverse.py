@@ -51,7 +51,7 @@ from typing import Any
 import pandas as pd
 
 from ..app import cache
-from ..app.entry import ConfigError, command
+from ..app.entry import ConfigError, command, parse_command
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.progress import progress
 from ..claims.analysis import ANALYSIS_SWITCHES, AnalysisSwitch
@@ -274,25 +274,25 @@ def write(df: pd.DataFrame, results_dir: Path = RESULTS, figures_dir: Path = FIG
     plot_spec_curve(one, figures_dir / "multiverse_spec_curve.png")
 
 
-def main(argv: Sequence[str] | None = None) -> None:
-    """``python -m experiments.studies.multiverse [--seeds N] [--workers W]``."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+CACHE_HELP = (
+    "keep each claims task's runs in DIR and give them again while code and config are "
+    "unchanged: an interrupted multiverse resumes (experiments.app.cache; make multiverse: "
+    ".cache/runs)"
+)
+
+
+def _options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seeds", type=int, default=None,
                    help="noise seeds per stochastic run (default: the claims')")  # fmt: skip
-    p.add_argument("--workers", type=int, default=2)
     p.add_argument("--readings", default=None, metavar="ID[,ID...]",
                    help="run only these readings (P1 … of the joint readings, 'joint' for "
                    "all of them, or a label such as 'A1 noise_var=1e-4') and splice their "
                    "rows into results/multiverse.csv, the other rows as they are")  # fmt: skip
-    p.add_argument("--cache", type=Path, default=None, metavar="DIR",
-                   help="keep each claims task's runs in DIR and give them again while code "
-                   "and config are unchanged: an interrupted multiverse resumes "
-                   "(experiments.app.cache; make multiverse: .cache/runs)")  # fmt: skip
-    a = p.parse_args(argv)
-    if a.cache is not None and a.cache.exists() and not a.cache.is_dir():
-        raise ConfigError(
-            f"--cache: {a.cache} is a file; give a directory (make multiverse: .cache/runs)"
-        )
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """``python -m experiments.studies.multiverse [--seeds N] [--workers W]``."""
+    a = parse_command(__doc__, argv, workers=2, options=_options, cache=CACHE_HELP)
     own = read_claims_seeds(RESULTS) or range(DEFAULT_SEEDS)  # the claims' seeds
     if a.seeds is not None and a.seeds < 1:
         raise ConfigError(f"--seeds: must be >= 1, got {a.seeds}")

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.app.entry import ConfigError
+from experiments.app.entry import ConfigError, parse_command
 from experiments.app.io import FIGURES, RESULTS
 from experiments.checks import products as pr
 from experiments.checks import results as cr
@@ -361,6 +361,29 @@ def test_the_multiverse_check_compares_the_subset_and_reports_consistency(
 
 
 # --- the command line -----------------------------------------------------------------------
+
+
+def test_the_shared_options_of_the_studies_and_checks_commands(tmp_path: Path) -> None:
+    """parse_command: the shared options only when asked, their defaults, the command's own
+    options, and the shared checks as one-line ConfigErrors."""
+    a = parse_command("doc\nmore", [], results="", figures=True, workers=2)
+    assert (a.results, a.figures, a.workers) == (RESULTS, FIGURES, 2)
+    assert not hasattr(a, "cache") and not hasattr(a, "json")
+    b = parse_command(
+        "doc",
+        ["--cache", str(tmp_path), "--json", "--full"],
+        cache="help",
+        json=True,
+        options=lambda p: p.add_argument("--full", action="store_true"),
+    )
+    assert b.cache == tmp_path and b.json and b.full and not hasattr(b, "results")
+    with pytest.raises(SystemExit):  # argparse: an option the command does not have
+        parse_command("doc", ["--workers", "3"])
+    with pytest.raises(ConfigError, match=r"^--workers: must be >= 1, got -1$"):
+        parse_command("doc", ["--workers", "-1"], workers=2)
+    (tmp_path / "f").write_text("x")
+    with pytest.raises(ConfigError, match=r"^--cache: .*f is a file; give a directory$"):
+        parse_command("doc", ["--cache", str(tmp_path / "f")], cache="help")
 
 
 def test_the_command_line_lists_checks_and_refuses_bad_input(tmp_path: Path, capsys) -> None:
