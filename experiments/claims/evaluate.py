@@ -33,18 +33,9 @@ from ..app.io import RESULTS
 from . import gpc_fails_on_hammerstein
 from .analysis import DEFAULT as DEFAULT_ANALYSIS
 from .analysis import Analysis, Taus
-from .disturbance import DISTURBANCE_GROUP
 from .evidence import Frames, Judge
 from .execute import Extra, execute, with_extra
 from .keys import RunKey, Task
-from .plan import (
-    HAMMERSTEIN_PAIRS,
-    MAP_GROUP,
-    PERSIST_GROUP,
-    map_key_of,
-    plan_stage2,
-    plan_stage3,
-)
 from .rows import COLUMNS, LEVEL_COLUMNS, build_row, level_rows, summary_row
 from .spec import Scope
 from .table import CLAIM_IDS, CLAIMS_TABLE, claim_of, rows_of
@@ -96,21 +87,15 @@ def per_seed_rows(claim: str, values: Sequence[float], stable: Sequence[bool]) -
 
 
 def row_runs(row_id: str) -> Callable[[RunKey], bool]:
-    """The runs a claims-table row is judged on (for the multiverse's ``applied``): the
-    disturbance rows' own runs, a ``-map`` row's NLGPC and map-tuned GPC, else the claim's."""
-    claim = row_id[:2]
-    if row_id.startswith("C5-"):
-        return lambda k: k.group == DISTURBANCE_GROUP
-    if "-persists" in row_id:
-        gp = HAMMERSTEIN_PAIRS[claim][2]
-        return lambda k: k.group == PERSIST_GROUP and k.experiment == gp
-    if row_id.endswith("-map"):
-        nl = HAMMERSTEIN_PAIRS[claim][1]
-        return lambda k: (k.experiment == nl and not k.group) or k.group == MAP_GROUP
-    return claim_of(claim).runs
+    """The runs a claims-table row is judged on (for the multiverse's ``applied``): its
+    claim's ``row_runs`` for it (the disturbance rows' own runs, a ``-map`` row's NLGPC
+    and map-tuned GPC …), else the claim's runs."""
+    claim = claim_of(row_id[:2])
+    return claim.row_runs(row_id) or claim.runs
 
 
 DEFAULT_SEEDS = 200  # noise seeds 0 … 199 of every stochastic configuration
+LATER_STAGES = max(len(c.later) for c in CLAIMS_TABLE)  # run after stage 1, even if empty
 
 
 def plan_stage1(
@@ -156,17 +141,13 @@ def run_claims(
     claims = _claim_ids(claims)
     run = with_extra(execute if execute_fn is None else execute_fn, extra)
     frames = run(plan_stage1(claims, seeds, disturbances, results_dir), workers)
-    best = {
-        c: gpc_fails_on_hammerstein.best_lambda(frames, HAMMERSTEIN_PAIRS[c][2])
-        for c in HAMMERSTEIN_PAIRS
-        if c in claims
-    }
-    frames.update(run(plan_stage2(claims, seeds, best), workers))
-    tuned: dict[str, RunKey] = {}
-    for c in best:
-        tuned[c] = gpc_fails_on_hammerstein.best_tuned_key(frames, c)
-        tuned[f"{c}-map"] = map_key_of(frames, c)
-    frames.update(run(plan_stage3(claims, seeds, tuned), workers))
+    chosen = [c for c in CLAIMS_TABLE if c.id in claims]
+    for stage in range(LATER_STAGES):  # each from the records of the stages before it
+        tasks: dict[RunKey, Task] = {}
+        for c in chosen:
+            for key in c.later[stage](frames) if stage < len(c.later) else ():
+                tasks.setdefault(key, Task(key, seeds))
+        frames.update(run(list(tasks.values()), workers))
     return frames
 
 

@@ -36,6 +36,7 @@ from .plan import (
     GPC_SWEEPS,
     GPC_VARIANTS,
     HAMMERSTEIN_PAIRS,
+    MAP_GROUP,
     PERSIST_GROUP,
     PERSIST_PERIOD,
     PERSIST_SAMPLES,
@@ -44,6 +45,8 @@ from .plan import (
     map_best_settings,
     map_key_of,
     persist_key,
+    persist_keys,
+    variant_keys,
 )
 from .power import OFFSET_ABOVE, Noise
 from .rows import Evidence, quantile
@@ -525,6 +528,27 @@ def keys_of(claim: str, scope: Scope) -> list[RunKey]:
     return [RunKey(nl), *(gpc_key(gp, lam) for lam in GPC_LAMBDAS), map_best_key(claim, map_best)]
 
 
+def later_of(claim: str) -> tuple[Callable[[Frames], list[RunKey]], ...]:
+    """``claim``'s later stages: the "much tuning" variants at its best λ, then the
+    persistence runs of its best-tuned GPC and of the tuning map's best."""
+    gp = HAMMERSTEIN_PAIRS[claim][2]
+    return (
+        lambda f: variant_keys(claim, best_lambda(f, gp)),
+        lambda f: [*persist_keys(best_tuned_key(f, claim)), *persist_keys(map_key_of(f, claim))],
+    )
+
+
+def row_runs_of(claim: str, rid: str) -> Callable[[RunKey], bool] | None:
+    """The runs a ``-persists`` row (the persistence runs) or a ``-map`` row (NLGPC and the
+    map-tuned GPC) of ``claim`` is judged on; ``None`` for its other rows."""
+    _, nl, gp = HAMMERSTEIN_PAIRS[claim]
+    if "-persists" in rid:
+        return lambda k: k.group == PERSIST_GROUP and k.experiment == gp
+    if rid.endswith("-map"):
+        return lambda k: (k.experiment == nl and not k.group) or k.group == MAP_GROUP
+    return None
+
+
 def runs_of(claim: str) -> Callable[[RunKey], bool]:
     """The runs behind ``claim``'s summary ``n``: its two figures' and the persistence runs."""
     figs = HAMMERSTEIN_PAIRS[claim][1:]
@@ -542,6 +566,8 @@ C2 = Claim(
     keys=lambda scope: keys_of("C2", scope),
     evaluate=lambda f, j, scope: c23("C2", f, j),
     runs=runs_of("C2"),
+    later=later_of("C2"),
+    row_runs=lambda rid: row_runs_of("C2", rid),
 )
 C3 = Claim(
     id="C3",
@@ -554,4 +580,6 @@ C3 = Claim(
     keys=lambda scope: keys_of("C3", scope),
     evaluate=lambda f, j, scope: c23("C3", f, j),
     runs=runs_of("C3"),
+    later=later_of("C3"),
+    row_runs=lambda rid: row_runs_of("C3", rid),
 )

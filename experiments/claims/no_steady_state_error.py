@@ -229,4 +229,7 @@ CLAIM = Claim(
     keys=lambda scope: keys(scope.disturbances),
     evaluate=lambda f, j, scope: c5(f, j, scope.disturbances),
     runs=lambda k: k.group.startswith("c5"),
+    row_runs=lambda rid: (
+        (lambda k: k.group == disturbance.DISTURBANCE_GROUP) if rid.startswith("C5-") else None
+    ),
 )

@@ -1,10 +1,11 @@
 """The GPC runs the claims share, as typed keys (:mod:`experiments.claims.keys`).
 
-The grids and cases of the GPC λ sweeps (C2–C4) and the "much tuning" variants, the key of
-each run, and the two later stages of C2 and C3: :func:`plan_stage2` (the variants at the
-best λ) and :func:`plan_stage3` (the persistence runs). Stage 1, every run before the best
-GPC λ is known, is each claim's ``keys`` (:class:`~experiments.claims.spec.Claim`,
-gathered by :func:`experiments.claims.evaluate.plan_stage1`);
+The grids and cases of the GPC λ sweeps (C2–C4) and the "much tuning" variants, and the
+key of each run: those of C2 and C3's later stages too, :func:`variant_keys` (the variants
+at the best λ) and :func:`persist_keys` (the persistence runs). Stage 1, every run before
+the best GPC λ is known, is each claim's ``keys``, the later stages its ``later``
+(:class:`~experiments.claims.spec.Claim`, gathered by
+:func:`experiments.claims.evaluate.run_claims`);
 :mod:`experiments.claims.execute` runs them. The ``-map`` runs take the tuning map's best
 tuning from its CSV (:func:`experiments.claims.inputs.map_best_gpc`).
 """
@@ -17,7 +18,7 @@ from pathlib import Path
 from ..app.io import RESULTS
 from ..app.schemas import GPCConfig
 from .inputs import map_best_gpc
-from .keys import NOISE_FREE, RunKey, Settings, Task
+from .keys import NOISE_FREE, RunKey, Settings
 
 # --- The runs ----------------------------------------------------------------------------------
 # GPC's λ weights Δu²; model 2's static gain dy/du is ≈ 0.7 at y = 1 (u ≈ 2.1), so λ = 100
@@ -92,35 +93,16 @@ def map_key_of(keys: Sequence[RunKey] | Mapping[RunKey, object], claim: str) -> 
     return key
 
 
-def plan_stage3(
-    claims: Sequence[str], seeds: Sequence[int], best: Mapping[str, RunKey]
-) -> list[Task]:
-    """The persistence runs (C2e-persists and alike): each claim's best-tuned GPC
-    (``best[claim]``) and, as ``best[claim + "-map"]``, the tuning map's best, with long
-    segments, with and without noise, and noise-free with the paper's segments."""
-    tasks: dict[RunKey, Task] = {}
-    for c in ("C2", "C3"):
-        if c not in claims:
-            continue
-        for key in (best[c], best[f"{c}-map"]):
-            for k in (
-                persist_key(key),
-                persist_key(key, noise_free=True),
-                persist_key(key, noise_free=True, long=False),
-            ):
-                tasks.setdefault(k, Task(k, tuple(int(s) for s in seeds)))
-    return list(tasks.values())
+def persist_keys(key: RunKey) -> tuple[RunKey, ...]:
+    """The persistence runs of GPC run ``key``: long segments with the paper's noise and
+    without, and noise-free with the paper's segments (:func:`persist_key`)."""
+    return (
+        persist_key(key),
+        persist_key(key, noise_free=True),
+        persist_key(key, noise_free=True, long=False),
+    )
 
 
-def plan_stage2(
-    claims: Sequence[str], seeds: Sequence[int], best_lam: dict[str, float]
-) -> list[Task]:
-    """The "much tuning" GPC variants at each claim's best λ (``best_lam[claim]``)."""
-    tasks = []
-    for c in ("C2", "C3"):
-        if c in claims:
-            gp = HAMMERSTEIN_PAIRS[c][2]
-            for variant in GPC_VARIANTS:
-                key = gpc_key(gp, best_lam[c], variant)
-                tasks.append(Task(key, tuple(int(s) for s in seeds)))
-    return tasks
+def variant_keys(claim: str, lam: float) -> list[RunKey]:
+    """The "much tuning" GPC runs of ``claim`` (C2, C3): each :data:`GPC_VARIANTS` at ``lam``."""
+    return [gpc_key(HAMMERSTEIN_PAIRS[claim][2], lam, variant) for variant in GPC_VARIANTS]

@@ -139,6 +139,12 @@ class Claim:
         Its rows' evidence (by row id) and the sweeps behind them, from every run's records.
     runs
         Whether a run counts toward its summary row's ``n`` (the runs behind the claim).
+    later
+        The runs of each later stage, from the records of the stages before (C2, C3: the
+        "much tuning" variants at the best λ, then the persistence runs).
+    row_runs
+        The runs row ``id`` is judged on where they are not :attr:`runs` (the disturbance
+        rows', a ``-map`` row's …), else ``None``.
     """
 
     id: str
@@ -149,6 +155,8 @@ class Claim:
     keys: Callable[[Scope], Sequence[RunKey]]
     evaluate: Callable[[Frames, Judge, Scope], Evaluated]
     runs: Callable[[RunKey], bool]
+    later: tuple[Callable[[Frames], Sequence[RunKey]], ...] = ()
+    row_runs: Callable[[str], Callable[[RunKey], bool] | None] = lambda rid: None
 
 
 SIGN_REASON = (

@@ -62,7 +62,7 @@ from experiments.claims.plan import (
     map_best_settings,
     map_key_of,
     persist_key,
-    plan_stage3,
+    persist_keys,
 )
 from experiments.claims.power import detectable
 from experiments.claims.rows import COLUMNS, Evidence, build_row
@@ -1247,11 +1247,13 @@ def test_run_claims_runs_stage_2_at_each_claims_best_lambda(
     best = [gpc_key(gp, 10.0, v) for gp in ("fig4", "fig6") for v in GPC_VARIANTS]
     assert stage2[0] == best
     # stage 3: the best-tuned GPC's (here λ = 10 itself) and the map's persistence runs
-    assert stage3[0] == [t.key for t in plan_stage3(("C2", "C3"), (3, 1), {
-        c: k for c, gp in (("C2", "fig4"), ("C3", "fig6"))
-        for c, k in ((c, gpc_key(gp, 10.0)),
-                     (f"{c}-map", map_key_of(stage1[0], c)))
-    })]  # fmt: skip
+    assert stage3[0] == [
+        k
+        for c, gp in (("C2", "fig4"), ("C3", "fig6"))
+        for key in (gpc_key(gp, 10.0), map_key_of(stage1[0], c))
+        for k in persist_keys(key)
+    ]
+    assert stage3[1] == [(3, 1)] * 12
     assert all(k.group == PERSIST_GROUP for k in stage3[0]) and len(stage3[0]) == 12
     assert set(frames) == set(stage1[0]) | set(best) | set(stage3[0])
 

@@ -60,10 +60,10 @@ def _project_patterns() -> Iterator[tuple[str, ...]]:
         yield tuple(ov)
     from experiments.claims import CLAIMS
     from experiments.claims.evaluate import plan_stage1
-    from experiments.claims.plan import plan_stage2
+    from experiments.claims.plan import variant_keys
 
     keys = [t.key for t in plan_stage1(CLAIMS, (0,))]
-    keys += [t.key for t in plan_stage2(CLAIMS, (0,), {"C2": 1.0, "C3": 1.0})]
+    keys += [k for c in ("C2", "C3") for k in variant_keys(c, 1.0)]
     for key in keys:
         yield key.overrides()
     from experiments.studies.multiverse import SWITCHES, applies
