@@ -1,9 +1,11 @@
-"""Which runs the claims need, as typed keys (:mod:`experiments.claims.keys`).
+"""The GPC runs the claims share, as typed keys (:mod:`experiments.claims.keys`).
 
-The grids and cases of C1–C4 (the GPC λ sweeps and the "much tuning" variants) and the key
-of each run; C5's, C6's and C7's runs are their modules' ``keys()``. The stages:
-:func:`plan_stage1` (every run before the best GPC λ is known), :func:`plan_stage2` (the
-variants at the best λ) and :func:`plan_stage3` (the persistence runs);
+The grids and cases of the GPC λ sweeps (C2–C4) and the "much tuning" variants, and the
+key of each run: those of C2 and C3's later stages too, :func:`variant_keys` (the variants
+at the best λ) and :func:`persist_keys` (the persistence runs). Stage 1, every run before
+the best GPC λ is known, is each claim's ``keys``, the later stages its ``later``
+(:class:`~experiments.claims.spec.Claim`, gathered by
+:func:`experiments.claims.evaluate.run_claims`);
 :mod:`experiments.claims.execute` runs them. The ``-map`` runs take the tuning map's best
 tuning from its CSV (:func:`experiments.claims.inputs.map_best_gpc`).
 """
@@ -15,9 +17,8 @@ from pathlib import Path
 
 from ..app.io import RESULTS
 from ..app.schemas import GPCConfig
-from . import good_on_cstr, no_steady_state_error, not_restricted
 from .inputs import map_best_gpc
-from .keys import NOISE_FREE, RunKey, Settings, Task
+from .keys import NOISE_FREE, RunKey, Settings
 
 # --- The runs ----------------------------------------------------------------------------------
 # GPC's λ weights Δu²; model 2's static gain dy/du is ≈ 0.7 at y = 1 (u ≈ 2.1), so λ = 100
@@ -86,87 +87,22 @@ def map_best_settings(claims: Sequence[str], results_dir: Path = RESULTS) -> dic
 
 
 def map_key_of(keys: Sequence[RunKey] | Mapping[RunKey, object], claim: str) -> RunKey:
-    """The ``-map`` run of ``claim`` among ``keys`` (the one :func:`plan_stage1` planned)."""
+    """The ``-map`` run of ``claim`` among ``keys`` (the one its stage 1 planned)."""
     gp = HAMMERSTEIN_PAIRS[claim][2]
     (key,) = [k for k in keys if k.group == MAP_GROUP and k.experiment == gp]
     return key
 
 
-def plan_stage1(
-    claims: Sequence[str],
-    seeds: Sequence[int],
-    disturbances: bool = True,
-    results_dir: Path = RESULTS,
-) -> list[Task]:
-    """Every run the claims need before the best GPC λ is known.
-
-    Every task names every seed; :func:`experiments.claims.execute.execute` runs a
-    deterministic one once. ``disturbances``: with C5, also the disturbance rows' runs.
-    The ``-map`` runs read the tuning map's best tuning from ``results_dir``
-    (:func:`map_best_settings`).
-    """
-    map_best = map_best_settings(claims, results_dir)
-    tasks: dict[RunKey, Task] = {}
-
-    def add(key: RunKey) -> None:
-        tasks.setdefault(key, Task(key, tuple(int(s) for s in seeds)))
-
-    if "C1" in claims:
-        add(RunKey("fig1"))
-        add(RunKey("fig2"))
-        add(RunKey("fig1", (NOISE_FREE,)))
-        add(RunKey("fig2", (NOISE_FREE,)))
-    for c in ("C2", "C3"):
-        if c in claims:
-            _, nl, gp = HAMMERSTEIN_PAIRS[c]
-            add(RunKey(nl))
-            for lam in GPC_LAMBDAS:
-                add(gpc_key(gp, lam))
-            add(map_best_key(c, map_best[c]))
-    if "C4" in claims:
-        add(RunKey("fig7"))
-        for lam in GPC_LAMBDAS:
-            add(gpc_key("model4_gpc", lam))
-    others = {
-        "C5": lambda: no_steady_state_error.keys(disturbances),
-        "C6": good_on_cstr.keys,
-        "C7": not_restricted.keys,
-    }
-    for c, keys in others.items():
-        for key in keys() if c in claims else ():
-            add(key)
-    return list(tasks.values())
+def persist_keys(key: RunKey) -> tuple[RunKey, ...]:
+    """The persistence runs of GPC run ``key``: long segments with the paper's noise and
+    without, and noise-free with the paper's segments (:func:`persist_key`)."""
+    return (
+        persist_key(key),
+        persist_key(key, noise_free=True),
+        persist_key(key, noise_free=True, long=False),
+    )
 
 
-def plan_stage3(
-    claims: Sequence[str], seeds: Sequence[int], best: Mapping[str, RunKey]
-) -> list[Task]:
-    """The persistence runs (C2e-persists and alike): each claim's best-tuned GPC
-    (``best[claim]``) and, as ``best[claim + "-map"]``, the tuning map's best, with long
-    segments, with and without noise, and noise-free with the paper's segments."""
-    tasks: dict[RunKey, Task] = {}
-    for c in ("C2", "C3"):
-        if c not in claims:
-            continue
-        for key in (best[c], best[f"{c}-map"]):
-            for k in (
-                persist_key(key),
-                persist_key(key, noise_free=True),
-                persist_key(key, noise_free=True, long=False),
-            ):
-                tasks.setdefault(k, Task(k, tuple(int(s) for s in seeds)))
-    return list(tasks.values())
-
-
-def plan_stage2(
-    claims: Sequence[str], seeds: Sequence[int], best_lam: dict[str, float]
-) -> list[Task]:
-    """The "much tuning" GPC variants at each claim's best λ (``best_lam[claim]``)."""
-    tasks = []
-    for c in ("C2", "C3"):
-        if c in claims:
-            gp = HAMMERSTEIN_PAIRS[c][2]
-            for variant in GPC_VARIANTS:
-                key = gpc_key(gp, best_lam[c], variant)
-                tasks.append(Task(key, tuple(int(s) for s in seeds)))
-    return tasks
+def variant_keys(claim: str, lam: float) -> list[RunKey]:
+    """The "much tuning" GPC runs of ``claim`` (C2, C3): each :data:`GPC_VARIANTS` at ``lam``."""
+    return [gpc_key(HAMMERSTEIN_PAIRS[claim][2], lam, variant) for variant in GPC_VARIANTS]

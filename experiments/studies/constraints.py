@@ -12,14 +12,10 @@ rerun from the CLI (its ``overrides`` column).
 
 from __future__ import annotations
 
-import argparse
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
@@ -28,10 +24,11 @@ from omegaconf import OmegaConf
 from ..app import cache
 from ..app.build import build, measure
 from ..app.compose import compose_config
+from ..app.entry import parse_command
 from ..app.io import FIGURES, RESULTS, write_csv
 from ..app.progress import progress
 from ..app.settings import settings
-from ..paper.style import STYLE, save
+from ..paper.style import save, styled
 
 DU_MAX = 0.5  # plant units per sample, model 2
 NU_N2 = 5  # N2 of the Nu comparison (Nu = 3 needs N2 − N1 + 1 >= 3)
@@ -108,7 +105,7 @@ def constraints_study(
 
 
 def _draw(runs: dict, figures_dir: Path) -> list[Path]:
-    with plt.style.context(STYLE, after_reset=True):
+    with styled():
         paths = save(_rate_figure(runs), "constraints_rate", Path(figures_dir))
         paths += save(_nu_figure(runs), "constraints_nu", Path(figures_dir))
     plt.close("all")
@@ -163,10 +160,7 @@ def _nu_figure(runs: dict) -> plt.Figure:
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Command-line entry: run the study and print the table's key columns."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--results", type=Path, default=RESULTS)
-    ap.add_argument("--figures", type=Path, default=FIGURES)
-    a = ap.parse_args(argv)
+    a = parse_command(__doc__, argv, results="", figures=True)
     table = constraints_study(a.results, a.figures)
     cols = [c for c in ("case", "du_max", "Nu", "iae", "status", "max_move") if c in table]
     print(table[cols].to_string(index=False))
