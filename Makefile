@@ -108,10 +108,11 @@ format: $(STAMP) ## ruff format and autofix
 
 mutation: $(STAMP) ## mutation score of the claims' decision modules (mutmut, ~10 min; not in test)
 	$(PY) -c "import shutil; shutil.rmtree('mutants', ignore_errors=True)"
-	$(PY) -m mutmut run >/dev/null 2>&1 || true
+	mkdir -p .cache
+	$(PY) -m mutmut run >.cache/mutmut.log 2>&1 || true
 	$(PY) -m mutmut export-cicd-stats >/dev/null
 	$(PY) -m mutmut results
-	$(PY) -c 'import json, sys; s = json.load(open("mutants/mutmut-cicd-stats.json")); k, t = s["killed"], s["total"]; print(f"mutation score: {k}/{t} killed = {100 * k / t:.1f} % (needs >= 90 %)"); sys.exit(k < 0.9 * t)'
+	$(PY) -c 'import json, sys; s = json.load(open("mutants/mutmut-cicd-stats.json")); k, t = s["killed"], s["total"]; n = t - sum(v for x, v in s.items() if x != "total"); n and sys.exit(f"error: mutmut left {n} of {t} mutants unchecked (did its clean test run fail?); see .cache/mutmut.log"); print(f"mutation score: {k}/{t} killed = {100 * k / t:.1f} % (needs >= 90 %)"); sys.exit(k < 0.9 * t)'
 
 studies: $(STAMP) ## beyond the paper: GPC tuning map, yardsticks (nmpc, the limit, its lower bounds), disturbances, causes
 	$(PY) -m experiments.studies.tuning_map
