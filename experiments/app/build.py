@@ -35,20 +35,13 @@ from nlgpc.controllers.nmpc import NMPC
 from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND
 from nlgpc.noise import NOISE_K, offset_threshold
 from nlgpc.plants.cstr import steady_state_feed
-from nlgpc.validation import check_bounds, check_choice, check_int
+from nlgpc.validation import check_bounds
 
 from .entry import ConfigError
 from .limits import check_size
-from .models import STARTS, identified_theta, model_structure
+from .models import identified_theta, model_structure
 from .prerun import plant_label, tuning_warnings
-from .validate import (
-    check_gain_sign,
-    check_known_keys,
-    check_magnitudes,
-    check_nmpc,
-    key,
-    setpoints_key,
-)
+from .validate import check_config, key, setpoints_key
 
 
 def setpoint_levels(cfg: DictConfig) -> list[float]:
@@ -61,12 +54,10 @@ def setpoint_schedule(
     levels: list[float], period: int, samples: int, name: str = "setpoints"
 ) -> np.ndarray:
     """Setpoint cycling through ``levels``, each held ``period`` samples (A2); ``name`` is
-    the key the levels came from (:func:`~experiments.app.validate.setpoints_key`)."""
+    the key the levels came from (:func:`~experiments.app.validate.setpoints_key`).
+    ``period`` and ``samples`` are checked by :func:`~experiments.app.validate.check_config`."""
     if len(levels) < 1:
         raise ConfigError(f"{name}: must list at least one level, got []")
-    with key(""):
-        check_int("period", period, minimum=1)
-        check_int("samples", samples, minimum=1)
     lv = np.asarray(levels, dtype=float)
     if not np.all(np.isfinite(lv)):
         raise ConfigError(f"{name}: must be finite, got {levels}")
@@ -170,18 +161,13 @@ def user_plant(pc: DictConfig) -> Any:
 
 def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float, float | None]:
     kind = pc.kind
-    with key("plant"):
-        check_choice("kind", kind, ("hammerstein", "cstr", "user"))
     if kind == "user":
         plant = user_plant(pc)
-        check_gain_sign(pc.gain_sign)
         with key("plant"):
             scaling = Scaling(pc.y_offset, pc.y_scale, pc.u_offset, pc.u_scale)
         return plant, scaling, float(plant.u_rest), float(plant.y_rest)
     if kind == "hammerstein":
-        check_magnitudes(pc)
         with key("plant"):
-            check_int("bilinear_lag", pc.bilinear_lag, minimum=0)  # named as in the config
             plant = HammersteinPlant(
                 list(pc.A),
                 OmegaConf.to_container(pc.B),  # the plant checks it is a list of polynomials
@@ -194,7 +180,6 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
                 load_step=None if pc.load_step is None else list(pc.load_step),
                 drift=None if pc.drift is None else list(pc.drift),
             )
-            check_gain_sign(pc.gain_sign)
         return plant, Scaling(), 0.0, None
     with key("plant"):
         params = CSTRParams(Ti=pc.Ti)
@@ -213,7 +198,6 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
             envelope=tuple(pc.envelope),
             Ti_step=None if pc.Ti_step is None else list(pc.Ti_step),
         )
-        check_gain_sign(pc.gain_sign)
         scaling = (
             Scaling(pc.y_offset, pc.y_scale, pc.u_offset, pc.u_scale)
             if pc.scaling == "deviation"
@@ -223,11 +207,10 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
 
 
 def build(cfg: DictConfig) -> Experiment:
-    """Build (and so validate) every object of one experiment from its config."""
-    check_known_keys(cfg)
-    with key(""):
-        check_int("samples", cfg.samples, minimum=1)
-        check_int("seed", cfg.seed, minimum=0)
+    """Build (and so validate) every object of one experiment from its config: first the
+    one pass over its keys (:func:`~experiments.app.validate.check_config`), then what
+    the library's constructors check."""
+    check_config(cfg)
     check_size(cfg)
     pc = cfg.plant
     w = setpoint_schedule(setpoint_levels(cfg), cfg.period, cfg.samples, setpoints_key(cfg))
@@ -269,7 +252,6 @@ def build(cfg: DictConfig) -> Experiment:
                 du_max=du_max,
             )
         elif cc.kind == "nmpc":
-            check_nmpc(cfg)
             controller = NMPC(
                 s,
                 tuning,
@@ -294,7 +276,6 @@ def build(cfg: DictConfig) -> Experiment:
     else:
         sign = pc.gain_sign if ec.b_sign == "gain" else 1.0
         with key("estimator"):
-            check_choice("start", ec.start, STARTS)
             if ec.start == "identified":
                 theta0 = identified_theta(cfg, plant, s)
             else:
@@ -350,11 +331,9 @@ def online_controller(exp: Experiment) -> OnlineController:
 
 
 def _du_max(v: Any, scaling: Scaling) -> float | None:
-    """controller.du_max (plant units per sample) in controller units, or None."""
+    """controller.du_max (plant units per sample, checked > 0 or null) in controller units."""
     if v is None:
         return None
-    if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v) or v <= 0:
-        raise ConfigError(f"controller.du_max: must be a number > 0 or null, got {v!r}")
     return float(v) / scaling.u_scale
 
 

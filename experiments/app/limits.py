@@ -125,13 +125,7 @@ def check_size(cfg: DictConfig, limit: float | None = None) -> None:
     ``limit`` is the memory the arrays may take (bytes; default this machine's
     physical memory).
     """
-    mb_limit = cfg.max_trajectory_mb
-    if isinstance(mb_limit, bool) or not isinstance(mb_limit, int | float):
-        raise ConfigError(f"max_trajectory_mb: must be a number > 0, got {mb_limit!r}")
-    if not (math.isfinite(mb_limit) and mb_limit > 0):
-        raise ConfigError(f"max_trajectory_mb: must be a finite number > 0, got {mb_limit:g}")
-    if int(cfg.n_seeds) < 1:
-        raise ConfigError(f"n_seeds: must be >= 1, got {cfg.n_seeds}")
+    mb_limit = cfg.max_trajectory_mb  # > 0 and n_seeds >= 1: checked by validate.check_config
     cols = trajectory_columns(cfg)
     seeds = int(cfg.n_seeds)
     mb = int(cfg.samples) * cols * seeds * BYTES_PER_VALUE / 1e6

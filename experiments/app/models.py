@@ -49,9 +49,6 @@ def _once(fn: Any, plant: HammersteinPlant, seed: int) -> Any:
     return _CACHE[key_]
 
 
-STARTS = ("paper", "identified")  # A19: estimator.start
-
-
 def identified_theta(cfg: DictConfig, plant: Any, s: ModelStructure) -> np.ndarray:
     """A19: the estimator's start, a least-squares fit of the controller's model ``s``.
 

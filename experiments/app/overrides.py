@@ -2,8 +2,9 @@
 
 Hydra reports an unknown key, a wrong type or a missing option in several lines and
 status 1, listing the schemas among the options. :func:`check_overrides` finds them first
-on the config :func:`~experiments.app.compose.compose_config` builds and raises a one-line
-:class:`~experiments.app.entry.ConfigError` (status 2, nothing created). Overrides it does
+on the config :func:`~experiments.app.compose.compose_config` builds, with each value
+checked as the run checks it (:func:`~experiments.app.validate.check_value`), and raises a
+one-line :class:`~experiments.app.entry.ConfigError` (status 2, nothing created). Overrides it does
 not model (``+key=``, ``~key``, ``hydra.*``, ``key@pkg=``, range or glob sweeps) are left
 to Hydra; ``hydra.searchpath`` adds a user's options; a choice sweep is checked value by
 value.
@@ -19,15 +20,10 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from nlgpc.validation import check_lam
-
 from .compose import GROUPS, compose_config
 from .entry import ConfigError
 from .io import CONFIGS
-
-VALUE_CHECKS = {"controller.lam": check_lam}
-"""Keys whose value is checked on the command line too, with the library's own rule (the
-same one line as the run's): ``-m controller.lam=1,inf`` is refused before job 0 runs."""
+from .validate import check_value
 
 
 def options(group: str, searchpath: Sequence[str] = ()) -> list[str]:
@@ -183,9 +179,6 @@ def check_overrides(args: Sequence[str]) -> None:
                 if "not in" in msg or "Key '" in msg:
                     raise ConfigError(f"{key}: {_allowed(base, key)}") from None
                 raise ConfigError(f"{full}: {msg}") from None
-            if key in VALUE_CHECKS:  # a sweep's bad value refused before any job runs
-                try:
-                    VALUE_CHECKS[key](OmegaConf.select(cfg, key))
-                except ValueError as e:
-                    parent = key.rpartition(".")[0]  # the library names the last part
-                    raise ConfigError(f"{parent}.{e}") from None
+            # the run's own check of the key (experiments.app.schemas), the same one line:
+            # a sweep's bad value (-m controller.lam=1,inf) is refused before job 0 runs
+            check_value(cfg, key)

@@ -1,9 +1,13 @@
-"""Structured-config schemas: every key of `configs/` is typed here (Hydra ConfigStore).
+"""Structured-config schemas: the one description of every key of `configs/` (Hydra ConfigStore).
 
 Each YAML file of a group extends the schema registered for that group
 (``defaults: [hammerstein_schema, _self_]``), so an unknown key or a value of
-the wrong type fails at composition, before anything is simulated. Each switch
-that settles an ambiguity of the paper names its ledger id (method §12).
+the wrong type fails at composition, before anything is simulated. A key's type is its
+annotation, where it applies is the schema that declares it (``controller.maxiter``: only
+``controller=nmpc``), and what it allows beyond its type (a range, a set of values) is its
+field's ``metadata["check"]`` (:func:`allows`), which :func:`experiments.app.validate.check_config`
+applies in one pass. Each switch that settles an ambiguity of the paper names its ledger id
+(method §12).
 """
 
 from __future__ import annotations
@@ -11,11 +15,15 @@ from __future__ import annotations
 import math
 import os
 import secrets
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import StrEnum
+from functools import partial
 from typing import Any
 
 from omegaconf import MISSING, OmegaConf
+
+from nlgpc.validation import check_choice, check_int, check_lam
 
 # A12: the CSTR controller's units (plant.scaling; the map is nlgpc.loop.Scaling): deviation
 # (y = To − 473 K, u = (Fi − 1e4)/1e4) or raw (K and kg/h)
@@ -33,6 +41,81 @@ Regressors = StrEnum("Regressors", ["positional", "incremental"])  # A7: increme
 BSign = StrEnum("BSign", ["gain", "positive"])
 
 
+# --- what a key allows beyond its type: ``check(name, value)`` raises ValueError("name: ...") --
+
+Check = Callable[[str, Any], object]
+
+
+def allows(check: Check) -> dict[str, Check]:
+    """A schema field's metadata: its value must pass ``check``
+    (``x: int = field(default=0, metadata=allows(at_least(0)))``)."""
+    return {"check": check}
+
+
+def at_least(minimum: int) -> Check:
+    """An integer >= ``minimum``."""
+    return partial(check_int, minimum=minimum)
+
+
+def one_of(*allowed: str) -> Check:
+    """One of the strings ``allowed``."""
+    return partial(check_choice, allowed=allowed)
+
+
+def weight(name: str, v: Any) -> None:
+    """λ: finite and >= 0 (the library's rule, :func:`nlgpc.validation.check_lam`)."""
+    check_lam(v, name)
+
+
+def sign(name: str, v: Any) -> None:
+    """1 or -1 (a gain's sign)."""
+    if v not in (1.0, -1.0):
+        raise ValueError(f"{name}: must be 1 or -1, got {v}")
+
+
+def positive_or_null(name: str, v: Any) -> None:
+    """A finite number > 0, or null (none)."""
+    if v is None:
+        return
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
+        raise ValueError(f"{name}: must be a number > 0 or null, got {v!r}")
+
+
+def positive_finite(name: str, v: Any) -> None:
+    """A finite number > 0."""
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ValueError(f"{name}: must be a number > 0, got {v!r}")
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name}: must be a finite number > 0, got {v:g}")
+
+
+def ipopt_tol(name: str, v: Any) -> None:
+    """IPOPT's tolerance: > 0."""
+    if not float(v) > 0.0:
+        raise ValueError(f"{name}: must be > 0 (IPOPT's tolerance), got {v}")
+
+
+MAX_COEFFICIENT = 1e12  # |plant coefficient| above this: a typo, and float64 overflows in a sample
+
+
+def coefficients(name: str, v: Any, *, nested: bool = False) -> None:
+    """Coefficients at most :data:`MAX_COEFFICIENT` in magnitude (``nested``: ``B``'s
+    polynomials, named ``B[j]``): ``plant.A=[1,1e308]`` overflows in one sample."""
+    polys = {name: list(v or [])}
+    if nested:
+        polys = {f"{name}[{j}]": b if isinstance(b, list) else [b] for j, b in enumerate(v or [])}
+    for label, coefs in polys.items():
+        for c in coefs:
+            if isinstance(c, int | float) and abs(c) > MAX_COEFFICIENT:
+                raise ValueError(
+                    f"{label}: coefficients must be at most {MAX_COEFFICIENT:g} in "
+                    f"magnitude, got {c:g}"
+                )
+
+
+STARTS = ("paper", "identified")  # A19: estimator.start
+
+
 @dataclass
 class PlantConfig:
     """What every plant has: its input bounds, its output envelope and its setpoints."""
@@ -41,7 +124,7 @@ class PlantConfig:
     name: str = MISSING
     u_bounds: list[float] = MISSING  # input bounds, plant units
     envelope: list[float] = MISSING  # an output outside stops the run: unstable (method §13)
-    gain_sign: float = 1.0  # sign of the process gain, known a priori (A14)
+    gain_sign: float = field(default=1.0, metadata=allows(sign))  # process gain sign, known (A14)
     setpoints: list[float] = MISSING  # A2: the levels the setpoint cycles through
 
 
@@ -51,17 +134,20 @@ class HammersteinConfig(PlantConfig):
 
     kind: str = "hammerstein"
     name: str = "custom"
-    A: list[float] = MISSING  # monic denominator [1, a1, ...]
+    # monic denominator [1, a1, ...]
+    A: list[float] = field(default=MISSING, metadata=allows(coefficients))
     # one polynomial per input power u, u², u³, ... (checked as numbers when built; typed Any
     # because OmegaConf rejects an integer such as 0 inside a nested list of floats)
-    B: list[Any] = MISSING
-    B_bl: list[float] | None = None  # bilinear polynomial on u(t−d−1)·y(t−1−ℓ), or null
-    bilinear_lag: int = 0  # A5: ℓ = 0 pairs u(t−1) with y(t−1) (eq. 1); 1 pairs it with y(t−2)
+    B: list[Any] = field(default=MISSING, metadata=allows(partial(coefficients, nested=True)))
+    # bilinear polynomial on u(t−d−1)·y(t−1−ℓ), or null
+    B_bl: list[float] | None = field(default=None, metadata=allows(coefficients))
+    # A5: ℓ = 0 pairs u(t−1) with y(t−1) (eq. 1); 1 pairs it with y(t−2)
+    bilinear_lag: int = field(default=0, metadata=allows(at_least(0)))
     d: int = 0  # dead time beyond the sample-and-hold delay
     noise_var: float = 1e-3  # A1: variance of the equation noise ξ (paper: 1e-3 and 1e-4)
     u_bounds: list[float] = field(default_factory=lambda: [-100.0, 100.0])  # input bounds
     envelope: list[float] = field(default_factory=lambda: [-100.0, 100.0])  # |y| > 100: unstable
-    gain_sign: float = 1.0  # sign of the process gain, known a priori (A14)
+    gain_sign: float = field(default=1.0, metadata=allows(sign))  # process gain sign, known (A14)
     setpoints: list[float] = field(default_factory=lambda: [1.0, 0.0])  # A2: levels 1 ↔ 0
     load_step: list[float] | None = None  # [t, size]: unmeasured output step from sample t on
     drift: list[float] | None = None  # [t0, t1, factor]: B_2 ramps to factor × nominal over t0…t1
@@ -82,7 +168,7 @@ class CSTRConfig(PlantConfig):
     Ti_step: list[float] | None = None  # [t, Ti]: the feed temperature becomes Ti K at sample t
     u_bounds: list[float] = field(default_factory=lambda: [10000.0, 50000.0])  # Fi bounds, kg/h
     envelope: list[float] = field(default_factory=lambda: [300.0, 600.0])  # To outside: runaway
-    gain_sign: float = -1.0  # dTo/dFi < 0
+    gain_sign: float = field(default=-1.0, metadata=allows(sign))  # dTo/dFi < 0
     setpoints: list[float] = field(default_factory=lambda: [473.0, 463.0])  # K
     # the controller's model when controller.model leaves it unset: the paper's
     # y + a1 y(t-1) = b1 u(t-1) + b2 u²(t-1) (§3.2); GPC takes its linear part
@@ -110,7 +196,8 @@ class UserPlantConfig(PlantConfig):
     # an output outside stops the run; it narrows the plant object's own envelope
     envelope: list[float] = field(default_factory=lambda: [-math.inf, math.inf])
     setpoints: list[float] = MISSING
-    gain_sign: float = 1.0  # sign of the process gain near the setpoints (A14, A10)
+    # sign of the process gain near the setpoints (A14, A10)
+    gain_sign: float = field(default=1.0, metadata=allows(sign))
     model_nA: int = 1
     model_nB: list[int] = field(default_factory=lambda: [0, 0])
     # controller units c = (value − offset) / scale, as the CSTR's deviation variables (A12)
@@ -141,12 +228,13 @@ class ControllerConfig:
     N1: int = 2  # A16: Table 1's N1 = 2 (the text says N1 = d + 1 = 1)
     N2: int = 3
     Nu: int = 1
-    lam: float = 1e-4  # weight on x (NLGPC) or on Δu (GPC)
+    lam: float = field(default=1e-4, metadata=allows(weight))  # weight on x (NLGPC) or Δu (GPC)
     P: list[float] = field(default_factory=lambda: [1.0])  # monic, stable output filter of the cost
     T: list[float] = field(default_factory=lambda: [1.0])  # monic, stable observer (C = T)
     preview: bool = True  # A17: the future setpoint is known over the horizon
     memory: int | None = None  # window of the 1/T filters when T ≠ 1; null: the whole run
-    du_max: float | None = None  # rate limit |u(t) − u(t−1)|, plant units per sample; null: none
+    # rate limit |u(t) − u(t−1)|, plant units per sample; null: none
+    du_max: float | None = field(default=None, metadata=allows(positive_or_null))
     model: ModelOverride = field(default_factory=ModelOverride)
 
 
@@ -178,12 +266,15 @@ class NMPCConfig(ControllerConfig):
     difference-equation plant; P and T must be [1]."""
 
     kind: str = "nmpc"
-    maxiter: int = 200  # IPOPT iterations per solve (its cap; a capped solve is counted)
-    tol: float = 1e-10  # IPOPT tol (its scaled optimality error), > 0
+    # IPOPT iterations per solve (its cap; a capped solve is counted)
+    maxiter: int = field(default=200, metadata=allows(at_least(1)))
+    # IPOPT tol (its scaled optimality error), > 0
+    tol: float = field(default=1e-10, metadata=allows(ipopt_tol))
     # solves per sample: 1 = local (warm start only); 2 adds u(t-1) held; more adds
     # starts - 2 random inputs inside the bounds, seeded by multistart_seed
-    starts: int = 1
-    multistart_seed: int = 0  # seed of the random starts (reset with each run), >= 0
+    starts: int = field(default=1, metadata=allows(at_least(1)))
+    # seed of the random starts (reset with each run), >= 0
+    multistart_seed: int = field(default=0, metadata=allows(at_least(0)))
 
 
 @dataclass
@@ -208,7 +299,7 @@ class RLSConfig(EstimatorConfig):
     # A19: the initial θ: "paper" (theta0_b, theta0_small, b_sign above) or "identified" (a
     # least-squares fit of the controller's model on the §8 identification data); checked
     # when built, with a one-line error
-    start: str = "paper"
+    start: str = field(default="paper", metadata=allows(one_of(*STARTS)))
 
 
 @dataclass
@@ -237,12 +328,16 @@ class Config:
     experiment: Any = None
     preset: Preset = field(default_factory=Preset)  # set by experiment= presets
     name: str = "run"  # experiment name (fig1 … fig8 for the paper's)
-    seed: int = 0  # seed of the numpy Generator behind all noise
-    samples: int = 200
-    period: int = 50  # A2: setpoint switch period, samples
+    # seed of the numpy Generator behind all noise
+    seed: int = field(default=0, metadata=allows(at_least(0)))
+    samples: int = field(default=200, metadata=allows(at_least(1)))
+    # A2: setpoint switch period, samples
+    period: int = field(default=50, metadata=allows(at_least(1)))
     setpoints: list[float] | None = None  # null: the plant's setpoints (plant.setpoints)
-    max_trajectory_mb: float = 512.0  # refuse a run whose stored trajectory would be larger
-    n_seeds: int = 1  # > 1: seeds seed … seed+n_seeds−1 as one batch (experiments/app/batch.py)
+    # refuse a run whose stored trajectory would be larger
+    max_trajectory_mb: float = field(default=512.0, metadata=allows(positive_finite))
+    # > 1: seeds seed … seed+n_seeds−1 as one batch (experiments/app/batch.py)
+    n_seeds: int = field(default=1, metadata=allows(at_least(1)))
     all_trajectories: bool = False  # with n_seeds > 1: also every seed's trajectory (long)
     plot: bool = False  # draw plot.png and plot.pdf into the run's folder at its end (app/plot.py)
 

@@ -1,19 +1,24 @@
-"""Config checks that are not a library constructor's: known keys, kinds, presets, sizes.
+"""The one pass that checks a composed config against its description (:func:`check_config`).
 
-:func:`key` turns a library ``ValueError`` into a :class:`ConfigError` naming the config
-key; the rest refuse what no constructor sees (a key a schema does not know, a plant
-kind the controller cannot use, coefficients that overflow, the NMPC's settings).
+The description is :mod:`experiments.app.schemas`: each key's type, where it applies
+(the schema of the chosen option) and what it allows (its field's check). Called once,
+first thing in :func:`experiments.app.build.build`, so before anything is simulated;
+:func:`check_value` is also what the command line's overrides are checked with
+(:mod:`experiments.app.overrides`), so a sweep's bad value is refused before job 0.
+What only a library constructor can judge (``plant.A`` monic, the horizons) comes from
+:func:`key`, which turns its ``ValueError`` into a :class:`ConfigError` naming the key.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import fields
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from .entry import ConfigError
-from .schemas import SCHEMAS
+from .schemas import SCHEMAS, Check
 
 
 @contextmanager
@@ -34,26 +39,63 @@ def setpoints_key(cfg: DictConfig) -> str:
     return "setpoints" if cfg.get("setpoints") is not None else "plant.setpoints"
 
 
-MAX_COEFFICIENT = 1e12  # |plant coefficient| above this: a typo, and float64 overflows in a sample
+def nodes(cfg: DictConfig) -> dict[str, tuple[str, DictConfig]]:
+    """Each node of ``cfg`` by dotted path, with the key of its schema in :data:`SCHEMAS`
+    (``plant`` → ``plant/cstr``): where each key applies."""
+    return {
+        "": ("", cfg),
+        "plant": (f"plant/{cfg.plant.get('kind', 'hammerstein')}", cfg.plant),
+        "controller": (f"controller/{cfg.controller.get('kind', 'nlgpc')}", cfg.controller),
+        "controller.model": ("controller.model", cfg.controller.model),
+        "estimator": (f"estimator/{cfg.estimator.get('kind', 'rls')}", cfg.estimator),
+        "preset": ("preset", cfg.preset),
+    }
 
 
-def check_magnitudes(pc: DictConfig) -> None:
-    """Refuse coefficients so large that one sample overflows (``plant.A=[1,1e308]``)."""
-    polys = {"A": list(pc.A), "B_bl": list(pc.B_bl or [])}
-    for j, b in enumerate(OmegaConf.to_container(pc.B) or []):
-        polys[f"B[{j}]"] = b if isinstance(b, list) else [b]
-    for name, coefs in polys.items():
-        for c in coefs:
-            if isinstance(c, int | float) and abs(c) > MAX_COEFFICIENT:
-                raise ConfigError(
-                    f"plant.{name}: coefficients must be at most {MAX_COEFFICIENT:g} in "
-                    f"magnitude, got {c:g}"
-                )
+def check_config(cfg: DictConfig) -> None:
+    """The one pass over a composed config, before anything is built or simulated.
+
+    Against the schemas' description (:mod:`experiments.app.schemas`): the kinds, the
+    keys each chosen option declares (:func:`check_known_keys`), each key's allowed
+    values (:func:`check_value`); then the rules between keys (an ``experiment=``
+    preset, ``controller=nmpc``). The first mistake is a one-line :class:`ConfigError`
+    naming the key as typed.
+    """
+    check_kinds(cfg)
+    check_known_keys(cfg)
+    for path, (schema_key, node) in nodes(cfg).items():
+        for name, check in CHECKS[schema_key].items():
+            _check(check, path, node, name)
+    check_preset(cfg)
+    if cfg.controller.kind == "nmpc":
+        check_nmpc(cfg)
 
 
-def check_gain_sign(v: float) -> None:
-    if v not in (1.0, -1.0):
-        raise ValueError(f"gain_sign: must be 1 or -1, got {v}")
+CHECKS = {
+    k: {f.name: f.metadata["check"] for f in fields(sc) if "check" in f.metadata}
+    for k, sc in SCHEMAS.items()
+}
+"""Each schema's checked keys: ``{schema key: {field: check}}`` (the fields' metadata)."""
+
+
+def check_value(cfg: DictConfig, dotted: str) -> None:
+    """Refuse the value of the key ``dotted`` of ``cfg`` if its schema field's check
+    does not allow it; a key without a check, or of no known node, passes."""
+    path, _, name = dotted.rpartition(".")
+    schema_key, node = nodes(cfg).get(path, ("", None))
+    check = CHECKS.get(schema_key, {}).get(name) if node is not None else None
+    if check is not None:
+        _check(check, path, node, name)
+
+
+def _check(check: Check, path: str, node: DictConfig, name: str) -> None:
+    if name not in node or OmegaConf.is_missing(node, name):
+        return
+    value = node[name]
+    if isinstance(value, DictConfig | ListConfig):
+        value = OmegaConf.to_container(value, resolve=True)
+    with key(path):
+        check(name, value)
 
 
 def check_known_keys(cfg: DictConfig) -> None:
@@ -63,18 +105,7 @@ def check_known_keys(cfg: DictConfig) -> None:
     CSTR), so a key that belongs to another option (``controller=gpc
     controller.root_rule=newton``) is refused too, naming the option it belongs to.
     """
-    from dataclasses import fields
-
-    check_kinds(cfg)
-    nodes = {
-        "": ("", cfg),
-        "plant": (f"plant/{cfg.plant.get('kind', 'hammerstein')}", cfg.plant),
-        "controller": (f"controller/{cfg.controller.get('kind', 'nlgpc')}", cfg.controller),
-        "controller.model": ("controller.model", cfg.controller.model),
-        "estimator": (f"estimator/{cfg.estimator.get('kind', 'rls')}", cfg.estimator),
-        "preset": ("preset", cfg.preset),
-    }
-    for path, (schema_key, node) in nodes.items():
+    for path, (schema_key, node) in nodes(cfg).items():
         if schema_key not in SCHEMAS:
             group, _, kind = schema_key.partition("/")
             options = sorted(k.split("/")[1] for k in SCHEMAS if k.startswith(group + "/"))
@@ -94,7 +125,6 @@ def check_known_keys(cfg: DictConfig) -> None:
                     f"{path}={schema_key.split('/')[1]}"
                 )
             raise ConfigError(f"{where}: unknown key; allowed: {', '.join(sorted(allowed))}")
-    check_preset(cfg)
 
 
 def check_kinds(cfg: DictConfig) -> None:
@@ -123,7 +153,8 @@ def check_preset(cfg: DictConfig) -> None:
 
 
 def check_nmpc(cfg: DictConfig) -> None:
-    """``controller=nmpc`` is a true-model yardstick: a difference-equation plant, θ fixed."""
+    """``controller=nmpc`` is a true-model yardstick: a difference-equation plant, θ fixed,
+    no rate limit."""
     if cfg.plant.kind != "hammerstein":
         raise ConfigError(
             f"controller.kind: nmpc needs a difference-equation plant's true model, got "
@@ -135,12 +166,3 @@ def check_nmpc(cfg: DictConfig) -> None:
         )
     if cfg.controller.get("du_max") is not None:
         raise ConfigError("controller.du_max: nmpc has no rate limit; leave it null")
-    for key, low in (("maxiter", 1), ("starts", 1), ("multistart_seed", 0)):
-        if int(cfg.controller[key]) < low:
-            raise ConfigError(
-                f"controller.{key}: must be an integer >= {low}, got {cfg.controller[key]}"
-            )
-    if not float(cfg.controller.tol) > 0.0:
-        raise ConfigError(
-            f"controller.tol: must be > 0 (IPOPT's tolerance), got {cfg.controller.tol}"
-        )
