@@ -35,32 +35,18 @@ from nlgpc.controllers.nmpc import NMPC
 from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND
 from nlgpc.noise import NOISE_K, offset_threshold
 from nlgpc.plants.cstr import steady_state_feed
-from nlgpc.validation import check_bounds
 
 from .entry import ConfigError
 from .limits import check_size
 from .models import identified_theta, model_structure
 from .prerun import plant_label, tuning_warnings
-from .validate import check_config, key, setpoints_key
+from .validate import check_config, key, setpoint_levels
 
 
-def setpoint_levels(cfg: DictConfig) -> list[float]:
-    """The setpoint levels: the top-level ``setpoints`` or else the plant's (A2)."""
-    levels = cfg.setpoints if cfg.setpoints is not None else cfg.plant.setpoints
-    return [float(v) for v in levels]
-
-
-def setpoint_schedule(
-    levels: list[float], period: int, samples: int, name: str = "setpoints"
-) -> np.ndarray:
-    """Setpoint cycling through ``levels``, each held ``period`` samples (A2); ``name`` is
-    the key the levels came from (:func:`~experiments.app.validate.setpoints_key`).
+def setpoint_schedule(levels: list[float], period: int, samples: int) -> np.ndarray:
+    """Setpoint cycling through ``levels``, each held ``period`` samples (A2); the levels,
     ``period`` and ``samples`` are checked by :func:`~experiments.app.validate.check_config`."""
-    if len(levels) < 1:
-        raise ConfigError(f"{name}: must list at least one level, got []")
     lv = np.asarray(levels, dtype=float)
-    if not np.all(np.isfinite(lv)):
-        raise ConfigError(f"{name}: must be finite, got {levels}")
     return lv[(np.arange(samples) // period) % lv.size]
 
 
@@ -138,12 +124,6 @@ def user_plant(pc: DictConfig) -> Any:
     from hydra.errors import InstantiationException
     from hydra.utils import instantiate
 
-    for name in ("_target_", "u_bounds", "setpoints"):
-        if OmegaConf.is_missing(pc, name):
-            raise ConfigError(
-                f"plant.{name}: missing; plant=user needs plant._target_ (the class, e.g. "
-                "mymodule.MyPlant), plant.u_bounds and plant.setpoints"
-            )
     target = str(pc._target_)
     args = OmegaConf.to_container(pc.args, resolve=True)
     try:
@@ -213,13 +193,9 @@ def build(cfg: DictConfig) -> Experiment:
     check_config(cfg)
     check_size(cfg)
     pc = cfg.plant
-    w = setpoint_schedule(setpoint_levels(cfg), cfg.period, cfg.samples, setpoints_key(cfg))
+    w = setpoint_schedule(setpoint_levels(cfg), cfg.period, cfg.samples)
     plant, scaling, u_init, y_init = _plant(pc, cfg.samples, float(w[0]))
-    with key("plant"):
-        bounds = check_bounds("u_bounds", list(pc.u_bounds))
-    lo, hi = bounds
-    if pc.kind == "cstr" and lo < 0:
-        raise ConfigError(f"plant.u_bounds: the feed Fi must be >= 0 kg/h, got [{lo:g}, {hi:g}]")
+    lo, hi = bounds = (float(pc.u_bounds[0]), float(pc.u_bounds[1]))  # checked: check_config
     cc, ec = cfg.controller, cfg.estimator
     s = model_structure(cfg, plant)
     b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))

@@ -23,7 +23,7 @@ from typing import Any
 
 from omegaconf import MISSING, OmegaConf
 
-from nlgpc.validation import check_choice, check_int, check_lam
+from nlgpc.validation import check_bounds, check_choice, check_int, check_lam
 
 # A12: the CSTR controller's units (plant.scaling; the map is nlgpc.loop.Scaling): deviation
 # (y = To − 473 K, u = (Fi − 1e4)/1e4) or raw (K and kg/h)
@@ -95,6 +95,13 @@ def ipopt_tol(name: str, v: Any) -> None:
         raise ValueError(f"{name}: must be > 0 (IPOPT's tolerance), got {v}")
 
 
+def feed_bounds(name: str, v: Any) -> None:
+    """The CSTR's feed bounds: ``[low, high]``, low < high, and no negative feed."""
+    lo, hi = check_bounds(name, v)
+    if lo < 0:
+        raise ValueError(f"{name}: the feed Fi must be >= 0 kg/h, got [{lo:g}, {hi:g}]")
+
+
 MAX_COEFFICIENT = 1e12  # |plant coefficient| above this: a typo, and float64 overflows in a sample
 
 
@@ -145,7 +152,9 @@ class HammersteinConfig(PlantConfig):
     bilinear_lag: int = field(default=0, metadata=allows(at_least(0)))
     d: int = 0  # dead time beyond the sample-and-hold delay
     noise_var: float = 1e-3  # A1: variance of the equation noise ξ (paper: 1e-3 and 1e-4)
-    u_bounds: list[float] = field(default_factory=lambda: [-100.0, 100.0])  # input bounds
+    u_bounds: list[float] = field(  # input bounds
+        default_factory=lambda: [-100.0, 100.0], metadata=allows(check_bounds)
+    )
     envelope: list[float] = field(default_factory=lambda: [-100.0, 100.0])  # |y| > 100: unstable
     gain_sign: float = field(default=1.0, metadata=allows(sign))  # process gain sign, known (A14)
     setpoints: list[float] = field(default_factory=lambda: [1.0, 0.0])  # A2: levels 1 ↔ 0
@@ -166,7 +175,9 @@ class CSTRConfig(PlantConfig):
     To0: float | None = None  # A13: initial temperature, K; null: steady state at the 1st setpoint
     noise_std: float = 0.0  # A18: measurement noise std, K (paper: none mentioned)
     Ti_step: list[float] | None = None  # [t, Ti]: the feed temperature becomes Ti K at sample t
-    u_bounds: list[float] = field(default_factory=lambda: [10000.0, 50000.0])  # Fi bounds, kg/h
+    u_bounds: list[float] = field(  # Fi bounds, kg/h
+        default_factory=lambda: [10000.0, 50000.0], metadata=allows(feed_bounds)
+    )
     envelope: list[float] = field(default_factory=lambda: [300.0, 600.0])  # To outside: runaway
     gain_sign: float = field(default=-1.0, metadata=allows(sign))  # dTo/dFi < 0
     setpoints: list[float] = field(default_factory=lambda: [473.0, 463.0])  # K
@@ -192,7 +203,7 @@ class UserPlantConfig(PlantConfig):
     name: str = "user"
     _target_: str = MISSING  # the class, importable: mymodule.MyPlant
     args: dict[str, Any] = field(default_factory=dict)  # its constructor's keyword arguments
-    u_bounds: list[float] = MISSING  # input bounds, plant units
+    u_bounds: list[float] = field(default=MISSING, metadata=allows(check_bounds))  # plant units
     # an output outside stops the run; it narrows the plant object's own envelope
     envelope: list[float] = field(default_factory=lambda: [-math.inf, math.inf])
     setpoints: list[float] = MISSING

@@ -11,11 +11,12 @@ What only a library constructor can judge (``plant.A`` monic, the horizons) come
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import fields
 
-from omegaconf import DictConfig, ListConfig, OmegaConf
+from omegaconf import MISSING, DictConfig, ListConfig, OmegaConf
 
 from .entry import ConfigError
 from .schemas import SCHEMAS, Check
@@ -39,6 +40,21 @@ def setpoints_key(cfg: DictConfig) -> str:
     return "setpoints" if cfg.get("setpoints") is not None else "plant.setpoints"
 
 
+def setpoint_levels(cfg: DictConfig) -> list[float]:
+    """The setpoint levels: the top-level ``setpoints`` or else the plant's (A2)."""
+    levels = cfg.setpoints if cfg.setpoints is not None else cfg.plant.setpoints
+    return [float(v) for v in levels]
+
+
+def check_setpoints(cfg: DictConfig) -> None:
+    """At least one setpoint level, each finite, named by :func:`setpoints_key`."""
+    levels, name = setpoint_levels(cfg), setpoints_key(cfg)
+    if len(levels) < 1:
+        raise ConfigError(f"{name}: must list at least one level, got []")
+    if not all(math.isfinite(v) for v in levels):
+        raise ConfigError(f"{name}: must be finite, got {levels}")
+
+
 def nodes(cfg: DictConfig) -> dict[str, tuple[str, DictConfig]]:
     """Each node of ``cfg`` by dotted path, with the key of its schema in :data:`SCHEMAS`
     (``plant`` → ``plant/cstr``): where each key applies."""
@@ -57,15 +73,17 @@ def check_config(cfg: DictConfig) -> None:
 
     Against the schemas' description (:mod:`experiments.app.schemas`): the kinds, the
     keys each chosen option declares (:func:`check_known_keys`), each key's allowed
-    values (:func:`check_value`); then the rules between keys (an ``experiment=``
-    preset, ``controller=nmpc``). The first mistake is a one-line :class:`ConfigError`
-    naming the key as typed.
+    values (:func:`check_value`); then the rules between keys (the setpoint levels,
+    an ``experiment=`` preset, ``controller=nmpc``). The first mistake is a one-line
+    :class:`ConfigError` naming the key as typed.
     """
     check_kinds(cfg)
     check_known_keys(cfg)
+    check_required(cfg)
     for path, (schema_key, node) in nodes(cfg).items():
         for name, check in CHECKS[schema_key].items():
             _check(check, path, node, name)
+    check_setpoints(cfg)
     check_preset(cfg)
     if cfg.controller.kind == "nmpc":
         check_nmpc(cfg)
@@ -76,6 +94,21 @@ CHECKS = {
     for k, sc in SCHEMAS.items()
 }
 """Each schema's checked keys: ``{schema key: {field: check}}`` (the fields' metadata)."""
+
+
+def check_required(cfg: DictConfig) -> None:
+    """Refuse a key the chosen option leaves without a value (``???``)."""
+    for path, (schema_key, node) in nodes(cfg).items():
+        # a user plant's class first: its other keys mean nothing without it
+        for f in sorted(fields(SCHEMAS[schema_key]), key=lambda f: f.name != "_target_"):
+            if f.default == MISSING and OmegaConf.is_missing(node, f.name):
+                where = f"{path}.{f.name}" if path else f.name
+                if path == "plant" and cfg.plant.kind == "user":
+                    raise ConfigError(
+                        f"{where}: missing; plant=user needs plant._target_ (the class, e.g. "
+                        "mymodule.MyPlant), plant.u_bounds and plant.setpoints"
+                    )
+                raise ConfigError(f"{where}: missing; give it a value ({where}=...)")
 
 
 def check_value(cfg: DictConfig, dotted: str) -> None:

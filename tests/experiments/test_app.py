@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -11,6 +12,7 @@ import pytest
 
 from experiments.app.build import ConfigError, build, run_config
 from experiments.app.compose import compose_config
+from experiments.app.overrides import check_overrides
 from experiments.paper.registry import EXPERIMENTS
 from tests.helpers import run_cli
 
@@ -145,6 +147,46 @@ def test_bad_values_name_their_key(overrides: list[str], key: str) -> None:
     msg = str(err.value)
     assert msg.startswith(key), msg
     assert "\n" not in msg
+
+
+@pytest.mark.parametrize(
+    ("args", "bad", "key"),
+    [
+        (["-m", "samples=10,0"], ["samples=0"], "samples"),
+        (
+            ["-m", "controller=nmpc", "estimator=fixed", "controller.starts=1,0"],
+            ["controller=nmpc", "estimator=fixed", "controller.starts=0"],
+            "controller.starts",
+        ),
+        (["plant=cstr", "plant.u_bounds=[-1,50000]"], None, "plant.u_bounds"),
+        (["estimator.start=identify"], None, "estimator.start"),
+    ],
+)
+def test_the_command_line_is_checked_with_the_runs_own_rules(
+    args: list[str], bad: list[str] | None, key: str
+) -> None:
+    """One description of what a key allows (its schema field's check) serves the run and
+    the command line: a sweep's bad value is refused before any job, in the run's words."""
+    with pytest.raises(ConfigError, match=rf"^{re.escape(key)}: ") as err:
+        check_overrides(args)
+    with pytest.raises(ConfigError) as run_err:
+        build(compose_config(bad if bad is not None else args))
+    assert str(err.value) == str(run_err.value)
+
+
+def test_a_user_plant_without_its_keys_is_refused_in_one_line(
+    tmp_path: Path, monkeypatch, capsys
+) -> None:
+    """A key the chosen option leaves at ``???`` is one line and status 2, nothing made (it
+    was Hydra's many-line error, status 1, for ``plant.setpoints``)."""
+    out = tmp_path / "run"
+    args = ["plant=user", "plant._target_=x.Y", f"hydra.run.dir={out}"]
+    code, _, err = run_cli(args, tmp_path, monkeypatch, capsys)
+    assert code == 2, err
+    assert (
+        err.startswith("error: plant.u_bounds: missing; plant=user needs") and err.count("\n") == 1
+    )
+    assert not out.exists()
 
 
 def test_cli_writes_the_three_files(tmp_path: Path, monkeypatch, capsys) -> None:
