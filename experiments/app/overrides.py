@@ -17,13 +17,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from .compose import GROUPS, compose_config
 from .entry import ConfigError
 from .io import CONFIGS
-from .validate import check_value
+from .validate import check_value, unknown_key
 
 
 def options(group: str, searchpath: Sequence[str] = ()) -> list[str]:
@@ -63,15 +63,6 @@ def _values(ov: Any) -> list[Any] | None:
         return [ov.value()]
     value = ov.value()
     return list(value.list) if isinstance(value, ChoiceSweep) else None
-
-
-def _allowed(cfg: DictConfig, key: str) -> str:
-    parent = key.rpartition(".")[0]
-    node = OmegaConf.select(cfg, parent) if parent else cfg
-    if isinstance(node, DictConfig):
-        where = parent or "the config"
-        return f"not a key of {where}; allowed: " + ", ".join(str(k) for k in node)
-    return f"{parent} holds no keys"
 
 
 # Hydra's flags that each choose what the command does: at most one of them
@@ -177,8 +168,10 @@ def check_overrides(args: Sequence[str]) -> None:
                 full = getattr(e, "full_key", None) or key
                 msg = str(e).strip().splitlines()[0]
                 if "not in" in msg or "Key '" in msg:
-                    raise ConfigError(f"{key}: {_allowed(base, key)}") from None
+                    raise ConfigError(unknown_key(base, key)) from None
                 raise ConfigError(f"{full}: {msg}") from None
+            except ValueError:  # OmegaConf's own, for a key under a list (plant.A.x=1)
+                raise ConfigError(unknown_key(base, key)) from None
             # the run's own check of the key (experiments.app.schemas), the same one line:
             # a sweep's bad value (-m controller.lam=1,inf) is refused before job 0 runs
             check_value(cfg, key)

@@ -146,18 +146,37 @@ def check_known_keys(cfg: DictConfig) -> None:
         allowed = {f.name for f in fields(SCHEMAS[schema_key])}
         extra = sorted(set(node.keys()) - allowed)
         if extra:
-            where = f"{path}.{extra[0]}" if path else str(extra[0])
-            owners = [
-                k.split("/")[1]
-                for k, sc in SCHEMAS.items()
-                if k.startswith(f"{path}/") and extra[0] in {f.name for f in fields(sc)}
-            ]
-            if owners:
-                raise ConfigError(
-                    f"{where}: belongs to {path}={'/'.join(owners)}, not to the chosen "
-                    f"{path}={schema_key.split('/')[1]}"
-                )
-            raise ConfigError(f"{where}: unknown key; allowed: {', '.join(sorted(allowed))}")
+            raise ConfigError(unknown_key(cfg, f"{path}.{extra[0]}" if path else str(extra[0])))
+
+
+_ABSENT = object()
+
+
+def unknown_key(cfg: DictConfig, dotted: str) -> str:
+    """The one-line message for the key ``dotted`` that ``cfg``'s chosen options do not
+    declare: the option it belongs to, else the keys allowed there."""
+    path, _, name = dotted.rpartition(".")
+    where = nodes(cfg).get(path)
+    if where is None or where[0] not in SCHEMAS:
+        node = OmegaConf.select(cfg, path, default=_ABSENT) if path else cfg
+        if node is _ABSENT:  # plant.args.x under plant=hammerstein: plant.args is the mistake
+            return unknown_key(cfg, path)
+        if isinstance(node, DictConfig):
+            return f"{dotted}: not a key of {path}; allowed: " + ", ".join(map(str, node))
+        return f"{dotted}: {path} holds no keys"
+    schema_key = where[0]
+    owners = [
+        k.split("/")[1]
+        for k, sc in SCHEMAS.items()
+        if k.startswith(f"{path}/") and name in {f.name for f in fields(sc)}
+    ]
+    if owners:
+        return (
+            f"{dotted}: belongs to {path}={'/'.join(owners)}, not to the chosen "
+            f"{path}={schema_key.split('/')[1]}"
+        )
+    allowed = sorted(f.name for f in fields(SCHEMAS[schema_key]))
+    return f"{dotted}: unknown key; allowed: {', '.join(allowed)}"
 
 
 def check_kinds(cfg: DictConfig) -> None:

@@ -174,6 +174,31 @@ def test_the_command_line_is_checked_with_the_runs_own_rules(
     assert str(err.value) == str(run_err.value)
 
 
+@pytest.mark.parametrize(
+    ("args", "want"),
+    [
+        (["plant.foo=1"], "plant.foo: unknown key; allowed: A, B, B_bl,"),
+        (
+            ["controller=gpc", "controller.root_rule=newton"],
+            "controller.root_rule: belongs to controller=nlgpc, not to the chosen controller=gpc",
+        ),
+        (["plant.A.x=1"], "plant.A.x: plant.A holds no keys"),  # was OmegaConf's traceback
+        (["plant.args.x=1"], "plant.args: belongs to plant=user"),
+        (["foo.bar=1"], "foo: unknown key; allowed: all_trajectories,"),
+    ],
+)
+def test_an_unknown_key_has_one_message_wherever_it_is_found(args: list[str], want: str) -> None:
+    """The command line's check and the run's (``+plant.foo=1`` gets past Hydra) word an
+    unknown key alike: the option it belongs to, else what is allowed."""
+    with pytest.raises(ConfigError) as err:
+        check_overrides(args)
+    assert str(err.value).startswith(want), err.value
+    if args == ["plant.foo=1"]:
+        with pytest.raises(ConfigError) as run_err:
+            build(compose_config(["+plant.foo=1"]))
+        assert str(run_err.value) == str(err.value)
+
+
 def test_a_user_plant_without_its_keys_is_refused_in_one_line(
     tmp_path: Path, monkeypatch, capsys
 ) -> None:
