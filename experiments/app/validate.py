@@ -17,6 +17,7 @@ from contextlib import contextmanager
 from dataclasses import fields
 
 from omegaconf import MISSING, DictConfig, ListConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from .entry import ConfigError
 from .schemas import SCHEMAS, Check
@@ -124,9 +125,13 @@ def check_value(cfg: DictConfig, dotted: str) -> None:
 def _check(check: Check, path: str, node: DictConfig, name: str) -> None:
     if name not in node or OmegaConf.is_missing(node, name):
         return
-    value = node[name]
-    if isinstance(value, DictConfig | ListConfig):
-        value = OmegaConf.to_container(value, resolve=True)
+    try:  # an interpolation (seed=${oc.env:SEED}) resolves here
+        value = node[name]
+        if isinstance(value, DictConfig | ListConfig):
+            value = OmegaConf.to_container(value, resolve=True)
+    except OmegaConfBaseException as exc:
+        where = f"{path}.{name}" if path else name
+        raise ConfigError(f"{where}: {str(exc).strip().splitlines()[0]}") from None
     with key(path):
         check(name, value)
 

@@ -199,6 +199,17 @@ def test_an_unknown_key_has_one_message_wherever_it_is_found(args: list[str], wa
         assert str(run_err.value) == str(err.value)
 
 
+def test_an_interpolation_that_cannot_resolve_names_its_key(monkeypatch) -> None:
+    """``seed=${oc.env:UNSET}``: one line naming ``seed``, on the command line and in the run."""
+    monkeypatch.delenv("NLGPC_TEST_UNSET", raising=False)
+    args = ["seed=${oc.env:NLGPC_TEST_UNSET}"]
+    with pytest.raises(ConfigError, match=r"^seed: .*NLGPC_TEST_UNSET") as err:
+        check_overrides(args)
+    with pytest.raises(ConfigError) as run_err:
+        build(compose_config(args))
+    assert str(run_err.value) == str(err.value) and "\n" not in str(err.value)
+
+
 def test_a_user_plant_without_its_keys_is_refused_in_one_line(
     tmp_path: Path, monkeypatch, capsys
 ) -> None:
