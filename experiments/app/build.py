@@ -35,41 +35,18 @@ from nlgpc.controllers.nmpc import NMPC
 from nlgpc.metrics import OFFSET_WINDOW, SETTLE_BAND
 from nlgpc.noise import NOISE_K, offset_threshold
 from nlgpc.plants.cstr import steady_state_feed
-from nlgpc.validation import check_bounds, check_choice, check_int
 
 from .entry import ConfigError
 from .limits import check_size
-from .models import STARTS, identified_theta, model_structure
+from .models import identified_theta, model_structure
 from .prerun import plant_label, tuning_warnings
-from .validate import (
-    check_gain_sign,
-    check_known_keys,
-    check_magnitudes,
-    check_nmpc,
-    key,
-    setpoints_key,
-)
+from .validate import check_config, key, setpoint_levels
 
 
-def setpoint_levels(cfg: DictConfig) -> list[float]:
-    """The setpoint levels: the top-level ``setpoints`` or else the plant's (A2)."""
-    levels = cfg.setpoints if cfg.setpoints is not None else cfg.plant.setpoints
-    return [float(v) for v in levels]
-
-
-def setpoint_schedule(
-    levels: list[float], period: int, samples: int, name: str = "setpoints"
-) -> np.ndarray:
-    """Setpoint cycling through ``levels``, each held ``period`` samples (A2); ``name`` is
-    the key the levels came from (:func:`~experiments.app.validate.setpoints_key`)."""
-    if len(levels) < 1:
-        raise ConfigError(f"{name}: must list at least one level, got []")
-    with key(""):
-        check_int("period", period, minimum=1)
-        check_int("samples", samples, minimum=1)
+def setpoint_schedule(levels: list[float], period: int, samples: int) -> np.ndarray:
+    """Setpoint cycling through ``levels``, each held ``period`` samples (A2); the levels,
+    ``period`` and ``samples`` are checked by :func:`~experiments.app.validate.check_config`."""
     lv = np.asarray(levels, dtype=float)
-    if not np.all(np.isfinite(lv)):
-        raise ConfigError(f"{name}: must be finite, got {levels}")
     return lv[(np.arange(samples) // period) % lv.size]
 
 
@@ -147,12 +124,6 @@ def user_plant(pc: DictConfig) -> Any:
     from hydra.errors import InstantiationException
     from hydra.utils import instantiate
 
-    for name in ("_target_", "u_bounds", "setpoints"):
-        if OmegaConf.is_missing(pc, name):
-            raise ConfigError(
-                f"plant.{name}: missing; plant=user needs plant._target_ (the class, e.g. "
-                "mymodule.MyPlant), plant.u_bounds and plant.setpoints"
-            )
     target = str(pc._target_)
     args = OmegaConf.to_container(pc.args, resolve=True)
     try:
@@ -170,18 +141,13 @@ def user_plant(pc: DictConfig) -> Any:
 
 def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float, float | None]:
     kind = pc.kind
-    with key("plant"):
-        check_choice("kind", kind, ("hammerstein", "cstr", "user"))
     if kind == "user":
         plant = user_plant(pc)
-        check_gain_sign(pc.gain_sign)
         with key("plant"):
             scaling = Scaling(pc.y_offset, pc.y_scale, pc.u_offset, pc.u_scale)
         return plant, scaling, float(plant.u_rest), float(plant.y_rest)
     if kind == "hammerstein":
-        check_magnitudes(pc)
         with key("plant"):
-            check_int("bilinear_lag", pc.bilinear_lag, minimum=0)  # named as in the config
             plant = HammersteinPlant(
                 list(pc.A),
                 OmegaConf.to_container(pc.B),  # the plant checks it is a list of polynomials
@@ -194,7 +160,6 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
                 load_step=None if pc.load_step is None else list(pc.load_step),
                 drift=None if pc.drift is None else list(pc.drift),
             )
-            check_gain_sign(pc.gain_sign)
         return plant, Scaling(), 0.0, None
     with key("plant"):
         params = CSTRParams(Ti=pc.Ti)
@@ -213,7 +178,6 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
             envelope=tuple(pc.envelope),
             Ti_step=None if pc.Ti_step is None else list(pc.Ti_step),
         )
-        check_gain_sign(pc.gain_sign)
         scaling = (
             Scaling(pc.y_offset, pc.y_scale, pc.u_offset, pc.u_scale)
             if pc.scaling == "deviation"
@@ -223,20 +187,15 @@ def _plant(pc: DictConfig, samples: int, w0: float) -> tuple[Any, Scaling, float
 
 
 def build(cfg: DictConfig) -> Experiment:
-    """Build (and so validate) every object of one experiment from its config."""
-    check_known_keys(cfg)
-    with key(""):
-        check_int("samples", cfg.samples, minimum=1)
-        check_int("seed", cfg.seed, minimum=0)
+    """Build (and so validate) every object of one experiment from its config: first the
+    one pass over its keys (:func:`~experiments.app.validate.check_config`), then what
+    the library's constructors check."""
+    check_config(cfg)
     check_size(cfg)
     pc = cfg.plant
-    w = setpoint_schedule(setpoint_levels(cfg), cfg.period, cfg.samples, setpoints_key(cfg))
+    w = setpoint_schedule(setpoint_levels(cfg), cfg.period, cfg.samples)
     plant, scaling, u_init, y_init = _plant(pc, cfg.samples, float(w[0]))
-    with key("plant"):
-        bounds = check_bounds("u_bounds", list(pc.u_bounds))
-    lo, hi = bounds
-    if pc.kind == "cstr" and lo < 0:
-        raise ConfigError(f"plant.u_bounds: the feed Fi must be >= 0 kg/h, got [{lo:g}, {hi:g}]")
+    lo, hi = bounds = (float(pc.u_bounds[0]), float(pc.u_bounds[1]))  # checked: check_config
     cc, ec = cfg.controller, cfg.estimator
     s = model_structure(cfg, plant)
     b_lo, b_hi = sorted(float(v) for v in scaling.u_to([lo, hi]))
@@ -269,7 +228,6 @@ def build(cfg: DictConfig) -> Experiment:
                 du_max=du_max,
             )
         elif cc.kind == "nmpc":
-            check_nmpc(cfg)
             controller = NMPC(
                 s,
                 tuning,
@@ -294,7 +252,6 @@ def build(cfg: DictConfig) -> Experiment:
     else:
         sign = pc.gain_sign if ec.b_sign == "gain" else 1.0
         with key("estimator"):
-            check_choice("start", ec.start, STARTS)
             if ec.start == "identified":
                 theta0 = identified_theta(cfg, plant, s)
             else:
@@ -350,11 +307,9 @@ def online_controller(exp: Experiment) -> OnlineController:
 
 
 def _du_max(v: Any, scaling: Scaling) -> float | None:
-    """controller.du_max (plant units per sample) in controller units, or None."""
+    """controller.du_max (plant units per sample, checked > 0 or null) in controller units."""
     if v is None:
         return None
-    if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v) or v <= 0:
-        raise ConfigError(f"controller.du_max: must be a number > 0 or null, got {v!r}")
     return float(v) / scaling.u_scale
 
 

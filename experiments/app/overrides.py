@@ -2,8 +2,9 @@
 
 Hydra reports an unknown key, a wrong type or a missing option in several lines and
 status 1, listing the schemas among the options. :func:`check_overrides` finds them first
-on the config :func:`~experiments.app.compose.compose_config` builds and raises a one-line
-:class:`~experiments.app.entry.ConfigError` (status 2, nothing created). Overrides it does
+on the config :func:`~experiments.app.compose.compose_config` builds, with each value
+checked as the run checks it (:func:`~experiments.app.validate.check_value`), and raises a
+one-line :class:`~experiments.app.entry.ConfigError` (status 2, nothing created). Overrides it does
 not model (``+key=``, ``~key``, ``hydra.*``, ``key@pkg=``, range or glob sweeps) are left
 to Hydra; ``hydra.searchpath`` adds a user's options; a choice sweep is checked value by
 value.
@@ -16,18 +17,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
-
-from nlgpc.validation import check_lam
 
 from .compose import GROUPS, compose_config
 from .entry import ConfigError
 from .io import CONFIGS
-
-VALUE_CHECKS = {"controller.lam": check_lam}
-"""Keys whose value is checked on the command line too, with the library's own rule (the
-same one line as the run's): ``-m controller.lam=1,inf`` is refused before job 0 runs."""
+from .validate import check_value, unknown_key
 
 
 def options(group: str, searchpath: Sequence[str] = ()) -> list[str]:
@@ -67,15 +63,6 @@ def _values(ov: Any) -> list[Any] | None:
         return [ov.value()]
     value = ov.value()
     return list(value.list) if isinstance(value, ChoiceSweep) else None
-
-
-def _allowed(cfg: DictConfig, key: str) -> str:
-    parent = key.rpartition(".")[0]
-    node = OmegaConf.select(cfg, parent) if parent else cfg
-    if isinstance(node, DictConfig):
-        where = parent or "the config"
-        return f"not a key of {where}; allowed: " + ", ".join(str(k) for k in node)
-    return f"{parent} holds no keys"
 
 
 # Hydra's flags that each choose what the command does: at most one of them
@@ -181,11 +168,10 @@ def check_overrides(args: Sequence[str]) -> None:
                 full = getattr(e, "full_key", None) or key
                 msg = str(e).strip().splitlines()[0]
                 if "not in" in msg or "Key '" in msg:
-                    raise ConfigError(f"{key}: {_allowed(base, key)}") from None
+                    raise ConfigError(unknown_key(base, key)) from None
                 raise ConfigError(f"{full}: {msg}") from None
-            if key in VALUE_CHECKS:  # a sweep's bad value refused before any job runs
-                try:
-                    VALUE_CHECKS[key](OmegaConf.select(cfg, key))
-                except ValueError as e:
-                    parent = key.rpartition(".")[0]  # the library names the last part
-                    raise ConfigError(f"{parent}.{e}") from None
+            except ValueError:  # OmegaConf's own, for a key under a list (plant.A.x=1)
+                raise ConfigError(unknown_key(base, key)) from None
+            # the run's own check of the key (experiments.app.schemas), the same one line:
+            # a sweep's bad value (-m controller.lam=1,inf) is refused before job 0 runs
+            check_value(cfg, key)
