@@ -14,6 +14,7 @@ exactly at a line end passes; a reader that knows its rows checks them
 from __future__ import annotations
 
 import csv
+import functools
 import io
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -97,25 +98,55 @@ def read_csv(
         raise BadFile(path, f"not UTF-8 text (garbage?): byte {e.start}") from None
     except OSError as e:
         raise BadFile(path, f"cannot be read: {e.strerror}") from None
-    problem = _structure(text)
+    key = (
+        tuple(usecols) if usecols is not None else None,
+        tuple(sorted(dtype.items(), key=lambda kv: kv[0])) if dtype is not None else None,
+        keep_default_na,
+    )
+    df, problem, schema = _parsed(text, str(p), *key)
     if problem is not None:
         raise BadFile(path, problem)
-    try:
-        df = pd.read_csv(
-            io.StringIO(text), usecols=usecols, dtype=dtype, keep_default_na=keep_default_na
-        )
-    except (ValueError, pd.errors.ParserError) as e:  # EmptyDataError is a ValueError
-        raise BadFile(path, f"not a CSV: {first_line(e)}") from None
+    assert df is not None
     missing = [c for c in columns if c not in df.columns]
     if missing:
         have = ", ".join(map(str, df.columns[:8])) + (" …" if df.shape[1] > 8 else "")
         raise BadFile(path, f"columns missing: {', '.join(missing)} (it has {have})")
     if rows and df.empty:
         raise BadFile(path, "no rows (a header only)")
-    problem = schema_problem(p, df) if usecols is None else None
+    if schema is not None:
+        raise BadFile(path, schema)
+    return df.copy()  # the caller's own: the parsed frame stays as read for the next call
+
+
+@functools.lru_cache(maxsize=128)
+def _parsed(
+    text: str,
+    path: str,
+    usecols: tuple[str, ...] | None,
+    dtype: tuple[tuple[str, type], ...] | None,
+    keep_default_na: bool,
+) -> tuple[pd.DataFrame | None, str | None, str | None]:
+    """``text`` (the file at ``path``) parsed: ``(df, problem, schema problem)``.
+
+    ``problem`` is what makes it no CSV (then ``df`` is None); the schema's verdict
+    (``usecols``: none) comes after the caller's own column and row checks. Kept for the
+    same text and arguments: a report, a check and the tests read the same committed
+    files many times in one process, and the parse and the schema are most of the cost.
+    """
+    problem = _structure(text)
     if problem is not None:
-        raise BadFile(path, problem)
-    return df
+        return None, problem, None
+    try:
+        df = pd.read_csv(
+            io.StringIO(text),
+            usecols=list(usecols) if usecols is not None else None,
+            dtype=dict(dtype) if dtype is not None else None,
+            keep_default_na=keep_default_na,
+        )
+    except (ValueError, pd.errors.ParserError) as e:  # EmptyDataError is a ValueError
+        return None, f"not a CSV: {first_line(e)}", None
+    schema = schema_problem(path, df) if usecols is None else None
+    return df, None, schema
 
 
 def missing_rows(

@@ -9,6 +9,7 @@ as ``python -m`` runs them.
 
 from __future__ import annotations
 
+import os
 import shutil
 from collections.abc import Callable
 from pathlib import Path
@@ -16,6 +17,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from experiments.app.csvfile import BadFile, read_csv
 from experiments.app.entry import command
 from experiments.app.io import RESULTS
 
@@ -224,3 +226,28 @@ def test_results_names_the_files_as_given_by_results(
     out = capsys.readouterr().out
     assert f"{res.as_posix()}/gpc_order_selection.csv: " in out
     assert "results/gpc_order_selection.csv" not in out
+
+
+def test_a_file_read_again_is_its_new_text_and_each_frame_is_the_callers(tmp_path: Path) -> None:
+    """The reader keeps what it parsed for the same text: a file rewritten in place (same
+    size, same mtime) is its new text, a frame the caller changes is not the next one's,
+    and a file made bad after a good read is refused."""
+    path = tmp_path / "metrics.csv"
+    shutil.copy(RESULTS / "metrics.csv", path)
+    first = read_csv(path)
+    stat = path.stat()
+    text = path.read_text(encoding="utf-8")
+    header, row, rest = text.split("\n", 2)
+    at = max(i for i, c in enumerate(row) if c in "12345678")  # a digit of a number
+    moved = "\n".join([header, row[:at] + str(int(row[at]) + 1) + row[at + 1 :], rest])
+    assert len(moved) == len(text) and moved != text
+    path.write_text(moved, encoding="utf-8")
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    again = read_csv(path)
+    assert not again.equals(first)
+    assert again.drop(index=0).equals(first.drop(index=0))
+    again.iloc[0, 0] = "changed by the caller"
+    assert read_csv(path).equals(read_csv(path)) and not read_csv(path).equals(again)
+    path.write_text(text[: len(text) // 2], encoding="utf-8")
+    with pytest.raises(BadFile, match=r"truncated|fields"):
+        read_csv(path)
