@@ -17,6 +17,11 @@ UV := $(or $(shell command -v uv 2>/dev/null),$(abspath $(VENV)-uv)/bin/uv)
 endif
 
 .DEFAULT_GOAL := help
+# Python's bytecode cache is written (__pycache__, ignored by git, removed by `make clean`)
+# even where PYTHONDONTWRITEBYTECODE is set, as in many container images: without it each
+# of make test's processes compiles the project again and pytest rewrites every test
+# module again (collection 17 s of CPU a worker instead of 7 s, measured).
+unexport PYTHONDONTWRITEBYTECODE
 .PHONY: help venv lock figures results report test quick regression lint format bench clean mutation studies multiverse package-test slurm-test
 
 help: ## list the targets
@@ -133,3 +138,4 @@ bench: $(STAMP) ## time per closed-loop sample (NLGPC, GPC) and the paper runs; 
 
 clean: ## remove the venv, caches (the run cache too) and Hydra outputs (not results/ or figures/)
 	rm -rf $(VENV) $(VENV)-lock $(VENV)-uv .cache .pytest_cache .ruff_cache .hypothesis outputs multirun *.egg-info
+	find nlgpc experiments tests examples hydra_plugins -name __pycache__ -type d -prune -exec rm -rf {} +
