@@ -96,13 +96,16 @@ def test_ctrl_c_in_a_study_is_one_line(tmp_path: Path) -> None:
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     # the child says when its imports are done (a fixed sleep alone raced the imports on
-    # a loaded machine), then the pool gets a few seconds to start its workers
+    # a loaded machine); its first progress line says the pool's workers are running tasks
     assert p.stdout is not None and p.stdout.readline().strip() == "ready"
-    time.sleep(4.0)
+    assert p.stderr is not None
+    first = p.stderr.readline()
+    assert first.startswith("tuning map: "), first
     assert p.poll() is None, "the study ended before Ctrl-C"
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=30)  # the pool is terminated, not waited for
     assert p.returncode == 130
+    err = first + err
     assert "Traceback" not in err, err
     *progress, last = err.strip().splitlines()
     assert last == INTERRUPTED  # after the progress lines, the one line of the end
