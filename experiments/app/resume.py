@@ -106,10 +106,31 @@ class SkipComplete:
         return result
 
 
+JobConfig = tuple[Path, DictConfig, DictConfig]
+# the jobs composed for one sweep's config (the object itself, so never a stale one): the
+# refusal before the launch (finished_elsewhere) and the launcher's filter (complete)
+# check the same jobs, and a composition is most of a resumed job's cost
+_composed: tuple[DictConfig | None, dict[tuple[int, tuple[str, ...]], JobConfig]] = (None, {})
+
+
 def job_config(
     config: DictConfig, config_loader: Any, overrides: Sequence[str], num: int
-) -> tuple[Path, DictConfig, DictConfig]:
-    """Job ``num``'s directory, task config and whole config, composed as the launcher will."""
+) -> JobConfig:
+    """Job ``num``'s directory, task config and whole config, composed as the launcher will
+    (once per job of the sweep whose config is ``config``)."""
+    global _composed
+    if _composed[0] is not config:
+        _composed = (config, {})
+    jobs = _composed[1]
+    key = (num, tuple(overrides))
+    if key not in jobs:
+        jobs[key] = _compose_job(config, config_loader, overrides, num)
+    return jobs[key]
+
+
+def _compose_job(
+    config: DictConfig, config_loader: Any, overrides: Sequence[str], num: int
+) -> JobConfig:
     sweep_config = config_loader.load_sweep_config(config, list(overrides))
     with open_dict(sweep_config.hydra.job):
         sweep_config.hydra.job.num = num  # as the launchers set them

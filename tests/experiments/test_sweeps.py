@@ -16,7 +16,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from experiments.app import collect, sweep
+from experiments.app import collect, resume, sweep
 from experiments.app.build import run_config
 from experiments.app.compose import compose_config
 from experiments.app.progress import mode, progress
@@ -156,6 +156,25 @@ def test_interrupted_sweep_resumes_and_leaves_finished_jobs_untouched(tmp_path: 
     assert "resume: 4 of 4 jobs complete, not launched; launching 0" in out.stdout
     assert "Launching" not in out.stdout + out.stderr  # Hydra's basic launcher's line
     assert list(pd.read_csv(tmp_path / "summary.csv")["reused"]) == [True] * 4
+
+
+def test_a_resumed_sweep_composes_each_finished_job_once(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """The refusal of another config's jobs and the launcher's filter check the same
+    finished jobs: each is composed once, not once for each."""
+    composed: list[int] = []
+    compose_job = resume._compose_job
+
+    def counted(config, loader, overrides, num):  # type: ignore[no-untyped-def]
+        composed.append(num)
+        return compose_job(config, loader, overrides, num)
+
+    monkeypatch.setattr(resume, "_compose_job", counted)
+    args = ["hydra.output_subdir=null", "samples=20", "plant.noise_var=1e-3,1e-4"]
+    assert multirun_here(tmp_path, *args).returncode == 0
+    assert composed == []  # no folder held a marker: nothing to compose
+    out = multirun_here(tmp_path, *args)
+    assert out.returncode == 0 and "resume: 2 of 2 jobs complete" in out.stdout
+    assert sorted(composed) == [0, 1]
 
 
 @pytest.mark.slow
