@@ -80,6 +80,19 @@ def machine() -> str:
     return f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
+def speed_reference(repeat: int = 3) -> float:
+    """CPU seconds of a fixed pure-Python loop (best of ``repeat``): how fast this machine
+    is now, beside the numbers. On a shared virtual machine the CPU seconds of the same
+    work move by half or more with the other guests' load, which the load average does
+    not see; two benchmarks compare only at similar references."""
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.process_time()
+        sum(i * i for i in range(5_000_000))
+        best = min(best, time.process_time() - t0)
+    return best
+
+
 def batch_us(name: str, S: int, repeat: int, overrides: Sequence[str] = ()) -> float:
     """Median µs per run-sample of a batch of S seeds of ``name``."""
     cfg = compose_config([f"experiment={name}", *overrides])
@@ -244,11 +257,12 @@ def command_times(repeat: int, with_test: bool = False) -> dict[str, float | lis
 
 def print_commands(repeat: int, with_test: bool) -> dict[str, Any]:
     """:func:`command_times`, printed with the machine and the load; the numbers."""
-    load0 = os.getloadavg()[0]
+    load0, ref0 = os.getloadavg()[0], speed_reference()
     t = command_times(repeat, with_test)
-    load1 = os.getloadavg()[0]
+    load1, ref1 = os.getloadavg()[0], speed_reference()
     fig3 = sorted(t["fig3_s"])  # type: ignore[arg-type]
     print(f"machine: {machine()}; load average (1 min) {load0:.2f} -> {load1:.2f}")
+    print(f"speed reference (speed_reference, CPU s): {ref0:.2f} -> {ref1:.2f}")
     print(
         f"python -m experiments.run experiment=fig3: median {statistics.median(fig3):.2f} s, "
         f"best {fig3[0]:.2f} s of {len(fig3)} (goal <= {FIG3_GOAL_S} s)"
@@ -267,7 +281,14 @@ def print_commands(repeat: int, with_test: bool) -> dict[str, Any]:
         parts = {k[len("regression_") : -len("_cpu_s")]: v for k, v in t.items()
                  if k.startswith("regression_") and k != "regression_cpu_s"}  # fmt: skip
         print("  regression CPU s: " + ", ".join(f"{k} {v:.0f}" for k, v in parts.items()))
-    return {**t, "load_average_start": load0, "load_average_end": load1, "machine": machine()}
+    return {
+        **t,
+        "load_average_start": load0,
+        "load_average_end": load1,
+        "speed_reference_start_s": ref0,
+        "speed_reference_end_s": ref1,
+        "machine": machine(),
+    }
 
 
 def _options(p: argparse.ArgumentParser) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -46,3 +47,13 @@ def test_the_cpu_of_a_command_counts_its_children() -> None:
     wall, cpu = bench._measured([*quick, "-c", code], Path.cwd())
     assert cpu >= 0.1 and wall > 0  # the grandchild's 0.1 s of CPU is in
     assert results.cpu_seconds() - before >= 0.1  # and in this process's, a waited-for child
+
+
+def test_the_speed_reference_is_cpu_seconds_of_the_fixed_loop() -> None:
+    """The reference is the best of its repeats, CPU seconds of real work (not 0, not a
+    wall time spent sleeping)."""
+    t = bench.speed_reference(repeat=2)
+    assert 0.005 < t < 30.0
+    t0 = time.process_time()
+    bench.speed_reference(repeat=1)
+    assert time.process_time() - t0 >= 0.5 * t
