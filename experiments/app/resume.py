@@ -86,7 +86,7 @@ class SkipComplete:
         if self.default_subdir and not (sweep_dir / str(num) / MARKER).is_file():
             return None  # nothing to reuse: no need to compose
         job_dir, task_cfg, sweep_config = job_config(
-            self.config, self.config_loader, overrides, num
+            self.config, self.config_loader, overrides, num, last=True
         )
         if not is_complete(job_dir, config_hash(task_cfg)):
             return None
@@ -109,23 +109,34 @@ class SkipComplete:
 JobConfig = tuple[Path, DictConfig, DictConfig]
 # the jobs composed for one sweep's config (the object itself, so never a stale one): the
 # refusal before the launch (finished_elsewhere) and the launcher's filter (complete)
-# check the same jobs, and a composition is most of a resumed job's cost
+# check the same finished jobs, and a composition is most of a resumed job's cost. The
+# filter takes each job's entry out (its JobReturn keeps the configs of a reused job), so
+# the store holds at most the finished jobs not yet filtered (~0.8 MB each)
 _composed: tuple[DictConfig | None, dict[tuple[int, tuple[str, ...]], JobConfig]] = (None, {})
 
 
 def job_config(
-    config: DictConfig, config_loader: Any, overrides: Sequence[str], num: int
+    config: DictConfig,
+    config_loader: Any,
+    overrides: Sequence[str],
+    num: int,
+    *,
+    last: bool = False,
 ) -> JobConfig:
     """Job ``num``'s directory, task config and whole config, composed as the launcher will
-    (once per job of the sweep whose config is ``config``)."""
+    (once per job of the sweep whose config is ``config``; ``last``: this is the job's last
+    check, its entry is taken out)."""
     global _composed
     if _composed[0] is not config:
         _composed = (config, {})
     jobs = _composed[1]
     key = (num, tuple(overrides))
-    if key not in jobs:
-        jobs[key] = _compose_job(config, config_loader, overrides, num)
-    return jobs[key]
+    found = jobs.pop(key, None) if last else jobs.get(key)
+    if found is None:
+        found = _compose_job(config, config_loader, overrides, num)
+        if not last:
+            jobs[key] = found
+    return found
 
 
 def _compose_job(

@@ -175,6 +175,7 @@ def test_a_resumed_sweep_composes_each_finished_job_once(tmp_path: Path, monkeyp
     out = multirun_here(tmp_path, *args)
     assert out.returncode == 0 and "resume: 2 of 2 jobs complete" in out.stdout
     assert sorted(composed) == [0, 1]
+    assert resume._composed[1] == {}  # each taken out by its last check: nothing kept
 
 
 @pytest.mark.slow
