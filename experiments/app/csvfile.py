@@ -103,7 +103,8 @@ def read_csv(
         tuple(sorted(dtype.items(), key=lambda kv: kv[0])) if dtype is not None else None,
         keep_default_na,
     )
-    df, problem, schema = _parsed(text, str(p), *key)
+    parse = _parsed if len(text) <= _KEPT_CHARS else _parsed.__wrapped__  # bounded memory
+    df, problem, schema = parse(text, str(p), *key)
     if problem is not None:
         raise BadFile(path, problem)
     assert df is not None
@@ -116,6 +117,9 @@ def read_csv(
     if schema is not None:
         raise BadFile(path, schema)
     return df.copy()  # the caller's own: the parsed frame stays as read for the next call
+
+
+_KEPT_CHARS = 4_000_000  # a larger file (a user's long trajectory) is parsed each time
 
 
 @functools.lru_cache(maxsize=128)

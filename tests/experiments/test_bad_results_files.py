@@ -17,6 +17,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from experiments.app import csvfile
 from experiments.app.csvfile import BadFile, read_csv
 from experiments.app.entry import command
 from experiments.app.io import RESULTS
@@ -251,3 +252,15 @@ def test_a_file_read_again_is_its_new_text_and_each_frame_is_the_callers(tmp_pat
     path.write_text(text[: len(text) // 2], encoding="utf-8")
     with pytest.raises(BadFile, match=r"truncated|fields"):
         read_csv(path)
+
+
+def test_a_file_over_the_bound_is_parsed_each_time_and_not_kept(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = tmp_path / "metrics.csv"
+    shutil.copy(RESULTS / "metrics.csv", path)
+    monkeypatch.setattr(csvfile, "_KEPT_CHARS", 10)
+    before = csvfile._parsed.cache_info()
+    assert read_csv(path).equals(read_csv(path))
+    after = csvfile._parsed.cache_info()
+    assert (after.hits, after.misses) == (before.hits, before.misses)  # never asked
