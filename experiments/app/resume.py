@@ -80,10 +80,25 @@ class SkipComplete:
         self.reused += n_reused
         return [r for r in results if r is not None]
 
+    def validate(self, batch: Sequence[Sequence[str]], first: int) -> None:
+        """Compose each job of the batch (numbered from ``first``), as Hydra's sweeper
+        checks them before a launch; the jobs :meth:`complete` will check go into the store
+        of :func:`job_config`, so that each is composed once."""
+        for i, overrides in enumerate(batch):
+            if self.may_be_complete(first + i):
+                job_config(self.config, self.config_loader, overrides, first + i)
+            else:
+                self.config_loader.load_sweep_config(self.config, list(overrides))
+
+    def may_be_complete(self, num: int) -> bool:
+        """Whether job ``num``'s folder may hold its outputs: it holds a marker (a folder
+        named otherwise than by the job number is known only once composed)."""
+        sweep_dir = Path(str(self.config.hydra.sweep.dir))
+        return not self.default_subdir or (sweep_dir / str(num) / MARKER).is_file()
+
     def complete(self, overrides: Sequence[str], num: int) -> JobReturn | None:
         """The job's result if its directory holds its complete outputs, else None."""
-        sweep_dir = Path(str(self.config.hydra.sweep.dir))
-        if self.default_subdir and not (sweep_dir / str(num) / MARKER).is_file():
+        if not self.may_be_complete(num):
             return None  # nothing to reuse: no need to compose
         job_dir, task_cfg, sweep_config = job_config(
             self.config, self.config_loader, overrides, num, last=True

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib
 import sys
+from collections.abc import Sequence
 
 from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.types import HydraContext, TaskFunction
@@ -28,3 +29,11 @@ class ResumeSweeper(BasicSweeper):
         resume = importlib.import_module(f"{app}.app.resume")
         assert self.launcher is not None
         self.launcher = resume.SkipComplete(self.launcher, config, hydra_context.config_loader)
+
+    def validate_batch_is_legal(self, batch: Sequence[Sequence[str]]) -> None:
+        """Hydra's check that every job of the batch composes, before the launch; a job
+        whose folder holds a marker is composed into the filter's store, which then
+        checks it without composing it again."""
+        assert self.overrides is not None
+        first = sum(len(b) for b in self.overrides[: self.batch_index - 1])
+        self.launcher.validate(batch, first)

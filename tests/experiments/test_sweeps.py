@@ -159,22 +159,28 @@ def test_interrupted_sweep_resumes_and_leaves_finished_jobs_untouched(tmp_path: 
 
 
 def test_a_resumed_sweep_composes_each_finished_job_once(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    """The refusal of another config's jobs and the launcher's filter check the same
-    finished jobs: each is composed once, not once for each."""
-    composed: list[int] = []
-    compose_job = resume._compose_job
+    """Hydra's check before the launch, the refusal of another config's jobs and the
+    launcher's filter look at the same finished jobs: each is composed once in all."""
+    from hydra._internal.config_loader_impl import ConfigLoaderImpl
 
-    def counted(config, loader, overrides, num):  # type: ignore[no-untyped-def]
-        composed.append(num)
-        return compose_job(config, loader, overrides, num)
+    composed: list[str] = []
+    load = ConfigLoaderImpl.load_sweep_config
 
-    monkeypatch.setattr(resume, "_compose_job", counted)
+    def counted(self, master_config, sweep_overrides):  # type: ignore[no-untyped-def]
+        composed.append(" ".join(sweep_overrides))
+        return load(self, master_config, sweep_overrides)
+
+    monkeypatch.setattr(ConfigLoaderImpl, "load_sweep_config", counted)
     args = ["hydra.output_subdir=null", "samples=20", "plant.noise_var=1e-3,1e-4"]
     assert multirun_here(tmp_path, *args).returncode == 0
-    assert composed == []  # no folder held a marker: nothing to compose
+    assert len(composed) == 4  # Hydra's check and the launcher, for each of the 2 jobs
+    composed.clear()
     out = multirun_here(tmp_path, *args)
     assert out.returncode == 0 and "resume: 2 of 2 jobs complete" in out.stdout
-    assert sorted(composed) == [0, 1]
+    assert sorted(composed) == [
+        "samples=20 plant.noise_var=0.0001",
+        "samples=20 plant.noise_var=0.001",
+    ]
     assert resume._composed[1] == {}  # each taken out by its last check: nothing kept
 
 
