@@ -80,8 +80,9 @@ report: $(STAMP) ## regenerate results/ledger.csv, figures/claims/ (one per clai
 	$(PY) -m experiments.studies.claim_figures
 	$(PY) -m experiments.report
 
-# pytest-xdist: one worker per core (`make test PYTEST_ARGS=` runs in one process)
-PYTEST_ARGS ?= -n auto
+# pytest-xdist: one worker per core, the tests of one xdist_group on one worker (a wheel
+# built once); `make test PYTEST_ARGS=` runs in one process
+PYTEST_ARGS ?= -n auto --dist loadgroup
 # e.g. REGRESSION_ARGS="--times t.json": the regression's wall and CPU seconds per part (make bench)
 REGRESSION_ARGS ?=
 test: $(STAMP) ## unit tests, then every committed result re-run and compared with results/

@@ -83,9 +83,11 @@ def test_runs_groups_consecutive_job_numbers() -> None:
     assert resume.runs([7]) == [[7]]
 
 
-@pytest.mark.slow
-def _wheel(tmp_path: Path) -> Path:
-    """The wheel, built from a copy of the sources with the locked setuptools (no network)."""
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The wheel, built once for the tests that need it (one xdist group, so one worker),
+    from a copy of the sources with the locked setuptools (no network)."""
+    tmp_path = tmp_path_factory.mktemp("wheel")
     src = tmp_path / "src"
     src.mkdir()
     for name in ("pyproject.toml", "setup.py", "README.md"):
@@ -104,9 +106,9 @@ def _wheel(tmp_path: Path) -> Path:
     return wheel
 
 
-def test_the_wheel_ships_every_module_config_the_style_and_the_templates(tmp_path: Path) -> None:
+@pytest.mark.xdist_group("wheel")
+def test_the_wheel_ships_every_module_config_the_style_and_the_templates(wheel: Path) -> None:
     """Built from a copy of the sources with the locked setuptools (no network)."""
-    wheel = _wheel(tmp_path)
     names = set(zipfile.ZipFile(wheel).namelist())
     app = ROOT / "experiments"
     want = {
@@ -165,13 +167,16 @@ class Tank:
 
 
 @pytest.mark.slow
-def test_the_installed_package_runs_a_users_plant_and_config_folder(tmp_path: Path) -> None:
+@pytest.mark.xdist_group("wheel")
+def test_the_installed_package_runs_a_users_plant_and_config_folder(
+    tmp_path: Path, wheel: Path
+) -> None:
     """Installed (the wheel into a folder of its own, run from another folder): the example's
     config folder by ``pkg://``, and a user's module and folder by ``plant._target_``."""
     site = tmp_path / "site"
     out = subprocess.run(
         [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target",
-         str(site), str(_wheel(tmp_path))],
+         str(site), str(wheel)],
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert out.returncode == 0, out.stderr
