@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import logging
 import subprocess
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +26,28 @@ def attach(ctl, samples: int, S: int = 1) -> tuple[np.ndarray, np.ndarray, int]:
     y, u = np.zeros((L, S)), np.zeros((L, S))
     ctl.start(y, u)
     return y, u, ctl.pad_needed
+
+
+@contextmanager
+def root_logger_kept() -> Iterator[None]:
+    """The root logger's handlers and level as they were before the block, whatever ran.
+
+    A Hydra run in this process (:func:`run_cli`, a multirun) gives the root logger
+    handlers on the streams pytest captured for that test, which are closed when it ends;
+    a later log record before Hydra's own set-up then printed ``--- Logging error ---``
+    into another test's stderr (seen once the scheduling put such a test after one that
+    ran Hydra). The handlers the block added are closed.
+    """
+    root = logging.getLogger()
+    handlers, level = root.handlers[:], root.level
+    try:
+        yield
+    finally:
+        for handler in root.handlers:
+            if handler not in handlers:
+                handler.close()
+        root.handlers[:] = handlers
+        root.setLevel(level)
 
 
 def run_cli(args: list[str], cwd: Path, monkeypatch, capsys) -> tuple[int, str, str]:  # type: ignore[no-untyped-def]

@@ -10,6 +10,7 @@ appeared or vanished. Only the closed pipe needs a real process.
 from __future__ import annotations
 
 import json
+import logging
 import os
 import re
 import subprocess
@@ -19,7 +20,7 @@ from pathlib import Path
 import pytest
 
 from experiments.app import locks, preflight
-from tests.helpers import hold_in_child, run_cli
+from tests.helpers import hold_in_child, root_logger_kept, run_cli
 
 ROOT = Path(__file__).resolve().parents[2]
 ROOT_USER = os.geteuid() == 0  # root writes into a folder of mode 0555 all the same
@@ -359,3 +360,17 @@ def test_the_readme_states_the_status_of_a_refusal(tmp_path: Path, monkeypatch, 
     for args, line in examples:
         code, _, err = run_cli(args.split(), tmp_path, monkeypatch, capsys)
         assert (code, err.strip()) == (refusal[0], line)
+
+
+def test_a_run_in_this_process_leaves_no_handler_on_a_closed_stream(
+    tmp_path: Path, monkeypatch, capsys
+) -> None:  # type: ignore[no-untyped-def]
+    """Hydra gives the root logger handlers on this test's captured streams; every test
+    runs inside :func:`root_logger_kept` (conftest), which takes them off again."""
+    root = logging.getLogger()
+    before = root.handlers[:]
+    with root_logger_kept():
+        code, _, err = run_cli(["samples=10"], tmp_path, monkeypatch, capsys)
+        assert code == 0, err
+        assert root.handlers != before  # Hydra's console and file handlers
+    assert root.handlers == before
