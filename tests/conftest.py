@@ -23,17 +23,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 ROOT = Path(__file__).resolve().parent.parent
 _paths = [str(ROOT), *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))]
 os.environ["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(_paths))
-# after the variables above: the helpers import numpy
-from tests.helpers import root_logger_kept  # noqa: E402
-
 _START = pytest.StashKey[float]()
-
-
-@pytest.fixture(autouse=True)
-def _root_logger_as_it_was():  # type: ignore[no-untyped-def]
-    """Each test leaves the root logger as it found it (:func:`tests.helpers.root_logger_kept`)."""
-    with root_logger_kept():
-        yield
 
 
 # --- CPU seconds per test (`pytest --cpu-durations=N`) ----------------------------------------

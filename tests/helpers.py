@@ -32,11 +32,13 @@ def attach(ctl, samples: int, S: int = 1) -> tuple[np.ndarray, np.ndarray, int]:
 def root_logger_kept() -> Iterator[None]:
     """The root logger's handlers and level as they were before the block, whatever ran.
 
-    A Hydra run in this process (:func:`run_cli`, a multirun) gives the root logger
-    handlers on the streams pytest captured for that test, which are closed when it ends;
-    a later log record before Hydra's own set-up then printed ``--- Logging error ---``
-    into another test's stderr (seen once the scheduling put such a test after one that
-    ran Hydra). The handlers the block added are closed.
+    A Hydra run in this process gives the root logger handlers on the streams captured
+    for it (:func:`run_cli`: pytest's, closed when the test ends), and a later test's first
+    log record before Hydra's own set-up then printed ``--- Logging error ---`` into that
+    test's stderr (seen once the scheduling put such a test after one that ran Hydra).
+    The handlers the block added are closed. Used around the run in :func:`run_cli` and
+    :func:`cli_in_process`, inside one test phase, so pytest's own handlers are the same
+    before and after.
     """
     root = logging.getLogger()
     handlers, level = root.handlers[:], root.level
@@ -68,7 +70,8 @@ def run_cli(args: list[str], cwd: Path, monkeypatch, capsys) -> tuple[int, str, 
     GlobalHydra.instance().clear()  # hydra.main initialises its own (compose_config may have)
     code = 0
     try:
-        cli()
+        with root_logger_kept():
+            cli()
     except SystemExit as stop:
         code = stop.code if isinstance(stop.code, int) else 1
     finally:
@@ -94,7 +97,7 @@ def cli_in_process(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     sys.argv = ["experiments.run", *args]
     GlobalHydra.instance().clear()
     try:
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), root_logger_kept():
             cli()
     except SystemExit as stop:
         code = stop.code if isinstance(stop.code, int) else 1

@@ -365,12 +365,14 @@ def test_the_readme_states_the_status_of_a_refusal(tmp_path: Path, monkeypatch, 
 def test_a_run_in_this_process_leaves_no_handler_on_a_closed_stream(
     tmp_path: Path, monkeypatch, capsys
 ) -> None:  # type: ignore[no-untyped-def]
-    """Hydra gives the root logger handlers on this test's captured streams; every test
-    runs inside :func:`root_logger_kept` (conftest), which takes them off again."""
+    """Hydra gives the root logger handlers on this test's captured streams (closed when
+    the test ends); :func:`run_cli` takes them off again (:func:`root_logger_kept`)."""
     root = logging.getLogger()
-    before = root.handlers[:]
+    before, level = root.handlers[:], root.level
     with root_logger_kept():
-        code, _, err = run_cli(["samples=10"], tmp_path, monkeypatch, capsys)
-        assert code == 0, err
-        assert root.handlers != before  # Hydra's console and file handlers
+        logging.getLogger().addHandler(logging.StreamHandler(sys.stderr))
+        assert root.handlers != before
     assert root.handlers == before
+    code, _, err = run_cli(["samples=10"], tmp_path, monkeypatch, capsys)
+    assert code == 0, err
+    assert root.handlers == before and root.level == level
