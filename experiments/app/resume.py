@@ -122,9 +122,10 @@ class SkipComplete:
 
 
 JobConfig = tuple[Path, DictConfig, DictConfig]
-# the jobs composed for one sweep's config (the object itself, so never a stale one): the
-# refusal before the launch (finished_elsewhere) and the launcher's filter (complete)
-# check the same finished jobs, and a composition is most of a resumed job's cost. The
+# the jobs composed for one sweep's config (the object itself, so never a stale one):
+# Hydra's check before the launch (SkipComplete.validate), the refusal of another config's
+# jobs (finished_elsewhere) and the launcher's filter (complete) look at the same finished
+# jobs, and a composition is most of a resumed job's cost. The
 # filter takes each job's entry out (its JobReturn keeps the configs of a reused job), so
 # the store holds at most the finished jobs not yet filtered (~0.8 MB each)
 _composed: tuple[DictConfig | None, dict[tuple[int, tuple[str, ...]], JobConfig]] = (None, {})
